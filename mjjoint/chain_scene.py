@@ -47,9 +47,10 @@ from .configure import Options
 from .errors import InputError
 from .facets import osculating_joint
 from .geometry import rot, to_mj
+from .inertials import Inertial, mass_note, vertebra_inertial
 from .joint import Joint, initial_state, parse_joint
 from .output import write_text_atomic
-from .scene import C7_INERTIA, C7_MASS, MASS_NOTE, add_home, add_level, new_spec, quat_y, scene_xml
+from .scene import add_home, add_level, new_spec, quat_y, scene_xml
 
 __all__ = ["SECTION_5_1_LOADS", "Chain", "build_chain_spec", "level_wrenches", "load_chain",
            "osculating_chain", "parse_chain", "top_loads", "write_chain_asset", "write_chain_scene"]
@@ -71,12 +72,16 @@ class Chain:
     frames : tuple of ((float, float), float)
         Per level, the origin [m] and angle [rad] of its level frame in the inferior
         vertebra's frame.
+    inertials : tuple of Inertial
+        Mass properties of every moving vertebra (``vertebrae[1:]``;
+        :func:`mjjoint.inertials.vertebra_inertial`), dynamic runs only.
     """
 
     vertebrae: tuple[str, ...]
     level_names: tuple[str, ...]
     levels: tuple[Joint, ...]
     frames: tuple[tuple[tuple[float, float], float], ...]
+    inertials: tuple[Inertial, ...]
 
     @property
     def options(self) -> Options:
@@ -89,7 +94,8 @@ def parse_chain(obj: Mapping[str, Any]) -> Chain:
 
     The description is validated by the reference's parser (the errors of docs/CHAIN.md
     §2's table); each level is then parsed as an engine joint, which also rejects what
-    the engine does not model (e.g. ``initial.reference: explicit``).
+    the engine does not model (e.g. ``initial.reference: explicit``), and each moving
+    vertebra gets its mass properties (:func:`mjjoint.inertials.vertebra_inertial`).
 
     Raises
     ------
@@ -107,7 +113,8 @@ def parse_chain(obj: Mapping[str, Any]) -> Chain:
             raise InputError(f"levels[{k}].{exc.field}", exc.allowed, exc.got) from None
     frames = tuple((tuple(float(v) for v in units.length(list(origin), obj["units"], units.SI)), float(angle))
                    for origin, angle in ref.frames)
-    return Chain(ref.vertebrae, ref.level_names, tuple(joints), frames)  # type: ignore[arg-type]
+    inertials = tuple(vertebra_inertial(v, f"vertebrae[{i}]") for i, v in enumerate(obj["vertebrae"]) if i)
+    return Chain(ref.vertebrae, ref.level_names, tuple(joints), frames, inertials)  # type: ignore[arg-type]
 
 
 def load_chain(path: str | Path) -> tuple[Chain, dict[str, Any]]:
@@ -175,8 +182,7 @@ def level_wrenches(chain: Chain, loads0: np.ndarray) -> list[tuple[float, float,
     return out
 
 
-def build_chain_spec(chain: Chain, loads0: np.ndarray, *, name: str = "chain", mass: float = C7_MASS,
-                     inertia: tuple[float, float, float] = C7_INERTIA) -> mujoco.MjSpec:
+def build_chain_spec(chain: Chain, loads0: np.ndarray, *, name: str = "chain") -> mujoco.MjSpec:
     """An MjSpec of a chain: vertebra bodies nested bottom-up, one :func:`~mjjoint.scene.add_level` per level.
 
     Parameters
@@ -186,25 +192,24 @@ def build_chain_spec(chain: Chain, loads0: np.ndarray, *, name: str = "chain", m
         Row-0 loads on every moving vertebra (inertial, SI); home is in equilibrium with them.
     name : str
         Model name.
-    mass, inertia : float, (3,) floats
-        Mass properties of every moving vertebra (dynamic runs only; unverified, see
-        :data:`mjjoint.scene.C7_MASS`).
+
+    Every moving vertebra gets its ``chain.inertials`` entry (dynamic runs only).
     """
     n = len(chain.levels)
     loads0 = np.asarray(loads0, dtype=float).reshape(n, 3)
-    spec = new_spec(name, chain.options, sum(len(j.elements) for j in chain.levels), loads0, mass, inertia)
+    spec = new_spec(name, chain.options, sum(len(j.elements) for j in chain.levels), loads0)
     spec.add_numeric(name=params.CHAIN_MARKER, data=[float(params.CHAIN_VERSION), float(n)])
     body = spec.worldbody.add_body(name=chain.vertebrae[0])
     turn = 0.0  # angle of the body's frame in the frame of the vertebra it stands for (α + γ0 of the level below)
-    for k, (joint, wrench, (origin, angle)) in enumerate(zip(chain.levels, level_wrenches(chain, loads0),
-                                                              chain.frames, strict=True)):
+    for k, (joint, wrench, (origin, angle), inertial) in enumerate(zip(
+            chain.levels, level_wrenches(chain, loads0), chain.frames, chain.inertials, strict=True)):
         p = params.level_prefix(k + 1)
         inferior = body
         if k or origin != (0.0, 0.0) or angle != 0.0:
             inferior = body.add_body(name=f"{p}frame", pos=to_mj(rot(turn) @ np.array(origin)).tolist(),
                                      quat=quat_y(turn + angle))
-        body = add_level(spec, inferior, joint, wrench, superior=chain.vertebrae[k + 1], prefix=p, mass=mass,
-                         inertia=inertia)
+        body = add_level(spec, inferior, joint, wrench, superior=chain.vertebrae[k + 1], prefix=p,
+                         inertial=inertial)
         spec.add_text(name=f"{p}{params.LEVEL_NAME}", data=chain.level_names[k])
         turn = joint.alpha + joint.gamma
     add_home(spec)
@@ -243,7 +248,7 @@ def write_chain_asset(directory: str | os.PathLike) -> str:
               f"{obj.get('description', '')} Home (qpos 0) = every level's section 5.1 state under F13=0, "
               f"F23=-12 lb, M3=8 in lb at {chain.vertebrae[-1]}. Level k: prefix L{{k}}_, moving body = its "
               f"superior vertebra (joints NAME_x, NAME_z, NAME_rot relative to the level frame). "
-              f"{MASS_NOTE.replace('C7 mass', 'Vertebra mass')} Requires MuJoCo >= 4.0.1.")
+              f"{mass_note(chain.vertebrae[1:], chain.inertials)} Requires MuJoCo >= 4.0.1.")
     path = os.path.join(directory, target)
     write_chain_scene(chain, path, loads0, name=target.removesuffix(".xml"), header=header)
     return path

@@ -19,7 +19,7 @@ The compiled callback evaluates the velocity term from MuJoCo's velocities.
 
 The default integrator is semi-implicit Euler with dt = 1e-5 s: the callback's
 forces are explicit under every MuJoCo integrator, and the stiffest element mode of
-the default joint (≈ 1e6 N/m on 0.22 kg, ω ≈ 2e3 1/s, so ω·dt ≈ 0.02, far inside
+the default joint (≈ 1e6 N/m on 0.21 kg, ω ≈ 2e3 1/s, so ω·dt ≈ 0.02, far inside
 symplectic Euler's limit ω·dt < 2) needs dt well below 1 ms; the facet equalities use
 solref (2 dt, 1), the stiffest MuJoCo integrates stably at that dt. Halving or doubling
 dt changes the deviations from the reference by < 0.15 % of range (they are physical:

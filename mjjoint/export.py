@@ -20,9 +20,11 @@ from . import params
 from .errors import MjjointError
 from .facets import curve_from_row
 from .geometry import from_mj, rot
+from .inertials import COM_KEY, INERTIA_KEY, MASS_KEY, Inertial, disc_centre
+from .joint import Joint, parse_joint
 from .params import FORM_CODE, MODEL_CODE, SceneError, U
 
-__all__ = ["check_scene", "export_chain", "export_joint"]
+__all__ = ["check_scene", "export_chain", "export_inertial", "export_joint"]
 
 _MODEL_NAME = {v: k for k, v in MODEL_CODE.items()}
 _FORM_NAME = {v: k for k, v in FORM_CODE.items()}
@@ -229,12 +231,35 @@ def _angle_y(quat: np.ndarray) -> float:
     return 2.0 * math.atan2(float(quat[2]), float(quat[0]))
 
 
+def export_inertial(model: mujoco.MjModel, body: str, joint: Joint) -> Inertial:
+    """The mass properties of a level's moving body ``body`` (:class:`mjjoint.inertials.Inertial`).
+
+    The centre of mass is given back relative to the level's
+    :func:`~mjjoint.inertials.disc_centre`, as the scenes place it.
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+    body : str
+        The moving body (``C7``, or a chain's vertebra).
+    joint : Joint
+        Its level (:func:`export_joint`, parsed).
+    """
+    b = model.body(_body(model, body))
+    o3 = from_mj(b.pos)
+    offset = from_mj(b.ipos) + o3 - disc_centre(joint, o3)
+    return Inertial(float(b.mass[0]), tuple(float(v) for v in b.inertia),  # type: ignore[arg-type]
+                    (float(-offset[0]), float(offset[1])), "the scene")
+
+
 def export_chain(model: mujoco.MjModel) -> dict[str, Any]:
     """The chain description (``eddy-chain/1``, docs/CHAIN.md §2, SI) of a chain scene.
 
     Each level is :func:`export_joint` of its prefix (``L{k}_``) and moving body; its
     ``frame`` is read from the fixed body ``L{k}_frame`` (absent: the inferior
-    vertebra's frame itself). Vertebra names are the body names.
+    vertebra's frame itself). Vertebra names are the body names; every moving vertebra
+    carries its compiled mass properties (``mass_kg``, ``inertia_kg_m2``, ``com_m``:
+    :func:`export_inertial`).
 
     Raises
     ------
@@ -246,6 +271,7 @@ def export_chain(model: mujoco.MjModel) -> dict[str, Any]:
         raise SceneError(f"not a chain scene (no custom numeric '{params.CHAIN_MARKER}')")
     names = [model.body(model.site_bodyid[_site(model, f"{params.level_prefix(1)}t1_facet")]).name]
     levels = []
+    vertebrae: list[dict[str, Any]] = [{"name": names[0]}]
     turn = 0.0
     for k in range(1, n + 1):
         p = params.level_prefix(k)
@@ -260,10 +286,12 @@ def export_chain(model: mujoco.MjModel) -> dict[str, Any]:
             raise SceneError(f"level {k}: body '{superior}' must stand on vertebra '{names[-1]}' (or on its "
                              f"'{p}frame'), it stands on '{model.body(inferior).name}'")
         joint = export_joint(model, superior, p)
+        inertial = export_inertial(model, superior, parse_joint(joint))
+        vertebrae.append({"name": superior, MASS_KEY: inertial.mass, INERTIA_KEY: list(inertial.inertia),
+                          COM_KEY: list(inertial.com)})
         levels.append({"name": _text(model, f"{p}{params.LEVEL_NAME}"), "inferior": names[-1], "superior": superior,
                        "frame": frame, **joint})
         names.append(superior)
         turn = joint["alpha_rad"] + joint["initial"]["gamma"]
     physics = {key: levels[0][key] for key in ("element_model", "trig", "velocity", "slack")}
-    return {"schema": "eddy-chain/1", "units": "N-m-s", **physics, "vertebrae": [{"name": v} for v in names],
-            "levels": levels}
+    return {"schema": "eddy-chain/1", "units": "N-m-s", **physics, "vertebrae": vertebrae, "levels": levels}

@@ -116,9 +116,11 @@ def _angle_fit(curve: Polynomial, x0: float, sign: float) -> tuple[list[float], 
 
 
 def add_facet(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, superior_body: mujoco.MjsBody,
-              joint: Joint, state: InitialState, *, prefix: str, superior: str, mass: float,
-              inertia: tuple[float, float, float]) -> None:
-    """Add the facet of one level to ``spec`` (equality active, contact limit inactive)."""
+              joint: Joint, state: InitialState, *, prefix: str, superior: str) -> None:
+    """Add the facet of one level to ``spec`` (equality active, contact limit inactive).
+
+    ``superior_body`` is the level's moving body with its mass properties set (the
+    follower of polynomial facets takes :data:`FOLLOWER_FRACTION` of them)."""
     p = prefix
     a = rot(joint.alpha)
     m0 = rot(joint.alpha + joint.gamma)
@@ -143,7 +145,7 @@ def add_facet(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, superior_body: mujo
         return
     if not (isinstance(joint.t1_facet, Polynomial) and isinstance(joint.c7_facet, Polynomial)):
         raise InputError("facets", "two circles or two polynomials (mixed facets are not supported)")
-    _follower(spec, inferior, joint, state, p, superior, mass, inertia)
+    _follower(spec, inferior, superior_body, joint, state, p, superior)
 
 
 def _soft(eq: mujoco.MjsEquality, spec: mujoco.MjSpec) -> None:
@@ -151,13 +153,15 @@ def _soft(eq: mujoco.MjsEquality, spec: mujoco.MjSpec) -> None:
     eq.solimp = _SOLIMP
 
 
-def _follower(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, joint: Joint, state: InitialState,
-              p: str, superior: str, mass: float, inertia: tuple[float, float, float]) -> None:
+def _follower(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, moving: mujoco.MjsBody, joint: Joint,
+              state: InitialState, p: str, superior: str) -> None:
     a = rot(joint.alpha)
     m0 = rot(joint.alpha + joint.gamma)
+    mass, inertia = moving.mass, list(moving.inertia)
     body = inferior.add_body(name=f"{superior}_follower", pos=to_mj(state.o3).tolist())
     body.mass = FOLLOWER_FRACTION * mass
     body.inertia = [FOLLOWER_FRACTION * i for i in inertia]
+    body.ipos = list(moving.ipos)  # welded to the moving body: the same centre of mass
     body.explicitinertial = True
     anchor = to_mj(state.contact - state.o3).tolist()
     slide, hinge = mujoco.mjtJoint.mjJNT_SLIDE, mujoco.mjtJoint.mjJNT_HINGE

@@ -37,24 +37,15 @@ from . import facets, params
 from .configure import Options, element_rows, options_row
 from .errors import InputError
 from .geometry import rot, to_mj
+from .inertials import CERVICAL, Inertial, disc_centre, mass_note
 from .joint import Joint, parse_joint
 from .output import write_text_atomic
 
-__all__ = ["C7_INERTIA", "C7_MASS", "MASS_NOTE", "SHIPPED_SCENES", "add_home", "add_level", "build_spec",
+__all__ = ["MASS_NOTE", "SHIPPED_SCENES", "add_home", "add_level", "build_spec",
            "new_spec", "quat_y", "scene_xml", "write_assets", "write_scene"]
 
-C7_MASS = 0.22
-"""C7 segment mass [kg]. **Unverified**: an order-of-magnitude estimate for a cervical
-vertebra with its share of the neck's soft tissue, as lumped in multibody head–neck
-models; no published table giving this value could be located and checked, so no
-source is cited (assets/README.md). Used only by dynamic runs: the paper's bodies are
-massless, and the quasi-static runs and the reference do not depend on it."""
-C7_INERTIA = (2.2e-4, 2.2e-4, 2.2e-4)
-"""C7 segment principal inertia [kg·m²] (radius of gyration ≈ 32 mm); unverified, like
-:data:`C7_MASS`. Only the sagittal component (MuJoCo Y) acts in the planar scene."""
-MASS_NOTE = ("C7 mass 0.22 kg and inertia 2.2e-4 kg m^2: an unverified order-of-magnitude estimate "
-             "(vertebra with its share of neck soft tissue); no citable source was found, see "
-             "assets/README.md. Used by dynamic runs only (the paper's model is massless).")
+MASS_NOTE = mass_note(["C7"], [CERVICAL["C7"]])
+"""The sentence on C7's mass properties in the shipped scenes' headers."""
 
 _SITE_SIZE = 0.0008
 
@@ -83,8 +74,7 @@ def _defaults(spec: mujoco.MjSpec) -> None:
 
 
 def build_spec(joint: Joint | Mapping[str, Any], loads0: tuple[float, float, float], *,
-               name: str = "c7t1", c7_mass: float = C7_MASS,
-               c7_inertia: tuple[float, float, float] = C7_INERTIA) -> mujoco.MjSpec:
+               name: str = "c7t1", c7_inertial: Inertial = CERVICAL["C7"]) -> mujoco.MjSpec:
     """An MjSpec of a single joint (one level: T1 fixed, C7 moving).
 
     Parameters
@@ -95,8 +85,9 @@ def build_spec(joint: Joint | Mapping[str, Any], loads0: tuple[float, float, flo
         SI loads of the section 5.1 state (the home keyframe is in equilibrium with them).
     name : str
         Model name.
-    c7_mass, c7_inertia : float, (3,) floats
-        C7's mass properties (dynamic runs only).
+    c7_inertial : Inertial
+        C7's mass properties (dynamic runs only; default: the literature values of
+        :data:`mjjoint.inertials.CERVICAL`).
 
     Raises
     ------
@@ -105,15 +96,14 @@ def build_spec(joint: Joint | Mapping[str, Any], loads0: tuple[float, float, flo
     """
     if not isinstance(joint, Joint):
         joint = parse_joint(joint)
-    spec = new_spec(name, Options.of(joint), len(joint.elements), loads0, c7_mass, c7_inertia)
+    spec = new_spec(name, Options.of(joint), len(joint.elements), loads0)
     t1 = spec.worldbody.add_body(name="T1")
-    add_level(spec, t1, joint, loads0, superior="C7", prefix="", mass=c7_mass, inertia=c7_inertia)
+    add_level(spec, t1, joint, loads0, superior="C7", prefix="", inertial=c7_inertial)
     add_home(spec)
     return spec
 
 
-def new_spec(name: str, options: Options, n_elements: int, loads0, mass: float,
-             inertia: tuple[float, float, float]) -> mujoco.MjSpec:
+def new_spec(name: str, options: Options, n_elements: int, loads0) -> mujoco.MjSpec:
     """An empty scene: compiler and physics settings, defaults, options and loads numerics, light, camera.
 
     Parameters
@@ -126,16 +116,7 @@ def new_spec(name: str, options: Options, n_elements: int, loads0, mass: float,
         Element tendons of the whole scene (sizes ``nuserdata``).
     loads0 : sequence of float
         Numeric ``mjjoint_loads0``: (F13, F23, M3) per moving body, SI.
-    mass, inertia : float, (3,) floats
-        Mass properties every moving body will get (checked here).
-
-    Raises
-    ------
-    InputError
-        For non-positive mass properties.
     """
-    if not (mass > 0 and all(i > 0 for i in inertia)):
-        raise InputError("c7_mass/c7_inertia", "positive numbers", (mass, inertia))
     spec = mujoco.MjSpec()
     spec.modelname = name
     spec.compiler.degree = False
@@ -163,13 +144,21 @@ def add_home(spec: mujoco.MjSpec) -> None:
 
 
 def add_level(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, joint: Joint,
-              loads0: tuple[float, float, float], *, superior: str, prefix: str, mass: float,
-              inertia: tuple[float, float, float]) -> mujoco.MjsBody:
+              loads0: tuple[float, float, float], *, superior: str, prefix: str,
+              inertial: Inertial) -> mujoco.MjsBody:
     """Add one joint level above body ``inferior`` (whose frame is the level's (x2, y2)).
 
-    Returns the new superior body. Names of this level's sites, tendons, actuators,
-    equalities and numerics start with ``prefix``.
+    Returns the new superior body, with the mass properties ``inertial`` (its centre of
+    mass placed from the level's :func:`~mjjoint.inertials.disc_centre`). Names of this
+    level's sites, tendons, actuators, equalities and numerics start with ``prefix``.
+
+    Raises
+    ------
+    InputError
+        For non-positive mass properties.
     """
+    if not (inertial.mass > 0 and all(i > 0 for i in inertial.inertia)):
+        raise InputError(f"{superior} mass/inertia", "positive numbers", (inertial.mass, inertial.inertia))
     rows, state, _ = element_rows(joint, loads0)
     p = prefix
     spec.add_numeric(name=f"{p}mjjoint_alpha", data=[joint.alpha])
@@ -179,8 +168,10 @@ def add_level(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, joint: Joint,
     m0 = rot(joint.alpha + joint.gamma)
     o3 = state.o3
     c7 = inferior.add_body(name=superior, pos=to_mj(o3).tolist())
-    c7.mass = mass
-    c7.inertia = list(inertia)
+    c7.mass = inertial.mass
+    c7.inertia = list(inertial.inertia)
+    anterior, superior_offset = inertial.com
+    c7.ipos = to_mj(disc_centre(joint, o3) + np.array([-anterior, superior_offset]) - o3).tolist()
     c7.explicitinertial = True
     c7.add_joint(name=f"{superior}_x", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[1, 0, 0])
     c7.add_joint(name=f"{superior}_z", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1])
@@ -207,8 +198,7 @@ def add_level(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, joint: Joint,
         act.biasprm = [0.0] * 10
         act.ctrllimited = False
     _visuals(spec, inferior, c7, joint, state, superior, inferior.name)
-    facets.add_facet(spec, inferior, c7, joint, state, prefix=p, superior=superior, mass=mass,
-                     inertia=inertia)
+    facets.add_facet(spec, inferior, c7, joint, state, prefix=p, superior=superior)
     return c7
 
 
@@ -263,11 +253,18 @@ _PRECISE = {
 
 
 def scene_xml(spec: mujoco.MjSpec, header: str = "") -> str:
-    """MJCF of ``spec`` with full float64 precision for positions, axes, tendon data,
-    numerics and equality coefficients, and ``header`` as a leading comment."""
-    spec.compile()  # to_xml writes the inertials of a compiled spec (saveinertial)
+    """MJCF of ``spec`` with full float64 precision for positions, axes, inertials, tendon
+    data, numerics and equality coefficients, and ``header`` as a leading comment."""
+    model = spec.compile()  # to_xml writes the inertials of a compiled spec (saveinertial)
     text = spec.to_xml()
     root = ET.fromstring(text)
+    for body in root.iter("body"):
+        inertial = body.find("inertial")
+        if inertial is not None:
+            b = model.body(body.get("name"))
+            for attr, value in (("pos", b.ipos), ("quat", b.iquat), ("mass", b.mass), ("diaginertia", b.inertia)):
+                if attr in inertial.attrib:
+                    inertial.set(attr, _fmt_list(np.ravel(value)))
     lookup = {"body": spec.body, "site": spec.site, "joint": spec.joint, "spatial": spec.tendon,
               "numeric": spec.numeric}
     for elem in root.iter():
@@ -292,12 +289,12 @@ def scene_xml(spec: mujoco.MjSpec, header: str = "") -> str:
 
 
 def write_scene(joint: Mapping[str, Any], path: str, loads0: tuple[float, float, float], *,
-                name: str = "c7t1", header: str = "") -> mujoco.MjModel:
-    """Build the scene of ``joint``, write it to ``path`` and return the reloaded model.
+                name: str = "c7t1", header: str = "", c7_inertial: Inertial = CERVICAL["C7"]) -> mujoco.MjModel:
+    """Build the scene of ``joint`` (:func:`build_spec`), write it to ``path`` and return the reloaded model.
 
     The text is compiled before it is written, and written completely or not at all.
     """
-    spec = build_spec(joint, loads0, name=name)
+    spec = build_spec(joint, loads0, name=name, c7_inertial=c7_inertial)
     xml = scene_xml(spec, header)
     model = mujoco.MjModel.from_xml_string(xml)
     write_text_atomic(Path(path), xml)

@@ -7,8 +7,8 @@ Editing the numbers in the XML would leave those stale, so the scene is exported
 joint description (:func:`mjjoint.export.export_joint`), the element's constants are
 replaced (converted to SI), and the scene is rebuilt with
 :func:`mjjoint.scene.write_scene` under the scene's own section 5.1 loads
-(numeric ``mjjoint_loads0``). The rebuilt scene carries the default C7 mass properties
-(:data:`mjjoint.scene.C7_MASS`), which the joint description does not hold.
+(numeric ``mjjoint_loads0``) and C7's mass properties (:func:`mjjoint.export.export_inertial`),
+which the joint description does not hold.
 """
 
 from __future__ import annotations
@@ -23,7 +23,8 @@ from . import params
 from . import units as _units
 from .compare_command import load_model
 from .errors import InputError
-from .export import export_joint
+from .export import export_inertial, export_joint
+from .joint import parse_joint
 from .scene import write_scene
 
 __all__ = ["element_index", "write_element_constants"]
@@ -78,4 +79,5 @@ def write_element_constants(scene: str | Path, out: str | Path, element: str, co
     loads0 = tuple(float(v) for v in params.numeric(model, "mjjoint_loads0", 3))
     header = (f"mjjoint scene rebuilt from {Path(scene).name} with the constants of element "
               f"'{joint['elements'][i]['name']}' from a least-squares fit (mjjoint fit); SI units (N, m, s).")
-    return write_scene(joint, str(out), loads0, header=header)  # type: ignore[arg-type]
+    inertial = export_inertial(model, "C7", parse_joint(joint))
+    return write_scene(joint, str(out), loads0, header=header, c7_inertial=inertial)  # type: ignore[arg-type]

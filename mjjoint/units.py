@@ -53,6 +53,7 @@ __all__ = [
     "SI",
     "UNIT_SYSTEMS",
     "US",
+    "chain_dict",
     "check_units",
     "facet_coeffs",
     "factor",
@@ -282,6 +283,39 @@ def _convert_reference(ref: Any, where: str, fu: str, tu: str) -> Any:
     for key in ("I", "d0", "L0"):
         if key in out:
             out[key] = length(out[key], fu, tu)
+    return out
+
+
+def chain_dict(chain: Mapping[str, Any], to_units: str) -> dict[str, Any]:
+    """Convert a chain description (schema ``eddy-chain/1``, docs/CHAIN.md §2) to ``to_units``.
+
+    Every level is converted as a joint (:func:`joint_dict`, under the chain's velocity
+    form), and its ``frame.origin``; the vertebrae's mass properties are SI whatever the
+    units and are copied.
+
+    Raises
+    ------
+    InputError
+        As :func:`joint_dict`, the field prefixed with ``levels[k].``.
+    """
+    from_units = check_units(chain.get("units"), "units")
+    out: dict[str, Any] = copy.deepcopy(dict(chain))
+    out["units"] = check_units(to_units, "to_units")
+    physics = {"velocity": chain["velocity"]} if "velocity" in chain else {}
+    levels = []
+    for k, level in enumerate(chain.get("levels", [])):
+        try:
+            converted = joint_dict({**physics, **level}, to_units, from_units=from_units)
+        except InputError as exc:
+            raise InputError(f"levels[{k}].{exc.field}", exc.allowed, exc.got) from None
+        for key in ("velocity", "units"):
+            if key not in level:
+                converted.pop(key)
+        frame = level.get("frame")
+        if isinstance(frame, Mapping) and "origin" in frame:
+            converted["frame"] = {**frame, "origin": length(frame["origin"], from_units, to_units)}
+        levels.append(converted)
+    out["levels"] = levels
     return out
 
 

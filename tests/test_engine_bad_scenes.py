@@ -71,10 +71,10 @@ CASES = {
                          "'mjjoint_alpha' holds a non-finite number"),
     "NaN in the law constants": (_sub(r'(<spatial name="elem4"[^>]*user="[^ ]+ [^ ]+ )[^ ]+', r'\1nan'),
                                  "tendon 'elem4': user data holds a non-finite number"),
-    "zero C7 mass": (_sub(r'mass="0\.22"', 'mass="0"'), "mass and inertia of moving bodies must be larger than "
+    "zero C7 mass": (_sub(r'mass="0\.2132325"', 'mass="0"'), "mass and inertia of moving bodies must be larger than "
                      "mjMINVAL\nElement name 'C7'"),
-    "negative C7 mass": (_sub(r'mass="0\.22"', 'mass="-0.22"'), "mass and inertia of moving bodies must be larger "
-                         "than mjMINVAL\nElement name 'C7'"),
+    "negative C7 mass": (_sub(r'mass="0\.2132325"', 'mass="-0.2132325"'), "mass and inertia of moving bodies "
+                         "must be larger than mjMINVAL\nElement name 'C7'"),
     "missing facet weld": (_sub(r'<weld name="facet_weld"', '<weld name="weld"'),
                            "no equality 'facet_weld' (the facet constraint"),
     "missing hinge": (_sub(r'name="C7_rot"', 'name="C7_r"'), "no joint 'C7_rot'"),

@@ -13,6 +13,7 @@ from mjjoint.engine import Scene
 from mjjoint.errors import InputError
 from mjjoint.export import export_joint
 from mjjoint.facets import osculating_joint
+from mjjoint.inertials import Inertial
 from mjjoint.joint import parse_joint
 from mjjoint.params import SceneError
 from mjjoint.resources import scene_path
@@ -112,8 +113,8 @@ def test_bad_scenes_are_named(tmp_path, old, new, match):
 
 def test_non_positive_mass_and_bad_constants():
     j = _joint("c7t1_circle.xml")
-    with pytest.raises(InputError, match="c7_mass"):
-        build_spec(j, LOADS0, c7_mass=0.0)
+    with pytest.raises(InputError, match="C7 mass/inertia"):
+        build_spec(j, LOADS0, c7_inertial=Inertial(0.0, (1e-4, 1e-4, 1e-4), (0.0, 0.0), "test"))
     bad = copy.deepcopy(j)
     bad["elements"][1]["constants"] = [1.0, 2.0, 3.0]
     with pytest.raises(InputError, match=r"elements\[1\]\.constants"):
