@@ -48,6 +48,9 @@ class Comparison:
     quantities: dict[str, dict[str, float | bool | None]]
     engine: dict[str, np.ndarray] = field(repr=False)
     reference: dict[str, np.ndarray] = field(repr=False)
+    warnings: list[str] = field(default_factory=list)
+    """Where the solution leaves the range of the model (the reference's range checks,
+    :func:`mjjoint_reference.history.range_warnings`): one line per kind and channel."""
 
     @property
     def passed(self) -> bool:
@@ -55,8 +58,9 @@ class Comparison:
         return not self.settings.get("unstable") and all(q["pass"] is not False for q in self.quantities.values())
 
     def as_json(self) -> dict[str, Any]:
-        """``{"pass", "settings", "quantities"}`` as ``mjjoint compare --json`` prints it."""
-        return {"pass": self.passed, "settings": self.settings, "quantities": self.quantities}
+        """``{"pass", "settings", "quantities", "warnings"}`` as ``mjjoint compare --json`` prints it."""
+        return {"pass": self.passed, "settings": self.settings, "quantities": self.quantities,
+                "warnings": self.warnings}
 
 
 def deviation(engine: np.ndarray, reference: np.ndarray) -> tuple[float, float]:
@@ -161,9 +165,11 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
         if history.failure is not None:
             raise ConvergenceError(history.failure.step // refine, f"reference solver: {history.failure}")
         ref = history.columns
+        notes = list(history.warnings)
         names = _quantities(scene.joint)
     else:
         ref = _chain_reference(exported, fine)
+        notes = []
         names = [f"L{k}.{q}" for k, lv in enumerate(scene.levels, start=1) for q in _quantities(lv.joint)]
         names += [f"V{k}.{q}" for k in range(1, len(scene.levels) + 1) for q in ("x", "y", "theta")]
         extra["levels"] = list(scene.chain.level_names)
@@ -183,7 +189,7 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     settings = {"scene": str(scene_path), "mode": mode, "facet": facet, "element_model": o.element_model,
                 "velocity": o.velocity_enabled, "velocity_form": o.velocity_form, "slack": o.slack,
                 "steps": len(loads)} | extra
-    return Comparison(settings, quantities, run.columns, rc)
+    return Comparison(settings, quantities, run.columns, rc, notes)
 
 
 def _quantities(joint: Joint) -> list[str]:

@@ -83,7 +83,10 @@ def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
         print(f"loads converted from {stated} to {unit_conversion.SI} (the scene's units)", file=sys.stderr)
     with progress_bar(len(table), f"engine ({args.mode})") as done, warnings.catch_warnings():
         warnings.simplefilter("ignore", HazardWarning)  # the table states the hazard
-        return compare(str(scene), table, mode=args.mode, facet=args.facet, options=options, progress=done)
+        result = compare(str(scene), table, mode=args.mode, facet=args.facet, options=options, progress=done)
+    for line in result.warnings:
+        print(f"mjjoint: warning: {line}", file=sys.stderr)
+    return result
 
 
 def _verdict(passes: list[bool | None]) -> str:

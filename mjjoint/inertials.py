@@ -4,34 +4,39 @@ Eddy's bodies are massless (the quasi-static model and the reference do not depe
 anything here); a MuJoCo ``dynamic`` run needs each moving vertebra's mass and inertia.
 They are those of the cervical spine of the AnyBody Managed Model Repository:
 
-    Lund M.E., Tørholm S., et al. *The AnyBody Managed Model Repository (AMMR)*,
-    version 3.2.1 (2026), Zenodo, doi:10.5281/zenodo.20321946 (all versions:
-    doi:10.5281/zenodo.1250764) — the cervical model of de Zee M., Falla D., Farina D.,
-    Rasmussen J. (2007) *A detailed rigid-body cervical spine model based on inverse
-    dynamics*, J. Biomech. 40(S2):S284, whose data the AMMR documentation
-    (``Docs/body/cervical_spine_model.md``) attributes to van der Horst M.J. (2002)
-    *Human head neck response in frontal, lateral and rear end impact loading:
-    modelling and validation*, PhD thesis, Eindhoven University of Technology.
+    *The AnyBody Managed Model Repository (AMMR)*, version 3.2.1 (2026-05-21), Zenodo,
+    doi:10.5281/zenodo.20321946 (all versions: doi:10.5281/zenodo.1250764); its
+    cervical spine is the model of de Zee M., Falla D., Farina D., Rasmussen J. (2007)
+    *A detailed rigid-body cervical spine model based on inverse dynamics*, J. Biomech.
+    40(2):S284 (conference abstract), and its documentation
+    (``Docs/body/cervical_spine_model.md``) names M. van der Horst's thesis (TU
+    Eindhoven, 2002, https://pure.tue.nl/ws/files/2084228/200211336.pdf) as the data the
+    model is based on.
+
+Read from the AMMR files (checked number by number against the repository):
 
 * **Inertia**: ``Body/AAUHuman/Trunk/TrunkData1.1/CervicalNodes.any``, ``Jii`` of each
-  vertebra, principal, about its centre of mass (``JaboutCoMOnOff = On``), in AMMR's
-  axes x anterior, y superior, z lateral. C7: (0.00022, 0.00043, 0.00022) kg·m².
+  vertebra, diagonal, about its centre of mass (``JaboutCoMOnOff = On``), in AMMR's
+  axes x anterior, y superior, z lateral (right). C7: (0.00022, 0.00043, 0.00022) kg·m².
 * **Centre of mass**: ``sCoM_pos`` minus the node of the joint below the vertebra
-  (``T1C7JntNode_pos`` for C7, in the same file): C7's centre of mass lies 10 mm superior
-  and 1 mm posterior of the C7–T1 joint centre. The scenes place it at that offset from
-  the centre of the level's disc (:func:`disc_centre`), in the level frame.
+  (``T1C7JntNode_pos`` for C7; both in the trunk's one reference frame): C7's centre of
+  mass lies 10 mm superior and 1 mm posterior of the C7–T1 joint centre. The scenes
+  place it at that offset from the centre of the level's disc (:func:`disc_centre`) in
+  the level frame, whose orientation against AMMR's standing axes is not known (the
+  reconstructed disc slopes 38.6°, AMMR's T1 endplate 23.7°: matched to the endplate
+  the offset would be ≈ 1.6 mm anterior, 9.9 mm superior).
 * **Mass**: ``SegmentsCervicalSpine.any`` gives vertebra Ck the share s_k of the
   cervical mass ``CervicalSpineMass = 0.26 × 0.081 × BodyMass``
-  (``TrunkData1.1/ModelParameters.any``; 0.081 is the head-and-neck fraction of body
-  mass, 0.26 the neck's part of it), at the dataset's ``BodyMass = 75`` kg:
-  m_k = s_k × 1.5795 kg, C7: 0.135 × 1.5795 = 0.2132 kg.
+  (``TrunkData1.1/ModelParameters.any``; 0.081 × BodyMass is AMMR's head (C7–T1 to ear
+  canal), 0.26 of it the cervical part), at the dataset's ``BodyMass = 75`` kg (AMMR
+  scales masses by the subject's body mass, by 1 at 75 kg; ``Jii`` is not scaled):
+  m_k = s_k × 1.5795 kg, C7: 0.135 × 1.5795 = 0.2132 kg. The seven shares sum to 0.999.
 
-These are lumped segments, a vertebra with its share of the neck's soft tissue (muscle,
-skin), as multibody head–neck models use; the bone alone is much lighter (a dry
-cervical vertebra weighs a few grams). In MuJoCo's body axes of the scenes (X
-anterior, Y lateral = the hinge axis, Z superior) the AMMR (Jxx, Jyy, Jzz) become
-(Jxx, Jzz, Jyy); only Y (flexion–extension, 2.2e-4 kg·m² for C7) acts in the planar
-scenes.
+The seven vertebrae thus split the whole cervical mass, so each is a lumped segment, a
+vertebra with its share of the neck's soft tissue (a dry cervical vertebra alone weighs
+a few grams). In MuJoCo's body axes of the scenes (X anterior, Y lateral = the hinge
+axis, Z superior) the AMMR (Jxx, Jyy, Jzz) become (Jxx, Jzz, Jyy); only Y
+(flexion–extension, 2.2e-4 kg·m² for C7) acts in the planar scenes.
 """
 
 from __future__ import annotations
@@ -51,7 +56,7 @@ from .joint import Joint
 __all__ = ["CERVICAL", "CERVICAL_SPINE_MASS", "COM_KEY", "INERTIA_KEY", "MASS_KEY", "SOURCE", "Inertial",
            "cervical", "disc_centre", "mass_note", "vertebra_inertial"]
 
-SOURCE = ("AMMR 3.2.1 cervical spine (de Zee et al. 2007, data of van der Horst 2002), "
+SOURCE = ("AMMR 3.2.1 cervical spine (de Zee et al. 2007, based on van der Horst 2002), "
           "doi:10.5281/zenodo.20321946")
 """Short citation written into the scenes (the module docstring has the full one)."""
 

@@ -219,6 +219,7 @@ def range_warnings(history: History) -> list[str]:
     out = []
     seen = set()
     lay = model.layout
+    length, force = ("in", "lb") if model.joint.units == "lb-in-s" else ("m", "N")
     for k, st in enumerate(history.steps):
         if not st.record.converged:
             continue
@@ -228,41 +229,43 @@ def range_warnings(history: History) -> list[str]:
         for c in np.flatnonzero(off):
             if ("branch", c) not in seen:
                 seen.add(("branch", c))
-                out.append(f"t = {t:.6g}: {law.names[c]} deflection {x[c]:.6g} is off the rising branch "
-                           f"[{law.lo[c]:.6g}, {law.hi[c]:.6g}] of its law (MODEL.md §5c)")
+                out.append(f"t = {t:.6g} s: {law.names[c]} deflection {x[c]:.6g} {length} is off the rising branch "
+                           f"[{law.lo[c]:.6g}, {law.hi[c]:.6g}] {length} of its law (MODEL.md §5c)")
         for c in np.flatnonzero(untested):
             if ("tested", c) not in seen:
                 seen.add(("tested", c))
-                out.append(f"t = {t:.6g}: {law.names[c]} deflection {x[c]:.6g} is outside the tested range "
-                           f"[{model.tested_lo[c]:.6g}, {model.tested_hi[c]:.6g}] of its constants")
+                out.append(f"t = {t:.6g} s: {law.names[c]} deflection {x[c]:.6g} {length} is outside the tested "
+                           f"range [{model.tested_lo[c]:.6g}, {model.tested_hi[c]:.6g}] {length} of its constants")
         F8 = st.z[lay.F8]
         if F8 < 0.0 and "tension" not in seen:
             seen.add("tension")
-            out.append(f"t = {t:.6g}: facet force F8 = {F8:.6g} < 0: the bilateral facet carries tension "
+            out.append(f"t = {t:.6g} s: facet force F8 = {F8:.6g} {force} < 0: the bilateral facet carries tension "
                        "(the facets would separate)")
         gamma_deg = math.degrees(st.z[lay.GAMMA])
         if (model.joint.trig == "small_angle" and abs(gamma_deg) > SMALL_ANGLE_LIMIT_DEG
                 and "angle" not in seen):
             seen.add("angle")
-            out.append(f"t = {t:.6g}: rotation {gamma_deg:.4g} deg exceeds the small-angle limit "
+            out.append(f"t = {t:.6g} s: rotation {gamma_deg:.4g} deg exceeds the small-angle limit "
                        f"{SMALL_ANGLE_LIMIT_DEG} deg")
         hz = st.hazard
         if hz.damping_min_eig < 0.0 and "damping" not in seen:
             seen.add("damping")
             worst = int(np.argmin(st.law["dP_dv"]))
-            out.append(f"t = {t:.6g}: damping matrix indefinite (smallest eigenvalue {hz.damping_min_eig:.4g}); "
-                       f"{law.names[worst]} has damping coefficient {st.law['dP_dv'][worst]:.4g} at deflection "
-                       f"{x[worst]:.4g} (velocity form {model.joint.law_form}, MODEL.md §9)")
+            damping = f"{force} s/{length}"
+            out.append(f"t = {t:.6g} s: damping matrix indefinite (smallest eigenvalue {hz.damping_min_eig:.4g} "
+                       f"{damping}); {law.names[worst]} has damping coefficient {st.law['dP_dv'][worst]:.4g} "
+                       f"{damping} at deflection {x[worst]:.4g} {length} (velocity form {model.joint.law_form}, "
+                       "MODEL.md §9)")
         if hz.growth_rate > 0.0 and "growth" not in seen:
             seen.add("growth")
             dt_note = ""
             if len(history.loads) > 1:
                 j = max(k, 1)
                 dt = float(history.loads.t[j] - history.loads.t[j - 1])
-                dt_note = (f"; s·dt = {hz.growth_rate * dt:.3g} with dt = {dt:.3g}, backward-Euler factor "
+                dt_note = (f"; s·dt = {hz.growth_rate * dt:.3g} with dt = {dt:.3g} s, backward-Euler factor "
                            f"1/(1 - s·dt) = {1.0 / (1.0 - hz.growth_rate * dt):.3g} per step: the history is not a "
                            "converged solution")
-            out.append(f"t = {t:.6g}: the quasi-static rate problem has a growing mode, rate "
+            out.append(f"t = {t:.6g} s: the quasi-static rate problem has a growing mode, rate "
                        f"{hz.growth_rate:.4g} /s (time constant {1.0 / hz.growth_rate:.3g} s){dt_note}")
     return out
 

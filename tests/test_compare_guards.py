@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from mjjoint import units
+from mjjoint.cli import main
 from mjjoint.compare import _check_engine_converged, compare, deviation, subdivide
 from mjjoint.configure import Options
 from mjjoint.engine import Scene
@@ -120,3 +122,12 @@ def test_contact_mode_hazard_sees_the_closed_facet():
         rates.append(float(c.settings["hazard"].split("growth rate ")[1].split(" ")[0]))
     assert rates[0] == pytest.approx(rates[1], rel=1e-3)
     assert rates[0] == pytest.approx(1198, rel=0.02)  # the reference's rate (MODEL.md §9)
+
+
+def test_compare_reports_where_the_model_leaves_its_range(capsys):
+    """The reference's range checks reach the user of ``compare``: on stderr and in ``--json``, with units."""
+    assert main(["compare", DEFAULT, "--json"]) == 0
+    out, err = capsys.readouterr()
+    notes = json.loads(out)["warnings"]
+    assert notes and all(f"mjjoint: warning: {line}" in err for line in notes)
+    assert any("outside the tested range" in line and " m of its constants" in line for line in notes)
