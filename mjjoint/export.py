@@ -205,6 +205,14 @@ def export_joint(model: mujoco.MjModel, superior: str = "C7", prefix: str = "") 
         }
         if u[U["sign_x"]] != 0:
             e["component_signs"] = [int(u[U["sign_x"]]), int(u[U["sign_y"]])]
+        tested = f"mjjoint_{name}{params.TESTED_SUFFIX}"
+        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, tested) >= 0:
+            rng = params.numeric(model, tested, 2)
+            _finite(rng, f"custom numeric '{tested}'")
+            if not rng[0] < rng[1]:
+                raise SceneError(f"custom numeric '{tested}' must hold [lo, hi] with lo < hi, it holds "
+                                 f"{rng.tolist()}")
+            e["tested_range"] = [float(v) for v in rng]
         elements.append(e)
     return {
         "schema": "eddy-c7t1-joint/1",

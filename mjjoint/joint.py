@@ -34,7 +34,9 @@ class Element:
     """One soft-tissue element (MODEL.md §1, §5), SI units.
 
     ``initial_force`` is ``None`` for ``"static"`` (magnitude from C7 equilibrium) or
-    the preload along the line; ``signs`` the optional ``component_signs`` override.
+    the preload along the line; ``signs`` the optional ``component_signs`` override;
+    ``tested_range`` the optional deflection range [m] its constants were fitted on
+    (MODEL.md §11; the reference warns outside it, and defaults it for tension elements).
     """
 
     id: int
@@ -45,6 +47,7 @@ class Element:
     constants: tuple[float, float, float, float, float]
     initial_force: float | None
     signs: tuple[int, int] | None
+    tested_range: tuple[float, float] | None = None
 
     @property
     def kappa(self) -> int:
@@ -204,9 +207,14 @@ def parse_joint(joint: Mapping[str, Any]) -> Joint:
         c7p = _pair(e.get("c7_point"), f"{where}.c7_point")
         if frame == "inertial_initial":
             c7p = tuple(m0.T @ (np.array(c7p) - o3))
+        tested = e.get("tested_range")
+        if tested is not None:
+            tested = _pair(tested, f"{where}.tested_range")
+            if not tested[0] < tested[1]:
+                raise InputError(f"{where}.tested_range", "[lo, hi] with lo < hi", list(tested))
         elements.append(Element(eid, str(e.get("name", f"element_{eid}")), kind,
                                 _pair(e.get("t1_point"), f"{where}.t1_point"), c7p,
-                                tuple(float(c) for c in consts), init_force, signs))
+                                tuple(float(c) for c in consts), init_force, signs, tested))
     if sum(el.initial_force is None for el in elements) != 2:
         raise InputError("elements[].initial_force", "exactly two elements with 'static' (MODEL.md §8)")
     j = Joint(alpha, p12, p22, t1, c7,

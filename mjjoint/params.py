@@ -57,6 +57,9 @@ MODEL_CODE = {"component": 0, "axial": 1}
 FORM_CODE = {"off": 0, "x_xdot": 1, "dissipative": 2}
 SLACK_CODE = {None: 0, "root": 1, "ramp": 2}
 TENDON_PREFIX = "elem"
+TESTED_SUFFIX = "_tested_range"
+"""Numeric ``mjjoint_{tendon}_tested_range`` = [lo, hi] [m]: the element's ``tested_range`` (only where the
+joint gives one; MODEL.md §11)."""
 CHAIN_MARKER = "mjjoint_chain"
 """Numeric ``[version, number of levels]`` that marks a chain scene (docs/CHAIN.md)."""
 CHAIN_VERSION = 1

@@ -190,6 +190,8 @@ def add_level(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, joint: Joint,
         ten.wrap_site(f"{p}c7_{params.TENDON_PREFIX}{e.id}")
         ten.userdata = row.tolist()
         spec.add_text(name=f"mjjoint_{tag}", data=e.name)
+        if e.tested_range is not None:
+            spec.add_numeric(name=f"mjjoint_{tag}{params.TESTED_SUFFIX}", data=list(e.tested_range))
         ten.springlength = [row[params.U["L0"]], row[params.U["L0"]]]
         act = spec.add_actuator(name=f"A1_{tag}", target=tag, trntype=mujoco.mjtTrn.mjTRN_TENDON)
         act.gaintype = mujoco.mjtGain.mjGAIN_FIXED

@@ -325,7 +325,7 @@ def joint_dict(joint: Mapping[str, Any], to_units: str, *,
 
     Converted: ``t1_facet_origin``, ``c7_load_point``; the facet curves (polynomial
     coefficients, circle ``center`` and ``radius``); ``initial.x23``/``x32`` (and
-    ``y23``/``y32`` if present); per element ``t1_point``, ``c7_point``,
+    ``y23``/``y32`` if present); per element ``t1_point``, ``c7_point``, ``tested_range``,
     ``constants`` (A5 per ``velocity.form``), a numeric ``initial_force`` and the
     explicit ``reference`` entries ``I``, ``d0``, ``L0``; the ``units`` key.
     Angles, signs, flags and keywords are unit-free and copied. Keys the schema does
@@ -383,7 +383,7 @@ def joint_dict(joint: Mapping[str, Any], to_units: str, *,
         for j, elem in enumerate(joint["elements"]):
             where = f"elements[{j}]"
             e = copy.deepcopy(dict(elem))
-            for key in ("t1_point", "c7_point"):
+            for key in ("t1_point", "c7_point", "tested_range"):
                 if key in elem:
                     e[key] = length(elem[key], fu, tu)
             if "constants" in elem:

@@ -18,6 +18,7 @@ from mjjoint.joint import parse_joint
 from mjjoint.params import SceneError
 from mjjoint.resources import scene_path
 from mjjoint.scene import SHIPPED_SCENES, build_spec, scene_xml, write_assets
+from mjjoint_reference import load_joint
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "mjjoint" / "data"
@@ -119,3 +120,26 @@ def test_non_positive_mass_and_bad_constants():
     bad["elements"][1]["constants"] = [1.0, 2.0, 3.0]
     with pytest.raises(InputError, match=r"elements\[1\]\.constants"):
         build_spec(bad, LOADS0)
+
+
+def test_tested_range_travels_through_the_scene(tmp_path):
+    """A joint's ``tested_range`` (lb-in-s here) is in the scene, comes back in SI from export, and is the
+    limit the reference's range warnings use (so a scene's runs warn as the joint file's would)."""
+    j = _joint("c7t1.xml")
+    pll = next(i for i, e in enumerate(j["elements"]) if e["name"] == "posterior_longitudinal_ligament")
+    j["elements"][pll]["tested_range"] = [-0.01, 0.03]
+    path = tmp_path / "tested.xml"
+    path.write_text(scene_xml(build_spec(j, LOADS0)))
+    exported = export_joint(mujoco.MjModel.from_xml_path(str(path)))
+    assert exported["elements"][pll]["tested_range"] == pytest.approx([-0.01 * 0.0254, 0.03 * 0.0254], rel=1e-15)
+    assert all("tested_range" not in e for k, e in enumerate(exported["elements"]) if k != pll)
+    assert parse_joint(exported).elements[pll].tested_range == pytest.approx((-0.000254, 0.000762), rel=1e-15)
+    reference = load_joint(exported)
+    assert reference.elements[pll].tested_range == pytest.approx((-0.000254, 0.000762), rel=1e-15)
+
+
+def test_bad_tested_range_is_named():
+    j = _joint("c7t1.xml")
+    j["elements"][2]["tested_range"] = [0.03, 0.01]
+    with pytest.raises(InputError, match=r"elements\[2\]\.tested_range"):
+        build_spec(j, LOADS0)
