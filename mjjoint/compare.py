@@ -168,8 +168,7 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
         notes = list(history.warnings)
         names = _quantities(scene.joint)
     else:
-        ref = _chain_reference(exported, fine)
-        notes = []
+        ref, notes = _chain_reference(exported, fine)
         names = [f"L{k}.{q}" for k, lv in enumerate(scene.levels, start=1) for q in _quantities(lv.joint)]
         names += [f"V{k}.{q}" for k in range(1, len(scene.levels) + 1) for q in ("x", "y", "theta")]
         extra["levels"] = list(scene.chain.level_names)
@@ -205,8 +204,9 @@ def _check_engine_converged(columns: dict[str, np.ndarray]) -> None:
                                   f"(scaled residual {columns['residual_inf'][k]:.3e})")
 
 
-def _chain_reference(exported: dict[str, Any], loads: np.ndarray) -> dict[str, np.ndarray]:
-    """The reference's chain history (docs/CHAIN.md §5 columns) of ``exported`` under ``loads``."""
+def _chain_reference(exported: dict[str, Any], loads: np.ndarray) -> tuple[dict[str, np.ndarray], list[str]]:
+    """The reference's chain history of ``exported`` under ``loads``: its columns (docs/CHAIN.md §5) and
+    its range warnings."""
     from mjjoint_reference.chain_description import parse_chain
     from mjjoint_reference.chain_history import solve_chain_history
     from mjjoint_reference.chain_loads import ChainLoads
@@ -215,4 +215,4 @@ def _chain_reference(exported: dict[str, Any], loads: np.ndarray) -> dict[str, n
     history = solve_chain_history(chain, ChainLoads(loads[:, 0], loads[:, 1:].reshape(len(loads), -1, 3)))
     if history.failure is not None:
         raise history.failure
-    return history.columns
+    return history.columns, history.warnings

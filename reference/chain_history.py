@@ -22,7 +22,7 @@ from .chain_description import Chain
 from .chain_loads import ChainLoads
 from .chain_model import OX, OY, THETA, ChainModel
 from .errors import ConvergenceError
-from .history import _predict, channel_flags, velocity_input
+from .history import _predict, channel_flags, level_range_warnings, velocity_input
 from .io import write_csv_atomic
 from .step import SolveRecord
 
@@ -53,6 +53,20 @@ class ChainHistory:
     @property
     def columns(self) -> dict[str, np.ndarray]:
         return chain_columns(self)
+
+    @property
+    def warnings(self) -> list[str]:
+        """Where a level leaves its joint's range (:func:`~.history.level_range_warnings`), per level."""
+        done = [s for s in self.steps if s.record.converged]
+        t = np.asarray(self.loads.t[:len(done)], dtype=float)
+        out: list[str] = []
+        for k, name in enumerate(self.model.chain.level_names):
+            ch = self.model.level_channels(k)
+            x = np.array([s.parts["law"]["x"][ch] for s in done]).reshape(len(done), -1)
+            f8 = np.array([s.parts["level"]["F8"][k] for s in done])
+            gamma = np.array([s.parts["level"]["gamma"][k] for s in done])
+            out += level_range_warnings(self.model.models[k], t, x, f8, gamma, prefix=f"{name}: ")
+        return out
 
     def write_csv(self, path) -> None:
         """Write the result CSV completely or not at all."""

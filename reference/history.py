@@ -212,49 +212,70 @@ def channel_flags(model: SolverModel, x) -> tuple[np.ndarray, np.ndarray]:
     return off_branch, untested
 
 
-def range_warnings(history: History) -> list[str]:
-    """First departure of each kind from the range of the model (one line each)."""
-    model = history.model
+def level_range_warnings(model: SolverModel, t: np.ndarray, x: np.ndarray, f8: np.ndarray, gamma: np.ndarray,
+                         prefix: str = "") -> list[str]:
+    """First departure of each kind from one joint's range (one line each, the time and the limit in it).
+
+    Parameters
+    ----------
+    model : SolverModel
+        The joint (a chain's level model for a chain).
+    t, x, f8, gamma : arrays
+        Per converged step: time, law deflections (steps × channels), facet force, rotation [rad].
+    prefix : str
+        Put before every line (a chain's level name).
+    """
     law = model.law
-    out = []
-    seen = set()
-    lay = model.layout
     length, force = ("in", "lb") if model.joint.units == "lb-in-s" else ("m", "N")
-    for k, st in enumerate(history.steps):
-        if not st.record.converged:
-            continue
-        x = np.asarray(st.law["x"])
-        off, untested = channel_flags(model, x)
-        t = float(history.loads.t[k])
+    out: list[str] = []
+    seen: set = set()
+    for k in range(len(t)):
+        off, untested = channel_flags(model, x[k])
+        at = f"{prefix}t = {t[k]:.6g} s"
         for c in np.flatnonzero(off):
             if ("branch", c) not in seen:
                 seen.add(("branch", c))
-                out.append(f"t = {t:.6g} s: {law.names[c]} deflection {x[c]:.6g} {length} is off the rising branch "
+                out.append(f"{at}: {law.names[c]} deflection {x[k, c]:.6g} {length} is off the rising branch "
                            f"[{law.lo[c]:.6g}, {law.hi[c]:.6g}] {length} of its law (MODEL.md §5c)")
         for c in np.flatnonzero(untested):
             if ("tested", c) not in seen:
                 seen.add(("tested", c))
-                out.append(f"t = {t:.6g} s: {law.names[c]} deflection {x[c]:.6g} {length} is outside the tested "
+                out.append(f"{at}: {law.names[c]} deflection {x[k, c]:.6g} {length} is outside the tested "
                            f"range [{model.tested_lo[c]:.6g}, {model.tested_hi[c]:.6g}] {length} of its constants")
-        F8 = st.z[lay.F8]
-        if F8 < 0.0 and "tension" not in seen:
+        if f8[k] < 0.0 and "tension" not in seen:
             seen.add("tension")
-            out.append(f"t = {t:.6g} s: facet force F8 = {F8:.6g} {force} < 0: the bilateral facet carries tension "
+            out.append(f"{at}: facet force F8 = {f8[k]:.6g} {force} < 0: the bilateral facet carries tension "
                        "(the facets would separate)")
-        gamma_deg = math.degrees(st.z[lay.GAMMA])
-        if (model.joint.trig == "small_angle" and abs(gamma_deg) > SMALL_ANGLE_LIMIT_DEG
-                and "angle" not in seen):
+        gamma_deg = math.degrees(gamma[k])
+        if model.joint.trig == "small_angle" and abs(gamma_deg) > SMALL_ANGLE_LIMIT_DEG and "angle" not in seen:
             seen.add("angle")
-            out.append(f"t = {t:.6g} s: rotation {gamma_deg:.4g} deg exceeds the small-angle limit "
-                       f"{SMALL_ANGLE_LIMIT_DEG} deg")
+            out.append(f"{at}: rotation {gamma_deg:.4g} deg exceeds the small-angle limit {SMALL_ANGLE_LIMIT_DEG} deg")
+    return out
+
+
+def range_warnings(history: History) -> list[str]:
+    """First departure of each kind from the range of the model (:func:`level_range_warnings`) and from
+    the velocity term's stability (MODEL.md §9); one line each."""
+    model = history.model
+    law = model.law
+    lay = model.layout
+    done = [st for st in history.steps if st.record.converged]
+    t = np.asarray(history.loads.t[:len(done)], dtype=float)
+    x = np.array([np.asarray(st.law["x"]) for st in done]).reshape(len(done), -1)
+    out = level_range_warnings(model, t, x, np.array([st.z[lay.F8] for st in done]),
+                               np.array([st.z[lay.GAMMA] for st in done]))
+    length, force = ("in", "lb") if model.joint.units == "lb-in-s" else ("m", "N")
+    seen: set = set()
+    for k, st in enumerate(done):
+        at = f"t = {t[k]:.6g} s"
         hz = st.hazard
         if hz.damping_min_eig < 0.0 and "damping" not in seen:
             seen.add("damping")
             worst = int(np.argmin(st.law["dP_dv"]))
             damping = f"{force} s/{length}"
-            out.append(f"t = {t:.6g} s: damping matrix indefinite (smallest eigenvalue {hz.damping_min_eig:.4g} "
+            out.append(f"{at}: damping matrix indefinite (smallest eigenvalue {hz.damping_min_eig:.4g} "
                        f"{damping}); {law.names[worst]} has damping coefficient {st.law['dP_dv'][worst]:.4g} "
-                       f"{damping} at deflection {x[worst]:.4g} {length} (velocity form {model.joint.law_form}, "
+                       f"{damping} at deflection {x[k, worst]:.4g} {length} (velocity form {model.joint.law_form}, "
                        "MODEL.md §9)")
         if hz.growth_rate > 0.0 and "growth" not in seen:
             seen.add("growth")
@@ -265,7 +286,7 @@ def range_warnings(history: History) -> list[str]:
                 dt_note = (f"; s·dt = {hz.growth_rate * dt:.3g} with dt = {dt:.3g} s, backward-Euler factor "
                            f"1/(1 - s·dt) = {1.0 / (1.0 - hz.growth_rate * dt):.3g} per step: the history is not a "
                            "converged solution")
-            out.append(f"t = {t:.6g} s: the quasi-static rate problem has a growing mode, rate "
+            out.append(f"{at}: the quasi-static rate problem has a growing mode, rate "
                        f"{hz.growth_rate:.4g} /s (time constant {1.0 / hz.growth_rate:.3g} s){dt_note}")
     return out
 

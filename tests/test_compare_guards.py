@@ -131,3 +131,13 @@ def test_compare_reports_where_the_model_leaves_its_range(capsys):
     notes = json.loads(out)["warnings"]
     assert notes and all(f"mjjoint: warning: {line}" in err for line in notes)
     assert any("outside the tested range" in line and " m of its constants" in line for line in notes)
+
+
+def test_chain_compare_reports_the_range_per_level(capsys):
+    scene = ROOT / "assets" / "c2t1.xml"
+    main(["compare", str(scene), "--json"])
+    result = json.loads(capsys.readouterr().out)
+    levels = result["settings"]["levels"]
+    notes = result["warnings"]
+    assert notes and all(line.split(": ")[0] in levels for line in notes)
+    assert any(line.startswith("C7-T1: t = 0 s: posterior_longitudinal_ligament") for line in notes)
