@@ -5,7 +5,7 @@
   <size nuserdata="123" nkey="1" nuser_tendon="19" />
   <statistic extent="0.08" center="0 0 0" />
   <default>
-    <geom contype="0" conaffinity="0" />
+    <geom contype="0" conaffinity="0" density="0" />
     <site size="0.0008 0 0" />
     <default class="bone">
       <geom group="2" rgba="0.89 0.85 0.79 1" />
@@ -22,7 +22,7 @@
     <camera name="side" quat="0.707107 0.707107 0 0" pos="0 -0.15 0" />
     <light name="key" pos="0 -0.3 0.3" dir="0 0.707107 -0.707107" type="directional" />
     <body name="T1">
-      <inertial pos="0.010964802294143693 0 -0.018010550249496052" quat="0.6609960122378251 -0.2511658253140615 -0.2511658253140615 0.6609960122378251" mass="0.0016714519522027704" diaginertia="2.9296785810817423e-07 2.9072473801557353e-07 1.1836889775394484e-08" />
+      <inertial pos="0 0 0" mass="0" diaginertia="0 0 0" />
       <geom name="T1_body" class="bone" size="0.004 0.0078306" pos="0.016188 0 -0.0241928" quat="0.433628 0 0.901092 0" type="capsule" />
       <geom name="T1_arch" class="bone" size="0.0025 0.00900912" pos="0.00567289 0 -0.011443" quat="0.252098 0 0.967702 0" type="capsule" />
       <geom name="T1_process7" class="bone" size="0.0018 0.00847279" pos="-0.00576058 0 0.00113874" quat="0.470738 0 0.882273 0" type="capsule" />
@@ -49,7 +49,7 @@
         <site name="L1_c7_elem7" pos="-0.0026338086540171543 0 0.016419385286195548" />
         <site name="L1_c7_facet_centre" pos="0.016083355322421555 0 -0.03994691929447668" />
         <body name="L2_frame" pos="0.00223911420688988 0 0.016312094778418686">
-          <inertial pos="0.010455496600431512 0 -0.017412772502777216" quat="0.6613444852896853 -0.2502468217119289 -0.2502468217119289 0.6613444852896853" mass="0.0016194430659548283" diaginertia="2.628705314919181e-07 2.608078945918528e-07 1.1350853743751523e-08" />
+          <inertial pos="0.00223911420688988 0 0.016312094778418686" mass="0" diaginertia="0 0 0" />
           <geom name="L2_frame_body" class="bone" size="0.004 0.00751738" pos="0.0154406 0 -0.0233501" quat="0.433628 0 0.901092 0" type="capsule" />
           <geom name="L2_frame_arch" class="bone" size="0.0025 0.00866395" pos="0.0053711 0 -0.0110791" quat="0.250029 0 0.968238 0" type="capsule" />
           <geom name="L2_frame_process7" class="bone" size="0.0018 0.00813065" pos="-0.00555512 0 0.00106193" quat="0.468574 0 0.883424 0" type="capsule" />
@@ -76,7 +76,7 @@
             <site name="L2_c7_elem7" pos="-0.002528456307856468 0 0.015762609874747726" />
             <site name="L2_c7_facet_centre" pos="0.015440021109524688 0 -0.03834904252269759" />
             <body name="L3_frame" pos="0.0020518145852519527 0 0.015676545806266942">
-              <inertial pos="0.010073230611359443 0 -0.01696426007697635" quat="0.6616232990755075 -0.24950873756332123 -0.24950873756332123 0.6616232990755075" mass="0.001580443584016412" diaginertia="2.417241982584479e-07 2.3978964504755967e-07 1.0993623643267042e-08" />
+              <inertial pos="0.0020518145852519527 0 0.015676545806266942" mass="0" diaginertia="0 0 0" />
               <geom name="L3_frame_body" class="bone" size="0.004 0.00728246" pos="0.0148801 0 -0.0227181" quat="0.433628 0 0.901092 0" type="capsule" />
               <geom name="L3_frame_arch" class="bone" size="0.0025 0.00840518" pos="0.00514476 0 -0.0108061" quat="0.248365 0 0.968667 0" type="capsule" />
               <geom name="L3_frame_process7" class="bone" size="0.0018 0.00787418" pos="-0.00540102 0 0.00100432" quat="0.466825 0 0.88435 0" type="capsule" />
@@ -103,7 +103,7 @@
                 <site name="L3_c7_elem7" pos="-0.0024494420482359543 0 0.015270028316161862" />
                 <site name="L3_c7_facet_centre" pos="0.014957520449852046 0 -0.03715063494386331" />
                 <body name="L4_frame" pos="0.0018822520555228154 0 0.015204924201851058">
-                  <inertial pos="0.009818239911466816 0 -0.016665159813241664" quat="0.6618182186991428 -0.2489912556655236 -0.2489912556655236 0.6618182186991428" mass="0.0015544476797647784" diaginertia="2.282868307333402e-07 2.2643428877777904e-07 1.075885761918167e-08" />
+                  <inertial pos="0.0018822520555228154 0 0.015204924201851058" mass="0" diaginertia="0 0 0" />
                   <geom name="L4_frame_body" class="bone" size="0.004 0.00712585" pos="0.0145064 0 -0.0222968" quat="0.433628 0 0.901092 0" type="capsule" />
                   <geom name="L4_frame_arch" class="bone" size="0.0025 0.00823272" pos="0.00499387 0 -0.0106241" quat="0.247197 0 0.968965 0" type="capsule" />
                   <geom name="L4_frame_process7" class="bone" size="0.0018 0.00770328" pos="-0.00529828 0 0.00096592" quat="0.465594 0 0.884999 0" type="capsule" />
@@ -130,7 +130,7 @@
                     <site name="L4_c7_elem7" pos="-0.0023967658751556102 0 0.014941640610437951" />
                     <site name="L4_c7_facet_centre" pos="0.014635853343403615 0 -0.036351696557973774" />
                     <body name="L5_frame" pos="0.0017304266177024636 0 0.014897229965171023">
-                      <inertial pos="0.009690698345969964 0 -0.016515580631937515" quat="0.6619185520663584 -0.24872440658362496 -0.24872440658362496 0.6619185520663584" mass="0.0015414509258860748" diaginertia="2.2176236836628453e-07 2.199498363036981e-07 1.0642473377291482e-08" />
+                      <inertial pos="0.0017304266177024636 0 0.014897229965171023" mass="0" diaginertia="0 0 0" />
                       <geom name="L5_frame_body" class="bone" size="0.004 0.00704754" pos="0.0143196 0 -0.0220861" quat="0.433628 0 0.901092 0" type="capsule" />
                       <geom name="L5_frame_arch" class="bone" size="0.0025 0.00814651" pos="0.00491842 0 -0.0105332" quat="0.246594 0 0.969119 0" type="capsule" />
                       <geom name="L5_frame_process7" class="bone" size="0.0018 0.00761785" pos="-0.00524692 0 0.000946718" quat="0.464957 0 0.885333 0" type="capsule" />
@@ -157,7 +157,7 @@
                         <site name="L5_c7_elem7" pos="-0.0023704277886154395 0 0.014777446757575996" />
                         <site name="L5_c7_facet_centre" pos="0.014475019790179396 0 -0.03595222736502901" />
                         <body name="L6_frame" pos="0.001596338271790901 0 0.014753463096226842">
-                          <inertial pos="0.009690698345969964 0 -0.016515580631937515" quat="0.6619185520663584 -0.24872440658362496 -0.24872440658362496 0.6619185520663584" mass="0.0015414509258860748" diaginertia="2.2176236836628453e-07 2.199498363036981e-07 1.0642473377291482e-08" />
+                          <inertial pos="0.001596338271790901 0 0.014753463096226842" mass="0" diaginertia="0 0 0" />
                           <geom name="L6_frame_body" class="bone" size="0.004 0.00704754" pos="0.0143196 0 -0.0220861" quat="0.433628 0 0.901092 0" type="capsule" />
                           <geom name="L6_frame_arch" class="bone" size="0.0025 0.00814651" pos="0.00491842 0 -0.0105332" quat="0.246594 0 0.969119 0" type="capsule" />
                           <geom name="L6_frame_process7" class="bone" size="0.0018 0.00761785" pos="-0.00524692 0 0.000946718" quat="0.464957 0 0.885333 0" type="capsule" />
@@ -185,68 +185,68 @@
                             <site name="L6_c7_facet_centre" pos="0.014475019790179396 0 -0.03595222736502901" />
                           </body>
                           <body name="C2_follower" pos="-0.001596338271790901 0 -0.0031414827954561733">
-                            <inertial pos="0.014650596706664212 0 0.004037879625206592" mass="0.012083175000000002" diaginertia="1.25e-05 1.25e-05 2.4e-05" />
-                            <joint name="L6_facet_x23" type="slide" armature="0.0120832" axis="-0.9271838545667874 0 -0.374606593415912" />
-                            <joint name="L6_facet_y23" type="slide" armature="0.0120832" axis="-0.374606593415912 0 0.9271838545667874" />
-                            <joint name="L6_facet_t1" armature="1.25e-05" pos="0.0038689361370469874 0 0.0013270379042055244" axis="0 1 0" />
-                            <joint name="L6_facet_c7" armature="1.25e-05" pos="0.0038689361370469874 0 0.0013270379042055244" axis="0 1 0" />
-                            <joint name="L6_facet_x32" type="slide" armature="0.0120832" axis="0.9271838545667874 -0 0.374606593415912" />
-                            <joint name="L6_facet_y32" type="slide" armature="0.0120832" axis="0.374606593415912 -0 -0.9271838545667874" />
+                            <inertial pos="0.014650596706664212 0 0.004037879625206592" mass="0.0012083175" diaginertia="1.25e-06 1.25e-06 2.4000000000000003e-06" />
+                            <joint name="L6_facet_x23" type="slide" armature="0.000241664" axis="-0.9271838545667874 0 -0.374606593415912" />
+                            <joint name="L6_facet_y23" type="slide" armature="0.000241664" axis="-0.374606593415912 0 0.9271838545667874" />
+                            <joint name="L6_facet_t1" armature="2.5e-07" pos="0.0038689361370469874 0 0.0013270379042055244" axis="0 1 0" />
+                            <joint name="L6_facet_c7" armature="2.5e-07" pos="0.0038689361370469874 0 0.0013270379042055244" axis="0 1 0" />
+                            <joint name="L6_facet_x32" type="slide" armature="0.000241664" axis="0.9271838545667874 -0 0.374606593415912" />
+                            <joint name="L6_facet_y32" type="slide" armature="0.000241664" axis="0.374606593415912 -0 -0.9271838545667874" />
                           </body>
                         </body>
                       </body>
                       <body name="C3_follower" pos="-0.001596338271790901 0 -0.0031414827954561733">
-                        <inertial pos="0.015650596706664213 0 3.7879625206593305e-05" mass="0.011609325" diaginertia="1.2e-05 1.2e-05 2.3000000000000003e-05" />
-                        <joint name="L5_facet_x23" type="slide" armature="0.0116093" axis="-0.9271838545667874 0 -0.374606593415912" />
-                        <joint name="L5_facet_y23" type="slide" armature="0.0116093" axis="-0.374606593415912 0 0.9271838545667874" />
-                        <joint name="L5_facet_t1" armature="1.2e-05" pos="0.0038689361370469874 0 0.0013270379042055244" axis="0 1 0" />
-                        <joint name="L5_facet_c7" armature="1.2e-05" pos="0.0038689361370469874 0 0.0013270379042055244" axis="0 1 0" />
-                        <joint name="L5_facet_x32" type="slide" armature="0.0116093" axis="0.9271838545667874 -0 0.374606593415912" />
-                        <joint name="L5_facet_y32" type="slide" armature="0.0116093" axis="0.374606593415912 -0 -0.9271838545667874" />
+                        <inertial pos="0.015650596706664213 0 3.7879625206593305e-05" mass="0.0011609324999999999" diaginertia="1.2000000000000002e-06 1.2000000000000002e-06 2.3e-06" />
+                        <joint name="L5_facet_x23" type="slide" armature="0.000232186" axis="-0.9271838545667874 0 -0.374606593415912" />
+                        <joint name="L5_facet_y23" type="slide" armature="0.000232186" axis="-0.374606593415912 0 0.9271838545667874" />
+                        <joint name="L5_facet_t1" armature="2.4e-07" pos="0.0038689361370469874 0 0.0013270379042055244" axis="0 1 0" />
+                        <joint name="L5_facet_c7" armature="2.4e-07" pos="0.0038689361370469874 0 0.0013270379042055244" axis="0 1 0" />
+                        <joint name="L5_facet_x32" type="slide" armature="0.000232186" axis="0.9271838545667874 -0 0.374606593415912" />
+                        <joint name="L5_facet_y32" type="slide" armature="0.000232186" axis="0.374606593415912 -0 -0.9271838545667874" />
                       </body>
                     </body>
                   </body>
                   <body name="C4_follower" pos="-0.0016140753636996884 0 -0.003176388159850131">
-                    <inertial pos="0.015868936670071592 0 0.0008827449543755582" mass="0.011135475" diaginertia="1.1500000000000002e-05 1.1500000000000002e-05 2.2000000000000003e-05" />
-                    <joint name="L4_facet_x23" type="slide" armature="0.0111355" axis="-0.9271838545667874 0 -0.374606593415912" />
-                    <joint name="L4_facet_y23" type="slide" armature="0.0111355" axis="-0.374606593415912 0 0.9271838545667874" />
-                    <joint name="L4_facet_t1" armature="1.15e-05" pos="0.003911924316347509 0 0.0013417827698078075" axis="0 1 0" />
-                    <joint name="L4_facet_c7" armature="1.15e-05" pos="0.003911924316347509 0 0.0013417827698078075" axis="0 1 0" />
-                    <joint name="L4_facet_x32" type="slide" armature="0.0111355" axis="0.9271838545667874 -0 0.374606593415912" />
-                    <joint name="L4_facet_y32" type="slide" armature="0.0111355" axis="0.374606593415912 -0 -0.9271838545667874" />
+                    <inertial pos="0.015868936670071592 0 0.0008827449543755582" mass="0.0011135475" diaginertia="1.15e-06 1.15e-06 2.2e-06" />
+                    <joint name="L4_facet_x23" type="slide" armature="0.00022271" axis="-0.9271838545667874 0 -0.374606593415912" />
+                    <joint name="L4_facet_y23" type="slide" armature="0.00022271" axis="-0.374606593415912 0 0.9271838545667874" />
+                    <joint name="L4_facet_t1" armature="2.3e-07" pos="0.003911924316347509 0 0.0013417827698078075" axis="0 1 0" />
+                    <joint name="L4_facet_c7" armature="2.3e-07" pos="0.003911924316347509 0 0.0013417827698078075" axis="0 1 0" />
+                    <joint name="L4_facet_x32" type="slide" armature="0.00022271" axis="0.9271838545667874 -0 0.374606593415912" />
+                    <joint name="L4_facet_y32" type="slide" armature="0.00022271" axis="0.374606593415912 -0 -0.9271838545667874" />
                   </body>
                 </body>
               </body>
               <body name="C5_follower" pos="-0.0016495495475172643 0 -0.0032461988886380464">
-                <inertial pos="0.016305616596886355 0 -0.0014275243872865209" mass="0.011135475" diaginertia="1.1500000000000002e-05 1.1500000000000002e-05 2.25e-05" />
-                <joint name="L3_facet_x23" type="slide" armature="0.0111355" axis="-0.9271838545667874 0 -0.374606593415912" />
-                <joint name="L3_facet_y23" type="slide" armature="0.0111355" axis="-0.374606593415912 0 0.9271838545667874" />
-                <joint name="L3_facet_t1" armature="1.15e-05" pos="0.003997900674948553 0 0.0013712725010123752" axis="0 1 0" />
-                <joint name="L3_facet_c7" armature="1.15e-05" pos="0.003997900674948553 0 0.0013712725010123752" axis="0 1 0" />
-                <joint name="L3_facet_x32" type="slide" armature="0.0111355" axis="0.9271838545667874 -0 0.374606593415912" />
-                <joint name="L3_facet_y32" type="slide" armature="0.0111355" axis="0.374606593415912 -0 -0.9271838545667874" />
+                <inertial pos="0.016305616596886355 0 -0.0014275243872865209" mass="0.0011135475" diaginertia="1.15e-06 1.15e-06 2.25e-06" />
+                <joint name="L3_facet_x23" type="slide" armature="0.00022271" axis="-0.9271838545667874 0 -0.374606593415912" />
+                <joint name="L3_facet_y23" type="slide" armature="0.00022271" axis="-0.374606593415912 0 0.9271838545667874" />
+                <joint name="L3_facet_t1" armature="2.3e-07" pos="0.003997900674948553 0 0.0013712725010123752" axis="0 1 0" />
+                <joint name="L3_facet_c7" armature="2.3e-07" pos="0.003997900674948553 0 0.0013712725010123752" axis="0 1 0" />
+                <joint name="L3_facet_x32" type="slide" armature="0.00022271" axis="0.9271838545667874 -0 0.374606593415912" />
+                <joint name="L3_facet_y32" type="slide" armature="0.00022271" axis="0.374606593415912 -0 -0.9271838545667874" />
               </body>
             </body>
           </body>
           <body name="C6_follower" pos="-0.0017027608232436276 0 -0.003350914981819918">
-            <inertial pos="0.019960636487108493 0 -0.0038929283997796325" mass="0.011609325" diaginertia="1.2e-05 1.2e-05 2.3500000000000002e-05" />
-            <joint name="L2_facet_x23" type="slide" armature="0.0116093" axis="-0.9271838545667874 0 -0.374606593415912" />
-            <joint name="L2_facet_y23" type="slide" armature="0.0116093" axis="-0.374606593415912 0 0.9271838545667874" />
-            <joint name="L2_facet_t1" armature="1.2e-05" pos="0.004126865212850119 0 0.0014155070978192257" axis="0 1 0" />
-            <joint name="L2_facet_c7" armature="1.2e-05" pos="0.004126865212850119 0 0.0014155070978192257" axis="0 1 0" />
-            <joint name="L2_facet_x32" type="slide" armature="0.0116093" axis="0.9271838545667874 -0 0.374606593415912" />
-            <joint name="L2_facet_y32" type="slide" armature="0.0116093" axis="0.374606593415912 -0 -0.9271838545667874" />
+            <inertial pos="0.019960636487108493 0 -0.0038929283997796325" mass="0.0011609324999999999" diaginertia="1.2000000000000002e-06 1.2000000000000002e-06 2.35e-06" />
+            <joint name="L2_facet_x23" type="slide" armature="0.000232186" axis="-0.9271838545667874 0 -0.374606593415912" />
+            <joint name="L2_facet_y23" type="slide" armature="0.000232186" axis="-0.374606593415912 0 0.9271838545667874" />
+            <joint name="L2_facet_t1" armature="2.4e-07" pos="0.004126865212850119 0 0.0014155070978192257" axis="0 1 0" />
+            <joint name="L2_facet_c7" armature="2.4e-07" pos="0.004126865212850119 0 0.0014155070978192257" axis="0 1 0" />
+            <joint name="L2_facet_x32" type="slide" armature="0.000232186" axis="0.9271838545667874 -0 0.374606593415912" />
+            <joint name="L2_facet_y32" type="slide" armature="0.000232186" axis="0.374606593415912 -0 -0.9271838545667874" />
           </body>
         </body>
       </body>
       <body name="C7_follower" pos="-0.0017737091908787785 0 -0.003490536439395748">
-        <inertial pos="0.020833996340738015 0 -0.005513467083103784" mass="0.010661625000000001" diaginertia="1.1000000000000001e-05 1.1000000000000001e-05 2.15e-05" />
-        <joint name="L1_facet_x23" type="slide" armature="0.0106616" axis="-0.9271838545667874 0 -0.374606593415912" />
-        <joint name="L1_facet_y23" type="slide" armature="0.0106616" axis="-0.374606593415912 0 0.9271838545667874" />
-        <joint name="L1_facet_t1" armature="1.1e-05" pos="0.004298817930052207 0 0.00147448656022836" axis="0 1 0" />
-        <joint name="L1_facet_c7" armature="1.1e-05" pos="0.004298817930052207 0 0.00147448656022836" axis="0 1 0" />
-        <joint name="L1_facet_x32" type="slide" armature="0.0106616" axis="0.9271838545667874 -0 0.374606593415912" />
-        <joint name="L1_facet_y32" type="slide" armature="0.0106616" axis="0.374606593415912 -0 -0.9271838545667874" />
+        <inertial pos="0.020833996340738015 0 -0.005513467083103784" mass="0.0010661625" diaginertia="1.1e-06 1.1e-06 2.15e-06" />
+        <joint name="L1_facet_x23" type="slide" armature="0.000213233" axis="-0.9271838545667874 0 -0.374606593415912" />
+        <joint name="L1_facet_y23" type="slide" armature="0.000213233" axis="-0.374606593415912 0 0.9271838545667874" />
+        <joint name="L1_facet_t1" armature="2.2e-07" pos="0.004298817930052207 0 0.00147448656022836" axis="0 1 0" />
+        <joint name="L1_facet_c7" armature="2.2e-07" pos="0.004298817930052207 0 0.00147448656022836" axis="0 1 0" />
+        <joint name="L1_facet_x32" type="slide" armature="0.000213233" axis="0.9271838545667874 -0 0.374606593415912" />
+        <joint name="L1_facet_y32" type="slide" armature="0.000213233" axis="0.374606593415912 -0 -0.9271838545667874" />
       </body>
     </body>
   </worldbody>

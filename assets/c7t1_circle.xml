@@ -5,7 +5,7 @@
   <size nuserdata="23" nkey="1" nuser_tendon="19" />
   <statistic extent="0.08" center="0 0 0" />
   <default>
-    <geom contype="0" conaffinity="0" />
+    <geom contype="0" conaffinity="0" density="0" />
     <site size="0.0008 0 0" />
     <default class="bone">
       <geom group="2" rgba="0.89 0.85 0.79 1" />
@@ -22,7 +22,7 @@
     <camera name="side" quat="0.707107 0.707107 0 0" pos="0 -0.15 0" />
     <light name="key" pos="0 -0.3 0.3" dir="0 0.707107 -0.707107" type="directional" />
     <body name="T1">
-      <inertial pos="0.010964802294143693 0 -0.018010550249496052" quat="0.6609960122378251 -0.2511658253140615 -0.2511658253140615 0.6609960122378251" mass="0.0016714519522027704" diaginertia="2.9296785810817423e-07 2.9072473801557353e-07 1.1836889775394484e-08" />
+      <inertial pos="0 0 0" mass="0" diaginertia="0 0 0" />
       <geom name="T1_body" class="bone" size="0.004 0.0078306" pos="0.016188 0 -0.0241928" quat="0.433628 0 0.901092 0" type="capsule" />
       <geom name="T1_arch" class="bone" size="0.0025 0.00900912" pos="0.00567289 0 -0.011443" quat="0.252098 0 0.967702 0" type="capsule" />
       <geom name="T1_process7" class="bone" size="0.0018 0.00847279" pos="-0.00576058 0 0.00113874" quat="0.470738 0 0.882273 0" type="capsule" />

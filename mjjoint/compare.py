@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from .configure import Options
-from .dynamic import run_dynamic
+from .dynamic import DEFAULT_TIMESTEP, run_dynamic
 from .engine import Scene
 from .errors import ConvergenceError
 from .geometry import Circle
@@ -102,7 +102,7 @@ def _bound(scene: Scene, mode: str) -> float | None:
 
 
 def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", facet: str = "equality",
-            options: Options | None = None, timestep: float = 1e-5, progress=None) -> Comparison:
+            options: Options | None = None, timestep: float = DEFAULT_TIMESTEP, progress=None) -> Comparison:
     """Run engine and reference on the same model and history.
 
     Parameters
@@ -153,7 +153,7 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
             dyn = run_dynamic(scene, loads, timestep=timestep, progress=progress)
             run = dyn
             extra = {"timestep": dyn.timestep, "integrator": dyn.integrator, "unstable": dyn.unstable,
-                     "mass": float(scene.model.body_mass[scene.c7]), "start": dyn.start,
+                     "mass": _moving_mass(scene), "start": dyn.start,
                      "start_residual": dyn.start_residual,
                      "hazard": hazard.message(None) if hazard.hazardous else None}
     exported = scene.exported()
@@ -189,6 +189,12 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
                 "velocity": o.velocity_enabled, "velocity_form": o.velocity_form, "slack": o.slack,
                 "steps": len(loads)} | extra
     return Comparison(settings, quantities, run.columns, rc, notes)
+
+
+def _moving_mass(scene: Scene) -> float | dict[str, float]:
+    """C7's mass [kg]; for a chain, every moving vertebra's (bottom-up)."""
+    masses = {lv.superior: float(scene.model.body_mass[lv.body]) for lv in scene.levels}
+    return next(iter(masses.values())) if scene.chain is None else masses
 
 
 def _quantities(joint: Joint) -> list[str]:

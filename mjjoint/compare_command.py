@@ -16,6 +16,7 @@ from . import units as unit_conversion
 from .chain_scene import parse_chain
 from .compare import Comparison, compare
 from .configure import Options
+from .dynamic import DEFAULT_TIMESTEP
 from .export import export_chain, export_joint
 from .joint import parse_joint
 from .loads import read_chain_loads, read_loads
@@ -37,7 +38,21 @@ def add_engine_arguments(p: argparse.ArgumentParser, *, scene_optional: bool) ->
                    help="an equilibrium per load step, or mj_step with C7's mass (default quasistatic)")
     p.add_argument("--facet", choices=("equality", "contact"), default="equality",
                    help="bilateral facet constraint like the paper's, or unilateral contact")
+    p.add_argument("--timestep", type=_timestep, default=DEFAULT_TIMESTEP, metavar="S",
+                   help=f"MuJoCo time step of --mode dynamic [s] (default {DEFAULT_TIMESTEP:g}; lighter vertebrae "
+                        "need a shorter one: the elements' forces are explicit)")
     add_physics_options(p, engine=True)
+
+
+def _timestep(text: str) -> float:
+    """``--timestep``: a positive number of seconds, at most 1 ms (the stiffest element modes need far less)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds in (0, 1e-3], got {text!r}") from None
+    if not 0.0 < value <= 1e-3:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds in (0, 1e-3], got {text!r}")
+    return value
 
 
 def add_parser(sub) -> None:
@@ -46,7 +61,7 @@ def add_parser(sub) -> None:
                                    "model (the joint exported from the compiled scene) and load history, and "
                                    "print the deviation of gamma, x23, x32, F8 and every element force with "
                                    "the bound that applies. Exit status 0 when every bound holds, 1 when one "
-                                   "is exceeded, 2 for bad input.")
+                                   "is exceeded, 2 for bad input, 3 when a solver did not converge.")
     add_engine_arguments(p, scene_optional=False)
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.set_defaults(func=run)
@@ -83,7 +98,8 @@ def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
         print(f"loads converted from {stated} to {unit_conversion.SI} (the scene's units)", file=sys.stderr)
     with progress_bar(len(table), f"engine ({args.mode})") as done, warnings.catch_warnings():
         warnings.simplefilter("ignore", HazardWarning)  # the table states the hazard
-        result = compare(str(scene), table, mode=args.mode, facet=args.facet, options=options, progress=done)
+        result = compare(str(scene), table, mode=args.mode, facet=args.facet, options=options,
+                         timestep=args.timestep, progress=done)
     for line in result.warnings:
         print(f"mjjoint: warning: {line}", file=sys.stderr)
     return result
@@ -100,18 +116,20 @@ def _level_table(result: Comparison) -> list[str]:
     and the largest relative deviation over the history of the level's quantities."""
     e, r, q = result.engine, result.reference, result.quantities
     lines = [f"{'level':8} {'gamma_deg eng':>13} {'ref':>11} {'x23_mm eng':>11} {'ref':>10} {'x32_mm eng':>11} "
-             f"{'ref':>10} {'F8_N eng':>10} {'ref':>10} {'max_rel':>10}  pass"]
+             f"{'ref':>10} {'F8_N eng':>10} {'ref':>10} {'max_rel':>10} {'(of)':8}  pass"]
     for k, name in enumerate(result.settings["levels"], start=1):
-        own = [v for key, v in q.items() if key.startswith(f"L{k}.")]
+        own = {key.removeprefix(f"L{k}."): v for key, v in q.items() if key.startswith(f"L{k}.")}
         cells = [f"{math.degrees(e[f'L{k}.gamma'][-1]):13.6f}",
                  f"{math.degrees(r[f'L{k}.gamma'][-1]):11.6f}"]
         for col, scale, width in (("x23", 1e3, (11, 10)), ("x32", 1e3, (11, 10)), ("F8", 1.0, (10, 10))):
             cells += [f"{e[f'L{k}.{col}'][-1] * scale:{width[0]}.5f}", f"{r[f'L{k}.{col}'][-1] * scale:{width[1]}.5f}"]
-        worst = max(v["max_rel"] for v in own)
-        lines.append(f"{name:8} {' '.join(cells)} {worst:10.3e}  {_verdict([v['pass'] for v in own])}")
-    poses = [v for key, v in q.items() if key.startswith("V")]
-    lines.append(f"vertebra poses V*.x, V*.y, V*.theta: max_rel {max(v['max_rel'] for v in poses):.3e}, "
-                 f"pass {_verdict([v['pass'] for v in poses])}")
+        worst = max(own, key=lambda key: own[key]["max_rel"])
+        lines.append(f"{name:8} {' '.join(cells)} {own[worst]['max_rel']:10.3e} {worst:8}  "
+                     f"{_verdict([v['pass'] for v in own.values()])}")
+    poses = {key: v for key, v in q.items() if key.startswith("V")}
+    worst = max(poses, key=lambda key: poses[key]["max_rel"])
+    lines.append(f"vertebra poses V*.x, V*.y, V*.theta: max_rel {poses[worst]['max_rel']:.3e} ({worst}), "
+                 f"pass {_verdict([v['pass'] for v in poses.values()])}")
     return lines
 
 
@@ -134,10 +152,15 @@ def format_table(result: Comparison) -> str:
             lines.append(f"{name:10} {q['max_abs']:12.4e} {q['max_rel']:12.4e} {bound:>9}  {verdict}")
     units = {"timestep": " s", "mass": " kg"}
     for key in ("integrator", "timestep", "mass", "reference_substeps", "hazard"):
-        if s.get(key) is not None:
-            lines.append(f"{key}: {s[key]}{units.get(key, '')}")
+        value = s.get(key)
+        if isinstance(value, dict):  # a chain's masses, per vertebra
+            value = ", ".join(f"{name} {v:.4g}" for name, v in value.items())
+        if value is not None:
+            lines.append(f"{key}: {value}{units.get(key, '')}")
     if s.get("unstable"):
-        lines.append("unstable: the dynamic run diverged and was stopped (the growing mode of the velocity term)")
+        cause = ("the growing mode of the velocity term" if s.get("hazard") else
+                 f"the time step {s['timestep']:g} s is too long for the stiffest mode: try a shorter --timestep")
+        lines.append(f"unstable: the dynamic run diverged and was stopped ({cause})")
     if "bound_note" in s:
         lines.append(s["bound_note"])
     else:

@@ -40,7 +40,10 @@ from .errors import ConvergenceError, MjjointError
 from .quasistatic import HazardWarning, _check_loads
 from .results import History
 
-__all__ = ["START_MODES", "DynamicResult", "run_dynamic", "static_start"]
+__all__ = ["DEFAULT_TIMESTEP", "START_MODES", "DynamicResult", "run_dynamic", "static_start"]
+
+DEFAULT_TIMESTEP = 1e-5
+"""MuJoCo time step of dynamic runs [s] (module docstring)."""
 
 START_MODES = ("equilibrium", "home")
 
@@ -144,7 +147,7 @@ def _newton_at_rest(scene: Scene, q: np.ndarray, loads: np.ndarray, tol: float, 
     return q, r
 
 
-def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = 1e-5,
+def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TIMESTEP,
                 integrator: str = "Euler", growth_limit: float = 10.0,
                 start: str = "equilibrium", progress=None) -> DynamicResult:
     """Simulate the load history and sample it at the table's times.
@@ -211,8 +214,13 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = 1e-5,
         if diverged or not np.all(np.isfinite(d.qpos[rot])) or np.abs(d.qpos[rot]).max() > 0.2 * growth_limit:
             unstable = True
             worst = np.abs(d.qpos[rot]).max()
-            warnings.warn(f"dynamic run unstable by t = {loads[k, 0]:.4g} s (rotation {worst:.3g} rad): "
-                          "the velocity term is anti-damping (MODEL.md §9)", HazardWarning, stacklevel=2)
+            o = scene.options
+            cause = ("the velocity term is anti-damping (MODEL.md §9)"
+                     if o.velocity_enabled and o.velocity_form == "x_xdot" else
+                     f"the time step {timestep:g} s is too long for the stiffest mode on these masses (the "
+                     "elements' forces are explicit: semi-implicit Euler needs omega*dt < 2); try a smaller one")
+            warnings.warn(f"dynamic run unstable by t = {loads[k, 0]:.4g} s (rotation {worst:.3g} rad): {cause}",
+                          HazardWarning, stacklevel=2)
             break
         mujoco.mj_forward(m, d)
         history.add(float(loads[k, 0]), loads[k, 1:], scene.states())

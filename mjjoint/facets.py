@@ -40,10 +40,20 @@ __all__ = ["FACET_MODES", "add_facet", "apply_facet_mode", "curve_from_row", "cu
 FACET_MODES = ("equality", "contact")
 FIT_HALF_RANGE = 0.001
 """Half range [m] of the quartic fits of the tangent angles (±0.04 in about the start)."""
-FOLLOWER_FRACTION = 0.05
-"""Mass, inertia and joint armature of the follower, as a fraction of C7's (dynamic runs:
-the welded follower adds this fraction to C7's inertia; much less makes the weld's
-regularisation soft relative to C7)."""
+FOLLOWER_FRACTION = 0.005
+"""Mass and inertia of the follower, as a fraction of C7's (dynamic runs: welded to C7, it
+adds this fraction to C7's inertia)."""
+FOLLOWER_ARMATURE = 0.001
+"""Armature of the follower's six joints, as a fraction of C7's mass (slides) or sagittal
+inertia (hinges). Six joints carry three planar degrees of freedom, so the follower's own
+mass matrix needs armature to be regular; but the joints move at the contact point's
+sliding and rolling rates, so armature is kinetic energy C7 does not have: at 0.05 (an
+earlier value) the scene moved like C7 with 8–65 % more inertia, depending on the
+direction of motion. With these two fractions the scene's inertia, restricted to the
+motions the facet allows, is 1.006–1.017 times C7's (1.005–1.054 times the vertebrae's in
+the six-level chain ``c2t1.xml``, where the followers' armatures add up; ``tests/test_inertials.py``);
+less armature makes MuJoCo's regularisation of the follower's equalities soft (a steady
+F8 offset of 0.2 % of its range at 0.001, 1.4 % at 0.0001)."""
 _SOLIMP = [0.9999, 0.9999, 0.001, 0.5, 2.0]
 
 
@@ -120,7 +130,8 @@ def add_facet(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, superior_body: mujo
     """Add the facet of one level to ``spec`` (equality active, contact limit inactive).
 
     ``superior_body`` is the level's moving body with its mass properties set (the
-    follower of polynomial facets takes :data:`FOLLOWER_FRACTION` of them)."""
+    follower of polynomial facets takes :data:`FOLLOWER_FRACTION` of them and
+    :data:`FOLLOWER_ARMATURE`)."""
     p = prefix
     a = rot(joint.alpha)
     m0 = rot(joint.alpha + joint.gamma)
@@ -172,7 +183,7 @@ def _follower(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, moving: mujoco.MjsB
     for tag, kind, axis in axes:
         body.add_joint(name=f"{p}facet_{tag}", type=kind, axis=axis.tolist(),
                        pos=anchor if kind == hinge else [0.0, 0.0, 0.0],
-                       armature=FOLLOWER_FRACTION * (mass if kind == slide else inertia[1]))
+                       armature=FOLLOWER_ARMATURE * (mass if kind == slide else inertia[1]))
     t1c, c7c = joint.t1_facet, joint.c7_facet
     fit1, err1 = _angle_fit(t1c, joint.x23, 1.0)
     fit2, err2 = _angle_fit(c7c, joint.x32, -1.0)

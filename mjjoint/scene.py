@@ -59,6 +59,7 @@ def _defaults(spec: mujoco.MjSpec) -> None:
     main = spec.default
     main.geom.contype = 0
     main.geom.conaffinity = 0
+    main.geom.density = 0.0  # visual only: the mass properties are the explicit inertials of the moving bodies
     main.site.size = [_SITE_SIZE, 0, 0]
     bone = spec.add_default("bone", main)
     bone.geom.rgba = [0.89, 0.85, 0.79, 1.0]

@@ -142,8 +142,8 @@ def test_two_level_chain_axial_and_contact(facet, tmp_path):
 def test_two_level_chain_dynamic_follows_the_reference(tmp_path):
     """Dynamic run of two massive vertebrae against the massless reference on the ramp: rotations,
     contact points and element forces within 1 %. The ramp's load rate jumps at t = 0 and the two
-    masses ring (F8 up to ≈ 9 % of its range in the first 10 ms, vertebra positions ≈ 1 %), as the
-    single joint does less (≈ 0.5 %); from 30 ms on F8 is within 0.2 %."""
+    masses ring (F8 up to ≈ 4.4 % of its range at 2 ms, vertebra positions ≈ 1 %), as the single
+    joint does less (≈ 1.5 %); from 30 ms on F8 is within 0.2 %."""
     path = _scene(osculating_chain(DESCRIPTION), tmp_path / "two.xml", levels=2)
     result = compare(str(path), _chain_loads(RAMP, 2), mode="dynamic")
     assert not result.settings["unstable"]

@@ -19,6 +19,7 @@ import warnings
 import mujoco
 import numpy as np
 import pytest
+import scipy.linalg
 
 from mjjoint import units
 from mjjoint.chain_scene import SECTION_5_1_LOADS, load_chain, parse_chain, top_loads, write_chain_scene
@@ -177,3 +178,42 @@ def test_export_joint_of_a_chain_scene_writes_the_chain(tmp_path):
     for a, b in zip(got.inertials, shipped.inertials, strict=True):
         assert a.mass == b.mass and a.inertia == b.inertia
         np.testing.assert_allclose(a.com, b.com, rtol=0, atol=1e-15)
+
+
+def _inertia_ratio(model: mujoco.MjModel, vertebrae: list[str]) -> tuple[float, float]:
+    """Range over the motions the constraints allow of the scene's kinetic energy against that of the
+    vertebrae alone with their literature mass properties (1 = the scene moves exactly C7's inertia)."""
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
+    mujoco.mj_forward(model, data)
+    full = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, full)
+    rows = data.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+    allowed = scipy.linalg.null_space(data.efc_J.reshape(data.nefc, model.nv)[rows])
+    lit = np.zeros((model.nv, model.nv))
+    for name in vertebrae:
+        props, body = CERVICAL[name], model.body(name).id
+        jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+        mujoco.mj_jac(model, data, jacp, jacr, data.xipos[body], body)
+        rot = data.ximat[body].reshape(3, 3)
+        lit += props.mass * jacp.T @ jacp + jacr.T @ rot @ np.diag(props.inertia) @ rot.T @ jacr
+    ratios = scipy.linalg.eigh(allowed.T @ full @ allowed, allowed.T @ lit @ allowed, eigvals_only=True)
+    return float(ratios.min()), float(ratios.max())
+
+
+@pytest.mark.parametrize(("scene", "low", "high"), [("c7t1_circle.xml", 1.0 - 1e-12, 1.0 + 1e-12),
+                                                    ("c7t1.xml", 1.0, 1.02), ("c7t1_alpha35.xml", 1.0, 1.02)])
+def test_scene_moves_c7s_inertia(scene, low, high):
+    """Restricted to the motions its facet allows, the scene has C7's literature inertia: exactly with
+    circular facets (no follower), within 2 % with the exact follower of the parabolas (its 0.5 % mass
+    and its joints' armature; at the earlier armature of 5 % this was up to 65 %)."""
+    lo, hi = _inertia_ratio(_model(scene), ["C7"])
+    assert low <= lo <= hi <= high
+
+
+def test_chain_moves_its_vertebrae_inertia():
+    """The six-level chain: each level's follower adds its armature in the motions where the upper facets
+    slide fastest, 1.005–1.054 times the vertebrae's literature kinetic energy (facets.FOLLOWER_ARMATURE)."""
+    names = [v["name"] for v in DESCRIPTION["vertebrae"][1:]]
+    lo, hi = _inertia_ratio(_model(SCENE_CHAIN), names)
+    assert 1.0 <= lo <= hi <= 1.06
