@@ -47,7 +47,7 @@ from .configure import Options
 from .errors import InputError
 from .facets import osculating_joint
 from .geometry import rot, to_mj
-from .inertials import Inertial, mass_note, vertebra_inertial
+from .inertials import Inertial, check_fixed_vertebra, mass_note, vertebra_inertial
 from .joint import Joint, initial_state, parse_joint
 from .output import write_text_atomic
 from .scene import add_home, add_level, new_spec, quat_y, scene_xml
@@ -113,6 +113,7 @@ def parse_chain(obj: Mapping[str, Any]) -> Chain:
             raise InputError(f"levels[{k}].{exc.field}", exc.allowed, exc.got) from None
     frames = tuple((tuple(float(v) for v in units.length(list(origin), obj["units"], units.SI)), float(angle))
                    for origin, angle in ref.frames)
+    check_fixed_vertebra(obj["vertebrae"][0], "vertebrae[0]")
     inertials = tuple(vertebra_inertial(v, f"vertebrae[{i}]") for i, v in enumerate(obj["vertebrae"]) if i)
     return Chain(ref.vertebrae, ref.level_names, tuple(joints), frames, inertials)  # type: ignore[arg-type]
 

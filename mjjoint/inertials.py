@@ -49,12 +49,14 @@ from typing import Any
 
 import numpy as np
 
+from mjjoint_reference.joint import warn_unknown_keys
+
 from .errors import InputError
 from .geometry import rot
 from .joint import Joint
 
-__all__ = ["CERVICAL", "CERVICAL_SPINE_MASS", "COM_KEY", "INERTIA_KEY", "MASS_KEY", "SOURCE", "Inertial",
-           "cervical", "disc_centre", "mass_note", "vertebra_inertial"]
+__all__ = ["CERVICAL", "CERVICAL_SPINE_MASS", "COM_KEY", "INERTIA_KEY", "MASS_KEY", "SOURCE", "VERTEBRA_KEYS",
+           "Inertial", "cervical", "check_fixed_vertebra", "disc_centre", "mass_note", "vertebra_inertial"]
 
 SOURCE = ("AMMR 3.2.1 cervical spine (de Zee et al. 2007, based on van der Horst 2002), "
           "doi:10.5281/zenodo.20321946")
@@ -69,6 +71,8 @@ INERTIA_KEY = "inertia_kg_m2"
 """Optional key: its principal inertia about the centre of mass [kg·m²], MuJoCo body axes (X, Y, Z)."""
 COM_KEY = "com_m"
 """Optional key: its centre of mass [m], (anterior, superior) from the centre of the disc below it."""
+VERTEBRA_KEYS = ("name", MASS_KEY, INERTIA_KEY, COM_KEY)
+"""The keys of a chain description's vertebra object the engine reads."""
 
 
 @dataclass(frozen=True)
@@ -137,6 +141,27 @@ def _positive(value: Any) -> bool:
     return _finite(value) and value > 0
 
 
+PLAUSIBLE_MASS = (0.01, 5.0)
+"""Range [kg] of a vertebra's lumped mass outside which a stated one is probably in the wrong unit."""
+PLAUSIBLE_GYRATION = 0.1
+"""Largest radius of gyration sqrt(I/m) [m] of a vertebral segment not to warn about."""
+PLAUSIBLE_COM = 0.05
+"""Largest distance [m] of the centre of mass from the disc centre not to warn about."""
+
+
+def _warn_implausible(mass: float, inertia: list[float], com: list[float], where: str) -> None:
+    """Warn about stated mass properties no vertebral segment has (a unit slip, e.g. g for kg, mm for m)."""
+    lo, hi = PLAUSIBLE_MASS
+    gyration = math.sqrt(max(inertia) / mass)
+    for bad, text in ((not lo <= mass <= hi, f"{MASS_KEY} {mass:g} kg is outside [{lo:g}, {hi:g}] kg"),
+                      (gyration > PLAUSIBLE_GYRATION, f"{INERTIA_KEY} gives a radius of gyration of {gyration:.3g} m "
+                                                      f"(more than {PLAUSIBLE_GYRATION:g} m)"),
+                      (math.hypot(*com) > PLAUSIBLE_COM, f"{COM_KEY} {com} m is {math.hypot(*com):.3g} m from the "
+                                                         f"disc centre (more than {PLAUSIBLE_COM:g} m)")):
+        if bad:
+            warnings.warn(f"{where}: {text}; is the unit right (SI: kg, kg m^2, m)?", UserWarning, stacklevel=4)
+
+
 def vertebra_inertial(entry: str | Mapping[str, Any], where: str) -> Inertial:
     """Mass properties of a chain description's vertebra (docs/CHAIN.md §2).
 
@@ -161,6 +186,7 @@ def vertebra_inertial(entry: str | Mapping[str, Any], where: str) -> Inertial:
     """
     name = entry if isinstance(entry, str) else entry.get("name")
     given = {} if isinstance(entry, str) else entry
+    warn_unknown_keys(given, VERTEBRA_KEYS, f"{where}.")
     base = CERVICAL.get(name)
     if base is None and not all(key in given for key in (MASS_KEY, INERTIA_KEY, COM_KEY)):
         base = CERVICAL["C7"]
@@ -185,6 +211,8 @@ def vertebra_inertial(entry: str | Mapping[str, Any], where: str) -> Inertial:
         raise InputError(f"{where}.{COM_KEY}", "two numbers [m]: the centre of mass (anterior, superior) from the "
                          "centre of the disc below the vertebra", com)
     custom = any(key in given for key in (MASS_KEY, INERTIA_KEY, COM_KEY))
+    if custom:
+        _warn_implausible(float(mass), [float(v) for v in inertia], [float(v) for v in com], where)
     return Inertial(float(mass), tuple(float(v) for v in inertia),  # type: ignore[arg-type]
                     (float(com[0]), float(com[1])), "the description" if custom or base is None else base.source)
 
@@ -216,3 +244,14 @@ def disc_centre(joint: Joint, o3: np.ndarray) -> np.ndarray:
     m0 = rot(joint.alpha + joint.gamma)
     points = [np.array(e.t1_point) for e in disc] + [o3 + m0 @ np.array(e.c7_point) for e in disc]
     return np.mean(points, axis=0)
+
+
+def check_fixed_vertebra(entry: str | Mapping[str, Any], where: str) -> None:
+    """Warn where the fixed bottom vertebra of a chain states mass properties: it does not move, so they
+    are ignored (a vertebra that should move must not be the first)."""
+    given = {} if isinstance(entry, str) else entry
+    warn_unknown_keys(given, VERTEBRA_KEYS, f"{where}.")
+    stated = [key for key in (MASS_KEY, INERTIA_KEY, COM_KEY) if key in given]
+    if stated:
+        warnings.warn(f"{where} ('{given.get('name')}') is the fixed bottom vertebra: {', '.join(stated)} ignored "
+                      "(it does not move)", UserWarning, stacklevel=3)

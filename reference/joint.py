@@ -125,10 +125,10 @@ class Joint:
         return dataclasses.replace(self, **changes)
 
 
-def _warn_unknown(obj: dict, known, where: str) -> None:
+def warn_unknown_keys(obj: dict, known, where: str) -> None:
     """Warn about each key of ``obj`` outside ``known`` (and the informational keys), with the
     nearest known key: the description is still read, but a typo would silently fall back to a
-    default."""
+    default. ``where`` prefixes the key (``"elements[2]."``)."""
     for key in obj:
         if key in known or key in INFORMATIONAL_KEYS:
             continue
@@ -161,7 +161,7 @@ def _element(spec, i: int, units: str, reference_mode: str) -> Element:
     f = f"elements[{i}]"
     if not isinstance(spec, dict):
         raise InputError(f, "an object describing one element", spec)
-    _warn_unknown(spec, ELEMENT_KEYS, f"{f}.")
+    warn_unknown_keys(spec, ELEMENT_KEYS, f"{f}.")
     eid = spec.get("id")
     if isinstance(eid, bool) or not isinstance(eid, int):
         raise InputError(f"{f}.id", "an integer element id", eid)
@@ -243,7 +243,7 @@ def parse_joint(obj) -> Joint:
         raise InputError("(top level)", "a JSON object", type(obj).__name__)
     if obj.get("schema") != SCHEMA:
         raise InputError("schema", f"'{SCHEMA}'", obj.get("schema"))
-    _warn_unknown(obj, TOP_KEYS, "")
+    warn_unknown_keys(obj, TOP_KEYS, "")
     units = obj.get("units")
     if not isinstance(units, str) or not units:
         raise InputError("units", "a unit-system string such as 'lb-in-s' or 'N-m-s'", units)
@@ -261,17 +261,17 @@ def parse_joint(obj) -> Joint:
     facets = obj.get("facets")
     if not isinstance(facets, dict):
         raise InputError("facets", "an object with 't1' and 'c7' curves", facets)
-    _warn_unknown(facets, FACET_KEYS, "facets.")
+    warn_unknown_keys(facets, FACET_KEYS, "facets.")
     t1_facet = parse_curve(facets.get("t1"), "facets.t1")
     c7_facet = parse_curve(facets.get("c7"), "facets.c7")
     for side in FACET_KEYS:
-        _warn_unknown(facets[side], CURVE_KEYS[facets[side]["type"]], f"facets.{side}.")
+        warn_unknown_keys(facets[side], CURVE_KEYS[facets[side]["type"]], f"facets.{side}.")
     element_model = _choice(obj, "element_model", ELEMENT_MODELS, "component")
     trig = _choice(obj, "trig", TRIGS, "exact")
     velocity = obj.get("velocity", {})
     if not isinstance(velocity, dict):
         raise InputError("velocity", "an object {enabled, scheme, form}", velocity)
-    _warn_unknown(velocity, VELOCITY_KEYS, "velocity.")
+    warn_unknown_keys(velocity, VELOCITY_KEYS, "velocity.")
     enabled = _bool(velocity, "enabled", True, "velocity.enabled")
     scheme = _choice(velocity, "scheme", SCHEMES, "implicit", "velocity.scheme")
     form = _choice(velocity, "form", VELOCITY_FORMS, "dissipative", "velocity.form")
@@ -279,7 +279,7 @@ def parse_joint(obj) -> Joint:
     initial = obj.get("initial")
     if not isinstance(initial, dict):
         raise InputError("initial", "an object {x23, x32, gamma, reference}", initial)
-    _warn_unknown(initial, INITIAL_KEYS, "initial.")
+    warn_unknown_keys(initial, INITIAL_KEYS, "initial.")
     x23 = _finite_number(initial.get("x23"), "initial.x23")
     x32 = _finite_number(initial.get("x32"), "initial.x32")
     gamma = _finite_number(initial.get("gamma", 0.0), "initial.gamma")

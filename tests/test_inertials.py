@@ -217,3 +217,30 @@ def test_chain_moves_its_vertebrae_inertia():
     names = [v["name"] for v in DESCRIPTION["vertebrae"][1:]]
     lo, hi = _inertia_ratio(_model(SCENE_CHAIN), names)
     assert 1.0 <= lo <= hi <= 1.06
+
+
+def test_misspelled_and_ignored_mass_keys_warn():
+    with pytest.warns(UserWarning, match=r"vertebrae\[2\]\.mass': unknown key, ignored; did you mean 'mass_kg'"):
+        chain = parse_chain(_custom(mass=0.3))
+    assert chain.inertials[1] == CERVICAL["C6"]
+    fixed = _custom()
+    fixed["vertebrae"][0]["mass_kg"] = 1.0
+    with pytest.warns(UserWarning, match=r"vertebrae\[0\] \('T1'\) is the fixed bottom vertebra: mass_kg ignored"):
+        parse_chain(fixed)
+
+
+@pytest.mark.parametrize(("keys", "text"), [
+    ({"mass_kg": 213.0}, r"mass_kg 213 kg is outside \[0.01, 5\] kg"),
+    ({"mass_kg": 0.005, "inertia_kg_m2": [1e-7, 1e-7, 1e-7]}, r"mass_kg 0.005 kg is outside"),
+    ({"com_m": [-1.0, 11.0]}, r"com_m \[-1.0, 11.0\] m is 11 m from the disc centre"),
+    ({"mass_kg": 0.01, "inertia_kg_m2": [1e-3, 1e-3, 1e-3]}, r"radius of gyration of 0.316 m"),
+])
+def test_implausible_mass_properties_warn_with_the_value_and_the_limit(keys, text):
+    with pytest.warns(UserWarning, match=text):
+        parse_chain(_custom(**keys))
+
+
+def test_plausible_custom_mass_properties_do_not_warn():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        parse_chain(_custom(mass_kg=0.5, inertia_kg_m2=[3e-4, 4e-4, 6e-4], com_m=[0.002, 0.012]))
