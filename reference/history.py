@@ -214,7 +214,8 @@ def channel_flags(model: SolverModel, x) -> tuple[np.ndarray, np.ndarray]:
 
 def level_range_warnings(model: SolverModel, t: np.ndarray, x: np.ndarray, f8: np.ndarray, gamma: np.ndarray,
                          prefix: str = "") -> list[str]:
-    """First departure of each kind from one joint's range (one line each, the time and the limit in it).
+    """Each kind of departure from one joint's range, once per channel: where it first happens (the
+    value and the limit) and at how many of the steps.
 
     Parameters
     ----------
@@ -227,30 +228,27 @@ def level_range_warnings(model: SolverModel, t: np.ndarray, x: np.ndarray, f8: n
     """
     law = model.law
     length, force = ("in", "lb") if model.joint.units == "lb-in-s" else ("m", "N")
-    out: list[str] = []
-    seen: set = set()
-    for k in range(len(t)):
-        off, untested = channel_flags(model, x[k])
-        at = f"{prefix}t = {t[k]:.6g} s"
-        for c in np.flatnonzero(off):
-            if ("branch", c) not in seen:
-                seen.add(("branch", c))
-                out.append(f"{at}: {law.names[c]} deflection {x[k, c]:.6g} {length} is off the rising branch "
-                           f"[{law.lo[c]:.6g}, {law.hi[c]:.6g}] {length} of its law (MODEL.md §5c)")
-        for c in np.flatnonzero(untested):
-            if ("tested", c) not in seen:
-                seen.add(("tested", c))
-                out.append(f"{at}: {law.names[c]} deflection {x[k, c]:.6g} {length} is outside the tested "
-                           f"range [{model.tested_lo[c]:.6g}, {model.tested_hi[c]:.6g}] {length} of its constants")
-        if f8[k] < 0.0 and "tension" not in seen:
-            seen.add("tension")
-            out.append(f"{at}: facet force F8 = {f8[k]:.6g} {force} < 0: the bilateral facet carries tension "
-                       "(the facets would separate)")
-        gamma_deg = math.degrees(gamma[k])
-        if model.joint.trig == "small_angle" and abs(gamma_deg) > SMALL_ANGLE_LIMIT_DEG and "angle" not in seen:
-            seen.add("angle")
-            out.append(f"{at}: rotation {gamma_deg:.4g} deg exceeds the small-angle limit {SMALL_ANGLE_LIMIT_DEG} deg")
-    return out
+    n = len(t)
+    if n == 0:
+        return []
+    flags = [channel_flags(model, xk) for xk in x]
+    off = np.array([f[0] for f in flags]).reshape(n, -1)
+    untested = np.array([f[1] for f in flags]).reshape(n, -1)
+    gamma_deg = np.degrees(gamma)
+    kinds = [(off[:, c], lambda k, c=c: f"{law.names[c]} deflection {x[k, c]:.6g} {length} is off the rising "
+              f"branch [{law.lo[c]:.6g}, {law.hi[c]:.6g}] {length} of its law (MODEL.md §5c)")
+             for c in range(off.shape[1])]
+    kinds += [(untested[:, c], lambda k, c=c: f"{law.names[c]} deflection {x[k, c]:.6g} {length} is outside the "
+               f"tested range [{model.tested_lo[c]:.6g}, {model.tested_hi[c]:.6g}] {length} of its constants")
+              for c in range(untested.shape[1])]
+    kinds.append((f8 < 0.0, lambda k: f"facet force F8 = {f8[k]:.6g} {force} < 0: the bilateral facet carries "
+                  "tension (the facets would separate)"))
+    if model.joint.trig == "small_angle":
+        kinds.append((np.abs(gamma_deg) > SMALL_ANGLE_LIMIT_DEG, lambda k: f"rotation {gamma_deg[k]:.4g} deg "
+                      f"exceeds the small-angle limit {SMALL_ANGLE_LIMIT_DEG} deg"))
+    found = [(int(np.argmax(hit)), int(hit.sum()), text) for hit, text in kinds if hit.any()]
+    return [f"{prefix}t = {t[k]:.6g} s: {text(k)} (at {count} of {n} steps)"
+            for k, count, text in sorted(found, key=lambda f: f[0])]
 
 
 def range_warnings(history: History) -> list[str]:
