@@ -132,7 +132,7 @@ def load_chain(path: str | Path) -> tuple[Chain, dict[str, Any]]:
     except ReferenceInputError as exc:
         raise exc.in_file(str(path)) from None
     except InputError as exc:  # the engine's own checks of a level
-        raise InputError(f"{path}: {exc.field}", exc.allowed, exc.got) from None
+        raise InputError(exc.field, exc.allowed, exc.got, source=str(path)) from None
 
 
 def osculating_chain(obj: Mapping[str, Any]) -> dict[str, Any]:

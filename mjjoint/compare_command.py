@@ -161,6 +161,9 @@ def format_table(result: Comparison) -> str:
         cause = ("the growing mode of the velocity term" if s.get("hazard") else
                  f"the time step {s['timestep']:g} s is too long for the stiffest mode: try a shorter --timestep")
         lines.append(f"unstable: the dynamic run diverged and was stopped ({cause})")
+    if s["mode"] == "dynamic":
+        lines.append("dynamic: the reference is massless; after a jump in the load rate (the ramp's start) the "
+                     "vertebrae ring about its path, which can exceed the bound for a few ms (assets/README.md)")
     if "bound_note" in s:
         lines.append(s["bound_note"])
     else:

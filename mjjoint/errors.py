@@ -24,6 +24,8 @@ class InputError(MjjointError, ValueError):
         What the field may hold (the allowed values or range).
     got : object, optional
         The value found.
+    source : str, optional
+        The file the field came from (put first, as the reference's errors do).
 
     Examples
     --------
@@ -31,12 +33,14 @@ class InputError(MjjointError, ValueError):
     "field 'form': expected one of ('off', 'x_xdot'); got 'xx'"
     """
 
-    def __init__(self, field: str, allowed: str, got: object = ...):
+    def __init__(self, field: str, allowed: str, got: object = ..., source: str | None = None):
         self.field = field
         self.allowed = allowed
         self.got = got
+        self.source = source
+        where = f"{source}: " if source else ""
         tail = "" if got is ... else f"; got {got!r}"
-        super().__init__(f"field '{field}': expected {allowed}{tail}")
+        super().__init__(f"{where}field '{field}': expected {allowed}{tail}")
 
 
 class ConvergenceError(MjjointError, RuntimeError):
