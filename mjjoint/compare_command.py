@@ -163,7 +163,8 @@ def format_table(result: Comparison) -> str:
         lines.append(f"unstable: the dynamic run diverged and was stopped ({cause})")
     if s["mode"] == "dynamic":
         lines.append("dynamic: the reference is massless; after a jump in the load rate (the ramp's start) the "
-                     "vertebrae ring about its path, which can exceed the bound for a few ms (assets/README.md)")
+                     "vertebrae ring about its path, which can exceed the bound for a few ms (one joint) to ≈ 100 ms "
+                     "(the six-level chain; assets/README.md, docs/CHAIN.md §7)")
     if "bound_note" in s:
         lines.append(s["bound_note"])
     else:
