@@ -114,8 +114,10 @@ def parse_chain(obj: Mapping[str, Any]) -> Chain:
     frames = tuple((tuple(float(v) for v in units.length(list(origin), obj["units"], units.SI)), float(angle))
                    for origin, angle in ref.frames)
     check_fixed_vertebra(obj["vertebrae"][0], "vertebrae[0]")
-    inertials = tuple(vertebra_inertial(v, f"vertebrae[{i}]") for i, v in enumerate(obj["vertebrae"]) if i)
-    return Chain(ref.vertebrae, ref.level_names, tuple(joints), frames, inertials)  # type: ignore[arg-type]
+    inertials = []
+    for i, v in enumerate(obj["vertebrae"][1:], start=1):  # a plain loop: warnings point at the caller
+        inertials.append(vertebra_inertial(v, f"vertebrae[{i}]"))
+    return Chain(ref.vertebrae, ref.level_names, tuple(joints), frames, tuple(inertials))  # type: ignore[arg-type]
 
 
 def load_chain(path: str | Path) -> tuple[Chain, dict[str, Any]]:

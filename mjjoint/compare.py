@@ -137,6 +137,7 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     """
     from mjjoint_reference import Loads, load_joint
     from mjjoint_reference import solve_history as reference_history
+    from mjjoint_reference.history import range_warnings
 
     if mode not in ("quasistatic", "dynamic"):
         raise ValueError(f"mode must be 'quasistatic' or 'dynamic', got {mode!r}")
@@ -153,6 +154,7 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
             dyn = run_dynamic(scene, loads, timestep=timestep, progress=progress)
             run = dyn
             extra = {"timestep": dyn.timestep, "integrator": dyn.integrator, "unstable": dyn.unstable,
+                     "instability": dyn.instability,
                      "mass": _moving_mass(scene), "start": dyn.start,
                      "start_residual": dyn.start_residual,
                      "hazard": hazard.message(None) if hazard.hazardous else None}
@@ -165,10 +167,10 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
         if history.failure is not None:
             raise ConvergenceError(history.failure.step // refine, f"reference solver: {history.failure}")
         ref = history.columns
-        notes = list(history.warnings)
+        notes = range_warnings(history, every=refine)
         names = _quantities(scene.joint)
     else:
-        ref, notes = _chain_reference(exported, fine)
+        ref, notes = _chain_reference(exported, fine, refine)
         names = [f"L{k}.{q}" for k, lv in enumerate(scene.levels, start=1) for q in _quantities(lv.joint)]
         names += [f"V{k}.{q}" for k in range(1, len(scene.levels) + 1) for q in ("x", "y", "theta")]
         extra["levels"] = list(scene.chain.level_names)
@@ -210,9 +212,10 @@ def _check_engine_converged(columns: dict[str, np.ndarray]) -> None:
                                   f"(scaled residual {columns['residual_inf'][k]:.3e})")
 
 
-def _chain_reference(exported: dict[str, Any], loads: np.ndarray) -> tuple[dict[str, np.ndarray], list[str]]:
+def _chain_reference(exported: dict[str, Any], loads: np.ndarray,
+                     every: int) -> tuple[dict[str, np.ndarray], list[str]]:
     """The reference's chain history of ``exported`` under ``loads``: its columns (docs/CHAIN.md §5) and
-    its range warnings."""
+    its range warnings at every ``every``-th step (the table's rows)."""
     from mjjoint_reference.chain_description import parse_chain
     from mjjoint_reference.chain_history import solve_chain_history
     from mjjoint_reference.chain_loads import ChainLoads
@@ -221,4 +224,4 @@ def _chain_reference(exported: dict[str, Any], loads: np.ndarray) -> tuple[dict[
     history = solve_chain_history(chain, ChainLoads(loads[:, 0], loads[:, 1:].reshape(len(loads), -1, 3)))
     if history.failure is not None:
         raise history.failure
-    return history.columns, history.warnings
+    return history.columns, history.range_warnings(every)

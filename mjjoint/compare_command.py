@@ -17,6 +17,7 @@ from .chain_scene import parse_chain
 from .compare import Comparison, compare
 from .configure import Options
 from .dynamic import DEFAULT_TIMESTEP
+from .errors import InputError
 from .export import export_chain, export_joint
 from .joint import parse_joint
 from .loads import read_chain_loads, read_loads
@@ -38,7 +39,7 @@ def add_engine_arguments(p: argparse.ArgumentParser, *, scene_optional: bool) ->
                    help="an equilibrium per load step, or mj_step with C7's mass (default quasistatic)")
     p.add_argument("--facet", choices=("equality", "contact"), default="equality",
                    help="bilateral facet constraint like the paper's, or unilateral contact")
-    p.add_argument("--timestep", type=_timestep, default=DEFAULT_TIMESTEP, metavar="S",
+    p.add_argument("--timestep", type=_timestep, default=None, metavar="S",
                    help=f"MuJoCo time step of --mode dynamic [s] (default {DEFAULT_TIMESTEP:g}; lighter vertebrae "
                         "need a shorter one: the elements' forces are explicit)")
     add_physics_options(p, engine=True)
@@ -88,6 +89,9 @@ def scene_options(model: mujoco.MjModel, args: argparse.Namespace) -> Options:
 
 def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
     """Engine and reference on ``scene`` (a joint or a chain) with the options of ``args``."""
+    if args.timestep is not None and args.mode != "dynamic":
+        raise InputError("--timestep", "to be given only with --mode dynamic (a quasi-static run has no time step)",
+                         args.timestep)
     model = load_model(scene)
     options = scene_options(model, args)
     if chain_levels(model) is None:
@@ -99,7 +103,7 @@ def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
     with progress_bar(len(table), f"engine ({args.mode})") as done, warnings.catch_warnings():
         warnings.simplefilter("ignore", HazardWarning)  # the table states the hazard
         result = compare(str(scene), table, mode=args.mode, facet=args.facet, options=options,
-                         timestep=args.timestep, progress=done)
+                         timestep=args.timestep or DEFAULT_TIMESTEP, progress=done)
     for line in result.warnings:
         print(f"mjjoint: warning: {line}", file=sys.stderr)
     return result
@@ -158,9 +162,7 @@ def format_table(result: Comparison) -> str:
         if value is not None:
             lines.append(f"{key}: {value}{units.get(key, '')}")
     if s.get("unstable"):
-        cause = ("the growing mode of the velocity term" if s.get("hazard") else
-                 f"the time step {s['timestep']:g} s is too long for the stiffest mode: try a shorter --timestep")
-        lines.append(f"unstable: the dynamic run diverged and was stopped ({cause})")
+        lines.append(f"unstable: the dynamic run diverged and was stopped: {s['instability']}")
     if s["mode"] == "dynamic":
         lines.append("dynamic: the reference is massless; after a jump in the load rate (the ramp's start) the "
                      "vertebrae ring about its path, which can exceed the bound for a few ms (one joint) to ≈ 100 ms "

@@ -40,7 +40,7 @@ from .errors import ConvergenceError, MjjointError
 from .quasistatic import HazardWarning, _check_loads
 from .results import History
 
-__all__ = ["DEFAULT_TIMESTEP", "START_MODES", "DynamicResult", "run_dynamic", "static_start"]
+__all__ = ["DEFAULT_TIMESTEP", "START_MODES", "DynamicResult", "instability_cause", "run_dynamic", "static_start"]
 
 DEFAULT_TIMESTEP = 1e-5
 """MuJoCo time step of dynamic runs [s] (module docstring)."""
@@ -65,6 +65,19 @@ class DynamicResult:
     start: str = "equilibrium"
     start_residual: float = 0.0
     """Max |M q̈| [N or N·m] at t = 0 (after :func:`static_start`, or at home)."""
+    instability: str | None = None
+    """Why the run was stopped (:func:`instability_cause`), when ``unstable``."""
+
+
+def instability_cause(scene: Scene, timestep: float, integrator: str) -> str:
+    """Why a dynamic run of ``scene`` diverged: the paper's velocity form is anti-damping (MODEL.md §9);
+    otherwise the step is too long for the stiffest mode (the elements' forces are explicit)."""
+    o = scene.options
+    if o.velocity_enabled and o.velocity_form == "x_xdot":
+        return "the velocity term is anti-damping (MODEL.md §9)"
+    limit = " (semi-implicit Euler needs omega*dt < 2)" if integrator == "Euler" else ""
+    return (f"the time step {timestep:g} s is too long for the stiffest mode on these masses: the elements' "
+            f"forces are explicit{limit}; try a shorter --timestep")
 
 
 def _net_force(scene: Scene, q: np.ndarray, loads: np.ndarray) -> np.ndarray:
@@ -196,7 +209,7 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TI
     history.add(float(loads[0, 0]), loads[0, 1:], scene.states())
     wall0 = time.perf_counter()
     steps = 0
-    unstable = False
+    unstable, cause = False, None
     t_end = loads[-1, 0]
     rot = np.array([level.rot_qpos for level in scene.levels])
     for k in range(1, len(loads)):
@@ -214,11 +227,7 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TI
         if diverged or not np.all(np.isfinite(d.qpos[rot])) or np.abs(d.qpos[rot]).max() > 0.2 * growth_limit:
             unstable = True
             worst = np.abs(d.qpos[rot]).max()
-            o = scene.options
-            cause = ("the velocity term is anti-damping (MODEL.md §9)"
-                     if o.velocity_enabled and o.velocity_form == "x_xdot" else
-                     f"the time step {timestep:g} s is too long for the stiffest mode on these masses (the "
-                     "elements' forces are explicit: semi-implicit Euler needs omega*dt < 2); try a smaller one")
+            cause = instability_cause(scene, timestep, integrator)
             warnings.warn(f"dynamic run unstable by t = {loads[k, 0]:.4g} s (rotation {worst:.3g} rad): {cause}",
                           HazardWarning, stacklevel=2)
             break
@@ -228,4 +237,4 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TI
             progress(k + 1)
     m.opt.timestep = timestep
     return DynamicResult(history.columns(), timestep, integrator, steps, time.perf_counter() - wall0,
-                         unstable, start, start_residual)
+                         unstable, start, start_residual, cause if unstable else None)

@@ -252,8 +252,17 @@ def export_inertial(model: mujoco.MjModel, body: str, joint: Joint) -> Inertial:
         The moving body (``C7``, or a chain's vertebra).
     joint : Joint
         Its level (:func:`export_joint`, parsed).
+
+    Raises
+    ------
+    SceneError
+        If the body's principal axes are not its own (an ``<inertial quat>`` or ``fullinertia``
+        the description cannot state).
     """
     b = model.body(_body(model, body))
+    if not np.allclose(b.iquat, [1.0, 0.0, 0.0, 0.0], rtol=0.0, atol=1e-12):
+        raise SceneError(f"body '{body}': its inertial must be aligned with the body (quat 1 0 0 0, principal "
+                         f"moments about X Y Z), it is turned by quat {b.iquat.tolist()}")
     o3 = from_mj(b.pos)
     offset = from_mj(b.ipos) + o3 - disc_centre(joint, o3)
     return Inertial(float(b.mass[0]), tuple(float(v) for v in b.inertia),  # type: ignore[arg-type]

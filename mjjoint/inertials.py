@@ -56,7 +56,7 @@ from .geometry import rot
 from .joint import Joint
 
 __all__ = ["CERVICAL", "CERVICAL_SPINE_MASS", "COM_KEY", "INERTIA_KEY", "MASS_KEY", "SOURCE", "VERTEBRA_KEYS",
-           "Inertial", "cervical", "check_fixed_vertebra", "disc_centre", "mass_note", "vertebra_inertial"]
+           "Inertial", "check_fixed_vertebra", "disc_centre", "mass_note", "vertebra_inertial"]
 
 SOURCE = ("AMMR 3.2.1 cervical spine (de Zee et al. 2007, based on van der Horst 2002), "
           "doi:10.5281/zenodo.20321946")
@@ -73,6 +73,30 @@ COM_KEY = "com_m"
 """Optional key: its centre of mass [m], (anterior, superior) from the centre of the disc below it."""
 VERTEBRA_KEYS = ("name", MASS_KEY, INERTIA_KEY, COM_KEY)
 """The keys of a chain description's vertebra object the engine reads."""
+
+
+def _finite(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _positive(value: Any) -> bool:
+    return _finite(value) and value > 0
+
+
+def _check(mass: Any, inertia: Any, com: Any, where: str) -> None:
+    """Raise :class:`InputError` (field ``{where}.mass_kg`` …) unless these are a rigid body's mass properties."""
+    if not _positive(mass):
+        raise InputError(f"{where}.{MASS_KEY}", "a positive number of kilograms", mass)
+    if not (isinstance(inertia, list | tuple) and len(inertia) == 3 and all(_positive(v) for v in inertia)):
+        raise InputError(f"{where}.{INERTIA_KEY}", "three positive principal moments [kg m^2] about MuJoCo body "
+                         "X (anteroposterior), Y (lateral), Z (superior)", inertia)
+    a, b, c = sorted(float(v) for v in inertia)
+    if a + b < c:
+        raise InputError(f"{where}.{INERTIA_KEY}", "principal moments of a rigid body (the two smaller ones add "
+                         "up to at least the largest)", inertia)
+    if not (isinstance(com, list | tuple) and len(com) == 2 and all(_finite(v) for v in com)):
+        raise InputError(f"{where}.{COM_KEY}", "two numbers [m]: the centre of mass (anterior, superior) from the "
+                         "centre of the disc below the vertebra", com)
 
 
 @dataclass(frozen=True)
@@ -98,6 +122,9 @@ class Inertial:
     com: tuple[float, float]
     source: str = field(compare=False)
 
+    def __post_init__(self) -> None:
+        _check(self.mass, self.inertia, self.com, "inertial")
+
 
 def _ammr(share: float, jii: tuple[float, float, float], com: tuple[float, float],
           joint_below: tuple[float, float]) -> Inertial:
@@ -117,28 +144,6 @@ CERVICAL: dict[str, Inertial] = {
     "C7": _ammr(0.135, (0.00022, 0.00043, 0.00022), (0.018 - 0.008, 0.471), (0.011, 0.461)),
 }
 """Literature mass properties of C1–C7 (module docstring)."""
-
-
-def cervical(name: str) -> Inertial:
-    """The literature mass properties of cervical vertebra ``name`` (``"C1"`` … ``"C7"``).
-
-    Raises
-    ------
-    InputError
-        For another name.
-    """
-    try:
-        return CERVICAL[name]
-    except KeyError:
-        raise InputError("vertebra", f"one of {sorted(CERVICAL)}", name) from None
-
-
-def _finite(value: Any) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
-
-
-def _positive(value: Any) -> bool:
-    return _finite(value) and value > 0
 
 
 PLAUSIBLE_MASS = (0.01, 5.0)
@@ -196,20 +201,9 @@ def vertebra_inertial(entry: str | Mapping[str, Any], where: str) -> Inertial:
                       "quasi-static runs do not.",
                       stacklevel=3)
     mass = given.get(MASS_KEY, base.mass if base else None)
-    if not _positive(mass):
-        raise InputError(f"{where}.{MASS_KEY}", "a positive number of kilograms", mass)
     inertia = given.get(INERTIA_KEY, base.inertia if base else None)
-    if not (isinstance(inertia, list | tuple) and len(inertia) == 3 and all(_positive(v) for v in inertia)):
-        raise InputError(f"{where}.{INERTIA_KEY}", "three positive principal moments [kg m^2] about MuJoCo body "
-                         "X (anteroposterior), Y (lateral), Z (superior)", inertia)
-    a, b, c = sorted(float(v) for v in inertia)
-    if a + b < c:
-        raise InputError(f"{where}.{INERTIA_KEY}", "principal moments of a rigid body (the two smaller ones add "
-                         "up to at least the largest)", inertia)
     com = given.get(COM_KEY, base.com if base else None)
-    if not (isinstance(com, list | tuple) and len(com) == 2 and all(_finite(v) for v in com)):
-        raise InputError(f"{where}.{COM_KEY}", "two numbers [m]: the centre of mass (anterior, superior) from the "
-                         "centre of the disc below the vertebra", com)
+    _check(mass, inertia, com, where)
     custom = any(key in given for key in (MASS_KEY, INERTIA_KEY, COM_KEY))
     if custom:
         _warn_implausible(float(mass), [float(v) for v in inertia], [float(v) for v in com], where)

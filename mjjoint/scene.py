@@ -35,7 +35,6 @@ import numpy as np
 
 from . import facets, params
 from .configure import Options, element_rows, options_row
-from .errors import InputError
 from .geometry import rot, to_mj
 from .inertials import CERVICAL, Inertial, disc_centre, mass_note
 from .joint import Joint, parse_joint
@@ -152,14 +151,7 @@ def add_level(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, joint: Joint,
     Returns the new superior body, with the mass properties ``inertial`` (its centre of
     mass placed from the level's :func:`~mjjoint.inertials.disc_centre`). Names of this
     level's sites, tendons, actuators, equalities and numerics start with ``prefix``.
-
-    Raises
-    ------
-    InputError
-        For non-positive mass properties.
     """
-    if not (inertial.mass > 0 and all(i > 0 for i in inertial.inertia)):
-        raise InputError(f"{superior} mass/inertia", "positive numbers", (inertial.mass, inertial.inertia))
     rows, state, _ = element_rows(joint, loads0)
     p = prefix
     spec.add_numeric(name=f"{p}mjjoint_alpha", data=[joint.alpha])

@@ -310,7 +310,7 @@ def chain_dict(chain: Mapping[str, Any], to_units: str) -> dict[str, Any]:
             raise InputError(f"levels[{k}].{exc.field}", exc.allowed, exc.got) from None
         for key in ("velocity", "units"):
             if key not in level:
-                converted.pop(key)
+                converted.pop(key, None)
         frame = level.get("frame")
         if isinstance(frame, Mapping) and "origin" in frame:
             converted["frame"] = {**frame, "origin": length(frame["origin"], from_units, to_units)}

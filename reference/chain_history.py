@@ -56,9 +56,16 @@ class ChainHistory:
 
     @property
     def warnings(self) -> list[str]:
-        """Where a level leaves its joint's range (:func:`~.history.level_range_warnings`), per level."""
-        done = [s for s in self.steps if s.record.converged]
-        t = np.asarray(self.loads.t[:len(done)], dtype=float)
+        """Where a level leaves its joint's range, per level (:meth:`range_warnings`)."""
+        return self.range_warnings()
+
+    def range_warnings(self, every: int = 1) -> list[str]:
+        """Where a level leaves its joint's range (:func:`~.history.level_range_warnings`: the laws' ranges
+        and facet tension; the velocity term's hazard is not analysed for chains), judging every
+        ``every``-th step (the rows of a load table the history subdivided)."""
+        rows = list(range(0, sum(s.record.converged for s in self.steps), every))
+        done = [self.steps[k] for k in rows]
+        t = np.asarray(self.loads.t, dtype=float)[rows]
         out: list[str] = []
         for k, name in enumerate(self.model.chain.level_names):
             ch = self.model.level_channels(k)

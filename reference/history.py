@@ -251,21 +251,25 @@ def level_range_warnings(model: SolverModel, t: np.ndarray, x: np.ndarray, f8: n
             for k, count, text in sorted(found, key=lambda f: f[0])]
 
 
-def range_warnings(history: History) -> list[str]:
+def range_warnings(history: History, every: int = 1) -> list[str]:
     """First departure of each kind from the range of the model (:func:`level_range_warnings`) and from
-    the velocity term's stability (MODEL.md §9); one line each."""
+    the velocity term's stability (MODEL.md §9); one line each.
+
+    ``every``: judge only every ``every``-th step (the rows of a load table the history subdivided).
+    """
     model = history.model
     law = model.law
     lay = model.layout
-    done = [st for st in history.steps if st.record.converged]
-    t = np.asarray(history.loads.t[:len(done)], dtype=float)
+    rows = range(0, sum(st.record.converged for st in history.steps), every)
+    done = [history.steps[k] for k in rows]
+    t = np.asarray(history.loads.t, dtype=float)[list(rows)]
     x = np.array([np.asarray(st.law["x"]) for st in done]).reshape(len(done), -1)
     out = level_range_warnings(model, t, x, np.array([st.z[lay.F8] for st in done]),
                                np.array([st.z[lay.GAMMA] for st in done]))
     length, force = ("in", "lb") if model.joint.units == "lb-in-s" else ("m", "N")
     seen: set = set()
-    for k, st in enumerate(done):
-        at = f"t = {t[k]:.6g} s"
+    for i, (k, st) in enumerate(zip(rows, done, strict=True)):
+        at = f"t = {t[i]:.6g} s"
         hz = st.hazard
         if hz.damping_min_eig < 0.0 and "damping" not in seen:
             seen.add("damping")
@@ -273,7 +277,7 @@ def range_warnings(history: History) -> list[str]:
             damping = f"{force} s/{length}"
             out.append(f"{at}: damping matrix indefinite (smallest eigenvalue {hz.damping_min_eig:.4g} "
                        f"{damping}); {law.names[worst]} has damping coefficient {st.law['dP_dv'][worst]:.4g} "
-                       f"{damping} at deflection {x[k, worst]:.4g} {length} (velocity form {model.joint.law_form}, "
+                       f"{damping} at deflection {x[i, worst]:.4g} {length} (velocity form {model.joint.law_form}, "
                        "MODEL.md §9)")
         if hz.growth_rate > 0.0 and "growth" not in seen:
             seen.add("growth")

@@ -57,6 +57,7 @@ def test_dynamic_axial_deviation_is_inertia_not_integration_error():
         assert q["max_rel"] == pytest.approx(half.quantities[name]["max_rel"], rel=0.02, abs=1e-4), name
     late = np.asarray(c.engine["t"]) >= 0.02
     for name, q in c.quantities.items():
+        assert q["max_rel"] <= 2e-2, (name, q)  # the start-up: f4 ≈ 1.1 %, the rest ≤ 0.3 %
         assert deviation(np.asarray(c.engine[name])[late], np.asarray(c.reference[name])[late])[1] <= q["bound"], name
 
 
@@ -141,3 +142,15 @@ def test_chain_compare_reports_the_range_per_level(capsys):
     notes = result["warnings"]
     assert notes and all(line.split(": ")[0] in levels for line in notes)
     assert any(line.startswith("C7-T1: t = 0 s: posterior_longitudinal_ligament") for line in notes)
+
+
+def test_dynamic_warnings_judge_the_table_rows(capsys):
+    """The reference of a dynamic comparison is subdivided; its range warnings count the table's rows."""
+    main(["compare", DEFAULT, "--mode", "dynamic", "--json"])
+    notes = json.loads(capsys.readouterr().out)["warnings"]
+    assert notes and all(line.endswith(f"of {len(RAMP)} steps)") for line in notes)
+
+
+def test_timestep_only_with_dynamic(capsys):
+    assert main(["compare", DEFAULT, "--timestep", "1e-6"]) == 2
+    assert "'--timestep'" in capsys.readouterr().err

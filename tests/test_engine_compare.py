@@ -62,22 +62,29 @@ def test_dynamic_default_scene_departs_only_by_c7s_inertia():
     damped ringing the massless reference has not. It shows in F8, whose range over the
     history is only ≈ 6.4 N: ≈ 1.6 % of it at the first table row (2 ms). The follower-free
     circle scene, which moves exactly C7's inertia (tests/test_inertials.py), rings the same
-    (≈ 1.5 %), so this is C7's inertia and not the exact follower of the parabolas (whose
-    earlier, heavier armature moved up to 65 % more inertia and so halved the ringing at that
-    row). Every other quantity is within DESIGN.md §5's 1 % over the whole history, and F8 is
-    within it from 20 ms on.
+    (≈ 1.5 %), so this is C7's inertia and not the exact follower of the parabolas. Every other
+    quantity is within DESIGN.md §5's 1 % over the whole history.
+
+    What the follower does cost is a steady F8 offset of ≈ 0.2 % of its range: MuJoCo's
+    regularisation of its equality constraints, soft in proportion to how little armature its
+    joints carry (facets.FOLLOWER_ARMATURE). It is there from t = 0 (≈ 1.6e-3; the circle scene
+    starts at < 1e-5) and after the transient (≈ 2.0e-3 from 20 ms on). The earlier armature,
+    50× heavier, held it at < 1e-3 but moved up to 65 % more inertia than C7's, which halved the
+    ringing at the 2 ms row (F8 0.6 %).
     """
     c = compare(DEFAULT, RAMP, mode="dynamic")
     circle = compare(CIRCLE, RAMP, mode="dynamic")
     assert c.settings["reference_substeps"] > 1
     for name, q in c.quantities.items():
-        if name != "F8":
-            assert q["max_rel"] <= 1e-2, (name, q)
+        assert q["max_rel"] <= (2e-2 if name == "F8" else 1e-2), (name, q)
     assert abs(c.quantities["F8"]["max_rel"] - circle.quantities["F8"]["max_rel"]) <= 3e-3
     span = np.ptp(c.reference["F8"])
     err = np.abs(c.engine["F8"] - c.reference["F8"]) / span
     assert np.argmax(err) == 1  # the start-up ringing, at the first row after t = 0
-    assert err[10:].max() <= 1e-2  # from 20 ms on
+    assert err[0] <= 2.5e-3  # the start: the engine's own equilibrium, up to the follower's offset
+    assert err[10:].max() <= 2.5e-3  # from 20 ms on: the offset (and the viscous lag)
+    circle_err = np.abs(circle.engine["F8"] - circle.reference["F8"]) / np.ptp(circle.reference["F8"])
+    assert circle_err[0] < 1e-5 and circle_err[10:].max() <= 1e-3  # no follower, no offset
 
 
 def test_dynamic_reference_refinement_matters():

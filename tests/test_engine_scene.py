@@ -18,13 +18,15 @@ from mjjoint.joint import parse_joint
 from mjjoint.params import SceneError
 from mjjoint.resources import scene_path
 from mjjoint.scene import SHIPPED_SCENES, build_spec, scene_xml, write_assets
-from mjjoint_reference import load_joint
+from mjjoint_reference import Loads, load_joint, solve_history
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "mjjoint" / "data"
 SCENES = {"c7t1.xml": "c7t1_paper.json", "c7t1_alpha35.xml": "c7t1_paper_m35.json",
           "c7t1_circle.xml": "c7t1_paper.json"}
 LOADS0 = tuple(units.loads([[0.0, 0.0, -12.0, 8.0]], "lb-in-s", "N-m-s")[0, 1:])
+RAMP_ROWS = units.loads([[0.0, 0.0, -12.0, 8.0], [0.1, 0.0, -30.0, 60.0], [0.2, 0.0, -50.0, 120.0]],
+                        "lb-in-s", "N-m-s")
 
 
 def _joint(scene: str) -> dict:
@@ -114,7 +116,7 @@ def test_bad_scenes_are_named(tmp_path, old, new, match):
 
 def test_non_positive_mass_and_bad_constants():
     j = _joint("c7t1_circle.xml")
-    with pytest.raises(InputError, match="C7 mass/inertia"):
+    with pytest.raises(InputError, match=r"inertial\.mass_kg"):
         build_spec(j, LOADS0, c7_inertial=Inertial(0.0, (1e-4, 1e-4, 1e-4), (0.0, 0.0), "test"))
     bad = copy.deepcopy(j)
     bad["elements"][1]["constants"] = [1.0, 2.0, 3.0]
@@ -136,6 +138,9 @@ def test_tested_range_travels_through_the_scene(tmp_path):
     assert parse_joint(exported).elements[pll].tested_range == pytest.approx((-0.000254, 0.000762), rel=1e-15)
     reference = load_joint(exported)
     assert reference.elements[pll].tested_range == pytest.approx((-0.000254, 0.000762), rel=1e-15)
+    history = solve_history(reference, Loads.from_arrays(*RAMP_ROWS.T))
+    pll_lines = [w for w in history.warnings if w.split(": ")[1].startswith("posterior_longitudinal_ligament.")]
+    assert pll_lines and all("[-0.000254, 0.000762] m" in w for w in pll_lines)
 
 
 def test_bad_tested_range_is_named():

@@ -27,8 +27,9 @@ from mjjoint.cli import main
 from mjjoint.errors import InputError
 from mjjoint.export import export_chain, export_inertial, export_joint
 from mjjoint.facets import FOLLOWER_FRACTION
-from mjjoint.inertials import CERVICAL, CERVICAL_SPINE_MASS, Inertial, cervical, vertebra_inertial
+from mjjoint.inertials import CERVICAL, CERVICAL_SPINE_MASS, Inertial, vertebra_inertial
 from mjjoint.joint import parse_joint
+from mjjoint.params import SceneError
 from mjjoint.resources import CHAIN_DEFAULT, SCENE_CHAIN, scene_path
 from mjjoint.scene import write_scene
 from mjjoint.scene_constants import write_element_constants
@@ -46,7 +47,7 @@ def test_vertebra_shares_split_the_cervical_mass():
     total = sum(v.mass for v in CERVICAL.values())
     assert total == pytest.approx(CERVICAL_SPINE_MASS, rel=2e-3)
     assert CERVICAL_SPINE_MASS == pytest.approx(0.26 * 0.081 * 75.0)
-    assert 0.1 < cervical("C7").mass < 0.3
+    assert 0.1 < CERVICAL["C7"].mass < 0.3
 
 
 @pytest.mark.parametrize("name", sorted(CERVICAL))
@@ -56,12 +57,15 @@ def test_moments_are_those_of_a_flat_rigid_segment(name):
     assert z > max(x, y)  # about the vertical axis the largest: a segment wider than it is tall
 
 
-def test_unknown_cervical_name_is_an_error():
-    with pytest.raises(InputError, match=r"vertebra.*'C8'"):
-        cervical("C8")
+@pytest.mark.parametrize(("args", "field"), [((0.0, (1e-4, 1e-4, 1e-4), (0.0, 0.0)), "mass_kg"),
+                                             ((0.2, (1e-4, 1e-4, 3e-4), (0.0, 0.0)), "inertia_kg_m2"),
+                                             ((0.2, (1e-4, 1e-4, 1e-4), (0.0, float("inf"))), "com_m")])
+def test_inertial_is_always_a_rigid_bodys(args, field):
+    with pytest.raises(InputError, match=rf"inertial\.{field}"):
+        Inertial(*args, "test")
 
 
-def _disc_centre_from_sites(model: mujoco.MjModel, prefix: str = "") -> np.ndarray:
+def _disc_centre_from_sites(model: mujoco.MjModel, prefix: str = "") -> tuple[np.ndarray, mujoco.MjData]:
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.key("home").id)
     mujoco.mj_kinematics(model, data)
@@ -172,6 +176,8 @@ def test_export_joint_of_a_chain_scene_writes_the_chain(tmp_path):
     assert (obj["schema"], obj["units"]) == ("eddy-chain/1", "lb-in-s")
     got, shipped = load_chain(out)[0], load_chain(scene_path(CHAIN_DEFAULT))[0]
     assert got.vertebrae == shipped.vertebrae
+    for (origin_a, angle_a), (origin_b, angle_b) in zip(got.frames, shipped.frames, strict=True):
+        np.testing.assert_allclose([*origin_a, angle_a], [*origin_b, angle_b], rtol=1e-14, atol=1e-17)
     for a, b in zip(got.levels, shipped.levels, strict=True):
         np.testing.assert_allclose([a.x23, a.x32, *a.c7_load_point], [b.x23, b.x32, *b.c7_load_point],
                                    rtol=1e-14, atol=1e-17)
@@ -244,3 +250,26 @@ def test_plausible_custom_mass_properties_do_not_warn():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         parse_chain(_custom(mass_kg=0.5, inertia_kg_m2=[3e-4, 4e-4, 6e-4], com_m=[0.002, 0.012]))
+
+
+def test_chain_units_conversion_without_stated_velocity():
+    """A chain whose levels and top state no velocity (the defaults) converts too."""
+    obj = copy.deepcopy(DESCRIPTION)
+    obj.pop("velocity", None)
+    for level in obj["levels"]:
+        level.pop("velocity", None)
+    si = units.chain_dict(obj, units.SI)
+    assert "velocity" not in si["levels"][0]
+    assert si["levels"][1]["frame"]["origin"] == pytest.approx(
+        [v * 0.0254 for v in DESCRIPTION["levels"][1]["frame"]["origin"]], rel=1e-15)
+
+
+def test_turned_principal_axes_are_refused():
+    text = scene_path("c7t1_circle.xml").read_text()
+    body = text.index('<body name="C7"')
+    start = text.index("<inertial ", body)
+    turned = text[:start] + '<inertial pos="0.02 0 -0.005" quat="0.9 0 0.43589 0" mass="0.2" ' \
+        'diaginertia="0.00022 0.00022 0.00043" />' + text[text.index("/>", start) + 2:]
+    model = mujoco.MjModel.from_xml_string(turned)
+    with pytest.raises(SceneError, match=r"body 'C7': its inertial must be aligned"):
+        export_inertial(model, "C7", parse_joint(export_joint(model)))
