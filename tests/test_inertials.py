@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import warnings
 
@@ -27,7 +28,7 @@ from mjjoint.cli import main
 from mjjoint.errors import InputError
 from mjjoint.export import export_chain, export_inertial, export_joint
 from mjjoint.facets import FOLLOWER_FRACTION
-from mjjoint.inertials import CERVICAL, CERVICAL_SPINE_MASS, Inertial, vertebra_inertial
+from mjjoint.inertials import CERVICAL, CERVICAL_SPINE_MASS, Inertial, disc_centre, vertebra_inertial
 from mjjoint.joint import parse_joint
 from mjjoint.params import SceneError
 from mjjoint.resources import CHAIN_DEFAULT, SCENE_CHAIN, scene_path
@@ -273,3 +274,17 @@ def test_turned_principal_axes_are_refused():
     model = mujoco.MjModel.from_xml_string(turned)
     with pytest.raises(SceneError, match=r"body 'C7': its inertial must be aligned"):
         export_inertial(model, "C7", parse_joint(export_joint(model)))
+
+
+def test_disc_centre_of_a_level_without_compression_elements_is_the_mean_attachment():
+    joint = parse_joint(export_joint(_model("c7t1_circle.xml")))
+    o3 = np.array([0.001, -0.002])
+    m0 = np.array([[np.cos(joint.alpha + joint.gamma), -np.sin(joint.alpha + joint.gamma)],
+                   [np.sin(joint.alpha + joint.gamma), np.cos(joint.alpha + joint.gamma)]])
+    ligaments = dataclasses.replace(joint, elements=tuple(dataclasses.replace(e, kind="tension")
+                                                          for e in joint.elements))
+    points = [e.t1_point for e in joint.elements] + [o3 + m0 @ np.array(e.c7_point) for e in joint.elements]
+    np.testing.assert_allclose(disc_centre(ligaments, o3), np.mean(points, axis=0), rtol=0, atol=1e-16)
+    disc = [e for e in joint.elements if e.kind == "compression"]
+    points = [e.t1_point for e in disc] + [o3 + m0 @ np.array(e.c7_point) for e in disc]
+    np.testing.assert_allclose(disc_centre(joint, o3), np.mean(points, axis=0), rtol=0, atol=1e-16)
