@@ -10,7 +10,10 @@ from mjjoint.compare import compare, deviation, subdivide
 from mjjoint.configure import Options
 from mjjoint.dynamic import run_dynamic
 from mjjoint.engine import Scene
+from mjjoint.export import export_joint
+from mjjoint.inertials import CERVICAL, Inertial
 from mjjoint.quasistatic import HazardWarning, solve_history
+from mjjoint.scene import build_spec, scene_xml
 from mjjoint_reference import load_loads
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -85,6 +88,28 @@ def test_dynamic_default_scene_departs_only_by_c7s_inertia():
     assert err[10:].max() <= 2.5e-3  # from 20 ms on: the offset (and the viscous lag)
     circle_err = np.abs(circle.engine["F8"] - circle.reference["F8"]) / np.ptp(circle.reference["F8"])
     assert circle_err[0] < 1e-5 and circle_err[10:].max() <= 1e-3  # no follower, no offset
+
+
+def test_dynamic_tends_to_the_reference_as_c7s_inertia_vanishes(tmp_path):
+    """The massless limit: with C7's mass and inertia scaled by 1, 1/4 and 1/16 (the time step with
+    them, as √m), the dynamic run of the follower-free circle scene closes on the quasi-static
+    reference, F8 1.49 → 0.30 → 0.13 % of its range and every quantity within 1 % from 1/4 on; what
+    is left at 1/16 is the viscous lag and the reference's first-order velocity. So the start-up
+    deviation at the literature mass is C7's inertia, and the engine's dynamics are the reference's
+    model plus inertia."""
+    joint = export_joint(Scene(CIRCLE, loads0=tuple(RAMP[0, 1:])).model)
+    c7 = CERVICAL["C7"]
+    worst, f8 = [], []
+    for scale, dt in ((1.0, 1e-5), (0.25, 5e-6), (1 / 16, 2.5e-6)):
+        scaled = Inertial(c7.mass * scale, tuple(i * scale for i in c7.inertia), c7.com, "scaled")
+        path = tmp_path / f"c7_{scale:g}.xml"
+        path.write_text(scene_xml(build_spec(joint, tuple(RAMP[0, 1:]), c7_inertial=scaled)))
+        c = compare(str(path), RAMP, mode="dynamic", timestep=dt)
+        assert not c.settings["unstable"]
+        worst.append(max(q["max_rel"] for q in c.quantities.values()))
+        f8.append(c.quantities["F8"]["max_rel"])
+    assert f8[0] > f8[1] > f8[2]
+    assert worst[0] > 1e-2 >= worst[1] and worst[2] <= 2e-3
 
 
 def test_dynamic_reference_refinement_matters():
