@@ -54,11 +54,6 @@ class ChainHistory:
     def columns(self) -> dict[str, np.ndarray]:
         return chain_columns(self)
 
-    @property
-    def warnings(self) -> list[str]:
-        """Where a level leaves its joint's range, per level (:meth:`range_warnings`)."""
-        return self.range_warnings()
-
     def range_warnings(self, every: int = 1) -> list[str]:
         """Where a level leaves its joint's range (:func:`~.history.level_range_warnings`: the laws' ranges
         and facet tension; the velocity term's hazard is not analysed for chains), judging every

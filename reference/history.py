@@ -212,6 +212,11 @@ def channel_flags(model: SolverModel, x) -> tuple[np.ndarray, np.ndarray]:
     return off_branch, untested
 
 
+def _unit_names(model: SolverModel) -> tuple[str, str]:
+    """Length and force unit names of the joint's unit system, for messages."""
+    return ("in", "lb") if model.joint.units == "lb-in-s" else ("m", "N")
+
+
 def level_range_warnings(model: SolverModel, t: np.ndarray, x: np.ndarray, f8: np.ndarray, gamma: np.ndarray,
                          prefix: str = "") -> list[str]:
     """Each kind of departure from one joint's range, once per channel: where it first happens (the
@@ -227,7 +232,7 @@ def level_range_warnings(model: SolverModel, t: np.ndarray, x: np.ndarray, f8: n
         Put before every line (a chain's level name).
     """
     law = model.law
-    length, force = ("in", "lb") if model.joint.units == "lb-in-s" else ("m", "N")
+    length, force = _unit_names(model)
     n = len(t)
     if n == 0:
         return []
@@ -266,7 +271,7 @@ def range_warnings(history: History, every: int = 1) -> list[str]:
     x = np.array([np.asarray(st.law["x"]) for st in done]).reshape(len(done), -1)
     out = level_range_warnings(model, t, x, np.array([st.z[lay.F8] for st in done]),
                                np.array([st.z[lay.GAMMA] for st in done]))
-    length, force = ("in", "lb") if model.joint.units == "lb-in-s" else ("m", "N")
+    length, force = _unit_names(model)
     seen: set = set()
     for i, (k, st) in enumerate(zip(rows, done, strict=True)):
         at = f"t = {t[i]:.6g} s"
