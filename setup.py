@@ -1,4 +1,4 @@
-"""Build step of mjjoint's compiled passive-force callback (``mjjoint/native/passive.c``).
+"""Build step of mjjoint's compiled passive-force callback (``mjjoint/engine/native/passive.c``).
 
 The callback is a plain shared library loaded with ctypes (not a Python extension
 module). It is compiled against the headers of the mujoco found in the build
@@ -30,7 +30,7 @@ class BuildPassive(build_ext):
 
 
 setup(
-    ext_modules=[Extension("mjjoint._passive", sources=["mjjoint/native/passive.c"],
+    ext_modules=[Extension("mjjoint.engine._passive", sources=["mjjoint/engine/native/passive.c"],
                            extra_compile_args=["-O2", "-std=c99"])],
     cmdclass={"build_ext": BuildPassive},
 )

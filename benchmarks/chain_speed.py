@@ -4,7 +4,7 @@ Run: ``python benchmarks/chain_speed.py``. The chain of n levels is n copies of 
 default C7–T1 level stacked as in docs/CHAIN.md §6 (``chain_stack.stacked_chain``; one
 level is exactly the default joint), under the proposed ramp (``loads_ramp.csv``) at the
 top vertebra, component model, dissipative velocity term. The time per step is that of
-everything ``solve_chain_history`` (reference) or ``mjjoint.quasistatic.solve_history``
+everything ``solve_chain_history`` (reference) or ``mjjoint.engine.quasistatic.solve_history``
 (engine, the chain's MuJoCo scene with parabolic facets, equality mode) does, best of
 several repeats. The last line is
 ``levels16_vs_1: R``, the larger of the reference's and the engine's ratio of the cost per
@@ -20,12 +20,12 @@ import mujoco
 import numpy as np
 
 from mjjoint import units
-from mjjoint.chain_scene import build_chain_spec, top_loads
-from mjjoint.chain_scene import parse_chain as engine_chain
-from mjjoint.engine import Scene
-from mjjoint.quasistatic import solve_history
+from mjjoint.engine.quasistatic import solve_history
+from mjjoint.engine.scene import Scene
 from mjjoint.resources import LOADS_RAMP, data_path
-from mjjoint.scene import scene_xml
+from mjjoint.scene.build import scene_xml
+from mjjoint.scene.chain import build_chain_spec, top_loads
+from mjjoint.scene.chain import parse_chain as engine_chain
 from mjjoint_reference import load_loads
 from mjjoint_reference.chain_description import parse_chain
 from mjjoint_reference.chain_history import solve_chain_history
@@ -57,8 +57,8 @@ def engine_ms_per_step(n: int, joint: dict, loads) -> tuple[float, float]:
     """Best time per quasi-static load step [ms] of the engine and its mean Newton iterations per step.
 
     The same chain as :func:`reference_ms_per_step`, built as a MuJoCo scene
-    (:func:`mjjoint.chain_scene.build_chain_spec`, polynomial facets: exact followers in
-    equality mode), solved by :func:`mjjoint.quasistatic.solve_history`.
+    (:func:`mjjoint.scene.chain.build_chain_spec`, polynomial facets: exact followers in
+    equality mode), solved by :func:`mjjoint.engine.quasistatic.solve_history`.
     """
     chain = engine_chain(stacked_chain(joint, [f"V{k}" for k in range(n + 1)]))
     table = np.column_stack([loads.t, loads.F13, loads.F23, loads.M3])

@@ -7,11 +7,11 @@ from pathlib import Path
 
 import mujoco
 
-from mjjoint.configure import Options
-from mjjoint.engine import Scene
-from mjjoint.loads import read_loads
-from mjjoint.quasistatic import solve_history
+from mjjoint.engine.quasistatic import solve_history
+from mjjoint.engine.scene import Scene
+from mjjoint.model.loads import read_loads
 from mjjoint.resources import scene_path
+from mjjoint.scene.configure import Options
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = str(scene_path("c7t1.xml"))

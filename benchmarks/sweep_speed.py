@@ -17,8 +17,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from mjjoint.sweep_run import run_sweep
-from mjjoint.sweep_spec import parse_spec
+from mjjoint.sweep.run import run_sweep
+from mjjoint.sweep.spec import parse_spec
 
 
 def description(samples: int, solver: dict, chunk: int) -> dict:

@@ -1,16 +1,39 @@
-"""Error types of mjjoint.
+"""Error types, warning types and exit codes of mjjoint: the one place for all three.
 
 Every failure the package anticipates in its input is an :class:`InputError`; its
-message names the offending field and what the field may hold.
+message names the offending field and what the field may hold. Every warning the
+package issues derives from :class:`MjjointWarning`. Every command's exit status is an
+:class:`ExitCode`, chosen from the type of what went wrong (:func:`exit_code_of`).
 """
 
 from __future__ import annotations
 
-__all__ = ["ConvergenceError", "InputError", "MjjointError"]
+import enum
+
+from mjjoint_reference.errors import ConvergenceError as ReferenceConvergenceError
+
+__all__ = ["ConvergenceError", "ExitCode", "InputError", "MjjointError", "MjjointWarning", "exit_code_of"]
+
+
+class ExitCode(enum.IntEnum):
+    """Exit status of every ``mjjoint`` command."""
+
+    OK = 0
+    """Success: every check that the command makes holds."""
+    MISMATCH = 1
+    """A cross-check or a bound failed (the results are still written)."""
+    INPUT = 2
+    """Bad input or usage (nothing is computed or written)."""
+    NO_CONVERGENCE = 3
+    """A solver did not converge or a run diverged (what was computed is still written)."""
 
 
 class MjjointError(Exception):
     """Base class of mjjoint's own errors."""
+
+
+class MjjointWarning(UserWarning):
+    """Base class of mjjoint's own warnings (the model leaves its range, a hazard, an ill-posed fit...)."""
 
 
 class InputError(MjjointError, ValueError):
@@ -55,3 +78,21 @@ class ConvergenceError(MjjointError, RuntimeError):
     def __init__(self, step: int, message: str):
         self.step = step
         super().__init__(message)
+
+
+def exit_code_of(error: BaseException) -> ExitCode:
+    """The exit status for an error that reached the command line, chosen by its type.
+
+    A solver that did not converge (this package's or the reference's ``ConvergenceError``) is
+    :attr:`ExitCode.NO_CONVERGENCE`; every other anticipated error is bad input, :attr:`ExitCode.INPUT`.
+
+    Examples
+    --------
+    >>> exit_code_of(ConvergenceError(3, "no convergence")).name
+    'NO_CONVERGENCE'
+    >>> exit_code_of(InputError("dt", "a positive number")).name
+    'INPUT'
+    """
+    if isinstance(error, (ConvergenceError, ReferenceConvergenceError)):
+        return ExitCode.NO_CONVERGENCE
+    return ExitCode.INPUT

@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError
+from mjjoint.errors import InputError
 
 __all__ = [
     "IN_TO_M",

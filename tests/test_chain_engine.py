@@ -24,21 +24,21 @@ import pytest
 from test_chain_reference import _equilibrium_defects
 
 from mjjoint import units
-from mjjoint.chain_scene import (
-    SECTION_5_1_LOADS,
+from mjjoint.check.compare import compare
+from mjjoint.cli.main import main
+from mjjoint.engine.quasistatic import solve_history
+from mjjoint.engine.scene import Scene
+from mjjoint.paper.numbers import section_5_1_loads
+from mjjoint.resources import CHAIN_DEFAULT, DEFAULT_JOINT, SCENE_CHAIN, data_path, scene_path
+from mjjoint.scene.assets import write_chain_asset
+from mjjoint.scene.chain import (
     osculating_chain,
     parse_chain,
     top_loads,
-    write_chain_asset,
     write_chain_scene,
 )
-from mjjoint.cli import main
-from mjjoint.compare import compare
-from mjjoint.configure import Options
-from mjjoint.engine import Scene
-from mjjoint.export import export_chain
-from mjjoint.quasistatic import solve_history
-from mjjoint.resources import CHAIN_DEFAULT, DEFAULT_JOINT, SCENE_CHAIN, data_path, scene_path
+from mjjoint.scene.configure import Options
+from mjjoint.scene.export import export_chain
 from mjjoint_reference import load_loads
 from mjjoint_reference.chain_description import parse_chain as reference_chain
 from mjjoint_reference.chain_loads import ChainLoads
@@ -49,7 +49,7 @@ _RAW = load_loads(data_path("loads_ramp.csv"))
 RAMP = units.loads(np.column_stack([_RAW.t, _RAW.F13, _RAW.F23, _RAW.M3]), "lb-in-s", "N-m-s")
 SHORT = RAMP[::10]
 DESCRIPTION = json.loads(scene_path(CHAIN_DEFAULT).read_text())
-LOADS0 = units.loads([[0.0, *SECTION_5_1_LOADS]], units.US, units.SI)[0, 1:]
+LOADS0 = np.array(section_5_1_loads())
 
 
 def _chain_loads(table: np.ndarray, n: int) -> np.ndarray:

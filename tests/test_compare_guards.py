@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from mjjoint import units
-from mjjoint.cli import main
-from mjjoint.compare import _check_engine_converged, compare, deviation, subdivide
-from mjjoint.configure import Options
-from mjjoint.engine import Scene
+from mjjoint.check.compare import _check_engine_converged, compare, deviation, subdivide
+from mjjoint.cli.main import main
+from mjjoint.engine.scene import Scene
 from mjjoint.errors import ConvergenceError
+from mjjoint.scene.configure import Options
 from mjjoint_reference import Loads, load_joint, load_loads, solve_history
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -43,7 +43,7 @@ def test_reference_converges_on_the_subdivided_axial_history():
 def test_dynamic_axial_deviation_is_inertia_not_integration_error():
     """The axial model's dynamic run departs from the quasi-static path by C7's inertia, not by numerics.
 
-    With the literature mass properties (mjjoint.inertials) the posterior disc force f4 rings at
+    With the literature mass properties (mjjoint.model.inertials) the posterior disc force f4 rings at
     ≈ 1.2 % of its range for a few ms after the ramp starts from rest (assets/README.md); the
     comparison must be of complete histories, its deviations must not move when the engine's time
     step is halved (so they are physics), and once the start-up has died out (t ≥ 20 ms) every
@@ -69,9 +69,9 @@ def test_contact_on_polynomial_facets_has_no_bound():
 
 
 def test_engine_runs_refuse_to_run_without_the_callback():
-    from mjjoint.dynamic import run_dynamic
+    from mjjoint.engine.dynamic import run_dynamic
+    from mjjoint.engine.quasistatic import solve_history as engine_history
     from mjjoint.errors import MjjointError
-    from mjjoint.quasistatic import solve_history as engine_history
 
     scene = Scene(DEFAULT, loads0=tuple(RAMP[0, 1:]))
     for run in (engine_history, run_dynamic):
@@ -90,7 +90,7 @@ def test_dynamic_runs_on_the_load_table_clock():
 
 
 def test_an_unstable_dynamic_run_fails():
-    from mjjoint.quasistatic import HazardWarning
+    from mjjoint.engine.quasistatic import HazardWarning
 
     with pytest.warns(HazardWarning, match="unstable by t = "):
         c = compare(DEFAULT, RAMP, mode="dynamic", options=Options("component", True, "x_xdot", False))
@@ -100,7 +100,7 @@ def test_an_unstable_dynamic_run_fails():
 def test_engine_parser_defaults_match_the_reference():
     import json
 
-    from mjjoint.joint import parse_joint as engine_parse
+    from mjjoint.model.joint import parse_joint as engine_parse
 
     joint = json.loads((ROOT / "mjjoint" / "data" / "c7t1_paper.json").read_text())
     del joint["velocity"]["form"]

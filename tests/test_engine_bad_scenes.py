@@ -1,7 +1,7 @@
-"""Bad scenes give a :class:`~mjjoint.params.SceneError` that names what is wrong.
+"""Bad scenes give a :class:`~mjjoint.scene.params.SceneError` that names what is wrong.
 
 Each case edits a copy of ``assets/c7t1.xml`` as text and checks that
-:class:`mjjoint.engine.Scene` refuses it with the project's error type (never an
+:class:`mjjoint.engine.scene.Scene` refuses it with the project's error type (never an
 exception from inside MuJoCo, a ``KeyError`` or a silent NaN) and that the message
 names the offending item.
 """
@@ -13,9 +13,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjjoint.engine import Scene
+from mjjoint.engine.scene import Scene
 from mjjoint.errors import MjjointError
-from mjjoint.params import SceneError
+from mjjoint.scene.params import SceneError
 
 ROOT = Path(__file__).resolve().parents[1]
 XML = (ROOT / "assets" / "c7t1.xml").read_text()

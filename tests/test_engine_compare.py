@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 
 from mjjoint import units
-from mjjoint.compare import compare, deviation, subdivide
-from mjjoint.configure import Options
-from mjjoint.dynamic import run_dynamic
-from mjjoint.engine import Scene
-from mjjoint.export import export_joint
-from mjjoint.inertials import CERVICAL, Inertial
-from mjjoint.quasistatic import HazardWarning, solve_history
-from mjjoint.scene import build_spec, scene_xml
+from mjjoint.check.compare import compare, deviation, subdivide
+from mjjoint.engine.dynamic import run_dynamic
+from mjjoint.engine.quasistatic import HazardWarning, solve_history
+from mjjoint.engine.scene import Scene
+from mjjoint.model.inertials import CERVICAL, Inertial
+from mjjoint.scene.build import build_spec, scene_xml
+from mjjoint.scene.configure import Options
+from mjjoint.scene.export import export_joint
 from mjjoint_reference import load_loads
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -57,7 +57,7 @@ def test_paper_velocity_form_hazard_is_detected():
 
 
 def test_dynamic_default_scene_departs_only_by_c7s_inertia():
-    """Dynamic run from the engine's own static equilibrium (mjjoint.dynamic.static_start)
+    """Dynamic run from the engine's own static equilibrium (mjjoint.engine.dynamic.static_start)
     against the reference solved on the same piecewise-linear input, every load interval
     subdivided (the reference's backward difference errs at first order in its step).
 

@@ -6,11 +6,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from mjjoint import params, units
-from mjjoint.configure import Options, configure
-from mjjoint.engine import Scene
-from mjjoint.passive import PassiveForces
-from mjjoint.tissue import TissueLaw
+from mjjoint import units
+from mjjoint.engine.passive import PassiveForces
+from mjjoint.engine.scene import Scene
+from mjjoint.law.tissue import TissueLaw
+from mjjoint.scene import params
+from mjjoint.scene.configure import Options, configure
 
 CIRCLE = str(Path(__file__).resolve().parents[1] / "assets" / "c7t1_circle.xml")
 
@@ -128,7 +129,7 @@ _TWO = """<mujoco><size nuser_tendon="19" nuserdata="7"/>
                                     ((-3e-4, 5e-4), (-0.1, 0.05))])
 def test_component_law_matches_tissue(consts, kind, form, slack, xs, vs):
     """The compiled component path (site kinematics, u = κσ signs, per-component law) equals
-    :class:`mjjoint.tissue.TissueLaw` applied to each component (MODEL.md §5a).
+    :class:`mjjoint.law.tissue.TissueLaw` applied to each component (MODEL.md §5a).
 
     World site ``a`` at the origin, site ``s`` on a body with slides along MuJoCo X and
     Z; the components are along e_x = −X (the paper's x2) and e_y = +Z (y2).

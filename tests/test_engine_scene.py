@@ -9,15 +9,16 @@ import numpy as np
 import pytest
 
 from mjjoint import units
-from mjjoint.engine import Scene
+from mjjoint.engine.scene import Scene
 from mjjoint.errors import InputError
-from mjjoint.export import export_joint
-from mjjoint.facets import osculating_joint
-from mjjoint.inertials import Inertial
-from mjjoint.joint import parse_joint
-from mjjoint.params import SceneError
+from mjjoint.model.inertials import Inertial
+from mjjoint.model.joint import parse_joint
 from mjjoint.resources import scene_path
-from mjjoint.scene import SHIPPED_SCENES, build_spec, scene_xml, write_assets
+from mjjoint.scene.assets import SHIPPED_SCENES, write_assets
+from mjjoint.scene.build import build_spec, scene_xml
+from mjjoint.scene.export import export_joint
+from mjjoint.scene.facets import osculating_joint
+from mjjoint.scene.params import SceneError
 from mjjoint_reference import Loads, load_joint, solve_history
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -69,7 +70,7 @@ def test_regenerating_reproduces_the_asset(scene):
 
 
 def test_write_assets_reproduces_the_shipped_files(tmp_path):
-    """assets/ is exactly what mjjoint.scene.write_assets generates (header comment included)."""
+    """assets/ is exactly what mjjoint.scene.assets.write_assets generates (header comment included)."""
     for path in write_assets(str(tmp_path)):
         name = Path(path).name
         assert Path(path).read_text() == (ROOT / "assets" / name).read_text(), name

@@ -5,17 +5,17 @@ from __future__ import annotations
 import argparse
 import json
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.signal import savgol_filter
 
-from mjjoint import cli, fit_command, params
-from mjjoint.compare_command import load_model
-from mjjoint.constants import TABLE_4_1
+from mjjoint import cli
+from mjjoint.cli import fit as fit_command
 from mjjoint.errors import InputError
-from mjjoint.fit import (
+from mjjoint.law.constants import TABLE_4_1
+from mjjoint.law.tissue import TissueLaw
+from mjjoint.ligament.fit import (
     DEFAULT_FIT_FORM,
     IdentifiabilityWarning,
     MixedLigamentWarning,
@@ -24,9 +24,11 @@ from mjjoint.fit import (
     ligament_of,
     yield_check,
 )
-from mjjoint.ligament_data import Record, RecordFileError, read_records, write_records
-from mjjoint.tensile import Pulse, appendix_c, simulate
-from mjjoint.tissue import TissueLaw
+from mjjoint.ligament.records import Record, RecordFileError, read_records, write_records
+from mjjoint.ligament.tensile import Pulse, appendix_c, simulate
+from mjjoint.resources import scene_path
+from mjjoint.scene import params
+from mjjoint.scene.load import load_model
 
 RATES = (0.5, 1.0)  # in/s, the paper's (Appendix C)
 CASES = [(n, r) for n in TABLE_4_1 for r in RATES]
@@ -250,7 +252,7 @@ def test_fit_command_text_and_si(tmp_path, capsys):
 
 
 def test_fit_command_writes_the_scene(data_csv, tmp_path, capsys):
-    scene = Path(params.__file__).resolve().parents[1] / "assets" / "c7t1.xml"
+    scene = scene_path("c7t1.xml")
     new = tmp_path / "new.xml"
     assert _cli(["fit", str(data_csv), "--json", "--scene", str(scene), "--out", str(new),
                  "--element", "posterior_longitudinal_ligament"]) == 0

@@ -1,4 +1,4 @@
-"""Mass properties of the moving vertebrae (mjjoint.inertials; dynamic runs only).
+"""Mass properties of the moving vertebrae (mjjoint.model.inertials; dynamic runs only).
 
 * the table is the AMMR cervical spine transcribed consistently (the vertebra shares split
   the cervical mass; rigid-body moments; the vertical moment the largest);
@@ -23,20 +23,21 @@ import pytest
 import scipy.linalg
 
 from mjjoint import units
-from mjjoint.chain_scene import SECTION_5_1_LOADS, load_chain, parse_chain, top_loads, write_chain_scene
-from mjjoint.cli import main
+from mjjoint.cli.main import main
 from mjjoint.errors import InputError
-from mjjoint.export import export_chain, export_inertial, export_joint
-from mjjoint.facets import FOLLOWER_FRACTION
-from mjjoint.inertials import CERVICAL, CERVICAL_SPINE_MASS, Inertial, disc_centre, vertebra_inertial
-from mjjoint.joint import parse_joint
-from mjjoint.params import SceneError
+from mjjoint.model.inertials import CERVICAL, CERVICAL_SPINE_MASS, Inertial, disc_centre, vertebra_inertial
+from mjjoint.model.joint import parse_joint
+from mjjoint.paper.numbers import section_5_1_loads
 from mjjoint.resources import CHAIN_DEFAULT, SCENE_CHAIN, scene_path
-from mjjoint.scene import write_scene
-from mjjoint.scene_constants import write_element_constants
+from mjjoint.scene.build import write_scene
+from mjjoint.scene.chain import load_chain, parse_chain, top_loads, write_chain_scene
+from mjjoint.scene.edit import write_element_constants
+from mjjoint.scene.export import export_chain, export_inertial, export_joint
+from mjjoint.scene.facets import FOLLOWER_FRACTION
+from mjjoint.scene.params import SceneError
 
 DESCRIPTION = json.loads(scene_path(CHAIN_DEFAULT).read_text())
-LOADS0 = units.loads([[0.0, *SECTION_5_1_LOADS]], units.US, units.SI)[0, 1:]
+LOADS0 = np.array(section_5_1_loads())
 DISC = ("elem3", "elem4")  # the default joint's compression elements (anterior and posterior disc)
 
 

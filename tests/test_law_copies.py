@@ -1,6 +1,6 @@
-"""The two copies of the Eq 2.1 law agree: mjjoint.tissue and the reference solver's own.
+"""The two copies of the Eq 2.1 law agree: mjjoint.law.tissue and the reference solver's own.
 
-DESIGN.md §3 keeps the tissue law twice on purpose (``mjjoint/tissue.py`` for the
+DESIGN.md §3 keeps the tissue law twice on purpose (``mjjoint/law/tissue.py`` for the
 engine, ``reference/law.py`` for the independent solver), so that a bug in one
 cannot hide in the cross-check. This test compares them on dense grids of x and v
 for every element's constants (the shipped joints, the §5.1 average set, the four
@@ -21,9 +21,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjjoint import constants as K
 from mjjoint import units
-from mjjoint.tissue import VELOCITY_FORMS, TissueLaw, TissueLawSet
+from mjjoint.law import constants as K
+from mjjoint.law.tissue import VELOCITY_FORMS, TissueLaw, TissueLawSet
 from mjjoint_reference.law import LawSet, rising_branch, slack_zone
 
 DATA = Path(units.__file__).parent / "data"

@@ -7,13 +7,13 @@ import argparse
 import numpy as np
 import pytest
 
-from mjjoint import ligament_command
-from mjjoint.constants import TABLE_4_1
+from mjjoint.cli import ligament as ligament_command
 from mjjoint.errors import InputError
-from mjjoint.ligament_data import read_records
-from mjjoint.ligament_machine import TestMachine, law_deviation, machine_record
-from mjjoint.tensile import Pulse, appendix_c, pulse_of, series, simulate
-from mjjoint.tissue import TissueLaw
+from mjjoint.law.constants import TABLE_4_1
+from mjjoint.law.tissue import TissueLaw
+from mjjoint.ligament.machine import TestMachine, law_deviation, machine_record
+from mjjoint.ligament.records import read_records
+from mjjoint.ligament.tensile import Pulse, appendix_c, pulse_of, series, simulate
 
 
 def test_appendix_c_table():

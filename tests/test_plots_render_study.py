@@ -8,12 +8,14 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from mjjoint import paper_study, plots
-from mjjoint.compare import deviation
-from mjjoint.engine import Scene
-from mjjoint.paper_study import CASE_STYLES, CASES, FAILS, HOLDS, WEAK, claims, grade
-from mjjoint.plots import deviation_scale, plot_run
-from mjjoint.render import _png, _scale_bar, compose, render_scene
+from mjjoint.check.compare import deviation
+from mjjoint.cli import paper_study
+from mjjoint.engine.scene import Scene
+from mjjoint.output import plots
+from mjjoint.output.plots import deviation_scale, plot_run
+from mjjoint.output.render import _png, _scale_bar, compose, render_scene
+from mjjoint.paper import study as paper_study_module
+from mjjoint.paper.study import CASE_STYLES, CASES, FAILS, HOLDS, WEAK, claims, grade
 from mjjoint.resources import LOADS_RAMP, data_path
 from mjjoint_reference import load_joint, load_loads, solve_history
 
@@ -91,7 +93,7 @@ def test_deviation_scale_follows_compare():
 
 def test_paper_study_cases_keep_their_style(runs, monkeypatch, tmp_path):
     calls = _captured(monkeypatch)
-    for write in paper_study._figures(runs, tmp_path, "lb-in-s")[1:]:  # Figs 5.2-5.6 (5.1 shows loads)
+    for write in paper_study_module.figures(runs, tmp_path, "lb-in-s")[1:]:  # Figs 5.2-5.6 (5.1 shows loads)
         write()
     styles = {c.label: CASE_STYLES[c.key] for c in CASES}
     seen: dict[str, set] = {}
@@ -170,7 +172,7 @@ def _slope(cols, lo, hi):
 def test_claims_text_quotes_the_computed_numbers(study, runs):
     text = (study[1] / "claims.md").read_text(encoding="utf-8")
     for c in CASES:
-        if c.key in paper_study.JUDGED:
+        if c.key in paper_study_module.JUDGED:
             ratio = _slope(runs[c.key], 0.12, 0.2) / _slope(runs[c.key], 0.0, 0.08)
             assert f"{c.label}: {ratio:.3f}" in text
             assert f"{c.label}: {runs[c.key]['gamma_deg'][-1]:.3f}°" in text

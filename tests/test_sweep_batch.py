@@ -13,9 +13,9 @@ import json
 import numpy as np
 import pytest
 
-from mjjoint.facets import osculating_joint
 from mjjoint.resources import data_path
-from mjjoint.sweep_ops import facet_angle, load_scale, set_path, table_4_1_constants
+from mjjoint.scene.facets import osculating_joint
+from mjjoint.sweep.ops import facet_angle, load_scale, set_path, table_4_1_constants
 from mjjoint_reference import Loads, compare_histories, load_loads, parse_joint, solve_history
 from mjjoint_reference.batch import BatchModel, solve_batch
 from mjjoint_reference.model import SolverModel

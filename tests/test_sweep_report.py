@@ -8,11 +8,11 @@ import json
 
 import pytest
 
-from mjjoint import sweep_command
+from mjjoint.cli import sweep as sweep_command
 from mjjoint.errors import InputError
-from mjjoint.sweep_report import write_report
-from mjjoint.sweep_run import run_sweep
-from mjjoint.sweep_spec import parse_spec
+from mjjoint.sweep.report import write_report
+from mjjoint.sweep.run import run_sweep
+from mjjoint.sweep.spec import parse_spec
 
 pytest.importorskip("matplotlib")
 

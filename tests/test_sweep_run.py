@@ -12,8 +12,8 @@ import pyarrow.parquet as pq
 import pytest
 
 from mjjoint.errors import InputError
-from mjjoint.sweep_run import parts_dir, run_sweep
-from mjjoint.sweep_spec import load_spec, parse_spec
+from mjjoint.sweep.run import parts_dir, run_sweep
+from mjjoint.sweep.spec import load_spec, parse_spec
 
 GRID = {"name": "grid", "parameters": [
     {"name": "alpha", "op": "facet_angle", "values": [-15.0, -22.0, -35.0]},
@@ -52,7 +52,7 @@ def test_sigkill_and_resume_equals_an_uninterrupted_run(tmp_path):
     whole = tmp_path / "whole.parquet"
     run_sweep(spec, whole, workers=2, progress=False)
     out = tmp_path / "killed.parquet"
-    code = ("import sys; from mjjoint.sweep_spec import load_spec; from mjjoint.sweep_run import run_sweep; "
+    code = ("import sys; from mjjoint.sweep.spec import load_spec; from mjjoint.sweep.run import run_sweep; "
             "run_sweep(load_spec(sys.argv[1]), sys.argv[2], workers=1, progress=False)")
     proc = subprocess.Popen([sys.executable, "-c", code, str(spec_path), str(out)])
     parts = parts_dir(out)

@@ -9,8 +9,8 @@ import pytest
 
 from mjjoint.errors import InputError
 from mjjoint.resources import data_path
-from mjjoint.sweep_ops import facet_angle, load_scale, resolve_path, set_path, table_4_1_constants
-from mjjoint.sweep_spec import load_spec, parse_spec
+from mjjoint.sweep.ops import facet_angle, load_scale, resolve_path, set_path, table_4_1_constants
+from mjjoint.sweep.spec import load_spec, parse_spec
 
 BASE = json.loads(data_path("c7t1_paper.json").read_text(encoding="utf-8"))
 M35 = json.loads(data_path("c7t1_paper_m35.json").read_text(encoding="utf-8"))

@@ -1,4 +1,4 @@
-"""Tests of mjjoint.tissue (Eq 2.1, MODEL.md §5, §5c) and mjjoint.constants (§10).
+"""Tests of mjjoint.law.tissue (Eq 2.1, MODEL.md §5, §5c) and mjjoint.law.constants (§10).
 
 Expected numbers come from MODEL.md's tables (§5, §5c, §10) and the paper's
 tables, never from this package's own output.
@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjjoint import constants as K
 from mjjoint import units
 from mjjoint.errors import InputError
-from mjjoint.tissue import (
+from mjjoint.law import constants as K
+from mjjoint.law.tissue import (
     VELOCITY_FORMS,
     RisingBranch,
     TissueLaw,

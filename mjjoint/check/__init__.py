@@ -1,0 +1,1 @@
+"""Engine against the independent reference: the comparison of DESIGN.md §5 and its deviation table."""

@@ -1,0 +1,227 @@
+"""Engine against reference on one exported joint (or chain) and history: DESIGN.md §5's table.
+
+:func:`compare` runs the engine (quasi-static or dynamic) on a scene, exports the
+joint the engine simulated (:func:`mjjoint.scene.export.export_joint`), solves it with the
+independent reference (``mjjoint_reference``) on the same loads, and returns the
+deviation of γ, x23, x32, F8 and every element force with the bound that applies. On a
+chain scene (:func:`mjjoint.scene.params.chain_levels`) it exports the chain
+(:func:`mjjoint.scene.export.export_chain`), solves it with the reference's chain solver and
+compares those quantities per level and every vertebra's pose.
+
+Relative deviation (DESIGN.md §5): ``max_t |q_e − q_r|`` over the range of ``q_r``;
+where the range is below 1e-3 of ``max |q_r|``, over ``max |q_r|``; where both are
+zero, the absolute deviation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from mjjoint.engine.dynamic import DEFAULT_TIMESTEP, run_dynamic
+from mjjoint.engine.quasistatic import damping_hazard, solve_history
+from mjjoint.engine.scene import Scene
+from mjjoint.errors import ConvergenceError
+from mjjoint.model.geometry import Circle
+from mjjoint.model.joint import Joint
+from mjjoint.scene.configure import Options
+
+__all__ = ["BOUNDS", "Comparison", "compare", "deviation"]
+
+BOUNDS = {"quasistatic_circle": 1e-6, "quasistatic_polynomial_equality": 1e-4, "dynamic": 1e-2}
+
+#: A dynamic run integrates the continuous input (the load rows interpolated linearly in time).
+#: The reference's backward-difference velocity errs at first order in its step (on the default
+#: ramp at 2 ms: 0.5 % of F8's range against the converged history), so for a dynamic comparison
+#: the reference solves the same piecewise-linear input on each load interval subdivided this
+#: many times and is compared at the load rows.
+DYNAMIC_REFERENCE_REFINEMENT = 16
+
+
+@dataclass
+class Comparison:
+    """The table of DESIGN.md §5 for one run."""
+
+    settings: dict[str, Any]
+    quantities: dict[str, dict[str, float | bool | None]]
+    engine: dict[str, np.ndarray] = field(repr=False)
+    reference: dict[str, np.ndarray] = field(repr=False)
+    warnings: list[str] = field(default_factory=list)
+    """Where the solution leaves the range of the model (the reference's range checks,
+    :func:`mjjoint_reference.history.range_warnings`): one line per kind and channel."""
+
+    @property
+    def passed(self) -> bool:
+        """Every bound that applies holds, over the whole history (an unstable run fails)."""
+        return not self.settings.get("unstable") and all(q["pass"] is not False for q in self.quantities.values())
+
+    def as_json(self) -> dict[str, Any]:
+        """``{"pass", "settings", "quantities", "warnings"}`` as ``mjjoint compare --json`` prints it."""
+        return {"pass": self.passed, "settings": self.settings, "quantities": self.quantities,
+                "warnings": self.warnings}
+
+
+def deviation(engine: np.ndarray, reference: np.ndarray) -> tuple[float, float]:
+    """``(max_abs, max_rel)`` of DESIGN.md §5."""
+    e, r = np.asarray(engine, float), np.asarray(reference, float)
+    n = min(len(e), len(r))
+    e, r = e[:n], r[:n]
+    max_abs = float(np.max(np.abs(e - r))) if n else float("nan")
+    peak = float(np.max(np.abs(r))) if n else 0.0
+    span = float(r.max() - r.min()) if n else 0.0
+    if span >= 1e-3 * peak and span > 0:
+        return max_abs, max_abs / span
+    if peak > 0:
+        return max_abs, max_abs / peak
+    return max_abs, max_abs
+
+
+def subdivide(loads: np.ndarray, parts: int) -> np.ndarray:
+    """The load table with every interval split into ``parts`` equal steps (linear interpolation).
+
+    Rows ``k·parts`` of the result are the original rows.
+    """
+    t = loads[:, 0]
+    fine = np.concatenate([np.linspace(t[k], t[k + 1], parts, endpoint=False) for k in range(len(t) - 1)]
+                          + [t[-1:]])
+    return np.column_stack([fine] + [np.interp(fine, t, loads[:, c]) for c in range(1, loads.shape[1])])
+
+
+def _bound(scene: Scene, mode: str) -> float | None:
+    """DESIGN.md §5's bound for this comparison; None where the engine's model is an approximation
+    (contact mode on polynomial facets uses their osculating circles, ≈ 8e-3 off the parabolas)."""
+    circles = all(isinstance(lv.joint.t1_facet, Circle) and isinstance(lv.joint.c7_facet, Circle)
+                  for lv in scene.levels)
+    if scene.facet == "contact" and not circles:
+        return None
+    if mode == "dynamic":
+        return BOUNDS["dynamic"]
+    return BOUNDS["quasistatic_circle"] if circles else BOUNDS["quasistatic_polynomial_equality"]
+
+
+def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", facet: str = "equality",
+            options: Options | None = None, timestep: float = DEFAULT_TIMESTEP, progress=None) -> Comparison:
+    """Run engine and reference on the same model and history.
+
+    Parameters
+    ----------
+    scene_path : str
+        MJCF scene.
+    loads : ndarray, shape (m, 1 + 3 n)
+        ``t, F13, F23, M3`` in SI (the scene's units); for a chain scene of n levels a
+        triple per moving vertebra, bottom-up (:func:`mjjoint.model.loads.read_chain_loads`).
+    mode : {"quasistatic", "dynamic"}
+    facet : {"equality", "contact"}
+    options : Options, optional
+        Physics options; default the scene's.
+    timestep : float
+        Dynamic runs only.
+    progress : callable, optional
+        Called with the number of engine load steps finished.
+
+    Returns
+    -------
+    Comparison
+        Quantities ``gamma``, ``x23``, ``x32``, ``F8`` and ``f{j}_mag``, each with
+        ``max_abs``, ``max_rel``, ``bound`` (``None``: printed, no bound) and ``pass``;
+        for a chain the same per level (``L{k}.gamma`` …, level frame) and every moving
+        vertebra's ``V{k}.x``, ``V{k}.y``, ``V{k}.theta``, against the reference's chain
+        solver (docs/CHAIN.md).
+
+    Raises
+    ------
+    mjjoint_reference.ConvergenceError
+        If the reference's chain solver fails at a step.
+    """
+    from mjjoint_reference import Loads, load_joint
+    from mjjoint_reference import solve_history as reference_history
+    from mjjoint_reference.history import range_warnings
+
+    if mode not in ("quasistatic", "dynamic"):
+        raise ValueError(f"mode must be 'quasistatic' or 'dynamic', got {mode!r}")
+    loads = np.asarray(loads, dtype=float)
+    scene = Scene(scene_path, options=options, facet=facet, loads0=loads[0, 1:])
+    with scene:
+        if mode == "quasistatic":
+            run = solve_history(scene, loads, progress=progress)
+            dt = float(loads[1, 0] - loads[0, 0]) if len(loads) > 1 else None
+            extra: dict[str, Any] = {"hazard": run.hazard.message(dt) if run.hazard else None}
+        else:
+            scene.reset()
+            hazard = damping_hazard(scene)
+            dyn = run_dynamic(scene, loads, timestep=timestep, progress=progress)
+            run = dyn
+            extra = {"timestep": dyn.timestep, "integrator": dyn.integrator, "unstable": dyn.unstable,
+                     "instability": dyn.instability,
+                     "mass": _moving_mass(scene), "start": dyn.start,
+                     "start_residual": dyn.start_residual,
+                     "hazard": hazard.message(None) if hazard.hazardous else None}
+    exported = scene.exported()
+    refine = DYNAMIC_REFERENCE_REFINEMENT if mode == "dynamic" else 1
+    fine = subdivide(loads, refine)
+    _check_engine_converged(run.columns)
+    if scene.chain is None:
+        history = reference_history(load_joint(exported), Loads.from_arrays(*fine.T), solver="full")
+        if history.failure is not None:
+            raise ConvergenceError(history.failure.step // refine, f"reference solver: {history.failure}")
+        ref = history.columns
+        notes = range_warnings(history, every=refine)
+        names = _quantities(scene.joint)
+    else:
+        ref, notes = _chain_reference(exported, fine, refine)
+        names = [f"L{k}.{q}" for k, lv in enumerate(scene.levels, start=1) for q in _quantities(lv.joint)]
+        names += [f"V{k}.{q}" for k in range(1, len(scene.levels) + 1) for q in ("x", "y", "theta")]
+        extra["levels"] = list(scene.chain.level_names)
+    rc = {name: values[::refine] for name, values in ref.items()}
+    if refine > 1:
+        extra["reference_substeps"] = refine
+    bound = _bound(scene, mode)
+    if bound is None:
+        extra["bound_note"] = ("no bound applies: in contact mode the one-sided facet constraint uses the "
+                               "polynomial facets' osculating circles, an approximation (deviations printed only)")
+    quantities: dict[str, dict[str, float | bool | None]] = {}
+    for name in names:
+        max_abs, max_rel = deviation(run.columns[name], rc[name])
+        ok = None if bound is None else bool(max_rel <= bound)
+        quantities[name] = {"max_abs": max_abs, "max_rel": max_rel, "bound": bound, "pass": ok}
+    o = scene.options
+    settings = {"scene": str(scene_path), "mode": mode, "facet": facet, "element_model": o.element_model,
+                "velocity": o.velocity_enabled, "velocity_form": o.velocity_form, "slack": o.slack,
+                "steps": len(loads)} | extra
+    return Comparison(settings, quantities, run.columns, rc, notes)
+
+
+def _moving_mass(scene: Scene) -> float | dict[str, float]:
+    """C7's mass [kg]; for a chain, every moving vertebra's (bottom-up)."""
+    masses = {lv.superior: float(scene.model.body_mass[lv.body]) for lv in scene.levels}
+    return next(iter(masses.values())) if scene.chain is None else masses
+
+
+def _quantities(joint: Joint) -> list[str]:
+    """The compared columns of one joint level."""
+    return ["gamma", "x23", "x32", "F8"] + [f"f{e.id}_mag" for e in joint.elements]
+
+
+def _check_engine_converged(columns: dict[str, np.ndarray]) -> None:
+    """Raise if a quasi-static engine step did not converge (never compare a partial history)."""
+    if "converged" in columns and not np.all(columns["converged"] == 1.0):
+        k = int(np.flatnonzero(columns["converged"] != 1.0)[0])
+        raise ConvergenceError(k, f"engine: load step {k} (t = {columns['t'][k]:.6g}) did not converge "
+                                  f"(scaled residual {columns['residual_inf'][k]:.3e})")
+
+
+def _chain_reference(exported: dict[str, Any], loads: np.ndarray,
+                     every: int) -> tuple[dict[str, np.ndarray], list[str]]:
+    """The reference's chain history of ``exported`` under ``loads``: its columns (docs/CHAIN.md §5) and
+    its range warnings at every ``every``-th step (the table's rows)."""
+    from mjjoint_reference.chain_description import parse_chain
+    from mjjoint_reference.chain_history import solve_chain_history
+    from mjjoint_reference.chain_loads import ChainLoads
+
+    chain = parse_chain(exported)
+    history = solve_chain_history(chain, ChainLoads(loads[:, 0], loads[:, 1:].reshape(len(loads), -1, 3)))
+    if history.failure is not None:
+        raise history.failure
+    return history.columns, history.range_warnings(every)

@@ -1,0 +1,108 @@
+"""``mjjoint compare SCENE.xml``: engine and reference on one model and history, DESIGN.md §5's table."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import warnings
+from pathlib import Path
+
+import mujoco
+
+from mjjoint import units as unit_conversion
+from mjjoint.check.compare import Comparison, compare
+from mjjoint.check.table import format_table
+from mjjoint.cli.options import add_physics_options, physics_overrides
+from mjjoint.engine.dynamic import DEFAULT_TIMESTEP
+from mjjoint.engine.quasistatic import HazardWarning
+from mjjoint.errors import InputError
+from mjjoint.model.joint import parse_joint
+from mjjoint.model.loads import read_chain_loads, read_loads
+from mjjoint.output.progress import progress_bar
+from mjjoint.scene.chain import parse_chain
+from mjjoint.scene.configure import Options
+from mjjoint.scene.export import export_chain, export_joint
+from mjjoint.scene.load import load_model
+from mjjoint.scene.params import chain_levels
+
+
+def add_engine_arguments(p: argparse.ArgumentParser, *, scene_optional: bool) -> None:
+    """Scene, loads, mode, facet and physics options (shared by ``compare`` and ``run``)."""
+
+    if scene_optional:
+        p.add_argument("scene", nargs="?", type=Path, help="MJCF scene (default: the C7-T1 scene)")
+    else:
+        p.add_argument("scene", type=Path, help="MJCF scene of an mjjoint joint")
+    p.add_argument("--loads", type=Path, help="loads CSV t,F13,F23,M3 (default: the shipped ramp)")
+    p.add_argument("--mode", choices=("quasistatic", "dynamic"), default="quasistatic",
+                   help="an equilibrium per load step, or mj_step with C7's mass (default quasistatic)")
+    p.add_argument("--facet", choices=("equality", "contact"), default="equality",
+                   help="bilateral facet constraint like the paper's, or unilateral contact")
+    p.add_argument("--timestep", type=_timestep, default=None, metavar="S",
+                   help=f"MuJoCo time step of --mode dynamic [s] (default {DEFAULT_TIMESTEP:g}; lighter vertebrae "
+                        "need a shorter one: the elements' forces are explicit)")
+    add_physics_options(p, engine=True)
+
+
+def _timestep(text: str) -> float:
+    """``--timestep``: a positive number of seconds, at most 1 ms (the stiffest element modes need far less)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds in (0, 1e-3], got {text!r}") from None
+    if not 0.0 < value <= 1e-3:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds in (0, 1e-3], got {text!r}")
+    return value
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("compare", help="run engine and reference on one scene and print the deviations",
+                       description="Run the MuJoCo engine and the independent reference solver on the same "
+                                   "model (the joint exported from the compiled scene) and load history, and "
+                                   "print the deviation of gamma, x23, x32, F8 and every element force with "
+                                   "the bound that applies. Exit status 0 when every bound holds, 1 when one "
+                                   "is exceeded, 2 for bad input, 3 when a solver did not converge.")
+    add_engine_arguments(p, scene_optional=False)
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    p.set_defaults(func=run)
+
+
+def scene_options(model: mujoco.MjModel, args: argparse.Namespace) -> Options:
+    """The scene's own physics options (a chain's: chain-wide) with the command line's overrides."""
+
+    own = Options.of(parse_joint(export_joint(model))) if chain_levels(model) is None else \
+        parse_chain(export_chain(model)).options
+    return dataclasses.replace(own, **physics_overrides(args))
+
+
+def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
+    """Engine and reference on ``scene`` (a joint or a chain) with the options of ``args``."""
+    if args.timestep is not None and args.mode != "dynamic":
+        raise InputError("--timestep", "to be given only with --mode dynamic (a quasi-static run has no time step)",
+                         args.timestep)
+    model = load_model(scene)
+    options = scene_options(model, args)
+    if chain_levels(model) is None:
+        table, stated = read_loads(args.loads, unit_conversion.SI)
+    else:
+        table, stated = read_chain_loads(args.loads, export_chain(model))
+    if stated != unit_conversion.SI:
+        print(f"loads converted from {stated} to {unit_conversion.SI} (the scene's units)", file=sys.stderr)
+    with progress_bar(len(table), f"engine ({args.mode})") as done, warnings.catch_warnings():
+        warnings.simplefilter("ignore", HazardWarning)  # the table states the hazard
+        result = compare(str(scene), table, mode=args.mode, facet=args.facet, options=options,
+                         timestep=args.timestep or DEFAULT_TIMESTEP, progress=done)
+    for line in result.warnings:
+        print(f"mjjoint: warning: {line}", file=sys.stderr)
+    return result
+
+
+def run(args: argparse.Namespace) -> int:
+    result = run_comparison(args, args.scene)
+    if args.json:
+        print(json.dumps(result.as_json(), indent=1))
+    else:
+        print(format_table(result))
+    return 0 if result.passed else 1

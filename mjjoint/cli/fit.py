@@ -1,0 +1,139 @@
+"""``mjjoint fit DATA.csv``: least-squares Eq 2.1 constants from ligament test records (Table 4.1).
+
+Prints the pooled constants with their standard errors, the per-test fits, the fitted
+law's rising branch and data range, and the Table 3.3 yield-load check; ``--json``
+prints one object instead (keys ``units``, ``A``, ``stderr``, ``rms``, ``r2``,
+``per_test``). The fit uses the project's ``dissipative`` velocity form, which equals
+the paper's A5·x·ẋ on test records (x ≥ 0), so the constants are the paper's kind.
+A yield load is checked only against tests of its ligament; pooling tests of both
+ligaments is warned about and gets no yield check. Writes the data-vs-fit figure beside the data (``DATA_fit.png``) and,
+with ``--scene``/``--out``/``--element``, a copy of a scene with that element's
+constants replaced by the pooled fit. Identifiability warnings go to stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import warnings
+from pathlib import Path
+
+from mjjoint import units as _units
+from mjjoint.cli.options import UNIT_CHOICES
+from mjjoint.errors import InputError
+from mjjoint.ligament.fit import (
+    FitReport,
+    IdentifiabilityWarning,
+    LawFit,
+    MixedLigamentWarning,
+    fit_records,
+    yield_check,
+)
+from mjjoint.ligament.plots import plot_fit
+from mjjoint.ligament.records import read_records
+from mjjoint.scene.edit import write_element_constants
+
+__all__ = ["add_parser", "run"]
+
+"""``--units`` values and the unit systems they name."""
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("fit", help="fit the Eq 2.1 constants A1..A5 to ligament test data",
+                       description="Least-squares fit of Eq 2.1 (A1 + A2 x + A3 x² + A4 x³ + A5 max(x,0) ẋ, "
+                                   "which is the paper's A5 x ẋ on test records, x ≥ 0) to load-deflection "
+                                   "records, per test and pooled, with standard errors; the velocity is the "
+                                   "xdot column or a Savitzky-Golay estimate. Fit one ligament at a time: "
+                                   "pooling A.L.L. and P.L.L. tests is warned about.")
+    p.add_argument("data", type=Path, metavar="DATA.csv", help="CSV with columns test,t,x,F[,xdot]")
+    p.add_argument("--units", choices=tuple(UNIT_CHOICES), default="lb-in-s",
+                   help="units of the data and of the printed constants (default lb-in-s)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--element", metavar="NAME",
+                   help="scene element to receive the pooled constants (name, id or tendon name)")
+    p.add_argument("--scene", type=Path, metavar="SCENE.xml", help="scene whose element gets the constants")
+    p.add_argument("--out", type=Path, metavar="NEW.xml", help="the new scene to write (with --scene)")
+    p.set_defaults(func=run)
+
+
+def _check_scene_args(args: argparse.Namespace) -> None:
+    given = {"--scene": args.scene, "--out": args.out, "--element": args.element}
+    if any(v is not None for v in given.values()) and any(v is None for v in given.values()):
+        missing = [k for k, v in given.items() if v is None]
+        raise InputError(missing[0], "--scene, --out and --element together (to write a scene)")
+
+
+def _fmt_yield(fit: LawFit, ligaments: tuple[str, ...]) -> list[str]:
+    lines = []
+    for lig in ligaments:
+        yc = yield_check(fit, lig)
+        where = (f"reached at x = {yc.x:.4g} in" + ("" if yc.within_data else " (extrapolated)")
+                 + (", within" if yc.within_yield_range else ", outside")
+                 + " Chapter III's 0.05–0.07 in") if yc.x is not None else \
+            f"not reached on the rising branch (peak {yc.peak:.4g} lb)"
+        lines.append(f"  Table 3.3 {lig} yield load {yc.load:g} lb: {where}")
+    return lines
+
+
+def _fmt_fit(fit: LawFit, ligaments: tuple[str, ...]) -> list[str]:
+    lines = [f"{fit.label}: n = {fit.n}, velocity from {fit.velocity}, rms = {fit.rms:.4g}, "
+             f"R² = {fit.r2:.6f}, condition = {fit.condition:.3g}"]
+    lines += [f"  A{k + 1} = {a:.6g} ± {s:.3g}" for k, (a, s) in enumerate(zip(fit.constants, fit.stderr,
+                                                                                 strict=True))]
+    return lines + _fmt_yield(fit, ligaments)
+
+
+def _text(report: FitReport, units: str) -> str:
+    pooled = report.pooled
+    length = "in" if units == _units.US else "m"
+    lines = _fmt_fit(pooled, ())
+    br = pooled.branch
+    lines.append(f"  rising branch: {br.lo:.6g} … {br.hi:.6g} {length}" if br else
+                 "  rising branch: none (the fitted static curve never rises)")
+    rng = pooled.tested
+    lines.append(f"  valid on the data's range: {rng.x_lo:.6g} … {rng.x_hi:.6g} {length}, "
+                 f"|ẋ| ≤ {rng.v_max:.6g} {length}/s" + ("" if pooled.branch_covers_data else
+                                                        " (NOT all on the rising branch)"))
+    checked = report.yield_ligaments()
+    lines += _fmt_yield(pooled, checked)
+    if not checked:
+        mixed = sorted({lig or "unknown" for lig in report.ligaments.values()})
+        lines.append(f"  Table 3.3 yield loads: not checked (tests of ligaments {', '.join(mixed)} pooled)")
+    if len(report.per_test) > 1:
+        for test, fit in report.per_test.items():
+            lines += _fmt_fit(fit, report.yield_ligaments(test))
+    return "\n".join(lines)
+
+
+def _json(report: FitReport, units_label: str) -> dict:
+    def entry(fit: LawFit) -> dict:
+        return {**fit.as_dict(), "units": units_label}
+
+    return {**entry(report.pooled), "per_test": {test: entry(fit) for test, fit in report.per_test.items()}}
+
+
+def run(args: argparse.Namespace) -> int:
+    _check_scene_args(args)
+    units = UNIT_CHOICES[args.units]
+    records = read_records(args.data)
+    with warnings.catch_warnings(record=True) as caught:
+        for category in (IdentifiabilityWarning, MixedLigamentWarning):
+            warnings.simplefilter("always", category)
+        report = fit_records(records, units=units)
+    for w in caught:
+        print(f"mjjoint: warning: {w.message}", file=sys.stderr)
+    png = args.data.with_name(args.data.stem + "_fit.png")
+    plot_fit(records, report, png, units=units)
+    notes = [f"wrote {png}"]
+    if args.scene is not None:
+        write_element_constants(args.scene, args.out, args.element, report.pooled.constants, units=units,
+                                form=report.pooled.form)
+        notes.append(f"wrote {args.out} (element {args.element} := pooled constants)")
+    if args.json:
+        print(json.dumps(_json(report, args.units)))
+    else:
+        print(_text(report, units))
+    for note in notes:
+        print(note, file=sys.stderr if args.json else sys.stdout)
+    return 0

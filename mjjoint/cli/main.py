@@ -1,0 +1,60 @@
+"""The ``mjjoint`` command line: one sub-command per job, each in its own module.
+
+Exit status of every command: :class:`mjjoint.errors.ExitCode` (0 success; 1 a cross-check or
+bound failed; 2 bad input or usage; 3 a solver did not converge, what was computed is still written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import warnings
+
+from mjjoint import __version__
+from mjjoint.cli import chain, compare, export, fit, ligament, paper_study, paper_tables, reference, run, sweep
+from mjjoint.errors import ExitCode, MjjointError, exit_code_of
+from mjjoint_reference import ReferenceError_
+
+#: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
+COMMANDS = [run, compare, export, reference, paper_tables, paper_study, ligament, fit, chain, sweep]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="mjjoint",
+        description="Eddy's (1977) nonlinear C7–T1 joint: MuJoCo engine and independent reference solver.")
+    parser.add_argument("--version", action="version", version=f"mjjoint {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for module in COMMANDS:
+        module.add_parser(sub)
+    return parser
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings on the command line: one line each, without the source line."""
+    print(f"mjjoint: warning: {message}", file=sys.stderr)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``mjjoint`` script."""
+    args = build_parser().parse_args(argv)
+    shown, warnings.showwarning = warnings.showwarning, _show_warning
+    try:
+        return int(args.func(args))
+    except (ReferenceError_, MjjointError) as exc:
+        code = exit_code_of(exc)
+        print(f"mjjoint: {exc}" if code is ExitCode.NO_CONVERGENCE else f"mjjoint: error: {exc}", file=sys.stderr)
+        return code
+    except FileNotFoundError as exc:
+        print(f"mjjoint: error: {exc}", file=sys.stderr)
+        return ExitCode.INPUT
+    except BrokenPipeError:  # the reader went away (e.g. `| head`): stop quietly, not a mismatch
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return ExitCode.OK
+    finally:
+        warnings.showwarning = shown
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,49 @@
+"""Command-line options shared by several commands: the physics overrides and the unit systems."""
+
+from __future__ import annotations
+
+import argparse
+
+from mjjoint import units
+
+__all__ = ["UNIT_CHOICES", "add_physics_options", "physics_overrides"]
+
+#: Unit-system names a user may give on the command line (``--units``), and the system each names.
+UNIT_CHOICES = {"lb-in-s": units.US, "SI": units.SI}
+
+
+def add_physics_options(parser: argparse.ArgumentParser, *, engine: bool = False) -> None:
+    """Options that override the joint's physics settings (shared by the solver commands).
+
+    The engine (``engine=True``) has exact trigonometry and the implicit velocity only,
+    and no ``xdot`` diagnostic form.
+    """
+    parser.add_argument("--element-model", choices=("component", "axial"),
+                        help="the paper's component model (eq 2.14) or the axial (tendon) model")
+    forms = ("dissipative", "x_xdot") if engine else ("dissipative", "x_xdot", "xdot")
+    parser.add_argument("--velocity-form", choices=forms,
+                        help="velocity term of Eq 2.1: A5·max(x,0)·ẋ (the default), the paper's A5·x·ẋ"
+                             + ("" if engine else ", or A5·ẋ (diagnostic)"))
+    parser.add_argument("--no-velocity", action="store_true", help="drop the velocity term (A5 := 0)")
+    parser.add_argument("--slack", action=argparse.BooleanOptionalAction, default=None,
+                        help="tension-only ligaments and compression-only disc (MODEL.md §5)")
+    if not engine:
+        parser.add_argument("--trig", choices=("exact", "small_angle"), help="trigonometry of the C7 map")
+        parser.add_argument("--scheme", choices=("implicit", "lagged"),
+                            help="velocity from the implicit backward difference (default), or lagged one step "
+                                 "(explicit: it needs dt > 2c/k, about 3 ms on the default joint, and diverges at "
+                                 "the shipped 2 ms; MODEL.md §9)")
+
+
+def physics_overrides(args: argparse.Namespace) -> dict:
+    """The physics options given on the command line, as ``Joint.with_options`` keywords."""
+    out = {}
+    for option, key in (("element_model", "element_model"), ("trig", "trig"),
+                        ("velocity_form", "velocity_form"), ("scheme", "velocity_scheme")):
+        if getattr(args, option, None):
+            out[key] = getattr(args, option)
+    if args.no_velocity:
+        out["velocity_enabled"] = False
+    if args.slack is not None:
+        out["slack"] = args.slack
+    return out

@@ -1,0 +1,89 @@
+"""``mjjoint paper-study``: Eddy's Chapter V on the default joint, figures and the claims checked
+(the study itself: :mod:`mjjoint.paper.study`)."""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import sys
+from pathlib import Path
+
+from mjjoint.errors import ExitCode
+from mjjoint.output.files import write_text_atomic
+from mjjoint.output.progress import progress_bar
+from mjjoint.paper.study import (
+    CASES,
+    EARLY,
+    LATE,
+    LENGTH_UNITS,
+    claims,
+    claims_text,
+    figures,
+    hazard_notes,
+    window_text,
+)
+from mjjoint.resources import DEFAULT_JOINT, DEFAULT_JOINT_M35, LOADS_RAMP, data_path
+from mjjoint_reference import load_joint, load_loads, solve_history
+
+
+def add_parser(sub) -> None:
+    """Register ``paper-study`` on the CLI's sub-parsers (``argparse`` ``add_subparsers`` object)."""
+    p = sub.add_parser("paper-study", help="Chapter V on the default joint: Figs 5.1-5.6 and the claims checked",
+                       description="Run Eddy's Chapter V study with the reference solver (component model; "
+                                   "alpha -22 and -35 deg, velocity term on and off; the paper's x*xdot form on "
+                                   "-22 deg for reference), write Figs 5.1-5.6 and claims.md, which states from "
+                                   "the computed numbers whether each claim of sections 5.2-5.3 holds.")
+    p.add_argument("--out", type=Path, default=Path("paper_study"), help="output folder (default paper_study)")
+    p.add_argument("--loads", type=Path, default=None,
+                   help=f"loads CSV in lb-in-s, spanning at least {LATE[1] * 1e3:.0f} ms "
+                        f"(default the shipped {LOADS_RAMP})")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the study into ``args.out`` with the loads ``args.loads`` (None: the shipped ramp).
+
+    Returns
+    -------
+    int
+        The CLI's exit status: 0 done; 2 matplotlib missing or loads that do not span the
+        paper's windows; 3 a run did not converge (the figures are written, the claims not).
+    """
+
+    if importlib.util.find_spec("matplotlib") is None:
+        print("mjjoint: error: paper-study draws its figures with matplotlib: pip install 'mjjoint[figures]'",
+              file=sys.stderr)
+        return ExitCode.INPUT
+    loads_path = Path(args.loads) if args.loads is not None else data_path(LOADS_RAMP)
+    joints = {name: load_joint(data_path(name)) for name in (DEFAULT_JOINT, DEFAULT_JOINT_M35)}
+    units = joints[DEFAULT_JOINT].units
+    loads = load_loads(loads_path, units)
+    if loads.t[0] > EARLY[0] or loads.t[-1] < LATE[1]:
+        print(f"mjjoint: error: {loads_path}: the loads must span {window_text((EARLY[0], LATE[1]))} (the paper's "
+              f"windows), got {loads.t[0] * 1e3:g}–{loads.t[-1] * 1e3:g} ms", file=sys.stderr)
+        return ExitCode.INPUT
+    runs, failures = {}, []
+    out = Path(args.out)
+    writers = figures(runs, out, units)
+    with progress_bar(len(CASES) + len(writers), "paper-study") as done:
+        for k, case in enumerate(CASES, start=1):
+            history = solve_history(joints[case.joint_file].with_options(**case.options), loads, "full")
+            runs[case.key] = history.columns
+            if history.failure is not None:
+                failures.append(f"{case.label}: {history.failure}")
+            done(k)
+        for k, write in enumerate(writers, start=len(CASES) + 1):
+            write()
+            done(k)
+    print(f"wrote Figs 5.1-5.6 to {out}/")
+    if failures:
+        for line in failures:
+            print(f"mjjoint: reference solver: {line}", file=sys.stderr)
+        print("mjjoint: claims not judged: a run did not converge (the figures show what was computed)",
+              file=sys.stderr)
+        return ExitCode.NO_CONVERGENCE
+    text = claims_text(claims(runs, LENGTH_UNITS[units]), loads_path, hazard_notes(runs))
+    write_text_atomic(out / "claims.md", text)
+    print(text)
+    print(f"wrote {out / 'claims.md'}")
+    return ExitCode.OK

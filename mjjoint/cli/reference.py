@@ -1,0 +1,80 @@
+"""``mjjoint reference JOINT.json LOADS.csv --out RESULT.csv``: run the independent solver."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from mjjoint.cli.options import add_physics_options, physics_overrides
+from mjjoint.errors import ExitCode
+from mjjoint.output.files import check_output_file, write_text_atomic
+from mjjoint.output.progress import progress_bar
+from mjjoint_reference import History, compare_histories, load_joint, load_loads, solve_history
+from mjjoint_reference.model import SolverModel
+
+
+def add_parser(sub) -> None:
+
+    p = sub.add_parser("reference", help="solve a joint under a load history with the reference solver",
+                       description="Quasi-static solution of the paper's 31 equations (and/or the reduced "
+                                   "formulation) for a joint JSON and a loads CSV (MODEL.md §11).")
+    p.add_argument("joint", type=Path, help="joint JSON (schema eddy-c7t1-joint/1)")
+    p.add_argument("loads", type=Path, help="loads CSV: t,F13,F23,M3")
+    p.add_argument("--out", type=Path, required=True, help="result CSV to write")
+    p.add_argument("--solver", choices=("full", "reduced", "both"), default="full",
+                   help="full 31-unknown Newton solver, reduced formulation, or both cross-checked "
+                        "(the reduced result goes to OUT with suffix .reduced.csv)")
+    p.add_argument("--convergence-log", type=Path, metavar="JSON",
+                   help="also write every step's convergence record (residual and step per iteration)")
+    p.add_argument("--tol", type=float, default=1e-9,
+                   help="largest relative deviation allowed between full and reduced (default 1e-9)")
+    add_physics_options(p)
+    p.set_defaults(func=run)
+
+
+def _solve(joint, loads, solver: str, model: SolverModel) -> History:
+    with progress_bar(len(loads), f"reference ({solver})") as bar:
+        return solve_history(joint, loads, solver, model=model, progress=bar)
+
+
+def run(args: argparse.Namespace) -> int:
+
+    if not args.tol > 0.0:
+        print(f"mjjoint: error: --tol must be > 0, got {args.tol}", file=sys.stderr)
+        return 2
+    check_output_file(args.out, "--out")
+    if args.convergence_log is not None:
+        check_output_file(args.convergence_log, "--convergence-log")
+    joint = load_joint(args.joint).with_options(**physics_overrides(args))
+    loads = load_loads(args.loads, joint.units)
+    model = SolverModel(joint, loads.row(0))
+    solvers = ("full", "reduced") if args.solver == "both" else (args.solver,)
+    histories = {name: _solve(joint, loads, name, model) for name in solvers}
+    outputs = {"full" if args.solver != "reduced" else "reduced": args.out}
+    if args.solver == "both":
+        outputs["reduced"] = args.out.with_suffix(".reduced.csv")
+    status = ExitCode.OK
+    for name, path in outputs.items():
+        history = histories[name]
+        history.write_csv(path)
+        if args.convergence_log is not None and name == next(iter(outputs)):
+            write_text_atomic(args.convergence_log, json.dumps(history.convergence_log(), indent=1) + "\n")
+        done = sum(s.record.converged for s in history.steps)
+        print(f"{name}: {done}/{len(loads)} load steps converged; wrote {path}")
+        if name == next(iter(outputs)):
+            for line in history.warnings:
+                print(f"mjjoint: warning: {line}", file=sys.stderr)
+        if history.failure is not None:
+            print(f"mjjoint: {name} solver: {history.failure}", file=sys.stderr)
+            status = ExitCode.NO_CONVERGENCE
+    if status == ExitCode.OK and args.solver == "both":
+        deviation = compare_histories(histories["reduced"].columns, histories["full"].columns)
+        worst = max(deviation, key=lambda c: deviation[c][1])
+        rel = deviation[worst][1]
+        verdict = "agree" if rel <= args.tol else "DISAGREE"
+        print(f"full and reduced {verdict}: largest relative deviation {rel:.3e} ({worst}), tol {args.tol:g}")
+        if rel > args.tol:
+            status = ExitCode.MISMATCH
+    return status

@@ -1,0 +1,88 @@
+"""``mjjoint run``: the main job — the engine on a scene, the reference on the same model, the
+comparison table, result files and figures."""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+from pathlib import Path
+
+import mujoco
+
+from mjjoint.check.compare import Comparison
+from mjjoint.check.table import format_table
+from mjjoint.cli.compare import add_engine_arguments, run_comparison
+from mjjoint.engine.scene import Scene
+from mjjoint.output.files import write_text_atomic
+from mjjoint.output.render import render_scene
+from mjjoint.resources import scene_path
+from mjjoint_reference import write_csv_atomic
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("run", help="the main job: engine run, reference run, comparison and figures",
+                       description="Run a scene in MuJoCo (quasi-static or dynamic) and the independent "
+                                   "reference on the same model and load history; write engine.csv, "
+                                   "reference.csv, compare.json, figures of the rotation angle, the contact "
+                                   "point and the element forces (engine and reference overlaid) and a "
+                                   "picture of the scene into the output folder. On a chain scene (mjjoint "
+                                   "chain) the table is per level and the figure rotation_levels.png shows "
+                                   "every level's rotation.")
+    add_engine_arguments(p, scene_optional=True)
+    p.add_argument("--out", type=Path, default=Path("mjjoint_run"), help="output folder (default mjjoint_run)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    scene = args.scene or scene_path()
+    result = run_comparison(args, scene)
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv_atomic(out / "engine.csv", result.engine, [f"mjjoint engine ({result.settings['mode']}); units N-m-s"])
+    write_csv_atomic(out / "reference.csv", result.reference, ["mjjoint reference solver (full); units N-m-s"])
+    write_text_atomic(out / "compare.json", json.dumps(result.as_json(), indent=1) + "\n")
+    written = ["engine.csv", "reference.csv", "compare.json"]
+    if importlib.util.find_spec("matplotlib") is None:
+        print("figures skipped: matplotlib is not installed (pip install 'mjjoint[figures]')")
+    else:
+        label = f"{scene.name}, {result.settings['mode']}"
+        if "levels" in result.settings:
+            written.append(_level_rotations(result, out / "rotation_levels.png", label).name)
+        else:
+            from mjjoint.output.plots import plot_run
+
+            ids = [int(name[1:-4]) for name in result.quantities if name.startswith("f") and name.endswith("_mag")]
+            bounds = {name: q["bound"] for name, q in result.quantities.items() if q["bound"] is not None}
+            figures = plot_run(result.engine, result.reference, out, element_ids=ids, units="N-m-s", label=label,
+                               bounds=bounds)
+            written += [p.name for p in figures]
+    picture = _scene_picture(scene, out / "scene.png")
+    if picture is None:
+        print("scene picture skipped: no offscreen renderer (EGL or OSMesa) works on this machine")
+    else:
+        written.append(picture.name)
+    print(format_table(result))
+    print(f"wrote into {out}/: {', '.join(written)}")
+    return 0 if result.passed else 1
+
+
+def _level_rotations(result: Comparison, path: Path, label: str) -> Path:
+    """Rotation γ of every level of a chain against time, engine and reference overlaid (one panel per level)."""
+    from mjjoint.output.plots import Panel, Series, plot_vs_time
+
+    panels = []
+    for k, name in enumerate(result.settings["levels"], start=1):
+        series = [Series(who, 1e3 * cols["t"], cols[f"L{k}.gamma_deg"])
+                  for who, cols in (("engine", result.engine), ("reference", result.reference))]
+        panels.append(Panel(f"level {name} (flexion +)", "γ [deg]", series))
+    return plot_vs_time(path, f"Rotation per level: {label}", panels, ncols=2)
+
+
+def _scene_picture(scene: Path, path: Path) -> Path | None:
+    """A picture of the scene (a joint or a whole chain) in its home (section 5.1) state, or None where no
+    renderer works."""
+    sc = Scene(str(scene))
+    sc.reset()
+    mujoco.mj_forward(sc.model, sc.data)
+    return render_scene(sc.model, sc.data, path)

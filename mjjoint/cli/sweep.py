@@ -1,0 +1,72 @@
+"""``mjjoint sweep SPEC --out RESULTS`` and ``mjjoint sweep-report RESULTS``.
+
+:func:`add_parser` adds both sub-commands and :func:`run` dispatches on ``args.command``, so the
+module registers like the others (``COMMANDS`` in :mod:`mjjoint.cli.main`). Exit status: 0 success;
+2 bad input; 3 some cases failed (they are recorded in the results with their errors).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+__all__ = ["add_parser", "run"]
+
+
+def _add_sweep(sub) -> None:
+    p = sub.add_parser("sweep", help="run a parametric sweep (a TOML or JSON description) into a Parquet file",
+                       description="Run every case of a sweep description in parallel on the local cores (or on "
+                                   "a running Dask cluster) into a Parquet file written incrementally; rerun the "
+                                   "same command after an interruption to compute only the missing cases.")
+    p.add_argument("spec", type=Path, help="sweep description (.toml or .json, schema mjjoint-sweep/1)")
+    p.add_argument("--out", type=Path, required=True, help="results file (Parquet) to write or resume")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="address of a running dask.distributed scheduler")
+    p.add_argument("--workers", type=int, help="local worker processes (default: the number of cores)")
+    p.set_defaults(func=run)
+
+
+def _run_sweep(args: argparse.Namespace) -> int:
+    from mjjoint.sweep.run import run_sweep
+    from mjjoint.sweep.spec import load_spec
+
+    if args.workers is not None and args.workers < 1:
+        print(f"mjjoint: error: --workers must be >= 1, got {args.workers}", file=sys.stderr)
+        return 2
+    spec = load_spec(args.spec)
+    done = run_sweep(spec, args.out, scheduler=args.scheduler, workers=args.workers)
+    print(f"{spec.name}: {done.cases} cases ({done.computed} computed now, {done.cases - done.computed} found "
+          f"done), {done.failed} failed; wrote {done.path}")
+    return 0 if done.failed == 0 else 3
+
+
+def _add_report(sub) -> None:
+    p = sub.add_parser("sweep-report", help="response plots, sensitivities and distributions of a sweep",
+                       description="Write response plots (each output against each swept parameter), the local "
+                                   "sensitivities at the base case (central finite differences of the sweep's own "
+                                   "cases) and, for a Latin-hypercube sweep, the distribution of every output.")
+    p.add_argument("results", type=Path, help="results file of mjjoint sweep")
+    p.add_argument("--out", type=Path, help="folder for the report (default: RESULTS without suffix + _report)")
+    p.set_defaults(func=run)
+
+
+def _run_report(args: argparse.Namespace) -> int:
+    from mjjoint.sweep.report import write_report
+
+    out = args.out or args.results.with_name(args.results.stem + "_report")
+    written, text = write_report(args.results, out)
+    print(text)
+    print(f"wrote into {out}/: {', '.join(p.name for p in written)}")
+    return 0
+
+
+
+def add_parser(sub) -> None:
+    """Add the ``sweep`` and ``sweep-report`` sub-commands."""
+    _add_sweep(sub)
+    _add_report(sub)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the sub-command ``args.command`` (``sweep`` or ``sweep-report``)."""
+    return _run_report(args) if args.command == "sweep-report" else _run_sweep(args)

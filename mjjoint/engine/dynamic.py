@@ -1,0 +1,240 @@
+"""Dynamic runs: ``mj_step`` with C7's physical mass and the loads interpolated in time.
+
+C7 starts at rest in the engine's own static equilibrium under load row 0
+(:func:`static_start`): the positions at which MuJoCo's forward dynamics, with the
+soft facet constraints of the run's time step, give zero acceleration at zero
+velocity. The home (section 5.1) keyframe is the *exact* equilibrium of the massless
+model with rigid constraints; under MuJoCo's soft constraints at rest with zero
+violation the facet carries only part of the static force (≈ 97 % for the default
+scene's weld), so a run started there rings about the static path (F8 off by ≈ 3 % of
+its range in the first ms). The soft-constraint equilibrium differs from home by the
+small constraint violations that let the soft constraints carry the full force
+(≈ 1e-8 m here), so nothing is skipped: row 0 of a dynamic run *is* a static state of
+the simulated system, and the ramp starts from rest.
+
+Each step the load (F13, F23, M3) at time t is linearly interpolated from the table
+and applied at the ``load_point`` site as ``qfrc_applied``, written between
+``mj_step1`` and ``mj_step2`` so that it uses the current kinematics (DESIGN.md §4).
+The compiled callback evaluates the velocity term from MuJoCo's velocities.
+
+The default integrator is semi-implicit Euler with dt = 1e-5 s: the callback's
+forces are explicit under every MuJoCo integrator, and the stiffest element mode of
+the default joint (≈ 1e6 N/m on 0.21 kg, ω ≈ 2e3 1/s, so ω·dt ≈ 0.02, far inside
+symplectic Euler's limit ω·dt < 2) needs dt well below 1 ms; the facet equalities use
+solref (2 dt, 1), the stiffest MuJoCo integrates stably at that dt. Halving or doubling
+dt changes the deviations from the reference by < 0.15 % of range (they are physical:
+C7's inertia against the massless reference, see ``assets/README.md``).
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from mjjoint.engine.quasistatic import HazardWarning, _check_loads
+from mjjoint.engine.results import History
+from mjjoint.engine.scene import Scene
+from mjjoint.errors import ConvergenceError, MjjointError
+
+__all__ = ["DEFAULT_TIMESTEP", "START_MODES", "DynamicResult", "instability_cause", "run_dynamic", "static_start"]
+
+DEFAULT_TIMESTEP = 1e-5
+"""MuJoCo time step of dynamic runs [s] (module docstring)."""
+
+START_MODES = ("equilibrium", "home")
+
+INTEGRATORS = {"Euler": mujoco.mjtIntegrator.mjINT_EULER,
+               "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+               "RK4": mujoco.mjtIntegrator.mjINT_RK4}
+
+
+@dataclass
+class DynamicResult:
+    """Columns at the load-table times, and the settings used."""
+
+    columns: dict[str, np.ndarray]
+    timestep: float
+    integrator: str
+    steps: int
+    wall_s: float
+    unstable: bool
+    start: str = "equilibrium"
+    start_residual: float = 0.0
+    """Max |M q̈| [N or N·m] at t = 0 (after :func:`static_start`, or at home)."""
+    instability: str | None = None
+    """Why the run was stopped (:func:`instability_cause`), when ``unstable``."""
+
+
+def instability_cause(scene: Scene, timestep: float, integrator: str) -> str:
+    """Why a dynamic run of ``scene`` diverged: the paper's velocity form is anti-damping (MODEL.md §9);
+    otherwise the step is too long for the stiffest mode (the elements' forces are explicit)."""
+    o = scene.options
+    if o.velocity_enabled and o.velocity_form == "x_xdot":
+        return "the velocity term is anti-damping (MODEL.md §9)"
+    limit = " (semi-implicit Euler needs omega*dt < 2)" if integrator == "Euler" else ""
+    return (f"the time step {timestep:g} s is too long for the stiffest mode on these masses: the elements' "
+            f"forces are explicit{limit}; try a shorter --timestep")
+
+
+def _net_force(scene: Scene, q: np.ndarray, loads: np.ndarray) -> np.ndarray:
+    """``M q̈`` (nv,) at positions ``q``, zero velocity and ``loads`` at the load site."""
+    m, d = scene.model, scene.data
+    d.qpos[:] = q
+    d.qvel[:] = 0.0
+    mujoco.mj_fwdPosition(m, d)  # load_force needs the current site positions and Jacobians
+    d.qfrc_applied[:] = scene.load_force(loads)
+    mujoco.mj_forward(m, d)
+    return d.qfrc_smooth + d.qfrc_constraint
+
+
+def static_start(scene: Scene, loads: np.ndarray, *, tol: float = 1e-8, max_iter: int = 20) -> float:
+    """Put ``scene.data`` at rest in MuJoCo's own equilibrium under ``loads``.
+
+    Newton's method with a central-difference Jacobian on the net generalized force
+    ``M q̈ = qfrc_smooth + qfrc_constraint`` over all degrees of freedom, at zero
+    velocity, starting from the current positions (normally the home keyframe). The
+    facet constraints keep the model's ``solref``/``solimp``: the result is the state
+    at which the soft constraints carry the full static facet force, so a ``mj_step``
+    from it stays at rest while the loads stay at ``loads``.
+
+    Parameters
+    ----------
+    scene : Scene
+        Passive callback active; ``scene.data`` holds the start positions.
+    loads : (F13, F23, M3)
+        SI loads to hold.
+    tol : float
+        Convergence bound on ``max |M q̈|`` relative to the largest load component (at least
+        1 N or N·m); the round-off floor of the default scene is ≈ 1e-12 of it, the stall of
+        Newton's method on a unilateral (contact-mode) facet ≈ 3e-9.
+    max_iter : int
+
+    Returns
+    -------
+    float
+        The final ``max |M q̈|``; ``data`` is left forwarded at the solution, with
+        ``qvel = 0``, ``qfrc_applied`` the loads and ``qacc_warmstart`` the (≈ 0) ``qacc``.
+
+    Raises
+    ------
+    ConvergenceError
+        If Newton's method does not reach ``tol``.
+    """
+    scene.require_callback()
+    m, d = scene.model, scene.data
+    loads = np.asarray(loads, dtype=float)
+    q = d.qpos.copy()
+    if m.nq != m.nv:
+        raise MjjointError("static_start needs scalar joints only (nq == nv)")
+    scale = max(1.0, float(np.max(np.abs(loads))))  # a unilateral facet's force is nonsmooth:
+    q, r = _newton_at_rest(scene, q, loads, tol * scale, max_iter)  # Newton stalls at ≈ 1e-9 of the loads
+    res = float(np.max(np.abs(r)))
+    if not res < tol * scale:
+        raise ConvergenceError(0, f"dynamic start: no static equilibrium under the t = 0 loads: max |M qacc| = "
+                                  f"{res:.3g} after {max_iter} Newton iterations (tolerance {tol:g} x the largest "
+                                  f"load component {scale:.3g})")
+    d.qacc_warmstart[:] = d.qacc
+    return res
+
+
+def _newton_at_rest(scene: Scene, q: np.ndarray, loads: np.ndarray, tol: float, max_iter: int
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """Newton's method on the net generalized force at rest; returns the positions and the force."""
+    m = scene.model
+    r = _net_force(scene, q, loads)
+    h = 1e-10
+    for _ in range(max_iter):
+        if np.max(np.abs(r)) < tol:
+            break
+        jac = np.empty((m.nv, m.nv))
+        for k in range(m.nv):
+            e = np.zeros(m.nv)
+            e[k] = h
+            jac[:, k] = (_net_force(scene, q + e, loads) - _net_force(scene, q - e, loads)) / (2 * h)
+        q = q - np.linalg.solve(jac, r)
+        r = _net_force(scene, q, loads)
+    return q, r
+
+
+def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TIMESTEP,
+                integrator: str = "Euler", growth_limit: float = 10.0,
+                start: str = "equilibrium", progress=None) -> DynamicResult:
+    """Simulate the load history and sample it at the table's times.
+
+    Parameters
+    ----------
+    scene : Scene
+        Its passive callback must be active (``with scene:``).
+    loads : ndarray, shape (m, 1 + 3 n)
+        ``t, F13, F23, M3`` in SI (a triple per moving body, bottom-up, for a chain of n levels).
+    timestep : float
+        MuJoCo time step [s]; the facet equalities get solref (2·timestep, 1).
+    integrator : {"Euler", "implicitfast", "RK4"}
+    growth_limit : float
+        A run whose rotation leaves ``growth_limit`` × the quasi-static scale
+        (0.2 rad) or turns non-finite is stopped and flagged unstable (the hazard of
+        MODEL.md §9 with the paper's velocity form), with a :class:`HazardWarning`.
+    start : {"equilibrium", "home"}
+        ``equilibrium`` (default): at rest in the engine's own static equilibrium
+        under row 0 (:func:`static_start`). ``home``: at rest at the home keyframe
+        (the rigid-constraint equilibrium; the soft constraints then ring, a
+        diagnostic of what the start costs).
+    progress : callable, optional
+        Called with the number of load rows reached.
+    """
+    scene.require_callback()
+    loads = _check_loads(loads, len(scene.levels))
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"integrator must be one of {tuple(INTEGRATORS)}, got {integrator!r}")
+    if not timestep > 0:
+        raise ValueError(f"timestep must be positive, got {timestep}")
+    m, d = scene.model, scene.data
+    m.opt.timestep = timestep
+    m.opt.integrator = INTEGRATORS[integrator]
+    m.eq_solref[:, 0] = 2 * timestep
+    m.tendon_solref_lim[:, 0] = 2 * timestep
+    if start not in START_MODES:
+        raise ValueError(f"start must be one of {START_MODES}, got {start!r}")
+    scene.reset()
+    if start == "equilibrium":
+        start_residual = static_start(scene, loads[0, 1:])
+    else:
+        start_residual = float(np.max(np.abs(_net_force(scene, d.qpos.copy(), loads[0, 1:]))))
+    d.time = loads[0, 0]  # MuJoCo's clock runs on the load table's times
+    history = History(scene)
+    history.add(float(loads[0, 0]), loads[0, 1:], scene.states())
+    wall0 = time.perf_counter()
+    steps = 0
+    unstable, cause = False, None
+    t_end = loads[-1, 0]
+    rot = np.array([level.rot_qpos for level in scene.levels])
+    for k in range(1, len(loads)):
+        n = max(1, round((loads[k, 0] - loads[k - 1, 0]) / timestep))
+        h = (loads[k, 0] - loads[k - 1, 0]) / n
+        m.opt.timestep = h
+        for _ in range(n):
+            mujoco.mj_step1(m, d)
+            t = min(d.time, t_end)
+            now = [np.interp(t, loads[:, 0], loads[:, c]) for c in range(1, loads.shape[1])]
+            d.qfrc_applied[:] = scene.load_force(now)
+            mujoco.mj_step2(m, d)
+            steps += 1
+        diverged = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0  # MuJoCo reset the state
+        if diverged or not np.all(np.isfinite(d.qpos[rot])) or np.abs(d.qpos[rot]).max() > 0.2 * growth_limit:
+            unstable = True
+            worst = np.abs(d.qpos[rot]).max()
+            cause = instability_cause(scene, timestep, integrator)
+            warnings.warn(f"dynamic run unstable by t = {loads[k, 0]:.4g} s (rotation {worst:.3g} rad): {cause}",
+                          HazardWarning, stacklevel=2)
+            break
+        mujoco.mj_forward(m, d)
+        history.add(float(loads[k, 0]), loads[k, 1:], scene.states())
+        if progress is not None:
+            progress(k + 1)
+    m.opt.timestep = timestep
+    return DynamicResult(history.columns(), timestep, integrator, steps, time.perf_counter() - wall0,
+                         unstable, start, start_residual, cause if unstable else None)

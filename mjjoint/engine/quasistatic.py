@@ -1,0 +1,464 @@
+"""Quasi-static runs from MuJoCo's own forces and constraints (MODEL.md §9).
+
+Per load step k the unknowns are the free joint positions q and the multipliers λ
+of the facet constraints; the residual is
+
+    qfrc_passive(q) + qfrc_actuator(q) + Q_load(q, t_k) + Jᵀ(q) λ = 0,   c(q) = 0,
+
+with ``c`` MuJoCo's equality-constraint positions (``efc_pos``) and, in contact mode,
+the facet limit ``g(q) ≥ 0`` of the ``facet_gap`` tendon, active while it carries
+compression (λ ≥ 0). The element velocities are the backward differences of the
+deflections, ``v = (x_k − x_{k−1}) / (t_k − t_{k−1})``, computed by the compiled
+callback from the previous converged deflections held in ``mjData.userdata``.
+Newton's method with a finite-difference Jacobian (λ enters linearly), coloured so that
+its cost grows linearly with a chain's levels (:class:`_Problem`), a sparse solve and
+backtracking on a scaled residual norm. A chain is solved whole: every level's degrees
+of freedom and facet at once.
+
+With the paper's velocity form the damping matrix on the contact manifold can be
+indefinite (MODEL.md §9); :func:`damping_hazard` measures it and
+:func:`solve_history` reports it.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import scipy.linalg
+import scipy.sparse
+import scipy.sparse.linalg
+
+from mjjoint.engine.results import History
+from mjjoint.engine.scene import Level, Scene
+from mjjoint.scene import params
+
+__all__ = ["DampingHazard", "HazardWarning", "QuasiStaticResult", "damping_hazard", "solve_history"]
+
+_FORCE_SCALE = 10.0  # N, N·m: residual weights
+_LENGTH_SCALE = 1e-3  # m
+
+
+class HazardWarning(UserWarning):
+    """The velocity term makes the damping matrix indefinite (MODEL.md §9)."""
+
+
+@dataclass(frozen=True)
+class DampingHazard:
+    """Damping of the free motion on the facet manifold at one state.
+
+    Attributes
+    ----------
+    min_eigenvalue : float
+        Smallest eigenvalue of the projected damping matrix (negative: anti-damping).
+    growth_rate : float
+        Largest real growth rate s of ``(s C + K) v = 0`` [1/s] (0 if none grows).
+    element : str
+        Element whose velocity coefficient is most negative.
+    deflection : float
+        That element's law deflection [m].
+    """
+
+    min_eigenvalue: float
+    growth_rate: float
+    element: str
+    deflection: float
+
+    @property
+    def hazardous(self) -> bool:
+        return self.min_eigenvalue < 0.0
+
+    def message(self, dt: float | None) -> str:
+        """The hazard in one line: against the load step ``dt`` of a quasi-static run, or, with
+        ``dt=None``, for a dynamic run (which grows at this rate whatever its time step)."""
+        tau = 1.0 / self.growth_rate if self.growth_rate > 0 else float("inf")
+        consequence = ("a dynamic run grows at this rate whatever its time step" if dt is None else
+                       f"against dt = {dt * 1e3:.3g} ms the results are artefacts of the time step")
+        return (f"velocity term anti-damping (MODEL.md §9): damping matrix eigenvalue "
+                f"{self.min_eigenvalue:.4g}, growth rate {self.growth_rate:.4g} 1/s (time constant "
+                f"{tau * 1e3:.3g} ms); element '{self.element}' at deflection {self.deflection:.4g} m; "
+                f"{consequence}")
+
+
+@dataclass
+class QuasiStaticResult:
+    """Columns of MODEL.md §11 plus the solver's log and the hazard found."""
+
+    columns: dict[str, np.ndarray]
+    hazard: DampingHazard | None
+    wall_s: float
+
+
+def _position_stage(m: mujoco.MjModel, d: mujoco.MjData) -> None:
+    """What a quasi-static residual needs of ``mj_forward``: kinematics, tendons, constraint rows,
+    passive and actuator forces (no mass matrix, no constraint solver: those scale as the square of
+    a chain's length or worse)."""
+    mujoco.mj_kinematics(m, d)
+    mujoco.mj_comPos(m, d)
+    mujoco.mj_tendon(m, d)
+    mujoco.mj_transmission(m, d)
+    mujoco.mj_makeConstraint(m, d)
+    mujoco.mj_passive(m, d)
+    mujoco.mj_fwdActuation(m, d)
+
+
+class _Problem:
+    """Residual and Jacobian of one load step of a scene's levels.
+
+    Unknowns ``q``: every level's three planar degrees of freedom (and, with polynomial
+    facets in equality mode, its follower's six), level by level; ``λ``: the facet
+    multipliers. MuJoCo's coordinates are relative (a chain's bodies are nested), so a
+    perturbation of one level moves every body above it and the Jacobian in ``q`` is
+    dense. In *body* coordinates ``s`` (every moving body's absolute planar pose; the
+    followers' joints, which are relative to the level frame, unchanged) a level only
+    couples to its neighbours: ``δq = T δs`` with ``T`` block bidiagonal, and the
+    residual ``Tᵀ r`` (each body's own equilibrium) depends on the bodies of levels
+    k − 1, k, k + 1 only. The Newton matrix ``Tᵀ (∂r/∂q) T`` is therefore block
+    tridiagonal, and central differences along ``T δs`` for groups of levels three apart
+    (every third level perturbed at once) give all of it from a fixed number of
+    residual evaluations; it is solved as a sparse matrix. A single joint is one level
+    with ``T = I``.
+    """
+
+    def __init__(self, scene: Scene):
+        m, d = scene.model, scene.data
+        self.scene, self.m, self.d = scene, m, d
+        follow = scene.facet == "equality"
+        free, level, slot = [], [], []
+        for k, lv in enumerate(scene.levels):
+            dofs = list(lv.dofs) + ([m.jnt_dofadr[j] for j in lv.follower] if follow else [])
+            free += dofs
+            level += [k] * len(dofs)
+            slot += list(range(len(dofs)))
+        self.free, self.col_level, self.col_slot = np.array(free), np.array(level), np.array(slot)
+        self.n = len(free)
+        self.vertebra = [np.flatnonzero((self.col_level == k) & (self.col_slot < 3)) for k in range(len(scene.levels))]
+        mujoco.mj_forward(m, d)
+        eq = np.flatnonzero(d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+        jac = d.efc_J.reshape(d.nefc, m.nv)[eq][:, self.free]
+        self.eq_rows = eq[np.abs(jac).max(axis=1) > 1e-12]  # planar: drop out-of-plane weld rows
+        self.eq_level = scene.efc_levels()[self.eq_rows]
+        self.contact = scene.facet == "contact"
+        self.n_levels = len(scene.levels)
+
+    def rows_level(self, closed: np.ndarray) -> np.ndarray:
+        """Level of every constraint row (and multiplier): the equality rows, then the closed gaps."""
+        return np.concatenate([self.eq_level, np.flatnonzero(closed)]) if self.contact else self.eq_level
+
+    def evaluate(self, q: np.ndarray, loads: np.ndarray, lam: np.ndarray, closed: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray]:
+        """Residual ``[(Q + Jᵀλ)[free], c]`` and the constraint Jacobian (rows, nv) at ``q``.
+
+        ``closed`` (contact mode): the levels whose facet gap is a constraint.
+        """
+        m, d, sc = self.m, self.d, self.scene
+        d.qpos[self.free] = q  # all joints are 1-dof: qpos address = dof address
+        _position_stage(m, d)
+        force = d.qfrc_passive + d.qfrc_actuator + sc.load_force(loads)
+        jac, pos = self.constraints(closed)
+        res = np.concatenate([(force + jac.T @ lam)[self.free], pos])
+        return res, jac
+
+    def constraints(self, closed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Jacobian (rows, nv) and positions of the facet constraints at the current (position-
+        stage) state: the equalities, and in contact mode the gap limit of each ``closed`` level."""
+        m, d, sc = self.m, self.d, self.scene
+        jac = d.efc_J.reshape(d.nefc, m.nv)[self.eq_rows]
+        pos = d.efc_pos[self.eq_rows]
+        if self.contact and closed.any():
+            gaps = [sc.levels[k] for k in np.flatnonzero(closed)]
+            jg = np.zeros((len(gaps), m.nv))
+            for i, lv in enumerate(gaps):
+                adr = m.ten_J_rowadr[lv.gap]
+                cols = m.ten_J_colind[adr:adr + m.ten_J_rownnz[lv.gap]]
+                jg[i, cols] = -lv.gap_side * d.ten_J[adr:adr + len(cols)]
+            g = [lv.gap_side * (lv.gap_target - d.ten_length[lv.gap]) for lv in gaps]
+            jac = np.vstack([jac, jg])
+            pos = np.append(pos, g)
+        return jac, pos
+
+    def transport(self) -> scipy.sparse.csr_matrix:
+        """``T = ∂q/∂s`` at the current positions (block bidiagonal; identity on follower joints)."""
+        m, d = self.m, self.d
+        rows, cols, vals = list(range(self.n)), list(range(self.n)), [1.0] * self.n
+        jacp, jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+        for k, lv in enumerate(self.scene.levels):
+            idx = self.vertebra[k]
+            mujoco.mj_jacBody(m, d, jacp, jacr, lv.body)
+            inv = np.linalg.inv(np.vstack([jacp[0, lv.dofs], jacp[2, lv.dofs], jacr[1, lv.dofs]]))
+            blocks = [(idx, inv)]
+            if k:  # the level below's body carries this one rigidly: δp_k = A δp_(k−1) with q_k fixed
+                below = self.scene.levels[k - 1]
+                rx, _, rz = d.xpos[lv.body] - d.xpos[below.body]
+                blocks.append((self.vertebra[k - 1], -inv @ np.array([[1.0, 0.0, rz], [0.0, 1.0, -rx],
+                                                                      [0.0, 0.0, 1.0]])))
+            for j, (col, block) in enumerate(blocks):
+                for a in range(3):
+                    for b in range(3):
+                        if j == 0 and a == b:
+                            vals[idx[a]] = block[a, b]
+                        else:
+                            rows.append(idx[a])
+                            cols.append(col[b])
+                            vals.append(block[a, b])
+        return scipy.sparse.csr_matrix((vals, (rows, cols)), shape=(self.n, self.n))
+
+    def _groups(self, row_level: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Column groups perturbed together and, per group, the column each residual row answers to.
+
+        Group (colour c, slot): that slot of every level k with k ≡ c (mod 3). Row r of
+        level L answers to the group's column of the level in {L − 1, L, L + 1} that has
+        colour c (−1 if that level has no such slot).
+        """
+        index = {(int(k), int(c)): i for i, (k, c) in enumerate(zip(self.col_level, self.col_slot, strict=True))}
+        out = []
+        for colour in range(min(3, self.n_levels)):
+            for slot in sorted({int(c) for k, c in index if k % 3 == colour}):
+                cols = np.array([i for (k, c), i in index.items() if c == slot and k % 3 == colour])
+                target = np.full(len(row_level), -1)
+                for r, lev in enumerate(row_level):
+                    near = [k for k in (lev - 1, lev, lev + 1) if k % 3 == colour]
+                    target[r] = index.get((near[0], slot), -1) if near else -1
+                out.append((cols, target))
+        return out
+
+    def solve(self, q0: np.ndarray, loads: np.ndarray, lam0: np.ndarray, closed: np.ndarray, *,
+              tol: float, max_iter: int) -> tuple[np.ndarray, np.ndarray, int, float, bool]:
+        n = self.n
+        q, lam = q0.copy(), lam0.copy()
+        c_level = self.rows_level(closed)
+        row_level = np.concatenate([self.col_level, c_level])
+        groups = self._groups(row_level)
+        weights = np.concatenate([np.full(n, 1 / _FORCE_SCALE), np.full(len(c_level), 1 / _LENGTH_SCALE)])
+        h = 1e-9
+        res, cj = self.evaluate(q, loads, lam, closed)
+        factors = None  # (LU, transport) of the last Jacobian, reused while Newton converges fast
+        for it in range(1, max_iter + 1):
+            norm0 = np.max(np.abs(res * weights))
+            if factors is None:
+                factors = self._factorise(q, loads, lam, closed, groups, cj, weights, h)
+            lu, t = factors
+            rhs = res.copy()
+            rhs[:n] = t.T @ rhs[:n]
+            step = lu.solve(-rhs * weights)
+            step[:n] = t @ step[:n]
+            alpha = 1.0
+            while True:
+                qn, ln = q + alpha * step[:n], lam + alpha * step[n:]
+                rn, cjn = self.evaluate(qn, loads, ln, closed)
+                if np.max(np.abs(rn * weights)) <= norm0 or alpha < 1e-4:
+                    break
+                alpha *= 0.5
+            q, lam, res, cj = qn, ln, rn, cjn  # the data are left at q
+            small = np.max(np.abs(step[:n])) < 1e-15 + 1e-12 * np.max(np.abs(q))
+            now = np.max(np.abs(rn * weights))
+            if now < tol and (small or now < 1e-3 * tol or now > 0.5 * norm0):  # (last: rounding level)
+                return q, lam, it, float(now), True
+            if alpha < 1.0 or now > 1e-3 * norm0:  # not converging fast: a fresh Jacobian next
+                factors = None
+        return q, lam, max_iter, float(np.max(np.abs(res * weights))), False
+
+    def _factorise(self, q, loads, lam, closed, groups, cj, weights, h):
+        """Sparse LU of the coloured finite-difference Jacobian at ``q`` (in the body-pose
+        coordinates s), and the transport ``T = ∂q/∂s``."""
+        n = self.n
+        t = self.transport()
+        rows, cols, vals = [], [], []
+        for members, target in groups:
+            ds = np.zeros(n)
+            ds[members] = h
+            dq = t @ ds
+            diff = (self.evaluate(q + dq, loads, lam, closed)[0] - self.evaluate(q - dq, loads, lam, closed)[0])
+            diff /= 2 * h
+            diff[:n] = t.T @ diff[:n]
+            hit = np.flatnonzero(target >= 0)
+            rows.append(hit)
+            cols.append(target[hit])
+            vals.append(diff[hit])
+        ct = scipy.sparse.csr_matrix(cj[:, self.free]) @ t  # constraint rows in s
+        coo = ct.T.tocoo()
+        rows.append(coo.row)
+        cols.append(coo.col + n)
+        vals.append(coo.data)
+        size = n + len(lam)
+        jac = scipy.sparse.csc_matrix((np.concatenate(vals) * weights[np.concatenate(rows)],
+                                       (np.concatenate(rows), np.concatenate(cols))), shape=(size, size))
+        return scipy.sparse.linalg.splu(jac), t
+
+
+def damping_hazard(scene: Scene, problem: _Problem | None = None,
+                   closed: np.ndarray | None = None) -> DampingHazard:
+    """Damping matrix of the elements on the facet manifold at the current positions.
+
+    ``C = −∂Q/∂q̇`` and ``K = −∂Q/∂q`` (finite differences of MuJoCo's passive force
+    with the callback in dynamic mode), projected on the null space of the facet
+    constraint Jacobian; MODEL.md §9. In contact mode ``closed`` says which levels' facets
+    are in contact (default: all, as at the section 5.1 state).
+    """
+    scene.require_callback()
+    m, d = scene.model, scene.data
+    problem = problem or _Problem(scene)
+    saved = d.userdata.copy(), d.qvel.copy()
+    d.userdata[0] = 0.0
+    free = problem.free
+    n = len(free)
+    mujoco.mj_forward(m, d)
+    if closed is None:
+        closed = np.ones(problem.n_levels if problem.contact else 0, dtype=bool)
+    jac = problem.constraints(closed)[0][:, free]
+    null = scipy.linalg.null_space(jac) if len(jac) else np.eye(n)
+    cmat, kmat = np.zeros((n, n)), np.zeros((n, n))
+    q0 = d.qpos[free].copy()
+    h = 1e-7
+    for k, dof in enumerate(free):
+        for sign in (1.0, -1.0):
+            d.qvel[:] = 0.0
+            d.qvel[dof] = sign * h
+            mujoco.mj_forward(m, d)
+            cmat[:, k] -= sign * d.qfrc_passive[free] / (2 * h)
+        d.qvel[:] = 0.0
+        for sign in (1.0, -1.0):
+            d.qpos[free] = q0
+            d.qpos[dof] += sign * h * 1e-2
+            mujoco.mj_forward(m, d)
+            kmat[:, k] -= sign * (d.qfrc_passive + d.qfrc_actuator)[free] / (2 * h * 1e-2)
+        d.qpos[free] = q0
+    d.userdata[:], d.qvel[:] = saved
+    mujoco.mj_forward(m, d)
+    cn = null.T @ (0.5 * (cmat + cmat.T)) @ null
+    kn = null.T @ (0.5 * (kmat + kmat.T)) @ null
+    eig = np.linalg.eigvalsh(cn)
+    s = scipy.linalg.eigvals(-kn, cn)
+    s = s[np.isfinite(s)]
+    grow = float(max([v.real for v in s if abs(v.imag) < 1e-9 * max(1, abs(v.real)) and v.real > 0],
+                     default=0.0))
+    slots = d.userdata[params.USERDATA_HEAD:].reshape(-1, params.USERDATA_SLOT)
+    worst, where, defl = np.inf, "", 0.0
+    for lv in scene.levels:
+        for e, i in zip(lv.joint.elements, lv.slots, strict=True):
+            for x in slots[i, 2:4] if lv.component else slots[i, 2:3]:
+                c = float(lv.joint.law(e).velocity_coefficient(x)[0])
+                if c < worst:
+                    worst, where, defl = c, f"{lv.name}.{e.name}" if lv.name else e.name, float(x)
+    return DampingHazard(float(eig.min()), grow, where, defl)
+
+
+def solve_history(scene: Scene, loads: np.ndarray, *, tol: float = 1e-10, max_iter: int = 40,
+                  progress=None) -> QuasiStaticResult:
+    """Quasi-static equilibrium at every load row (row 0: the static initial state).
+
+    Parameters
+    ----------
+    scene : Scene
+        The scene; its passive callback must be active (``with scene:``).
+    loads : ndarray, shape (m, 1 + 3 n)
+        Rows ``t, F13, F23, M3`` in SI, with a triple per moving body (bottom-up) for a
+        chain of n levels.
+    tol : float
+        Convergence bound on the scaled residual (forces / 10 N, lengths / 1 mm).
+    progress : callable, optional
+        Called with the number of finished steps.
+
+    Returns
+    -------
+    QuasiStaticResult
+        Columns with ``iterations``, ``residual_inf``, ``converged``, ``wall_s`` and
+        ``facet_open`` (the number of open facets) added; the hazard at t = 0 when the
+        velocity term is anti-damping (also issued as a :class:`HazardWarning`).
+    """
+    scene.require_callback()
+    loads = _check_loads(loads, len(scene.levels))
+    start = time.perf_counter()
+    scene.reset()
+    d = scene.data
+    problem = _Problem(scene)
+    q = d.qpos[problem.free].copy()
+    n_eq = len(problem.eq_rows)
+    lam = np.zeros(n_eq + (problem.n_levels if problem.contact else 0))
+    history = History(scene)
+    hazard = None
+    for k, row in enumerate(loads):
+        t0 = time.perf_counter()
+        if k == 0:
+            d.userdata[0] = 0.0
+        else:
+            slots = d.userdata[params.USERDATA_HEAD:].reshape(-1, params.USERDATA_SLOT)
+            slots[:, 0:2] = slots[:, 2:4]
+            d.userdata[0], d.userdata[1] = 1.0, row[0] - loads[k - 1, 0]
+        q, lam, closed, it, res, ok = _step(problem, q, lam, row[1:], tol=tol, max_iter=max_iter)
+        active = _active(problem, lam, closed)
+        if k == 0 and scene.options.form == "x_xdot":
+            problem.evaluate(q, row[1:], active, closed)
+            hz = damping_hazard(scene, problem, closed)
+            if hz.hazardous:
+                hazard = hz
+                dt = loads[1, 0] - loads[0, 0] if len(loads) > 1 else 0.0
+                warnings.warn(hz.message(dt), HazardWarning, stacklevel=2)
+        _, jac = problem.evaluate(q, row[1:], active, closed)
+        forces = scene.constraint_forces(jac, active, problem.rows_level(closed))
+        history.add(float(row[0]), row[1:], scene.states(forces), iterations=it, residual_inf=res,
+                    converged=float(ok), wall_s=time.perf_counter() - t0,
+                    facet_open=float(problem.contact) * float(np.sum(~closed)))
+        if progress is not None:
+            progress(k + 1)
+    return QuasiStaticResult(history.columns(), hazard, time.perf_counter() - start)
+
+
+def _active(problem: _Problem, lam: np.ndarray, closed: np.ndarray) -> np.ndarray:
+    """The multipliers of the active constraint rows: the equalities, then the closed gaps."""
+    n_eq = len(problem.eq_rows)
+    return np.concatenate([lam[:n_eq], lam[n_eq:][closed]]) if problem.contact else lam
+
+
+def _step(problem: _Problem, q: np.ndarray, lam: np.ndarray, loads: np.ndarray, *, tol: float,
+          max_iter: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, float, bool]:
+    """One load step; in contact mode a facet opens when it would carry tension.
+
+    Returns the positions, all multipliers (equalities, then one gap per level, 0 where
+    open), which facets are closed, iterations, scaled residual and convergence. The
+    active set starts all closed; facets in tension open and open ones that would
+    penetrate close again; if the sets cycle, the all-closed solution is kept.
+    """
+    closed = np.ones(problem.n_levels if problem.contact else 0, dtype=bool)
+    n_eq = len(problem.eq_rows)
+    tried: list[np.ndarray] = []
+    first = None
+    total = 0
+    while True:
+        qn, ln, it, res, ok = problem.solve(q, loads, _active(problem, lam, closed), closed, tol=tol,
+                                            max_iter=max_iter)
+        total += it
+        full = np.concatenate([ln[:n_eq], np.zeros(len(closed))])
+        full[n_eq + np.flatnonzero(closed)] = ln[n_eq:]
+        if first is None:
+            first = (qn, full, closed, res, ok)
+        if not problem.contact:
+            return qn, full, closed, total, res, ok
+        problem.evaluate(qn, loads, ln, closed)
+        gaps = np.array([_gap(problem.scene, lv) for lv in problem.scene.levels])
+        tension, penetrating = closed & (full[n_eq:] < 0.0), ~closed & (gaps < 0.0)
+        if not (tension.any() or penetrating.any()):
+            return qn, full, closed, total, res, ok
+        tried.append(closed)
+        closed = (closed & ~tension) | penetrating
+        if any(np.array_equal(closed, c) for c in tried):  # opening would penetrate: keep the closed solution
+            q1, lam1, closed1, res1, ok1 = first
+            problem.evaluate(q1, loads, _active(problem, lam1, closed1), closed1)
+            return q1, lam1, closed1, total, res1, ok1
+
+
+def _gap(scene: Scene, level: Level) -> float:
+    return level.gap_side * (level.gap_target - scene.data.ten_length[level.gap])
+
+
+def _check_loads(loads: np.ndarray, levels: int = 1) -> np.ndarray:
+    arr = np.asarray(loads, dtype=float)
+    width = 1 + 3 * levels
+    if arr.ndim != 2 or arr.shape[1] != width or len(arr) == 0:
+        raise ValueError(f"loads must have shape (m, {width}): t and F13, F23, M3 per moving body; got {arr.shape}")
+    if np.any(np.diff(arr[:, 0]) <= 0) or not np.all(np.isfinite(arr)):
+        raise ValueError("loads: times must strictly increase and every value be finite")
+    return arr

@@ -1,0 +1,348 @@
+"""A loaded scene with its physics options: the engine's one object per scene.
+
+:class:`Scene` loads an MJCF scene (or takes a compiled model), exports its joint
+description (or, for a chain scene, its chain description, docs/CHAIN.md), configures
+the element model, velocity form, slack rule and facet mode of every level
+(:mod:`mjjoint.scene.configure`, :mod:`mjjoint.scene.facets`), and, used as a context manager,
+owns MuJoCo's global passive callback (:class:`mjjoint.engine.passive.PassiveForces`).
+It also turns a MuJoCo state into the quantities of MODEL.md §11 per level
+(:meth:`Scene.states`), in the level's frame (the inertial frame for a single joint).
+
+A single joint is one :class:`Level` (prefix ``""``, moving body ``C7``); a chain of n
+levels is n of them (prefixes ``L1_`` … , moving bodies named after the vertebrae).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, replace
+from types import TracebackType
+
+import mujoco
+import numpy as np
+
+from mjjoint.engine.passive import PassiveForces
+from mjjoint.errors import MjjointError
+from mjjoint.model.geometry import Circle, from_mj, osculating_circle, rot, to_mj
+from mjjoint.model.joint import Joint, initial_state, parse_joint
+from mjjoint.scene import params
+from mjjoint.scene.chain import Chain, level_wrenches, parse_chain
+from mjjoint.scene.configure import Options, configure
+from mjjoint.scene.export import export_chain, export_joint
+from mjjoint.scene.facets import FACET_MODES, apply_facet_mode, facet_equalities
+from mjjoint.scene.params import SceneError
+
+__all__ = ["Level", "Scene", "State"]
+
+
+@dataclass
+class State:
+    """Engine quantities of one level at one instant (MODEL.md §11 names), SI, level-frame components."""
+
+    x23: float
+    y23: float
+    x32: float
+    y32: float
+    gamma: float
+    F8: float
+    o3: np.ndarray
+    contact: np.ndarray
+    deflection: np.ndarray  # (n, 2) law deflections (component) or (n, 1) (axial)
+    vector: np.ndarray  # (n, 2) R_j
+    forces: np.ndarray  # (n, 2) element forces on C7
+    law_forces: np.ndarray  # (n, 2) or (n, 1)
+
+
+class Level:
+    """One joint level of a scene: its joint, element rows, MuJoCo ids and state.
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+        The compiled scene (configured by this constructor).
+    joint : Joint
+        The level's joint as the scene states it; the run's ``options`` are applied.
+    options : Options
+    loads0 : (F13, F23, M3)
+        The level's section 5.1 loads in its level frame.
+    prefix, superior, name : str
+        Name prefix of its objects, its moving body, its name (chains).
+    slots : list of int
+        Its element tendons' slots in ``mjData.userdata`` (rank among all element tendons).
+    """
+
+    def __init__(self, model: mujoco.MjModel, joint: Joint, options: Options, loads0: tuple[float, float, float],
+                 *, prefix: str, superior: str, name: str, slots: list[int]):
+        m = model
+        self.prefix, self.superior, self.name, self.slots = prefix, superior, name, slots
+        self.joint_as_built = joint
+        self.joint: Joint = replace(joint, element_model=options.element_model,
+                                    velocity_enabled=options.velocity_enabled,
+                                    velocity_form=options.velocity_form, slack=options.slack)
+        self.component = options.element_model == "component"
+        self.rows = configure(m, self.joint, options, loads0, prefix)
+        self.references = initial_state(self.joint, loads0).reference
+        self.body = m.body(superior).id
+        self.frame_body = m.body_parentid[self.body]
+        self.load_site = m.site(f"{prefix}load_point").id
+        self.tendons = params.level_tendons(m, prefix)
+        self.dofs = [m.jnt_dofadr[m.joint(f"{superior}_{k}").id] for k in ("x", "z", "rot")]
+        self.rot_qpos = m.jnt_qposadr[m.joint(f"{superior}_rot").id]
+        self.gap = m.tendon(f"{prefix}facet_gap").id
+        self.gap_target, self.gap_side = (float(v) for v in params.numeric(m, f"{prefix}mjjoint_facet_gap"))
+        follower = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"{superior}_follower") >= 0
+        self.follower = [m.joint(f"{prefix}facet_{k}").id for k in ("x23", "y23", "t1", "c7", "x32", "y32")] \
+            if follower else []
+        self.equalities = facet_equalities(m, prefix)
+        self.t1c = m.site(f"{prefix}t1_facet_centre").id
+        self.c7c = m.site(f"{prefix}c7_facet_centre").id
+
+    def frame(self, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+        """Origin (inertial) and rotation (2×2) of the level frame now."""
+        mat = d.xmat[self.frame_body].reshape(3, 3)
+        return from_mj(d.xpos[self.frame_body]), rot(math.atan2(mat[0, 2], mat[0, 0]))
+
+    def state(self, m: mujoco.MjModel, d: mujoco.MjData, facet: str, constraint_force: np.ndarray) -> State:
+        """MODEL.md §11 quantities of this level from the current (forwarded) MuJoCo state.
+
+        ``constraint_force`` (nv,) is the generalized force of this level's facet constraint.
+        """
+        j = self.joint
+        origin, frame = self.frame(d)
+
+        def local(v: np.ndarray) -> np.ndarray:
+            return frame.T @ (from_mj(v) - origin)
+
+        o3 = local(d.xpos[self.body])
+        gamma = j.gamma + d.qpos[self.rot_qpos]
+        mt = rot(j.alpha + gamma).T
+        at = rot(j.alpha).T
+        p12 = np.array(j.t1_facet_origin)
+        if self.follower and facet == "equality":
+            q = d.qpos[m.jnt_qposadr[self.follower]]
+            x23, y23 = j.x23 + q[0], j.t1_facet.f(j.x23) + q[1]
+            x32, y32 = j.x32 + q[4], j.c7_facet.f(j.x32) + q[5]
+            contact = p12 + rot(j.alpha) @ np.array([x23, y23])
+        else:
+            c1, c2 = local(d.site_xpos[self.t1c]), local(d.site_xpos[self.c7c])
+            r1, s1, r2, s2 = self._radii()
+            n = (c1 - c2) / (s2 * r2 - s1 * r1)
+            n /= np.linalg.norm(n)
+            contact = c1 + s1 * r1 * n
+            x23, y23 = at @ (contact - p12)
+            x32, y32 = mt @ (contact - o3)
+        qc = constraint_force
+        f8_vec = from_mj([qc[self.dofs[0]], 0.0, qc[self.dofs[1]]])
+        s1p = j.t1_facet.f(x23, 1)
+        normal = rot(j.alpha) @ np.array([-s1p, 1.0]) / math.hypot(1.0, s1p)
+        slots = d.userdata[params.USERDATA_HEAD:].reshape(-1, params.USERDATA_SLOT)[self.slots]
+        defl = slots[:, 2:4] if self.component else slots[:, 2:3]
+        vectors = np.zeros((len(self.tendons), 2))
+        forces = np.zeros((len(self.tendons), 2))
+        law_f = np.zeros_like(defl)
+        rate = self._rates(m, d, slots, defl)
+        for i, (e, t) in enumerate(zip(j.elements, self.tendons, strict=True)):
+            adr, num = m.tendon_adr[t], m.tendon_num[t]
+            s_a, s_b = m.wrap_objid[adr], m.wrap_objid[adr + num - 1]
+            vectors[i] = frame.T @ from_mj(d.site_xpos[s_b] - d.site_xpos[s_a])
+            law = j.law(e)
+            law_f[i] = law.force(defl[i], rate[i])
+            if self.component:
+                forces[i] = -self.rows[i, params.U["u_x"]:params.U["u_y"] + 1] * law_f[i]
+            else:
+                forces[i] = -e.kappa * law_f[i][0] * vectors[i] / np.linalg.norm(vectors[i])
+        return State(float(x23), float(y23), float(x32), float(y32), float(gamma),
+                     float(f8_vec @ normal), o3, contact, defl.copy(), vectors, forces, law_f)
+
+    def _rates(self, m: mujoco.MjModel, d: mujoco.MjData, slots: np.ndarray, defl: np.ndarray) -> np.ndarray:
+        if d.userdata[0] == 1.0 and d.userdata[1] > 0:
+            return (defl - slots[:, :defl.shape[1]]) / d.userdata[1]
+        return self._dynamic_rates(m, d, defl)
+
+    def _dynamic_rates(self, m: mujoco.MjModel, d: mujoco.MjData, defl: np.ndarray) -> np.ndarray:
+        """Deflection rates from the MuJoCo velocities (dynamic mode), as the compiled callback has them."""
+        out = np.zeros_like(defl)
+        for i, t in enumerate(self.tendons):
+            u = self.rows[i]
+            if not self.component:
+                out[i, 0] = u[params.U["kappa"]] * d.ten_velocity[t]
+                continue
+            adr, num = m.tendon_adr[t], m.tendon_num[t]
+            s_a, s_b = m.wrap_objid[adr], m.wrap_objid[adr + num - 1]
+            jac_a, jac_ar, jac_b = np.zeros((3, m.nv)), np.zeros((3, m.nv)), np.zeros((3, m.nv))
+            mujoco.mj_jacSite(m, d, jac_a, jac_ar, s_a)
+            mujoco.mj_jacSite(m, d, jac_b, None, s_b)
+            rdot, omega = (jac_b - jac_a) @ d.qvel, jac_ar @ d.qvel
+            r = d.site_xpos[s_b] - d.site_xpos[s_a]
+            mat = d.site_xmat[s_a].reshape(3, 3)
+            for k, axis in enumerate((-mat[:, 0], mat[:, 2])):  # paper x = −site X, paper y = site Z
+                out[i, k] = u[params.U["u_x"] + k] * (axis @ rdot + omega @ np.cross(axis, r))
+        return out
+
+    def _radii(self) -> tuple[float, int, float, int]:
+        """Radii and branches of the facet circles (osculating circles for polynomials)."""
+        j = self.joint
+        vals: list = []
+        for curve, x in ((j.t1_facet, j.x23), (j.c7_facet, j.x32)):
+            if isinstance(curve, Circle):
+                vals += [curve.r, curve.branch]
+            else:
+                _, radius, branch = osculating_circle(curve, x)
+                vals += [radius, branch]
+        return vals[0], vals[1], vals[2], vals[3]
+
+
+class Scene:
+    """An mjjoint scene ready to run: a single joint or a chain of vertebrae.
+
+    Parameters
+    ----------
+    source : str or mujoco.MjModel
+        Path of an MJCF scene, or a compiled scene model (copied).
+    options : Options, optional
+        Physics options; default: the ones the scene states.
+    facet : {"equality", "contact"}
+        Facet mode (:mod:`mjjoint.scene.facets`).
+    loads0 : array, optional
+        SI loads of row 0 (the section 5.1 state): (F13, F23, M3), for a chain one such
+        row per moving vertebra, bottom-up (shape (n, 3)); default: the scene's
+        ``mjjoint_loads0``.
+
+    Attributes
+    ----------
+    levels : list of Level
+        One for a single joint, bottom-up for a chain.
+    chain : Chain or None
+        The chain description (SI) of a chain scene.
+    loads0 : tuple or ndarray
+        Row-0 loads: (F13, F23, M3) of a single joint; (n, 3) for a chain.
+
+    Raises
+    ------
+    SceneError
+        If the model is not a valid mjjoint scene (names what is missing).
+    """
+
+    def __init__(self, source: str | mujoco.MjModel, *, options: Options | None = None,
+                 facet: str = "equality", loads0: np.ndarray | tuple[float, float, float] | None = None):
+        if isinstance(source, mujoco.MjModel):
+            model = copy.copy(source)
+        else:
+            try:
+                model = mujoco.MjModel.from_xml_path(str(source))
+            except ValueError as exc:
+                raise SceneError(f"{source}: MuJoCo cannot load the scene: {exc}") from None
+        self.model = model
+        if facet not in FACET_MODES:
+            raise SceneError(f"facet mode must be one of {FACET_MODES}, got {facet!r}")
+        self.facet = facet
+        n = params.chain_levels(model)
+        self.chain: Chain | None = None if n is None else parse_chain(export_chain(model))
+        built = [parse_joint(export_joint(model))] if n is None else list(self.chain.levels)
+        self.options = options or Options.of(built[0])
+        raw = params.numeric(model, "mjjoint_loads0", 3 * len(built)) if loads0 is None else loads0
+        rows = np.array(raw, dtype=float).reshape(len(built), 3)
+        self.loads0 = tuple(float(v) for v in rows[0]) if self.chain is None else rows
+        wrenches = [self.loads0] if self.chain is None else level_wrenches(self.chain, rows)
+        tendons = params.element_tendons(model)
+        self.levels: list[Level] = []
+        for k, (joint, wrench) in enumerate(zip(built, wrenches, strict=True)):
+            prefix = "" if n is None else params.level_prefix(k + 1)
+            superior = "C7" if n is None else self.chain.vertebrae[k + 1]
+            name = "" if n is None else self.chain.level_names[k]
+            slots = [tendons.index(t) for t in params.level_tendons(model, prefix)]
+            self.levels.append(Level(model, joint, self.options, wrench, prefix=prefix, superior=superior,
+                                     name=name, slots=slots))
+            apply_facet_mode(model, facet, prefix)
+        model.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+        self.data = mujoco.MjData(model)
+        self._passive: PassiveForces | None = None
+        self._eq_level = {eq: k for k, level in enumerate(self.levels) for eq in level.equalities}
+
+    @property
+    def joint(self) -> Joint:
+        """The joint of a single-joint scene (the bottom level of a chain) with the run's options."""
+        return self.levels[0].joint
+
+    @property
+    def c7(self) -> int:
+        """Body id of the moving body of a single joint (the bottom level's of a chain)."""
+        return self.levels[0].body
+
+    def exported(self) -> dict:
+        """The description the reference must solve (this scene with these options): a joint, or a chain."""
+        return export_joint(self.model) if self.chain is None else export_chain(self.model)
+
+    # -- callback ownership
+    def require_callback(self) -> None:
+        """Raise unless the compiled passive callback is installed (``with scene:``): without it
+        MuJoCo would run the model with native springs only and no tissue law at all."""
+        if self._passive is None:
+            raise MjjointError("the scene's passive-force callback is not installed: run inside `with scene:`")
+
+    def __enter__(self) -> Scene:
+        self._passive = PassiveForces().__enter__()
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: TracebackType | None) -> None:
+        if self._passive is not None:
+            self._passive.__exit__(exc_type, exc, tb)
+            self._passive = None
+
+    def reset(self) -> None:
+        """Home state (section 5.1), zero velocity, dynamic velocity mode."""
+        mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("home").id)
+        self.data.userdata[:] = 0.0
+
+    # -- loads
+    def load_force(self, loads: np.ndarray) -> np.ndarray:
+        """Generalized force (nv,) of the loads at the load sites (current kinematics).
+
+        ``loads``: (F13, F23, M3), inertial, per moving body, bottom-up (shape (3,) or (n, 3)).
+        """
+        d = self.data
+        out = np.zeros(self.model.nv)
+        loads = np.reshape(loads, (len(self.levels), 3))
+        for k in np.flatnonzero(np.any(loads != 0.0, axis=1)):
+            f13, f23, m3 = loads[k]
+            level = self.levels[k]
+            mujoco.mj_applyFT(self.model, d, to_mj((f13, f23)), np.array([0.0, m3, 0.0]),
+                              d.site_xpos[level.load_site], level.body, out)
+        return out
+
+    # -- output
+    def constraint_forces(self, jac: np.ndarray, lam: np.ndarray, rows: np.ndarray) -> list[np.ndarray]:
+        """Per level, the generalized force (nv,) of its facet: ``Jᵀλ`` over the rows of that level.
+
+        ``rows`` holds the level index of every row of ``jac`` (and entry of ``lam``).
+        """
+        return [jac[rows == k].T @ lam[rows == k] for k in range(len(self.levels))]
+
+    def efc_levels(self) -> np.ndarray:
+        """Level index of every active constraint row of ``data`` (−1: none of the facets')."""
+        d = self.data
+        out = np.full(d.nefc, -1)
+        for i in range(d.nefc):
+            if d.efc_type[i] == mujoco.mjtConstraint.mjCNSTR_EQUALITY:
+                out[i] = self._eq_level.get(int(d.efc_id[i]), -1)
+            elif d.efc_type[i] == mujoco.mjtConstraint.mjCNSTR_LIMIT_TENDON:
+                out[i] = next((k for k, lv in enumerate(self.levels) if lv.gap == d.efc_id[i]), -1)
+        return out
+
+    def states(self, constraint_forces: list[np.ndarray] | None = None) -> list[State]:
+        """MODEL.md §11 quantities of every level from the current (forwarded) MuJoCo state.
+
+        ``constraint_forces`` (per level, (nv,)) are the generalized facet forces Jᵀλ
+        (quasi-static solves); by default from MuJoCo's own ``efc_force`` (dynamic runs).
+        """
+        m, d = self.model, self.data
+        if constraint_forces is None:
+            jac = d.efc_J.reshape(d.nefc, m.nv)
+            constraint_forces = self.constraint_forces(jac, d.efc_force, self.efc_levels())
+        return [level.state(m, d, self.facet, qc) for level, qc in zip(self.levels, constraint_forces, strict=True)]
+
+    def state(self, constraint_force: np.ndarray | None = None) -> State:
+        """The state of a single-joint scene (:meth:`states`; ``constraint_force``: its Jᵀλ, (nv,))."""
+        return self.states(None if constraint_force is None else [constraint_force])[0]

@@ -1,0 +1,1 @@
+"""What leaves the program: files written completely or not at all, progress bars, figures, scene pictures."""

@@ -1,0 +1,196 @@
+"""Offscreen pictures of a scene, framed on its bodies in the sagittal plane.
+
+MuJoCo picks its OpenGL backend once, when ``mujoco`` is first imported, from the
+``MUJOCO_GL`` environment variable (``mujoco/rendering/classic/gl_context.py``), and
+PyOpenGL picks its platform once per process as well. A process that has already
+imported mujoco can therefore not switch to a headless backend. :func:`render_scene`
+renders in a child process instead, started with ``MUJOCO_GL`` set: the caller's value
+if it has one, else ``egl`` and then ``osmesa``. A child that crashes inside a GL
+driver costs only that attempt.
+
+Camera: a free camera on the centre of the scene's geoms, looking along +Y (MuJoCo
+X = −x2, anterior, to the right; Z = y2, superior, up), at a distance that fits every
+geom and site (so every element's end) into the frame.
+
+Caption: where matplotlib is installed, the rendered image is composed into a figure
+with a title (the scene's name and "sagittal view, anterior to the right, superior
+up"), a scale bar and the picture's width in mm, both at the camera's focal plane
+through the centre of the scene (the view is a perspective one, so nearer and farther
+parts are slightly larger and smaller); without matplotlib the bare render is written.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import os
+import pickle
+import struct
+import subprocess
+import sys
+import tempfile
+import zlib
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+__all__ = ["compose", "render_scene"]
+
+#: Backends tried, in order, when ``MUJOCO_GL`` is not set.
+BACKENDS = ("egl", "osmesa")
+#: Seconds allowed to one child (start-up, GL context, one frame).
+CHILD_TIMEOUT_S = 120
+#: Free space left around the geoms, as a fraction of the framed extent.
+MARGIN = 0.15
+#: Resolution of the captioned figure [pixels per inch].
+CAPTION_DPI = 100
+
+
+def _model_name(model: mujoco.MjModel) -> str:
+    """The model's name (the first entry of MuJoCo's names buffer)."""
+    return bytes(model.names).split(b"\0", 1)[0].decode("utf-8", "replace")
+
+
+def render_scene(model: mujoco.MjModel, data: mujoco.MjData, path, *, width: int = 800,
+                 height: int = 600, title: str | None = None) -> Path | None:
+    """Write a PNG picture of ``model`` in the state ``data`` (no display needed), captioned.
+
+    Parameters
+    ----------
+    model, data : mujoco.MjModel, mujoco.MjData
+        The scene and its current state (only positions matter; neither is changed).
+    path : str or Path
+        The PNG to write.
+    width, height : int
+        Size of the render in pixels; the offscreen buffer of a copy of the model is
+        enlarged to fit. The captioned figure adds its title and caption above and below.
+    title : str, optional
+        The scene's name in the title (default: the model's name).
+
+    Returns
+    -------
+    Path or None
+        ``path``, or None when no OpenGL backend could render here (then nothing is
+        written; the caller says so).
+    """
+    path = Path(path)
+    chosen = os.environ.get("MUJOCO_GL", "").strip()
+    backends = (chosen,) if chosen else BACKENDS
+    request = pickle.dumps((model, data, int(width), int(height)))
+    with tempfile.TemporaryDirectory() as tmp:
+        target = Path(tmp) / "scene.png"
+        for backend in backends:
+            env = {k: v for k, v in os.environ.items() if k != "PYOPENGL_PLATFORM"} | {"MUJOCO_GL": backend}
+            try:
+                child = subprocess.run([sys.executable, "-m", "mjjoint.output.render", str(target)], input=request,
+                                       env=env, capture_output=True, timeout=CHILD_TIMEOUT_S, check=False)
+            except (OSError, subprocess.TimeoutExpired):
+                continue
+            if child.returncode == 0 and target.is_file():
+                path.parent.mkdir(parents=True, exist_ok=True)
+                if importlib.util.find_spec("matplotlib") is None:
+                    path.write_bytes(target.read_bytes())
+                else:
+                    view = json.loads(target.with_suffix(".json").read_text(encoding="utf-8"))
+                    compose(target, path, title or _model_name(model), 1e3 * view["width_m"])
+                return path
+    return None
+
+
+def _scale_bar(width_mm: float) -> float:
+    """A round length (1, 2 or 5 × 10^k mm) near a fifth of ``width_mm``."""
+    target = width_mm / 5.0
+    power = 10.0 ** math.floor(math.log10(target))
+    return min((m * power for m in (1.0, 2.0, 5.0, 10.0)), key=lambda v: abs(math.log(v / target)))
+
+
+def compose(render: str | Path, path: str | Path, name: str, width_mm: float) -> Path:
+    """Write ``render`` (a PNG) into a figure with a title, a scale bar and its width in mm.
+
+    Parameters
+    ----------
+    render : str or Path
+        The bare rendered PNG.
+    path : str or Path
+        The captioned PNG to write.
+    name : str
+        The scene's name, for the title.
+    width_mm : float
+        The picture's width at the camera's focal plane [mm].
+
+    Returns
+    -------
+    Path
+    """
+    from matplotlib.figure import Figure
+    from matplotlib.image import imread
+
+    image = imread(str(render))
+    h, w = image.shape[:2]
+    top, bottom = 0.55, 0.45  # inches for the title and the caption
+    fig = Figure(figsize=(w / CAPTION_DPI, h / CAPTION_DPI + top + bottom), dpi=CAPTION_DPI)
+    ax = fig.add_axes((0.0, bottom / fig.get_figheight(), 1.0, h / CAPTION_DPI / fig.get_figheight()))
+    ax.imshow(image, interpolation="nearest")
+    ax.set_axis_off()
+    fig.suptitle(f"{name}: sagittal view, anterior to the right, superior up", y=1.0 - 0.12 / fig.get_figheight(),
+                 va="top", fontsize=11)
+    bar = _scale_bar(width_mm)
+    px = bar / width_mm * w
+    x0, y0 = 0.04 * w, 0.94 * h
+    ax.plot([x0, x0 + px], [y0, y0], color="white", linewidth=3, solid_capstyle="butt")
+    ax.text(x0 + px / 2, y0 - 0.015 * h, f"{bar:g} mm", color="white", ha="center", va="bottom", fontsize=9)
+    fig.text(0.5, 0.12 / fig.get_figheight(),
+             f"picture width {width_mm:.3g} mm, scale bar {bar:g} mm, both at the focal plane through the "
+             "scene's centre (perspective view)", ha="center", va="bottom", fontsize=8, color="0.25")
+    path = Path(path)
+    fig.savefig(path)
+    return path
+
+
+def _camera(model: mujoco.MjModel, data: mujoco.MjData, aspect: float) -> mujoco.MjvCamera:
+    """A free camera looking along +Y that frames every geom and site of the scene."""
+    points = np.vstack([data.geom_xpos - model.geom_rbound[:, None], data.geom_xpos + model.geom_rbound[:, None],
+                        data.site_xpos])
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    half = 0.5 * (hi - lo) * (1.0 + MARGIN)
+    tan_half_fovy = math.tan(math.radians(model.vis.global_.fovy) / 2.0)
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.lookat[:] = 0.5 * (lo + hi)
+    cam.distance = half[1] + max(half[2], half[0] / aspect) / tan_half_fovy
+    cam.azimuth, cam.elevation = 90.0, 0.0
+    return cam
+
+
+def _png(image: np.ndarray) -> bytes:
+    """PNG bytes of an (h, w, 3) uint8 RGB image (no imaging library needed)."""
+    h, w, _ = image.shape
+    raw = b"".join(b"\x00" + image[row].tobytes() for row in range(h))
+
+    def chunk(kind: bytes, body: bytes) -> bytes:
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
+
+    header = struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 6)) \
+        + chunk(b"IEND", b"")
+
+
+def _child(target: str) -> None:
+    """Render the pickled ``(model, data, width, height)`` on stdin into ``target``."""
+    model, data, width, height = pickle.loads(sys.stdin.buffer.read())
+    model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
+    model.vis.global_.offheight = max(model.vis.global_.offheight, height)
+    mujoco.mj_forward(model, data)
+    camera = _camera(model, data, width / height)
+    with mujoco.Renderer(model, height=height, width=width) as renderer:
+        renderer.update_scene(data, camera=camera)
+        image = renderer.render()
+    Path(target).write_bytes(_png(image))
+    view_width = 2.0 * camera.distance * math.tan(math.radians(model.vis.global_.fovy) / 2.0) * width / height
+    Path(target).with_suffix(".json").write_text(json.dumps({"width_m": view_width}), encoding="utf-8")
+
+
+if __name__ == "__main__":
+    _child(sys.argv[1])

@@ -1,0 +1,131 @@
+"""Physics options of a scene: what the callback, native springs and actuators carry.
+
+One function, :func:`element_rows`, computes every element tendon's parameter row
+(:data:`mjjoint.scene.params.USER`) from a joint and its section 5.1 state; the scene
+builder writes the rows into the MJCF, and :func:`configure` writes them (and the
+matching native-spring and actuator fields) into a compiled model. So the split of
+Eq 2.1 between MuJoCo's native polynomial tendon springs and the compiled callback
+is decided in one place and never double-counts (DESIGN.md §4):
+
+=====================  ==============================  ===========================
+element model, slack   native (spring + A1 actuator)   compiled callback
+=====================  ==============================  ===========================
+axial, no slack        A1 (actuator), A2..A4 (spring)  velocity term
+axial, slack           nothing                          whole law with slack rule
+component              nothing                          whole law, per component
+=====================  ==============================  ===========================
+
+The native spring force on a tendon of length L is ``−(a u + b u² + c u³)``,
+``u = L − L0``. The law's tendon force is ``−κ P(κ u)``, so ``a = A2``,
+``b = κ A3``, ``c = A4`` and the constant ``−κ A1`` is the actuator's bias.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from mjjoint.model.joint import ELEMENT_MODELS, InitialState, Joint, initial_state
+from mjjoint.scene import params
+from mjjoint.scene.params import FORM_CODE, MODEL_CODE, NUSER, SLACK_CODE, U
+
+__all__ = ["Options", "configure", "element_rows", "options_row"]
+
+
+@dataclass(frozen=True)
+class Options:
+    """Physics options of a run (MODEL.md §5, DESIGN.md §3)."""
+
+    element_model: str = "component"
+    velocity_enabled: bool = True
+    velocity_form: str = "dissipative"
+    slack: bool = False
+
+    @classmethod
+    def of(cls, joint: Joint) -> Options:
+        """The options the joint description states."""
+        return cls(joint.element_model, joint.velocity_enabled, joint.velocity_form, joint.slack)
+
+    @property
+    def native_elastic(self) -> bool:
+        """Whether native tendon springs carry A1..A4 (axial model without slack)."""
+        return self.element_model == "axial" and not self.slack
+
+    @property
+    def form(self) -> str:
+        """Effective velocity form (``off`` when disabled)."""
+        return self.velocity_form if self.velocity_enabled else "off"
+
+
+def options_row(opts: Options, *, native_elastic: bool | None = None) -> list[float]:
+    """The ``mjjoint_options`` numeric (:data:`mjjoint.scene.params.OPTIONS`).
+
+    ``native_elastic`` overrides :attr:`Options.native_elastic` (e.g. a model whose
+    callback must carry the whole law, like the ligament test machine).
+    """
+    if opts.element_model not in ELEMENT_MODELS:
+        raise ValueError(f"element_model must be one of {ELEMENT_MODELS}, got {opts.element_model!r}")
+    native = opts.native_elastic if native_elastic is None else native_elastic
+    return [params.SCHEMA_VERSION, MODEL_CODE[opts.element_model], float(opts.velocity_enabled),
+            FORM_CODE[opts.velocity_form], float(opts.slack), float(native)]
+
+
+def element_rows(joint: Joint, loads0: tuple[float, float, float]) -> tuple[np.ndarray, InitialState,
+                                                                              InitialState]:
+    """Parameter rows of the element tendons, shape (n, :data:`~mjjoint.scene.params.NUSER`).
+
+    Both element models' reference data are filled (I from the component-model
+    initialisation, L0 from the axial one), so a compiled scene can switch models.
+
+    Returns
+    -------
+    rows : ndarray (n, NUSER)
+    component, axial : InitialState
+        The section 5.1 states of both element models.
+    """
+    comp = initial_state(joint, loads0, "component")
+    ax = initial_state(joint, loads0, "axial")
+    rows = np.zeros((len(joint.elements), NUSER))
+    for i, e in enumerate(joint.elements):
+        rule = joint.law(e).slack_rule
+        row = rows[i]
+        row[U["id"]] = e.id
+        row[U["kappa"]] = e.kappa
+        row[U["A1"]:U["A5"] + 1] = e.constants
+        row[U["initial_mode"]] = 0.0 if e.initial_force is None else 1.0
+        row[U["preload"]] = e.initial_force or 0.0
+        if e.signs:
+            row[U["sign_x"]], row[U["sign_y"]] = e.signs
+        if rule is not None:
+            row[U["slack_mode"]] = SLACK_CODE[rule.mode]
+            row[U["slack_x"]] = rule.x_off if rule.mode == "root" else rule.x_lo
+            row[U["slack_p"]] = 0.0 if rule.mode == "root" else rule.p_lo
+        row[U["u_x"]], row[U["u_y"]] = comp.signs[i]
+        row[U["I_x"]], row[U["I_y"]] = comp.reference[i]
+        row[U["L0"]] = ax.rest_length[i]
+    return rows, comp, ax
+
+
+def configure(model, joint: Joint, opts: Options, loads0: tuple[float, float, float], prefix: str = ""
+              ) -> np.ndarray:
+    """Write ``opts`` and the element rows for ``loads0`` into a compiled scene model.
+
+    ``prefix`` selects a chain level's tendons (:func:`mjjoint.scene.params.level_tendons`).
+    Returns the rows written (n, NUSER).
+    """
+    if opts.slack and any(joint.law(e).slack_rule is None for e in joint.elements):
+        raise ValueError("slack requested but an element's law has no slack rule")
+    rows, _, _ = element_rows(joint, loads0)
+    params.set_numeric(model, "mjjoint_options", options_row(opts))
+    for row, t in zip(rows, params.level_tendons(model, prefix), strict=True):
+        model.tendon_user[t] = row
+        kappa = row[U["kappa"]]
+        a1, a2, a3, a4 = row[U["A1"]:U["A4"] + 1]
+        native = opts.native_elastic
+        model.tendon_stiffness[t] = a2 if native else 0.0
+        model.tendon_stiffnesspoly[t] = (kappa * a3, a4) if native else (0.0, 0.0)
+        model.tendon_lengthspring[t] = row[U["L0"]]
+        act = model.actuator(f"A1_{model.tendon(t).name}").id
+        model.actuator_biasprm[act, 0] = -kappa * a1 if native else 0.0
+    return rows

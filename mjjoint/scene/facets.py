@@ -1,0 +1,249 @@
+"""The facet contact (element 8) of a scene, in two modes (DESIGN.md §3, §4).
+
+**equality** (bilateral, as in the paper):
+
+* circular arcs: the distance of the two arc centres is fixed, ``|c1 − c2| =
+  |σ1 r1 − σ2 r2|`` (σ = +1 upper branch, −1 lower), a tendon equality on the tendon
+  ``facet_gap`` between the centre sites. This is exact: two circles stay tangent
+  iff their centre distance is the sum or difference of the radii.
+* polynomial curves: an exact follower. Body ``C7_follower`` carries the contact
+  kinematics of MODEL.md §3–4 as six joints applied in sequence, slide x23 and y23
+  along the T1 facet axes, hinges θ1 and −θ2 about the contact point, slide x32 and
+  y32 along the (rotated) C7 facet axes, so that its frame is the C7 frame
+  ``O3 = C − M(γ)·c2`` with ``γ = θ1 − θ2``. Joint equalities tie y23 = f1(x23) and
+  y32 = f2(x32) (quartic joint couplings: exact for curves up to degree 4) and the
+  tangent angles θ1 = atan f1'(x23), θ2 = atan f2'(x32) (quartic fits in the offset,
+  error stored in numeric ``mjjoint_facet_fit``, ≈1e-9 rad for the default facets);
+  a weld equality ties C7 to the follower.
+
+**contact** (unilateral): the ``facet_gap`` tendon gets its limit, the exact
+one-sided condition for two circles (internal tangency ``|c1 − c2| ≤ r2 − r1`` for
+the concave-on-convex default facets; external ``≥ r1 + r2`` for convex pairs). For
+polynomial facets the circles are the osculating circles at the initial contact.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from mjjoint.errors import InputError
+from mjjoint.model.geometry import Circle, Curve, Polynomial, osculating_circle, parse_curve, rot, to_mj
+from mjjoint.model.joint import InitialState, Joint
+from mjjoint.scene.params import SceneError
+
+__all__ = ["FACET_MODES", "add_facet", "apply_facet_mode", "curve_from_row", "curve_row",
+           "facet_equalities", "osculating_joint"]
+
+FACET_MODES = ("equality", "contact")
+FIT_HALF_RANGE = 0.001
+"""Half range [m] of the quartic fits of the tangent angles (±0.04 in about the start)."""
+FOLLOWER_FRACTION = 0.005
+"""Mass and inertia of the follower, as a fraction of C7's (dynamic runs: welded to C7, it
+adds this fraction to C7's inertia)."""
+FOLLOWER_ARMATURE = 0.001
+"""Armature of the follower's six joints, as a fraction of C7's mass (slides) or sagittal
+inertia (hinges). Six joints carry three planar degrees of freedom, so the follower's own
+mass matrix needs armature to be regular; but the joints move at the contact point's
+sliding and rolling rates, so armature is kinetic energy C7 does not have: at 0.05 (an
+earlier value) the scene moved like C7 with 8–65 % more inertia, depending on the
+direction of motion. With these two fractions the scene's inertia, restricted to the
+motions the facet allows, is 1.006–1.017 times C7's (1.005–1.054 times the vertebrae's in
+the six-level chain ``c2t1.xml``, where the followers' armatures add up; ``tests/test_inertials.py``);
+less armature makes MuJoCo's regularisation of the follower's equalities soft (a steady
+F8 offset of 0.2 % of its range at 0.001, 1.4 % at 0.0001)."""
+_SOLIMP = [0.9999, 0.9999, 0.001, 0.5, 2.0]
+
+
+def curve_row(curve: Curve) -> list[float]:
+    """Numeric encoding: ``[0, a1..aN]`` (polynomial) or ``[1, xc, yc, r, branch]``."""
+    if isinstance(curve, Polynomial):
+        return [0.0, *curve.coeffs]
+    return [1.0, curve.xc, curve.yc, curve.r, float(curve.branch)]
+
+
+def curve_from_row(row: np.ndarray, field: str) -> Curve:
+    """Inverse of :func:`curve_row`."""
+    row = np.asarray(row, dtype=float)
+    if row.size >= 2 and row[0] == 0.0:
+        return Polynomial(tuple(float(a) for a in row[1:]))
+    if row.size == 5 and row[0] == 1.0 and row[4] in (1.0, -1.0) and row[3] > 0:
+        return Circle(float(row[1]), float(row[2]), float(row[3]), int(row[4]))
+    raise InputError(field, "[0, a1, ...] (polynomial) or [1, xc, yc, r, ±1] (circle)", row.tolist())
+
+
+def _circles(joint: Joint) -> tuple[np.ndarray, float, int, np.ndarray, float, int]:
+    """Centres (facet frames), radii and branch signs σ (+1: centre below the curve)."""
+    out: list = []
+    for curve, x in ((joint.t1_facet, joint.x23), (joint.c7_facet, joint.x32)):
+        if isinstance(curve, Circle):
+            out += [np.array([curve.xc, curve.yc]), curve.r, curve.branch]
+        else:
+            out += list(osculating_circle(curve, x))
+    return tuple(out)  # type: ignore[return-value]
+
+
+def _gap_limit(r1: float, s1: int, r2: float, s2: int) -> tuple[float, int]:
+    """Target centre distance and limit side (+1: distance ≤ target, −1: ≥ target).
+
+    T1 lies below its curve (inside its circle on the upper branch), C7 above its curve
+    (outside its circle on the upper branch).
+    """
+    t1_inside, c7_inside = s1 > 0, s2 < 0
+    if t1_inside and not c7_inside:
+        if r2 <= r1:
+            raise InputError("facets", "a concave C7 arc wider than the convex T1 arc (r2 > r1)",
+                             (r1, r2))
+        return r2 - r1, 1
+    if t1_inside and c7_inside:
+        return r1 + r2, -1
+    if c7_inside and not t1_inside:
+        if r1 <= r2:
+            raise InputError("facets", "a concave T1 arc wider than the convex C7 arc (r1 > r2)", (r1, r2))
+        return r1 - r2, 1
+    raise InputError("facets", "one convex facet (both concave facets cannot touch)")
+
+
+def _taylor(curve: Polynomial, x0: float) -> list[float]:
+    """Coefficients of ``f(x0 + u) − f(x0)`` in u (joint polycoef a0..a4)."""
+    if len(curve.coeffs) > 5:
+        raise InputError("facets.coeffs", "polynomials up to degree 4 (quartic joint couplings)",
+                         list(curve.coeffs))
+    return [0.0] + [curve.f(x0, k) / math.factorial(k) for k in range(1, 5)]
+
+
+def _angle_fit(curve: Polynomial, x0: float, sign: float) -> tuple[list[float], float]:
+    """Quartic in u through 0 fitting ``sign·(atan f'(x0+u) − atan f'(x0))`` on ±FIT_HALF_RANGE."""
+    h = FIT_HALF_RANGE
+    u = h * np.cos(np.pi * (np.arange(81) + 0.5) / 81)
+    target = sign * (np.arctan([curve.f(x0 + ui, 1) for ui in u]) - math.atan(curve.f(x0, 1)))
+    basis = np.stack([u ** k for k in range(1, 5)], axis=1)
+    coef, *_ = np.linalg.lstsq(basis, target, rcond=None)
+    err = float(np.max(np.abs(basis @ coef - target)))
+    return [0.0, *coef.tolist()], err
+
+
+def add_facet(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, superior_body: mujoco.MjsBody,
+              joint: Joint, state: InitialState, *, prefix: str, superior: str) -> None:
+    """Add the facet of one level to ``spec`` (equality active, contact limit inactive).
+
+    ``superior_body`` is the level's moving body with its mass properties set (the
+    follower of polynomial facets takes :data:`FOLLOWER_FRACTION` of them and
+    :data:`FOLLOWER_ARMATURE`)."""
+    p = prefix
+    a = rot(joint.alpha)
+    m0 = rot(joint.alpha + joint.gamma)
+    c1, r1, s1, c2, r2, s2 = _circles(joint)
+    target, side = _gap_limit(r1, s1, r2, s2)
+    inferior.add_site(name=f"{p}t1_facet_centre",
+                      pos=to_mj(np.array(joint.t1_facet_origin) + a @ c1).tolist())
+    superior_body.add_site(name=f"{p}c7_facet_centre", pos=to_mj(m0 @ c2).tolist())
+    spec.add_numeric(name=f"{p}mjjoint_facet_gap", data=[target, float(side)])
+    gap = spec.add_tendon(name=f"{p}facet_gap", default=spec.find_default("facet"))
+    gap.wrap_site(f"{p}t1_facet_centre")
+    gap.wrap_site(f"{p}c7_facet_centre")
+    gap.limited = mujoco.mjtLimited.mjLIMITED_FALSE
+    gap.range = [0.0, target] if side > 0 else [target, 10.0 * target]
+    gap.solref_limit = [2 * spec.option.timestep, 1.0]
+    gap.solimp_limit = _SOLIMP
+    if isinstance(joint.t1_facet, Circle) and isinstance(joint.c7_facet, Circle):
+        eq = spec.add_equality(name=f"{p}facet", type=mujoco.mjtEq.mjEQ_TENDON,
+                               objtype=mujoco.mjtObj.mjOBJ_TENDON, name1=f"{p}facet_gap")
+        eq.data = [0.0, 1.0] + [0.0] * 10
+        _soft(eq, spec)
+        return
+    if not (isinstance(joint.t1_facet, Polynomial) and isinstance(joint.c7_facet, Polynomial)):
+        raise InputError("facets", "two circles or two polynomials (mixed facets are not supported)")
+    _follower(spec, inferior, superior_body, joint, state, p, superior)
+
+
+def _soft(eq: mujoco.MjsEquality, spec: mujoco.MjSpec) -> None:
+    eq.solref = [2 * spec.option.timestep, 1.0]
+    eq.solimp = _SOLIMP
+
+
+def _follower(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, moving: mujoco.MjsBody, joint: Joint,
+              state: InitialState, p: str, superior: str) -> None:
+    a = rot(joint.alpha)
+    m0 = rot(joint.alpha + joint.gamma)
+    mass, inertia = moving.mass, list(moving.inertia)
+    body = inferior.add_body(name=f"{superior}_follower", pos=to_mj(state.o3).tolist())
+    body.mass = FOLLOWER_FRACTION * mass
+    body.inertia = [FOLLOWER_FRACTION * i for i in inertia]
+    body.ipos = list(moving.ipos)  # welded to the moving body: the same centre of mass
+    body.explicitinertial = True
+    anchor = to_mj(state.contact - state.o3).tolist()
+    slide, hinge = mujoco.mjtJoint.mjJNT_SLIDE, mujoco.mjtJoint.mjJNT_HINGE
+    axes = [("x23", slide, to_mj(a @ [1.0, 0.0])), ("y23", slide, to_mj(a @ [0.0, 1.0])),
+            ("t1", hinge, np.array([0.0, 1.0, 0.0])), ("c7", hinge, np.array([0.0, 1.0, 0.0])),
+            ("x32", slide, -to_mj(m0 @ [1.0, 0.0])), ("y32", slide, -to_mj(m0 @ [0.0, 1.0]))]
+    # six joints for three planar degrees of freedom: armature keeps the mass matrix regular
+    for tag, kind, axis in axes:
+        body.add_joint(name=f"{p}facet_{tag}", type=kind, axis=axis.tolist(),
+                       pos=anchor if kind == hinge else [0.0, 0.0, 0.0],
+                       armature=FOLLOWER_ARMATURE * (mass if kind == slide else inertia[1]))
+    t1c, c7c = joint.t1_facet, joint.c7_facet
+    fit1, err1 = _angle_fit(t1c, joint.x23, 1.0)
+    fit2, err2 = _angle_fit(c7c, joint.x32, -1.0)
+    couplings = [("y23", "x23", _taylor(t1c, joint.x23)), ("t1", "x23", fit1),
+                 ("c7", "x32", fit2), ("y32", "x32", _taylor(c7c, joint.x32))]
+    for dep, ind, coef in couplings:
+        eq = spec.add_equality(name=f"{p}facet_{dep}", type=mujoco.mjtEq.mjEQ_JOINT,
+                               objtype=mujoco.mjtObj.mjOBJ_JOINT, name1=f"{p}facet_{dep}",
+                               name2=f"{p}facet_{ind}")
+        eq.data = coef + [0.0] * 7
+        _soft(eq, spec)
+    weld = spec.add_equality(name=f"{p}facet_weld", type=mujoco.mjtEq.mjEQ_WELD,
+                             objtype=mujoco.mjtObj.mjOBJ_BODY, name1=superior,
+                             name2=f"{superior}_follower")
+    weld.data = [0.0] * 3 + [0.0] * 3 + [1.0, 0.0, 0.0, 0.0] + [1.0, 0.0]
+    _soft(weld, spec)
+    spec.add_numeric(name=f"{p}mjjoint_facet_fit", data=[FIT_HALF_RANGE, err1, err2])
+
+
+def facet_equalities(model: mujoco.MjModel, prefix: str = "") -> list[int]:
+    """Ids of the facet equalities of a level."""
+    name = f"{prefix}facet"
+    return [i for i in range(model.neq) if model.equality(i).name == name
+            or model.equality(i).name.startswith(name + "_")]
+
+
+def apply_facet_mode(model: mujoco.MjModel, mode: str, prefix: str = "") -> None:
+    """Switch a compiled scene's facet to ``mode`` (``equality`` or ``contact``).
+
+    In contact mode the follower (polynomial facets) is released from C7 but keeps
+    its own joint couplings. Call :func:`mujoco.mj_resetData` (or set
+    ``data.eq_active``) afterwards.
+    """
+    if mode not in FACET_MODES:
+        raise InputError("facet", f"one of {FACET_MODES}", mode)
+    eqs = facet_equalities(model, prefix)
+    try:
+        gap = model.tendon(f"{prefix}facet_gap").id
+    except KeyError:
+        raise SceneError(f"scene has no tendon '{prefix}facet_gap'") from None
+    if not eqs:
+        raise SceneError(f"scene has no facet equality '{prefix}facet*'")
+    for i in eqs:
+        is_coupling = model.eq_type[i] == mujoco.mjtEq.mjEQ_JOINT
+        model.eq_active0[i] = 1 if (mode == "equality" or is_coupling) else 0
+    model.tendon_limited[gap] = 1 if mode == "contact" else 0
+
+
+def osculating_joint(joint: dict) -> dict:
+    """A copy of a joint dict whose polynomial facets are replaced by their osculating
+    circles at the initial contact (same units; the contact and tangency are kept)."""
+    out = dict(joint)
+    init = joint["initial"]
+    new = {}
+    for key, x in (("t1", init["x23"]), ("c7", init["x32"])):
+        curve = parse_curve(joint["facets"][key], f"facets.{key}")
+        if isinstance(curve, Circle):
+            new[key] = curve.to_json()
+            continue
+        centre, radius, branch = osculating_circle(curve, float(x))
+        new[key] = Circle(float(centre[0]), float(centre[1]), radius, branch).to_json()
+    out["facets"] = new
+    return out

@@ -1,0 +1,21 @@
+"""Compile a scene file into a MuJoCo model, with the project's errors."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+
+from mjjoint.scene.params import SceneError
+
+__all__ = ["load_model"]
+
+
+def load_model(path: Path) -> mujoco.MjModel:
+    """Compile a scene file, turning MuJoCo's errors into the project's."""
+    if not path.is_file():
+        raise SceneError(f"{path}: no such scene file")
+    try:
+        return mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as exc:
+        raise SceneError(f"{path}: MuJoCo cannot load the scene: {exc}") from None

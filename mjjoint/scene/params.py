@@ -1,0 +1,129 @@
+"""Where an mjjoint scene keeps its parameters inside the MuJoCo model.
+
+The compiled callback (``mjjoint/engine/native/passive.c``) and the exporter read them from
+the model itself, so the callback dispatches on the model it is called with.
+
+* numeric ``mjjoint_options`` (:data:`OPTIONS`): schema version, element model,
+  velocity switch and form, slack switch, and whether native tendon springs carry
+  the elastic part (axial model without slack).
+* ``tendon_user`` of every element tendon (:data:`USER`, ``nuser_tendon`` =
+  :data:`NUSER`): element id (> 0 marks an element tendon), κ, A1..A5 (SI), the
+  §5.1 initial-force rule, the optional component signs, and the derived slack
+  rule, component signs u = κσ, reference vector I and rest length L0.
+* ``mjData.userdata`` (:data:`USERDATA_HEAD` + :data:`USERDATA_SLOT` per element):
+  ``[mode (1 = quasi-static), dt, 0]`` and per element ``[x_prev(2), x_now(2)]``.
+* further numerics (``mjjoint_alpha``, ``mjjoint_initial``, ``mjjoint_t1_facet``,
+  ``mjjoint_c7_facet``, ``mjjoint_loads0``) carry the rest of the joint description.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from mjjoint.errors import MjjointError
+
+__all__ = [
+    "CHAIN_MARKER",
+    "CHAIN_VERSION",
+    "FORM_CODE",
+    "LEVEL_NAME",
+    "MODEL_CODE",
+    "NUSER",
+    "OPTIONS",
+    "SCHEMA_VERSION",
+    "SLACK_CODE",
+    "USER",
+    "USERDATA_HEAD",
+    "USERDATA_SLOT",
+    "SceneError",
+    "chain_levels",
+    "element_tendons",
+    "level_prefix",
+    "level_tendons",
+    "numeric",
+    "set_numeric",
+]
+
+SCHEMA_VERSION = 1
+OPTIONS = ("version", "element_model", "velocity_enabled", "velocity_form", "slack", "native_elastic")
+USER = ("id", "kappa", "A1", "A2", "A3", "A4", "A5", "initial_mode", "preload", "sign_x", "sign_y",
+        "slack_mode", "slack_x", "slack_p", "u_x", "u_y", "I_x", "I_y", "L0")
+NUSER = len(USER)
+U = {name: i for i, name in enumerate(USER)}
+USERDATA_HEAD = 3
+USERDATA_SLOT = 4
+MODEL_CODE = {"component": 0, "axial": 1}
+FORM_CODE = {"off": 0, "x_xdot": 1, "dissipative": 2}
+SLACK_CODE = {None: 0, "root": 1, "ramp": 2}
+TENDON_PREFIX = "elem"
+TESTED_SUFFIX = "_tested_range"
+"""Numeric ``mjjoint_{tendon}_tested_range`` = [lo, hi] [m]: the element's ``tested_range`` (only where the
+joint gives one; MODEL.md §11)."""
+CHAIN_MARKER = "mjjoint_chain"
+"""Numeric ``[version, number of levels]`` that marks a chain scene (docs/CHAIN.md)."""
+CHAIN_VERSION = 1
+LEVEL_NAME = "mjjoint_level"
+"""Text holding a chain level's name (prefixed with the level's prefix)."""
+
+
+def level_prefix(k: int) -> str:
+    """Name prefix of chain level ``k`` (1 = the bottom level)."""
+    return f"L{k}_"
+
+
+def chain_levels(model) -> int | None:
+    """Number of levels of a chain scene, None for a single-joint scene.
+
+    Raises
+    ------
+    SceneError
+        If the chain marker is malformed.
+    """
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, CHAIN_MARKER) < 0:
+        return None
+    version, n = numeric(model, CHAIN_MARKER, 2)
+    if int(version) != CHAIN_VERSION or not (n >= 1 and n == int(n)):
+        raise SceneError(f"custom numeric '{CHAIN_MARKER}' must hold [{CHAIN_VERSION}, number of levels], "
+                         f"it holds {[float(version), float(n)]}")
+    return int(n)
+
+
+class SceneError(MjjointError, ValueError):
+    """A MuJoCo model that is not a valid mjjoint scene; the message names what is wrong."""
+
+
+def numeric(model, name: str, size: int | None = None) -> np.ndarray:
+    """The data of numeric field ``name`` (a view into ``model.numeric_data``).
+
+    Raises
+    ------
+    SceneError
+        If the model has no such field, or it does not hold ``size`` numbers.
+    """
+    try:
+        nid = model.numeric(name).id
+    except KeyError:
+        raise SceneError(f"scene has no custom numeric '{name}'") from None
+    if size is not None and model.numeric_size[nid] != size:
+        raise SceneError(f"custom numeric '{name}' must hold {size} numbers, "
+                         f"it holds {model.numeric_size[nid]}")
+    adr, size = model.numeric_adr[nid], model.numeric_size[nid]
+    return model.numeric_data[adr:adr + size]
+
+
+def set_numeric(model, name: str, values) -> None:
+    """Overwrite numeric field ``name`` of a compiled model (same size)."""
+    numeric(model, name)[:] = values
+
+
+def level_tendons(model, prefix: str) -> list[int]:
+    """Ids of the element tendons of the level whose names start with ``prefix`` (all for ``""``)."""
+    return [t for t in element_tendons(model) if not prefix or model.tendon(t).name.startswith(prefix + TENDON_PREFIX)]
+
+
+def element_tendons(model) -> list[int]:
+    """Ids of the element tendons, in model order (the callback's slot order)."""
+    if model.nuser_tendon < NUSER:
+        return []
+    return [t for t in range(model.ntendon) if model.tendon_user[t, U["id"]] > 0]

@@ -1,0 +1,343 @@
+"""Run a sweep: every case, in parallel, into a Parquet file written incrementally and resumable.
+
+Work is cut into *chunks* of ``run.chunk_size`` consecutive case ids (fixed by the description),
+solved on the local cores (:class:`concurrent.futures.ProcessPoolExecutor`; ``workers=1`` runs
+in this process) or on an existing Dask cluster (``scheduler=ADDRESS``, dask.distributed). A
+chunk is the unit of work and of writing; the reference solves its cases as vectorised batches
+(:mod:`mjjoint_reference.batch`), one per topology.
+
+On-disk layout of ``RESULTS`` (e.g. ``study.parquet``)::
+
+    RESULTS.parts/manifest.json        the sweep's fingerprint and size (written first)
+    RESULTS.parts/chunk-000017.parquet one file per finished chunk: one record per case
+    RESULTS                            the final file: all records sorted by case_id
+
+Only the process that runs the sweep writes, each part into a temporary file renamed into place,
+so a part file is either complete or absent whatever kills the run (SIGKILL included). A rerun
+of the same sweep computes only the chunks without a part file; when all are there it compacts
+them into ``RESULTS`` (sorted by ``case_id``, deterministic metadata; so the file equals an
+uninterrupted run's byte for byte) and removes ``RESULTS.parts``. A rerun against a complete
+``RESULTS`` of the same sweep does nothing; another sweep's results are never overwritten.
+
+Record columns: ``case_id``, ``role`` (design, base, fd+, fd−), ``fd_parameter``,
+``param.NAME`` per parameter, ``out.NAME`` per summary output (null for a failed case),
+``converged``, ``steps_converged``, ``iterations``, ``error`` (null, or why the case failed),
+``warnings`` (list), and ``hist.NAME`` (list per case) for the histories kept. The schema
+metadata key ``mjjoint.sweep`` holds the description, its fingerprint and the units.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import shutil
+import warnings
+from collections.abc import Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from mjjoint import units
+from mjjoint.errors import InputError
+from mjjoint.output.files import write_text_atomic
+from mjjoint.output.progress import progress_bar
+from mjjoint.sweep.outputs import CaseTable, history_kind, is_result_column, summarise
+from mjjoint.sweep.spec import Case, SweepSpec
+from mjjoint_reference import InputError as ReferenceInputError
+from mjjoint_reference import Loads, parse_joint, solve_history
+from mjjoint_reference.batch import BatchModel, solve_batch, topology
+from mjjoint_reference.law import rising_branch
+
+__all__ = ["METADATA_KEY", "SweepRun", "parts_dir", "results_schema", "run_sweep", "solve_chunk"]
+
+METADATA_KEY = b"mjjoint.sweep"
+
+
+@dataclass(frozen=True)
+class SweepRun:
+    """What :func:`run_sweep` did: cases in the sweep, computed now, and failed (in the file)."""
+
+    path: Path
+    cases: int
+    computed: int
+    failed: int
+
+
+def parts_dir(results: Path) -> Path:
+    """The folder of part files beside ``results``."""
+    return results.with_name(results.name + ".parts")
+
+
+def _param_type(value) -> pa.DataType:
+    if isinstance(value, bool):
+        return pa.bool_()
+    if isinstance(value, (int, float)):
+        return pa.float64()
+    return pa.string()
+
+
+def results_schema(spec: SweepSpec) -> pa.Schema:
+    """The record schema of ``spec``'s results (module docstring)."""
+    fields = [pa.field("case_id", pa.int64()), pa.field("role", pa.string()), pa.field("fd_parameter", pa.string())]
+    fields += [pa.field(f"param.{p.name}", _param_type(p.base)) for p in spec.parameters]
+    fields += [pa.field(f"out.{name}", pa.float64()) for name in spec.outputs]
+    fields += [pa.field("converged", pa.bool_()), pa.field("steps_converged", pa.int64()),
+               pa.field("iterations", pa.int64()), pa.field("error", pa.string()),
+               pa.field("warnings", pa.list_(pa.string()))]
+    fields += [pa.field(f"hist.{name}", pa.list_(pa.float64())) for name in spec.histories]
+    return pa.schema(fields)
+
+
+# -- solving one chunk ---------------------------------------------------------------------------
+def _record(spec: SweepSpec, case: Case, outputs: dict, b: int, cols: dict | None, *, converged: bool,
+            steps: int, iterations: int, error: str | None, notes: list[str]) -> dict:
+    rec = {"case_id": case.case_id, "role": case.role, "fd_parameter": case.fd_parameter}
+    for p in spec.parameters:
+        value = case.values[p.name]
+        rec[f"param.{p.name}"] = float(value) if p.numeric else value
+    for name in spec.outputs:
+        value = float(outputs[name][b]) if converged else math.nan
+        rec[f"out.{name}"] = value if math.isfinite(value) else None
+    rec.update(converged=converged, steps_converged=steps, iterations=iterations, error=error, warnings=notes)
+    for name in spec.histories:
+        rec[f"hist.{name}"] = [float(v) for v in cols[name][b]] if converged and cols is not None else None
+    return rec
+
+
+def _table_notes(cols: dict, b: int) -> list[str]:
+    """Departures from the model's range in case ``b`` of a history table (first row of each kind)."""
+    notes = []
+    t = cols["t"][b]
+    for key, test, text in (("n_branch_viol", lambda v: v > 0, "law channel(s) off the rising branch of their "
+                                                                "polynomial (MODEL.md §5c)"),
+                            ("F8", lambda v: v < 0, "facet force F8 < 0: the bilateral facet carries tension"),
+                            ("damping_min_eig", lambda v: v < 0, "damping matrix indefinite: the velocity term "
+                                                                 "is anti-damping (MODEL.md §9)")):
+        if key in cols:
+            hit = np.flatnonzero(test(np.nan_to_num(cols[key][b])))
+            if hit.size:
+                notes.append(f"t = {t[hit[0]]:.6g}: {text}")
+    return notes
+
+
+def _branch_hi(joints) -> dict:
+    return {e.id: np.array([rising_branch(j.elements[i].constants).hi for j in joints])
+            for i, e in enumerate(joints[0].elements)}
+
+
+def _elements(joint) -> list[tuple[int, str]]:
+    return [(e.id, e.kind) for e in joint.elements]
+
+
+def _reference_batch(spec: SweepSpec, cases: Sequence[Case], inputs, joints) -> list[dict]:
+    groups: dict[tuple, list[int]] = {}
+    for i, j in enumerate(joints):
+        if j is not None:
+            groups.setdefault(topology(j), []).append(i)
+    records: dict[int, dict] = {}
+    for members in groups.values():
+        group = [joints[i] for i in members]
+        loads = np.array([inputs[i][1] for i in members])
+        try:
+            model = BatchModel(group, loads[:, 0, 1:])
+            history = solve_batch(model, loads[0, :, 0], loads[:, :, 1:])
+        except Exception as exc:  # a failing batch is recorded, never lost, and the sweep goes on
+            for i in members:
+                records[i] = _failed(spec, cases[i], f"{type(exc).__name__}: {exc}")
+            continue
+        cols = history.table()
+        table = CaseTable(cols, _elements(group[0]), model.component,
+                          {e.id: model.hi[:, k] for k, e in enumerate(group[0].elements)})
+        outputs = summarise(table, spec.outputs)
+        for b, i in enumerate(members):
+            ok = history.failure[b] is None
+            records[i] = _record(spec, cases[i], outputs, b, cols, converged=ok,
+                                 steps=int(history.converged[b].sum()), iterations=int(history.iterations[b].sum()),
+                                 error=history.failure[b], notes=_table_notes(cols, b))
+    return [records[i] for i in sorted(records)]
+
+
+def _single_table(cols: dict, joint) -> CaseTable:
+    return CaseTable({k: np.asarray(v, dtype=float)[None] for k, v in cols.items()}, _elements(joint),
+                     joint.element_model == "component", _branch_hi([joint]))
+
+
+def _reference_case(spec: SweepSpec, case: Case, joint, loads: np.ndarray) -> dict:
+    history = solve_history(joint, Loads.from_arrays(*loads.T), spec.formulation)
+    cols = history.columns
+    table = _single_table(cols, joint)
+    return _record(spec, case, summarise(table, spec.outputs), 0, table.cols, converged=history.ok,
+                   steps=sum(s.record.converged for s in history.steps),
+                   iterations=sum(s.record.iterations for s in history.steps),
+                   error=None if history.ok else str(history.failure), notes=list(history.warnings))
+
+
+def _engine_case(spec: SweepSpec, case: Case, joint_dict: dict, joint, loads: np.ndarray) -> dict:
+    from mjjoint.engine.quasistatic import solve_history as engine_history
+    from mjjoint.engine.scene import Scene
+    from mjjoint.scene.build import build_spec
+
+    si_loads = units.loads(loads, spec.units, units.SI)
+    loads0 = tuple(float(v) for v in si_loads[0, 1:])
+    model = build_spec(units.joint_dict(joint_dict, units.SI), loads0).compile()
+    scene = Scene(model, facet=spec.facet, loads0=loads0)
+    with scene, warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = engine_history(scene, si_loads)
+    convert = {"length": units.length, "force": units.force, "moment": units.moment}
+    cols = {}
+    for name, values in result.columns.items():
+        kind = history_kind(name) if is_result_column(name) else "none"
+        cols[name] = convert[kind](values, units.SI, spec.units) if kind in convert else values
+    table = _single_table(cols, joint)
+    ok = bool(np.all(cols["converged"] == 1.0))
+    notes = [str(w.message) for w in caught] + _table_notes(table.cols, 0)
+    return _record(spec, case, summarise(table, spec.outputs), 0, table.cols, converged=ok,
+                   steps=int(cols["converged"].sum()), iterations=int(cols["iterations"].sum()),
+                   error=None if ok else "the engine's quasi-static solve did not converge at every load step",
+                   notes=notes)
+
+
+def _failed(spec: SweepSpec, case: Case, error: str) -> dict:
+    return _record(spec, case, {}, 0, None, converged=False, steps=0, iterations=0, error=error, notes=[])
+
+
+def solve_chunk(spec: SweepSpec, cases: Sequence[Case]) -> list[dict]:
+    """Solve ``cases`` and return one record per case (in order). Never raises for a bad case:
+    its record carries the error."""
+    inputs, joints, errors = [], [], {}
+    for i, case in enumerate(cases):
+        try:
+            joint_dict, loads = spec.case_inputs(case)
+            inputs.append((joint_dict, loads))
+            joints.append(parse_joint(joint_dict))
+        except (InputError, ReferenceInputError) as exc:
+            inputs.append(None)
+            joints.append(None)
+            errors[i] = str(exc)
+    if spec.solver == "reference" and spec.formulation == "batch":
+        solved = iter(_reference_batch(spec, cases, inputs, joints))
+        return [_failed(spec, c, errors[i]) if i in errors else next(solved) for i, c in enumerate(cases)]
+    out = []
+    for i, case in enumerate(cases):
+        if i in errors:
+            out.append(_failed(spec, case, errors[i]))
+            continue
+        try:
+            if spec.solver == "reference":
+                out.append(_reference_case(spec, case, joints[i], inputs[i][1]))
+            else:
+                out.append(_engine_case(spec, case, inputs[i][0], joints[i], inputs[i][1]))
+        except Exception as exc:  # a failing case is recorded, never lost, and the sweep goes on
+            out.append(_failed(spec, case, f"{type(exc).__name__}: {exc}"))
+    return out
+
+
+# -- running and writing -------------------------------------------------------------------------
+def _metadata(spec: SweepSpec) -> dict[bytes, bytes]:
+    text = json.dumps({"fingerprint": spec.fingerprint, "units": spec.units, "description": spec.description},
+                      sort_keys=True)
+    return {METADATA_KEY: text.encode()}
+
+
+def _write_atomic(table: pa.Table, path: Path) -> None:
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    pq.write_table(table, tmp)
+    os.replace(tmp, path)
+
+
+def _execute(spec: SweepSpec, chunks: list, todo: list[int], scheduler: str | None,
+             workers: int) -> Iterator[tuple[int, list[dict]]]:
+    if scheduler is not None:
+        from distributed import Client
+        from distributed import as_completed as dask_completed
+
+        with Client(scheduler) as client:
+            shared = client.scatter(spec, broadcast=True)
+            futures = {client.submit(solve_chunk, shared, chunks[k], pure=False): k for k in todo}
+            for future in dask_completed(futures):
+                yield futures[future], future.result()
+        return
+    if workers == 1:
+        for k in todo:
+            yield k, solve_chunk(spec, chunks[k])
+        return
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = {pool.submit(solve_chunk, spec, chunks[k]): k for k in todo}
+        for future in as_completed(futures):
+            yield futures[future], future.result()
+
+
+def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None, workers: int | None = None,
+              progress: bool = True) -> SweepRun:
+    """Run (or resume) ``spec`` into the Parquet file ``out`` (layout: module docstring).
+
+    Parameters
+    ----------
+    spec : SweepSpec
+    out : path-like
+        The results file.
+    scheduler : str, optional
+        Address of a running dask.distributed scheduler; default: the local cores.
+    workers : int, optional
+        Local worker processes (default ``os.cpu_count()``; 1 runs in this process).
+    progress : bool
+        Show a progress bar (on a terminal).
+
+    Raises
+    ------
+    InputError
+        If ``out`` (or its part folder) holds another sweep's results.
+    """
+    out = Path(out)
+    schema = results_schema(spec).with_metadata(_metadata(spec))
+    if out.exists():
+        if pq.read_schema(out).metadata != schema.metadata:
+            raise InputError("--out", "a new path or this sweep's own results (the file holds another sweep's)",
+                             str(out))
+        return SweepRun(out, len(spec.cases), 0, _failures(pq.read_table(out, columns=["converged"])))
+    parts = parts_dir(out)
+    parts.mkdir(parents=True, exist_ok=True)
+    manifest = parts / "manifest.json"
+    stamp = {"fingerprint": spec.fingerprint, "cases": len(spec.cases), "chunk_size": spec.chunk_size}
+    if manifest.exists():
+        if json.loads(manifest.read_text(encoding="utf-8")) != stamp:
+            raise InputError("--out", "a new path (its part folder holds another sweep's partial results)", str(out))
+    else:
+        write_text_atomic(manifest, json.dumps(stamp, indent=1) + "\n")
+    for stale in parts.glob(".chunk-*.tmp-*"):
+        stale.unlink()
+    cases = list(spec.cases)
+    chunks = [cases[i:i + spec.chunk_size] for i in range(0, len(cases), spec.chunk_size)]
+    todo = [k for k in range(len(chunks)) if not (parts / f"chunk-{k:06d}.parquet").is_file()]
+    finished = len(cases) - sum(len(chunks[k]) for k in todo)
+    computed = 0
+    bar_context = progress_bar(len(cases), f"sweep {spec.name}") if progress else contextlib.nullcontext(_silent)
+    with bar_context as bar:
+        bar(finished)
+        for k, records in _execute(spec, chunks, todo, scheduler, workers or os.cpu_count() or 1):
+            _write_atomic(pa.Table.from_pylist(records, schema=schema), parts / f"chunk-{k:06d}.parquet")
+            finished += len(records)
+            computed += len(records)
+            bar(finished)
+    table = pa.concat_tables([pq.read_table(p, schema=schema) for p in sorted(parts.glob("chunk-*.parquet"))])
+    table = table.sort_by("case_id").replace_schema_metadata(schema.metadata)
+    if table["case_id"].to_pylist() != list(range(len(cases))):
+        raise RuntimeError(f"{parts}: the part files do not hold every case exactly once")
+    _write_atomic(table, out)
+    shutil.rmtree(parts)
+    return SweepRun(out, len(cases), computed, _failures(table))
+
+
+def _silent(_: int) -> None:
+    """The progress callback of a run without a bar."""
+
+
+def _failures(table: pa.Table) -> int:
+    return table.num_rows - sum(table["converged"].to_pylist())

@@ -1,0 +1,465 @@
+"""The sweep description (TOML or JSON): what varies, how cases combine, which solver, what to keep.
+
+Format (schema ``mjjoint-sweep/1``; every key but ``parameters`` has a default)::
+
+    schema = "mjjoint-sweep/1"
+    name = "example"
+    joint = "c7t1_paper.json"      # joint JSON: a path (relative to this file) or a shipped data file
+    loads = "loads_ramp.csv"       # loads CSV, likewise
+
+    [solver]
+    kind = "reference"             # "reference" or "engine"
+    formulation = "batch"          # reference: "batch" (vectorised), "full" or "reduced" (one case at a time)
+    facet = "equality"             # engine: facet mode ("equality" or "contact")
+    options = {element_model = "component", velocity_form = "dissipative"}   # physics, every case
+
+    [combine]
+    rule = "grid"                  # "grid", "one_at_a_time" or "latin_hypercube"
+    samples = 100                  # latin_hypercube only
+    seed = 1                       # latin_hypercube only (scipy.stats.qmc.LatinHypercube)
+
+    [[parameters]]
+    name = "alpha"
+    op = "facet_angle"             # or path = "elements.posterior_longitudinal_ligament.constants[4]"
+    values = [-15, -22, -35]       # or range = {start, stop, num} (or step), or
+                                   #    distribution = {kind = "uniform", low, high} | {kind = "normal", mean, sd}
+    base = -22                     # base-case value (default: the base joint's own; load_scale 1)
+    min = -60                      # optional bounds every value must respect
+    max = 60
+
+    [outputs]
+    summary = ["peak_gamma_deg", "peak_F8", "min_ligament_margin"]   # :data:`mjjoint.sweep.outputs.OUTPUTS`
+    histories = ["gamma_deg"]      # optional whole histories kept per case
+
+    [sensitivity]
+    step = 0.01                    # optional: add the base case and base·(1 ± step) of every numeric parameter
+
+    [run]
+    chunk_size = 250               # cases per unit of work (and per part file)
+
+Parameters apply in the order given, to the base joint with ``solver.options`` applied. Paths
+and operations are :mod:`mjjoint.sweep.ops`'s. Everything is validated by :func:`parse_spec`
+before any case runs: unknown keys, a path that names nothing, a value of the wrong type or
+outside its bounds or outside what the joint allows (each distinct value, or the extremes of a
+numeric one, is applied alone to the base joint, which must parse and have its section 5.1
+state), an empty list or grid, an unknown output.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import tomllib
+from scipy.stats import norm, qmc
+
+from mjjoint.errors import InputError
+from mjjoint.resources import data_path
+from mjjoint.sweep.ops import OPERATIONS, apply_change, base_value, resolve_path
+from mjjoint.sweep.outputs import OUTPUTS, check_history_name
+from mjjoint_reference import InputError as ReferenceInputError
+from mjjoint_reference import load_loads, parse_joint
+from mjjoint_reference.model import SolverModel
+
+__all__ = ["SCHEMA", "Case", "Parameter", "SweepSpec", "load_spec", "parse_spec"]
+
+SCHEMA = "mjjoint-sweep/1"
+RULES = ("grid", "one_at_a_time", "latin_hypercube")
+SOLVERS = {"reference": ("batch", "full", "reduced"), "engine": ("quasistatic",)}
+#: Physics options of ``solver.options`` and where they live in the joint description.
+PHYSICS = {"element_model": ("element_model",), "trig": ("trig",), "slack": ("slack",),
+           "velocity_enabled": ("velocity", "enabled"), "velocity_form": ("velocity", "form"),
+           "velocity_scheme": ("velocity", "scheme")}
+_KEYS = {"(top level)": {"schema", "name", "description", "joint", "loads", "solver", "combine", "parameters",
+                         "outputs", "sensitivity", "run"},
+         "solver": {"kind", "formulation", "facet", "options"}, "combine": {"rule", "samples", "seed"},
+         "outputs": {"summary", "histories"}, "sensitivity": {"step"}, "run": {"chunk_size"},
+         "parameter": {"name", "path", "op", "values", "range", "distribution", "base", "min", "max"}}
+DEFAULT_OUTPUTS = ("peak_gamma_deg", "final_gamma_deg", "delta_x23", "delta_x32", "peak_F8", "min_F8",
+                   "peak_ligament_force", "min_ligament_margin")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One swept quantity.
+
+    Attributes
+    ----------
+    name : str
+        Column name in the results.
+    path, op : str or None
+        Exactly one: a path into the joint description or a named operation.
+    values : tuple or None
+        The values of a list or range (None for a distribution).
+    distribution : dict or None
+        ``{"kind": "uniform", "low", "high"}`` or ``{"kind": "normal", "mean", "sd"}``.
+    base : object
+        The base-case value.
+    """
+
+    name: str
+    path: str | None
+    op: str | None
+    values: tuple | None
+    distribution: dict | None
+    base: Any
+
+    @property
+    def numeric(self) -> bool:
+        """Whether the values are numbers (not flags or labels)."""
+        return isinstance(self.base, (int, float)) and not isinstance(self.base, bool)
+
+    def from_unit(self, u: np.ndarray) -> list:
+        """Values for Latin-hypercube coordinates ``u`` in [0, 1)."""
+        if self.values is not None:
+            return [self.values[min(int(x * len(self.values)), len(self.values) - 1)] for x in u]
+        d = self.distribution
+        if d["kind"] == "uniform":
+            return [float(v) for v in d["low"] + u * (d["high"] - d["low"])]
+        return [float(v) for v in norm.ppf(u, loc=d["mean"], scale=d["sd"])]
+
+
+@dataclass(frozen=True)
+class Case:
+    """One case: its id, its role in the design and the value of every parameter.
+
+    ``role`` is ``"design"``, ``"base"`` or ``"fd+"``/``"fd-"`` (a finite-difference
+    neighbour of the base case in parameter ``fd_parameter``).
+    """
+
+    case_id: int
+    role: str
+    fd_parameter: str
+    values: dict
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep description (:func:`parse_spec`)."""
+
+    name: str
+    joint: dict
+    loads: np.ndarray
+    parameters: tuple[Parameter, ...]
+    rule: str
+    samples: int | None
+    seed: int | None
+    solver: str
+    formulation: str
+    facet: str
+    options: dict
+    outputs: tuple[str, ...]
+    histories: tuple[str, ...]
+    sensitivity_step: float | None
+    chunk_size: int
+    cases: tuple[Case, ...] = field(repr=False)
+    description: dict = field(repr=False)
+    base_joint: dict = field(repr=False)
+    """The base joint with ``solver.options`` applied (shared by the cases' joints: not to be changed)."""
+
+    def case_inputs(self, case: Case) -> tuple[dict, np.ndarray]:
+        """The joint description and the loads table ``(K, 4)`` of ``case``."""
+        joint, loads = self.base_joint, self.loads
+        for p in self.parameters:
+            joint, loads = apply_change(joint, loads, path=p.path, op=p.op, value=case.values[p.name])
+        return joint, loads
+
+    @property
+    def fingerprint(self) -> str:
+        """SHA-256 of the description, the base joint and the loads: what the results depend on."""
+        text = json.dumps({"description": self.description, "joint": self.joint, "loads": self.loads.tolist()},
+                          sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()
+
+    @property
+    def units(self) -> str:
+        return str(self.joint["units"])
+
+
+def with_physics(joint: dict, options: dict) -> dict:
+    """A copy of ``joint`` with the physics options set (:data:`PHYSICS` keys)."""
+    out = copy.deepcopy(joint)
+    for key, value in options.items():
+        *parents, leaf = PHYSICS[key]
+        node = out
+        for p in parents:
+            node = node.setdefault(p, {})
+        node[leaf] = value
+    return out
+
+
+def _check_keys(obj: dict, allowed: str, where: str) -> None:
+    if not isinstance(obj, dict):
+        raise InputError(where, "a table (object)", obj)
+    unknown = sorted(set(obj) - _KEYS[allowed])
+    if unknown:
+        raise InputError(f"{where}.{unknown[0]}" if where != "(top level)" else unknown[0],
+                         f"one of the keys {sorted(_KEYS[allowed])}", obj[unknown[0]])
+
+
+def _number(value: Any, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise InputError(where, "a finite number", value)
+    return float(value)
+
+
+def _file(value: Any, where: str, base_dir: Path) -> Path:
+    if not isinstance(value, str) or not value:
+        raise InputError(where, "a file path or the name of a shipped data file", value)
+    path = base_dir / value
+    if path.is_file():
+        return path
+    try:
+        return data_path(value)
+    except FileNotFoundError:
+        raise InputError(where, f"an existing file (relative to {base_dir}) or a shipped data file", value) from None
+
+
+def _values(spec: dict, where: str) -> tuple[tuple | None, dict | None]:
+    given = [k for k in ("values", "range", "distribution") if k in spec]
+    if len(given) != 1:
+        raise InputError(where, "exactly one of 'values', 'range' and 'distribution'", given)
+    if "values" in spec:
+        values = spec["values"]
+        if not isinstance(values, list) or not values:
+            raise InputError(f"{where}.values", "a non-empty list of values", values)
+        return tuple(values), None
+    if "range" in spec:
+        r = spec["range"]
+        if not isinstance(r, dict) or set(r) - {"start", "stop", "num", "step"} or ("num" in r) == ("step" in r):
+            raise InputError(f"{where}.range", "{start, stop, num} or {start, stop, step}", r)
+        start, stop = _number(r.get("start"), f"{where}.range.start"), _number(r.get("stop"), f"{where}.range.stop")
+        if "num" in r:
+            num = r["num"]
+            if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+                raise InputError(f"{where}.range.num", "a whole number >= 1 (an empty grid runs nothing)", num)
+            return tuple(float(v) for v in np.linspace(start, stop, num)), None
+        step = _number(r["step"], f"{where}.range.step")
+        count = math.floor((stop - start) / step + 1e-9) + 1 if step != 0.0 else 0
+        if count < 1:
+            raise InputError(f"{where}.range", "a step that goes from start towards stop (the grid is empty)", r)
+        return tuple(float(start + i * step) for i in range(count)), None
+    d = spec["distribution"]
+    if not isinstance(d, dict) or d.get("kind") not in ("uniform", "normal"):
+        raise InputError(f"{where}.distribution", "{kind = 'uniform', low, high} or {kind = 'normal', mean, sd}", d)
+    keys = ("low", "high") if d["kind"] == "uniform" else ("mean", "sd")
+    if set(d) != {"kind", *keys}:
+        raise InputError(f"{where}.distribution", f"the keys kind, {', '.join(keys)}", d)
+    out = {"kind": d["kind"], **{k: _number(d[k], f"{where}.distribution.{k}") for k in keys}}
+    if (d["kind"] == "uniform" and not out["low"] < out["high"]) or (d["kind"] == "normal" and out["sd"] <= 0):
+        raise InputError(f"{where}.distribution", "low < high (uniform) or sd > 0 (normal)", d)
+    return None, out
+
+
+def _parameter(spec: Any, i: int, joint: dict) -> Parameter:
+    where = f"parameters[{i}]"
+    _check_keys(spec, "parameter", where)
+    if ("path" in spec) == ("op" in spec):
+        raise InputError(where, "exactly one of 'path' (into the joint description) and 'op'", spec)
+    path, op = spec.get("path"), spec.get("op")
+    if op is not None and op not in OPERATIONS:
+        raise InputError(f"{where}.op", f"one of {tuple(OPERATIONS)}", op)
+    if path is not None:
+        if not isinstance(path, str):
+            raise InputError(f"{where}.path", "a path string", path)
+        try:
+            resolve_path(joint, path)
+        except InputError as exc:
+            raise InputError(f"{where}.path", f"a path that names a field of the base joint ({exc})", path) from None
+    name = spec.get("name", path or op)
+    if not isinstance(name, str) or not name:
+        raise InputError(f"{where}.name", "a non-empty string", name)
+    values, distribution = _values(spec, where)
+    base = spec["base"] if "base" in spec else base_value(joint, path=path, op=op)
+    return Parameter(name, path, op, values, distribution, base)
+
+
+def _bounds(spec: dict, p: Parameter, values: list, where: str) -> None:
+    for key, ok in (("min", lambda v, b: v >= b), ("max", lambda v, b: v <= b)):
+        if key in spec:
+            bound = _number(spec[key], f"{where}.{key}")
+            bad = [v for v in values if not ok(v, bound)]
+            if bad:
+                raise InputError(f"{where}.values", f"values {'>=' if key == 'min' else '<='} {bound} "
+                                 f"({key} of parameter '{p.name}')", bad[0])
+
+
+def _design(parameters: tuple[Parameter, ...], rule: str, samples: int | None, seed: int | None) -> list[dict]:
+    if rule == "grid":
+        return [dict(zip([p.name for p in parameters], combo, strict=True))
+                for combo in itertools.product(*(p.values for p in parameters))]
+    base = {p.name: p.base for p in parameters}
+    if rule == "one_at_a_time":
+        cases = [dict(base)]
+        for p in parameters:
+            cases += [base | {p.name: v} for v in p.values if v != p.base]
+        return cases
+    u = qmc.LatinHypercube(d=len(parameters), rng=seed).random(samples)
+    columns = [p.from_unit(u[:, k]) for k, p in enumerate(parameters)]
+    return [dict(zip([p.name for p in parameters], row, strict=True)) for row in zip(*columns, strict=True)]
+
+
+def _check_value(spec: SweepSpec, p: Parameter, value: Any, where: str) -> None:
+    """Apply ``value`` alone to the base joint: it must parse and have its section 5.1 state."""
+    try:
+        joint, loads = apply_change(spec.base_joint, spec.loads, path=p.path, op=p.op, value=value)
+        SolverModel(parse_joint(joint), tuple(loads[0, 1:]))
+    except (InputError, ReferenceInputError) as exc:
+        raise InputError(where, f"a value the joint allows ({exc})", value) from None
+
+
+def parse_spec(obj: Any, base_dir: str | Path = ".") -> SweepSpec:
+    """Validate a sweep description (the parsed TOML/JSON object) and build its cases.
+
+    Parameters
+    ----------
+    obj : dict
+        The description.
+    base_dir : path-like
+        Directory that relative ``joint`` and ``loads`` paths start from.
+
+    Raises
+    ------
+    InputError
+        For the first problem found, naming the field; no case has run.
+    """
+    base_dir = Path(base_dir)
+    _check_keys(obj, "(top level)", "(top level)")
+    if obj.get("schema", SCHEMA) != SCHEMA:
+        raise InputError("schema", f"'{SCHEMA}'", obj.get("schema"))
+    joint_path = _file(obj.get("joint", "c7t1_paper.json"), "joint", base_dir)
+    joint = json.loads(joint_path.read_text(encoding="utf-8"))
+    try:
+        parse_joint(joint)
+        loads_obj = load_loads(_file(obj.get("loads", "loads_ramp.csv"), "loads", base_dir), joint.get("units"))
+    except ReferenceInputError as exc:
+        raise InputError("joint/loads", "a valid joint and loads file", str(exc)) from None
+    loads = np.column_stack([loads_obj.t, loads_obj.F13, loads_obj.F23, loads_obj.M3])
+    solver = obj.get("solver", {})
+    _check_keys(solver, "solver", "solver")
+    kind = solver.get("kind", "reference")
+    if kind not in SOLVERS:
+        raise InputError("solver.kind", f"one of {tuple(SOLVERS)}", kind)
+    formulation = solver.get("formulation", SOLVERS[kind][0])
+    if formulation not in SOLVERS[kind]:
+        raise InputError("solver.formulation", f"one of {SOLVERS[kind]} for solver {kind!r}", formulation)
+    facet = solver.get("facet", "equality")
+    if facet not in ("equality", "contact"):
+        raise InputError("solver.facet", "'equality' or 'contact'", facet)
+    options = solver.get("options", {})
+    if not isinstance(options, dict) or set(options) - set(PHYSICS):
+        raise InputError("solver.options", f"a table with keys among {sorted(PHYSICS)}", options)
+    try:
+        parse_joint(with_physics(joint, options))
+    except ReferenceInputError as exc:
+        raise InputError("solver.options", f"physics options the joint accepts ({exc})", options) from None
+    combine = obj.get("combine", {})
+    _check_keys(combine, "combine", "combine")
+    rule = combine.get("rule", "grid")
+    if rule not in RULES:
+        raise InputError("combine.rule", f"one of {RULES}", rule)
+    samples, seed = combine.get("samples"), combine.get("seed")
+    if rule == "latin_hypercube":
+        for key, value, lo in (("samples", samples, 1), ("seed", seed, 0)):
+            if isinstance(value, bool) or not isinstance(value, int) or value < lo:
+                raise InputError(f"combine.{key}", f"a whole number >= {lo} (latin_hypercube)", value)
+    elif samples is not None or seed is not None:
+        raise InputError("combine.samples", "no samples/seed except with rule 'latin_hypercube'", samples)
+    raw = obj.get("parameters")
+    if not isinstance(raw, list) or not raw:
+        raise InputError("parameters", "a non-empty list of parameters", raw)
+    base_joint = with_physics(joint, options)
+    parameters = tuple(_parameter(p, i, base_joint) for i, p in enumerate(raw))
+    names = [p.name for p in parameters]
+    if len(set(names)) != len(names):
+        raise InputError("parameters[].name", "unique parameter names", names)
+    for i, p in enumerate(parameters):
+        if p.distribution is not None and rule != "latin_hypercube":
+            raise InputError(f"parameters[{i}].distribution", "values or a range (a distribution needs rule "
+                             "'latin_hypercube')", p.distribution)
+    outputs = obj.get("outputs", {})
+    _check_keys(outputs, "outputs", "outputs")
+    summary = outputs.get("summary", list(DEFAULT_OUTPUTS))
+    if not isinstance(summary, list) or not summary or any(s not in OUTPUTS for s in summary):
+        raise InputError("outputs.summary", f"a non-empty list of names among {sorted(OUTPUTS)}", summary)
+    histories = outputs.get("histories", [])
+    if not isinstance(histories, list):
+        raise InputError("outputs.histories", "a list of result-column names", histories)
+    for h in histories:
+        check_history_name(h, "outputs.histories")
+    step = None
+    if "sensitivity" in obj:
+        _check_keys(obj["sensitivity"], "sensitivity", "sensitivity")
+        step = _number(obj["sensitivity"].get("step"), "sensitivity.step")
+        if not 0.0 < step < 0.5:
+            raise InputError("sensitivity.step", "a relative step between 0 and 0.5", step)
+    run = obj.get("run", {})
+    _check_keys(run, "run", "run")
+    chunk = run.get("chunk_size", 250 if formulation == "batch" else 4)
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        raise InputError("run.chunk_size", "a whole number >= 1", chunk)
+    name = obj.get("name", "sweep")
+    designs = _design(parameters, rule, samples, seed)
+    cases = [Case(i, "base" if rule == "one_at_a_time" and i == 0 else "design", "", values)
+             for i, values in enumerate(designs)]
+    if step is not None:
+        base = {p.name: p.base for p in parameters}
+        if rule != "one_at_a_time":
+            cases.append(Case(len(cases), "base", "", dict(base)))
+        for p in (p for p in parameters if p.numeric):
+            h = step * abs(p.base) if p.base != 0 else step
+            for role, sign in (("fd-", -1.0), ("fd+", 1.0)):
+                cases.append(Case(len(cases), role, p.name, base | {p.name: float(p.base + sign * h)}))
+    description = {"schema": SCHEMA, "name": name, "joint": str(joint_path.name), "loads": str(obj.get(
+        "loads", "loads_ramp.csv")), "solver": {"kind": kind, "formulation": formulation, "facet": facet,
+                                                "options": options},
+        "combine": {"rule": rule, "samples": samples, "seed": seed},
+        "parameters": [{"name": p.name, "path": p.path, "op": p.op, "values": list(p.values) if p.values else None,
+                        "distribution": p.distribution, "base": p.base} for p in parameters],
+        "outputs": {"summary": summary, "histories": histories}, "sensitivity_step": step, "chunk_size": chunk}
+    spec = SweepSpec(str(name), joint, loads, parameters, rule, samples, seed, kind, formulation, facet, dict(options),
+                     tuple(summary), tuple(histories), step, chunk, tuple(cases), description, base_joint)
+    for i, (p, rawp) in enumerate(zip(parameters, raw, strict=True)):
+        used = [c.values[p.name] for c in cases]
+        where = f"parameters[{i}]"
+        if p.numeric:
+            if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in used):
+                raise InputError(f"{where}.values", "numbers only (the base value is a number)", used)
+            _bounds(rawp, p, used, where)
+            checks = sorted({min(used), max(used)})
+        else:
+            checks = list(dict.fromkeys(used))
+        for value in checks:
+            _check_value(spec, p, value, f"{where}.values")
+    return spec
+
+
+def load_spec(path: str | Path) -> SweepSpec:
+    """Read and validate a sweep description: ``.toml`` (tomllib) or ``.json``.
+
+    Raises
+    ------
+    InputError
+        If the file cannot be read or parsed, or for the first problem in it (the message
+        names the file and the field).
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+        obj = tomllib.loads(text) if path.suffix.lower() == ".toml" else json.loads(text)
+    except OSError as exc:
+        raise InputError("(file)", f"a readable sweep description ({path})", exc.strerror) from None
+    except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
+        raise InputError("(file)", f"valid {'TOML' if path.suffix.lower() == '.toml' else 'JSON'} ({path})",
+                         str(exc)) from None
+    try:
+        return parse_spec(obj, path.parent)
+    except InputError as exc:
+        raise InputError(f"{path.name}: {exc.field}", exc.allowed, exc.got) from None
