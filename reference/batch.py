@@ -27,7 +27,7 @@ on the rising branch by a safeguarded Newton–bisection over all channels of al
 references are taken from :class:`.model.SolverModel`).
 
 Agreement with :func:`.history.solve_history` (full solver) is ≤ 1e-9 relative on every output
-(``tests/test_sweep_batch.py``; measured ≤ 5e-11 on the 40-step ramp, seven option sets).
+(``tests/sweep/test_batch.py``; measured ≤ 5e-11 on the 40-step ramp, seven option sets).
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 This copy is deliberately independent of ``mjjoint.law.tissue`` (DESIGN.md §3): the
 cross-check between the engine and this solver would not catch a bug that both
-shared. ``tests/test_law_copies.py`` compares the two.
+shared. ``tests/law/test_law_copies.py`` compares the two.
 
 Eq 2.1, as read in MODEL.md §5 (erratum E1)::
 

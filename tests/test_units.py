@@ -5,15 +5,14 @@ from __future__ import annotations
 import copy
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from mjjoint import units
 from mjjoint.errors import InputError
+from tests.helpers import DATA
 
-DATA = Path(units.__file__).parent / "data"
 JOINTS = ["c7t1_paper.json", "c7t1_paper_m35.json"]
 
 

@@ -51,7 +51,7 @@ sliding and rolling rates, so armature is kinetic energy C7 does not have: at 0.
 earlier value) the scene moved like C7 with 8–65 % more inertia, depending on the
 direction of motion. With these two fractions the scene's inertia, restricted to the
 motions the facet allows, is 1.006–1.017 times C7's (1.005–1.054 times the vertebrae's in
-the six-level chain ``c2t1.xml``, where the followers' armatures add up; ``tests/test_inertials.py``);
+the six-level chain ``c2t1.xml``, where the followers' armatures add up; ``tests/model/test_inertials.py``);
 less armature makes MuJoCo's regularisation of the follower's equalities soft (a steady
 F8 offset of 0.2 % of its range at 0.001, 1.4 % at 0.0001)."""
 _SOLIMP = [0.9999, 0.9999, 0.001, 0.5, 2.0]

@@ -1,0 +1,19 @@
+"""Shared test configuration: hypothesis profiles and the ``slow`` marker.
+
+Hypothesis runs a lighter profile by default (``dev``: 200 examples per property) and the full
+count under CI (``ci``: 1,200, chosen when the environment has ``CI`` set, as the CI machine does);
+``HYPOTHESIS_PROFILE=ci`` selects it by hand. Paths and the command-line helpers are in
+``tests/helpers.py``.
+"""
+
+from __future__ import annotations
+
+import os
+
+from hypothesis import HealthCheck, settings
+
+_COMMON = dict(deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow,
+                                                                       HealthCheck.data_too_large])
+settings.register_profile("dev", max_examples=200, **_COMMON)
+settings.register_profile("ci", max_examples=1200, **_COMMON)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "dev"))
