@@ -17,7 +17,7 @@ from mjjoint.check.table import format_table
 from mjjoint.cli.options import add_physics_options, physics_overrides
 from mjjoint.engine.dynamic import DEFAULT_TIMESTEP
 from mjjoint.engine.quasistatic import HazardWarning
-from mjjoint.errors import InputError
+from mjjoint.errors import ExitCode, InputError
 from mjjoint.model.joint import parse_joint
 from mjjoint.model.loads import read_chain_loads, read_loads
 from mjjoint.output.progress import progress_bar
@@ -105,4 +105,4 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(result.as_json(), indent=1))
     else:
         print(format_table(result))
-    return 0 if result.passed else 1
+    return ExitCode.OK if result.passed else ExitCode.MISMATCH

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from mjjoint import units as unit_conversion
+from mjjoint.errors import ExitCode
 from mjjoint.output.files import check_output_file, write_text_atomic
 from mjjoint.scene import params
 from mjjoint.scene.export import export_chain, export_joint
@@ -44,4 +45,4 @@ def run(args: argparse.Namespace) -> int:
     else:
         write_text_atomic(args.out, text)
         print(f"wrote {args.out}")
-    return 0
+    return ExitCode.OK

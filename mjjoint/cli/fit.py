@@ -21,7 +21,7 @@ from pathlib import Path
 
 from mjjoint import units as _units
 from mjjoint.cli.options import UNIT_CHOICES
-from mjjoint.errors import InputError
+from mjjoint.errors import ExitCode, InputError
 from mjjoint.ligament.fit import (
     FitReport,
     IdentifiabilityWarning,
@@ -136,4 +136,4 @@ def run(args: argparse.Namespace) -> int:
         print(_text(report, units))
     for note in notes:
         print(note, file=sys.stderr if args.json else sys.stdout)
-    return 0
+    return ExitCode.OK

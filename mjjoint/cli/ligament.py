@@ -23,7 +23,7 @@ from pathlib import Path
 
 from mjjoint import units as _units
 from mjjoint.cli.options import UNIT_CHOICES
-from mjjoint.errors import InputError
+from mjjoint.errors import ExitCode, InputError
 from mjjoint.law.constants import TABLE_4_1, ligament_constants, tested_range
 from mjjoint.law.tissue import DEFAULT_FORM, TissueLaw
 from mjjoint.ligament.machine import law_deviation, machine_record
@@ -127,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
     _check_options(args)
     plan: list[tuple[Pulse, AppendixCTest, TissueLaw]] = [
         (pulse_of(test, args.rounding), appendix_c()[test], _law(test, args)) for test in _tests(args)]
-    status = 0
+    status = ExitCode.OK
     records = []
     for pulse, row, law in plan:
         rec = simulate(law, pulse, samples=args.samples, test=row.test)
@@ -141,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
             rec = machine_record(law, rec, gauge_length=row.initial_set)
             dev = law_deviation(law, rec)
             ok = dev <= MACHINE_TOLERANCE
-            status = status if ok else 1
+            status = status if ok else ExitCode.MISMATCH
             line += f"; MuJoCo vs law {dev:.2e} relative ({'ok' if ok else 'FAIL'} ≤ {MACHINE_TOLERANCE:g})"
         print(line)
         records.append(_to_units(add_noise(rec, args.noise, args.seed + row.test), units))

@@ -43,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
 
     if not args.tol > 0.0:
         print(f"mjjoint: error: --tol must be > 0, got {args.tol}", file=sys.stderr)
-        return 2
+        return ExitCode.INPUT
     check_output_file(args.out, "--out")
     if args.convergence_log is not None:
         check_output_file(args.convergence_log, "--convergence-log")

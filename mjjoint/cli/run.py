@@ -14,6 +14,7 @@ from mjjoint.check.compare import Comparison
 from mjjoint.check.table import format_table
 from mjjoint.cli.compare import add_engine_arguments, run_comparison
 from mjjoint.engine.scene import Scene
+from mjjoint.errors import ExitCode
 from mjjoint.output.files import write_text_atomic
 from mjjoint.output.render import render_scene
 from mjjoint.resources import scene_path
@@ -64,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
         written.append(picture.name)
     print(format_table(result))
     print(f"wrote into {out}/: {', '.join(written)}")
-    return 0 if result.passed else 1
+    return ExitCode.OK if result.passed else ExitCode.MISMATCH
 
 
 def _level_rotations(result: Comparison, path: Path, label: str) -> Path:

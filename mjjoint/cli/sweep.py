@@ -11,6 +11,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from mjjoint.errors import ExitCode
+
 __all__ = ["add_parser", "run"]
 
 
@@ -32,12 +34,12 @@ def _run_sweep(args: argparse.Namespace) -> int:
 
     if args.workers is not None and args.workers < 1:
         print(f"mjjoint: error: --workers must be >= 1, got {args.workers}", file=sys.stderr)
-        return 2
+        return ExitCode.INPUT
     spec = load_spec(args.spec)
     done = run_sweep(spec, args.out, scheduler=args.scheduler, workers=args.workers)
     print(f"{spec.name}: {done.cases} cases ({done.computed} computed now, {done.cases - done.computed} found "
           f"done), {done.failed} failed; wrote {done.path}")
-    return 0 if done.failed == 0 else 3
+    return ExitCode.OK if done.failed == 0 else ExitCode.NO_CONVERGENCE
 
 
 def _add_report(sub) -> None:
@@ -57,7 +59,7 @@ def _run_report(args: argparse.Namespace) -> int:
     written, text = write_report(args.results, out)
     print(text)
     print(f"wrote into {out}/: {', '.join(p.name for p in written)}")
-    return 0
+    return ExitCode.OK
 
 
 

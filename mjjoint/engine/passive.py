@@ -13,8 +13,18 @@ ctypes. ``mujoco.set_mjcb_passive`` is process-global, so:
 
 Examples
 --------
->>> with PassiveForces():                       # doctest: +SKIP
-...     mujoco.mj_step(model, data)
+>>> from mjjoint.resources import scene_path
+>>> model = mujoco.MjModel.from_xml_path(str(scene_path("c7t1_circle.xml")))
+>>> data = mujoco.MjData(model)
+>>> data.qpos[:] = 0.0
+>>> data.qpos[model.joint("C7_rot").qposadr[0]] = 0.01  # flex C7 by 0.01 rad
+>>> mujoco.mj_forward(model, data)
+>>> float(abs(data.qfrc_passive).max())  # without the callback the tissue is inert
+0.0
+>>> with PassiveForces():
+...     mujoco.mj_forward(model, data)
+>>> bool(abs(data.qfrc_passive).max() > 1.0)  # with it, Eq 2.1 acts on C7
+True
 """
 
 from __future__ import annotations

@@ -34,6 +34,7 @@ import scipy.sparse.linalg
 
 from mjjoint.engine.results import History
 from mjjoint.engine.scene import Level, Scene
+from mjjoint.errors import MjjointWarning
 from mjjoint.scene import params
 
 __all__ = ["DampingHazard", "HazardWarning", "QuasiStaticResult", "damping_hazard", "solve_history"]
@@ -42,7 +43,7 @@ _FORCE_SCALE = 10.0  # N, N·m: residual weights
 _LENGTH_SCALE = 1e-3  # m
 
 
-class HazardWarning(UserWarning):
+class HazardWarning(MjjointWarning):
     """The velocity term makes the damping matrix indefinite (MODEL.md §9)."""
 
 

@@ -69,7 +69,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from mjjoint import units as _units
-from mjjoint.errors import InputError
+from mjjoint.errors import InputError, MjjointWarning
 from mjjoint.law.tissue import (
     DEFAULT_FORM,
     RisingBranch,
@@ -120,11 +120,11 @@ _WINDOW_MAX = 101
 _CONSTANTS = ("A1", "A2", "A3", "A4", "A5")
 
 
-class IdentifiabilityWarning(UserWarning):
+class IdentifiabilityWarning(MjjointWarning):
     """The data cannot determine some Eq 2.1 constants (rank-deficient or ill-conditioned design)."""
 
 
-class MixedLigamentWarning(UserWarning):
+class MixedLigamentWarning(MjjointWarning):
     """Tests of different ligaments (Appendix C, Table 3.1) were pooled into one fit."""
 
 

@@ -49,13 +49,17 @@ from typing import Any
 
 import numpy as np
 
-from mjjoint.errors import InputError
+from mjjoint.errors import InputError, MjjointWarning
 from mjjoint.model.geometry import rot
 from mjjoint.model.joint import Joint
 from mjjoint_reference.joint import warn_unknown_keys
 
 __all__ = ["CERVICAL", "CERVICAL_SPINE_MASS", "COM_KEY", "INERTIA_KEY", "MASS_KEY", "SOURCE", "VERTEBRA_KEYS",
            "Inertial", "check_fixed_vertebra", "disc_centre", "mass_note", "vertebra_inertial"]
+
+
+class MassPropertyWarning(MjjointWarning):
+    """Mass properties that look implausible (a unit slip?), borrowed or ignored (dynamic runs only)."""
 
 SOURCE = ("AMMR 3.2.1 cervical spine (de Zee et al. 2007, based on van der Horst 2002), "
           "doi:10.5281/zenodo.20321946")
@@ -163,7 +167,8 @@ def _warn_implausible(mass: float, inertia: list[float], com: list[float], where
                       (math.hypot(*com) > PLAUSIBLE_COM, f"{COM_KEY} {com} m is {math.hypot(*com):.3g} m from the "
                                                          f"disc centre (more than {PLAUSIBLE_COM:g} m)")):
         if bad:
-            warnings.warn(f"{where}: {text}; is the unit right (SI: kg, kg m^2, m)?", UserWarning, stacklevel=4)
+            warnings.warn(f"{where}: {text}; is the unit right (SI: kg, kg m^2, m)?", MassPropertyWarning,
+                          stacklevel=4)
 
 
 def vertebra_inertial(entry: str | Mapping[str, Any], where: str) -> Inertial:
@@ -247,4 +252,4 @@ def check_fixed_vertebra(entry: str | Mapping[str, Any], where: str) -> None:
     stated = [key for key in (MASS_KEY, INERTIA_KEY, COM_KEY) if key in given]
     if stated:
         warnings.warn(f"{where} ('{given.get('name')}') is the fixed bottom vertebra: {', '.join(stated)} ignored "
-                      "(it does not move)", UserWarning, stacklevel=3)
+                      "(it does not move)", MassPropertyWarning, stacklevel=3)

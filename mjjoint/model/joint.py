@@ -20,6 +20,15 @@ from mjjoint import units
 from mjjoint.errors import InputError
 from mjjoint.law.tissue import DEFAULT_FORM, TissueLaw
 from mjjoint.model.geometry import Curve, parse_curve, rot
+from mjjoint_reference.joint import (
+    CURVE_KEYS,
+    ELEMENT_KEYS,
+    FACET_KEYS,
+    INITIAL_KEYS,
+    TOP_KEYS,
+    VELOCITY_KEYS,
+    warn_unknown_keys,
+)
 
 __all__ = ["ELEMENT_MODELS", "VELOCITY_FORMS", "Element", "InitialState", "Joint", "initial_state",
            "parse_joint"]
@@ -55,7 +64,7 @@ class Element:
         return 1 if self.kind == "tension" else -1
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Joint:
     """A C7–T1 joint in SI (N, m, s), points of C7 in the C7 facet frame."""
 
@@ -118,111 +127,160 @@ def _flag(obj: Mapping[str, Any], key: str, default: bool, field: str) -> bool:
 def parse_joint(joint: Mapping[str, Any]) -> Joint:
     """Validate a joint dict (MODEL.md §11) and return it as a :class:`Joint` in SI.
 
+    The schema is the reference's (:mod:`mjjoint_reference.joint`, DESIGN.md §3): the same keys are
+    known (an unknown one is warned about with the nearest known key) and the same ranges hold.
+
     Raises
     ------
     InputError
         Naming the field: missing or malformed entries, constants of the wrong length,
-        an unsupported option (``trig`` other than ``exact``, ``initial.reference``
-        other than ``section_5_1``, velocity form ``xdot``), an initial contact that
-        violates the tangency condition (eq 2.4).
+        a facet angle outside (−90°, 90°), an unsupported option (``trig`` other than
+        ``exact``, ``initial.reference`` other than ``section_5_1``, velocity form ``xdot``),
+        an initial contact that violates the tangency condition (eq 2.4).
     """
     if not isinstance(joint, Mapping):
         raise InputError("joint", "a JSON object (MODEL.md §11)", type(joint).__name__)
     for key in ("t1_facet_origin", "c7_load_point", "facets", "initial", "elements"):
         if key not in joint:
             raise InputError(key, "present (MODEL.md §11)")
+    _warn_unknown(joint)
     si = units.joint_dict(joint, units.SI)
+    alpha = _alpha(si)
+    if _choice(si, "trig", ("exact", "small_angle"), "exact", "trig") != "exact":
+        raise InputError("trig", "'exact' (the engine has no small-angle mode)", si["trig"])
+    frame = _choice(si, "c7_points_frame", ("c7_facet", "inertial_initial"), "c7_facet", "c7_points_frame")
+    enabled, form = _velocity(si)
+    t1, c7 = _facets(si)
+    x23, x32, gamma = _initial(si, t1, c7)
+    p12 = _pair(si["t1_facet_origin"], "t1_facet_origin")
+    p22 = _pair(si["c7_load_point"], "c7_load_point")
+    m0 = rot(alpha + gamma)
+    o3 = np.array(p12) + rot(alpha) @ np.array([x23, t1.f(x23)]) - m0 @ np.array([x32, c7.f(x32)])
+
+    def to_c7_frame(point: tuple[float, float]) -> tuple[float, float]:
+        return tuple(m0.T @ (np.array(point) - o3)) if frame == "inertial_initial" else point
+
+    j = Joint(alpha=alpha, t1_facet_origin=p12, c7_load_point=to_c7_frame(p22), t1_facet=t1, c7_facet=c7,
+              element_model=_choice(si, "element_model", ELEMENT_MODELS, "component", "element_model"),
+              velocity_enabled=enabled, velocity_form=form, slack=_flag(si, "slack", False, "slack"),
+              x23=x23, x32=x32, gamma=gamma, elements=_elements(si["elements"], to_c7_frame))
+    for el in j.elements:
+        j.law(el)  # validates the constants (rising branch, slack rule)
+    return j
+
+
+def _warn_unknown(joint: Mapping[str, Any]) -> None:
+    """Unknown keys of every section, warned about as the reference does (its key tables)."""
+    warn_unknown_keys(joint, TOP_KEYS, "")
+    for section, known in (("velocity", VELOCITY_KEYS), ("initial", INITIAL_KEYS), ("facets", FACET_KEYS)):
+        if isinstance(joint.get(section), Mapping):
+            warn_unknown_keys(joint[section], known, f"{section}.")
+    facets = joint["facets"] if isinstance(joint["facets"], Mapping) else {}
+    for side in FACET_KEYS:
+        curve = facets.get(side)
+        if isinstance(curve, Mapping) and curve.get("type") in CURVE_KEYS:
+            warn_unknown_keys(curve, CURVE_KEYS[curve["type"]], f"facets.{side}.")
+    for i, e in enumerate(joint["elements"] if isinstance(joint["elements"], list) else []):
+        if isinstance(e, Mapping):
+            warn_unknown_keys(e, ELEMENT_KEYS, f"elements[{i}].")
+
+
+def _alpha(si: Mapping[str, Any]) -> float:
+    """α [rad] (MODEL.md §2), from ``alpha_rad`` or ``alpha_deg``; within (−90°, 90°) as in the reference."""
     if "alpha_rad" in si:
         alpha = _number(si["alpha_rad"], "alpha_rad")
     elif "alpha_deg" in si:
         alpha = math.radians(_number(si["alpha_deg"], "alpha_deg"))
     else:
         raise InputError("alpha_deg", "the facet angle (alpha_deg or alpha_rad)")
-    if _choice(si, "trig", ("exact", "small_angle"), "exact", "trig") != "exact":
-        raise InputError("trig", "'exact' (the engine has no small-angle mode)", si["trig"])
-    frame = _choice(si, "c7_points_frame", ("c7_facet", "inertial_initial"), "c7_facet", "c7_points_frame")
+    if not abs(alpha) < math.pi / 2:
+        raise InputError("alpha_deg", "a facet angle between -90 and 90 degrees", math.degrees(alpha))
+    return alpha
+
+
+def _velocity(si: Mapping[str, Any]) -> tuple[bool, str]:
+    """The ``velocity`` section: (enabled, form); the engine's scheme is the implicit one only."""
     vel = si.get("velocity", {})
     if not isinstance(vel, Mapping):
         raise InputError("velocity", "an object", vel)
     enabled = _flag(vel, "enabled", True, "velocity.enabled")
     form = _choice(vel, "form", VELOCITY_FORMS, DEFAULT_FORM, "velocity.form")
     _choice(vel, "scheme", ("implicit",), "implicit", "velocity.scheme")
-    init = si["initial"]
-    if _choice(init, "reference", ("section_5_1",), "section_5_1", "initial.reference") != "section_5_1":
-        raise InputError("initial.reference", "'section_5_1'")
+    return enabled, form
+
+
+def _facets(si: Mapping[str, Any]) -> tuple[Curve, Curve]:
+    """The ``facets`` section: the T1 and C7 facet curves f1, f2 (eq 2.2, 2.3)."""
     facets = si["facets"]
     if not isinstance(facets, Mapping) or "t1" not in facets or "c7" not in facets:
         raise InputError("facets", "an object with 't1' and 'c7' curves", facets)
-    t1 = parse_curve(facets["t1"], "facets.t1")
-    c7 = parse_curve(facets["c7"], "facets.c7")
+    return parse_curve(facets["t1"], "facets.t1"), parse_curve(facets["c7"], "facets.c7")
+
+
+def _initial(si: Mapping[str, Any], t1: Curve, c7: Curve) -> tuple[float, float, float]:
+    """The ``initial`` section: the §5.1 contact (x23, x32, γ), checked against the tangency of eq 2.4."""
+    init = si["initial"]
     if not isinstance(init, Mapping):
         raise InputError("initial", "an object {x23, x32, gamma, reference}", init)
+    if _choice(init, "reference", ("section_5_1",), "section_5_1", "initial.reference") != "section_5_1":
+        raise InputError("initial.reference", "'section_5_1'")
     x23, x32 = _number(init.get("x23"), "initial.x23"), _number(init.get("x32"), "initial.x32")
     gamma = _number(init.get("gamma", 0.0), "initial.gamma")
     tangency = math.atan(t1.f(x23, 1)) - math.atan(c7.f(x32, 1))
     if abs(tangency - gamma) > 1e-9:
         raise InputError("initial", "a contact with parallel tangents (eq 2.4: gamma = atan f1' − atan f2')",
                          {"gamma": gamma, "atan f1' - atan f2'": tangency})
-    p12 = _pair(si["t1_facet_origin"], "t1_facet_origin")
-    p22 = _pair(si["c7_load_point"], "c7_load_point")
-    elems_in = si["elements"]
+    return x23, x32, gamma
+
+
+def _elements(elems_in: Any, to_c7_frame) -> tuple[Element, ...]:
+    """The ``elements`` list (MODEL.md §11): unique ids, exactly two with a ``static`` initial force."""
     if not isinstance(elems_in, list) or not elems_in:
         raise InputError("elements", "a non-empty list", elems_in)
-    c1 = np.array([x23, t1.f(x23)])
-    c2 = np.array([x32, c7.f(x32)])
-    m0 = rot(alpha + gamma)
-    o3 = np.array(p12) + rot(alpha) @ c1 - m0 @ c2
-    if frame == "inertial_initial":
-        p22 = tuple(m0.T @ (np.array(p22) - o3))
-    elements = []
-    ids: set[int] = set()
+    elements: list[Element] = []
     for i, e in enumerate(elems_in):
-        where = f"elements[{i}]"
-        if not isinstance(e, Mapping):
-            raise InputError(where, "an object", e)
-        try:
-            eid = int(e["id"])
-        except (KeyError, TypeError, ValueError):
-            raise InputError(f"{where}.id", "a positive integer", e.get("id")) from None
-        if eid <= 0 or eid in ids:
-            raise InputError(f"{where}.id", "a positive integer, unique", eid)
-        ids.add(eid)
-        kind = _choice(e, "kind", ("tension", "compression"), "", f"{where}.kind")
-        consts = e.get("constants")
-        if not isinstance(consts, (list, tuple)) or len(consts) != 5:
-            raise InputError(f"{where}.constants", "5 numbers A1..A5 (Eq 2.1)", consts)
-        f0 = e.get("initial_force", "static")
-        if f0 == "static":
-            init_force = None
-        elif isinstance(f0, (int, float)) and not isinstance(f0, bool):
-            init_force = float(f0)
-        else:
-            raise InputError(f"{where}.initial_force", "'static' or a preload force", f0)
-        signs = e.get("component_signs")
-        if signs is not None:
-            if (not isinstance(signs, (list, tuple)) or len(signs) != 2
-                    or any(s not in (-1, 1) for s in signs)):
-                raise InputError(f"{where}.component_signs", "two signs, each -1 or 1", signs)
-            signs = (int(signs[0]), int(signs[1]))
-        c7p = _pair(e.get("c7_point"), f"{where}.c7_point")
-        if frame == "inertial_initial":
-            c7p = tuple(m0.T @ (np.array(c7p) - o3))
-        tested = e.get("tested_range")
-        if tested is not None:
-            tested = _pair(tested, f"{where}.tested_range")
-            if not tested[0] < tested[1]:
-                raise InputError(f"{where}.tested_range", "[lo, hi] with lo < hi", list(tested))
-        elements.append(Element(eid, str(e.get("name", f"element_{eid}")), kind,
-                                _pair(e.get("t1_point"), f"{where}.t1_point"), c7p,
-                                tuple(float(c) for c in consts), init_force, signs, tested))
+        elements.append(_element(e, f"elements[{i}]", to_c7_frame))
+        if elements[-1].id in {el.id for el in elements[:-1]}:
+            raise InputError(f"elements[{i}].id", "a positive integer, unique", elements[-1].id)
     if sum(el.initial_force is None for el in elements) != 2:
         raise InputError("elements[].initial_force", "exactly two elements with 'static' (MODEL.md §8)")
-    j = Joint(alpha, p12, p22, t1, c7,
-              _choice(si, "element_model", ELEMENT_MODELS, "component", "element_model"),
-              enabled, form, _flag(si, "slack", False, "slack"), x23, x32, gamma, tuple(elements))
-    for el in j.elements:
-        j.law(el)  # validates the constants (rising branch, slack rule)
-    return j
+    return tuple(elements)
+
+
+def _element(e: Any, where: str, to_c7_frame) -> Element:
+    """One element: kind, attachment points (C7's in the C7 facet frame), A1..A5, initial force, signs, range."""
+    if not isinstance(e, Mapping):
+        raise InputError(where, "an object", e)
+    try:
+        eid = int(e["id"])
+    except (KeyError, TypeError, ValueError):
+        raise InputError(f"{where}.id", "a positive integer", e.get("id")) from None
+    if eid <= 0:
+        raise InputError(f"{where}.id", "a positive integer, unique", eid)
+    kind = _choice(e, "kind", ("tension", "compression"), "", f"{where}.kind")
+    consts = e.get("constants")
+    if not isinstance(consts, (list, tuple)) or len(consts) != 5:
+        raise InputError(f"{where}.constants", "5 numbers A1..A5 (Eq 2.1)", consts)
+    f0 = e.get("initial_force", "static")
+    if f0 == "static":
+        init_force = None
+    elif isinstance(f0, (int, float)) and not isinstance(f0, bool):
+        init_force = float(f0)
+    else:
+        raise InputError(f"{where}.initial_force", "'static' or a preload force", f0)
+    signs = e.get("component_signs")
+    if signs is not None:
+        if not isinstance(signs, (list, tuple)) or len(signs) != 2 or any(s not in (-1, 1) for s in signs):
+            raise InputError(f"{where}.component_signs", "two signs, each -1 or 1", signs)
+        signs = (int(signs[0]), int(signs[1]))
+    tested = e.get("tested_range")
+    if tested is not None:
+        tested = _pair(tested, f"{where}.tested_range")
+        if not tested[0] < tested[1]:
+            raise InputError(f"{where}.tested_range", "[lo, hi] with lo < hi", list(tested))
+    return Element(eid, str(e.get("name", f"element_{eid}")), kind, _pair(e.get("t1_point"), f"{where}.t1_point"),
+                   to_c7_frame(_pair(e.get("c7_point"), f"{where}.c7_point")), tuple(float(c) for c in consts),
+                   init_force, signs, tested)
 
 
 @dataclass(frozen=True)

@@ -52,6 +52,7 @@ import hashlib
 import itertools
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -140,7 +141,7 @@ class Case:
     values: dict
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class SweepSpec:
     """A validated sweep description (:func:`parse_spec`)."""
 
@@ -318,6 +319,10 @@ def _check_value(spec: SweepSpec, p: Parameter, value: Any, where: str) -> None:
 def parse_spec(obj: Any, base_dir: str | Path = ".") -> SweepSpec:
     """Validate a sweep description (the parsed TOML/JSON object) and build its cases.
 
+    Each section has its own check (:func:`_inputs`, :func:`_solver`, :func:`_combine`,
+    :func:`_parameters`, :func:`_outputs`, :func:`_sensitivity`, :func:`_chunk_size`); then the
+    cases are designed and every value a case will use is checked against the joint.
+
     Parameters
     ----------
     obj : dict
@@ -330,10 +335,36 @@ def parse_spec(obj: Any, base_dir: str | Path = ".") -> SweepSpec:
     InputError
         For the first problem found, naming the field; no case has run.
     """
-    base_dir = Path(base_dir)
     _check_keys(obj, "(top level)", "(top level)")
     if obj.get("schema", SCHEMA) != SCHEMA:
         raise InputError("schema", f"'{SCHEMA}'", obj.get("schema"))
+    joint_path, joint, loads = _inputs(obj, Path(base_dir))
+    kind, formulation, facet, options = _solver(obj.get("solver", {}), joint)
+    rule, samples, seed = _combine(obj.get("combine", {}))
+    base_joint = with_physics(joint, options)
+    parameters = _parameters(obj.get("parameters"), base_joint, rule)
+    summary, histories = _outputs(obj.get("outputs", {}))
+    step = _sensitivity(obj)
+    chunk = _chunk_size(obj.get("run", {}), formulation)
+    name = obj.get("name", "sweep")
+    cases = _cases(parameters, rule, samples, seed, step)
+    description = {"schema": SCHEMA, "name": name, "joint": str(joint_path.name), "loads": str(obj.get(
+        "loads", "loads_ramp.csv")), "solver": {"kind": kind, "formulation": formulation, "facet": facet,
+                                                "options": options},
+        "combine": {"rule": rule, "samples": samples, "seed": seed},
+        "parameters": [{"name": p.name, "path": p.path, "op": p.op, "values": list(p.values) if p.values else None,
+                        "distribution": p.distribution, "base": p.base} for p in parameters],
+        "outputs": {"summary": summary, "histories": histories}, "sensitivity_step": step, "chunk_size": chunk}
+    spec = SweepSpec(name=str(name), joint=joint, loads=loads, parameters=parameters, rule=rule, samples=samples,
+                     seed=seed, solver=kind, formulation=formulation, facet=facet, options=dict(options),
+                     outputs=tuple(summary), histories=tuple(histories), sensitivity_step=step, chunk_size=chunk,
+                     cases=tuple(cases), description=description, base_joint=base_joint)
+    _check_case_values(spec, obj["parameters"])
+    return spec
+
+
+def _inputs(obj: Mapping[str, Any], base_dir: Path) -> tuple[Path, dict, np.ndarray]:
+    """``joint`` and ``loads``: the joint file, its description and the loads table ``(K, 4)``."""
     joint_path = _file(obj.get("joint", "c7t1_paper.json"), "joint", base_dir)
     joint = json.loads(joint_path.read_text(encoding="utf-8"))
     try:
@@ -341,8 +372,11 @@ def parse_spec(obj: Any, base_dir: str | Path = ".") -> SweepSpec:
         loads_obj = load_loads(_file(obj.get("loads", "loads_ramp.csv"), "loads", base_dir), joint.get("units"))
     except ReferenceInputError as exc:
         raise InputError("joint/loads", "a valid joint and loads file", str(exc)) from None
-    loads = np.column_stack([loads_obj.t, loads_obj.F13, loads_obj.F23, loads_obj.M3])
-    solver = obj.get("solver", {})
+    return joint_path, joint, np.column_stack([loads_obj.t, loads_obj.F13, loads_obj.F23, loads_obj.M3])
+
+
+def _solver(solver: Any, joint: dict) -> tuple[str, str, str, dict]:
+    """The ``solver`` table: kind, formulation, facet mode and the physics options the joint accepts."""
     _check_keys(solver, "solver", "solver")
     kind = solver.get("kind", "reference")
     if kind not in SOLVERS:
@@ -360,7 +394,11 @@ def parse_spec(obj: Any, base_dir: str | Path = ".") -> SweepSpec:
         parse_joint(with_physics(joint, options))
     except ReferenceInputError as exc:
         raise InputError("solver.options", f"physics options the joint accepts ({exc})", options) from None
-    combine = obj.get("combine", {})
+    return kind, formulation, facet, options
+
+
+def _combine(combine: Any) -> tuple[str, int | None, int | None]:
+    """The ``combine`` table: the rule, and the samples and seed of a Latin hypercube."""
     _check_keys(combine, "combine", "combine")
     rule = combine.get("rule", "grid")
     if rule not in RULES:
@@ -372,10 +410,13 @@ def parse_spec(obj: Any, base_dir: str | Path = ".") -> SweepSpec:
                 raise InputError(f"combine.{key}", f"a whole number >= {lo} (latin_hypercube)", value)
     elif samples is not None or seed is not None:
         raise InputError("combine.samples", "no samples/seed except with rule 'latin_hypercube'", samples)
-    raw = obj.get("parameters")
+    return rule, samples, seed
+
+
+def _parameters(raw: Any, base_joint: dict, rule: str) -> tuple[Parameter, ...]:
+    """The ``parameters`` list: unique names; distributions only for a Latin hypercube."""
     if not isinstance(raw, list) or not raw:
         raise InputError("parameters", "a non-empty list of parameters", raw)
-    base_joint = with_physics(joint, options)
     parameters = tuple(_parameter(p, i, base_joint) for i, p in enumerate(raw))
     names = [p.name for p in parameters]
     if len(set(names)) != len(names):
@@ -384,7 +425,11 @@ def parse_spec(obj: Any, base_dir: str | Path = ".") -> SweepSpec:
         if p.distribution is not None and rule != "latin_hypercube":
             raise InputError(f"parameters[{i}].distribution", "values or a range (a distribution needs rule "
                              "'latin_hypercube')", p.distribution)
-    outputs = obj.get("outputs", {})
+    return parameters
+
+
+def _outputs(outputs: Any) -> tuple[list[str], list[str]]:
+    """The ``outputs`` table: summary quantities and the result columns kept as histories."""
     _check_keys(outputs, "outputs", "outputs")
     summary = outputs.get("summary", list(DEFAULT_OUTPUTS))
     if not isinstance(summary, list) or not summary or any(s not in OUTPUTS for s in summary):
@@ -394,21 +439,34 @@ def parse_spec(obj: Any, base_dir: str | Path = ".") -> SweepSpec:
         raise InputError("outputs.histories", "a list of result-column names", histories)
     for h in histories:
         check_history_name(h, "outputs.histories")
-    step = None
-    if "sensitivity" in obj:
-        _check_keys(obj["sensitivity"], "sensitivity", "sensitivity")
-        step = _number(obj["sensitivity"].get("step"), "sensitivity.step")
-        if not 0.0 < step < 0.5:
-            raise InputError("sensitivity.step", "a relative step between 0 and 0.5", step)
-    run = obj.get("run", {})
+    return summary, histories
+
+
+def _sensitivity(obj: Mapping[str, Any]) -> float | None:
+    """The ``sensitivity`` table's relative finite-difference step, if any."""
+    if "sensitivity" not in obj:
+        return None
+    _check_keys(obj["sensitivity"], "sensitivity", "sensitivity")
+    step = _number(obj["sensitivity"].get("step"), "sensitivity.step")
+    if not 0.0 < step < 0.5:
+        raise InputError("sensitivity.step", "a relative step between 0 and 0.5", step)
+    return step
+
+
+def _chunk_size(run: Any, formulation: str) -> int:
+    """The ``run`` table's cases per chunk (250 for the batch formulation, else 4)."""
     _check_keys(run, "run", "run")
     chunk = run.get("chunk_size", 250 if formulation == "batch" else 4)
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise InputError("run.chunk_size", "a whole number >= 1", chunk)
-    name = obj.get("name", "sweep")
-    designs = _design(parameters, rule, samples, seed)
+    return chunk
+
+
+def _cases(parameters: tuple[Parameter, ...], rule: str, samples: int | None, seed: int | None,
+           step: float | None) -> list[Case]:
+    """The design's cases, then (with a sensitivity step) the base case and ± steps of every numeric parameter."""
     cases = [Case(i, "base" if rule == "one_at_a_time" and i == 0 else "design", "", values)
-             for i, values in enumerate(designs)]
+             for i, values in enumerate(_design(parameters, rule, samples, seed))]
     if step is not None:
         base = {p.name: p.base for p in parameters}
         if rule != "one_at_a_time":
@@ -417,17 +475,13 @@ def parse_spec(obj: Any, base_dir: str | Path = ".") -> SweepSpec:
             h = step * abs(p.base) if p.base != 0 else step
             for role, sign in (("fd-", -1.0), ("fd+", 1.0)):
                 cases.append(Case(len(cases), role, p.name, base | {p.name: float(p.base + sign * h)}))
-    description = {"schema": SCHEMA, "name": name, "joint": str(joint_path.name), "loads": str(obj.get(
-        "loads", "loads_ramp.csv")), "solver": {"kind": kind, "formulation": formulation, "facet": facet,
-                                                "options": options},
-        "combine": {"rule": rule, "samples": samples, "seed": seed},
-        "parameters": [{"name": p.name, "path": p.path, "op": p.op, "values": list(p.values) if p.values else None,
-                        "distribution": p.distribution, "base": p.base} for p in parameters],
-        "outputs": {"summary": summary, "histories": histories}, "sensitivity_step": step, "chunk_size": chunk}
-    spec = SweepSpec(str(name), joint, loads, parameters, rule, samples, seed, kind, formulation, facet, dict(options),
-                     tuple(summary), tuple(histories), step, chunk, tuple(cases), description, base_joint)
-    for i, (p, rawp) in enumerate(zip(parameters, raw, strict=True)):
-        used = [c.values[p.name] for c in cases]
+    return cases
+
+
+def _check_case_values(spec: SweepSpec, raw: list) -> None:
+    """Every value a case will use: numbers where the base is one, within bounds, accepted by the joint."""
+    for i, (p, rawp) in enumerate(zip(spec.parameters, raw, strict=True)):
+        used = [c.values[p.name] for c in spec.cases]
         where = f"parameters[{i}]"
         if p.numeric:
             if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in used):
@@ -438,7 +492,6 @@ def parse_spec(obj: Any, base_dir: str | Path = ".") -> SweepSpec:
             checks = list(dict.fromkeys(used))
         for value in checks:
             _check_value(spec, p, value, f"{where}.values")
-    return spec
 
 
 def load_spec(path: str | Path) -> SweepSpec:

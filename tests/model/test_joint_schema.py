@@ -1,0 +1,67 @@
+"""The engine's and the reference's joint parsers hold one schema (docs/DESIGN.md §3): the same keys are
+known, the same ranges refused. The law and the initial state stay written twice; the schema does not."""
+
+from __future__ import annotations
+
+import copy
+import json
+import warnings
+
+import pytest
+
+from mjjoint.errors import InputError
+from mjjoint.model.joint import parse_joint
+from mjjoint_reference import InputError as ReferenceInputError
+from mjjoint_reference import parse_joint as reference_parse_joint
+from tests.helpers import DATA
+
+BASE = json.loads((DATA / "c7t1_paper.json").read_text(encoding="utf-8"))
+
+
+def _with(path: tuple, value):
+    joint = copy.deepcopy(BASE)
+    obj = joint
+    for key in path[:-1]:
+        obj = obj[key]
+    obj[path[-1]] = value
+    return joint
+
+
+@pytest.mark.parametrize("alpha", [90.0, -90.0, 120.0])
+def test_both_parsers_refuse_a_facet_angle_outside_plus_minus_90_degrees(alpha):
+    joint = _with(("alpha_deg",), alpha)
+    with pytest.raises(ReferenceInputError, match="between -90 and 90"):
+        reference_parse_joint(joint)
+    with pytest.raises(InputError, match="between -90 and 90"):
+        parse_joint(joint)
+
+
+@pytest.mark.parametrize("path, typo, nearest", [
+    ((), "slak", "slack"),
+    (("velocity",), "fomr", "form"),
+    (("initial",), "x_23", "x23"),
+    (("elements", 0), "tested_rnage", "tested_range"),
+    (("facets", "t1"), "coefs", "coeffs"),
+])
+def test_both_parsers_warn_about_the_same_unknown_key_with_its_nearest(path, typo, nearest):
+    joint = copy.deepcopy(BASE)
+    obj = joint
+    for key in path:
+        obj = obj[key]
+    obj[typo] = 1
+    messages = []
+    for parse in (reference_parse_joint, parse_joint):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            parse(joint)
+        found = [str(w.message) for w in caught if typo in str(w.message)]
+        assert len(found) == 1 and nearest in found[0]
+        messages.append(found[0])
+    assert messages[0] == messages[1]
+
+
+def test_the_shipped_joint_parses_silently_on_both_sides():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        reference_parse_joint(copy.deepcopy(BASE))
+        parse_joint(copy.deepcopy(BASE))
