@@ -95,6 +95,13 @@ class Circle:
 Curve = Polynomial | Circle
 
 
+def _finite(value: Any, field: str) -> float:
+    """A finite number (not a bool, not a string), as the reference's curve schema asks."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise InputError(field, "a finite number", value)
+    return float(value)
+
+
 def parse_curve(spec: Mapping[str, Any], field: str) -> Curve:
     """A facet curve from its JSON form (MODEL.md §11).
 
@@ -108,22 +115,18 @@ def parse_curve(spec: Mapping[str, Any], field: str) -> Curve:
     kind = spec.get("type")
     if kind == "polynomial":
         coeffs = spec.get("coeffs")
-        try:
-            arr = np.asarray(coeffs, dtype=float)
-        except (TypeError, ValueError):
-            raise InputError(f"{field}.coeffs", "a list of numbers", coeffs) from None
-        if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
-            raise InputError(f"{field}.coeffs", "a non-empty list of finite numbers", coeffs)
-        return Polynomial(tuple(float(a) for a in arr))
+        if not isinstance(coeffs, (list, tuple)) or not coeffs:
+            raise InputError(f"{field}.coeffs", "a non-empty list of numbers [a1, a2, ...]", coeffs)
+        return Polynomial(tuple(_finite(c, f"{field}.coeffs[{i}]") for i, c in enumerate(coeffs)))
     if kind == "circle":
-        try:
-            xc, yc = (float(v) for v in spec["center"])
-            r = float(spec["radius"])
-        except (KeyError, TypeError, ValueError):
-            raise InputError(field, "'center': [xc, yc] and 'radius': r", spec) from None
-        if not (r > 0.0 and math.isfinite(r)):
-            raise InputError(f"{field}.radius", "a positive length", r)
-        branch = spec.get("branch", "upper")
+        center = spec.get("center")
+        if not isinstance(center, (list, tuple)) or len(center) != 2:
+            raise InputError(f"{field}.center", "a list of two numbers [xc, yc]", center)
+        xc, yc = (_finite(c, f"{field}.center[{i}]") for i, c in enumerate(center))
+        r = _finite(spec.get("radius"), f"{field}.radius")
+        if r <= 0.0:
+            raise InputError(f"{field}.radius", "a radius > 0", r)
+        branch = spec.get("branch")
         if branch not in ("upper", "lower"):
             raise InputError(f"{field}.branch", "'upper' or 'lower'", branch)
         return Circle(xc, yc, r, 1 if branch == "upper" else -1)

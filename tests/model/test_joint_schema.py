@@ -10,9 +10,11 @@ import warnings
 import pytest
 
 from mjjoint.errors import InputError
+from mjjoint.model.geometry import parse_curve
 from mjjoint.model.joint import parse_joint
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference import parse_joint as reference_parse_joint
+from mjjoint_reference.curves import parse_curve as reference_parse_curve
 from tests.helpers import DATA
 
 BASE = json.loads((DATA / "c7t1_paper.json").read_text(encoding="utf-8"))
@@ -65,3 +67,20 @@ def test_the_shipped_joint_parses_silently_on_both_sides():
         warnings.simplefilter("error")
         reference_parse_joint(copy.deepcopy(BASE))
         parse_joint(copy.deepcopy(BASE))
+
+
+@pytest.mark.parametrize("curve", [
+    {"type": "polynomial", "coeffs": ["0.1", 0.2]},
+    {"type": "polynomial", "coeffs": [True, 0.2]},
+    {"type": "polynomial", "coeffs": []},
+    {"type": "circle", "center": [0.0, 0.01], "radius": 0.01},
+    {"type": "circle", "center": [0.0, 0.01], "radius": -0.01, "branch": "upper"},
+    {"type": "circle", "center": [0.0], "radius": 0.01, "branch": "upper"},
+    {"type": "spline", "coeffs": [0.1]},
+])
+def test_both_curve_parsers_refuse_the_same_curves(curve):
+    with pytest.raises(ReferenceInputError) as ref:
+        reference_parse_curve(curve, "facets.t1")
+    with pytest.raises(InputError) as eng:
+        parse_curve(curve, "facets.t1")
+    assert ref.value.field == eng.value.field
