@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from mjjoint.cli.main import build_parser, main
+from mjjoint.cli.app import build_parser, main
 
 #: The checkout's root, its shipped data (``mjjoint/data``) and its scenes (``assets/``).
 ROOT = Path(__file__).resolve().parents[1]

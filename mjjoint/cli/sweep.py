@@ -1,7 +1,7 @@
 """``mjjoint sweep SPEC --out RESULTS`` and ``mjjoint sweep-report RESULTS``.
 
 :func:`add_parser` adds both sub-commands and :func:`run` dispatches on ``args.command``, so the
-module registers like the others (``COMMANDS`` in :mod:`mjjoint.cli.main`). Exit status: 0 success;
+module registers like the others (``COMMANDS`` in :mod:`mjjoint.cli.app`). Exit status: 0 success;
 2 bad input; 3 some cases failed (they are recorded in the results with their errors).
 """
 

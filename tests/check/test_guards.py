@@ -9,7 +9,7 @@ import pytest
 
 from mjjoint import units
 from mjjoint.check.compare import _check_engine_converged, compare, deviation, subdivide
-from mjjoint.cli.main import main
+from mjjoint.cli.app import main
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import ConvergenceError
 from mjjoint.scene.configure import Options

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjjoint.cli.main import main
+from mjjoint.cli.app import main
 from mjjoint.resources import DEFAULT_JOINT, LOADS_FAST, LOADS_RAMP, data_path
 
 JOINT = data_path(DEFAULT_JOINT)

@@ -24,7 +24,7 @@ import pytest
 
 from mjjoint import units
 from mjjoint.check.compare import compare
-from mjjoint.cli.main import main
+from mjjoint.cli.app import main
 from mjjoint.engine.quasistatic import solve_history
 from mjjoint.engine.scene import Scene
 from mjjoint.paper.numbers import section_5_1_loads

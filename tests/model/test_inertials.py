@@ -23,7 +23,7 @@ import pytest
 import scipy.linalg
 
 from mjjoint import units
-from mjjoint.cli.main import main
+from mjjoint.cli.app import main
 from mjjoint.errors import InputError
 from mjjoint.model.inertials import CERVICAL, CERVICAL_SPINE_MASS, Inertial, disc_centre, vertebra_inertial
 from mjjoint.model.joint import parse_joint
