@@ -25,6 +25,7 @@ from . import (
     reference_command,
     run_command,
     sweep_command,
+    validate_command,
 )
 from .errors import MjjointError
 
@@ -32,7 +33,7 @@ EXIT_OK, EXIT_MISMATCH, EXIT_INPUT, EXIT_NO_CONVERGENCE = 0, 1, 2, 3
 
 #: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
 COMMANDS = [run_command, compare_command, export_command, reference_command, paper_tables, paper_study,
-            ligament_command, fit_command, chain_command, sweep_command]
+            ligament_command, fit_command, chain_command, sweep_command, validate_command]
 
 
 def add_physics_options(parser: argparse.ArgumentParser, *, engine: bool = False) -> None:

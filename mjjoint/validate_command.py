@@ -1,0 +1,120 @@
+"""``mjjoint validate [JOINT.json|SCENE.xml] [--out DIR] [--json]``: a joint against published experiments.
+
+Runs the segment test (:mod:`mjjoint.validation.segment`) with the reference solver and the engine, and the
+element tests (:mod:`mjjoint.validation.elements`), and compares both with the corridors of the shipped data
+(docs/VALIDATION.md). Exit status 0 when every comparison lies inside its corridor, 1 otherwise, 2 for bad
+input (naming the file).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+from pathlib import Path
+
+from . import units as unit_conversion
+from .errors import InputError
+from .output import write_text_atomic
+from .resources import data_path
+
+DEFAULT_JOINT = "c7t1_paper.json"
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("validate", help="compare a joint with published segment and ligament experiments",
+                       description="Segment test (pure flexion/extension moments 0-3.5 N m under 50 N axial "
+                                   "compression, quasi-static, velocity term off; reference and engine) and element "
+                                   "tests (each ligament law over its data's range) against the corridors of the "
+                                   "shipped Nightingale (NHTSA) and Mattucci data. Exit 0 when every comparison is "
+                                   "inside its corridor, 1 otherwise, 2 for bad input.")
+    p.add_argument("joint", nargs="?", type=Path,
+                   help=f"joint JSON or single-joint MJCF scene (default: the paper's joint, {DEFAULT_JOINT})")
+    p.add_argument("--out", type=Path, help="folder for validation.json, table.txt and the figures (created)")
+    p.add_argument("--json", action="store_true", help="print the JSON summary instead of the table")
+    p.set_defaults(func=run)
+
+
+def _read_joint(path: Path) -> tuple[dict, str | None]:
+    """The joint description of ``path`` (JSON or scene) and the scene path, if it is one."""
+    if path.suffix.lower() == ".xml":
+        from .compare_command import load_model
+        from .export import export_joint
+        from .params import chain_levels
+
+        model = load_model(path)
+        if chain_levels(model) is not None:
+            raise InputError("(scene)", "a single-joint scene (a chain has no C7-T1 segment test)", "a chain",
+                             str(path))
+        return export_joint(model), str(path)
+    from mjjoint_reference.io import read_json
+
+    obj = read_json(str(path), "joint")
+    if not isinstance(obj, dict):
+        raise InputError("(top level)", "a JSON object (schema eddy-c7t1-joint/1)", type(obj).__name__, str(path))
+    return obj, None
+
+
+def validate(path: Path, progress=None):
+    """The :class:`~mjjoint.validation.report.Report` of the joint at ``path``."""
+    from mjjoint_reference import parse_joint as reference_joint
+
+    from .configure import Options
+    from .joint import parse_joint
+    from .scene import write_scene
+    from .validation.data import load_ligament_curves, load_segment_curves
+    from .validation.elements import element_test
+    from .validation.report import Report, segment_corridor
+    from .validation.segment import run_engine, run_reference
+
+    obj, scene = _read_joint(path)
+    try:
+        joint = reference_joint(obj)
+        options = Options.of(parse_joint(obj))
+    except InputError as exc:
+        raise InputError(exc.field, exc.allowed, exc.got, str(path)) from None
+    except ValueError as exc:  # the reference's InputError is a ValueError too
+        raise InputError("(joint)", "a valid joint description", str(exc), str(path)) from None
+    segments = load_segment_curves()
+    ligaments = load_ligament_curves()
+    runs, engine = {}, {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for direction in ("flexion", "extension"):
+            run = run_reference(joint, direction)
+            runs[direction] = run
+            where = scene
+            if where is None:
+                where = str(Path(tmp) / f"{direction}.xml")
+                row0 = unit_conversion.loads(run.loads[:1], run.units, unit_conversion.SI)[0, 1:]
+                write_scene(obj, where, tuple(float(v) for v in row0))
+            engine[direction] = run_engine(where, run, options)
+            if progress:
+                progress(direction)
+    tests, untested = [], []
+    for e in obj.get("elements", []):
+        t = element_test(e.get("name", ""), e["constants"], e.get("kind", "tension"), joint.slack, joint.units,
+                         ligaments)
+        (tests.append(t) if t is not None else untested.append(e.get("name", f"id {e.get('id')}")))
+    calibration = obj.get("calibration", {})
+    fitted = list(calibration.get("fitted_on", [])) if isinstance(calibration, dict) else []
+    corridors = {d: segment_corridor(segments, d) for d in ("flexion", "extension")}
+    return Report(path.name, runs, engine, corridors, segments, tests, untested, fitted).build()
+
+
+def run(args: argparse.Namespace) -> int:
+    path = args.joint if args.joint is not None else data_path(DEFAULT_JOINT)
+    if not path.is_file():
+        raise InputError("JOINT", "an existing joint JSON or scene file", str(path))
+    if args.out is not None and args.out.exists() and not args.out.is_dir():
+        raise InputError("--out", "a folder (created if missing)", str(args.out))
+    report = validate(path)
+    summary = report.as_json()
+    text = json.dumps(summary, indent=1, allow_nan=False) + "\n"
+    if args.out is not None:
+        args.out.mkdir(parents=True, exist_ok=True)
+        write_text_atomic(args.out / "validation.json", text)
+        write_text_atomic(args.out / "table.txt", report.table() + "\n")
+        report.figures(args.out)
+    sys.stdout.write(text if args.json else report.table() + "\n")
+    return 0 if report.passed else 1

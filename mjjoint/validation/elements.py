@@ -1,0 +1,103 @@
+"""Element tests: each ligament law pulled over the deflections of its ligament data.
+
+A joint element is matched to data by its name (:data:`ELEMENT_DATA`): the paper's posterior-arch group
+(element 7, "flavum, interspinous, supraspinous", MODEL.md §1) is compared with the sum, specimen by
+specimen, of the ligamentum flavum and interspinous curves of the same C7–T1 specimen (no supraspinous
+data are public). Elements without data (the disc's point loads) are listed as not tested.
+
+The law is Eq 2.1's static part, ``P(x, 0)`` with the joint's slack setting, read at the data's
+deflections measured from the law's own zero (x = 0: the reference of the joint's law; the data's zero:
+the test's unloaded length). Corridors: :mod:`.corridor` at :data:`STEP_MM` steps over the deflections
+at least :data:`MIN_SPECIMENS` specimens reach, C7–T1 curves not flagged as left out of the source's
+average.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import units as unit_conversion
+from ..tissue import TissueLaw
+from .corridor import Corridor, corridor, monotone_envelope, sample_curve
+from .data import LigamentCurve
+
+LEVEL = "C7-T1"
+STEP_MM = 0.25
+MIN_SPECIMENS = 3
+ELEMENT_DATA: dict[str, tuple[str, ...]] = {
+    "anterior_longitudinal_ligament": ("anterior_longitudinal",),
+    "posterior_longitudinal_ligament": ("posterior_longitudinal",),
+    "posterior_arch_ligaments": ("ligamentum_flavum", "interspinous"),
+    "ligamentum_flavum": ("ligamentum_flavum",),
+    "interspinous_ligament": ("interspinous",),
+    "capsular_ligaments": ("capsular",),
+}
+"""Joint element name → the ligament data sets whose per-specimen sum it is compared with."""
+
+
+def data_curves(curves: list[LigamentCurve], ligaments: tuple[str, ...]) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """``(label, x [m], F [N])`` per specimen at :data:`LEVEL`: one data set, or the per-specimen sum of several.
+
+    A sum exists where every part of the same specimen (and side) has a curve not flagged; it is sampled
+    at the parts' deflections up to the shortest part's end.
+    """
+    usable = [c for c in curves if c.level == LEVEL and not c.excluded]
+    keys = sorted({(c.specimen, c.side) for c in usable if c.ligament == ligaments[0]})
+    out = []
+    for spec, side in keys:
+        parts = [next((c for c in usable if c.ligament == lig and c.specimen == spec
+                       and (c.side == side or len(ligaments) > 1)), None) for lig in ligaments]
+        if any(p is None for p in parts):
+            continue
+        if len(parts) == 1:
+            out.append((f"{spec}{side}", parts[0].deflection, parts[0].force))
+            continue
+        ends = [monotone_envelope(p.deflection, p.force)[0][-1] for p in parts]
+        x = np.unique(np.concatenate([p.deflection for p in parts]))
+        x = x[(x >= 0.0) & (x <= min(ends))]
+        y = np.sum([sample_curve(p.deflection, p.force, x) for p in parts], axis=0)
+        out.append((spec, x, y))
+    return out
+
+
+def grid_for(curves: list[tuple[str, np.ndarray, np.ndarray]]) -> np.ndarray:
+    """Deflections [m] every :data:`STEP_MM` up to the end that :data:`MIN_SPECIMENS` specimens reach."""
+    ends = sorted((monotone_envelope(x, y)[0][-1] for _, x, y in curves), reverse=True)
+    if len(ends) < MIN_SPECIMENS:
+        return np.array([])
+    top = ends[MIN_SPECIMENS - 1]
+    n = int(np.floor(top * 1e3 / STEP_MM + 1e-9))
+    return np.arange(1, n + 1) * STEP_MM * 1e-3
+
+
+@dataclass(frozen=True)
+class ElementTest:
+    """One element's law against its data's corridor (SI: m, N)."""
+
+    element: str
+    ligaments: tuple[str, ...]
+    corridor: Corridor
+    model_force: np.ndarray
+    curves: list[tuple[str, np.ndarray, np.ndarray]]
+
+    @property
+    def inside(self) -> np.ndarray:
+        return (self.model_force >= self.corridor.low) & (self.model_force <= self.corridor.high)
+
+
+def element_test(name: str, constants, kind: str, slack: bool, units: str,
+                 curves: list[LigamentCurve]) -> ElementTest | None:
+    """The element test of one joint element, or None if no data match its name."""
+    ligaments = ELEMENT_DATA.get(name)
+    if ligaments is None:
+        return None
+    data = data_curves(curves, ligaments)
+    grid = grid_for(data)
+    if grid.size == 0:
+        return None
+    law = TissueLaw(tuple(constants), kind=kind, form="off", slack=slack, units=units, name=name)
+    x = unit_conversion.length(grid, unit_conversion.SI, units)
+    force = np.asarray(unit_conversion.force(np.asarray(law.force(np.asarray(x))), units, unit_conversion.SI))
+    return ElementTest(name, ligaments, corridor(data, grid, MIN_SPECIMENS), force, data)

@@ -1,0 +1,196 @@
+"""``mjjoint validate``'s report: the comparisons, their table, the JSON summary and the figures.
+
+Every comparison is ``{"name", "quantity", "value", "low", "high", "units", "inside"}`` plus ``role``
+(``"fitted"`` when the joint's ``calibration.fitted_on`` names the data set it is compared with — then it
+is no proof —, else ``"prediction"``), the corridor's ``mean``, ``sd`` and ``n``, and ``ratio_to_mean``.
+A value the model did not reach (a step that did not converge) is ``null`` and not inside.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .corridor import Corridor, corridor
+from .data import SegmentCurve
+from .elements import ElementTest
+from .segment import CHECK_MOMENTS_NM, MAX_MOMENT_NM, MOMENT_STEP_NM, PRELOAD_N, EngineAgreement, SegmentRun
+
+SEGMENT_LEVEL = "C7T1"
+PROTOCOL = {
+    "segment": (f"pure flexion and extension moments 0 to {MAX_MOMENT_NM} N m in {MOMENT_STEP_NM} N m steps under "
+                f"{PRELOAD_N:g} N axial compression (F23 = -{PRELOAD_N:g} N held), quasi-static, velocity term off; "
+                "rotation = gamma - gamma(neutral), magnitude; a joint without a section 5.1 state at the neutral "
+                "loads starts from the paper's section 5.1 loads (12 lb, 8 in lb) taken to neutral in 8 steps; "
+                "reference solver (full Newton) and engine (MuJoCo, quasi-static) run the same rows"),
+    "segment_data": ("Nightingale et al. 2002/2007, NHTSA Biomechanics Test Database, C7-T1, 9 specimens "
+                     "(mjjoint/data/validation/nightingale_segment)"),
+    "elements": ("each ligament law's static part P(x, 0) at the data's deflections from the law's zero, every "
+                 "0.25 mm up to the deflection 3 specimens reach; the posterior arch group against ligamentum "
+                 "flavum + interspinous of the same specimen"),
+    "element_data": ("Mattucci & Cronin 2015 quasi-static C7-T1 curves, not those the source leaves out of its "
+                     "average (mjjoint/data/validation/mattucci_ligaments)"),
+    "corridor": ("per-specimen values at fixed abscissae on each curve's monotone envelope (no extrapolation); "
+                 "pass = inside the specimens' range [min, max]; mean and SD (ddof 1) reported"),
+}
+
+
+def segment_corridor(curves: list[SegmentCurve], direction: str, at=CHECK_MOMENTS_NM,
+                     level: str = SEGMENT_LEVEL) -> Corridor:
+    """The corridor of one direction's curves of ``level`` at the moments ``at``."""
+    sel = [(c.specimen, c.moment, c.rotation) for c in curves if c.level == level and c.direction == direction]
+    return corridor(sel, at)
+
+
+def _num(v: float) -> float | None:
+    return None if v is None or not math.isfinite(v) else float(v)
+
+
+def comparison(name: str, quantity: str, value: float, c: Corridor, k: int, units: str, role: str) -> dict:
+    low, high = c.low[k], c.high[k]
+    inside = bool(math.isfinite(value) and low <= value <= high)
+    ratio = value / c.mean[k] if math.isfinite(value) and c.mean[k] else math.nan
+    return {"name": name, "quantity": quantity, "value": _num(value), "low": _num(low), "high": _num(high),
+            "units": units, "inside": inside, "role": role, "mean": _num(c.mean[k]), "sd": _num(c.sd[k]),
+            "n": int(c.n[k]), "ratio_to_mean": _num(ratio)}
+
+
+@dataclass
+class Report:
+    """Everything ``mjjoint validate`` found for one joint."""
+
+    joint: str
+    runs: dict[str, SegmentRun]
+    engine: dict[str, EngineAgreement]
+    segment_corridors: dict[str, Corridor]
+    segment_curves: list[SegmentCurve]
+    elements: list[ElementTest]
+    untested: list[str]
+    fitted_on: list[str]
+    comparisons: list[dict[str, Any]] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+    def build(self) -> Report:
+        """Fill :attr:`comparisons` and :attr:`notes` from the runs and tests."""
+        self.comparisons = []
+        for direction, run in self.runs.items():
+            c = self.segment_corridors[direction]
+            role = "fitted" if f"nightingale_c7t1_{direction}" in self.fitted_on else "prediction"
+            for k, m in enumerate(c.at):
+                self.comparisons.append(comparison(f"segment C7-T1 {direction} at {m:g} N m", "rotation",
+                                                   run.rotation_at(m), c, k, "deg", role))
+            if run.failure:
+                self.notes.append(f"segment {direction}: the reference stopped: {run.failure}")
+            if run.start == "section_5_1":
+                self.notes.append(f"segment {direction}: no section 5.1 state at the neutral loads; started from "
+                                  "the paper's section 5.1 loads and taken to neutral")
+            tension = run.facet_force < 0.0
+            if np.any(tension):
+                k = int(np.flatnonzero(tension)[0])
+                self.notes.append(f"segment {direction}: the facet force F8 turns tensile from "
+                                  f"{run.moment[k]:.3g} N m on (a bilateral contact pulls)")
+        for direction, agreement in self.engine.items():
+            bound = agreement.bound if agreement.bound is not None else math.nan
+            self.comparisons.append({
+                "name": f"engine vs reference, segment {direction}", "quantity": "max relative deviation of gamma",
+                "value": agreement.max_rel_gamma, "low": 0.0, "high": _num(bound), "units": "1",
+                "inside": bool(agreement.max_rel_gamma <= bound), "role": "cross-check",
+                "mean": None, "sd": None, "n": agreement.rows, "ratio_to_mean": None})
+        for test in self.elements:
+            role = "fitted" if any(f"mattucci_{lig}" in self.fitted_on for lig in test.ligaments) else "prediction"
+            for k, x in enumerate(test.corridor.at):
+                self.comparisons.append(comparison(f"element {test.element} at {x * 1e3:.2f} mm", "force",
+                                                   float(test.model_force[k]), test.corridor, k, "N", role))
+        for name in self.untested:
+            self.notes.append(f"element {name}: no element data in the package; not tested")
+        return self
+
+    @property
+    def passed(self) -> bool:
+        return all(c["inside"] for c in self.comparisons)
+
+    def as_json(self) -> dict[str, Any]:
+        return {"pass": self.passed, "joint": self.joint, "protocol": PROTOCOL, "fitted_on": self.fitted_on,
+                "comparisons": self.comparisons, "notes": self.notes}
+
+    def table(self) -> str:
+        """The comparisons as a fixed-width table, then the notes."""
+        lines = [f"mjjoint validate: {self.joint}",
+                 f"{'comparison':<52} {'value':>10} {'low':>10} {'high':>10} {'mean':>9} {'ratio':>7}  "
+                 f"{'units':<5} {'role':<10} result"]
+
+        def f(v, p=4):
+            return f"{v:.{p}g}" if v is not None else "-"
+
+        for c in self.comparisons:
+            lines.append(f"{c['name']:<52} {f(c['value']):>10} {f(c['low']):>10} {f(c['high']):>10} "
+                         f"{f(c['mean']):>9} {f(c['ratio_to_mean'], 3):>7}  {c['units']:<5} {c['role']:<10} "
+                         f"{'inside' if c['inside'] else 'OUTSIDE'}")
+        inside = sum(c["inside"] for c in self.comparisons)
+        lines.append(f"{inside} of {len(self.comparisons)} inside: {'PASS' if self.passed else 'FAIL'}")
+        lines += [f"note: {n}" for n in self.notes]
+        return "\n".join(lines)
+
+    def figures(self, out: Path) -> list[Path]:
+        """One PNG per test: the model over the data (written completely or not at all)."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        written = []
+        for direction, run in self.runs.items():
+            fig, ax = plt.subplots(figsize=(6, 4.2))
+            for c in self.segment_curves:
+                if c.level == SEGMENT_LEVEL and c.direction == direction:
+                    ax.plot(c.moment, c.rotation, color="0.75", lw=1)
+            cor = self.segment_corridors[direction]
+            ax.errorbar(cor.at, cor.mean, yerr=cor.sd, fmt="none", ecolor="k", capsize=4, label="mean ± SD")
+            ax.vlines(cor.at, cor.low, cor.high, colors="tab:green", lw=6, alpha=0.35, label="specimen range")
+            n = run.rotation.size
+            ax.plot(run.moment[:n], run.rotation, "tab:red", lw=2, label="model (reference)")
+            if direction in self.engine:
+                e = self.engine[direction]
+                ax.plot(run.moment[:e.rotation.size], e.rotation, "k:", lw=1.5, label="model (engine)")
+            ax.plot([], [], color="0.75", label="C7-T1 specimens (Nightingale)")
+            ax.set(xlabel="moment [N m]", ylabel=f"{direction} rotation [deg]", xlim=(0, MAX_MOMENT_NM),
+                   title=f"{self.joint}: C7-T1 {direction}, {PRELOAD_N:g} N preload")
+            ax.legend(fontsize=7)
+            written.append(_save(fig, out / f"segment_{direction}.png"))
+            plt.close(fig)
+        for test in self.elements:
+            fig, ax = plt.subplots(figsize=(6, 4.2))
+            for _, x, y in test.curves:
+                ax.plot(x * 1e3, y, color="0.75", lw=1)
+            cor = test.corridor
+            ax.fill_between(cor.at * 1e3, cor.low, cor.high, color="tab:green", alpha=0.25, label="specimen range")
+            ax.plot(cor.at * 1e3, cor.mean, "k--", lw=1, label="mean")
+            ax.plot(cor.at * 1e3, test.model_force, "tab:red", lw=2, label="model law P(x, 0)")
+            top = np.nanmax(cor.high) * 1.5
+            ax.set(xlabel="deflection [mm]", ylabel="force [N]", ylim=(min(0.0, np.nanmin(test.model_force)), top),
+                   title=f"{self.joint}: {test.element} vs {' + '.join(test.ligaments)}")
+            ax.legend(fontsize=7)
+            written.append(_save(fig, out / f"element_{test.element}.png"))
+            plt.close(fig)
+        return written
+
+
+def _save(fig, path: Path) -> Path:
+    """Save ``fig`` as a PNG at ``path``, completely or not at all."""
+    import os
+    import tempfile
+
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path

@@ -1,0 +1,185 @@
+"""The segment test: pure flexion and extension moments under an axial compressive preload.
+
+Protocol (docs/VALIDATION.md §3), the same for every joint:
+
+* quasi-static, velocity term off (A5 := 0), the joint's own element model, facets and slack setting;
+* preload: :data:`PRELOAD_N` of axial compression (F23 = −50 N on C7, F13 = 0), held throughout;
+* moment: M3 from 0 to ±:data:`MAX_MOMENT_NM` in steps of :data:`MOMENT_STEP_NM` (flexion positive,
+  MODEL.md §1), one history per direction, both from the same neutral state;
+* neutral state = 50 N, no moment. A joint whose section 5.1 initialisation (MODEL.md §8) has no state
+  there (the paper's joint: its disc cannot carry the neutral load on the rising branch of its law) starts
+  from the paper's section 5.1 loads (12 lb compression, 8 in·lb) and is taken to the neutral loads in
+  :data:`APPROACH_STEPS` steps first; the report says which start was used;
+* rotation = γ − γ(neutral), in degrees, reported as a magnitude per direction, read at the moments
+  of :data:`CHECK_MOMENTS_NM`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import units as unit_conversion
+
+PRELOAD_N = 50.0
+MAX_MOMENT_NM = 3.5
+MOMENT_STEP_NM = 0.125
+CHECK_MOMENTS_NM = (2.0, 3.5)
+APPROACH_STEPS = 8
+PAPER_SECTION_5_1 = (0.0, -12.0, 8.0)
+"""Section 5.1 loads of the paper, lb-in-s: F13, F23 [lb], M3 [in·lb]."""
+
+
+@dataclass
+class SegmentRun:
+    """One direction of the segment test.
+
+    Attributes
+    ----------
+    direction : str
+        ``"flexion"`` or ``"extension"``.
+    start : str
+        ``"neutral"`` or ``"section_5_1"`` (see the module docstring).
+    units : str
+        The joint's unit system (of ``loads`` and ``facet_force``).
+    loads : ndarray, shape (m, 4)
+        The load rows ``t, F13, F23, M3`` in the joint's units.
+    neutral_row : int
+        Index of the neutral state (50 N, no moment).
+    moment : ndarray
+        |M3| [N·m] of the rows from the neutral state on.
+    rotation : ndarray
+        |γ − γ(neutral)| [deg] at ``moment``, for the steps that converged.
+    facet_force : ndarray
+        F8 at those steps (joint units).
+    failure : str or None
+        Why the history stopped early, if it did.
+    warnings : list of str
+        The reference's range warnings over the history.
+    """
+
+    direction: str
+    start: str
+    units: str
+    loads: np.ndarray
+    neutral_row: int
+    moment: np.ndarray
+    rotation: np.ndarray
+    facet_force: np.ndarray
+    failure: str | None = None
+    warnings: list[str] = field(default_factory=list)
+
+    def rotation_at(self, moment_nm: float) -> float:
+        """Rotation [deg] at ``moment_nm`` (NaN if the history did not get there)."""
+        k = np.flatnonzero(np.isclose(self.moment, moment_nm, atol=1e-9))
+        if k.size == 0 or k[0] >= self.rotation.size:
+            return math.nan
+        return float(self.rotation[k[0]])
+
+    @property
+    def reached(self) -> int:
+        """Number of load rows solved (from row 0)."""
+        return self.neutral_row + self.rotation.size
+
+
+def neutral_loads(units: str) -> tuple[float, float, float]:
+    """``(F13, F23, M3)`` of the neutral state in ``units``."""
+    return (0.0, -float(unit_conversion.force(PRELOAD_N, unit_conversion.SI, units)), 0.0)
+
+
+def segment_loads(units: str, direction: str, start: str) -> tuple[np.ndarray, int]:
+    """The load rows of one direction and the index of the neutral row."""
+    sign = {"flexion": 1.0, "extension": -1.0}[direction]
+    f13, f23, _ = neutral_loads(units)
+    rows = []
+    if start == "section_5_1":
+        s = np.array(unit_conversion.loads([[0.0, *PAPER_SECTION_5_1]], unit_conversion.US, units)[0, 1:])
+        for k in range(APPROACH_STEPS):
+            w = k / APPROACH_STEPS
+            rows.append((1 - w) * s + w * np.array([f13, f23, 0.0]))
+    neutral = len(rows)
+    steps = round(MAX_MOMENT_NM / MOMENT_STEP_NM)
+    for k in range(steps + 1):
+        m = float(unit_conversion.moment(sign * k * MOMENT_STEP_NM, unit_conversion.SI, units))
+        rows.append(np.array([f13, f23, m]))
+    table = np.column_stack([np.arange(len(rows), dtype=float), np.array(rows)])
+    return table, neutral
+
+
+def choose_start(joint) -> str:
+    """``"neutral"`` if the joint's section 5.1 initialisation exists at the neutral loads, else
+    ``"section_5_1"`` (a :class:`mjjoint_reference.Joint`)."""
+    from mjjoint_reference import InputError as ReferenceInputError
+    from mjjoint_reference import SolverModel
+
+    try:
+        SolverModel(joint, neutral_loads(joint.units))
+    except ReferenceInputError:
+        return "section_5_1"
+    return "neutral"
+
+
+def run_reference(joint, direction: str, start: str | None = None) -> SegmentRun:
+    """One direction of the segment test with the reference solver (velocity term off).
+
+    Parameters
+    ----------
+    joint : mjjoint_reference.Joint
+    direction : {"flexion", "extension"}
+    start : str, optional
+        Default :func:`choose_start`.
+    """
+    from mjjoint_reference import Loads, solve_history
+
+    j = joint.with_options(velocity_enabled=False)
+    start = start or choose_start(j)
+    table, neutral = segment_loads(j.units, direction, start)
+    history = solve_history(j, Loads.from_arrays(*table.T, units=j.units), solver="full")
+    ok = [s for s in history.steps if s.record.converged]
+    gamma = np.array([s.z[7] for s in ok])
+    f8 = np.array([s.z[8] for s in ok])
+    moments = np.abs(np.array([unit_conversion.moment(m, j.units, unit_conversion.SI) for m in table[neutral:, 3]]))
+    if gamma.size <= neutral:
+        rotation = np.array([])
+    else:
+        rotation = np.abs(np.degrees(gamma[neutral:] - gamma[neutral]))
+    return SegmentRun(direction, start, j.units, table, neutral, moments, rotation, f8[neutral:],
+                      None if history.failure is None else str(history.failure), list(history.warnings))
+
+
+@dataclass(frozen=True)
+class EngineAgreement:
+    """The engine's segment test against the reference's (``mjjoint compare`` on the same rows)."""
+
+    direction: str
+    rows: int
+    max_rel_gamma: float
+    bound: float | None
+    rotation: np.ndarray
+
+
+def run_engine(scene_path: str, run: SegmentRun, options) -> EngineAgreement:
+    """Run the solved rows of ``run`` in the engine and compare γ with the reference (``mjjoint compare``).
+
+    Parameters
+    ----------
+    scene_path : str
+        A scene of the same joint.
+    run : SegmentRun
+        The reference's run; its solved rows are converted to SI.
+    options : mjjoint.configure.Options
+        The joint's physics options; the velocity term is switched off here.
+    """
+    from dataclasses import replace
+
+    from ..compare import compare
+
+    rows = run.loads[:run.reached]
+    si = unit_conversion.loads(rows, run.units, unit_conversion.SI)
+    result = compare(scene_path, si, options=replace(options, velocity_enabled=False))
+    q = result.quantities["gamma"]
+    gamma = np.asarray(result.engine["gamma"])
+    rotation = np.abs(np.degrees(gamma[run.neutral_row:] - gamma[run.neutral_row]))
+    return EngineAgreement(run.direction, len(si), float(q["max_rel"]), q["bound"], rotation)
