@@ -14,6 +14,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from . import units as unit_conversion
 from .errors import InputError
 from .output import write_text_atomic
@@ -66,7 +68,7 @@ def validate(path: Path, progress=None):
     from .validation.data import load_ligament_curves, load_segment_curves
     from .validation.elements import element_test
     from .validation.report import Report, segment_corridor
-    from .validation.segment import run_engine, run_reference
+    from .validation.segment import run_engine, run_engine_unilateral, run_reference
 
     obj, scene = _read_joint(path)
     try:
@@ -78,7 +80,7 @@ def validate(path: Path, progress=None):
         raise InputError("(joint)", "a valid joint description", str(exc), str(path)) from None
     segments = load_segment_curves()
     ligaments = load_ligament_curves()
-    runs, engine = {}, {}
+    runs, engine, unilateral = {}, {}, {}
     with tempfile.TemporaryDirectory() as tmp:
         for direction in ("flexion", "extension"):
             run = run_reference(joint, direction)
@@ -89,6 +91,8 @@ def validate(path: Path, progress=None):
                 row0 = unit_conversion.loads(run.loads[:1], run.units, unit_conversion.SI)[0, 1:]
                 write_scene(obj, where, tuple(float(v) for v in row0))
             engine[direction] = run_engine(where, run, options)
+            if run.facet_force.size and np.any(run.facet_force < 0.0):
+                unilateral[direction] = run_engine_unilateral(where, run, options)
             if progress:
                 progress(direction)
     tests, untested = [], []
@@ -99,7 +103,7 @@ def validate(path: Path, progress=None):
     calibration = obj.get("calibration", {})
     fitted = list(calibration.get("fitted_on", [])) if isinstance(calibration, dict) else []
     corridors = {d: segment_corridor(segments, d) for d in ("flexion", "extension")}
-    return Report(path.name, runs, engine, corridors, segments, tests, untested, fitted).build()
+    return Report(path.name, runs, engine, corridors, segments, tests, untested, fitted, unilateral).build()
 
 
 def run(args: argparse.Namespace) -> int:

@@ -108,19 +108,31 @@ class SlackZone:
     p_lo: float
 
 
+def _bracket(a: np.ndarray, start: float, direction: float) -> float:
+    """A point from ``start`` in ``direction`` (±1) where ``P(·, 0)`` has the sign of ``direction``
+    (steps doubling from 1 length unit)."""
+    step = 1.0
+    for _ in range(1100):
+        x = start + direction * step
+        if direction * float(_poly(a, x)[0]) >= 0.0:
+            return x
+        step *= 2.0
+    raise InputError("constants", "a law that reaches zero force (slack rule)", list(a))
+
+
 def slack_zone(constants, branch: Branch, where: str = "constants") -> SlackZone:
     """Slack threshold of one law (MODEL.md §5 slack rule)."""
     a = np.asarray(constants, dtype=float)
     lo = branch.lo
-    if not math.isfinite(lo):
-        raise InputError(where, "a law whose rising branch has a finite lower end (slack rule)", constants)
-    p_lo = float(_poly(a, lo)[0])
+    p_lo = float(_poly(a, lo)[0]) if math.isfinite(lo) else -math.inf
     if p_lo <= 0.0:
-        hi = branch.hi if math.isfinite(branch.hi) else lo + 1.0
+        # A branch unbounded below (a cubic rising everywhere, A4 > 0): bracket its one real root.
+        lo_f = lo if math.isfinite(lo) else _bracket(a, min(branch.hi, 0.0) if math.isfinite(branch.hi) else 0.0, -1.0)
+        hi = branch.hi if math.isfinite(branch.hi) else _bracket(a, max(lo_f, 0.0), 1.0)
         p_hi = float(_poly(a, hi)[0])
         if p_hi < 0.0:
             raise InputError(where, "a law that reaches zero force on its rising branch", constants)
-        x_s = brentq(lambda x: float(_poly(a, x)[0]), lo, hi, xtol=1e-300, rtol=1e-15)
+        x_s = brentq(lambda x: float(_poly(a, x)[0]), lo_f, hi, xtol=1e-300, rtol=1e-15)
         return SlackZone("root", x_s, lo, p_lo)
     if lo <= 0.0:
         raise InputError(where, "a positive force at the rising branch's lower end only if that end is > 0",
@@ -167,6 +179,8 @@ class LawSet:
             self.x_off = np.array([z.x_s for z in zones])
             self.zone_lo = np.array([z.lo for z in zones])
             self.p_zone_lo = np.array([z.p_lo for z in zones])
+            with np.errstate(invalid="ignore", divide="ignore"):  # root laws may have zone_lo = -inf
+                self.ramp_slope = np.where(self.is_ramp, self.p_zone_lo / self.zone_lo, 0.0)
 
     def velocity_coefficient(self, x):
         """``c(x)`` such that the velocity term is ``c(x)·v`` (no slack), and ``dc/dx``."""
@@ -203,7 +217,7 @@ class LawSet:
             return p + c * v, dp + dc * v, c
         # Ramp zone of compression-type laws: elastic P(lo)·x/lo on 0 < x < lo.
         in_ramp = self.is_ramp & (xr < self.zone_lo)
-        slope = self.p_zone_lo / self.zone_lo
+        slope = self.ramp_slope
         p = np.where(in_ramp, slope * x, p)
         dp = np.where(in_ramp, slope, dp)
         total = p + c * v

@@ -18,7 +18,15 @@ import numpy as np
 from .corridor import Corridor, corridor
 from .data import SegmentCurve
 from .elements import ElementTest
-from .segment import CHECK_MOMENTS_NM, MAX_MOMENT_NM, MOMENT_STEP_NM, PRELOAD_N, EngineAgreement, SegmentRun
+from .segment import (
+    CHECK_MOMENTS_NM,
+    MAX_MOMENT_NM,
+    MOMENT_STEP_NM,
+    PRELOAD_N,
+    EngineAgreement,
+    SegmentRun,
+    UnilateralRun,
+)
 
 SEGMENT_LEVEL = "C7T1"
 PROTOCOL = {
@@ -71,6 +79,7 @@ class Report:
     elements: list[ElementTest]
     untested: list[str]
     fitted_on: list[str]
+    unilateral: dict[str, UnilateralRun] = field(default_factory=dict)
     comparisons: list[dict[str, Any]] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
 
@@ -93,6 +102,17 @@ class Report:
                 k = int(np.flatnonzero(tension)[0])
                 self.notes.append(f"segment {direction}: the facet force F8 turns tensile from "
                                   f"{run.moment[k]:.3g} N m on (a bilateral contact pulls)")
+        for direction, uni in self.unilateral.items():
+            c = self.segment_corridors[direction]
+            run = self.runs[direction]
+            role = "fitted" if f"nightingale_c7t1_{direction}" in self.fitted_on else "prediction"
+            for k, m in enumerate(c.at):
+                j = np.flatnonzero(np.isclose(run.moment[:uni.rotation.size], m))
+                value = float(uni.rotation[j[0]]) if j.size else math.nan
+                self.comparisons.append(comparison(f"segment C7-T1 {direction} at {m:g} N m, unilateral facets",
+                                                   "rotation (engine)", value, c, k, "deg", role))
+            opened = "never open" if uni.open_from_nm is None else f"open from {uni.open_from_nm:.3g} N m on"
+            self.notes.append(f"segment {direction}: with unilateral facets (engine, contact mode) the facets {opened}")
         for direction, agreement in self.engine.items():
             bound = agreement.bound if agreement.bound is not None else math.nan
             self.comparisons.append({
@@ -156,6 +176,10 @@ class Report:
             if direction in self.engine:
                 e = self.engine[direction]
                 ax.plot(run.moment[:e.rotation.size], e.rotation, "k:", lw=1.5, label="model (engine)")
+            if direction in self.unilateral:
+                u = self.unilateral[direction]
+                ax.plot(run.moment[:u.rotation.size], u.rotation, "tab:blue", lw=1.5, ls="--",
+                        label="model (engine, unilateral facets)")
             ax.plot([], [], color="0.75", label="C7-T1 specimens (Nightingale)")
             ax.set(xlabel="moment [N m]", ylabel=f"{direction} rotation [deg]", xlim=(0, MAX_MOMENT_NM),
                    title=f"{self.joint}: C7-T1 {direction}, {PRELOAD_N:g} N preload")

@@ -183,3 +183,31 @@ def run_engine(scene_path: str, run: SegmentRun, options) -> EngineAgreement:
     gamma = np.asarray(result.engine["gamma"])
     rotation = np.abs(np.degrees(gamma[run.neutral_row:] - gamma[run.neutral_row]))
     return EngineAgreement(run.direction, len(si), float(q["max_rel"]), q["bound"], rotation)
+
+
+@dataclass(frozen=True)
+class UnilateralRun:
+    """The engine's segment test with unilateral facets (``--facet contact``: contact lost and regained).
+
+    Run where the reference's bilateral facet turns tensile. The reference has no unilateral facet; the
+    engine's one-sided constraint uses the facets' osculating circles (``mjjoint compare``: printed, not
+    bounded), so this run is the engine's alone.
+    """
+
+    direction: str
+    rotation: np.ndarray
+    open_from_nm: float | None
+
+
+def run_engine_unilateral(scene_path: str, run: SegmentRun, options) -> UnilateralRun:
+    """The solved rows of ``run`` in the engine with unilateral facets (velocity off)."""
+    from dataclasses import replace
+
+    from ..compare import compare
+
+    si = unit_conversion.loads(run.loads[:run.reached], run.units, unit_conversion.SI)
+    result = compare(scene_path, si, facet="contact", options=replace(options, velocity_enabled=False))
+    gamma = np.asarray(result.engine["gamma"])
+    rotation = np.abs(np.degrees(gamma[run.neutral_row:] - gamma[run.neutral_row]))
+    opened = np.flatnonzero(np.asarray(result.engine["facet_open"])[run.neutral_row:] > 0)
+    return UnilateralRun(run.direction, rotation, float(run.moment[opened[0]]) if opened.size else None)

@@ -1,0 +1,165 @@
+"""Build the physiological C7–T1 joint (``mjjoint/data/c7t1_physiological.json``, ``assets/c7t1_physio.xml``).
+
+The same model structure as the paper's joint (two vertebrae, two disc point loads, three ligament groups,
+the parabolic facet contact, the MODEL.md §12 geometry), with its constants replaced, in two separate
+calibrations, each on its own data:
+
+1. **ligaments** (element level only): each ligament group's Eq 2.1 constants by the project's own fit
+   (:func:`mjjoint.fit.fit_records`, the code behind ``mjjoint fit``) to its Mattucci C7–T1 curves, each
+   specimen's curve resampled at :data:`RESAMPLE_POINTS` deflections spaced geometrically from
+   :data:`RESAMPLE_START_MM` to the end of the element test's range (every specimen weighs the same whatever
+   its sampling rate, and the toe region, where the forces are small, weighs as much as the steep part;
+   with equally spaced samples the posterior arch's fit misses its whole toe, docs/VALIDATION.md §4), pooled.
+   Quasi-static monotone records cannot identify A5 (the fit warns), so A5 = 0: the velocity term is off in
+   this joint. The posterior-arch group
+   keeps the paper's grouping (flavum + interspinous, MODEL.md §1) because the paper's geometry has one
+   posterior-arch line; it is fitted to the per-specimen sums.
+2. **disc**: one factor ``s`` on the paper's disc constants A2..A4 (A1 kept), chosen by least squares of the
+   segment test's flexion rotation against the **mean of the C7–T1 flexion specimens** at the check moments
+   (2 and 3.5 N·m), nothing else. Extension, the element data of other levels and everything else are
+   predictions.
+
+Slack is on (tension-only ligaments, compression-only disc, MODEL.md §5); the ligaments carry
+:data:`LIGAMENT_PRELOAD_N` at the neutral state. Run ``python -m mjjoint.validation.physiological`` to rebuild
+both files; ``tests/test_validation_physiological.py`` checks that the shipped file is what this gives.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import warnings
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from .. import units as unit_conversion
+from ..fit import IdentifiabilityWarning, fit_records
+from ..ligament_data import Record
+from .corridor import sample_curve
+from .data import load_ligament_curves, load_segment_curves
+from .elements import ELEMENT_DATA, data_curves, grid_for
+
+RESAMPLE_START_MM = 0.0625
+RESAMPLE_POINTS = 40
+LIGAMENT_PRELOAD_N = 1.0
+DISC_SCALE_BOUNDS = (1e-3, 0.2)
+LIGAMENTS = ("anterior_longitudinal_ligament", "posterior_longitudinal_ligament", "posterior_arch_ligaments")
+JOINT_FILE = "c7t1_physiological.json"
+SCENE_FILE = "c7t1_physio.xml"
+
+
+def ligament_fit(name: str, curves=None):
+    """The pooled fit (:class:`mjjoint.fit.LawFit`, SI) of one ligament group and its data range [m]."""
+    data = data_curves(curves if curves is not None else load_ligament_curves(), ELEMENT_DATA[name])
+    top = grid_for(data)[-1]
+    at = np.geomspace(RESAMPLE_START_MM * 1e-3, top, RESAMPLE_POINTS)
+    records = []
+    for label, x, y in data:
+        f = sample_curve(x, y, at)
+        k = np.isfinite(f)
+        records.append(Record(label, np.arange(int(k.sum()), dtype=float), at[k], f[k], np.zeros(int(k.sum()))))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IdentifiabilityWarning)  # A5: see the module docstring
+        report = fit_records(records, units=unit_conversion.SI)
+    return report.pooled, (0.0, float(top))
+
+
+def _with_disc_scale(joint: dict, base: list[list[float]], s: float) -> dict:
+    j = copy.deepcopy(joint)
+    discs = [e for e in j["elements"] if e["kind"] == "compression"]
+    for e, c in zip(discs, base, strict=True):
+        e["constants"] = [c[0], c[1] * s, c[2] * s, c[3] * s, 0.0]
+    return j
+
+
+def disc_objective(joint: dict, base: list[list[float]], s: float, targets: dict[float, float]) -> float:
+    """Sum of squared differences [deg²] of the flexion rotations from the ``targets`` (moment → mean)."""
+    from mjjoint_reference import parse_joint
+
+    from .segment import run_reference
+
+    run = run_reference(parse_joint(_with_disc_scale(joint, base, s)), "flexion")
+    r = np.array([run.rotation_at(m) for m in targets])
+    if not np.all(np.isfinite(r)):
+        return 1e6
+    return float(np.sum((r - np.array(list(targets.values()))) ** 2))
+
+
+def build() -> dict:
+    """The physiological joint description (SI)."""
+    from ..resources import data_path
+    from .report import segment_corridor
+
+    paper = json.loads(data_path("c7t1_paper.json").read_text(encoding="utf-8"))
+    joint = unit_conversion.joint_dict(paper, unit_conversion.SI)
+    joint.pop("calibration", None)
+    joint["slack"] = True
+    joint["velocity"] = {"enabled": False, "scheme": "implicit", "form": "dissipative"}
+    curves = load_ligament_curves()
+    fits = {}
+    for e in joint["elements"]:
+        if e["name"] in LIGAMENTS:
+            fit, tested = ligament_fit(e["name"], curves)
+            e["constants"] = [*(round(float(a), 6) for a in fit.constants[:4]), 0.0]
+            e["initial_force"] = LIGAMENT_PRELOAD_N
+            e["tested_range"] = list(tested)
+            fits[e["name"]] = {"r2": round(fit.r2, 4), "rms_N": round(fit.rms, 3), "samples": fit.n,
+                               "data": " + ".join(f"mattucci_{lig}" for lig in ELEMENT_DATA[e["name"]])}
+    base = [e["constants"] for e in joint["elements"] if e["kind"] == "compression"]
+    flexion = segment_corridor(load_segment_curves(), "flexion")
+    targets = {float(m): float(v) for m, v in zip(flexion.at, flexion.mean, strict=True)}
+    best = minimize_scalar(lambda q: disc_objective(joint, base, float(np.exp(q)), targets),
+                           bounds=tuple(np.log(DISC_SCALE_BOUNDS)), method="bounded", options={"xatol": 1e-4})
+    s = round(float(np.exp(best.x)), 5)
+    joint = _with_disc_scale(joint, base, s)
+    joint["description"] = ("Physiological C7-T1 joint: the paper's structure and reconstructed geometry "
+                            "(MODEL.md §12) with ligament laws fitted to Mattucci's C7-T1 ligament data and the "
+                            "disc calibrated on the Nightingale C7-T1 flexion segment data (docs/VALIDATION.md). "
+                            "Generated by python -m mjjoint.validation.physiological; do not edit by hand.")
+    joint["calibration"] = {
+        "fitted_on": ["mattucci_anterior_longitudinal", "mattucci_posterior_longitudinal",
+                      "mattucci_ligamentum_flavum", "mattucci_interspinous", "nightingale_c7t1_flexion"],
+        "ligaments": fits,
+        "ligament_method": (f"mjjoint.fit.fit_records (the code behind mjjoint fit), pooled over the C7-T1 "
+                            f"specimens not left out of the source's average, each resampled at {RESAMPLE_POINTS} "
+                            f"deflections spaced geometrically from {RESAMPLE_START_MM} mm to the end of the element "
+                            "test's range; A5 not identifiable from monotone quasi-static records, set to 0"),
+        "disc_scale": s,
+        "disc_method": ("A2..A4 of the paper's disc times disc_scale; least squares of the segment test's flexion "
+                        f"rotation against the C7-T1 flexion specimens' mean at {list(targets)} N m "
+                        f"({[round(v, 3) for v in targets.values()]} deg)"),
+        "disc_residual_deg2": round(float(best.fun), 6),
+        "predictions": ["nightingale_c7t1_extension", "every other data set"],
+    }
+    return joint
+
+
+def main() -> None:
+    from ..output import write_text_atomic
+    from ..scene import write_scene
+
+    joint = build()
+    path = Path(__file__).resolve().parents[1] / "data" / JOINT_FILE
+    write_text_atomic(Path(path), json.dumps(joint, indent=1) + "\n")
+    from .segment import neutral_loads, segment_loads
+
+    scene = Path(__file__).resolve().parents[2] / "assets" / SCENE_FILE
+    header = ("mjjoint scene of the physiological C7-T1 joint (docs/VALIDATION.md), SI units (N, m, s). Generated by "
+              f"python -m mjjoint.validation.physiological from mjjoint/data/{JOINT_FILE}. qpos 0 = keyframe home = "
+              "the neutral state under F23 = -50 N. Requires MuJoCo >= 4.0.1.")
+    write_scene(joint, str(scene), neutral_loads(unit_conversion.SI), name="c7t1_physio", header=header)
+    print(f"wrote {path} and {scene} (disc_scale {joint['calibration']['disc_scale']})")
+    for direction in ("flexion", "extension"):
+        table, _ = segment_loads(unit_conversion.SI, direction, "neutral")
+        lines = [f"# segment test, {direction} (mjjoint/validation/segment.py): 50 N axial compression held, "
+                 "pure moment in 0.125 N m steps to 3.5 N m; row 0 = the neutral state", "# units: N-m-s",
+                 "t,F13,F23,M3", *(",".join(f"{v:.12g}" for v in row) for row in table)]
+        out = path.parent / f"loads_segment_{direction}.csv"
+        write_text_atomic(out, "\n".join(lines) + "\n")
+        print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
