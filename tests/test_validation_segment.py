@@ -1,0 +1,92 @@
+"""``mjjoint validate`` on the paper's joint and on the physiological joint; the segment protocol."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from mjjoint import units
+from mjjoint.cli import main
+from mjjoint.resources import data_path
+from mjjoint.validation.segment import neutral_loads, run_reference, segment_loads
+from mjjoint_reference import load_joint
+
+
+@pytest.fixture(scope="module")
+def paper_summary(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper")
+    rc = main(["validate", "--out", str(out), "--json"])
+    return rc, json.loads((out / "validation.json").read_text()), out
+
+
+def _by_name(summary):
+    return {c["name"]: c for c in summary["comparisons"]}
+
+
+def test_paper_joint_fails_with_the_issue_ratios(paper_summary):
+    rc, summary, out = paper_summary
+    assert rc == 1 and summary["pass"] is False and summary["joint"] == "c7t1_paper.json"
+    c = _by_name(summary)
+    flex, ext = c["segment C7-T1 flexion at 2 N m"], c["segment C7-T1 extension at 2 N m"]
+    assert flex["value"] == pytest.approx(0.27, abs=0.005) and ext["value"] == pytest.approx(0.33, abs=0.005)
+    assert not flex["inside"] and not ext["inside"] and flex["role"] == ext["role"] == "prediction"
+    assert flex["ratio_to_mean"] == pytest.approx(flex["value"] / flex["mean"])
+    assert 1 / flex["ratio_to_mean"] > 13 and 1 / ext["ratio_to_mean"] > 13  # "13-23x too stiff"
+    # extension does not reach 3.5 N m: reported as missing and outside, with the reason in the notes
+    assert c["segment C7-T1 extension at 3.5 N m"]["value"] is None
+    assert any("did not converge" in n for n in summary["notes"])
+    assert any("tensile" in n for n in summary["notes"])
+    keys = {"name", "quantity", "value", "low", "high", "units", "inside"}
+    assert all(keys <= set(x) for x in summary["comparisons"])
+    assert {p.name for p in out.glob("*.png")} >= {"segment_flexion.png", "segment_extension.png",
+                                                   "element_anterior_longitudinal_ligament.png"}
+
+
+def test_engine_agrees_with_the_reference_on_the_segment_test(paper_summary):
+    _, summary, _ = paper_summary
+    c = _by_name(summary)
+    for d in ("flexion", "extension"):
+        agree = c[f"engine vs reference, segment {d}"]
+        assert agree["inside"] and agree["value"] < 1e-10
+
+
+def test_paper_ligament_laws_are_far_above_their_data(paper_summary):
+    _, summary, _ = paper_summary
+    c = _by_name(summary)
+    assert c["element anterior_longitudinal_ligament at 1.25 mm"]["value"] == pytest.approx(301, rel=0.01)
+    assert c["element posterior_arch_ligaments at 1.00 mm"]["ratio_to_mean"] > 50
+
+
+def test_protocol_loads():
+    table, neutral = segment_loads("lb-in-s", "extension", "section_5_1")
+    assert neutral == 8 and table[0, 2:].tolist() == [-12.0, 8.0]
+    f23 = units.force(table[neutral:, 2], "lb-in-s", "N-m-s")
+    assert np.allclose(f23, -50.0)
+    m = units.moment(table[neutral:, 3], "lb-in-s", "N-m-s")
+    assert m[0] == 0.0 and m[-1] == pytest.approx(-3.5) and np.allclose(np.diff(m), -0.125)
+    assert neutral_loads("N-m-s") == (0.0, -50.0, 0.0)
+
+
+def test_reference_segment_run_measures_from_the_neutral_state():
+    joint = load_joint(data_path("c7t1_physiological.json"))
+    run = run_reference(joint, "flexion")
+    assert run.start == "neutral" and run.failure is None and run.rotation[0] == 0.0
+    assert np.all(np.diff(run.rotation) > 0)  # a flexion moment rotates further every step
+    assert np.isnan(run.rotation_at(4.0))
+
+
+def test_physiological_joint_segment_inside_and_the_arch_toe_outside(tmp_path, capsys):
+    rc = main(["validate", str(data_path("c7t1_physiological.json")), "--json"])
+    summary = json.loads(capsys.readouterr().out)
+    c = _by_name(summary)
+    for d in ("flexion", "extension"):
+        for m in (2, 3.5):
+            assert c[f"segment C7-T1 {d} at {m:g} N m"]["inside"], (d, m)
+    assert c["segment C7-T1 extension at 2 N m"]["role"] == "prediction"
+    assert c["segment C7-T1 flexion at 2 N m"]["role"] == "fitted"
+    outside = [x["name"] for x in summary["comparisons"] if not x["inside"]]
+    # measured: the least-squares cubic of the posterior arch overshoots its corridor at 2.5-2.75 mm
+    assert outside == ["element posterior_arch_ligaments at 2.50 mm", "element posterior_arch_ligaments at 2.75 mm"]
+    assert rc == 1
