@@ -68,7 +68,7 @@ def validate(path: Path, progress=None):
     from .validation.data import load_ligament_curves, load_segment_curves
     from .validation.elements import element_test
     from .validation.report import Report, segment_corridor
-    from .validation.segment import run_engine, run_engine_unilateral, run_reference
+    from .validation.segment import run_engine, run_reference, run_unilateral
 
     obj, scene = _read_joint(path)
     try:
@@ -92,7 +92,7 @@ def validate(path: Path, progress=None):
                 write_scene(obj, where, tuple(float(v) for v in row0))
             engine[direction] = run_engine(where, run, options)
             if run.facet_force.size and np.any(run.facet_force < 0.0):
-                unilateral[direction] = run_engine_unilateral(where, run, options)
+                unilateral[direction] = run_unilateral(joint, run, where, options)
             if progress:
                 progress(direction)
     tests, untested = [], []

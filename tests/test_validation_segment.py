@@ -86,6 +86,10 @@ def test_physiological_joint_segment_inside_and_the_arch_toe_outside(tmp_path, c
             assert c[f"segment C7-T1 {d} at {m:g} N m"]["inside"], (d, m)
     assert c["segment C7-T1 extension at 2 N m"]["role"] == "prediction"
     assert c["segment C7-T1 flexion at 2 N m"]["role"] == "fitted"
+    uni = c["segment C7-T1 flexion at 2 N m, unilateral facets"]
+    assert uni["inside"] and uni["value"] > c["segment C7-T1 flexion at 2 N m"]["value"]  # released facets
+    note = next(n for n in summary["notes"] if "unilateral facets (reference active set)" in n)
+    assert float(note.split("max deviation of the rotation ")[1].split()[0]) < 1e-3  # engine contact mode agrees
     outside = [x["name"] for x in summary["comparisons"] if not x["inside"]]
     # measured: the least-squares cubic of the posterior arch overshoots its corridor at 2.5-2.75 mm
     assert outside == ["element posterior_arch_ligaments at 2.50 mm", "element posterior_arch_ligaments at 2.75 mm"]

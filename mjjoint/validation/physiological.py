@@ -16,8 +16,9 @@ calibrations, each on its own data:
    posterior-arch line; it is fitted to the per-specimen sums.
 2. **disc**: one factor ``s`` on the paper's disc constants A2..A4 (A1 kept), chosen by least squares of the
    segment test's flexion rotation against the **mean of the C7–T1 flexion specimens** at the check moments
-   (2 and 3.5 N·m), nothing else. Extension, the element data of other levels and everything else are
-   predictions.
+   (2 and 3.5 N·m), nothing else; where the bilateral facet would pull, the flexion rotation is the one with
+   unilateral facets (:func:`mjjoint_reference.unilateral.solve_unilateral_history`). Extension, the element
+   data of other levels and everything else are predictions.
 
 Slack is on (tension-only ligaments, compression-only disc, MODEL.md §5); the ligaments carry
 :data:`LIGAMENT_PRELOAD_N` at the neutral state. Run ``python -m mjjoint.validation.physiological`` to rebuild
@@ -29,6 +30,7 @@ from __future__ import annotations
 import copy
 import json
 import warnings
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -78,9 +80,13 @@ def disc_objective(joint: dict, base: list[list[float]], s: float, targets: dict
     """Sum of squared differences [deg²] of the flexion rotations from the ``targets`` (moment → mean)."""
     from mjjoint_reference import parse_joint
 
-    from .segment import run_reference
+    from .segment import reference_unilateral, run_reference
 
-    run = run_reference(parse_joint(_with_disc_scale(joint, base, s)), "flexion")
+    j = parse_joint(_with_disc_scale(joint, base, s))
+    run = run_reference(j, "flexion")
+    if np.any(run.facet_force < 0.0):  # the facets would pull: the physical answer has them apart
+        rotation = reference_unilateral(j, run)[0]
+        run = replace(run, rotation=rotation)
     r = np.array([run.rotation_at(m) for m in targets])
     if not np.all(np.isfinite(r)):
         return 1e6
@@ -128,7 +134,8 @@ def build() -> dict:
                             "test's range; A5 not identifiable from monotone quasi-static records, set to 0"),
         "disc_scale": s,
         "disc_method": ("A2..A4 of the paper's disc times disc_scale; least squares of the segment test's flexion "
-                        f"rotation against the C7-T1 flexion specimens' mean at {list(targets)} N m "
+                        "rotation (unilateral facets where the bilateral facet would pull) against the C7-T1 "
+                        f"flexion specimens' mean at {list(targets)} N m "
                         f"({[round(v, 3) for v in targets.values()]} deg)"),
         "disc_residual_deg2": round(float(best.fun), 6),
         "predictions": ["nightingale_c7t1_extension", "every other data set"],

@@ -110,9 +110,13 @@ class Report:
                 j = np.flatnonzero(np.isclose(run.moment[:uni.rotation.size], m))
                 value = float(uni.rotation[j[0]]) if j.size else math.nan
                 self.comparisons.append(comparison(f"segment C7-T1 {direction} at {m:g} N m, unilateral facets",
-                                                   "rotation (engine)", value, c, k, "deg", role))
+                                                   "rotation", value, c, k, "deg", role))
             opened = "never open" if uni.open_from_nm is None else f"open from {uni.open_from_nm:.3g} N m on"
-            self.notes.append(f"segment {direction}: with unilateral facets (engine, contact mode) the facets {opened}")
+            self.notes.append(f"segment {direction}, unilateral facets (reference active set): the facets {opened}; "
+                              f"engine (contact mode, osculating circles) vs reference: max deviation of the "
+                              f"rotation {uni.max_rel_deviation():.2e} of its range (printed, not bounded)")
+            if uni.failure:
+                self.notes.append(f"segment {direction}, unilateral facets: the reference stopped: {uni.failure}")
         for direction, agreement in self.engine.items():
             bound = agreement.bound if agreement.bound is not None else math.nan
             self.comparisons.append({
@@ -179,7 +183,7 @@ class Report:
             if direction in self.unilateral:
                 u = self.unilateral[direction]
                 ax.plot(run.moment[:u.rotation.size], u.rotation, "tab:blue", lw=1.5, ls="--",
-                        label="model (engine, unilateral facets)")
+                        label="model (reference, unilateral facets)")
             ax.plot([], [], color="0.75", label="C7-T1 specimens (Nightingale)")
             ax.set(xlabel="moment [N m]", ylabel=f"{direction} rotation [deg]", xlim=(0, MAX_MOMENT_NM),
                    title=f"{self.joint}: C7-T1 {direction}, {PRELOAD_N:g} N preload")
@@ -212,6 +216,9 @@ def _save(fig, path: Path) -> Path:
     os.close(fd)
     try:
         fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)  # as an ordinary new file, not mkstemp's 0600
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

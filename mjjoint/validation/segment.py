@@ -187,27 +187,68 @@ def run_engine(scene_path: str, run: SegmentRun, options) -> EngineAgreement:
 
 @dataclass(frozen=True)
 class UnilateralRun:
-    """The engine's segment test with unilateral facets (``--facet contact``: contact lost and regained).
+    """The segment test with unilateral facets (contact lost and regained), reference and engine.
 
-    Run where the reference's bilateral facet turns tensile. The reference has no unilateral facet; the
-    engine's one-sided constraint uses the facets' osculating circles (``mjjoint compare``: printed, not
-    bounded), so this run is the engine's alone.
+    Run where the bilateral facet turns tensile. The reference solves it with
+    :func:`mjjoint_reference.unilateral.solve_unilateral_history`; the engine with its one-sided facet
+    constraint (``--facet contact``), which uses the facets' osculating circles, so their deviation is
+    printed, not bounded (as ``mjjoint compare`` does).
+
+    Attributes
+    ----------
+    rotation : ndarray
+        The reference's |γ − γ(neutral)| [deg] per solved row from the neutral state.
+    open_from_nm : float or None
+        The first moment at which the facets are apart.
+    engine_rotation : ndarray
+        The engine's rotations on the same rows.
+    failure : str or None
     """
 
     direction: str
     rotation: np.ndarray
     open_from_nm: float | None
+    engine_rotation: np.ndarray
+    failure: str | None
+
+    def max_rel_deviation(self) -> float:
+        """max |engine − reference| over the common rows, relative to the reference's range."""
+        n = min(self.rotation.size, self.engine_rotation.size)
+        scale = float(np.ptp(self.rotation[:n])) or 1.0
+        return float(np.max(np.abs(self.engine_rotation[:n] - self.rotation[:n]))) / scale if n else math.nan
 
 
-def run_engine_unilateral(scene_path: str, run: SegmentRun, options) -> UnilateralRun:
-    """The solved rows of ``run`` in the engine with unilateral facets (velocity off)."""
+def reference_unilateral(joint, run: SegmentRun) -> tuple[np.ndarray, np.ndarray, str | None]:
+    """The rows of ``run`` solved by the reference with unilateral facets.
+
+    Returns the rotations |γ − γ(neutral)| [deg] and the open flags of the solved rows from the neutral
+    state, and the failure message (None if every row was solved).
+    """
+    from mjjoint_reference import Loads
+    from mjjoint_reference.unilateral import solve_unilateral_history
+
+    j = joint.with_options(velocity_enabled=False)
+    history = solve_unilateral_history(j, Loads.from_arrays(*run.loads.T, units=run.units))
+    gamma = np.array(history.gamma)
+    if gamma.size <= run.neutral_row:
+        return np.array([]), np.array([], dtype=bool), history.failure
+    rotation = np.abs(np.degrees(gamma[run.neutral_row:] - gamma[run.neutral_row]))
+    return rotation, np.array(history.open[run.neutral_row:], dtype=bool), history.failure
+
+
+def run_unilateral(joint, run: SegmentRun, scene_path: str, options) -> UnilateralRun:
+    """The rows of ``run`` with unilateral facets: the reference's active-set solve, then the engine."""
     from dataclasses import replace
 
     from ..compare import compare
 
-    si = unit_conversion.loads(run.loads[:run.reached], run.units, unit_conversion.SI)
+    rotation, is_open, failure = reference_unilateral(joint, run)
+    solved = run.neutral_row + rotation.size
+    si = unit_conversion.loads(run.loads[:max(solved, 1)], run.units, unit_conversion.SI)
     result = compare(scene_path, si, facet="contact", options=replace(options, velocity_enabled=False))
-    gamma = np.asarray(result.engine["gamma"])
-    rotation = np.abs(np.degrees(gamma[run.neutral_row:] - gamma[run.neutral_row]))
-    opened = np.flatnonzero(np.asarray(result.engine["facet_open"])[run.neutral_row:] > 0)
-    return UnilateralRun(run.direction, rotation, float(run.moment[opened[0]]) if opened.size else None)
+    eg = np.asarray(result.engine["gamma"])
+    engine_rotation = np.abs(np.degrees(eg[run.neutral_row:] - eg[run.neutral_row])) \
+        if eg.size > run.neutral_row else np.array([])
+    opened = np.flatnonzero(is_open)
+    return UnilateralRun(run.direction, rotation, float(run.moment[opened[0]]) if opened.size else None,
+                         engine_rotation, failure)
