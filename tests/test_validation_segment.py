@@ -38,6 +38,7 @@ def test_paper_joint_fails_with_the_issue_ratios(paper_summary):
     assert c["segment C7-T1 extension at 3.5 N m"]["value"] is None
     assert any("did not converge" in n for n in summary["notes"])
     assert any("tensile" in n for n in summary["notes"])
+    assert summary["informative"] and not any(x["inside"] for x in summary["informative"])  # not judged either
     keys = {"name", "quantity", "value", "low", "high", "units", "inside"}
     assert all(keys <= set(x) for x in summary["comparisons"])
     assert {p.name for p in out.glob("*.png")} >= {"segment_flexion.png", "segment_extension.png",
@@ -90,6 +91,8 @@ def test_physiological_joint_segment_inside_and_the_arch_toe_outside(tmp_path, c
     assert uni["inside"] and uni["value"] > c["segment C7-T1 flexion at 2 N m"]["value"]  # released facets
     note = next(n for n in summary["notes"] if "unilateral facets (reference active set)" in n)
     assert float(note.split("max deviation of the rotation ")[1].split()[0]) < 1e-3  # engine contact mode agrees
+    other = {x["name"]: x for x in summary["informative"]}  # C6-C7: reported, not judged
+    assert len(other) == 4 and all(x["role"] == "prediction, other level" and x["inside"] for x in other.values())
     outside = [x["name"] for x in summary["comparisons"] if not x["inside"]]
     # measured: the least-squares cubic of the posterior arch overshoots its corridor at 2.5-2.75 mm
     assert outside == ["element posterior_arch_ligaments at 2.50 mm", "element posterior_arch_ligaments at 2.75 mm"]

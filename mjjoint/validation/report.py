@@ -3,7 +3,9 @@
 Every comparison is ``{"name", "quantity", "value", "low", "high", "units", "inside"}`` plus ``role``
 (``"fitted"`` when the joint's ``calibration.fitted_on`` names the data set it is compared with — then it
 is no proof —, else ``"prediction"``), the corridor's ``mean``, ``sd`` and ``n``, and ``ratio_to_mean``.
-A value the model did not reach (a step that did not converge) is ``null`` and not inside.
+A value the model did not reach (a step that did not converge) is ``null`` and not inside. The C6–C7
+specimens are compared too, as ``informative`` entries: another level's data, a prediction that is reported
+and never judged (the joint is a C7–T1 joint).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from .segment import (
 )
 
 SEGMENT_LEVEL = "C7T1"
+OTHER_LEVEL = "C6C7"
 PROTOCOL = {
     "segment": (f"pure flexion and extension moments 0 to {MAX_MOMENT_NM} N m in {MOMENT_STEP_NM} N m steps under "
                 f"{PRELOAD_N:g} N axial compression (F23 = -{PRELOAD_N:g} N held), quasi-static, velocity term off; "
@@ -81,6 +84,7 @@ class Report:
     fitted_on: list[str]
     unilateral: dict[str, UnilateralRun] = field(default_factory=dict)
     comparisons: list[dict[str, Any]] = field(default_factory=list)
+    informative: list[dict[str, Any]] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
 
     def build(self) -> Report:
@@ -129,6 +133,13 @@ class Report:
             for k, x in enumerate(test.corridor.at):
                 self.comparisons.append(comparison(f"element {test.element} at {x * 1e3:.2f} mm", "force",
                                                    float(test.model_force[k]), test.corridor, k, "N", role))
+        self.informative = []
+        for direction, run in self.runs.items():  # another level's specimens: reported, never judged
+            c = segment_corridor(self.segment_curves, direction, level=OTHER_LEVEL)
+            for k, m in enumerate(c.at):
+                if c.defined()[k]:
+                    self.informative.append(comparison(f"segment C6-C7 {direction} at {m:g} N m", "rotation",
+                                                       run.rotation_at(m), c, k, "deg", "prediction, other level"))
         for name in self.untested:
             self.notes.append(f"element {name}: no element data in the package; not tested")
         return self
@@ -139,7 +150,7 @@ class Report:
 
     def as_json(self) -> dict[str, Any]:
         return {"pass": self.passed, "joint": self.joint, "protocol": PROTOCOL, "fitted_on": self.fitted_on,
-                "comparisons": self.comparisons, "notes": self.notes}
+                "comparisons": self.comparisons, "informative": self.informative, "notes": self.notes}
 
     def table(self) -> str:
         """The comparisons as a fixed-width table, then the notes."""
@@ -150,10 +161,11 @@ class Report:
         def f(v, p=4):
             return f"{v:.{p}g}" if v is not None else "-"
 
-        for c in self.comparisons:
+        for c in [*self.comparisons, *self.informative]:
             lines.append(f"{c['name']:<52} {f(c['value']):>10} {f(c['low']):>10} {f(c['high']):>10} "
                          f"{f(c['mean']):>9} {f(c['ratio_to_mean'], 3):>7}  {c['units']:<5} {c['role']:<10} "
-                         f"{'inside' if c['inside'] else 'OUTSIDE'}")
+                         f"{'inside' if c['inside'] else 'OUTSIDE'}"
+                         f"{' (not judged)' if c in self.informative else ''}")
         inside = sum(c["inside"] for c in self.comparisons)
         lines.append(f"{inside} of {len(self.comparisons)} inside: {'PASS' if self.passed else 'FAIL'}")
         lines += [f"note: {n}" for n in self.notes]
