@@ -138,8 +138,9 @@ def run_reference(joint, direction: str, start: str | None = None) -> SegmentRun
     table, neutral = segment_loads(j.units, direction, start)
     history = solve_history(j, Loads.from_arrays(*table.T, units=j.units), solver="full")
     ok = [s for s in history.steps if s.record.converged]
-    gamma = np.array([s.z[7] for s in ok])
-    f8 = np.array([s.z[8] for s in ok])
+    lay = history.model.layout  # Table 2.1's order (MODEL.md §7)
+    gamma = np.array([s.z[lay.GAMMA] for s in ok])
+    f8 = np.array([s.z[lay.F8] for s in ok])
     moments = np.abs(np.array([unit_conversion.moment(m, j.units, unit_conversion.SI) for m in table[neutral:, 3]]))
     if gamma.size <= neutral:
         rotation = np.array([])
