@@ -101,6 +101,8 @@ class Report:
             if run.start == "section_5_1":
                 self.notes.append(f"segment {direction}: no section 5.1 state at the neutral loads; started from "
                                   "the paper's section 5.1 loads and taken to neutral")
+            self.notes += [f"segment {direction}, range: {w}" for w in run.warnings
+                           if "facet force" not in w]  # the reference's range checks (facet tension: below)
             tension = run.facet_force < 0.0
             if np.any(tension):
                 k = int(np.flatnonzero(tension)[0])
