@@ -12,12 +12,24 @@ import sys
 import warnings
 
 from mjjoint import __version__
-from mjjoint.cli import chain, compare, export, fit, ligament, paper_study, paper_tables, reference, run, sweep
+from mjjoint.cli import (
+    chain,
+    compare,
+    export,
+    fit,
+    ligament,
+    paper_study,
+    paper_tables,
+    reference,
+    run,
+    sweep,
+    validate,
+)
 from mjjoint.errors import ExitCode, MjjointError, exit_code_of
 from mjjoint_reference import ReferenceError_
 
 #: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
-COMMANDS = [run, compare, export, reference, paper_tables, paper_study, ligament, fit, chain, sweep]
+COMMANDS = [run, compare, export, reference, paper_tables, paper_study, ligament, fit, chain, sweep, validate]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -14,15 +14,17 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parents[2] / "mjjoint"
 
-#: The layers, lowest first: a module may import from its own room or from a lower layer.
+#: The layers, lowest first: a module may import from its own room or from a lower layer. The package's
+#: top-level modules (errors, units, resources) are one room, the ground floor.
+GROUND = "(top level)"
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("errors",),
-    ("units", "resources"),
+    (GROUND,),
     ("output", "law"),
     ("model", "paper"),
     ("scene",),
     ("engine",),
     ("check", "ligament", "sweep"),
+    ("validation",),
     ("cli",),
 )
 LAYER_OF = {room: level for level, rooms in enumerate(LAYERS) for room in rooms}
@@ -57,9 +59,11 @@ def module_graph(root: Path) -> dict[str, set[str]]:
 
 
 def room(module: str) -> str | None:
-    """A module's room: its subpackage or top-level module name (None for the package's face)."""
+    """A module's room: its subpackage, the ground floor for a top-level module, None for the package's face."""
     parts = module.split(".")
-    return parts[1] if len(parts) > 1 else None
+    if len(parts) == 1:
+        return None
+    return parts[1] if len(parts) > 2 or (PACKAGE / parts[1]).is_dir() else GROUND
 
 
 def upward_imports(graph: dict[str, set[str]]) -> dict[str, list[str]]:
