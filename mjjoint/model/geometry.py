@@ -26,6 +26,8 @@ from typing import Any
 import numpy as np
 
 from mjjoint.errors import InputError
+from mjjoint_reference import InputError as ReferenceInputError
+from mjjoint_reference.curves import parse_curve as reference_parse_curve
 
 __all__ = ["Circle", "Curve", "Polynomial", "from_mj", "osculating_circle", "parse_curve", "rot", "to_mj"]
 
@@ -95,42 +97,25 @@ class Circle:
 Curve = Polynomial | Circle
 
 
-def _finite(value: Any, field: str) -> float:
-    """A finite number (not a bool, not a string), as the reference's curve schema asks."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InputError(field, "a finite number", value)
-    return float(value)
-
-
 def parse_curve(spec: Mapping[str, Any], field: str) -> Curve:
     """A facet curve from its JSON form (MODEL.md §11).
+
+    The form is checked by the reference's curve schema (:func:`mjjoint_reference.curves.parse_curve`:
+    the same fields, the same messages, DESIGN.md §2a); the curve's geometry is this module's own.
 
     Raises
     ------
     InputError
         Naming ``field`` for an unknown type, a bad coefficient list, radius or branch.
     """
-    if not isinstance(spec, Mapping):
-        raise InputError(field, "an object with 'type'", spec)
-    kind = spec.get("type")
-    if kind == "polynomial":
-        coeffs = spec.get("coeffs")
-        if not isinstance(coeffs, (list, tuple)) or not coeffs:
-            raise InputError(f"{field}.coeffs", "a non-empty list of numbers [a1, a2, ...]", coeffs)
-        return Polynomial(tuple(_finite(c, f"{field}.coeffs[{i}]") for i, c in enumerate(coeffs)))
-    if kind == "circle":
-        center = spec.get("center")
-        if not isinstance(center, (list, tuple)) or len(center) != 2:
-            raise InputError(f"{field}.center", "a list of two numbers [xc, yc]", center)
-        xc, yc = (_finite(c, f"{field}.center[{i}]") for i, c in enumerate(center))
-        r = _finite(spec.get("radius"), f"{field}.radius")
-        if r <= 0.0:
-            raise InputError(f"{field}.radius", "a radius > 0", r)
-        branch = spec.get("branch")
-        if branch not in ("upper", "lower"):
-            raise InputError(f"{field}.branch", "'upper' or 'lower'", branch)
-        return Circle(xc, yc, r, 1 if branch == "upper" else -1)
-    raise InputError(f"{field}.type", "'polynomial' or 'circle'", kind)
+    try:
+        reference_parse_curve(dict(spec) if isinstance(spec, Mapping) else spec, field)
+    except ReferenceInputError as exc:
+        raise InputError(exc.field, exc.allowed, exc.got) from None
+    if spec["type"] == "polynomial":
+        return Polynomial(tuple(float(a) for a in spec["coeffs"]))
+    (xc, yc), r = spec["center"], spec["radius"]
+    return Circle(float(xc), float(yc), float(r), 1 if spec["branch"] == "upper" else -1)
 
 
 def osculating_circle(curve: Curve, x: float) -> tuple[np.ndarray, float, int]:
