@@ -1,4 +1,5 @@
-"""Build step of mjjoint's compiled passive-force callback (``mjjoint/engine/native/passive.c``).
+"""Build step of mjjoint's compiled library: the passive-force callback (``mjjoint/engine/native/passive.c``)
+and the quasi-static residual kernel (``mjjoint/engine/native/equilibrium.c``).
 
 The callback is a plain shared library loaded with ctypes (not a Python extension
 module). It is compiled against the headers of the mujoco found in the build
@@ -26,11 +27,12 @@ class BuildPassive(build_ext):
         super().run()
 
     def get_export_symbols(self, ext):
-        return ["mjjoint_passive", "mjjoint_header_version"]
+        return ["mjjoint_passive", "mjjoint_header_version", "mjjoint_qs_residual", "mjjoint_qs_differences"]
 
 
 setup(
-    ext_modules=[Extension("mjjoint.engine._passive", sources=["mjjoint/engine/native/passive.c"],
+    ext_modules=[Extension("mjjoint.engine._passive", sources=["mjjoint/engine/native/passive.c",
+                                                                     "mjjoint/engine/native/equilibrium.c"],
                            extra_compile_args=["-O2", "-std=c99"])],
     cmdclass={"build_ext": BuildPassive},
 )

@@ -1,6 +1,9 @@
 """Steps per second of the default scene with its full law (compiled callback) against
 the same scene in the axial model with native springs only and no velocity term, and
-the cost of one quasi-static load step. Run: ``python benchmarks/engine_speed.py``."""
+the cost of one quasi-static load step against the reference's full solver on the same
+history (the shipped ramp, default joint), interleaved in one run (best of several
+repeats each). Run: ``python benchmarks/engine_speed.py``. The last line is
+``quasistatic_vs_reference: R`` (engine quasi-static step / reference full step; target R <= 3)."""
 
 import time
 from pathlib import Path
@@ -10,12 +13,16 @@ import mujoco
 from mjjoint.engine.quasistatic import solve_history
 from mjjoint.engine.scene import Scene
 from mjjoint.model.loads import read_loads
-from mjjoint.resources import scene_path
+from mjjoint.resources import DEFAULT_JOINT, LOADS_RAMP, data_path, scene_path
 from mjjoint.scene.configure import Options
+from mjjoint_reference import load_joint, load_loads
+from mjjoint_reference import solve_history as reference_history
+from mjjoint_reference.model import SolverModel
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = str(scene_path("c7t1.xml"))
 STEPS = 100_000
+QS_REPEATS = 15
 
 
 def steps_per_second(scene: Scene, repeats: int = 5) -> float:
@@ -31,6 +38,31 @@ def steps_per_second(scene: Scene, repeats: int = 5) -> float:
     return best
 
 
+def quasistatic_ms(repeats: int = QS_REPEATS) -> tuple[float, float, int]:
+    """Best ms per load step of the engine's quasi-static solve and of the reference's full
+    solver on the shipped ramp, interleaved; and the number of load steps."""
+    scene = Scene(SCENE)
+    loads, _ = read_loads(None)  # the shipped ramp, in the scene's SI units
+    joint = load_joint(data_path(DEFAULT_JOINT))
+    ref_loads = load_loads(data_path(LOADS_RAMP), joint.units)
+    model = SolverModel(joint, ref_loads.row(0))
+    engine, reference = float("inf"), float("inf")
+    with scene:
+        for _ in range(repeats):
+            res = solve_history(scene, loads)
+            if not res.columns["converged"].all():
+                raise SystemExit("engine: a quasi-static load step did not converge")
+            engine = min(engine, res.wall_s)
+            start = time.perf_counter()
+            history = reference_history(joint, ref_loads, "full", model=model)
+            reference = min(reference, time.perf_counter() - start)
+            if not history.ok:
+                raise SystemExit(f"reference: {history.failure}")
+    if len(loads) != len(ref_loads):
+        raise SystemExit("engine and reference histories differ in length")
+    return 1e3 * engine / len(loads), 1e3 * reference / len(loads), len(loads)
+
+
 def main() -> None:
     full = Scene(SCENE)
     native = Scene(SCENE, options=Options("axial", False, "dissipative", False))
@@ -38,14 +70,13 @@ def main() -> None:
     for _ in range(2):  # interleave to share machine noise
         rates["full"] = max(rates.get("full", 0.0), steps_per_second(full))
         rates["native"] = max(rates.get("native", 0.0), steps_per_second(native))
-    loads, _ = read_loads(None)  # the shipped ramp, in the scene's SI units
-    with full:
-        res = solve_history(full, loads)
+    engine, reference, steps = quasistatic_ms()
     print(f"full law (component, dissipative, compiled callback): {rates['full']:.0f} steps/s")
     print(f"native springs only (axial, no velocity term):        {rates['native']:.0f} steps/s")
-    print(f"quasi-static load step (default scene, equality facet): "
-          f"{1e3 * res.wall_s / len(loads):.2f} ms per step ({len(loads)} steps, {res.wall_s:.2f} s)")
+    print(f"quasi-static load step, {steps}-row ramp, default scene, equality facet: engine {engine:.3f} ms, "
+          f"reference full solver {reference:.3f} ms (best of {QS_REPEATS}, interleaved)")
     print(f"full_law_vs_native: {rates['full'] / rates['native']:.3f}")
+    print(f"quasistatic_vs_reference: {engine / reference:.2f}")
 
 
 if __name__ == "__main__":

@@ -29,9 +29,11 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 import scipy.linalg
+import scipy.linalg.lapack
 import scipy.sparse
 import scipy.sparse.linalg
 
+from mjjoint.engine.equilibrium_kernel import EquilibriumKernel
 from mjjoint.engine.results import History
 from mjjoint.engine.scene import Level, Scene
 from mjjoint.errors import MjjointWarning
@@ -41,6 +43,10 @@ __all__ = ["DampingHazard", "HazardWarning", "QuasiStaticResult", "damping_hazar
 
 _FORCE_SCALE = 10.0  # N, N·m: residual weights
 _LENGTH_SCALE = 1e-3  # m
+_REUSE_RATE = 0.1
+"""Kept Newton factors are refreshed when an iteration reduces the scaled residual by less than this."""
+_DENSE_LIMIT = 64
+"""Newton matrices up to this size are factorised dense (a single joint), larger ones sparse (chains)."""
 
 
 class HazardWarning(MjjointWarning):
@@ -93,17 +99,33 @@ class QuasiStaticResult:
     wall_s: float
 
 
-def _position_stage(m: mujoco.MjModel, d: mujoco.MjData) -> None:
-    """What a quasi-static residual needs of ``mj_forward``: kinematics, tendons, constraint rows,
-    passive and actuator forces (no mass matrix, no constraint solver: those scale as the square of
-    a chain's length or worse)."""
-    mujoco.mj_kinematics(m, d)
-    mujoco.mj_comPos(m, d)
-    mujoco.mj_tendon(m, d)
-    mujoco.mj_transmission(m, d)
-    mujoco.mj_makeConstraint(m, d)
-    mujoco.mj_passive(m, d)
-    mujoco.mj_fwdActuation(m, d)
+class _Factors:
+    """LU factors of the weighted Newton matrix in body-pose coordinates, with the transport ``T``.
+
+    The matrix comes as triplets; up to :data:`_DENSE_LIMIT` unknowns (a single joint, short
+    chains) it is factorised dense by LAPACK, beyond (a chain: block tridiagonal in s) by SuperLU.
+    """
+
+    def __init__(self, rows: np.ndarray, cols: np.ndarray, vals: np.ndarray, size: int,
+                 transport: np.ndarray | scipy.sparse.csr_matrix, weights: np.ndarray):
+        self.n, self.t, self.tt, self.weights = transport.shape[0], transport, transport.T, weights
+        if size <= _DENSE_LIMIT:
+            matrix = np.zeros((size, size))
+            matrix[rows, cols] = vals
+            lu, piv, _ = scipy.linalg.lapack.dgetrf(matrix)
+            self._solve = lambda rhs: scipy.linalg.lapack.dgetrs(lu, piv, rhs)[0]
+        else:
+            matrix = scipy.sparse.csc_matrix((vals, (rows, cols)), shape=(size, size))
+            self._solve = scipy.sparse.linalg.splu(matrix).solve
+
+    def step(self, res: np.ndarray) -> np.ndarray:
+        """Newton step ``−M⁻¹ r`` in the unknowns ``(q, λ)``."""
+        n = self.n
+        rhs = res * self.weights
+        rhs[:n] = self.tt @ rhs[:n]
+        step = self._solve(-rhs)
+        step[:n] = self.t @ step[:n]
+        return step
 
 
 class _Problem:
@@ -118,10 +140,15 @@ class _Problem:
     couples to its neighbours: ``δq = T δs`` with ``T`` block bidiagonal, and the
     residual ``Tᵀ r`` (each body's own equilibrium) depends on the bodies of levels
     k − 1, k, k + 1 only. The Newton matrix ``Tᵀ (∂r/∂q) T`` is therefore block
-    tridiagonal, and central differences along ``T δs`` for groups of levels three apart
+    tridiagonal, and forward differences along ``T δs`` for groups of levels three apart
     (every third level perturbed at once) give all of it from a fixed number of
-    residual evaluations; it is solved as a sparse matrix. A single joint is one level
-    with ``T = I``.
+    residual evaluations; for a chain it is factorised as a sparse matrix. A single joint
+    is one level.
+
+    The residual and its differences are evaluated in native code
+    (:class:`mjjoint.engine.equilibrium_kernel.EquilibriumKernel`); the factors of the Newton
+    matrix are kept from one Newton iteration and load step to the next while the
+    iteration contracts fast enough (:data:`_REUSE_RATE`).
     """
 
     def __init__(self, scene: Scene):
@@ -144,6 +171,20 @@ class _Problem:
         self.eq_level = scene.efc_levels()[self.eq_rows]
         self.contact = scene.facet == "contact"
         self.n_levels = len(scene.levels)
+        levels = scene.levels
+        self.kernel = EquilibriumKernel(m, d, self.free, [lv.body for lv in levels], [lv.load_site for lv in levels],
+                                        self.eq_rows, [lv.gap for lv in levels], [lv.gap_side for lv in levels],
+                                        [lv.gap_target for lv in levels])
+        self._bodies = np.array([lv.body for lv in levels])
+        self._dofs = np.array([lv.dofs for lv in levels])
+        vert = np.array(self.vertebra)  # (L, 3) unknown index of each level's x, z, rot
+        other = np.setdiff1d(np.arange(self.n), vert)  # follower joints: T = 1
+        self._t_pattern = (np.concatenate([other, np.repeat(vert, 3, axis=1).ravel(),
+                                           np.repeat(vert[1:], 3, axis=1).ravel()]),
+                           np.concatenate([other, np.tile(vert, (1, 3)).ravel(), np.tile(vert[:-1], (1, 3)).ravel()]))
+        self._jacp, self._jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+        self._layout: dict[bytes, tuple] = {}
+        self._factors: dict[bytes, _Factors] = {}
 
     def rows_level(self, closed: np.ndarray) -> np.ndarray:
         """Level of every constraint row (and multiplier): the equality rows, then the closed gaps."""
@@ -155,139 +196,122 @@ class _Problem:
 
         ``closed`` (contact mode): the levels whose facet gap is a constraint.
         """
-        m, d, sc = self.m, self.d, self.scene
-        d.qpos[self.free] = q  # all joints are 1-dof: qpos address = dof address
-        _position_stage(m, d)
-        force = d.qfrc_passive + d.qfrc_actuator + sc.load_force(loads)
-        jac, pos = self.constraints(closed)
-        res = np.concatenate([(force + jac.T @ lam)[self.free], pos])
-        return res, jac
+        self.kernel.set_loads(loads)
+        self.kernel.set_closed(closed)
+        return self.kernel.residual(q, lam)
 
-    def constraints(self, closed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Jacobian (rows, nv) and positions of the facet constraints at the current (position-
-        stage) state: the equalities, and in contact mode the gap limit of each ``closed`` level."""
-        m, d, sc = self.m, self.d, self.scene
-        jac = d.efc_J.reshape(d.nefc, m.nv)[self.eq_rows]
-        pos = d.efc_pos[self.eq_rows]
-        if self.contact and closed.any():
-            gaps = [sc.levels[k] for k in np.flatnonzero(closed)]
-            jg = np.zeros((len(gaps), m.nv))
-            for i, lv in enumerate(gaps):
-                adr = m.ten_J_rowadr[lv.gap]
-                cols = m.ten_J_colind[adr:adr + m.ten_J_rownnz[lv.gap]]
-                jg[i, cols] = -lv.gap_side * d.ten_J[adr:adr + len(cols)]
-            g = [lv.gap_side * (lv.gap_target - d.ten_length[lv.gap]) for lv in gaps]
-            jac = np.vstack([jac, jg])
-            pos = np.append(pos, g)
-        return jac, pos
+    def constraints(self, closed: np.ndarray) -> np.ndarray:
+        """Jacobian (rows, nv) of the facet constraints at the current positions: the equalities, and
+        in contact mode the gap limit of each ``closed`` level."""
+        self.kernel.set_closed(closed)
+        return self.kernel.residual(self.d.qpos[self.free], np.zeros(self.kernel.rows))[1]
 
-    def transport(self) -> scipy.sparse.csr_matrix:
-        """``T = ∂q/∂s`` at the current positions (block bidiagonal; identity on follower joints)."""
+    def transport(self) -> np.ndarray | scipy.sparse.csr_matrix:
+        """``T = ∂q/∂s`` at the current positions (block bidiagonal; identity on follower joints).
+
+        Dense for a single joint; sparse for a chain (its products then need no multithreaded
+        BLAS, whose worker threads cost more than these small products on a loaded machine).
+        """
         m, d = self.m, self.d
-        rows, cols, vals = list(range(self.n)), list(range(self.n)), [1.0] * self.n
-        jacp, jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
-        for k, lv in enumerate(self.scene.levels):
-            idx = self.vertebra[k]
-            mujoco.mj_jacBody(m, d, jacp, jacr, lv.body)
-            inv = np.linalg.inv(np.vstack([jacp[0, lv.dofs], jacp[2, lv.dofs], jacr[1, lv.dofs]]))
-            blocks = [(idx, inv)]
-            if k:  # the level below's body carries this one rigidly: δp_k = A δp_(k−1) with q_k fixed
-                below = self.scene.levels[k - 1]
-                rx, _, rz = d.xpos[lv.body] - d.xpos[below.body]
-                blocks.append((self.vertebra[k - 1], -inv @ np.array([[1.0, 0.0, rz], [0.0, 1.0, -rx],
-                                                                      [0.0, 0.0, 1.0]])))
-            for j, (col, block) in enumerate(blocks):
-                for a in range(3):
-                    for b in range(3):
-                        if j == 0 and a == b:
-                            vals[idx[a]] = block[a, b]
-                        else:
-                            rows.append(idx[a])
-                            cols.append(col[b])
-                            vals.append(block[a, b])
-        return scipy.sparse.csr_matrix((vals, (rows, cols)), shape=(self.n, self.n))
+        blocks = np.empty((self.n_levels, 3, 3))
+        for k, body in enumerate(self._bodies):
+            mujoco.mj_jacBody(m, d, self._jacp, self._jacr, body)
+            blocks[k] = self._jacp[0, self._dofs[k]], self._jacp[2, self._dofs[k]], self._jacr[1, self._dofs[k]]
+        inv = np.linalg.inv(blocks)
+        vals = [np.ones(self.n - 3 * self.n_levels), inv.ravel()]
+        if self.n_levels > 1:  # the level below's body carries this one rigidly: δp_k = A δp_(k−1) with q_k fixed
+            r = d.xpos[self._bodies[1:]] - d.xpos[self._bodies[:-1]]
+            carry = np.zeros((self.n_levels - 1, 3, 3))
+            carry[:, 0, 0] = carry[:, 1, 1] = carry[:, 2, 2] = 1.0
+            carry[:, 0, 2], carry[:, 1, 2] = r[:, 2], -r[:, 0]
+            vals.append(-(inv[1:] @ carry).ravel())
+        rows, cols = self._t_pattern
+        if self.n_levels == 1:
+            t = np.zeros((self.n, self.n))
+            t[rows, cols] = np.concatenate(vals)
+            return t
+        return scipy.sparse.csr_matrix((np.concatenate(vals), (rows, cols)), shape=(self.n, self.n))
 
-    def _groups(self, row_level: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-        """Column groups perturbed together and, per group, the column each residual row answers to.
+    def _groups(self, closed: np.ndarray) -> tuple:
+        """Column groups perturbed together, and where their differences go in the Newton matrix.
 
         Group (colour c, slot): that slot of every level k with k ≡ c (mod 3). Row r of
         level L answers to the group's column of the level in {L − 1, L, L + 1} that has
-        colour c (−1 if that level has no such slot).
+        colour c (none if that level has no such slot). Returns the membership matrix
+        (G, n) and the flat (group, row, column) index triple of the matrix entries.
         """
+        key = closed.tobytes()
+        if key in self._layout:
+            return self._layout[key]
+        row_level = np.concatenate([self.col_level, self.rows_level(closed)])
         index = {(int(k), int(c)): i for i, (k, c) in enumerate(zip(self.col_level, self.col_slot, strict=True))}
-        out = []
+        members, g_idx, r_idx, c_idx = [], [], [], []
         for colour in range(min(3, self.n_levels)):
             for slot in sorted({int(c) for k, c in index if k % 3 == colour}):
-                cols = np.array([i for (k, c), i in index.items() if c == slot and k % 3 == colour])
-                target = np.full(len(row_level), -1)
+                member = np.zeros(self.n)
+                member[[i for (k, c), i in index.items() if c == slot and k % 3 == colour]] = 1.0
                 for r, lev in enumerate(row_level):
                     near = [k for k in (lev - 1, lev, lev + 1) if k % 3 == colour]
-                    target[r] = index.get((near[0], slot), -1) if near else -1
-                out.append((cols, target))
-        return out
+                    col = index.get((near[0], slot), -1) if near else -1
+                    if col >= 0:
+                        g_idx.append(len(members))
+                        r_idx.append(r)
+                        c_idx.append(col)
+                members.append(member)
+        self._layout[key] = (np.array(members), np.array(g_idx), np.array(r_idx), np.array(c_idx))
+        return self._layout[key]
 
     def solve(self, q0: np.ndarray, loads: np.ndarray, lam0: np.ndarray, closed: np.ndarray, *,
               tol: float, max_iter: int) -> tuple[np.ndarray, np.ndarray, int, float, bool]:
         n = self.n
         q, lam = q0.copy(), lam0.copy()
-        c_level = self.rows_level(closed)
-        row_level = np.concatenate([self.col_level, c_level])
-        groups = self._groups(row_level)
-        weights = np.concatenate([np.full(n, 1 / _FORCE_SCALE), np.full(len(c_level), 1 / _LENGTH_SCALE)])
-        h = 1e-9
+        key = closed.tobytes()
+        weights = np.concatenate([np.full(n, 1 / _FORCE_SCALE), np.full(len(lam), 1 / _LENGTH_SCALE)])
         res, cj = self.evaluate(q, loads, lam, closed)
-        factors = None  # (LU, transport) of the last Jacobian, reused while Newton converges fast
+        factors = self._factors.get(key)  # kept from the last solve while Newton contracts fast enough
+        fresh = False
         for it in range(1, max_iter + 1):
-            norm0 = np.max(np.abs(res * weights))
+            norm0 = _inf(res * weights)
             if factors is None:
-                factors = self._factorise(q, loads, lam, closed, groups, cj, weights, h)
-            lu, t = factors
-            rhs = res.copy()
-            rhs[:n] = t.T @ rhs[:n]
-            step = lu.solve(-rhs * weights)
-            step[:n] = t @ step[:n]
+                factors = self._factors[key] = self._factorise(q, lam, res, closed, cj, weights)
+                fresh = True
+            step = factors.step(res)
             alpha = 1.0
             while True:
                 qn, ln = q + alpha * step[:n], lam + alpha * step[n:]
                 rn, cjn = self.evaluate(qn, loads, ln, closed)
-                if np.max(np.abs(rn * weights)) <= norm0 or alpha < 1e-4:
+                now = _inf(rn * weights)
+                if now <= norm0 or alpha < 1e-4:
                     break
                 alpha *= 0.5
             q, lam, res, cj = qn, ln, rn, cjn  # the data are left at q
-            small = np.max(np.abs(step[:n])) < 1e-15 + 1e-12 * np.max(np.abs(q))
-            now = np.max(np.abs(rn * weights))
+            small = _inf(step[:n]) < 1e-15 + 1e-12 * _inf(q)
             if now < tol and (small or now < 1e-3 * tol or now > 0.5 * norm0):  # (last: rounding level)
-                return q, lam, it, float(now), True
-            if alpha < 1.0 or now > 1e-3 * norm0:  # not converging fast: a fresh Jacobian next
+                return q, lam, it, now, True
+            if alpha < 1.0 or now > (1e-3 if fresh else _REUSE_RATE) * norm0:  # not fast: a fresh Jacobian next
                 factors = None
-        return q, lam, max_iter, float(np.max(np.abs(res * weights))), False
+        return q, lam, max_iter, _inf(res * weights), False
 
-    def _factorise(self, q, loads, lam, closed, groups, cj, weights, h):
-        """Sparse LU of the coloured finite-difference Jacobian at ``q`` (in the body-pose
-        coordinates s), and the transport ``T = ∂q/∂s``."""
-        n = self.n
+    def _factorise(self, q: np.ndarray, lam: np.ndarray, res: np.ndarray, closed: np.ndarray, cj: np.ndarray,
+                   weights: np.ndarray) -> _Factors:
+        """Factors of the coloured forward-difference Jacobian at ``q`` (data at ``q``, residual
+        ``res``), in the body-pose coordinates s, and the transport ``T = ∂q/∂s``."""
+        n, h = self.n, 1e-9
         t = self.transport()
-        rows, cols, vals = [], [], []
-        for members, target in groups:
-            ds = np.zeros(n)
-            ds[members] = h
-            dq = t @ ds
-            diff = (self.evaluate(q + dq, loads, lam, closed)[0] - self.evaluate(q - dq, loads, lam, closed)[0])
-            diff /= 2 * h
-            diff[:n] = t.T @ diff[:n]
-            hit = np.flatnonzero(target >= 0)
-            rows.append(hit)
-            cols.append(target[hit])
-            vals.append(diff[hit])
-        ct = scipy.sparse.csr_matrix(cj[:, self.free]) @ t  # constraint rows in s
-        coo = ct.T.tocoo()
-        rows.append(coo.row)
-        cols.append(coo.col + n)
-        vals.append(coo.data)
-        size = n + len(lam)
-        jac = scipy.sparse.csc_matrix((np.concatenate(vals) * weights[np.concatenate(rows)],
-                                       (np.concatenate(rows), np.concatenate(cols))), shape=(size, size))
-        return scipy.sparse.linalg.splu(jac), t
+        members, g_idx, r_idx, c_idx = self._groups(closed)
+        diff = self.kernel.differences(q, lam, res, h * (t @ members.T).T, h)
+        diff[:, :n] = (t.T @ diff[:, :n].T).T
+        ct = (t.T @ cj[:, self.free].T).T  # constraint rows in s; their columns of Tᵀ Jᵀ λ
+        c_row, c_col = np.nonzero(ct)
+        rows = np.concatenate([r_idx, c_col])
+        cols = np.concatenate([c_idx, n + c_row])
+        vals = np.concatenate([diff[g_idx, r_idx], ct[c_row, c_col]]) * weights[rows]
+        return _Factors(rows, cols, vals, n + len(lam), t, weights)
+
+
+def _inf(x: np.ndarray) -> float:
+    """Max norm."""
+    return float(np.abs(x).max())
 
 
 def damping_hazard(scene: Scene, problem: _Problem | None = None,
@@ -309,7 +333,7 @@ def damping_hazard(scene: Scene, problem: _Problem | None = None,
     mujoco.mj_forward(m, d)
     if closed is None:
         closed = np.ones(problem.n_levels if problem.contact else 0, dtype=bool)
-    jac = problem.constraints(closed)[0][:, free]
+    jac = problem.constraints(closed)[:, free]
     null = scipy.linalg.null_space(jac) if len(jac) else np.eye(n)
     cmat, kmat = np.zeros((n, n)), np.zeros((n, n))
     q0 = d.qpos[free].copy()

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from mjjoint.engine.scene import Level, Scene, State
+from mjjoint.law.tissue import TissueLawSet
 from mjjoint.model.geometry import from_mj, rot
 from mjjoint.model.joint import Joint
 
@@ -75,33 +76,40 @@ def level_columns(level: Level, s: State) -> dict[str, float]:
     row = {"x23": s.x23, "y23": s.y23, "x32": s.x32, "y32": s.y32, "gamma": s.gamma,
            "gamma_deg": math.degrees(s.gamma), "F8": s.F8,
            "O3_x": s.o3[0], "O3_y": s.o3[1], "C_x": s.contact[0], "C_y": s.contact[1]}
+    d = (s.vector - np.asarray(level.references)).tolist()
+    defl, law_f, forces = s.deflection.tolist(), s.law_forces.tolist(), s.forces.tolist()
+    mags = np.linalg.norm(s.forces, axis=1).tolist()
+    lengths = np.linalg.norm(s.vector, axis=1).tolist()
     for i, e in enumerate(j.elements):
         k = e.id
-        row[f"d{k}_x"], row[f"d{k}_y"] = s.vector[i] - level.references[i]
+        row[f"d{k}_x"], row[f"d{k}_y"] = d[i]
         if level.component:
-            row[f"del{k}_x"], row[f"del{k}_y"] = s.deflection[i]
-            row[f"P{k}_x"], row[f"P{k}_y"] = s.law_forces[i]
+            row[f"del{k}_x"], row[f"del{k}_y"] = defl[i]
+            row[f"P{k}_x"], row[f"P{k}_y"] = law_f[i]
         else:
-            row[f"L{k}"] = float(np.linalg.norm(s.vector[i]))
-            row[f"del{k}"] = s.deflection[i][0]
-            row[f"P{k}"] = s.law_forces[i][0]
-        row[f"f{k}_x"], row[f"f{k}_y"] = s.forces[i]
-        row[f"f{k}_mag"] = float(np.linalg.norm(s.forces[i]))
+            row[f"L{k}"] = lengths[i]
+            row[f"del{k}"] = defl[i][0]
+            row[f"P{k}"] = law_f[i][0]
+        row[f"f{k}_x"], row[f"f{k}_y"] = forces[i]
+        row[f"f{k}_mag"] = mags[i]
     row["f8_x"], row["f8_y"] = f8
     # Reactions at the origin of the level frame (MODEL.md §6): what holds the inferior body against the forces.
     t1_points = np.array([e.t1_point for e in j.elements])
     row["F12"], row["F22"] = s.forces.sum(axis=0) + f8
     row["M2"] = float(np.sum(t1_points[:, 0] * s.forces[:, 1] - t1_points[:, 1] * s.forces[:, 0])
                       + s.contact[0] * f8[1] - s.contact[1] * f8[0])
-    row["n_branch_viol"] = float(sum(_off_branch(j.law(e), s.deflection[i]) for i, e in enumerate(j.elements)))
+    row["n_branch_viol"] = float(_off_branch(level.laws, s.deflection))
     return row
 
 
-def _off_branch(law, x: np.ndarray) -> int:
-    """Law channels off the rising branch while carrying load (MODEL.md §5c; slack ones excepted)."""
-    x = np.asarray(x, dtype=float)
-    above = x > law.branch.hi
-    below = np.zeros_like(above) if law.slack else x < law.branch.lo
+def _off_branch(laws: TissueLawSet, x: np.ndarray) -> int:
+    """Law channels off the rising branch while carrying load (MODEL.md §5c; slack ones excepted).
+
+    ``x``: the law deflections of a level's elements, one channel of ``laws`` per entry (row-major).
+    """
+    x = np.asarray(x, dtype=float).ravel()
+    above = x > laws.hi
+    below = np.zeros_like(above) if laws.slack else x < laws.lo
     return int(np.sum(above | below))
 
 

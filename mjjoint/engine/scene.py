@@ -24,6 +24,7 @@ import numpy as np
 
 from mjjoint.engine.passive import PassiveForces
 from mjjoint.errors import MjjointError
+from mjjoint.law.tissue import TissueLawSet
 from mjjoint.model.geometry import Circle, from_mj, osculating_circle, rot, to_mj
 from mjjoint.model.joint import Joint, initial_state, parse_joint
 from mjjoint.scene import params
@@ -97,6 +98,11 @@ class Level:
         self.equalities = facet_equalities(m, prefix)
         self.t1c = m.site(f"{prefix}t1_facet_centre").id
         self.c7c = m.site(f"{prefix}c7_facet_centre").id
+        self.site_a = np.array([m.wrap_objid[m.tendon_adr[t]] for t in self.tendons], dtype=int)
+        self.site_b = np.array([m.wrap_objid[m.tendon_adr[t] + m.tendon_num[t] - 1] for t in self.tendons], dtype=int)
+        laws = [self.joint.law(e) for e in self.joint.elements]
+        self.laws = TissueLawSet.from_laws([law for law in laws for _ in range(2 if self.component else 1)])
+        """The elements' Eq 2.1 laws, one channel per law deflection (two per element in the component model)."""
 
     def frame(self, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
         """Origin (inertial) and rotation (2×2) of the level frame now."""
@@ -138,20 +144,15 @@ class Level:
         normal = rot(j.alpha) @ np.array([-s1p, 1.0]) / math.hypot(1.0, s1p)
         slots = d.userdata[params.USERDATA_HEAD:].reshape(-1, params.USERDATA_SLOT)[self.slots]
         defl = slots[:, 2:4] if self.component else slots[:, 2:3]
-        vectors = np.zeros((len(self.tendons), 2))
-        forces = np.zeros((len(self.tendons), 2))
-        law_f = np.zeros_like(defl)
         rate = self._rates(m, d, slots, defl)
-        for i, (e, t) in enumerate(zip(j.elements, self.tendons, strict=True)):
-            adr, num = m.tendon_adr[t], m.tendon_num[t]
-            s_a, s_b = m.wrap_objid[adr], m.wrap_objid[adr + num - 1]
-            vectors[i] = frame.T @ from_mj(d.site_xpos[s_b] - d.site_xpos[s_a])
-            law = j.law(e)
-            law_f[i] = law.force(defl[i], rate[i])
-            if self.component:
-                forces[i] = -self.rows[i, params.U["u_x"]:params.U["u_y"] + 1] * law_f[i]
-            else:
-                forces[i] = -e.kappa * law_f[i][0] * vectors[i] / np.linalg.norm(vectors[i])
+        r = d.site_xpos[self.site_b] - d.site_xpos[self.site_a]
+        vectors = np.column_stack([-r[:, 0], r[:, 2]]) @ frame  # frame.T @ from_mj(r), per element
+        law_f = self.laws.evaluate(defl.ravel(), rate.ravel())[0].reshape(defl.shape)
+        if self.component:
+            forces = -self.rows[:, params.U["u_x"]:params.U["u_y"] + 1] * law_f
+        else:
+            kappa = np.array([e.kappa for e in j.elements], dtype=float)
+            forces = -(kappa * law_f[:, 0] / np.linalg.norm(vectors, axis=1))[:, None] * vectors
         return State(float(x23), float(y23), float(x32), float(y32), float(gamma),
                      float(f8_vec @ normal), o3, contact, defl.copy(), vectors, forces, law_f)
 
@@ -162,23 +163,21 @@ class Level:
 
     def _dynamic_rates(self, m: mujoco.MjModel, d: mujoco.MjData, defl: np.ndarray) -> np.ndarray:
         """Deflection rates from the MuJoCo velocities (dynamic mode), as the compiled callback has them."""
-        out = np.zeros_like(defl)
-        for i, t in enumerate(self.tendons):
-            u = self.rows[i]
-            if not self.component:
-                out[i, 0] = u[params.U["kappa"]] * d.ten_velocity[t]
-                continue
-            adr, num = m.tendon_adr[t], m.tendon_num[t]
-            s_a, s_b = m.wrap_objid[adr], m.wrap_objid[adr + num - 1]
-            jac_a, jac_ar, jac_b = np.zeros((3, m.nv)), np.zeros((3, m.nv)), np.zeros((3, m.nv))
-            mujoco.mj_jacSite(m, d, jac_a, jac_ar, s_a)
-            mujoco.mj_jacSite(m, d, jac_b, None, s_b)
-            rdot, omega = (jac_b - jac_a) @ d.qvel, jac_ar @ d.qvel
-            r = d.site_xpos[s_b] - d.site_xpos[s_a]
-            mat = d.site_xmat[s_a].reshape(3, 3)
-            for k, axis in enumerate((-mat[:, 0], mat[:, 2])):  # paper x = −site X, paper y = site Z
-                out[i, k] = u[params.U["u_x"] + k] * (axis @ rdot + omega @ np.cross(axis, r))
-        return out
+        u = self.rows
+        if not self.component:
+            return (u[:, params.U["kappa"]] * d.ten_velocity[self.tendons])[:, None]
+        n = len(self.tendons)
+        rdot, omega = np.empty((n, 3)), np.empty((n, 3))
+        jac_a, jac_ar, jac_b = np.zeros((3, m.nv)), np.zeros((3, m.nv)), np.zeros((3, m.nv))
+        for i in range(n):
+            mujoco.mj_jacSite(m, d, jac_a, jac_ar, self.site_a[i])
+            mujoco.mj_jacSite(m, d, jac_b, None, self.site_b[i])
+            rdot[i], omega[i] = (jac_b - jac_a) @ d.qvel, jac_ar @ d.qvel
+        r = d.site_xpos[self.site_b] - d.site_xpos[self.site_a]
+        mat = d.site_xmat[self.site_a].reshape(n, 3, 3)
+        axes = np.stack([-mat[:, :, 0], mat[:, :, 2]], axis=1)  # (n, 2, 3): paper x = −site X, paper y = site Z
+        rate = np.einsum("nkc,nc->nk", axes, rdot) + np.einsum("nc,nkc->nk", omega, np.cross(axes, r[:, None, :]))
+        return u[:, params.U["u_x"]:params.U["u_y"] + 1] * rate
 
     def _radii(self) -> tuple[float, int, float, int]:
         """Radii and branches of the facet circles (osculating circles for polynomials)."""

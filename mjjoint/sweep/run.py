@@ -4,7 +4,9 @@ Work is cut into *chunks* of ``run.chunk_size`` consecutive case ids (fixed by t
 solved on the local cores (:class:`concurrent.futures.ProcessPoolExecutor`; ``workers=1`` runs
 in this process) or on an existing Dask cluster (``scheduler=ADDRESS``, dask.distributed). A
 chunk is the unit of work and of writing; the reference solves its cases as vectorised batches
-(:mod:`mjjoint_reference.batch`), one per topology.
+(:mod:`mjjoint_reference.batch`), one per topology; the engine's dynamic formulation steps a
+chunk's cases together on native threads (:mod:`mjjoint.engine.dynamic_batch`), as many as the cores the
+worker processes leave (all of them with ``workers=1``).
 
 On-disk layout of ``RESULTS`` (e.g. ``study.parquet``)::
 
@@ -178,39 +180,103 @@ def _reference_case(spec: SweepSpec, case: Case, joint, loads: np.ndarray) -> di
                    error=None if history.ok else str(history.failure), notes=list(history.warnings))
 
 
-def _engine_case(spec: SweepSpec, case: Case, joint_dict: dict, joint, loads: np.ndarray) -> dict:
-    from mjjoint.engine.quasistatic import solve_history as engine_history
+def _engine_scene(spec: SweepSpec, joint_dict: dict, loads: np.ndarray, *, load_table: bool = False):
+    """The case's MuJoCo scene (single joint, SI) and its SI loads; with ``load_table`` its model
+    carries room for the loads (:func:`mjjoint.engine.dynamic_batch.reserve_load_table`)."""
+    from mjjoint.engine.dynamic_batch import reserve_load_table
     from mjjoint.engine.scene import Scene
     from mjjoint.scene.build import build_spec
 
     si_loads = units.loads(loads, spec.units, units.SI)
     loads0 = tuple(float(v) for v in si_loads[0, 1:])
-    model = build_spec(units.joint_dict(joint_dict, units.SI), loads0).compile()
-    scene = Scene(model, facet=spec.facet, loads0=loads0)
-    with scene, warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        result = engine_history(scene, si_loads)
+    mjspec = build_spec(units.joint_dict(joint_dict, units.SI), loads0)
+    if load_table:
+        reserve_load_table(mjspec, 1, len(si_loads))
+    return Scene(mjspec.compile(), facet=spec.facet, loads0=loads0), si_loads
+
+
+def _engine_record(spec: SweepSpec, case: Case, joint, columns: dict, *, converged: bool, steps: int,
+                   iterations: int, error: str | None, notes: list[str]) -> dict:
+    """The record of an engine case from its SI history columns (converted to the sweep's units)."""
     convert = {"length": units.length, "force": units.force, "moment": units.moment}
     cols = {}
-    for name, values in result.columns.items():
+    for name, values in columns.items():
         kind = history_kind(name) if is_result_column(name) else "none"
         cols[name] = convert[kind](values, units.SI, spec.units) if kind in convert else values
     table = _single_table(cols, joint)
-    ok = bool(np.all(cols["converged"] == 1.0))
-    notes = [str(w.message) for w in caught] + _table_notes(table.cols, 0)
-    return _record(spec, case, summarise(table, spec.outputs), 0, table.cols, converged=ok,
-                   steps=int(cols["converged"].sum()), iterations=int(cols["iterations"].sum()),
-                   error=None if ok else "the engine's quasi-static solve did not converge at every load step",
-                   notes=notes)
+    return _record(spec, case, summarise(table, spec.outputs), 0, table.cols, converged=converged, steps=steps,
+                   iterations=iterations, error=error, notes=notes + _table_notes(table.cols, 0))
+
+
+def _engine_case(spec: SweepSpec, case: Case, joint_dict: dict, joint, loads: np.ndarray) -> dict:
+    from mjjoint.engine.quasistatic import solve_history as engine_history
+
+    scene, si_loads = _engine_scene(spec, joint_dict, loads)
+    with scene, warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = engine_history(scene, si_loads)
+    done = result.columns["converged"]
+    ok = bool(np.all(done == 1.0))
+    return _engine_record(spec, case, joint, result.columns, converged=ok, steps=int(done.sum()),
+                          iterations=int(result.columns["iterations"].sum()),
+                          error=None if ok else "the engine's quasi-static solve did not converge at every load step",
+                          notes=[str(w.message) for w in caught])
+
+
+def _engine_dynamic_batch(spec: SweepSpec, cases: Sequence[Case], inputs, joints, errors: dict[int, str],
+                          threads: int | None) -> dict[int, dict]:
+    """Records of the chunk's engine-dynamic cases, run together per topology
+    (:func:`mjjoint.engine.dynamic_batch.run_dynamic_batch`); a case that cannot start is recorded as
+    failed and the others run."""
+    from mjjoint.engine.dynamic_batch import BatchCaseError, run_dynamic_batch
+    from mjjoint.engine.dynamic_batch import topology as model_topology
+
+    records: dict[int, dict] = {}
+    scenes: dict[int, tuple] = {}
+    for i, case in enumerate(cases):
+        if i in errors:
+            continue
+        try:
+            scenes[i] = _engine_scene(spec, inputs[i][0], inputs[i][1], load_table=True)
+        except Exception as exc:  # a failing case is recorded, never lost, and the sweep goes on
+            records[i] = _failed(spec, case, f"{type(exc).__name__}: {exc}")
+    groups: dict[tuple, list[int]] = {}
+    for i, (scene, _) in scenes.items():
+        groups.setdefault(model_topology(scene.model), []).append(i)
+    for members in groups.values():
+        while members:
+            batch = list(members)
+            for i in batch:
+                scenes[i][0].__enter__()
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")  # instabilities are recorded per case
+                    results = run_dynamic_batch([scenes[i][0] for i in batch], [scenes[i][1] for i in batch],
+                                                nthread=threads)
+            except BatchCaseError as exc:  # that case cannot start: record it, run the others
+                bad = batch[exc.case]
+                records[bad] = _failed(spec, cases[bad], f"{type(exc.cause).__name__}: {exc.cause}")
+                members = [i for i in batch if i != bad]
+                continue
+            finally:
+                for i in batch:
+                    scenes[i][0].__exit__(None, None, None)
+            for i, result in zip(batch, results, strict=True):
+                records[i] = _engine_record(spec, cases[i], joints[i], result.columns, converged=not result.unstable,
+                                            steps=len(result.columns["t"]) - 1, iterations=0,
+                                            error=result.instability,
+                                            notes=[result.instability] if result.instability else [])
+            members = []
+    return records
 
 
 def _failed(spec: SweepSpec, case: Case, error: str) -> dict:
     return _record(spec, case, {}, 0, None, converged=False, steps=0, iterations=0, error=error, notes=[])
 
 
-def solve_chunk(spec: SweepSpec, cases: Sequence[Case]) -> list[dict]:
+def solve_chunk(spec: SweepSpec, cases: Sequence[Case], threads: int | None = None) -> list[dict]:
     """Solve ``cases`` and return one record per case (in order). Never raises for a bad case:
-    its record carries the error."""
+    its record carries the error. ``threads``: native threads of an engine-dynamic chunk (default: all cores)."""
     inputs, joints, errors = [], [], {}
     for i, case in enumerate(cases):
         try:
@@ -224,6 +290,9 @@ def solve_chunk(spec: SweepSpec, cases: Sequence[Case]) -> list[dict]:
     if spec.solver == "reference" and spec.formulation == "batch":
         solved = iter(_reference_batch(spec, cases, inputs, joints))
         return [_failed(spec, c, errors[i]) if i in errors else next(solved) for i, c in enumerate(cases)]
+    if spec.solver == "engine" and spec.formulation == "dynamic":
+        records = _engine_dynamic_batch(spec, cases, inputs, joints, errors, threads)
+        return [_failed(spec, c, errors[i]) if i in errors else records[i] for i, c in enumerate(cases)]
     out = []
     for i, case in enumerate(cases):
         if i in errors:
@@ -264,12 +333,14 @@ def _execute(spec: SweepSpec, chunks: list, todo: list[int], scheduler: str | No
             for future in dask_completed(futures):
                 yield futures[future], future.result()
         return
+    # an engine-dynamic chunk steps its cases on native threads: the cores the worker processes leave
+    threads = max(1, (os.cpu_count() or 1) // workers)
     if workers == 1:
         for k in todo:
-            yield k, solve_chunk(spec, chunks[k])
+            yield k, solve_chunk(spec, chunks[k], threads)
         return
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(solve_chunk, spec, chunks[k]): k for k in todo}
+        futures = {pool.submit(solve_chunk, spec, chunks[k], threads): k for k in todo}
         for future in as_completed(futures):
             yield futures[future], future.result()
 

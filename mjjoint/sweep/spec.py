@@ -9,7 +9,9 @@ Format (schema ``mjjoint-sweep/1``; every key but ``parameters`` has a default):
 
     [solver]
     kind = "reference"             # "reference" or "engine"
-    formulation = "batch"          # reference: "batch" (vectorised), "full" or "reduced" (one case at a time)
+    formulation = "batch"          # reference: "batch" (vectorised), "full" or "reduced" (one case at a time);
+                                   # engine: "quasistatic" (one case at a time) or "dynamic" (mj_step at
+                                   #   mjjoint.engine.dynamic's default time step, a chunk's cases together)
     facet = "equality"             # engine: facet mode ("equality" or "contact")
     options = {element_model = "component", velocity_form = "dissipative"}   # physics, every case
 
@@ -73,7 +75,7 @@ __all__ = ["SCHEMA", "Case", "Parameter", "SweepSpec", "load_spec", "parse_spec"
 
 SCHEMA = "mjjoint-sweep/1"
 RULES = ("grid", "one_at_a_time", "latin_hypercube")
-SOLVERS = {"reference": ("batch", "full", "reduced"), "engine": ("quasistatic",)}
+SOLVERS = {"reference": ("batch", "full", "reduced"), "engine": ("quasistatic", "dynamic")}
 #: Physics options of ``solver.options`` and where they live in the joint description.
 PHYSICS = {"element_model": ("element_model",), "trig": ("trig",), "slack": ("slack",),
            "velocity_enabled": ("velocity", "enabled"), "velocity_form": ("velocity", "form"),

@@ -23,6 +23,16 @@
 
    Quasi-static mode (mjData.userdata[0] == 1): v = (x - x_prev) / dt, x_prev read
    from userdata; current deflections are always written back to userdata.
+
+   Load table (dynamic batches, mjjoint.engine.dynamic_batch): a model may carry a numeric
+   "mjjoint_load_table" = [armed, nlevel, nrow, (site, body) x nlevel, t x nrow,
+   (F13, F23, M3) x nlevel x nrow] (SI, inertial paper components). While armed and not in
+   quasi-static mode, the callback sets qfrc_applied to the loads linearly interpolated at
+   d->time (clamped to the table's ends, as numpy.interp) and applied at each level's load
+   site with mj_applyFT, at the current kinematics: what mjjoint.engine.dynamic.run_dynamic writes
+   between mj_step1 and mj_step2, so that mj_step (and mujoco.rollout) runs a load history
+   without Python in the step. Everything is read from the model and written to the data:
+   the callback is safe on several threads with one mjData each.
 */
 #include <math.h>
 #include <stddef.h>
@@ -153,6 +163,44 @@ static void component(const mjModel* m, mjData* d, int t, const mjtNum* u, mjtNu
   }
 }
 
+/* Linear interpolation of column c of the table at t, numpy.interp's arithmetic. */
+static double interp(const mjtNum* tt, const mjtNum* f, int nrow, int ncol, int c, double t) {
+  if (t <= tt[0]) return f[c];
+  if (t >= tt[nrow - 1]) return f[(nrow - 1) * ncol + c];
+  int lo = 0, hi = nrow - 1; /* tt[lo] <= t < tt[hi] */
+  while (hi - lo > 1) {
+    int mid = (lo + hi) / 2;
+    if (tt[mid] <= t) lo = mid; else hi = mid;
+  }
+  double f0 = f[lo * ncol + c], f1 = f[hi * ncol + c];
+  double slope = (f1 - f0) / (tt[hi] - tt[lo]);
+  return slope * (t - tt[lo]) + f0;
+}
+
+/* qfrc_applied from an armed load table (see the header); 0 if the model has none. */
+static void table_loads(const mjModel* m, mjData* d) {
+  int id = mj_name2id(m, mjOBJ_NUMERIC, "mjjoint_load_table");
+  if (id < 0) return;
+  const mjtNum* tab = m->numeric_data + m->numeric_adr[id];
+  int size = m->numeric_size[id];
+  if (size < 3 || tab[0] != 1.0) return;
+  int nlevel = (int)tab[1], nrow = (int)tab[2], ncol = 3 * nlevel;
+  if (nlevel < 1 || nrow < 1 || size < 3 + 2 * nlevel + nrow * (1 + ncol)) return;
+  const mjtNum* ids = tab + 3;
+  const mjtNum* tt = ids + 2 * nlevel;
+  const mjtNum* f = tt + nrow;
+  mju_zero(d->qfrc_applied, m->nv);
+  for (int k = 0; k < nlevel; k++) {
+    double f13 = interp(tt, f, nrow, ncol, 3 * k, d->time);
+    double f23 = interp(tt, f, nrow, ncol, 3 * k + 1, d->time);
+    double m3 = interp(tt, f, nrow, ncol, 3 * k + 2, d->time);
+    if (f13 == 0.0 && f23 == 0.0 && m3 == 0.0) continue;
+    int site = (int)ids[2 * k], body = (int)ids[2 * k + 1];
+    mjtNum force[3] = {-f13, 0.0, f23}, torque[3] = {0.0, m3, 0.0};
+    mj_applyFT(m, d, force, torque, d->site_xpos + 3 * site, body, d->qfrc_applied);
+  }
+}
+
 #define MJJ_EXPORT __attribute__((visibility("default")))
 
 /* mjVERSION_HEADER of the headers this file was compiled against (checked at load). */
@@ -174,6 +222,7 @@ void mjjoint_passive(const mjModel* m, mjData* d) {
   int native = model == MODEL_AXIAL && o[O_NATIVE] != 0.0;
   int qs = m->nuserdata >= MJJ_UD_HEAD && d->userdata[0] == 1.0 && d->userdata[1] > 0.0;
   double dt = qs ? d->userdata[1] : 0.0;
+  if (!qs) table_loads(m, d);
 
   mj_markStack(d);
   mjtNum *jac1p = NULL, *jac1r = NULL, *jac2p = NULL;

@@ -1,0 +1,195 @@
+"""Dynamic runs on all cores: native stepping over threads, and the engine sweep's cases per second.
+
+Run: ``python benchmarks/rollout_speed.py [--cases N] [--threads T]``. In one run, interleaved:
+
+* single-thread ``mj_step`` steps per second of the default scene (full law, compiled callback,
+  the shipped ramp applied by the callback's load table), one ``MjData``;
+* ``mujoco.rollout`` of many initial states of the same scene over T threads (default: all
+  cores), and ``mujoco.batch`` (what :mod:`mjjoint.engine.dynamic_batch` uses) likewise;
+* the engine sweep's cases per second on the same small Latin-hypercube sweep as
+  ``sweep_speed.py``: the quasi-static engine path (one case per task, a process pool: the engine
+  sweep path before the dynamic batch existed) and the engine-dynamic path (a chunk's cases on
+  native threads), end to end.
+
+With ``--check N``, an N-case engine-dynamic sweep is also compared case by case with N single
+``run_dynamic`` runs of the same cases (every summary output and the kept histories; the largest
+deviation relative to the single run's magnitude is printed) and the time per case of both.
+
+The last line is ``rollout_scaling: S``: rollout steps per second over all threads divided by
+single-thread ``mj_step`` steps per second (the parallel efficiency times the threads).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import mujoco
+import mujoco.batch
+import mujoco.rollout
+import numpy as np
+
+from mjjoint import units
+from mjjoint.engine.dynamic import run_dynamic
+from mjjoint.engine.dynamic_batch import _table, reserve_load_table
+from mjjoint.engine.scene import Scene
+from mjjoint.model.loads import read_loads
+from mjjoint.resources import DEFAULT_JOINT, data_path
+from mjjoint.scene.build import build_spec
+from mjjoint.sweep.run import run_sweep
+from mjjoint.sweep.spec import parse_spec
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from sweep_speed import description
+
+STEPS = 20_000  # the shipped ramp at the default 1e-5 s
+REPEATS = 3
+
+
+def _scene() -> tuple[Scene, np.ndarray]:
+    """The default joint built with a load table, at rest at home, the table armed."""
+    with open(data_path(DEFAULT_JOINT), encoding="utf-8") as fh:
+        joint = units.joint_dict(json.load(fh), units.SI)
+    loads, _ = read_loads(None)
+    spec = build_spec(joint, tuple(loads[0, 1:]))
+    reserve_load_table(spec, 1, len(loads))
+    scene = Scene(spec.compile(), loads0=tuple(loads[0, 1:]))
+    scene.model.opt.timestep = 1e-5
+    scene.model.eq_solref[:, 0] = 2e-5
+    _table(scene, loads)[0] = 1.0
+    scene.reset()
+    scene.data.time = loads[0, 0]
+    return scene, loads
+
+
+def single_rate(scene: Scene) -> float:
+    """Steps per second of one ``mj_step`` loop."""
+    m, d = scene.model, scene.data
+    state = np.empty(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS))
+    mujoco.mj_getState(m, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    start = time.perf_counter()
+    for _ in range(STEPS):
+        mujoco.mj_step(m, d)
+    rate = STEPS / (time.perf_counter() - start)
+    mujoco.mj_setState(m, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    return rate
+
+
+def rollout_rate(scene: Scene, nbatch: int, threads: int) -> float:
+    """Steps per second of ``mujoco.rollout`` of ``nbatch`` copies of the state over ``threads`` threads."""
+    m, d = scene.model, scene.data
+    state = np.empty(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS))
+    mujoco.mj_getState(m, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    initial = np.tile(state, (nbatch, 1))
+    nstep = STEPS // nbatch * threads
+    datas = [mujoco.MjData(m) for _ in range(threads)]
+    out = np.empty((nbatch, nstep, len(state)))
+    with mujoco.rollout.Rollout(nthread=threads) as pool:
+        start = time.perf_counter()
+        pool.rollout(m, datas, initial, nstep=nstep, state=out)
+        wall = time.perf_counter() - start
+    if not np.all(np.diff(out[:, :, 0], axis=1) > 0):
+        raise SystemExit("rollout: a rollout diverged")
+    return nbatch * nstep / wall
+
+
+def batch_rate(scene: Scene, nsim: int, threads: int) -> float:
+    """Steps per second of ``mujoco.batch`` stepping ``nsim`` copies of the state over ``threads`` threads."""
+    m, d = scene.model, scene.data
+    batch = mujoco.batch.Batch(m, nsim, threads)
+    for i in range(nsim):
+        mujoco.mj_getState(m, d, batch.state[i], mujoco.mjtState.mjSTATE_INTEGRATION)
+    nstep = STEPS // nsim * threads
+    start = time.perf_counter()
+    batch.step(nstep=nstep)
+    return nsim * nstep / (time.perf_counter() - start)
+
+
+def sweep_rate(kind: dict, cases: int, workers: int) -> tuple[float, int]:
+    """Cases per second of an engine sweep, end to end, and its failures (dynamic: a chunk per worker)."""
+    spec = parse_spec(description(cases, kind, -(-cases // workers) if kind.get("formulation") == "dynamic" else 1))
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        done = run_sweep(spec, Path(tmp) / "results.parquet", workers=workers, progress=False)
+        return cases / (time.perf_counter() - start), done.failed
+
+
+HISTORIES = ["gamma_deg", "x23", "x32", "F8"]
+
+
+def check(cases: int, workers: int) -> None:
+    """The N-case engine-dynamic sweep against N single ``run_dynamic`` runs: deviation and time per case."""
+    import pyarrow.parquet as pq
+
+    desc = description(cases, {"kind": "engine", "formulation": "dynamic"}, max(1, cases // (4 * workers)))
+    desc["outputs"] = {"histories": HISTORIES}
+    spec = parse_spec(desc)
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        done = run_sweep(spec, Path(tmp) / "results.parquet", workers=workers, progress=False)
+        sweep_s = time.perf_counter() - start
+        records = pq.read_table(Path(tmp) / "results.parquet").to_pylist()
+    worst, where = 0.0, ""
+    start = time.perf_counter()
+    for case, rec in zip(spec.cases, records, strict=True):
+        joint, table = spec.case_inputs(case)
+        si = units.loads(table, spec.units, units.SI)
+        scene = Scene(build_spec(units.joint_dict(joint, units.SI), tuple(si[0, 1:])).compile(),
+                      loads0=tuple(si[0, 1:]))
+        with scene:
+            single = run_dynamic(scene, si)
+        if rec["converged"] == single.unstable:
+            raise SystemExit(f"case {case.case_id}: the sweep and the single run disagree on stability")
+        for name in HISTORIES:
+            kind = {"x23": units.length, "x32": units.length, "F8": units.force}.get(name)
+            ref = single.columns[name] if kind is None else kind(single.columns[name], units.SI, spec.units)
+            dev = float(np.abs(np.array(rec[f"hist.{name}"]) - ref).max() / np.abs(ref).max())
+            if dev > worst:
+                worst, where = dev, f"case {case.case_id} {name}"
+    single_s = time.perf_counter() - start
+    print(f"check: {cases}-case engine-dynamic sweep ({done.failed} failed) against {cases} single run_dynamic runs:")
+    print(f"  largest deviation (relative to the single run's max): {worst:.3g} {where}")
+    print(f"  per case: sweep {1e3 * sweep_s / cases:.1f} ms (end to end), single runs {1e3 * single_s / cases:.1f} ms "
+          f"(one process): {single_s / sweep_s:.2f} x")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--threads", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--cases", type=int, default=8, help="cases of each engine sweep")
+    parser.add_argument("--check", type=int, default=0, help="compare an N-case dynamic sweep with N single runs")
+    args = parser.parse_args()
+    if args.check:
+        check(args.check, args.threads)
+    threads = args.threads
+    scene, _ = _scene()
+    nbatch = 8 * threads
+    best = {"single": 0.0, "rollout": 0.0, "batch": 0.0}
+    with scene:
+        for _ in range(REPEATS):  # interleaved, best of each: the machine is shared
+            best["single"] = max(best["single"], single_rate(scene))
+            best["rollout"] = max(best["rollout"], rollout_rate(scene, nbatch, threads))
+            best["batch"] = max(best["batch"], batch_rate(scene, nbatch, threads))
+    print(f"default scene, full law, loads from the compiled load table, dt = 1e-5 s; {threads} threads "
+          f"(os.cpu_count() = {os.cpu_count()})")
+    print(f"single-thread mj_step:         {best['single']:10.0f} steps/s")
+    print(f"mujoco.rollout, {nbatch:3d} states:   {best['rollout']:10.0f} steps/s "
+          f"({best['rollout'] / best['single']:.2f} x single)")
+    print(f"mujoco.batch, {nbatch:3d} sims:       {best['batch']:10.0f} steps/s "
+          f"({best['batch'] / best['single']:.2f} x single)")
+    before, failed_before = sweep_rate({"kind": "engine"}, args.cases, threads)
+    after, failed_after = sweep_rate({"kind": "engine", "formulation": "dynamic"}, args.cases, threads)
+    print(f"engine sweep, {args.cases} cases of the shipped ramp, {threads} workers, end to end:")
+    print(f"  quasi-static engine path (one case per task):       {before:.2f} cases/s, {failed_before} failed")
+    print(f"  engine-dynamic path (a chunk's cases stepped natively): {after:.2f} cases/s, {failed_after} failed "
+          f"({after / before:.2f} x; each dynamic case is {STEPS} steps, a quasi-static one 100 load steps)")
+    print(f"rollout_scaling: {best['rollout'] / best['single']:.2f}")
+
+
+if __name__ == "__main__":
+    main()

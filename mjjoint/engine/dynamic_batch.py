@@ -1,0 +1,232 @@
+"""Many dynamic runs at once: ``mujoco.rollout`` over threads, the loads applied in native code.
+
+:func:`mjjoint.engine.dynamic.run_dynamic` steps one scene from Python, writing the interpolated loads
+into ``qfrc_applied`` between ``mj_step1`` and ``mj_step2``. Here each case's model carries its
+own load history (the numeric ``mjjoint_load_table``, :func:`reserve_load_table`), which the
+compiled passive callback interpolates at ``mjData.time`` and applies at the load sites with
+``mj_applyFT`` at the current kinematics, exactly what ``run_dynamic`` does per step, so that
+plain ``mj_step`` runs the history and ``mujoco.rollout`` steps many cases (initial states,
+parameter sets, load histories: one model per case) on native threads with no Python in the
+step. The callback reads only its model and writes only its data: it is safe on several
+threads with one ``mjData`` each.
+
+Each case starts as ``run_dynamic`` does (the engine's own static equilibrium under row 0,
+:func:`mjjoint.engine.dynamic.static_start`); the batch then advances all cases one load-table interval
+per rollout call (the interval cut into equal steps of at most ``timestep``, as ``run_dynamic``
+does) and records the table row of each case from its final state, with ``qfrc_applied`` and
+the constraint warm start of that state's last step, so that the rows are those of
+``run_dynamic`` (to rounding; tested case by case).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+import warnings
+from collections.abc import Sequence
+
+import mujoco
+import mujoco.batch
+import numpy as np
+
+from mjjoint.engine.dynamic import DEFAULT_TIMESTEP, INTEGRATORS, DynamicResult, instability_cause, static_start
+from mjjoint.engine.quasistatic import HazardWarning, _check_loads
+from mjjoint.engine.results import History
+from mjjoint.engine.scene import Scene
+from mjjoint.errors import MjjointError
+
+__all__ = ["BATCH_INTEGRATORS", "LOAD_TABLE", "BatchCaseError", "reserve_load_table", "run_dynamic_batch", "topology"]
+
+LOAD_TABLE = "mjjoint_load_table"
+"""Numeric ``[armed, levels, rows, (site, body) per level, t per row, (F13, F23, M3) per level per row]``."""
+
+BATCH_INTEGRATORS = ("Euler", "implicitfast")
+"""``run_dynamic`` steps with ``mj_step1``/``mj_step2``, which do not run RK4 (MuJoCo's docs): not offered here."""
+
+_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+def table_size(levels: int, rows: int) -> int:
+    """Length of the ``mjjoint_load_table`` numeric for ``levels`` moving bodies and ``rows`` load rows."""
+    return 3 + 2 * levels + rows * (1 + 3 * levels)
+
+
+def reserve_load_table(spec: mujoco.MjSpec, levels: int, rows: int) -> None:
+    """Add an (unarmed) ``mjjoint_load_table`` numeric for a history of ``rows`` rows to a scene's spec."""
+    spec.add_numeric(name=LOAD_TABLE, data=np.zeros(table_size(levels, rows)))
+
+
+def _table(scene: Scene, loads: np.ndarray) -> np.ndarray:
+    """The scene's load-table numeric (a writable view), filled with ``loads`` and unarmed."""
+    m = scene.model
+    id_ = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_NUMERIC, LOAD_TABLE)
+    levels, rows = len(scene.levels), len(loads)
+    size = table_size(levels, rows)
+    if id_ < 0 or m.numeric_size[id_] != size:
+        raise MjjointError(f"dynamic batch: the scene's model needs a numeric {LOAD_TABLE!r} of size {size} for "
+                           f"{rows} load rows (mjjoint.engine.dynamic_batch.reserve_load_table before compiling)")
+    adr = m.numeric_adr[id_]
+    tab = m.numeric_data[adr:adr + size]
+    ids = np.array([(lv.load_site, lv.body) for lv in scene.levels], dtype=float).ravel()
+    tab[:] = np.concatenate([[0.0, levels, rows], ids, loads[:, 0], loads[:, 1:].ravel()])
+    return tab
+
+
+class BatchCaseError(MjjointError):
+    """A case of a batch could not start (its static equilibrium, its load table); nothing was stepped.
+
+    Attributes
+    ----------
+    case : int
+        Its index in the batch.
+    cause : Exception
+        What went wrong.
+    """
+
+    def __init__(self, case: int, cause: Exception):
+        super().__init__(f"dynamic batch: case {case} cannot start: {type(cause).__name__}: {cause}")
+        self.case, self.cause = case, cause
+
+
+def topology(m: mujoco.MjModel) -> tuple:
+    """Sizes that must agree for cases to share rollout's per-thread ``mjData``."""
+    return (m.nq, m.nv, m.nu, m.na, m.nbody, m.njnt, m.ngeom, m.nsite, m.ntendon, m.nwrap, m.neq, m.nnumericdata,
+            m.nuserdata, m.nsensordata, m.narena, m.nbuffer)
+
+
+def run_dynamic_batch(scenes: Sequence[Scene], loads: Sequence[np.ndarray], *, timestep: float = DEFAULT_TIMESTEP,
+                      integrator: str = "Euler", growth_limit: float = 10.0, nthread: int | None = None,
+                      progress=None) -> list[DynamicResult]:
+    """Simulate each scene's load history and sample it at its table's times (as ``run_dynamic``).
+
+    Parameters
+    ----------
+    scenes : sequence of Scene
+        One per case, passive callback active (``with scene:``), each model with a
+        :func:`reserve_load_table` numeric sized for its history; all of one topology (same
+        model sizes) and all load tables on the same times.
+    loads : sequence of ndarray, shape (m, 1 + 3 n)
+        Per case ``t, F13, F23, M3`` in SI (a triple per moving body, bottom-up).
+    timestep : float
+        Largest MuJoCo time step [s]; the facet equalities get solref (2·timestep, 1).
+    integrator : {"Euler", "implicitfast"}
+    growth_limit : float
+        As in ``run_dynamic``: a case whose rotation leaves ``growth_limit`` × 0.2 rad, turns
+        non-finite or diverges (MuJoCo resets it) is stopped and flagged unstable.
+    nthread : int, optional
+        Rollout threads (default ``os.cpu_count()``).
+    progress : callable, optional
+        Called with the number of load rows reached.
+
+    Returns
+    -------
+    list of DynamicResult
+        One per case, in order; ``wall_s`` is the batch's stepping time shared equally.
+
+    Raises
+    ------
+    BatchCaseError
+        If a case cannot start (no load table, no static equilibrium under row 0); nothing
+        has been stepped.
+    """
+    if len(scenes) != len(loads):
+        raise ValueError(f"one load table per scene: {len(scenes)} scenes, {len(loads)} tables")
+    if not scenes:
+        return []
+    if integrator not in BATCH_INTEGRATORS:
+        raise ValueError(f"integrator must be one of {BATCH_INTEGRATORS} in a batch, got {integrator!r}")
+    if not timestep > 0:
+        raise ValueError(f"timestep must be positive, got {timestep}")
+    for s in scenes:
+        s.require_callback()
+    tables = [_check_loads(lo, len(s.levels)) for s, lo in zip(scenes, loads, strict=True)]
+    times = tables[0][:, 0]
+    if any(t.shape != tables[0].shape or not np.array_equal(t[:, 0], times) for t in tables):
+        raise ValueError("loads: every case of a batch needs a table of the same shape on the same times")
+    if len({topology(s.model) for s in scenes}) != 1:
+        raise ValueError("scenes: the cases of a batch must share one topology (the same model sizes)")
+    models = [s.model for s in scenes]
+    armed, starts = [], []
+    for i, (s, lo) in enumerate(zip(scenes, tables, strict=True)):
+        try:
+            armed.append(_table(s, lo))
+            starts.append(_start(s, lo, timestep, integrator))
+        except MjjointError as exc:
+            raise BatchCaseError(i, exc) from exc
+    histories = []
+    for s, lo in zip(scenes, tables, strict=True):
+        history = History(s)
+        history.add(float(lo[0, 0]), lo[0, 1:], s.states())
+        histories.append(history)
+    unstable: dict[int, str] = {}
+    steps = 0
+    rot = np.array([lv.rot_qpos for lv in scenes[0].levels])
+    wall0 = time.perf_counter()
+    try:
+        for tab in armed:
+            tab[0] = 1.0
+        batch = mujoco.batch.Batch(models[0], len(scenes), nthread or os.cpu_count() or 1)
+        batch.set_models(models)
+        for i, s in enumerate(scenes):
+            mujoco.mj_getState(s.model, s.data, batch.state[i], _STATE)
+        live = np.ones(len(scenes), dtype=bool)
+        for k in range(1, len(times)):
+            if not live.any():
+                break
+            n = max(1, round((times[k] - times[k - 1]) / timestep))
+            h = (times[k] - times[k - 1]) / n
+            for m in models:
+                m.opt.timestep = h
+            batch.set_models(models)  # the batch reads its models as set
+            batch.step(np.flatnonzero(live), nstep=n)
+            steps += n
+            for i in np.flatnonzero(live):
+                s = scenes[i]
+                mujoco.mj_setState(s.model, s.data, batch.state[i], _STATE)
+                rotation = s.data.qpos[rot]
+                diverged = batch.warning[i, mujoco.mjtWarning.mjWARN_BADQACC, 1] > 0  # MuJoCo reset the state
+                if diverged or not np.all(np.isfinite(rotation)) or np.abs(rotation).max() > 0.2 * growth_limit:
+                    live[i] = False
+                    unstable[i] = instability_cause(s, timestep, integrator)
+                    warnings.warn(f"dynamic run (batch case {i}) unstable by t = {times[k]:.4g} s (rotation "
+                                  f"{np.abs(rotation).max():.3g} rad): {unstable[i]}", HazardWarning, stacklevel=2)
+                    continue
+                _record(s, armed[i], histories[i], tables[i][k])
+            if progress is not None:
+                progress(k + 1)
+    finally:
+        for tab, m in zip(armed, models, strict=True):
+            tab[0] = 0.0
+            m.opt.timestep = timestep
+    wall = (time.perf_counter() - wall0) / len(scenes)
+    return [DynamicResult(histories[i].columns(), timestep, integrator, steps, wall, i in unstable, "equilibrium",
+                          starts[i], unstable.get(i)) for i in range(len(scenes))]
+
+
+def _start(scene: Scene, loads: np.ndarray, timestep: float, integrator: str) -> float:
+    """Set a case up as ``run_dynamic`` does and put it at rest in its static equilibrium under row 0."""
+    m, d = scene.model, scene.data
+    m.opt.timestep = timestep
+    m.opt.integrator = INTEGRATORS[integrator]
+    m.eq_solref[:, 0] = 2 * timestep
+    m.tendon_solref_lim[:, 0] = 2 * timestep
+    scene.reset()
+    residual = static_start(scene, loads[0, 1:])
+    d.time = loads[0, 0]
+    return residual
+
+
+def _record(scene: Scene, table: np.ndarray, history: History, row: np.ndarray) -> None:
+    """Add the table row at the scene's current state (set from the batch) to ``history``.
+
+    The integration state carries what ``run_dynamic`` has after an interval's last step:
+    ``qfrc_applied`` holds that step's loads (set by the armed table at the step's start) and
+    the constraint warm start is that step's ``qacc``; the forward dynamics of the state is then
+    evaluated with them, the table unarmed.
+    """
+    table[0] = 0.0
+    try:
+        mujoco.mj_forward(scene.model, scene.data)
+    finally:
+        table[0] = 1.0
+    history.add(float(row[0]), row[1:], scene.states())
