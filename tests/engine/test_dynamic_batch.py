@@ -6,6 +6,7 @@ import json
 import warnings
 
 import mujoco
+import mujoco.rollout
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
@@ -67,6 +68,40 @@ def test_load_table_is_what_run_dynamic_applies():
         d.qfrc_applied[:] = 0.0
         mujoco.mj_forward(m, d)  # unarmed: the callback leaves qfrc_applied alone
         assert not d.qfrc_applied.any()
+
+
+def test_compiled_callback_is_safe_on_rollout_threads():
+    """Four initial states on two mujoco.rollout threads, the loads from the table: each trajectory is
+    that of a plain mj_step loop, bit for bit (the callback reads only its model, writes only its data)."""
+    joint, lo = _cases()[0]
+    scene = _scene(joint, lo)
+    m = scene.model
+    m.opt.timestep = 1e-5
+    _table(scene, lo)[0] = 1.0
+    full = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    with scene:
+        scene.reset()
+        initial = []
+        for k in range(4):
+            scene.data.qvel[:] = 0.0
+            scene.data.qvel[scene.levels[0].dofs[2]] = 0.05 * k  # C7 turning at different rates
+            state = np.empty(mujoco.mj_stateSize(m, full))
+            mujoco.mj_getState(m, scene.data, state, full)
+            initial.append(state)
+        with mujoco.rollout.Rollout(nthread=2) as pool:
+            out, _ = pool.rollout(m, [mujoco.MjData(m), mujoco.MjData(m)], np.array(initial), nstep=300,
+                                  initial_warmstart=np.zeros((4, m.nv)))
+        finals = []
+        for state in initial:
+            d = mujoco.MjData(m)
+            mujoco.mj_setState(m, d, state, full)
+            for _ in range(300):
+                mujoco.mj_step(m, d)
+            final = np.empty(len(state))
+            mujoco.mj_getState(m, d, final, full)
+            finals.append(final)
+    assert np.array_equal(out[:, -1], np.array(finals))
+    assert len({float(f[1 + scene.levels[0].rot_qpos]) for f in finals}) == 4  # the states differ
 
 
 def test_batch_equals_single_runs_case_by_case():
