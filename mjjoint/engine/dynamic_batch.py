@@ -1,21 +1,27 @@
-"""Many dynamic runs at once: ``mujoco.rollout`` over threads, the loads applied in native code.
+"""Many dynamic runs at once: native threads over the cases, the loads applied in native code.
 
-:func:`mjjoint.engine.dynamic.run_dynamic` steps one scene from Python, writing the interpolated loads
-into ``qfrc_applied`` between ``mj_step1`` and ``mj_step2``. Here each case's model carries its
-own load history (the numeric ``mjjoint_load_table``, :func:`reserve_load_table`), which the
+:func:`mjjoint.engine.dynamic.run_dynamic` steps one scene from Python, writing the interpolated
+loads into ``qfrc_applied`` between ``mj_step1`` and ``mj_step2``. Here each case's model carries
+its own load history (the numeric ``mjjoint_load_table``, :func:`reserve_load_table`), which the
 compiled passive callback interpolates at ``mjData.time`` and applies at the load sites with
-``mj_applyFT`` at the current kinematics, exactly what ``run_dynamic`` does per step, so that
-plain ``mj_step`` runs the history and ``mujoco.rollout`` steps many cases (initial states,
-parameter sets, load histories: one model per case) on native threads with no Python in the
-step. The callback reads only its model and writes only its data: it is safe on several
-threads with one ``mjData`` each.
+``mj_applyFT`` at the current kinematics, exactly what ``run_dynamic`` does per step, so that plain
+``mj_step`` runs the history with no Python in the step, and many cases (initial states, parameter
+sets, load histories: one model per case) step on native threads. The callback reads only its model
+and writes only its data: it is safe on several threads with one ``mjData`` each (tested under
+``mujoco.rollout``).
+
+The threads are ``mujoco.batch.Batch``'s with ``set_models`` (one model per case), not
+``mujoco.rollout``'s: rollout returns only the full physics state, without the constraint warm
+start, and a history whose load intervals need different step lengths (``run_dynamic`` cuts each
+interval into equal steps; 0.002 s intervals differ in their last bits) has to be continued across
+calls; restarted from an approximate warm start, the soft facet constraint amplifies the rounding
+to ≈ 3e-11 of F8's peak. The batch keeps each case's integration state (warm start,
+``qfrc_applied``) between calls, so the batch is bit-identical to ``run_dynamic`` case by case.
 
 Each case starts as ``run_dynamic`` does (the engine's own static equilibrium under row 0,
-:func:`mjjoint.engine.dynamic.static_start`); the batch then advances all cases one load-table interval
-per rollout call (the interval cut into equal steps of at most ``timestep``, as ``run_dynamic``
-does) and records the table row of each case from its final state, with ``qfrc_applied`` and
-the constraint warm start of that state's last step, so that the rows are those of
-``run_dynamic`` (to rounding; tested case by case).
+:func:`mjjoint.engine.dynamic.static_start`); the batch then advances all cases one load-table
+interval per call and records each case's table row from its state, as ``run_dynamic`` does after
+the interval's last step.
 """
 
 from __future__ import annotations
