@@ -10,10 +10,13 @@ the facet limit ``g(q) ≥ 0`` of the ``facet_gap`` tendon, active while it carr
 compression (λ ≥ 0). The element velocities are the backward differences of the
 deflections, ``v = (x_k − x_{k−1}) / (t_k − t_{k−1})``, computed by the compiled
 callback from the previous converged deflections held in ``mjData.userdata``.
-Newton's method with a finite-difference Jacobian (λ enters linearly), coloured so that
-its cost grows linearly with a chain's levels (:class:`_Problem`), a sparse solve and
-backtracking on a scaled residual norm. A chain is solved whole: every level's degrees
-of freedom and facet at once.
+The residual and its finite differences are evaluated in compiled code
+(:mod:`mjjoint.engine.equilibrium_kernel`). Newton's method with a forward-difference Jacobian
+(λ enters linearly; MuJoCo has no analytic second derivatives of these forces), coloured so
+that its cost grows linearly with a chain's levels (:class:`_Problem`), its LU factors kept
+across iterations and load steps while Newton contracts fast, a dense solve for a single
+joint and a sparse one for a chain, and backtracking on a scaled residual norm. A chain is
+solved whole: every level's degrees of freedom and facet at once.
 
 With the paper's velocity form the damping matrix on the contact manifold can be
 indefinite (MODEL.md §9); :func:`damping_hazard` measures it and
