@@ -16,6 +16,7 @@ import numpy as np
 
 from .curves import CircleArc, FacetRangeError, Polynomial, _finite_number, parse_curve
 from .errors import InputError, UnknownKeyWarning
+from .inertial import Inertial, parse_inertial
 from .law import VELOCITY_FORMS
 
 SCHEMA = "eddy-c7t1-joint/1"
@@ -27,7 +28,7 @@ KINDS = ("tension", "compression")
 
 #: The keys of each object of the schema; any other key is ignored with an UnknownKeyWarning.
 TOP_KEYS = ("schema", "units", "alpha_deg", "alpha_rad", "t1_facet_origin", "c7_load_point", "c7_points_frame",
-            "facets", "element_model", "trig", "velocity", "slack", "initial", "elements")
+            "facets", "element_model", "trig", "velocity", "slack", "initial", "elements", "inertial")
 #: Free-form keys that describe the file and are ignored silently.
 INFORMATIONAL_KEYS = ("description", "conventions", "calibration", "notes", "comment", "source")
 ELEMENT_KEYS = ("id", "name", "kind", "t1_point", "c7_point", "constants", "initial_force", "component_signs",
@@ -103,6 +104,8 @@ class Joint:
     gamma_0: float
     reference_mode: str
     elements: tuple[Element, ...]
+    inertial: Inertial | None = None
+    """C7's mass properties (MODEL.md §11.1); None: massless (quasi-static only)."""
 
     @property
     def law_form(self) -> str:
@@ -307,10 +310,19 @@ def parse_joint(obj) -> Joint:
         raise InputError("initial", "an initial contact that satisfies the tangency constraint (eq 2.4) "
                          f"to 1e-9 rad; the residual is {float(mismatch):.3e}{hint}",
                          {"x23": x23, "x32": x32, "gamma": gamma})
+    inertial = obj.get("inertial")
+    com = None
+    if isinstance(inertial, dict) and "com" in inertial:
+        com = _point(inertial["com"], "inertial.com")
     if c7_frame == "inertial_initial":
-        elements, p22 = _to_c7_frame(elements, p22, alpha, trig, p12, (x23, s1[0]), (x32, s2[0]), gamma)
+        elements, (p22, com) = _to_c7_frame(elements, (p22, com), alpha, trig, p12, (x23, s1[0]), (x32, s2[0]),
+                                            gamma)
+    if inertial is not None:
+        c7_points = np.array([*(e.c7_point for e in elements), p22, (x32, s2[0])])
+        spec = {**inertial, "com": list(com)} if com is not None else inertial
+        inertial = parse_inertial(spec, units, c7_points)
     return Joint(units, alpha, p12, p22, t1_facet, c7_facet, element_model, trig, enabled, scheme, form,
-                 slack, x23, x32, gamma, reference_mode, tuple(elements))
+                 slack, x23, x32, gamma, reference_mode, tuple(elements), inertial)
 
 
 def _tangent_hint(c7_facet, trig: str, gamma: float, slope1: float, x32: float) -> str:
@@ -334,8 +346,9 @@ def _tangent_hint(c7_facet, trig: str, gamma: float, slope1: float, x32: float) 
     return f" (with x23 and gamma as given, x32 = {float(x)!r} satisfies it)"
 
 
-def _to_c7_frame(elements, p22, alpha, trig, p12, c1, c2, gamma):
-    """Re-express C7 points given in (x2, y2) at the initial state in the C7 frame."""
+def _to_c7_frame(elements, points, alpha, trig, p12, c1, c2, gamma):
+    """Re-express C7 points given in (x2, y2) at the initial state in the C7 frame: the elements' and
+    ``points`` (each a point or None)."""
     a = frame_matrix(alpha, 0.0, "exact")
     m = frame_matrix(alpha, gamma, trig)
     o3 = np.asarray(p12) + a @ np.asarray(c1) - m @ np.asarray(c2)
@@ -343,4 +356,5 @@ def _to_c7_frame(elements, p22, alpha, trig, p12, c1, c2, gamma):
     def local(p):
         return tuple(float(v) for v in np.linalg.solve(m, np.asarray(p) - o3))
 
-    return [dataclasses.replace(e, c7_point=local(e.c7_point)) for e in elements], local(p22)
+    return ([dataclasses.replace(e, c7_point=local(e.c7_point)) for e in elements],
+            [None if p is None else local(p) for p in points])

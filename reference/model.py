@@ -244,7 +244,11 @@ class SolverModel:
 
     def law_forces(self, d, v) -> np.ndarray:
         """Element forces on C7 (n, 2) from deflections d (n, 2) and channel velocities v."""
-        P = self.law.evaluate(self.law_deflections(d), v)[0]
+        return self.forces_from_law(d, self.law.evaluate(self.law_deflections(d), v)[0])
+
+    def forces_from_law(self, d, P) -> np.ndarray:
+        """Element forces on C7 (n, 2) from deflections d (n, 2) and the law forces P of every channel
+        (§5a: ``f_ji = −u_ji P_ji``; §5b: ``f_j = −kappa_j P_j R_j/|R_j|``)."""
         if self.joint.element_model == "component":
             return -self.u * P.reshape(2, self.n).T
         R = self.I + d

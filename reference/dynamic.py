@@ -1,0 +1,406 @@
+"""The dynamic reference: C7 with its mass and inertia under a load history (MODEL.md §17).
+
+C7 moves on the contact manifold of the exact bilateral facet contact (:mod:`.kinematics`),
+with two degrees of freedom ``q = (x23, x32)``. The paper's three equilibrium equations of
+C7 (eqs 2.7, 2.9, 2.11) gain the inertia terms, Newton–Euler about the mass centre G::
+
+    m · a_G = Σ_j f_j + F8 · n + (F13, F23)
+    I · γ̈  = Σ_j (r_j − r_G) × f_j + (C − r_G) × F8 n + (r22 − r_G) × (F13, F23) + M3
+
+with ``a_G = J_G q̈ + (∂J_G/∂q · q̇) q̇`` and ``γ̈ = ∇γ · q̈ + q̇ᵀ ∇²γ q̇``: three linear
+equations in ``(q̈, F8)`` at every instant. The element forces are the reference's own law
+(:mod:`.law`, every form, slack) at the exact deflection velocities ``ẋ = (∂x/∂q) q̇``.
+The first-order system in ``y = (q, q̇)`` is integrated load row by load row by scipy's
+error-controlled stiff integrators (Radau IIA of order 5, or BDF) with the loads linear in
+time between rows, so that each kink of the input is a step boundary. C7 starts at rest in
+the static equilibrium of row 0 (the section 5.1 state, or the explicit reference's static
+solve). The exact trigonometry is required (a small-angle "rotation" is not a rotation).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .curves import FacetRangeError
+from .errors import ConvergenceError, InputError
+from .hazard import Hazard
+from .history import History, StepResult, level_range_warnings, result_columns, solve_history
+from .inertial import Inertial, c7_size
+from .io import Loads, write_csv_atomic
+from .joint import Joint
+from .kinematics import pose, velocity_product
+from .model import SolverModel
+from .step import SolveRecord
+
+METHODS = ("Radau", "BDF")
+
+#: Default relative tolerance of the integrator (the issue asks for 1e-9 or tighter).
+DEFAULT_RTOL = 1e-10
+
+#: A run whose rotation moves this far [rad] from its start is stopped as diverged.
+ROTATION_LIMIT = 0.5
+
+#: A frozen-state mode counts as growing when its real part exceeds this fraction of the largest |eigenvalue|.
+GROWTH_TOL = 1e-7
+
+#: Velocity columns added to the result table (per load row).
+VELOCITY_COLUMNS = ("x23_dot", "x32_dot", "gamma_dot", "O3_x_dot", "O3_y_dot", "G_x", "G_y", "G_x_dot",
+                    "G_y_dot")
+
+
+def _cross(a, b):
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+@dataclass(frozen=True)
+class Instant:
+    """Everything at one time: the pose, the element law and forces, the accelerations and F8."""
+
+    t: float
+    y: np.ndarray
+    pose: object
+    x: np.ndarray
+    v: np.ndarray
+    P: np.ndarray
+    dP_dx: np.ndarray
+    dP_dv: np.ndarray
+    forces: np.ndarray
+    F8: float
+    qdd: np.ndarray
+
+
+class DynamicSystem:
+    """Newton–Euler equations of C7 on the contact manifold (module docstring).
+
+    Parameters
+    ----------
+    model : SolverModel
+        The joint and its reference vectors (``trig == "exact"``).
+    inertial : Inertial
+        C7's mass properties (the joint file's units).
+    """
+
+    def __init__(self, model: SolverModel, inertial: Inertial):
+        if model.joint.trig != "exact":
+            raise InputError("trig", "'exact' for a dynamic run (a small-angle rotation is not a rotation)",
+                             model.joint.trig)
+        if not (inertial.mass > 0.0 and inertial.inertia > 0.0):
+            raise InputError("inertial", "a mass and a moment of inertia > 0", inertial)
+        self.model = model
+        self.inertial = inertial
+        n = model.n
+        # C7 points: elements, load point, mass centre, frame origin O3.
+        self.points = np.vstack([model.P2, model.p22, inertial.com, np.zeros(2)])
+        self.i_load, self.i_com, self.i_origin = n, n + 1, n + 2
+
+    def channel_rates(self, R: np.ndarray, Rdot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Law deflections and their exact rates of every channel from R and Ṙ (n, 2)."""
+        m = self.model
+        if m.joint.element_model == "component":
+            return (m.u * (R - m.I)).T.ravel(), (m.u * Rdot).T.ravel()
+        L = np.hypot(R[:, 0], R[:, 1])
+        return m.kappa * (L - m.L0), m.kappa * np.einsum("ij,ij->i", R, Rdot) / L
+
+    def instant(self, t: float, y: np.ndarray, loads) -> Instant:
+        """Solve the three Newton–Euler equations at ``(t, y)`` under ``loads = (F13, F23, M3)``."""
+        m, n = self.model, self.model.n
+        q, qd = y[:2], y[2:]
+        p = pose(m, q, self.points)
+        Rm = p.r[:n] - m.P1
+        x, v = self.channel_rates(Rm, p.J[:n] @ qd)
+        P, dP_dx, dP_dv = m.law.evaluate(x, v)
+        forces = m.forces_from_law(Rm - m.I, P)
+        bias, bias_gamma = velocity_product(m, q, qd, self.points[[self.i_com]])
+        rG = p.r[self.i_com]
+        load = np.array(loads[:2])
+        mass, inertia = self.inertial.mass, self.inertial.inertia
+        a = np.zeros((3, 3))
+        a[:2, :2] = mass * p.J[self.i_com]
+        a[:2, 2] = -p.normal
+        a[2, :2] = inertia * p.dgamma
+        a[2, 2] = -_cross(p.C - rG, p.normal)
+        b = np.empty(3)
+        b[:2] = forces.sum(axis=0) + load - mass * bias[0]
+        b[2] = (_cross(p.r[:n] - rG, forces).sum() + _cross(p.r[self.i_load] - rG, load) + loads[2]
+                - inertia * bias_gamma)
+        sol = np.linalg.solve(a, b)
+        return Instant(t, y, p, x, v, P, dP_dx, dP_dv, forces, float(sol[2]), sol[:2])
+
+    def rhs(self, t: float, y: np.ndarray, loads) -> np.ndarray:
+        """``ẏ = (q̇, q̈)``."""
+        return np.concatenate([y[2:], self.instant(t, y, loads).qdd])
+
+    def hazard(self, inst: Instant, loads) -> Hazard:
+        """The velocity term's hazard at one instant (MODEL.md §9, §17).
+
+        ``damping_min_eig``: smallest eigenvalue of the damping matrix ``Σ_i (∂P_i/∂v) g_i g_iᵀ`` on q
+        (``g_i = ∂x_i/∂q``); ``growth_rate``: the largest real part of the modes of the equations
+        linearised about the frozen configuration at rest (central differences); ``amplification``:
+        ``exp(growth_rate · dt)`` is not defined without a step, so it is 0.
+        """
+        m, n = self.model, self.model.n
+        J = inst.pose.J[:n]
+        if m.joint.element_model == "component":
+            g = np.concatenate([m.u[:, 0, None] * J[:, 0], m.u[:, 1, None] * J[:, 1]])
+        else:
+            R = inst.pose.r[:n] - m.P1
+            e = R / np.hypot(R[:, 0], R[:, 1])[:, None]
+            g = m.kappa[:, None] * np.einsum("jc,jcq->jq", e, J)
+        damping = np.einsum("ci,c,cj->ij", g, inst.dP_dv, g)
+        min_eig = float(np.linalg.eigvalsh(0.5 * (damping + damping.T))[0])
+        rest = np.concatenate([inst.y[:2], np.zeros(2)])
+        scale = np.array([1.0, 1.0, 1.0, 1.0]) * max(np.abs(rest[:2]).max(), 1e-300) * 1e-6
+        cols = []
+        for k in range(4):
+            e = np.zeros(4)
+            e[k] = scale[k]
+            cols.append((self.rhs(inst.t, rest + e, loads) - self.rhs(inst.t, rest - e, loads)) / (2 * scale[k]))
+        eig = np.linalg.eigvals(np.column_stack(cols))
+        growth = float(eig.real.max())
+        if growth <= GROWTH_TOL * float(np.abs(eig).max()):
+            growth = 0.0
+        return Hazard(min_eig, growth, 0.0)
+
+
+@dataclass
+class IntegratorRecord:
+    """What the integrator did on one load interval (row k−1 to k; row 0: the static start)."""
+
+    steps: int = 0
+    nfev: int = 0
+    njev: int = 0
+    nlu: int = 0
+    message: str = ""
+
+
+@dataclass
+class DynamicHistory(History):
+    """A dynamic solution: :class:`~.history.History` with C7's velocities and the integrator's record.
+
+    Attributes
+    ----------
+    inertial : Inertial
+    method : str
+    rtol, atol : float, ndarray
+        The integrator's tolerances (atol per component of ``(x23, x32, ẋ23, ẋ32)``).
+    velocities : list of ndarray
+        Per computed row, the values of :data:`VELOCITY_COLUMNS`.
+    integrator : list of IntegratorRecord
+        Per computed row.
+    """
+
+    inertial: Inertial | None = None
+    method: str = "Radau"
+    rtol: float = DEFAULT_RTOL
+    atol: np.ndarray | None = None
+    velocities: list[np.ndarray] = field(default_factory=list)
+    integrator: list[IntegratorRecord] = field(default_factory=list)
+
+    @property
+    def columns(self) -> dict[str, np.ndarray]:
+        cols = result_columns(self)
+        V = np.array(self.velocities).reshape(len(self.velocities), len(VELOCITY_COLUMNS))
+        for i, name in enumerate(VELOCITY_COLUMNS):
+            cols[name] = V[:, i]
+        for name in ("steps", "nfev", "njev", "nlu"):
+            cols[f"ode_{name}"] = np.array([getattr(r, name) for r in self.integrator], dtype=float)
+        return cols
+
+    def convergence_log(self) -> list[dict]:
+        """The integrator's record of every load interval: steps, RHS and Jacobian evaluations, LU
+        decompositions, its message; and the tolerances."""
+        return [{"step": k, "t": float(self.loads.t[k]), "method": self.method, "rtol": self.rtol,
+                 "atol": [float(a) for a in self.atol], "steps": r.steps, "nfev": r.nfev, "njev": r.njev,
+                 "nlu": r.nlu, "message": r.message, "converged": st.record.converged}
+                for k, (st, r) in enumerate(zip(self.steps, self.integrator, strict=True))]
+
+    def write_csv(self, path) -> None:
+        """Write the result CSV completely or not at all."""
+        j, i = self.model.joint, self.inertial
+        comments = [f"mjjoint dynamic reference ({self.method}, rtol {self.rtol:g}); units {j.units}",
+                    f"element_model {j.element_model}, trig {j.trig}, velocity {j.law_form}, "
+                    f"slack {str(j.slack).lower()}",
+                    f"C7 mass {i.mass:.6g}, inertia {i.inertia:.6g}, mass centre ({i.com[0]:.6g}, {i.com[1]:.6g}) "
+                    "in the C7 frame; start at rest in the static equilibrium of row 0; loads linear between rows"]
+        if self.failure is not None:
+            comments.append(str(self.failure))
+        write_csv_atomic(path, self.columns, comments)
+
+
+def _row_result(system: DynamicSystem, inst: Instant, loads, record: IntegratorRecord, wall: float
+                ) -> tuple[StepResult, np.ndarray]:
+    m = system.model
+    p = inst.pose
+    geo = m.geometry(inst.y[0], inst.y[1], float(p.gamma))
+    z = m.state_vector(geo, inst.forces, inst.F8 * p.normal)
+    qd = inst.y[2:]
+    vel = p.J @ qd
+    velocities = np.array([qd[0], qd[1], p.dgamma @ qd, *vel[system.i_origin], *p.r[system.i_com],
+                           *vel[system.i_com]])
+    law = {"x": inst.x, "P": inst.P, "dP_dx": inst.dP_dx, "dP_dv": inst.dP_dv}
+    solve = SolveRecord(converged=True, reason=record.message, iterations=record.steps)
+    return StepResult(z, law, solve, system.hazard(inst, loads), wall), velocities
+
+
+def default_atol(model: SolverModel, loads: Loads, rtol: float) -> np.ndarray:
+    """Absolute tolerances of ``(x23, x32, ẋ23, ẋ32)``: ``rtol`` × C7's size, and × C7's size over the
+    shortest load interval for the velocities."""
+    _, size = c7_size(np.vstack([model.P2, model.p22]))
+    interval = float(np.min(np.diff(loads.t))) if len(loads) > 1 else 1.0
+    return rtol * np.array([size, size, size / interval, size / interval])
+
+
+def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = None, method: str = "Radau",
+                  rtol: float = DEFAULT_RTOL, atol=None, start=None, model: SolverModel | None = None,
+                  progress=None) -> DynamicHistory:
+    """Integrate C7's Newton–Euler equations over the load history (module docstring).
+
+    Parameters
+    ----------
+    joint : Joint
+        With ``trig == "exact"``.
+    loads : Loads
+        Row 0 is the start; the loads are linear in time between rows.
+    inertial : Inertial, optional
+        C7's mass properties; default ``joint.inertial``.
+    method : {"Radau", "BDF"}
+        scipy's stiff integrator.
+    rtol : float
+        Relative tolerance (default 1e-10).
+    atol : float or array of 4, optional
+        Absolute tolerance of ``(x23, x32, ẋ23, ẋ32)``; default :func:`default_atol`.
+    start : array of 4, optional
+        ``(x23, x32, ẋ23, ẋ32)`` at row 0; default: at rest in the static equilibrium of row 0.
+    model : SolverModel, optional
+        A prepared model of ``joint`` for row 0.
+    progress : callable, optional
+        Called with the number of finished rows.
+
+    Returns
+    -------
+    DynamicHistory
+        One row per load row reached; a failure (the integrator stopped, C7 left a facet curve,
+        or its rotation diverged) is ``history.failure`` (at which row and time, and why), and
+        the rows computed before it are kept.
+
+    Raises
+    ------
+    InputError
+        If the joint has no mass properties, is small-angle, or the method or tolerances are wrong.
+    """
+    inertial = inertial or joint.inertial
+    if inertial is None:
+        raise InputError("inertial", "C7's mass properties {mass, inertia, com} for a dynamic run "
+                         "(MODEL.md §11.1); a joint without them is massless", None)
+    if method not in METHODS:
+        raise InputError("method", f"one of {METHODS}", method)
+    if not (isinstance(rtol, float | int) and 1e-14 <= rtol <= 1e-3):
+        raise InputError("rtol", "a relative tolerance between 1e-14 and 1e-3", rtol)
+    model = model or SolverModel(joint, loads.row(0))
+    system = DynamicSystem(model, inertial)
+    atol = default_atol(model, loads, rtol) if atol is None else np.broadcast_to(np.asarray(atol, float), (4,))
+    history = DynamicHistory(model, loads, f"dynamic-{method}", inertial=inertial, method=method, rtol=rtol,
+                             atol=atol)
+    begin = time.perf_counter()
+    if start is None:
+        static = solve_history(joint, Loads(loads.t[:1], loads.F13[:1], loads.F23[:1], loads.M3[:1]), model=model)
+        if static.failure is not None:
+            raise ConvergenceError(0, float(loads.t[0]), f"no static equilibrium at row 0: {static.failure.reason}")
+        z = static.steps[0].z
+        y = np.array([z[model.layout.X23], z[model.layout.X32], 0.0, 0.0])
+    else:
+        y = np.asarray(start, dtype=float).reshape(4)
+    gamma0 = float(pose(model, y[:2], system.points[:0]).gamma)
+    record = IntegratorRecord(message="start")
+    step, vel = _row_result(system, system.instant(float(loads.t[0]), y, loads.row(0)), loads.row(0), record,
+                            time.perf_counter() - begin)
+    history.steps.append(step)
+    history.velocities.append(vel)
+    history.integrator.append(record)
+    if progress is not None:
+        progress(1)
+    for k in range(1, len(loads)):
+        begin = time.perf_counter()
+        t0, t1 = float(loads.t[k - 1]), float(loads.t[k])
+        a, b = np.array(loads.row(k - 1)), np.array(loads.row(k))
+
+        def load_at(t, a=a, b=b, t0=t0, t1=t1):
+            return a + (t - t0) / (t1 - t0) * (b - a)
+
+        reached = [t0]
+
+        def fun(t, yy, load_at=load_at, reached=reached):
+            reached[0] = t
+            return system.rhs(t, yy, load_at(t))
+
+        def diverged(t, yy):
+            return ROTATION_LIMIT - abs(float(pose(model, yy[:2], system.points[:0]).gamma) - gamma0)
+
+        diverged.terminal = True
+        try:
+            sol = solve_ivp(fun, (t0, t1), y, method=method, rtol=rtol, atol=atol, events=diverged)
+        except (FacetRangeError, np.linalg.LinAlgError, FloatingPointError) as exc:
+            history.failure = ConvergenceError(k, reached[0], f"the integrator stopped at t = {reached[0]:.9g}: "
+                                                              f"{exc}")
+            break
+        record = IntegratorRecord(len(sol.t) - 1, sol.nfev, sol.njev, sol.nlu, sol.message)
+        if sol.status == 1:
+            history.failure = ConvergenceError(k, float(sol.t_events[0][0]),
+                                               f"C7's rotation moved more than {ROTATION_LIMIT} rad from its start "
+                                               f"by t = {sol.t_events[0][0]:.9g}: the motion diverged"
+                                               + _divergence_cause(joint))
+            break
+        if sol.status != 0 or not np.all(np.isfinite(sol.y[:, -1])):
+            history.failure = ConvergenceError(k, float(sol.t[-1]), f"{method} failed at t = {sol.t[-1]:.9g}: "
+                                                                    f"{sol.message}")
+            break
+        y = sol.y[:, -1]
+        step, vel = _row_result(system, system.instant(t1, y, b), b, record, time.perf_counter() - begin)
+        history.steps.append(step)
+        history.velocities.append(vel)
+        history.integrator.append(record)
+        if progress is not None:
+            progress(k + 1)
+    history.warnings = dynamic_warnings(history)
+    return history
+
+
+def _divergence_cause(joint: Joint) -> str:
+    if joint.law_form == "x_xdot":
+        return " (the paper's velocity form x·ẋ is anti-damping where a deflection is negative, MODEL.md §9)"
+    return ""
+
+
+def dynamic_warnings(history: DynamicHistory) -> list[str]:
+    """Departures from the model's range (:func:`~.history.level_range_warnings`) and the velocity
+    term's hazard: an indefinite damping matrix and growing modes, once each."""
+    model = history.model
+    lay = model.layout
+    steps = history.steps
+    t = np.asarray(history.loads.t, dtype=float)[:len(steps)]
+    x = np.array([np.asarray(st.law["x"]) for st in steps]).reshape(len(steps), -1)
+    out = level_range_warnings(model, t, x, np.array([st.z[lay.F8] for st in steps]),
+                               np.array([st.z[lay.GAMMA] for st in steps]))
+    damping = [k for k, st in enumerate(steps) if st.hazard.damping_min_eig < 0.0]
+    if damping:
+        k = damping[0]
+        worst = int(np.argmin(steps[k].law["dP_dv"]))
+        out.append(f"t = {t[k]:.6g} s: damping matrix indefinite (smallest eigenvalue "
+                   f"{steps[k].hazard.damping_min_eig:.4g}); {model.law.names[worst]} has damping coefficient "
+                   f"{steps[k].law['dP_dv'][worst]:.4g} (velocity form {model.joint.law_form}, MODEL.md §9) "
+                   f"(at {len(damping)} of {len(steps)} rows)")
+    growing = [k for k, st in enumerate(steps) if st.hazard.growth_rate > 0.0]
+    if growing:
+        k = growing[0]
+        rate = steps[k].hazard.growth_rate
+        out.append(f"t = {t[k]:.6g} s: the dynamic equations have a growing mode, rate {rate:.4g} /s "
+                   f"(time constant {1.0 / rate:.3g} s) (at {len(growing)} of {len(steps)} rows)")
+    return out
+
+
+__all__ = ["DEFAULT_RTOL", "METHODS", "DynamicHistory", "DynamicSystem", "IntegratorRecord", "default_atol",
+           "dynamic_warnings", "solve_dynamic"]

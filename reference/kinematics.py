@@ -1,0 +1,96 @@
+"""C7's motion on the contact manifold, parametrised by the contact coordinates q = (x23, x32).
+
+The facets stay in contact (bilateral) and tangent (eq 2.4, exact), so C7's pose is a function
+of ``q`` alone (MODEL.md §3–§4): ``gamma(q) = atan f1'(x23) − atan f2'(x32)``, the contact point
+``C = P12 + A·(x23, f1(x23))`` and every C7 point ``r = C + M(gamma)·(p − (x32, f2(x32)))``.
+:func:`pose` gives positions and their first derivatives ∂/∂q, analytically; the arithmetic
+is complex-safe, so the velocity-product terms ``(∂J/∂q · q̇) q̇`` follow by the complex step
+along q̇ (:func:`velocity_product`), exact to round-off.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .model import SolverModel
+
+#: Complex-step size (any tiny number: no subtractive cancellation).
+COMPLEX_STEP = 1e-30
+
+_TURN = np.array([[0.0, -1.0], [1.0, 0.0]])
+
+
+@dataclass(frozen=True)
+class Pose:
+    """C7's pose at ``q`` and its first derivatives.
+
+    Attributes
+    ----------
+    gamma : float
+        Rotation of C7 (its frame turns by alpha + gamma).
+    dgamma : ndarray, shape (2,)
+        ∂gamma/∂q.
+    C : ndarray, shape (2,)
+        Contact point, inertial.
+    normal : ndarray, shape (2,)
+        T1 facet normal n(x23) (from T1 into C7).
+    r : ndarray, shape (k, 2)
+        Inertial positions of the C7 points asked for.
+    J : ndarray, shape (k, 2, 2)
+        ∂r/∂q of each point (component, coordinate).
+    c1, c2 : ndarray, shape (2,)
+        The contact point in the T1 facet frame and in the C7 frame.
+    M : ndarray, shape (2, 2)
+        C7-frame components to inertial.
+    """
+
+    gamma: complex | float
+    dgamma: np.ndarray
+    C: np.ndarray
+    normal: np.ndarray
+    r: np.ndarray
+    J: np.ndarray
+    c1: np.ndarray
+    c2: np.ndarray
+    M: np.ndarray
+
+
+def pose(model: SolverModel, q, points: np.ndarray) -> Pose:
+    """C7's pose at contact coordinates ``q`` and the positions and Jacobians of ``points``.
+
+    Parameters
+    ----------
+    model : SolverModel
+        With ``trig == "exact"`` (the rotation is a rotation).
+    q : (2,) array_like
+        ``(x23, x32)``, real or complex.
+    points : ndarray, shape (k, 2)
+        C7 points in the C7 frame (x32, y32).
+    """
+    joint = model.joint
+    x23, x32 = q[0], q[1]
+    f1, s1, k1 = joint.t1_facet.derivatives(x23)
+    f2, s2, k2 = joint.c7_facet.derivatives(x32)
+    gamma = np.arctan(s1) - np.arctan(s2)
+    dgamma = np.array([k1 / (1.0 + s1 * s1), -k2 / (1.0 + s2 * s2)])
+    c, s = np.cos(model.alpha + gamma), np.sin(model.alpha + gamma)
+    M = np.array([[c, -s], [s, c]])
+    c1, c2 = np.array([x23, f1]), np.array([x32, f2])
+    C = model.p12 + model.A @ c1
+    arm = (points - c2) @ M.T  # M (p − c2), (k, 2)
+    r = C + arm
+    turn = arm @ _TURN.T  # dM/dgamma (p − c2) = S M (p − c2)
+    t1 = model.A @ np.array([1.0, s1])
+    t2 = M @ np.array([1.0, s2])
+    J = np.stack([t1[None, :] + turn * dgamma[0], -t2[None, :] + turn * dgamma[1]], axis=-1)
+    normal = model.A @ np.array([-s1, 1.0]) / np.sqrt(1.0 + s1 * s1)
+    return Pose(gamma, dgamma, C, normal, r, J, c1, c2, M)
+
+
+def velocity_product(model: SolverModel, q, qdot, points: np.ndarray) -> tuple[np.ndarray, float]:
+    """``(∂J/∂q · q̇) q̇`` of each point (k, 2) and ``(∂²gamma/∂q² q̇) · q̇``, by the complex step."""
+    h = COMPLEX_STEP
+    shifted = pose(model, np.asarray(q, dtype=complex) + 1j * h * np.asarray(qdot), points)
+    return (shifted.J.imag / h) @ qdot, float((shifted.dgamma.imag / h) @ qdot)
