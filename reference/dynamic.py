@@ -41,8 +41,12 @@ METHODS = ("Radau", "BDF")
 #: Default relative tolerance of the integrator (the issue asks for 1e-9 or tighter).
 DEFAULT_RTOL = 1e-10
 
+#: The contact coordinates move by about this fraction of C7's size (0.02 in on a 1 in joint): the scale of
+#: the absolute tolerances (:func:`default_atol`).
+MOTION_SCALE = 1e-2
+
 #: A run whose rotation moves this far [rad] from its start is stopped as diverged.
-ROTATION_LIMIT = 0.5
+ROTATION_LIMIT = 0.2
 
 #: A frozen-state mode counts as growing when its real part exceeds this fraction of the largest |eigenvalue|.
 GROWTH_TOL = 1e-7
@@ -247,11 +251,12 @@ def _row_result(system: DynamicSystem, inst: Instant, loads, record: IntegratorR
 
 
 def default_atol(model: SolverModel, loads: Loads, rtol: float) -> np.ndarray:
-    """Absolute tolerances of ``(x23, x32, ẋ23, ẋ32)``: ``rtol`` × C7's size, and × C7's size over the
-    shortest load interval for the velocities."""
+    """Absolute tolerances of ``(x23, x32, ẋ23, ẋ32)``: ``rtol`` × :data:`MOTION_SCALE` × C7's size, and that
+    over the shortest load interval for the velocities."""
     _, size = c7_size(np.vstack([model.P2, model.p22]))
+    motion = MOTION_SCALE * size
     interval = float(np.min(np.diff(loads.t))) if len(loads) > 1 else 1.0
-    return rtol * np.array([size, size, size / interval, size / interval])
+    return rtol * np.array([motion, motion, motion / interval, motion / interval])
 
 
 def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = None, method: str = "Radau",
