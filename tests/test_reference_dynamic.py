@@ -84,7 +84,7 @@ def test_bad_inertial_names_the_field_and_range(tmp_path, edit, field):
 def test_missing_inertial_key_is_an_error():
     obj = _raw()
     del obj["inertial"]["inertia"]
-    with pytest.raises(InputError, match="inertial.inertia"):
+    with pytest.raises(InputError, match=r"inertial\.inertia"):
         load_joint(obj)
 
 
