@@ -173,6 +173,16 @@ def moment(value: Any, from_units: str, to_units: str) -> Any:
     return _scale(value, factor(1, 1, from_units, to_units))
 
 
+def mass(value: Any, from_units: str, to_units: str) -> Any:
+    """Convert a mass (force·time²/length: kg ↔ lb·s²/in)."""
+    return _scale(value, factor(1, -1, from_units, to_units))
+
+
+def inertia(value: Any, from_units: str, to_units: str) -> Any:
+    """Convert a moment of inertia (force·length·time²: kg·m² ↔ lb·s²·in)."""
+    return _scale(value, factor(1, 1, from_units, to_units))
+
+
 def stiffness(value: Any, from_units: str, to_units: str) -> Any:
     """Convert a translational stiffness (lb/in ↔ N/m)."""
     return _scale(value, factor(1, -1, from_units, to_units))
@@ -327,7 +337,8 @@ def joint_dict(joint: Mapping[str, Any], to_units: str, *,
     coefficients, circle ``center`` and ``radius``); ``initial.x23``/``x32`` (and
     ``y23``/``y32`` if present); per element ``t1_point``, ``c7_point``, ``tested_range``,
     ``constants`` (A5 per ``velocity.form``), a numeric ``initial_force`` and the
-    explicit ``reference`` entries ``I``, ``d0``, ``L0``; the ``units`` key.
+    explicit ``reference`` entries ``I``, ``d0``, ``L0``; C7's ``inertial`` (``mass``, ``inertia``,
+    ``com``; MODEL.md §11.1); the ``units`` key.
     Angles, signs, flags and keywords are unit-free and copied. Keys the schema does
     not define (``description``, ``calibration``, ...) are copied unchanged, not
     converted: they are informative only (MODEL.md §11).
@@ -376,6 +387,14 @@ def joint_dict(joint: Mapping[str, Any], to_units: str, *,
             if key in init and init[key] is not None:
                 init[key] = length(init[key], fu, tu)
         out["initial"] = init
+    inertial = joint.get("inertial")
+    if isinstance(inertial, Mapping):
+        out["inertial"] = dict(inertial)
+        for key, convert in (("mass", mass), ("inertia", inertia), ("com", length)):
+            try:
+                out["inertial"][key] = convert(inertial[key], fu, tu)
+            except (KeyError, TypeError, ValueError):
+                pass  # missing or malformed: copied, for the parser to name the field
     velocity_cfg = joint.get("velocity", {})
     form = velocity_cfg.get("form", "x_xdot") if isinstance(velocity_cfg, Mapping) else "x_xdot"
     if "elements" in joint:

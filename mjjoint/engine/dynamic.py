@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import time
 import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import mujoco
@@ -212,29 +213,61 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TI
     unstable, cause = False, None
     t_end = loads[-1, 0]
     rot = np.array([level.rot_qpos for level in scene.levels])
-    for k in range(1, len(loads)):
-        n = max(1, round((loads[k, 0] - loads[k - 1, 0]) / timestep))
-        h = (loads[k, 0] - loads[k - 1, 0]) / n
-        m.opt.timestep = h
-        for _ in range(n):
-            mujoco.mj_step1(m, d)
-            t = min(d.time, t_end)
-            now = [np.interp(t, loads[:, 0], loads[:, c]) for c in range(1, loads.shape[1])]
-            d.qfrc_applied[:] = scene.load_force(now)
-            mujoco.mj_step2(m, d)
-            steps += 1
-        diverged = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0  # MuJoCo reset the state
-        if diverged or not np.all(np.isfinite(d.qpos[rot])) or np.abs(d.qpos[rot]).max() > 0.2 * growth_limit:
-            unstable = True
-            worst = np.abs(d.qpos[rot]).max()
-            cause = instability_cause(scene, timestep, integrator)
-            warnings.warn(f"dynamic run unstable by t = {loads[k, 0]:.4g} s (rotation {worst:.3g} rad): {cause}",
-                          HazardWarning, stacklevel=2)
-            break
-        mujoco.mj_forward(m, d)
-        history.add(float(loads[k, 0]), loads[k, 1:], scene.states())
-        if progress is not None:
-            progress(k + 1)
+
+    def apply_loads(_model, data) -> None:
+        t = min(data.time, t_end)
+        now = [np.interp(t, loads[:, 0], loads[:, c]) for c in range(1, loads.shape[1])]
+        data.qfrc_applied[:] = scene.load_force(now)
+
+    with _control_callback(apply_loads if integrator == "RK4" else None):
+        for k in range(1, len(loads)):
+            n = max(1, round((loads[k, 0] - loads[k - 1, 0]) / timestep))
+            m.opt.timestep = (loads[k, 0] - loads[k - 1, 0]) / n
+            for _ in range(n):
+                if integrator == "RK4":  # the callback applies the loads at every Runge-Kutta stage
+                    mujoco.mj_step(m, d)
+                else:
+                    mujoco.mj_step1(m, d)
+                    apply_loads(m, d)
+                    mujoco.mj_step2(m, d)
+                steps += 1
+            if not _row_done(scene, loads, k, rot, growth_limit, timestep, integrator, history, progress):
+                unstable = True
+                cause = instability_cause(scene, timestep, integrator)
+                break
     m.opt.timestep = timestep
     return DynamicResult(history.columns(), timestep, integrator, steps, time.perf_counter() - wall0,
                          unstable, start, start_residual, cause if unstable else None)
+
+
+@contextmanager
+def _control_callback(fn):
+    """Install ``fn`` as MuJoCo's (process-global) control callback for the block, then restore the previous
+    one; ``None``: leave it alone. RK4 needs it: ``mj_step1``/``mj_step2`` do not work with RK4 (MuJoCo's
+    API reference, "Main simulation"), so the loads are applied from ``mjcb_control`` at every stage."""
+    if fn is None:
+        yield
+        return
+    previous = mujoco.get_mjcb_control()
+    mujoco.set_mjcb_control(fn)
+    try:
+        yield
+    finally:
+        mujoco.set_mjcb_control(previous)
+
+
+def _row_done(scene: Scene, loads: np.ndarray, k: int, rot: np.ndarray, growth_limit: float, timestep: float,
+              integrator: str, history: History, progress) -> bool:
+    """Record load row ``k`` reached; False (with a :class:`HazardWarning`) if the run diverged."""
+    m, d = scene.model, scene.data
+    diverged = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0  # MuJoCo reset the state
+    if diverged or not np.all(np.isfinite(d.qpos[rot])) or np.abs(d.qpos[rot]).max() > 0.2 * growth_limit:
+        worst = np.abs(d.qpos[rot]).max()
+        warnings.warn(f"dynamic run unstable by t = {loads[k, 0]:.4g} s (rotation {worst:.3g} rad): "
+                      f"{instability_cause(scene, timestep, integrator)}", HazardWarning, stacklevel=3)
+        return False
+    mujoco.mj_forward(m, d)
+    history.add(float(loads[k, 0]), loads[k, 1:], scene.states())
+    if progress is not None:
+        progress(k + 1)
+    return True

@@ -54,8 +54,9 @@ from mjjoint.model.geometry import rot
 from mjjoint.model.joint import Joint
 from mjjoint_reference.joint import warn_unknown_keys
 
-__all__ = ["CERVICAL", "CERVICAL_SPINE_MASS", "COM_KEY", "INERTIA_KEY", "MASS_KEY", "SOURCE", "VERTEBRA_KEYS",
-           "Inertial", "check_fixed_vertebra", "disc_centre", "mass_note", "vertebra_inertial"]
+__all__ = ["CERVICAL", "CERVICAL_SPINE_MASS", "COM_KEY", "INERTIA_KEY", "MASS_KEY", "PLANAR_RATIOS", "SOURCE",
+           "VERTEBRA_KEYS", "Inertial", "check_fixed_vertebra", "described_inertial", "disc_centre", "mass_note",
+           "vertebra_inertial"]
 
 
 class MassPropertyWarning(MjjointWarning):
@@ -253,3 +254,41 @@ def check_fixed_vertebra(entry: str | Mapping[str, Any], where: str) -> None:
     if stated:
         warnings.warn(f"{where} ('{given.get('name')}') is the fixed bottom vertebra: {', '.join(stated)} ignored "
                       "(it does not move)", MassPropertyWarning, stacklevel=3)
+
+
+PLANAR_RATIOS = tuple(v / CERVICAL["C7"].inertia[1] for v in CERVICAL["C7"].inertia)
+"""Principal moments (X, Y, Z) of the literature C7 over its in-plane one (Y): the proportions in which a joint
+description's single in-plane moment is completed to the three a MuJoCo body needs."""
+
+
+def described_inertial(spec: Mapping[str, Any], joint: Joint, o3: np.ndarray) -> Inertial:
+    """C7's mass properties from a joint description's ``inertial`` object (MODEL.md §11.1), SI.
+
+    The description is planar: C7's mass, its moment about the plane normal (MuJoCo Y) and its mass centre in
+    the C7 frame (x32, y32). The out-of-plane moments (X, Z), which the planar scenes do not use, follow the
+    literature C7's proportions (:data:`PLANAR_RATIOS`); the mass centre is re-expressed from the level's
+    :func:`disc_centre`, as the scenes place it.
+
+    Parameters
+    ----------
+    spec : mapping
+        ``{"mass": kg, "inertia": kg m^2, "com": [x32, y32] m}`` (an SI description's).
+    joint : Joint
+        The level (C7 points in the C7 facet frame).
+    o3 : (2,) array
+        The home C7 frame origin O3 in the level frame.
+
+    Raises
+    ------
+    mjjoint_reference.InputError
+        Naming the field (``inertial.mass`` ...) and its allowed range (the reference's own checks).
+    """
+    from mjjoint_reference.inertial import parse_inertial
+
+    points = np.array([*(e.c7_point for e in joint.elements), joint.c7_load_point,
+                       (joint.x32, joint.c7_facet.f(joint.x32))])
+    planar = parse_inertial(dict(spec), "N-m-s", points)
+    position = o3 + rot(joint.alpha + joint.gamma) @ np.asarray(planar.com)
+    offset = position - disc_centre(joint, o3)
+    inertia = tuple(planar.inertia * r for r in PLANAR_RATIOS)
+    return Inertial(planar.mass, inertia, (float(-offset[0]), float(offset[1])), "the joint description")  # type: ignore[arg-type]

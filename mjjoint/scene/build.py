@@ -33,8 +33,9 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from mjjoint import units
 from mjjoint.model.geometry import rot, to_mj
-from mjjoint.model.inertials import CERVICAL, Inertial, disc_centre, mass_note
+from mjjoint.model.inertials import CERVICAL, Inertial, described_inertial, disc_centre, mass_note
 from mjjoint.model.joint import Joint, parse_joint
 from mjjoint.output.files import write_text_atomic
 from mjjoint.scene import facets, params
@@ -73,7 +74,7 @@ def _defaults(spec: mujoco.MjSpec) -> None:
 
 
 def build_spec(joint: Joint | Mapping[str, Any], loads0: tuple[float, float, float], *,
-               name: str = "c7t1", c7_inertial: Inertial = CERVICAL["C7"]) -> mujoco.MjSpec:
+               name: str = "c7t1", c7_inertial: Inertial | None = None) -> mujoco.MjSpec:
     """An MjSpec of a single joint (one level: T1 fixed, C7 moving).
 
     Parameters
@@ -84,17 +85,22 @@ def build_spec(joint: Joint | Mapping[str, Any], loads0: tuple[float, float, flo
         SI loads of the section 5.1 state (the home keyframe is in equilibrium with them).
     name : str
         Model name.
-    c7_inertial : Inertial
-        C7's mass properties (dynamic runs only; default: the literature values of
-        :data:`mjjoint.model.inertials.CERVICAL`).
+    c7_inertial : Inertial, optional
+        C7's mass properties (dynamic runs only). Default: the description's ``inertial`` object
+        (MODEL.md §11.1, :func:`mjjoint.model.inertials.described_inertial`) where a dict has one, else
+        the literature values of :data:`mjjoint.model.inertials.CERVICAL`.
 
     Raises
     ------
     InputError
         For a bad joint or non-positive mass properties.
     """
+    described = None if isinstance(joint, Joint) else units.joint_dict(joint, units.SI).get("inertial")
     if not isinstance(joint, Joint):
         joint = parse_joint(joint)
+    if c7_inertial is None:
+        c7_inertial = CERVICAL["C7"] if described is None else \
+            described_inertial(described, joint, element_rows(joint, loads0)[1].o3)
     spec = new_spec(name, Options.of(joint), len(joint.elements), loads0)
     t1 = spec.worldbody.add_body(name="T1")
     add_level(spec, t1, joint, loads0, superior="C7", prefix="", inertial=c7_inertial)
@@ -283,7 +289,7 @@ def scene_xml(spec: mujoco.MjSpec, header: str = "") -> str:
 
 
 def write_scene(joint: Mapping[str, Any], path: str, loads0: tuple[float, float, float], *,
-                name: str = "c7t1", header: str = "", c7_inertial: Inertial = CERVICAL["C7"]) -> mujoco.MjModel:
+                name: str = "c7t1", header: str = "", c7_inertial: Inertial | None = None) -> mujoco.MjModel:
     """Build the scene of ``joint`` (:func:`build_spec`), write it to ``path`` and return the reloaded model.
 
     The text is compiled before it is written, and written completely or not at all.

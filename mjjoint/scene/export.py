@@ -159,11 +159,14 @@ def _text(model: mujoco.MjModel, name: str) -> str:
     return bytes(model.text_data[adr:adr + size - 1]).decode()
 
 
-def export_joint(model: mujoco.MjModel, superior: str = "C7", prefix: str = "") -> dict[str, Any]:
+def export_joint(model: mujoco.MjModel, superior: str = "C7", prefix: str = "", *,
+                 inertial: bool = True) -> dict[str, Any]:
     """The joint description (MODEL.md §11, SI, ``c7_points_frame = c7_facet``) of a scene.
 
     ``superior`` and ``prefix`` select one level of a chain scene (:func:`export_chain`);
-    its T1-side points are then in its level frame.
+    its T1-side points are then in its level frame. With ``inertial`` the description holds
+    C7's mass properties (MODEL.md §11.1: mass, the moment about the plane normal, MuJoCo Y,
+    and the mass centre in the C7 frame), which the dynamic reference needs.
 
     Raises
     ------
@@ -231,7 +234,17 @@ def export_joint(model: mujoco.MjModel, superior: str = "C7", prefix: str = "") 
         "slack": bool(opts[4]),
         "initial": {"x23": x23, "x32": x32, "gamma": gamma, "reference": "section_5_1"},
         "elements": elements,
-    }
+    } | ({"inertial": _planar_inertial(model, c7, m0t, superior)} if inertial else {})
+
+
+def _planar_inertial(model: mujoco.MjModel, body: int, m0t: np.ndarray, name: str) -> dict[str, Any]:
+    """MODEL.md §11.1's ``inertial`` of the moving body: its mass, its moment about MuJoCo Y (the plane normal)
+    and its mass centre in the C7 facet frame (``m0t``: inertial to C7 frame components at home)."""
+    b = model.body(body)
+    if not np.allclose(b.iquat, [1.0, 0.0, 0.0, 0.0], rtol=0.0, atol=1e-12):
+        raise SceneError(f"body '{name}': its inertial must be aligned with the body (quat 1 0 0 0, principal "
+                         f"moments about X Y Z), it is turned by quat {b.iquat.tolist()}")
+    return {"mass": float(b.mass[0]), "inertia": float(b.inertia[1]), "com": (m0t @ from_mj(b.ipos)).tolist()}
 
 
 def _angle_y(quat: np.ndarray) -> float:
@@ -302,7 +315,7 @@ def export_chain(model: mujoco.MjModel) -> dict[str, Any]:
         if model.body(inferior).name != names[-1]:
             raise SceneError(f"level {k}: body '{superior}' must stand on vertebra '{names[-1]}' (or on its "
                              f"'{p}frame'), it stands on '{model.body(inferior).name}'")
-        joint = export_joint(model, superior, p)
+        joint = export_joint(model, superior, p, inertial=False)  # the vertebra's entry holds its mass properties
         inertial = export_inertial(model, superior, parse_joint(joint))
         vertebrae.append({"name": superior, MASS_KEY: inertial.mass, INERTIA_KEY: list(inertial.inertia),
                           COM_KEY: list(inertial.com)})
