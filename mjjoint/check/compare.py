@@ -20,17 +20,25 @@ from typing import Any
 
 import numpy as np
 
-from mjjoint.engine.dynamic import DEFAULT_TIMESTEP, run_dynamic
+from mjjoint.engine.dynamic import DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP, run_dynamic
 from mjjoint.engine.quasistatic import damping_hazard, solve_history
 from mjjoint.engine.scene import Scene
-from mjjoint.errors import ConvergenceError
+from mjjoint.errors import ConvergenceError, InputError
 from mjjoint.model.geometry import Circle
 from mjjoint.model.joint import Joint
 from mjjoint.scene.configure import Options
 
-__all__ = ["BOUNDS", "Comparison", "compare", "deviation"]
+__all__ = ["AGAINST", "BOUNDS", "Comparison", "compare", "deviation"]
 
-BOUNDS = {"quasistatic_circle": 1e-6, "quasistatic_polynomial_equality": 1e-4, "dynamic": 1e-2}
+BOUNDS = {"quasistatic_circle": 1e-6, "quasistatic_polynomial_equality": 1e-4, "dynamic_circle": 1e-4,
+          "dynamic_polynomial_equality": 1e-3, "dynamic_against_quasistatic": 1e-2}
+"""DESIGN.md §5's bounds on the relative deviation. ``dynamic_*``: the engine's dynamic run against the dynamic
+reference (:func:`mjjoint_reference.dynamic.solve_dynamic`, C7's mass and inertia); the polynomial scenes' follower
+carries regularisation masses (0.5 % of C7's, plus armature) that the reference has not.
+``dynamic_against_quasistatic``: against the massless reference, which C7's inertia departs from by ringing."""
+
+AGAINST = ("dynamic", "quasistatic")
+"""What a dynamic run is judged against: the dynamic reference, or the massless quasi-static one."""
 
 #: A dynamic run integrates the continuous input (the load rows interpolated linearly in time).
 #: The reference's backward-difference velocity errs at first order in its step (on the default
@@ -54,8 +62,10 @@ class Comparison:
 
     @property
     def passed(self) -> bool:
-        """Every bound that applies holds, over the whole history (an unstable run fails)."""
-        return not self.settings.get("unstable") and all(q["pass"] is not False for q in self.quantities.values())
+        """Every bound that applies holds, over the whole history (an unstable run, or a reference that stopped,
+        fails)."""
+        return (not self.settings.get("unstable") and not self.settings.get("reference_failure")
+                and all(q["pass"] is not False for q in self.quantities.values()))
 
     def as_json(self) -> dict[str, Any]:
         """``{"pass", "settings", "quantities", "warnings"}`` as ``mjjoint compare --json`` prints it."""
@@ -89,20 +99,22 @@ def subdivide(loads: np.ndarray, parts: int) -> np.ndarray:
     return np.column_stack([fine] + [np.interp(fine, t, loads[:, c]) for c in range(1, loads.shape[1])])
 
 
-def _bound(scene: Scene, mode: str) -> float | None:
+def _bound(scene: Scene, mode: str, against: str) -> float | None:
     """DESIGN.md §5's bound for this comparison; None where the engine's model is an approximation
     (contact mode on polynomial facets uses their osculating circles, ≈ 8e-3 off the parabolas)."""
     circles = all(isinstance(lv.joint.t1_facet, Circle) and isinstance(lv.joint.c7_facet, Circle)
                   for lv in scene.levels)
     if scene.facet == "contact" and not circles:
         return None
-    if mode == "dynamic":
-        return BOUNDS["dynamic"]
-    return BOUNDS["quasistatic_circle"] if circles else BOUNDS["quasistatic_polynomial_equality"]
+    if mode == "dynamic" and against == "quasistatic":
+        return BOUNDS["dynamic_against_quasistatic"]
+    kind = "dynamic" if mode == "dynamic" else "quasistatic"
+    return BOUNDS[f"{kind}_circle"] if circles else BOUNDS[f"{kind}_polynomial_equality"]
 
 
 def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", facet: str = "equality",
-            options: Options | None = None, timestep: float = DEFAULT_TIMESTEP, progress=None) -> Comparison:
+            options: Options | None = None, timestep: float = DEFAULT_TIMESTEP,
+            integrator: str = DEFAULT_INTEGRATOR, against: str | None = None, progress=None) -> Comparison:
     """Run engine and reference on the same model and history.
 
     Parameters
@@ -117,7 +129,14 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     options : Options, optional
         Physics options; default the scene's.
     timestep : float
-        Dynamic runs only.
+        Dynamic runs only: MuJoCo's time step.
+    integrator : {"RK4", "Euler", "implicitfast"}
+        Dynamic runs only: MuJoCo's integrator (:data:`mjjoint.engine.dynamic.INTEGRATORS`).
+    against : {"dynamic", "quasistatic"}, optional
+        Dynamic runs only: judge the run against the dynamic reference (C7's mass and inertia, the
+        default for a joint) or the massless quasi-static reference (solved on each load interval
+        subdivided :data:`DYNAMIC_REFERENCE_REFINEMENT` times; the default for a chain, which the
+        dynamic reference does not solve).
     progress : callable, optional
         Called with the number of engine load steps finished.
 
@@ -134,6 +153,8 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     ------
     mjjoint_reference.ConvergenceError
         If the reference's chain solver fails at a step.
+    InputError
+        For ``against="dynamic"`` on a chain, or an unknown ``against``.
     """
     from mjjoint_reference import Loads, load_joint
     from mjjoint_reference import solve_history as reference_history
@@ -143,6 +164,7 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
         raise ValueError(f"mode must be 'quasistatic' or 'dynamic', got {mode!r}")
     loads = np.asarray(loads, dtype=float)
     scene = Scene(scene_path, options=options, facet=facet, loads0=loads[0, 1:])
+    against = _against(scene, mode, against)
     with scene:
         if mode == "quasistatic":
             run = solve_history(scene, loads, progress=progress)
@@ -151,18 +173,25 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
         else:
             scene.reset()
             hazard = damping_hazard(scene)
-            dyn = run_dynamic(scene, loads, timestep=timestep, progress=progress)
+            dyn = run_dynamic(scene, loads, timestep=timestep, integrator=integrator, progress=progress)
             run = dyn
-            extra = {"timestep": dyn.timestep, "integrator": dyn.integrator, "unstable": dyn.unstable,
+            extra = {"against": against, "timestep": dyn.timestep, "integrator": dyn.integrator,
+                     "unstable": dyn.unstable,
                      "instability": dyn.instability,
                      "mass": _moving_mass(scene), "start": dyn.start,
                      "start_residual": dyn.start_residual,
                      "hazard": hazard.message(None) if hazard.hazardous else None}
     exported = scene.exported()
-    refine = DYNAMIC_REFERENCE_REFINEMENT if mode == "dynamic" else 1
+    refine = DYNAMIC_REFERENCE_REFINEMENT if against == "quasistatic" and mode == "dynamic" else 1
     fine = subdivide(loads, refine)
     _check_engine_converged(run.columns)
-    if scene.chain is None:
+    if against == "dynamic":
+        ref, notes, failure = _dynamic_reference(exported, loads)
+        names = _quantities(scene.joint)
+        extra["reference"] = "dynamic (scipy Radau, rtol 1e-10)"
+        if failure is not None:
+            extra["reference_failure"] = failure
+    elif scene.chain is None:
         history = reference_history(load_joint(exported), Loads.from_arrays(*fine.T), solver="full")
         if history.failure is not None:
             raise ConvergenceError(history.failure.step // refine, f"reference solver: {history.failure}")
@@ -177,7 +206,7 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     rc = {name: values[::refine] for name, values in ref.items()}
     if refine > 1:
         extra["reference_substeps"] = refine
-    bound = _bound(scene, mode)
+    bound = _bound(scene, mode, against)
     if bound is None:
         extra["bound_note"] = ("no bound applies: in contact mode the one-sided facet constraint uses the "
                                "polynomial facets' osculating circles, an approximation (deviations printed only)")
@@ -191,6 +220,32 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
                 "velocity": o.velocity_enabled, "velocity_form": o.velocity_form, "slack": o.slack,
                 "steps": len(loads)} | extra
     return Comparison(settings, quantities, run.columns, rc, notes)
+
+
+def _against(scene: Scene, mode: str, against: str | None) -> str | None:
+    """The reference a run is judged against (None for a quasi-static run)."""
+    if mode != "dynamic":
+        if against is not None:
+            raise InputError("against", "to be given only for a dynamic run", against)
+        return None
+    if against is None:
+        return "quasistatic" if scene.chain is not None else "dynamic"
+    if against not in AGAINST:
+        raise InputError("against", f"one of {AGAINST}", against)
+    if against == "dynamic" and scene.chain is not None:
+        raise InputError("against", "'quasistatic' for a chain (the dynamic reference solves one joint)", against)
+    return against
+
+
+def _dynamic_reference(exported: dict[str, Any], loads: np.ndarray
+                       ) -> tuple[dict[str, np.ndarray], list[str], str | None]:
+    """The dynamic reference's history of the exported joint (with its ``inertial``) under ``loads``: its
+    columns, its range and hazard warnings, and why it stopped (None: it reached the last row)."""
+    from mjjoint_reference import Loads, load_joint
+    from mjjoint_reference.dynamic import solve_dynamic
+
+    history = solve_dynamic(load_joint(exported), Loads.from_arrays(*loads.T))
+    return history.columns, history.warnings, None if history.failure is None else str(history.failure)
 
 
 def _moving_mass(scene: Scene) -> float | dict[str, float]:

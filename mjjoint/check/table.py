@@ -55,7 +55,8 @@ def format_table(result: Comparison) -> str:
             verdict = "-" if q["pass"] is None else ("yes" if q["pass"] else "NO")
             lines.append(f"{name:10} {q['max_abs']:12.4e} {q['max_rel']:12.4e} {bound:>9}  {verdict}")
     units = {"timestep": " s", "mass": " kg"}
-    for key in ("integrator", "timestep", "mass", "reference_substeps", "hazard"):
+    for key in ("against", "reference", "integrator", "timestep", "mass", "reference_substeps", "hazard",
+                "reference_failure"):
         value = s.get(key)
         if isinstance(value, dict):  # a chain's masses, per vertebra
             value = ", ".join(f"{name} {v:.4g}" for name, v in value.items())
@@ -63,10 +64,10 @@ def format_table(result: Comparison) -> str:
             lines.append(f"{key}: {value}{units.get(key, '')}")
     if s.get("unstable"):
         lines.append(f"unstable: the dynamic run diverged and was stopped: {s['instability']}")
-    if s["mode"] == "dynamic":
-        lines.append("dynamic: the reference is massless; after a jump in the load rate (the ramp's start) the "
-                     "vertebrae ring about its path, which can exceed the bound for a few ms (one joint) to ≈ 100 ms "
-                     "(the six-level chain; assets/README.md, docs/CHAIN.md §7)")
+    if s.get("against") == "quasistatic":
+        lines.append("dynamic against quasistatic: the reference is massless; after a jump in the load rate (the "
+                     "ramp's start) the vertebrae ring about its path, which can exceed the bound for a few ms (one "
+                     "joint) to ≈ 100 ms (the six-level chain; assets/README.md, docs/CHAIN.md §7)")
     if "bound_note" in s:
         lines.append(s["bound_note"])
     else:

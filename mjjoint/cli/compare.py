@@ -12,10 +12,10 @@ from pathlib import Path
 import mujoco
 
 from mjjoint import units as unit_conversion
-from mjjoint.check.compare import Comparison, compare
+from mjjoint.check.compare import AGAINST, Comparison, compare
 from mjjoint.check.table import format_table
 from mjjoint.cli.options import add_physics_options, physics_overrides
-from mjjoint.engine.dynamic import DEFAULT_TIMESTEP
+from mjjoint.engine.dynamic import DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP, INTEGRATORS
 from mjjoint.engine.quasistatic import HazardWarning
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.model.joint import parse_joint
@@ -43,6 +43,13 @@ def add_engine_arguments(p: argparse.ArgumentParser, *, scene_optional: bool) ->
     p.add_argument("--timestep", type=_timestep, default=None, metavar="S",
                    help=f"MuJoCo time step of --mode dynamic [s] (default {DEFAULT_TIMESTEP:g}; lighter vertebrae "
                         "need a shorter one: the elements' forces are explicit)")
+    p.add_argument("--integrator", choices=tuple(INTEGRATORS), default=None,
+                   help=f"MuJoCo integrator of --mode dynamic (default {DEFAULT_INTEGRATOR}: the loads are applied at "
+                        "every stage; Euler and implicitfast converge only at first order in the time step)")
+    p.add_argument("--against", choices=AGAINST, default=None,
+                   help="what --mode dynamic is judged against: the dynamic reference with C7's mass and inertia "
+                        "(default for a joint; bounds 1e-4 of range, 1e-3 on polynomial facets) or the massless "
+                        "quasi-static reference (the default for a chain; bound 1e-2: C7's inertia rings about it)")
     add_physics_options(p, engine=True)
 
 
@@ -79,9 +86,11 @@ def scene_options(model: mujoco.MjModel, args: argparse.Namespace) -> Options:
 
 def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
     """Engine and reference on ``scene`` (a joint or a chain) with the options of ``args``."""
-    if args.timestep is not None and args.mode != "dynamic":
-        raise InputError("--timestep", "to be given only with --mode dynamic (a quasi-static run has no time step)",
-                         args.timestep)
+    for flag, value in (("--timestep", args.timestep), ("--integrator", args.integrator),
+                        ("--against", args.against)):
+        if value is not None and args.mode != "dynamic":
+            raise InputError(flag, "to be given only with --mode dynamic (a quasi-static run has no time step, "
+                             "integrator or dynamic reference)", value)
     model = load_model(scene)
     options = scene_options(model, args)
     if chain_levels(model) is None:
@@ -93,7 +102,8 @@ def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
     with progress_bar(len(table), f"engine ({args.mode})") as done, warnings.catch_warnings():
         warnings.simplefilter("ignore", HazardWarning)  # the table states the hazard
         result = compare(str(scene), table, mode=args.mode, facet=args.facet, options=options,
-                         timestep=args.timestep or DEFAULT_TIMESTEP, progress=done)
+                         timestep=args.timestep or DEFAULT_TIMESTEP, integrator=args.integrator or DEFAULT_INTEGRATOR,
+                         against=args.against, progress=done)
     for line in result.warnings:
         print(f"mjjoint: warning: {line}", file=sys.stderr)
     return result

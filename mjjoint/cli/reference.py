@@ -11,7 +11,9 @@ from mjjoint.cli.options import add_physics_options, physics_overrides
 from mjjoint.errors import ExitCode
 from mjjoint.output.files import check_output_file, write_text_atomic
 from mjjoint.output.progress import progress_bar
-from mjjoint_reference import History, compare_histories, load_joint, load_loads, solve_history
+from mjjoint_reference import History, InputError, compare_histories, load_joint, load_loads, solve_history
+from mjjoint_reference.dynamic import DEFAULT_RTOL, solve_dynamic
+from mjjoint_reference.dynamic import METHODS as DYNAMIC_METHODS
 from mjjoint_reference.model import SolverModel
 
 
@@ -19,7 +21,8 @@ def add_parser(sub) -> None:
 
     p = sub.add_parser("reference", help="solve a joint under a load history with the reference solver",
                        description="Quasi-static solution of the paper's 31 equations (and/or the reduced "
-                                   "formulation) for a joint JSON and a loads CSV (MODEL.md §11).")
+                                   "formulation) for a joint JSON and a loads CSV (MODEL.md §11); with --dynamic, "
+                                   "C7's motion with its mass and inertia (MODEL.md §17).")
     p.add_argument("joint", type=Path, help="joint JSON (schema eddy-c7t1-joint/1)")
     p.add_argument("loads", type=Path, help="loads CSV: t,F13,F23,M3")
     p.add_argument("--out", type=Path, required=True, help="result CSV to write")
@@ -30,6 +33,13 @@ def add_parser(sub) -> None:
                    help="also write every step's convergence record (residual and step per iteration)")
     p.add_argument("--tol", type=float, default=1e-9,
                    help="largest relative deviation allowed between full and reduced (default 1e-9)")
+    p.add_argument("--dynamic", action="store_true",
+                   help="integrate C7's Newton-Euler equations with its mass and inertia (the joint's 'inertial', "
+                        "MODEL.md §11.1, §17) instead of the quasi-static steps; the result adds C7's velocities")
+    p.add_argument("--method", choices=DYNAMIC_METHODS, default="Radau",
+                   help="--dynamic: scipy's stiff integrator (default Radau)")
+    p.add_argument("--rtol", type=float, default=DEFAULT_RTOL,
+                   help=f"--dynamic: the integrator's relative tolerance (default {DEFAULT_RTOL:g})")
     add_physics_options(p)
     p.set_defaults(func=run)
 
@@ -50,6 +60,8 @@ def run(args: argparse.Namespace) -> int:
     joint = load_joint(args.joint).with_options(**physics_overrides(args))
     loads = load_loads(args.loads, joint.units)
     model = SolverModel(joint, loads.row(0))
+    if args.dynamic:
+        return _run_dynamic(args, joint, loads, model)
     solvers = ("full", "reduced") if args.solver == "both" else (args.solver,)
     histories = {name: _solve(joint, loads, name, model) for name in solvers}
     outputs = {"full" if args.solver != "reduced" else "reduced": args.out}
@@ -78,3 +90,28 @@ def run(args: argparse.Namespace) -> int:
         if rel > args.tol:
             status = ExitCode.MISMATCH
     return status
+
+
+def _run_dynamic(args: argparse.Namespace, joint, loads, model: SolverModel) -> int:
+    """``--dynamic``: the dynamic reference's history, written like the quasi-static one."""
+    if args.solver != "full":
+        print("mjjoint: error: --solver: the dynamic reference has one formulation (give --solver only without "
+              "--dynamic)", file=sys.stderr)
+        return ExitCode.INPUT
+    with progress_bar(len(loads), f"dynamic reference ({args.method})") as bar:
+        try:
+            history = solve_dynamic(joint, loads, method=args.method, rtol=args.rtol, model=model, progress=bar)
+        except InputError as exc:
+            raise exc.in_file(str(args.joint)) from None
+    history.write_csv(args.out)
+    if args.convergence_log is not None:
+        write_text_atomic(args.convergence_log, json.dumps(history.convergence_log(), indent=1) + "\n")
+    steps = sum(r.steps for r in history.integrator)
+    print(f"dynamic: {len(history.steps)}/{len(loads)} load rows reached in {steps} {args.method} steps "
+          f"(rtol {args.rtol:g}); wrote {args.out}")
+    for line in history.warnings:
+        print(f"mjjoint: warning: {line}", file=sys.stderr)
+    if history.failure is not None:
+        print(f"mjjoint: dynamic reference: {history.failure}", file=sys.stderr)
+        return ExitCode.NO_CONVERGENCE
+    return ExitCode.OK

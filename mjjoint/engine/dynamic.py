@@ -13,17 +13,21 @@ small constraint violations that let the soft constraints carry the full force
 the simulated system, and the ramp starts from rest.
 
 Each step the load (F13, F23, M3) at time t is linearly interpolated from the table
-and applied at the ``load_point`` site as ``qfrc_applied``, written between
-``mj_step1`` and ``mj_step2`` so that it uses the current kinematics (DESIGN.md §4).
-The compiled callback evaluates the velocity term from MuJoCo's velocities.
+and applied at the ``load_point`` site as ``qfrc_applied`` with the current kinematics
+(DESIGN.md §4): between ``mj_step1`` and ``mj_step2`` under Euler and implicitfast, and
+from MuJoCo's control callback at every stage under RK4 (``mj_step1``/``mj_step2`` do not
+work with RK4: they would silently take Euler steps). The compiled callback evaluates
+the velocity term from MuJoCo's velocities.
 
-The default integrator is semi-implicit Euler with dt = 1e-5 s: the callback's
-forces are explicit under every MuJoCo integrator, and the stiffest element mode of
-the default joint (≈ 1e6 N/m on 0.21 kg, ω ≈ 2e3 1/s, so ω·dt ≈ 0.02, far inside
-symplectic Euler's limit ω·dt < 2) needs dt well below 1 ms; the facet equalities use
-solref (2 dt, 1), the stiffest MuJoCo integrates stably at that dt. Halving or doubling
-dt changes the deviations from the reference by < 0.15 % of range (they are physical:
-C7's inertia against the massless reference, see ``assets/README.md``).
+The default is RK4 with dt = 5e-6 s; the facet equalities use solref (2 dt, 1), the
+stiffest MuJoCo integrates stably at that dt. Against the dynamic reference
+(:func:`mjjoint_reference.dynamic.solve_dynamic`, C7's mass and inertia on the exact
+contact manifold) the largest relative deviation on the default ramp (F8, component
+model, dissipative velocity term) converges in dt as (README.md, dynamic rows):
+
+* ``c7t1_circle.xml``, RK4: 3.4e-6, 8.5e-7, 2.2e-7, 6.7e-8 at dt = 2e-5, 1e-5, 5e-6,
+  2.5e-6 (second order); semi-implicit Euler: 9.2e-4, 4.6e-4, 2.3e-4, 1.1e-4 (first order);
+* ``c7t1.xml`` (the polynomial facets' follower), RK4: 1.7e-3 at 1e-5, 5.1e-4 at 5e-6.
 """
 
 from __future__ import annotations
@@ -41,10 +45,16 @@ from mjjoint.engine.results import History
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import ConvergenceError, MjjointError
 
-__all__ = ["DEFAULT_TIMESTEP", "START_MODES", "DynamicResult", "instability_cause", "run_dynamic", "static_start"]
+__all__ = ["DEFAULT_INTEGRATOR", "DEFAULT_TIMESTEP", "INTEGRATORS", "START_MODES", "DynamicResult", "instability_cause",
+           "run_dynamic", "static_start"]
 
-DEFAULT_TIMESTEP = 1e-5
-"""MuJoCo time step of dynamic runs [s] (module docstring)."""
+DEFAULT_TIMESTEP = 5e-6
+"""MuJoCo time step of dynamic runs [s] (module docstring): the polynomial scenes' follower needs it for 1e-3 of
+range against the dynamic reference (F8 1.7e-3 at 1e-5, 5.1e-4 at 5e-6 with RK4, ``c7t1.xml``)."""
+
+DEFAULT_INTEGRATOR = "RK4"
+"""MuJoCo integrator of dynamic runs: 4th-order Runge–Kutta with the loads applied at every stage; on the circular
+scene it converges at second order in dt (the facets' soft constraints), semi-implicit Euler at first order."""
 
 START_MODES = ("equilibrium", "home")
 
@@ -162,7 +172,7 @@ def _newton_at_rest(scene: Scene, q: np.ndarray, loads: np.ndarray, tol: float, 
 
 
 def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TIMESTEP,
-                integrator: str = "Euler", growth_limit: float = 10.0,
+                integrator: str = DEFAULT_INTEGRATOR, growth_limit: float = 10.0,
                 start: str = "equilibrium", progress=None) -> DynamicResult:
     """Simulate the load history and sample it at the table's times.
 
@@ -174,7 +184,8 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TI
         ``t, F13, F23, M3`` in SI (a triple per moving body, bottom-up, for a chain of n levels).
     timestep : float
         MuJoCo time step [s]; the facet equalities get solref (2·timestep, 1).
-    integrator : {"Euler", "implicitfast", "RK4"}
+    integrator : {"RK4", "Euler", "implicitfast"}
+        MuJoCo's integrator (default :data:`DEFAULT_INTEGRATOR`).
     growth_limit : float
         A run whose rotation leaves ``growth_limit`` × the quasi-static scale
         (0.2 rad) or turns non-finite is stopped and flagged unstable (the hazard of
