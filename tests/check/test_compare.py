@@ -73,8 +73,8 @@ def test_dynamic_default_scene_departs_only_by_c7s_inertia():
     50× heavier, held it at < 1e-3 but moved up to 65 % more inertia than C7's, which halved the
     ringing at the 2 ms row (F8 0.6 %).
     """
-    c = compare(DEFAULT, RAMP, mode="dynamic")
-    circle = compare(CIRCLE, RAMP, mode="dynamic")
+    c = compare(DEFAULT, RAMP, mode="dynamic", against="quasistatic", integrator="Euler", timestep=1e-5)
+    circle = compare(CIRCLE, RAMP, mode="dynamic", against="quasistatic", integrator="Euler", timestep=1e-5)
     assert c.settings["reference_substeps"] > 1
     for name, q in c.quantities.items():
         assert q["max_rel"] <= (2e-2 if name == "F8" else 1e-2), (name, q)
@@ -103,7 +103,7 @@ def test_dynamic_tends_to_the_reference_as_c7s_inertia_vanishes(tmp_path):
         scaled = Inertial(c7.mass * scale, tuple(i * scale for i in c7.inertia), c7.com, "scaled")
         path = tmp_path / f"c7_{scale:g}.xml"
         path.write_text(scene_xml(build_spec(joint, tuple(RAMP[0, 1:]), c7_inertial=scaled)))
-        c = compare(str(path), RAMP, mode="dynamic", timestep=dt)
+        c = compare(str(path), RAMP, mode="dynamic", timestep=dt, against="quasistatic", integrator="Euler")
         assert not c.settings["unstable"]
         worst.append(max(q["max_rel"] for q in c.quantities.values()))
         f8.append(c.quantities["F8"]["max_rel"])
@@ -116,7 +116,7 @@ def test_dynamic_reference_refinement_matters():
     of the dynamic deviation of F8; halving the reference's step moves it towards the engine."""
     from mjjoint_reference import Loads, load_joint, solve_history
 
-    c = compare(DEFAULT, RAMP, mode="dynamic")
+    c = compare(DEFAULT, RAMP, mode="dynamic", against="quasistatic", integrator="Euler", timestep=1e-5)
     joint = load_joint(Scene(DEFAULT, loads0=tuple(RAMP[0, 1:])).exported())
     coarse = solve_history(joint, Loads.from_arrays(*RAMP.T)).columns["F8"]
     half = solve_history(joint, Loads.from_arrays(*subdivide(RAMP, 2).T)).columns["F8"][::2]

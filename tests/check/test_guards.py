@@ -49,8 +49,9 @@ def test_dynamic_axial_deviation_is_inertia_not_integration_error():
     quantity must be within DESIGN.md §5's 1 %.
     """
     axial = Options("axial", True, "dissipative", False)
-    c = compare(DEFAULT, RAMP, mode="dynamic", options=axial)
-    half = compare(DEFAULT, RAMP, mode="dynamic", options=axial, timestep=5e-6)
+    c = compare(DEFAULT, RAMP, mode="dynamic", options=axial, against="quasistatic", integrator="Euler", timestep=1e-5)
+    half = compare(DEFAULT, RAMP, mode="dynamic", options=axial, timestep=5e-6, against="quasistatic",
+                   integrator="Euler")
     assert len(c.reference["t"]) == len(c.engine["t"]) == len(RAMP)
     for name, q in c.quantities.items():
         assert q["max_rel"] == pytest.approx(half.quantities[name]["max_rel"], rel=0.02, abs=1e-4), name
@@ -82,8 +83,8 @@ def test_dynamic_runs_on_the_load_table_clock():
     """A history that starts at t = 1 s is the same physics as one that starts at 0."""
     shifted = RAMP[::4].copy()
     shifted[:, 0] += 1.0
-    a = compare(DEFAULT, RAMP[::4], mode="dynamic")
-    b = compare(DEFAULT, shifted, mode="dynamic")
+    a = compare(DEFAULT, RAMP[::4], mode="dynamic", against="quasistatic", integrator="Euler", timestep=1e-5)
+    b = compare(DEFAULT, shifted, mode="dynamic", against="quasistatic", integrator="Euler", timestep=1e-5)
     for name in ("gamma", "F8"):
         assert np.allclose(a.engine[name], b.engine[name], rtol=1e-6, atol=1e-12), name
 
@@ -92,7 +93,8 @@ def test_an_unstable_dynamic_run_fails():
     from mjjoint.engine.quasistatic import HazardWarning
 
     with pytest.warns(HazardWarning, match="unstable by t = "):
-        c = compare(DEFAULT, RAMP, mode="dynamic", options=Options("component", True, "x_xdot", False))
+        c = compare(DEFAULT, RAMP, mode="dynamic", options=Options("component", True, "x_xdot", False),
+                    against="quasistatic", integrator="Euler", timestep=1e-5)
     assert c.settings["unstable"] and not c.passed
 
 
@@ -147,7 +149,8 @@ def test_chain_compare_reports_the_range_per_level(capsys):
 @pytest.mark.slow
 def test_dynamic_warnings_judge_the_table_rows(capsys):
     """The reference of a dynamic comparison is subdivided; its range warnings count the table's rows."""
-    main(["compare", DEFAULT, "--mode", "dynamic", "--json"])
+    main(["compare", DEFAULT, "--mode", "dynamic", "--against", "quasistatic", "--integrator", "Euler", "--timestep",
+          "1e-5", "--json"])
     notes = json.loads(capsys.readouterr().out)["warnings"]
     assert notes and all(line.endswith(f"of {len(RAMP)} steps)") for line in notes)
 
