@@ -13,10 +13,11 @@ small constraint violations that let the soft constraints carry the full force
 the simulated system, and the ramp starts from rest.
 
 Each step the load (F13, F23, M3) at time t is linearly interpolated from the table
-and applied at the ``load_point`` site as ``qfrc_applied`` with the current kinematics
-(DESIGN.md §4): between ``mj_step1`` and ``mj_step2`` under Euler and implicitfast, and
-from MuJoCo's control callback at every stage under RK4 (``mj_step1``/``mj_step2`` do not
-work with RK4: they would silently take Euler steps). The compiled callback evaluates
+and applied at the ``load_point`` site with the current kinematics (DESIGN.md §4): as
+``qfrc_applied`` between ``mj_step1`` and ``mj_step2`` under Euler and implicitfast, and
+under RK4 from MuJoCo's control callback at every stage, as the equivalent wrench at the
+body's mass centre in ``xfrc_applied`` (``mj_step1``/``mj_step2`` do not work with RK4:
+they would silently take Euler steps). The compiled callback evaluates
 the velocity term from MuJoCo's velocities.
 
 The default is RK4 with dt = 5e-6 s; the facet equalities use solref (2 dt, 1), the
@@ -225,21 +226,37 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TI
     t_end = loads[-1, 0]
     rot = np.array([level.rot_qpos for level in scene.levels])
 
-    def apply_loads(_model, data) -> None:
-        t = min(data.time, t_end)
-        now = [np.interp(t, loads[:, 0], loads[:, c]) for c in range(1, loads.shape[1])]
-        data.qfrc_applied[:] = scene.load_force(now)
+    bodies = np.array([level.body for level in scene.levels])
+    sites = np.array([level.load_site for level in scene.levels])
+    segment = {"t0": loads[0, 0], "at": loads[0, 1:], "rate": np.zeros(loads.shape[1] - 1)}
 
-    with _control_callback(apply_loads if integrator == "RK4" else None):
+    def loads_now(t: float) -> np.ndarray:
+        """The loads at ``t``: linear on the current load interval (per level, rows (F13, F23, M3))."""
+        return (segment["at"] + (min(t, t_end) - segment["t0"]) * segment["rate"]).reshape(-1, 3)
+
+    def apply_wrenches(_model, data) -> None:
+        """mjcb_control under RK4: each level's load as a wrench at its body's mass centre (the couple M3 plus the
+        moment of the force about it, from the load site at the stage's kinematics): MuJoCo maps it at every stage."""
+        now = loads_now(data.time)
+        arm = data.site_xpos[sites] - data.xipos[bodies]  # in the sagittal plane X-Z: the torque is about Y
+        wrench = data.xfrc_applied
+        wrench[bodies, 0], wrench[bodies, 2] = -now[:, 0], now[:, 1]  # MuJoCo X = −x2, Z = y2
+        wrench[bodies, 4] = now[:, 2] - arm[:, 2] * now[:, 0] - arm[:, 0] * now[:, 1]
+
+    if integrator == "RK4":
+        d.qfrc_applied[:] = 0.0  # static_start left the row-0 loads there; the wrenches replace them
+    with _control_callback(apply_wrenches if integrator == "RK4" else None):
         for k in range(1, len(loads)):
             n = max(1, round((loads[k, 0] - loads[k - 1, 0]) / timestep))
             m.opt.timestep = (loads[k, 0] - loads[k - 1, 0]) / n
+            segment.update(t0=loads[k - 1, 0], at=loads[k - 1, 1:],
+                           rate=(loads[k, 1:] - loads[k - 1, 1:]) / (loads[k, 0] - loads[k - 1, 0]))
             for _ in range(n):
                 if integrator == "RK4":  # the callback applies the loads at every Runge-Kutta stage
                     mujoco.mj_step(m, d)
                 else:
                     mujoco.mj_step1(m, d)
-                    apply_loads(m, d)
+                    d.qfrc_applied[:] = scene.load_force(loads_now(d.time))
                     mujoco.mj_step2(m, d)
                 steps += 1
             if not _row_done(scene, loads, k, rot, growth_limit, timestep, integrator, history, progress):
