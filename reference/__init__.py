@@ -10,18 +10,23 @@ Typical use::
     loads = load_loads("loads_ramp.csv", joint.units)
     history = solve_history(joint, loads, solver="full")
     history.write_csv("result.csv")
+    dynamic = solve_dynamic(joint, loads)  # a joint with C7's "inertial" (MODEL.md §11.1, §17)
 """
 
 from .compare import compare_histories
+from .dynamic import DynamicHistory, solve_dynamic
 from .errors import ConvergenceError, InputError, ModelRangeWarning, ReferenceError_
 from .history import History, solve_history
+from .inertial import Inertial
 from .io import Loads, load_joint, load_loads, write_csv_atomic
 from .joint import Joint, parse_joint
 from .model import SolverModel
 
 __all__ = [
     "ConvergenceError",
+    "DynamicHistory",
     "History",
+    "Inertial",
     "InputError",
     "Joint",
     "Loads",
@@ -32,6 +37,7 @@ __all__ = [
     "load_joint",
     "load_loads",
     "parse_joint",
+    "solve_dynamic",
     "solve_history",
     "write_csv_atomic",
 ]
