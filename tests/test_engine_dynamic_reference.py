@@ -154,3 +154,36 @@ def test_cli_dynamic_options_only_with_dynamic(capsys):
     assert "'--integrator'" in capsys.readouterr().err
     assert main(["compare", CIRCLE, "--against", "quasistatic"]) == 2
     assert "'--against'" in capsys.readouterr().err
+
+
+def test_rk4_run_restores_the_control_callback():
+    """MuJoCo's control callback is process-global: the RK4 run installs its own and puts the previous one back."""
+    from mjjoint.engine.dynamic import run_dynamic
+    from mjjoint.engine.scene import Scene
+
+    def mine(_model, _data):
+        pass
+
+    scene = Scene(CIRCLE, loads0=tuple(START[0, 1:]))
+    mujoco.set_mjcb_control(mine)
+    try:
+        with scene:
+            rk4 = run_dynamic(scene, START[:3], timestep=2e-5)
+        assert mujoco.get_mjcb_control() is mine
+    finally:
+        mujoco.set_mjcb_control(None)
+    with scene:
+        euler = run_dynamic(scene, START[:3], timestep=2e-5, integrator="Euler")
+    assert mujoco.get_mjcb_control() is None
+    assert abs(rk4.columns["F8"][-1] - euler.columns["F8"][-1]) > 1e-6  # RK4 is not Euler in disguise
+
+
+def test_a_dynamic_reference_that_diverges_fails_the_comparison():
+    """The paper's x·ẋ form: the reference's motion diverges at ≈ 4.5 ms and says so; the comparison is of the
+    rows both reached and does not pass."""
+    with pytest.warns(UserWarning):
+        c = compare(CIRCLE, START[:5], mode="dynamic", options=Options("component", True, "x_xdot", False),
+                    timestep=2e-5)
+    assert "anti-damping" in c.settings["reference_failure"]
+    assert not c.passed
+    assert any("damping matrix indefinite" in w for w in c.warnings)

@@ -114,7 +114,8 @@ def _bound(scene: Scene, mode: str, against: str) -> float | None:
 
 def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", facet: str = "equality",
             options: Options | None = None, timestep: float = DEFAULT_TIMESTEP,
-            integrator: str = DEFAULT_INTEGRATOR, against: str | None = None, progress=None) -> Comparison:
+            integrator: str = DEFAULT_INTEGRATOR, against: str | None = None, progress=None,
+            reference_progress=None) -> Comparison:
     """Run engine and reference on the same model and history.
 
     Parameters
@@ -139,6 +140,8 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
         dynamic reference does not solve).
     progress : callable, optional
         Called with the number of engine load steps finished.
+    reference_progress : callable, optional
+        Called with the number of load rows the dynamic reference has reached.
 
     Returns
     -------
@@ -186,7 +189,7 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     fine = subdivide(loads, refine)
     _check_engine_converged(run.columns)
     if against == "dynamic":
-        ref, notes, failure = _dynamic_reference(exported, loads)
+        ref, notes, failure = _dynamic_reference(exported, loads, reference_progress)
         names = _quantities(scene.joint)
         extra["reference"] = "dynamic (scipy Radau, rtol 1e-10)"
         if failure is not None:
@@ -237,14 +240,14 @@ def _against(scene: Scene, mode: str, against: str | None) -> str | None:
     return against
 
 
-def _dynamic_reference(exported: dict[str, Any], loads: np.ndarray
+def _dynamic_reference(exported: dict[str, Any], loads: np.ndarray, progress=None
                        ) -> tuple[dict[str, np.ndarray], list[str], str | None]:
     """The dynamic reference's history of the exported joint (with its ``inertial``) under ``loads``: its
     columns, its range and hazard warnings, and why it stopped (None: it reached the last row)."""
     from mjjoint_reference import Loads, load_joint
     from mjjoint_reference.dynamic import solve_dynamic
 
-    history = solve_dynamic(load_joint(exported), Loads.from_arrays(*loads.T))
+    history = solve_dynamic(load_joint(exported), Loads.from_arrays(*loads.T), progress=progress)
     return history.columns, history.warnings, None if history.failure is None else str(history.failure)
 
 

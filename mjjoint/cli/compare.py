@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import json
 import sys
@@ -99,11 +100,14 @@ def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
         table, stated = read_chain_loads(args.loads, export_chain(model))
     if stated != unit_conversion.SI:
         print(f"loads converted from {stated} to {unit_conversion.SI} (the scene's units)", file=sys.stderr)
-    with progress_bar(len(table), f"engine ({args.mode})") as done, warnings.catch_warnings():
+    dynamic_reference = args.mode == "dynamic" and args.against != "quasistatic" and chain_levels(model) is None
+    reference_bar = progress_bar(len(table), "dynamic reference") if dynamic_reference else contextlib.nullcontext()
+    with progress_bar(len(table), f"engine ({args.mode})") as done, reference_bar as reference_done, \
+            warnings.catch_warnings():
         warnings.simplefilter("ignore", HazardWarning)  # the table states the hazard
         result = compare(str(scene), table, mode=args.mode, facet=args.facet, options=options,
                          timestep=args.timestep or DEFAULT_TIMESTEP, integrator=args.integrator or DEFAULT_INTEGRATOR,
-                         against=args.against, progress=done)
+                         against=args.against, progress=done, reference_progress=reference_done)
     for line in result.warnings:
         print(f"mjjoint: warning: {line}", file=sys.stderr)
     return result
