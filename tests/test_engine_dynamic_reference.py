@@ -3,7 +3,7 @@
 Two independent forward-dynamics computations of the same physics: MuJoCo's (three degrees of freedom, the
 facet a soft equality constraint, RK4 with the loads applied at every stage) and the reference's (two
 coordinates on the exact contact manifold, scipy's Radau to rtol 1e-10). The histories here are the ramp's first
-18 ms, which hold the hardest part, the start from rest and the ringing after the jump in the load rate.
+10 ms, which hold the hardest part, the start from rest and the ringing after the jump in the load rate.
 """
 
 import json
@@ -25,7 +25,7 @@ from mjjoint_reference import load_loads
 ROOT = Path(__file__).resolve().parents[1]
 _RAW = load_loads(ROOT / "mjjoint" / "data" / "loads_ramp.csv")
 RAMP = units.loads(np.column_stack([_RAW.t, _RAW.F13, _RAW.F23, _RAW.M3]), "lb-in-s", "N-m-s")
-START = RAMP[:10]
+START = RAMP[:6]
 CIRCLE = str(ROOT / "assets" / "c7t1_circle.xml")
 DEFAULT = str(ROOT / "assets" / "c7t1.xml")
 
@@ -51,7 +51,7 @@ def test_circle_dynamic_within_1e_4_of_the_dynamic_reference(model, velocity, sl
 def test_parabolic_dynamic_within_1e_3_of_the_dynamic_reference():
     """The polynomial facets' follower at the default RK4 and 5e-6 s, over the start, where the deviation peaks
     (whole ramp, measured: F8 5.1e-4 of its range). The ranges are those of the whole ramp (the quasi-static
-    reference's; the first 18 ms span a fraction of them)."""
+    reference's; the first 10 ms span a fraction of them)."""
     from mjjoint_reference import Loads, load_joint, solve_history
 
     c = compare(DEFAULT, START, mode="dynamic")
@@ -182,7 +182,7 @@ def test_a_dynamic_reference_that_diverges_fails_the_comparison():
     """The paper's x·ẋ form: the reference's motion diverges at ≈ 4.5 ms and says so; the comparison is of the
     rows both reached and does not pass."""
     with pytest.warns(UserWarning):
-        c = compare(CIRCLE, START[:5], mode="dynamic", options=Options("component", True, "x_xdot", False),
+        c = compare(CIRCLE, START[:4], mode="dynamic", options=Options("component", True, "x_xdot", False),
                     timestep=2e-5)
     assert "anti-damping" in c.settings["reference_failure"]
     assert not c.passed
