@@ -100,6 +100,7 @@ class DynamicSystem:
         # C7 points: elements, load point, mass centre, frame origin O3.
         self.points = np.vstack([model.P2, model.p22, inertial.com, np.zeros(2)])
         self.i_load, self.i_com, self.i_origin = n, n + 1, n + 2
+        self.size = c7_size(np.vstack([model.P2, model.p22]))[1]
 
     def channel_rates(self, R: np.ndarray, Rdot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Law deflections and their exact rates of every channel from R and Ṙ (n, 2)."""
@@ -157,7 +158,8 @@ class DynamicSystem:
         damping = np.einsum("ci,c,cj->ij", g, inst.dP_dv, g)
         min_eig = float(np.linalg.eigvalsh(0.5 * (damping + damping.T))[0])
         rest = np.concatenate([inst.y[:2], np.zeros(2)])
-        scale = np.array([1.0, 1.0, 1.0, 1.0]) * max(np.abs(rest[:2]).max(), 1e-300) * 1e-6
+        # positions: 1e-7 of C7's size; rates: the same per ms (q̈ is linear plus quadratic in q̇: exact)
+        scale = self.size * 1e-7 * np.array([1.0, 1.0, 1e3, 1e3])
         cols = []
         for k in range(4):
             e = np.zeros(4)
