@@ -321,7 +321,6 @@ def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = Non
         y = np.array([z[model.layout.X23], z[model.layout.X32], 0.0, 0.0])
     else:
         y = np.asarray(start, dtype=float).reshape(4)
-    gamma0 = float(pose(model, y[:2], system.points[:0]).gamma)
     record = IntegratorRecord(message="start")
     step, vel = _row_result(system, system.instant(float(loads.t[0]), y, loads.row(0)), loads.row(0), record,
                             time.perf_counter() - begin)
@@ -330,50 +329,83 @@ def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = Non
     history.integrator.append(record)
     if progress is not None:
         progress(1)
-    for k in range(1, len(loads)):
+    def on_row(k: int, y_row: np.ndarray, record: IntegratorRecord, wall: float) -> None:
+        row = loads.row(k)
+        step, vel = _row_result(system, system.instant(float(loads.t[k]), y_row, row), row, record, wall)
+        history.steps.append(step)
+        history.velocities.append(vel)
+        history.integrator.append(record)
+
+    def rotation(yy: np.ndarray) -> float:
+        return float(pose(model, yy[:2], system.points[:0]).gamma)
+
+    history.failure = integrate_rows(system.rhs, y, loads.t, np.array([loads.row(k) for k in range(len(loads))]),
+                                     rotation=rotation, what="C7's rotation", cause=_divergence_cause(joint),
+                                     method=method, rtol=rtol, atol=atol, on_row=on_row, progress=progress)
+    history.warnings = dynamic_warnings(history)
+    return history
+
+
+def integrate_rows(rhs, y: np.ndarray, t: np.ndarray, rows: np.ndarray, *, rotation, what: str, cause: str,
+                   method: str, rtol: float, atol, on_row, progress=None) -> ConvergenceError | None:
+    """Integrate ``ẏ = rhs(t, y, loads)`` from ``t[0]`` row by row, the loads linear in time between ``rows``.
+
+    Each load interval is one ``solve_ivp`` call, so every kink of the input is a step boundary.
+
+    Parameters
+    ----------
+    rhs : callable
+        ``rhs(t, y, loads) -> ẏ``.
+    y : ndarray
+        The state at ``t[0]``.
+    t, rows : ndarray
+        The load rows' times and loads (shape (m, ...)).
+    rotation : callable
+        ``rotation(y)``: the angle whose departure from its start by more than :data:`ROTATION_LIMIT` stops the
+        run as diverged (``what`` names it in the message, ``cause`` adds a likely cause).
+    method, rtol, atol
+        As :func:`solve_dynamic`.
+    on_row : callable
+        ``on_row(k, y, record, wall_s)`` at every row ``k ≥ 1`` reached.
+    progress : callable, optional
+        Called with the number of rows done.
+
+    Returns
+    -------
+    ConvergenceError or None
+        Where and why the run stopped: the integrator failed, a facet curve was left, or the motion diverged.
+    """
+    start = rotation(y)
+    for k in range(1, len(t)):
         begin = time.perf_counter()
-        t0, t1 = float(loads.t[k - 1]), float(loads.t[k])
-        a, b = np.array(loads.row(k - 1)), np.array(loads.row(k))
-
-        def load_at(t, a=a, b=b, t0=t0, t1=t1):
-            return a + (t - t0) / (t1 - t0) * (b - a)
-
+        t0, t1 = float(t[k - 1]), float(t[k])
+        a, b = rows[k - 1], rows[k]
         reached = [t0]
 
-        def fun(t, yy, load_at=load_at, reached=reached):
-            reached[0] = t
-            return system.rhs(t, yy, load_at(t))
+        def fun(time_, yy, a=a, b=b, t0=t0, t1=t1, reached=reached):
+            reached[0] = time_
+            return rhs(time_, yy, a + (time_ - t0) / (t1 - t0) * (b - a))
 
-        def diverged(t, yy):
-            return ROTATION_LIMIT - abs(float(pose(model, yy[:2], system.points[:0]).gamma) - gamma0)
+        def diverged(_time, yy):
+            return ROTATION_LIMIT - abs(rotation(yy) - start)
 
         diverged.terminal = True
         try:
             sol = solve_ivp(fun, (t0, t1), y, method=method, rtol=rtol, atol=atol, events=diverged)
         except (FacetRangeError, np.linalg.LinAlgError, FloatingPointError) as exc:
-            history.failure = ConvergenceError(k, reached[0], f"the integrator stopped at t = {reached[0]:.9g}: "
-                                                              f"{exc}")
-            break
-        record = IntegratorRecord(len(sol.t) - 1, sol.nfev, sol.njev, sol.nlu, sol.message)
+            return ConvergenceError(k, reached[0], f"the integrator stopped at t = {reached[0]:.9g}: {exc}")
         if sol.status == 1:
-            history.failure = ConvergenceError(k, float(sol.t_events[0][0]),
-                                               f"C7's rotation moved more than {ROTATION_LIMIT} rad from its start "
-                                               f"by t = {sol.t_events[0][0]:.9g}: the motion diverged"
-                                               + _divergence_cause(joint))
-            break
+            when = float(sol.t_events[0][0])
+            return ConvergenceError(k, when, f"{what} moved more than {ROTATION_LIMIT} rad from its start by "
+                                             f"t = {when:.9g}: the motion diverged{cause}")
         if sol.status != 0 or not np.all(np.isfinite(sol.y[:, -1])):
-            history.failure = ConvergenceError(k, float(sol.t[-1]), f"{method} failed at t = {sol.t[-1]:.9g}: "
-                                                                    f"{sol.message}")
-            break
+            return ConvergenceError(k, float(sol.t[-1]), f"{method} failed at t = {sol.t[-1]:.9g}: {sol.message}")
         y = sol.y[:, -1]
-        step, vel = _row_result(system, system.instant(t1, y, b), b, record, time.perf_counter() - begin)
-        history.steps.append(step)
-        history.velocities.append(vel)
-        history.integrator.append(record)
+        on_row(k, y, IntegratorRecord(len(sol.t) - 1, sol.nfev, sol.njev, sol.nlu, sol.message),
+               time.perf_counter() - begin)
         if progress is not None:
             progress(k + 1)
-    history.warnings = dynamic_warnings(history)
-    return history
+    return None
 
 
 def _divergence_cause(joint: Joint) -> str:
@@ -410,4 +442,4 @@ def dynamic_warnings(history: DynamicHistory) -> list[str]:
 
 
 __all__ = ["DEFAULT_RTOL", "METHODS", "DynamicHistory", "DynamicSystem", "IntegratorRecord", "default_atol",
-           "dynamic_warnings", "solve_dynamic"]
+           "dynamic_warnings", "integrate_rows", "solve_dynamic"]

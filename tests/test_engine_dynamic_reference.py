@@ -187,3 +187,17 @@ def test_a_dynamic_reference_that_diverges_fails_the_comparison():
     assert "anti-damping" in c.settings["reference_failure"]
     assert not c.passed
     assert any("damping matrix indefinite" in w for w in c.warnings)
+
+
+def test_two_level_chain_dynamic_within_1e_4_of_the_chain_dynamic_reference(tmp_path):
+    """Two vertebrae with their literature masses on circular facets (the osculating chain): every level's
+    quantities and both vertebrae's poses within 1e-4 of range (measured on the whole ramp at RK4 and 5e-6 s:
+    2.2e-7; here 2e-5 s)."""
+    from test_chain_engine import DESCRIPTION, _chain_loads, _scene, osculating_chain
+
+    path = _scene(osculating_chain(DESCRIPTION), tmp_path / "two.xml", levels=2)
+    c = compare(str(path), _chain_loads(START[:4], 2), mode="dynamic", timestep=2e-5)
+    assert c.settings["against"] == "dynamic" and c.settings["levels"]
+    assert {"L1.F8", "L2.f7_mag", "V2.theta"} <= set(c.quantities)
+    assert c.passed, {k: v for k, v in c.quantities.items() if not v["pass"]}
+    assert _worst(c) <= 1e-4

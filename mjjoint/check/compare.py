@@ -134,10 +134,9 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     integrator : {"RK4", "Euler", "implicitfast"}
         Dynamic runs only: MuJoCo's integrator (:data:`mjjoint.engine.dynamic.INTEGRATORS`).
     against : {"dynamic", "quasistatic"}, optional
-        Dynamic runs only: judge the run against the dynamic reference (C7's mass and inertia, the
-        default for a joint) or the massless quasi-static reference (solved on each load interval
-        subdivided :data:`DYNAMIC_REFERENCE_REFINEMENT` times; the default for a chain, which the
-        dynamic reference does not solve).
+        Dynamic runs only: judge the run against the dynamic reference (every moving body's mass and
+        inertia, the default) or the massless quasi-static reference (solved on each load interval
+        subdivided :data:`DYNAMIC_REFERENCE_REFINEMENT` times).
     progress : callable, optional
         Called with the number of engine load steps finished.
     reference_progress : callable, optional
@@ -157,7 +156,7 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     mjjoint_reference.ConvergenceError
         If the reference's chain solver fails at a step.
     InputError
-        For ``against="dynamic"`` on a chain, or an unknown ``against``.
+        For an unknown ``against``, or one given for a quasi-static run.
     """
     from mjjoint_reference import Loads, load_joint
     from mjjoint_reference import solve_history as reference_history
@@ -167,7 +166,7 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
         raise ValueError(f"mode must be 'quasistatic' or 'dynamic', got {mode!r}")
     loads = np.asarray(loads, dtype=float)
     scene = Scene(scene_path, options=options, facet=facet, loads0=loads[0, 1:])
-    against = _against(scene, mode, against)
+    against = _against(mode, against)
     with scene:
         if mode == "quasistatic":
             run = solve_history(scene, loads, progress=progress)
@@ -190,10 +189,12 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     _check_engine_converged(run.columns)
     if against == "dynamic":
         ref, notes, failure = _dynamic_reference(exported, loads, reference_progress)
-        names = _quantities(scene.joint)
         extra["reference"] = "dynamic (scipy Radau, rtol 1e-10)"
         if failure is not None:
             extra["reference_failure"] = failure
+        names = _quantities(scene.joint) if scene.chain is None else _chain_quantities(scene)
+        if scene.chain is not None:
+            extra["levels"] = list(scene.chain.level_names)
     elif scene.chain is None:
         history = reference_history(load_joint(exported), Loads.from_arrays(*fine.T), solver="full")
         if history.failure is not None:
@@ -203,8 +204,7 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
         names = _quantities(scene.joint)
     else:
         ref, notes = _chain_reference(exported, fine, refine)
-        names = [f"L{k}.{q}" for k, lv in enumerate(scene.levels, start=1) for q in _quantities(lv.joint)]
-        names += [f"V{k}.{q}" for k in range(1, len(scene.levels) + 1) for q in ("x", "y", "theta")]
+        names = _chain_quantities(scene)
         extra["levels"] = list(scene.chain.level_names)
     rc = {name: values[::refine] for name, values in ref.items()}
     if refine > 1:
@@ -225,30 +225,45 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     return Comparison(settings, quantities, run.columns, rc, notes)
 
 
-def _against(scene: Scene, mode: str, against: str | None) -> str | None:
+def _against(mode: str, against: str | None) -> str | None:
     """The reference a run is judged against (None for a quasi-static run)."""
     if mode != "dynamic":
         if against is not None:
             raise InputError("against", "to be given only for a dynamic run", against)
         return None
     if against is None:
-        return "quasistatic" if scene.chain is not None else "dynamic"
+        return "dynamic"
     if against not in AGAINST:
         raise InputError("against", f"one of {AGAINST}", against)
-    if against == "dynamic" and scene.chain is not None:
-        raise InputError("against", "'quasistatic' for a chain (the dynamic reference solves one joint)", against)
     return against
+
+
+def _chain_quantities(scene: Scene) -> list[str]:
+    """The compared columns of a chain: every level's, and every moving vertebra's pose."""
+    names = [f"L{k}.{q}" for k, lv in enumerate(scene.levels, start=1) for q in _quantities(lv.joint)]
+    return names + [f"V{k}.{q}" for k in range(1, len(scene.levels) + 1) for q in ("x", "y", "theta")]
 
 
 def _dynamic_reference(exported: dict[str, Any], loads: np.ndarray, progress=None
                        ) -> tuple[dict[str, np.ndarray], list[str], str | None]:
-    """The dynamic reference's history of the exported joint (with its ``inertial``) under ``loads``: its
-    columns, its range and hazard warnings, and why it stopped (None: it reached the last row)."""
+    """The dynamic reference's history of the exported joint or chain (each moving body with its ``inertial``)
+    under ``loads``: its columns, its range (and, for a joint, hazard) warnings, and why it stopped (None: it
+    reached the last row)."""
     from mjjoint_reference import Loads, load_joint
+    from mjjoint_reference.chain_description import parse_chain
+    from mjjoint_reference.chain_dynamic import solve_chain_dynamic
+    from mjjoint_reference.chain_loads import ChainLoads
     from mjjoint_reference.dynamic import solve_dynamic
 
-    history = solve_dynamic(load_joint(exported), Loads.from_arrays(*loads.T), progress=progress)
-    return history.columns, history.warnings, None if history.failure is None else str(history.failure)
+    if exported["schema"] == "eddy-chain/1":
+        chain = parse_chain(exported)
+        history = solve_chain_dynamic(chain, ChainLoads(loads[:, 0], loads[:, 1:].reshape(len(loads), -1, 3)),
+                                      progress=progress)
+        notes = history.range_warnings()
+    else:
+        history = solve_dynamic(load_joint(exported), Loads.from_arrays(*loads.T), progress=progress)
+        notes = history.warnings
+    return history.columns, notes, None if history.failure is None else str(history.failure)
 
 
 def _moving_mass(scene: Scene) -> float | dict[str, float]:

@@ -48,9 +48,9 @@ def add_engine_arguments(p: argparse.ArgumentParser, *, scene_optional: bool) ->
                    help=f"MuJoCo integrator of --mode dynamic (default {DEFAULT_INTEGRATOR}: the loads are applied at "
                         "every stage; Euler and implicitfast converge only at first order in the time step)")
     p.add_argument("--against", choices=AGAINST, default=None,
-                   help="what --mode dynamic is judged against: the dynamic reference with C7's mass and inertia "
-                        "(default for a joint; bounds 1e-4 of range, 1e-3 on polynomial facets) or the massless "
-                        "quasi-static reference (the default for a chain; bound 1e-2: C7's inertia rings about it)")
+                   help="what --mode dynamic is judged against: the dynamic reference with every moving vertebra's "
+                        "mass and inertia (default; bounds 1e-4 of range, 1e-3 on polynomial facets) or the massless "
+                        "quasi-static reference (bound 1e-2: the vertebrae's inertia rings about it)")
     add_physics_options(p, engine=True)
 
 
@@ -100,7 +100,7 @@ def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
         table, stated = read_chain_loads(args.loads, export_chain(model))
     if stated != unit_conversion.SI:
         print(f"loads converted from {stated} to {unit_conversion.SI} (the scene's units)", file=sys.stderr)
-    dynamic_reference = args.mode == "dynamic" and args.against != "quasistatic" and chain_levels(model) is None
+    dynamic_reference = args.mode == "dynamic" and args.against != "quasistatic"
     reference_bar = progress_bar(len(table), "dynamic reference") if dynamic_reference else contextlib.nullcontext()
     with progress_bar(len(table), f"engine ({args.mode})") as done, reference_bar as reference_done, \
             warnings.catch_warnings():

@@ -289,7 +289,8 @@ def export_chain(model: mujoco.MjModel) -> dict[str, Any]:
     ``frame`` is read from the fixed body ``L{k}_frame`` (absent: the inferior
     vertebra's frame itself). Vertebra names are the body names; every moving vertebra
     carries its compiled mass properties (``mass_kg``, ``inertia_kg_m2``, ``com_m``:
-    :func:`export_inertial`).
+    :func:`export_inertial`), and every level the planar ``inertial`` of its superior
+    vertebra (MODEL.md §11.1) that the reference's dynamic chain solver reads.
 
     Raises
     ------
@@ -315,7 +316,7 @@ def export_chain(model: mujoco.MjModel) -> dict[str, Any]:
         if model.body(inferior).name != names[-1]:
             raise SceneError(f"level {k}: body '{superior}' must stand on vertebra '{names[-1]}' (or on its "
                              f"'{p}frame'), it stands on '{model.body(inferior).name}'")
-        joint = export_joint(model, superior, p, inertial=False)  # the vertebra's entry holds its mass properties
+        joint = export_joint(model, superior, p)  # with its planar `inertial`, for the dynamic reference
         inertial = export_inertial(model, superior, parse_joint(joint))
         vertebrae.append({"name": superior, MASS_KEY: inertial.mass, INERTIA_KEY: list(inertial.inertia),
                           COM_KEY: list(inertial.com)})

@@ -146,7 +146,8 @@ def test_two_level_chain_dynamic_follows_the_reference(tmp_path):
     masses ring (F8 up to ≈ 4.4 % of its range at 2 ms, vertebra positions ≈ 1 %), as the single
     joint does less (≈ 1.5 %); from 30 ms on F8 is within 0.2 %."""
     path = _scene(osculating_chain(DESCRIPTION), tmp_path / "two.xml", levels=2)
-    result = compare(str(path), _chain_loads(RAMP, 2), mode="dynamic", integrator="Euler", timestep=1e-5)
+    result = compare(str(path), _chain_loads(RAMP, 2), mode="dynamic", integrator="Euler", timestep=1e-5,
+                     against="quasistatic")
     assert not result.settings["unstable"]
     for name, q in result.quantities.items():
         if not name.endswith("F8"):

@@ -1,0 +1,261 @@
+"""The dynamic reference of a chain: every moving vertebra with its mass and inertia (MODEL.md §17, docs/CHAIN.md).
+
+The chain moves on the product of its levels' contact manifolds: level k's contact coordinates
+``q_k = (x23_k, x32_k)`` fix vertebra k relative to vertebra k − 1 (:mod:`.kinematics`, in the level frame),
+and the absolute poses compose bottom-up (docs/CHAIN.md §3). Newton–Euler for every moving vertebra k::
+
+    m_k · a_Gk = N_k
+    I_k · θ̈_k  = Mo_k − (r_Gk − O_k) × N_k
+
+where ``N_k`` and ``Mo_k`` (about the vertebra's origin O_k) are the net force and moment of the chain's
+quasi-static equilibrium rows (:meth:`.chain.ChainSystem.residual`, eqs 2.7, 2.9, 2.11 for every body) at the
+current configuration, the facet forces F8 and the exact deflection rates. They are linear in the F8 of the
+levels; level k's acts on vertebrae k and k − 1 only, so the F8 columns of all even levels, and of all odd
+levels, come from one evaluation each (the banded structure). With ``a_G = J_G q̈ + (∂J_G/∂q · q̇) q̇`` and
+``θ̈ = J_θ q̈ + ...`` (the Jacobians by rigid propagation up the chain, the velocity products by the complex step)
+these are 3n linear equations in the 2n accelerations and the n facet forces. Integration, start and failure
+are the single joint's (:func:`.dynamic.integrate_rows`).
+
+Each level's ``inertial`` (MODEL.md §11.1) gives its superior vertebra's mass properties in that vertebra's frame.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .chain import ChainSystem
+from .chain_description import Chain
+from .chain_history import ChainHistory, ChainStep, chain_columns, solve_chain_history
+from .chain_loads import ChainLoads
+from .chain_model import F8, OX, OY, THETA, X23, X32, ChainModel
+from .dynamic import DEFAULT_RTOL, METHODS, MOTION_SCALE, IntegratorRecord, _divergence_cause, integrate_rows
+from .errors import ConvergenceError, InputError
+from .inertial import Inertial, c7_size
+from .joint import frame_matrix
+from .kinematics import COMPLEX_STEP, pose
+from .step import SolveRecord, StepInput
+
+_TURN = np.array([[0.0, -1.0], [1.0, 0.0]])
+
+
+def _cross(a, b):
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+@dataclass(frozen=True)
+class ChainPose:
+    """Every moving vertebra's pose at relative coordinates q (n, 2), and the Jacobians.
+
+    ``origin`` (n, 2), ``theta`` (n,): origins and angles, inertial. ``G`` (n, 2): mass centres. ``J_O``, ``J_G``
+    (n, 2, 2n), ``J_theta`` (n, 2n): their Jacobians with respect to the flattened q. ``levels``: each level's
+    :class:`~.kinematics.Pose` in its level frame (element points, load point, mass centre, origin)."""
+
+    origin: np.ndarray
+    theta: np.ndarray
+    G: np.ndarray
+    J_O: np.ndarray
+    J_G: np.ndarray
+    J_theta: np.ndarray
+    levels: list
+
+
+class ChainDynamics:
+    """Newton–Euler equations of a chain's moving vertebrae (module docstring).
+
+    Parameters
+    ----------
+    model : ChainModel
+    inertials : list of Inertial
+        Per level, its superior vertebra's mass properties (its frame).
+    """
+
+    def __init__(self, model: ChainModel, inertials: list[Inertial]):
+        self.model, self.inertials = model, inertials
+        self.system = ChainSystem(model)
+        self.n = model.n
+        self.points = [np.vstack([m.P2, m.p22, inertial.com, np.zeros(2)])
+                       for m, inertial in zip(model.models, inertials, strict=True)]
+        self.mass = np.array([i.mass for i in inertials])
+        self.inertia = np.array([i.inertia for i in inertials])
+        self.size = max(c7_size(np.vstack([m.P2, m.p22]))[1] for m in model.models)
+
+    def chain_pose(self, q) -> ChainPose:
+        """Poses and Jacobians at relative coordinates ``q`` (n, 2), real or complex."""
+        model, n = self.model, self.n
+        dtype = np.result_type(q, float)
+        origins = np.zeros((n, 2), dtype=dtype)
+        theta = np.zeros(n, dtype=dtype)
+        G = np.zeros((n, 2), dtype=dtype)
+        J_O = np.zeros((n, 2, 2 * n), dtype=dtype)
+        J_G = np.zeros((n, 2, 2 * n), dtype=dtype)
+        J_theta = np.zeros((n, 2 * n), dtype=dtype)
+        levels = []
+        below_O, below_theta = np.zeros(2), 0.0
+        for k, m in enumerate(model.models):
+            p = pose(m, q[k], self.points[k])
+            levels.append(p)
+            turn = below_theta + model.eta[k]
+            place = frame_matrix(turn, 0.0, "exact")
+            origin = below_O + frame_matrix(below_theta, 0.0, "exact") @ model.rho[k]
+            origins[k] = origin + place @ p.r[-1]
+            G[k] = origin + place @ p.r[-2]
+            theta[k] = turn + m.alpha + p.gamma
+            if k:  # vertebra k rides rigidly on vertebra k − 1 for the coordinates of the levels below
+                for X, J in ((origins[k], J_O), (G[k], J_G)):
+                    J[k, :, :2 * k] = (J_O[k - 1, :, :2 * k]
+                                       + np.outer(_TURN @ (X - origins[k - 1]), J_theta[k - 1, :2 * k]))
+                J_theta[k, :2 * k] = J_theta[k - 1, :2 * k]
+            J_O[k, :, 2 * k:2 * k + 2] = place @ p.J[-1]
+            J_G[k, :, 2 * k:2 * k + 2] = place @ p.J[-2]
+            J_theta[k, 2 * k:2 * k + 2] = p.dgamma
+            below_O, below_theta = origins[k], theta[k]
+        return ChainPose(origins, theta, G, J_O, J_G, J_theta, levels)
+
+    def absolute(self, cp: ChainPose, q, F8s) -> np.ndarray:
+        """The chain solver's unknowns (n, 6) (:mod:`.chain`) of a configuration and facet forces."""
+        out = np.empty((self.n, 6))
+        out[:, OX], out[:, OY] = cp.origin[:, 0].real, cp.origin[:, 1].real
+        out[:, THETA] = cp.theta.real
+        out[:, X23], out[:, X32] = np.real(q[:, 0]), np.real(q[:, 1])
+        out[:, F8] = F8s
+        return out
+
+    def channel_rates(self, cp: ChainPose, qd) -> np.ndarray:
+        """The exact rates of every law channel (the chain's channel order), level-frame deflections."""
+        model = self.model
+        R, Rdot = [], []
+        for k, (m, p) in enumerate(zip(model.models, cp.levels, strict=True)):
+            R.append(p.r[:m.n] - m.P1)
+            Rdot.append(p.J[:m.n] @ qd[k])
+        R, Rdot = np.vstack(R), np.vstack(Rdot)
+        if model.component:
+            return np.concatenate([model.u[:, 0] * Rdot[:, 0], model.u[:, 1] * Rdot[:, 1]])
+        L = np.hypot(R[:, 0], R[:, 1])
+        return model.kappa * np.einsum("ij,ij->i", R, Rdot) / L
+
+    def instant(self, y: np.ndarray, loads) -> tuple[np.ndarray, np.ndarray, ChainPose, np.ndarray]:
+        """``(q̈, F8, pose, channel rates)`` at state ``y = (q, q̇)`` (flattened) under ``loads`` (n, 3)."""
+        n = self.n
+        q, qd = y[:2 * n].reshape(n, 2), y[2 * n:]
+        cp = self.chain_pose(q)
+        v = self.channel_rates(cp, qd.reshape(n, 2))
+        step = StepInput(np.asarray(loads).reshape(n, 3), 0.0, np.zeros_like(v), v)
+        base = self.system.residual(self.absolute(cp, q, np.zeros(n)), step)[0][:, 3:]
+        columns = np.zeros((n, 3, n))  # the net wrench on vertebra k of a unit F8 of level l
+        for parity in (0, 1):
+            unit = (np.arange(n) % 2 == parity).astype(float)
+            wrench = self.system.residual(self.absolute(cp, q, unit), step)[0][:, 3:] - base
+            for level in np.flatnonzero(unit):
+                for k in (level - 1, level):
+                    if k >= 0:
+                        columns[k, :, level] = wrench[k]
+        shifted = self.chain_pose(q + 1j * COMPLEX_STEP * qd.reshape(n, 2))
+        bias_G = np.einsum("kcj,j->kc", shifted.J_G.imag / COMPLEX_STEP, qd)
+        bias_theta = (shifted.J_theta.imag / COMPLEX_STEP) @ qd
+        arm = cp.G - cp.origin
+        a = np.zeros((3 * n, 3 * n))
+        b = np.empty(3 * n)
+        for k in range(n):
+            rows = slice(3 * k, 3 * k + 3)
+            a[3 * k:3 * k + 2, :2 * n] = self.mass[k] * cp.J_G[k]
+            a[3 * k + 2, :2 * n] = self.inertia[k] * cp.J_theta[k]
+            moment = columns[k, 2] - _cross(arm[k][None, :], columns[k, :2].T)
+            a[rows, 2 * n:] = -np.vstack([columns[k, :2], moment])
+            b[3 * k:3 * k + 2] = base[k, :2] - self.mass[k] * bias_G[k]
+            b[3 * k + 2] = base[k, 2] - _cross(arm[k], base[k, :2]) - self.inertia[k] * bias_theta[k]
+        sol = np.linalg.solve(a, b)
+        return sol[:2 * n], sol[2 * n:], cp, v
+
+    def rhs(self, _t: float, y: np.ndarray, loads) -> np.ndarray:
+        return np.concatenate([y[2 * self.n:], self.instant(y, loads)[0]])
+
+
+@dataclass
+class ChainDynamicHistory(ChainHistory):
+    """A chain's dynamic solution: :class:`~.chain_history.ChainHistory` with the vertebrae's velocities and the
+    integrator's record per row."""
+
+    method: str = "Radau"
+    rtol: float = DEFAULT_RTOL
+    velocities: list[np.ndarray] = field(default_factory=list)
+    integrator: list[IntegratorRecord] = field(default_factory=list)
+
+    @property
+    def columns(self) -> dict[str, np.ndarray]:
+        cols = chain_columns(self)
+        V = np.array(self.velocities).reshape(len(self.velocities), self.model.n, 5)
+        for k in range(self.model.n):
+            for i, name in enumerate(("x_dot", "y_dot", "theta_dot")):
+                cols[f"V{k + 1}.{name}"] = V[:, k, i]
+            cols[f"L{k + 1}.x23_dot"], cols[f"L{k + 1}.x32_dot"] = V[:, k, 3], V[:, k, 4]
+        for name in ("steps", "nfev", "njev", "nlu"):
+            cols[f"ode_{name}"] = np.array([getattr(r, name) for r in self.integrator], dtype=float)
+        return cols
+
+
+def solve_chain_dynamic(chain: Chain, loads: ChainLoads, *, method: str = "Radau", rtol: float = DEFAULT_RTOL,
+                        model: ChainModel | None = None, progress=None) -> ChainDynamicHistory:
+    """Integrate every moving vertebra's Newton–Euler equations over the load history (module docstring).
+
+    Parameters
+    ----------
+    chain : Chain
+        Every level with an ``inertial`` (its superior vertebra's mass properties).
+    loads : ChainLoads
+        Row 0 is the start (at rest in the chain's static equilibrium); linear in time between rows.
+    method, rtol
+        As :func:`.dynamic.solve_dynamic`.
+    model : ChainModel, optional
+    progress : callable, optional
+
+    Returns
+    -------
+    ChainDynamicHistory
+        The rows reached; ``failure`` says where and why a run stopped.
+    """
+    for k, level in enumerate(chain.levels):
+        if level.inertial is None:
+            raise InputError(f"levels[{k}].inertial", "the superior vertebra's mass properties {mass, inertia, com} "
+                             "for a dynamic run (MODEL.md §11.1)", None)
+    if method not in METHODS:
+        raise InputError("method", f"one of {METHODS}", method)
+    model = model or ChainModel(chain, loads.row(0))
+    dynamics = ChainDynamics(model, [level.inertial for level in chain.levels])
+    n = model.n
+    history = ChainDynamicHistory(model, loads, method=method, rtol=rtol)
+    begin = time.perf_counter()
+    static = solve_chain_history(chain, ChainLoads(loads.t[:1], loads.values[:1], loads.units), model=model)
+    if static.failure is not None:
+        raise ConvergenceError(0, float(loads.t[0]), f"no static equilibrium at row 0: {static.failure.reason}")
+    q0 = static.steps[0].q
+    y = np.concatenate([q0[:, [X23, X32]].ravel(), np.zeros(2 * n)])
+    interval = float(np.min(np.diff(loads.t))) if len(loads) > 1 else 1.0
+    motion = MOTION_SCALE * dynamics.size
+    atol = rtol * np.concatenate([np.full(2 * n, motion), np.full(2 * n, motion / interval)])
+
+    def on_row(k: int, y_row: np.ndarray, record: IntegratorRecord, wall: float) -> None:
+        row = loads.row(k)
+        _, F8s, cp, v = dynamics.instant(y_row, row)
+        q = y_row[:2 * n].reshape(n, 2)
+        step = StepInput(np.asarray(row).reshape(n, 3), 0.0, np.zeros_like(v), v)
+        absolute = dynamics.absolute(cp, q, F8s)
+        parts = dynamics.system.residual(absolute, step)[1]
+        history.steps.append(ChainStep(absolute, parts, SolveRecord(True, record.message, record.steps), wall))
+        qd = y_row[2 * n:]
+        velocity = np.column_stack([np.einsum("kcj,j->kc", cp.J_O, qd),
+                                    cp.J_theta @ qd, qd.reshape(n, 2)])
+        history.velocities.append(velocity)
+        history.integrator.append(record)
+
+    on_row_0 = IntegratorRecord(message="start")
+    on_row(0, y, on_row_0, time.perf_counter() - begin)
+    if progress is not None:
+        progress(1)
+    history.failure = integrate_rows(dynamics.rhs, y, loads.t, loads.values, rotation=lambda yy: float(
+        dynamics.chain_pose(yy[:2 * n].reshape(n, 2)).theta[-1]), what="the top vertebra's rotation",
+        cause=_divergence_cause(chain.physics), method=method, rtol=rtol, atol=atol, on_row=on_row, progress=progress)
+    return history
+
