@@ -9,9 +9,8 @@ and the absolute poses compose bottom-up (docs/CHAIN.md §3). Newton–Euler for
 
 where ``N_k`` and ``Mo_k`` (about the vertebra's origin O_k) are the net force and moment of the chain's
 quasi-static equilibrium rows (:meth:`.chain.ChainSystem.residual`, eqs 2.7, 2.9, 2.11 for every body) at the
-current configuration, the facet forces F8 and the exact deflection rates. They are linear in the F8 of the
-levels; level k's acts on vertebrae k and k − 1 only, so the F8 columns of all even levels, and of all odd
-levels, come from one evaluation each (the banded structure). With ``a_G = J_G q̈ + (∂J_G/∂q · q̇) q̇`` and
+current configuration without the facet forces, and the exact deflection rates. Level k's facet force F8·n acts
+on vertebrae k and k − 1 only, at the contact point (the banded structure). With ``a_G = J_G q̈ + (∂J_G/∂q · q̇) q̇`` and
 ``θ̈ = J_θ q̈ + ...`` (the Jacobians by rigid propagation up the chain, the velocity products by the complex step)
 these are 3n linear equations in the 2n accelerations and the n facet forces. Integration, start and failure
 are the single joint's (:func:`.dynamic.integrate_rows`).
@@ -51,7 +50,8 @@ class ChainPose:
 
     ``origin`` (n, 2), ``theta`` (n,): origins and angles, inertial. ``G`` (n, 2): mass centres. ``J_O``, ``J_G``
     (n, 2, 2n), ``J_theta`` (n, 2n): their Jacobians with respect to the flattened q. ``levels``: each level's
-    :class:`~.kinematics.Pose` in its level frame (element points, load point, mass centre, origin)."""
+    :class:`~.kinematics.Pose` in its level frame (element points, load point, mass centre, origin).
+    ``contact``, ``normal`` (n, 2): each level's contact point and T1-side facet normal, inertial."""
 
     origin: np.ndarray
     theta: np.ndarray
@@ -60,6 +60,8 @@ class ChainPose:
     J_G: np.ndarray
     J_theta: np.ndarray
     levels: list
+    contact: np.ndarray
+    normal: np.ndarray
 
 
 class ChainDynamics:
@@ -93,6 +95,8 @@ class ChainDynamics:
         J_G = np.zeros((n, 2, 2 * n), dtype=dtype)
         J_theta = np.zeros((n, 2 * n), dtype=dtype)
         levels = []
+        contact = np.zeros((n, 2), dtype=dtype)
+        normal = np.zeros((n, 2), dtype=dtype)
         below_O, below_theta = np.zeros(2), 0.0
         for k, m in enumerate(model.models):
             p = pose(m, q[k], self.points[k])
@@ -102,6 +106,7 @@ class ChainDynamics:
             origin = below_O + frame_matrix(below_theta, 0.0, "exact") @ model.rho[k]
             origins[k] = origin + place @ p.r[-1]
             G[k] = origin + place @ p.r[-2]
+            contact[k], normal[k] = origin + place @ p.C, place @ p.normal
             theta[k] = turn + m.alpha + p.gamma
             if k:  # vertebra k rides rigidly on vertebra k − 1 for the coordinates of the levels below
                 for X, J in ((origins[k], J_O), (G[k], J_G)):
@@ -112,7 +117,7 @@ class ChainDynamics:
             J_G[k, :, 2 * k:2 * k + 2] = place @ p.J[-2]
             J_theta[k, 2 * k:2 * k + 2] = p.dgamma
             below_O, below_theta = origins[k], theta[k]
-        return ChainPose(origins, theta, G, J_O, J_G, J_theta, levels)
+        return ChainPose(origins, theta, G, J_O, J_G, J_theta, levels, contact, normal)
 
     def absolute(self, cp: ChainPose, q, F8s) -> np.ndarray:
         """The chain solver's unknowns (n, 6) (:mod:`.chain`) of a configuration and facet forces."""
@@ -144,14 +149,15 @@ class ChainDynamics:
         v = self.channel_rates(cp, qd.reshape(n, 2))
         step = StepInput(np.asarray(loads).reshape(n, 3), 0.0, np.zeros_like(v), v)
         base = self.system.residual(self.absolute(cp, q, np.zeros(n)), step)[0][:, 3:]
-        columns = np.zeros((n, 3, n))  # the net wrench on vertebra k of a unit F8 of level l
-        for parity in (0, 1):
-            unit = (np.arange(n) % 2 == parity).astype(float)
-            wrench = self.system.residual(self.absolute(cp, q, unit), step)[0][:, 3:] - base
-            for level in np.flatnonzero(unit):
-                for k in (level - 1, level):
-                    if k >= 0:
-                        columns[k, :, level] = wrench[k]
+        columns = np.zeros((n, 3, n))  # the net wrench on vertebra k (moment about its origin) of a unit F8 of level l
+        normal, contact = cp.normal.real, cp.contact.real
+        origins = cp.origin.real
+        for level in range(n):  # + n at the contact on the superior vertebra, − n on the inferior one (fixed for 0)
+            columns[level, :2, level] = normal[level]
+            columns[level, 2, level] = _cross(contact[level] - origins[level], normal[level])
+            if level:
+                columns[level - 1, :2, level] = -normal[level]
+                columns[level - 1, 2, level] = -_cross(contact[level] - origins[level - 1], normal[level])
         shifted = self.chain_pose(q + 1j * COMPLEX_STEP * qd.reshape(n, 2))
         bias_G = np.einsum("kcj,j->kc", shifted.J_G.imag / COMPLEX_STEP, qd)
         bias_theta = (shifted.J_theta.imag / COMPLEX_STEP) @ qd
