@@ -33,6 +33,7 @@ from .chain_model import F8, OX, OY, THETA, X23, X32, ChainModel
 from .dynamic import DEFAULT_RTOL, METHODS, MOTION_SCALE, IntegratorRecord, _divergence_cause, integrate_rows
 from .errors import ConvergenceError, InputError
 from .inertial import Inertial, c7_size
+from .io import write_csv_atomic
 from .joint import frame_matrix
 from .kinematics import COMPLEX_STEP, pose
 from .step import SolveRecord, StepInput
@@ -200,6 +201,20 @@ class ChainDynamicHistory(ChainHistory):
         for name in ("steps", "nfev", "njev", "nlu"):
             cols[f"ode_{name}"] = np.array([getattr(r, name) for r in self.integrator], dtype=float)
         return cols
+
+    def write_csv(self, path) -> None:
+        """Write the result CSV completely or not at all."""
+        chain = self.model.chain
+        j = chain.physics
+        comments = [f"mjjoint dynamic reference (chain, {self.method}, rtol {self.rtol:g}); units {chain.units}",
+                    f"element_model {j.element_model}, trig {j.trig}, velocity {j.law_form}, "
+                    f"slack {str(j.slack).lower()}",
+                    "vertebrae " + ", ".join(f"V{k} = {v}" for k, v in enumerate(chain.vertebrae)),
+                    "levels " + ", ".join(f"L{k + 1} = {v}" for k, v in enumerate(chain.level_names)),
+                    "start at rest in the static equilibrium of row 0; loads linear between rows"]
+        if self.failure is not None:
+            comments.append(str(self.failure))
+        write_csv_atomic(path, self.columns, comments)
 
 
 def solve_chain_dynamic(chain: Chain, loads: ChainLoads, *, method: str = "Radau", rtol: float = DEFAULT_RTOL,

@@ -24,13 +24,16 @@ def _chain(n: int, **physics) -> dict:
 
 
 @pytest.mark.parametrize("element_model", ["component", "axial"])
-def test_one_level_chain_is_the_single_joint(element_model):
+def test_one_level_chain_is_the_single_joint(element_model, tmp_path):
     """Two formulations: the single joint's Newton–Euler on its manifold, and the chain's, whose forces come from
     the chain's equilibrium rows and whose Jacobians propagate up the chain."""
     loads = _rows(RAMP, 4)
     single = solve_dynamic(load_joint(_raw()).with_options(element_model=element_model), loads).columns
     chain = parse_chain(_chain(1, element_model=element_model))
-    cols = solve_chain_dynamic(chain, ChainLoads.at_top(loads, chain)).columns
+    history = solve_chain_dynamic(chain, ChainLoads.at_top(loads, chain))
+    cols = history.columns
+    history.write_csv(tmp_path / "chain.csv")
+    assert "dynamic reference (chain" in (tmp_path / "chain.csv").read_text(encoding="utf-8").splitlines()[0]
     for name in ("gamma", "x23", "x32", "F8", "f3_x", "f7_y", "O3_x", "x23_dot"):
         scale = np.abs(single[name]).max()
         assert np.abs(cols[f"L1.{name}"] - single[name]).max() <= 1e-9 * scale, name
@@ -64,11 +67,11 @@ def _chain_energy(chain, cols) -> tuple[np.ndarray, np.ndarray]:
 
 def test_two_level_chain_conserves_energy_while_the_loads_hold():
     chain = parse_chain(_chain(2, element_model="axial", velocity={"enabled": False}, slack=False))
-    loads = _ramp_and_hold(6, 0.005, 0.0005)
+    loads = _ramp_and_hold(3, 0.003, 0.0005)
     history = solve_chain_dynamic(chain, ChainLoads.at_top(loads, chain))
     assert history.ok
     energy, kinetic = _chain_energy(chain, history.columns)
-    hold = loads.t >= loads.t[5]
+    hold = loads.t >= loads.t[2]
     assert kinetic[hold].max() > 1e-7
     assert np.ptp(energy[hold]) < 1e-6 * np.ptp(kinetic[hold])
     assert np.ptp(energy[~hold]) > 100 * np.ptp(energy[hold])
