@@ -73,7 +73,7 @@ def test_two_level_chain_conserves_energy_while_the_loads_hold():
     energy, kinetic = _chain_energy(chain, history.columns)
     hold = loads.t >= loads.t[2]
     assert kinetic[hold].max() > 1e-7
-    assert np.ptp(energy[hold]) < 1e-6 * np.ptp(kinetic[hold])
+    assert np.ptp(energy[hold]) < 1e-9 * np.ptp(kinetic[hold])  # measured 1.8e-11
     assert np.ptp(energy[~hold]) > 100 * np.ptp(energy[hold])
 
 
