@@ -21,7 +21,7 @@ Each level's ``inertial`` (MODEL.md §11.1) gives its superior vertebra's mass p
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -35,7 +35,7 @@ from .errors import ConvergenceError, InputError
 from .inertial import Inertial, c7_size
 from .io import write_csv_atomic
 from .joint import frame_matrix
-from .kinematics import COMPLEX_STEP, pose
+from .kinematics import COMPLEX_STEP, pose, real_part
 from .step import SolveRecord, StepInput
 
 _TURN = np.array([[0.0, -1.0], [1.0, 0.0]])
@@ -146,7 +146,9 @@ class ChainDynamics:
         """``(q̈, F8, pose, channel rates)`` at state ``y = (q, q̇)`` (flattened) under ``loads`` (n, 3)."""
         n = self.n
         q, qd = y[:2 * n].reshape(n, 2), y[2 * n:]
-        cp = self.chain_pose(q)
+        shifted = self.chain_pose(q + 1j * COMPLEX_STEP * qd.reshape(n, 2))  # its real part is the pose at q
+        cp = ChainPose(**{f.name: getattr(shifted, f.name).real for f in fields(ChainPose) if f.name != "levels"},
+                       levels=[real_part(p) for p in shifted.levels])
         v = self.channel_rates(cp, qd.reshape(n, 2))
         step = StepInput(np.asarray(loads).reshape(n, 3), 0.0, np.zeros_like(v), v)
         base = self.system.residual(self.absolute(cp, q, np.zeros(n)), step)[0][:, 3:]
@@ -159,7 +161,6 @@ class ChainDynamics:
             if level:
                 columns[level - 1, :2, level] = -normal[level]
                 columns[level - 1, 2, level] = -_cross(contact[level] - origins[level - 1], normal[level])
-        shifted = self.chain_pose(q + 1j * COMPLEX_STEP * qd.reshape(n, 2))
         bias_G = np.einsum("kcj,j->kc", shifted.J_G.imag / COMPLEX_STEP, qd)
         bias_theta = (shifted.J_theta.imag / COMPLEX_STEP) @ qd
         arm = cp.G - cp.origin

@@ -32,7 +32,7 @@ from .history import History, StepResult, level_range_warnings, result_columns, 
 from .inertial import Inertial, c7_size
 from .io import Loads, write_csv_atomic
 from .joint import Joint
-from .kinematics import pose, velocity_product
+from .kinematics import pose, pose_in_motion
 from .model import SolverModel
 from .step import SolveRecord
 
@@ -114,12 +114,11 @@ class DynamicSystem:
         """Solve the three Newton–Euler equations at ``(t, y)`` under ``loads = (F13, F23, M3)``."""
         m, n = self.model, self.model.n
         q, qd = y[:2], y[2:]
-        p = pose(m, q, self.points)
+        p, bias, bias_gamma = pose_in_motion(m, q, qd, self.points)
         Rm = p.r[:n] - m.P1
         x, v = self.channel_rates(Rm, p.J[:n] @ qd)
         P, dP_dx, dP_dv = m.law.evaluate(x, v)
         forces = m.forces_from_law(Rm - m.I, P)
-        bias, bias_gamma = velocity_product(m, q, qd, self.points[[self.i_com]])
         rG = p.r[self.i_com]
         load = np.array(loads[:2])
         mass, inertia = self.inertial.mass, self.inertial.inertia
@@ -129,7 +128,7 @@ class DynamicSystem:
         a[2, :2] = inertia * p.dgamma
         a[2, 2] = -_cross(p.C - rG, p.normal)
         b = np.empty(3)
-        b[:2] = forces.sum(axis=0) + load - mass * bias[0]
+        b[:2] = forces.sum(axis=0) + load - mass * bias[self.i_com]
         b[2] = (_cross(p.r[:n] - rG, forces).sum() + _cross(p.r[self.i_load] - rG, load) + loads[2]
                 - inertia * bias_gamma)
         sol = np.linalg.solve(a, b)

@@ -5,7 +5,7 @@ of ``q`` alone (MODEL.md §3–§4): ``gamma(q) = atan f1'(x23) − atan f2'(x32
 ``C = P12 + A·(x23, f1(x23))`` and every C7 point ``r = C + M(gamma)·(p − (x32, f2(x32)))``.
 :func:`pose` gives positions and their first derivatives ∂/∂q, analytically; the arithmetic
 is complex-safe, so the velocity-product terms ``(∂J/∂q · q̇) q̇`` follow by the complex step
-along q̇ (:func:`velocity_product`), exact to round-off.
+along q̇ (:func:`pose_in_motion`), exact to round-off.
 """
 
 from __future__ import annotations
@@ -89,8 +89,18 @@ def pose(model: SolverModel, q, points: np.ndarray) -> Pose:
     return Pose(gamma, dgamma, C, normal, r, J, c1, c2, M)
 
 
-def velocity_product(model: SolverModel, q, qdot, points: np.ndarray) -> tuple[np.ndarray, float]:
-    """``(∂J/∂q · q̇) q̇`` of each point (k, 2) and ``(∂²gamma/∂q² q̇) · q̇``, by the complex step."""
+def pose_in_motion(model: SolverModel, q, qdot, points: np.ndarray) -> tuple[Pose, np.ndarray, float]:
+    """The pose at ``q`` (:func:`pose`), ``(∂J/∂q · q̇) q̇`` of each point (k, 2) and ``(∂²gamma/∂q² q̇) · q̇``.
+
+    One complex evaluation at ``q + i h q̇``: its real part is the pose (to O(h²), far below round-off), its
+    imaginary part over h the derivative along q̇ (the complex step).
+    """
     h = COMPLEX_STEP
     shifted = pose(model, np.asarray(q, dtype=complex) + 1j * h * np.asarray(qdot), points)
-    return (shifted.J.imag / h) @ qdot, float((shifted.dgamma.imag / h) @ qdot)
+    return real_part(shifted), (shifted.J.imag / h) @ qdot, float((shifted.dgamma.imag / h) @ qdot)
+
+
+def real_part(p: Pose) -> Pose:
+    """The real part of a pose evaluated at complex coordinates."""
+    return Pose(float(np.real(p.gamma)), p.dgamma.real, p.C.real, p.normal.real, p.r.real, p.J.real, p.c1.real,
+                p.c2.real, p.M.real)
