@@ -7,7 +7,6 @@ import copy
 
 import numpy as np
 import pytest
-from test_reference_dynamic import RAMP, _ramp_and_hold, _raw, _rows
 
 from mjjoint_reference import InputError, Loads, load_joint
 from mjjoint_reference.chain_description import parse_chain
@@ -15,6 +14,7 @@ from mjjoint_reference.chain_dynamic import solve_chain_dynamic
 from mjjoint_reference.chain_loads import ChainLoads
 from mjjoint_reference.chain_stack import stacked_chain
 from mjjoint_reference.dynamic import solve_dynamic
+from tests.reference.test_dynamic import RAMP, _ramp_and_hold, _raw, _rows
 
 NAMES = ["T1", "C7", "C6"]
 

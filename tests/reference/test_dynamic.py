@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 import math
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,8 +14,7 @@ from mjjoint_reference import InputError, Loads, load_joint, load_loads, solve_h
 from mjjoint_reference.compare import relative_deviation
 from mjjoint_reference.dynamic import VELOCITY_COLUMNS, solve_dynamic
 from mjjoint_reference.inertial import SLINCH_KG
-
-DATA = Path(__file__).resolve().parents[1] / "mjjoint" / "data"
+from tests.helpers import DATA
 
 #: C7's literature mass properties (mjjoint/inertials.py: AMMR) in the paper joint's lb-in-s units; the mass
 #: centre as the circular scene places it, in the C7 frame [in].

@@ -15,19 +15,17 @@ import pytest
 
 from mjjoint import units
 from mjjoint.check.compare import BOUNDS, compare
-from mjjoint.cli.main import main
+from mjjoint.cli.app import main
 from mjjoint.errors import InputError
 from mjjoint.scene.build import build_spec
 from mjjoint.scene.configure import Options
 from mjjoint.scene.export import export_joint
 from mjjoint_reference import load_loads
+from tests.helpers import CIRCLE, DATA, DEFAULT
 
-ROOT = Path(__file__).resolve().parents[1]
-_RAW = load_loads(ROOT / "mjjoint" / "data" / "loads_ramp.csv")
+_RAW = load_loads(DATA / "loads_ramp.csv")
 RAMP = units.loads(np.column_stack([_RAW.t, _RAW.F13, _RAW.F23, _RAW.M3]), "lb-in-s", "N-m-s")
 START = RAMP[:6]
-CIRCLE = str(ROOT / "assets" / "c7t1_circle.xml")
-DEFAULT = str(ROOT / "assets" / "c7t1.xml")
 
 
 def _worst(c) -> float:
@@ -193,7 +191,7 @@ def test_two_level_chain_dynamic_within_1e_4_of_the_chain_dynamic_reference(tmp_
     """Two vertebrae with their literature masses on circular facets (the osculating chain): every level's
     quantities and both vertebrae's poses within 1e-4 of range (measured on the whole ramp at RK4 and 5e-6 s:
     2.2e-7; here 2e-5 s)."""
-    from test_chain_engine import DESCRIPTION, _chain_loads, _scene, osculating_chain
+    from tests.engine.test_chain import DESCRIPTION, _chain_loads, _scene, osculating_chain
 
     path = _scene(osculating_chain(DESCRIPTION), tmp_path / "two.xml", levels=2)
     c = compare(str(path), _chain_loads(START[:4], 2), mode="dynamic", timestep=2e-5)
