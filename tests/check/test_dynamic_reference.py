@@ -61,6 +61,7 @@ def test_parabolic_dynamic_within_1e_3_of_the_dynamic_reference():
         assert q["max_abs"] <= 1e-3 * np.ptp(whole[name]), (name, q["max_abs"] / np.ptp(whole[name]))
 
 
+@pytest.mark.slow
 def test_rk4_converges_at_second_order_and_euler_at_first():
     """Halving the time step divides the deviation from the dynamic reference by ≈ 4 under RK4 and ≈ 2 under
     semi-implicit Euler (RK4 used to run Euler steps unnoticed: mj_step1/mj_step2 do not work with RK4)."""
@@ -176,6 +177,7 @@ def test_rk4_run_restores_the_control_callback():
     assert abs(rk4.columns["F8"][-1] - euler.columns["F8"][-1]) > 1e-6  # RK4 is not Euler in disguise
 
 
+@pytest.mark.slow
 def test_a_dynamic_reference_that_diverges_fails_the_comparison():
     """The paper's x·ẋ form: the reference's motion diverges at ≈ 4.5 ms and says so; the comparison is of the
     rows both reached and does not pass."""

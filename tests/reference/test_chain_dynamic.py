@@ -65,6 +65,7 @@ def _chain_energy(chain, cols) -> tuple[np.ndarray, np.ndarray]:
     return kinetic + elastic + loads, kinetic
 
 
+@pytest.mark.slow
 def test_two_level_chain_conserves_energy_while_the_loads_hold():
     chain = parse_chain(_chain(2, element_model="axial", velocity={"enabled": False}, slack=False))
     loads = _ramp_and_hold(3, 0.003, 0.0005)

@@ -139,6 +139,7 @@ def test_energy_is_conserved_while_the_loads_hold():
     assert np.ptp(energy[ramp]) > 100 * np.ptp(energy[hold])  # the loads' work is visible while they change
 
 
+@pytest.mark.slow
 def test_time_reversal_returns_to_the_start():
     """Conservative joint: run 10 ms, reverse the velocities and the load history: C7 comes back to rest at the
     static state of row 0."""
@@ -155,6 +156,7 @@ def test_time_reversal_returns_to_the_start():
     assert abs(b["x23_dot"][-1]) < 1e-6 * np.abs(c["x23_dot"]).max()
 
 
+@pytest.mark.slow
 def test_massless_limit_closes_on_the_quasi_static_reference_at_rate_one_half():
     """Without a velocity term, the jump in the load rate at t = 0 makes C7 ring about the quasi-static path with
     an amplitude ∝ sqrt(m): each quartering of mass and inertia halves the deviation (rate 1/2 in the mass)."""
@@ -197,6 +199,7 @@ def test_result_table_has_the_quasi_static_columns_and_the_velocities(tmp_path):
     assert "dynamic reference" in path.read_text(encoding="utf-8").splitlines()[0]
 
 
+@pytest.mark.slow
 def test_anti_damping_form_diverges_with_the_hazard_reported_and_rows_kept():
     """The paper's x·ẋ form with mass: the damping matrix is indefinite and the motion grows; the run stops at
     the time it diverges, says why, and keeps the rows before it."""
