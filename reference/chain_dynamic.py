@@ -30,7 +30,7 @@ from .chain_description import Chain
 from .chain_history import ChainHistory, ChainStep, chain_columns, solve_chain_history
 from .chain_loads import ChainLoads
 from .chain_model import F8, OX, OY, THETA, X23, X32, ChainModel
-from .dynamic import DEFAULT_RTOL, METHODS, MOTION_SCALE, IntegratorRecord, _divergence_cause, integrate_rows
+from .dynamic import DEFAULT_RTOL, MOTION_SCALE, IntegratorRecord, _divergence_cause, check_integrator, integrate_rows
 from .errors import ConvergenceError, InputError
 from .inertial import Inertial, c7_size
 from .io import write_csv_atomic
@@ -242,8 +242,7 @@ def solve_chain_dynamic(chain: Chain, loads: ChainLoads, *, method: str = "Radau
         if level.inertial is None:
             raise InputError(f"levels[{k}].inertial", "the superior vertebra's mass properties {mass, inertia, com} "
                              "for a dynamic run (MODEL.md §11.1)", None)
-    if method not in METHODS:
-        raise InputError("method", f"one of {METHODS}", method)
+    check_integrator(method, rtol)
     model = model or ChainModel(chain, loads.row(0))
     dynamics = ChainDynamics(model, [level.inertial for level in chain.levels])
     n = model.n

@@ -251,6 +251,14 @@ def _row_result(system: DynamicSystem, inst: Instant, loads, record: IntegratorR
     return StepResult(z, law, solve, system.hazard(inst, loads), wall), velocities
 
 
+def check_integrator(method: str, rtol) -> None:
+    """Raise :class:`InputError` unless ``method`` is one of :data:`METHODS` and ``rtol`` in [1e-14, 1e-3]."""
+    if method not in METHODS:
+        raise InputError("method", f"one of {METHODS}", method)
+    if not (isinstance(rtol, float | int) and 1e-14 <= rtol <= 1e-3):
+        raise InputError("rtol", "a relative tolerance between 1e-14 and 1e-3", rtol)
+
+
 def default_atol(model: SolverModel, loads: Loads, rtol: float) -> np.ndarray:
     """Absolute tolerances of ``(x23, x32, ẋ23, ẋ32)``: ``rtol`` × :data:`MOTION_SCALE` × C7's size, and that
     over the shortest load interval for the velocities."""
@@ -302,10 +310,7 @@ def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = Non
     if inertial is None:
         raise InputError("inertial", "C7's mass properties {mass, inertia, com} for a dynamic run "
                          "(MODEL.md §11.1); a joint without them is massless", None)
-    if method not in METHODS:
-        raise InputError("method", f"one of {METHODS}", method)
-    if not (isinstance(rtol, float | int) and 1e-14 <= rtol <= 1e-3):
-        raise InputError("rtol", "a relative tolerance between 1e-14 and 1e-3", rtol)
+    check_integrator(method, rtol)
     model = model or SolverModel(joint, loads.row(0))
     system = DynamicSystem(model, inertial)
     atol = default_atol(model, loads, rtol) if atol is None else np.broadcast_to(np.asarray(atol, float), (4,))
@@ -440,5 +445,5 @@ def dynamic_warnings(history: DynamicHistory) -> list[str]:
     return out
 
 
-__all__ = ["DEFAULT_RTOL", "METHODS", "DynamicHistory", "DynamicSystem", "IntegratorRecord", "default_atol",
-           "dynamic_warnings", "integrate_rows", "solve_dynamic"]
+__all__ = ["DEFAULT_RTOL", "METHODS", "DynamicHistory", "DynamicSystem", "IntegratorRecord", "check_integrator",
+           "default_atol", "dynamic_warnings", "integrate_rows", "solve_dynamic"]
