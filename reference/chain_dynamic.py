@@ -30,7 +30,7 @@ from .chain_description import Chain
 from .chain_history import ChainHistory, ChainStep, chain_columns, solve_chain_history
 from .chain_loads import ChainLoads
 from .chain_model import F8, OX, OY, THETA, X23, X32, ChainModel
-from .dynamic import DEFAULT_RTOL, MOTION_SCALE, IntegratorRecord, _divergence_cause, check_integrator, integrate_rows
+from .dynamic import DEFAULT_RTOL, MOTION_SCALE, IntegratorRecord, check_integrator, divergence_cause, integrate_rows
 from .errors import ConvergenceError, InputError
 from .inertial import Inertial, c7_size
 from .io import write_csv_atomic
@@ -277,6 +277,6 @@ def solve_chain_dynamic(chain: Chain, loads: ChainLoads, *, method: str = "Radau
         progress(1)
     history.failure = integrate_rows(dynamics.rhs, y, loads.t, loads.values, rotation=lambda yy: float(
         dynamics.chain_pose(yy[:2 * n].reshape(n, 2)).theta[-1]), what="the top vertebra's rotation",
-        cause=_divergence_cause(chain.physics), method=method, rtol=rtol, atol=atol, on_row=on_row, progress=progress)
+        cause=divergence_cause(chain.physics), method=method, rtol=rtol, atol=atol, on_row=on_row, progress=progress)
     return history
 

@@ -344,7 +344,7 @@ def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = Non
         return float(pose(model, yy[:2], system.points[:0]).gamma)
 
     history.failure = integrate_rows(system.rhs, y, loads.t, np.array([loads.row(k) for k in range(len(loads))]),
-                                     rotation=rotation, what="C7's rotation", cause=_divergence_cause(joint),
+                                     rotation=rotation, what="C7's rotation", cause=divergence_cause(joint),
                                      method=method, rtol=rtol, atol=atol, on_row=on_row, progress=progress)
     history.warnings = dynamic_warnings(history)
     return history
@@ -412,7 +412,7 @@ def integrate_rows(rhs, y: np.ndarray, t: np.ndarray, rows: np.ndarray, *, rotat
     return None
 
 
-def _divergence_cause(joint: Joint) -> str:
+def divergence_cause(joint: Joint) -> str:
     if joint.law_form == "x_xdot":
         return " (the paper's velocity form x·ẋ is anti-damping where a deflection is negative, MODEL.md §9)"
     return ""
