@@ -46,12 +46,17 @@ from mjjoint.engine.results import History
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import ConvergenceError, MjjointError
 
-__all__ = ["DEFAULT_INTEGRATOR", "DEFAULT_TIMESTEP", "INTEGRATORS", "START_MODES", "DynamicResult", "instability_cause",
-           "run_dynamic", "static_start"]
+__all__ = ["DEFAULT_INTEGRATOR", "DEFAULT_TIMESTEP", "EULER_TIMESTEP", "INTEGRATORS", "START_MODES", "DynamicResult",
+           "instability_cause", "run_dynamic", "static_start"]
 
 DEFAULT_TIMESTEP = 5e-6
 """MuJoCo time step of dynamic runs [s] (module docstring): the polynomial scenes' follower needs it for 1e-3 of
 range against the dynamic reference (F8 1.7e-3 at 1e-5, 5.1e-4 at 5e-6 with RK4, ``c7t1.xml``)."""
+
+EULER_TIMESTEP = 1e-5
+"""The time step of semi-implicit Euler runs where no other is asked for (the native-thread batches, which cannot
+run RK4: :mod:`mjjoint.engine.dynamic_batch`); the default before RK4 (against the dynamic reference: 4.6e-4 of range
+on ``c7t1_circle.xml``, 2e-3 on ``c7t1.xml``)."""
 
 DEFAULT_INTEGRATOR = "RK4"
 """MuJoCo integrator of dynamic runs: 4th-order Runge–Kutta with the loads applied at every stage; on the circular

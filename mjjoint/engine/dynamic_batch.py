@@ -35,7 +35,7 @@ import mujoco
 import mujoco.batch
 import numpy as np
 
-from mjjoint.engine.dynamic import DEFAULT_TIMESTEP, INTEGRATORS, DynamicResult, instability_cause, static_start
+from mjjoint.engine.dynamic import EULER_TIMESTEP, INTEGRATORS, DynamicResult, instability_cause, static_start
 from mjjoint.engine.quasistatic import HazardWarning, _check_loads
 from mjjoint.engine.results import History
 from mjjoint.engine.scene import Scene
@@ -100,7 +100,7 @@ def topology(m: mujoco.MjModel) -> tuple:
             m.nuserdata, m.nsensordata, m.narena, m.nbuffer)
 
 
-def run_dynamic_batch(scenes: Sequence[Scene], loads: Sequence[np.ndarray], *, timestep: float = DEFAULT_TIMESTEP,
+def run_dynamic_batch(scenes: Sequence[Scene], loads: Sequence[np.ndarray], *, timestep: float = EULER_TIMESTEP,
                       integrator: str = "Euler", growth_limit: float = 10.0, nthread: int | None = None,
                       progress=None) -> list[DynamicResult]:
     """Simulate each scene's load history and sample it at its table's times (as ``run_dynamic``).

@@ -12,7 +12,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from mjjoint import units
-from mjjoint.engine.dynamic import run_dynamic
+from mjjoint.engine.dynamic import EULER_TIMESTEP, run_dynamic
 from mjjoint.engine.dynamic_batch import BatchCaseError, _table, reserve_load_table, run_dynamic_batch
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import MjjointError
@@ -118,7 +118,7 @@ def test_batch_equals_single_runs_case_by_case():
     for (joint, lo), got in zip(cases, batch, strict=True):
         single = _scene(joint, lo, table=False)
         with single:
-            want = run_dynamic(single, lo)
+            want = run_dynamic(single, lo, integrator="Euler", timestep=EULER_TIMESTEP)  # what the batch runs
         assert not got.unstable and got.steps == want.steps == 1000
         assert got.start_residual == want.start_residual
         for name, ref in want.columns.items():
@@ -137,7 +137,7 @@ def test_unstable_cases_stop_where_single_runs_stop():
             got = run_dynamic_batch([scene], [lo], timestep=2e-3, nthread=1)[0]
         single = _scene(joint, lo, table=False)
         with single:
-            want = run_dynamic(single, lo, timestep=2e-3)
+            want = run_dynamic(single, lo, timestep=2e-3, integrator="Euler")
     assert want.unstable and got.unstable and got.instability == want.instability
     assert len(got.columns["t"]) == len(want.columns["t"]) < ROWS
     assert any("batch case 0" in str(w.message) for w in caught)
@@ -177,7 +177,7 @@ def test_engine_dynamic_sweep_records_and_resume(tmp_path):
         scene = Scene(build_spec(units.joint_dict(joint, units.SI), tuple(si[0, 1:])).compile(),
                       loads0=tuple(si[0, 1:]))
         with scene:
-            single = run_dynamic(scene, si)
+            single = run_dynamic(scene, si, integrator="Euler", timestep=EULER_TIMESTEP)  # the sweep's batch
         assert rec["converged"] and rec["steps_converged"] == 3 and rec["error"] is None
         f8 = units.force(single.columns["F8"], units.SI, spec.units)
         assert rec["hist.F8"] == list(f8) and rec["out.peak_F8"] == f8.max()
