@@ -35,7 +35,7 @@ import mujoco.rollout
 import numpy as np
 
 from mjjoint import units
-from mjjoint.engine.dynamic import run_dynamic
+from mjjoint.engine.dynamic import EULER_TIMESTEP, run_dynamic
 from mjjoint.engine.dynamic_batch import _table, reserve_load_table
 from mjjoint.engine.scene import Scene
 from mjjoint.model.loads import read_loads
@@ -142,7 +142,7 @@ def check(cases: int, workers: int) -> None:
         scene = Scene(build_spec(units.joint_dict(joint, units.SI), tuple(si[0, 1:])).compile(),
                       loads0=tuple(si[0, 1:]))
         with scene:
-            single = run_dynamic(scene, si)
+            single = run_dynamic(scene, si, integrator="Euler", timestep=EULER_TIMESTEP)  # what the batches run
         if rec["converged"] == single.unstable:
             raise SystemExit(f"case {case.case_id}: the sweep and the single run disagree on stability")
         for name in HISTORIES:
