@@ -42,6 +42,17 @@ form exactly, and the constants mean the same in either form. Only records with
 tissues: :func:`fit_records` warns (:class:`MixedLigamentWarning`), and
 :meth:`FitReport.yield_ligaments` then applies no Table 3.3 yield load to the pooled fit.
 
+**Within a corridor** (``within=``, :class:`ForceBounds`). Least squares minimises the misfit on
+average; where the data are a band of specimens (a corridor), the least-squares cubic can leave the
+band where the band is narrow (the posterior arch's, docs/VALIDATION.md §5). With ``within`` the
+pooled fit is least squares **subject to** ``low + m ≤ P(x_k, 0) ≤ high − m`` at the bounds'
+deflections ``x_k`` (``m`` = :attr:`ForceBounds.margin` × (high − low), so that rounding the constants
+cannot step outside): a convex quadratic programme in A1..A5 (the design is linear), solved by SLSQP
+in the column-scaled variables from the least-squares solution. Where no bound is active the result is
+the least-squares fit itself; :attr:`LawFit.active_bounds` counts the bounds the solution rests on. The
+standard errors are still those of the unconstrained design (they ignore the constraints). Only the
+static law ``P(x, 0)`` is bounded, without the slack rule. No law within the bounds: :class:`InputError`.
+
 **Validity.** Each fit reports its rising branch (MODEL.md §5c), the data range it was
 fitted on (:class:`~mjjoint.law.tissue.TestedRange`), and, for the ligaments, where the
 fitted static curve reaches Table 3.3's average yield loads (A.L.L. 138 lb, P.L.L. 94.6
@@ -84,11 +95,13 @@ from mjjoint.ligament.records import MIN_SAMPLES, Record, check_record
 from mjjoint.ligament.tensile import appendix_c
 
 __all__ = [
+    "BOUNDS_MARGIN",
     "CONDITION_LIMIT",
     "DEFAULT_FIT_FORM",
     "YIELD_EXTENSION",
     "YIELD_LOADS",
     "FitReport",
+    "ForceBounds",
     "IdentifiabilityWarning",
     "LawFit",
     "MixedLigamentWarning",
@@ -115,6 +128,8 @@ YIELD_LOADS: dict[str, float] = {"ALL": 138.0, "PLL": 94.6}
 """Table 3.3 average yield loads [lb]."""
 YIELD_EXTENSION: tuple[float, float] = (0.05, 0.07)
 """Extensions at which yielding occurred [in] (Chapter III, "0.50 and 0.70" read as 0.05–0.07)."""
+BOUNDS_MARGIN = 0.005
+"""Fraction of a corridor's width (high − low) that a ``within`` fit keeps clear of each bound."""
 _WINDOW_MIN = 5
 _WINDOW_MAX = 101
 _CONSTANTS = ("A1", "A2", "A3", "A4", "A5")
@@ -219,6 +234,9 @@ class LawFit:
         Where ``ẋ`` came from: ``"xdot column"`` or ``"estimate (window w)"``.
     residuals : ndarray, shape (n,)
         ``F − X A``.
+    active_bounds : int
+        With ``within`` (:class:`ForceBounds`): how many of its bounds the solution rests on (0: the
+        least-squares fit itself, or no bounds given).
     """
 
     label: str
@@ -234,6 +252,7 @@ class LawFit:
     tested: TestedRange
     velocity: str
     residuals: FloatArray = field(repr=False)
+    active_bounds: int = 0
 
     @property
     def identifiable(self) -> bool:
@@ -282,9 +301,79 @@ def _warn_unidentified(label: str, vt: FloatArray, sv: FloatArray, rank: int, co
         "record a full loading-unloading loop.", IdentifiabilityWarning, stacklevel=3)
 
 
+@dataclass(frozen=True)
+class ForceBounds:
+    """Bounds on a fitted law's static force ``P(x, 0)`` at given deflections: a corridor (``within=``).
+
+    Attributes
+    ----------
+    x, low, high : ndarray, shape (m,)
+        Deflections and the force band there, in the data's units (``low ≤ high``, all finite).
+    margin : float
+        Fraction of ``high − low`` kept clear of each bound, in [0, 0.5) (default :data:`BOUNDS_MARGIN`).
+    """
+
+    x: FloatArray
+    low: FloatArray
+    high: FloatArray
+    margin: float = BOUNDS_MARGIN
+
+    def __post_init__(self) -> None:
+        x, low, high = (np.asarray(a, dtype=float).ravel() for a in (self.x, self.low, self.high))
+        if not (x.size == low.size == high.size) or x.size == 0:
+            raise InputError("within", "deflections, low and high bounds of one (non-zero) length",
+                             (x.size, low.size, high.size))
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
+            raise InputError("within", "finite deflections and bounds", "a NaN or infinite value")
+        if np.any(low > high):
+            k = int(np.flatnonzero(low > high)[0])
+            raise InputError("within", f"low <= high at every deflection (x = {x[k]:.6g})", (low[k], high[k]))
+        if not 0.0 <= self.margin < 0.5:
+            raise InputError("within.margin", "a fraction in [0, 0.5)", self.margin)
+        object.__setattr__(self, "x", x)
+        object.__setattr__(self, "low", low)
+        object.__setattr__(self, "high", high)
+
+    def band(self) -> tuple[FloatArray, FloatArray]:
+        """The bounds with the margin taken off each side."""
+        pad = self.margin * (self.high - self.low)
+        return self.low + pad, self.high - pad
+
+
+def _within(X: FloatArray, F: FloatArray, scale: FloatArray, a0: FloatArray, bounds: ForceBounds,
+            form: str, label: str) -> tuple[FloatArray, int]:
+    """Least squares ``min |X a − F|²`` subject to ``bounds`` on ``P(x_k, 0)``: (A, active bounds)."""
+    from scipy.optimize import minimize
+
+    S = design_matrix(bounds.x, np.zeros_like(bounds.x), form) / scale
+    Xs = X / scale
+    lo, hi = bounds.band()
+    f_scale = max(float(F @ F), np.finfo(float).tiny)
+    p_scale = max(float(np.max(np.abs(np.concatenate([lo, hi])))), np.finfo(float).tiny)
+    G = np.vstack([S, -S]) / p_scale
+    h = np.concatenate([lo, -hi]) / p_scale
+
+    def objective(b: FloatArray) -> tuple[float, FloatArray]:
+        r = Xs @ b - F
+        return float(r @ r) / f_scale, 2.0 * (Xs.T @ r) / f_scale
+
+    res = minimize(objective, a0 * scale, jac=True, method="SLSQP",
+                   constraints=[{"type": "ineq", "fun": lambda b: G @ b - h, "jac": lambda b: G}],
+                   options={"ftol": 1e-15, "maxiter": 1000})
+    b = res.x
+    slack = G @ b - h
+    if not np.all(np.isfinite(b)) or np.min(slack) < -1e-9:
+        k = int(np.argmin(slack)) % bounds.x.size
+        raise InputError("within", f"bounds that an Eq 2.1 law can meet ({label}: the closest law found misses "
+                         f"the band at x = {bounds.x[k]:.6g} by {-np.min(slack) * p_scale:.4g}; {res.message})",
+                         "no law within the bounds")
+    return b / scale, int(np.sum(slack < 1e-7))
+
+
 def fit_law(x: FloatArray, v: FloatArray, F: FloatArray, *, form: str = DEFAULT_FIT_FORM,
-            units: str = _units.US, label: str = "fit", velocity: str = "given") -> LawFit:
-    """Least-squares Eq 2.1 constants for samples ``(x, ẋ, F)``.
+            units: str = _units.US, label: str = "fit", velocity: str = "given",
+            within: ForceBounds | None = None) -> LawFit:
+    """Least-squares Eq 2.1 constants for samples ``(x, ẋ, F)``, optionally within a corridor.
 
     Parameters
     ----------
@@ -296,6 +385,9 @@ def fit_law(x: FloatArray, v: FloatArray, F: FloatArray, *, form: str = DEFAULT_
         Unit system of the data (labels the result; the fit itself is unit-free).
     label, velocity : str
         Stored in the result (see :class:`LawFit`).
+    within : ForceBounds, optional
+        Keep the static force ``P(x_k, 0)`` inside these bounds (least squares subject to them; the
+        module docstring's "Within a corridor").
 
     Returns
     -------
@@ -307,6 +399,11 @@ def fit_law(x: FloatArray, v: FloatArray, F: FloatArray, *, form: str = DEFAULT_
         If the column-scaled design is rank-deficient or its condition number exceeds
         :data:`CONDITION_LIMIT`; the constants concerned get the minimum-norm values
         and (if rank-deficient) infinite standard errors.
+
+    Raises
+    ------
+    InputError
+        If no Eq 2.1 law meets ``within``.
     """
     _units.check_units(units)
     X = design_matrix(x, v, form)
@@ -321,6 +418,9 @@ def fit_law(x: FloatArray, v: FloatArray, F: FloatArray, *, form: str = DEFAULT_
     cond = float(sv[0] / sv[-1]) if rank == 5 else math.inf
     inv = np.where(sv > tol, 1.0 / np.where(sv > tol, sv, 1.0), 0.0)
     a = (vt.T @ (inv * (u.T @ F))) / scale
+    active = 0
+    if within is not None:
+        a, active = _within(X, F, scale, a, within, form, label)
     resid = F - X @ a
     ssr = float(resid @ resid)
     sst = float(np.sum((F - F.mean()) ** 2))
@@ -336,7 +436,7 @@ def fit_law(x: FloatArray, v: FloatArray, F: FloatArray, *, form: str = DEFAULT_
                          f"least-squares fit ({label}), n = {n}")
     return LawFit(label, tuple(float(c) for c in a), tuple(float(s) for s in stderr),
                   math.sqrt(ssr / n), 1.0 - ssr / sst if sst > 0.0 else math.nan, n, rank, cond,
-                  form, units, tested, velocity, resid)
+                  form, units, tested, velocity, resid, active)
 
 
 def _velocity(record: Record, form: str) -> tuple[FloatArray, str]:
@@ -419,8 +519,8 @@ def _warn_mixed(per_test: dict[str, LawFit], ligaments: dict[str, str | None], p
 
 
 def fit_records(records: Sequence[Record], *, form: str = DEFAULT_FIT_FORM,
-                units: str = _units.US) -> FitReport:
-    """Fit Eq 2.1 to each record and to all records pooled.
+                units: str = _units.US, within: ForceBounds | None = None) -> FitReport:
+    """Fit Eq 2.1 to each record and to all records pooled (the pooled fit optionally within a corridor).
 
     Parameters
     ----------
@@ -431,6 +531,8 @@ def fit_records(records: Sequence[Record], *, form: str = DEFAULT_FIT_FORM,
         ``x ≥ 0`` every x·ẋ form gives the same fit).
     units : str
         Unit system of the records.
+    within : ForceBounds, optional
+        Bounds on the pooled fit's static force (:func:`fit_law`); the per-test fits are least squares.
 
     Returns
     -------
@@ -459,10 +561,10 @@ def fit_records(records: Sequence[Record], *, form: str = DEFAULT_FIT_FORM,
         per_test[r.test] = fit_law(r.x, v, r.F, form=form, units=units, label=f"test {r.test}",
                                    velocity=source)
     sources = sorted({f.velocity.split(" (")[0] for f in per_test.values()})
-    pooled = per_test[recs[0].test] if len(recs) == 1 else fit_law(
+    pooled = per_test[recs[0].test] if len(recs) == 1 and within is None else fit_law(
         np.concatenate([r.x for r in recs]), np.concatenate([velocities[r.test] for r in recs]),
         np.concatenate([r.F for r in recs]), form=form, units=units, label="pooled",
-        velocity=" and ".join(sources))
+        velocity=" and ".join(sources), within=within)
     ligaments = {r.test: ligament_of(r.test) for r in recs}
     _warn_mixed(per_test, ligaments, pooled)
     return FitReport(pooled, per_test, ligaments, velocities)

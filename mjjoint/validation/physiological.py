@@ -9,7 +9,11 @@ calibrations, each on its own data:
    specimen's curve resampled at :data:`RESAMPLE_POINTS` deflections spaced geometrically from
    :data:`RESAMPLE_START_MM` to the end of the element test's range (every specimen weighs the same whatever
    its sampling rate, and the toe region, where the forces are small, weighs as much as the steep part;
-   with equally spaced samples the posterior arch's fit misses its whole toe, docs/VALIDATION.md §4), pooled.
+   with equally spaced samples the posterior arch's fit misses its whole toe, docs/VALIDATION.md §5), pooled,
+   by least squares **subject to the group's element corridor** (:func:`element_bounds`: the static law
+   inside the specimens' range at the element test's deflections; plain least squares overshoots the
+   stiffest arch specimen at 2.5 and 2.75 mm). This is calibration on the element data the fit uses
+   anyway; the element comparisons of ``mjjoint validate`` are "fitted", never proof.
    Quasi-static monotone records cannot identify A5 (the fit warns), so A5 = 0: the velocity term is off in
    this joint. The posterior-arch group
    keeps the paper's grouping (flavum + interspinous, MODEL.md §1) because the paper's geometry has one
@@ -37,11 +41,11 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from mjjoint import units as unit_conversion
-from mjjoint.ligament.fit import IdentifiabilityWarning, fit_records
+from mjjoint.ligament.fit import ForceBounds, IdentifiabilityWarning, fit_records
 from mjjoint.ligament.records import Record
-from mjjoint.validation.corridor import sample_curve
+from mjjoint.validation.corridor import corridor, sample_curve
 from mjjoint.validation.data import load_ligament_curves, load_segment_curves
-from mjjoint.validation.elements import ELEMENT_DATA, data_curves, grid_for
+from mjjoint.validation.elements import ELEMENT_DATA, MIN_SPECIMENS, data_curves, grid_for
 
 RESAMPLE_START_MM = 0.0625
 RESAMPLE_POINTS = 40
@@ -52,20 +56,42 @@ JOINT_FILE = "c7t1_physiological.json"
 SCENE_FILE = "c7t1_physio.xml"
 
 
-def ligament_fit(name: str, curves=None):
-    """The pooled fit (:class:`mjjoint.ligament.fit.LawFit`, SI) of one ligament group and its data range [m]."""
+def element_bounds(data) -> ForceBounds:
+    """The element test's corridor (:mod:`.elements`: specimens' range every 0.25 mm) as fit bounds (SI)."""
+    grid = grid_for(data)
+    band = corridor(data, grid, MIN_SPECIMENS)
+    k = band.defined()
+    return ForceBounds(grid[k], band.low[k], band.high[k])
+
+
+def ligament_records(name: str, curves=None) -> tuple[list[Record], ForceBounds, float]:
+    """One ligament group's fit records (SI), its element corridor as bounds and its data range's end [m].
+
+    Each specimen's curve resampled at :data:`RESAMPLE_POINTS` deflections spaced geometrically from
+    :data:`RESAMPLE_START_MM` to the end of the element test's range (zero velocity: quasi-static).
+    """
     data = data_curves(curves if curves is not None else load_ligament_curves(), ELEMENT_DATA[name])
-    top = grid_for(data)[-1]
+    top = float(grid_for(data)[-1])
     at = np.geomspace(RESAMPLE_START_MM * 1e-3, top, RESAMPLE_POINTS)
     records = []
     for label, x, y in data:
         f = sample_curve(x, y, at)
         k = np.isfinite(f)
         records.append(Record(label, np.arange(int(k.sum()), dtype=float), at[k], f[k], np.zeros(int(k.sum()))))
+    return records, element_bounds(data), top
+
+
+def ligament_fit(name: str, curves=None):
+    """The pooled fit (:class:`mjjoint.ligament.fit.LawFit`, SI) of one ligament group and its data range [m].
+
+    Least squares subject to the group's element corridor (:func:`element_bounds`, ``within`` of
+    :func:`mjjoint.ligament.fit.fit_records`); where plain least squares stays inside, it is the same fit.
+    """
+    records, bounds, top = ligament_records(name, curves)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", IdentifiabilityWarning)  # A5: see the module docstring
-        report = fit_records(records, units=unit_conversion.SI)
-    return report.pooled, (0.0, float(top))
+        report = fit_records(records, units=unit_conversion.SI, within=bounds)
+    return report.pooled, (0.0, top)
 
 
 def _with_disc_scale(joint: dict, base: list[list[float]], s: float) -> dict:
@@ -111,6 +137,7 @@ def build() -> dict:
             e["initial_force"] = LIGAMENT_PRELOAD_N
             e["tested_range"] = list(tested)
             fits[e["name"]] = {"r2": round(fit.r2, 4), "rms_N": round(fit.rms, 3), "samples": fit.n,
+                               "active_bounds": fit.active_bounds,
                                "data": " + ".join(f"mattucci_{lig}" for lig in ELEMENT_DATA[e["name"]])}
     base = [e["constants"] for e in joint["elements"] if e["kind"] == "compression"]
     flexion = segment_corridor(load_segment_curves(), "flexion")
@@ -130,7 +157,10 @@ def build() -> dict:
         "ligament_method": (f"mjjoint.ligament.fit.fit_records (the code behind mjjoint fit), pooled over the C7-T1 "
                             f"specimens not left out of the source's average, each resampled at {RESAMPLE_POINTS} "
                             f"deflections spaced geometrically from {RESAMPLE_START_MM} mm to the end of the element "
-                            "test's range; A5 not identifiable from monotone quasi-static records, set to 0"),
+                            "test's range; least squares subject to the element corridor (the specimens' range "
+                            "every 0.25 mm, 0.5 % of its width kept clear: fit_records(within=ForceBounds)), which "
+                            "is plain least squares where that stays inside (active_bounds 0); A5 not identifiable "
+                            "from monotone quasi-static records, set to 0"),
         "disc_scale": s,
         "disc_method": ("A2..A4 of the paper's disc times disc_scale; least squares of the segment test's flexion "
                         "rotation (unilateral facets where the bilateral facet would pull) against the C7-T1 "

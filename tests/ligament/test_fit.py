@@ -15,9 +15,11 @@ from mjjoint.law.constants import TABLE_4_1
 from mjjoint.law.tissue import TissueLaw
 from mjjoint.ligament.fit import (
     DEFAULT_FIT_FORM,
+    ForceBounds,
     IdentifiabilityWarning,
     MixedLigamentWarning,
     estimate_velocity,
+    fit_law,
     fit_records,
     ligament_of,
     yield_check,
@@ -311,3 +313,89 @@ def test_fit_command_mixed_ligaments(tmp_path, capsys):
 def test_fit_command_scene_needs_all_three(data_csv, tmp_path):
     with pytest.raises(InputError, match="--out"):
         run_command(["fit", str(data_csv), "--scene", "x.xml", "--element", "6"])
+
+
+# --------------------------------------------------------------------------- within a corridor
+
+def _cubic_samples():
+    """A noisy cubic: samples (x, F) on x in [0, 1] and their least-squares fit."""
+    rng = np.random.default_rng(7)
+    x = np.linspace(0.0, 1.0, 60)
+    F = 2.0 + 30.0 * x + 40.0 * x**2 - 20.0 * x**3 + rng.normal(0.0, 1.0, x.size)
+    return x, F
+
+
+def _fit(x, F, within=None):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IdentifiabilityWarning)  # no velocity: A5 undetermined
+        return fit_law(x, np.zeros_like(x), F, form="off", within=within)
+
+
+def test_within_loose_bounds_is_the_least_squares_fit():
+    x, F = _cubic_samples()
+    plain = _fit(x, F)
+    at = np.linspace(0.1, 0.9, 9)
+    p = np.polyval(np.array(plain.constants[:4])[::-1], at)
+    loose = _fit(x, F, ForceBounds(at, p - 50.0, p + 50.0))
+    assert loose.active_bounds == 0 and plain.active_bounds == 0
+    assert np.allclose(loose.constants[:4], plain.constants[:4], rtol=1e-7, atol=1e-7)
+
+
+def test_within_an_active_bound_is_the_equality_constrained_least_squares():
+    """Cross-check against the KKT system of least squares with that one bound as an equality."""
+    x, F = _cubic_samples()
+    plain = _fit(x, F)
+    x_cap = 0.5
+    cap = float(np.polyval(np.array(plain.constants[:4])[::-1], x_cap)) - 3.0  # LS lies 3 above: must come down
+    bounds = ForceBounds(np.array([0.25, x_cap, 0.75]), np.array([-100.0, -100.0, -100.0]),
+                         np.array([100.0, cap, 100.0]), margin=0.0)
+    fit = _fit(x, F, bounds)
+    assert fit.active_bounds == 1
+    V = np.vander(x, 4, increasing=True)
+    c = np.vander([x_cap], 4, increasing=True)[0]
+    kkt = np.block([[2 * V.T @ V, c[:, None]], [c[None, :], np.zeros((1, 1))]])
+    expected = np.linalg.solve(kkt, np.concatenate([2 * V.T @ F, [cap]]))[:4]
+    assert np.allclose(fit.constants[:4], expected, rtol=1e-6, atol=1e-6)
+    assert float(c @ np.array(fit.constants[:4])) == pytest.approx(cap, abs=1e-7)
+    assert fit.rms > plain.rms  # a constraint that bites costs misfit
+
+
+def test_within_keeps_the_margin_clear():
+    x, F = _cubic_samples()
+    at = np.linspace(0.05, 0.95, 19)
+    truth = 2.0 + 30.0 * at + 40.0 * at**2 - 20.0 * at**3
+    low, high = truth - 0.6, truth + 0.6  # narrower than the noise: least squares leaves it somewhere
+    fit = _fit(x, F, ForceBounds(at, low, high, margin=0.1))
+    p = np.polyval(np.array(fit.constants[:4])[::-1], at)
+    assert np.all(p >= low + 0.12 - 1e-7) and np.all(p <= high - 0.12 + 1e-7)
+    assert fit.active_bounds >= 1
+
+
+def test_within_bounds_no_cubic_meets_is_an_input_error():
+    x, F = _cubic_samples()
+    at = np.array([0.1, 0.2, 0.3, 0.4, 0.5])
+    zigzag = np.array([0.0, 10.0, 0.0, 10.0, 0.0])
+    with pytest.raises(InputError, match="within"):
+        _fit(x, F, ForceBounds(at, zigzag, zigzag + 0.1))
+
+
+@pytest.mark.parametrize("bad", [dict(x=[0.1, 0.2], low=[0.0], high=[1.0, 1.0]),
+                                 dict(x=[0.1], low=[2.0], high=[1.0]),
+                                 dict(x=[np.nan], low=[0.0], high=[1.0]),
+                                 dict(x=[0.1], low=[0.0], high=[1.0], margin=0.5)])
+def test_force_bounds_bad_input_names_the_field(bad):
+    with pytest.raises(InputError, match="within"):
+        ForceBounds(**{k: np.asarray(v, dtype=float) if k != "margin" else v for k, v in bad.items()})
+
+
+def test_fit_records_within_applies_to_the_pooled_fit_only():
+    x, F = _cubic_samples()
+    recs = [Record(str(k), np.arange(30.0), x[k::2], F[k::2], np.zeros(30)) for k in (0, 1)]
+    at = np.array([0.5])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IdentifiabilityWarning)
+        plain = fit_records(recs)
+        cap = float(np.polyval(np.array(plain.pooled.constants[:4])[::-1], 0.5)) - 2.0
+        bounded = fit_records(recs, within=ForceBounds(at, np.array([-1e3]), np.array([cap]), margin=0.0))
+    assert bounded.pooled.active_bounds == 1
+    assert [f.constants for f in bounded.per_test.values()] == [f.constants for f in plain.per_test.values()]

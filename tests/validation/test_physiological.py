@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import json
+import warnings
 
 import numpy as np
 import pytest
 
 from mjjoint.law.tissue import TissueLaw
+from mjjoint.ligament.fit import IdentifiabilityWarning, fit_records
 from mjjoint.resources import data_path
-from mjjoint.validation.physiological import build, ligament_fit, write_scene_asset
+from mjjoint.validation.physiological import build, ligament_fit, ligament_records, write_scene_asset
 from mjjoint.validation.segment import run_reference
 from mjjoint_reference import load_joint
 from mjjoint_reference.law import LawSet, rising_branch, slack_zone
@@ -74,3 +76,22 @@ def test_range_warnings_use_the_joints_own_tested_ranges():
     joint = load_joint(data_path("c7t1_physiological.json"))
     run = run_reference(joint, "flexion")
     assert any("tested range [0, 0.00475] m" in w for w in run.warnings)
+
+
+def test_arch_fit_rests_on_its_corridor_where_least_squares_overshoots(shipped):
+    """Plain least squares on the same samples leaves the arch corridor; the shipped ``within`` fit does not."""
+    records, bounds, _ = ligament_records("posterior_arch_ligaments")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IdentifiabilityWarning)
+        plain = fit_records(records, units="N-m-s").pooled
+    fit, _ = ligament_fit("posterior_arch_ligaments")
+    p_plain = np.polyval(np.array(plain.constants[:4])[::-1], bounds.x)
+    p_fit = np.polyval(np.array(fit.constants[:4])[::-1], bounds.x)
+    over = bounds.x[p_plain > bounds.high] * 1e3
+    assert over.tolist() == pytest.approx([2.5, 2.75])  # measured: 50.75 N > 48.76 N, 62.05 N > 60.41 N
+    assert fit.active_bounds >= 1
+    assert np.all(p_fit >= bounds.low) and np.all(p_fit <= bounds.high)
+    assert plain.rms < fit.rms < 1.01 * plain.rms  # the constraint costs < 1 % of the misfit
+    arch = next(e for e in shipped["elements"] if e["name"] == "posterior_arch_ligaments")
+    assert arch["constants"][:4] == pytest.approx(fit.constants[:4], rel=1e-6)
+    assert shipped["calibration"]["ligaments"]["posterior_arch_ligaments"]["active_bounds"] == fit.active_bounds

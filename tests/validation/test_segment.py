@@ -78,7 +78,7 @@ def test_reference_segment_run_measures_from_the_neutral_state():
     assert np.isnan(run.rotation_at(4.0))
 
 
-def test_physiological_joint_segment_inside_and_the_arch_toe_outside(tmp_path, capsys):
+def test_physiological_joint_passes_with_extension_a_prediction(tmp_path, capsys):
     rc = main(["validate", str(data_path("c7t1_physiological.json")), "--json"])
     summary = json.loads(capsys.readouterr().out)
     c = _by_name(summary)
@@ -93,7 +93,7 @@ def test_physiological_joint_segment_inside_and_the_arch_toe_outside(tmp_path, c
     assert float(note.split("max deviation of the rotation ")[1].split()[0]) < 1e-3  # engine contact mode agrees
     other = {x["name"]: x for x in summary["informative"]}  # C6-C7: reported, not judged
     assert len(other) == 4 and all(x["role"] == "prediction, other level" and x["inside"] for x in other.values())
-    outside = [x["name"] for x in summary["comparisons"] if not x["inside"]]
-    # measured: the least-squares cubic of the posterior arch overshoots its corridor at 2.5-2.75 mm
-    assert outside == ["element posterior_arch_ligaments at 2.50 mm", "element posterior_arch_ligaments at 2.75 mm"]
-    assert rc == 1
+    assert [x["name"] for x in summary["comparisons"] if not x["inside"]] == []
+    assert summary["pass"] is True and rc == 0
+    assert "nightingale_c7t1_extension" not in summary["fitted_on"]
+    assert all(x["role"] == "fitted" for x in summary["comparisons"] if x["name"].startswith("element"))
