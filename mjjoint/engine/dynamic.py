@@ -15,7 +15,9 @@ the simulated system, and the ramp starts from rest.
 Each step the load (F13, F23, M3) at time t is linearly interpolated from the table
 and applied at the ``load_point`` site as ``qfrc_applied``, written between
 ``mj_step1`` and ``mj_step2`` so that it uses the current kinematics (DESIGN.md §4).
-The compiled callback evaluates the velocity term from MuJoCo's velocities.
+The compiled callback evaluates the velocity term from MuJoCo's velocities. After each load
+row the polynomial facets' tangent-angle fits are recentred on the contact if it slid off them
+(:meth:`mjjoint.engine.scene.Scene.track_tangent_fits`).
 
 The default integrator is semi-implicit Euler with dt = 1e-5 s: the callback's
 forces are explicit under every MuJoCo integrator, and the stiffest element mode of
@@ -233,6 +235,7 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TI
             break
         mujoco.mj_forward(m, d)
         history.add(float(loads[k, 0]), loads[k, 1:], scene.states())
+        scene.track_tangent_fits()  # between load rows: recentre the facets' tangent fits the contact slid off
         if progress is not None:
             progress(k + 1)
     m.opt.timestep = timestep

@@ -13,7 +13,10 @@ callback from the previous converged deflections held in ``mjData.userdata``.
 Newton's method with a finite-difference Jacobian (λ enters linearly), coloured so that
 its cost grows linearly with a chain's levels (:class:`_Problem`), a sparse solve and
 backtracking on a scaled residual norm. A chain is solved whole: every level's degrees
-of freedom and facet at once.
+of freedom and facet at once. Polynomial facets: when a step's contact has slid more than
+:data:`mjjoint.engine.scene.TANGENT_REFIT_SHIFT` from the centre of the follower's tangent-angle
+fits, they are refitted about it and the step solved again (:meth:`Scene.track_tangent_fits`), so
+the kinematics stay exact however far the contact slides (the fits span ±1 mm).
 
 With the paper's velocity form the damping matrix on the contact manifold can be
 indefinite (MODEL.md §9); :func:`damping_hazard` measures it and
@@ -41,6 +44,9 @@ __all__ = ["DampingHazard", "HazardWarning", "QuasiStaticResult", "damping_hazar
 
 _FORCE_SCALE = 10.0  # N, N·m: residual weights
 _LENGTH_SCALE = 1e-3  # m
+TANGENT_REFITS = 3
+"""Recentrings of the polynomial facets' tangent-angle fits per load step (Scene.track_tangent_fits):
+one suffices unless a step slides the contact by more than the fits' half range."""
 
 
 class HazardWarning(MjjointWarning):
@@ -390,6 +396,11 @@ def solve_history(scene: Scene, loads: np.ndarray, *, tol: float = 1e-10, max_it
             slots[:, 0:2] = slots[:, 2:4]
             d.userdata[0], d.userdata[1] = 1.0, row[0] - loads[k - 1, 0]
         q, lam, closed, it, res, ok = _step(problem, q, lam, row[1:], tol=tol, max_iter=max_iter)
+        for _ in range(TANGENT_REFITS):  # the contact slid off its tangent fits: recentre them, solve again
+            if not scene.track_tangent_fits():
+                break
+            q, lam, closed, more, res, ok = _step(problem, q, lam, row[1:], tol=tol, max_iter=max_iter)
+            it += more
         active = _active(problem, lam, closed)
         if k == 0 and scene.options.form == "x_xdot":
             problem.evaluate(q, row[1:], active, closed)

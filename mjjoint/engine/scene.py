@@ -30,10 +30,14 @@ from mjjoint.scene import params
 from mjjoint.scene.chain import Chain, level_wrenches, parse_chain
 from mjjoint.scene.configure import Options, configure
 from mjjoint.scene.export import export_chain, export_joint
-from mjjoint.scene.facets import FACET_MODES, apply_facet_mode, facet_equalities
+from mjjoint.scene.facets import FACET_MODES, FIT_HALF_RANGE, apply_facet_mode, facet_equalities, recentre_tangent_fits
 from mjjoint.scene.params import SceneError
 
-__all__ = ["Level", "Scene", "State"]
+__all__ = ["TANGENT_REFIT_SHIFT", "Level", "Scene", "State"]
+
+TANGENT_REFIT_SHIFT = 0.1 * FIT_HALF_RANGE
+"""How far [m] the contact may slide from the centre of the follower's tangent-angle fits before a
+quasi-static step recentres them (within it the fit's error is far below its ±FIT_HALF_RANGE maximum)."""
 
 
 @dataclass
@@ -95,8 +99,31 @@ class Level:
         self.follower = [m.joint(f"{prefix}facet_{k}").id for k in ("x23", "y23", "t1", "c7", "x32", "y32")] \
             if follower else []
         self.equalities = facet_equalities(m, prefix)
+        self.tangent_fits = [m.equality(f"{prefix}facet_{k}").id for k in ("t1", "c7")] if follower else []
+        self.tangent_fits0 = m.eq_data[self.tangent_fits].copy()
+        self.tangent_centre = np.zeros(2)
         self.t1c = m.site(f"{prefix}t1_facet_centre").id
         self.c7c = m.site(f"{prefix}c7_facet_centre").id
+
+    def track_tangent_fits(self, m: mujoco.MjModel, d: mujoco.MjData) -> bool:
+        """Recentre the follower's tangent-angle fits on the current contact when it has slid more than
+        :data:`TANGENT_REFIT_SHIFT` from their centre (:func:`mjjoint.scene.facets.recentre_tangent_fits`);
+        whether it did. Polynomial facets only."""
+        if not self.tangent_fits:
+            return False
+        q = d.qpos[m.jnt_qposadr[self.follower]]
+        u = np.array([q[0], q[4]])
+        if np.max(np.abs(u - self.tangent_centre)) <= TANGENT_REFIT_SHIFT:
+            return False
+        recentre_tangent_fits(m, self.joint_as_built, u[0], u[1], self.prefix)
+        self.tangent_centre = u
+        return True
+
+    def reset_tangent_fits(self, m: mujoco.MjModel) -> None:
+        """The tangent-angle fits as built (about the initial contact)."""
+        if self.tangent_fits:
+            m.eq_data[self.tangent_fits] = self.tangent_fits0
+            self.tangent_centre = np.zeros(2)
 
     def frame(self, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
         """Origin (inertial) and rotation (2×2) of the level frame now."""
@@ -295,6 +322,16 @@ class Scene:
         """Home state (section 5.1), zero velocity, dynamic velocity mode."""
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("home").id)
         self.data.userdata[:] = 0.0
+        for level in self.levels:
+            level.reset_tangent_fits(self.model)
+
+    def track_tangent_fits(self) -> bool:
+        """Recentre every level's tangent-angle fits that the contact has slid away from (equality
+        facets; :meth:`Level.track_tangent_fits`); whether any was. The caller re-solves the step."""
+        if self.facet != "equality":
+            return False
+        moved = [level.track_tangent_fits(self.model, self.data) for level in self.levels]
+        return any(moved)
 
     # -- loads
     def load_force(self, loads: np.ndarray) -> np.ndarray:

@@ -14,7 +14,9 @@
   y32 = f2(x32) (quartic joint couplings: exact for curves up to degree 4) and the
   tangent angles θ1 = atan f1'(x23), θ2 = atan f2'(x32) (quartic fits in the offset,
   error stored in numeric ``mjjoint_facet_fit``, ≈1e-9 rad for the default facets);
-  a weld equality ties C7 to the follower.
+  a weld equality ties C7 to the follower. The fits span ±:data:`FIT_HALF_RANGE` about
+  the initial contact; the engine recentres them on the contact as it slides
+  (:func:`recentre_tangent_fits`; a contact 5 mm off the built fit deviated by 1e-3 of range).
 
 **contact** (unilateral): the ``facet_gap`` tendon gets its limit, the exact
 one-sided condition for two circles (internal tangency ``|c1 − c2| ≤ r2 − r1`` for
@@ -35,7 +37,7 @@ from mjjoint.model.joint import InitialState, Joint
 from mjjoint.scene.params import SceneError
 
 __all__ = ["FACET_MODES", "add_facet", "apply_facet_mode", "curve_from_row", "curve_row",
-           "facet_equalities", "osculating_joint"]
+           "facet_equalities", "osculating_joint", "recentre_tangent_fits"]
 
 FACET_MODES = ("equality", "contact")
 FIT_HALF_RANGE = 0.001
@@ -114,15 +116,43 @@ def _taylor(curve: Polynomial, x0: float) -> list[float]:
     return [0.0] + [curve.f(x0, k) / math.factorial(k) for k in range(1, 5)]
 
 
-def _angle_fit(curve: Polynomial, x0: float, sign: float) -> tuple[list[float], float]:
-    """Quartic in u through 0 fitting ``sign·(atan f'(x0+u) − atan f'(x0))`` on ±FIT_HALF_RANGE."""
+def _angle_fit(curve: Polynomial, x0: float, sign: float, centre: float = 0.0) -> tuple[list[float], float]:
+    """Quartic in u fitting ``g(u) = sign·(atan f'(x0+u) − atan f'(x0))`` on ``centre ± FIT_HALF_RANGE``.
+
+    Exact at ``u = centre`` (the fit is of ``g(u) − g(centre)`` in powers of ``u − centre``); returned as
+    the joint coupling's ``a0..a4`` in powers of ``u`` (``a0 = 0`` at ``centre = 0``), with the fit's
+    largest error [rad] on the range.
+    """
+    def g(u: np.ndarray) -> np.ndarray:
+        return sign * (np.arctan([curve.f(x0 + ui, 1) for ui in np.atleast_1d(u)]) - math.atan(curve.f(x0, 1)))
+
     h = FIT_HALF_RANGE
-    u = h * np.cos(np.pi * (np.arange(81) + 0.5) / 81)
-    target = sign * (np.arctan([curve.f(x0 + ui, 1) for ui in u]) - math.atan(curve.f(x0, 1)))
-    basis = np.stack([u ** k for k in range(1, 5)], axis=1)
+    w = h * np.cos(np.pi * (np.arange(81) + 0.5) / 81)
+    g0 = float(g(centre)[0]) if centre else 0.0
+    target = g(centre + w) - g0
+    basis = np.stack([w ** k for k in range(1, 5)], axis=1)
     coef, *_ = np.linalg.lstsq(basis, target, rcond=None)
     err = float(np.max(np.abs(basis @ coef - target)))
-    return [0.0, *coef.tolist()], err
+    if not centre:
+        return [0.0, *coef.tolist()], err
+    shifted = np.polynomial.Polynomial([g0, *coef])(np.polynomial.Polynomial([-centre, 1.0]))
+    return np.pad(shifted.coef, (0, 5 - shifted.coef.size)).tolist(), err
+
+
+def recentre_tangent_fits(model: mujoco.MjModel, joint: Joint, u23: float, u32: float, prefix: str = "") -> None:
+    """Refit a follower's tangent-angle couplings about the contact offsets ``u23``, ``u32`` (polynomial facets).
+
+    The couplings θ1 = atan f1'(x23), θ2 = atan f2'(x32) are quartic fits on ±:data:`FIT_HALF_RANGE` about
+    the scene's initial contact (``joint.x23``, ``joint.x32``); a contact point that slides further
+    (the physiological joint's slides 5.4 mm in flexion) leaves the fit, and the scene's equilibrium
+    drifts from the exact curves (1.4e-3 of x23's range there). Rewriting ``eq_data`` of the two
+    couplings with fits centred at the current offsets (joint positions of ``facet_x23``/``facet_x32``)
+    keeps the kinematics exact to the fit's error near its centre. ``joint`` is the scene's joint.
+    """
+    for tag, curve, x0, sign, u in (("t1", joint.t1_facet, joint.x23, 1.0, u23),
+                                    ("c7", joint.c7_facet, joint.x32, -1.0, u32)):
+        coef, _ = _angle_fit(curve, x0, sign, float(u))  # type: ignore[arg-type]
+        model.eq_data[model.equality(f"{prefix}facet_{tag}").id, :5] = coef
 
 
 def add_facet(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, superior_body: mujoco.MjsBody,

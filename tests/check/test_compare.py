@@ -10,6 +10,7 @@ from mjjoint.engine.dynamic import run_dynamic
 from mjjoint.engine.quasistatic import HazardWarning, solve_history
 from mjjoint.engine.scene import Scene
 from mjjoint.model.inertials import CERVICAL, Inertial
+from mjjoint.model.loads import read_loads
 from mjjoint.scene.build import build_spec, scene_xml
 from mjjoint.scene.configure import Options
 from mjjoint.scene.export import export_joint
@@ -43,6 +44,17 @@ def test_default_parabolic_quasistatic_within_1e_4():
     c = compare(DEFAULT, SHORT)
     assert c.passed, c.quantities
     assert c.quantities["x32"]["max_rel"] > 1e-9  # the tangent-angle fits are not exact
+
+
+def test_physiological_scene_holds_the_bounds_where_its_contact_slides_far():
+    """The physiological joint's contact slides 5.4 mm in flexion (the tangent fits span ±1 mm): the
+    quasi-static steps recentre them, and the scene agrees with the exact parabolas to 1e-12, with F8 < 0
+    (bilateral facet in tension) over most of the history. Without recentring x23 deviated by 1.4e-3."""
+    loads, _ = read_loads(ROOT / "mjjoint" / "data" / "loads_segment_flexion.csv")
+    c = compare(str(ROOT / "assets" / "c7t1_physio.xml"), loads)
+    assert c.passed, c.quantities
+    assert max(q["max_rel"] for q in c.quantities.values()) < 1e-12
+    assert c.reference["x23"].min() < c.reference["x23"][0] - 5e-3 and c.reference["F8"][-1] < 0.0
 
 
 def test_paper_velocity_form_hazard_is_detected():
@@ -137,3 +149,17 @@ def test_dynamic_start_is_at_rest_and_home_start_is_not():
     assert eq.start_residual < 1e-8
     assert home.start_residual > 1e-2
     assert abs(eq.columns["F8"][0] - home.columns["F8"][0]) > 0.1  # ≈ 3 % of F8 at home
+
+
+def test_tangent_fits_recentred_in_a_run_are_restored_by_reset():
+    loads, _ = read_loads(ROOT / "mjjoint" / "data" / "loads_segment_flexion.csv")
+    scene = Scene(str(ROOT / "assets" / "c7t1_physio.xml"))
+    level = scene.levels[0]
+    built = scene.model.eq_data[level.tangent_fits].copy()
+    with scene:
+        first = solve_history(scene, loads).columns["x23"]
+        assert not np.array_equal(scene.model.eq_data[level.tangent_fits], built)  # recentred during the run
+        second = solve_history(scene, loads).columns["x23"]
+    assert np.array_equal(first, second)
+    scene.reset()
+    assert np.array_equal(scene.model.eq_data[level.tangent_fits], built)

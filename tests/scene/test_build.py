@@ -148,3 +148,27 @@ def test_bad_tested_range_is_named():
     j["elements"][2]["tested_range"] = [0.03, 0.01]
     with pytest.raises(InputError, match=r"elements\[2\]\.tested_range"):
         build_spec(j, LOADS0)
+
+
+def test_tangent_fit_recentred_is_exact_at_its_centre_and_tracks_atan():
+    """The follower's tangent-angle coupling refitted about a contact 5 mm away (recentre_tangent_fits)."""
+    import math
+
+    from mjjoint.model.geometry import Polynomial
+    from mjjoint.scene.facets import FIT_HALF_RANGE, _angle_fit
+
+    curve, x0 = Polynomial((0.0, 0.0, -23.62204724409449)), -0.002269073482915658
+    built, err0 = _angle_fit(curve, x0, 1.0)
+    assert built[0] == 0.0 and err0 < 1e-8
+
+    def exact(u):
+        return np.arctan([curve.f(x0 + v, 1) for v in np.atleast_1d(u)]) - math.atan(curve.f(x0, 1))
+
+    centre = -5e-3
+    u = centre + np.linspace(-FIT_HALF_RANGE, FIT_HALF_RANGE, 201)
+    coef, err = _angle_fit(curve, x0, 1.0, centre)
+    fitted = np.polynomial.polynomial.polyval(u, coef)
+    assert abs(np.polynomial.polynomial.polyval(centre, coef) - exact(centre)[0]) < 1e-13
+    assert np.max(np.abs(fitted - exact(u))) < 1e-8 and err < 1e-8
+    stale = np.polynomial.polynomial.polyval(u, built)  # the built fit, 5 mm from its range
+    assert np.max(np.abs(stale - exact(u))) > 1e-6
