@@ -112,6 +112,7 @@
     <numeric name="mjjoint_elem7_tested_range" size="2" data="0 0.00575" />
     <numeric name="mjjoint_facet_gap" size="2" data="0.021532581037420617 1" />
     <numeric name="mjjoint_facet_fit" size="3" data="0.001 2.487017347271858e-09 7.734926067703984e-11" />
+    <text name="mjjoint_fitted_on" data="mattucci_anterior_longitudinal;mattucci_posterior_longitudinal;mattucci_ligamentum_flavum;mattucci_interspinous;nightingale_c7t1_flexion" />
     <text name="mjjoint_elem3" data="disc_anterior" />
     <text name="mjjoint_elem4" data="disc_posterior" />
     <text name="mjjoint_elem5" data="anterior_longitudinal_ligament" />

@@ -72,6 +72,13 @@ def _defaults(spec: mujoco.MjSpec) -> None:
     facet.tendon.width = 0.0003
 
 
+def _fitted_on(joint: Joint | Mapping[str, Any]) -> list[str]:
+    """The data sets a joint dict's ``calibration.fitted_on`` names (none for a :class:`Joint`)."""
+    calibration = joint.get("calibration") if isinstance(joint, Mapping) else None
+    fitted = calibration.get("fitted_on", []) if isinstance(calibration, Mapping) else []
+    return [str(f) for f in fitted] if isinstance(fitted, list) else []
+
+
 def build_spec(joint: Joint | Mapping[str, Any], loads0: tuple[float, float, float], *,
                name: str = "c7t1", c7_inertial: Inertial = CERVICAL["C7"]) -> mujoco.MjSpec:
     """An MjSpec of a single joint (one level: T1 fixed, C7 moving).
@@ -93,9 +100,12 @@ def build_spec(joint: Joint | Mapping[str, Any], loads0: tuple[float, float, flo
     InputError
         For a bad joint or non-positive mass properties.
     """
+    fitted_on = _fitted_on(joint)
     if not isinstance(joint, Joint):
         joint = parse_joint(joint)
     spec = new_spec(name, Options.of(joint), len(joint.elements), loads0)
+    if fitted_on:
+        spec.add_text(name=params.FITTED_ON, data=params.FITTED_ON_SEPARATOR.join(fitted_on))
     t1 = spec.worldbody.add_body(name="T1")
     add_level(spec, t1, joint, loads0, superior="C7", prefix="", inertial=c7_inertial)
     add_home(spec)

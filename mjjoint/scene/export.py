@@ -163,7 +163,9 @@ def export_joint(model: mujoco.MjModel, superior: str = "C7", prefix: str = "") 
     """The joint description (MODEL.md §11, SI, ``c7_points_frame = c7_facet``) of a scene.
 
     ``superior`` and ``prefix`` select one level of a chain scene (:func:`export_chain`);
-    its T1-side points are then in its level frame.
+    its T1-side points are then in its level frame. A scene built from a joint whose
+    ``calibration.fitted_on`` names data sets carries them (text :data:`~mjjoint.scene.params.FITTED_ON`)
+    and gives them back as ``calibration.fitted_on``.
 
     Raises
     ------
@@ -214,7 +216,7 @@ def export_joint(model: mujoco.MjModel, superior: str = "C7", prefix: str = "") 
                                  f"{rng.tolist()}")
             e["tested_range"] = [float(v) for v in rng]
         elements.append(e)
-    return {
+    out: dict[str, Any] = {
         "schema": "eddy-c7t1-joint/1",
         "units": "N-m-s",
         "alpha_rad": alpha,
@@ -232,6 +234,9 @@ def export_joint(model: mujoco.MjModel, superior: str = "C7", prefix: str = "") 
         "initial": {"x23": x23, "x32": x32, "gamma": gamma, "reference": "section_5_1"},
         "elements": elements,
     }
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TEXT, params.FITTED_ON) >= 0:
+        out["calibration"] = {"fitted_on": _text(model, params.FITTED_ON).split(params.FITTED_ON_SEPARATOR)}
+    return out
 
 
 def _angle_y(quat: np.ndarray) -> float:

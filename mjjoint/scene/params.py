@@ -60,6 +60,10 @@ TENDON_PREFIX = "elem"
 TESTED_SUFFIX = "_tested_range"
 """Numeric ``mjjoint_{tendon}_tested_range`` = [lo, hi] [m]: the element's ``tested_range`` (only where the
 joint gives one; MODEL.md §11)."""
+FITTED_ON = "mjjoint_fitted_on"
+FITTED_ON_SEPARATOR = ";"
+"""Text ``mjjoint_fitted_on``: the data sets of the joint's ``calibration.fitted_on``, separated by ``;`` (only
+where the joint names some): ``mjjoint validate SCENE.xml`` then marks those comparisons ``fitted``."""
 CHAIN_MARKER = "mjjoint_chain"
 """Numeric ``[version, number of levels]`` that marks a chain scene (docs/CHAIN.md)."""
 CHAIN_VERSION = 1

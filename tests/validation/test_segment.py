@@ -97,3 +97,22 @@ def test_physiological_joint_passes_with_extension_a_prediction(tmp_path, capsys
     assert summary["pass"] is True and rc == 0
     assert "nightingale_c7t1_extension" not in summary["fitted_on"]
     assert all(x["role"] == "fitted" for x in summary["comparisons"] if x["name"].startswith("element"))
+
+
+def test_validate_on_the_scene_keeps_the_roles(capsys):
+    """The physiological scene carries its joint's calibration.fitted_on: the same comparisons, the same roles."""
+    from mjjoint.scene.export import export_joint
+    from mjjoint.scene.load import load_model
+    from tests.helpers import ASSETS
+
+    scene = ASSETS / "c7t1_physio.xml"
+    joint = json.loads(data_path("c7t1_physiological.json").read_text())
+    assert export_joint(load_model(scene))["calibration"] == {"fitted_on": joint["calibration"]["fitted_on"]}
+    rc = main(["validate", str(scene), "--json"])
+    summary = json.loads(capsys.readouterr().out)
+    assert rc == 0 and summary["joint"] == "c7t1_physio.xml"
+    assert summary["fitted_on"] == joint["calibration"]["fitted_on"]
+    c = _by_name(summary)
+    assert c["segment C7-T1 flexion at 2 N m"]["role"] == "fitted"
+    assert c["segment C7-T1 extension at 2 N m"]["role"] == "prediction"
+    assert c["element posterior_arch_ligaments at 2.50 mm"]["role"] == "fitted"
