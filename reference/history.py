@@ -13,7 +13,7 @@ from .errors import ConvergenceError
 from .full import FullSystem
 from .hazard import Hazard, analyse
 from .io import Loads, write_csv_atomic
-from .joint import Joint
+from .joint import Joint, frame_matrix
 from .model import SolverModel
 from .reduced import ReducedSystem
 from .step import SolveRecord, StepInput
@@ -36,6 +36,8 @@ class StepResult:
     record: SolveRecord
     hazard: Hazard
     wall_s: float
+    open: bool = False
+    """Unilateral facets (:mod:`.unilateral`): the facets were apart at this step (F8 = 0)."""
 
 
 @dataclass
@@ -147,7 +149,9 @@ def solve_history(joint: Joint, loads: Loads, solver: str = "full", *, model: So
     joint : Joint
     loads : Loads
     solver : {"full", "reduced"}
-        The 31-unknown Newton solver or the reduced six-unknown formulation.
+        The 31-unknown Newton solver or the reduced six-unknown formulation. A joint with
+        ``facet_contact = "unilateral"`` is solved by :func:`.unilateral.solve_unilateral` whatever the
+        solver (its closed steps by the reduced formulation; ``history.solver == "unilateral"``).
     model : SolverModel, optional
         A prepared model of ``joint`` for ``loads`` row 0 (reuse across solvers and sweeps).
     progress : callable, optional
@@ -161,6 +165,10 @@ def solve_history(joint: Joint, loads: Loads, solver: str = "full", *, model: So
     """
     if solver not in SOLVERS:
         raise ValueError(f"solver must be one of {SOLVERS}, got {solver!r}")
+    if joint.facet_contact == "unilateral":
+        from .unilateral import solve_unilateral
+
+        return solve_unilateral(joint, loads, model=model, progress=progress)
     model = model or SolverModel(joint, loads.row(0))
     full = FullSystem(model)
     reduced = ReducedSystem(model) if solver == "reduced" else None
@@ -315,6 +323,11 @@ def result_columns(history: History) -> dict[str, np.ndarray]:
     }
     points = np.full((K, 4), np.nan)  # O3 and C; NaN for a failed step off a facet curve
     for k, z in enumerate(Z):
+        if steps[k].open:  # facets apart: O3 from C7's first element point, no contact point
+            r2 = z[lay.dx][0] + model.P1[0, 0] + model.I[0, 0], z[lay.dy][0] + model.P1[0, 1] + model.I[0, 1]
+            M = frame_matrix(model.alpha, z[lay.GAMMA], model.joint.trig)
+            points[k, :2] = np.asarray(r2) - M @ model.P2[0]
+            continue
         try:
             geo = model.geometry(z[lay.X23], z[lay.X32], z[lay.GAMMA])
         except FacetRangeError:
@@ -339,6 +352,8 @@ def result_columns(history: History) -> dict[str, np.ndarray]:
     cols["n_branch_viol"] = np.array([f[0].sum() for f in flags], dtype=float)
     cols["n_tested_viol"] = np.array([f[1].sum() for f in flags], dtype=float)
     cols["facet_tension"] = (Z[:, lay.F8] < 0.0).astype(float)
+    if model.joint.facet_contact == "unilateral":
+        cols["facet_open"] = np.array([float(s.open) for s in steps])
     cols["iterations"] = np.array([s.record.iterations for s in steps], dtype=float)
     cols["residual_inf"] = np.array([s.record.residual_inf[-1] if s.record.residual_inf else np.nan
                                      for s in steps])

@@ -23,11 +23,14 @@ ELEMENT_MODELS = ("component", "axial")
 TRIGS = ("exact", "small_angle")
 SCHEMES = ("implicit", "lagged")
 REFERENCE_MODES = ("section_5_1", "explicit")
+#: The facet constraint: the paper's bilateral one (eqs 2.2-2.4, F8 may pull) or one-sided contact
+#: (contact lost where F8 would turn negative, regained where the facets would overlap; :mod:`.unilateral`).
+FACET_CONTACTS = ("bilateral", "unilateral")
 KINDS = ("tension", "compression")
 
 #: The keys of each object of the schema; any other key is ignored with an UnknownKeyWarning.
 TOP_KEYS = ("schema", "units", "alpha_deg", "alpha_rad", "t1_facet_origin", "c7_load_point", "c7_points_frame",
-            "facets", "element_model", "trig", "velocity", "slack", "initial", "elements")
+            "facets", "facet_contact", "element_model", "trig", "velocity", "slack", "initial", "elements")
 #: Free-form keys that describe the file and are ignored silently.
 INFORMATIONAL_KEYS = ("description", "conventions", "calibration", "notes", "comment", "source")
 ELEMENT_KEYS = ("id", "name", "kind", "t1_point", "c7_point", "constants", "initial_force", "component_signs",
@@ -103,6 +106,7 @@ class Joint:
     gamma_0: float
     reference_mode: str
     elements: tuple[Element, ...]
+    facet_contact: str = "bilateral"
 
     @property
     def law_form(self) -> str:
@@ -113,10 +117,10 @@ class Joint:
         """A copy with physics options replaced (the CLI's overrides), validated.
 
         Keys: ``element_model``, ``trig``, ``velocity_enabled``, ``velocity_scheme``,
-        ``velocity_form``, ``slack``.
+        ``velocity_form``, ``slack``, ``facet_contact``.
         """
         allowed = {"element_model": ELEMENT_MODELS, "trig": TRIGS, "velocity_scheme": SCHEMES,
-                   "velocity_form": VELOCITY_FORMS}
+                   "velocity_form": VELOCITY_FORMS, "facet_contact": FACET_CONTACTS}
         for key, value in changes.items():
             if key in allowed and value not in allowed[key]:
                 raise InputError(key, f"one of {allowed[key]}", value)
@@ -276,6 +280,10 @@ def parse_joint(obj) -> Joint:
     scheme = _choice(velocity, "scheme", SCHEMES, "implicit", "velocity.scheme")
     form = _choice(velocity, "form", VELOCITY_FORMS, "dissipative", "velocity.form")
     slack = _bool(obj, "slack", False, "slack")
+    facet_contact = _choice(obj, "facet_contact", FACET_CONTACTS, "bilateral")
+    if facet_contact == "unilateral" and enabled:
+        raise InputError("facet_contact", "'bilateral' with the velocity term on (unilateral facets are quasi-static "
+                         "only: set velocity.enabled false)", facet_contact)
     initial = obj.get("initial")
     if not isinstance(initial, dict):
         raise InputError("initial", "an object {x23, x32, gamma, reference}", initial)
@@ -310,7 +318,7 @@ def parse_joint(obj) -> Joint:
     if c7_frame == "inertial_initial":
         elements, p22 = _to_c7_frame(elements, p22, alpha, trig, p12, (x23, s1[0]), (x32, s2[0]), gamma)
     return Joint(units, alpha, p12, p22, t1_facet, c7_facet, element_model, trig, enabled, scheme, form,
-                 slack, x23, x32, gamma, reference_mode, tuple(elements))
+                 slack, x23, x32, gamma, reference_mode, tuple(elements), facet_contact)
 
 
 def _tangent_hint(c7_facet, trig: str, gamma: float, slope1: float, x32: float) -> str:

@@ -17,18 +17,21 @@ with the velocity term raises :class:`~.errors.InputError`.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import root
 
 from .curves import FacetRangeError
-from .errors import InputError
+from .errors import ConvergenceError, InputError
+from .hazard import Hazard
+from .history import History, StepResult, range_warnings
 from .io import Loads
 from .joint import Joint, frame_matrix
 from .model import SolverModel
 from .reduced import RESIDUAL_TOL, ReducedSystem
-from .step import StepInput
+from .step import SolveRecord, StepInput
 
 GAP_SAMPLES = 801
 
@@ -58,12 +61,12 @@ class OpenSystem:
         moment = M3 + _cross(r2, forces).sum() + _cross(o3 + M @ m.p22, load)
         return np.array([force[0], force[1], moment])
 
-    def gap(self, p, x32_centre: float, half_width: float) -> tuple[float, float]:
-        """Smallest signed gap between the facets and the C7 curve abscissa where it occurs."""
+    def gap(self, p, x32_centre: float, half_width: float) -> tuple[float, float, float]:
+        """Smallest signed gap between the facets, and the C7 and T1 curve abscissae (x32, x23) where it occurs."""
         m = self.model
         M = frame_matrix(m.alpha, p[2], m.joint.trig)
         xs = np.linspace(x32_centre - half_width, x32_centre + half_width, GAP_SAMPLES)
-        best = (np.inf, x32_centre)
+        best = (np.inf, x32_centre, np.nan)
         for x32 in xs:
             try:
                 f2 = self.reduced.c7.derivatives(x32)[0]
@@ -72,7 +75,7 @@ class OpenSystem:
             except FacetRangeError:
                 continue
             if g < best[0]:
-                best = (float(g), float(x32))
+                best = (float(g), float(x32), float(u))
         return best
 
     def solve(self, p_guess, step: StepInput):
@@ -97,45 +100,75 @@ class UnilateralHistory:
     failure: str | None = None
 
 
-def solve_unilateral_history(joint: Joint, loads: Loads) -> UnilateralHistory:
-    """Solve ``loads`` with one-sided facets (module docstring)."""
+def solve_unilateral(joint: Joint, loads: Loads, *, model: SolverModel | None = None, progress=None) -> History:
+    """Solve ``loads`` with one-sided facets (module docstring): a :class:`~.history.History` like
+    :func:`~.history.solve_history`'s, whose ``steps[k].open`` says whether the facets were apart.
+
+    Closed steps are solved by the reduced formulation (:mod:`.reduced`, equal to the full system's to its
+    tolerance). An open step has F8 = 0 and reports as x23, x32 the facet points of closest approach (the
+    smallest signed gap; the result table's contact point C is NaN there). The solver is named
+    ``"unilateral"``. A step where neither state is consistent stops the run (``history.failure``), the
+    steps before it kept.
+    """
     if joint.law_form != "off":
         raise InputError("velocity", "the velocity term off (unilateral facets are quasi-static only)",
                          joint.law_form)
-    model = SolverModel(joint, loads.row(0))
+    model = model or SolverModel(joint, loads.row(0))
     reduced = ReducedSystem(model)
     opened = OpenSystem(reduced)
     zero = np.zeros(model.law.a.shape[0])
     half_width = 0.5 * float(np.abs(model.P1).max())
     q = reduced.q_from_z(model.z0)
-    out = UnilateralHistory()
+    history = History(model, loads, "unilateral")
     is_open = False
     for k in range(len(loads)):
         step = StepInput(loads.row(k), 0.0, zero, zero)
+        start = time.perf_counter()
+        failure, record = None, None
         if not is_open:
             q_new, record = reduced.solve(q, step)
             if record.converged and (q_new[5] >= 0.0 or k == 0):
                 q = q_new
             else:
                 p, ok, res = opened.solve(q[:3], step)
-                if not ok:
+                if ok:
+                    is_open, q = True, np.concatenate([p, q[3:5], [0.0]])
+                else:
                     closed = f"F8 = {q_new[5]:.6g} < 0" if record.converged else record.reason
-                    out.failure = (f"load step {k}: the closed state failed ({closed}) and the open (separated) "
-                                   f"state did not converge (residual {res:.3e})")
-                    return out
-                is_open, q = True, np.concatenate([p, q[3:5], [0.0]])
+                    failure = (f"the closed state failed ({closed}) and the open (separated) state did not "
+                               f"converge (residual {res:.3e})")
         else:
             p, ok, res = opened.solve(q[:3], step)
-            g, x32 = opened.gap(p, q[4], half_width) if ok else (-np.inf, q[4])
+            g, x32, _ = opened.gap(p, q[4], half_width) if ok else (-np.inf, q[4], q[3])
             if ok and g >= 0.0:
                 q = np.concatenate([p, q[3:5], [0.0]])
             else:
                 q_new, record = reduced.solve(np.concatenate([q[:3], [q[3], x32, 0.0]]), step)
-                if not (record.converged and q_new[5] >= 0.0):
-                    out.failure = f"load step {k}: neither the open nor the closed state is consistent"
-                    return out
-                is_open, q = False, q_new
-        out.gamma.append(float(q[2]))
-        out.F8.append(float(q[5]))
-        out.open.append(is_open)
-    return out
+                if record.converged and q_new[5] >= 0.0:
+                    is_open, q = False, q_new
+                else:
+                    failure = "neither the open nor the closed state is consistent"
+        if failure is not None:
+            history.failure = ConvergenceError(k, float(loads.t[k]), failure)
+            break
+        if is_open:
+            g, x32, x23 = opened.gap(q[:3], q[4], half_width)
+            q = np.concatenate([q[:3], [x23, x32, 0.0]])
+            record = SolveRecord(True, f"facets apart (F8 = 0), smallest gap {g:.6g}", 1,
+                                 [float(np.abs(opened.residual(q[:3], step) / opened.r_scale).max())])
+        z, law = reduced.state(q, step)
+        history.steps.append(StepResult(z, law, record, Hazard(0.0, 0.0, 0.0), time.perf_counter() - start,
+                                        is_open))
+        if progress is not None:
+            progress(k + 1)
+    history.warnings = range_warnings(history)
+    return history
+
+
+def solve_unilateral_history(joint: Joint, loads: Loads) -> UnilateralHistory:
+    """γ, F8 and the contact state of :func:`solve_unilateral`."""
+    h = solve_unilateral(joint, loads)
+    lay = h.model.layout
+    return UnilateralHistory([float(st.z[lay.GAMMA]) for st in h.steps], [float(st.z[lay.F8]) for st in h.steps],
+                             [st.open for st in h.steps],
+                             None if h.failure is None else f"load step {h.failure.step}: {h.failure}")

@@ -1,4 +1,9 @@
-"""``mjjoint reference JOINT.json LOADS.csv --out RESULT.csv``: run the independent solver."""
+"""``mjjoint reference JOINT.json LOADS.csv --out RESULT.csv``: run the independent solver.
+
+``--facet unilateral`` (or the joint's ``facet_contact``) solves with one-sided facets, contact lost where the
+bilateral facet would pull and regained where the facets would overlap (quasi-static, velocity term off;
+:mod:`mjjoint_reference.unilateral`); the result gains the column ``facet_open``.
+"""
 
 from __future__ import annotations
 
@@ -8,7 +13,7 @@ import sys
 from pathlib import Path
 
 from mjjoint.cli.options import add_physics_options, physics_overrides
-from mjjoint.errors import ExitCode
+from mjjoint.errors import ExitCode, InputError
 from mjjoint.output.files import check_output_file, write_text_atomic
 from mjjoint.output.progress import progress_bar
 from mjjoint_reference import History, compare_histories, load_joint, load_loads, solve_history
@@ -28,6 +33,10 @@ def add_parser(sub) -> None:
                         "(the reduced result goes to OUT with suffix .reduced.csv)")
     p.add_argument("--convergence-log", type=Path, metavar="JSON",
                    help="also write every step's convergence record (residual and step per iteration)")
+    p.add_argument("--facet", choices=("bilateral", "unilateral"),
+                   help="facet constraint: the paper's bilateral one (F8 may pull) or one-sided contact, lost and "
+                        "regained (quasi-static, needs the velocity term off); default: the joint's facet_contact "
+                        "(bilateral if absent)")
     p.add_argument("--tol", type=float, default=1e-9,
                    help="largest relative deviation allowed between full and reduced (default 1e-9)")
     add_physics_options(p)
@@ -47,7 +56,16 @@ def run(args: argparse.Namespace) -> int:
     check_output_file(args.out, "--out")
     if args.convergence_log is not None:
         check_output_file(args.convergence_log, "--convergence-log")
-    joint = load_joint(args.joint).with_options(**physics_overrides(args))
+    overrides = physics_overrides(args)
+    if args.facet is not None:
+        overrides["facet_contact"] = args.facet
+    joint = load_joint(args.joint).with_options(**overrides)
+    if joint.facet_contact == "unilateral" and args.solver == "both":
+        raise InputError("--solver", "full or reduced with unilateral facets (--solver both cross-checks the two "
+                         "bilateral formulations; the unilateral solve has one)", args.solver)
+    if joint.facet_contact == "unilateral" and joint.law_form != "off":
+        raise InputError("--facet", "the velocity term off with unilateral facets (they are quasi-static only: "
+                         "add --no-velocity)", "unilateral with the velocity term on", str(args.joint))
     loads = load_loads(args.loads, joint.units)
     model = SolverModel(joint, loads.row(0))
     solvers = ("full", "reduced") if args.solver == "both" else (args.solver,)
@@ -62,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
         if args.convergence_log is not None and name == next(iter(outputs)):
             write_text_atomic(args.convergence_log, json.dumps(history.convergence_log(), indent=1) + "\n")
         done = sum(s.record.converged for s in history.steps)
-        print(f"{name}: {done}/{len(loads)} load steps converged; wrote {path}")
+        print(f"{history.solver}: {done}/{len(loads)} load steps converged; wrote {path}")
         if name == next(iter(outputs)):
             for line in history.warnings:
                 print(f"mjjoint: warning: {line}", file=sys.stderr)
