@@ -122,7 +122,8 @@ def choose_start(joint) -> str:
 
 
 def run_reference(joint, direction: str, start: str | None = None) -> SegmentRun:
-    """One direction of the segment test with the reference solver (velocity term off).
+    """One direction of the segment test with the reference solver (velocity term off, the bilateral facet
+    whatever the joint's ``facet_contact``: the unilateral solve is :func:`run_unilateral`'s).
 
     Parameters
     ----------
@@ -133,7 +134,7 @@ def run_reference(joint, direction: str, start: str | None = None) -> SegmentRun
     """
     from mjjoint_reference import Loads, solve_history
 
-    j = joint.with_options(velocity_enabled=False)
+    j = joint.with_options(velocity_enabled=False, facet_contact="bilateral")  # unilateral: run_unilateral
     start = start or choose_start(j)
     table, neutral = segment_loads(j.units, direction, start)
     history = solve_history(j, Loads.from_arrays(*table.T, units=j.units), solver="full")
