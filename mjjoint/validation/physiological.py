@@ -26,7 +26,7 @@ calibrations, each on its own data:
 
 Slack is on (tension-only ligaments, compression-only disc, MODEL.md §5); the ligaments carry
 :data:`LIGAMENT_PRELOAD_N` at the neutral state. Run ``python -m mjjoint.validation.physiological`` to rebuild
-both files; ``tests/test_validation_physiological.py`` checks that the shipped file is what this gives.
+both files; ``tests/validation/test_physiological.py`` checks that the shipped file is what this gives.
 """
 
 from __future__ import annotations
