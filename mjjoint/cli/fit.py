@@ -8,7 +8,9 @@ the paper's A5·x·ẋ on test records (x ≥ 0), so the constants are the paper
 A yield load is checked only against tests of its ligament; pooling tests of both
 ligaments is warned about and gets no yield check. Writes the data-vs-fit figure beside the data (``DATA_fit.png``) and,
 with ``--scene``/``--out``/``--element``, a copy of a scene with that element's
-constants replaced by the pooled fit. Identifiability warnings go to stderr.
+constants replaced by the pooled fit. Identifiability warnings go to stderr. ``--within CORRIDOR.csv``
+(columns ``x,low,high``) fits the pooled law by least squares subject to the corridor
+(:class:`mjjoint.ligament.fit.ForceBounds`).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from mjjoint.ligament.fit import (
     LawFit,
     MixedLigamentWarning,
     fit_records,
+    read_force_bounds,
     yield_check,
 )
 from mjjoint.ligament.plots import plot_fit
@@ -50,6 +53,9 @@ def add_parser(sub) -> None:
     p.add_argument("--units", choices=tuple(UNIT_CHOICES), default="lb-in-s",
                    help="units of the data and of the printed constants (default lb-in-s)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--within", type=Path, metavar="CORRIDOR.csv",
+                   help="keep the pooled fit's static law inside a corridor: CSV x,low,high in --units (least "
+                        "squares subject to low <= P(x, 0) <= high, 0.5 %% of the band kept clear)")
     p.add_argument("--element", metavar="NAME",
                    help="scene element to receive the pooled constants (name, id or tendon name)")
     p.add_argument("--scene", type=Path, metavar="SCENE.xml", help="scene whose element gets the constants")
@@ -78,7 +84,8 @@ def _fmt_yield(fit: LawFit, ligaments: tuple[str, ...]) -> list[str]:
 
 def _fmt_fit(fit: LawFit, ligaments: tuple[str, ...]) -> list[str]:
     lines = [f"{fit.label}: n = {fit.n}, velocity from {fit.velocity}, rms = {fit.rms:.4g}, "
-             f"R² = {fit.r2:.6f}, condition = {fit.condition:.3g}"]
+             f"R² = {fit.r2:.6f}, condition = {fit.condition:.3g}"
+             + (f", {fit.active_bounds} corridor bound(s) active" if fit.active_bounds else "")]
     lines += [f"  A{k + 1} = {a:.6g} ± {s:.3g}" for k, (a, s) in enumerate(zip(fit.constants, fit.stderr,
                                                                                  strict=True))]
     return lines + _fmt_yield(fit, ligaments)
@@ -106,11 +113,13 @@ def _text(report: FitReport, units: str) -> str:
     return "\n".join(lines)
 
 
-def _json(report: FitReport, units_label: str) -> dict:
+def _json(report: FitReport, units_label: str, within: bool = False) -> dict:
     def entry(fit: LawFit) -> dict:
         return {**fit.as_dict(), "units": units_label}
 
-    return {**entry(report.pooled), "per_test": {test: entry(fit) for test, fit in report.per_test.items()}}
+    bounded = {"active_bounds": report.pooled.active_bounds} if within else {}
+    return {**entry(report.pooled), **bounded,
+            "per_test": {test: entry(fit) for test, fit in report.per_test.items()}}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -120,7 +129,8 @@ def run(args: argparse.Namespace) -> int:
     with warnings.catch_warnings(record=True) as caught:
         for category in (IdentifiabilityWarning, MixedLigamentWarning):
             warnings.simplefilter("always", category)
-        report = fit_records(records, units=units)
+        within = read_force_bounds(args.within) if args.within is not None else None
+        report = fit_records(records, units=units, within=within)
     for w in caught:
         print(f"mjjoint: warning: {w.message}", file=sys.stderr)
     png = args.data.with_name(args.data.stem + "_fit.png")
@@ -131,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
                                 form=report.pooled.form)
         notes.append(f"wrote {args.out} (element {args.element} := pooled constants)")
     if args.json:
-        print(json.dumps(_json(report, args.units)))
+        print(json.dumps(_json(report, args.units, args.within is not None)))
     else:
         print(_text(report, units))
     for note in notes:

@@ -95,6 +95,7 @@ from mjjoint.ligament.records import MIN_SAMPLES, Record, check_record
 from mjjoint.ligament.tensile import appendix_c
 
 __all__ = [
+    "BOUNDS_COLUMNS",
     "BOUNDS_MARGIN",
     "CONDITION_LIMIT",
     "DEFAULT_FIT_FORM",
@@ -107,6 +108,7 @@ __all__ = [
     "MixedLigamentWarning",
     "YieldCheck",
     "design_matrix",
+    "read_force_bounds",
     "estimate_velocity",
     "fit_law",
     "fit_records",
@@ -338,6 +340,30 @@ class ForceBounds:
         """The bounds with the margin taken off each side."""
         pad = self.margin * (self.high - self.low)
         return self.low + pad, self.high - pad
+
+
+BOUNDS_COLUMNS = ("x", "low", "high")
+
+
+def read_force_bounds(path, margin: float = BOUNDS_MARGIN) -> ForceBounds:
+    """A corridor CSV (header ``x,low,high``, ``#`` comments; the data's units) as :class:`ForceBounds`.
+
+    Raises
+    ------
+    InputError
+        Naming the file and the field: a wrong header, a bad line, ``low > high``, a NaN.
+    """
+    from mjjoint_reference.io import read_csv_table
+
+    def check_header(header: list[str]) -> None:
+        if tuple(header) != BOUNDS_COLUMNS:
+            raise InputError("(header)", "the columns x,low,high", ",".join(header), str(path))
+
+    _, data, _ = read_csv_table(str(path), "corridor CSV", check_header)
+    try:
+        return ForceBounds(data[:, 0], data[:, 1], data[:, 2], margin)
+    except InputError as exc:
+        raise InputError(exc.field, exc.allowed, exc.got, str(path)) from None
 
 
 def _within(X: FloatArray, F: FloatArray, scale: FloatArray, a0: FloatArray, bounds: ForceBounds,

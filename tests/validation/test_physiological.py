@@ -8,6 +8,7 @@ import warnings
 import numpy as np
 import pytest
 
+from mjjoint.errors import InputError
 from mjjoint.law.tissue import TissueLaw
 from mjjoint.ligament.fit import IdentifiabilityWarning, fit_records
 from mjjoint.resources import data_path
@@ -95,3 +96,26 @@ def test_arch_fit_rests_on_its_corridor_where_least_squares_overshoots(shipped):
     arch = next(e for e in shipped["elements"] if e["name"] == "posterior_arch_ligaments")
     assert arch["constants"][:4] == pytest.approx(fit.constants[:4], rel=1e-6)
     assert shipped["calibration"]["ligaments"]["posterior_arch_ligaments"]["active_bounds"] == fit.active_bounds
+
+
+def test_fit_command_within_reproduces_the_shipped_arch_constants(shipped, tmp_path, capsys):
+    """`mjjoint fit DATA.csv --within CORRIDOR.csv`: the command gives the shipped posterior-arch law."""
+    from mjjoint.ligament.records import write_records
+    from tests.helpers import run_command
+
+    records, bounds, _ = ligament_records("posterior_arch_ligaments")
+    write_records(records, tmp_path / "arch.csv", xdot=True)
+    rows = ["# units: N-m-s", "x,low,high", *(f"{float(x)!r},{float(lo)!r},{float(hi)!r}" for x, lo, hi in
+                                              zip(bounds.x, bounds.low, bounds.high, strict=True))]
+    (tmp_path / "corridor.csv").write_text("\n".join(rows) + "\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IdentifiabilityWarning)
+        rc = run_command(["fit", str(tmp_path / "arch.csv"), "--units", "SI", "--within",
+                          str(tmp_path / "corridor.csv"), "--json"])
+    out = json.loads(capsys.readouterr().out)
+    arch = next(e for e in shipped["elements"] if e["name"] == "posterior_arch_ligaments")
+    assert rc == 0 and out["active_bounds"] == 1
+    assert out["A"][:4] == pytest.approx(arch["constants"][:4], rel=1e-6)
+    (tmp_path / "bad.csv").write_text("x,low,high\n0.001,5,4\n")
+    with pytest.raises(InputError, match="bad.csv"):
+        run_command(["fit", str(tmp_path / "arch.csv"), "--units", "SI", "--within", str(tmp_path / "bad.csv")])
