@@ -108,11 +108,11 @@ __all__ = [
     "MixedLigamentWarning",
     "YieldCheck",
     "design_matrix",
-    "read_force_bounds",
     "estimate_velocity",
     "fit_law",
     "fit_records",
     "ligament_of",
+    "read_force_bounds",
     "yield_check",
 ]
 

@@ -117,5 +117,5 @@ def test_fit_command_within_reproduces_the_shipped_arch_constants(shipped, tmp_p
     assert rc == 0 and out["active_bounds"] == 1
     assert out["A"][:4] == pytest.approx(arch["constants"][:4], rel=1e-6)
     (tmp_path / "bad.csv").write_text("x,low,high\n0.001,5,4\n")
-    with pytest.raises(InputError, match="bad.csv"):
+    with pytest.raises(InputError, match=r"bad\.csv"):
         run_command(["fit", str(tmp_path / "arch.csv"), "--units", "SI", "--within", str(tmp_path / "bad.csv")])
