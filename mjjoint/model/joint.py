@@ -23,6 +23,7 @@ from mjjoint.model.geometry import Curve, parse_curve, rot
 from mjjoint_reference.joint import (
     CURVE_KEYS,
     ELEMENT_KEYS,
+    FACET_CONTACTS,
     FACET_KEYS,
     INITIAL_KEYS,
     TOP_KEYS,
@@ -150,6 +151,10 @@ def parse_joint(joint: Mapping[str, Any]) -> Joint:
         raise InputError("trig", "'exact' (the engine has no small-angle mode)", si["trig"])
     frame = _choice(si, "c7_points_frame", ("c7_facet", "inertial_initial"), "c7_facet", "c7_points_frame")
     enabled, form = _velocity(si)
+    # the reference's facet option (the engine's counterpart is its run-time facet mode): checked, not kept
+    if _choice(si, "facet_contact", FACET_CONTACTS, "bilateral", "facet_contact") == "unilateral" and enabled:
+        raise InputError("facet_contact", "'bilateral' with the velocity term on (unilateral facets are quasi-static "
+                         "only: set velocity.enabled false)", "unilateral")
     t1, c7 = _facets(si)
     x23, x32, gamma = _initial(si, t1, c7)
     p12 = _pair(si["t1_facet_origin"], "t1_facet_origin")

@@ -84,3 +84,19 @@ def test_both_curve_parsers_refuse_the_same_curves(curve):
     with pytest.raises(InputError) as eng:
         parse_curve(curve, "facets.t1")
     assert ref.value.field == eng.value.field
+
+
+@pytest.mark.parametrize("contact, velocity, refused", [("one-sided", False, "one of"),
+                                                        ("unilateral", True, "quasi-static"),
+                                                        ("unilateral", False, None)])
+def test_both_parsers_hold_the_same_facet_contact_values(contact, velocity, refused):
+    joint = _with(("facet_contact",), contact)
+    joint["velocity"]["enabled"] = velocity
+    if refused is None:
+        assert reference_parse_joint(joint).facet_contact == contact
+        parse_joint(joint)
+        return
+    with pytest.raises(ReferenceInputError, match=refused):
+        reference_parse_joint(joint)
+    with pytest.raises(InputError, match=refused):
+        parse_joint(joint)
