@@ -19,6 +19,8 @@ under RK4 from MuJoCo's control callback at every stage, as the equivalent wrenc
 body's mass centre in ``xfrc_applied`` (``mj_step1``/``mj_step2`` do not work with RK4:
 they would silently take Euler steps). The compiled callback evaluates
 the velocity term from MuJoCo's velocities.
+After each load row the polynomial facets' tangent-angle fits are recentred on the contact if it slid
+off them (:meth:`mjjoint.engine.scene.Scene.track_tangent_fits`).
 
 The default is RK4 with dt = 5e-6 s; the facet equalities use solref (2 dt, 1), the
 stiffest MuJoCo integrates stably at that dt. Against the dynamic reference
@@ -268,6 +270,7 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TI
                 unstable = True
                 cause = instability_cause(scene, timestep, integrator)
                 break
+            scene.track_tangent_fits()  # between load rows: recentre the facets' tangent fits the contact slid off
     m.opt.timestep = timestep
     return DynamicResult(history.columns(), timestep, integrator, steps, time.perf_counter() - wall0,
                          unstable, start, start_residual, cause if unstable else None)

@@ -17,6 +17,10 @@ that its cost grows linearly with a chain's levels (:class:`_Problem`), its LU f
 across iterations and load steps while Newton contracts fast, a dense solve for a single
 joint and a sparse one for a chain, and backtracking on a scaled residual norm. A chain is
 solved whole: every level's degrees of freedom and facet at once.
+Polynomial facets: when a step's contact has slid more than
+:data:`mjjoint.engine.scene.TANGENT_REFIT_SHIFT` from the centre of the follower's tangent-angle
+fits, they are refitted about it and the step solved again (:meth:`Scene.track_tangent_fits`), so
+the kinematics stay exact however far the contact slides (the fits span ±1 mm).
 
 With the paper's velocity form the damping matrix on the contact manifold can be
 indefinite (MODEL.md §9); :func:`damping_hazard` measures it and
@@ -50,6 +54,9 @@ _REUSE_RATE = 0.1
 """Kept Newton factors are refreshed when an iteration reduces the scaled residual by less than this."""
 _DENSE_LIMIT = 64
 """Newton matrices up to this size are factorised dense (a single joint), larger ones sparse (chains)."""
+TANGENT_REFITS = 3
+"""Recentrings of the polynomial facets' tangent-angle fits per load step (Scene.track_tangent_fits):
+one suffices unless a step slides the contact by more than the fits' half range."""
 
 
 class HazardWarning(MjjointWarning):
@@ -417,6 +424,11 @@ def solve_history(scene: Scene, loads: np.ndarray, *, tol: float = 1e-10, max_it
             slots[:, 0:2] = slots[:, 2:4]
             d.userdata[0], d.userdata[1] = 1.0, row[0] - loads[k - 1, 0]
         q, lam, closed, it, res, ok = _step(problem, q, lam, row[1:], tol=tol, max_iter=max_iter)
+        for _ in range(TANGENT_REFITS):  # the contact slid off its tangent fits: recentre them, solve again
+            if not scene.track_tangent_fits():
+                break
+            q, lam, closed, more, res, ok = _step(problem, q, lam, row[1:], tol=tol, max_iter=max_iter)
+            it += more
         active = _active(problem, lam, closed)
         if k == 0 and scene.options.form == "x_xdot":
             problem.evaluate(q, row[1:], active, closed)

@@ -167,6 +167,9 @@ def export_joint(model: mujoco.MjModel, superior: str = "C7", prefix: str = "", 
     its T1-side points are then in its level frame. With ``inertial`` the description holds
     C7's mass properties (MODEL.md §11.1: mass, the moment about the plane normal, MuJoCo Y,
     and the mass centre in the C7 frame), which the dynamic reference needs.
+    A scene built from a joint whose
+    ``calibration.fitted_on`` names data sets carries them (text :data:`~mjjoint.scene.params.FITTED_ON`)
+    and gives them back as ``calibration.fitted_on``.
 
     Raises
     ------
@@ -217,7 +220,7 @@ def export_joint(model: mujoco.MjModel, superior: str = "C7", prefix: str = "", 
                                  f"{rng.tolist()}")
             e["tested_range"] = [float(v) for v in rng]
         elements.append(e)
-    return {
+    out: dict[str, Any] = {
         "schema": "eddy-c7t1-joint/1",
         "units": "N-m-s",
         "alpha_rad": alpha,
@@ -234,7 +237,12 @@ def export_joint(model: mujoco.MjModel, superior: str = "C7", prefix: str = "", 
         "slack": bool(opts[4]),
         "initial": {"x23": x23, "x32": x32, "gamma": gamma, "reference": "section_5_1"},
         "elements": elements,
-    } | ({"inertial": _planar_inertial(model, c7, m0t, superior)} if inertial else {})
+    }
+    if inertial:
+        out["inertial"] = _planar_inertial(model, c7, m0t, superior)
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_TEXT, params.FITTED_ON) >= 0:
+        out["calibration"] = {"fitted_on": _text(model, params.FITTED_ON).split(params.FITTED_ON_SEPARATOR)}
+    return out
 
 
 def _planar_inertial(model: mujoco.MjModel, body: int, m0t: np.ndarray, name: str) -> dict[str, Any]:
