@@ -17,6 +17,7 @@ from mjjoint.cli import (
     compare,
     export,
     fit,
+    impact,
     ligament,
     paper_study,
     paper_tables,
@@ -29,7 +30,7 @@ from mjjoint.errors import ExitCode, MjjointError, exit_code_of
 from mjjoint_reference import ReferenceError_
 
 #: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
-COMMANDS = [run, compare, export, reference, paper_tables, paper_study, ligament, fit, chain, sweep, validate]
+COMMANDS = [run, compare, export, reference, paper_tables, paper_study, ligament, fit, chain, sweep, validate, impact]
 
 
 def build_parser() -> argparse.ArgumentParser:

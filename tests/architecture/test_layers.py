@@ -23,7 +23,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("model", "paper"),
     ("scene",),
     ("engine",),
-    ("check", "ligament", "sweep"),
+    ("check", "impact", "ligament", "sweep"),
     ("validation",),
     ("cli",),
 )

@@ -1,0 +1,112 @@
+"""Neck injury measures: Nij (FMVSS 208) and NIC (Boström et al. 1996).
+
+The constants and their sources are in ``mjjoint/data/neck/injury_criteria.json`` and its README: the Nij
+intercepts are a Hybrid III 50th percentile male's (FMVSS 208 S6.6(a)(3), Eppinger et al. 2000), checked against a
+secondary public copy only; the NIC threshold (15 m²/s² proposed) was not verified and is not used.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from mjjoint.errors import InputError
+from mjjoint.resources import data_path
+
+__all__ = ["NIJ_MODES", "NijIntercepts", "NijResult", "load_criteria", "nic", "nij"]
+
+NIJ_MODES = ("NTE", "NTF", "NCE", "NCF")
+"""Nij's four modes: tension or compression (T/C) with extension or flexion (E/F)."""
+
+
+@dataclass(frozen=True)
+class NijIntercepts:
+    """Nij's critical intercepts (all positive): axial force [N] and moment at the occipital condyles [N·m]."""
+
+    tension: float
+    compression: float
+    flexion: float
+    extension: float
+
+
+@dataclass(frozen=True)
+class NijResult:
+    """The largest Nij over the history, its mode and time, and the largest of each mode."""
+
+    value: float
+    mode: str
+    time: float
+    per_mode: dict[str, float]
+
+
+def load_criteria() -> tuple[NijIntercepts, dict]:
+    """The shipped Nij intercepts and NIC settings (``mjjoint/data/neck/injury_criteria.json``)."""
+    obj = json.loads(data_path("neck/injury_criteria.json").read_text(encoding="utf-8"))
+    n = obj["nij"]
+    return NijIntercepts(n["tension_N"], n["compression_N"], n["flexion_Nm"], n["extension_Nm"]), obj["nic"]
+
+
+def nij(t: np.ndarray, fz: np.ndarray, my: np.ndarray, intercepts: NijIntercepts) -> NijResult:
+    """Nij(t) = Fz/Fzc + My/Myc with the intercepts of the quadrant (FMVSS 208 S6.6), maximised over time.
+
+    Parameters
+    ----------
+    t : array
+        Times [s].
+    fz : array
+        Axial force at the occipital condyles [N], tension positive.
+    my : array
+        Moment at the occipital condyles [N·m], flexion positive (the neck's internal moment, SAE J211).
+    intercepts : NijIntercepts
+
+    Returns
+    -------
+    NijResult
+        At every instant only the mode of its quadrant counts (tension with Fz ≥ 0, flexion with My ≥ 0);
+        ``per_mode`` is each mode's largest value (0 where the history never enters its quadrant).
+    """
+    t, fz, my = (np.asarray(v, dtype=float) for v in (t, fz, my))
+    if not (t.shape == fz.shape == my.shape) or t.ndim != 1 or t.size == 0:
+        raise InputError("nij", "three 1-D arrays t, Fz, My of one length", f"{t.shape}, {fz.shape}, {my.shape}")
+    if not np.all(np.isfinite(fz)) or not np.all(np.isfinite(my)):
+        raise InputError("nij", "finite Fz and My", "non-finite values")
+    tension, flexion = fz >= 0.0, my >= 0.0
+    axial = np.where(tension, fz / intercepts.tension, -fz / intercepts.compression)
+    bending = np.where(flexion, my / intercepts.flexion, -my / intercepts.extension)
+    values = axial + bending
+    modes = np.array(NIJ_MODES)[2 * (~tension) + flexion]
+    per_mode = {mode: float(values[modes == mode].max(initial=0.0)) for mode in NIJ_MODES}
+    k = int(np.argmax(values))
+    return NijResult(float(values[k]), str(modes[k]), float(t[k]), per_mode)
+
+
+def nic(t: np.ndarray, a_t1: np.ndarray, a_head: np.ndarray, *, coefficient: float = 0.2,
+        window: float = 0.150) -> tuple[float, float, np.ndarray]:
+    """NIC(t) = coefficient · a_rel + v_rel², a_rel = a_x(T1) − a_x(head), v_rel = ∫ a_rel dt (trapezoids, from 0).
+
+    Parameters
+    ----------
+    t : array
+        Times [s], increasing, starting at the impact.
+    a_t1, a_head : array
+        Anteroposterior accelerations [m/s²] of T1 and of the head (at the occipital condyles), the same axis.
+    coefficient : float
+        [m] (Boström et al. 1996: 0.2 m).
+    window : float
+        The maximum is taken over ``t − t[0] ≤ window`` [s].
+
+    Returns
+    -------
+    (max, time of max, NIC(t))
+    """
+    t, a_t1, a_head = (np.asarray(v, dtype=float) for v in (t, a_t1, a_head))
+    if not (t.shape == a_t1.shape == a_head.shape) or t.ndim != 1 or t.size < 2 or np.any(np.diff(t) <= 0):
+        raise InputError("nic", "1-D arrays of one length (at least 2) with increasing times", f"{t.shape}")
+    a_rel = a_t1 - a_head
+    v_rel = np.concatenate([[0.0], np.cumsum(0.5 * (a_rel[1:] + a_rel[:-1]) * np.diff(t))])
+    values = coefficient * a_rel + v_rel**2
+    inside = t - t[0] <= window + 1e-12
+    k = int(np.argmax(np.where(inside, values, -np.inf)))
+    return float(values[k]), float(t[k]), values

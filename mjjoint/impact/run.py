@@ -1,0 +1,260 @@
+"""An impact run: the head–neck scene (:mod:`mjjoint.scene.head_neck`) with T1 driven by a pulse.
+
+MuJoCo integrates the whole scene (RK4 by default) with gravity on. MuJoCo's control callback, at every
+Runge–Kutta stage, sets the generalized forces of
+
+* T1's three driven joints: armature × the pulse's acceleration (:class:`mjjoint.impact.pulse.BaseMotion`), so
+  T1 follows the pulse (the joints' armature, :data:`mjjoint.scene.head_neck.BASE_ARMATURE`, makes the neck's
+  reaction negligible; the tracking error is part of the result, ``base_tracking``);
+* the C0–C2 hinge: its bilinear moment (:class:`mjjoint.scene.head_neck.UpperNeck`), its damping and the preload
+  that holds the head upright at rest.
+
+The run starts at rest in the engine's own static equilibrium under gravity with T1 held (Newton's method on the
+neck's and the head's degrees of freedom), then samples the state at the pulse's times. Upper-neck loads are the
+head's Newton–Euler balance: the force of the neck on the head F = m (a_G − g) and its moment about the hinge
+M = I α + r_G × F, expressed in the head's axes (x anterior, z superior); reported as SAE J211 upper-neck loads:
+Fx = the force along the head's x, Fz = −(the force along the head's z) (tension positive), My = −M (the neck's
+internal moment, flexion positive).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from mjjoint.engine.dynamic import INTEGRATORS, _control_callback
+from mjjoint.engine.scene import Scene
+from mjjoint.errors import ConvergenceError, InputError, MjjointError, MjjointWarning
+from mjjoint.impact.pulse import BaseMotion, Pulse
+from mjjoint.scene.head_neck import BASE_JOINTS, HEAD_BODY, HEAD_JOINT, OC_SITE, Head, read_head
+
+__all__ = ["DEFAULT_TIMESTEP", "ImpactResult", "RangeWarning", "run_impact"]
+
+DEFAULT_TIMESTEP = 1e-5
+"""MuJoCo time step of impact runs [s] (its convergence: docs/VALIDATION.md, the NBDL section)."""
+
+
+class RangeWarning(MjjointWarning):
+    """An impact run left the range its constants were measured on."""
+
+
+@dataclass
+class ImpactResult:
+    """Columns at the pulse's times (SI, angles in rad unless named ``_deg``) and the run's settings."""
+
+    columns: dict[str, np.ndarray]
+    timestep: float
+    integrator: str
+    steps: int
+    wall_s: float
+    unstable: bool = False
+    stopped_at: float | None = None
+    start_residual: float = 0.0
+    base_tracking: float = 0.0
+    """Largest |T1's acceleration − the pulse's| over the sampled times [m/s²]."""
+    warnings: list[str] = field(default_factory=list)
+    level_names: tuple[str, ...] = ()
+
+
+def _dofs(m: mujoco.MjModel, names) -> np.ndarray:
+    return np.array([m.jnt_dofadr[m.joint(n).id] for n in names])
+
+
+def _static_start(scene: Scene, free: np.ndarray, apply, scale: float, *, tol: float = 1e-8,
+                  max_iter: int = 30) -> float:
+    """Newton's method at rest on the degrees of freedom ``free`` (T1 held): ``M q̈ = 0`` there, to ``tol`` ×
+    ``scale`` (the head's weight [N]; as :func:`mjjoint.engine.dynamic.static_start`)."""
+    tol = tol * max(1.0, scale)
+    m, d = scene.model, scene.data
+
+    def net(q: np.ndarray) -> np.ndarray:
+        d.qpos[:] = q
+        d.qvel[:] = 0.0
+        mujoco.mj_fwdPosition(m, d)
+        apply(m, d)
+        mujoco.mj_forward(m, d)
+        return (d.qfrc_smooth + d.qfrc_constraint)[free]
+
+    q = d.qpos.copy()
+    r = net(q)
+    h = 1e-9
+    for _ in range(max_iter):
+        if np.max(np.abs(r)) < tol:
+            break
+        jac = np.empty((free.size, free.size))
+        for k, i in enumerate(free):
+            e = np.zeros(m.nq)
+            e[i] = h
+            jac[:, k] = (net(q + e) - net(q - e)) / (2 * h)
+        q[free] -= np.linalg.solve(jac, r)
+        r = net(q)
+    res = float(np.max(np.abs(r)))
+    if not res < tol:
+        raise ConvergenceError(0, f"impact start: no static equilibrium under gravity with T1 held: max |M qacc| = "
+                                  f"{res:.3g} after {max_iter} Newton iterations")
+    d.qacc_warmstart[:] = d.qacc
+    return res
+
+
+def _angle_y(mat: np.ndarray) -> float:
+    return math.atan2(mat[0, 2], mat[0, 0])
+
+
+def run_impact(scene: Scene, pulse: Pulse, *, timestep: float = DEFAULT_TIMESTEP, integrator: str = "RK4",
+               duration: float | None = None, progress=None) -> ImpactResult:
+    """Simulate ``scene`` (a head–neck scene, its callback installed: ``with scene:``) under ``pulse``.
+
+    Parameters
+    ----------
+    scene : Scene
+    pulse : Pulse
+    timestep : float
+        MuJoCo time step [s]; each pulse interval gets a whole number of steps.
+    integrator : {"RK4", "Euler", "implicitfast"}
+    duration : float, optional
+        Stop after this time [s] (default: the pulse's last row).
+    progress : callable, optional
+        Called with the number of rows done.
+
+    Raises
+    ------
+    InputError
+        If the scene is not a head–neck scene.
+    ConvergenceError
+        If no static start is found.
+    """
+    scene.require_callback()
+    head: Head | None = read_head(scene.model)
+    if head is None:
+        raise InputError("scene", "a head-neck scene (mjjoint chain of a description with a 'head', docs/CHAIN.md §8)",
+                         "a scene without a head")
+    if integrator not in INTEGRATORS:
+        raise InputError("integrator", f"one of {tuple(INTEGRATORS)}", integrator)
+    if not timestep > 0:
+        raise InputError("timestep", "a positive time step [s]", timestep)
+    m, d = scene.model, scene.data
+    m.opt.timestep = timestep
+    m.opt.integrator = INTEGRATORS[integrator]
+    m.eq_solref[:, 0] = 2 * timestep
+    m.tendon_solref_lim[:, 0] = 2 * timestep
+    base = _dofs(m, BASE_JOINTS)
+    head_dof = int(_dofs(m, [HEAD_JOINT])[0])
+    head_qpos = int(m.jnt_qposadr[m.joint(HEAD_JOINT).id])
+    free = np.setdiff1d(np.arange(m.nv), base)
+    armature = m.dof_armature[base].copy()
+    motion = BaseMotion(pulse)
+    neck = head.upper_neck
+    preload = head.preload
+    t_end = float(pulse.t[-1] if duration is None else min(duration, pulse.t[-1]))
+    rows = pulse.t[pulse.t <= t_end + 1e-12]
+
+    def apply(_m, data) -> None:
+        """The control callback: T1's drive and the C0–C2 hinge's moment, at every stage."""
+        data.qfrc_applied[base] = armature * motion.acceleration(data.time)
+        angle, rate = data.qpos[head_qpos], data.qvel[head_dof]
+        data.qfrc_applied[head_dof] = preload + float(neck.moment(angle)) - neck.damping * rate
+
+    scene.reset()
+    d.time = 0.0
+    res = _static_start(scene, free, lambda _m, data: (apply(_m, data), data.qfrc_applied.__setitem__(base, 0.0)),
+                        head.mass * float(np.linalg.norm(m.opt.gravity)))
+    d.qvel[base] = motion.initial_velocity()
+    bodies = {"head": m.body(HEAD_BODY).id, "T1": m.body(scene.chain.vertebrae[0]).id}
+    oc = m.site(OC_SITE).id
+    gvec = m.opt.gravity.copy()
+    rec: dict[str, list] = {}
+    r_head = float(m.body_ipos[bodies["head"]][0]), float(m.body_ipos[bodies["head"]][2])
+    inertia_y = float(m.body_inertia[bodies["head"]][1])
+    angle0 = {}
+    tracking = 0.0
+
+    def record(t: float) -> None:
+        nonlocal tracking
+        mujoco.mj_forward(m, d)
+        mujoco.mj_rnePostConstraint(m, d)
+        acc = np.zeros(6)
+        mujoco.mj_objectAcceleration(m, d, mujoco.mjtObj.mjOBJ_BODY, bodies["head"], acc, 0)
+        proper = acc[3:].copy()  # a_G − g (MuJoCo's cacc carries −g)
+        a_g = proper + gvec
+        alpha = float(acc[1])
+        hmat = d.xmat[bodies["head"]].reshape(3, 3)  # the head's axes (its inertia is diagonal in them)
+        force = head.mass * proper  # F = m (a_G − g), world
+        arm = hmat @ np.array([r_head[0], 0.0, r_head[1]])
+        moment = inertia_y * alpha + (arm[2] * force[0] - arm[0] * force[2])  # (r × F)_Y
+        fx = float(hmat[:, 0] @ force)
+        fz = -float(hmat[:, 2] @ force)
+        t1mat = d.xmat[bodies["T1"]].reshape(3, 3)
+        oc_acc = np.zeros(6)
+        mujoco.mj_objectAcceleration(m, d, mujoco.mjtObj.mjOBJ_SITE, oc, oc_acc, 0)
+        t1_acc = np.zeros(6)
+        mujoco.mj_objectAcceleration(m, d, mujoco.mjtObj.mjOBJ_BODY, bodies["T1"], t1_acc, 0)
+        # the T1 body's own acceleration (its mass centre is its frame origin): against the prescribed one
+        prescribed = motion.acceleration(t)
+        tracking = max(tracking, float(np.max(np.abs((t1_acc[3:] + gvec)[[0, 2]] - prescribed[:2]))))
+        a_t1_x = float(t1mat[:, 0] @ (t1_acc[3:] + gvec))
+        a_oc_x = float(t1mat[:, 0] @ (oc_acc[3:] + gvec))
+        head_angle = _angle_y(hmat)
+        angle0.setdefault("head", head_angle)
+        values = {
+            "t": t,
+            "T1_x": float(d.qpos[m.jnt_qposadr[m.joint("T1_x").id]]),
+            "T1_z": float(d.qpos[m.jnt_qposadr[m.joint("T1_z").id]]),
+            "T1_rot_deg": math.degrees(float(d.qpos[m.jnt_qposadr[m.joint("T1_rot").id]])),
+            "head_rot_deg": math.degrees(head_angle - angle0["head"]),
+            "head_omega": float(d.cvel[bodies["head"]][1]),
+            "head_alpha": alpha,
+            "head_ax": float(a_g[0]), "head_az": float(a_g[2]),
+            "head_x_rel_T1": float(d.xipos[bodies["head"]][0] - d.xpos[bodies["T1"]][0]),
+            "head_z_rel_T1": float(d.xipos[bodies["head"]][2] - d.xpos[bodies["T1"]][2]),
+            "c0c2_rot_deg": math.degrees(float(d.qpos[head_qpos])),
+            "c0c2_moment": float(neck.moment(d.qpos[head_qpos])),
+            "Fx": fx, "Fz": fz, "My": -moment,
+            "T1_ax_local": a_t1_x, "OC_ax_local": a_oc_x,
+        }
+        for k, state in enumerate(scene.states(), start=1):
+            level = scene.levels[k - 1]
+            values[f"L{k}.rot_deg"] = math.degrees(state.gamma - level.joint.gamma)
+            values[f"L{k}.F8"] = state.F8
+            for e, f in zip(level.joint.elements, state.forces, strict=True):
+                values[f"L{k}.{e.name}"] = float(np.hypot(*f))
+        for key, v in values.items():
+            rec.setdefault(key, []).append(v)
+
+    record(0.0)
+    wall0 = time.perf_counter()
+    steps, unstable, stopped = 0, False, None
+    with _control_callback(apply):
+        for k in range(1, len(rows)):
+            n = max(1, round((rows[k] - rows[k - 1]) / timestep))
+            m.opt.timestep = (rows[k] - rows[k - 1]) / n
+            for _ in range(n):
+                mujoco.mj_step(m, d)
+            steps += n
+            if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0 or not np.all(np.isfinite(d.qpos)):
+                unstable, stopped = True, float(rows[k])
+                warnings.warn(f"impact run unstable by t = {rows[k]:.4g} s: MuJoCo's accelerations diverged; the "
+                              f"rows before are kept", MjjointWarning, stacklevel=2)
+                break
+            record(float(rows[k]))
+            if progress is not None:
+                progress(k + 1)
+    m.opt.timestep = timestep
+    wall = time.perf_counter() - wall0
+    columns = {k: np.array(v, dtype=float) for k, v in rec.items()}
+    notes = []
+    peak = float(np.max(np.abs(columns["c0c2_moment"])))
+    if peak > neck.tested_moment:
+        i = int(np.argmax(np.abs(columns["c0c2_moment"])))
+        notes.append(f"C0-C2 moment {peak:.3g} N m at t = {columns['t'][i]:.4g} s exceeds the {neck.tested_moment:g} "
+                     f"N m of its tests (Nightingale et al. 2002): the bilinear curve is extrapolated there")
+    for note in notes:
+        warnings.warn(note, RangeWarning, stacklevel=2)
+    if not columns:
+        raise MjjointError("impact run recorded nothing")
+    return ImpactResult(columns, timestep, integrator, steps, wall, unstable, stopped, res, tracking, notes,
+                        tuple(scene.chain.level_names))

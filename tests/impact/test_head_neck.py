@@ -1,0 +1,87 @@
+"""The head-neck scene (mjjoint/scene/head_neck.py) and short impact runs (mjjoint/impact/run.py)."""
+
+import json
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from mjjoint.engine.scene import Scene
+from mjjoint.errors import InputError
+from mjjoint.impact.pulse import Pulse, read_pulse
+from mjjoint.impact.report import NBDL_PULSE
+from mjjoint.impact.run import run_impact
+from mjjoint.resources import data_path, scene_path
+from mjjoint.scene.chain import parse_chain
+from mjjoint.scene.head_neck import GRAVITY, build_head_neck_spec, head_neck_description, parse_head, read_head
+from mjjoint_reference.io import read_json
+
+HEAD = json.loads(data_path("neck/head.json").read_text())
+
+
+def test_shipped_description_regenerates_and_the_scene_rebuilds_from_it():
+    desc = head_neck_description(read_json(str(scene_path("c2t1.json")), "chain"), HEAD)
+    shipped = json.loads(scene_path("head_neck.json").read_text())
+    assert shipped == json.loads(json.dumps(desc))
+    built = build_head_neck_spec(parse_chain(shipped), parse_head(shipped["head"])).compile()
+    model = mujoco.MjModel.from_xml_path(str(scene_path("head_neck.xml")))
+    assert (built.nq, built.nv, built.nbody) == (model.nq, model.nv, model.nbody) == (22, 22, 14)
+    for name in ("body_mass", "body_ipos", "body_inertia", "body_pos", "dof_armature", "numeric_data"):
+        np.testing.assert_allclose(getattr(built, name), getattr(model, name), rtol=1e-12, atol=1e-15)
+    head = read_head(model)
+    assert head.mass == HEAD["mass_kg"] and head.com == tuple(HEAD["com_m"])
+
+
+def test_upper_neck_curve_passes_through_the_data_means():
+    neck = parse_head(HEAD).upper_neck
+    m = neck.moment(np.radians([14.065, 23.539, -15.199, -24.048, 0.0]))
+    np.testing.assert_allclose(m, [-1.0, -2.0, 1.0, 2.0, 0.0], atol=1e-12)  # it opposes the rotation
+    # beyond the data: the 1 -> 2 N m slope continued
+    assert neck.moment(math.radians(33.013)) == pytest.approx(-3.0, rel=1e-4)
+
+
+@pytest.mark.parametrize(("change", "field"), [({"mass_kg": 45.0}, "head.mass_kg"),
+                                               ({"inertia_kg_m2": [0.01, 0.01, 0.05]}, "head.inertia_kg_m2"),
+                                               ({"com_m": [0.1]}, "head.com_m"), ({"mass": 4}, "head.mass"),
+                                               ({"upper_neck": {**HEAD["upper_neck"], "flexion_deg_at_Nm":
+                                                                [[2.0, 14.0], [1.0, 23.0]]}},
+                                                "head.upper_neck.flexion_deg_at_Nm")])
+def test_bad_heads_name_the_field(change, field):
+    with pytest.raises(InputError) as err:
+        parse_head({**HEAD, **change})
+    assert err.value.field == field
+
+
+def _still(duration: float) -> Pulse:
+    t = np.linspace(0.0, duration, 11)
+    return Pulse(t, np.zeros_like(t), np.zeros_like(t), np.zeros_like(t))
+
+
+def test_at_rest_the_head_stays_and_the_upper_neck_carries_its_weight():
+    with Scene(str(scene_path("head_neck.xml"))) as scene:
+        r = run_impact(scene, _still(0.005))
+        mat = scene.data.xmat[scene.model.body("head").id].reshape(3, 3)
+    c = r.columns
+    weight = HEAD["mass_kg"] * GRAVITY
+    # at rest nothing moves: Fz settles by 2.2e-4 N in 5 ms (5e-6 of the weight; the soft facet constraints)
+    assert np.max(np.abs(c["Fz"] - c["Fz"][0])) < 1e-5 * weight and np.max(np.abs(c["head_rot_deg"])) < 1e-6
+    assert np.max(np.abs(c["T1_x"])) < 1e-12
+    # Newton-Euler on MuJoCo's accelerations against the statics of the head's pose (an independent sum):
+    # F = the weight, upward; My = the weight's lever arm about the condyles, flexion positive
+    phi = math.atan2(mat[0, 2], mat[0, 0])
+    ax, az = HEAD["com_m"]
+    f_along_z = weight * math.cos(phi)  # the neck's upward force resolved on the head's z axis
+    assert c["Fz"][0] == pytest.approx(-f_along_z, rel=1e-7)
+    assert c["Fx"][0] == pytest.approx(-weight * math.sin(phi), rel=1e-6, abs=1e-6)
+    assert c["My"][0] == pytest.approx(weight * (ax * math.cos(phi) + az * math.sin(phi)), rel=1e-6)
+
+
+def test_first_20_ms_of_the_nbdl_pulse_tracks_t1_and_starts_the_head_backwards():
+    pulse = read_pulse(data_path(NBDL_PULSE))
+    with Scene(str(scene_path("head_neck.xml"))) as scene:
+        r = run_impact(scene, pulse, duration=0.02)
+    assert not r.unstable and r.start_residual < 1e-6 and r.base_tracking < 1e-3
+    c = r.columns
+    np.testing.assert_allclose(np.radians(c["T1_rot_deg"]), np.interp(c["t"], pulse.t, pulse.theta), atol=2e-5)
+    assert c["t"][-1] == pytest.approx(0.02)

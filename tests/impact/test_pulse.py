@@ -1,0 +1,57 @@
+"""The pulse format eddy-pulse/1 and the prescribed base motion (mjjoint/impact/pulse.py)."""
+
+import numpy as np
+import pytest
+
+from mjjoint.errors import InputError
+from mjjoint.impact.pulse import G0, BaseMotion, read_pulse
+from mjjoint.impact.report import NBDL_PULSE
+from mjjoint.resources import data_path
+
+
+def test_the_shipped_nbdl_pulse_reads_in_si_and_its_velocity_change_is_the_sleds():
+    p = read_pulse(data_path(NBDL_PULSE))
+    assert p.t[0] == 0.0 and p.t[-1] == pytest.approx(0.299) and len(p.t) == 599
+    dv = float(np.sum(0.5 * (p.ax[1:] + p.ax[:-1]) * np.diff(p.t)))
+    assert -17.5 < dv < -16.7  # the NBDL 15 g runs' ≈ 17 m/s (per volunteer 16.7 ... 17.4 m/s)
+    assert np.degrees(p.theta).max() == pytest.approx(21.83, abs=0.01)  # the mean T1 rotation's peak
+
+
+def _write(tmp_path, text):
+    path = tmp_path / "p.csv"
+    path.write_text(text)
+    return path
+
+
+def test_units_and_axes(tmp_path):
+    p = read_pulse(_write(tmp_path, "# units: t=s ax=m/s2 az=g theta=rad\nt,ax,az,theta\n0,1,1,0\n0.1,2,1,0.1\n"
+                                    "0.2,3,1,0.2\n0.3,4,1,0.3\n"))
+    assert p.az[0] == pytest.approx(G0)
+    motion = BaseMotion(p)
+    a = motion.acceleration(0.05)
+    assert a[0] == pytest.approx(1.5) and a[1] == pytest.approx(-G0)  # crash z is inferior: MuJoCo Z = -az
+    assert a[2] == pytest.approx(0.0, abs=1e-9)  # theta linear in t: no angular acceleration
+    assert motion.initial_velocity()[2] == pytest.approx(1.0)
+
+
+def test_angular_acceleration_of_a_parabola(tmp_path):
+    t = np.linspace(0, 0.1, 11)
+    rows = "\n".join(f"{ti * 1e3:g},0,0,{np.degrees(0.5 * 300.0 * ti**2):.12g}" for ti in t)
+    motion = BaseMotion(read_pulse(_write(tmp_path, f"# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n{rows}\n")))
+    assert motion.acceleration(0.037)[2] == pytest.approx(300.0, rel=1e-6)
+
+
+@pytest.mark.parametrize(("text", "field"), [
+    ("t,ax,az,theta\n0,0,0,0\n", "units"),
+    ("# units: t=min ax=g az=g theta=deg\nt,ax,az,theta\n0,0,0,0\n", "units"),
+    ("# units: t=ms ax=g az=g\nt,ax,az,theta\n0,0,0,0\n", "units"),
+    ("# units: t=ms ax=g az=g theta=deg\nt,ax,theta\n0,0,0\n1,0,0\n2,0,0\n3,0,0\n", "header"),
+    ("# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n1,0,0,0\n2,0,0,0\n3,0,0,0\n4,0,0,0\n", "t (row 1)"),
+    ("# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n0,0,0,0\n2,0,0,0\n2,0,0,0\n4,0,0,0\n", "t (row 3)"),
+    ("# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n0,0,0,0\n1,nan,0,0\n2,0,0,0\n3,0,0,0\n", "ax (row 2)"),
+])
+def test_bad_pulses_name_the_file_and_field(tmp_path, text, field):
+    path = _write(tmp_path, text)
+    with pytest.raises(InputError) as err:
+        read_pulse(path)
+    assert err.value.field == field and str(path) in str(err.value)
