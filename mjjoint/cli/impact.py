@@ -8,9 +8,9 @@ import sys
 from pathlib import Path
 
 from mjjoint.engine.scene import Scene
-from mjjoint.errors import ExitCode
+from mjjoint.errors import ExitCode, InputError
 from mjjoint.impact.pulse import read_pulse
-from mjjoint.impact.report import NBDL_PULSE, read_corridors, summary, write_outputs
+from mjjoint.impact.report import NBDL_PULSE, NBDL_SUBJECTS, nbdl_subject, read_corridors, summary, write_outputs
 from mjjoint.impact.run import DEFAULT_TIMESTEP, run_impact
 from mjjoint.output.progress import progress_bar
 from mjjoint.resources import data_path
@@ -32,18 +32,33 @@ def add_parser(sub) -> None:
     p.add_argument("--integrator", choices=("RK4", "Euler", "implicitfast"), default="RK4")
     p.add_argument("--duration", type=float, help="stop after this time [s] (default: the pulse's end)")
     p.add_argument("--no-corridors", action="store_true", help="do not compare with the NBDL volunteers")
+    p.add_argument("--nbdl-subject", choices=NBDL_SUBJECTS, metavar="PID",
+                   help=f"drive T1 with one NBDL volunteer's pulse and compare with their head rotation "
+                        f"({', '.join(NBDL_SUBJECTS)})")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    pulse_path = args.pulse or data_path(NBDL_PULSE)
-    pulse = read_pulse(pulse_path)
-    shipped = Path(pulse_path).resolve() == data_path(NBDL_PULSE).resolve()
-    corridors = read_corridors() if shipped and not args.no_corridors else None
+    if args.nbdl_subject is not None:
+        if args.pulse is not None:
+            raise InputError("--nbdl-subject", "either --pulse or --nbdl-subject", "both")
+        pulse, t_measured, rot_measured = nbdl_subject(args.nbdl_subject)
+        pulse_path, corridors = f"NBDL volunteer {args.nbdl_subject} (mjjoint/data/neck/nbdl_15g)", None
+    else:
+        pulse_path = args.pulse or data_path(NBDL_PULSE)
+        pulse = read_pulse(pulse_path)
+        shipped = Path(pulse_path).resolve() == data_path(NBDL_PULSE).resolve()
+        corridors = read_corridors() if shipped and not args.no_corridors else None
     with Scene(str(args.scene)) as scene, progress_bar(len(pulse.t), "impact") as done:
         result = run_impact(scene, pulse, timestep=args.timestep, integrator=args.integrator,
                             duration=args.duration, progress=done)
     info = summary(result, scene=str(args.scene), pulse=str(pulse_path), corridors=corridors)
+    if args.nbdl_subject is not None:
+        j = int(rot_measured.argmax())
+        info["nbdl_subject"] = {"pid": args.nbdl_subject, "volunteer_peak_deg": float(rot_measured[j]),
+                                "volunteer_peak_time_s": float(t_measured[j]),
+                                "ratio_model_to_volunteer": info["head"]["rotation_peak_deg"] / float(rot_measured[j]),
+                                "fit_or_proof": "proof"}
     if args.out is not None:
         for path in write_outputs(result, args.out, info):
             print(f"wrote {path}", file=sys.stderr)
@@ -58,6 +73,10 @@ def run(args: argparse.Namespace) -> int:
               f"CG x acceleration peak {h['cg_acceleration_x_peak_g']:.1f} g")
         print(f"Nij {n['value']:.3f} ({n['mode']}) at {n['time_s'] * 1e3:.1f} ms; NIC "
               f"{info['nic']['max_m2_s2']:.2f} m^2/s^2 (reported, not judged)")
+        if "nbdl_subject" in info:
+            v = info["nbdl_subject"]
+            print(f"NBDL volunteer {v['pid']}: peak head rotation {v['volunteer_peak_deg']:.1f} deg at "
+                  f"{v['volunteer_peak_time_s'] * 1e3:.1f} ms; model/volunteer {v['ratio_model_to_volunteer']:.2f}")
         if "nbdl" in info:
             r, tt = info["nbdl"]["head_rotation_peak_deg"], info["nbdl"]["head_rotation_peak_time_s"]
             print(f"NBDL 15 g volunteers: peak head rotation {r['volunteers_mean']:.1f} deg (mean; ± 1 SD "

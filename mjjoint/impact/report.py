@@ -15,17 +15,38 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from mjjoint.errors import InputError
 from mjjoint.impact.criteria import load_criteria, nic, nij
-from mjjoint.impact.pulse import G0
+from mjjoint.impact.pulse import G0, Pulse
 from mjjoint.impact.run import ImpactResult
 from mjjoint.output.files import write_text_atomic
 from mjjoint.resources import data_path
 
-__all__ = ["ASSUMPTIONS", "NBDL_CORRIDORS", "NBDL_PULSE", "nbdl_comparison", "read_corridors", "summary",
-           "write_outputs"]
+__all__ = ["ASSUMPTIONS", "NBDL_CORRIDORS", "NBDL_PULSE", "NBDL_SUBJECTS", "nbdl_comparison", "nbdl_subject",
+           "read_corridors", "summary", "write_outputs"]
 
 NBDL_PULSE = "neck/nbdl_15g/pulse_t1_mean.csv"
 NBDL_CORRIDORS = "neck/nbdl_15g/head_corridors.csv"
+NBDL_SUBJECTS = ("1635", "1636", "1637", "1638", "1639", "1641", "1644")
+"""The NBDL volunteers' PIDs in the shipped data."""
+
+
+def _table(name: str) -> dict[str, np.ndarray]:
+    lines = [ln for ln in data_path(name).read_text(encoding="utf-8").splitlines() if ln and not ln.startswith("#")]
+    header = lines[0].split(",")
+    table = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
+    return {h: table[:, i] for i, h in enumerate(header)}
+
+
+def nbdl_subject(pid: str) -> tuple[Pulse, np.ndarray, np.ndarray]:
+    """One NBDL volunteer: their T1 pulse (SI), and the times [s] and head rotation [deg] measured."""
+    if pid not in NBDL_SUBJECTS:
+        raise InputError("pid", f"one of {NBDL_SUBJECTS}", pid)
+    t1, head = _table("neck/nbdl_15g/t1_subjects.csv"), _table("neck/nbdl_15g/head_rotation_subjects.csv")
+    t = t1["t_ms"] * 1e-3
+    pulse = Pulse(t, t1[f"t1_ax_g.{pid}"] * G0, t1[f"t1_az_g.{pid}"] * G0, np.radians(t1[f"t1_rot_deg.{pid}"]),
+                  f"NBDL PID {pid}")
+    return pulse, head["t_ms"] * 1e-3, head[f"head_rot_deg.{pid}"]
 
 ASSUMPTIONS = (
     "passive neck: no muscles (the NBDL volunteers were tensed)",
@@ -40,13 +61,9 @@ ASSUMPTIONS = (
 )
 
 
-def read_corridors(path: str | Path | None = None) -> dict[str, np.ndarray]:
+def read_corridors() -> dict[str, np.ndarray]:
     """The NBDL head corridors (mean, lower, upper per signal; ``t`` in s; rotation deg, x mm, acceleration g)."""
-    path = data_path(NBDL_CORRIDORS) if path is None else Path(path)
-    lines = [ln for ln in Path(path).read_text(encoding="utf-8").splitlines() if ln and not ln.startswith("#")]
-    header = lines[0].split(",")
-    table = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:]])
-    out = {h: table[:, i] for i, h in enumerate(header)}
+    out = _table(NBDL_CORRIDORS)
     out["t"] = out.pop("t_ms") * 1e-3
     return out
 

@@ -55,3 +55,16 @@ def test_bad_pulses_name_the_file_and_field(tmp_path, text, field):
     with pytest.raises(InputError) as err:
         read_pulse(path)
     assert err.value.field == field and str(path) in str(err.value)
+
+
+def test_the_volunteers_pulses_average_to_the_shipped_mean_pulse():
+    from mjjoint.impact.report import NBDL_SUBJECTS, nbdl_subject
+
+    mean = read_pulse(data_path(NBDL_PULSE))
+    subjects = [nbdl_subject(pid)[0] for pid in NBDL_SUBJECTS]
+    for name in ("ax", "az", "theta"):  # two files written separately from the source; rounded to 6 digits
+        avg = np.mean([getattr(s, name) for s in subjects], axis=0)
+        scale = np.max(np.abs(getattr(mean, name)))
+        assert np.max(np.abs(avg - getattr(mean, name))) < 1e-5 * scale
+    with pytest.raises(InputError, match="one of"):
+        nbdl_subject("9999")
