@@ -33,10 +33,18 @@ from mjjoint.errors import ConvergenceError, InputError, MjjointError, MjjointWa
 from mjjoint.impact.pulse import BaseMotion, Pulse
 from mjjoint.scene.head_neck import BASE_JOINTS, HEAD_BODY, HEAD_JOINT, OC_SITE, Head, read_head
 
-__all__ = ["DEFAULT_TIMESTEP", "ImpactResult", "RangeWarning", "run_impact"]
+__all__ = ["DEFAULT_TIMESTEP", "SOLVER_TOLERANCE", "ImpactResult", "RangeWarning", "run_impact"]
 
 DEFAULT_TIMESTEP = 1e-5
 """MuJoCo time step of impact runs [s] (its convergence: docs/VALIDATION.md, the NBDL section)."""
+
+
+SOLVER_TOLERANCE = 1e-12
+"""MuJoCo's constraint-solver tolerance in impact runs. At MuJoCo's default 1e-8 the solver stops early here: the
+driven joints' generalized forces (armature × acceleration, ≈ 1e10 N) set its scale, and the facet forces come out
+≈ 0.5 % off (L1.F8 409.4 instead of 407.6 N after a 30 ms, 10 g ramp; head rotation 0.02 % off), found by the
+cross-check of the driven base against d'Alembert forces on a held T1 (``drive="inertial"``,
+``tests/impact/test_head_neck.py``), which agree to 1e-8 at 1e-12."""
 
 
 class RangeWarning(MjjointWarning):
@@ -106,7 +114,7 @@ def _angle_y(mat: np.ndarray) -> float:
 
 
 def run_impact(scene: Scene, pulse: Pulse, *, timestep: float = DEFAULT_TIMESTEP, integrator: str = "RK4",
-               duration: float | None = None, progress=None) -> ImpactResult:
+               duration: float | None = None, drive: str = "base", progress=None) -> ImpactResult:
     """Simulate ``scene`` (a head–neck scene, its callback installed: ``with scene:``) under ``pulse``.
 
     Parameters
@@ -118,6 +126,11 @@ def run_impact(scene: Scene, pulse: Pulse, *, timestep: float = DEFAULT_TIMESTEP
     integrator : {"RK4", "Euler", "implicitfast"}
     duration : float, optional
         Stop after this time [s] (default: the pulse's last row).
+    drive : {"base", "inertial"}
+        ``base`` (default): T1 moves with the pulse. ``inertial``: T1 stays, and the pulse's translation acts on every
+        moving body as its d'Alembert force −m a(t) at its mass centre (the same motion seen from T1's translating
+        frame; a cross-check of the driven base; only for pulses without rotation; accelerations and loads of
+        the outputs are then relative to T1's frame).
     progress : callable, optional
         Called with the number of rows done.
 
@@ -137,9 +150,14 @@ def run_impact(scene: Scene, pulse: Pulse, *, timestep: float = DEFAULT_TIMESTEP
         raise InputError("integrator", f"one of {tuple(INTEGRATORS)}", integrator)
     if not timestep > 0:
         raise InputError("timestep", "a positive time step [s]", timestep)
+    if drive not in ("base", "inertial"):
+        raise InputError("drive", "'base' or 'inertial'", drive)
+    if drive == "inertial" and np.any(pulse.theta != 0.0):
+        raise InputError("drive", "a pulse without rotation for drive='inertial'", "theta != 0")
     m, d = scene.model, scene.data
     m.opt.timestep = timestep
     m.opt.integrator = INTEGRATORS[integrator]
+    m.opt.tolerance = SOLVER_TOLERANCE
     m.eq_solref[:, 0] = 2 * timestep
     m.tendon_solref_lim[:, 0] = 2 * timestep
     base = _dofs(m, BASE_JOINTS)
@@ -153,16 +171,28 @@ def run_impact(scene: Scene, pulse: Pulse, *, timestep: float = DEFAULT_TIMESTEP
     t_end = float(pulse.t[-1] if duration is None else min(duration, pulse.t[-1]))
     rows = pulse.t[pulse.t <= t_end + 1e-12]
 
+    moving = np.arange(m.nbody) > m.body(scene.chain.vertebrae[0]).id  # the bodies above T1 (T1's subtree)
+    masses = m.body_mass[moving]
+
     def apply(_m, data) -> None:
         """The control callback: T1's drive and the C0–C2 hinge's moment, at every stage."""
-        data.qfrc_applied[base] = armature * motion.acceleration(data.time)
+        accel = motion.acceleration(data.time)
+        if drive == "base":
+            data.qfrc_applied[base] = armature * accel
+        else:
+            data.xfrc_applied[moving, 0] = -masses * accel[0]
+            data.xfrc_applied[moving, 2] = -masses * accel[1]
         angle, rate = data.qpos[head_qpos], data.qvel[head_dof]
         data.qfrc_applied[head_dof] = preload + float(neck.moment(angle)) - neck.damping * rate
 
     scene.reset()
     d.time = 0.0
-    res = _static_start(scene, free, lambda _m, data: (apply(_m, data), data.qfrc_applied.__setitem__(base, 0.0)),
-                        head.mass * float(np.linalg.norm(m.opt.gravity)))
+    def at_rest(_m, data) -> None:
+        apply(_m, data)
+        data.qfrc_applied[base] = 0.0
+        data.xfrc_applied[:] = 0.0
+
+    res = _static_start(scene, free, at_rest, head.mass * float(np.linalg.norm(m.opt.gravity)))
     d.qvel[base] = motion.initial_velocity()
     bodies = {"head": m.body(HEAD_BODY).id, "T1": m.body(scene.chain.vertebrae[0]).id}
     oc = m.site(OC_SITE).id

@@ -85,3 +85,20 @@ def test_first_20_ms_of_the_nbdl_pulse_tracks_t1_and_starts_the_head_backwards()
     c = r.columns
     np.testing.assert_allclose(np.radians(c["T1_rot_deg"]), np.interp(c["t"], pulse.t, pulse.theta), atol=2e-5)
     assert c["t"][-1] == pytest.approx(0.02)
+
+
+def test_driven_base_agrees_with_dalembert_forces_on_a_held_t1():
+    """Two computations of one motion: T1 moved by the pulse, or T1 held and every body loaded with −m a(t)."""
+    t = np.linspace(0.0, 0.03, 61)
+    ramp = np.clip(t / 0.02, 0.0, 1.0)
+    pulse = Pulse(t, -10 * 9.80665 * ramp, 3 * 9.80665 * ramp, np.zeros_like(t))
+    out = {}
+    for drive in ("base", "inertial"):
+        with Scene(str(scene_path("head_neck.xml"))) as scene:
+            out[drive] = run_impact(scene, pulse, drive=drive).columns
+    a, b = out["base"], out["inertial"]
+    assert a["T1_x"][-1] < -0.02 and abs(b["T1_x"][-1]) < 1e-8  # T1 moved in one, held in the other
+    assert np.max(np.abs(a["head_rot_deg"])) > 3.0  # measured 3.9°: the comparison is not of nothing
+    for key, bound in (("head_rot_deg", 1e-6), ("c0c2_rot_deg", 1e-6), ("L1.rot_deg", 1e-6), ("L6.rot_deg", 1e-6),
+                       ("head_x_rel_T1", 1e-9), ("L1.F8", 1e-4)):  # measured 4.9e-8°, 1.1e-8°, 4e-6 N
+        assert np.max(np.abs(a[key] - b[key])) < bound, key
