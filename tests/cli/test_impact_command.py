@@ -38,3 +38,20 @@ def test_chain_command_builds_the_shipped_head_neck_scene(tmp_path, capsys):
     np.testing.assert_array_equal(built.body_mass, shipped.body_mass)
     np.testing.assert_array_equal(built.numeric_data, shipped.numeric_data)
     assert "a head" in capsys.readouterr().out
+
+
+def test_a_diverging_run_exits_3_and_keeps_what_it_computed(tmp_path, capsys):
+    """Without the slack rule the shipped NBDL run diverges at 110 ms (docs/VALIDATION.md §7)."""
+    from mjjoint.scene.chain import parse_chain
+    from mjjoint.scene.head_neck import parse_head, write_head_neck_scene
+
+    desc = json.loads(scene_path("head_neck.json").read_text())
+    desc["slack"] = False
+    scene = tmp_path / "no_slack.xml"
+    write_head_neck_scene(parse_chain(desc), parse_head(desc["head"]), scene)
+    out = tmp_path / "out"
+    assert main(["impact", str(scene), "--out", str(out), "--json", "--duration", "0.13"]) == ExitCode.NO_CONVERGENCE
+    info = json.loads(capsys.readouterr().out)
+    assert info["unstable"] and 0.10 < info["stopped_at_s"] < 0.12
+    rows = [ln for ln in (out / "impact.csv").read_text().splitlines() if not ln.startswith("#")]
+    assert len(rows) - 1 == round(info["stopped_at_s"] / 0.0005)  # every row before the divergence, written
