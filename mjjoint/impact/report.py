@@ -22,8 +22,8 @@ from mjjoint.impact.run import ImpactResult
 from mjjoint.output.files import write_text_atomic
 from mjjoint.resources import data_path
 
-__all__ = ["ASSUMPTIONS", "NBDL_CORRIDORS", "NBDL_PULSE", "NBDL_SUBJECTS", "nbdl_comparison", "nbdl_subject",
-           "read_corridors", "summary", "write_outputs"]
+__all__ = ["ASSUMPTIONS", "NBDL_CORRIDORS", "NBDL_PULSE", "NBDL_SUBJECTS", "element_failure", "failure_forces",
+           "nbdl_comparison", "nbdl_subject", "read_corridors", "summary", "write_outputs"]
 
 NBDL_PULSE = "neck/nbdl_15g/pulse_t1_mean.csv"
 NBDL_CORRIDORS = "neck/nbdl_15g/head_corridors.csv"
@@ -65,6 +65,41 @@ def read_corridors() -> dict[str, np.ndarray]:
     """The NBDL head corridors (mean, lower, upper per signal; ``t`` in s; rotation deg, x mm, acceleration g)."""
     out = _table(NBDL_CORRIDORS)
     out["t"] = out.pop("t_ms") * 1e-3
+    return out
+
+
+FAILURE_DATA = "neck/ligament_failure.csv"
+FAILURE_GROUPS = {"anterior_longitudinal_ligament": (("anterior_longitudinal", 1.0),),
+                  "posterior_longitudinal_ligament": (("posterior_longitudinal", 1.0),),
+                  "posterior_arch_ligaments": (("ligamentum_flavum", 1.0), ("interspinous", 1.0), ("capsular", 2.0))}
+"""Eddy's elements and the tested ligaments whose mean failure forces add up to theirs (the posterior arch group:
+flavum, interspinous and both capsules, an assumption; the discs have no verified failure data)."""
+
+
+def failure_forces() -> dict[str, float]:
+    """Mean peak (failure) force [N] of each Eddy ligament element from the Mattucci tests (all cervical levels,
+    the source's excluded curves left out; ``mjjoint/data/neck/ligament_failure.csv``)."""
+    lines = [ln.split(",") for ln in data_path(FAILURE_DATA).read_text(encoding="utf-8").splitlines()
+             if ln and not ln.startswith("#")][1:]
+    by = {}
+    for lig, _, _, excluded, force, _ in lines:
+        if excluded == "0":
+            by.setdefault(lig, []).append(float(force))
+    return {element: sum(w * float(np.mean(by[lig])) for lig, w in parts) for element, parts in FAILURE_GROUPS.items()}
+
+
+def element_failure(columns: dict[str, np.ndarray], level_names: tuple[str, ...]) -> dict:
+    """Per level and ligament element: its peak force, the mean failure force and their ratio (≥ 1: past failure)."""
+    failure = failure_forces()
+    out = {}
+    for k, name in enumerate(level_names, 1):
+        out[name] = {}
+        for element, limit in failure.items():
+            key = f"L{k}.{element}"
+            if key in columns:
+                i = int(np.argmax(columns[key]))
+                out[name][element] = {"peak_N": float(columns[key][i]), "time_s": float(columns["t"][i]),
+                                      "failure_mean_N": limit, "ratio": float(columns[key][i] / limit)}
     return out
 
 
@@ -123,6 +158,11 @@ def summary(result: ImpactResult, *, scene: str, pulse: str, corridors: dict[str
         "nic": {"max_m2_s2": nic_max, "time_s": nic_t, "window_s": window, "threshold": None,
                 "note": "a rear-impact criterion, reported not judged; threshold not verified (data README)"},
         "level_rotation_peak_deg": levels,
+        "element_failure": {"levels": element_failure(c, result.level_names),
+                             "note": "mean peak force of Mattucci's quasi-static ligament tests, all cervical "
+                                     "levels pooled (mjjoint/data/neck/ligament_failure.csv); the posterior arch "
+                                     "group = flavum + interspinous + 2 capsules (assumed); discs: no verified "
+                                     "failure data; the model's levels are the paper's scaled C7-T1 joint"},
         "warnings": result.warnings,
         "assumptions": list(ASSUMPTIONS),
         "reference": "pending: the dynamic reference has no base excitation yet; see the dt convergence in "

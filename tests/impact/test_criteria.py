@@ -57,3 +57,17 @@ def test_nic_of_a_constant_relative_acceleration_by_hand():
 def test_nic_refuses_times_that_do_not_increase():
     with pytest.raises(InputError, match="increasing"):
         nic(np.array([0.0, 0.0, 1.0]), np.zeros(3), np.zeros(3))
+
+
+def test_failure_forces_are_the_mean_peaks_of_the_tests():
+    from mjjoint.impact.report import element_failure, failure_forces
+
+    f = failure_forces()
+    assert f["anterior_longitudinal_ligament"] == pytest.approx(373.4, abs=0.05)  # n = 12, (x) curves left out
+    assert f["posterior_longitudinal_ligament"] == pytest.approx(350.1, abs=0.05)
+    assert f["posterior_arch_ligaments"] == pytest.approx(242.7 + 66.3 + 2 * 189.3, abs=0.2)
+    cols = {"t": np.array([0.0, 0.1]), "L1.anterior_longitudinal_ligament": np.array([10.0, 186.7])}
+    out = element_failure(cols, ("C7-T1",))["C7-T1"]
+    assert list(out) == ["anterior_longitudinal_ligament"]
+    assert out["anterior_longitudinal_ligament"]["ratio"] == pytest.approx(186.7 / f["anterior_longitudinal_ligament"])
+    assert out["anterior_longitudinal_ligament"]["time_s"] == 0.1
