@@ -40,6 +40,7 @@ from __future__ import annotations
 import copy
 import math
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -53,6 +54,7 @@ __all__ = [
     "SI",
     "UNIT_SYSTEMS",
     "US",
+    "Reading",
     "chain_dict",
     "check_units",
     "facet_coeffs",
@@ -64,6 +66,7 @@ __all__ = [
     "length",
     "loads",
     "moment",
+    "read_in",
     "stiffness",
     "velocity",
 ]
@@ -107,6 +110,89 @@ def check_units(units: object, field: str = "units") -> str:
     if not isinstance(units, str) or units not in UNIT_SYSTEMS:
         raise InputError(field, f"one of {UNIT_SYSTEMS}", units)
     return units
+
+
+@dataclass(frozen=True)
+class Reading:
+    """How the numbers of one input file are read (:func:`read_in`).
+
+    Attributes
+    ----------
+    units : str
+        The unit system the file's numbers are in: the one it states, else the default.
+    to_units : str
+        The unit system they are used in (converted to, where it differs).
+    stated : bool
+        Whether the file stated its units.
+    notice : str or None
+        The line to tell the user (a conversion, or the default taken), None where the
+        file states the units it is used in.
+    """
+
+    units: str
+    to_units: str
+    stated: bool
+    notice: str | None
+
+    @property
+    def converts(self) -> bool:
+        """Whether the numbers are converted (stated units other than those they are used in)."""
+        return self.units != self.to_units
+
+
+def read_in(stated: object, to_units: str, *, source: str, field: str = "# units",
+            used_by: str = "the model it is used with") -> Reading:
+    """The one units rule of every mjjoint command, for every input file (MODEL.md §11).
+
+    * A file that **states** its units (a loads or records CSV's comment line ``# units: lb-in-s``
+      or ``# units: N-m-s``; a sweep description's ``units`` key) is read in them, and its
+      numbers are converted to the units of what they are used with (``to_units``: a scene's
+      SI, a joint file's or a chain description's ``units``). A notice says so.
+    * A file that states **no** units is read in ``to_units``, the units of what it is used
+      with, and a notice says that this default was taken (state the units to silence it).
+
+    Parameters
+    ----------
+    stated : str or None
+        The units the file states (None: none stated).
+    to_units : str
+        Unit system of what the file's numbers are used with.
+    source : str
+        The file, for the notice and errors.
+    field : str
+        Where a file states its units (for the error on an unknown system).
+    used_by : str
+        What the numbers are used with, for the notice (``"the scene's"``, ``"the joint file's"``).
+
+    Returns
+    -------
+    Reading
+
+    Raises
+    ------
+    InputError
+        Naming the file and ``field`` if the stated units differ from ``to_units`` and either is not
+        one of :data:`UNIT_SYSTEMS` (a file in the units it is used in needs no conversion, whatever they are).
+
+    Examples
+    --------
+    >>> read_in("lb-in-s", SI, source="ramp.csv").notice
+    'ramp.csv: converted from lb-in-s (stated) to N-m-s (the model it is used with)'
+    >>> read_in(None, SI, source="mine.csv", used_by="the scene's units").notice
+    "mine.csv: states no units (# units lb-in-s or N-m-s); read in N-m-s (the scene's units)"
+    >>> read_in(None, US, source="mine.csv", used_by="the joint file's units").units
+    'lb-in-s'
+    """
+    if stated is None:
+        return Reading(to_units, to_units, False,
+                       f"{source}: states no units ({field} {US} or {SI}); read in {to_units} ({used_by})")
+    units = stated.strip() if isinstance(stated, str) else stated
+    if units != to_units:  # a conversion: both must be systems this module knows
+        if not isinstance(units, str) or units not in UNIT_SYSTEMS:
+            raise InputError(field, f"one of {UNIT_SYSTEMS}", stated, source)
+        check_units(to_units, "to_units")
+    notice = None if units == to_units else f"{source}: converted from {units} (stated) to {to_units} ({used_by})"
+    return Reading(units, to_units, True, notice)
 
 
 def factor(force_exp: int, length_exp: int, from_units: str, to_units: str) -> float:

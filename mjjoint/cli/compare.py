@@ -14,7 +14,7 @@ import mujoco
 from mjjoint import units as unit_conversion
 from mjjoint.check.compare import Comparison, compare
 from mjjoint.check.table import format_table
-from mjjoint.cli.options import add_physics_options, physics_overrides
+from mjjoint.cli.options import add_physics_options, notice, physics_overrides
 from mjjoint.engine.dynamic import DEFAULT_TIMESTEP
 from mjjoint.engine.quasistatic import HazardWarning
 from mjjoint.errors import ExitCode, InputError
@@ -85,11 +85,10 @@ def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
     model = load_model(scene)
     options = scene_options(model, args)
     if chain_levels(model) is None:
-        table, stated = read_loads(args.loads, unit_conversion.SI)
+        table, reading = read_loads(args.loads, unit_conversion.SI)
     else:
-        table, stated = read_chain_loads(args.loads, export_chain(model))
-    if stated != unit_conversion.SI:
-        print(f"loads converted from {stated} to {unit_conversion.SI} (the scene's units)", file=sys.stderr)
+        table, reading = read_chain_loads(args.loads, export_chain(model))
+    notice(reading)
     with progress_bar(len(table), f"engine ({args.mode})") as done, warnings.catch_warnings():
         warnings.simplefilter("ignore", HazardWarning)  # the table states the hazard
         result = compare(str(scene), table, mode=args.mode, facet=args.facet, options=options,

@@ -20,7 +20,7 @@ import warnings
 from pathlib import Path
 
 from mjjoint import units as _units
-from mjjoint.cli.options import UNIT_CHOICES
+from mjjoint.cli.options import UNIT_CHOICES, notice
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.ligament.fit import (
     FitReport,
@@ -31,7 +31,7 @@ from mjjoint.ligament.fit import (
     yield_check,
 )
 from mjjoint.ligament.plots import plot_fit
-from mjjoint.ligament.records import read_records
+from mjjoint.ligament.records import records_in
 from mjjoint.scene.edit import write_element_constants
 
 __all__ = ["add_parser", "run"]
@@ -48,7 +48,8 @@ def add_parser(sub) -> None:
                                    "pooling A.L.L. and P.L.L. tests is warned about.")
     p.add_argument("data", type=Path, metavar="DATA.csv", help="CSV with columns test,t,x,F[,xdot]")
     p.add_argument("--units", choices=tuple(UNIT_CHOICES), default="lb-in-s",
-                   help="units of the data and of the printed constants (default lb-in-s)")
+                   help="units of the printed constants (default lb-in-s); data stating other units "
+                        "('# units: N-m-s') are converted, data stating none are read in these")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--element", metavar="NAME",
                    help="scene element to receive the pooled constants (name, id or tendon name)")
@@ -116,7 +117,8 @@ def _json(report: FitReport, units_label: str) -> dict:
 def run(args: argparse.Namespace) -> int:
     _check_scene_args(args)
     units = UNIT_CHOICES[args.units]
-    records = read_records(args.data)
+    records, reading = records_in(args.data, units)
+    notice(reading)
     with warnings.catch_warnings(record=True) as caught:
         for category in (IdentifiabilityWarning, MixedLigamentWarning):
             warnings.simplefilter("always", category)

@@ -28,7 +28,7 @@ from mjjoint.law.constants import TABLE_4_1, ligament_constants, tested_range
 from mjjoint.law.tissue import DEFAULT_FORM, TissueLaw
 from mjjoint.ligament.machine import law_deviation, machine_record
 from mjjoint.ligament.plots import plot_loops
-from mjjoint.ligament.records import MIN_SAMPLES, Record, write_records
+from mjjoint.ligament.records import MIN_SAMPLES, Record, convert_record, write_records
 from mjjoint.ligament.tensile import AppendixCTest, Pulse, add_noise, appendix_c, pulse_of, series, simulate
 
 __all__ = ["MACHINE_TOLERANCE", "add_parser", "run"]
@@ -90,14 +90,6 @@ def _law(test: int, args: argparse.Namespace) -> TissueLaw:
     return TissueLaw(constants, form=args.form, name=f"test {test}")
 
 
-def _to_units(record: Record, units: str) -> Record:
-    if units == _units.US:
-        return record
-    return Record(record.test, record.t, _units.length(record.x, _units.US, units),
-                  _units.force(record.F, _units.US, units),
-                  None if record.xdot is None else _units.velocity(record.xdot, _units.US, units))
-
-
 def _check_options(args: argparse.Namespace) -> None:
     """The options that no test checks by itself (the pulse checks ``--rounding``)."""
     if args.samples < MIN_SAMPLES:
@@ -144,8 +136,8 @@ def run(args: argparse.Namespace) -> int:
             status = status if ok else ExitCode.MISMATCH
             line += f"; MuJoCo vs law {dev:.2e} relative ({'ok' if ok else 'FAIL'} ≤ {MACHINE_TOLERANCE:g})"
         print(line)
-        records.append(_to_units(add_noise(rec, args.noise, args.seed + row.test), units))
-    write_records(records, args.out, xdot=args.xdot)
+        records.append(convert_record(add_noise(rec, args.noise, args.seed + row.test), _units.US, units))
+    write_records(records, args.out, xdot=args.xdot, units_stated=units)
     png = args.png or args.out.with_suffix(".png")
     plot_loops(records, png, units=units, title="Load vs. deflection (Eq 2.1, Fig. 4.1)")
     print(f"wrote {args.out} and {png}")

@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from mjjoint import units
 
-__all__ = ["UNIT_CHOICES", "add_physics_options", "physics_overrides"]
+__all__ = ["UNIT_CHOICES", "add_physics_options", "notice", "physics_overrides"]
 
 #: Unit-system names a user may give on the command line (``--units``), and the system each names.
 UNIT_CHOICES = {"lb-in-s": units.US, "SI": units.SI}
@@ -47,3 +48,9 @@ def physics_overrides(args: argparse.Namespace) -> dict:
     if args.slack is not None:
         out["slack"] = args.slack
     return out
+
+
+def notice(reading: units.Reading) -> None:
+    """Print the notice of the units rule (:func:`mjjoint.units.read_in`) on stderr, if it has one."""
+    if reading.notice:
+        print(f"mjjoint: note: {reading.notice}", file=sys.stderr)

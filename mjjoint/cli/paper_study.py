@@ -8,7 +8,9 @@ import importlib.util
 import sys
 from pathlib import Path
 
+from mjjoint.cli.options import notice
 from mjjoint.errors import ExitCode
+from mjjoint.model.loads import read_loads
 from mjjoint.output.files import write_text_atomic
 from mjjoint.output.progress import progress_bar
 from mjjoint.paper.study import (
@@ -23,7 +25,7 @@ from mjjoint.paper.study import (
     window_text,
 )
 from mjjoint.resources import DEFAULT_JOINT, DEFAULT_JOINT_M35, LOADS_RAMP, data_path
-from mjjoint_reference import load_joint, load_loads, solve_history
+from mjjoint_reference import Loads, load_joint, solve_history
 
 
 def add_parser(sub) -> None:
@@ -35,7 +37,8 @@ def add_parser(sub) -> None:
                                    "the computed numbers whether each claim of sections 5.2-5.3 holds.")
     p.add_argument("--out", type=Path, default=Path("paper_study"), help="output folder (default paper_study)")
     p.add_argument("--loads", type=Path, default=None,
-                   help=f"loads CSV in lb-in-s, spanning at least {LATE[1] * 1e3:.0f} ms "
+                   help="loads CSV (stated units are converted; none stated: read in lb-in-s, the joint's), "
+                        f"spanning at least {LATE[1] * 1e3:.0f} ms "
                         f"(default the shipped {LOADS_RAMP})")
     p.set_defaults(func=run)
 
@@ -57,7 +60,9 @@ def run(args: argparse.Namespace) -> int:
     loads_path = Path(args.loads) if args.loads is not None else data_path(LOADS_RAMP)
     joints = {name: load_joint(data_path(name)) for name in (DEFAULT_JOINT, DEFAULT_JOINT_M35)}
     units = joints[DEFAULT_JOINT].units
-    loads = load_loads(loads_path, units)
+    table, reading = read_loads(loads_path, units, used_by="the default joint's units")
+    notice(reading)
+    loads = Loads.from_arrays(*table.T, units=units, source=str(loads_path))
     if loads.t[0] > EARLY[0] or loads.t[-1] < LATE[1]:
         print(f"mjjoint: error: {loads_path}: the loads must span {window_text((EARLY[0], LATE[1]))} (the paper's "
               f"windows), got {loads.t[0] * 1e3:g}–{loads.t[-1] * 1e3:g} ms", file=sys.stderr)

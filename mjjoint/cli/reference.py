@@ -7,11 +7,12 @@ import json
 import sys
 from pathlib import Path
 
-from mjjoint.cli.options import add_physics_options, physics_overrides
+from mjjoint.cli.options import add_physics_options, notice, physics_overrides
 from mjjoint.errors import ExitCode
+from mjjoint.model.loads import read_loads
 from mjjoint.output.files import check_output_file, write_text_atomic
 from mjjoint.output.progress import progress_bar
-from mjjoint_reference import History, compare_histories, load_joint, load_loads, solve_history
+from mjjoint_reference import History, Loads, compare_histories, load_joint, solve_history
 from mjjoint_reference.model import SolverModel
 
 
@@ -21,7 +22,8 @@ def add_parser(sub) -> None:
                        description="Quasi-static solution of the paper's 31 equations (and/or the reduced "
                                    "formulation) for a joint JSON and a loads CSV (MODEL.md §11).")
     p.add_argument("joint", type=Path, help="joint JSON (schema eddy-c7t1-joint/1)")
-    p.add_argument("loads", type=Path, help="loads CSV: t,F13,F23,M3")
+    p.add_argument("loads", type=Path, help="loads CSV: t,F13,F23,M3 (stated units are converted to the joint's; "
+                                            "a file that states none is read in the joint's units)")
     p.add_argument("--out", type=Path, required=True, help="result CSV to write")
     p.add_argument("--solver", choices=("full", "reduced", "both"), default="full",
                    help="full 31-unknown Newton solver, reduced formulation, or both cross-checked "
@@ -48,7 +50,9 @@ def run(args: argparse.Namespace) -> int:
     if args.convergence_log is not None:
         check_output_file(args.convergence_log, "--convergence-log")
     joint = load_joint(args.joint).with_options(**physics_overrides(args))
-    loads = load_loads(args.loads, joint.units)
+    table, reading = read_loads(args.loads, joint.units, used_by="the joint file's units")
+    notice(reading)
+    loads = Loads.from_arrays(*table.T, units=joint.units, source=str(args.loads))
     model = SolverModel(joint, loads.row(0))
     solvers = ("full", "reduced") if args.solver == "both" else (args.solver,)
     histories = {name: _solve(joint, loads, name, model) for name in solvers}

@@ -36,6 +36,8 @@ def _run_sweep(args: argparse.Namespace) -> int:
         print(f"mjjoint: error: --workers must be >= 1, got {args.workers}", file=sys.stderr)
         return ExitCode.INPUT
     spec = load_spec(args.spec)
+    for line in spec.notices:
+        print(f"mjjoint: note: {line}", file=sys.stderr)
     done = run_sweep(spec, args.out, scheduler=args.scheduler, workers=args.workers)
     print(f"{spec.name}: {done.cases} cases ({done.computed} computed now, {done.cases - done.computed} found "
           f"done), {done.failed} failed; wrote {done.path}")

@@ -37,11 +37,12 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from mjjoint import units
 from mjjoint.errors import InputError
 from mjjoint.output.files import write_text_atomic
 
-__all__ = ["COLUMNS", "MIN_SAMPLES", "Record", "RecordFileError", "check_record", "read_records",
-           "write_records"]
+__all__ = ["COLUMNS", "MIN_SAMPLES", "Record", "RecordFileError", "check_record", "convert_record", "read_records",
+           "records_in", "write_records"]
 
 FloatArray = NDArray[np.float64]
 
@@ -174,8 +175,11 @@ def check_record(record: Record, *, lines: Sequence[int] | None = None) -> Recor
     return Record(test, arrays["t"], x, arrays["F"], arrays.get("xdot"))
 
 
-def read_records(path: str | Path) -> list[Record]:
+def read_records(path: str | Path, stated: list[str | None] | None = None) -> list[Record]:
     """Read the tests of a CSV file with columns ``test,t,x,F`` and optionally ``xdot``.
+
+    Leading lines that start with ``#`` are comments; ``# units: X`` states the units (put into
+    ``stated[0]`` if a list is given; :func:`records_in` applies the units rule).
 
     Returns
     -------
@@ -191,7 +195,7 @@ def read_records(path: str | Path) -> list[Record]:
     source = str(path)
     try:
         with Path(path).open(newline="", encoding="utf-8") as fh:
-            return _read(fh, source)
+            return _read(fh, source, stated)
     except OSError as exc:
         raise RecordFileError(source, "(file)", _EXPECTED_FILE, _Text(exc.strerror or str(exc))) from None
     except UnicodeDecodeError:
@@ -202,9 +206,50 @@ def read_records(path: str | Path) -> list[Record]:
         raise RecordFileError(source, exc.field, exc.allowed, exc.got) from None
 
 
-def _read(fh: Iterable[str], source: str) -> list[Record]:
+def records_in(path: str | Path, to_units: str) -> tuple[list[Record], units.Reading]:
+    """The records of a CSV file in ``to_units``, by the one units rule (:func:`mjjoint.units.read_in`).
+
+    A file that states its units (a leading comment ``# units: lb-in-s`` or ``# units: N-m-s``)
+    is converted to ``to_units``; one that states none is read in ``to_units``.
+
+    Returns
+    -------
+    records : list of Record
+    reading : Reading
+        The units the file is in and the notice to print.
+    """
+    stated: list[str | None] = [None]
+    records = read_records(path, stated)
+    reading = units.read_in(stated[0], to_units, source=str(path), used_by="the --units given")
+    return [convert_record(r, reading.units, to_units) for r in records], reading
+
+
+def convert_record(record: Record, from_units: str, to_units: str) -> Record:
+    """``record`` with time in s, deflection (and velocity) and load converted between unit systems."""
+    if from_units == to_units:
+        return record
+    return Record(record.test, record.t, units.length(record.x, from_units, to_units),
+                  units.force(record.F, from_units, to_units),
+                  None if record.xdot is None else units.velocity(record.xdot, from_units, to_units))
+
+
+def _leading_comments(fh: Iterable[str], stated: list[str | None]) -> tuple[list[str], int]:
+    """The lines of ``fh`` after its leading ``#`` comment lines, and how many were skipped; a comment
+    ``# units: X`` is put into ``stated[0]``."""
+    lines = list(fh)
+    skipped = 0
+    while skipped < len(lines) and lines[skipped].lstrip().startswith("#"):
+        body = lines[skipped].strip()[1:].strip()
+        if body.lower().startswith("units:"):
+            stated[0] = body.split(":", 1)[1].strip()
+        skipped += 1
+    return lines[skipped:], skipped
+
+
+def _read(fh: Iterable[str], source: str, stated: list[str | None] | None = None) -> list[Record]:
     """The checked records of an open CSV file (:func:`read_records`)."""
-    reader = csv.DictReader(fh)
+    body, offset = _leading_comments(fh, stated if stated is not None else [None])
+    reader = csv.DictReader(body)
     header = [h.strip() for h in (reader.fieldnames or [])]
     missing = [c for c in COLUMNS if c not in header]
     if missing:
@@ -216,7 +261,7 @@ def _read(fh: Iterable[str], source: str) -> list[Record]:
     data: dict[str, dict[str, list[float]]] = {}
     lines: dict[str, list[int]] = {}
     for row in reader:
-        line = reader.line_num
+        line = reader.line_num + offset
         test = (row["test"] or "").strip()
         if not test:
             raise InputError("test", "a test id on every row", _Text(f"none at line {line}"))
@@ -235,15 +280,19 @@ def _read(fh: Iterable[str], source: str) -> list[Record]:
             for test, c in data.items()]
 
 
-def write_records(records: Iterable[Record], path: str | Path, *, xdot: bool = False) -> None:
+def write_records(records: Iterable[Record], path: str | Path, *, xdot: bool = False,
+                  units_stated: str | None = None) -> None:
     """Write records as CSV ``test,t,x,F`` (and ``xdot`` if asked and every record has it).
 
-    Numbers are written with ``repr`` (round-trip exact).
+    Numbers are written with ``repr`` (round-trip exact); ``units_stated`` is written first as the
+    comment ``# units: ...``, which :func:`records_in` reads.
     """
     recs: Sequence[Record] = list(records)
     if xdot and any(r.xdot is None for r in recs):
         raise InputError("xdot", "a velocity in every record (to write the xdot column)")
     fh = io.StringIO()
+    if units_stated is not None:
+        fh.write(f"# units: {units_stated}\n")
     w = csv.writer(fh, lineterminator="\n")
     w.writerow([*COLUMNS, *(["xdot"] if xdot else [])])
     for r in recs:

@@ -6,6 +6,8 @@ Format (schema ``mjjoint-sweep/1``; every key but ``parameters`` has a default):
     name = "example"
     joint = "c7t1_paper.json"      # joint JSON: a path (relative to this file) or a shipped data file
     loads = "loads_ramp.csv"       # loads CSV, likewise
+    units = "lb-in-s"              # units of this description's values (default: the joint's); the joint
+                                   #   and the loads are converted to them (mjjoint.units.read_in)
 
     [solver]
     kind = "reference"             # "reference" or "engine"
@@ -61,12 +63,15 @@ import numpy as np
 import tomllib
 from scipy.stats import norm, qmc
 
+from mjjoint import units as unit_conversion
 from mjjoint.errors import InputError
+from mjjoint.model.loads import read_loads
 from mjjoint.resources import data_path
 from mjjoint.sweep.ops import OPERATIONS, apply_change, base_value, resolve_path
 from mjjoint.sweep.outputs import OUTPUTS, check_history_name
 from mjjoint_reference import InputError as ReferenceInputError
-from mjjoint_reference import load_loads, parse_joint
+from mjjoint_reference import parse_joint
+from mjjoint_reference.io import read_json
 from mjjoint_reference.model import SolverModel
 
 __all__ = ["SCHEMA", "Case", "Parameter", "SweepSpec", "load_spec", "parse_spec"]
@@ -78,8 +83,8 @@ SOLVERS = {"reference": ("batch", "full", "reduced"), "engine": ("quasistatic",)
 PHYSICS = {"element_model": ("element_model",), "trig": ("trig",), "slack": ("slack",),
            "velocity_enabled": ("velocity", "enabled"), "velocity_form": ("velocity", "form"),
            "velocity_scheme": ("velocity", "scheme")}
-_KEYS = {"(top level)": {"schema", "name", "description", "joint", "loads", "solver", "combine", "parameters",
-                         "outputs", "sensitivity", "run"},
+_KEYS = {"(top level)": {"schema", "name", "description", "joint", "loads", "units", "solver", "combine",
+                         "parameters", "outputs", "sensitivity", "run"},
          "solver": {"kind", "formulation", "facet", "options"}, "combine": {"rule", "samples", "seed"},
          "outputs": {"summary", "histories"}, "sensitivity": {"step"}, "run": {"chunk_size"},
          "parameter": {"name", "path", "op", "values", "range", "distribution", "base", "min", "max"}}
@@ -164,6 +169,8 @@ class SweepSpec:
     description: dict = field(repr=False)
     base_joint: dict = field(repr=False)
     """The base joint with ``solver.options`` applied (shared by the cases' joints: not to be changed)."""
+    notices: tuple[str, ...] = field(default=(), repr=False, compare=False)
+    """What the units rule did (:func:`mjjoint.units.read_in`): one line per file, for the user."""
 
     def case_inputs(self, case: Case) -> tuple[dict, np.ndarray]:
         """The joint description and the loads table ``(K, 4)`` of ``case``."""
@@ -338,7 +345,7 @@ def parse_spec(obj: Any, base_dir: str | Path = ".") -> SweepSpec:
     _check_keys(obj, "(top level)", "(top level)")
     if obj.get("schema", SCHEMA) != SCHEMA:
         raise InputError("schema", f"'{SCHEMA}'", obj.get("schema"))
-    joint_path, joint, loads = _inputs(obj, Path(base_dir))
+    joint_path, joint, loads, notices = _inputs(obj, Path(base_dir))
     kind, formulation, facet, options = _solver(obj.get("solver", {}), joint)
     rule, samples, seed = _combine(obj.get("combine", {}))
     base_joint = with_physics(joint, options)
@@ -358,21 +365,28 @@ def parse_spec(obj: Any, base_dir: str | Path = ".") -> SweepSpec:
     spec = SweepSpec(name=str(name), joint=joint, loads=loads, parameters=parameters, rule=rule, samples=samples,
                      seed=seed, solver=kind, formulation=formulation, facet=facet, options=dict(options),
                      outputs=tuple(summary), histories=tuple(histories), sensitivity_step=step, chunk_size=chunk,
-                     cases=tuple(cases), description=description, base_joint=base_joint)
+                     cases=tuple(cases), description=description, base_joint=base_joint, notices=notices)
     _check_case_values(spec, obj["parameters"])
     return spec
 
 
-def _inputs(obj: Mapping[str, Any], base_dir: Path) -> tuple[Path, dict, np.ndarray]:
-    """``joint`` and ``loads``: the joint file, its description and the loads table ``(K, 4)``."""
+def _inputs(obj: Mapping[str, Any], base_dir: Path) -> tuple[Path, dict, np.ndarray, tuple[str, ...]]:
+    """``joint``, ``loads`` and ``units``: the joint file, its description and the loads table ``(K, 4)``,
+    both in the description's units (the units rule, :func:`mjjoint.units.read_in`), and the notices."""
     joint_path = _file(obj.get("joint", "c7t1_paper.json"), "joint", base_dir)
-    joint = json.loads(joint_path.read_text(encoding="utf-8"))
+    loads_path = _file(obj.get("loads", "loads_ramp.csv"), "loads", base_dir)
     try:
+        joint = read_json(str(joint_path), "joint JSON")
         parse_joint(joint)
-        loads_obj = load_loads(_file(obj.get("loads", "loads_ramp.csv"), "loads", base_dir), joint.get("units"))
+        reading = unit_conversion.read_in(obj.get("units"), joint["units"], source="the sweep description",
+                                          field="units", used_by="the joint file's units")
+        if reading.converts:
+            joint = unit_conversion.joint_dict(joint, reading.units)
+        table, loads_reading = read_loads(loads_path, reading.units, used_by="the sweep's units")
     except ReferenceInputError as exc:
         raise InputError("joint/loads", "a valid joint and loads file", str(exc)) from None
-    return joint_path, joint, np.column_stack([loads_obj.t, loads_obj.F13, loads_obj.F23, loads_obj.M3])
+    notices = tuple(r.notice for r in (reading, loads_reading) if r.notice)
+    return joint_path, joint, table, notices
 
 
 def _solver(solver: Any, joint: dict) -> tuple[str, str, str, dict]:
@@ -509,6 +523,8 @@ def load_spec(path: str | Path) -> SweepSpec:
         obj = tomllib.loads(text) if path.suffix.lower() == ".toml" else json.loads(text)
     except OSError as exc:
         raise InputError("(file)", f"a readable sweep description ({path})", exc.strerror) from None
+    except UnicodeDecodeError:
+        raise InputError("(file)", f"a sweep description in UTF-8 text ({path})", "not UTF-8 text") from None
     except (tomllib.TOMLDecodeError, json.JSONDecodeError) as exc:
         raise InputError("(file)", f"valid {'TOML' if path.suffix.lower() == '.toml' else 'JSON'} ({path})",
                          str(exc)) from None

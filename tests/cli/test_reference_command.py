@@ -65,11 +65,12 @@ def test_bad_joint_exits_2_and_writes_nothing(tmp_path, capsys, edit, field):
     assert not out.exists()
 
 
-def test_loads_in_other_units_exit_2(tmp_path, capsys):
+def test_loads_in_other_units_are_converted_with_a_notice(tmp_path, capsys):
+    # The one units rule (mjjoint.units.read_in): stated units are converted to the joint's.
     loads = tmp_path / "si.csv"
     loads.write_text("# units: N-m-s\nt,F13,F23,M3\n0,0,-53,0.9\n0.002,0,-54,1\n")
-    assert main(["reference", str(JOINT), str(loads), "--out", str(tmp_path / "r.csv")]) == 2
-    assert "lb-in-s" in capsys.readouterr().err
+    assert main(["reference", str(JOINT), str(loads), "--out", str(tmp_path / "r.csv")]) == 0
+    assert "converted from N-m-s (stated) to lb-in-s" in capsys.readouterr().err
 
 
 def test_non_convergence_exits_3_and_keeps_the_rows(tmp_path, capsys):

@@ -295,7 +295,8 @@ def test_pooling_ligaments_warns_and_skips_the_pooled_yield_check():
 
 def test_fit_command_mixed_ligaments(tmp_path, capsys):
     path = tmp_path / "mixed.csv"
-    write_records([_record(n, appendix_c()[n].rate, noise=0.01) for n in (184, 185, 173, 175)], path, xdot=True)
+    write_records([_record(n, appendix_c()[n].rate, noise=0.01) for n in (184, 185, 173, 175)], path, xdot=True,
+                  units_stated="lb-in-s")
     assert run_command(["fit", str(path)]) == 0
     captured = capsys.readouterr()
     assert captured.err.startswith("mjjoint: warning: pooling tests of different ligaments (ALL tests 184, 185; "

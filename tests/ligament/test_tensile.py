@@ -102,7 +102,7 @@ def test_ligament_test_command(tmp_path, capsys):
     recs = read_records(out)
     assert [r.test for r in recs] == ["173", "175"] and recs[0].xdot is not None
     assert (tmp_path / "tests.png").stat().st_size > 0
-    assert out.read_text().splitlines()[0] == "test,t,x,F,xdot"
+    assert out.read_text().splitlines()[:2] == ["# units: lb-in-s", "test,t,x,F,xdot"]
 
 
 def test_ligament_test_command_series_and_units(tmp_path):
