@@ -251,6 +251,7 @@
     </body>
   </worldbody>
   <tendon>
+    <!-- Element tendons: user = id kappa A1 A2 A3 A4 A5 initial_mode preload sign_x sign_y slack_mode slack_x slack_p u_x u_y I_x I_y L0 (SI: A1 N, A2 N/m, A3 N/m^2, A4 N/m^3, A5 N s/m^2; kappa +1 tension, -1 compression; mjjoint/scene/params.py). The constants A1..A5 also stand in the numerics mjjoint_<tendon>_A<k> and must agree with user (a scene that differs is refused): edit the joint JSON and rebuild with 'mjjoint scene'. -->
     <spatial name="L1_elem3" class="tissue" springlength="0.005662825406127962 0.005662825406127962" user="3 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.0029609748108866177 0.00487686775518623 0.005662825406127962">
       <site site="L1_t1_elem3" />
       <site site="L1_c7_elem3" />
@@ -468,36 +469,186 @@
     <numeric name="L1_mjjoint_initial" size="3" data="-0.002269073482915658 -0.004538146965831316 0" />
     <numeric name="L1_mjjoint_t1_facet" size="4" data="0 0 0 -23.62204724409449" />
     <numeric name="L1_mjjoint_c7_facet" size="4" data="0 0 0 -11.811023622047244" />
+    <numeric name="mjjoint_L1_elem3_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L1_elem3_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L1_elem3_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L1_elem3_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L1_elem3_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L1_elem4_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L1_elem4_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L1_elem4_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L1_elem4_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L1_elem4_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L1_elem5_A1" size="1" data="10.853660741235618" />
+    <numeric name="mjjoint_L1_elem5_A2" size="1" data="85637.02243552695" />
+    <numeric name="mjjoint_L1_elem5_A3" size="1" data="125608688.36694121" />
+    <numeric name="mjjoint_L1_elem5_A4" size="1" data="-6713159158.163258" />
+    <numeric name="mjjoint_L1_elem5_A5" size="1" data="1647846.9930672385" />
+    <numeric name="mjjoint_L1_elem6_A1" size="1" data="33.673037627521985" />
+    <numeric name="mjjoint_L1_elem6_A2" size="1" data="206824.7924260886" />
+    <numeric name="mjjoint_L1_elem6_A3" size="1" data="178636266.70869908" />
+    <numeric name="mjjoint_L1_elem6_A4" size="1" data="-56958024314.283875" />
+    <numeric name="mjjoint_L1_elem6_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L1_elem7_A1" size="1" data="67.34607525504397" />
+    <numeric name="mjjoint_L1_elem7_A2" size="1" data="413649.5848521772" />
+    <numeric name="mjjoint_L1_elem7_A3" size="1" data="357272533.41739815" />
+    <numeric name="mjjoint_L1_elem7_A4" size="1" data="-113916048628.56775" />
+    <numeric name="mjjoint_L1_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L1_mjjoint_facet_gap" size="2" data="0.021532581037420617 1" />
     <numeric name="L1_mjjoint_facet_fit" size="3" data="0.001 2.487017347271858e-09 7.734926067703984e-11" />
     <numeric name="L2_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L2_mjjoint_initial" size="3" data="-0.0021783105435990314 -0.004356621087198063 0" />
     <numeric name="L2_mjjoint_t1_facet" size="4" data="0 0 0 -24.606299212598426" />
     <numeric name="L2_mjjoint_c7_facet" size="4" data="0 0 0 -12.303149606299213" />
+    <numeric name="mjjoint_L2_elem3_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L2_elem3_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L2_elem3_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L2_elem3_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L2_elem3_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L2_elem4_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L2_elem4_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L2_elem4_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L2_elem4_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L2_elem4_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L2_elem5_A1" size="1" data="10.853660741235618" />
+    <numeric name="mjjoint_L2_elem5_A2" size="1" data="85637.02243552695" />
+    <numeric name="mjjoint_L2_elem5_A3" size="1" data="125608688.36694121" />
+    <numeric name="mjjoint_L2_elem5_A4" size="1" data="-6713159158.163258" />
+    <numeric name="mjjoint_L2_elem5_A5" size="1" data="1647846.9930672385" />
+    <numeric name="mjjoint_L2_elem6_A1" size="1" data="33.673037627521985" />
+    <numeric name="mjjoint_L2_elem6_A2" size="1" data="206824.7924260886" />
+    <numeric name="mjjoint_L2_elem6_A3" size="1" data="178636266.70869908" />
+    <numeric name="mjjoint_L2_elem6_A4" size="1" data="-56958024314.283875" />
+    <numeric name="mjjoint_L2_elem6_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L2_elem7_A1" size="1" data="67.34607525504397" />
+    <numeric name="mjjoint_L2_elem7_A2" size="1" data="413649.5848521772" />
+    <numeric name="mjjoint_L2_elem7_A3" size="1" data="357272533.41739815" />
+    <numeric name="mjjoint_L2_elem7_A4" size="1" data="-113916048628.56775" />
+    <numeric name="mjjoint_L2_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L2_mjjoint_facet_gap" size="2" data="0.02067127779592379 1" />
     <numeric name="L2_mjjoint_facet_fit" size="3" data="0.001 3.0512227553597393e-09 9.488461665679848e-11" />
     <numeric name="L3_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L3_mjjoint_initial" size="3" data="-0.002110238339111562 -0.004220476678223124 0" />
     <numeric name="L3_mjjoint_t1_facet" size="4" data="0 0 0 -25.4000508001016" />
     <numeric name="L3_mjjoint_c7_facet" size="4" data="0 0 0 -12.7000254000508" />
+    <numeric name="mjjoint_L3_elem3_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L3_elem3_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L3_elem3_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L3_elem3_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L3_elem3_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L3_elem4_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L3_elem4_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L3_elem4_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L3_elem4_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L3_elem4_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L3_elem5_A1" size="1" data="10.853660741235618" />
+    <numeric name="mjjoint_L3_elem5_A2" size="1" data="85637.02243552695" />
+    <numeric name="mjjoint_L3_elem5_A3" size="1" data="125608688.36694121" />
+    <numeric name="mjjoint_L3_elem5_A4" size="1" data="-6713159158.163258" />
+    <numeric name="mjjoint_L3_elem5_A5" size="1" data="1647846.9930672385" />
+    <numeric name="mjjoint_L3_elem6_A1" size="1" data="33.673037627521985" />
+    <numeric name="mjjoint_L3_elem6_A2" size="1" data="206824.7924260886" />
+    <numeric name="mjjoint_L3_elem6_A3" size="1" data="178636266.70869908" />
+    <numeric name="mjjoint_L3_elem6_A4" size="1" data="-56958024314.283875" />
+    <numeric name="mjjoint_L3_elem6_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L3_elem7_A1" size="1" data="67.34607525504397" />
+    <numeric name="mjjoint_L3_elem7_A2" size="1" data="413649.5848521772" />
+    <numeric name="mjjoint_L3_elem7_A3" size="1" data="357272533.41739815" />
+    <numeric name="mjjoint_L3_elem7_A4" size="1" data="-113916048628.56775" />
+    <numeric name="mjjoint_L3_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L3_mjjoint_facet_gap" size="2" data="0.020025300364801175 1" />
     <numeric name="L3_mjjoint_facet_fit" size="3" data="0.001 3.5771315406302184e-09 1.1122796260421008e-10" />
     <numeric name="L4_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L4_mjjoint_initial" size="3" data="-0.002064856869453249 -0.004129713738906498 0" />
     <numeric name="L4_mjjoint_t1_facet" size="4" data="0 0 0 -25.958293674829104" />
     <numeric name="L4_mjjoint_c7_facet" size="4" data="0 0 0 -12.979146837414552" />
+    <numeric name="mjjoint_L4_elem3_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L4_elem3_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L4_elem3_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L4_elem3_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L4_elem3_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L4_elem4_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L4_elem4_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L4_elem4_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L4_elem4_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L4_elem4_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L4_elem5_A1" size="1" data="10.853660741235618" />
+    <numeric name="mjjoint_L4_elem5_A2" size="1" data="85637.02243552695" />
+    <numeric name="mjjoint_L4_elem5_A3" size="1" data="125608688.36694121" />
+    <numeric name="mjjoint_L4_elem5_A4" size="1" data="-6713159158.163258" />
+    <numeric name="mjjoint_L4_elem5_A5" size="1" data="1647846.9930672385" />
+    <numeric name="mjjoint_L4_elem6_A1" size="1" data="33.673037627521985" />
+    <numeric name="mjjoint_L4_elem6_A2" size="1" data="206824.7924260886" />
+    <numeric name="mjjoint_L4_elem6_A3" size="1" data="178636266.70869908" />
+    <numeric name="mjjoint_L4_elem6_A4" size="1" data="-56958024314.283875" />
+    <numeric name="mjjoint_L4_elem6_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L4_elem7_A1" size="1" data="67.34607525504397" />
+    <numeric name="mjjoint_L4_elem7_A2" size="1" data="413649.5848521772" />
+    <numeric name="mjjoint_L4_elem7_A3" size="1" data="357272533.41739815" />
+    <numeric name="mjjoint_L4_elem7_A4" size="1" data="-113916048628.56775" />
+    <numeric name="mjjoint_L4_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L4_mjjoint_facet_gap" size="2" data="0.019594648744052763 1" />
     <numeric name="L4_mjjoint_facet_fit" size="3" data="0.001 3.988646028046938e-09 1.240153119086429e-10" />
     <numeric name="L5_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L5_mjjoint_initial" size="3" data="-0.0020421661346240925 -0.004084332269248185 0" />
     <numeric name="L5_mjjoint_t1_facet" size="4" data="0 0 0 -26.246719160104988" />
     <numeric name="L5_mjjoint_c7_facet" size="4" data="0 0 0 -13.123359580052494" />
+    <numeric name="mjjoint_L5_elem3_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L5_elem3_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L5_elem3_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L5_elem3_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L5_elem3_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L5_elem4_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L5_elem4_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L5_elem4_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L5_elem4_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L5_elem4_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L5_elem5_A1" size="1" data="10.853660741235618" />
+    <numeric name="mjjoint_L5_elem5_A2" size="1" data="85637.02243552695" />
+    <numeric name="mjjoint_L5_elem5_A3" size="1" data="125608688.36694121" />
+    <numeric name="mjjoint_L5_elem5_A4" size="1" data="-6713159158.163258" />
+    <numeric name="mjjoint_L5_elem5_A5" size="1" data="1647846.9930672385" />
+    <numeric name="mjjoint_L5_elem6_A1" size="1" data="33.673037627521985" />
+    <numeric name="mjjoint_L5_elem6_A2" size="1" data="206824.7924260886" />
+    <numeric name="mjjoint_L5_elem6_A3" size="1" data="178636266.70869908" />
+    <numeric name="mjjoint_L5_elem6_A4" size="1" data="-56958024314.283875" />
+    <numeric name="mjjoint_L5_elem6_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L5_elem7_A1" size="1" data="67.34607525504397" />
+    <numeric name="mjjoint_L5_elem7_A2" size="1" data="413649.5848521772" />
+    <numeric name="mjjoint_L5_elem7_A3" size="1" data="357272533.41739815" />
+    <numeric name="mjjoint_L5_elem7_A4" size="1" data="-113916048628.56775" />
+    <numeric name="mjjoint_L5_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L5_mjjoint_facet_gap" size="2" data="0.019379322933678556 1" />
     <numeric name="L5_mjjoint_facet_fit" size="3" data="0.001 4.2156279474181435e-09 1.3106818755326266e-10" />
     <numeric name="L6_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L6_mjjoint_initial" size="3" data="-0.0020421661346240925 -0.004084332269248185 0" />
     <numeric name="L6_mjjoint_t1_facet" size="4" data="0 0 0 -26.246719160104988" />
     <numeric name="L6_mjjoint_c7_facet" size="4" data="0 0 0 -13.123359580052494" />
+    <numeric name="mjjoint_L6_elem3_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L6_elem3_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L6_elem3_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L6_elem3_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L6_elem3_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L6_elem4_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L6_elem4_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L6_elem4_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L6_elem4_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L6_elem4_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L6_elem5_A1" size="1" data="10.853660741235618" />
+    <numeric name="mjjoint_L6_elem5_A2" size="1" data="85637.02243552695" />
+    <numeric name="mjjoint_L6_elem5_A3" size="1" data="125608688.36694121" />
+    <numeric name="mjjoint_L6_elem5_A4" size="1" data="-6713159158.163258" />
+    <numeric name="mjjoint_L6_elem5_A5" size="1" data="1647846.9930672385" />
+    <numeric name="mjjoint_L6_elem6_A1" size="1" data="33.673037627521985" />
+    <numeric name="mjjoint_L6_elem6_A2" size="1" data="206824.7924260886" />
+    <numeric name="mjjoint_L6_elem6_A3" size="1" data="178636266.70869908" />
+    <numeric name="mjjoint_L6_elem6_A4" size="1" data="-56958024314.283875" />
+    <numeric name="mjjoint_L6_elem6_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L6_elem7_A1" size="1" data="67.34607525504397" />
+    <numeric name="mjjoint_L6_elem7_A2" size="1" data="413649.5848521772" />
+    <numeric name="mjjoint_L6_elem7_A3" size="1" data="357272533.41739815" />
+    <numeric name="mjjoint_L6_elem7_A4" size="1" data="-113916048628.56775" />
+    <numeric name="mjjoint_L6_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L6_mjjoint_facet_gap" size="2" data="0.019379322933678556 1" />
     <numeric name="L6_mjjoint_facet_fit" size="3" data="0.001 4.2156279474181435e-09 1.3106818755326266e-10" />
     <text name="mjjoint_L1_elem3" data="disc_anterior" />

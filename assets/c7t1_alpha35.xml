@@ -61,6 +61,7 @@
     </body>
   </worldbody>
   <tendon>
+    <!-- Element tendons: user = id kappa A1 A2 A3 A4 A5 initial_mode preload sign_x sign_y slack_mode slack_x slack_p u_x u_y I_x I_y L0 (SI: A1 N, A2 N/m, A3 N/m^2, A4 N/m^3, A5 N s/m^2; kappa +1 tension, -1 compression; mjjoint/scene/params.py). The constants A1..A5 also stand in the numerics mjjoint_<tendon>_A<k> and must agree with user (a scene that differs is refused): edit the joint JSON and rebuild with 'mjjoint scene'. -->
     <spatial name="elem3" class="tissue" springlength="0.005625680738725936 0.005625680738725936" user="3 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.002931707342226079 0.004841974631628198 0.005625680738725936">
       <site site="t1_elem3" />
       <site site="c7_elem3" />
@@ -107,6 +108,31 @@
     <numeric name="mjjoint_initial" size="3" data="-0.002269073482915658 -0.004538146965831316 0" />
     <numeric name="mjjoint_t1_facet" size="4" data="0 0 0 -23.62204724409449" />
     <numeric name="mjjoint_c7_facet" size="4" data="0 0 0 -11.811023622047244" />
+    <numeric name="mjjoint_elem3_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_elem3_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_elem3_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_elem3_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_elem3_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_elem4_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_elem4_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_elem4_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_elem4_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_elem4_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_elem5_A1" size="1" data="10.853660741235618" />
+    <numeric name="mjjoint_elem5_A2" size="1" data="85637.02243552695" />
+    <numeric name="mjjoint_elem5_A3" size="1" data="125608688.36694121" />
+    <numeric name="mjjoint_elem5_A4" size="1" data="-6713159158.163258" />
+    <numeric name="mjjoint_elem5_A5" size="1" data="1647846.9930672385" />
+    <numeric name="mjjoint_elem6_A1" size="1" data="33.673037627521985" />
+    <numeric name="mjjoint_elem6_A2" size="1" data="206824.7924260886" />
+    <numeric name="mjjoint_elem6_A3" size="1" data="178636266.70869908" />
+    <numeric name="mjjoint_elem6_A4" size="1" data="-56958024314.283875" />
+    <numeric name="mjjoint_elem6_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_elem7_A1" size="1" data="67.34607525504397" />
+    <numeric name="mjjoint_elem7_A2" size="1" data="413649.5848521772" />
+    <numeric name="mjjoint_elem7_A3" size="1" data="357272533.41739815" />
+    <numeric name="mjjoint_elem7_A4" size="1" data="-113916048628.56775" />
+    <numeric name="mjjoint_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="mjjoint_facet_gap" size="2" data="0.021532581037420617 1" />
     <numeric name="mjjoint_facet_fit" size="3" data="0.001 2.487017347271858e-09 7.734926067703984e-11" />
     <text name="mjjoint_elem3" data="disc_anterior" />

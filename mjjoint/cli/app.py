@@ -22,6 +22,7 @@ from mjjoint.cli import (
     paper_tables,
     reference,
     run,
+    scene,
     sweep,
     validate,
 )
@@ -29,7 +30,8 @@ from mjjoint.errors import ExitCode, MjjointError, exit_code_of
 from mjjoint_reference import ReferenceError_
 
 #: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
-COMMANDS = [run, compare, export, reference, paper_tables, paper_study, ligament, fit, chain, sweep, validate]
+COMMANDS = [run, compare, scene, export, reference, paper_tables, paper_study, ligament, fit, chain, sweep,
+            validate]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -182,6 +182,8 @@ def add_level(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, joint: Joint,
         ten.wrap_site(f"{p}c7_{params.TENDON_PREFIX}{e.id}")
         ten.userdata = row.tolist()
         spec.add_text(name=f"mjjoint_{tag}", data=e.name)
+        for name in params.NAMED_CONSTANTS:  # named beside the user data, for a reader
+            spec.add_numeric(name=params.constant_name(tag, name), data=[row[params.U[name]]])
         if e.tested_range is not None:
             spec.add_numeric(name=f"mjjoint_{tag}{params.TESTED_SUFFIX}", data=list(e.tested_range))
         ten.springlength = [row[params.U["L0"]], row[params.U["L0"]]]
@@ -276,6 +278,9 @@ def scene_xml(spec: mujoco.MjSpec, header: str = "") -> str:
         for eq in elem:
             if eq.get("name") and eq.get("polycoef") is not None:
                 eq.set("polycoef", _fmt_list(spec.equality(eq.get("name")).data[:5]))
+    tendons = root.find("tendon")
+    if tendons is not None and tendons.find("spatial[@user]") is not None:
+        tendons.insert(0, ET.Comment(params.USER_COMMENT))
     if header:
         root.insert(0, ET.Comment(header))
     ET.indent(root, space="  ")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import mujoco
 
-from mjjoint.scene.params import SceneError
+from mjjoint.scene.params import SceneError, check_named_constants
 
 __all__ = ["load_model"]
 
@@ -16,6 +16,8 @@ def load_model(path: Path) -> mujoco.MjModel:
     if not path.is_file():
         raise SceneError(f"{path}: no such scene file")
     try:
-        return mujoco.MjModel.from_xml_path(str(path))
+        model = mujoco.MjModel.from_xml_path(str(path))
     except ValueError as exc:
         raise SceneError(f"{path}: MuJoCo cannot load the scene: {exc}") from None
+    check_named_constants(model, str(path))
+    return model

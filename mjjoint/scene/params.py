@@ -14,6 +14,11 @@ the model itself, so the callback dispatches on the model it is called with.
   ``[mode (1 = quasi-static), dt, 0]`` and per element ``[x_prev(2), x_now(2)]``.
 * further numerics (``mjjoint_alpha``, ``mjjoint_initial``, ``mjjoint_t1_facet``,
   ``mjjoint_c7_facet``, ``mjjoint_loads0``) carry the rest of the joint description.
+* for a reader of the MJCF, each element's law constants also stand in numerics named by
+  element and constant (``mjjoint_elem3_A1`` … ``mjjoint_elem3_A5``, :func:`constant_name`), and a
+  comment in ``<tendon>`` names the ``user`` fields (:data:`USER_COMMENT`). The user data stay what
+  the callback and the exporter read; :func:`check_named_constants` refuses a scene whose named
+  constants and user data disagree (an edit of one of the two).
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ __all__ = [
     "FORM_CODE",
     "LEVEL_NAME",
     "MODEL_CODE",
+    "NAMED_CONSTANTS",
     "NUSER",
     "OPTIONS",
     "SCHEMA_VERSION",
@@ -36,8 +42,11 @@ __all__ = [
     "USER",
     "USERDATA_HEAD",
     "USERDATA_SLOT",
+    "USER_COMMENT",
     "SceneError",
     "chain_levels",
+    "check_named_constants",
+    "constant_name",
     "element_tendons",
     "level_prefix",
     "level_tendons",
@@ -51,6 +60,13 @@ USER = ("id", "kappa", "A1", "A2", "A3", "A4", "A5", "initial_mode", "preload", 
         "slack_mode", "slack_x", "slack_p", "u_x", "u_y", "I_x", "I_y", "L0")
 NUSER = len(USER)
 U = {name: i for i, name in enumerate(USER)}
+NAMED_CONSTANTS = ("A1", "A2", "A3", "A4", "A5")
+"""The user fields that also stand in named numerics (:func:`constant_name`)."""
+USER_COMMENT = (f" Element tendons: user = {' '.join(USER)} (SI: A1 N, A2 N/m, A3 N/m^2, A4 N/m^3, A5 N s/m^2; "
+                "kappa +1 tension, -1 compression; mjjoint/scene/params.py). The constants A1..A5 also stand in "
+                "the numerics mjjoint_<tendon>_A<k> and must agree with user (a scene that differs is refused): "
+                "edit the joint JSON and rebuild with 'mjjoint scene'. ")
+"""The comment that names the ``user`` fields in a scene's ``<tendon>`` section."""
 USERDATA_HEAD = 3
 USERDATA_SLOT = 4
 MODEL_CODE = {"component": 0, "axial": 1}
@@ -127,3 +143,32 @@ def element_tendons(model) -> list[int]:
     if model.nuser_tendon < NUSER:
         return []
     return [t for t in range(model.ntendon) if model.tendon_user[t, U["id"]] > 0]
+
+
+def constant_name(tendon: str, constant: str) -> str:
+    """Name of the numeric holding law constant ``constant`` (``"A1"`` … ``"A5"``) of element tendon ``tendon``."""
+    return f"mjjoint_{tendon}_{constant}"
+
+
+def check_named_constants(model, source: str) -> None:
+    """Raise if a named law constant (:func:`constant_name`) differs from its tendon's user data.
+
+    Scenes without the named numerics (older ones) pass.
+
+    Raises
+    ------
+    SceneError
+        Naming ``source``, the numeric, the tendon and both values.
+    """
+    for t in element_tendons(model):
+        tendon = model.tendon(t).name
+        for constant in NAMED_CONSTANTS:
+            name = constant_name(tendon, constant)
+            if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, name) < 0:
+                continue
+            named = numeric(model, name, 1)[0]
+            user = model.tendon_user[t, U[constant]]
+            if named != user:
+                raise SceneError(f"{source}: custom numeric '{name}' = {float(named)!r} differs from tendon "
+                                 f"'{tendon}' user {constant} = {float(user)!r} (the user data are what the engine "
+                                 "uses): edit the joint JSON and rebuild the scene with 'mjjoint scene'")
