@@ -62,8 +62,14 @@ class InputError(MjjointError, ValueError):
         self.got = got
         self.source = source
         where = f"{source}: " if source else ""
-        tail = "" if got is ... else f"; got {got!r}"
+        tail = "" if got is ... else f"; got {_shown(got)!r}"
         super().__init__(f"{where}field '{field}': expected {allowed}{tail}")
+
+
+def _shown(value: object) -> object:
+    """``value`` for a message: a numpy scalar as the Python number it holds (no ``np.float64(...)``)."""
+    item = getattr(value, "item", None)
+    return item() if callable(item) and getattr(value, "ndim", None) == 0 else value
 
 
 class ConvergenceError(MjjointError, RuntimeError):

@@ -34,7 +34,8 @@ class InputError(ReferenceError_, ValueError):
 
     def _text(self) -> str:
         where = f"{self.source}: " if self.source else ""
-        got = "" if self.got is ... else f"; got {self.got!r}"
+        shown = self.got.item() if getattr(self.got, "ndim", None) == 0 and hasattr(self.got, "item") else self.got
+        got = "" if self.got is ... else f"; got {shown!r}"  # a numpy scalar as its Python number
         return f"{where}field '{self.field}': expected {self.allowed}{got}"
 
     def in_file(self, source: str) -> InputError:

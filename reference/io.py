@@ -32,6 +32,8 @@ def read_json(path: str, what: str):
             return json.load(fh)  # NaN and Infinity literals parse; the field checks name them
     except OSError as exc:
         raise InputError("(file)", f"a readable {what} file", exc.strerror, source=path) from None
+    except UnicodeDecodeError:
+        raise InputError("(file)", f"a {what} file in UTF-8 text", "not UTF-8 text", source=path) from None
     except json.JSONDecodeError as exc:
         raise InputError("(file)", f"valid JSON ({exc.msg}: line {exc.lineno}, column {exc.colno})", ...,
                          source=path) from None
@@ -164,6 +166,8 @@ def read_csv_table(path: str, what: str, check_header):
                     raise InputError(f"(line {lineno})", "numbers", text, path) from None
     except OSError as exc:
         raise InputError("(file)", f"a readable {what} file", exc.strerror, path) from None
+    except UnicodeDecodeError:
+        raise InputError("(file)", f"a {what} in UTF-8 text", "not UTF-8 text", path) from None
     if header is None or not rows:
         raise InputError("(rows)", f"a header {','.join(header or LOAD_COLUMNS)} and at least one row", None, path)
     return header, np.array(rows), units

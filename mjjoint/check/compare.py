@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from mjjoint.check.floors import range_floor
 from mjjoint.engine.dynamic import DEFAULT_TIMESTEP, run_dynamic
 from mjjoint.engine.quasistatic import damping_hazard, solve_history
 from mjjoint.engine.scene import Scene
@@ -63,19 +64,20 @@ class Comparison:
                 "warnings": self.warnings}
 
 
-def deviation(engine: np.ndarray, reference: np.ndarray) -> tuple[float, float]:
-    """``(max_abs, max_rel)`` of DESIGN.md §5."""
+def deviation(engine: np.ndarray, reference: np.ndarray, floor: float = 0.0) -> tuple[float, float]:
+    """``(max_abs, max_rel)`` of DESIGN.md §5, the normaliser never below ``floor``
+    (:mod:`mjjoint.check.floors`; 0: none)."""
     e, r = np.asarray(engine, float), np.asarray(reference, float)
     n = min(len(e), len(r))
     e, r = e[:n], r[:n]
     max_abs = float(np.max(np.abs(e - r))) if n else float("nan")
     peak = float(np.max(np.abs(r))) if n else 0.0
     span = float(r.max() - r.min()) if n else 0.0
-    if span >= 1e-3 * peak and span > 0:
+    if span >= 1e-3 * peak and span > floor:
         return max_abs, max_abs / span
-    if peak > 0:
+    if peak > floor:
         return max_abs, max_abs / peak
-    return max_abs, max_abs
+    return max_abs, max_abs / floor if floor > 0 else max_abs
 
 
 def subdivide(loads: np.ndarray, parts: int) -> np.ndarray:
@@ -183,9 +185,10 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
                                "polynomial facets' osculating circles, an approximation (deviations printed only)")
     quantities: dict[str, dict[str, float | bool | None]] = {}
     for name in names:
-        max_abs, max_rel = deviation(run.columns[name], rc[name])
+        floor = range_floor(name)
+        max_abs, max_rel = deviation(run.columns[name], rc[name], floor)
         ok = None if bound is None else bool(max_rel <= bound)
-        quantities[name] = {"max_abs": max_abs, "max_rel": max_rel, "bound": bound, "pass": ok}
+        quantities[name] = {"max_abs": max_abs, "max_rel": max_rel, "bound": bound, "pass": ok, "range_floor": floor}
     o = scene.options
     settings = {"scene": str(scene_path), "mode": mode, "facet": facet, "element_model": o.element_model,
                 "velocity": o.velocity_enabled, "velocity_form": o.velocity_form, "slack": o.slack,

@@ -11,6 +11,8 @@ import os
 import sys
 import warnings
 
+import mujoco
+
 from mjjoint import __version__
 from mjjoint.cli import (
     chain,
@@ -50,9 +52,41 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
     print(f"mjjoint: warning: {message}", file=sys.stderr)
 
 
+class _MujocoWarnings:
+    """MuJoCo's own warnings during a command: each printed once on stderr, none written to ``MUJOCO_LOG.TXT``.
+
+    MuJoCo's default handler appends every warning to ``MUJOCO_LOG.TXT`` in the working directory; a
+    user handler (``mujoco.set_mju_user_warning``) replaces that. The command's own messages state what a
+    warning means (a diverged dynamic run is exit status 3 with its cause).
+    """
+
+    def __init__(self) -> None:
+        self.seen: set[str] = set()
+
+    def __call__(self, message: str) -> None:
+        text = " ".join(str(message).split())
+        if text not in self.seen:
+            self.seen.add(text)
+            print(f"mjjoint: MuJoCo warning: {text}", file=sys.stderr)
+
+    def __enter__(self) -> _MujocoWarnings:
+        self.previous = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(self)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        mujoco.set_mju_user_warning(self.previous)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``mjjoint`` script."""
     args = build_parser().parse_args(argv)
+    with _MujocoWarnings():
+        return _run(args)
+
+
+def _run(args: argparse.Namespace) -> int:
+    """Run the parsed command with the command line's error handling and warning format."""
     shown, warnings.showwarning = warnings.showwarning, _show_warning
     try:
         return int(args.func(args))

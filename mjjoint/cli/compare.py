@@ -18,8 +18,9 @@ from mjjoint.cli.options import add_physics_options, notice, physics_overrides
 from mjjoint.engine.dynamic import DEFAULT_TIMESTEP
 from mjjoint.engine.quasistatic import HazardWarning
 from mjjoint.errors import ExitCode, InputError
+from mjjoint.law.tissue import StaticForceError
 from mjjoint.model.joint import parse_joint
-from mjjoint.model.loads import read_chain_loads, read_loads
+from mjjoint.model.loads import read_chain_loads, read_loads, row0_error, static_force_reason
 from mjjoint.output.progress import progress_bar
 from mjjoint.scene.chain import parse_chain
 from mjjoint.scene.configure import Options
@@ -89,13 +90,28 @@ def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
     else:
         table, reading = read_chain_loads(args.loads, export_chain(model))
     notice(reading)
-    with progress_bar(len(table), f"engine ({args.mode})") as done, warnings.catch_warnings():
-        warnings.simplefilter("ignore", HazardWarning)  # the table states the hazard
-        result = compare(str(scene), table, mode=args.mode, facet=args.facet, options=options,
-                         timestep=args.timestep or DEFAULT_TIMESTEP, progress=done)
+    try:
+        with progress_bar(len(table), f"engine ({args.mode})") as done, warnings.catch_warnings():
+            warnings.simplefilter("ignore", HazardWarning)  # the table states the hazard
+            result = compare(str(scene), table, mode=args.mode, facet=args.facet, options=options,
+                             timestep=args.timestep or DEFAULT_TIMESTEP, progress=done)
+    except StaticForceError as exc:  # the loads' row 0 overloads an element in the section 5.1 state
+        row0 = table[0, :4] if reading.units == reading.to_units else \
+            unit_conversion.loads(table[:1, :4], reading.to_units, reading.units)[0]
+        raise row0_error(args.loads, reading, row0, static_force_reason(exc)) from None
     for line in result.warnings:
         print(f"mjjoint: warning: {line}", file=sys.stderr)
     return result
+
+
+def exit_status(result: Comparison) -> ExitCode:
+    """0 when every bound holds, 1 when one is exceeded, 3 when the dynamic run diverged (its cause on stderr)."""
+    if result.settings.get("unstable"):
+        last = float(result.engine["t"][-1]) if len(result.engine.get("t", ())) else float("nan")
+        print(f"mjjoint: engine: the dynamic run diverged after t = {last:.4g} s (the rows computed so far are "
+              f"kept): {result.settings.get('instability')}", file=sys.stderr)
+        return ExitCode.NO_CONVERGENCE
+    return ExitCode.OK if result.passed else ExitCode.MISMATCH
 
 
 def run(args: argparse.Namespace) -> int:
@@ -104,4 +120,4 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(result.as_json(), indent=1))
     else:
         print(format_table(result))
-    return ExitCode.OK if result.passed else ExitCode.MISMATCH
+    return exit_status(result)

@@ -32,6 +32,7 @@ from mjjoint.ligament.fit import (
 )
 from mjjoint.ligament.plots import plot_fit
 from mjjoint.ligament.records import records_in
+from mjjoint.output.files import check_output_file
 from mjjoint.scene.edit import write_element_constants
 
 __all__ = ["add_parser", "run"]
@@ -117,6 +118,10 @@ def _json(report: FitReport, units_label: str) -> dict:
 def run(args: argparse.Namespace) -> int:
     _check_scene_args(args)
     units = UNIT_CHOICES[args.units]
+    png = args.data.with_name(args.data.stem + "_fit.png")
+    check_output_file(png, "DATA.csv (its figure DATA_fit.png)")
+    if args.out is not None:
+        check_output_file(args.out, "--out")
     records, reading = records_in(args.data, units)
     notice(reading)
     with warnings.catch_warnings(record=True) as caught:
@@ -125,7 +130,6 @@ def run(args: argparse.Namespace) -> int:
         report = fit_records(records, units=units)
     for w in caught:
         print(f"mjjoint: warning: {w.message}", file=sys.stderr)
-    png = args.data.with_name(args.data.stem + "_fit.png")
     plot_fit(records, report, png, units=units)
     notes = [f"wrote {png}"]
     if args.scene is not None:

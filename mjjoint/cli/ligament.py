@@ -30,6 +30,7 @@ from mjjoint.ligament.machine import law_deviation, machine_record
 from mjjoint.ligament.plots import plot_loops
 from mjjoint.ligament.records import MIN_SAMPLES, Record, convert_record, write_records
 from mjjoint.ligament.tensile import AppendixCTest, Pulse, add_noise, appendix_c, pulse_of, series, simulate
+from mjjoint.output.files import check_output_file
 
 __all__ = ["MACHINE_TOLERANCE", "add_parser", "run"]
 
@@ -117,6 +118,8 @@ def _range_warning(row: AppendixCTest, pulse: Pulse, record: Record) -> str | No
 def run(args: argparse.Namespace) -> int:
     units = UNIT_CHOICES[args.units]
     _check_options(args)
+    check_output_file(args.out, "--out")
+    check_output_file(args.png or args.out.with_suffix(".png"), "--png")
     plan: list[tuple[Pulse, AppendixCTest, TissueLaw]] = [
         (pulse_of(test, args.rounding), appendix_c()[test], _law(test, args)) for test in _tests(args)]
     status = ExitCode.OK

@@ -11,7 +11,7 @@ from pathlib import Path
 from mjjoint.cli.options import notice
 from mjjoint.errors import ExitCode
 from mjjoint.model.loads import read_loads
-from mjjoint.output.files import write_text_atomic
+from mjjoint.output.files import check_output_folder, write_text_atomic
 from mjjoint.output.progress import progress_bar
 from mjjoint.paper.study import (
     CASES,
@@ -57,6 +57,7 @@ def run(args: argparse.Namespace) -> int:
         print("mjjoint: error: paper-study draws its figures with matplotlib: pip install 'mjjoint[figures]'",
               file=sys.stderr)
         return ExitCode.INPUT
+    check_output_folder(Path(args.out), "--out")
     loads_path = Path(args.loads) if args.loads is not None else data_path(LOADS_RAMP)
     joints = {name: load_joint(data_path(name)) for name in (DEFAULT_JOINT, DEFAULT_JOINT_M35)}
     units = joints[DEFAULT_JOINT].units

@@ -7,12 +7,14 @@ import json
 import sys
 from pathlib import Path
 
+from mjjoint import units
 from mjjoint.cli.options import add_physics_options, notice, physics_overrides
 from mjjoint.errors import ExitCode
-from mjjoint.model.loads import read_loads
+from mjjoint.model.loads import read_loads, row0_error, static_force_reason
 from mjjoint.output.files import check_output_file, write_text_atomic
 from mjjoint.output.progress import progress_bar
 from mjjoint_reference import History, Loads, compare_histories, load_joint, solve_history
+from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference.model import SolverModel
 
 
@@ -53,7 +55,11 @@ def run(args: argparse.Namespace) -> int:
     table, reading = read_loads(args.loads, joint.units, used_by="the joint file's units")
     notice(reading)
     loads = Loads.from_arrays(*table.T, units=joint.units, source=str(args.loads))
-    model = SolverModel(joint, loads.row(0))
+    try:
+        model = SolverModel(joint, loads.row(0))
+    except ReferenceInputError as exc:  # the section 5.1 state cannot carry row 0
+        row0 = units.loads(table[:1], joint.units, reading.units)[0] if reading.converts else table[0]
+        raise row0_error(args.loads, reading, row0, static_force_reason(exc)) from None
     solvers = ("full", "reduced") if args.solver == "both" else (args.solver,)
     histories = {name: _solve(joint, loads, name, model) for name in solvers}
     outputs = {"full" if args.solver != "reduced" else "reduced": args.out}

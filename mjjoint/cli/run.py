@@ -12,10 +12,9 @@ import mujoco
 
 from mjjoint.check.compare import Comparison
 from mjjoint.check.table import format_table
-from mjjoint.cli.compare import add_engine_arguments, run_comparison
+from mjjoint.cli.compare import add_engine_arguments, exit_status, run_comparison
 from mjjoint.engine.scene import Scene
-from mjjoint.errors import ExitCode
-from mjjoint.output.files import write_text_atomic
+from mjjoint.output.files import check_output_folder, write_text_atomic
 from mjjoint.output.render import render_scene
 from mjjoint.resources import scene_path
 from mjjoint_reference import write_csv_atomic
@@ -36,6 +35,7 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    check_output_folder(args.out, "--out")
     scene = args.scene or scene_path()
     result = run_comparison(args, scene)
     out = args.out
@@ -65,7 +65,7 @@ def run(args: argparse.Namespace) -> int:
         written.append(picture.name)
     print(format_table(result))
     print(f"wrote into {out}/: {', '.join(written)}")
-    return ExitCode.OK if result.passed else ExitCode.MISMATCH
+    return exit_status(result)
 
 
 def _level_rotations(result: Comparison, path: Path, label: str) -> Path:

@@ -12,9 +12,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from mjjoint import units
 from mjjoint.cli.options import notice
 from mjjoint.errors import ExitCode, InputError
-from mjjoint.model.loads import read_loads
+from mjjoint.law.tissue import StaticForceError
+from mjjoint.model.loads import read_loads, row0_error, static_force_reason
 from mjjoint.output.files import check_output_file
 from mjjoint.paper.numbers import section_5_1_loads
 from mjjoint.scene.build import MASS_NOTE, write_scene
@@ -63,6 +65,7 @@ def _joint(path: Path) -> dict:
 def run(args: argparse.Namespace) -> int:
     check_output_file(args.out, "--out")
     joint = _joint(args.joint)
+    reading = None
     if args.loads is None:
         loads0 = section_5_1_loads()
     else:
@@ -77,6 +80,11 @@ def run(args: argparse.Namespace) -> int:
         if args.facets == "circle":
             joint = osculating_joint(joint)
         model = write_scene(joint, str(args.out), loads0, name=args.out.stem, header=header)
+    except StaticForceError as exc:  # the section 5.1 state cannot carry the loads of row 0
+        if reading is None:
+            raise InputError(exc.field, exc.allowed, exc.got, str(args.joint)) from None
+        row0 = units.loads(table[:1], units.SI, reading.units)[0]
+        raise row0_error(args.loads, reading, row0, static_force_reason(exc)) from None
     except (InputError, ReferenceInputError) as exc:
         raise InputError(exc.field, exc.allowed, exc.got, str(args.joint)) from None
     print(f"wrote {args.out}: {len(element_tendons(model))} elements, {model.nv} degrees of freedom, "

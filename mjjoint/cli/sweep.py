@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from mjjoint.errors import ExitCode
+from mjjoint.output.files import check_output_file, check_output_folder
 
 __all__ = ["add_parser", "run"]
 
@@ -35,6 +36,7 @@ def _run_sweep(args: argparse.Namespace) -> int:
     if args.workers is not None and args.workers < 1:
         print(f"mjjoint: error: --workers must be >= 1, got {args.workers}", file=sys.stderr)
         return ExitCode.INPUT
+    check_output_file(args.out, "--out")
     spec = load_spec(args.spec)
     for line in spec.notices:
         print(f"mjjoint: note: {line}", file=sys.stderr)
@@ -58,6 +60,7 @@ def _run_report(args: argparse.Namespace) -> int:
     from mjjoint.sweep.report import write_report
 
     out = args.out or args.results.with_name(args.results.stem + "_report")
+    check_output_folder(out, "--out")
     written, text = write_report(args.results, out)
     print(text)
     print(f"wrote into {out}/: {', '.join(p.name for p in written)}")

@@ -18,7 +18,7 @@ import numpy as np
 
 from mjjoint import units as unit_conversion
 from mjjoint.errors import InputError
-from mjjoint.output.files import write_text_atomic
+from mjjoint.output.files import check_output_folder, write_text_atomic
 from mjjoint.resources import data_path
 
 DEFAULT_JOINT = "c7t1_paper.json"
@@ -109,8 +109,8 @@ def run(args: argparse.Namespace) -> int:
     path = args.joint if args.joint is not None else data_path(DEFAULT_JOINT)
     if not path.is_file():
         raise InputError("JOINT", "an existing joint JSON or scene file", str(path))
-    if args.out is not None and args.out.exists() and not args.out.is_dir():
-        raise InputError("--out", "a folder (created if missing)", str(args.out))
+    if args.out is not None:
+        check_output_folder(args.out, "--out")
     report = validate(path)
     summary = report.as_json()
     text = json.dumps(summary, indent=1, allow_nan=False) + "\n"

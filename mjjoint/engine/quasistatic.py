@@ -240,7 +240,10 @@ class _Problem:
         for it in range(1, max_iter + 1):
             norm0 = np.max(np.abs(res * weights))
             if factors is None:
-                factors = self._factorise(q, loads, lam, closed, groups, cj, weights, h)
+                try:
+                    factors = self._factorise(q, loads, lam, closed, groups, cj, weights, h)
+                except RuntimeError:  # an exactly singular Jacobian (e.g. loads of 1e30): this step fails
+                    return q, lam, it, float(norm0), False
             lu, t = factors
             rhs = res.copy()
             rhs[:n] = t.T @ rhs[:n]

@@ -98,6 +98,7 @@ __all__ = [
     "VELOCITY_FORMS",
     "RisingBranch",
     "SlackRule",
+    "StaticForceError",
     "TestedRange",
     "TissueLaw",
     "TissueLawSet",
@@ -111,6 +112,30 @@ __all__ = [
     "slack_threshold",
     "velocity_coefficient",
 ]
+
+
+class StaticForceError(InputError):
+    """A static force an element's law cannot carry on its rising branch (:meth:`TissueLaw.invert_static`).
+
+    Raised, for instance, when the section 5.1 state is solved under loads it cannot carry; the command
+    line names the loads file and its row 0 instead of the element (:func:`mjjoint.model.loads.row0_error`).
+
+    Attributes
+    ----------
+    element : str
+        The element's name.
+    force : float
+        The force asked for.
+    low, high : float
+        What the law carries on its rising branch.
+    unit : str
+        The unit of the three forces.
+    """
+
+    def __init__(self, element: str, force: float, low: float, high: float, unit: str):
+        self.element, self.force, self.low, self.high, self.unit = element, float(force), low, high, unit
+        super().__init__(f"{element}: static force", f"a force in [{low:.6g}, {high:.6g}] {unit} (the law's "
+                                                     "rising branch)", float(force))
 
 
 @dataclass(frozen=True)
@@ -285,9 +310,7 @@ class TissueLaw:
         bad = ~np.isfinite(p) | (p < p_min - tol) | (p > p_max + tol)
         if np.any(bad):
             u = "lb" if self.units == _units.US else "N"
-            raise InputError(f"{self.name}: static force",
-                             f"a force in [{p_min:.6g}, {p_max:.6g}] {u} (the law's rising branch)",
-                             float(p[bad].flat[0]))
+            raise StaticForceError(self.name, float(p[bad].flat[0]), p_min, p_max, u)
         p = np.clip(p, p_min, p_max)
         out = np.empty(p.shape)
         flat_p, flat_o = p.ravel(), out.ravel()

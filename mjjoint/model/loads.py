@@ -9,6 +9,7 @@ what it is used with; one that states none is read in those units. Either way th
 
 from __future__ import annotations
 
+import re
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -16,6 +17,8 @@ from typing import Any
 import numpy as np
 
 from mjjoint import units as unit_conversion
+from mjjoint.errors import InputError
+from mjjoint.law.tissue import StaticForceError
 from mjjoint.resources import LOADS_RAMP, data_path
 from mjjoint_reference import load_loads
 from mjjoint_reference.chain_description import parse_chain
@@ -52,6 +55,7 @@ def read_loads(path: str | Path | None, to_units: str = unit_conversion.SI, *,
     loads = load_loads(source)
     reading = unit_conversion.read_in(loads.units, to_units, source=str(source), used_by=used_by)
     table = np.column_stack([loads.t, loads.F13, loads.F23, loads.M3])
+    _check_start(table[:, 0], source)
     if reading.converts:
         table = unit_conversion.loads(table, reading.units, to_units)
     return table, reading
@@ -90,7 +94,68 @@ def read_chain_loads(path: str | Path | None, chain: dict[str, Any], *, model_un
     reading = unit_conversion.read_in(stated, model_units, source=str(source), used_by=used_by)
     loads = load_chain_loads(source, replace(parse_chain(chain), units=reading.units))
     table = np.column_stack([loads.t, loads.values.reshape(len(loads), -1)])
+    _check_start(table[:, 0], source)
     for k in range(loads.values.shape[1]):
         cols = [0, 1 + 3 * k, 2 + 3 * k, 3 + 3 * k]
         table[:, cols[1:]] = unit_conversion.loads(table[:, cols], reading.units, unit_conversion.SI)[:, 1:]
     return table, reading
+
+
+def row0_error(source: str | Path | None, reading: unit_conversion.Reading, row: Any, why: str) -> InputError:
+    """The error of a loads file whose row 0 the joint cannot carry in its section 5.1 state.
+
+    It names the file, row 0 with its loads and the units they were read in (the cause is the loads, not the
+    element whose law they overload, which ``why`` names).
+
+    Parameters
+    ----------
+    source : path-like or None
+        The loads file (None: the shipped ramp).
+    reading : Reading
+        How the file was read (:func:`mjjoint.units.read_in`).
+    row : sequence of 4 floats
+        Row 0 as read: ``t, F13, F23, M3`` in ``reading.units``.
+    why : str
+        What went wrong (the element, the force it would need, what its law carries).
+    """
+    t, f13, f23, m3 = (float(v) for v in row)
+    force, moment = ("lb", "in lb") if reading.units == unit_conversion.US else ("N", "N m")
+    how = "as stated" if reading.stated else "the default: the file states no units"
+    got = (f"t = {t:g} s, F13 = {f13:.6g} {force}, F23 = {f23:.6g} {force}, M3 = {m3:.6g} {moment} "
+           f"(read in {reading.units}, {how})")
+    return InputError("row 0", f"loads the joint can carry in its section 5.1 state ({why})", _Shown(got),
+                      str(data_path(LOADS_RAMP) if source is None else source))
+
+
+def static_force_reason(exc: Any) -> str:
+    """``why`` of :func:`row0_error` for a :class:`~mjjoint.law.tissue.StaticForceError` or the reference's error."""
+    if isinstance(exc, StaticForceError):
+        name = re.fullmatch(r"(?:.*\.)?elements\[(.+)\]\.constants", exc.element)
+        element = name.group(1) if name else exc.element
+        return (f"element {element} would need a static force of {exc.force:.6g} {exc.unit}, outside the "
+                f"[{exc.low:.6g}, {exc.high:.6g}] {exc.unit} its law carries on its rising branch")
+    return f"element {exc.field}: {exc.allowed}, got {_plain(exc.got)}"
+
+
+def _plain(value: Any) -> str:
+    """A number without numpy's repr (``np.float64(...)``)."""
+    try:
+        return f"{float(value):.6g}"
+    except (TypeError, ValueError):
+        return str(value)
+
+
+class _Shown(str):
+    """A text shown as it is in an error (without quotes)."""
+
+    def __repr__(self) -> str:
+        return str(self)
+
+
+def _check_start(t: np.ndarray, source: str | Path) -> None:
+    """Raise if a history has negative times (row 0 is the static state at the start, t ≥ 0)."""
+    if t.size and t[0] < 0.0:
+        k = int(np.flatnonzero(t < 0.0)[-1])
+        raise InputError(f"t (data row {k + 1})" if k else "t (row 0)",
+                         "times >= 0 s (row 0 is the section 5.1 state at the start of the history)",
+                         float(t[k]), str(source))

@@ -19,5 +19,8 @@ def load_model(path: Path) -> mujoco.MjModel:
         model = mujoco.MjModel.from_xml_path(str(path))
     except ValueError as exc:
         raise SceneError(f"{path}: MuJoCo cannot load the scene: {exc}") from None
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, "mjjoint_options") < 0:
+        raise SceneError(f"{path}: not an mjjoint scene: this MuJoCo model has no custom numeric 'mjjoint_options' "
+                         "(the joint's parameters); build a scene with 'mjjoint scene JOINT.json' or 'mjjoint chain'")
     check_named_constants(model, str(path))
     return model
