@@ -16,6 +16,10 @@ def load_model(path: Path) -> mujoco.MjModel:
     if not path.is_file():
         raise SceneError(f"{path}: no such scene file")
     try:
+        path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError:
+        raise SceneError(f"{path}: MuJoCo cannot load the scene: not UTF-8 text") from None
+    try:
         model = mujoco.MjModel.from_xml_path(str(path))
     except ValueError as exc:
         raise SceneError(f"{path}: MuJoCo cannot load the scene: {exc}") from None
