@@ -217,6 +217,53 @@ def _unit_names(model: SolverModel) -> tuple[str, str]:
     return ("in", "lb") if model.joint.units == "lb-in-s" else ("m", "N")
 
 
+class RangeNote(str):
+    """One line of :func:`range_warnings` (it is the line) that also carries its numbers.
+
+    Attributes
+    ----------
+    kind : str
+        ``"off_branch"``, ``"untested"``, ``"facet_tension"``, ``"small_angle"``, ``"damping"`` or ``"growth"``.
+    subject : str
+        What leaves its range (a law channel's name such as ``posterior_longitudinal_ligament.y``, ``F8``,
+        ``gamma``, ``damping matrix``, ``rate problem``), with a chain level's prefix.
+    time : float
+        The first time it happens [s].
+    value, limit : float
+        The value there and the limit it passes.
+    unit : str
+        The unit of ``value`` and ``limit``.
+    count, steps : int or None
+        At how many of how many judged steps (None for the hazard, judged once).
+    """
+
+    def __new__(cls, text: str, *, kind: str, subject: str, time: float, value: float, limit: float, unit: str,
+                count: int | None = None, steps: int | None = None) -> RangeNote:
+        note = super().__new__(cls, text)
+        note.kind, note.subject, note.unit = kind, subject, unit
+        note.time, note.value, note.limit = float(time), float(value), float(limit)
+        note.count, note.steps = count, steps
+        return note
+
+    def __reduce__(self):
+        return (_range_note, (str(self), self.as_dict()))
+
+    def as_dict(self) -> dict:
+        """``{"text", "kind", "subject", "time", "value", "limit", "unit", "count", "steps"}`` (JSON-ready)."""
+        return {"text": str(self), "kind": self.kind, "subject": self.subject, "time": self.time,
+                "value": self.value, "limit": self.limit, "unit": self.unit, "count": self.count,
+                "steps": self.steps}
+
+
+def _range_note(text: str, fields: dict) -> RangeNote:
+    return RangeNote(text, **{k: v for k, v in fields.items() if k != "text"})
+
+
+def _nearer(value: float, lo: float, hi: float) -> float:
+    """The end of ``[lo, hi]`` that ``value`` passes."""
+    return lo if value < lo else hi
+
+
 def level_range_warnings(model: SolverModel, t: np.ndarray, x: np.ndarray, f8: np.ndarray, gamma: np.ndarray,
                          prefix: str = "") -> list[str]:
     """Each kind of departure from one joint's range, once per channel: where it first happens (the
@@ -240,20 +287,31 @@ def level_range_warnings(model: SolverModel, t: np.ndarray, x: np.ndarray, f8: n
     off = np.array([f[0] for f in flags]).reshape(n, -1)
     untested = np.array([f[1] for f in flags]).reshape(n, -1)
     gamma_deg = np.degrees(gamma)
+    # (hit per step, text at step k, (kind, subject, value, limit, unit) at step k)
     kinds = [(off[:, c], lambda k, c=c: f"{law.names[c]} deflection {x[k, c]:.6g} {length} is off the rising "
-              f"branch [{law.lo[c]:.6g}, {law.hi[c]:.6g}] {length} of its law (MODEL.md §5c)")
+              f"branch [{law.lo[c]:.6g}, {law.hi[c]:.6g}] {length} of its law (MODEL.md §5c)",
+              lambda k, c=c: ("off_branch", law.names[c], x[k, c], _nearer(x[k, c], law.lo[c], law.hi[c]), length))
              for c in range(off.shape[1])]
     kinds += [(untested[:, c], lambda k, c=c: f"{law.names[c]} deflection {x[k, c]:.6g} {length} is outside the "
-               f"tested range [{model.tested_lo[c]:.6g}, {model.tested_hi[c]:.6g}] {length} of its constants")
+               f"tested range [{model.tested_lo[c]:.6g}, {model.tested_hi[c]:.6g}] {length} of its constants",
+               lambda k, c=c: ("untested", law.names[c], x[k, c],
+                               _nearer(x[k, c], model.tested_lo[c], model.tested_hi[c]), length))
               for c in range(untested.shape[1])]
     kinds.append((f8 < 0.0, lambda k: f"facet force F8 = {f8[k]:.6g} {force} < 0: the bilateral facet carries "
-                  "tension (the facets would separate)"))
+                  "tension (the facets would separate)", lambda k: ("facet_tension", "F8", f8[k], 0.0, force)))
     if model.joint.trig == "small_angle":
         kinds.append((np.abs(gamma_deg) > SMALL_ANGLE_LIMIT_DEG, lambda k: f"rotation {gamma_deg[k]:.4g} deg "
-                      f"exceeds the small-angle limit {SMALL_ANGLE_LIMIT_DEG} deg"))
-    found = [(int(np.argmax(hit)), int(hit.sum()), text) for hit, text in kinds if hit.any()]
-    return [f"{prefix}t = {t[k]:.6g} s: {text(k)} (at {count} of {n} steps)"
-            for k, count, text in sorted(found, key=lambda f: f[0])]
+                      f"exceeds the small-angle limit {SMALL_ANGLE_LIMIT_DEG} deg",
+                      lambda k: ("small_angle", "gamma", gamma_deg[k],
+                                 math.copysign(SMALL_ANGLE_LIMIT_DEG, gamma_deg[k]), "deg")))
+    found = [(int(np.argmax(hit)), int(hit.sum()), text, numbers) for hit, text, numbers in kinds if hit.any()]
+    out = []
+    for k, count, text, numbers in sorted(found, key=lambda f: f[0]):
+        kind, subject, value, limit, unit = numbers(k)
+        out.append(RangeNote(f"{prefix}t = {t[k]:.6g} s: {text(k)} (at {count} of {n} steps)", kind=kind,
+                             subject=f"{prefix.removesuffix(': ')}.{subject}" if prefix else subject,
+                             time=t[k], value=value, limit=limit, unit=unit, count=count, steps=n))
+    return out
 
 
 def range_warnings(history: History, every: int = 1) -> list[str]:
@@ -280,10 +338,12 @@ def range_warnings(history: History, every: int = 1) -> list[str]:
             seen.add("damping")
             worst = int(np.argmin(st.law["dP_dv"]))
             damping = f"{force} s/{length}"
-            out.append(f"{at}: damping matrix indefinite (smallest eigenvalue {hz.damping_min_eig:.4g} "
-                       f"{damping}); {law.names[worst]} has damping coefficient {st.law['dP_dv'][worst]:.4g} "
-                       f"{damping} at deflection {x[i, worst]:.4g} {length} (velocity form {model.joint.law_form}, "
-                       "MODEL.md §9)")
+            out.append(RangeNote(
+                f"{at}: damping matrix indefinite (smallest eigenvalue {hz.damping_min_eig:.4g} "
+                f"{damping}); {law.names[worst]} has damping coefficient {st.law['dP_dv'][worst]:.4g} "
+                f"{damping} at deflection {x[i, worst]:.4g} {length} (velocity form {model.joint.law_form}, "
+                "MODEL.md §9)", kind="damping", subject="damping matrix", time=t[i], value=hz.damping_min_eig,
+                limit=0.0, unit=damping))
         if hz.growth_rate > 0.0 and "growth" not in seen:
             seen.add("growth")
             dt_note = ""
@@ -293,8 +353,10 @@ def range_warnings(history: History, every: int = 1) -> list[str]:
                 dt_note = (f"; s·dt = {hz.growth_rate * dt:.3g} with dt = {dt:.3g} s, backward-Euler factor "
                            f"1/(1 - s·dt) = {1.0 / (1.0 - hz.growth_rate * dt):.3g} per step: the history is not a "
                            "converged solution")
-            out.append(f"{at}: the quasi-static rate problem has a growing mode, rate "
-                       f"{hz.growth_rate:.4g} /s (time constant {1.0 / hz.growth_rate:.3g} s){dt_note}")
+            out.append(RangeNote(f"{at}: the quasi-static rate problem has a growing mode, rate "
+                                 f"{hz.growth_rate:.4g} /s (time constant {1.0 / hz.growth_rate:.3g} s){dt_note}",
+                                 kind="growth", subject="rate problem", time=t[i], value=hz.growth_rate, limit=0.0,
+                                 unit="1/s"))
     return out
 
 

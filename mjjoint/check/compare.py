@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from mjjoint.check.floors import range_floor
+from mjjoint.check.notes import warning_objects
 from mjjoint.engine.dynamic import DEFAULT_TIMESTEP, run_dynamic
 from mjjoint.engine.quasistatic import damping_hazard, solve_history
 from mjjoint.engine.scene import Scene
@@ -61,7 +62,7 @@ class Comparison:
     def as_json(self) -> dict[str, Any]:
         """``{"pass", "settings", "quantities", "warnings"}`` as ``mjjoint compare --json`` prints it."""
         return {"pass": self.passed, "settings": self.settings, "quantities": self.quantities,
-                "warnings": self.warnings}
+                "warnings": warning_objects(self.warnings)}
 
 
 def deviation(engine: np.ndarray, reference: np.ndarray, floor: float = 0.0) -> tuple[float, float]:

@@ -13,6 +13,7 @@ import mujoco
 
 from mjjoint import units as unit_conversion
 from mjjoint.check.compare import Comparison, compare
+from mjjoint.check.notes import summary_line
 from mjjoint.check.table import format_table
 from mjjoint.cli.options import add_physics_options, notice, physics_overrides
 from mjjoint.engine.dynamic import DEFAULT_TIMESTEP
@@ -45,6 +46,8 @@ def add_engine_arguments(p: argparse.ArgumentParser, *, scene_optional: bool) ->
                    help=f"MuJoCo time step of --mode dynamic [s] (default {DEFAULT_TIMESTEP:g}; lighter vertebrae "
                         "need a shorter one: the elements' forces are explicit)")
     add_physics_options(p, engine=True)
+    p.add_argument("--verbose", action="store_true",
+                   help="print every range warning (value, limit, first time, steps), not one summary line")
 
 
 def _timestep(text: str) -> float:
@@ -99,9 +102,17 @@ def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
         row0 = table[0, :4] if reading.units == reading.to_units else \
             unit_conversion.loads(table[:1, :4], reading.to_units, reading.units)[0]
         raise row0_error(args.loads, reading, row0, static_force_reason(exc)) from None
-    for line in result.warnings:
-        print(f"mjjoint: warning: {line}", file=sys.stderr)
+    print_notes(result.warnings, args.verbose)
     return result
+
+
+def print_notes(notes, verbose: bool) -> None:
+    """The range warnings on stderr: every line with ``--verbose``, else one summary line."""
+    if verbose:
+        for line in notes:
+            print(f"mjjoint: warning: {line}", file=sys.stderr)
+    elif notes:
+        print(f"mjjoint: warning: {summary_line(notes)}", file=sys.stderr)
 
 
 def exit_status(result: Comparison) -> ExitCode:

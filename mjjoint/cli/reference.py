@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from mjjoint import units
+from mjjoint.cli.compare import print_notes
 from mjjoint.cli.options import add_physics_options, notice, physics_overrides
 from mjjoint.errors import ExitCode
 from mjjoint.model.loads import read_loads, row0_error, static_force_reason
@@ -35,6 +36,8 @@ def add_parser(sub) -> None:
     p.add_argument("--tol", type=float, default=1e-9,
                    help="largest relative deviation allowed between full and reduced (default 1e-9)")
     add_physics_options(p)
+    p.add_argument("--verbose", action="store_true",
+                   help="print every range warning (value, limit, first time, steps), not one summary line")
     p.set_defaults(func=run)
 
 
@@ -74,8 +77,7 @@ def run(args: argparse.Namespace) -> int:
         done = sum(s.record.converged for s in history.steps)
         print(f"{name}: {done}/{len(loads)} load steps converged; wrote {path}")
         if name == next(iter(outputs)):
-            for line in history.warnings:
-                print(f"mjjoint: warning: {line}", file=sys.stderr)
+            print_notes(history.warnings, args.verbose)
         if history.failure is not None:
             print(f"mjjoint: {name} solver: {history.failure}", file=sys.stderr)
             status = ExitCode.NO_CONVERGENCE

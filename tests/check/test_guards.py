@@ -126,11 +126,21 @@ def test_contact_mode_hazard_sees_the_closed_facet():
 
 def test_compare_reports_where_the_model_leaves_its_range(capsys):
     """The reference's range checks reach the user of ``compare``: on stderr and in ``--json``, with units."""
-    assert main(["compare", DEFAULT, "--json"]) == 0
+    assert main(["compare", DEFAULT, "--json", "--verbose"]) == 0
     out, err = capsys.readouterr()
-    notes = json.loads(out)["warnings"]
+    objects = json.loads(out)["warnings"]
+    notes = [n["text"] for n in objects]
     assert notes and all(f"mjjoint: warning: {line}" in err for line in notes)
     assert any("outside the tested range" in line and " m of its constants" in line for line in notes)
+    pll = next(n for n in objects if n["subject"] == "posterior_longitudinal_ligament.y")
+    assert pll["kind"] == "untested" and pll["unit"] == "m" and pll["limit"] == 0.0 and pll["value"] < 0.0
+    assert pll["time"] == 0.0 and pll["count"] == pll["steps"] == len(RAMP)
+    assert main(["compare", DEFAULT]) == 0  # without --verbose: one summary line with a pointer
+    err = capsys.readouterr().err
+    summary = [ln for ln in err.splitlines() if ln.startswith("mjjoint: warning:")]
+    assert summary == [f"mjjoint: warning: the solution leaves the model's range in {len(notes)} ways ("
+                       f"{len(notes)} deflections outside their constants' tested ranges), first at t = 0 s; "
+                       "details: --verbose or the JSON's warnings"]
 
 
 @pytest.mark.slow
@@ -139,7 +149,7 @@ def test_chain_compare_reports_the_range_per_level(capsys):
     main(["compare", str(scene), "--json"])
     result = json.loads(capsys.readouterr().out)
     levels = result["settings"]["levels"]
-    notes = result["warnings"]
+    notes = [n["text"] for n in result["warnings"]]
     assert notes and all(line.split(": ")[0] in levels for line in notes)
     assert any(line.startswith("C7-T1: t = 0 s: posterior_longitudinal_ligament") for line in notes)
 
@@ -148,7 +158,7 @@ def test_chain_compare_reports_the_range_per_level(capsys):
 def test_dynamic_warnings_judge_the_table_rows(capsys):
     """The reference of a dynamic comparison is subdivided; its range warnings count the table's rows."""
     main(["compare", DEFAULT, "--mode", "dynamic", "--json"])
-    notes = json.loads(capsys.readouterr().out)["warnings"]
+    notes = [n["text"] for n in json.loads(capsys.readouterr().out)["warnings"]]
     assert notes and all(line.endswith(f"of {len(RAMP)} steps)") for line in notes)
 
 

@@ -77,7 +77,7 @@ def test_compare(both, capsys):
     us, si = results
     assert us["pass"] and si["pass"] and us["settings"]["steps"] == si["settings"]["steps"] == ROWS
     assert us["quantities"].keys() == si["quantities"].keys()
-    assert us["warnings"] == si["warnings"] and us["warnings"]  # the same values, limits and steps, in SI
+    assert [n["text"] for n in us["warnings"]] == [n["text"] for n in si["warnings"]] and us["warnings"]  # in SI
 
 
 @pytest.mark.slow  # two full runs with figures and pictures (≈ 9 s)
