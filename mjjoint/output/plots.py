@@ -201,10 +201,14 @@ def contact_figure(cases: Mapping[str, Mapping[str, np.ndarray]], path, *, units
 
 def forces_figure(cases: Mapping[str, Mapping[str, np.ndarray]], path, *, element_ids: Sequence[int],
                   units: str, title: str) -> Path:
-    """Magnitude of each element force ``f{j}_mag`` and the facet contact force F8 against time."""
+    """Each element force against time, signed (``f{j}_signed``: tension +, compression −;
+    :mod:`mjjoint.model.element_forces`) where every case has it, else its magnitude ``f{j}_mag``; and the
+    facet contact force F8."""
     u = UNITS[units]
-    quantities = [(f"f{j}_mag", f"element {j}" + (f": {PAPER_ELEMENTS[j]}" if j in PAPER_ELEMENTS else ""),
-                   f"|f{j}| [{u.force}]", 1.0) for j in element_ids]
+    signed = all(f"f{j}_signed" in cols for cols in cases.values() for j in element_ids)
+    quantities = [(f"f{j}_signed" if signed else f"f{j}_mag",
+                   f"element {j}" + (f": {PAPER_ELEMENTS[j]}" if j in PAPER_ELEMENTS else ""),
+                   f"f{j} [{u.force}], tension +" if signed else f"|f{j}| [{u.force}]", 1.0) for j in element_ids]
     quantities.append(("F8", "facet contact force", f"F8 [{u.force}]", 1.0))
     return plot_vs_time(path, title, _panels(cases, quantities), ncols=2)
 
