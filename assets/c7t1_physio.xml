@@ -61,6 +61,7 @@
     </body>
   </worldbody>
   <tendon>
+    <!-- Element tendons: user = id kappa A1 A2 A3 A4 A5 initial_mode preload sign_x sign_y slack_mode slack_x slack_p u_x u_y I_x I_y L0 (SI: A1 N, A2 N/m, A3 N/m^2, A4 N/m^3, A5 N s/m^2; kappa +1 tension, -1 compression; mjjoint/scene/params.py). The constants A1..A5 also stand in the numerics mjjoint_<tendon>_A<k> and must agree with user (a scene that differs is refused): edit the joint JSON and rebuild with 'mjjoint scene'. -->
     <spatial name="elem3" class="tissue" springlength="0.005914188365386902 0.005914188365386902" user="3 -1 6.355619043884201 -387.65625666325604 10435749.00553447 -1063104159.1423495 0 0 0 0 0 2 1.8626491315278952e-05 6.35201214103201 1 -1 -0.0027572592595518507 0.0050122805284568625 0.005914188365386902">
       <site site="t1_elem3" />
       <site site="c7_elem3" />
@@ -107,8 +108,33 @@
     <numeric name="mjjoint_initial" size="3" data="-0.002269073482915658 -0.004538146965831316 0" />
     <numeric name="mjjoint_t1_facet" size="4" data="0 0 0 -23.62204724409449" />
     <numeric name="mjjoint_c7_facet" size="4" data="0 0 0 -11.811023622047244" />
+    <numeric name="mjjoint_elem3_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_elem3_A2" size="1" data="-387.65625666325604" />
+    <numeric name="mjjoint_elem3_A3" size="1" data="10435749.00553447" />
+    <numeric name="mjjoint_elem3_A4" size="1" data="-1063104159.1423495" />
+    <numeric name="mjjoint_elem3_A5" size="1" data="0" />
+    <numeric name="mjjoint_elem4_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_elem4_A2" size="1" data="-387.65625666325604" />
+    <numeric name="mjjoint_elem4_A3" size="1" data="10435749.00553447" />
+    <numeric name="mjjoint_elem4_A4" size="1" data="-1063104159.1423495" />
+    <numeric name="mjjoint_elem4_A5" size="1" data="0" />
+    <numeric name="mjjoint_elem5_A1" size="1" data="-12.282948" />
+    <numeric name="mjjoint_elem5_A2" size="1" data="75759.16317" />
+    <numeric name="mjjoint_elem5_A3" size="1" data="1147859.790628" />
+    <numeric name="mjjoint_elem5_A4" size="1" data="-862076021.592529" />
+    <numeric name="mjjoint_elem5_A5" size="1" data="0" />
     <numeric name="mjjoint_elem5_tested_range" size="2" data="0 0.00475" />
+    <numeric name="mjjoint_elem6_A1" size="1" data="3.285492" />
+    <numeric name="mjjoint_elem6_A2" size="1" data="65701.06832" />
+    <numeric name="mjjoint_elem6_A3" size="1" data="242287307.275855" />
+    <numeric name="mjjoint_elem6_A4" size="1" data="-152523909828.10013" />
+    <numeric name="mjjoint_elem6_A5" size="1" data="0" />
     <numeric name="mjjoint_elem6_tested_range" size="2" data="0 0.001" />
+    <numeric name="mjjoint_elem7_A1" size="1" data="5.853441" />
+    <numeric name="mjjoint_elem7_A2" size="1" data="-12690.909495" />
+    <numeric name="mjjoint_elem7_A3" size="1" data="14394199.319789" />
+    <numeric name="mjjoint_elem7_A4" size="1" data="-853844937.497234" />
+    <numeric name="mjjoint_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_elem7_tested_range" size="2" data="0 0.00575" />
     <numeric name="mjjoint_facet_gap" size="2" data="0.021532581037420617 1" />
     <numeric name="mjjoint_facet_fit" size="3" data="0.001 2.487017347271858e-09 7.734926067703984e-11" />
