@@ -105,7 +105,8 @@ def _bound(scene: Scene, mode: str) -> float | None:
 
 
 def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", facet: str = "equality",
-            options: Options | None = None, timestep: float = DEFAULT_TIMESTEP, progress=None) -> Comparison:
+            options: Options | None = None, timestep: float = DEFAULT_TIMESTEP, progress=None,
+            reference_progress=None) -> Comparison:
     """Run engine and reference on the same model and history.
 
     Parameters
@@ -123,6 +124,9 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
         Dynamic runs only.
     progress : callable, optional
         Called with the number of engine load steps finished.
+    reference_progress : callable, optional
+        Called with the number of reference steps finished (of ``(len(loads) - 1) · refinement + 1``, the
+        refinement :data:`DYNAMIC_REFERENCE_REFINEMENT` in dynamic mode, else 1).
 
     Returns
     -------
@@ -166,14 +170,15 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     fine = subdivide(loads, refine)
     _check_engine_converged(run.columns)
     if scene.chain is None:
-        history = reference_history(load_joint(exported), Loads.from_arrays(*fine.T), solver="full")
+        history = reference_history(load_joint(exported), Loads.from_arrays(*fine.T), solver="full",
+                                    progress=reference_progress)
         if history.failure is not None:
             raise ConvergenceError(history.failure.step // refine, f"reference solver: {history.failure}")
         ref = history.columns
         notes = range_warnings(history, every=refine)
         names = _quantities(scene.joint)
     else:
-        ref, notes = _chain_reference(exported, fine, refine)
+        ref, notes = _chain_reference(exported, fine, refine, reference_progress)
         names = [f"L{k}.{q}" for k, lv in enumerate(scene.levels, start=1) for q in _quantities(lv.joint)]
         names += [f"V{k}.{q}" for k in range(1, len(scene.levels) + 1) for q in ("x", "y", "theta")]
         extra["levels"] = list(scene.chain.level_names)
@@ -216,8 +221,8 @@ def _check_engine_converged(columns: dict[str, np.ndarray]) -> None:
                                   f"(scaled residual {columns['residual_inf'][k]:.3e})")
 
 
-def _chain_reference(exported: dict[str, Any], loads: np.ndarray,
-                     every: int) -> tuple[dict[str, np.ndarray], list[str]]:
+def _chain_reference(exported: dict[str, Any], loads: np.ndarray, every: int,
+                     progress=None) -> tuple[dict[str, np.ndarray], list[str]]:
     """The reference's chain history of ``exported`` under ``loads``: its columns (docs/CHAIN.md §5) and
     its range warnings at every ``every``-th step (the table's rows)."""
     from mjjoint_reference.chain_description import parse_chain
@@ -225,7 +230,8 @@ def _chain_reference(exported: dict[str, Any], loads: np.ndarray,
     from mjjoint_reference.chain_loads import ChainLoads
 
     chain = parse_chain(exported)
-    history = solve_chain_history(chain, ChainLoads(loads[:, 0], loads[:, 1:].reshape(len(loads), -1, 3)))
+    history = solve_chain_history(chain, ChainLoads(loads[:, 0], loads[:, 1:].reshape(len(loads), -1, 3)),
+                                  progress=progress)
     if history.failure is not None:
         raise history.failure
     return history.columns, history.range_warnings(every)

@@ -12,7 +12,7 @@ from pathlib import Path
 import mujoco
 
 from mjjoint import units as unit_conversion
-from mjjoint.check.compare import Comparison, compare
+from mjjoint.check.compare import DYNAMIC_REFERENCE_REFINEMENT, Comparison, compare
 from mjjoint.check.notes import summary_line
 from mjjoint.check.table import format_table
 from mjjoint.cli.options import add_physics_options, notice, physics_overrides
@@ -93,11 +93,15 @@ def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
     else:
         table, reading = read_chain_loads(args.loads, export_chain(model))
     notice(reading)
+    refine = DYNAMIC_REFERENCE_REFINEMENT if args.mode == "dynamic" else 1
     try:
-        with progress_bar(len(table), f"engine ({args.mode})") as done, warnings.catch_warnings():
+        with (progress_bar(len(table), f"engine ({args.mode})") as done,
+              progress_bar((len(table) - 1) * refine + 1, "reference") as reference_done,
+              warnings.catch_warnings()):
             warnings.simplefilter("ignore", HazardWarning)  # the table states the hazard
             result = compare(str(scene), table, mode=args.mode, facet=args.facet, options=options,
-                             timestep=args.timestep or DEFAULT_TIMESTEP, progress=done)
+                             timestep=args.timestep or DEFAULT_TIMESTEP, progress=done,
+                             reference_progress=reference_done)
     except StaticForceError as exc:  # the loads' row 0 overloads an element in the section 5.1 state
         row0 = table[0, :4] if reading.units == reading.to_units else \
             unit_conversion.loads(table[:1, :4], reading.to_units, reading.units)[0]
