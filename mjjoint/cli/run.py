@@ -9,12 +9,14 @@ import json
 from pathlib import Path
 
 import mujoco
+import numpy as np
 
 from mjjoint.check.compare import Comparison
 from mjjoint.check.table import format_table
 from mjjoint.cli.compare import add_engine_arguments, exit_status, run_comparison
 from mjjoint.engine.scene import Scene
 from mjjoint.model.element_forces import signed_forces
+from mjjoint.model.geometry import to_mj
 from mjjoint.model.joint import parse_joint
 from mjjoint.output.files import check_output_folder, write_text_atomic
 from mjjoint.output.render import render_scene
@@ -89,9 +91,31 @@ def _level_rotations(result: Comparison, path: Path, label: str) -> Path:
 
 
 def _scene_picture(scene: Path, path: Path) -> Path | None:
-    """A picture of the scene (a joint or a whole chain) in its home (section 5.1) state, or None where no
-    renderer works."""
+    """A labelled picture of the scene (a joint or a whole chain) in its home (section 5.1) state, or None
+    where no renderer works."""
     sc = Scene(str(scene))
     sc.reset()
     mujoco.mj_forward(sc.model, sc.data)
-    return render_scene(sc.model, sc.data, path)
+    return render_scene(sc.model, sc.data, path, labels=scene_labels(sc))
+
+
+def scene_labels(sc: Scene) -> list[tuple[str, np.ndarray]]:
+    """What the scene picture names: every vertebra; for a single joint also each element (id and name, at
+    the middle of its line), the facet contact and the load point (world coordinates, the state of ``sc``)."""
+    m, d = sc.model, sc.data
+    level = sc.levels[0]
+    vertebrae = sc.chain.vertebrae if sc.chain is not None else (m.body(1).name, level.superior)
+    labels = []
+    for name in vertebrae:
+        geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{name}_body")
+        if geom >= 0:
+            labels.append((name, d.geom_xpos[geom].copy()))
+    if sc.chain is not None:
+        return labels
+    for element in level.joint.elements:
+        tendon = m.tendon(f"{level.prefix}elem{element.id}").id
+        ends = [d.site_xpos[m.wrap_objid[m.tendon_adr[tendon] + k]] for k in (0, 1)]
+        labels.append((f"{element.id} {element.name.replace('_', ' ')}", 0.5 * (ends[0] + ends[1])))
+    labels.append(("facet contact", to_mj(sc.state().contact)))
+    labels.append(("load point (2,2)", d.site_xpos[level.load_site].copy()))
+    return labels

@@ -16,7 +16,8 @@ Caption: where matplotlib is installed, the rendered image is composed into a fi
 with a title (the scene's name and "sagittal view, anterior to the right, superior
 up"), a scale bar and the picture's width in mm, both at the camera's focal plane
 through the centre of the scene (the view is a perspective one, so nearer and farther
-parts are slightly larger and smaller); without matplotlib the bare render is written.
+parts are slightly larger and smaller), and the labels the caller names (points projected
+through the render's own camera); without matplotlib the bare render is written.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ import subprocess
 import sys
 import tempfile
 import zlib
+from collections.abc import Sequence
 from pathlib import Path
 
 import mujoco
@@ -54,7 +56,8 @@ def _model_name(model: mujoco.MjModel) -> str:
 
 
 def render_scene(model: mujoco.MjModel, data: mujoco.MjData, path, *, width: int = 800,
-                 height: int = 600, title: str | None = None) -> Path | None:
+                 height: int = 600, title: str | None = None,
+                 labels: Sequence[tuple[str, Sequence[float]]] = ()) -> Path | None:
     """Write a PNG picture of ``model`` in the state ``data`` (no display needed), captioned.
 
     Parameters
@@ -68,6 +71,9 @@ def render_scene(model: mujoco.MjModel, data: mujoco.MjData, path, *, width: int
         enlarged to fit. The captioned figure adds its title and caption above and below.
     title : str, optional
         The scene's name in the title (default: the model's name).
+    labels : sequence of (text, (x, y, z)), optional
+        Names of points of the scene (MuJoCo world coordinates), drawn with a leader line to each point
+        (with matplotlib; projected through the render's own camera).
 
     Returns
     -------
@@ -78,7 +84,8 @@ def render_scene(model: mujoco.MjModel, data: mujoco.MjData, path, *, width: int
     path = Path(path)
     chosen = os.environ.get("MUJOCO_GL", "").strip()
     backends = (chosen,) if chosen else BACKENDS
-    request = pickle.dumps((model, data, int(width), int(height)))
+    request = pickle.dumps((model, data, int(width), int(height),
+                            [(str(text), [float(v) for v in xyz]) for text, xyz in labels]))
     with tempfile.TemporaryDirectory() as tmp:
         target = Path(tmp) / "scene.png"
         for backend in backends:
@@ -94,7 +101,8 @@ def render_scene(model: mujoco.MjModel, data: mujoco.MjData, path, *, width: int
                     path.write_bytes(target.read_bytes())
                 else:
                     view = json.loads(target.with_suffix(".json").read_text(encoding="utf-8"))
-                    compose(target, path, title or _model_name(model), 1e3 * view["width_m"])
+                    compose(target, path, title or _model_name(model), 1e3 * view["width_m"],
+                            labels=view["labels"])
                 return path
     return None
 
@@ -106,8 +114,9 @@ def _scale_bar(width_mm: float) -> float:
     return min((m * power for m in (1.0, 2.0, 5.0, 10.0)), key=lambda v: abs(math.log(v / target)))
 
 
-def compose(render: str | Path, path: str | Path, name: str, width_mm: float) -> Path:
-    """Write ``render`` (a PNG) into a figure with a title, a scale bar and its width in mm.
+def compose(render: str | Path, path: str | Path, name: str, width_mm: float, *,
+            labels: Sequence[tuple[str, float, float]] = ()) -> Path:
+    """Write ``render`` (a PNG) into a figure with a title, a scale bar, its width in mm and labels.
 
     Parameters
     ----------
@@ -119,6 +128,9 @@ def compose(render: str | Path, path: str | Path, name: str, width_mm: float) ->
         The scene's name, for the title.
     width_mm : float
         The picture's width at the camera's focal plane [mm].
+    labels : sequence of (text, u, v)
+        Texts and the pixel (column, row) of the render each names: drawn at the nearer side margin,
+        spread so that they do not overlap, with a leader line to the point.
 
     Returns
     -------
@@ -141,12 +153,40 @@ def compose(render: str | Path, path: str | Path, name: str, width_mm: float) ->
     x0, y0 = 0.04 * w, 0.94 * h
     ax.plot([x0, x0 + px], [y0, y0], color="white", linewidth=3, solid_capstyle="butt")
     ax.text(x0 + px / 2, y0 - 0.015 * h, f"{bar:g} mm", color="white", ha="center", va="bottom", fontsize=9)
+    _draw_labels(ax, labels, w, h)
     fig.text(0.5, 0.12 / fig.get_figheight(),
              f"picture width {width_mm:.3g} mm, scale bar {bar:g} mm, both at the focal plane through the "
              "scene's centre (perspective view)", ha="center", va="bottom", fontsize=8, color="0.25")
     path = Path(path)
     fig.savefig(path)
     return path
+
+
+def _draw_labels(ax, labels: Sequence[tuple[str, float, float]], w: int, h: int) -> None:
+    """Each label at the left or right margin (the side of its point), spread at least a line apart."""
+    for side, x_text, align in (("left", 0.02 * w, "left"), ("right", 0.98 * w, "right")):
+        own = sorted((v, u, text) for text, u, v in labels if (u < w / 2) == (side == "left"))
+        gap = 0.045 * h
+        rows: list[float] = []
+        for v, _, _ in own:
+            rows.append(max(v, rows[-1] + gap) if rows else max(v, 0.06 * h))
+        shift = max(0.0, rows[-1] - 0.86 * h) if rows else 0.0
+        rows = [max(r - shift, 0.06 * h + k * gap) for k, r in enumerate(rows)]
+        for (v, u, text), row in zip(own, rows, strict=True):
+            ax.annotate(text, xy=(u, v), xytext=(x_text, row), ha=align, va="center", fontsize=8, color="white",
+                        arrowprops={"arrowstyle": "-", "color": "white", "linewidth": 0.6, "alpha": 0.8})
+
+
+def _project(model: mujoco.MjModel, camera: mujoco.MjvCamera, point: np.ndarray, width: int,
+             height: int) -> tuple[float, float]:
+    """Pixel (column, row) of world ``point`` in the render of the free ``camera`` (azimuth 90°, elevation 0:
+    looking along +Y, X to the right, Z up)."""
+    forward = np.array([0.0, 1.0, 0.0])
+    eye = np.asarray(camera.lookat) - camera.distance * forward
+    rel = np.asarray(point, dtype=float) - eye
+    depth = float(rel @ forward)
+    f = 0.5 * height / math.tan(math.radians(model.vis.global_.fovy) / 2.0)
+    return 0.5 * width + f * rel[0] / depth, 0.5 * height - f * rel[2] / depth
 
 
 def _camera(model: mujoco.MjModel, data: mujoco.MjData, aspect: float) -> mujoco.MjvCamera:
@@ -178,8 +218,8 @@ def _png(image: np.ndarray) -> bytes:
 
 
 def _child(target: str) -> None:
-    """Render the pickled ``(model, data, width, height)`` on stdin into ``target``."""
-    model, data, width, height = pickle.loads(sys.stdin.buffer.read())
+    """Render the pickled ``(model, data, width, height, labels)`` on stdin into ``target``."""
+    model, data, width, height, labels = pickle.loads(sys.stdin.buffer.read())
     model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
     model.vis.global_.offheight = max(model.vis.global_.offheight, height)
     mujoco.mj_forward(model, data)
@@ -189,7 +229,9 @@ def _child(target: str) -> None:
         image = renderer.render()
     Path(target).write_bytes(_png(image))
     view_width = 2.0 * camera.distance * math.tan(math.radians(model.vis.global_.fovy) / 2.0) * width / height
-    Path(target).with_suffix(".json").write_text(json.dumps({"width_m": view_width}), encoding="utf-8")
+    pixels = [(text, *_project(model, camera, np.array(xyz), width, height)) for text, xyz in labels]
+    Path(target).with_suffix(".json").write_text(json.dumps({"width_m": view_width, "labels": pixels}),
+                                                 encoding="utf-8")
 
 
 if __name__ == "__main__":
