@@ -212,6 +212,11 @@ def channel_flags(model: SolverModel, x) -> tuple[np.ndarray, np.ndarray]:
     return off_branch, untested
 
 
+#: Damping (force·time/length) in N·s/m per unit of each system: the hazard is stated in one unit whatever the
+#: joint's (1 lb·s/in = 4.4482216152605 N / 0.0254 m; exact).
+_DAMPING_TO_SI = {"lb-in-s": 4.4482216152605 / 0.0254, "N-m-s": 1.0}
+
+
 def _unit_names(model: SolverModel) -> tuple[str, str]:
     """Length and force unit names of the joint's unit system, for messages."""
     return ("in", "lb") if model.joint.units == "lb-in-s" else ("m", "N")
@@ -337,13 +342,14 @@ def range_warnings(history: History, every: int = 1) -> list[str]:
         if hz.damping_min_eig < 0.0 and "damping" not in seen:
             seen.add("damping")
             worst = int(np.argmin(st.law["dP_dv"]))
-            damping = f"{force} s/{length}"
+            to_si = _DAMPING_TO_SI.get(model.joint.units)
+            damping, scale = ("N s/m", to_si) if to_si is not None else (f"{force} s/{length}", 1.0)
             out.append(RangeNote(
-                f"{at}: damping matrix indefinite (smallest eigenvalue {hz.damping_min_eig:.4g} "
-                f"{damping}); {law.names[worst]} has damping coefficient {st.law['dP_dv'][worst]:.4g} "
+                f"{at}: damping matrix indefinite (smallest eigenvalue {scale * hz.damping_min_eig:.4g} "
+                f"{damping}); {law.names[worst]} has damping coefficient {scale * st.law['dP_dv'][worst]:.4g} "
                 f"{damping} at deflection {x[i, worst]:.4g} {length} (velocity form {model.joint.law_form}, "
-                "MODEL.md §9)", kind="damping", subject="damping matrix", time=t[i], value=hz.damping_min_eig,
-                limit=0.0, unit=damping))
+                "MODEL.md §9)", kind="damping", subject="damping matrix", time=t[i],
+                value=scale * hz.damping_min_eig, limit=0.0, unit=damping))
         if hz.growth_rate > 0.0 and "growth" not in seen:
             seen.add("growth")
             dt_note = ""

@@ -88,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
         print("mjjoint: claims not judged: a run did not converge (the figures show what was computed)",
               file=sys.stderr)
         return ExitCode.NO_CONVERGENCE
-    text = claims_text(claims(runs, LENGTH_UNITS[units]), loads_path, hazard_notes(runs))
+    text = claims_text(claims(runs, LENGTH_UNITS[units]), loads_path, hazard_notes(runs, units))
     write_text_atomic(out / "claims.md", text)
     print(text)
     print(f"wrote {out / 'claims.md'}")

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from mjjoint import units as unit_conversion
 from mjjoint.resources import DEFAULT_JOINT, DEFAULT_JOINT_M35
 from mjjoint.units import SI, US
 
@@ -241,8 +242,10 @@ def window_text(window: tuple[float, float]) -> str:
     return f"{window[0] * 1e3:.0f}–{window[1] * 1e3:.0f} ms"
 
 
-def hazard_notes(runs: Mapping[str, Columns]) -> list[str]:
-    """A line per run whose quasi-static rate problem has a growing mode (MODEL.md §9)."""
+def hazard_notes(runs: Mapping[str, Columns], units: str = "lb-in-s") -> list[str]:
+    """A line per run whose quasi-static rate problem has a growing mode (MODEL.md §9); the damping eigenvalue
+    in N·s/m and the rate in 1/s, as everywhere else, whatever ``units`` the runs are in."""
+    to_si = unit_conversion.factor(1, -1, units, unit_conversion.SI)  # force·time/length: as a stiffness
     notes = []
     for key, cols in runs.items():
         growing = np.asarray(cols["growth_rate"]) > 0.0
@@ -251,7 +254,7 @@ def hazard_notes(runs: Mapping[str, Columns]) -> list[str]:
             rate, dt = float(cols["growth_rate"][i]), float(cols["t"][1] - cols["t"][0])
             notes.append(f"{_label(key)}: growing mode at {growing.sum()} of {growing.size} steps; first at t = "
                          f"{1e3 * cols['t'][i]:g} ms, where the damping matrix has smallest eigenvalue "
-                         f"{cols['damping_min_eig'][i]:.3g} and the "
+                         f"{to_si * cols['damping_min_eig'][i]:.4g} N s/m and the "
                          f"mode grows at {rate:.0f} /s (time constant {1e3 / rate:.2f} ms against dt "
                          f"{1e3 * dt:g} ms): not a converged solution, quoted for reference only")
     return notes

@@ -174,3 +174,20 @@ def test_paper_study(tmp_path):
         assert run_cli(["paper-study", "--loads", _write(o / "loads.csv", units, table), "--out", o]) == 0
     a, b = ((o / "claims.md").read_text().split("\n", 2)[2] for o in outs)
     assert a == b
+
+
+def test_the_hazard_is_stated_in_si_whatever_the_joints_units(tmp_path, both, capsys):
+    # One unit for the hazard figures (damping in N s/m, growth in 1/s): the same line from a joint in
+    # lb-in-s and from the same joint in N-m-s.
+    from mjjoint import units
+
+    si_joint = tmp_path / "si.json"
+    si_joint.write_text(json.dumps(units.joint_dict(json.loads((DATA / "c7t1_paper.json").read_text()), units.SI)))
+    lines = []
+    for joint, loads in ((DATA / "c7t1_paper.json", both[0]), (si_joint, both[1])):
+        assert run_cli(["reference", joint, loads, "--out", tmp_path / "r.csv", "--velocity-form", "x_xdot",
+                        "--verbose"]) == 0
+        err = capsys.readouterr().err
+        lines.append([ln.split("(smallest eigenvalue ")[1].split(";")[0] for ln in err.splitlines()
+                      if "damping matrix indefinite" in ln])
+    assert lines[0] == lines[1] == ["-1741 N s/m)"]
