@@ -28,7 +28,8 @@ import numpy as np
 
 from mjjoint.errors import InputError
 
-__all__ = ["OUTPUTS", "CaseTable", "check_history_name", "history_kind", "is_result_column", "summarise"]
+__all__ = ["DIMENSIONS", "OUTPUTS", "CaseTable", "check_history_name", "history_kind", "is_result_column",
+           "output_unit", "summarise"]
 
 
 @dataclass(frozen=True)
@@ -88,6 +89,31 @@ OUTPUTS: dict[str, Callable[[CaseTable], np.ndarray]] = {
     "max_branch_viol": lambda t: t.cols["n_branch_viol"].max(axis=-1),
 }
 """Output name → function of a :class:`CaseTable` giving one value per case."""
+
+
+#: Each output's dimension: ``"deg"``, ``"length"``, ``"force"`` or ``"count"`` (:func:`output_unit`).
+DIMENSIONS: dict[str, str] = {"peak_gamma_deg": "deg", "final_gamma_deg": "deg", "delta_x23": "length",
+                              "delta_x32": "length", "peak_F8": "force", "min_F8": "force",
+                              "peak_disc_force": "force", "peak_ligament_force": "force",
+                              "min_ligament_margin": "length", "max_branch_viol": "count"}
+
+
+def output_unit(name: str, units: str) -> str:
+    """The unit of output ``name`` in the unit system ``units`` (``"deg"``, ``"in"``, ``"lb"``, ``"m"``,
+    ``"N"``, or ``"channels"`` for a count).
+
+    Examples
+    --------
+    >>> output_unit("delta_x23", "lb-in-s"), output_unit("peak_F8", "N-m-s"), output_unit("final_gamma_deg", "N-m-s")
+    ('in', 'N', 'deg')
+    """
+    kind = DIMENSIONS[name]
+    if kind in ("deg",):
+        return "deg"
+    if kind == "count":
+        return "channels"
+    lb_in = units == "lb-in-s"
+    return ("in" if lb_in else "m") if kind == "length" else ("lb" if lb_in else "N")
 
 
 def summarise(table: CaseTable, names: Sequence[str]) -> dict[str, np.ndarray]:

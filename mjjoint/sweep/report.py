@@ -25,6 +25,7 @@ import pyarrow.parquet as pq
 
 from mjjoint.errors import InputError
 from mjjoint.output.files import write_text_atomic
+from mjjoint.sweep.outputs import output_unit
 from mjjoint.sweep.run import METADATA_KEY
 
 __all__ = ["read_results", "sensitivities", "write_report"]
@@ -111,6 +112,26 @@ def _positions(values: list) -> tuple[np.ndarray, list | None]:
     return np.array([labels.index(str(v)) for v in values], dtype=float), labels
 
 
+#: Units of Eq 2.1's A1..A5 per unit system (A5 of the x·ẋ forms).
+_CONSTANT_UNITS = {"lb-in-s": ("lb", "lb/in", "lb/in²", "lb/in³", "lb·s/in²"),
+                   "N-m-s": ("N", "N/m", "N/m²", "N/m³", "N·s/m²")}
+
+
+def _parameter_label(p: dict, units: str) -> str:
+    """A parameter's axis label with its unit where it has a known one."""
+    if p.get("op") == "facet_angle" or str(p.get("path", "")).endswith("alpha_deg"):
+        return f"{p['name']} [deg]"
+    if p.get("op") == "load_scale":
+        return f"{p['name']} [× the loads' departure from row 0]"
+    path = str(p.get("path") or "")
+    if path.endswith("]") and ".constants[" in path:
+        k = int(path.rsplit("[", 1)[1][:-1])
+        names = _CONSTANT_UNITS.get(units)
+        if names is not None and 0 <= k < 5:
+            return f"{p['name']} (A{k + 1}) [{names[k]}]"
+    return str(p["name"])
+
+
 def _figures(cols: dict, meta: dict, out: Path) -> list[Path]:
     import matplotlib
 
@@ -126,14 +147,16 @@ def _figures(cols: dict, meta: dict, out: Path) -> list[Path]:
         y = np.array([cols[f"out.{name}"][r] for r in ok], dtype=float)
         for ax, p in zip(axes[0], params, strict=True):
             x, labels = _positions([cols[f"param.{p['name']}"][r] for r in ok])
-            ax.plot(x, y, "o", ms=3, alpha=0.6)
+            ax.plot(x, y, "o", ms=3, alpha=0.6, label="cases")
             base = [i for i, r in enumerate(ok) if cols["role"][r] == "base"]
-            ax.plot(x[base], y[base], "s", color="C3", ms=6, label="base")
+            if base:
+                ax.plot(x[base], y[base], "s", color="C3", ms=6, label="base case")
             if labels is not None:
                 ax.set_xticks(range(len(labels)), labels, rotation=30, fontsize=7)
-            ax.set_xlabel(p["name"])
+            ax.set_xlabel(_parameter_label(p, meta["units"]), fontsize=8)
             ax.grid(alpha=0.3)
-        axes[0][0].set_ylabel(f"{name} [{meta['units']}]")
+            ax.legend(fontsize=7)
+        axes[0][0].set_ylabel(f"{name} [{output_unit(name, meta['units'])}]")
         fig.suptitle(f"{desc['name']}: {name}", fontsize=10)
         fig.tight_layout()
         path = out / f"response_{name}.png"
@@ -143,8 +166,11 @@ def _figures(cols: dict, meta: dict, out: Path) -> list[Path]:
     if desc["combine"]["rule"] == "latin_hypercube":
         fig, axes = plt.subplots(1, len(outputs), figsize=(3.0 * len(outputs), 2.8), squeeze=False)
         for ax, name in zip(axes[0], outputs, strict=True):
-            ax.hist([cols[f"out.{name}"][r] for r in ok if cols["role"][r] == "design"], bins=30)
-            ax.set_xlabel(name, fontsize=8)
+            ax.hist([cols[f"out.{name}"][r] for r in ok if cols["role"][r] == "design"], bins=30,
+                    label="design cases")
+            ax.set_xlabel(f"{name} [{output_unit(name, meta['units'])}]", fontsize=8)
+            ax.set_ylabel("cases", fontsize=8)
+            ax.legend(fontsize=7)
         fig.tight_layout()
         path = out / "distributions.png"
         fig.savefig(path, dpi=110)
