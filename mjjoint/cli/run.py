@@ -15,7 +15,7 @@ from mjjoint.check.compare import Comparison
 from mjjoint.check.table import format_table
 from mjjoint.cli.compare import add_engine_arguments, exit_status, run_comparison
 from mjjoint.engine.scene import Scene
-from mjjoint.model.element_forces import signed_forces
+from mjjoint.model.element_forces import axial_forces
 from mjjoint.model.geometry import to_mj
 from mjjoint.model.joint import parse_joint
 from mjjoint.output.files import check_output_folder, write_text_atomic
@@ -46,10 +46,10 @@ def run(args: argparse.Namespace) -> int:
     result = run_comparison(args, scene)
     out = args.out
     out.mkdir(parents=True, exist_ok=True)
-    if "levels" not in result.settings:  # tension +, compression −: in the CSVs and the forces figure
+    if "levels" not in result.settings:  # along each element's line, tension +: in the CSVs and the forces figure
         joint = parse_joint(export_joint(load_model(Path(scene))))
         for cols in (result.engine, result.reference):
-            cols.update(signed_forces(cols, joint))
+            cols.update(axial_forces(cols, joint))
     write_csv_atomic(out / "engine.csv", result.engine, [f"mjjoint engine ({result.settings['mode']}); units N-m-s"])
     write_csv_atomic(out / "reference.csv", result.reference, ["mjjoint reference solver (full); units N-m-s"])
     write_text_atomic(out / "compare.json", json.dumps(result.as_json(), indent=1) + "\n")

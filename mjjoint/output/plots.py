@@ -201,14 +201,15 @@ def contact_figure(cases: Mapping[str, Mapping[str, np.ndarray]], path, *, units
 
 def forces_figure(cases: Mapping[str, Mapping[str, np.ndarray]], path, *, element_ids: Sequence[int],
                   units: str, title: str) -> Path:
-    """Each element force against time, signed (``f{j}_signed``: tension +, compression −;
+    """Each element force against time, along the element's line (``f{j}_axial``: tension +, compression −;
     :mod:`mjjoint.model.element_forces`) where every case has it, else its magnitude ``f{j}_mag``; and the
     facet contact force F8."""
     u = UNITS[units]
-    signed = all(f"f{j}_signed" in cols for cols in cases.values() for j in element_ids)
-    quantities = [(f"f{j}_signed" if signed else f"f{j}_mag",
+    axial = all(f"f{j}_axial" in cols for cols in cases.values() for j in element_ids)
+    quantities = [(f"f{j}_axial" if axial else f"f{j}_mag",
                    f"element {j}" + (f": {PAPER_ELEMENTS[j]}" if j in PAPER_ELEMENTS else ""),
-                   f"f{j} [{u.force}], tension +" if signed else f"|f{j}| [{u.force}]", 1.0) for j in element_ids]
+                   f"f{j} along its line [{u.force}], tension +" if axial else f"|f{j}| [{u.force}]", 1.0)
+                  for j in element_ids]
     quantities.append(("F8", "facet contact force", f"F8 [{u.force}]", 1.0))
     return plot_vs_time(path, title, _panels(cases, quantities), ncols=2)
 
