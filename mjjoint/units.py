@@ -178,14 +178,16 @@ def read_in(stated: object, to_units: str, *, source: str, field: str = "# units
     --------
     >>> read_in("lb-in-s", SI, source="ramp.csv").notice
     'ramp.csv: converted from lb-in-s (stated) to N-m-s (the model it is used with)'
-    >>> read_in(None, SI, source="mine.csv", used_by="the scene's units").notice
-    "mine.csv: states no units (# units lb-in-s or N-m-s); read in N-m-s (the scene's units)"
+    >>> print(read_in(None, SI, source="mine.csv", used_by="the scene").notice)  # doctest: +ELLIPSIS
+    mine.csv: states no units, read in N-m-s (the scene); to state them: a line '# units: lb-in-s' or ...
     >>> read_in(None, US, source="mine.csv", used_by="the joint file's units").units
     'lb-in-s'
     """
     if stated is None:
+        how = (f"a line '{field}: {US}' or '{field}: {SI}'" if field.startswith("#") else
+               f"{field} = '{US}' or '{SI}'")
         return Reading(to_units, to_units, False,
-                       f"{source}: states no units ({field} {US} or {SI}); read in {to_units} ({used_by})")
+                       f"{source}: states no units, read in {to_units} ({used_by}); to state them: {how}")
     units = stated.strip() if isinstance(stated, str) else stated
     if units != to_units:  # a conversion: both must be systems this module knows
         if not isinstance(units, str) or units not in UNIT_SYSTEMS:

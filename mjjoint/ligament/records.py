@@ -220,7 +220,7 @@ def records_in(path: str | Path, to_units: str) -> tuple[list[Record], units.Rea
     """
     stated: list[str | None] = [None]
     records = read_records(path, stated)
-    reading = units.read_in(stated[0], to_units, source=str(path), used_by="the --units given")
+    reading = units.read_in(stated[0], to_units, source=str(path), used_by="those of --units")
     return [convert_record(r, reading.units, to_units) for r in records], reading
 
 
