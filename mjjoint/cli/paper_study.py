@@ -8,7 +8,7 @@ import importlib.util
 import sys
 from pathlib import Path
 
-from mjjoint.cli.options import notice
+from mjjoint.cli.options import UNIT_CHOICES, notice
 from mjjoint.errors import ExitCode
 from mjjoint.model.loads import read_loads
 from mjjoint.output.files import check_output_folder, write_text_atomic
@@ -22,6 +22,7 @@ from mjjoint.paper.study import (
     claims_text,
     figures,
     hazard_notes,
+    in_units,
     window_text,
 )
 from mjjoint.resources import DEFAULT_JOINT, DEFAULT_JOINT_M35, LOADS_RAMP, data_path
@@ -40,6 +41,9 @@ def add_parser(sub) -> None:
                    help="loads CSV (stated units are converted; none stated: read in lb-in-s, the joint's), "
                         f"spanning at least {LATE[1] * 1e3:.0f} ms "
                         f"(default the shipped {LOADS_RAMP})")
+    p.add_argument("--units", choices=tuple(UNIT_CHOICES), default="lb-in-s",
+                   help="units of the figures and claims.md (default lb-in-s, the paper's, to set beside its "
+                        "figures; SI: those of mjjoint run's figures)")
     p.set_defaults(func=run)
 
 
@@ -68,13 +72,14 @@ def run(args: argparse.Namespace) -> int:
         print(f"mjjoint: error: {loads_path}: the loads must span {window_text((EARLY[0], LATE[1]))} (the paper's "
               f"windows), got {loads.t[0] * 1e3:g}–{loads.t[-1] * 1e3:g} ms", file=sys.stderr)
         return ExitCode.INPUT
+    shown = UNIT_CHOICES[getattr(args, "units", "lb-in-s")]
     runs, failures = {}, []
     out = Path(args.out)
-    writers = figures(runs, out, units)
+    writers = figures(runs, out, shown)
     with progress_bar(len(CASES) + len(writers), "paper-study") as done:
         for k, case in enumerate(CASES, start=1):
             history = solve_history(joints[case.joint_file].with_options(**case.options), loads, "full")
-            runs[case.key] = history.columns
+            runs[case.key] = in_units(history.columns, units, shown)
             if history.failure is not None:
                 failures.append(f"{case.label}: {history.failure}")
             done(k)
@@ -88,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
         print("mjjoint: claims not judged: a run did not converge (the figures show what was computed)",
               file=sys.stderr)
         return ExitCode.NO_CONVERGENCE
-    text = claims_text(claims(runs, LENGTH_UNITS[units]), loads_path, hazard_notes(runs, units))
+    text = claims_text(claims(runs, LENGTH_UNITS[shown]), loads_path, hazard_notes(runs, shown))
     write_text_atomic(out / "claims.md", text)
     print(text)
     print(f"wrote {out / 'claims.md'}")

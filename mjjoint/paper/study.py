@@ -242,6 +242,22 @@ def window_text(window: tuple[float, float]) -> str:
     return f"{window[0] * 1e3:.0f}–{window[1] * 1e3:.0f} ms"
 
 
+def in_units(columns: Columns, from_units: str, to_units: str) -> dict[str, np.ndarray]:
+    """A run's columns with what the study shows (the loads, the contact-point coordinates, F8 and the
+    damping eigenvalue) converted between unit systems; angles, rates and counts are the same in both."""
+    out = dict(columns)
+    if from_units == to_units:
+        return out
+    scale = {**dict.fromkeys(("F13", "F23", "F8"), unit_conversion.factor(1, 0, from_units, to_units)),
+             "M3": unit_conversion.factor(1, 1, from_units, to_units),
+             **dict.fromkeys(CONTACT, unit_conversion.factor(0, 1, from_units, to_units)),
+             "damping_min_eig": unit_conversion.factor(1, -1, from_units, to_units)}
+    for name, f in scale.items():
+        if name in out:
+            out[name] = np.asarray(out[name], dtype=float) * f
+    return out
+
+
 def hazard_notes(runs: Mapping[str, Columns], units: str = "lb-in-s") -> list[str]:
     """A line per run whose quasi-static rate problem has a growing mode (MODEL.md §9); the damping eigenvalue
     in N·s/m and the rate in 1/s, as everywhere else, whatever ``units`` the runs are in."""
