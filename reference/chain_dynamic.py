@@ -27,13 +27,12 @@ import numpy as np
 
 from .chain import ChainSystem
 from .chain_description import Chain
-from .chain_history import ChainHistory, ChainStep, chain_columns, solve_chain_history
+from .chain_history import ChainHistory, ChainStep, chain_columns, solve_chain_history, write_chain_csv
 from .chain_loads import ChainLoads
 from .chain_model import F8, OX, OY, THETA, X23, X32, ChainModel
 from .dynamic import DEFAULT_RTOL, MOTION_SCALE, IntegratorRecord, check_integrator, divergence_cause, integrate_rows
 from .errors import ConvergenceError, InputError
 from .inertial import Inertial, c7_size
-from .io import write_csv_atomic
 from .joint import frame_matrix
 from .kinematics import COMPLEX_STEP, pose, real_part
 from .step import SolveRecord, StepInput
@@ -205,17 +204,10 @@ class ChainDynamicHistory(ChainHistory):
 
     def write_csv(self, path) -> None:
         """Write the result CSV completely or not at all."""
-        chain = self.model.chain
-        j = chain.physics
-        comments = [f"mjjoint dynamic reference (chain, {self.method}, rtol {self.rtol:g}); units {chain.units}",
-                    f"element_model {j.element_model}, trig {j.trig}, velocity {j.law_form}, "
-                    f"slack {str(j.slack).lower()}",
-                    "vertebrae " + ", ".join(f"V{k} = {v}" for k, v in enumerate(chain.vertebrae)),
-                    "levels " + ", ".join(f"L{k + 1} = {v}" for k, v in enumerate(chain.level_names)),
-                    "start at rest in the static equilibrium of row 0; loads linear between rows"]
-        if self.failure is not None:
-            comments.append(str(self.failure))
-        write_csv_atomic(path, self.columns, comments)
+        write_chain_csv(path, self.model.chain, self.columns, self.failure,
+                        f"mjjoint dynamic reference (chain, {self.method}, rtol {self.rtol:g})",
+                        f"velocity {self.model.chain.physics.law_form}",
+                        ("start at rest in the static equilibrium of row 0; loads linear between rows",))
 
 
 def solve_chain_dynamic(chain: Chain, loads: ChainLoads, *, method: str = "Radau", rtol: float = DEFAULT_RTOL,

@@ -72,16 +72,24 @@ class ChainHistory:
 
     def write_csv(self, path) -> None:
         """Write the result CSV completely or not at all."""
-        chain = self.model.chain
-        j = chain.physics
-        comments = [f"mjjoint reference solver (chain); units {chain.units}",
-                    f"element_model {j.element_model}, trig {j.trig}, velocity {j.law_form} "
-                    f"({j.velocity_scheme}), slack {str(j.slack).lower()}",
-                    "vertebrae " + ", ".join(f"V{k} = {v}" for k, v in enumerate(chain.vertebrae)),
-                    "levels " + ", ".join(f"L{k + 1} = {v}" for k, v in enumerate(chain.level_names))]
-        if self.failure is not None:
-            comments.append(str(self.failure))
-        write_csv_atomic(path, self.columns, comments)
+        j = self.model.chain.physics
+        write_chain_csv(path, self.model.chain, self.columns, self.failure,
+                        "mjjoint reference solver (chain)", f"velocity {j.law_form} ({j.velocity_scheme})")
+
+
+def write_chain_csv(path, chain: Chain, columns: dict[str, np.ndarray], failure, title: str, velocity: str,
+                    extra: tuple[str, ...] = ()) -> None:
+    """A chain's result CSV (docs/CHAIN.md §5), written completely or not at all: the comment header names
+    the solver (``title``), the units, the physics, the vertebrae and the levels, then ``extra`` lines and
+    the failure, if any."""
+    j = chain.physics
+    comments = [f"{title}; units {chain.units}",
+                f"element_model {j.element_model}, trig {j.trig}, {velocity}, slack {str(j.slack).lower()}",
+                "vertebrae " + ", ".join(f"V{k} = {v}" for k, v in enumerate(chain.vertebrae)),
+                "levels " + ", ".join(f"L{k + 1} = {v}" for k, v in enumerate(chain.level_names)), *extra]
+    if failure is not None:
+        comments.append(str(failure))
+    write_csv_atomic(path, columns, comments)
 
 
 def solve_chain_history(chain: Chain, loads: ChainLoads, *, model: ChainModel | None = None,
