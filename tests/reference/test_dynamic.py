@@ -16,7 +16,7 @@ from mjjoint_reference.dynamic import VELOCITY_COLUMNS, solve_dynamic
 from mjjoint_reference.inertial import SLINCH_KG
 from tests.helpers import DATA
 
-#: C7's literature mass properties (mjjoint/inertials.py: AMMR) in the paper joint's lb-in-s units; the mass
+#: C7's literature mass properties (mjjoint/model/inertials.py: AMMR) in the paper joint's lb-in-s units; the mass
 #: centre as the circular scene places it, in the C7 frame [in].
 INERTIAL = {"mass": 0.2132325 / SLINCH_KG, "inertia": 0.00022 / (SLINCH_KG * 0.0254**2), "com": [-0.6792, -0.5085]}
 

@@ -45,7 +45,7 @@
 #define MJJ_UD_HEAD 3
 #define MJJ_UD_SLOT 4
 
-/* tendon_user layout (see mjjoint/params.py) */
+/* tendon_user layout (see mjjoint/scene/params.py) */
 enum {
   U_ID = 0, U_KAPPA, U_A1, U_A2, U_A3, U_A4, U_A5, U_INITMODE, U_PRELOAD, U_SIGX, U_SIGY,
   U_SLACKMODE, U_XTHR, U_PTHR, U_UX, U_UY, U_IX, U_IY, U_L0
