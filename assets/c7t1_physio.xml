@@ -62,11 +62,11 @@
   </worldbody>
   <tendon>
     <!-- Element tendons: user = id kappa A1 A2 A3 A4 A5 initial_mode preload sign_x sign_y slack_mode slack_x slack_p u_x u_y I_x I_y L0 (SI: A1 N, A2 N/m, A3 N/m^2, A4 N/m^3, A5 N s/m^2; kappa +1 tension, -1 compression; mjjoint/scene/params.py). The constants A1..A5 also stand in the numerics mjjoint_<tendon>_A<k> and must agree with user (a scene that differs is refused): edit the joint JSON and rebuild with 'mjjoint scene'. -->
-    <spatial name="elem3" class="tissue" springlength="0.005914188365386902 0.005914188365386902" user="3 -1 6.355619043884201 -387.65625666325604 10435749.00553447 -1063104159.1423495 0 0 0 0 0 2 1.8626491315278952e-05 6.35201214103201 1 -1 -0.0027572592595518507 0.0050122805284568625 0.005914188365386902">
+    <spatial name="elem3" class="tissue" springlength="0.005905712948733066 0.005905712948733066" user="3 -1 6.355619043884201 -399.3596322837271 10750805.16261546 -1095199364.8413918 0 0 0 0 0 2 1.8626491315278952e-05 6.351903248325701 1 -1 -0.0027572595022562632 0.005006037912037364 0.005905712948733066">
       <site site="t1_elem3" />
       <site site="c7_elem3" />
     </spatial>
-    <spatial name="elem4" class="tissue" springlength="0.005358783450836199 0.005358783450836199" user="4 -1 6.355619043884201 -387.65625666325604 10435749.00553447 -1063104159.1423495 0 0 0 0 0 2 1.8626491315278952e-05 6.35201214103201 1 -1 -0.003037372983228516 0.0042414981479912866 0.005358783450836199">
+    <spatial name="elem4" class="tissue" springlength="0.005347338262495012 0.005347338262495012" user="4 -1 6.355619043884201 -399.3596322837271 10750805.16261546 -1095199364.8413918 0 0 0 0 0 2 1.8626491315278952e-05 6.351903248325701 1 -1 -0.0030335708907792006 0.004233135815167571 0.005347338262495012">
       <site site="t1_elem4" />
       <site site="c7_elem4" />
     </spatial>
@@ -78,7 +78,7 @@
       <site site="t1_elem6" />
       <site site="c7_elem6" />
     </spatial>
-    <spatial name="elem7" class="tissue" springlength="0.010819523027510615 0.010819523027510615" user="7 1 5.853441 -12690.909495 14394199.319789 -853844937.497234 0 1 1 0 0 2 0.00045963177799089003 2.9783235655366167 -1 1 -0.008272887346301987 0.0069729056711122185 0.010819523027510615">
+    <spatial name="elem7" class="tissue" springlength="0.010791719662225151 0.010791719662225151" user="7 1 6.293368 -13990.994225 14376792.444936 -804201813.398025 0 1 1 0 0 2 0.0005082577664888914 2.79064657274511 -1 1 -0.008251628173575993 0.00695498711379855 0.010791719662225151">
       <site site="t1_elem7" />
       <site site="c7_elem7" />
     </spatial>
@@ -109,14 +109,14 @@
     <numeric name="mjjoint_t1_facet" size="4" data="0 0 0 -23.62204724409449" />
     <numeric name="mjjoint_c7_facet" size="4" data="0 0 0 -11.811023622047244" />
     <numeric name="mjjoint_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_elem3_A2" size="1" data="-387.65625666325604" />
-    <numeric name="mjjoint_elem3_A3" size="1" data="10435749.00553447" />
-    <numeric name="mjjoint_elem3_A4" size="1" data="-1063104159.1423495" />
+    <numeric name="mjjoint_elem3_A2" size="1" data="-399.3596322837271" />
+    <numeric name="mjjoint_elem3_A3" size="1" data="10750805.16261546" />
+    <numeric name="mjjoint_elem3_A4" size="1" data="-1095199364.8413918" />
     <numeric name="mjjoint_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_elem4_A2" size="1" data="-387.65625666325604" />
-    <numeric name="mjjoint_elem4_A3" size="1" data="10435749.00553447" />
-    <numeric name="mjjoint_elem4_A4" size="1" data="-1063104159.1423495" />
+    <numeric name="mjjoint_elem4_A2" size="1" data="-399.3596322837271" />
+    <numeric name="mjjoint_elem4_A3" size="1" data="10750805.16261546" />
+    <numeric name="mjjoint_elem4_A4" size="1" data="-1095199364.8413918" />
     <numeric name="mjjoint_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_elem5_A1" size="1" data="-12.282948" />
     <numeric name="mjjoint_elem5_A2" size="1" data="75759.16317" />
@@ -130,14 +130,15 @@
     <numeric name="mjjoint_elem6_A4" size="1" data="-152523909828.10013" />
     <numeric name="mjjoint_elem6_A5" size="1" data="0" />
     <numeric name="mjjoint_elem6_tested_range" size="2" data="0 0.001" />
-    <numeric name="mjjoint_elem7_A1" size="1" data="5.853441" />
-    <numeric name="mjjoint_elem7_A2" size="1" data="-12690.909495" />
-    <numeric name="mjjoint_elem7_A3" size="1" data="14394199.319789" />
-    <numeric name="mjjoint_elem7_A4" size="1" data="-853844937.497234" />
+    <numeric name="mjjoint_elem7_A1" size="1" data="6.293368" />
+    <numeric name="mjjoint_elem7_A2" size="1" data="-13990.994225" />
+    <numeric name="mjjoint_elem7_A3" size="1" data="14376792.444936" />
+    <numeric name="mjjoint_elem7_A4" size="1" data="-804201813.398025" />
     <numeric name="mjjoint_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_elem7_tested_range" size="2" data="0 0.00575" />
     <numeric name="mjjoint_facet_gap" size="2" data="0.021532581037420617 1" />
     <numeric name="mjjoint_facet_fit" size="3" data="0.001 2.487017347271858e-09 7.734926067703984e-11" />
+    <text name="mjjoint_fitted_on" data="mattucci_anterior_longitudinal;mattucci_posterior_longitudinal;mattucci_ligamentum_flavum;mattucci_interspinous;nightingale_c7t1_flexion" />
     <text name="mjjoint_elem3" data="disc_anterior" />
     <text name="mjjoint_elem4" data="disc_posterior" />
     <text name="mjjoint_elem5" data="anterior_longitudinal_ligament" />

@@ -12,11 +12,11 @@ from pathlib import Path
 import mujoco
 
 from mjjoint import units as unit_conversion
-from mjjoint.check.compare import DYNAMIC_REFERENCE_REFINEMENT, Comparison, compare
+from mjjoint.check.compare import AGAINST, DYNAMIC_REFERENCE_REFINEMENT, Comparison, compare
 from mjjoint.check.notes import summary_line
 from mjjoint.check.table import format_table
 from mjjoint.cli.options import add_physics_options, notice, physics_overrides
-from mjjoint.engine.dynamic import DEFAULT_TIMESTEP
+from mjjoint.engine.dynamic import DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP, INTEGRATORS
 from mjjoint.engine.quasistatic import HazardWarning
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.law.tissue import StaticForceError
@@ -45,6 +45,13 @@ def add_engine_arguments(p: argparse.ArgumentParser, *, scene_optional: bool) ->
     p.add_argument("--timestep", type=_timestep, default=None, metavar="S",
                    help=f"MuJoCo time step of --mode dynamic [s] (default {DEFAULT_TIMESTEP:g}; lighter vertebrae "
                         "need a shorter one: the elements' forces are explicit)")
+    p.add_argument("--integrator", choices=tuple(INTEGRATORS), default=None,
+                   help=f"MuJoCo integrator of --mode dynamic (default {DEFAULT_INTEGRATOR}: the loads are applied at "
+                        "every stage; Euler and implicitfast converge only at first order in the time step)")
+    p.add_argument("--against", choices=AGAINST, default=None,
+                   help="what --mode dynamic is judged against: the dynamic reference with every moving vertebra's "
+                        "mass and inertia (default; bounds 1e-4 of range, 1e-3 on polynomial facets) or the massless "
+                        "quasi-static reference (bound 1e-2: the vertebrae's inertia rings about it)")
     add_physics_options(p, engine=True)
     p.add_argument("--verbose", action="store_true",
                    help="print every range warning (value, limit, first time, steps), not one summary line")
@@ -83,9 +90,11 @@ def scene_options(model: mujoco.MjModel, args: argparse.Namespace) -> Options:
 
 def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
     """Engine and reference on ``scene`` (a joint or a chain) with the options of ``args``."""
-    if args.timestep is not None and args.mode != "dynamic":
-        raise InputError("--timestep", "to be given only with --mode dynamic (a quasi-static run has no time step)",
-                         args.timestep)
+    for flag, value in (("--timestep", args.timestep), ("--integrator", args.integrator),
+                        ("--against", args.against)):
+        if value is not None and args.mode != "dynamic":
+            raise InputError(flag, "to be given only with --mode dynamic (a quasi-static run has no time step, "
+                             "integrator or dynamic reference)", value)
     model = load_model(scene)
     options = scene_options(model, args)
     if chain_levels(model) is None:
@@ -93,14 +102,17 @@ def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
     else:
         table, reading = read_chain_loads(args.loads, export_chain(model))
     notice(reading)
-    refine = DYNAMIC_REFERENCE_REFINEMENT if args.mode == "dynamic" else 1
+    dynamic_reference = args.mode == "dynamic" and args.against != "quasistatic"
+    refine = DYNAMIC_REFERENCE_REFINEMENT if args.mode == "dynamic" and not dynamic_reference else 1
+    steps = len(table) if dynamic_reference else (len(table) - 1) * refine + 1
     try:
         with (progress_bar(len(table), f"engine ({args.mode})") as done,
-              progress_bar((len(table) - 1) * refine + 1, "reference") as reference_done,
+              progress_bar(steps, "dynamic reference" if dynamic_reference else "reference") as reference_done,
               warnings.catch_warnings()):
             warnings.simplefilter("ignore", HazardWarning)  # the table states the hazard
             result = compare(str(scene), table, mode=args.mode, facet=args.facet, options=options,
-                             timestep=args.timestep or DEFAULT_TIMESTEP, progress=done,
+                             timestep=args.timestep or DEFAULT_TIMESTEP,
+                             integrator=args.integrator or DEFAULT_INTEGRATOR, against=args.against, progress=done,
                              reference_progress=reference_done)
     except StaticForceError as exc:  # the loads' row 0 overloads an element in the section 5.1 state
         row0 = table[0, :4] if reading.units == reading.to_units else \

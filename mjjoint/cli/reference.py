@@ -1,4 +1,9 @@
-"""``mjjoint reference JOINT.json LOADS.csv --out RESULT.csv``: run the independent solver."""
+"""``mjjoint reference JOINT.json LOADS.csv --out RESULT.csv``: run the independent solver.
+
+``--facet unilateral`` (or the joint's ``facet_contact``) solves with one-sided facets, contact lost where the
+bilateral facet would pull and regained where the facets would overlap (quasi-static, velocity term off;
+:mod:`mjjoint_reference.unilateral`); the result gains the column ``facet_open``.
+"""
 
 from __future__ import annotations
 
@@ -10,12 +15,14 @@ from pathlib import Path
 from mjjoint import units
 from mjjoint.cli.compare import print_notes
 from mjjoint.cli.options import add_physics_options, notice, physics_overrides
-from mjjoint.errors import ExitCode
+from mjjoint.errors import ExitCode, InputError
 from mjjoint.model.loads import read_loads, row0_error, static_force_reason
 from mjjoint.output.files import check_output_file, write_text_atomic
 from mjjoint.output.progress import progress_bar
 from mjjoint_reference import History, Loads, compare_histories, load_joint, solve_history
 from mjjoint_reference import InputError as ReferenceInputError
+from mjjoint_reference.dynamic import DEFAULT_RTOL, solve_dynamic
+from mjjoint_reference.dynamic import METHODS as DYNAMIC_METHODS
 from mjjoint_reference.model import SolverModel
 
 
@@ -23,7 +30,8 @@ def add_parser(sub) -> None:
 
     p = sub.add_parser("reference", help="solve a joint under a load history with the reference solver",
                        description="Quasi-static solution of the paper's 31 equations (and/or the reduced "
-                                   "formulation) for a joint JSON and a loads CSV (MODEL.md §11).")
+                                   "formulation) for a joint JSON and a loads CSV (MODEL.md §11); with --dynamic, "
+                                   "C7's motion with its mass and inertia (MODEL.md §17).")
     p.add_argument("joint", type=Path, help="joint JSON (schema eddy-c7t1-joint/1)")
     p.add_argument("loads", type=Path, help="loads CSV: t,F13,F23,M3 (stated units are converted to the joint's; "
                                             "a file that states none is read in the joint's units)")
@@ -33,8 +41,19 @@ def add_parser(sub) -> None:
                         "(the reduced result goes to OUT with suffix .reduced.csv)")
     p.add_argument("--convergence-log", type=Path, metavar="JSON",
                    help="also write every step's convergence record (residual and step per iteration)")
+    p.add_argument("--facet", choices=("bilateral", "unilateral"),
+                   help="facet constraint: the paper's bilateral one (F8 may pull) or one-sided contact, lost and "
+                        "regained (quasi-static, needs the velocity term off); default: the joint's facet_contact "
+                        "(bilateral if absent)")
     p.add_argument("--tol", type=float, default=1e-9,
                    help="largest relative deviation allowed between full and reduced (default 1e-9)")
+    p.add_argument("--dynamic", action="store_true",
+                   help="integrate C7's Newton-Euler equations with its mass and inertia (the joint's 'inertial', "
+                        "MODEL.md §11.1, §17) instead of the quasi-static steps; the result adds C7's velocities")
+    p.add_argument("--method", choices=DYNAMIC_METHODS, default="Radau",
+                   help="--dynamic: scipy's stiff integrator (default Radau)")
+    p.add_argument("--rtol", type=float, default=DEFAULT_RTOL,
+                   help=f"--dynamic: the integrator's relative tolerance (default {DEFAULT_RTOL:g})")
     add_physics_options(p)
     p.add_argument("--verbose", action="store_true",
                    help="print every range warning (value, limit, first time, steps), not one summary line")
@@ -54,7 +73,16 @@ def run(args: argparse.Namespace) -> int:
     check_output_file(args.out, "--out")
     if args.convergence_log is not None:
         check_output_file(args.convergence_log, "--convergence-log")
-    joint = load_joint(args.joint).with_options(**physics_overrides(args))
+    overrides = physics_overrides(args)
+    if args.facet is not None:
+        overrides["facet_contact"] = args.facet
+    joint = load_joint(args.joint).with_options(**overrides)
+    if joint.facet_contact == "unilateral" and args.solver == "both":
+        raise InputError("--solver", "full or reduced with unilateral facets (--solver both cross-checks the two "
+                         "bilateral formulations; the unilateral solve has one)", args.solver)
+    if joint.facet_contact == "unilateral" and joint.law_form != "off":
+        raise InputError("--facet", "the velocity term off with unilateral facets (they are quasi-static only: "
+                         "add --no-velocity)", "unilateral with the velocity term on", str(args.joint))
     table, reading = read_loads(args.loads, joint.units, used_by="the joint file's units")
     notice(reading)
     loads = Loads.from_arrays(*table.T, units=joint.units, source=str(args.loads))
@@ -63,6 +91,8 @@ def run(args: argparse.Namespace) -> int:
     except ReferenceInputError as exc:  # the section 5.1 state cannot carry row 0
         row0 = units.loads(table[:1], joint.units, reading.units)[0] if reading.converts else table[0]
         raise row0_error(args.loads, reading, row0, static_force_reason(exc)) from None
+    if args.dynamic:
+        return _run_dynamic(args, joint, loads, model)
     solvers = ("full", "reduced") if args.solver == "both" else (args.solver,)
     histories = {name: _solve(joint, loads, name, model) for name in solvers}
     outputs = {"full" if args.solver != "reduced" else "reduced": args.out}
@@ -75,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
         if args.convergence_log is not None and name == next(iter(outputs)):
             write_text_atomic(args.convergence_log, json.dumps(history.convergence_log(), indent=1) + "\n")
         done = sum(s.record.converged for s in history.steps)
-        print(f"{name}: {done}/{len(loads)} load steps converged; wrote {path}")
+        print(f"{history.solver}: {done}/{len(loads)} load steps converged; wrote {path}")
         if name == next(iter(outputs)):
             print_notes(history.warnings, args.verbose)
         if history.failure is not None:
@@ -90,3 +120,27 @@ def run(args: argparse.Namespace) -> int:
         if rel > args.tol:
             status = ExitCode.MISMATCH
     return status
+
+
+def _run_dynamic(args: argparse.Namespace, joint, loads, model: SolverModel) -> int:
+    """``--dynamic``: the dynamic reference's history, written like the quasi-static one."""
+    if args.solver != "full":
+        print("mjjoint: error: --solver: the dynamic reference has one formulation (give --solver only without "
+              "--dynamic)", file=sys.stderr)
+        return ExitCode.INPUT
+    with progress_bar(len(loads), f"dynamic reference ({args.method})") as bar:
+        try:
+            history = solve_dynamic(joint, loads, method=args.method, rtol=args.rtol, model=model, progress=bar)
+        except ReferenceInputError as exc:
+            raise exc.in_file(str(args.joint)) from None
+    history.write_csv(args.out)
+    if args.convergence_log is not None:
+        write_text_atomic(args.convergence_log, json.dumps(history.convergence_log(), indent=1) + "\n")
+    steps = sum(r.steps for r in history.integrator)
+    print(f"dynamic: {len(history.steps)}/{len(loads)} load rows reached in {steps} {args.method} steps "
+          f"(rtol {args.rtol:g}); wrote {args.out}")
+    print_notes(history.warnings, args.verbose)
+    if history.failure is not None:
+        print(f"mjjoint: dynamic reference: {history.failure}", file=sys.stderr)
+        return ExitCode.NO_CONVERGENCE
+    return ExitCode.OK

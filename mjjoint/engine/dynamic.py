@@ -13,23 +13,31 @@ small constraint violations that let the soft constraints carry the full force
 the simulated system, and the ramp starts from rest.
 
 Each step the load (F13, F23, M3) at time t is linearly interpolated from the table
-and applied at the ``load_point`` site as ``qfrc_applied``, written between
-``mj_step1`` and ``mj_step2`` so that it uses the current kinematics (DESIGN.md §4).
-The compiled callback evaluates the velocity term from MuJoCo's velocities.
+and applied at the ``load_point`` site with the current kinematics (DESIGN.md §4): as
+``qfrc_applied`` between ``mj_step1`` and ``mj_step2`` under Euler and implicitfast, and
+under RK4 from MuJoCo's control callback at every stage, as the equivalent wrench at the
+body's mass centre in ``xfrc_applied`` (``mj_step1``/``mj_step2`` do not work with RK4:
+they would silently take Euler steps). The compiled callback evaluates
+the velocity term from MuJoCo's velocities.
+After each load row the polynomial facets' tangent-angle fits are recentred on the contact if it slid
+off them (:meth:`mjjoint.engine.scene.Scene.track_tangent_fits`).
 
-The default integrator is semi-implicit Euler with dt = 1e-5 s: the callback's
-forces are explicit under every MuJoCo integrator, and the stiffest element mode of
-the default joint (≈ 1e6 N/m on 0.21 kg, ω ≈ 2e3 1/s, so ω·dt ≈ 0.02, far inside
-symplectic Euler's limit ω·dt < 2) needs dt well below 1 ms; the facet equalities use
-solref (2 dt, 1), the stiffest MuJoCo integrates stably at that dt. Halving or doubling
-dt changes the deviations from the reference by < 0.15 % of range (they are physical:
-C7's inertia against the massless reference, see ``assets/README.md``).
+The default is RK4 with dt = 5e-6 s; the facet equalities use solref (2 dt, 1), the
+stiffest MuJoCo integrates stably at that dt. Against the dynamic reference
+(:func:`mjjoint_reference.dynamic.solve_dynamic`, C7's mass and inertia on the exact
+contact manifold) the largest relative deviation on the default ramp (F8, component
+model, dissipative velocity term) converges in dt as (README.md, dynamic rows):
+
+* ``c7t1_circle.xml``, RK4: 3.4e-6, 8.5e-7, 2.2e-7, 6.7e-8 at dt = 2e-5, 1e-5, 5e-6,
+  2.5e-6 (second order); semi-implicit Euler: 9.2e-4, 4.6e-4, 2.3e-4, 1.1e-4 (first order);
+* ``c7t1.xml`` (the polynomial facets' follower), RK4: 1.7e-3 at 1e-5, 5.1e-4 at 5e-6.
 """
 
 from __future__ import annotations
 
 import time
 import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import mujoco
@@ -40,10 +48,21 @@ from mjjoint.engine.results import History
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import ConvergenceError, MjjointError
 
-__all__ = ["DEFAULT_TIMESTEP", "START_MODES", "DynamicResult", "instability_cause", "run_dynamic", "static_start"]
+__all__ = ["DEFAULT_INTEGRATOR", "DEFAULT_TIMESTEP", "EULER_TIMESTEP", "INTEGRATORS", "START_MODES", "DynamicResult",
+           "instability_cause", "run_dynamic", "static_start"]
 
-DEFAULT_TIMESTEP = 1e-5
-"""MuJoCo time step of dynamic runs [s] (module docstring)."""
+DEFAULT_TIMESTEP = 5e-6
+"""MuJoCo time step of dynamic runs [s] (module docstring): the polynomial scenes' follower needs it for 1e-3 of
+range against the dynamic reference (F8 1.7e-3 at 1e-5, 5.1e-4 at 5e-6 with RK4, ``c7t1.xml``)."""
+
+EULER_TIMESTEP = 1e-5
+"""The time step of semi-implicit Euler runs where no other is asked for (the native-thread batches, which cannot
+run RK4: :mod:`mjjoint.engine.dynamic_batch`); the default before RK4 (against the dynamic reference: 4.6e-4 of range
+on ``c7t1_circle.xml``, 2e-3 on ``c7t1.xml``)."""
+
+DEFAULT_INTEGRATOR = "RK4"
+"""MuJoCo integrator of dynamic runs: 4th-order Runge–Kutta with the loads applied at every stage; on the circular
+scene it converges at second order in dt (the facets' soft constraints), semi-implicit Euler at first order."""
 
 START_MODES = ("equilibrium", "home")
 
@@ -161,7 +180,7 @@ def _newton_at_rest(scene: Scene, q: np.ndarray, loads: np.ndarray, tol: float, 
 
 
 def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TIMESTEP,
-                integrator: str = "Euler", growth_limit: float = 10.0,
+                integrator: str = DEFAULT_INTEGRATOR, growth_limit: float = 10.0,
                 start: str = "equilibrium", progress=None) -> DynamicResult:
     """Simulate the load history and sample it at the table's times.
 
@@ -173,7 +192,8 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TI
         ``t, F13, F23, M3`` in SI (a triple per moving body, bottom-up, for a chain of n levels).
     timestep : float
         MuJoCo time step [s]; the facet equalities get solref (2·timestep, 1).
-    integrator : {"Euler", "implicitfast", "RK4"}
+    integrator : {"RK4", "Euler", "implicitfast"}
+        MuJoCo's integrator (default :data:`DEFAULT_INTEGRATOR`).
     growth_limit : float
         A run whose rotation leaves ``growth_limit`` × the quasi-static scale
         (0.2 rad) or turns non-finite is stopped and flagged unstable (the hazard of
@@ -212,29 +232,78 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TI
     unstable, cause = False, None
     t_end = loads[-1, 0]
     rot = np.array([level.rot_qpos for level in scene.levels])
-    for k in range(1, len(loads)):
-        n = max(1, round((loads[k, 0] - loads[k - 1, 0]) / timestep))
-        h = (loads[k, 0] - loads[k - 1, 0]) / n
-        m.opt.timestep = h
-        for _ in range(n):
-            mujoco.mj_step1(m, d)
-            t = min(d.time, t_end)
-            now = [np.interp(t, loads[:, 0], loads[:, c]) for c in range(1, loads.shape[1])]
-            d.qfrc_applied[:] = scene.load_force(now)
-            mujoco.mj_step2(m, d)
-            steps += 1
-        diverged = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0  # MuJoCo reset the state
-        if diverged or not np.all(np.isfinite(d.qpos[rot])) or np.abs(d.qpos[rot]).max() > 0.2 * growth_limit:
-            unstable = True
-            worst = np.abs(d.qpos[rot]).max()
-            cause = instability_cause(scene, timestep, integrator)
-            warnings.warn(f"dynamic run unstable by t = {loads[k, 0]:.4g} s (rotation {worst:.3g} rad): {cause}",
-                          HazardWarning, stacklevel=2)
-            break
-        mujoco.mj_forward(m, d)
-        history.add(float(loads[k, 0]), loads[k, 1:], scene.states())
-        if progress is not None:
-            progress(k + 1)
+
+    bodies = np.array([level.body for level in scene.levels])
+    sites = np.array([level.load_site for level in scene.levels])
+    segment = {"t0": loads[0, 0], "at": loads[0, 1:], "rate": np.zeros(loads.shape[1] - 1)}
+
+    def loads_now(t: float) -> np.ndarray:
+        """The loads at ``t``: linear on the current load interval (per level, rows (F13, F23, M3))."""
+        return (segment["at"] + (min(t, t_end) - segment["t0"]) * segment["rate"]).reshape(-1, 3)
+
+    def apply_wrenches(_model, data) -> None:
+        """mjcb_control under RK4: each level's load as a wrench at its body's mass centre (the couple M3 plus the
+        moment of the force about it, from the load site at the stage's kinematics): MuJoCo maps it at every stage."""
+        now = loads_now(data.time)
+        arm = data.site_xpos[sites] - data.xipos[bodies]  # in the sagittal plane X-Z: the torque is about Y
+        wrench = data.xfrc_applied
+        wrench[bodies, 0], wrench[bodies, 2] = -now[:, 0], now[:, 1]  # MuJoCo X = −x2, Z = y2
+        wrench[bodies, 4] = now[:, 2] - arm[:, 2] * now[:, 0] - arm[:, 0] * now[:, 1]
+
+    if integrator == "RK4":
+        d.qfrc_applied[:] = 0.0  # static_start left the row-0 loads there; the wrenches replace them
+    with _control_callback(apply_wrenches if integrator == "RK4" else None):
+        for k in range(1, len(loads)):
+            n = max(1, round((loads[k, 0] - loads[k - 1, 0]) / timestep))
+            m.opt.timestep = (loads[k, 0] - loads[k - 1, 0]) / n
+            segment.update(t0=loads[k - 1, 0], at=loads[k - 1, 1:],
+                           rate=(loads[k, 1:] - loads[k - 1, 1:]) / (loads[k, 0] - loads[k - 1, 0]))
+            for _ in range(n):
+                if integrator == "RK4":  # the callback applies the loads at every Runge-Kutta stage
+                    mujoco.mj_step(m, d)
+                else:
+                    mujoco.mj_step1(m, d)
+                    d.qfrc_applied[:] = scene.load_force(loads_now(d.time))
+                    mujoco.mj_step2(m, d)
+                steps += 1
+            if not _row_done(scene, loads, k, rot, growth_limit, timestep, integrator, history, progress):
+                unstable = True
+                cause = instability_cause(scene, timestep, integrator)
+                break
+            scene.track_tangent_fits()  # between load rows: recentre the facets' tangent fits the contact slid off
     m.opt.timestep = timestep
     return DynamicResult(history.columns(), timestep, integrator, steps, time.perf_counter() - wall0,
                          unstable, start, start_residual, cause if unstable else None)
+
+
+@contextmanager
+def _control_callback(fn):
+    """Install ``fn`` as MuJoCo's (process-global) control callback for the block, then restore the previous
+    one; ``None``: leave it alone. RK4 needs it: ``mj_step1``/``mj_step2`` do not work with RK4 (MuJoCo's
+    API reference, "Main simulation"), so the loads are applied from ``mjcb_control`` at every stage."""
+    if fn is None:
+        yield
+        return
+    previous = mujoco.get_mjcb_control()
+    mujoco.set_mjcb_control(fn)
+    try:
+        yield
+    finally:
+        mujoco.set_mjcb_control(previous)
+
+
+def _row_done(scene: Scene, loads: np.ndarray, k: int, rot: np.ndarray, growth_limit: float, timestep: float,
+              integrator: str, history: History, progress) -> bool:
+    """Record load row ``k`` reached; False (with a :class:`HazardWarning`) if the run diverged."""
+    m, d = scene.model, scene.data
+    diverged = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0  # MuJoCo reset the state
+    if diverged or not np.all(np.isfinite(d.qpos[rot])) or np.abs(d.qpos[rot]).max() > 0.2 * growth_limit:
+        worst = np.abs(d.qpos[rot]).max()
+        warnings.warn(f"dynamic run unstable by t = {loads[k, 0]:.4g} s (rotation {worst:.3g} rad): "
+                      f"{instability_cause(scene, timestep, integrator)}", HazardWarning, stacklevel=3)
+        return False
+    mujoco.mj_forward(m, d)
+    history.add(float(loads[k, 0]), loads[k, 1:], scene.states())
+    if progress is not None:
+        progress(k + 1)
+    return True

@@ -10,6 +10,7 @@ from mjjoint.engine.dynamic import run_dynamic
 from mjjoint.engine.quasistatic import HazardWarning, solve_history
 from mjjoint.engine.scene import Scene
 from mjjoint.model.inertials import CERVICAL, Inertial
+from mjjoint.model.loads import read_loads
 from mjjoint.scene.build import build_spec, scene_xml
 from mjjoint.scene.configure import Options
 from mjjoint.scene.export import export_joint
@@ -45,6 +46,17 @@ def test_default_parabolic_quasistatic_within_1e_4():
     assert c.quantities["x32"]["max_rel"] > 1e-9  # the tangent-angle fits are not exact
 
 
+def test_physiological_scene_holds_the_bounds_where_its_contact_slides_far():
+    """The physiological joint's contact slides 5.4 mm in flexion (the tangent fits span ±1 mm): the
+    quasi-static steps recentre them, and the scene agrees with the exact parabolas to 1e-12, with F8 < 0
+    (bilateral facet in tension) over most of the history. Without recentring x23 deviated by 1.4e-3."""
+    loads, _ = read_loads(ROOT / "mjjoint" / "data" / "loads_segment_flexion.csv")
+    c = compare(str(ROOT / "assets" / "c7t1_physio.xml"), loads)
+    assert c.passed, c.quantities
+    assert max(q["max_rel"] for q in c.quantities.values()) < 1e-12
+    assert c.reference["x23"].min() < c.reference["x23"][0] - 5e-3 and c.reference["F8"][-1] < 0.0
+
+
 def test_paper_velocity_form_hazard_is_detected():
     scene = Scene(DEFAULT, options=Options("component", True, "x_xdot", False))
     with scene, pytest.warns(HazardWarning, match="anti-damping"):
@@ -73,8 +85,8 @@ def test_dynamic_default_scene_departs_only_by_c7s_inertia():
     50× heavier, held it at < 1e-3 but moved up to 65 % more inertia than C7's, which halved the
     ringing at the 2 ms row (F8 0.6 %).
     """
-    c = compare(DEFAULT, RAMP, mode="dynamic")
-    circle = compare(CIRCLE, RAMP, mode="dynamic")
+    c = compare(DEFAULT, RAMP, mode="dynamic", against="quasistatic", integrator="Euler", timestep=1e-5)
+    circle = compare(CIRCLE, RAMP, mode="dynamic", against="quasistatic", integrator="Euler", timestep=1e-5)
     assert c.settings["reference_substeps"] > 1
     for name, q in c.quantities.items():
         assert q["max_rel"] <= (2e-2 if name == "F8" else 1e-2), (name, q)
@@ -103,7 +115,7 @@ def test_dynamic_tends_to_the_reference_as_c7s_inertia_vanishes(tmp_path):
         scaled = Inertial(c7.mass * scale, tuple(i * scale for i in c7.inertia), c7.com, "scaled")
         path = tmp_path / f"c7_{scale:g}.xml"
         path.write_text(scene_xml(build_spec(joint, tuple(RAMP[0, 1:]), c7_inertial=scaled)))
-        c = compare(str(path), RAMP, mode="dynamic", timestep=dt)
+        c = compare(str(path), RAMP, mode="dynamic", timestep=dt, against="quasistatic", integrator="Euler")
         assert not c.settings["unstable"]
         worst.append(max(q["max_rel"] for q in c.quantities.values()))
         f8.append(c.quantities["F8"]["max_rel"])
@@ -116,7 +128,7 @@ def test_dynamic_reference_refinement_matters():
     of the dynamic deviation of F8; halving the reference's step moves it towards the engine."""
     from mjjoint_reference import Loads, load_joint, solve_history
 
-    c = compare(DEFAULT, RAMP, mode="dynamic")
+    c = compare(DEFAULT, RAMP, mode="dynamic", against="quasistatic", integrator="Euler", timestep=1e-5)
     joint = load_joint(Scene(DEFAULT, loads0=tuple(RAMP[0, 1:])).exported())
     coarse = solve_history(joint, Loads.from_arrays(*RAMP.T)).columns["F8"]
     half = solve_history(joint, Loads.from_arrays(*subdivide(RAMP, 2).T)).columns["F8"][::2]
@@ -137,3 +149,17 @@ def test_dynamic_start_is_at_rest_and_home_start_is_not():
     assert eq.start_residual < 1e-8
     assert home.start_residual > 1e-2
     assert abs(eq.columns["F8"][0] - home.columns["F8"][0]) > 0.1  # ≈ 3 % of F8 at home
+
+
+def test_tangent_fits_recentred_in_a_run_are_restored_by_reset():
+    loads, _ = read_loads(ROOT / "mjjoint" / "data" / "loads_segment_flexion.csv")
+    scene = Scene(str(ROOT / "assets" / "c7t1_physio.xml"))
+    level = scene.levels[0]
+    built = scene.model.eq_data[level.tangent_fits].copy()
+    with scene:
+        first = solve_history(scene, loads).columns["x23"]
+        assert not np.array_equal(scene.model.eq_data[level.tangent_fits], built)  # recentred during the run
+        second = solve_history(scene, loads).columns["x23"]
+    assert np.array_equal(first, second)
+    scene.reset()
+    assert np.array_equal(scene.model.eq_data[level.tangent_fits], built)

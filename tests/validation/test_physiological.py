@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import json
+import warnings
 
 import numpy as np
 import pytest
 
+from mjjoint.errors import InputError
 from mjjoint.law.tissue import TissueLaw
+from mjjoint.ligament.fit import IdentifiabilityWarning, fit_records
 from mjjoint.resources import data_path
-from mjjoint.validation.physiological import build, ligament_fit, write_scene_asset
+from mjjoint.validation.physiological import build, ligament_fit, ligament_records, write_scene_asset
 from mjjoint.validation.segment import run_reference
 from mjjoint_reference import load_joint
 from mjjoint_reference.law import LawSet, rising_branch, slack_zone
@@ -74,3 +77,45 @@ def test_range_warnings_use_the_joints_own_tested_ranges():
     joint = load_joint(data_path("c7t1_physiological.json"))
     run = run_reference(joint, "flexion")
     assert any("tested range [0, 0.00475] m" in w for w in run.warnings)
+
+
+def test_arch_fit_rests_on_its_corridor_where_least_squares_overshoots(shipped):
+    """Plain least squares on the same samples leaves the arch corridor; the shipped ``within`` fit does not."""
+    records, bounds, _ = ligament_records("posterior_arch_ligaments")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IdentifiabilityWarning)
+        plain = fit_records(records, units="N-m-s").pooled
+    fit, _ = ligament_fit("posterior_arch_ligaments")
+    p_plain = np.polyval(np.array(plain.constants[:4])[::-1], bounds.x)
+    p_fit = np.polyval(np.array(fit.constants[:4])[::-1], bounds.x)
+    over = bounds.x[p_plain > bounds.high] * 1e3
+    assert over.tolist() == pytest.approx([2.5, 2.75])  # measured: 50.75 N > 48.76 N, 62.05 N > 60.41 N
+    assert fit.active_bounds >= 1
+    assert np.all(p_fit >= bounds.low) and np.all(p_fit <= bounds.high)
+    assert plain.rms < fit.rms < 1.01 * plain.rms  # the constraint costs < 1 % of the misfit
+    arch = next(e for e in shipped["elements"] if e["name"] == "posterior_arch_ligaments")
+    assert arch["constants"][:4] == pytest.approx(fit.constants[:4], rel=1e-6)
+    assert shipped["calibration"]["ligaments"]["posterior_arch_ligaments"]["active_bounds"] == fit.active_bounds
+
+
+def test_fit_command_within_reproduces_the_shipped_arch_constants(shipped, tmp_path, capsys):
+    """`mjjoint fit DATA.csv --within CORRIDOR.csv`: the command gives the shipped posterior-arch law."""
+    from mjjoint.ligament.records import write_records
+    from tests.helpers import run_command
+
+    records, bounds, _ = ligament_records("posterior_arch_ligaments")
+    write_records(records, tmp_path / "arch.csv", xdot=True)
+    rows = ["# units: N-m-s", "x,low,high", *(f"{float(x)!r},{float(lo)!r},{float(hi)!r}" for x, lo, hi in
+                                              zip(bounds.x, bounds.low, bounds.high, strict=True))]
+    (tmp_path / "corridor.csv").write_text("\n".join(rows) + "\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IdentifiabilityWarning)
+        rc = run_command(["fit", str(tmp_path / "arch.csv"), "--units", "SI", "--within",
+                          str(tmp_path / "corridor.csv"), "--json"])
+    out = json.loads(capsys.readouterr().out)
+    arch = next(e for e in shipped["elements"] if e["name"] == "posterior_arch_ligaments")
+    assert rc == 0 and out["active_bounds"] == 1
+    assert out["A"][:4] == pytest.approx(arch["constants"][:4], rel=1e-6)
+    (tmp_path / "bad.csv").write_text("x,low,high\n0.001,5,4\n")
+    with pytest.raises(InputError, match=r"bad\.csv"):
+        run_command(["fit", str(tmp_path / "arch.csv"), "--units", "SI", "--within", str(tmp_path / "bad.csv")])
