@@ -30,7 +30,7 @@ from mjjoint.ligament.fit import (
     LawFit,
     MixedLigamentWarning,
     fit_records,
-    read_force_bounds,
+    read_corridor,
     yield_check,
 )
 from mjjoint.ligament.plots import plot_fit
@@ -136,7 +136,10 @@ def run(args: argparse.Namespace) -> int:
     with warnings.catch_warnings(record=True) as caught:
         for category in (IdentifiabilityWarning, MixedLigamentWarning):
             warnings.simplefilter("always", category)
-        within = read_force_bounds(args.within) if args.within is not None else None
+        within = None
+        if args.within is not None:
+            within, corridor = read_corridor(args.within, units)
+            notice(corridor)
         report = fit_records(records, units=units, within=within)
     for w in caught:
         print(f"mjjoint: warning: {w.message}", file=sys.stderr)

@@ -112,6 +112,7 @@ __all__ = [
     "fit_law",
     "fit_records",
     "ligament_of",
+    "read_corridor",
     "read_force_bounds",
     "yield_check",
 ]
@@ -346,12 +347,31 @@ BOUNDS_COLUMNS = ("x", "low", "high")
 
 
 def read_force_bounds(path, margin: float = BOUNDS_MARGIN) -> ForceBounds:
-    """A corridor CSV (header ``x,low,high``, ``#`` comments; the data's units) as :class:`ForceBounds`.
+    """A corridor CSV (header ``x,low,high``, ``#`` comments) as :class:`ForceBounds`, its numbers as written.
 
     Raises
     ------
     InputError
         Naming the file and the field: a wrong header, a bad line, ``low > high``, a NaN.
+    """
+    return read_corridor(path, None, margin)[0]
+
+
+def read_corridor(path, to_units: str | None, margin: float = BOUNDS_MARGIN
+                  ) -> tuple[ForceBounds, _units.Reading | None]:
+    """A corridor CSV in ``to_units`` by the units rule (:func:`mjjoint.units.read_in`): a ``# units:`` line
+    is converted from, a file without one is read in ``to_units``; ``to_units`` None: as written.
+
+    Returns
+    -------
+    bounds : ForceBounds
+    reading : Reading or None
+        How the file was read, with its notice (None when ``to_units`` is None).
+
+    Raises
+    ------
+    InputError
+        As :func:`read_force_bounds`, or for stated units that are not a unit system.
     """
     from mjjoint_reference.io import read_csv_table
 
@@ -359,9 +379,14 @@ def read_force_bounds(path, margin: float = BOUNDS_MARGIN) -> ForceBounds:
         if tuple(header) != BOUNDS_COLUMNS:
             raise InputError("(header)", "the columns x,low,high", ",".join(header), str(path))
 
-    _, data, _ = read_csv_table(str(path), "corridor CSV", check_header)
+    _, data, stated = read_csv_table(str(path), "corridor CSV", check_header)
+    reading = None
+    if to_units is not None:
+        reading = _units.read_in(stated, to_units, source=str(path), used_by="those of --units")
+        data = np.column_stack([_units.length(data[:, 0], reading.units, to_units),
+                                _units.force(data[:, 1:], reading.units, to_units)])
     try:
-        return ForceBounds(data[:, 0], data[:, 1], data[:, 2], margin)
+        return ForceBounds(data[:, 0], data[:, 1], data[:, 2], margin), reading
     except InputError as exc:
         raise InputError(exc.field, exc.allowed, exc.got, str(path)) from None
 

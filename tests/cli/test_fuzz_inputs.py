@@ -5,6 +5,7 @@ Each property draws a file's content and the command that reads it. Besides whol
 strategy mutates one field of a valid joint (so the checks deep inside are reached), and the CSV strategy draws
 headers that are valid and numbers that are not (NaN, infinities, 1e30, negative times). The examples per
 property are the profile's count / 10 (20 under ``dev``, 120 under ``ci``): the commands are whole programs.
+Dynamic runs are left out: a random history may span 1e6 s, which a dynamic run integrates (for minutes).
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ COMMANDS = {
     "reference LOADS": (".csv", lambda f, o: ["reference", DATA / "c7t1_paper.json", f, "--out", o + ".csv"]),
     "paper-study --loads": (".csv", lambda f, o: ["paper-study", "--loads", f, "--out", o]),
     "fit DATA": (".csv", lambda f, o: ["fit", f]),
+    "fit --within": (".csv", lambda f, o: ["fit", _records_beside(f), "--within", f]),
     "chain DESCRIPTION": (".json", lambda f, o: ["chain", f, "--out", o + ".xml"]),
     "chain --loads": (".csv", lambda f, o: ["chain", ASSETS / "c2t1.json", "--loads", f, "--out", o + ".xml"]),
     "sweep SPEC (json)": (".json", lambda f, o: ["sweep", f, "--out", o + ".parquet", "--workers", "1"]),
@@ -45,6 +47,19 @@ COMMANDS = {
     "sweep-report RESULTS": (".parquet", lambda f, o: ["sweep-report", f, "--out", o]),
     "validate JOINT": (".json", lambda f, o: ["validate", f, "--out", o]),
 }
+
+def _records_beside(path: str) -> str:
+    """A valid ligament records file in the folder of ``path`` (for the commands that need one besides it)."""
+    import numpy as np
+
+    from mjjoint.ligament.records import Record, write_records
+
+    t = np.linspace(0.0, 0.1, 21)
+    x = 0.05 * np.minimum(t, 0.1 - t) / 0.05
+    out = Path(path).with_name("records.csv")
+    write_records([Record("1", t, x, 5.0 + 900.0 * x + 3e4 * x**2)], out, units_stated="lb-in-s")
+    return str(out)
+
 
 _numbers = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**6, 10**6),
                      st.sampled_from([0, -12, 8, 1e30, -1e30, 1e-300, -0.002]))

@@ -191,3 +191,27 @@ def test_the_hazard_is_stated_in_si_whatever_the_joints_units(tmp_path, both, ca
         lines.append([ln.split("(smallest eigenvalue ")[1].split(";")[0] for ln in err.splitlines()
                       if "damping matrix indefinite" in ln])
     assert lines[0] == lines[1] == ["-1741 N s/m)"]
+
+
+@pytest.mark.slow  # two corridor-constrained fits (≈ 2.3 s)
+def test_fit_corridor_stated_in_either_system(tmp_path, capsys):
+    import warnings
+
+    from mjjoint.ligament.fit import IdentifiabilityWarning
+    from mjjoint.validation.physiological import ligament_records
+
+    records, bounds, _ = ligament_records("posterior_arch_ligaments")  # SI
+    write_records(records, tmp_path / "arch.csv", xdot=True, units_stated="N-m-s")
+    corridors = {"N-m-s": (bounds.x, bounds.low, bounds.high),
+                 "lb-in-s": (bounds.x / INCH, bounds.low / LBF, bounds.high / LBF)}
+    fits = []
+    for units, cols in corridors.items():
+        path = tmp_path / f"corridor_{units}.csv"
+        path.write_text(f"# units: {units}\nx,low,high\n" + "".join(
+            f"{float(x)!r},{float(lo)!r},{float(hi)!r}\n" for x, lo, hi in zip(*cols, strict=True)))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", IdentifiabilityWarning)
+            assert run_cli(["fit", tmp_path / "arch.csv", "--units", "SI", "--within", path, "--json"]) == 0
+        fits.append(json.loads(capsys.readouterr().out))
+    assert fits[0]["active_bounds"] == fits[1]["active_bounds"] == 1
+    np.testing.assert_allclose(fits[0]["A"][:4], fits[1]["A"][:4], rtol=1e-6)
