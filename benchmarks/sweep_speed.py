@@ -5,8 +5,11 @@ Run: ``python benchmarks/sweep_speed.py [--workers N] [--engine-cases M]``. Time
 compaction; the process pool included), a 2,000-case Latin-hypercube sweep of the default joint
 under the shipped 100-step ramp with the reference's batch formulation: facet angle, load scale
 and the A2/A5 constants of the three ligaments varied. Then the same kind of sweep with the
-engine (quasi-static, one case per task, a process pool) on a few cases. Prints both; the last
-line is ``cases_per_s: N`` (reference).
+engine (quasi-static, one case per task, a process pool) on a few cases, and the reference's one-case
+formulation (``full``) on as many. Prints all three, then the ratios measured in this one run:
+``batch_vs_one_case: R`` (the batch's cases per second over the one-case solver's) and, last,
+``batch_vs_engine: R`` (over the engine's quasi-static cases per second); absolute rates differ
+between machines, these ratios much less.
 """
 
 from __future__ import annotations
@@ -48,7 +51,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--cases", type=int, default=2000)
-    parser.add_argument("--engine-cases", type=int, default=4)
+    parser.add_argument("--engine-cases", type=int, default=8,
+                        help="cases of the engine and one-case sweeps (end to end: their process pool start included)")
     args = parser.parse_args()
     start = time.perf_counter()
     spec = parse_spec(description(args.cases, {"kind": "reference", "formulation": "batch"},
@@ -65,7 +69,13 @@ def main() -> None:
     e_wall, e_failed = timed(engine, args.workers)
     print(f"engine (quasi-static, process pool): {args.engine_cases} cases x {steps} steps, {args.workers} workers: "
           f"{e_wall:.2f} s, {e_failed} failed, {args.engine_cases / e_wall:.2f} cases/s")
+    single = parse_spec(description(args.engine_cases, {"kind": "reference", "formulation": "full"}, 1))
+    s_wall, s_failed = timed(single, args.workers)
+    print(f"reference one case at a time (full): {args.engine_cases} cases, {args.workers} workers: {s_wall:.2f} s, "
+          f"{s_failed} failed, {args.engine_cases / s_wall:.1f} cases/s")
     print(f"cases_per_s: {rate:.0f}")
+    print(f"batch_vs_one_case: {rate / (args.engine_cases / s_wall):.0f}")
+    print(f"batch_vs_engine: {rate / (args.engine_cases / e_wall):.0f}")
 
 
 if __name__ == "__main__":
