@@ -206,6 +206,7 @@
     </body>
   </worldbody>
   <tendon>
+    <!-- Element tendons: user = id kappa A1 A2 A3 A4 A5 initial_mode preload sign_x sign_y slack_mode slack_x slack_p u_x u_y I_x I_y L0 (SI: A1 N, A2 N/m, A3 N/m^2, A4 N/m^3, A5 N s/m^2; kappa +1 tension, -1 compression; mjjoint/scene/params.py). The constants A1..A5 also stand in the numerics mjjoint_<tendon>_A<k> and must agree with user (a scene that differs is refused): edit the joint JSON and rebuild with 'mjjoint scene'. -->
     <spatial name="L1_elem3" class="tissue" springlength="0.005626931098274397 0.005626931098274397" user="3 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.002932708327671061 0.004843151997003428 0.005626931098274397">
       <site site="L1_t1_elem3" />
       <site site="L1_c7_elem3" />
@@ -399,31 +400,181 @@
     <numeric name="L1_mjjoint_initial" size="3" data="-0.002269073482915658 -0.004538146965831316 0" />
     <numeric name="L1_mjjoint_t1_facet" size="5" data="1 2.607598607710102e-05 -0.021531534778775632 0.021532581037420614 1" />
     <numeric name="L1_mjjoint_c7_facet" size="5" data="1 5.215197215420204e-05 -0.043063069557551265 0.04306516207484123 1" />
+    <numeric name="mjjoint_L1_elem3_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L1_elem3_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L1_elem3_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L1_elem3_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L1_elem3_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L1_elem4_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L1_elem4_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L1_elem4_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L1_elem4_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L1_elem4_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L1_elem5_A1" size="1" data="10.853660741235618" />
+    <numeric name="mjjoint_L1_elem5_A2" size="1" data="85637.02243552695" />
+    <numeric name="mjjoint_L1_elem5_A3" size="1" data="125608688.36694121" />
+    <numeric name="mjjoint_L1_elem5_A4" size="1" data="-6713159158.163258" />
+    <numeric name="mjjoint_L1_elem5_A5" size="1" data="1647846.9930672385" />
+    <numeric name="mjjoint_L1_elem6_A1" size="1" data="33.673037627521985" />
+    <numeric name="mjjoint_L1_elem6_A2" size="1" data="206824.7924260886" />
+    <numeric name="mjjoint_L1_elem6_A3" size="1" data="178636266.70869908" />
+    <numeric name="mjjoint_L1_elem6_A4" size="1" data="-56958024314.283875" />
+    <numeric name="mjjoint_L1_elem6_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L1_elem7_A1" size="1" data="67.34607525504397" />
+    <numeric name="mjjoint_L1_elem7_A2" size="1" data="413649.5848521772" />
+    <numeric name="mjjoint_L1_elem7_A3" size="1" data="357272533.41739815" />
+    <numeric name="mjjoint_L1_elem7_A4" size="1" data="-113916048628.56775" />
+    <numeric name="mjjoint_L1_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L1_mjjoint_facet_gap" size="2" data="0.021532581037420614 1" />
     <numeric name="L2_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L2_mjjoint_initial" size="3" data="-0.0021783105435990314 -0.004356621087198063 0" />
     <numeric name="L2_mjjoint_t1_facet" size="5" data="1 2.503294663401685e-05 -0.02067027338762461 0.02067127779592379 1" />
     <numeric name="L2_mjjoint_c7_facet" size="5" data="1 5.00658932680337e-05 -0.04134054677524922 0.04134255559184758 1" />
+    <numeric name="mjjoint_L2_elem3_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L2_elem3_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L2_elem3_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L2_elem3_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L2_elem3_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L2_elem4_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L2_elem4_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L2_elem4_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L2_elem4_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L2_elem4_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L2_elem5_A1" size="1" data="10.853660741235618" />
+    <numeric name="mjjoint_L2_elem5_A2" size="1" data="85637.02243552695" />
+    <numeric name="mjjoint_L2_elem5_A3" size="1" data="125608688.36694121" />
+    <numeric name="mjjoint_L2_elem5_A4" size="1" data="-6713159158.163258" />
+    <numeric name="mjjoint_L2_elem5_A5" size="1" data="1647846.9930672385" />
+    <numeric name="mjjoint_L2_elem6_A1" size="1" data="33.673037627521985" />
+    <numeric name="mjjoint_L2_elem6_A2" size="1" data="206824.7924260886" />
+    <numeric name="mjjoint_L2_elem6_A3" size="1" data="178636266.70869908" />
+    <numeric name="mjjoint_L2_elem6_A4" size="1" data="-56958024314.283875" />
+    <numeric name="mjjoint_L2_elem6_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L2_elem7_A1" size="1" data="67.34607525504397" />
+    <numeric name="mjjoint_L2_elem7_A2" size="1" data="413649.5848521772" />
+    <numeric name="mjjoint_L2_elem7_A3" size="1" data="357272533.41739815" />
+    <numeric name="mjjoint_L2_elem7_A4" size="1" data="-113916048628.56775" />
+    <numeric name="mjjoint_L2_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L2_mjjoint_facet_gap" size="2" data="0.02067127779592379 1" />
     <numeric name="L3_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L3_mjjoint_initial" size="3" data="-0.002110238339111562 -0.004220476678223124 0" />
     <numeric name="L3_mjjoint_t1_facet" size="5" data="1 2.425066705170399e-05 -0.020024327344261336 0.020025300364801175 1" />
     <numeric name="L3_mjjoint_c7_facet" size="5" data="1 4.850133410340798e-05 -0.04004865468852267 0.04005060072960235 1" />
+    <numeric name="mjjoint_L3_elem3_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L3_elem3_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L3_elem3_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L3_elem3_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L3_elem3_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L3_elem4_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L3_elem4_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L3_elem4_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L3_elem4_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L3_elem4_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L3_elem5_A1" size="1" data="10.853660741235618" />
+    <numeric name="mjjoint_L3_elem5_A2" size="1" data="85637.02243552695" />
+    <numeric name="mjjoint_L3_elem5_A3" size="1" data="125608688.36694121" />
+    <numeric name="mjjoint_L3_elem5_A4" size="1" data="-6713159158.163258" />
+    <numeric name="mjjoint_L3_elem5_A5" size="1" data="1647846.9930672385" />
+    <numeric name="mjjoint_L3_elem6_A1" size="1" data="33.673037627521985" />
+    <numeric name="mjjoint_L3_elem6_A2" size="1" data="206824.7924260886" />
+    <numeric name="mjjoint_L3_elem6_A3" size="1" data="178636266.70869908" />
+    <numeric name="mjjoint_L3_elem6_A4" size="1" data="-56958024314.283875" />
+    <numeric name="mjjoint_L3_elem6_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L3_elem7_A1" size="1" data="67.34607525504397" />
+    <numeric name="mjjoint_L3_elem7_A2" size="1" data="413649.5848521772" />
+    <numeric name="mjjoint_L3_elem7_A3" size="1" data="357272533.41739815" />
+    <numeric name="mjjoint_L3_elem7_A4" size="1" data="-113916048628.56775" />
+    <numeric name="mjjoint_L3_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L3_mjjoint_facet_gap" size="2" data="0.020025300364801175 1" />
     <numeric name="L4_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L4_mjjoint_initial" size="3" data="-0.002064856869453249 -0.004129713738906498 0" />
     <numeric name="L4_mjjoint_t1_facet" size="5" data="1 2.372914733016173e-05 -0.019593696648685828 0.019594648744052763 1" />
     <numeric name="L4_mjjoint_c7_facet" size="5" data="1 4.745829466032346e-05 -0.039187393297371656 0.039189297488105526 1" />
+    <numeric name="mjjoint_L4_elem3_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L4_elem3_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L4_elem3_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L4_elem3_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L4_elem3_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L4_elem4_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L4_elem4_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L4_elem4_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L4_elem4_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L4_elem4_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L4_elem5_A1" size="1" data="10.853660741235618" />
+    <numeric name="mjjoint_L4_elem5_A2" size="1" data="85637.02243552695" />
+    <numeric name="mjjoint_L4_elem5_A3" size="1" data="125608688.36694121" />
+    <numeric name="mjjoint_L4_elem5_A4" size="1" data="-6713159158.163258" />
+    <numeric name="mjjoint_L4_elem5_A5" size="1" data="1647846.9930672385" />
+    <numeric name="mjjoint_L4_elem6_A1" size="1" data="33.673037627521985" />
+    <numeric name="mjjoint_L4_elem6_A2" size="1" data="206824.7924260886" />
+    <numeric name="mjjoint_L4_elem6_A3" size="1" data="178636266.70869908" />
+    <numeric name="mjjoint_L4_elem6_A4" size="1" data="-56958024314.283875" />
+    <numeric name="mjjoint_L4_elem6_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L4_elem7_A1" size="1" data="67.34607525504397" />
+    <numeric name="mjjoint_L4_elem7_A2" size="1" data="413649.5848521772" />
+    <numeric name="mjjoint_L4_elem7_A3" size="1" data="357272533.41739815" />
+    <numeric name="mjjoint_L4_elem7_A4" size="1" data="-113916048628.56775" />
+    <numeric name="mjjoint_L4_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L4_mjjoint_facet_gap" size="2" data="0.019594648744052763 1" />
     <numeric name="L5_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L5_mjjoint_initial" size="3" data="-0.0020421661346240925 -0.004084332269248185 0" />
     <numeric name="L5_mjjoint_t1_facet" size="5" data="1 2.3468387469390777e-05 -0.01937838130089807 0.019379322933678552 1" />
     <numeric name="L5_mjjoint_c7_facet" size="5" data="1 4.6936774938781554e-05 -0.03875676260179614 0.038758645867357104 1" />
+    <numeric name="mjjoint_L5_elem3_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L5_elem3_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L5_elem3_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L5_elem3_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L5_elem3_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L5_elem4_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L5_elem4_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L5_elem4_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L5_elem4_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L5_elem4_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L5_elem5_A1" size="1" data="10.853660741235618" />
+    <numeric name="mjjoint_L5_elem5_A2" size="1" data="85637.02243552695" />
+    <numeric name="mjjoint_L5_elem5_A3" size="1" data="125608688.36694121" />
+    <numeric name="mjjoint_L5_elem5_A4" size="1" data="-6713159158.163258" />
+    <numeric name="mjjoint_L5_elem5_A5" size="1" data="1647846.9930672385" />
+    <numeric name="mjjoint_L5_elem6_A1" size="1" data="33.673037627521985" />
+    <numeric name="mjjoint_L5_elem6_A2" size="1" data="206824.7924260886" />
+    <numeric name="mjjoint_L5_elem6_A3" size="1" data="178636266.70869908" />
+    <numeric name="mjjoint_L5_elem6_A4" size="1" data="-56958024314.283875" />
+    <numeric name="mjjoint_L5_elem6_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L5_elem7_A1" size="1" data="67.34607525504397" />
+    <numeric name="mjjoint_L5_elem7_A2" size="1" data="413649.5848521772" />
+    <numeric name="mjjoint_L5_elem7_A3" size="1" data="357272533.41739815" />
+    <numeric name="mjjoint_L5_elem7_A4" size="1" data="-113916048628.56775" />
+    <numeric name="mjjoint_L5_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L5_mjjoint_facet_gap" size="2" data="0.019379322933678552 1" />
     <numeric name="L6_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L6_mjjoint_initial" size="3" data="-0.0020421661346240925 -0.004084332269248185 0" />
     <numeric name="L6_mjjoint_t1_facet" size="5" data="1 2.3468387469390777e-05 -0.01937838130089807 0.019379322933678552 1" />
     <numeric name="L6_mjjoint_c7_facet" size="5" data="1 4.6936774938781554e-05 -0.03875676260179614 0.038758645867357104 1" />
+    <numeric name="mjjoint_L6_elem3_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L6_elem3_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L6_elem3_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L6_elem3_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L6_elem3_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L6_elem4_A1" size="1" data="6.355619043884201" />
+    <numeric name="mjjoint_L6_elem4_A2" size="1" data="-14448.611877124713" />
+    <numeric name="mjjoint_L6_elem4_A3" size="1" data="388958218.6185043" />
+    <numeric name="mjjoint_L6_elem4_A4" size="1" data="-39623710739.55831" />
+    <numeric name="mjjoint_L6_elem4_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L6_elem5_A1" size="1" data="10.853660741235618" />
+    <numeric name="mjjoint_L6_elem5_A2" size="1" data="85637.02243552695" />
+    <numeric name="mjjoint_L6_elem5_A3" size="1" data="125608688.36694121" />
+    <numeric name="mjjoint_L6_elem5_A4" size="1" data="-6713159158.163258" />
+    <numeric name="mjjoint_L6_elem5_A5" size="1" data="1647846.9930672385" />
+    <numeric name="mjjoint_L6_elem6_A1" size="1" data="33.673037627521985" />
+    <numeric name="mjjoint_L6_elem6_A2" size="1" data="206824.7924260886" />
+    <numeric name="mjjoint_L6_elem6_A3" size="1" data="178636266.70869908" />
+    <numeric name="mjjoint_L6_elem6_A4" size="1" data="-56958024314.283875" />
+    <numeric name="mjjoint_L6_elem6_A5" size="1" data="1806426.4108101109" />
+    <numeric name="mjjoint_L6_elem7_A1" size="1" data="67.34607525504397" />
+    <numeric name="mjjoint_L6_elem7_A2" size="1" data="413649.5848521772" />
+    <numeric name="mjjoint_L6_elem7_A3" size="1" data="357272533.41739815" />
+    <numeric name="mjjoint_L6_elem7_A4" size="1" data="-113916048628.56775" />
+    <numeric name="mjjoint_L6_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L6_mjjoint_facet_gap" size="2" data="0.019379322933678552 1" />
     <numeric name="mjjoint_head" size="6" data="4.4955 0.0181 0.0236 0.0173 0.0184 0.0635" />
     <numeric name="mjjoint_upper_neck" size="10" data="1 0.24548055929300244 2 0.41083305262694525 1 0.2652725930106181 2 0.4197167785195963 0 2" />

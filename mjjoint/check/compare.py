@@ -20,6 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from mjjoint.check.floors import range_floor
+from mjjoint.check.notes import warning_objects
 from mjjoint.engine.dynamic import DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP, run_dynamic
 from mjjoint.engine.quasistatic import damping_hazard, solve_history
 from mjjoint.engine.scene import Scene
@@ -70,22 +72,23 @@ class Comparison:
     def as_json(self) -> dict[str, Any]:
         """``{"pass", "settings", "quantities", "warnings"}`` as ``mjjoint compare --json`` prints it."""
         return {"pass": self.passed, "settings": self.settings, "quantities": self.quantities,
-                "warnings": self.warnings}
+                "warnings": warning_objects(self.warnings)}
 
 
-def deviation(engine: np.ndarray, reference: np.ndarray) -> tuple[float, float]:
-    """``(max_abs, max_rel)`` of DESIGN.md §5."""
+def deviation(engine: np.ndarray, reference: np.ndarray, floor: float = 0.0) -> tuple[float, float]:
+    """``(max_abs, max_rel)`` of DESIGN.md §5, the normaliser never below ``floor``
+    (:mod:`mjjoint.check.floors`; 0: none)."""
     e, r = np.asarray(engine, float), np.asarray(reference, float)
     n = min(len(e), len(r))
     e, r = e[:n], r[:n]
     max_abs = float(np.max(np.abs(e - r))) if n else float("nan")
     peak = float(np.max(np.abs(r))) if n else 0.0
     span = float(r.max() - r.min()) if n else 0.0
-    if span >= 1e-3 * peak and span > 0:
+    if span >= 1e-3 * peak and span > floor:
         return max_abs, max_abs / span
-    if peak > 0:
+    if peak > floor:
         return max_abs, max_abs / peak
-    return max_abs, max_abs
+    return max_abs, max_abs / floor if floor > 0 else max_abs
 
 
 def subdivide(loads: np.ndarray, parts: int) -> np.ndarray:
@@ -140,7 +143,8 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     progress : callable, optional
         Called with the number of engine load steps finished.
     reference_progress : callable, optional
-        Called with the number of load rows the dynamic reference has reached.
+        Called with the number of reference steps finished: the load rows the dynamic reference has reached,
+        or the quasi-static reference's steps (of ``(len(loads) - 1) · refinement + 1``).
 
     Returns
     -------
@@ -196,14 +200,15 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
         if scene.chain is not None:
             extra["levels"] = list(scene.chain.level_names)
     elif scene.chain is None:
-        history = reference_history(load_joint(exported), Loads.from_arrays(*fine.T), solver="full")
+        history = reference_history(load_joint(exported), Loads.from_arrays(*fine.T), solver="full",
+                                    progress=reference_progress)
         if history.failure is not None:
             raise ConvergenceError(history.failure.step // refine, f"reference solver: {history.failure}")
         ref = history.columns
         notes = range_warnings(history, every=refine)
         names = _quantities(scene.joint)
     else:
-        ref, notes = _chain_reference(exported, fine, refine)
+        ref, notes = _chain_reference(exported, fine, refine, reference_progress)
         names = _chain_quantities(scene)
         extra["levels"] = list(scene.chain.level_names)
     rc = {name: values[::refine] for name, values in ref.items()}
@@ -215,9 +220,10 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
                                "polynomial facets' osculating circles, an approximation (deviations printed only)")
     quantities: dict[str, dict[str, float | bool | None]] = {}
     for name in names:
-        max_abs, max_rel = deviation(run.columns[name], rc[name])
+        floor = range_floor(name)
+        max_abs, max_rel = deviation(run.columns[name], rc[name], floor)
         ok = None if bound is None else bool(max_rel <= bound)
-        quantities[name] = {"max_abs": max_abs, "max_rel": max_rel, "bound": bound, "pass": ok}
+        quantities[name] = {"max_abs": max_abs, "max_rel": max_rel, "bound": bound, "pass": ok, "range_floor": floor}
     o = scene.options
     settings = {"scene": str(scene_path), "mode": mode, "facet": facet, "element_model": o.element_model,
                 "velocity": o.velocity_enabled, "velocity_form": o.velocity_form, "slack": o.slack,
@@ -285,8 +291,8 @@ def _check_engine_converged(columns: dict[str, np.ndarray]) -> None:
                                   f"(scaled residual {columns['residual_inf'][k]:.3e})")
 
 
-def _chain_reference(exported: dict[str, Any], loads: np.ndarray,
-                     every: int) -> tuple[dict[str, np.ndarray], list[str]]:
+def _chain_reference(exported: dict[str, Any], loads: np.ndarray, every: int,
+                     progress=None) -> tuple[dict[str, np.ndarray], list[str]]:
     """The reference's chain history of ``exported`` under ``loads``: its columns (docs/CHAIN.md §5) and
     its range warnings at every ``every``-th step (the table's rows)."""
     from mjjoint_reference.chain_description import parse_chain
@@ -294,7 +300,8 @@ def _chain_reference(exported: dict[str, Any], loads: np.ndarray,
     from mjjoint_reference.chain_loads import ChainLoads
 
     chain = parse_chain(exported)
-    history = solve_chain_history(chain, ChainLoads(loads[:, 0], loads[:, 1:].reshape(len(loads), -1, 3)))
+    history = solve_chain_history(chain, ChainLoads(loads[:, 0], loads[:, 1:].reshape(len(loads), -1, 3)),
+                                  progress=progress)
     if history.failure is not None:
         raise history.failure
     return history.columns, history.range_warnings(every)

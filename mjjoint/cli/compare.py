@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
 import dataclasses
 import json
 import sys
@@ -13,14 +12,16 @@ from pathlib import Path
 import mujoco
 
 from mjjoint import units as unit_conversion
-from mjjoint.check.compare import AGAINST, Comparison, compare
+from mjjoint.check.compare import AGAINST, DYNAMIC_REFERENCE_REFINEMENT, Comparison, compare
+from mjjoint.check.notes import summary_line
 from mjjoint.check.table import format_table
-from mjjoint.cli.options import add_physics_options, physics_overrides
+from mjjoint.cli.options import add_physics_options, notice, physics_overrides
 from mjjoint.engine.dynamic import DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP, INTEGRATORS
 from mjjoint.engine.quasistatic import HazardWarning
 from mjjoint.errors import ExitCode, InputError
+from mjjoint.law.tissue import StaticForceError
 from mjjoint.model.joint import parse_joint
-from mjjoint.model.loads import read_chain_loads, read_loads
+from mjjoint.model.loads import read_chain_loads, read_loads, row0_error, static_force_reason
 from mjjoint.output.progress import progress_bar
 from mjjoint.scene.chain import parse_chain
 from mjjoint.scene.configure import Options
@@ -52,6 +53,8 @@ def add_engine_arguments(p: argparse.ArgumentParser, *, scene_optional: bool) ->
                         "mass and inertia (default; bounds 1e-4 of range, 1e-3 on polynomial facets) or the massless "
                         "quasi-static reference (bound 1e-2: the vertebrae's inertia rings about it)")
     add_physics_options(p, engine=True)
+    p.add_argument("--verbose", action="store_true",
+                   help="print every range warning (value, limit, first time, steps), not one summary line")
 
 
 def _timestep(text: str) -> float:
@@ -95,22 +98,47 @@ def run_comparison(args: argparse.Namespace, scene: Path) -> Comparison:
     model = load_model(scene)
     options = scene_options(model, args)
     if chain_levels(model) is None:
-        table, stated = read_loads(args.loads, unit_conversion.SI)
+        table, reading = read_loads(args.loads, unit_conversion.SI)
     else:
-        table, stated = read_chain_loads(args.loads, export_chain(model))
-    if stated != unit_conversion.SI:
-        print(f"loads converted from {stated} to {unit_conversion.SI} (the scene's units)", file=sys.stderr)
+        table, reading = read_chain_loads(args.loads, export_chain(model))
+    notice(reading)
     dynamic_reference = args.mode == "dynamic" and args.against != "quasistatic"
-    reference_bar = progress_bar(len(table), "dynamic reference") if dynamic_reference else contextlib.nullcontext()
-    with progress_bar(len(table), f"engine ({args.mode})") as done, reference_bar as reference_done, \
-            warnings.catch_warnings():
-        warnings.simplefilter("ignore", HazardWarning)  # the table states the hazard
-        result = compare(str(scene), table, mode=args.mode, facet=args.facet, options=options,
-                         timestep=args.timestep or DEFAULT_TIMESTEP, integrator=args.integrator or DEFAULT_INTEGRATOR,
-                         against=args.against, progress=done, reference_progress=reference_done)
-    for line in result.warnings:
-        print(f"mjjoint: warning: {line}", file=sys.stderr)
+    refine = DYNAMIC_REFERENCE_REFINEMENT if args.mode == "dynamic" and not dynamic_reference else 1
+    steps = len(table) if dynamic_reference else (len(table) - 1) * refine + 1
+    try:
+        with (progress_bar(len(table), f"engine ({args.mode})") as done,
+              progress_bar(steps, "dynamic reference" if dynamic_reference else "reference") as reference_done,
+              warnings.catch_warnings()):
+            warnings.simplefilter("ignore", HazardWarning)  # the table states the hazard
+            result = compare(str(scene), table, mode=args.mode, facet=args.facet, options=options,
+                             timestep=args.timestep or DEFAULT_TIMESTEP,
+                             integrator=args.integrator or DEFAULT_INTEGRATOR, against=args.against, progress=done,
+                             reference_progress=reference_done)
+    except StaticForceError as exc:  # the loads' row 0 overloads an element in the section 5.1 state
+        row0 = table[0, :4] if reading.units == reading.to_units else \
+            unit_conversion.loads(table[:1, :4], reading.to_units, reading.units)[0]
+        raise row0_error(args.loads, reading, row0, static_force_reason(exc)) from None
+    print_notes(result.warnings, args.verbose)
     return result
+
+
+def print_notes(notes, verbose: bool) -> None:
+    """The range warnings on stderr: every line with ``--verbose``, else one summary line."""
+    if verbose:
+        for line in notes:
+            print(f"mjjoint: warning: {line}", file=sys.stderr)
+    elif notes:
+        print(f"mjjoint: warning: {summary_line(notes)}", file=sys.stderr)
+
+
+def exit_status(result: Comparison) -> ExitCode:
+    """0 when every bound holds, 1 when one is exceeded, 3 when the dynamic run diverged (its cause on stderr)."""
+    if result.settings.get("unstable"):
+        last = float(result.engine["t"][-1]) if len(result.engine.get("t", ())) else float("nan")
+        print(f"mjjoint: engine: the dynamic run diverged after t = {last:.4g} s (the rows computed so far are "
+              f"kept): {result.settings.get('instability')}", file=sys.stderr)
+        return ExitCode.NO_CONVERGENCE
+    return ExitCode.OK if result.passed else ExitCode.MISMATCH
 
 
 def run(args: argparse.Namespace) -> int:
@@ -119,4 +147,4 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(result.as_json(), indent=1))
     else:
         print(format_table(result))
-    return ExitCode.OK if result.passed else ExitCode.MISMATCH
+    return exit_status(result)

@@ -22,7 +22,7 @@ import warnings
 from pathlib import Path
 
 from mjjoint import units as _units
-from mjjoint.cli.options import UNIT_CHOICES
+from mjjoint.cli.options import UNIT_CHOICES, notice
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.ligament.fit import (
     FitReport,
@@ -30,11 +30,12 @@ from mjjoint.ligament.fit import (
     LawFit,
     MixedLigamentWarning,
     fit_records,
-    read_force_bounds,
+    read_corridor,
     yield_check,
 )
 from mjjoint.ligament.plots import plot_fit
-from mjjoint.ligament.records import read_records
+from mjjoint.ligament.records import records_in
+from mjjoint.output.files import check_output_file
 from mjjoint.scene.edit import write_element_constants
 
 __all__ = ["add_parser", "run"]
@@ -51,7 +52,8 @@ def add_parser(sub) -> None:
                                    "pooling A.L.L. and P.L.L. tests is warned about.")
     p.add_argument("data", type=Path, metavar="DATA.csv", help="CSV with columns test,t,x,F[,xdot]")
     p.add_argument("--units", choices=tuple(UNIT_CHOICES), default="lb-in-s",
-                   help="units of the data and of the printed constants (default lb-in-s)")
+                   help="units of the printed constants (default lb-in-s); data stating other units "
+                        "('# units: N-m-s') are converted, data stating none are read in these")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--within", type=Path, metavar="CORRIDOR.csv",
                    help="keep the pooled fit's static law inside a corridor: CSV x,low,high in --units (least "
@@ -125,15 +127,22 @@ def _json(report: FitReport, units_label: str, within: bool = False) -> dict:
 def run(args: argparse.Namespace) -> int:
     _check_scene_args(args)
     units = UNIT_CHOICES[args.units]
-    records = read_records(args.data)
+    png = args.data.with_name(args.data.stem + "_fit.png")
+    check_output_file(png, "DATA.csv (its figure DATA_fit.png)")
+    if args.out is not None:
+        check_output_file(args.out, "--out")
+    records, reading = records_in(args.data, units)
+    notice(reading)
     with warnings.catch_warnings(record=True) as caught:
         for category in (IdentifiabilityWarning, MixedLigamentWarning):
             warnings.simplefilter("always", category)
-        within = read_force_bounds(args.within) if args.within is not None else None
+        within = None
+        if args.within is not None:
+            within, corridor = read_corridor(args.within, units)
+            notice(corridor)
         report = fit_records(records, units=units, within=within)
     for w in caught:
         print(f"mjjoint: warning: {w.message}", file=sys.stderr)
-    png = args.data.with_name(args.data.stem + "_fit.png")
     plot_fit(records, report, png, units=units)
     notes = [f"wrote {png}"]
     if args.scene is not None:

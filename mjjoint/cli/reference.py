@@ -12,11 +12,14 @@ import json
 import sys
 from pathlib import Path
 
-from mjjoint.cli.options import add_physics_options, physics_overrides
+from mjjoint import units
+from mjjoint.cli.compare import print_notes
+from mjjoint.cli.options import add_physics_options, notice, physics_overrides
 from mjjoint.errors import ExitCode, InputError
+from mjjoint.model.loads import read_loads, row0_error, static_force_reason
 from mjjoint.output.files import check_output_file, write_text_atomic
 from mjjoint.output.progress import progress_bar
-from mjjoint_reference import History, compare_histories, load_joint, load_loads, solve_history
+from mjjoint_reference import History, Loads, compare_histories, load_joint, solve_history
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference.dynamic import DEFAULT_RTOL, solve_dynamic
 from mjjoint_reference.dynamic import METHODS as DYNAMIC_METHODS
@@ -30,7 +33,8 @@ def add_parser(sub) -> None:
                                    "formulation) for a joint JSON and a loads CSV (MODEL.md §11); with --dynamic, "
                                    "C7's motion with its mass and inertia (MODEL.md §17).")
     p.add_argument("joint", type=Path, help="joint JSON (schema eddy-c7t1-joint/1)")
-    p.add_argument("loads", type=Path, help="loads CSV: t,F13,F23,M3")
+    p.add_argument("loads", type=Path, help="loads CSV: t,F13,F23,M3 (stated units are converted to the joint's; "
+                                            "a file that states none is read in the joint's units)")
     p.add_argument("--out", type=Path, required=True, help="result CSV to write")
     p.add_argument("--solver", choices=("full", "reduced", "both"), default="full",
                    help="full 31-unknown Newton solver, reduced formulation, or both cross-checked "
@@ -51,6 +55,8 @@ def add_parser(sub) -> None:
     p.add_argument("--rtol", type=float, default=DEFAULT_RTOL,
                    help=f"--dynamic: the integrator's relative tolerance (default {DEFAULT_RTOL:g})")
     add_physics_options(p)
+    p.add_argument("--verbose", action="store_true",
+                   help="print every range warning (value, limit, first time, steps), not one summary line")
     p.set_defaults(func=run)
 
 
@@ -77,8 +83,14 @@ def run(args: argparse.Namespace) -> int:
     if joint.facet_contact == "unilateral" and joint.law_form != "off":
         raise InputError("--facet", "the velocity term off with unilateral facets (they are quasi-static only: "
                          "add --no-velocity)", "unilateral with the velocity term on", str(args.joint))
-    loads = load_loads(args.loads, joint.units)
-    model = SolverModel(joint, loads.row(0))
+    table, reading = read_loads(args.loads, joint.units, used_by="the joint file's units")
+    notice(reading)
+    loads = Loads.from_arrays(*table.T, units=joint.units, source=str(args.loads))
+    try:
+        model = SolverModel(joint, loads.row(0))
+    except ReferenceInputError as exc:  # the section 5.1 state cannot carry row 0
+        row0 = units.loads(table[:1], joint.units, reading.units)[0] if reading.converts else table[0]
+        raise row0_error(args.loads, reading, row0, static_force_reason(exc)) from None
     if args.dynamic:
         return _run_dynamic(args, joint, loads, model)
     solvers = ("full", "reduced") if args.solver == "both" else (args.solver,)
@@ -95,8 +107,7 @@ def run(args: argparse.Namespace) -> int:
         done = sum(s.record.converged for s in history.steps)
         print(f"{history.solver}: {done}/{len(loads)} load steps converged; wrote {path}")
         if name == next(iter(outputs)):
-            for line in history.warnings:
-                print(f"mjjoint: warning: {line}", file=sys.stderr)
+            print_notes(history.warnings, args.verbose)
         if history.failure is not None:
             print(f"mjjoint: {name} solver: {history.failure}", file=sys.stderr)
             status = ExitCode.NO_CONVERGENCE
@@ -128,8 +139,7 @@ def _run_dynamic(args: argparse.Namespace, joint, loads, model: SolverModel) -> 
     steps = sum(r.steps for r in history.integrator)
     print(f"dynamic: {len(history.steps)}/{len(loads)} load rows reached in {steps} {args.method} steps "
           f"(rtol {args.rtol:g}); wrote {args.out}")
-    for line in history.warnings:
-        print(f"mjjoint: warning: {line}", file=sys.stderr)
+    print_notes(history.warnings, args.verbose)
     if history.failure is not None:
         print(f"mjjoint: dynamic reference: {history.failure}", file=sys.stderr)
         return ExitCode.NO_CONVERGENCE

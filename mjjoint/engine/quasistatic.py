@@ -283,7 +283,10 @@ class _Problem:
         for it in range(1, max_iter + 1):
             norm0 = _inf(res * weights)
             if factors is None:
-                factors = self._factors[key] = self._factorise(q, lam, res, closed, cj, weights)
+                try:
+                    factors = self._factors[key] = self._factorise(q, lam, res, closed, cj, weights)
+                except RuntimeError:  # an exactly singular Jacobian (e.g. loads of 1e30): this step fails
+                    return q, lam, it, float(norm0), False
                 fresh = True
             step = factors.step(res)
             alpha = 1.0
