@@ -16,11 +16,12 @@ Typical use::
 from .compare import compare_histories
 from .dynamic import DynamicHistory, solve_dynamic
 from .errors import ConvergenceError, InputError, ModelRangeWarning, ReferenceError_
-from .history import History, solve_history
+from .history import History
 from .inertial import Inertial
 from .io import Loads, load_joint, load_loads, write_csv_atomic
 from .joint import Joint, parse_joint
 from .model import SolverModel
+from .solve import solve_history
 
 __all__ = [
     "ConvergenceError",

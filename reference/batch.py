@@ -19,14 +19,14 @@ correction are both below them; that correction is not taken). A case that has c
 moving and every operation is element-wise per case (sums included), so a case's result does
 not depend, to the last bit, on the other cases of its batch. Time stepping, the initial guess
 (extrapolation of the previous states) and the velocity of each step are those of
-:func:`.history.solve_history`; a case whose step fails is recorded and stops, the others go on.
+:func:`.history.solve_bilateral`; a case whose step fails is recorded and stops, the others go on.
 
 The section 5.1 state and the reference vectors (MODEL.md §8) are prepared vectorised as well:
 the 3×3 static balance of every case in one stacked solve, and the static inversion of the law
 on the rising branch by a safeguarded Newton–bisection over all channels of all cases (explicit
 references are taken from :class:`.model.SolverModel`).
 
-Agreement with :func:`.history.solve_history` (full solver) is ≤ 1e-9 relative on every output
+Agreement with :func:`.history.solve_bilateral` (full solver) is ≤ 1e-9 relative on every output
 (``tests/sweep/test_batch.py``; measured ≤ 5e-11 on the 40-step ramp, seven option sets).
 """
 

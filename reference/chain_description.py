@@ -24,9 +24,10 @@ from dataclasses import dataclass
 
 from .curves import _finite_number
 from .errors import InputError
+from .fields import point
 from .io import load_description
 from .joint import SCHEMA as JOINT_SCHEMA
-from .joint import Joint, _point, parse_joint
+from .joint import Joint, parse_joint
 
 SCHEMA = "eddy-chain/1"
 #: Options that hold for the whole chain; a level may repeat them only with the same value.
@@ -121,7 +122,7 @@ def _level_frame(level: dict, k: int) -> tuple[tuple[float, float], float]:
         raise InputError(field, "an object {\"origin\": [x, y], \"angle_deg\": a} (or \"angle_rad\")", frame)
     if "angle_deg" in frame and "angle_rad" in frame:
         raise InputError(field, "at most one of 'angle_deg' and 'angle_rad'", frame)
-    origin = _point(frame.get("origin", [0.0, 0.0]), f"{field}.origin")
+    origin = point(frame.get("origin", [0.0, 0.0]), f"{field}.origin")
     if "angle_deg" in frame:
         return origin, math.radians(_finite_number(frame["angle_deg"], f"{field}.angle_deg"))
     return origin, _finite_number(frame.get("angle_rad", 0.0), f"{field}.angle_rad")

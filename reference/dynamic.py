@@ -28,7 +28,7 @@ from scipy.integrate import solve_ivp
 from .curves import FacetRangeError
 from .errors import ConvergenceError, InputError
 from .hazard import Hazard
-from .history import History, StepResult, level_range_warnings, result_columns, solve_history
+from .history import History, StepResult, level_range_warnings, result_columns, solve_bilateral
 from .inertial import Inertial, c7_size
 from .io import Loads, write_csv_atomic
 from .joint import Joint
@@ -318,7 +318,7 @@ def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = Non
                              atol=atol)
     begin = time.perf_counter()
     if start is None:
-        static = solve_history(joint, Loads(loads.t[:1], loads.F13[:1], loads.F23[:1], loads.M3[:1]), model=model)
+        static = solve_bilateral(joint, Loads(loads.t[:1], loads.F13[:1], loads.F23[:1], loads.M3[:1]), model=model)
         if static.failure is not None:
             raise ConvergenceError(0, float(loads.t[0]), f"no static equilibrium at row 0: {static.failure.reason}")
         z = static.steps[0].z

@@ -140,18 +140,17 @@ def _predict(z0, zs: list[np.ndarray], t) -> np.ndarray:
     return guess
 
 
-def solve_history(joint: Joint, loads: Loads, solver: str = "full", *, model: SolverModel | None = None,
-                  progress=None) -> History:
-    """Solve every load step of ``loads`` (row 0 = the static initial state).
+def solve_bilateral(joint: Joint, loads: Loads, solver: str = "full", *, model: SolverModel | None = None,
+                    progress=None) -> History:
+    """Solve every load step of ``loads`` (row 0 = the static initial state) with the paper's bilateral facet
+    (the package's :func:`~.solve.solve_history` chooses this or the unilateral solve from the joint).
 
     Parameters
     ----------
     joint : Joint
     loads : Loads
     solver : {"full", "reduced"}
-        The 31-unknown Newton solver or the reduced six-unknown formulation. A joint with
-        ``facet_contact = "unilateral"`` is solved by :func:`.unilateral.solve_unilateral` whatever the
-        solver (its closed steps by the reduced formulation; ``history.solver == "unilateral"``).
+        The 31-unknown Newton solver or the reduced six-unknown formulation.
     model : SolverModel, optional
         A prepared model of ``joint`` for ``loads`` row 0 (reuse across solvers and sweeps).
     progress : callable, optional
@@ -165,10 +164,6 @@ def solve_history(joint: Joint, loads: Loads, solver: str = "full", *, model: So
     """
     if solver not in SOLVERS:
         raise ValueError(f"solver must be one of {SOLVERS}, got {solver!r}")
-    if joint.facet_contact == "unilateral":
-        from .unilateral import solve_unilateral
-
-        return solve_unilateral(joint, loads, model=model, progress=progress)
     model = model or SolverModel(joint, loads.row(0))
     full = FullSystem(model)
     reduced = ReducedSystem(model) if solver == "reduced" else None

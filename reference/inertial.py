@@ -21,6 +21,7 @@ import numpy as np
 
 from .curves import _finite_number
 from .errors import InputError
+from .fields import point, warn_unknown_keys
 
 INERTIAL_KEYS = ("mass", "inertia", "com")
 
@@ -85,8 +86,6 @@ def parse_inertial(spec, units: str, c7_points: np.ndarray) -> Inertial:
     """
     if not isinstance(spec, dict):
         raise InputError("inertial", "an object {mass, inertia, com}", spec)
-    from .joint import _point, warn_unknown_keys
-
     warn_unknown_keys(spec, INERTIAL_KEYS, "inertial.")
     for key in INERTIAL_KEYS:
         if key not in spec:
@@ -105,7 +104,7 @@ def parse_inertial(spec, units: str, c7_points: np.ndarray) -> Inertial:
         raise InputError("inertial.inertia", f"a moment of inertia > 0 whose radius of gyration sqrt(I/m) is at most "
                          f"{reach:.4g} ({REACH:g} x C7's size, in the file's units {units}): at most "
                          f"{mass * reach * reach:.4g}", inertia)
-    com = _point(spec["com"], "inertial.com")
+    com = point(spec["com"], "inertial.com")
     distance = float(np.hypot(*(np.asarray(com) - centre)))
     if distance > reach:
         raise InputError("inertial.com", f"a mass centre in C7's frame within {reach:.4g} of the mean "

@@ -7,15 +7,14 @@ problem is an :class:`~.errors.InputError` naming the field and what it may hold
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from .curves import CircleArc, FacetRangeError, Polynomial, _finite_number, parse_curve
-from .errors import InputError, UnknownKeyWarning
+from .errors import InputError
+from .fields import point, warn_unknown_keys
 from .inertial import Inertial, parse_inertial
 from .law import VELOCITY_FORMS
 
@@ -33,7 +32,6 @@ KINDS = ("tension", "compression")
 TOP_KEYS = ("schema", "units", "alpha_deg", "alpha_rad", "t1_facet_origin", "c7_load_point", "c7_points_frame",
             "facets", "facet_contact", "element_model", "trig", "velocity", "slack", "initial", "elements", "inertial")
 #: Free-form keys that describe the file and are ignored silently.
-INFORMATIONAL_KEYS = ("description", "conventions", "calibration", "notes", "comment", "source")
 ELEMENT_KEYS = ("id", "name", "kind", "t1_point", "c7_point", "constants", "initial_force", "component_signs",
                 "reference", "tested_range")
 VELOCITY_KEYS = ("enabled", "scheme", "form")
@@ -132,22 +130,8 @@ class Joint:
         return dataclasses.replace(self, **changes)
 
 
-def warn_unknown_keys(obj: dict, known, where: str) -> None:
-    """Warn about each key of ``obj`` outside ``known`` (and the informational keys), with the
-    nearest known key: the description is still read, but a typo would silently fall back to a
-    default. ``where`` prefixes the key (``"elements[2]."``)."""
-    for key in obj:
-        if key in known or key in INFORMATIONAL_KEYS:
-            continue
-        close = difflib.get_close_matches(str(key), known, n=1)
-        hint = f"; did you mean '{close[0]}'?" if close else ""
-        warnings.warn(f"field '{where}{key}': unknown key, ignored{hint}", UnknownKeyWarning, stacklevel=4)
 
 
-def _point(value, field: str) -> tuple[float, float]:
-    if not isinstance(value, list) or len(value) != 2:
-        raise InputError(field, "a list of two numbers [x, y]", value)
-    return (_finite_number(value[0], f"{field}[0]"), _finite_number(value[1], f"{field}[1]"))
 
 
 def _choice(obj: dict, key: str, options, default, field: str | None = None):
@@ -196,13 +180,13 @@ def _element(spec, i: int, units: str, reference_mode: str) -> Element:
         reference = _explicit_reference(reference, f"{f}.reference")
     tested = spec.get("tested_range")
     if tested is not None:
-        tested = _point(tested, f"{f}.tested_range")
+        tested = point(tested, f"{f}.tested_range")
         if not tested[0] < tested[1]:
             raise InputError(f"{f}.tested_range", "[lo, hi] with lo < hi", list(tested))
     elif kind == "tension":
         tested = LIGAMENT_TESTED_RANGE.get(units)
-    return Element(eid, name, kind, _point(spec.get("t1_point"), f"{f}.t1_point"),
-                   _point(spec.get("c7_point"), f"{f}.c7_point"), constants, initial_force, signs,
+    return Element(eid, name, kind, point(spec.get("t1_point"), f"{f}.t1_point"),
+                   point(spec.get("c7_point"), f"{f}.c7_point"), constants, initial_force, signs,
                    reference, tested)
 
 
@@ -212,7 +196,7 @@ def _explicit_reference(ref, field: str):
     if isinstance(ref, dict) and len(ref) == 1:
         (key, value), = ref.items()
         if key in ("I", "d0"):
-            return {key: _point(value, f"{field}.{key}")}
+            return {key: point(value, f"{field}.{key}")}
         if key == "L0":
             length = _finite_number(value, f"{field}.L0")
             if length <= 0.0:
@@ -262,8 +246,8 @@ def parse_joint(obj) -> Joint:
         alpha = _finite_number(obj["alpha_rad"], "alpha_rad")
     if abs(alpha) >= math.pi / 2:
         raise InputError("alpha_deg", "a facet angle between -90 and 90 degrees", math.degrees(alpha))
-    p12 = _point(obj.get("t1_facet_origin"), "t1_facet_origin")
-    p22 = _point(obj.get("c7_load_point"), "c7_load_point")
+    p12 = point(obj.get("t1_facet_origin"), "t1_facet_origin")
+    p22 = point(obj.get("c7_load_point"), "c7_load_point")
     c7_frame = _choice(obj, "c7_points_frame", ("c7_facet", "inertial_initial"), "c7_facet")
     facets = obj.get("facets")
     if not isinstance(facets, dict):
@@ -321,7 +305,7 @@ def parse_joint(obj) -> Joint:
     inertial = obj.get("inertial")
     com = None
     if isinstance(inertial, dict) and "com" in inertial:
-        com = _point(inertial["com"], "inertial.com")
+        com = point(inertial["com"], "inertial.com")
     if c7_frame == "inertial_initial":
         elements, (p22, com) = _to_c7_frame(elements, (p22, com), alpha, trig, p12, (x23, s1[0]), (x32, s2[0]),
                                             gamma)

@@ -102,7 +102,7 @@ class UnilateralHistory:
 
 def solve_unilateral(joint: Joint, loads: Loads, *, model: SolverModel | None = None, progress=None) -> History:
     """Solve ``loads`` with one-sided facets (module docstring): a :class:`~.history.History` like
-    :func:`~.history.solve_history`'s, whose ``steps[k].open`` says whether the facets were apart.
+    :func:`~.history.solve_bilateral`'s, whose ``steps[k].open`` says whether the facets were apart.
 
     Closed steps are solved by the reduced formulation (:mod:`.reduced`, equal to the full system's to its
     tolerance). An open step has F8 = 0 and reports as x23, x32 the facet points of closest approach (the

@@ -52,7 +52,7 @@ import numpy as np
 from mjjoint.errors import InputError, MjjointWarning
 from mjjoint.model.geometry import rot
 from mjjoint.model.joint import Joint
-from mjjoint_reference.joint import warn_unknown_keys
+from mjjoint_reference.fields import warn_unknown_keys
 
 __all__ = ["CERVICAL", "CERVICAL_SPINE_MASS", "COM_KEY", "INERTIA_KEY", "MASS_KEY", "PLANAR_RATIOS", "SOURCE",
            "VERTEBRA_KEYS", "Inertial", "check_fixed_vertebra", "described_inertial", "disc_centre", "mass_note",

@@ -20,6 +20,7 @@ from mjjoint import units
 from mjjoint.errors import InputError
 from mjjoint.law.tissue import DEFAULT_FORM, TissueLaw
 from mjjoint.model.geometry import Curve, parse_curve, rot
+from mjjoint_reference.fields import warn_unknown_keys
 from mjjoint_reference.joint import (
     CURVE_KEYS,
     ELEMENT_KEYS,
@@ -28,7 +29,6 @@ from mjjoint_reference.joint import (
     INITIAL_KEYS,
     TOP_KEYS,
     VELOCITY_KEYS,
-    warn_unknown_keys,
 )
 
 __all__ = ["ELEMENT_MODELS", "VELOCITY_FORMS", "Element", "InitialState", "Joint", "initial_state",

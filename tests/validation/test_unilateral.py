@@ -62,7 +62,7 @@ def test_facet_contact_key_of_the_joint_file():
     import warnings
 
     from mjjoint_reference import parse_joint
-    from mjjoint_reference.joint import UnknownKeyWarning
+    from mjjoint_reference.errors import UnknownKeyWarning
 
     assert parse_joint(_physio_dict()).facet_contact == "bilateral"
     assert parse_joint(_physio_dict(facet_contact="unilateral")).facet_contact == "unilateral"

@@ -1,0 +1,32 @@
+"""Reading a description's fields: the unknown-key warning and the plain field types (MODEL.md §11)."""
+
+from __future__ import annotations
+
+import difflib
+import warnings
+
+from .curves import _finite_number
+from .errors import InputError, UnknownKeyWarning
+
+__all__ = ["INFORMATIONAL_KEYS", "point", "warn_unknown_keys"]
+
+#: Free-form keys a description may hold anywhere; never warned about.
+INFORMATIONAL_KEYS = ("description", "conventions", "calibration", "notes", "comment", "source")
+
+def warn_unknown_keys(obj: dict, known, where: str) -> None:
+    """Warn about each key of ``obj`` outside ``known`` (and the informational keys), with the
+    nearest known key: the description is still read, but a typo would silently fall back to a
+    default. ``where`` prefixes the key (``"elements[2]."``)."""
+    for key in obj:
+        if key in known or key in INFORMATIONAL_KEYS:
+            continue
+        close = difflib.get_close_matches(str(key), known, n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        warnings.warn(f"field '{where}{key}': unknown key, ignored{hint}", UnknownKeyWarning, stacklevel=4)
+
+
+def point(value, field: str) -> tuple[float, float]:
+    """A point ``[x, y]`` of two finite numbers."""
+    if not isinstance(value, list) or len(value) != 2:
+        raise InputError(field, "a list of two numbers [x, y]", value)
+    return (_finite_number(value[0], f"{field}[0]"), _finite_number(value[1], f"{field}[1]"))
