@@ -18,6 +18,11 @@
       <tendon width="0.0003" rgba="0.3 0.5 0.9 0.5" />
     </default>
   </default>
+  <extension>
+    <plugin plugin="mjjoint.tissue">
+      <instance name="tissue" />
+    </plugin>
+  </extension>
   <worldbody>
     <camera name="side" quat="0.707107 0.707107 0 0" pos="0 -0.15 0" />
     <light name="key" pos="0 -0.3 0.3" dir="0 0.707107 -0.707107" type="directional" />

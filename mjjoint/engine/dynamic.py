@@ -17,7 +17,7 @@ and applied at the ``load_point`` site with the current kinematics (DESIGN.md §
 ``qfrc_applied`` between ``mj_step1`` and ``mj_step2`` under Euler and implicitfast, and
 under RK4 from MuJoCo's control callback at every stage, as the equivalent wrench at the
 body's mass centre in ``xfrc_applied`` (``mj_step1``/``mj_step2`` do not work with RK4:
-they would silently take Euler steps). The compiled callback evaluates
+they would silently take Euler steps). The tissue plugin evaluates
 the velocity term from MuJoCo's velocities.
 After each load row the polynomial facets' tangent-angle fits are recentred on the contact if it slid
 off them (:meth:`mjjoint.engine.scene.Scene.track_tangent_fits`).
@@ -123,7 +123,7 @@ def static_start(scene: Scene, loads: np.ndarray, *, tol: float = 1e-8, max_iter
     Parameters
     ----------
     scene : Scene
-        Passive callback active; ``scene.data`` holds the start positions.
+        ``scene.data`` holds the start positions.
     loads : (F13, F23, M3)
         SI loads to hold.
     tol : float
@@ -143,7 +143,6 @@ def static_start(scene: Scene, loads: np.ndarray, *, tol: float = 1e-8, max_iter
     ConvergenceError
         If Newton's method does not reach ``tol``.
     """
-    scene.require_callback()
     m, d = scene.model, scene.data
     loads = np.asarray(loads, dtype=float)
     q = d.qpos.copy()
@@ -187,7 +186,7 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TI
     Parameters
     ----------
     scene : Scene
-        Its passive callback must be active (``with scene:``).
+        The scene (its tissue forces: the model's plugin).
     loads : ndarray, shape (m, 1 + 3 n)
         ``t, F13, F23, M3`` in SI (a triple per moving body, bottom-up, for a chain of n levels).
     timestep : float
@@ -206,7 +205,6 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TI
     progress : callable, optional
         Called with the number of load rows reached.
     """
-    scene.require_callback()
     loads = _check_loads(loads, len(scene.levels))
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {tuple(INTEGRATORS)}, got {integrator!r}")

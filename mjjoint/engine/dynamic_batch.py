@@ -3,10 +3,10 @@
 :func:`mjjoint.engine.dynamic.run_dynamic` steps one scene from Python, writing the interpolated
 loads into ``qfrc_applied`` between ``mj_step1`` and ``mj_step2``. Here each case's model carries
 its own load history (the numeric ``mjjoint_load_table``, :func:`reserve_load_table`), which the
-compiled passive callback interpolates at ``mjData.time`` and applies at the load sites with
+compiled tissue plugin (``mjjoint.tissue``) interpolates at ``mjData.time`` and applies at the load sites with
 ``mj_applyFT`` at the current kinematics, exactly what ``run_dynamic`` does per step, so that plain
 ``mj_step`` runs the history with no Python in the step, and many cases (initial states, parameter
-sets, load histories: one model per case) step on native threads. The callback reads only its model
+sets, load histories: one model per case) step on native threads. The plugin reads only its model
 and writes only its data: it is safe on several threads with one ``mjData`` each (tested under
 ``mujoco.rollout``).
 
@@ -108,7 +108,7 @@ def run_dynamic_batch(scenes: Sequence[Scene], loads: Sequence[np.ndarray], *, t
     Parameters
     ----------
     scenes : sequence of Scene
-        One per case, passive callback active (``with scene:``), each model with a
+        One per case, each model with a
         :func:`reserve_load_table` numeric sized for its history; all of one topology (same
         model sizes) and all load tables on the same times.
     loads : sequence of ndarray, shape (m, 1 + 3 n)
@@ -143,8 +143,6 @@ def run_dynamic_batch(scenes: Sequence[Scene], loads: Sequence[np.ndarray], *, t
         raise ValueError(f"integrator must be one of {BATCH_INTEGRATORS} in a batch, got {integrator!r}")
     if not timestep > 0:
         raise ValueError(f"timestep must be positive, got {timestep}")
-    for s in scenes:
-        s.require_callback()
     tables = [_check_loads(lo, len(s.levels)) for s, lo in zip(scenes, loads, strict=True)]
     times = tables[0][:, 0]
     if any(t.shape != tables[0].shape or not np.array_equal(t[:, 0], times) for t in tables):

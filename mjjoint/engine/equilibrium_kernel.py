@@ -18,8 +18,8 @@ import ctypes
 import mujoco
 import numpy as np
 
-from mjjoint.engine.passive import _load
 from mjjoint.errors import MjjointError
+from mjjoint.native import library
 
 __all__ = ["EquilibriumKernel"]
 
@@ -36,7 +36,7 @@ class _Problem(ctypes.Structure):
 
 
 def _functions() -> tuple:
-    lib = _load()
+    lib = library()
     ptr = ctypes.c_void_p
     residual, differences = lib.mjjoint_qs_residual, lib.mjjoint_qs_differences
     residual.restype = differences.restype = ctypes.c_int
@@ -51,7 +51,7 @@ class EquilibriumKernel:
     Parameters
     ----------
     model, data : mujoco.MjModel, mujoco.MjData
-        The scene (its passive callback installed while the kernel runs).
+        The scene (its tissue plugin adds Eq 2.1 in ``mj_passive``).
     free : (n,) int
         Free dof addresses (1-dof joints: the qpos addresses).
     load_bodies, load_sites : (L,) int

@@ -1,85 +1,60 @@
-"""Owner of MuJoCo's global passive-force callback: the compiled Eq 2.1 law.
+"""The tissue forces as MuJoCo's global passive callback: the baseline the engine plugin is measured against.
 
-The law of Eddy (1977) Eq 2.1 (MODEL.md §5) acts on the scene's element tendons
-from ``mjjoint/engine/native/passive.c``, compiled at install time and loaded here with
-ctypes. ``mujoco.set_mjcb_passive`` is process-global, so:
+Every mjjoint scene declares the engine plugin ``mjjoint.tissue`` (:mod:`mjjoint.native`), which
+adds Eq 2.1's forces in ``mj_passive``; no run path installs a global callback any more. The
+plain callback ``mjjoint_passive`` (``mjjoint/engine/native/passive.c``, the same C function
+``mjjoint_tissue_forces`` behind a different entry) is kept for one reason: to measure the plugin
+against the way the forces were computed before it, on the same scene without its plugin
+instance (:func:`without_plugin`): the same ``qfrc_passive`` (``tests/engine/test_plugin.py``) and
+the speed ratio (``benchmarks/engine_speed.py``). On a model that has the plugin the callback
+does nothing, so the forces are never added twice.
 
-* the C callback dispatches on the model it is called with and returns at once for
-  any model that is not an mjjoint scene (no numeric ``mjjoint_options``);
-* one :class:`PassiveForces` object owns the callback while it is installed and
-  restores the previous callback on exit;
-* being compiled code, it does not break model compilation the way a Python
-  callback does (DESIGN.md §4).
+``mujoco.set_mjcb_passive`` is process-global, so one :class:`PassiveForces` context owns the
+callback while it is installed and restores the previous one on exit (reference counted).
 
 Examples
 --------
 >>> from mjjoint.resources import scene_path
->>> model = mujoco.MjModel.from_xml_path(str(scene_path("c7t1_circle.xml")))
+>>> model = without_plugin(scene_path("c7t1_circle.xml"))
 >>> data = mujoco.MjData(model)
->>> data.qpos[:] = 0.0
 >>> data.qpos[model.joint("C7_rot").qposadr[0]] = 0.01  # flex C7 by 0.01 rad
 >>> mujoco.mj_forward(model, data)
->>> float(abs(data.qfrc_passive).max())  # without the callback the tissue is inert
+>>> float(abs(data.qfrc_passive).max())  # without the plugin the tissue is inert
 0.0
 >>> with PassiveForces():
 ...     mujoco.mj_forward(model, data)
->>> bool(abs(data.qfrc_passive).max() > 1.0)  # with it, Eq 2.1 acts on C7
+>>> bool(abs(data.qfrc_passive).max() > 1.0)  # with the callback, Eq 2.1 acts on C7
 True
 """
 
 from __future__ import annotations
 
 import ctypes
-import glob
-import importlib.machinery
 import os
 import threading
 from types import TracebackType
 
 import mujoco
 
-from mjjoint.errors import MjjointError
+from mjjoint.native import PLUGIN, library
 
-__all__ = ["NativeBuildError", "PassiveForces", "callback_pointer"]
-
-_LIB: ctypes.CDLL | None = None
-
-
-class NativeBuildError(MjjointError, RuntimeError):
-    """The compiled callback is missing or was built for another mujoco."""
-
-
-def _load() -> ctypes.CDLL:
-    """Load ``mjjoint/engine/_passive*.so`` once, after making libmujoco's symbols global."""
-    global _LIB
-    if _LIB is not None:
-        return _LIB
-    here = os.path.dirname(os.path.abspath(__file__))
-    found = [p for suffix in importlib.machinery.EXTENSION_SUFFIXES
-             for p in glob.glob(os.path.join(here, "_passive" + suffix))]
-    if not found:
-        raise NativeBuildError(
-            f"the compiled passive callback (_passive*.so) is not in {here}; "
-            "reinstall mjjoint (pip install -e .) so that setup.py builds it")
-    # The callback calls mj_* functions; the mujoco bindings load libmujoco with
-    # RTLD_LOCAL, so load it again with RTLD_GLOBAL (same handle, now global).
-    libs = glob.glob(os.path.join(os.path.dirname(mujoco.__file__), "libmujoco.so*"))
-    for path in libs:
-        ctypes.CDLL(path, mode=ctypes.RTLD_GLOBAL)
-    lib = ctypes.CDLL(found[0])
-    lib.mjjoint_header_version.restype = ctypes.c_int
-    built = lib.mjjoint_header_version()
-    if built != mujoco.mj_version():
-        raise NativeBuildError(
-            f"the passive callback was built against mujoco headers {built}, but mujoco "
-            f"{mujoco.mj_version()} is installed; reinstall mjjoint to rebuild it")
-    _LIB = lib
-    return lib
+__all__ = ["PassiveForces", "callback_pointer", "without_plugin"]
 
 
 def callback_pointer() -> ctypes._CFuncPtr:
     """The ctypes handle of the C function ``mjjoint_passive``."""
-    return _load().mjjoint_passive
+    return library().mjjoint_passive
+
+
+def without_plugin(path: str | os.PathLike) -> mujoco.MjModel:
+    """The scene at ``path`` compiled without its ``mjjoint.tissue`` plugin instances: its tissue inert unless
+    :class:`PassiveForces` is active. Compiled from the same MJCF as ``MjModel.from_xml_path(path)``, so every
+    other number is the same."""
+    spec = mujoco.MjSpec.from_file(str(path))
+    for plugin in list(spec.plugins):
+        if plugin.plugin_name == PLUGIN:
+            spec.delete(plugin)
+    return spec.compile()
 
 
 class PassiveForces:
@@ -87,9 +62,8 @@ class PassiveForces:
 
     The callback is global to the process, so the contexts share it: the first to enter
     installs it and the last to exit restores what was there before (reference counted,
-    thread-safe — engine sweeps run cases on several threads of one worker). The callback
-    keeps no state and acts only on models that carry mjjoint's parameters (see
-    :mod:`mjjoint.scene.params`), so other models can be compiled and stepped meanwhile.
+    thread-safe). It keeps no state and acts only on models that carry mjjoint's parameters
+    and no plugin instance.
 
     Raises
     ------

@@ -8,8 +8,8 @@ of the facet constraints; the residual is
 with ``c`` MuJoCo's equality-constraint positions (``efc_pos``) and, in contact mode,
 the facet limit ``g(q) ≥ 0`` of the ``facet_gap`` tendon, active while it carries
 compression (λ ≥ 0). The element velocities are the backward differences of the
-deflections, ``v = (x_k − x_{k−1}) / (t_k − t_{k−1})``, computed by the compiled
-callback from the previous converged deflections held in ``mjData.userdata``.
+deflections, ``v = (x_k − x_{k−1}) / (t_k − t_{k−1})``, computed by the tissue
+plugin from the previous converged deflections held in ``mjData.userdata``.
 The residual and its finite differences are evaluated in compiled code
 (:mod:`mjjoint.engine.equilibrium_kernel`). Newton's method with a forward-difference Jacobian
 (λ enters linearly; MuJoCo has no analytic second derivatives of these forces), coloured so
@@ -329,11 +329,10 @@ def damping_hazard(scene: Scene, problem: _Problem | None = None,
     """Damping matrix of the elements on the facet manifold at the current positions.
 
     ``C = −∂Q/∂q̇`` and ``K = −∂Q/∂q`` (finite differences of MuJoCo's passive force
-    with the callback in dynamic mode), projected on the null space of the facet
+    with the plugin in dynamic mode), projected on the null space of the facet
     constraint Jacobian; MODEL.md §9. In contact mode ``closed`` says which levels' facets
     are in contact (default: all, as at the section 5.1 state).
     """
-    scene.require_callback()
     m, d = scene.model, scene.data
     problem = problem or _Problem(scene)
     saved = d.userdata.copy(), d.qvel.copy()
@@ -388,7 +387,7 @@ def solve_history(scene: Scene, loads: np.ndarray, *, tol: float = 1e-10, max_it
     Parameters
     ----------
     scene : Scene
-        The scene; its passive callback must be active (``with scene:``).
+        The scene (its tissue forces: the model's plugin).
     loads : ndarray, shape (m, 1 + 3 n)
         Rows ``t, F13, F23, M3`` in SI, with a triple per moving body (bottom-up) for a
         chain of n levels.
@@ -404,7 +403,6 @@ def solve_history(scene: Scene, loads: np.ndarray, *, tol: float = 1e-10, max_it
         ``facet_open`` (the number of open facets) added; the hazard at t = 0 when the
         velocity term is anti-damping (also issued as a :class:`HazardWarning`).
     """
-    scene.require_callback()
     loads = _check_loads(loads, len(scene.levels))
     start = time.perf_counter()
     scene.reset()

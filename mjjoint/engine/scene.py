@@ -3,8 +3,9 @@
 :class:`Scene` loads an MJCF scene (or takes a compiled model), exports its joint
 description (or, for a chain scene, its chain description, docs/CHAIN.md), configures
 the element model, velocity form, slack rule and facet mode of every level
-(:mod:`mjjoint.scene.configure`, :mod:`mjjoint.scene.facets`), and, used as a context manager,
-owns MuJoCo's global passive callback (:class:`mjjoint.engine.passive.PassiveForces`).
+(:mod:`mjjoint.scene.configure`, :mod:`mjjoint.scene.facets`). The tissue forces are the model's
+own: every scene declares the engine plugin ``mjjoint.tissue`` (:mod:`mjjoint.native`), which
+reads the configured parameters from the model at every evaluation.
 It also turns a MuJoCo state into the quantities of MODEL.md §11 per level
 (:meth:`Scene.states`), in the level's frame (the inertial frame for a single joint).
 
@@ -22,11 +23,10 @@ from types import TracebackType
 import mujoco
 import numpy as np
 
-from mjjoint.engine.passive import PassiveForces
-from mjjoint.errors import MjjointError
 from mjjoint.law.tissue import TissueLawSet
 from mjjoint.model.geometry import Circle, from_mj, osculating_circle, rot, to_mj
 from mjjoint.model.joint import Joint, initial_state, parse_joint
+from mjjoint.native import PLUGIN, has_plugin
 from mjjoint.scene import params
 from mjjoint.scene.chain import Chain, level_wrenches, parse_chain
 from mjjoint.scene.configure import Options, configure
@@ -247,7 +247,10 @@ class Scene:
     Raises
     ------
     SceneError
-        If the model is not a valid mjjoint scene (names what is missing).
+        If the model is not a valid mjjoint scene (names what is missing), or declares no
+        ``mjjoint.tissue`` plugin (a scene written before the plugin: its tissue would be inert).
+    NativeBuildError
+        If the compiled library is missing or was built for another mujoco.
     """
 
     def __init__(self, source: str | mujoco.MjModel, *, options: Options | None = None,
@@ -266,6 +269,10 @@ class Scene:
         n = params.chain_levels(model)
         self.chain: Chain | None = None if n is None else parse_chain(export_chain(model))
         built = [parse_joint(export_joint(model))] if n is None else list(self.chain.levels)
+        if not has_plugin(model):
+            raise SceneError(f"{'the model' if isinstance(source, mujoco.MjModel) else source}: declares no {PLUGIN} "
+                             "engine plugin, so MuJoCo would run it without its tissue forces; regenerate it "
+                             "with this mjjoint (it writes <extension><plugin plugin=\"mjjoint.tissue\">)")
         self.options = options or Options.of(built[0])
         raw = params.numeric(model, "mjjoint_loads0", 3 * len(built)) if loads0 is None else loads0
         rows = np.array(raw, dtype=float).reshape(len(built), 3)
@@ -283,7 +290,6 @@ class Scene:
             apply_facet_mode(model, facet, prefix)
         model.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
         self.data = mujoco.MjData(model)
-        self._passive: PassiveForces | None = None
         self._eq_level = {eq: k for k, level in enumerate(self.levels) for eq in level.equalities}
 
     @property
@@ -300,22 +306,14 @@ class Scene:
         """The description the reference must solve (this scene with these options): a joint, or a chain."""
         return export_joint(self.model) if self.chain is None else export_chain(self.model)
 
-    # -- callback ownership
-    def require_callback(self) -> None:
-        """Raise unless the compiled passive callback is installed (``with scene:``): without it
-        MuJoCo would run the model with native springs only and no tissue law at all."""
-        if self._passive is None:
-            raise MjjointError("the scene's passive-force callback is not installed: run inside `with scene:`")
-
     def __enter__(self) -> Scene:
-        self._passive = PassiveForces().__enter__()
+        """Nothing to set up (the plugin is the model's own): kept so that ``with scene:`` blocks written
+        when a scene owned MuJoCo's global passive callback run unchanged."""
         return self
 
     def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
                  tb: TracebackType | None) -> None:
-        if self._passive is not None:
-            self._passive.__exit__(exc_type, exc, tb)
-            self._passive = None
+        return None
 
     def reset(self) -> None:
         """Home state (section 5.1), zero velocity, dynamic velocity mode."""

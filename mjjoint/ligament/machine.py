@@ -7,14 +7,13 @@ set) from the clamp. One spatial tendon, ``elem1``, runs clamp → grip and carr
 law's parameters as an mjjoint scene does (:mod:`mjjoint.scene.params`): numeric
 ``mjjoint_options`` (schema version, axial element model, the velocity form, the slack
 switch, no native springs) and a ``tendon_user`` row (id, κ, A1..A5 in SI, the slack
-rule, L0 = the gauge length). So the force on the crosshead comes from the project's
-compiled passive callback (``mjjoint/engine/native/passive.c``, installed by
-:class:`mjjoint.engine.passive.PassiveForces`) and nothing else: no native spring, damper or
-actuator is in the scene.
+rule, L0 = the gauge length), and declares the engine plugin ``mjjoint.tissue``. So the force on
+the crosshead comes from the project's compiled tissue law (``mjjoint/engine/native/tissue.c``,
+run by the plugin) and nothing else: no native spring, damper or actuator is in the scene.
 
 The crosshead is displacement-controlled, as the MTS actuator was: for each sample the
 slide's position and velocity are set to the pulse's ``κ x(t)`` and ``κ v(t)``,
-:func:`mujoco.mj_forward` runs the callback, and the load cell reads the tendon
+:func:`mujoco.mj_forward` runs the plugin, and the load cell reads the tendon
 tension ``P = −κ qfrc_passive / J`` (``J = ∂L/∂q = 1`` along the slide).
 :func:`law_deviation` compares it with :class:`mjjoint.law.tissue.TissueLaw` on the same
 samples (DESIGN.md §5's relative measure).
@@ -36,11 +35,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mjjoint import units as _units
-from mjjoint.engine.passive import PassiveForces
 from mjjoint.errors import InputError
 from mjjoint.law.tissue import DEFAULT_FORM, TissueLaw
 from mjjoint.ligament.records import Record
 from mjjoint.scene import params
+from mjjoint.scene.build import add_tissue_plugin
 from mjjoint.scene.configure import Options, options_row
 from mjjoint.scene.params import FORM_CODE, SLACK_CODE, U
 
@@ -102,6 +101,7 @@ def build_machine(law: TissueLaw, gauge_length: float) -> mujoco.MjModel:
     spec.option.gravity = [0.0, 0.0, 0.0]
     spec.nuser_tendon = params.NUSER
     spec.nuserdata = params.USERDATA_HEAD + params.USERDATA_SLOT
+    add_tissue_plugin(spec)
     spec.add_numeric(name="mjjoint_options", data=_options_row(si))
     spec.worldbody.add_site(name="clamp", pos=[0.0, 0.0, 0.0])
     head = spec.worldbody.add_body(name="crosshead", pos=[length, 0.0, 0.0])
@@ -138,7 +138,7 @@ class TestMachine:
         self._f_si = _units.force(1.0, law.units, _units.SI)
 
     def load(self, x: ArrayLike, v: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """Load-cell force and the callback's deflection for each sample.
+        """Load-cell force and the plugin's deflection for each sample.
 
         Parameters
         ----------
@@ -150,7 +150,7 @@ class TestMachine:
         F : ndarray, shape (n,)
             Tendon tension in the law's force unit.
         x_engine : ndarray, shape (n,)
-            The deflection the callback computed from the tendon length (law's units).
+            The deflection the plugin computed from the tendon length (law's units).
         """
         x = np.asarray(x, dtype=float)
         v = np.broadcast_to(np.asarray(v, dtype=float), x.shape)
@@ -159,14 +159,13 @@ class TestMachine:
         out = np.empty(x.shape)
         x_engine = np.empty(x.shape)
         slot = params.USERDATA_HEAD + 2  # x_now of the first element slot
-        with PassiveForces():
-            for k in range(x.size):
-                d.qpos[0] = kappa * x.flat[k] * self._x_si
-                d.qvel[0] = kappa * v.flat[k] * self._x_si
-                mujoco.mj_forward(m, d)
-                jac = d.ten_J[m.ten_J_rowadr[0]]  # the tendon's one non-zero: dL/dq of the slide
-                out.flat[k] = -kappa * d.qfrc_passive[0] / jac / self._f_si
-                x_engine.flat[k] = d.userdata[slot] / self._x_si
+        for k in range(x.size):
+            d.qpos[0] = kappa * x.flat[k] * self._x_si
+            d.qvel[0] = kappa * v.flat[k] * self._x_si
+            mujoco.mj_forward(m, d)
+            jac = d.ten_J[m.ten_J_rowadr[0]]  # the tendon's one non-zero: dL/dq of the slide
+            out.flat[k] = -kappa * d.qfrc_passive[0] / jac / self._f_si
+            x_engine.flat[k] = d.userdata[slot] / self._x_si
         return out, x_engine
 
 

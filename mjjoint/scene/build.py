@@ -15,7 +15,9 @@ The scene (see :mod:`mjjoint.model.geometry` for the axis mapping) has
   model), the tendon ``facet_gap`` between the circle centres;
 * the facet (:mod:`mjjoint.scene.facets`): for circular arcs the tendon equality
   ``facet``; for polynomial facets an exact follower (``C7_follower``) welded to C7;
-* numerics holding the rest of the joint (MODEL.md §11), all SI.
+* numerics holding the rest of the joint (MODEL.md §11), all SI;
+* the engine plugin ``mjjoint.tissue`` (:mod:`mjjoint.native`) declared in ``<extension>``, with one
+  instance: it adds Eq 2.1's forces wherever the scene runs, and a MuJoCo without it refuses the scene.
 
 Each level is added by :func:`add_level`, so a chain of vertebrae is a loop over
 joints. :func:`scene_xml` writes the MJCF with full float64 precision where the
@@ -33,7 +35,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from mjjoint import units
+from mjjoint import native, units
 from mjjoint.model.geometry import rot, to_mj
 from mjjoint.model.inertials import CERVICAL, Inertial, described_inertial, disc_centre, mass_note
 from mjjoint.model.joint import Joint, parse_joint
@@ -41,7 +43,8 @@ from mjjoint.output.files import write_text_atomic
 from mjjoint.scene import facets, params
 from mjjoint.scene.configure import Options, element_rows, options_row
 
-__all__ = ["MASS_NOTE", "add_home", "add_level", "build_spec", "new_spec", "quat_y", "scene_xml", "write_scene"]
+__all__ = ["MASS_NOTE", "add_home", "add_level", "add_tissue_plugin", "build_spec", "new_spec", "quat_y", "scene_xml",
+           "write_scene"]
 
 MASS_NOTE = mass_note(["C7"], [CERVICAL["C7"]])
 """The sentence on C7's mass properties in the shipped scenes' headers."""
@@ -119,7 +122,8 @@ def build_spec(joint: Joint | Mapping[str, Any], loads0: tuple[float, float, flo
 
 
 def new_spec(name: str, options: Options, n_elements: int, loads0) -> mujoco.MjSpec:
-    """An empty scene: compiler and physics settings, defaults, options and loads numerics, light, camera.
+    """An empty scene: compiler and physics settings, the tissue plugin, defaults, options and loads numerics,
+    light, camera.
 
     Parameters
     ----------
@@ -144,6 +148,7 @@ def new_spec(name: str, options: Options, n_elements: int, loads0) -> mujoco.MjS
     spec.nuserdata = params.USERDATA_HEAD + params.USERDATA_SLOT * n_elements
     spec.stat.extent = 0.08
     spec.stat.center = [0.0, 0.0, 0.0]
+    add_tissue_plugin(spec)
     _defaults(spec)
     spec.add_numeric(name="mjjoint_options", data=options_row(options))
     spec.add_numeric(name="mjjoint_loads0", data=[float(v) for v in np.ravel(loads0)])
@@ -151,6 +156,13 @@ def new_spec(name: str, options: Options, n_elements: int, loads0) -> mujoco.MjS
                              type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
     spec.worldbody.add_camera(name="side", pos=[0.0, -0.15, 0.0], xyaxes=[1, 0, 0, 0, 0, 1])
     return spec
+
+
+def add_tissue_plugin(spec: mujoco.MjSpec) -> None:
+    """Declare the engine plugin ``mjjoint.tissue`` with its one instance (``import mjjoint`` registered it)."""
+    native.library()  # the plugin's reason for being absent, before MuJoCo's "unrecognized plugin"
+    spec.activate_plugin(native.PLUGIN)
+    spec.add_plugin(name=native.PLUGIN_INSTANCE, plugin_name=native.PLUGIN, active=True)
 
 
 def add_home(spec: mujoco.MjSpec) -> None:

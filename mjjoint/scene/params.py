@@ -1,7 +1,7 @@
 """Where an mjjoint scene keeps its parameters inside the MuJoCo model.
 
-The compiled callback (``mjjoint/engine/native/passive.c``) and the exporter read them from
-the model itself, so the callback dispatches on the model it is called with.
+The compiled tissue law (``mjjoint/engine/native/tissue.c``, run by the engine plugin
+``mjjoint.tissue``) and the exporter read them from the model itself, at every evaluation.
 
 * numeric ``mjjoint_options`` (:data:`OPTIONS`): schema version, element model,
   velocity switch and form, slack switch, and whether native tendon springs carry
@@ -127,7 +127,7 @@ def level_tendons(model, prefix: str) -> list[int]:
 
 
 def element_tendons(model) -> list[int]:
-    """Ids of the element tendons, in model order (the callback's slot order)."""
+    """Ids of the element tendons, in model order (the tissue law's slot order)."""
     if model.nuser_tendon < NUSER:
         return []
     return [t for t in range(model.ntendon) if model.tendon_user[t, U["id"]] > 0]

@@ -118,8 +118,9 @@ def test_no_import_circles():
     assert find_circle(GRAPH) is None
 
 
-def test_the_package_face_imports_nothing():
-    assert GRAPH["mjjoint"] == set()
+def test_the_package_face_imports_only_the_plugin_registration():
+    """``import mjjoint`` registers the engine plugin (mjjoint.native, ground floor) and imports nothing else."""
+    assert GRAPH["mjjoint"] == {"mjjoint.native"}
 
 
 @pytest.fixture

@@ -68,17 +68,6 @@ def test_contact_on_polynomial_facets_has_no_bound():
     assert max(q["max_rel"] for q in c.quantities.values()) > 1e-4  # the osculating circles' error shows
 
 
-def test_engine_runs_refuse_to_run_without_the_callback():
-    from mjjoint.engine.dynamic import run_dynamic
-    from mjjoint.engine.quasistatic import solve_history as engine_history
-    from mjjoint.errors import MjjointError
-
-    scene = Scene(DEFAULT, loads0=tuple(RAMP[0, 1:]))
-    for run in (engine_history, run_dynamic):
-        with pytest.raises(MjjointError, match="with scene"):
-            run(scene, RAMP[:3])
-
-
 def test_dynamic_runs_on_the_load_table_clock():
     """A history that starts at t = 1 s is the same physics as one that starts at 0."""
     shifted = RAMP[::4].copy()

@@ -1,4 +1,5 @@
-"""The compiled passive callback: law, dispatch, ownership, no double counting."""
+"""The compiled tissue law through both of its entries, the engine plugin and the baseline callback: law,
+dispatch, ownership of the global callback, no double counting."""
 
 
 import mujoco
@@ -9,6 +10,7 @@ from mjjoint import units
 from mjjoint.engine.passive import PassiveForces
 from mjjoint.engine.scene import Scene
 from mjjoint.law.tissue import TissueLaw
+from mjjoint.native import PLUGIN
 from mjjoint.scene import params
 from mjjoint.scene.configure import Options, configure
 from tests.helpers import CIRCLE
@@ -20,6 +22,27 @@ _ONE = """<mujoco><size nuser_tendon="19" nuserdata="7"/>
 <site name="s"/></body></worldbody>
 <tendon><spatial name="e" user="3 {kappa} {a} 0 0 0 0 {smode} {sx!r} {sp!r} 1 1 0 0 0.01">
 <site site="a"/><site site="s"/></spatial></tendon></mujoco>"""
+_EXTENSION = f'<extension><plugin plugin="{PLUGIN}"><instance name="tissue"/></plugin></extension>'
+HOSTS = ("plugin", "callback")
+
+
+def forward(xml: str, host: str, qvel) -> mujoco.MjData:
+    """``mj_forward`` of ``xml`` at ``qvel`` with the law run by the plugin (declared in the MJCF) or by the
+    global callback (a model without the plugin)."""
+    if host == "plugin":
+        xml = xml.replace("<worldbody>", _EXTENSION + "<worldbody>", 1)
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    d.qvel[:] = qvel
+    if host == "plugin":
+        assert mujoco.get_mjcb_passive() is None
+        mujoco.mj_forward(m, d)
+    else:
+        with PassiveForces():
+            mujoco.mj_forward(m, d)
+    return d
+
+
 _PLL = units.law_constants([7.57, 1181, 25909, -209831, 262], form="x_xdot", from_units="lb-in-s",
                            to_units="N-m-s")
 _DISC = units.law_constants([1.4288, -82.5037, 56413.6201, -145972.1075, 262], form="x_xdot",
@@ -30,36 +53,37 @@ _DISC = units.law_constants([1.4288, -82.5037, 56413.6201, -145972.1075, 262], f
 @pytest.mark.parametrize("form", ["off", "x_xdot", "dissipative"])
 @pytest.mark.parametrize("slack", [False, True])
 @pytest.mark.parametrize("x, v", [(1e-3, 0.4), (1e-5, -0.3), (-1e-4, 0.2), (-3e-4, -0.1)])
-def test_axial_law_matches_tissue(consts, kind, form, slack, x, v):
+@pytest.mark.parametrize("host", HOSTS)
+def test_axial_law_matches_tissue(consts, kind, form, slack, x, v, host):
     law = TissueLaw(consts, kind=kind, form=form, slack=slack, units="N-m-s")
     rule = law.slack_rule
     kappa = law.kappa
-    m = mujoco.MjModel.from_xml_string(_ONE.format(
+    d = forward(_ONE.format(
         form=params.FORM_CODE[form], slack=int(slack), x0=0.01 + kappa * x, kappa=kappa,
         a=" ".join(repr(c) for c in consts), smode=params.SLACK_CODE[rule.mode],
-        sx=rule.x_off if rule.mode == "root" else rule.x_lo, sp=0.0 if rule.mode == "root" else rule.p_lo))
-    d = mujoco.MjData(m)
-    d.qvel[0] = kappa * v
-    with PassiveForces():
-        mujoco.mj_forward(m, d)
+        sx=rule.x_off if rule.mode == "root" else rule.x_lo, sp=0.0 if rule.mode == "root" else rule.p_lo),
+        host, [kappa * v])
     expected = -kappa * float(law.force(x, v))
     assert d.qfrc_passive[0] == pytest.approx(expected, rel=1e-9, abs=1e-9)
     assert d.userdata[params.USERDATA_HEAD + 2] == pytest.approx(x, abs=1e-15)
 
 
-def test_other_models_compile_and_are_ignored():
+def test_scene_runs_on_its_plugin_and_other_models_are_ignored():
     scene = Scene(CIRCLE)
+    assert mujoco.get_mjcb_passive() is None  # nothing global is installed
+    scene.reset()
+    mujoco.mj_forward(scene.model, scene.data)
+    plugin_only = scene.data.qfrc_passive.copy()
+    assert np.abs(plugin_only).max() > 1.0
     other = "<mujoco><worldbody><body><joint/><geom size='.1'/></body></worldbody></mujoco>"
-    assert mujoco.get_mjcb_passive() is None
-    with scene:
-        m = mujoco.MjModel.from_xml_string(other)
+    with PassiveForces():
+        m = mujoco.MjModel.from_xml_string(other)  # a compiled callback does not break compilation
         d = mujoco.MjData(m)
         d.qvel[0] = 1.0
         mujoco.mj_forward(m, d)
-        assert d.qfrc_passive[0] == 0.0
-        scene.reset()
-        mujoco.mj_forward(scene.model, scene.data)
-        assert np.abs(scene.data.qfrc_passive).max() > 1.0
+        assert d.qfrc_passive[0] == 0.0  # not an mjjoint model: ignored
+        mujoco.mj_forward(scene.model, scene.data)  # a model with the plugin: the callback adds nothing
+        np.testing.assert_array_equal(scene.data.qfrc_passive, plugin_only)
         with PassiveForces():  # contexts share the global callback
             assert mujoco.get_mjcb_passive() is not None
         assert mujoco.get_mjcb_passive() is not None  # the outer context still holds it
@@ -89,24 +113,23 @@ def test_contexts_on_several_threads_share_the_callback():
 
 
 def test_native_springs_do_not_double_count():
-    """Axial model: native springs + A1 actuator + callback velocity term == callback alone."""
+    """Axial model: native springs + A1 actuator + the plugin's velocity term == the plugin's whole law."""
     scene = Scene(CIRCLE, options=Options("axial", True, "dissipative", False))
     m, d = scene.model, scene.data
-    with scene:
-        totals = []
-        for native in (True, False):
-            configure(m, scene.joint, Options("axial", True, "dissipative", False), scene.loads0)
-            if not native:
-                opts = params.numeric(m, "mjjoint_options")
-                opts[5] = 0.0
-                m.tendon_stiffness[:] = 0.0
-                m.tendon_stiffnesspoly[:] = 0.0
-                m.actuator_biasprm[:, 0] = 0.0
-            scene.reset()
-            d.qpos[:3] = [2e-5, -3e-5, 1e-3]
-            d.qvel[:3] = [0.01, -0.02, 0.5]
-            mujoco.mj_forward(m, d)
-            totals.append((d.qfrc_passive + d.qfrc_actuator).copy())
+    totals = []
+    for native in (True, False):
+        configure(m, scene.joint, Options("axial", True, "dissipative", False), scene.loads0)
+        if not native:
+            opts = params.numeric(m, "mjjoint_options")
+            opts[5] = 0.0
+            m.tendon_stiffness[:] = 0.0
+            m.tendon_stiffnesspoly[:] = 0.0
+            m.actuator_biasprm[:, 0] = 0.0
+        scene.reset()
+        d.qpos[:3] = [2e-5, -3e-5, 1e-3]
+        d.qvel[:3] = [0.01, -0.02, 0.5]
+        mujoco.mj_forward(m, d)
+        totals.append((d.qfrc_passive + d.qfrc_actuator).copy())
     assert np.abs(totals[0]).max() > 1.0
     np.testing.assert_allclose(totals[0], totals[1], rtol=1e-10, atol=1e-9)
 
@@ -125,7 +148,8 @@ _TWO = """<mujoco><size nuser_tendon="19" nuserdata="7"/>
 @pytest.mark.parametrize("slack", [False, True])
 @pytest.mark.parametrize("xs, vs", [((1e-3, 1e-5), (0.4, -0.3)), ((-1e-4, 2e-4), (0.2, -0.1)),
                                     ((-3e-4, 5e-4), (-0.1, 0.05))])
-def test_component_law_matches_tissue(consts, kind, form, slack, xs, vs):
+@pytest.mark.parametrize("host", HOSTS)
+def test_component_law_matches_tissue(consts, kind, form, slack, xs, vs, host):
     """The compiled component path (site kinematics, u = κσ signs, per-component law) equals
     :class:`mjjoint.law.tissue.TissueLaw` applied to each component (MODEL.md §5a).
 
@@ -137,15 +161,12 @@ def test_component_law_matches_tissue(consts, kind, form, slack, xs, vs):
     u = (law.kappa * -1.0, law.kappa * 1.0)  # sigma = (-1, +1), as in the calibrated joint
     ref = (0.004, 0.006)
     comp = [ref[i] + xs[i] / u[i] for i in range(2)]  # r·e_i giving deflections xs
-    m = mujoco.MjModel.from_xml_string(_TWO.format(
+    d = forward(_TWO.format(
         form=params.FORM_CODE[form], slack=int(slack), px=-comp[0], pz=comp[1], kappa=law.kappa,
         a=" ".join(repr(c) for c in consts), smode=params.SLACK_CODE[rule.mode],
         sx=rule.x_off if rule.mode == "root" else rule.x_lo, sp=0.0 if rule.mode == "root" else rule.p_lo,
-        ux=u[0], uy=u[1], ix=ref[0], iy=ref[1]))
-    d = mujoco.MjData(m)
-    d.qvel[:] = [-vs[0] / u[0], vs[1] / u[1]]  # rdot·e_x = −qvel_X, rdot·e_y = qvel_Z
-    with PassiveForces():
-        mujoco.mj_forward(m, d)
+        ux=u[0], uy=u[1], ix=ref[0], iy=ref[1]),
+        host, [-vs[0] / u[0], vs[1] / u[1]])  # rdot·e_x = −qvel_X, rdot·e_y = qvel_Z
     p = [float(law.force(xs[i], vs[i])) for i in range(2)]
     # force on the C7 site f = −Σ u_i P_i e_i; generalized: f·∂r/∂q, with e_x·X = −1, e_y·Z = +1
     expected = [u[0] * p[0], -u[1] * p[1]]

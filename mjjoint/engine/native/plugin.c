@@ -1,0 +1,78 @@
+/* The engine plugin "mjjoint.tissue": Eq 2.1's tissue forces (tissue.c) with the passive-force capability.
+
+   A scene declares it in its MJCF,
+
+     <extension><plugin plugin="mjjoint.tissue"><instance name="tissue"/></plugin></extension>
+
+   so that MuJoCo adds the tissue forces in mj_passive wherever the scene runs (mj_step, mujoco.rollout
+   and mujoco.batch threads, the viewer, simulate), and a host without the plugin refuses the scene with
+   MuJoCo's "unknown plugin" error instead of running it without tissue.
+
+   The library registers the plugin when it is loaded (mjPLUGIN_LIB_INIT): by mjjoint.native at
+   `import mjjoint` through mj_loadPluginLibrary, or by simulate from its mujoco_plugin directory.
+   It was compiled against one MuJoCo's headers (mjModel/mjData layouts change between releases), so
+   under another MuJoCo it warns and registers nothing.
+
+   The instance keeps no state (nstate 0, no plugin data): everything it reads is in the mjModel (the
+   parameters, the load table) and everything it writes is in the mjData (qfrc_passive, qfrc_applied,
+   the quasi-static slots of userdata), so it is thread-safe by construction. A model whose compile
+   declares the plugin but carries no mjjoint parameters fails to compile (init returns -1). */
+#include <mujoco/mujoco.h>
+
+#include "tissue.h"
+
+static int tissue_nstate(const mjModel* m, int instance) {
+  (void)m;
+  (void)instance;
+  return 0;
+}
+
+static int tissue_init(const mjModel* m, mjData* d, int instance) {
+  (void)d;
+  (void)instance;
+  if (!mjjoint_tissue_options(m)) {
+    mju_warning("%s: not an mjjoint scene: no custom numeric 'mjjoint_options' of schema version %d with "
+                "tendon user data of %d numbers", MJJ_PLUGIN_NAME, MJJ_VERSION, MJJ_NUSER);
+    return -1;
+  }
+  return 0;
+}
+
+static void tissue_reset(const mjModel* m, mjtNum* plugin_state, void* plugin_data, int instance) {
+  (void)m;
+  (void)plugin_state;
+  (void)plugin_data;
+  (void)instance;
+}
+
+static void tissue_compute(const mjModel* m, mjData* d, int instance, int capability_bit) {
+  if (!(capability_bit & mjPLUGIN_PASSIVE)) return;
+  for (int i = 0; i < instance; i++) { /* one set of forces however many instances are declared */
+    if (m->plugin[i] == m->plugin[instance]) return;
+  }
+  mjjoint_tissue_forces(m, d);
+}
+
+mjPLUGIN_LIB_INIT(mjjoint_tissue) {
+  if (mj_version() != mjVERSION_HEADER) {
+    mju_warning("mjjoint.tissue: built for MuJoCo headers %d but MuJoCo %d is running; not registered "
+                "(reinstall mjjoint to rebuild it)", mjVERSION_HEADER, mj_version());
+    return;
+  }
+  mjpPlugin plugin;
+  mjp_defaultPlugin(&plugin);
+  plugin.name = MJJ_PLUGIN_NAME;
+  plugin.capabilityflags = mjPLUGIN_PASSIVE;
+  plugin.nstate = tissue_nstate;
+  plugin.init = tissue_init;
+  plugin.reset = tissue_reset;
+  plugin.compute = tissue_compute;
+  mjp_registerPlugin(&plugin);
+}
+
+/* Slot of the registered plugin (-1 if it is not registered): a model runs the tissue forces on the
+   plugin if one of its instances m->plugin[i] is this slot. */
+int mjjoint_plugin_slot(void) {
+  int slot = -1;
+  return mjp_getPlugin(MJJ_PLUGIN_NAME, &slot) ? slot : -1;
+}

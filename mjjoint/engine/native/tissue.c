@@ -1,0 +1,250 @@
+/* Eq 2.1 of Eddy (1977) on MuJoCo tendons: mjjoint's tissue forces, shared by its two entry points.
+
+   mjjoint_tissue_forces adds the tissue forces of an mjjoint scene to qfrc_passive. It is called
+   by the engine plugin "mjjoint.tissue" (plugin.c, the way every scene runs) and by the plain
+   passive callback mjjoint_passive (passive.c, the measured baseline of benchmarks/engine_speed.py).
+   The parameter layout is the one mjjoint.scene.params writes and this file reads.
+
+   The law (MODEL.md §5):  P(x, v) = A1 + A2 x + A3 x^2 + A4 x^3 + c(x) v,
+     c = A5 x (x_xdot), A5 max(x, 0) (dissipative), 0 (off); optional slack rule.
+
+   It returns at once for any model that has no numeric field "mjjoint_options" of the expected
+   version (mjjoint_tissue_options).
+
+   Element models
+     axial      x = kappa (L - L0), v = kappa dL/dt; tendon force -kappa P through the
+                tendon Jacobian (with native springs carrying A2..A4 and an actuator A1,
+                only the velocity term is added here).
+     component  law per component of d = R - I in the frame of the inferior site
+                (paper x = -site X axis, paper y = site Z axis); the paper's force pair:
+                f = -sum_i u_i P_i e_i on the superior site, -f on the inferior site, and no
+                couple from the turning of the inferior site's axes (MODEL.md 5a: the
+                pair carries the couple R x f; on a moving inferior body, a chain level,
+                this is docs/CHAIN.md's m'). The deflection rate does include that turning.
+
+   Quasi-static mode (mjData.userdata[0] == 1): v = (x - x_prev) / dt, x_prev read
+   from userdata; current deflections are always written back to userdata.
+
+   Load table (dynamic batches, mjjoint.engine.dynamic_batch): a model may carry a numeric
+   "mjjoint_load_table" = [armed, nlevel, nrow, (site, body) x nlevel, t x nrow,
+   (F13, F23, M3) x nlevel x nrow] (SI, inertial paper components). While armed and not in
+   quasi-static mode, mjjoint_tissue_forces sets qfrc_applied to the loads linearly interpolated at
+   d->time (clamped to the table's ends, as numpy.interp) and applied at each level's load
+   site with mj_applyFT, at the current kinematics: what mjjoint.engine.dynamic.run_dynamic writes
+   between mj_step1 and mj_step2, so that mj_step (and mujoco.rollout) runs a load history
+   without Python in the step. Everything is read from the model and written to the data:
+   it is safe on several threads with one mjData each.
+*/
+#include <math.h>
+#include <stddef.h>
+
+#include <mujoco/mujoco.h>
+
+#include "tissue.h"
+
+#define MJJ_NOPT 6
+#define MJJ_UD_HEAD 3
+#define MJJ_UD_SLOT 4
+
+/* tendon_user layout (see mjjoint/params.py) */
+enum {
+  U_ID = 0, U_KAPPA, U_A1, U_A2, U_A3, U_A4, U_A5, U_INITMODE, U_PRELOAD, U_SIGX, U_SIGY,
+  U_SLACKMODE, U_XTHR, U_PTHR, U_UX, U_UY, U_IX, U_IY, U_L0
+};
+/* mjjoint_options layout */
+enum { O_VERSION = 0, O_MODEL, O_VEL_ENABLED, O_VEL_FORM, O_SLACK, O_NATIVE };
+enum { MODEL_COMPONENT = 0, MODEL_AXIAL = 1 };
+enum { FORM_OFF = 0, FORM_X_XDOT = 1, FORM_DISSIPATIVE = 2 };
+enum { SLACK_NONE = 0, SLACK_ROOT = 1, SLACK_RAMP = 2 };
+
+static double velocity_coefficient(const mjtNum* u, double x, int form) {
+  switch (form) {
+    case FORM_X_XDOT: return u[U_A5] * x;
+    case FORM_DISSIPATIVE: return x > 0.0 ? u[U_A5] * x : 0.0;
+    default: return 0.0;
+  }
+}
+
+static double elastic(const mjtNum* u, double x) {
+  return u[U_A1] + x * (u[U_A2] + x * (u[U_A3] + x * u[U_A4]));
+}
+
+/* Full law P(x, v) with the optional slack rule (MODEL.md §5). */
+static double law(const mjtNum* u, double x, double v, int form, int slack) {
+  double c = velocity_coefficient(u, x, form);
+  if (!slack) return elastic(u, x) + c * v;
+  double pe;
+  switch ((int)u[U_SLACKMODE]) {
+    case SLACK_ROOT:
+      if (x < u[U_XTHR]) return 0.0;
+      pe = elastic(u, x);
+      break;
+    case SLACK_RAMP:
+      if (x <= 0.0) return 0.0;
+      pe = x < u[U_XTHR] ? u[U_PTHR] * x / u[U_XTHR] : elastic(u, x);
+      break;
+    default:
+      pe = elastic(u, x);
+  }
+  double p = pe + c * v;
+  return p > 0.0 ? p : 0.0;
+}
+
+static int site_of(const mjModel* m, int adr) {
+  return m->wrap_type[adr] == mjWRAP_SITE ? m->wrap_objid[adr] : -1;
+}
+
+static void axial(const mjModel* m, mjData* d, int t, const mjtNum* u, mjtNum* slot,
+                  int qs, double dt, int form, int slack, int native) {
+  double kappa = u[U_KAPPA];
+  double x = kappa * (d->ten_length[t] - u[U_L0]);
+  double v = (qs && slot) ? (x - slot[0]) / dt : kappa * d->ten_velocity[t];
+  if (slot) slot[2] = x;
+  double p = native ? velocity_coefficient(u, x, form) * v : law(u, x, v, form, slack);
+  double f = -kappa * p;
+  int adr = m->ten_J_rowadr[t];
+  for (int i = 0; i < m->ten_J_rownnz[t]; i++) {
+    d->qfrc_passive[m->ten_J_colind[adr + i]] += d->ten_J[adr + i] * f;
+  }
+}
+
+/* Dofs that move body b (its own and its ancestors'), via dof_parentid; returns how many. */
+static int chain_dofs(const mjModel* m, int b, int* idx) {
+  while (b > 0 && m->body_dofnum[b] == 0) b = m->body_parentid[b];
+  int n = 0;
+  for (int j = b > 0 ? m->body_dofadr[b] + m->body_dofnum[b] - 1 : -1; j >= 0; j = m->dof_parentid[j]) {
+    idx[n++] = j;
+  }
+  return n;
+}
+
+static double dot_column(const mjtNum* jac, int nv, int k, const mjtNum* e) {
+  return jac[k] * e[0] + jac[nv + k] * e[1] + jac[2 * nv + k] * e[2];
+}
+
+static void component(const mjModel* m, mjData* d, int t, const mjtNum* u, mjtNum* slot,
+                      int qs, double dt, int form, int slack, mjtNum* jac1p, mjtNum* jac1r,
+                      mjtNum* jac2p, int* dofs1, int* dofs2) {
+  int nv = m->nv;
+  int adr = m->tendon_adr[t];
+  int s1 = site_of(m, adr), s2 = site_of(m, adr + m->tendon_num[t] - 1);
+  if (s1 < 0 || s2 < 0) return;
+  const mjtNum* mat = d->site_xmat + 9 * s1;
+  mjtNum e[2][3] = {{-mat[0], -mat[3], -mat[6]}, {mat[2], mat[5], mat[8]}};
+  mjtNum r[3];
+  mju_sub3(r, d->site_xpos + 3 * s2, d->site_xpos + 3 * s1);
+  mj_jacSite(m, d, jac1p, jac1r, s1);
+  mj_jacSite(m, d, jac2p, NULL, s2);
+  int n1 = chain_dofs(m, m->site_bodyid[s1], dofs1), n2 = chain_dofs(m, m->site_bodyid[s2], dofs2);
+  mjtNum rdot[3] = {0, 0, 0}, omega[3] = {0, 0, 0};
+  if (!(qs && slot)) { /* relative velocity of the sites and angular velocity of the inferior site */
+    for (int c = 0; c < 3; c++) {
+      for (int i = 0; i < n2; i++) rdot[c] += jac2p[c * nv + dofs2[i]] * d->qvel[dofs2[i]];
+      for (int i = 0; i < n1; i++) {
+        rdot[c] -= jac1p[c * nv + dofs1[i]] * d->qvel[dofs1[i]];
+        omega[c] += jac1r[c * nv + dofs1[i]] * d->qvel[dofs1[i]];
+      }
+    }
+  }
+  for (int i = 0; i < 2; i++) {
+    double ui = u[U_UX + i];
+    double x = ui * (mju_dot3(r, e[i]) - u[U_IX + i]);
+    double v;
+    if (qs && slot) {
+      v = (x - slot[i]) / dt;
+    } else {
+      mjtNum exr[3];
+      mju_cross(exr, e[i], r);
+      v = ui * (mju_dot3(rdot, e[i]) + mju_dot3(omega, exr));
+    }
+    if (slot) slot[2 + i] = x;
+    double g = -ui * law(u, x, v, form, slack); /* force along e_i on the superior site */
+    for (int k = 0; k < n2; k++) d->qfrc_passive[dofs2[k]] += g * dot_column(jac2p, nv, dofs2[k], e[i]);
+    for (int k = 0; k < n1; k++) d->qfrc_passive[dofs1[k]] -= g * dot_column(jac1p, nv, dofs1[k], e[i]);
+  }
+}
+
+/* Linear interpolation of column c of the table at t, numpy.interp's arithmetic. */
+static double interp(const mjtNum* tt, const mjtNum* f, int nrow, int ncol, int c, double t) {
+  if (t <= tt[0]) return f[c];
+  if (t >= tt[nrow - 1]) return f[(nrow - 1) * ncol + c];
+  int lo = 0, hi = nrow - 1; /* tt[lo] <= t < tt[hi] */
+  while (hi - lo > 1) {
+    int mid = (lo + hi) / 2;
+    if (tt[mid] <= t) lo = mid; else hi = mid;
+  }
+  double f0 = f[lo * ncol + c], f1 = f[hi * ncol + c];
+  double slope = (f1 - f0) / (tt[hi] - tt[lo]);
+  return slope * (t - tt[lo]) + f0;
+}
+
+/* qfrc_applied from an armed load table (see the header); 0 if the model has none. */
+static void table_loads(const mjModel* m, mjData* d) {
+  int id = mj_name2id(m, mjOBJ_NUMERIC, "mjjoint_load_table");
+  if (id < 0) return;
+  const mjtNum* tab = m->numeric_data + m->numeric_adr[id];
+  int size = m->numeric_size[id];
+  if (size < 3 || tab[0] != 1.0) return;
+  int nlevel = (int)tab[1], nrow = (int)tab[2], ncol = 3 * nlevel;
+  if (nlevel < 1 || nrow < 1 || size < 3 + 2 * nlevel + nrow * (1 + ncol)) return;
+  const mjtNum* ids = tab + 3;
+  const mjtNum* tt = ids + 2 * nlevel;
+  const mjtNum* f = tt + nrow;
+  mju_zero(d->qfrc_applied, m->nv);
+  for (int k = 0; k < nlevel; k++) {
+    double f13 = interp(tt, f, nrow, ncol, 3 * k, d->time);
+    double f23 = interp(tt, f, nrow, ncol, 3 * k + 1, d->time);
+    double m3 = interp(tt, f, nrow, ncol, 3 * k + 2, d->time);
+    if (f13 == 0.0 && f23 == 0.0 && m3 == 0.0) continue;
+    int site = (int)ids[2 * k], body = (int)ids[2 * k + 1];
+    mjtNum force[3] = {-f13, 0.0, f23}, torque[3] = {0.0, m3, 0.0};
+    mj_applyFT(m, d, force, torque, d->site_xpos + 3 * site, body, d->qfrc_applied);
+  }
+}
+
+const mjtNum* mjjoint_tissue_options(const mjModel* m) {
+  if (m->nnumeric == 0 || m->nuser_tendon < MJJ_NUSER) return NULL;
+  int id = mj_name2id(m, mjOBJ_NUMERIC, "mjjoint_options");
+  if (id < 0 || m->numeric_size[id] < MJJ_NOPT) return NULL;
+  const mjtNum* o = m->numeric_data + m->numeric_adr[id];
+  return (int)o[O_VERSION] == MJJ_VERSION ? o : NULL;
+}
+
+void mjjoint_tissue_forces(const mjModel* m, mjData* d) {
+  const mjtNum* o = mjjoint_tissue_options(m);
+  if (!o) return;
+  int model = (int)o[O_MODEL];
+  int form = o[O_VEL_ENABLED] != 0.0 ? (int)o[O_VEL_FORM] : FORM_OFF;
+  int slack = o[O_SLACK] != 0.0;
+  int native = model == MODEL_AXIAL && o[O_NATIVE] != 0.0;
+  int qs = m->nuserdata >= MJJ_UD_HEAD && d->userdata[0] == 1.0 && d->userdata[1] > 0.0;
+  double dt = qs ? d->userdata[1] : 0.0;
+  if (!qs) table_loads(m, d);
+
+  mj_markStack(d);
+  mjtNum *jac1p = NULL, *jac1r = NULL, *jac2p = NULL;
+  int *dofs1 = NULL, *dofs2 = NULL;
+  if (model == MODEL_COMPONENT) {
+    jac1p = mj_stackAllocNum(d, 3 * m->nv);
+    jac1r = mj_stackAllocNum(d, 3 * m->nv);
+    jac2p = mj_stackAllocNum(d, 3 * m->nv);
+    dofs1 = mj_stackAllocInt(d, m->nv);
+    dofs2 = mj_stackAllocInt(d, m->nv);
+  }
+  int k = 0;
+  for (int t = 0; t < m->ntendon; t++) {
+    const mjtNum* u = m->tendon_user + t * m->nuser_tendon;
+    if (u[U_ID] <= 0.0) continue;
+    mjtNum* slot = NULL;
+    if (m->nuserdata >= MJJ_UD_HEAD + MJJ_UD_SLOT * (k + 1)) {
+      slot = d->userdata + MJJ_UD_HEAD + MJJ_UD_SLOT * k;
+    }
+    k++;
+    if (model == MODEL_AXIAL) {
+      axial(m, d, t, u, slot, qs, dt, form, slack, native);
+    } else {
+      component(m, d, t, u, slot, qs, dt, form, slack, jac1p, jac1r, jac2p, dofs1, dofs2);
+    }
+  }
+  mj_freeStack(d);
+}

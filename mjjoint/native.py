@@ -1,0 +1,117 @@
+"""mjjoint's compiled library and its MuJoCo engine plugin ``mjjoint.tissue``.
+
+``mjjoint/engine/libmjjoint_tissue.so`` (built by ``pip install``, sources in
+``mjjoint/engine/native/``) holds Eq 2.1's tissue forces as the engine plugin
+:data:`PLUGIN` (passive-force capability), the same forces as a plain passive callback
+(the measured baseline, :mod:`mjjoint.engine.passive`) and the quasi-static residual kernel.
+``import mjjoint`` loads it with ``mujoco.mj_loadPluginLibrary`` (:func:`register_plugin`),
+which registers the plugin, so that any scene that declares it (every scene mjjoint writes:
+``<extension><plugin plugin="mjjoint.tissue"><instance name="tissue"/></plugin></extension>``)
+runs with its tissue forces in ``mj_step``, ``mujoco.rollout``, ``mujoco.batch`` and the viewer.
+A process that has not loaded the library refuses such a scene with MuJoCo's
+"unrecognized plugin" error instead of running it without tissue. MuJoCo's ``simulate``
+loads it when the library is copied into its ``mujoco_plugin`` directory
+(:func:`library_path` says where the file is).
+
+This module sits on the ground floor (docs/DESIGN.md §2) because every floor above needs
+the plugin registered: the scene builder compiles models that declare it.
+
+Examples
+--------
+>>> import mujoco
+>>> from mjjoint.resources import scene_path
+>>> model = mujoco.MjModel.from_xml_path(str(scene_path("c7t1_circle.xml")))
+>>> has_plugin(model)
+True
+>>> data = mujoco.MjData(model)
+>>> data.qpos[model.joint("C7_rot").qposadr[0]] = 0.01  # flex C7 by 0.01 rad
+>>> mujoco.mj_forward(model, data)
+>>> bool(abs(data.qfrc_passive).max() > 1.0)  # the plugin's Eq 2.1 forces act on C7
+True
+"""
+
+from __future__ import annotations
+
+import ctypes
+import sys
+from pathlib import Path
+
+import mujoco
+
+from mjjoint.errors import MjjointError
+
+__all__ = ["PLUGIN", "PLUGIN_INSTANCE", "NativeBuildError", "has_plugin", "library", "library_path",
+           "register_plugin"]
+
+PLUGIN = "mjjoint.tissue"
+"""Name of the engine plugin (``MJJ_PLUGIN_NAME`` in ``native/tissue.h``)."""
+
+PLUGIN_INSTANCE = "tissue"
+"""Name of the plugin's one instance in a scene."""
+
+_LIB: ctypes.CDLL | None = None
+_ERROR: str | None = None
+
+
+class NativeBuildError(MjjointError, RuntimeError):
+    """The compiled library is missing or was built for another mujoco."""
+
+
+def library_path() -> Path:
+    """Path of the compiled library (``libmjjoint_tissue.so``; ``.dylib`` on macOS), whether or not it exists."""
+    suffix = ".dylib" if sys.platform == "darwin" else ".so"
+    return Path(__file__).resolve().parent / "engine" / f"libmjjoint_tissue{suffix}"
+
+
+def _open() -> ctypes.CDLL:
+    path = library_path()
+    if not path.is_file():
+        raise NativeBuildError(f"the compiled tissue library {path.name} is not in {path.parent}; reinstall "
+                               "mjjoint (pip install -e .) so that setup.py builds it")
+    # MuJoCo's own loader runs the library's registration of the plugin; ctypes then gets the same handle.
+    mujoco.mj_loadPluginLibrary(str(path))
+    lib = ctypes.CDLL(str(path))
+    lib.mjjoint_header_version.restype = ctypes.c_int
+    lib.mjjoint_plugin_slot.restype = ctypes.c_int
+    built = lib.mjjoint_header_version()
+    if built != mujoco.mj_version():
+        raise NativeBuildError(f"the tissue library was built against mujoco headers {built}, but mujoco "
+                               f"{mujoco.mj_version()} is installed; reinstall mjjoint to rebuild it")
+    if lib.mjjoint_plugin_slot() < 0:
+        raise NativeBuildError(f"the tissue library loaded but the engine plugin {PLUGIN} is not registered")
+    return lib
+
+
+def register_plugin() -> str | None:
+    """Load the library and register the plugin (once per process); the reason it failed, or None.
+
+    Called by ``import mjjoint``, which must not fail for want of a build: :func:`library`
+    raises the same reason when the library is needed.
+    """
+    global _LIB, _ERROR
+    if _LIB is None and _ERROR is None:
+        try:
+            _LIB = _open()
+        except (NativeBuildError, OSError) as exc:
+            _ERROR = str(exc)
+    return _ERROR
+
+
+def library() -> ctypes.CDLL:
+    """The loaded library (the plugin registered).
+
+    Raises
+    ------
+    NativeBuildError
+        If the library is missing, cannot be loaded or was built for another mujoco.
+    """
+    register_plugin()
+    if _LIB is None:
+        raise NativeBuildError(_ERROR)
+    return _LIB
+
+
+def has_plugin(model: mujoco.MjModel) -> bool:
+    """Whether ``model`` has an instance of the plugin :data:`PLUGIN` (its tissue forces run in ``mj_passive``)."""
+    slot = library().mjjoint_plugin_slot()
+    return any(int(s) == slot for s in model.plugin)
