@@ -36,7 +36,7 @@ import numpy as np
 
 from mjjoint import units
 from mjjoint.engine.dynamic import EULER_TIMESTEP, run_dynamic
-from mjjoint.engine.dynamic_batch import _table, reserve_load_table
+from mjjoint.engine.dynamic_batch import fill_load_table, reserve_load_table
 from mjjoint.engine.scene import Scene
 from mjjoint.model.loads import read_loads
 from mjjoint.resources import DEFAULT_JOINT, data_path
@@ -61,7 +61,7 @@ def _scene() -> tuple[Scene, np.ndarray]:
     scene = Scene(spec.compile(), loads0=tuple(loads[0, 1:]))
     scene.model.opt.timestep = 1e-5
     scene.model.eq_solref[:, 0] = 2e-5
-    _table(scene, loads)[0] = 1.0
+    fill_load_table(scene, loads)[0] = 1.0
     scene.reset()
     scene.data.time = loads[0, 0]
     return scene, loads

@@ -24,12 +24,13 @@ from mjjoint.cli import (
     run,
     sweep,
     validate,
+    view,
 )
 from mjjoint.errors import ExitCode, MjjointError, exit_code_of
 from mjjoint_reference import ReferenceError_
 
 #: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
-COMMANDS = [run, compare, export, reference, paper_tables, paper_study, ligament, fit, chain, sweep, validate]
+COMMANDS = [run, compare, export, reference, paper_tables, paper_study, ligament, fit, chain, sweep, validate, view]
 
 
 def build_parser() -> argparse.ArgumentParser:

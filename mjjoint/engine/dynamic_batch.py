@@ -41,7 +41,8 @@ from mjjoint.engine.results import History
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import MjjointError
 
-__all__ = ["BATCH_INTEGRATORS", "LOAD_TABLE", "BatchCaseError", "reserve_load_table", "run_dynamic_batch", "topology"]
+__all__ = ["BATCH_INTEGRATORS", "LOAD_TABLE", "BatchCaseError", "fill_load_table", "reserve_load_table",
+           "run_dynamic_batch", "start_case", "topology"]
 
 LOAD_TABLE = "mjjoint_load_table"
 """Numeric ``[armed, levels, rows, (site, body) per level, t per row, (F13, F23, M3) per level per row]``."""
@@ -62,7 +63,7 @@ def reserve_load_table(spec: mujoco.MjSpec, levels: int, rows: int) -> None:
     spec.add_numeric(name=LOAD_TABLE, data=np.zeros(table_size(levels, rows)))
 
 
-def _table(scene: Scene, loads: np.ndarray) -> np.ndarray:
+def fill_load_table(scene: Scene, loads: np.ndarray) -> np.ndarray:
     """The scene's load-table numeric (a writable view), filled with ``loads`` and unarmed."""
     m = scene.model
     id_ = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_NUMERIC, LOAD_TABLE)
@@ -153,8 +154,8 @@ def run_dynamic_batch(scenes: Sequence[Scene], loads: Sequence[np.ndarray], *, t
     armed, starts = [], []
     for i, (s, lo) in enumerate(zip(scenes, tables, strict=True)):
         try:
-            armed.append(_table(s, lo))
-            starts.append(_start(s, lo, timestep, integrator))
+            armed.append(fill_load_table(s, lo))
+            starts.append(start_case(s, lo, timestep, integrator))
         except MjjointError as exc:
             raise BatchCaseError(i, exc) from exc
     histories = []
@@ -207,7 +208,7 @@ def run_dynamic_batch(scenes: Sequence[Scene], loads: Sequence[np.ndarray], *, t
                           starts[i], unstable.get(i)) for i in range(len(scenes))]
 
 
-def _start(scene: Scene, loads: np.ndarray, timestep: float, integrator: str) -> float:
+def start_case(scene: Scene, loads: np.ndarray, timestep: float, integrator: str) -> float:
     """Set a case up as ``run_dynamic`` does and put it at rest in its static equilibrium under row 0."""
     m, d = scene.model, scene.data
     m.opt.timestep = timestep

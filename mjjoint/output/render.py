@@ -12,6 +12,10 @@ Camera: a free camera on the centre of the scene's geoms, looking along +Y (MuJo
 X = −x2, anterior, to the right; Z = y2, superior, up), at a distance that fits every
 geom and site (so every element's end) into the frame.
 
+Videos (:func:`render_video`): the same camera, framed on the first frame, for a sequence of positions,
+encoded as H.264 MP4 by imageio's ffmpeg plugin (the optional extra ``video``: imageio and
+imageio-ffmpeg, which brings its own ffmpeg) in the same kind of child process.
+
 Caption: where matplotlib is installed, the rendered image is composed into a figure
 with a title (the scene's name and "sagittal view, anterior to the right, superior
 up"), a scale bar and the picture's width in mm, both at the camera's focal plane
@@ -26,6 +30,7 @@ import json
 import math
 import os
 import pickle
+import shutil
 import struct
 import subprocess
 import sys
@@ -36,7 +41,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-__all__ = ["compose", "render_scene"]
+__all__ = ["VIDEO_MODULES", "compose", "render_scene", "render_video"]
 
 #: Backends tried, in order, when ``MUJOCO_GL`` is not set.
 BACKENDS = ("egl", "osmesa")
@@ -46,6 +51,10 @@ CHILD_TIMEOUT_S = 120
 MARGIN = 0.15
 #: Resolution of the captioned figure [pixels per inch].
 CAPTION_DPI = 100
+#: Modules :func:`render_video` needs (``pip install "mjjoint[video]"``).
+VIDEO_MODULES = ("imageio", "imageio_ffmpeg")
+#: Seconds allowed to a video's child per frame (on top of :data:`CHILD_TIMEOUT_S`).
+FRAME_TIMEOUT_S = 2.0
 
 
 def _model_name(model: mujoco.MjModel) -> str:
@@ -76,27 +85,78 @@ def render_scene(model: mujoco.MjModel, data: mujoco.MjData, path, *, width: int
         written; the caller says so).
     """
     path = Path(path)
-    chosen = os.environ.get("MUJOCO_GL", "").strip()
-    backends = (chosen,) if chosen else BACKENDS
     request = pickle.dumps((model, data, int(width), int(height)))
     with tempfile.TemporaryDirectory() as tmp:
         target = Path(tmp) / "scene.png"
-        for backend in backends:
-            env = {k: v for k, v in os.environ.items() if k != "PYOPENGL_PLATFORM"} | {"MUJOCO_GL": backend}
-            try:
-                child = subprocess.run([sys.executable, "-m", "mjjoint.output.render", str(target)], input=request,
-                                       env=env, capture_output=True, timeout=CHILD_TIMEOUT_S, check=False)
-            except (OSError, subprocess.TimeoutExpired):
-                continue
-            if child.returncode == 0 and target.is_file():
-                path.parent.mkdir(parents=True, exist_ok=True)
-                if importlib.util.find_spec("matplotlib") is None:
-                    path.write_bytes(target.read_bytes())
-                else:
-                    view = json.loads(target.with_suffix(".json").read_text(encoding="utf-8"))
-                    compose(target, path, title or _model_name(model), 1e3 * view["width_m"])
-                return path
-    return None
+        if not _render_child("picture", request, target, CHILD_TIMEOUT_S):
+            return None
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if importlib.util.find_spec("matplotlib") is None:
+            path.write_bytes(target.read_bytes())
+        else:
+            view = json.loads(target.with_suffix(".json").read_text(encoding="utf-8"))
+            compose(target, path, title or _model_name(model), 1e3 * view["width_m"])
+        return path
+
+
+def _render_child(mode: str, request: bytes, target: Path, timeout: float) -> bool:
+    """Run ``python -m mjjoint.output.render MODE TARGET`` with ``request`` on stdin under each backend in turn;
+    whether one wrote ``target``."""
+    chosen = os.environ.get("MUJOCO_GL", "").strip()
+    for backend in (chosen,) if chosen else BACKENDS:
+        env = {k: v for k, v in os.environ.items() if k != "PYOPENGL_PLATFORM"} | {"MUJOCO_GL": backend}
+        try:
+            child = subprocess.run([sys.executable, "-m", "mjjoint.output.render", mode, str(target)], input=request,
+                                   env=env, capture_output=True, timeout=timeout, check=False)
+        except (OSError, subprocess.TimeoutExpired):
+            continue
+        if child.returncode == 0 and target.is_file():
+            return True
+    return False
+
+
+def render_video(model: mujoco.MjModel, qpos: np.ndarray, path, *, fps: float = 25.0, width: int = 640,
+                 height: int = 480) -> Path | None:
+    """Write an MP4 video of ``model`` through the positions ``qpos`` (no display needed).
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+        The scene (not changed).
+    qpos : ndarray, shape (nframe, nq)
+        Positions of each frame.
+    path : str or Path
+        The MP4 to write (written completely or not at all).
+    fps : float
+        Frames per second of the video.
+    width, height : int
+        Frame size in pixels (even numbers, for H.264).
+
+    Returns
+    -------
+    Path or None
+        ``path``, or None when no OpenGL backend could render here (nothing is written).
+
+    Raises
+    ------
+    ModuleNotFoundError
+        If imageio or imageio-ffmpeg is not installed (:data:`VIDEO_MODULES`).
+    """
+    missing = [name for name in VIDEO_MODULES if importlib.util.find_spec(name) is None]
+    if missing:
+        raise ModuleNotFoundError(f"writing a video needs {' and '.join(missing)}: pip install \"mjjoint[video]\"")
+    path = Path(path)
+    qpos = np.asarray(qpos, dtype=float)
+    request = pickle.dumps((model, qpos, int(width), int(height), float(fps)))
+    with tempfile.TemporaryDirectory() as tmp:
+        target = Path(tmp) / "video.mp4"
+        if not _render_child("video", request, target, CHILD_TIMEOUT_S + FRAME_TIMEOUT_S * len(qpos)):
+            return None
+        path.parent.mkdir(parents=True, exist_ok=True)
+        partial = path.with_name(f".{path.name}.partial")
+        shutil.copyfile(target, partial)
+        os.replace(partial, path)
+    return path
 
 
 def _scale_bar(width_mm: float) -> float:
@@ -177,6 +237,26 @@ def _png(image: np.ndarray) -> bytes:
         + chunk(b"IEND", b"")
 
 
+def _video_child(target: str) -> None:
+    """Render the pickled ``(model, qpos, width, height, fps)`` on stdin into the MP4 ``target``."""
+    import imageio.v2 as imageio
+
+    model, qpos, width, height, fps = pickle.loads(sys.stdin.buffer.read())
+    model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
+    model.vis.global_.offheight = max(model.vis.global_.offheight, height)
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos[0]
+    mujoco.mj_forward(model, data)
+    camera = _camera(model, data, width / height)
+    with mujoco.Renderer(model, height=height, width=width) as renderer, \
+            imageio.get_writer(target, format="FFMPEG", fps=fps, codec="libx264", macro_block_size=16) as writer:
+        for q in qpos:
+            data.qpos[:] = q
+            mujoco.mj_forward(model, data)  # positions, tendon paths
+            renderer.update_scene(data, camera=camera)
+            writer.append_data(renderer.render())
+
+
 def _child(target: str) -> None:
     """Render the pickled ``(model, data, width, height)`` on stdin into ``target``."""
     model, data, width, height = pickle.loads(sys.stdin.buffer.read())
@@ -193,4 +273,4 @@ def _child(target: str) -> None:
 
 
 if __name__ == "__main__":
-    _child(sys.argv[1])
+    (_video_child if sys.argv[1] == "video" else _child)(sys.argv[2])

@@ -13,7 +13,7 @@ import pytest
 
 from mjjoint import units
 from mjjoint.engine.dynamic import EULER_TIMESTEP, run_dynamic
-from mjjoint.engine.dynamic_batch import BatchCaseError, _table, reserve_load_table, run_dynamic_batch
+from mjjoint.engine.dynamic_batch import BatchCaseError, fill_load_table, reserve_load_table, run_dynamic_batch
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import MjjointError
 from mjjoint.model.loads import read_loads
@@ -54,7 +54,7 @@ def test_load_table_is_what_run_dynamic_applies():
     loads, _ = read_loads(None)
     scene = _scene(_joint(), loads)
     m, d = scene.model, scene.data
-    table = _table(scene, loads)
+    table = fill_load_table(scene, loads)
     with scene:
         scene.reset()
         for t in (loads[0, 0], 0.0313, loads[7, 0], loads[-1, 0], loads[-1, 0] + 1.0):
@@ -77,7 +77,7 @@ def test_compiled_callback_is_safe_on_rollout_threads():
     scene = _scene(joint, lo)
     m = scene.model
     m.opt.timestep = 1e-5
-    _table(scene, lo)[0] = 1.0
+    fill_load_table(scene, lo)[0] = 1.0
     full = mujoco.mjtState.mjSTATE_FULLPHYSICS
     with scene:
         scene.reset()

@@ -1,0 +1,37 @@
+"""``mjjoint view SCENE --video OUT.mp4``: the dynamic run rendered offscreen; bad outputs refused before any work."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mjjoint.cli.app import main
+from mjjoint.errors import ExitCode
+from mjjoint.resources import scene_path
+
+SCENE = str(scene_path("c7t1.xml"))
+
+
+def test_video_of_the_dynamic_run(tmp_path, capsys):
+    imageio = pytest.importorskip("imageio.v2")
+    pytest.importorskip("imageio_ffmpeg")
+    out = tmp_path / "ramp.mp4"
+    code = main(["view", SCENE, "--video", str(out), "--seconds", "0.4"])
+    err = capsys.readouterr().err
+    if code == ExitCode.INPUT and "no OpenGL backend" in err:
+        pytest.skip("no OpenGL backend renders on this machine (EGL, OSMesa): nothing to check")
+    assert code == ExitCode.OK, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ramp.mp4"]  # no partial file left
+    with imageio.get_reader(out) as reader:
+        assert reader.get_meta_data()["fps"] == 25.0
+        video = np.stack([frame for frame in reader.iter_data()])
+    assert video.shape == (10, 480, 640, 3)
+    assert np.abs(video[-1].astype(int) - video[0].astype(int)).max() > 50  # C7 moved under the ramp
+
+
+@pytest.mark.parametrize("target, field", [("nowhere/out.mp4", "--video"), ("out.gif", "--video")])
+def test_bad_video_target_is_refused_before_any_work(tmp_path, capsys, target, field):
+    code = main(["view", str(tmp_path / "missing.xml"), "--video", str(tmp_path / target)])
+    assert code == ExitCode.INPUT
+    assert field in capsys.readouterr().err  # the output, not the (missing) scene, is named: checked first
+    assert list(tmp_path.iterdir()) == []
