@@ -2,8 +2,8 @@
 
 Run: ``python benchmarks/rollout_speed.py [--cases N] [--threads T]``. In one run, interleaved:
 
-* single-thread ``mj_step`` steps per second of the default scene (full law, compiled callback,
-  the shipped ramp applied by the callback's load table), one ``MjData``;
+* single-thread ``mj_step`` steps per second of the default scene (full law, the engine plugin
+  ``mjjoint.tissue``, the shipped ramp applied by the plugin from the model's load table), one ``MjData``;
 * ``mujoco.rollout`` of many initial states of the same scene over T threads (default: all
   cores), and ``mujoco.batch`` (what :mod:`mjjoint.engine.dynamic_batch` uses) likewise;
 * the engine sweep's cases per second on the same small Latin-hypercube sweep as
@@ -175,7 +175,7 @@ def main() -> None:
             best["single"] = max(best["single"], single_rate(scene))
             best["rollout"] = max(best["rollout"], rollout_rate(scene, nbatch, threads))
             best["batch"] = max(best["batch"], batch_rate(scene, nbatch, threads))
-    print(f"default scene, full law, loads from the compiled load table, dt = 1e-5 s; {threads} threads "
+    print(f"default scene, full law (engine plugin), loads from the model's load table, dt = 1e-5 s; {threads} threads "
           f"(os.cpu_count() = {os.cpu_count()})")
     print(f"single-thread mj_step:         {best['single']:10.0f} steps/s")
     print(f"mujoco.rollout, {nbatch:3d} states:   {best['rollout']:10.0f} steps/s "
