@@ -35,3 +35,24 @@ def test_bad_video_target_is_refused_before_any_work(tmp_path, capsys, target, f
     assert code == ExitCode.INPUT
     assert field in capsys.readouterr().err  # the output, not the (missing) scene, is named: checked first
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_viewer_gets_a_scene_that_runs_its_history(monkeypatch):
+    """No display here: the viewer is replaced by a recorder; what it is given must move under the loads on its own
+    (its own loop only calls mj_step)."""
+    import mujoco
+    import mujoco.viewer
+
+    from mjjoint.native import has_plugin
+
+    shown = []
+    monkeypatch.setattr(mujoco.viewer, "launch", lambda model, data: shown.append((model, data)))
+    assert main(["view", SCENE, "--timestep", "1e-5", "--integrator", "Euler"]) == ExitCode.OK
+    (model, data), = shown
+    assert has_plugin(model) and mujoco.get_mjcb_passive() is None
+    assert np.all(data.qvel == 0.0)  # at rest in the static equilibrium under row 0
+    rot = model.joint("C7_rot").qposadr[0]
+    start = data.qpos[rot]
+    for _ in range(2000):  # 20 ms of the ramp
+        mujoco.mj_step(model, data)
+    assert data.qpos[rot] - start > 1e-3  # flexed by the ramp's moment: 1.49e-3 rad at 20 ms
