@@ -68,12 +68,11 @@ def engine_ms_per_step(n: int, joint: dict, loads) -> tuple[float, float]:
     rows = np.column_stack([si[:, 0], np.zeros((len(si), 3 * (n - 1))), si[:, 1:]])
     scene = Scene(model)
     best = float("inf")
-    with scene:
-        for _ in range(REPEATS):
-            result = solve_history(scene, rows)
-            best = min(best, result.wall_s)
-            if not result.columns["converged"].all():
-                raise SystemExit(f"engine, {n} levels: a load step did not converge")
+    for _ in range(REPEATS):
+        result = solve_history(scene, rows)
+        best = min(best, result.wall_s)
+        if not result.columns["converged"].all():
+            raise SystemExit(f"engine, {n} levels: a load step did not converge")
     return 1e3 * best / len(rows), float(result.columns["iterations"].mean())
 
 

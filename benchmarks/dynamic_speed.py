@@ -33,8 +33,7 @@ def main() -> None:
         scene = Scene(str(scene_path(name)), loads0=loads[0, 1:])
         joint = load_joint(scene.exported())
         table = Loads.from_arrays(*loads.T)
-        with scene:
-            engine = best_of(lambda scene=scene: run_dynamic(scene, loads))
+        engine = best_of(lambda scene=scene: run_dynamic(scene, loads))
         reference = best_of(lambda joint=joint, table=table: solve_dynamic(joint, table))
         steps = round(simulated / DEFAULT_TIMESTEP)
         print(f"{name}: engine ({DEFAULT_INTEGRATOR}, dt {DEFAULT_TIMESTEP:g} s, {steps} steps) "

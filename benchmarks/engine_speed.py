@@ -35,13 +35,12 @@ QS_REPEATS = 15
 def steps_per_second(scene: Scene, repeats: int = 5) -> float:
     m, d = scene.model, scene.data
     best = 0.0
-    with scene:
-        for _ in range(repeats):
-            scene.reset()
-            start = time.perf_counter()
-            for _ in range(STEPS):
-                mujoco.mj_step(m, d)
-            best = max(best, STEPS / (time.perf_counter() - start))
+    for _ in range(repeats):
+        scene.reset()
+        start = time.perf_counter()
+        for _ in range(STEPS):
+            mujoco.mj_step(m, d)
+        best = max(best, STEPS / (time.perf_counter() - start))
     return best
 
 
@@ -86,17 +85,16 @@ def quasistatic_ms(repeats: int = QS_REPEATS) -> tuple[float, float, int]:
     ref_loads = load_loads(data_path(LOADS_RAMP), joint.units)
     model = SolverModel(joint, ref_loads.row(0))
     engine, reference = float("inf"), float("inf")
-    with scene:
-        for _ in range(repeats):
-            res = solve_history(scene, loads)
-            if not res.columns["converged"].all():
-                raise SystemExit("engine: a quasi-static load step did not converge")
-            engine = min(engine, res.wall_s)
-            start = time.perf_counter()
-            history = reference_history(joint, ref_loads, "full", model=model)
-            reference = min(reference, time.perf_counter() - start)
-            if not history.ok:
-                raise SystemExit(f"reference: {history.failure}")
+    for _ in range(repeats):
+        res = solve_history(scene, loads)
+        if not res.columns["converged"].all():
+            raise SystemExit("engine: a quasi-static load step did not converge")
+        engine = min(engine, res.wall_s)
+        start = time.perf_counter()
+        history = reference_history(joint, ref_loads, "full", model=model)
+        reference = min(reference, time.perf_counter() - start)
+        if not history.ok:
+            raise SystemExit(f"reference: {history.failure}")
     if len(loads) != len(ref_loads):
         raise SystemExit("engine and reference histories differ in length")
     return 1e3 * engine / len(loads), 1e3 * reference / len(loads), len(loads)

@@ -141,8 +141,7 @@ def check(cases: int, workers: int) -> None:
         si = units.loads(table, spec.units, units.SI)
         scene = Scene(build_spec(units.joint_dict(joint, units.SI), tuple(si[0, 1:])).compile(),
                       loads0=tuple(si[0, 1:]))
-        with scene:
-            single = run_dynamic(scene, si, integrator="Euler", timestep=EULER_TIMESTEP)  # what the batches run
+        single = run_dynamic(scene, si, integrator="Euler", timestep=EULER_TIMESTEP)  # what the batches run
         if rec["converged"] == single.unstable:
             raise SystemExit(f"case {case.case_id}: the sweep and the single run disagree on stability")
         for name in HISTORIES:
@@ -170,11 +169,10 @@ def main() -> None:
     scene, _ = _scene()
     nbatch = 8 * threads
     best = {"single": 0.0, "rollout": 0.0, "batch": 0.0}
-    with scene:
-        for _ in range(REPEATS):  # interleaved, best of each: the machine is shared
-            best["single"] = max(best["single"], single_rate(scene))
-            best["rollout"] = max(best["rollout"], rollout_rate(scene, nbatch, threads))
-            best["batch"] = max(best["batch"], batch_rate(scene, nbatch, threads))
+    for _ in range(REPEATS):  # interleaved, best of each: the machine is shared
+        best["single"] = max(best["single"], single_rate(scene))
+        best["rollout"] = max(best["rollout"], rollout_rate(scene, nbatch, threads))
+        best["batch"] = max(best["batch"], batch_rate(scene, nbatch, threads))
     print(f"default scene, full law (engine plugin), loads from the model's load table, dt = 1e-5 s; {threads} threads "
           f"(os.cpu_count() = {os.cpu_count()})")
     print(f"single-thread mj_step:         {best['single']:10.0f} steps/s")

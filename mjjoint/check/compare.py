@@ -167,22 +167,21 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     loads = np.asarray(loads, dtype=float)
     scene = Scene(scene_path, options=options, facet=facet, loads0=loads[0, 1:])
     against = _against(mode, against)
-    with scene:
-        if mode == "quasistatic":
-            run = solve_history(scene, loads, progress=progress)
-            dt = float(loads[1, 0] - loads[0, 0]) if len(loads) > 1 else None
-            extra: dict[str, Any] = {"hazard": run.hazard.message(dt) if run.hazard else None}
-        else:
-            scene.reset()
-            hazard = damping_hazard(scene)
-            dyn = run_dynamic(scene, loads, timestep=timestep, integrator=integrator, progress=progress)
-            run = dyn
-            extra = {"against": against, "timestep": dyn.timestep, "integrator": dyn.integrator,
-                     "unstable": dyn.unstable,
-                     "instability": dyn.instability,
-                     "mass": _moving_mass(scene), "start": dyn.start,
-                     "start_residual": dyn.start_residual,
-                     "hazard": hazard.message(None) if hazard.hazardous else None}
+    if mode == "quasistatic":
+        run = solve_history(scene, loads, progress=progress)
+        dt = float(loads[1, 0] - loads[0, 0]) if len(loads) > 1 else None
+        extra: dict[str, Any] = {"hazard": run.hazard.message(dt) if run.hazard else None}
+    else:
+        scene.reset()
+        hazard = damping_hazard(scene)
+        dyn = run_dynamic(scene, loads, timestep=timestep, integrator=integrator, progress=progress)
+        run = dyn
+        extra = {"against": against, "timestep": dyn.timestep, "integrator": dyn.integrator,
+                 "unstable": dyn.unstable,
+                 "instability": dyn.instability,
+                 "mass": _moving_mass(scene), "start": dyn.start,
+                 "start_residual": dyn.start_residual,
+                 "hazard": hazard.message(None) if hazard.hazardous else None}
     exported = scene.exported()
     refine = DYNAMIC_REFERENCE_REFINEMENT if against == "quasistatic" and mode == "dynamic" else 1
     fine = subdivide(loads, refine)

@@ -18,7 +18,6 @@ from __future__ import annotations
 import copy
 import math
 from dataclasses import dataclass, replace
-from types import TracebackType
 
 import mujoco
 import numpy as np
@@ -189,7 +188,7 @@ class Level:
         return self._dynamic_rates(m, d, defl)
 
     def _dynamic_rates(self, m: mujoco.MjModel, d: mujoco.MjData, defl: np.ndarray) -> np.ndarray:
-        """Deflection rates from the MuJoCo velocities (dynamic mode), as the compiled callback has them."""
+        """Deflection rates from the MuJoCo velocities (dynamic mode), as the tissue plugin has them."""
         u = self.rows
         if not self.component:
             return (u[:, params.U["kappa"]] * d.ten_velocity[self.tendons])[:, None]
@@ -305,15 +304,6 @@ class Scene:
     def exported(self) -> dict:
         """The description the reference must solve (this scene with these options): a joint, or a chain."""
         return export_joint(self.model) if self.chain is None else export_chain(self.model)
-
-    def __enter__(self) -> Scene:
-        """Nothing to set up (the plugin is the model's own): kept so that ``with scene:`` blocks written
-        when a scene owned MuJoCo's global passive callback run unchanged."""
-        return self
-
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
-                 tb: TracebackType | None) -> None:
-        return None
 
     def reset(self) -> None:
         """Home state (section 5.1), zero velocity, dynamic velocity mode."""

@@ -1,14 +1,14 @@
-"""Physics options of a scene: what the callback, native springs and actuators carry.
+"""Physics options of a scene: what the tissue plugin, native springs and actuators carry.
 
 One function, :func:`element_rows`, computes every element tendon's parameter row
 (:data:`mjjoint.scene.params.USER`) from a joint and its section 5.1 state; the scene
 builder writes the rows into the MJCF, and :func:`configure` writes them (and the
 matching native-spring and actuator fields) into a compiled model. So the split of
-Eq 2.1 between MuJoCo's native polynomial tendon springs and the compiled callback
+Eq 2.1 between MuJoCo's native polynomial tendon springs and the tissue plugin
 is decided in one place and never double-counts (DESIGN.md §4):
 
 =====================  ==============================  ===========================
-element model, slack   native (spring + A1 actuator)   compiled callback
+element model, slack   native (spring + A1 actuator)   tissue plugin (C)
 =====================  ==============================  ===========================
 axial, no slack        A1 (actuator), A2..A4 (spring)  velocity term
 axial, slack           nothing                          whole law with slack rule
@@ -62,7 +62,7 @@ def options_row(opts: Options, *, native_elastic: bool | None = None) -> list[fl
     """The ``mjjoint_options`` numeric (:data:`mjjoint.scene.params.OPTIONS`).
 
     ``native_elastic`` overrides :attr:`Options.native_elastic` (e.g. a model whose
-    callback must carry the whole law, like the ligament test machine).
+    tissue plugin must carry the whole law, like the ligament test machine).
     """
     if opts.element_model not in ELEMENT_MODELS:
         raise ValueError(f"element_model must be one of {ELEMENT_MODELS}, got {opts.element_model!r}")

@@ -212,7 +212,7 @@ def _engine_case(spec: SweepSpec, case: Case, joint_dict: dict, joint, loads: np
     from mjjoint.engine.quasistatic import solve_history as engine_history
 
     scene, si_loads = _engine_scene(spec, joint_dict, loads)
-    with scene, warnings.catch_warnings(record=True) as caught:
+    with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = engine_history(scene, si_loads)
     done = result.columns["converged"]
@@ -246,8 +246,6 @@ def _engine_dynamic_batch(spec: SweepSpec, cases: Sequence[Case], inputs, joints
     for members in groups.values():
         while members:
             batch = list(members)
-            for i in batch:
-                scenes[i][0].__enter__()
             try:
                 with warnings.catch_warnings():
                     warnings.simplefilter("ignore")  # instabilities are recorded per case
@@ -258,9 +256,6 @@ def _engine_dynamic_batch(spec: SweepSpec, cases: Sequence[Case], inputs, joints
                 records[bad] = _failed(spec, cases[bad], f"{type(exc.cause).__name__}: {exc.cause}")
                 members = [i for i in batch if i != bad]
                 continue
-            finally:
-                for i in batch:
-                    scenes[i][0].__exit__(None, None, None)
             for i, result in zip(batch, results, strict=True):
                 records[i] = _engine_record(spec, cases[i], joints[i], result.columns, converged=not result.unstable,
                                             steps=len(result.columns["t"]) - 1, iterations=0,

@@ -59,7 +59,7 @@ def test_physiological_scene_holds_the_bounds_where_its_contact_slides_far():
 
 def test_paper_velocity_form_hazard_is_detected():
     scene = Scene(DEFAULT, options=Options("component", True, "x_xdot", False))
-    with scene, pytest.warns(HazardWarning, match="anti-damping"):
+    with pytest.warns(HazardWarning, match="anti-damping"):
         res = solve_history(scene, SHORT[:3])
     assert res.hazard.min_eigenvalue < 0
     assert res.hazard.growth_rate == pytest.approx(1198, rel=0.02)  # MODEL.md §9
@@ -143,9 +143,8 @@ def test_dynamic_start_is_at_rest_and_home_start_is_not():
     """static_start leaves C7 at rest under row 0 (M q̈ ≈ 0); the home keyframe does not
     (the soft facet constraints carry only part of the static force there)."""
     scene = Scene(DEFAULT, loads0=tuple(RAMP[0, 1:]))
-    with scene:
-        eq = run_dynamic(scene, RAMP[:2], start="equilibrium")
-        home = run_dynamic(scene, RAMP[:2], start="home")
+    eq = run_dynamic(scene, RAMP[:2], start="equilibrium")
+    home = run_dynamic(scene, RAMP[:2], start="home")
     assert eq.start_residual < 1e-8
     assert home.start_residual > 1e-2
     assert abs(eq.columns["F8"][0] - home.columns["F8"][0]) > 0.1  # ≈ 3 % of F8 at home
@@ -156,10 +155,9 @@ def test_tangent_fits_recentred_in_a_run_are_restored_by_reset():
     scene = Scene(str(ROOT / "assets" / "c7t1_physio.xml"))
     level = scene.levels[0]
     built = scene.model.eq_data[level.tangent_fits].copy()
-    with scene:
-        first = solve_history(scene, loads).columns["x23"]
-        assert not np.array_equal(scene.model.eq_data[level.tangent_fits], built)  # recentred during the run
-        second = solve_history(scene, loads).columns["x23"]
+    first = solve_history(scene, loads).columns["x23"]
+    assert not np.array_equal(scene.model.eq_data[level.tangent_fits], built)  # recentred during the run
+    second = solve_history(scene, loads).columns["x23"]
     assert np.array_equal(first, second)
     scene.reset()
     assert np.array_equal(scene.model.eq_data[level.tangent_fits], built)

@@ -166,13 +166,11 @@ def test_rk4_run_restores_the_control_callback():
     scene = Scene(CIRCLE, loads0=tuple(START[0, 1:]))
     mujoco.set_mjcb_control(mine)
     try:
-        with scene:
-            rk4 = run_dynamic(scene, START[:3], timestep=2e-5)
+        rk4 = run_dynamic(scene, START[:3], timestep=2e-5)
         assert mujoco.get_mjcb_control() is mine
     finally:
         mujoco.set_mjcb_control(None)
-    with scene:
-        euler = run_dynamic(scene, START[:3], timestep=2e-5, integrator="Euler")
+    euler = run_dynamic(scene, START[:3], timestep=2e-5, integrator="Euler")
     assert mujoco.get_mjcb_control() is None
     assert abs(rk4.columns["F8"][-1] - euler.columns["F8"][-1]) > 1e-6  # RK4 is not Euler in disguise
 

@@ -101,10 +101,8 @@ def test_one_level_chain_is_the_single_joint(element_model, tmp_path):
     path = _scene(stacked_chain(joint, ["T1", "C7"]), tmp_path / "one.xml")
     options = Options(element_model, True, "dissipative", False)
     single, chain = Scene(str(ROOT / "assets" / "c7t1.xml"), options=options), Scene(str(path), options=options)
-    with single:
-        s = solve_history(single, SHORT).columns
-    with chain:
-        c = solve_history(chain, _chain_loads(SHORT, 1)).columns
+    s = solve_history(single, SHORT).columns
+    c = solve_history(chain, _chain_loads(SHORT, 1)).columns
     compared = [k for k in s if f"L1.{k}" in c]
     assert {"gamma", "x23", "x32", "F8", "M2", "f3_x", "f7_mag", "O3_x"} <= set(compared)
     for k in compared:

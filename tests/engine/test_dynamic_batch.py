@@ -55,19 +55,18 @@ def test_load_table_is_what_run_dynamic_applies():
     scene = _scene(_joint(), loads)
     m, d = scene.model, scene.data
     table = fill_load_table(scene, loads)
-    with scene:
-        scene.reset()
-        for t in (loads[0, 0], 0.0313, loads[7, 0], loads[-1, 0], loads[-1, 0] + 1.0):
-            d.time = t
-            table[0] = 1.0
-            mujoco.mj_forward(m, d)
-            native = d.qfrc_applied.copy()
-            table[0] = 0.0
-            now = [np.interp(min(t, loads[-1, 0]), loads[:, 0], loads[:, c]) for c in (1, 2, 3)]
-            assert np.array_equal(native, scene.load_force(now)), t
-        d.qfrc_applied[:] = 0.0
-        mujoco.mj_forward(m, d)  # unarmed: the callback leaves qfrc_applied alone
-        assert not d.qfrc_applied.any()
+    scene.reset()
+    for t in (loads[0, 0], 0.0313, loads[7, 0], loads[-1, 0], loads[-1, 0] + 1.0):
+        d.time = t
+        table[0] = 1.0
+        mujoco.mj_forward(m, d)
+        native = d.qfrc_applied.copy()
+        table[0] = 0.0
+        now = [np.interp(min(t, loads[-1, 0]), loads[:, 0], loads[:, c]) for c in (1, 2, 3)]
+        assert np.array_equal(native, scene.load_force(now)), t
+    d.qfrc_applied[:] = 0.0
+    mujoco.mj_forward(m, d)  # unarmed: the callback leaves qfrc_applied alone
+    assert not d.qfrc_applied.any()
 
 
 def test_compiled_callback_is_safe_on_rollout_threads():
@@ -79,27 +78,26 @@ def test_compiled_callback_is_safe_on_rollout_threads():
     m.opt.timestep = 1e-5
     fill_load_table(scene, lo)[0] = 1.0
     full = mujoco.mjtState.mjSTATE_FULLPHYSICS
-    with scene:
-        scene.reset()
-        initial = []
-        for k in range(4):
-            scene.data.qvel[:] = 0.0
-            scene.data.qvel[scene.levels[0].dofs[2]] = 0.05 * k  # C7 turning at different rates
-            state = np.empty(mujoco.mj_stateSize(m, full))
-            mujoco.mj_getState(m, scene.data, state, full)
-            initial.append(state)
-        with mujoco.rollout.Rollout(nthread=2) as pool:
-            out, _ = pool.rollout(m, [mujoco.MjData(m), mujoco.MjData(m)], np.array(initial), nstep=300,
-                                  initial_warmstart=np.zeros((4, m.nv)))
-        finals = []
-        for state in initial:
-            d = mujoco.MjData(m)
-            mujoco.mj_setState(m, d, state, full)
-            for _ in range(300):
-                mujoco.mj_step(m, d)
-            final = np.empty(len(state))
-            mujoco.mj_getState(m, d, final, full)
-            finals.append(final)
+    scene.reset()
+    initial = []
+    for k in range(4):
+        scene.data.qvel[:] = 0.0
+        scene.data.qvel[scene.levels[0].dofs[2]] = 0.05 * k  # C7 turning at different rates
+        state = np.empty(mujoco.mj_stateSize(m, full))
+        mujoco.mj_getState(m, scene.data, state, full)
+        initial.append(state)
+    with mujoco.rollout.Rollout(nthread=2) as pool:
+        out, _ = pool.rollout(m, [mujoco.MjData(m), mujoco.MjData(m)], np.array(initial), nstep=300,
+                              initial_warmstart=np.zeros((4, m.nv)))
+    finals = []
+    for state in initial:
+        d = mujoco.MjData(m)
+        mujoco.mj_setState(m, d, state, full)
+        for _ in range(300):
+            mujoco.mj_step(m, d)
+        final = np.empty(len(state))
+        mujoco.mj_getState(m, d, final, full)
+        finals.append(final)
     assert np.array_equal(out[:, -1], np.array(finals))
     assert len({float(f[1 + scene.levels[0].rot_qpos]) for f in finals}) == 4  # the states differ
 
@@ -107,18 +105,11 @@ def test_compiled_callback_is_safe_on_rollout_threads():
 def test_batch_equals_single_runs_case_by_case():
     cases = _cases()
     scenes = [_scene(j, lo) for j, lo in cases]
-    for s in scenes:
-        s.__enter__()
-    try:
-        batch = run_dynamic_batch(scenes, [lo for _, lo in cases], nthread=2)
-    finally:
-        for s in scenes:
-            s.__exit__(None, None, None)
+    batch = run_dynamic_batch(scenes, [lo for _, lo in cases], nthread=2)
     peaks = []
     for (joint, lo), got in zip(cases, batch, strict=True):
         single = _scene(joint, lo, table=False)
-        with single:
-            want = run_dynamic(single, lo, integrator="Euler", timestep=EULER_TIMESTEP)  # what the batch runs
+        want = run_dynamic(single, lo, integrator="Euler", timestep=EULER_TIMESTEP)  # what the batch runs
         assert not got.unstable and got.steps == want.steps == 1000
         assert got.start_residual == want.start_residual
         for name, ref in want.columns.items():
@@ -133,11 +124,9 @@ def test_unstable_cases_stop_where_single_runs_stop():
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         scene = _scene(joint, lo)
-        with scene:
-            got = run_dynamic_batch([scene], [lo], timestep=2e-3, nthread=1)[0]
+        got = run_dynamic_batch([scene], [lo], timestep=2e-3, nthread=1)[0]
         single = _scene(joint, lo, table=False)
-        with single:
-            want = run_dynamic(single, lo, timestep=2e-3, integrator="Euler")
+        want = run_dynamic(single, lo, timestep=2e-3, integrator="Euler")
     assert want.unstable and got.unstable and got.instability == want.instability
     assert len(got.columns["t"]) == len(want.columns["t"]) < ROWS
     assert any("batch case 0" in str(w.message) for w in caught)
@@ -146,17 +135,16 @@ def test_unstable_cases_stop_where_single_runs_stop():
 def test_batch_refuses_what_it_cannot_run():
     joint, lo = _cases()[0]
     plain = _scene(joint, lo, table=False)
-    with plain, pytest.raises(BatchCaseError, match="mjjoint_load_table") as info:
+    with pytest.raises(BatchCaseError, match="mjjoint_load_table") as info:
         run_dynamic_batch([plain], [lo])
     assert info.value.case == 0 and isinstance(info.value.cause, MjjointError)
     scene = _scene(joint, lo)
-    with scene:
-        with pytest.raises(ValueError, match="RK4"):
-            run_dynamic_batch([scene], [lo], integrator="RK4")
-        with pytest.raises(ValueError, match="same times"):
-            other = lo.copy()
-            other[1:, 0] += 1e-4
-            run_dynamic_batch([scene, scene], [lo, other])
+    with pytest.raises(ValueError, match="RK4"):
+        run_dynamic_batch([scene], [lo], integrator="RK4")
+    with pytest.raises(ValueError, match="same times"):
+        other = lo.copy()
+        other[1:, 0] += 1e-4
+        run_dynamic_batch([scene, scene], [lo, other])
 
 
 def test_engine_dynamic_sweep_records_and_resume(tmp_path):
@@ -176,8 +164,7 @@ def test_engine_dynamic_sweep_records_and_resume(tmp_path):
         si = units.loads(table, spec.units, units.SI)
         scene = Scene(build_spec(units.joint_dict(joint, units.SI), tuple(si[0, 1:])).compile(),
                       loads0=tuple(si[0, 1:]))
-        with scene:
-            single = run_dynamic(scene, si, integrator="Euler", timestep=EULER_TIMESTEP)  # the sweep's batch
+        single = run_dynamic(scene, si, integrator="Euler", timestep=EULER_TIMESTEP)  # the sweep's batch
         assert rec["converged"] and rec["steps_converged"] == 3 and rec["error"] is None
         f8 = units.force(single.columns["F8"], units.SI, spec.units)
         assert rec["hist.F8"] == list(f8) and rec["out.peak_F8"] == f8.max()

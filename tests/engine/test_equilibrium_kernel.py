@@ -15,9 +15,8 @@ from mjjoint.resources import scene_path
 @pytest.fixture(scope="module", params=["equality", "contact"])
 def problem(request):
     scene = Scene(str(scene_path("c7t1_circle.xml")), facet=request.param)
-    with scene:
-        scene.reset()
-        yield quasistatic._Problem(scene)
+    scene.reset()
+    yield quasistatic._Problem(scene)
 
 
 def _python_residual(problem, q, loads, lam, closed):
@@ -80,10 +79,9 @@ def test_kept_factors_give_the_fresh_newton_solution(monkeypatch):
     """Newton factors kept across iterations and load steps change the path, not the solution."""
     scene = Scene(str(scene_path("c7t1.xml")))
     loads, _ = read_loads(None)
-    with scene:
-        kept = quasistatic.solve_history(scene, loads[:30])
-        monkeypatch.setattr(quasistatic, "_REUSE_RATE", 0.0)  # a fresh Jacobian whenever one is kept
-        fresh = quasistatic.solve_history(scene, loads[:30])
+    kept = quasistatic.solve_history(scene, loads[:30])
+    monkeypatch.setattr(quasistatic, "_REUSE_RATE", 0.0)  # a fresh Jacobian whenever one is kept
+    fresh = quasistatic.solve_history(scene, loads[:30])
     assert kept.columns["converged"].all() and fresh.columns["converged"].all()
     assert kept.columns["iterations"].sum() != fresh.columns["iterations"].sum()
     for name in ("gamma", "x23", "x32", "F8", "f3_mag", "f7_mag"):

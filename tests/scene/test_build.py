@@ -84,14 +84,13 @@ def test_scene_path_finds_every_shipped_scene():
 
 def test_home_is_the_section_5_1_equilibrium():
     scene = Scene(str(ROOT / "assets" / "c7t1_circle.xml"))
-    with scene:
-        scene.reset()
-        mujoco.mj_forward(scene.model, scene.data)
-        q = scene.data.qfrc_passive + scene.data.qfrc_actuator + scene.load_force(LOADS0)
-        jac = scene.data.efc_J.reshape(scene.data.nefc, -1)
-        lam = np.linalg.lstsq(jac.T, -q, rcond=None)[0]
-        assert np.abs(q + jac.T @ lam).max() < 1e-10
-        assert scene.state(jac.T @ lam).F8 / units.LBF_TO_N == pytest.approx(6.859086663975, rel=1e-10)
+    scene.reset()
+    mujoco.mj_forward(scene.model, scene.data)
+    q = scene.data.qfrc_passive + scene.data.qfrc_actuator + scene.load_force(LOADS0)
+    jac = scene.data.efc_J.reshape(scene.data.nefc, -1)
+    lam = np.linalg.lstsq(jac.T, -q, rcond=None)[0]
+    assert np.abs(q + jac.T @ lam).max() < 1e-10
+    assert scene.state(jac.T @ lam).F8 / units.LBF_TO_N == pytest.approx(6.859086663975, rel=1e-10)
 
 
 def _edit(xml: str, old: str, new: str) -> str:
