@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import os
 import sys
 from pathlib import Path
 
@@ -51,8 +52,17 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
+def _check_display() -> None:
+    """The interactive viewer needs a display (GLFW): on Linux, an X11 or Wayland one."""
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise InputError("view", "a display for MuJoCo's interactive viewer (DISPLAY and WAYLAND_DISPLAY are not "
+                         "set here); --video OUT.mp4 renders the run offscreen instead")
+
+
 def run(args: argparse.Namespace) -> int:
-    if args.video is not None:
+    if args.video is None:
+        _check_display()
+    else:
         check_output_file(args.video, "--video")
         if args.video.suffix.lower() != ".mp4":
             raise InputError("--video", "an .mp4 file name", str(args.video))

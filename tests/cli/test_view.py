@@ -46,6 +46,7 @@ def test_the_viewer_gets_a_scene_that_runs_its_history(monkeypatch):
     from mjjoint.native import has_plugin
 
     shown = []
+    monkeypatch.setenv("DISPLAY", ":0")
     monkeypatch.setattr(mujoco.viewer, "launch", lambda model, data: shown.append((model, data)))
     assert main(["view", SCENE, "--timestep", "1e-5", "--integrator", "Euler"]) == ExitCode.OK
     (model, data), = shown
@@ -56,3 +57,11 @@ def test_the_viewer_gets_a_scene_that_runs_its_history(monkeypatch):
     for _ in range(2000):  # 20 ms of the ramp
         mujoco.mj_step(model, data)
     assert data.qpos[rot] - start > 1e-3  # flexed by the ramp's moment: 1.49e-3 rad at 20 ms
+
+
+def test_no_display_is_a_clear_error_before_any_work(monkeypatch, capsys):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    monkeypatch.setattr("sys.platform", "linux")
+    assert main(["view", "missing.xml"]) == ExitCode.INPUT
+    assert "--video OUT.mp4 renders the run offscreen" in capsys.readouterr().err
