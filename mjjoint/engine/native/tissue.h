@@ -11,7 +11,7 @@
 #define MJJ_VERSION 1
 #define MJJ_NUSER 19
 
-/* Name under which plugin.c registers the engine plugin (mjjoint.scene.params.PLUGIN). */
+/* Name under which plugin.c registers the engine plugin (mjjoint.native.PLUGIN). */
 #define MJJ_PLUGIN_NAME "mjjoint.tissue"
 
 /* The model's numeric "mjjoint_options" if it is an mjjoint scene of this schema version, else NULL. */
