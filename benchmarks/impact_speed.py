@@ -20,10 +20,10 @@ STEPS = (2e-5, 1e-5, 5e-6)
 
 def impact(timestep: float):
     pulse = read_pulse(data_path(NBDL_PULSE))
-    with Scene(str(scene_path("head_neck.xml"))) as scene:
-        start = time.perf_counter()
-        result = run_impact(scene, pulse, timestep=timestep)
-        return result, time.perf_counter() - start
+    scene = Scene(str(scene_path("head_neck.xml")))
+    start = time.perf_counter()
+    result = run_impact(scene, pulse, timestep=timestep)
+    return result, time.perf_counter() - start
 
 
 def main() -> None:

@@ -2,8 +2,8 @@
 
 Run: ``python benchmarks/rollout_speed.py [--cases N] [--threads T]``. In one run, interleaved:
 
-* single-thread ``mj_step`` steps per second of the default scene (full law, compiled callback,
-  the shipped ramp applied by the callback's load table), one ``MjData``;
+* single-thread ``mj_step`` steps per second of the default scene (full law, the engine plugin
+  ``mjjoint.tissue``, the shipped ramp applied by the plugin from the model's load table), one ``MjData``;
 * ``mujoco.rollout`` of many initial states of the same scene over T threads (default: all
   cores), and ``mujoco.batch`` (what :mod:`mjjoint.engine.dynamic_batch` uses) likewise;
 * the engine sweep's cases per second on the same small Latin-hypercube sweep as
@@ -36,7 +36,7 @@ import numpy as np
 
 from mjjoint import units
 from mjjoint.engine.dynamic import EULER_TIMESTEP, run_dynamic
-from mjjoint.engine.dynamic_batch import _table, reserve_load_table
+from mjjoint.engine.dynamic_batch import fill_load_table, reserve_load_table
 from mjjoint.engine.scene import Scene
 from mjjoint.model.loads import read_loads
 from mjjoint.resources import DEFAULT_JOINT, data_path
@@ -61,7 +61,7 @@ def _scene() -> tuple[Scene, np.ndarray]:
     scene = Scene(spec.compile(), loads0=tuple(loads[0, 1:]))
     scene.model.opt.timestep = 1e-5
     scene.model.eq_solref[:, 0] = 2e-5
-    _table(scene, loads)[0] = 1.0
+    fill_load_table(scene, loads)[0] = 1.0
     scene.reset()
     scene.data.time = loads[0, 0]
     return scene, loads
@@ -141,8 +141,7 @@ def check(cases: int, workers: int) -> None:
         si = units.loads(table, spec.units, units.SI)
         scene = Scene(build_spec(units.joint_dict(joint, units.SI), tuple(si[0, 1:])).compile(),
                       loads0=tuple(si[0, 1:]))
-        with scene:
-            single = run_dynamic(scene, si, integrator="Euler", timestep=EULER_TIMESTEP)  # what the batches run
+        single = run_dynamic(scene, si, integrator="Euler", timestep=EULER_TIMESTEP)  # what the batches run
         if rec["converged"] == single.unstable:
             raise SystemExit(f"case {case.case_id}: the sweep and the single run disagree on stability")
         for name in HISTORIES:
@@ -170,12 +169,11 @@ def main() -> None:
     scene, _ = _scene()
     nbatch = 8 * threads
     best = {"single": 0.0, "rollout": 0.0, "batch": 0.0}
-    with scene:
-        for _ in range(REPEATS):  # interleaved, best of each: the machine is shared
-            best["single"] = max(best["single"], single_rate(scene))
-            best["rollout"] = max(best["rollout"], rollout_rate(scene, nbatch, threads))
-            best["batch"] = max(best["batch"], batch_rate(scene, nbatch, threads))
-    print(f"default scene, full law, loads from the compiled load table, dt = 1e-5 s; {threads} threads "
+    for _ in range(REPEATS):  # interleaved, best of each: the machine is shared
+        best["single"] = max(best["single"], single_rate(scene))
+        best["rollout"] = max(best["rollout"], rollout_rate(scene, nbatch, threads))
+        best["batch"] = max(best["batch"], batch_rate(scene, nbatch, threads))
+    print(f"default scene, full law (engine plugin), loads from the model's load table, dt = 1e-5 s; {threads} threads "
           f"(os.cpu_count() = {os.cpu_count()})")
     print(f"single-thread mj_step:         {best['single']:10.0f} steps/s")
     print(f"mujoco.rollout, {nbatch:3d} states:   {best['rollout']:10.0f} steps/s "

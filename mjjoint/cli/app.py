@@ -28,13 +28,14 @@ from mjjoint.cli import (
     scene,
     sweep,
     validate,
+    view,
 )
 from mjjoint.errors import ExitCode, MjjointError, exit_code_of
 from mjjoint_reference import ReferenceError_
 
 #: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
 COMMANDS = [run, compare, scene, export, reference, paper_tables, paper_study, ligament, fit, chain, sweep,
-            validate, impact]
+            validate, impact, view]
 
 
 def build_parser() -> argparse.ArgumentParser:

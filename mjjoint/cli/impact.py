@@ -49,7 +49,8 @@ def run(args: argparse.Namespace) -> int:
         pulse = read_pulse(pulse_path)
         shipped = Path(pulse_path).resolve() == data_path(NBDL_PULSE).resolve()
         corridors = read_corridors() if shipped and not args.no_corridors else None
-    with Scene(str(args.scene)) as scene, progress_bar(len(pulse.t), "impact") as done:
+    scene = Scene(str(args.scene))
+    with progress_bar(len(pulse.t), "impact") as done:
         result = run_impact(scene, pulse, timestep=args.timestep, integrator=args.integrator,
                             duration=args.duration, progress=done)
     info = summary(result, scene=str(args.scene), pulse=str(pulse_path), corridors=corridors)

@@ -3,10 +3,10 @@
 :func:`mjjoint.engine.dynamic.run_dynamic` steps one scene from Python, writing the interpolated
 loads into ``qfrc_applied`` between ``mj_step1`` and ``mj_step2``. Here each case's model carries
 its own load history (the numeric ``mjjoint_load_table``, :func:`reserve_load_table`), which the
-compiled passive callback interpolates at ``mjData.time`` and applies at the load sites with
+compiled tissue plugin (``mjjoint.tissue``) interpolates at ``mjData.time`` and applies at the load sites with
 ``mj_applyFT`` at the current kinematics, exactly what ``run_dynamic`` does per step, so that plain
 ``mj_step`` runs the history with no Python in the step, and many cases (initial states, parameter
-sets, load histories: one model per case) step on native threads. The callback reads only its model
+sets, load histories: one model per case) step on native threads. The plugin reads only its model
 and writes only its data: it is safe on several threads with one ``mjData`` each (tested under
 ``mujoco.rollout``).
 
@@ -41,7 +41,8 @@ from mjjoint.engine.results import History
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import MjjointError
 
-__all__ = ["BATCH_INTEGRATORS", "LOAD_TABLE", "BatchCaseError", "reserve_load_table", "run_dynamic_batch", "topology"]
+__all__ = ["BATCH_INTEGRATORS", "LOAD_TABLE", "BatchCaseError", "fill_load_table", "reserve_load_table",
+           "run_dynamic_batch", "start_case", "topology"]
 
 LOAD_TABLE = "mjjoint_load_table"
 """Numeric ``[armed, levels, rows, (site, body) per level, t per row, (F13, F23, M3) per level per row]``."""
@@ -62,7 +63,7 @@ def reserve_load_table(spec: mujoco.MjSpec, levels: int, rows: int) -> None:
     spec.add_numeric(name=LOAD_TABLE, data=np.zeros(table_size(levels, rows)))
 
 
-def _table(scene: Scene, loads: np.ndarray) -> np.ndarray:
+def fill_load_table(scene: Scene, loads: np.ndarray) -> np.ndarray:
     """The scene's load-table numeric (a writable view), filled with ``loads`` and unarmed."""
     m = scene.model
     id_ = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_NUMERIC, LOAD_TABLE)
@@ -108,7 +109,7 @@ def run_dynamic_batch(scenes: Sequence[Scene], loads: Sequence[np.ndarray], *, t
     Parameters
     ----------
     scenes : sequence of Scene
-        One per case, passive callback active (``with scene:``), each model with a
+        One per case, each model with a
         :func:`reserve_load_table` numeric sized for its history; all of one topology (same
         model sizes) and all load tables on the same times.
     loads : sequence of ndarray, shape (m, 1 + 3 n)
@@ -143,8 +144,6 @@ def run_dynamic_batch(scenes: Sequence[Scene], loads: Sequence[np.ndarray], *, t
         raise ValueError(f"integrator must be one of {BATCH_INTEGRATORS} in a batch, got {integrator!r}")
     if not timestep > 0:
         raise ValueError(f"timestep must be positive, got {timestep}")
-    for s in scenes:
-        s.require_callback()
     tables = [_check_loads(lo, len(s.levels)) for s, lo in zip(scenes, loads, strict=True)]
     times = tables[0][:, 0]
     if any(t.shape != tables[0].shape or not np.array_equal(t[:, 0], times) for t in tables):
@@ -155,8 +154,8 @@ def run_dynamic_batch(scenes: Sequence[Scene], loads: Sequence[np.ndarray], *, t
     armed, starts = [], []
     for i, (s, lo) in enumerate(zip(scenes, tables, strict=True)):
         try:
-            armed.append(_table(s, lo))
-            starts.append(_start(s, lo, timestep, integrator))
+            armed.append(fill_load_table(s, lo))
+            starts.append(start_case(s, lo, timestep, integrator))
         except MjjointError as exc:
             raise BatchCaseError(i, exc) from exc
     histories = []
@@ -209,7 +208,7 @@ def run_dynamic_batch(scenes: Sequence[Scene], loads: Sequence[np.ndarray], *, t
                           starts[i], unstable.get(i)) for i in range(len(scenes))]
 
 
-def _start(scene: Scene, loads: np.ndarray, timestep: float, integrator: str) -> float:
+def start_case(scene: Scene, loads: np.ndarray, timestep: float, integrator: str) -> float:
     """Set a case up as ``run_dynamic`` does and put it at rest in its static equilibrium under row 0."""
     m, d = scene.model, scene.data
     m.opt.timestep = timestep

@@ -115,7 +115,7 @@ def _angle_y(mat: np.ndarray) -> float:
 
 def run_impact(scene: Scene, pulse: Pulse, *, timestep: float = DEFAULT_TIMESTEP, integrator: str = "RK4",
                duration: float | None = None, drive: str = "base", progress=None) -> ImpactResult:
-    """Simulate ``scene`` (a head–neck scene, its callback installed: ``with scene:``) under ``pulse``.
+    """Simulate ``scene`` (a head–neck scene; its tissue forces are the model's engine plugin) under ``pulse``.
 
     Parameters
     ----------
@@ -141,7 +141,6 @@ def run_impact(scene: Scene, pulse: Pulse, *, timestep: float = DEFAULT_TIMESTEP
     ConvergenceError
         If no static start is found.
     """
-    scene.require_callback()
     head: Head | None = read_head(scene.model)
     if head is None:
         raise InputError("scene", "a head-neck scene (mjjoint chain of a description with a 'head', docs/CHAIN.md §8)",

@@ -15,6 +15,7 @@ from matplotlib.image import imread
 
 from mjjoint.cli.run import scene_labels
 from mjjoint.engine.scene import Scene
+from mjjoint.output.render import render_scene
 from tests.helpers import ASSETS, DEFAULT
 
 
@@ -40,10 +41,12 @@ def test_a_label_lands_on_its_point_in_the_render(tmp_path):
     target = tmp_path / "bare.png"
     request = pickle.dumps((sc.model, sc.data, 400, 300, [("load", [float(v) for v in load])]))
     env = {k: v for k, v in os.environ.items() if k != "PYOPENGL_PLATFORM"} | {"MUJOCO_GL": "egl"}
-    child = subprocess.run([sys.executable, "-m", "mjjoint.output.render", str(target)], input=request, env=env,
-                           capture_output=True, timeout=120, check=False)
+    child = subprocess.run([sys.executable, "-m", "mjjoint.output.render", "picture", str(target)], input=request,
+                           env=env, capture_output=True, timeout=120, check=False)
     if child.returncode != 0:
-        pytest.skip("no offscreen renderer here")
+        if render_scene(sc.model, sc.data, tmp_path / "probe.png") is None:
+            pytest.skip("no offscreen renderer here")
+        raise AssertionError(f"the EGL render child failed: {child.stderr.decode(errors='replace')[-2000:]}")
     (_, u, v), = json.loads(target.with_suffix(".json").read_text())["labels"]
     image = imread(target)
     row, col = round(v), round(u)

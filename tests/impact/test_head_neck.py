@@ -59,9 +59,9 @@ def _still(duration: float) -> Pulse:
 
 
 def test_at_rest_the_head_stays_and_the_upper_neck_carries_its_weight():
-    with Scene(str(scene_path("head_neck.xml"))) as scene:
-        r = run_impact(scene, _still(0.005))
-        mat = scene.data.xmat[scene.model.body("head").id].reshape(3, 3)
+    scene = Scene(str(scene_path("head_neck.xml")))
+    r = run_impact(scene, _still(0.005))
+    mat = scene.data.xmat[scene.model.body("head").id].reshape(3, 3)
     c = r.columns
     weight = HEAD["mass_kg"] * GRAVITY
     # at rest nothing moves: Fz settles by 2.2e-4 N in 5 ms (5e-6 of the weight; the soft facet constraints)
@@ -79,8 +79,8 @@ def test_at_rest_the_head_stays_and_the_upper_neck_carries_its_weight():
 
 def test_first_20_ms_of_the_nbdl_pulse_tracks_t1_and_starts_the_head_backwards():
     pulse = read_pulse(data_path(NBDL_PULSE))
-    with Scene(str(scene_path("head_neck.xml"))) as scene:
-        r = run_impact(scene, pulse, duration=0.02)
+    scene = Scene(str(scene_path("head_neck.xml")))
+    r = run_impact(scene, pulse, duration=0.02)
     assert not r.unstable and r.start_residual < 1e-6 and r.base_tracking < 1e-3
     c = r.columns
     np.testing.assert_allclose(np.radians(c["T1_rot_deg"]), np.interp(c["t"], pulse.t, pulse.theta), atol=2e-5)
@@ -94,8 +94,8 @@ def test_driven_base_agrees_with_dalembert_forces_on_a_held_t1():
     pulse = Pulse(t, -10 * 9.80665 * ramp, 3 * 9.80665 * ramp, np.zeros_like(t))
     out = {}
     for drive in ("base", "inertial"):
-        with Scene(str(scene_path("head_neck.xml"))) as scene:
-            out[drive] = run_impact(scene, pulse, drive=drive).columns
+        scene = Scene(str(scene_path("head_neck.xml")))
+        out[drive] = run_impact(scene, pulse, drive=drive).columns
     a, b = out["base"], out["inertial"]
     assert a["T1_x"][-1] < -0.02 and abs(b["T1_x"][-1]) < 1e-8  # T1 moved in one, held in the other
     assert np.max(np.abs(a["head_rot_deg"])) > 3.0  # measured 3.9°: the comparison is not of nothing
