@@ -142,25 +142,10 @@ def _predict(z0, zs: list[np.ndarray], t) -> np.ndarray:
 
 def solve_bilateral(joint: Joint, loads: Loads, solver: str = "full", *, model: SolverModel | None = None,
                     progress=None) -> History:
-    """Solve every load step of ``loads`` (row 0 = the static initial state) with the paper's bilateral facet
-    (the package's :func:`~.solve.solve_history` chooses this or the unilateral solve from the joint).
+    """Solve every load step of ``loads`` (row 0 = the static initial state) with the paper's bilateral facet.
 
-    Parameters
-    ----------
-    joint : Joint
-    loads : Loads
-    solver : {"full", "reduced"}
-        The 31-unknown Newton solver or the reduced six-unknown formulation.
-    model : SolverModel, optional
-        A prepared model of ``joint`` for ``loads`` row 0 (reuse across solvers and sweeps).
-    progress : callable, optional
-        Called with the number of finished steps.
-
-    Returns
-    -------
-    History
-        A failed step stops the run: ``history.failure`` says where and why, and the
-        steps computed so far are kept.
+    Parameters and result as :func:`~.solve.solve_history`, which chooses this or the unilateral solve
+    from the joint's ``facet_contact``.
     """
     if solver not in SOLVERS:
         raise ValueError(f"solver must be one of {SOLVERS}, got {solver!r}")
