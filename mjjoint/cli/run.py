@@ -19,6 +19,8 @@ from mjjoint.model.element_forces import axial_forces
 from mjjoint.model.geometry import to_mj
 from mjjoint.model.joint import parse_joint
 from mjjoint.output.files import check_output_folder, write_text_atomic
+from mjjoint.output.labels import picture_note
+from mjjoint.output.labels import scene_labels as picture_labels
 from mjjoint.output.render import render_scene
 from mjjoint.resources import scene_path
 from mjjoint.scene.export import export_joint
@@ -96,26 +98,18 @@ def _scene_picture(scene: Path, path: Path) -> Path | None:
     sc = Scene(str(scene))
     sc.reset()
     mujoco.mj_forward(sc.model, sc.data)
-    return render_scene(sc.model, sc.data, path, labels=scene_labels(sc))
+    return render_scene(sc.model, sc.data, path, labels=scene_labels(sc),
+                        note=picture_note(sc.levels[-1].name, len(sc.levels)))
 
 
 def scene_labels(sc: Scene) -> list[tuple[str, np.ndarray]]:
-    """What the scene picture names: every vertebra; for a single joint also each element (id and name, at
-    the middle of its line), the facet contact and the load point (world coordinates, the state of ``sc``)."""
+    """The picture's labels (:func:`mjjoint.output.labels.scene_labels`) of ``sc`` in its state: every vertebra,
+    and the parts of the joint (of a chain, its top level)."""
     m, d = sc.model, sc.data
-    level = sc.levels[0]
+    level, state = sc.levels[-1], sc.states()[-1]
     vertebrae = sc.chain.vertebrae if sc.chain is not None else (m.body(1).name, level.superior)
-    labels = []
-    for name in vertebrae:
-        geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{name}_body")
-        if geom >= 0:
-            labels.append((name, d.geom_xpos[geom].copy()))
-    if sc.chain is not None:
-        return labels
-    for element in level.joint.elements:
-        tendon = m.tendon(f"{level.prefix}elem{element.id}").id
-        ends = [d.site_xpos[m.wrap_objid[m.tendon_adr[tendon] + k]] for k in (0, 1)]
-        labels.append((f"{element.id} {element.name.replace('_', ' ')}", 0.5 * (ends[0] + ends[1])))
-    labels.append(("facet contact", to_mj(sc.state().contact)))
-    labels.append(("load point (2,2)", d.site_xpos[level.load_site].copy()))
-    return labels
+    origin, frame = level.frame(d)
+    name = level.name or f"{level.superior}-{vertebrae[0]}"
+    return picture_labels(m, d, vertebrae=vertebrae, fixed=vertebrae[0], level=name, prefix=level.prefix,
+                          superior=level.superior, elements=[(e.id, e.name) for e in level.joint.elements],
+                          contact=to_mj(origin + frame @ state.contact))

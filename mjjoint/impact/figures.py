@@ -1,14 +1,18 @@
 """The figures of an impact run (matplotlib PNGs): kinematics, criteria, per-level rotations, element margins.
 
-Every time history is drawn over the whole run, the time past the validity horizon shaded, and its y-axis scaled to
-the rows before the horizon (the results; :func:`fit_y`), so what lies past it is drawn but clipped and never sets
-the scale. Layouts are matplotlib's constrained layout, one legend per figure below the panels. Each function saves
-its PNG and returns the figure.
+Every time history is drawn over the whole event: the whole run and, where the NBDL corridors are drawn, the
+volunteers' whole test (a run that stopped early, diverged, ends before them, its stop marked). The time past the
+validity horizon is shaded (not results) but stays on the axes: each y-axis shows the whole run and the corridors
+at full height (:func:`fit_y`), unless what lies past the horizon is a blow-up :data:`LEAVE_FACTOR` times the span
+of the results, which then leaves the axes with a note saying where it goes. Each figure's title names the scene
+and the pulse (:func:`run_title`). Layouts are matplotlib's constrained layout, one legend per figure below the
+panels. Each function saves its PNG and returns the figure.
 """
 
 from __future__ import annotations
 
 import textwrap
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -20,36 +24,96 @@ from mjjoint.impact.failure import FAILURE_GROUPS
 from mjjoint.impact.validity import horizon, rows_before
 from mjjoint.units import STANDARD_GRAVITY
 
-__all__ = ["HEAD_X_NOTE", "criteria_figure", "fit_y", "kinematics_figure", "levels_figure", "margins_figure"]
+__all__ = ["HEAD_X_NOTE", "LEAVE_FACTOR", "criteria_figure", "fit_y", "kinematics_figure", "levels_figure",
+           "margins_figure", "run_title"]
 
 SHADE_COLOR = "gold"
 """The colour of the time past the validity horizon (a pale wash: no curve or fill of any figure uses it)."""
+
+STOP_COLOR = "crimson"
+"""The colour of the line where a diverged run was stopped."""
+
+LEAVE_FACTOR = 1000.0
+"""A curve past the horizon whose span exceeds this many times the span of the results (and corridors) leaves the
+axes (a blow-up would otherwise flatten everything else); anything less is shown whole."""
 
 HEAD_X_NOTE = ("volunteers not overlaid: their head x is relative to the sled, whose motion is not in the public "
                "copy; the model's T1 follows the volunteers' measured T1, not the sled")
 """Why the head x displacement panel shows the model alone."""
 
+NBDL_PULSE_NAME = ("nbdl_15g", "pulse_t1_mean.csv")
+"""The shipped NBDL mean pulse's folder and file name (``mjjoint/data/neck/``), named in titles by what it is."""
 
-def fit_y(ax: Axes, values: list[np.ndarray], pad: float = 0.08) -> None:
-    """Scale ``ax``'s y-axis to the finite ``values`` (arrays of the rows before the horizon), ``pad`` of their
-    span either side; where they are all equal, a small span about them."""
-    finite = np.concatenate([np.asarray(v, dtype=float).ravel() for v in values])
-    finite = finite[np.isfinite(finite)]
-    if finite.size == 0:
-        return
-    lo, hi = float(finite.min()), float(finite.max())
+
+def run_title(info: dict) -> str:
+    """The scene and the pulse of a run's summary ``info`` (its ``scene`` and ``pulse``), for a figure's title."""
+    scene = Path(str(info.get("scene", "scene"))).name
+    pulse = str(info.get("pulse", "pulse"))
+    if (Path(pulse).parent.name, Path(pulse).name) == NBDL_PULSE_NAME:
+        pulse = "the NBDL 15 g frontal pulse (volunteers' mean T1)"
+    elif not pulse.startswith("NBDL"):
+        pulse = f"the pulse {Path(pulse).name}"
+    return f"{scene} in {pulse}"
+
+
+def fit_y(ax: Axes, shown: list[np.ndarray], core: list[np.ndarray] | None = None, pad: float = 0.08) -> str | None:
+    """Scale ``ax``'s y-axis to the finite values of ``shown`` (the whole run, the corridors), ``pad`` of their
+    span either side; where they are all equal, a small span about them. Where ``core`` (the rows before the
+    horizon, the corridors) is given and ``shown`` spans more than :data:`LEAVE_FACTOR` times its span, the axis
+    is scaled to ``core`` instead and the extreme that leaves it is returned as a note (else None)."""
+    def limits(values: list[np.ndarray]) -> tuple[float, float] | None:
+        finite = np.concatenate([np.asarray(v, dtype=float).ravel() for v in values])
+        finite = finite[np.isfinite(finite)]
+        return None if finite.size == 0 else (float(finite.min()), float(finite.max()))
+
+    whole = limits(shown)
+    if whole is None:
+        return None
+    lo, hi = whole
+    note = None
+    inner = limits(core) if core is not None else None
+    if inner is not None and hi - lo > LEAVE_FACTOR * max(inner[1] - inner[0], 1e-12 * max(1.0, abs(inner[1]))):
+        far = hi if abs(hi - inner[1]) >= abs(lo - inner[0]) else lo
+        note = f"past the horizon the model reaches {far:.3g}: off the axes"
+        lo, hi = inner
     span = hi - lo
     if span <= 1e-12 * max(1.0, abs(hi)):
         span = max(abs(hi), 1.0) * 0.1
         lo, hi = lo - span / 2, hi + span / 2
     ax.set_ylim(lo - pad * span, hi + pad * span)
+    if note is not None:
+        ax.text(0.99, 0.98, note, transform=ax.transAxes, ha="right", va="top", fontsize=7, color="0.3")
+    return note
 
 
-def _shade(ax: Axes, until: float | None, t_end: float) -> None:
-    """Shade the time after the validity horizon ``until`` [s] (None: none) up to ``t_end`` [s] (axes in ms)."""
-    if until is not None and until < t_end:
-        ax.axvspan(until * 1e3, t_end * 1e3, color=SHADE_COLOR, alpha=0.15, lw=0,
-                   label=f"past the validity horizon ({until * 1e3:.1f} ms): not results")
+@dataclass(frozen=True)
+class _Frame:
+    """The time frame of a run's figures [s]: the run's last row, the horizon (None: valid to the end), where a
+    diverged run stopped (None: it did not), and the axes' end (the run's or the corridors', the later)."""
+
+    run_end: float
+    until: float | None
+    stopped: float | None
+    axis_end: float
+
+    @classmethod
+    def of(cls, t: np.ndarray, info: dict, corridors: dict[str, np.ndarray] | None = None) -> _Frame:
+        run_end = float(t[-1])
+        stopped = info.get("stopped_at_s") if info.get("diverged") else None
+        axis_end = max(run_end, 1.04 * (stopped or 0.0), float(corridors["t"][-1]) if corridors is not None else 0.0)
+        return cls(run_end, horizon(info["validity"]), stopped, axis_end)
+
+    def decorate(self, ax: Axes, xlabel: bool = True) -> None:
+        """Shade the time past the horizon up to the run's end, mark a diverged run's stop, set the time axis."""
+        if self.until is not None and self.until < self.run_end:
+            ax.axvspan(self.until * 1e3, self.run_end * 1e3, color=SHADE_COLOR, alpha=0.15, lw=0,
+                       label=f"past the validity horizon ({self.until * 1e3:.1f} ms): not results")
+        if self.stopped is not None:
+            ax.axvline(self.stopped * 1e3, color=STOP_COLOR, lw=1.2, ls="-.",
+                       label=f"run stopped: diverged at {self.stopped * 1e3:.1f} ms")
+        ax.set_xlim(0.0, self.axis_end * 1e3)
+        if xlabel:
+            ax.set_xlabel("t [ms]")
 
 
 def _figure_legend(fig: Figure, axes, ncol: int = 4) -> None:
@@ -63,48 +127,110 @@ def _figure_legend(fig: Figure, axes, ncol: int = 4) -> None:
         fig.legend(list(seen.values()), list(seen), loc="outside lower center", ncol=ncol, fontsize=8)
 
 
+_CAUSES = {"off_branch": "past the rising branch of its law",
+           "failure": "past the mean failure force of its level's tests",
+           "rotation": "past the level rotation limit (chain collapse)"}
+"""The horizon's causes (:mod:`mjjoint.impact.validity` kinds), in words."""
+
+
+def _quantity(value: float, unit: str) -> str:
+    """``value`` in ``unit``, a length in mm."""
+    return f"{value * 1e3:.3g} mm" if unit == "m" else f"{value:.4g} {unit}"
+
+
+def _facts(info: dict, frame: _Frame) -> list[str]:
+    """What bounds the run's results, in words: the horizon and its cause, a diverged run's stop and its reason."""
+    limited = info["validity"].get("limited_by") or {}
+    if frame.until is None:
+        lines = [f"valid to the end of the run ({frame.run_end * 1e3:.1f} ms)"]
+    elif limited.get("kind") in _CAUSES:
+        lines = [f"validity horizon {frame.until * 1e3:.1f} ms: {limited['subject'].replace('_', ' ')} "
+                 f"{_quantity(limited['value'], limited['unit'])}, {_CAUSES[limited['kind']]} "
+                 f"({_quantity(limited['limit'], limited['unit'])})"]
+    else:
+        lines = [f"validity horizon {frame.until * 1e3:.1f} ms: {limited.get('text', 'the run diverged')}"]
+    if frame.stopped is not None:
+        lines.append(f"the run stopped, diverged, at {frame.stopped * 1e3:.1f} ms: {info.get('stop_reason', '')}")
+    return lines
+
+
+def _results_inset(ax: Axes, t: np.ndarray, values: np.ndarray, frame: _Frame,
+                   corridors: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None) -> None:
+    """A magnified view of the results (the rows before the horizon and a little past it) inside ``ax``, where a
+    horizon cuts the run: the whole event's scale leaves them a few pixels high. ``corridors``: time [s], lower,
+    mean, upper."""
+    if frame.until is None:
+        return
+    end = min(frame.until * 1.15, frame.run_end)
+    inset = ax.inset_axes((0.06, 0.5, 0.36, 0.42))
+    keep = t <= end
+    shown = [values[t <= frame.until]]
+    if corridors is not None:
+        tc, lower, mean, upper = corridors
+        near = tc <= end
+        inset.fill_between(tc[near] * 1e3, lower[near], upper[near], color="0.85")
+        inset.plot(tc[near] * 1e3, mean[near], color="0.4", lw=1)
+        shown += [lower[tc <= frame.until], upper[tc <= frame.until]]
+    inset.plot(t[keep] * 1e3, values[keep], color="C0", lw=1.5)
+    inset.axvspan(frame.until * 1e3, end * 1e3, color=SHADE_COLOR, alpha=0.15, lw=0)
+    inset.set_xlim(0.0, end * 1e3)
+    fit_y(inset, shown)
+    inset.tick_params(labelsize=7)
+    inset.set_title(f"the results: to the horizon ({frame.until * 1e3:.1f} ms)", fontsize=7)
+
+
 def kinematics_figure(c: dict[str, np.ndarray], corridors: dict[str, np.ndarray] | None, path: Path,
-                      until: float | None = None) -> Figure:
+                      info: dict) -> Figure:
     """The head against the NBDL corridors (where given), the head's x displacement relative to T1 (the model
-    alone: :data:`HEAD_X_NOTE`) and the upper-neck loads; the time after the horizon ``until`` shaded."""
-    fig = Figure(figsize=(12, 8), layout="constrained")
-    axes = fig.subplots(2, 2)
+    alone: :data:`HEAD_X_NOTE`), the upper-neck forces and moment, each on its own axis, and what bounds the
+    results (the horizon of the summary ``info``, a diverged run's stop), over the whole event."""
+    fig = Figure(figsize=(15, 8), layout="constrained")
+    fig.suptitle(f"{run_title(info)}: head kinematics and upper-neck loads", fontsize=11)
+    axes = fig.subplots(2, 3)
     t = c["t"] * 1e3
-    w = slice(rows_before(c["t"], until))  # the rows before the horizon
-    end = float(c["t"][-1])
+    frame = _Frame.of(c["t"], info, corridors)
+    w = slice(rows_before(c["t"], frame.until))  # the rows before the horizon
     panels = [("head rotation (flexion +) [deg]", c["head_rot_deg"], "head_rot_deg"),
               ("head CG x acceleration, laboratory axes [g]", c["head_ax"] / STANDARD_GRAVITY, "head_ax_g"),
               ("head CG x displacement relative to T1 [mm] (model only)",
                (c["head_x_rel_T1"] - c["head_x_rel_T1"][0]) * 1e3, None)]
-    for ax, (title, values, key) in zip(axes.flat, panels, strict=False):
-        shown = [values[w]]
+    for ax, (title, values, key) in zip(axes[0], panels, strict=True):
+        shown, core = [values], [values[w]]
         if corridors is not None and key is not None:
             tc = corridors["t"] * 1e3
             ax.fill_between(tc, corridors[f"{key}.lower"], corridors[f"{key}.upper"], color="0.85",
                             label="NBDL volunteers, mean ± 1 SD")
             ax.plot(tc, corridors[f"{key}.mean"], color="0.4", lw=1, label="NBDL mean")
-            inside = corridors["t"] <= (until if until is not None else end)
-            shown += [corridors[f"{key}.lower"][inside], corridors[f"{key}.upper"][inside]]
+            full = [corridors[f"{key}.lower"], corridors[f"{key}.upper"]]
+            shown, core = shown + full, core + full
         ax.plot(t, values, color="C0", lw=1.5, label="model (passive)")
-        _shade(ax, until, end)
-        fit_y(ax, shown)
-        ax.set_title(title if key is not None else "\n".join([title, *textwrap.wrap(HEAD_X_NOTE, 70)]), fontsize=8)
-        ax.set_xlabel("t [ms]")
-        ax.set_xlim(0.0, end * 1e3)
-    ax = axes.flat[3]
+        frame.decorate(ax)
+        fit_y(ax, shown, core)
+        ax.set_title(title, fontsize=9)
+        if key == "head_rot_deg":
+            _results_inset(ax, c["t"], values, frame, None if corridors is None else
+                           tuple(corridors[k] for k in ("t", f"{key}.lower", f"{key}.mean", f"{key}.upper")))
+    ax = axes[1, 0]
     ax.plot(t, c["Fz"], color="C1", label="Fz (tension +)")
     ax.plot(t, c["Fx"], color="C2", label="Fx")
-    fit_y(ax, [c["Fz"][w], c["Fx"][w]])
+    ax.axhline(0.0, color="0.7", lw=0.6)
+    frame.decorate(ax)
+    fit_y(ax, [c["Fz"], c["Fx"]], [c["Fz"][w], c["Fx"][w]])
     ax.set_ylabel("force [N]")
-    ax2 = ax.twinx()
-    ax2.plot(t, c["My"], color="C4", label="My (flexion +)")
-    fit_y(ax2, [c["My"][w]])
-    ax2.set_ylabel("moment [N m]")
-    _shade(ax, until, end)
-    ax.set_title("upper-neck loads at the occipital condyles (SAE J211)", fontsize=8)
-    ax.set_xlabel("t [ms]")
-    ax.set_xlim(0.0, end * 1e3)
-    _figure_legend(fig, [*axes.flat, ax2])
+    ax.set_title("upper-neck forces at the occipital condyles, head axes (SAE J211)", fontsize=9)
+    ax = axes[1, 1]
+    ax.plot(t, c["My"], color="C4", label="My (flexion +)")
+    ax.axhline(0.0, color="0.7", lw=0.6)
+    frame.decorate(ax)
+    fit_y(ax, [c["My"]], [c["My"][w]])
+    ax.set_ylabel("moment [N m]")
+    ax.set_title("upper-neck moment at the occipital condyles (SAE J211)", fontsize=9)
+    ax = axes[1, 2]
+    ax.axis("off")
+    text = [*_facts(info, frame), "head x displacement: " + HEAD_X_NOTE]
+    ax.text(0.0, 1.0, "\n\n".join(textwrap.fill(line, 62) for line in text), transform=ax.transAxes, va="top",
+            fontsize=8)
+    _figure_legend(fig, axes.flat)
     fig.savefig(path, dpi=110)
     return fig
 
@@ -113,14 +239,15 @@ def criteria_figure(c: dict[str, np.ndarray], info: dict, path: Path) -> Figure:
     """Time histories a safety engineer reads: head angle, angular velocity, mass-centre acceleration, the
     upper-neck Fx, Fz, My, Nij(t) with its modes and NIC(t); the time after the horizon shaded, the maxima those of
     the summary ``info`` (before it), marked."""
-    until = horizon(info["validity"])
+    frame = _Frame.of(c["t"], info)
+    until = frame.until
     intercepts, settings = load_criteria()
     n = nij(c["t"], c["Fz"], c["My"], intercepts)
     fig = Figure(figsize=(12, 11), layout="constrained")
+    fig.suptitle(f"{run_title(info)}: injury criteria", fontsize=11)
     axes = fig.subplots(4, 2, sharex=True)
     t = c["t"] * 1e3
     w = slice(rows_before(c["t"], until))  # the rows before the horizon
-    end = float(c["t"][-1])
     # colours: the unlabelled single curves C0; every legend entry its own (X, Z; the Nij modes; NIC)
     simple = [("head angle change (flexion +) [deg]", ((c["head_rot_deg"], None, "C0"),)),
               ("head angular velocity (flexion +) [rad/s]", ((c["head_omega"], None, "C0"),)),
@@ -133,8 +260,8 @@ def criteria_figure(c: dict[str, np.ndarray], info: dict, path: Path) -> Figure:
         for values, label, color in curves:
             ax.plot(t, values, lw=1.2, color=color, label=label)
         ax.axhline(0.0, color="0.7", lw=0.6)
-        _shade(ax, until, end)
-        fit_y(ax, [values[w] for values, _, _ in curves])
+        frame.decorate(ax, xlabel=False)
+        fit_y(ax, [values for values, _, _ in curves], [values[w] for values, _, _ in curves])
         ax.set_title(title, fontsize=9)
     before = "" if until is None else ", before the horizon"
     ax = axes.flat[6]
@@ -143,8 +270,8 @@ def criteria_figure(c: dict[str, np.ndarray], info: dict, path: Path) -> Figure:
     ax.axhline(1.0, color="0.45", lw=0.8, ls="--", label="Nij = 1")
     nij_info = info["nij"]
     ax.plot([nij_info["time_s"] * 1e3], [nij_info["value"]], "ko", ms=4, label="reported max")
-    _shade(ax, until, end)
-    fit_y(ax, [n.values[w], np.array([0.0])])
+    frame.decorate(ax, xlabel=False)
+    fit_y(ax, [n.values, np.array([0.0])], [n.values[w], np.array([0.0])])
     ax.set_title(f"Nij (FMVSS 208 intercepts, Hybrid III 50th male)\nmax {nij_info['value']:.3f} "
                  f"({nij_info['mode']}) at {nij_info['time_s'] * 1e3:.1f} ms{before}", fontsize=9)
     ax = axes.flat[7]
@@ -159,8 +286,8 @@ def criteria_figure(c: dict[str, np.ndarray], info: dict, path: Path) -> Figure:
                          + ("" if until is None else ", cut at the horizon"))
         if nic_info["max_m2_s2"] is not None:
             ax.plot([nic_info["time_s"] * 1e3], [nic_info["max_m2_s2"]], "ko", ms=4, label="reported max")
-        _shade(ax, until, end)
-        fit_y(ax, [curve[w]])
+        frame.decorate(ax, xlabel=False)
+        fit_y(ax, [curve], [curve[w]])
     shown = "none" if nic_info["max_m2_s2"] is None else f"{nic_info['max_m2_s2']:.3g}"
     ax.set_title(f"NIC [m^2/s^2] ({nic_info['impact_direction']} pulse; reported, not judged)\nmax {shown}"
                  + ("" if nic_info["time_s"] is None else f" at {nic_info['time_s'] * 1e3:.1f} ms") + before,
@@ -179,8 +306,8 @@ def margins_figure(info: dict, path: Path) -> Figure:
     names = list(margins)
     until = horizon(info["validity"])
     fig = Figure(figsize=(12, 8), layout="constrained")
-    fig.suptitle("peak forces " + ("over the whole run" if until is None else
-                                   f"before the validity horizon ({until * 1e3:.1f} ms)")
+    fig.suptitle(f"{run_title(info)}: peak forces "
+                 + ("over the whole run" if until is None else f"before the validity horizon ({until * 1e3:.1f} ms)")
                  + "; margin = failure force / peak force", fontsize=10)
     axes = fig.subplots(2, 2)
     x = np.arange(len(names))
@@ -213,12 +340,13 @@ def levels_figure(c: dict[str, np.ndarray], info: dict, path: Path) -> Figure:
     """Per level: the peak rotation before the horizon (``info``), the levels' histories and, on its own panel,
     the C0–C2 hinge's (its range dwarfs theirs); the time after the horizon shaded."""
     names = list(info["level_rotation_peak_deg"])
-    until = horizon(info["validity"])
-    fig = Figure(figsize=(14, 4.2), layout="constrained")
+    frame = _Frame.of(c["t"], info)
+    until = frame.until
+    fig = Figure(figsize=(14, 4.6), layout="constrained")
+    fig.suptitle(f"{run_title(info)}: rotation of each level", fontsize=11)
     left, middle, right = fig.subplots(1, 3)
     t = c["t"] * 1e3
     w = slice(rows_before(c["t"], until))  # the rows before the horizon
-    end = float(c["t"][-1])
     before = "" if until is None else f"\nbefore the validity horizon ({until * 1e3:.1f} ms)"
     left.bar(range(len(names)), list(info["level_rotation_peak_deg"].values()))
     left.set_xticks(range(len(names)), names, fontsize=8)
@@ -226,17 +354,16 @@ def levels_figure(c: dict[str, np.ndarray], info: dict, path: Path) -> Figure:
     left.set_title("per-level peak rotation from home" + before, fontsize=9)
     for k, name in enumerate(names, 1):
         middle.plot(t, c[f"L{k}.rot_deg"], label=name)
-    _shade(middle, until, end)
-    fit_y(middle, [c[f"L{k}.rot_deg"][w] for k in range(1, len(names) + 1)])
+    frame.decorate(middle)
+    fit_y(middle, [c[f"L{k}.rot_deg"] for k in range(1, len(names) + 1)],
+          [c[f"L{k}.rot_deg"][w] for k in range(1, len(names) + 1)])
     middle.set_title("lower-neck levels: rotation from home [deg]", fontsize=9)
-    middle.set_xlabel("t [ms]")
     middle.set_ylabel("rotation [deg]")
     c0c2 = c["c0c2_rot_deg"] - c["c0c2_rot_deg"][0]
     right.plot(t, c0c2, "k--", label="C0-C2")
-    _shade(right, until, end)
-    fit_y(right, [c0c2[w]])
+    frame.decorate(right)
+    fit_y(right, [c0c2], [c0c2[w]])
     right.set_title("C0-C2 hinge: rotation from its start [deg]", fontsize=9)
-    right.set_xlabel("t [ms]")
     right.set_ylabel("rotation [deg]")
     _figure_legend(fig, [middle, right], ncol=8)
     fig.savefig(path, dpi=110)

@@ -27,7 +27,7 @@ from mjjoint.impact.run import (
     DIVERGED_ROTATION_DEG,
     ImpactResult,
 )
-from mjjoint.impact.validity import horizon, rows_before
+from mjjoint.impact.validity import rows_before
 from mjjoint.output.files import write_files_atomic
 from mjjoint.resources import data_path
 from mjjoint.units import STANDARD_GRAVITY
@@ -302,11 +302,10 @@ def write_outputs(result: ImpactResult, out: Path, info: dict,
     are removed (an older run's, which this run's summary does not describe). Returns the paths written."""
     out.mkdir(parents=True, exist_ok=True)
     corridors = read_corridors() if "nbdl" in info else None
-    until = horizon(info["validity"])
     text = {"impact.csv": _csv(result.columns), "summary.json": json.dumps(info, indent=1, default=float) + "\n"}
     writers: dict[str, Callable[[Path], None]] = {
         **{name: (lambda p, t=t: p.write_text(t, encoding="utf-8")) for name, t in text.items()},
-        "kinematics.png": lambda p: kinematics_figure(result.columns, corridors, p, until),
+        "kinematics.png": lambda p: kinematics_figure(result.columns, corridors, p, info),
         "criteria.png": lambda p: criteria_figure(result.columns, info, p),
         "levels.png": lambda p: levels_figure(result.columns, info, p),
         "margins.png": lambda p: margins_figure(info, p),

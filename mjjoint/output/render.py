@@ -21,7 +21,8 @@ with a title (the scene's name and "sagittal view, anterior to the right, superi
 up"), a scale bar and the picture's width in mm, both at the camera's focal plane
 through the centre of the scene (the view is a perspective one, so nearer and farther
 parts are slightly larger and smaller), and the labels the caller names (points projected
-through the render's own camera); without matplotlib the bare render is written.
+through the render's own camera, written in margins beside the render); without matplotlib the bare render is
+written.
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ import struct
 import subprocess
 import sys
 import tempfile
+import textwrap
 import zlib
 from collections.abc import Sequence
 from pathlib import Path
@@ -66,7 +68,7 @@ def _model_name(model: mujoco.MjModel) -> str:
 
 def render_scene(model: mujoco.MjModel, data: mujoco.MjData, path, *, width: int = 800,
                  height: int = 600, title: str | None = None,
-                 labels: Sequence[tuple[str, Sequence[float]]] = ()) -> Path | None:
+                 labels: Sequence[tuple[str, Sequence[float]]] = (), note: str | None = None) -> Path | None:
     """Write a PNG picture of ``model`` in the state ``data`` (no display needed), captioned.
 
     Parameters
@@ -82,7 +84,9 @@ def render_scene(model: mujoco.MjModel, data: mujoco.MjData, path, *, width: int
         The scene's name in the title (default: the model's name).
     labels : sequence of (text, (x, y, z)), optional
         Names of points of the scene (MuJoCo world coordinates), drawn with a leader line to each point
-        (with matplotlib; projected through the render's own camera).
+        (with matplotlib; projected through the render's own camera), in margins beside the render.
+    note : str, optional
+        A line under the picture.
 
     Returns
     -------
@@ -102,7 +106,8 @@ def render_scene(model: mujoco.MjModel, data: mujoco.MjData, path, *, width: int
             path.write_bytes(target.read_bytes())
         else:
             view = json.loads(target.with_suffix(".json").read_text(encoding="utf-8"))
-            compose(target, path, title or _model_name(model), 1e3 * view["width_m"], labels=view["labels"])
+            compose(target, path, title or _model_name(model), 1e3 * view["width_m"], labels=view["labels"],
+                    note=note)
         return path
 
 
@@ -173,8 +178,15 @@ def _scale_bar(width_mm: float) -> float:
     return min((m * power for m in (1.0, 2.0, 5.0, 10.0)), key=lambda v: abs(math.log(v / target)))
 
 
+LABEL_MARGIN_PX = 260
+"""Width of each side margin that holds the labels of a captioned picture [pixels] (none without labels)."""
+
+LABEL_WRAP = 40
+"""Characters per line of a label."""
+
+
 def compose(render: str | Path, path: str | Path, name: str, width_mm: float, *,
-            labels: Sequence[tuple[str, float, float]] = ()) -> Path:
+            labels: Sequence[tuple[str, float, float]] = (), note: str | None = None) -> Path:
     """Write ``render`` (a PNG) into a figure with a title, a scale bar, its width in mm and labels.
 
     Parameters
@@ -188,8 +200,10 @@ def compose(render: str | Path, path: str | Path, name: str, width_mm: float, *,
     width_mm : float
         The picture's width at the camera's focal plane [mm].
     labels : sequence of (text, u, v)
-        Texts and the pixel (column, row) of the render each names: drawn at the nearer side margin,
-        spread so that they do not overlap, with a leader line to the point.
+        Texts and the pixel (column, row) of the render each names: drawn in a margin beside the render (the
+        side of the point), spread so that they do not overlap, with a leader line to the point.
+    note : str, optional
+        A line under the picture (e.g. which level the element labels name).
 
     Returns
     -------
@@ -200,10 +214,13 @@ def compose(render: str | Path, path: str | Path, name: str, width_mm: float, *,
 
     image = imread(str(render))
     h, w = image.shape[:2]
-    top, bottom = 0.55, 0.45  # inches for the title and the caption
-    fig = Figure(figsize=(w / CAPTION_DPI, h / CAPTION_DPI + top + bottom), dpi=CAPTION_DPI)
+    margin = LABEL_MARGIN_PX if labels else 0
+    top, bottom = 0.55, 0.45 + (0.2 if note else 0.0)  # inches for the title and the caption
+    fig = Figure(figsize=((w + 2 * margin) / CAPTION_DPI, h / CAPTION_DPI + top + bottom), dpi=CAPTION_DPI)
     ax = fig.add_axes((0.0, bottom / fig.get_figheight(), 1.0, h / CAPTION_DPI / fig.get_figheight()))
-    ax.imshow(image, interpolation="nearest")
+    ax.imshow(image, interpolation="nearest", extent=(0, w, h, 0))
+    ax.set_xlim(-margin, w + margin)
+    ax.set_ylim(h, 0)
     ax.set_axis_off()
     fig.suptitle(f"{name}: sagittal view, anterior to the right, superior up", y=1.0 - 0.12 / fig.get_figheight(),
                  va="top", fontsize=11)
@@ -213,27 +230,34 @@ def compose(render: str | Path, path: str | Path, name: str, width_mm: float, *,
     ax.plot([x0, x0 + px], [y0, y0], color="white", linewidth=3, solid_capstyle="butt")
     ax.text(x0 + px / 2, y0 - 0.015 * h, f"{bar:g} mm", color="white", ha="center", va="bottom", fontsize=9)
     _draw_labels(ax, labels, w, h)
-    fig.text(0.5, 0.12 / fig.get_figheight(),
-             f"picture width {width_mm:.3g} mm, scale bar {bar:g} mm, both at the focal plane through the "
-             "scene's centre (perspective view)", ha="center", va="bottom", fontsize=8, color="0.25")
+    caption = (f"picture width {width_mm:.3g} mm, scale bar {bar:g} mm, both at the focal plane through the "
+               "scene's centre (perspective view)")
+    fig.text(0.5, 0.12 / fig.get_figheight(), caption + (f"\n{note}" if note else ""), ha="center", va="bottom",
+             fontsize=8, color="0.25")
     path = Path(path)
     fig.savefig(path)
     return path
 
 
 def _draw_labels(ax, labels: Sequence[tuple[str, float, float]], w: int, h: int) -> None:
-    """Each label at the left or right margin (the side of its point), spread at least a line apart."""
-    for side, x_text, align in (("left", 0.02 * w, "left"), ("right", 0.98 * w, "right")):
-        own = sorted((v, u, text) for text, u, v in labels if (u < w / 2) == (side == "left"))
-        gap = 0.045 * h
+    """Each label in the margin on the side of its point (dark on the white margin, wrapped to
+    :data:`LABEL_WRAP`), next to the render, spread so that no two overlap, with a leader line to its point."""
+    line = 0.032 * h  # one text line at 8 pt
+    for side, x_text, align in (("left", -6.0, "right"), ("right", w + 6.0, "left")):
+        own = sorted((v, u, textwrap.fill(text, LABEL_WRAP)) for text, u, v in labels
+                     if (u < w / 2) == (side == "left"))
+        heights = [line * (text.count("\n") + 1) + 0.4 * line for _, _, text in own]
         rows: list[float] = []
-        for v, _, _ in own:
-            rows.append(max(v, rows[-1] + gap) if rows else max(v, 0.06 * h))
-        shift = max(0.0, rows[-1] - 0.86 * h) if rows else 0.0
-        rows = [max(r - shift, 0.06 * h + k * gap) for k, r in enumerate(rows)]
+        for (v, _, _), height, before in zip(own, heights, [0.0, *heights][:len(heights)], strict=True):
+            low = rows[-1] + 0.5 * (before + height) if rows else 0.5 * height
+            rows.append(max(v, low))
+        shift = max(0.0, rows[-1] + 0.5 * heights[-1] - h) if rows else 0.0
+        rows = [r - shift for r in rows]
         for (v, u, text), row in zip(own, rows, strict=True):
-            ax.annotate(text, xy=(u, v), xytext=(x_text, row), ha=align, va="center", fontsize=8, color="white",
-                        arrowprops={"arrowstyle": "-", "color": "white", "linewidth": 0.6, "alpha": 0.8})
+            ax.annotate(text, xy=(u, v), xytext=(x_text, row), ha=align, va="center", fontsize=8, color="0.1",
+                        annotation_clip=False,
+                        arrowprops={"arrowstyle": "-", "color": "0.55", "linewidth": 0.7, "shrinkA": 2,
+                                    "shrinkB": 0})
 
 
 def _project(model: mujoco.MjModel, camera: mujoco.MjvCamera, point: np.ndarray, width: int,

@@ -26,13 +26,38 @@ def _home(path) -> Scene:
     return sc
 
 
-def test_labels_name_vertebrae_elements_facet_and_load():
+def test_labels_name_every_part_in_anatomical_words():
     names = [text for text, _ in scene_labels(_home(DEFAULT))]
-    assert names == ["T1", "C7", "3 disc anterior", "4 disc posterior", "5 anterior longitudinal ligament",
-                     "6 posterior longitudinal ligament", "7 posterior arch ligaments", "facet contact",
-                     "load point (2,2)"]
-    assert [text for text, _ in scene_labels(_home(ASSETS / "c2t1.xml"))] == ["T1", "C7", "C6", "C5", "C4", "C3",
-                                                                            "C2"]
+    assert names == ["T1 vertebral body (fixed)", "C7 vertebral body", "intervertebral disc, anterior",
+                     "intervertebral disc, posterior", "anterior longitudinal ligament",
+                     "posterior longitudinal ligament",
+                     "posterior arch ligaments (flavum, interspinous, supraspinous)",
+                     "facet joint C7-T1: contact point",
+                     "facet circle centres (their distance holds the contact)",
+                     "load point on C7: the applied forces act here"]
+    assert not any("(2,2)" in name or name[0].isdigit() for name in names)  # no paper notation
+    chain = [text for text, _ in scene_labels(_home(ASSETS / "c2t1.xml"))]
+    assert chain[:7] == [f"{v} vertebral body" + (" (fixed)" if v == "T1" else "")
+                         for v in ("T1", "C7", "C6", "C5", "C4", "C3", "C2")]
+    assert chain[7:] == [*names[2:7], "facet joint C2-C3: contact point", names[8],
+                         "load point on C2: the applied forces act here"]
+
+
+def test_the_labels_sit_beside_the_render(tmp_path):
+    """Labels go into margins beside the render (not over the bones); without labels the picture is the render's
+    width."""
+    from mjjoint.output.render import LABEL_MARGIN_PX, _png, compose
+
+    bare = tmp_path / "bare.png"
+    bare.write_bytes(_png(np.zeros((120, 200, 3), dtype=np.uint8)))
+    out = compose(bare, tmp_path / "labelled.png", "c7t1", 101.0,
+                  labels=[("a long label that wraps onto a second line at forty characters", 20.0, 30.0),
+                          ("right", 180.0, 31.0)])
+    shown = imread(out)
+    assert shown.shape[1] == 200 + 2 * LABEL_MARGIN_PX
+    render = shown[60:140, LABEL_MARGIN_PX + 2:LABEL_MARGIN_PX + 198, :3]  # below the title, above the scale bar
+    assert render.max() < 0.9  # nothing white (no text) drawn over the black render, the leader lines grey
+    assert shown[:, :LABEL_MARGIN_PX - 10, :3].min() < 0.3  # dark text in the left margin
 
 
 def test_a_label_lands_on_its_point_in_the_render(tmp_path):

@@ -1,4 +1,5 @@
-"""Impact figures: y-axes scaled to the rows before the validity horizon, the time past it drawn but clipped."""
+"""Impact figures: the whole event on the axes (the time past the validity horizon shaded, the corridors at full
+height), a blow-up past the horizon off the axes with a note, titles naming scene and pulse, a diverged run's stop."""
 
 import numpy as np
 
@@ -17,29 +18,88 @@ def _columns(until: float):
     return c
 
 
-def _info(until: float) -> dict:
-    return {"validity": {"valid_to_the_end": False, "valid_until_s": until},
+def _info(until: float, **extra) -> dict:
+    return {"scene": "assets/head_neck.xml", "pulse": "/x/mjjoint/data/neck/nbdl_15g/pulse_t1_mean.csv",
+            "validity": {"valid_to_the_end": False, "valid_until_s": until}, **extra,
             "nij": {"value": 0.5, "mode": "NTF", "time_s": 0.04},
             "nic": {"max_m2_s2": 0.1, "time_s": 0.02, "impact_direction": "frontal"},
             "level_rotation_peak_deg": {"C7-T1": 1.0, "C6-C7": 1.0}}
 
 
-def test_garbage_past_the_horizon_does_not_set_the_scales(tmp_path):
+def _time_axes(fig) -> list:
+    """The panels of a figure that draw a time history (not the bar chart, the text panel or an inset)."""
+    return [ax for ax in fig.axes if ax.lines and ax.get_xlabel() in ("t [ms]", "") and ax.get_title()
+            and not ax.get_title().startswith(("per-level peak", "the results"))]
+
+
+def _reach(ax) -> float:
+    """The largest finite |y| of an axis's curves (not its one- or two-point marks)."""
+    values = np.concatenate([np.asarray(line.get_ydata(), dtype=float) for line in ax.lines
+                             if len(line.get_ydata()) > 2])
+    return float(np.max(np.abs(values[np.isfinite(values)])))
+
+
+def test_a_blow_up_past_the_horizon_leaves_the_axes_with_a_note(tmp_path):
     until = 0.06
     c = _columns(until)
-    figures = [kinematics_figure(c, None, tmp_path / "k.png", until), criteria_figure(c, _info(until), tmp_path /
-               "c.png"), levels_figure(c, _info(until), tmp_path / "l.png")]
+    figures = [kinematics_figure(c, None, tmp_path / "k.png", _info(until)),
+               criteria_figure(c, _info(until), tmp_path / "c.png"), levels_figure(c, _info(until), tmp_path / "l.png")]
     checked = 0
     for fig in figures:
-        for ax in fig.axes:
-            if ax.get_title().startswith("per-level peak"):
-                continue  # the bar chart of the summary's peaks
+        for ax in _time_axes(fig):
             lo, hi = ax.get_ylim()
             assert -10.0 < lo and hi < 10.0, (ax.get_title(), lo, hi)  # the curves reach 1e6 past the horizon
-            checked += 1
-    assert checked == 4 + 1 + 8 + 2  # kinematics (and the moment's twin axis), criteria, levels
+            if _reach(ax) > 10.0:
+                assert any("off the axes" in t.get_text() for t in ax.texts), ax.get_title()
+                checked += 1
+    assert checked == 5 + 7 + 2  # kinematics, criteria (NIC's relative acceleration stays 0), levels
     for path in ("k.png", "c.png", "l.png"):
         assert (tmp_path / path).stat().st_size > 10_000
+
+
+def test_what_follows_the_horizon_stays_on_the_axes(tmp_path):
+    """The head rotation, the moment, every history rises 50-fold past the horizon: each axis shows all of it."""
+    until = 0.06
+    c = _columns(1.0)  # no blow-up in the run's 0.1 s
+    for key, v in c.items():
+        if key != "t":
+            c[key] = v * np.where(c["t"] >= until, 50.0, 1.0)
+    figures = [kinematics_figure(c, None, tmp_path / "k.png", _info(until)),
+               criteria_figure(c, _info(until), tmp_path / "c.png"), levels_figure(c, _info(until), tmp_path / "l.png")]
+    for fig in figures:
+        for ax in _time_axes(fig):
+            top = _reach(ax)
+            lo, hi = ax.get_ylim()
+            assert max(hi, -lo) >= top, (ax.get_title(), ax.get_ylim(), top)
+            assert not any("off the axes" in t.get_text() for t in ax.texts)
+
+
+def test_the_corridors_at_full_height_and_the_titles_name_scene_and_pulse(tmp_path):
+    from mjjoint.impact.report import read_corridors
+
+    until = 0.06
+    c = _columns(until)
+    fig = kinematics_figure(c, read_corridors(), tmp_path / "k.png", _info(until))
+    head = next(ax for ax in fig.axes if ax.get_title().startswith("head rotation"))
+    assert head.get_ylim()[1] > 85.6  # the volunteers' mean peak, at 166.5 ms
+    assert head.get_xlim()[1] >= 299.0  # the volunteers' whole test, though the run ends at 100 ms
+    for f in (fig, criteria_figure(c, _info(until), tmp_path / "c.png"),
+              levels_figure(c, _info(until), tmp_path / "l.png")):
+        title = f.get_suptitle()
+        assert "head_neck.xml" in title and "NBDL 15 g" in title, title
+
+
+def test_a_diverged_run_marks_its_stop(tmp_path):
+    until = 0.06
+    c = _columns(until)
+    info = _info(until, diverged=True, stopped_at_s=0.1005, stop_reason="L1.rot_deg 92.67 deg beyond +-90 deg")
+    for fig in (kinematics_figure(c, None, tmp_path / "k.png", info), criteria_figure(c, info, tmp_path / "c.png"),
+                levels_figure(c, info, tmp_path / "l.png")):
+        for ax in _time_axes(fig):
+            stops = [line for line in ax.lines if line.get_label() == "run stopped: diverged at 100.5 ms"]
+            assert len(stops) == 1 and ax.get_xlim()[1] > 100.5, ax.get_title()
+    k = kinematics_figure(c, None, tmp_path / "k.png", info)
+    assert "92.67 deg" in " ".join(t.get_text() for ax in k.axes for t in ax.texts)
 
 
 def _legend_colours(fig) -> list[tuple]:
@@ -64,7 +124,7 @@ def test_no_two_legend_entries_share_a_colour(tmp_path):
     c = _columns(until)
     c["Fz"] = np.where(c["t"] < 0.03, 1.0, -1.0) * np.abs(c["Fz"])  # every Nij mode drawn
     c["My"] = np.where((c["t"] // 0.015) % 2 == 0, 1.0, -1.0) * np.abs(c["My"])
-    figures = [kinematics_figure(c, read_corridors(), tmp_path / "k.png", until),
+    figures = [kinematics_figure(c, read_corridors(), tmp_path / "k.png", _info(until)),
                criteria_figure(c, _info(until), tmp_path / "c.png"), levels_figure(c, _info(until), tmp_path / "l.png")]
     for fig in figures:
         labels = [t.get_text() for t in fig.legends[0].get_texts()]
