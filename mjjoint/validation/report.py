@@ -291,9 +291,12 @@ class Report:
                 ax.plot(run.moment[:u.rotation.size], u.rotation, "tab:blue", lw=1.5, ls="--",
                         label="model (reference, unilateral facets)")
             ax.plot([], [], color="0.75", label="C7-T1 specimens (Nightingale)")
+            if run.failure and n:
+                _mark_stop(ax, float(run.moment[n - 1]), float(run.rotation[-1]),
+                           relabel_steps(run, run.failure))
             ax.set(xlabel="moment [N m]", ylabel=f"{direction} rotation [deg]", xlim=(0, MAX_MOMENT_NM),
                    title=f"{self.joint}: C7-T1 {direction}, {PRELOAD_N:g} N preload")
-            ax.legend(fontsize=7)
+            ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
             written.append(_save(fig, out / f"segment_{direction}.png"))
             plt.close(fig)
         for test in self.elements:
@@ -303,14 +306,66 @@ class Report:
             cor = test.corridor
             ax.fill_between(cor.at * 1e3, cor.low, cor.high, color="tab:green", alpha=0.25, label="specimen range")
             ax.plot(cor.at * 1e3, cor.mean, "k--", lw=1, label="mean")
-            ax.plot(cor.at * 1e3, test.model_force, "tab:red", lw=2, label="model law P(x, 0)")
-            top = np.nanmax(cor.high) * 1.5
-            ax.set(xlabel="deflection [mm]", ylabel="force [N]", ylim=(min(0.0, np.nanmin(test.model_force)), top),
-                   title=f"{self.joint}: {test.element} vs {' + '.join(test.ligaments)}")
-            ax.legend(fontsize=7)
+            _element_model(ax, test)
+            ax.set(xlabel="deflection [mm]", ylabel="force [N]",
+                   title=f"{self.joint}: {test.element.replace('_', ' ')}\nvs {' + '.join(test.ligaments)}")
+            ax.title.set_fontsize(10)
+            ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
             written.append(_save(fig, out / f"element_{test.element}.png"))
             plt.close(fig)
         return written
+
+
+OFF_AXES_FACTOR = 4.0
+"""An element plot's y-axis reaches at most this many times the data's largest force beyond the data and the model's
+rising branch: a law falling off its branch past that leaves the axes, with a note saying how far it goes."""
+
+
+def _element_model(ax, test: ElementTest) -> None:
+    """Draw an element's law P(x, 0) over the corridor: solid on its rising branch, dashed where it is off it (the
+    deflections past the branch's end shaded), and scale the y-axis to the data and the model's branch; where the
+    model goes beyond, its extreme is written at the edge it leaves."""
+    x, f = test.corridor.at * 1e3, test.model_force
+    on = test.on_branch
+    ax.plot(x, np.where(on, f, np.nan), "tab:red", lw=2, label="model law P(x, 0), rising branch")
+    if not np.all(on):
+        # the off-branch part, joined to the branch's last point so the curve reads as one
+        k = np.flatnonzero(~on)
+        join = np.zeros_like(on)
+        join[k] = True
+        join[np.clip(k - 1, 0, None)] = True
+        ax.plot(x, np.where(join, f, np.nan), color="tab:red", lw=1.5, ls="--", alpha=0.8,
+                label="model law off its rising branch (the fitted cubic, no model)")
+        ax.axvspan(test.branch_hi * 1e3, max(float(x[-1]), test.branch_hi * 1e3), color="0.6", alpha=0.18, lw=0,
+                   label=f"past the branch's end ({test.branch_hi * 1e3:.3g} mm)")
+    finite = [np.asarray(v, dtype=float) for v in (test.corridor.low, test.corridor.high, f[on])]
+    finite += [y for _, _, y in test.curves]
+    values = np.concatenate([v[np.isfinite(v)] for v in finite] + [np.zeros(1)])
+    data_top = float(np.nanmax(test.corridor.high))
+    lo = max(float(values.min()), -OFF_AXES_FACTOR * data_top)
+    hi = min(float(values.max()), (1.0 + OFF_AXES_FACTOR) * data_top) if np.any(on) else data_top
+    hi = max(hi, data_top)
+    span = hi - lo
+    ax.set_ylim(lo - 0.06 * span, hi + 0.06 * span)
+    model = f[np.isfinite(f)]
+    for extreme, edge, inside in ((model.max() if model.size else np.nan, "top", hi),
+                                  (model.min() if model.size else np.nan, "bottom", lo)):
+        if np.isfinite(extreme) and ((edge == "top" and extreme > inside + 0.06 * span)
+                                     or (edge == "bottom" and extreme < inside - 0.06 * span)):
+            at = float(x[np.flatnonzero(f == extreme)[0]])
+            ax.text(0.98, 0.97 if edge == "top" else 0.03,
+                    f"model off the axes: {extreme:.4g} N at {at:.2f} mm", transform=ax.transAxes, ha="right",
+                    va="top" if edge == "top" else "bottom", fontsize=7, color="tab:red")
+
+
+def _mark_stop(ax, moment: float, rotation: float, reason: str) -> None:
+    """Mark where a segment solve stopped early (its last converged row) and why."""
+    import textwrap
+
+    ax.plot([moment], [rotation], "x", color="tab:red", ms=9, mew=2, label=f"reference stopped at {moment:.3g} N m")
+    ax.axvspan(moment, MAX_MOMENT_NM, color="0.6", alpha=0.15, lw=0, label="not computed")
+    ax.text(0.98, 0.03, textwrap.fill(f"stopped: {reason}", 60), transform=ax.transAxes, ha="right", va="bottom",
+            fontsize=6.5, color="tab:red")
 
 
 def _save(fig, path: Path) -> Path:
