@@ -28,7 +28,7 @@ from mjjoint.output.files import write_text_atomic
 from mjjoint.sweep.outputs import output_unit
 from mjjoint.sweep.run import METADATA_KEY
 
-__all__ = ["read_results", "sensitivities", "write_report"]
+__all__ = ["OUTPUT_WORDS", "output_label", "read_results", "sensitivities", "write_report"]
 
 
 def read_results(path: str | Path) -> tuple[dict[str, list], dict]:
@@ -108,8 +108,11 @@ def _positions(values: list) -> tuple[np.ndarray, list | None]:
     """Plot positions of a parameter's values; labels for flags and named values."""
     if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
         return np.array(values, dtype=float), None
-    labels = sorted({str(v) for v in values})
-    return np.array([labels.index(str(v)) for v in values], dtype=float), labels
+    def text(v) -> str:
+        return ("on" if v else "off") if isinstance(v, bool) else str(v)
+
+    labels = sorted({text(v) for v in values})
+    return np.array([labels.index(text(v)) for v in values], dtype=float), labels
 
 
 #: Units of Eq 2.1's A1..A5 per unit system (A5 of the x·ẋ forms).
@@ -117,19 +120,106 @@ _CONSTANT_UNITS = {"lb-in-s": ("lb", "lb/in", "lb/in²", "lb/in³", "lb·s/in²"
                    "N-m-s": ("N", "N/m", "N/m²", "N/m³", "N·s/m²")}
 
 
+OUTPUT_WORDS = {
+    "peak_gamma_deg": "peak rotation γ of C7 (flexion +)",
+    "final_gamma_deg": "final rotation γ of C7 (flexion +)",
+    "delta_x23": "contact's travel on the T1 facet, Δx23",
+    "delta_x32": "contact's travel on the C7 facet, Δx32",
+    "peak_F8": "largest facet force F8",
+    "min_F8": "smallest facet force F8 (< 0: pulls)",
+    "peak_disc_force": "peak disc force",
+    "peak_ligament_force": "peak ligament force",
+    "min_ligament_margin": "least ligament margin to its law's branch end",
+    "max_branch_viol": "most law channels off their rising branch",
+}
+"""Each summary output in words, for axis labels (:data:`mjjoint.sweep.outputs.OUTPUTS`)."""
+
+
+def output_label(name: str, units: str) -> str:
+    """An output's axis label: its words and unit."""
+    return f"{OUTPUT_WORDS.get(name, name.replace('_', ' '))} [{output_unit(name, units)}]"
+
+
 def _parameter_label(p: dict, units: str) -> str:
-    """A parameter's axis label with its unit where it has a known one."""
-    if p.get("op") == "facet_angle" or str(p.get("path", "")).endswith("alpha_deg"):
-        return f"{p['name']} [deg]"
-    if p.get("op") == "load_scale":
-        return f"{p['name']} [× the loads' departure from row 0]"
+    """A parameter's axis label in words, with its unit where it has a known one."""
+    from mjjoint.output.labels import element_words
+
     path = str(p.get("path") or "")
+    if p.get("op") == "facet_angle" or path.endswith("alpha_deg"):
+        return "facet angle α [deg]"
+    if p.get("op") == "load_scale":
+        return "load scale [× the loads' departure from row 0]"
+    if p.get("op") == "table_4_1_constants":
+        return "ligament constants (Table 4.1 tests, A.L.L./P.L.L.)"
+    if path == "velocity.enabled":
+        return "velocity term"
     if path.endswith("]") and ".constants[" in path:
         k = int(path.rsplit("[", 1)[1][:-1])
         names = _CONSTANT_UNITS.get(units)
+        element = path.split(".constants[")[0].removeprefix("elements")
+        where = element_words(element.lstrip(".")) if element.startswith(".") else f"element {element.strip('[]')}"
         if names is not None and 0 <= k < 5:
-            return f"{p['name']} (A{k + 1}) [{names[k]}]"
-    return str(p["name"])
+            return f"{where}: A{k + 1} [{names[k]}]"
+    return str(p["name"]).replace("_", " ")
+
+
+#: At most this many distinct values of the colouring parameter get a legend entry each; more get a colour bar.
+LEGEND_VALUES = 8
+
+
+def _colour_by(cols: dict, params: list[dict], p: dict, ok: list[int]) -> dict | None:
+    """The other parameter that colours the panel of ``p``: the first that varies among the cases ``ok``."""
+    for q in params:
+        if q is not p and len({str(cols[f"param.{q['name']}"][r]) for r in ok}) > 1:
+            return q
+    return None
+
+
+def _response_panel(ax, cols: dict, params: list[dict], p: dict, ok: list[int], y: np.ndarray, units: str) -> None:
+    """One output against ``p``: the cases coloured by another swept parameter, those that differ in ``p`` alone
+    joined by a line; the base case marked."""
+    import matplotlib
+
+    x, labels = _positions([cols[f"param.{p['name']}"][r] for r in ok])
+    q = _colour_by(cols, params, p, ok)
+    others = [o for o in params if o is not p]
+    lines: dict[tuple, list[int]] = {}
+    for i, r in enumerate(ok):
+        lines.setdefault(tuple(str(cols[f"param.{o['name']}"][r]) for o in others), []).append(i)
+    if q is None:
+        ax.plot(x, y, "o", ms=3.5, color="C0", label="cases")
+    else:
+        values = [cols[f"param.{q['name']}"][r] for r in ok]
+        shades, names = _positions(values)
+        distinct = sorted(set(shades))
+        cmap = matplotlib.colormaps["viridis"]
+        span = max(distinct) - min(distinct) or 1.0
+        colour = [cmap((v - min(distinct)) / span) for v in shades]
+        for members in lines.values():
+            if len(members) > 1:
+                order = sorted(members, key=lambda i: x[i])
+                ax.plot(x[order], y[order], "-", lw=0.8, color=colour[order[0]], alpha=0.6)
+        ax.scatter(x, y, c=[colour[i] for i in range(len(ok))], s=14, zorder=3)
+        title = _parameter_label(q, units)
+        if len(distinct) <= LEGEND_VALUES:
+            for v in distinct:
+                i = int(np.flatnonzero(shades == v)[0])
+                text = names[int(v)] if names is not None else f"{values[i]:g}"
+                ax.plot([], [], "o", ms=4, color=colour[i], label=text)
+        else:
+            mappable = matplotlib.cm.ScalarMappable(matplotlib.colors.Normalize(min(distinct), max(distinct)), cmap)
+            ax.figure.colorbar(mappable, ax=ax).set_label(f"colour: {title}", fontsize=7)
+    base = [i for i, r in enumerate(ok) if cols["role"][r] == "base"]
+    if base:
+        ax.plot(x[base], y[base], "s", mfc="none", mec="C3", ms=8, mew=1.5, label="base case", zorder=4)
+    if q is None or len(set(_positions([cols[f"param.{q['name']}"][r] for r in ok])[0])) <= LEGEND_VALUES:
+        ax.legend(fontsize=6, title=None if q is None else f"colour: {_parameter_label(q, units)}", title_fontsize=6)
+    elif base:
+        ax.legend(fontsize=6)
+    if labels is not None:
+        ax.set_xticks(range(len(labels)), labels, rotation=30, fontsize=7)
+    ax.set_xlabel(_parameter_label(p, units), fontsize=8)
+    ax.grid(alpha=0.3)
 
 
 def _figures(cols: dict, meta: dict, out: Path) -> list[Path]:
@@ -143,35 +233,27 @@ def _figures(cols: dict, meta: dict, out: Path) -> list[Path]:
     ok = [r for r, c in enumerate(cols["converged"]) if c]
     written = []
     for name in outputs:
-        fig, axes = plt.subplots(1, len(params), figsize=(3.2 * len(params), 3.0), squeeze=False)
+        fig, axes = plt.subplots(1, len(params), figsize=(4.2 * len(params), 3.6), squeeze=False,
+                                 layout="constrained")
         y = np.array([cols[f"out.{name}"][r] for r in ok], dtype=float)
         for ax, p in zip(axes[0], params, strict=True):
-            x, labels = _positions([cols[f"param.{p['name']}"][r] for r in ok])
-            ax.plot(x, y, "o", ms=3, alpha=0.6, label="cases")
-            base = [i for i, r in enumerate(ok) if cols["role"][r] == "base"]
-            if base:
-                ax.plot(x[base], y[base], "s", color="C3", ms=6, label="base case")
-            if labels is not None:
-                ax.set_xticks(range(len(labels)), labels, rotation=30, fontsize=7)
-            ax.set_xlabel(_parameter_label(p, meta["units"]), fontsize=8)
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=7)
-        axes[0][0].set_ylabel(f"{name} [{output_unit(name, meta['units'])}]")
-        fig.suptitle(f"{desc['name']}: {name}", fontsize=10)
-        fig.tight_layout()
+            _response_panel(ax, cols, params, p, ok, y, meta["units"])
+        axes[0][0].set_ylabel(output_label(name, meta["units"]), fontsize=8)
+        fig.suptitle(f"sweep {desc['name']}: {OUTPUT_WORDS.get(name, name)} against each parameter "
+                     f"({len(ok)} converged cases)", fontsize=10)
         path = out / f"response_{name}.png"
         fig.savefig(path, dpi=110)
         plt.close(fig)
         written.append(path)
     if desc["combine"]["rule"] == "latin_hypercube":
-        fig, axes = plt.subplots(1, len(outputs), figsize=(3.0 * len(outputs), 2.8), squeeze=False)
+        fig, axes = plt.subplots(1, len(outputs), figsize=(3.0 * len(outputs), 2.8), squeeze=False,
+                                 layout="constrained")
         for ax, name in zip(axes[0], outputs, strict=True):
             ax.hist([cols[f"out.{name}"][r] for r in ok if cols["role"][r] == "design"], bins=30,
                     label="design cases")
-            ax.set_xlabel(f"{name} [{output_unit(name, meta['units'])}]", fontsize=8)
+            ax.set_xlabel(output_label(name, meta["units"]), fontsize=8)
             ax.set_ylabel("cases", fontsize=8)
             ax.legend(fontsize=7)
-        fig.tight_layout()
         path = out / "distributions.png"
         fig.savefig(path, dpi=110)
         plt.close(fig)
