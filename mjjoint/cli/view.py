@@ -23,7 +23,7 @@ from mjjoint.engine.playback import frames, playback_scene
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.model.loads import read_chain_loads, read_loads
 from mjjoint.output.files import check_output_file
-from mjjoint.output.render import VIDEO_MODULES, render_video
+from mjjoint.output.render import VIDEO_MODULES, magnification, render_video
 from mjjoint.scene.export import export_chain
 from mjjoint.scene.load import load_model
 from mjjoint.scene.params import chain_levels
@@ -59,6 +59,21 @@ def _check_display() -> None:
                          "set here); --video OUT.mp4 renders the run offscreen instead")
 
 
+def _largest_rotation(model, qpos):
+    """The vertebra whose hinge (``<name>_rot``) turns most from the first frame of ``qpos`` (frames × nq), and
+    that change per frame [deg] (a name and an array)."""
+    import mujoco
+    import numpy as np
+
+    hinges = [j for j in range(model.njnt) if model.joint(j).name.endswith("_rot")
+              and model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+    if not hinges:
+        return "hinge", np.zeros(len(qpos))
+    change = {j: np.degrees(qpos[:, model.jnt_qposadr[j]] - qpos[0, model.jnt_qposadr[j]]) for j in hinges}
+    j = max(hinges, key=lambda j: float(np.max(np.abs(change[j]))))
+    return model.joint(j).name.removesuffix("_rot"), change[j]
+
+
 def run(args: argparse.Namespace) -> int:
     if args.video is None:
         _check_display()
@@ -86,12 +101,19 @@ def run(args: argparse.Namespace) -> int:
         mujoco.viewer.launch(scene.model, scene.data)
         return ExitCode.OK
     count = max(2, round(args.seconds * FPS))
-    _, qpos = frames(scene, loads, count)
-    if render_video(scene.model, qpos, args.video, fps=FPS) is None:
+    times, qpos = frames(scene, loads, count)
+    import numpy as np
+
+    name, angle = _largest_rotation(scene.model, qpos)
+    magnify = magnification(float(np.max(np.abs(angle)))) if scene.model.nq == scene.model.nv else 1.0
+    if render_video(scene.model, qpos, args.video, fps=FPS, times=times, magnify=magnify,
+                    readout=(f"{name} rotation [deg]", angle)) is None:
         print("mjjoint: error: no OpenGL backend could render offscreen here (tried MUJOCO_GL=egl, osmesa)",
               file=sys.stderr)
         return ExitCode.INPUT
     span = loads[-1, 0] - loads[0, 0]
+    shown = "" if magnify == 1.0 else f", motion magnified x{magnify:g} (peak {name} rotation " \
+        f"{float(np.max(np.abs(angle))):.3g} deg; the frames say so)"
     print(f"wrote {args.video}: {count} frames at {FPS:g} fps, t = {loads[0, 0]:g} … {loads[-1, 0]:g} s "
-          f"({span / args.seconds:.3g} simulated s per video s)")
+          f"({span / args.seconds:.3g} simulated s per video s){shown}")
     return ExitCode.OK

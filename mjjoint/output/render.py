@@ -14,7 +14,8 @@ geom and site (so every element's end) into the frame.
 
 Videos (:func:`render_video`): the same camera, framed on the first frame, for a sequence of positions,
 encoded as H.264 MP4 by imageio's ffmpeg plugin (the optional extra ``video``: imageio and
-imageio-ffmpeg, which brings its own ffmpeg) in the same kind of child process.
+imageio-ffmpeg, which brings its own ffmpeg) in the same kind of child process; each frame carries its simulated time,
+a scale bar and, where a motion too small to see is magnified (:func:`magnification`), the factor.
 
 Caption: where matplotlib is installed, the rendered image is composed into a figure
 with a title (the scene's name and "sagittal view, anterior to the right, superior
@@ -45,7 +46,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-__all__ = ["VIDEO_MODULES", "compose", "render_scene", "render_video"]
+__all__ = ["VIDEO_MODULES", "compose", "magnification", "render_scene", "render_video"]
 
 #: Backends tried, in order, when ``MUJOCO_GL`` is not set.
 BACKENDS = ("egl", "osmesa")
@@ -128,8 +129,10 @@ def _render_child(mode: str, request: bytes, target: Path, timeout: float) -> bo
 
 
 def render_video(model: mujoco.MjModel, qpos: np.ndarray, path, *, fps: float = 25.0, width: int = 640,
-                 height: int = 480) -> Path | None:
-    """Write an MP4 video of ``model`` through the positions ``qpos`` (no display needed).
+                 height: int = 480, times: np.ndarray | None = None, magnify: float = 1.0,
+                 readout: tuple[str, np.ndarray] | None = None) -> Path | None:
+    """Write an MP4 video of ``model`` through the positions ``qpos`` (no display needed), each frame stamped with
+    its simulated time, a scale bar and, where the motion is magnified, by how much.
 
     Parameters
     ----------
@@ -143,6 +146,13 @@ def render_video(model: mujoco.MjModel, qpos: np.ndarray, path, *, fps: float = 
         Frames per second of the video.
     width, height : int
         Frame size in pixels (even numbers, for H.264).
+    times : ndarray, shape (nframe,), optional
+        The simulated time of each frame [s], stamped on it.
+    magnify : float
+        Each frame shows ``qpos[0] + magnify * (qpos - qpos[0])`` (the motion from the first frame magnified, for
+        motions too small to see; :func:`magnification`); the frame says so where it is not 1.
+    readout : (str, ndarray), optional
+        A quantity's name (with its unit) and its true (not magnified) value per frame, stamped on each.
 
     Returns
     -------
@@ -159,7 +169,16 @@ def render_video(model: mujoco.MjModel, qpos: np.ndarray, path, *, fps: float = 
         raise ModuleNotFoundError(f"writing a video needs {' and '.join(missing)}: pip install \"mjjoint[video]\"")
     path = Path(path)
     qpos = np.asarray(qpos, dtype=float)
-    request = pickle.dumps((model, qpos, int(width), int(height), float(fps)))
+    shown = qpos[0] + float(magnify) * (qpos - qpos[0])
+    captions = []
+    for k in range(len(qpos)):
+        lines = [] if times is None else [f"t = {float(times[k]):.4f} s"]
+        if readout is not None:
+            lines.append(f"{readout[0]}: {float(readout[1][k]):+.3f} (true)")
+        if magnify != 1.0:
+            lines.append(f"motion magnified x{magnify:g}")
+        captions.append(lines)
+    request = pickle.dumps((model, shown, int(width), int(height), float(fps), captions))
     with tempfile.TemporaryDirectory() as tmp:
         target = Path(tmp) / "video.mp4"
         if not _render_child("video", request, target, CHILD_TIMEOUT_S + FRAME_TIMEOUT_S * len(qpos)):
@@ -169,6 +188,20 @@ def render_video(model: mujoco.MjModel, qpos: np.ndarray, path, *, fps: float = 
         shutil.copyfile(target, partial)
         os.replace(partial, path)
     return path
+
+
+VISIBLE_ROTATION_DEG = 5.0
+"""A video whose largest rotation from its first frame is below this is magnified (:func:`magnification`)."""
+
+
+def magnification(peak_deg: float) -> float:
+    """The factor (1, 2 or 5 × 10^k, at least 1) that brings a video's largest rotation ``peak_deg`` [deg] from its
+    first frame to at least :data:`VISIBLE_ROTATION_DEG`: 1 for a motion already that large (or none)."""
+    if not peak_deg > 0.0 or peak_deg >= VISIBLE_ROTATION_DEG:
+        return 1.0
+    need = VISIBLE_ROTATION_DEG / peak_deg
+    power = 10.0 ** math.floor(math.log10(need))
+    return next(m * power for m in (1.0, 2.0, 5.0, 10.0) if m * power >= need)
 
 
 def _scale_bar(width_mm: float) -> float:
@@ -300,24 +333,44 @@ def _png(image: np.ndarray) -> bytes:
         + chunk(b"IEND", b"")
 
 
+def _stamp(image: np.ndarray, lines: Sequence[str], bar_px: float, bar_mm: float) -> np.ndarray:
+    """``image`` (h, w, 3 uint8) with ``lines`` written at its top left and a scale bar of ``bar_px`` pixels
+    (``bar_mm``) at its bottom left, white (Pillow, which imageio brings)."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    h, w = image.shape[:2]
+    picture = Image.fromarray(image)
+    draw = ImageDraw.Draw(picture)
+    font = ImageFont.load_default(size=max(12, h // 32))
+    for k, line in enumerate(lines):
+        draw.text((0.03 * w, 0.03 * h + k * 1.4 * font.size), line, fill=(255, 255, 255), font=font)
+    x0, y0 = 0.04 * w, 0.94 * h
+    draw.line([(x0, y0), (x0 + bar_px, y0)], fill=(255, 255, 255), width=3)
+    draw.text((x0 + bar_px / 2, y0 - 4), f"{bar_mm:g} mm", fill=(255, 255, 255), font=font, anchor="mb")
+    return np.asarray(picture)
+
+
 def _video_child(target: str) -> None:
-    """Render the pickled ``(model, qpos, width, height, fps)`` on stdin into the MP4 ``target``."""
+    """Render the pickled ``(model, qpos, width, height, fps, captions)`` on stdin into the MP4 ``target``, each
+    frame stamped with its caption lines and a scale bar at the focal plane through the scene's centre."""
     import imageio.v2 as imageio
 
-    model, qpos, width, height, fps = pickle.loads(sys.stdin.buffer.read())
+    model, qpos, width, height, fps, captions = pickle.loads(sys.stdin.buffer.read())
     model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
     model.vis.global_.offheight = max(model.vis.global_.offheight, height)
     data = mujoco.MjData(model)
     data.qpos[:] = qpos[0]
     mujoco.mj_forward(model, data)
     camera = _camera(model, data, width / height)
+    width_mm = 2e3 * camera.distance * math.tan(math.radians(model.vis.global_.fovy) / 2.0) * width / height
+    bar = _scale_bar(width_mm)
     with mujoco.Renderer(model, height=height, width=width) as renderer, \
             imageio.get_writer(target, format="FFMPEG", fps=fps, codec="libx264", macro_block_size=16) as writer:
-        for q in qpos:
+        for q, lines in zip(qpos, captions, strict=True):
             data.qpos[:] = q
             mujoco.mj_forward(model, data)  # positions, tendon paths
             renderer.update_scene(data, camera=camera)
-            writer.append_data(renderer.render())
+            writer.append_data(_stamp(renderer.render(), lines, bar / width_mm * width, bar))
 
 
 def _child(target: str) -> None:

@@ -17,10 +17,12 @@ def test_video_of_the_dynamic_run(tmp_path, capsys):
     pytest.importorskip("imageio_ffmpeg")
     out = tmp_path / "ramp.mp4"
     code = main(["view", SCENE, "--video", str(out), "--seconds", "0.4"])
-    err = capsys.readouterr().err
+    captured = capsys.readouterr()
+    err = captured.err
     if code == ExitCode.INPUT and "no OpenGL backend" in err:
         pytest.skip("no OpenGL backend renders on this machine (EGL, OSMesa): nothing to check")
     assert code == ExitCode.OK, err
+    assert "motion magnified x10 (peak C7 rotation 0.758 deg" in captured.out  # the ramp's 0.76 deg, made visible
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ramp.mp4"]  # no partial file left
     with imageio.get_reader(out) as reader:
         assert reader.get_meta_data()["fps"] == 25.0
@@ -65,3 +67,26 @@ def test_no_display_is_a_clear_error_before_any_work(monkeypatch, capsys):
     monkeypatch.setattr("sys.platform", "linux")
     assert main(["view", "missing.xml"]) == ExitCode.INPUT
     assert "--video OUT.mp4 renders the run offscreen" in capsys.readouterr().err
+
+
+def test_a_small_motion_is_magnified_to_be_seen():
+    from mjjoint.output.render import VISIBLE_ROTATION_DEG, magnification
+
+    assert magnification(0.758) == 10.0  # the shipped ramp's C7 rotation: 7.6 deg on screen
+    assert magnification(0.03) == 200.0
+    assert magnification(VISIBLE_ROTATION_DEG) == 1.0 and magnification(40.0) == 1.0 and magnification(0.0) == 1.0
+    for peak in (0.758, 0.03, 2.4, 4.99):
+        assert magnification(peak) * peak >= VISIBLE_ROTATION_DEG
+
+
+def test_each_frame_carries_its_time_and_a_scale_bar():
+    """The stamp writes white text top left and a white bar bottom left of its scale's length."""
+    from mjjoint.output.render import _stamp
+
+    black = np.zeros((480, 640, 3), dtype=np.uint8)
+    first = _stamp(black, ["t = 0.0000 s", "motion magnified x10"], 150.0, 20.0)
+    later = _stamp(black, ["t = 0.1000 s", "motion magnified x10"], 150.0, 20.0)
+    assert first[:60, :250].max() == 255 and not np.array_equal(first[:40], later[:40])  # the time changes
+    row = round(0.94 * 480)
+    bar = np.flatnonzero(first[row, :, 0] > 200)
+    assert abs((bar[-1] - bar[0]) - 150) <= 2  # the scale bar's length in pixels
