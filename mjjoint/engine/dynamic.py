@@ -26,7 +26,7 @@ The default is RK4 with dt = 5e-6 s; the facet equalities use solref (2 dt, 1), 
 stiffest MuJoCo integrates stably at that dt. Against the dynamic reference
 (:func:`mjjoint_reference.dynamic.solve_dynamic`, C7's mass and inertia on the exact
 contact manifold) the largest relative deviation on the default ramp (F8, component
-model, dissipative velocity term) converges in dt as (README.md, dynamic rows):
+model, dissipative velocity term) converges in dt as (docs/VALIDATION.md §8, dynamic rows):
 
 * ``c7t1_circle.xml``, RK4: 3.4e-6, 8.5e-7, 2.2e-7, 6.7e-8 at dt = 2e-5, 1e-5, 5e-6,
   2.5e-6 (second order); semi-implicit Euler: 9.2e-4, 4.6e-4, 2.3e-4, 1.1e-4 (first order);
