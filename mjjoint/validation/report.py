@@ -362,10 +362,9 @@ def _mark_stop(ax, moment: float, rotation: float, reason: str) -> None:
     """Mark where a segment solve stopped early (its last converged row) and why."""
     import textwrap
 
-    ax.plot([moment], [rotation], "x", color="tab:red", ms=9, mew=2, label=f"reference stopped at {moment:.3g} N m")
+    ax.plot([moment], [rotation], "x", color="tab:red", ms=9, mew=2,
+            label=textwrap.fill(f"reference stopped at {moment:.3g} N m: {reason}", 48))
     ax.axvspan(moment, MAX_MOMENT_NM, color="0.6", alpha=0.15, lw=0, label="not computed")
-    ax.text(0.98, 0.03, textwrap.fill(f"stopped: {reason}", 60), transform=ax.transAxes, ha="right", va="bottom",
-            fontsize=6.5, color="tab:red")
 
 
 def _save(fig, path: Path) -> Path:

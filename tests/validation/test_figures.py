@@ -51,6 +51,6 @@ def test_a_law_on_its_branch_stays_on_the_axes_without_a_note():
 def test_a_solve_that_stopped_early_is_marked():
     ax = Figure().subplots()
     _mark_stop(ax, 1.25, 0.8, "step 14: Newton did not converge")
-    labels = [line.get_label() for line in ax.lines]
-    assert "reference stopped at 1.25 N m" in labels
-    assert any("step 14" in t.get_text() for t in ax.texts)
+    (label,) = [line.get_label() for line in ax.lines]
+    assert label.startswith("reference stopped at 1.25 N m: step 14")
+    assert [p.get_label() for p in ax.patches] == ["not computed"]
