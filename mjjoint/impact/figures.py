@@ -181,14 +181,16 @@ def _results_inset(ax: Axes, t: np.ndarray, values: np.ndarray, frame: _Frame,
 
 def kinematics_figure(c: dict[str, np.ndarray], corridors: dict[str, np.ndarray] | None, path: Path,
                       info: dict) -> Figure:
-    """The head against the NBDL corridors (where given), the head's x displacement relative to T1 (the model
-    alone: :data:`HEAD_X_NOTE`), the upper-neck forces and moment, each on its own axis, and what bounds the
-    results (the horizon of the summary ``info``, a diverged run's stop), over the whole event."""
+    """The head against the NBDL corridors (where given; those panels span the volunteers' whole test), the head's x
+    displacement relative to T1 (the model alone: :data:`HEAD_X_NOTE`), the upper-neck forces and moment, each on
+    its own axis (these over the run), and what bounds the results (the horizon of the summary ``info``, a diverged
+    run's stop)."""
     fig = Figure(figsize=(15, 8), layout="constrained")
     fig.suptitle(f"{run_title(info)}: head kinematics and upper-neck loads", fontsize=11)
     axes = fig.subplots(2, 3)
     t = c["t"] * 1e3
-    frame = _Frame.of(c["t"], info, corridors)
+    frame = _Frame.of(c["t"], info, corridors)  # the panels with the volunteers: their whole test
+    own = _Frame.of(c["t"], info)  # the model's alone: the run
     w = slice(rows_before(c["t"], frame.until))  # the rows before the horizon
     panels = [("head rotation (flexion +) [deg]", c["head_rot_deg"], "head_rot_deg"),
               ("head CG x acceleration, laboratory axes [g]", c["head_ax"] / STANDARD_GRAVITY, "head_ax_g"),
@@ -204,7 +206,7 @@ def kinematics_figure(c: dict[str, np.ndarray], corridors: dict[str, np.ndarray]
             full = [corridors[f"{key}.lower"], corridors[f"{key}.upper"]]
             shown, core = shown + full, core + full
         ax.plot(t, values, color="C0", lw=1.5, label="model (passive)")
-        frame.decorate(ax)
+        (frame if corridors is not None and key is not None else own).decorate(ax)
         fit_y(ax, shown, core)
         ax.set_title(title, fontsize=9)
         if key == "head_rot_deg":
@@ -214,14 +216,14 @@ def kinematics_figure(c: dict[str, np.ndarray], corridors: dict[str, np.ndarray]
     ax.plot(t, c["Fz"], color="C1", label="Fz (tension +)")
     ax.plot(t, c["Fx"], color="C2", label="Fx")
     ax.axhline(0.0, color="0.7", lw=0.6)
-    frame.decorate(ax)
+    own.decorate(ax)
     fit_y(ax, [c["Fz"], c["Fx"]], [c["Fz"][w], c["Fx"][w]])
     ax.set_ylabel("force [N]")
     ax.set_title("upper-neck forces at the occipital condyles, head axes (SAE J211)", fontsize=9)
     ax = axes[1, 1]
     ax.plot(t, c["My"], color="C4", label="My (flexion +)")
     ax.axhline(0.0, color="0.7", lw=0.6)
-    frame.decorate(ax)
+    own.decorate(ax)
     fit_y(ax, [c["My"]], [c["My"][w]])
     ax.set_ylabel("moment [N m]")
     ax.set_title("upper-neck moment at the occipital condyles (SAE J211)", fontsize=9)
