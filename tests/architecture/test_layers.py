@@ -24,7 +24,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("scene",),
     ("engine",),
     ("check", "impact", "ligament", "sweep"),
-    ("validation",),
+    ("validation", "tools"),
     ("cli",),
 )
 LAYER_OF = {room: level for level, rooms in enumerate(LAYERS) for room in rooms}
