@@ -26,6 +26,7 @@ from mjjoint.cli import (
     reference,
     run,
     scene,
+    segment_test,
     sweep,
     validate,
     view,
@@ -35,7 +36,7 @@ from mjjoint_reference import ReferenceError_
 
 #: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
 COMMANDS = [run, compare, scene, export, reference, paper_tables, paper_study, ligament, fit, chain, sweep,
-            validate, impact, view]
+            validate, impact, view, segment_test]
 
 
 def build_parser() -> argparse.ArgumentParser:

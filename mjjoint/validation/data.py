@@ -19,6 +19,8 @@ from mjjoint.resources import data_path
 
 SEGMENT_FILE = "validation/nightingale_segment/moment_rotation.csv"
 LIGAMENT_FILE = "validation/mattucci_ligaments/quasi_static_curves.csv"
+LIGAMENT_FULL_FILE = "validation/mattucci_ligaments/quasi_static_full_curves.csv"
+"""The same tests' full curves, through failure (README.md there)."""
 
 _SEGMENT_META = ("study", "test_id", "ref_id", "specimen", "sex", "age_y", "level", "direction")
 _LIGAMENT_COLUMNS = ("ligament", "specimen", "side", "level", "excluded_in_source_average", "source_file",
@@ -134,13 +136,14 @@ def load_segment_curves(path: str | Path | None = None) -> list[SegmentCurve]:
     return curves
 
 
-def load_ligament_curves(path: str | Path | None = None) -> list[LigamentCurve]:
-    """Per-specimen ligament force–deflection curves (default: the shipped Mattucci quasi-static set).
+def load_ligament_curves(path: str | Path | None = None, *, full: bool = False) -> list[LigamentCurve]:
+    """Per-specimen ligament force–deflection curves (default: the shipped Mattucci quasi-static set, each curve up
+    to the onset of damage; ``full``: the same tests' full curves, through failure).
 
     Long format: one row per sample; consecutive rows of the same (ligament, specimen, side, level)
     form one curve, in the file's order.
     """
-    p = Path(path) if path is not None else data_path(LIGAMENT_FILE)
+    p = Path(path) if path is not None else data_path(LIGAMENT_FULL_FILE if full else LIGAMENT_FILE)
     header, rows = _rows(p, _LIGAMENT_COLUMNS)
     groups: dict[tuple[str, str, str, str], dict] = {}
     for lineno, cells in rows:

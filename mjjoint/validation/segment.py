@@ -12,6 +12,9 @@ Protocol (docs/VALIDATION.md §3), the same for every joint:
   :data:`APPROACH_STEPS` steps first; the report says which start was used;
 * rotation = γ − γ(neutral), in degrees, reported as a magnitude per direction, read at the moments
   of :data:`CHECK_MOMENTS_NM`.
+
+``mjjoint segment-test`` runs the same protocol with another preload or other moments (:func:`moment_grid`: the
+moment steps with the requested moments added, up to the largest).
 """
 
 from __future__ import annotations
@@ -94,15 +97,26 @@ class SegmentRun:
         return self.neutral_row + self.rotation.size
 
 
-def neutral_loads(units: str) -> tuple[float, float, float]:
-    """``(F13, F23, M3)`` of the neutral state in ``units``."""
-    return (0.0, -float(unit_conversion.force(PRELOAD_N, unit_conversion.SI, units)), 0.0)
+def neutral_loads(units: str, preload_n: float = PRELOAD_N) -> tuple[float, float, float]:
+    """``(F13, F23, M3)`` of the neutral state in ``units`` (``preload_n`` [N] of axial compression)."""
+    return (0.0, -float(unit_conversion.force(preload_n, unit_conversion.SI, units)), 0.0)
 
 
-def segment_loads(units: str, direction: str, start: str) -> tuple[np.ndarray, int]:
-    """The load rows of one direction and the index of the neutral row."""
+def moment_grid(moments=()) -> np.ndarray:
+    """The moment magnitudes [N·m] of the load steps: 0 to the largest of ``moments`` (none: :data:`MAX_MOMENT_NM`)
+    in :data:`MOMENT_STEP_NM` steps, with each of ``moments`` added where it is not a step."""
+    top = max(moments) if len(moments) else MAX_MOMENT_NM
+    steps = np.arange(math.floor(top / MOMENT_STEP_NM + 1e-9) + 1) * MOMENT_STEP_NM
+    grid = np.union1d(steps, np.asarray(moments, dtype=float))
+    return grid[np.concatenate([[True], np.diff(grid) > 1e-9])]
+
+
+def segment_loads(units: str, direction: str, start: str, preload_n: float = PRELOAD_N,
+                  moments: np.ndarray | None = None) -> tuple[np.ndarray, int]:
+    """The load rows of one direction and the index of the neutral row (``moments``: the grid of
+    :func:`moment_grid`, default the protocol's)."""
     sign = {"flexion": 1.0, "extension": -1.0}[direction]
-    f13, f23, _ = neutral_loads(units)
+    f13, f23, _ = neutral_loads(units, preload_n)
     rows = []
     if start == "section_5_1":
         s = np.array(unit_conversion.loads([[0.0, *PAPER_SECTION_5_1]], unit_conversion.US, units)[0, 1:])
@@ -110,28 +124,28 @@ def segment_loads(units: str, direction: str, start: str) -> tuple[np.ndarray, i
             w = k / APPROACH_STEPS
             rows.append((1 - w) * s + w * np.array([f13, f23, 0.0]))
     neutral = len(rows)
-    steps = round(MAX_MOMENT_NM / MOMENT_STEP_NM)
-    for k in range(steps + 1):
-        m = float(unit_conversion.moment(sign * k * MOMENT_STEP_NM, unit_conversion.SI, units))
+    for moment in (moment_grid() if moments is None else moments):
+        m = float(unit_conversion.moment(sign * float(moment), unit_conversion.SI, units))
         rows.append(np.array([f13, f23, m]))
     table = np.column_stack([np.arange(len(rows), dtype=float), np.array(rows)])
     return table, neutral
 
 
-def choose_start(joint) -> str:
+def choose_start(joint, preload_n: float = PRELOAD_N) -> str:
     """``"neutral"`` if the joint's section 5.1 initialisation exists at the neutral loads, else
     ``"section_5_1"`` (a :class:`mjjoint_reference.Joint`)."""
     from mjjoint_reference import InputError as ReferenceInputError
     from mjjoint_reference import SolverModel
 
     try:
-        SolverModel(joint, neutral_loads(joint.units))
+        SolverModel(joint, neutral_loads(joint.units, preload_n))
     except ReferenceInputError:
         return "section_5_1"
     return "neutral"
 
 
-def run_reference(joint, direction: str, start: str | None = None) -> SegmentRun:
+def run_reference(joint, direction: str, start: str | None = None, preload_n: float = PRELOAD_N,
+                  moments: np.ndarray | None = None) -> SegmentRun:
     """One direction of the segment test with the reference solver (velocity term off, the bilateral facet
     whatever the joint's ``facet_contact``: the unilateral solve is :func:`run_unilateral`'s).
 
@@ -141,12 +155,16 @@ def run_reference(joint, direction: str, start: str | None = None) -> SegmentRun
     direction : {"flexion", "extension"}
     start : str, optional
         Default :func:`choose_start`.
+    preload_n : float
+        Axial compression [N] held (default :data:`PRELOAD_N`).
+    moments : ndarray, optional
+        The moment steps (:func:`moment_grid`; default the protocol's).
     """
     from mjjoint_reference import Loads, solve_history
 
     j = joint.with_options(velocity_enabled=False, facet_contact="bilateral")  # unilateral: run_unilateral
-    start = start or choose_start(j)
-    table, neutral = segment_loads(j.units, direction, start)
+    start = start or choose_start(j, preload_n)
+    table, neutral = segment_loads(j.units, direction, start, preload_n, moments)
     history = solve_history(j, Loads.from_arrays(*table.T, units=j.units), solver="full")
     ok = [s for s in history.steps if s.record.converged]
     lay = history.model.layout  # Table 2.1's order (MODEL.md §7)

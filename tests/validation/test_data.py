@@ -26,7 +26,32 @@ def test_shipped_segment_corridors_are_the_published_c7t1_numbers():
         (6.1, 2.1, 3.9, 10.0)
     assert (round(ext.mean[0], 1), round(ext.sd[0], 1), round(ext.low[0], 1), round(ext.high[0], 1)) == \
         (4.4, 1.4, 2.6, 6.2)
-    assert {c.level for c in curves} == {"C6C7", "C7T1"}
+    assert {c.level for c in curves} == {"C3C4", "C4C5", "C5C6", "C6C7", "C7T1"}
+
+
+@pytest.mark.parametrize("level, direction, n, mean, sd, low, high", [
+    ("C3C4", "flexion", 12, 9.92, 1.59, 7.43, 12.20), ("C3C4", "extension", 12, 6.63, 2.50, 2.69, 11.05),
+    ("C4C5", "flexion", 7, 7.28, 2.38, 4.86, 11.43), ("C4C5", "extension", 12, 6.67, 2.36, 3.06, 10.42),
+    ("C5C6", "flexion", 12, 11.33, 2.80, 6.36, 15.77), ("C5C6", "extension", 12, 6.91, 2.67, 4.35, 14.16),
+])
+def test_shipped_per_level_corridors_at_2_nm_are_the_readme_numbers(level, direction, n, mean, sd, low, high):
+    c = segment_corridor(load_segment_curves(), direction, at=(2.0,), level=level)
+    assert c.n[0] == n
+    assert [round(float(v[0]), 2) for v in (c.mean, c.sd, c.low, c.high)] == [mean, sd, low, high]
+
+
+def test_full_ligament_curves_extend_the_no_failure_curves_to_their_peak():
+    """README: 83 of the 84 'No Failure' curves are the first samples of their full curve; the peaks are
+    ligament_failure.csv's."""
+    full = {(c.ligament, c.specimen, c.side, c.level): c for c in load_ligament_curves(full=True)}
+    short = load_ligament_curves()
+    assert len(full) == len(short) == 84
+    prefix = [k for k, c in ((( c.ligament, c.specimen, c.side, c.level), c) for c in short)
+              if np.array_equal(full[k].force[:c.force.size], c.force)]
+    assert len(prefix) == 83
+    lower = [k for k, c in (((c.ligament, c.specimen, c.side, c.level), c) for c in short)
+             if full[k].force.max() < c.force.max()]
+    assert lower == [("capsular", "C090033", "A", "C3-C4")]  # its full curve starts at the peak (README)
 
 
 def test_shipped_ligament_numbers_at_1_27_mm():

@@ -1,0 +1,227 @@
+"""The segment test of one level: a single joint, or one level of a chain cut out as the chain builds it.
+
+A level of a chain description (``eddy-chain/1``, docs/CHAIN.md) is the joint the chain builds for it: its own
+keys (geometry, elements, facets, initial state) with the chain's physics options and units
+(:func:`level_joint`, the same merge as :func:`mjjoint.scene.chain.parse_chain` and the reference's
+``chain_description``), with its two vertebrae and nothing else. It is run through the segment protocol of
+:mod:`mjjoint.validation.segment` (pure moment under an axial preload, quasi-static, velocity term off) by the
+reference and, on a scene of the cut-out level, by the engine.
+
+Each point (level, direction, moment) gets a **role** against the shipped segment data
+(``mjjoint/data/validation/nightingale_segment/``): ``fitted`` where the level's calibration names that data set
+(``calibration.fitted_on``: ``nightingale_<level>_<direction>``, e.g. ``nightingale_c4c5_flexion``), then no proof;
+``prediction`` where at least :data:`MIN_SPECIMENS` specimens of that level and direction reach the moment;
+``no data`` otherwise. A judged point (fitted or prediction) carries the specimens' range, mean, SD and its z-score.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mjjoint import units as unit_conversion
+from mjjoint.errors import InputError
+from mjjoint.validation.corridor import corridor
+from mjjoint.validation.data import DIRECTIONS, SegmentCurve
+from mjjoint.validation.segment import PRELOAD_N, moment_grid, run_engine, run_reference
+
+DEFAULT_MOMENTS = (1.0, 1.5, 2.0, 3.5)
+MIN_SPECIMENS = 3
+SINGLE_JOINT_LEVEL = "C7-T1"
+"""The level a single joint stands for (Eddy's joint is C7–T1)."""
+ROLES = ("fitted", "prediction", "no data")
+
+
+def data_level(name: str) -> str:
+    """The data's spelling of a level (``C4-C5`` → ``C4C5``)."""
+    return name.replace("-", "")
+
+
+def data_set(level: str, direction: str) -> str:
+    """The name a calibration uses for one level's and direction's segment data (``nightingale_c4c5_flexion``)."""
+    return f"nightingale_{data_level(level).lower()}_{direction}"
+
+
+@dataclass(frozen=True)
+class Subject:
+    """One joint to test: a single joint, or one level of a chain.
+
+    Attributes
+    ----------
+    level : str
+        Its level name (``C4-C5``).
+    joint : dict
+        The joint description (MODEL.md §11), in the description's units.
+    scene : str or None
+        A scene of exactly this joint, if the input was one.
+    fitted_on : tuple of str
+        The data sets its calibration names.
+    """
+
+    level: str
+    joint: dict[str, Any]
+    scene: str | None
+    fitted_on: tuple[str, ...]
+
+
+def _fitted_on(obj: Mapping[str, Any]) -> tuple[str, ...]:
+    cal = obj.get("calibration", {})
+    return tuple(cal.get("fitted_on", [])) if isinstance(cal, dict) else ()
+
+
+def level_joint(chain_obj: Mapping[str, Any], k: int) -> dict[str, Any]:
+    """Level ``k`` of a chain description as the joint the chain builds for it (module docstring)."""
+    from mjjoint_reference.chain_description import JOINT_SCHEMA, LEVEL_KEYS, PHYSICS_KEYS
+
+    physics = {key: chain_obj[key] for key in PHYSICS_KEYS if key in chain_obj}
+    level = chain_obj["levels"][k]
+    return {**physics, **{key: v for key, v in level.items() if key not in LEVEL_KEYS},
+            "schema": JOINT_SCHEMA, "units": chain_obj["units"]}
+
+
+def subjects(path: Path, levels: Sequence[str] | None = None) -> tuple[str, list[Subject]]:
+    """The model at ``path`` (joint JSON, single-joint scene or chain description) and its subjects.
+
+    Parameters
+    ----------
+    levels : sequence of str, optional
+        Level names to keep (default all). An unknown one is an :class:`InputError` naming ``--level``.
+
+    Returns
+    -------
+    (kind, subjects) with kind ``"joint"`` or ``"chain"``.
+    """
+    from mjjoint_reference.io import read_json
+
+    if path.suffix.lower() == ".xml":
+        from mjjoint.scene.export import export_chain, export_joint
+        from mjjoint.scene.load import load_model
+        from mjjoint.scene.params import chain_levels
+
+        model = load_model(path)
+        if chain_levels(model) is not None:
+            obj, kind = export_chain(model), "chain"
+        else:
+            obj, kind = export_joint(model), "joint"
+        scene = str(path) if kind == "joint" else None
+    else:
+        obj = read_json(str(path), "model")
+        if not isinstance(obj, dict):
+            raise InputError("(top level)", "a joint or chain description (a JSON object)", type(obj).__name__,
+                             str(path))
+        kind = "chain" if "levels" in obj else "joint"
+        scene = None
+    if kind == "joint":
+        found = [Subject(SINGLE_JOINT_LEVEL, obj, scene, _fitted_on(obj))]
+    else:
+        chain = {k: v for k, v in obj.items() if k != "head"}
+        names = [lv.get("name", f"{lv.get('superior')}-{lv.get('inferior')}") for lv in chain["levels"]]
+        found = [Subject(n, level_joint(chain, k), None, _fitted_on(chain["levels"][k])) for k, n in enumerate(names)]
+    if levels:
+        known = [s.level for s in found]
+        for name in levels:
+            if name not in known:
+                raise InputError("--level", f"one of the model's levels {known}", name, str(path))
+        found = [s for s in found if s.level in levels]
+    return kind, found
+
+
+@dataclass
+class LevelResult:
+    """The segment test of one subject: per direction the reference's and engine's runs and the points."""
+
+    subject: Subject
+    runs: dict[str, Any] = field(default_factory=dict)
+    engine: dict[str, Any] = field(default_factory=dict)
+    points: list[dict[str, Any]] = field(default_factory=list)
+
+
+def specimen_corridor(curves: Sequence[SegmentCurve], level: str, direction: str, moments: Sequence[float]):
+    """The corridor of one level's and direction's specimens at ``moments`` (at least :data:`MIN_SPECIMENS`)."""
+    sel = [(c.specimen, c.moment, c.rotation) for c in curves
+           if c.level == data_level(level) and c.direction == direction]
+    return corridor(sel, moments, MIN_SPECIMENS) if sel else None
+
+
+def _num(v: float) -> float | None:
+    return None if v is None or not math.isfinite(v) else float(v)
+
+
+def points_of(subject: Subject, direction: str, run, engine, moments: Sequence[float],
+              curves: Sequence[SegmentCurve]) -> list[dict[str, Any]]:
+    """One point per moment: rotation, role, the specimens' corridor and the engine's deviation (module docstring).
+
+    ``engine_vs_reference`` is |rotation(engine) − rotation(reference)| at that moment over the range of the
+    reference's rotation in that direction.
+    """
+    c = specimen_corridor(curves, subject.level, direction, moments)
+    fitted = data_set(subject.level, direction) in subject.fitted_on
+    n_ref = run.rotation.size
+    scale = float(np.ptp(run.rotation)) if n_ref else math.nan
+    out = []
+    for k, m in enumerate(moments):
+        value = run.rotation_at(m)
+        j = np.flatnonzero(np.isclose(run.moment, m, atol=1e-9))
+        dev = math.nan
+        if engine is not None and j.size and j[0] < min(n_ref, engine.rotation.size) and scale:
+            dev = abs(float(engine.rotation[j[0]]) - value) / scale
+        p: dict[str, Any] = {"level": subject.level, "direction": direction, "moment_Nm": float(m),
+                             "rotation_deg": _num(value), "engine_vs_reference": _num(dev)}
+        defined = c is not None and bool(c.defined()[k])
+        p["role"] = "fitted" if fitted and defined else ("prediction" if defined else "no data")
+        p["n"] = int(c.n[k]) if c is not None else 0
+        if defined:
+            low, high, mean, sd = (float(v[k]) for v in (c.low, c.high, c.mean, c.sd))
+            p |= {"low": low, "high": high, "mean": mean, "sd": sd,
+                  "z": _num((value - mean) / sd) if sd > 0 else None,
+                  "inside": bool(math.isfinite(value) and low <= value <= high)}
+        out.append(p)
+    return out
+
+
+def run_level(subject: Subject, moments: Sequence[float] = DEFAULT_MOMENTS, preload_n: float = PRELOAD_N,
+              directions: Sequence[str] = DIRECTIONS, curves: Sequence[SegmentCurve] | None = None,
+              engine: bool = True) -> LevelResult:
+    """The segment test of ``subject`` (reference, then the engine on the same rows) and its points."""
+    from mjjoint.model.joint import parse_joint
+    from mjjoint.scene.build import write_scene
+    from mjjoint.scene.configure import Options
+    from mjjoint.validation.data import load_segment_curves
+    from mjjoint_reference import parse_joint as reference_joint
+
+    curves = load_segment_curves() if curves is None else curves
+    joint = reference_joint(subject.joint)
+    options = Options.of(parse_joint(subject.joint))
+    grid = moment_grid(tuple(moments))
+    result = LevelResult(subject)
+    with tempfile.TemporaryDirectory() as tmp:
+        for direction in directions:
+            run = run_reference(joint, direction, preload_n=preload_n, moments=grid)
+            result.runs[direction] = run
+            agreement = None
+            if engine and run.reached:
+                where = subject.scene
+                if where is None:
+                    where = str(Path(tmp) / f"{direction}.xml")
+                    row0 = unit_conversion.loads(run.loads[:1], run.units, unit_conversion.SI)[0, 1:]
+                    write_scene(subject.joint, where, tuple(float(v) for v in row0))
+                agreement = run_engine(where, run, options)
+                result.engine[direction] = agreement
+            result.points += points_of(subject, direction, run, agreement, moments, curves)
+    return result
+
+
+def summary(points: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Counts of the judged points: inside, and the predictions' mean |z|."""
+    judged = [p for p in points if p["role"] != "no data"]
+    pred = [p for p in judged if p["role"] == "prediction"]
+    z = [abs(p["z"]) for p in pred if p.get("z") is not None]
+    return {"points": len(points), "judged": len(judged), "inside": sum(bool(p.get("inside")) for p in judged),
+            "predictions": len(pred), "predictions_inside": sum(bool(p.get("inside")) for p in pred),
+            "predictions_mean_abs_z": float(np.mean(z)) if z else None}

@@ -1,0 +1,94 @@
+"""``mjjoint segment-test``: the segment protocol on a joint or on a chain's levels (mjjoint/validation/levels.py)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from mjjoint.cli.app import main
+from mjjoint.errors import ExitCode
+from mjjoint.resources import data_path
+from mjjoint.validation.levels import level_joint, subjects
+from mjjoint.validation.segment import MOMENT_STEP_NM, moment_grid
+from mjjoint_reference import parse_joint as reference_joint
+from mjjoint_reference.chain_description import parse_chain
+from mjjoint_reference.chain_stack import stacked_levels
+
+PHYSIOLOGICAL = data_path("c7t1_physiological.json")
+
+
+def _json(capsys, argv):
+    rc = main(argv)
+    return rc, json.loads(capsys.readouterr().out)
+
+
+def test_moment_grid_adds_requested_moments_to_the_steps():
+    assert np.array_equal(moment_grid(), np.arange(29) * MOMENT_STEP_NM)  # the validate protocol's rows, unchanged
+    g = moment_grid((1.0, 1.3, 2.0))
+    assert g[-1] == 2.0 and 1.3 in g and np.all(np.diff(g) > 0) and g.size == 18
+
+
+def test_single_joint_points_carry_roles_and_agree_with_validate(capsys):
+    rc, doc = _json(capsys, ["segment-test", str(PHYSIOLOGICAL), "--moments", "2,3.5", "--json"])
+    assert rc == ExitCode.OK and doc["model"] == "c7t1_physiological.json"
+    assert doc["protocol"]["preload_N"] == 50.0 and doc["protocol"]["moments_Nm"] == [2.0, 3.5]
+    pts = {(p["direction"], p["moment_Nm"]): p for p in doc["results"]}
+    assert set(pts) == {(d, m) for d in ("flexion", "extension") for m in (2.0, 3.5)}
+    # the joint names nightingale_c7t1_flexion in its calibration: flexion fitted, extension a prediction
+    assert {p["role"] for (d, _), p in pts.items() if d == "flexion"} == {"fitted"}
+    assert {p["role"] for (d, _), p in pts.items() if d == "extension"} == {"prediction"}
+    # docs/VALIDATION.md §4's numbers of the same protocol (validate): 5.16, 7.49, 3.70, 6.71 deg
+    for key, want in {("flexion", 2.0): 5.16, ("flexion", 3.5): 7.49, ("extension", 2.0): 3.70,
+                      ("extension", 3.5): 6.71}.items():
+        p = pts[key]
+        assert p["level"] == "C7-T1" and p["rotation_deg"] == pytest.approx(want, abs=0.006)
+        assert p["rotation_deg"] > 0 and p["engine_vs_reference"] < 1e-6 and p["inside"] and p["n"] >= 8
+        assert p["z"] == pytest.approx((p["rotation_deg"] - p["mean"]) / p["sd"])
+
+
+def test_a_level_cut_from_a_chain_is_the_joint_it_was_built_from(tmp_path):
+    joint = json.loads(PHYSIOLOGICAL.read_text())
+    base = {k: v for k, v in joint.items() if k not in ("description", "calibration")}
+    chain = stacked_levels([base, base], ["T1", "C7", "C6"], units=joint["units"])
+    path = tmp_path / "chain.json"
+    path.write_text(json.dumps(chain))
+    kind, found = subjects(path, ["C6-C7"])
+    assert kind == "chain" and [s.level for s in found] == ["C6-C7"]
+    cut = reference_joint(found[0].joint)
+    built = parse_chain(chain).levels[1]  # the reference's own chain parser
+    for name in ("alpha", "t1_facet_origin", "c7_load_point"):
+        assert np.allclose(getattr(cut, name), getattr(built, name), rtol=0, atol=0)
+    assert [e.constants for e in cut.elements] == [e.constants for e in built.elements]
+    assert found[0].joint == level_joint(chain, 1)
+
+
+def test_chain_level_runs_and_the_figure_is_written(tmp_path, capsys):
+    out = tmp_path / "out"
+    rc = main(["segment-test", "assets/head_neck_physio.json", "--level", "C5-C6", "--moments", "2",
+               "--direction", "flexion", "--out", str(out)])
+    text = capsys.readouterr().out
+    assert rc == ExitCode.OK and "C5-C6" in text
+    doc = json.loads((out / "segment_test.json").read_text())
+    [p] = doc["results"]
+    assert p["level"] == "C5-C6" and p["direction"] == "flexion" and p["n"] == 12 and p["role"] != "no data"
+    assert (out / "segment_C5-C6.png").stat().st_size > 1000 and (out / "table.txt").is_file()
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["--level", "C9-C8"], "--level"),
+    (["--moments", "1,-2"], "--moments"),
+    (["--moments", "1,two"], "--moments"),
+    (["--moments", "1,,2"], "--moments"),
+    (["--preload", "-5"], "--preload"),
+])
+def test_bad_input_is_exit_2_naming_the_field(argv, field, capsys):
+    rc = main(["segment-test", "assets/head_neck_physio.json", *argv])
+    err = capsys.readouterr().err
+    assert rc == ExitCode.INPUT and f"'{field}'" in err and "Traceback" not in err
+
+
+def test_a_single_joint_has_only_its_own_level(capsys):
+    rc = main(["segment-test", str(PHYSIOLOGICAL), "--level", "C4-C5"])
+    assert rc == ExitCode.INPUT and "C7-T1" in capsys.readouterr().err
