@@ -324,6 +324,8 @@ def range_warnings(history: History, every: int = 1) -> list[str]:
     lay = model.layout
     rows = range(0, sum(st.record.converged for st in history.steps), every)
     done = [history.steps[k] for k in rows]
+    if not done:  # not even the first step converged: no state to judge (the failure says why)
+        return []
     t = np.asarray(history.loads.t, dtype=float)[list(rows)]
     x = np.array([np.asarray(st.law["x"]) for st in done]).reshape(len(done), -1)
     out = level_range_warnings(model, t, x, np.array([st.z[lay.F8] for st in done]),

@@ -20,8 +20,8 @@ from pathlib import Path
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.output.files import check_output_folder, write_text_atomic
 from mjjoint.validation.data import DIRECTIONS
-from mjjoint.validation.levels import DEFAULT_MOMENTS, run_level, subjects, summary
-from mjjoint.validation.segment import MAX_MOMENT_NM, MOMENT_STEP_NM, PRELOAD_N
+from mjjoint.validation.levels import DEFAULT_MOMENTS, STEP_NM, run_level, subjects, summary
+from mjjoint.validation.segment import MAX_MOMENT_NM, PRELOAD_N
 
 ENGINE_BOUND = 1e-6
 """Largest accepted engine-vs-reference deviation of a point's rotation, relative to the direction's range."""
@@ -79,7 +79,7 @@ def parse_preload(text: str) -> float:
 
 def protocol(moments, preload: float, directions) -> dict:
     return {"preload_N": preload, "moments_Nm": list(moments), "directions": list(directions),
-            "steps": f"0 to {max(moments):g} N m in {MOMENT_STEP_NM} N m steps, the reported moments added",
+            "steps": f"0 to {max(moments):g} N m in {STEP_NM:g} N m steps, the reported moments added",
             "description": (f"pure moment under {preload:g} N axial compression (F23 = -{preload:g} N held), "
                             "quasi-static, velocity term off; rotation = |gamma - gamma(neutral)|; the reference "
                             "(full Newton) and the engine (MuJoCo, quasi-static) on the same rows; a point is "
@@ -108,6 +108,8 @@ def table(model: str, results, points) -> str:
         for d, run in r.runs.items():
             if run.failure:
                 lines.append(f"note: {r.subject.level} {d}: the reference stopped: {run.failure}")
+            if d in r.engine_failures:
+                lines.append(f"note: {r.subject.level} {d}: no engine comparison: {r.engine_failures[d]}")
     return "\n".join(lines)
 
 
@@ -164,7 +166,9 @@ def run(args: argparse.Namespace) -> int:
             print(f"mjjoint: segment test of {s.level} done", file=sys.stderr)
     points = [p for r in results for p in r.points]
     doc = {"model": args.model.name, "protocol": protocol(moments, preload, directions), "results": points,
-           "summary": summary(points)}
+           "summary": summary(points),
+           "engine_failures": [{"level": r.subject.level, "direction": d, "reason": why}
+                               for r in results for d, why in r.engine_failures.items()]}
     text = json.dumps(doc, indent=1, allow_nan=False) + "\n"
     report = table(args.model.name, results, points)
     if args.out is not None:

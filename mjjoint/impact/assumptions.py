@@ -50,12 +50,25 @@ def _known_sets() -> tuple[dict, dict, dict]:
     return paper, physio, fits
 
 
+@cache
+def _disc_factors() -> dict:
+    """The physiological neck's per-level disc factors (``mjjoint/data/neck/anatomy/discs.json``)."""
+    return {k: v["factor"] for k, v in
+            json.loads(data_path("neck/anatomy/discs.json").read_text(encoding="utf-8"))["levels"].items()}
+
+
 def _source(level: str, name: str, constants) -> str:
-    """Which shipped set an element's constants are: ``paper``, ``physio``, ``fit:<level>`` or ``own``."""
+    """Which shipped set an element's constants are: ``paper``, ``physio``, ``fit:<level>``, ``disc:<level>`` (the
+    physiological disc times the level's factor of discs.json) or ``own``."""
     paper, physio, fits = _known_sets()
     entry = fits.get(level, {}).get(name)
     if entry is not None and _same(constants, entry["constants"]):
         return f"fit:{entry['fitted_on_level']}"
+    f = _disc_factors().get(level)
+    if name.startswith("disc") and name in physio and f is not None and f != 1.0:
+        a = physio[name]
+        if _same(constants, [a[0], a[1] * f, a[2] * f, a[3] * f, a[4]]):
+            return f"disc:{level}"
     if name in physio and _same(constants, physio[name]):
         return "physio"
     if name in paper and _same(constants, paper[name]):
@@ -74,13 +87,14 @@ def _constants_line(scene: Scene) -> tuple[str, set[str]]:
                 "level; the paper's joint is 13-23x too stiff against segment tests (docs/VALIDATION.md §4)"), kinds
     parts = []
     ligaments = {k: v for k, v in found.items() if not k[1].startswith("disc")}
+    pooled = "fit:pooled" in ligaments.values()  # then C7-T1's own fits are no default: name them too
     own = sorted(f"{lv} {_SHORT.get(n, n)}" for (lv, n), v in ligaments.items()
-                 if v == f"fit:{lv}" and lv != "C7-T1")
+                 if v == f"fit:{lv}" and (lv != "C7-T1" or pooled))
     if all(v.startswith("fit:") or v == "physio" for v in ligaments.values()):
         parts.append("ligaments: per-level fits on Mattucci's element data (calibration, "
                      "mjjoint/data/neck/anatomy/ligaments.json): "
                      + (", ".join(own) + " on their own level's specimens, " if own else "")
-                     + "the others the C7-T1 fit")
+                     + ("the others on the pooled curves of every level" if pooled else "the others the C7-T1 fit"))
     else:
         text = {"paper": "the paper's Table 4.1", "physio": "the physiological C7-T1 joint's",
                 "own": "the scene's own (no shipped set matches)"}
@@ -91,6 +105,10 @@ def _constants_line(scene: Scene) -> tuple[str, set[str]]:
                  "physio": "the physiological joint's disc (calibrated on C7-T1 flexion segment data only; at the "
                            "other levels an assumption)",
                  "own": "the scene's own disc constants (no shipped set matches)"}
+    if any(d.startswith("disc:") for d in discs):
+        discs = {d for d in discs if not d.startswith("disc:")} | {"levels"}
+        disc_text["levels"] = ("each level's disc calibrated on that level's flexion segment data (C2-C3: C3-C4's; "
+                               "mjjoint/data/neck/anatomy/discs.json), extension a prediction")
     parts.append("discs: " + "; ".join(disc_text.get(d, d) for d in sorted(discs)))
     return "constants: " + "; ".join(parts), kinds
 

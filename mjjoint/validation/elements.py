@@ -24,6 +24,8 @@ from mjjoint.validation.corridor import Corridor, corridor, monotone_envelope, s
 from mjjoint.validation.data import LigamentCurve
 
 LEVEL = "C7-T1"
+POOLED = "pooled"
+"""The ``level`` of :func:`data_curves` that takes every level's curves (each specimen and level one curve)."""
 STEP_MM = 0.25
 MIN_SPECIMENS = 3
 ELEMENT_DATA: dict[str, tuple[str, ...]] = {
@@ -39,28 +41,29 @@ ELEMENT_DATA: dict[str, tuple[str, ...]] = {
 
 def data_curves(curves: list[LigamentCurve], ligaments: tuple[str, ...],
                 level: str = LEVEL) -> list[tuple[str, np.ndarray, np.ndarray]]:
-    """``(label, x [m], F [N])`` per specimen at ``level`` (default :data:`LEVEL`): one data set, or the
-    per-specimen sum of several.
+    """``(label, x [m], F [N])`` per specimen at ``level`` (default :data:`LEVEL`; :data:`POOLED`: every level, one
+    curve per specimen and level, labelled with its level): one data set, or the per-specimen sum of several.
 
     A sum exists where every part of the same specimen (and side) has a curve not flagged; it is sampled
     at the parts' deflections up to the shortest part's end.
     """
-    usable = [c for c in curves if c.level == level and not c.excluded]
-    keys = sorted({(c.specimen, c.side) for c in usable if c.ligament == ligaments[0]})
+    usable = [c for c in curves if (level == POOLED or c.level == level) and not c.excluded]
+    keys = sorted({(c.specimen, c.side, c.level) for c in usable if c.ligament == ligaments[0]})
     out = []
-    for spec, side in keys:
-        parts = [next((c for c in usable if c.ligament == lig and c.specimen == spec
+    for spec, side, lv in keys:
+        parts = [next((c for c in usable if c.ligament == lig and c.specimen == spec and c.level == lv
                        and (c.side == side or len(ligaments) > 1)), None) for lig in ligaments]
+        label = f"{spec}{side}" if level != POOLED else f"{spec}{side} {lv}"
         if any(p is None for p in parts):
             continue
         if len(parts) == 1:
-            out.append((f"{spec}{side}", parts[0].deflection, parts[0].force))
+            out.append((label, parts[0].deflection, parts[0].force))
             continue
         ends = [monotone_envelope(p.deflection, p.force)[0][-1] for p in parts]
         x = np.unique(np.concatenate([p.deflection for p in parts]))
         x = x[(x >= 0.0) & (x <= min(ends))]
         y = np.sum([sample_curve(p.deflection, p.force, x) for p in parts], axis=0)
-        out.append((spec, x, y))
+        out.append((spec if level != POOLED else label, x, y))
     return out
 
 

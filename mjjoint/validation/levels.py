@@ -16,6 +16,7 @@ Each point (level, direction, moment) gets a **role** against the shipped segmen
 
 from __future__ import annotations
 
+import copy
 import math
 import tempfile
 from collections.abc import Mapping, Sequence
@@ -32,6 +33,9 @@ from mjjoint.validation.data import DIRECTIONS, SegmentCurve
 from mjjoint.validation.segment import PRELOAD_N, moment_grid, run_engine, run_reference
 
 DEFAULT_MOMENTS = (1.0, 1.5, 2.0, 3.5)
+STEP_NM = 1 / 32
+"""Moment step of the levels' runs: the per-level joints with soft discs turn through a neutral zone where a
+0.125 N·m step (the single joint's) leaves the engine's Newton iterations at their limit."""
 MIN_SPECIMENS = 3
 SINGLE_JOINT_LEVEL = "C7-T1"
 """The level a single joint stands for (Eddy's joint is C7–T1)."""
@@ -76,13 +80,13 @@ def _fitted_on(obj: Mapping[str, Any]) -> tuple[str, ...]:
 
 
 def level_joint(chain_obj: Mapping[str, Any], k: int) -> dict[str, Any]:
-    """Level ``k`` of a chain description as the joint the chain builds for it (module docstring)."""
+    """Level ``k`` of a chain description as the joint the chain builds for it (module docstring), a copy."""
     from mjjoint_reference.chain_description import JOINT_SCHEMA, LEVEL_KEYS, PHYSICS_KEYS
 
     physics = {key: chain_obj[key] for key in PHYSICS_KEYS if key in chain_obj}
     level = chain_obj["levels"][k]
-    return {**physics, **{key: v for key, v in level.items() if key not in LEVEL_KEYS},
-            "schema": JOINT_SCHEMA, "units": chain_obj["units"]}
+    return copy.deepcopy({**physics, **{key: v for key, v in level.items() if key not in LEVEL_KEYS},
+                          "schema": JOINT_SCHEMA, "units": chain_obj["units"]})
 
 
 def subjects(path: Path, levels: Sequence[str] | None = None) -> tuple[str, list[Subject]]:
@@ -134,12 +138,14 @@ def subjects(path: Path, levels: Sequence[str] | None = None) -> tuple[str, list
 
 @dataclass
 class LevelResult:
-    """The segment test of one subject: per direction the reference's and engine's runs and the points."""
+    """The segment test of one subject: per direction the reference's and engine's runs, the points, and why the
+    engine gave no comparison where it did not (``engine_failures``)."""
 
     subject: Subject
     runs: dict[str, Any] = field(default_factory=dict)
     engine: dict[str, Any] = field(default_factory=dict)
     points: list[dict[str, Any]] = field(default_factory=list)
+    engine_failures: dict[str, str] = field(default_factory=dict)
 
 
 def specimen_corridor(curves: Sequence[SegmentCurve], level: str, direction: str, moments: Sequence[float]):
@@ -189,6 +195,7 @@ def run_level(subject: Subject, moments: Sequence[float] = DEFAULT_MOMENTS, prel
               directions: Sequence[str] = DIRECTIONS, curves: Sequence[SegmentCurve] | None = None,
               engine: bool = True) -> LevelResult:
     """The segment test of ``subject`` (reference, then the engine on the same rows) and its points."""
+    from mjjoint.errors import ConvergenceError
     from mjjoint.model.joint import parse_joint
     from mjjoint.scene.build import write_scene
     from mjjoint.scene.configure import Options
@@ -198,7 +205,7 @@ def run_level(subject: Subject, moments: Sequence[float] = DEFAULT_MOMENTS, prel
     curves = load_segment_curves() if curves is None else curves
     joint = reference_joint(subject.joint)
     options = Options.of(parse_joint(subject.joint))
-    grid = moment_grid(tuple(moments))
+    grid = moment_grid(tuple(moments), STEP_NM)
     result = LevelResult(subject)
     with tempfile.TemporaryDirectory() as tmp:
         for direction in directions:
@@ -211,8 +218,11 @@ def run_level(subject: Subject, moments: Sequence[float] = DEFAULT_MOMENTS, prel
                     where = str(Path(tmp) / f"{direction}.xml")
                     row0 = unit_conversion.loads(run.loads[:1], run.units, unit_conversion.SI)[0, 1:]
                     write_scene(subject.joint, where, tuple(float(v) for v in row0))
-                agreement = run_engine(where, run, options)
-                result.engine[direction] = agreement
+                try:
+                    agreement = run_engine(where, run, options)
+                    result.engine[direction] = agreement
+                except ConvergenceError as exc:  # no comparison of a partial history: say why
+                    result.engine_failures[direction] = str(exc)
             result.points += points_of(subject, direction, run, agreement, moments, curves)
     return result
 

@@ -102,11 +102,11 @@ def neutral_loads(units: str, preload_n: float = PRELOAD_N) -> tuple[float, floa
     return (0.0, -float(unit_conversion.force(preload_n, unit_conversion.SI, units)), 0.0)
 
 
-def moment_grid(moments=()) -> np.ndarray:
+def moment_grid(moments=(), step_nm: float = MOMENT_STEP_NM) -> np.ndarray:
     """The moment magnitudes [N·m] of the load steps: 0 to the largest of ``moments`` (none: :data:`MAX_MOMENT_NM`)
-    in :data:`MOMENT_STEP_NM` steps, with each of ``moments`` added where it is not a step."""
+    in ``step_nm`` steps (default :data:`MOMENT_STEP_NM`), with each of ``moments`` added where it is not a step."""
     top = max(moments) if len(moments) else MAX_MOMENT_NM
-    steps = np.arange(math.floor(top / MOMENT_STEP_NM + 1e-9) + 1) * MOMENT_STEP_NM
+    steps = np.arange(math.floor(top / step_nm + 1e-9) + 1) * step_nm
     grid = np.union1d(steps, np.asarray(moments, dtype=float))
     return grid[np.concatenate([[True], np.diff(grid) > 1e-9])]
 

@@ -17,7 +17,8 @@ def test_driven_base_agrees_with_dalembert_forces_on_the_physiological_neck():
            for drive in ("base", "inertial")}
     a, b = out["base"], out["inertial"]
     assert a["T1_x"][-1] < -0.02 and abs(b["T1_x"][-1]) < 1e-8
-    assert np.max(np.abs(a["head_rot_deg"])) > 0.5 and np.max(np.abs(a["L1.F8"])) > 100.0  # measured 0.93°, 349 N
+    # the run moves the head: measured 0.44°, 374 N (0.93°, 349 N with the discs before issue 24)
+    assert np.max(np.abs(a["head_rot_deg"])) > 0.3 and np.max(np.abs(a["L1.F8"])) > 100.0
     for key, bound in (("head_rot_deg", 1e-6), ("c0c2_rot_deg", 1e-6), ("L1.rot_deg", 1e-6), ("L6.rot_deg", 1e-6),
                        ("head_x_rel_T1", 1e-9), ("L1.F8", 1e-4)):  # measured 1.5e-8°, 8.3e-8°, 1.2e-8°, 3.2e-5 N
         assert np.max(np.abs(a[key] - b[key])) < bound, key
