@@ -61,6 +61,17 @@ def _read_joint(path: Path) -> tuple[dict, str | None]:
     return obj, None
 
 
+def _is_chain(path: Path) -> bool:
+    """Whether ``path`` is a chain description (JSON with ``levels``); chain scenes are refused by
+    :func:`_read_joint` as before."""
+    if path.suffix.lower() == ".xml":
+        return False
+    from mjjoint_reference.io import read_json
+
+    obj = read_json(str(path), "joint")
+    return isinstance(obj, dict) and "levels" in obj
+
+
 def validate(path: Path, progress=None):
     """The :class:`~mjjoint.validation.report.Report` of the joint at ``path``."""
     from mjjoint.model.joint import parse_joint
@@ -114,6 +125,17 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("JOINT", "an existing joint JSON or scene file", str(path))
     if args.out is not None:
         check_output_folder(args.out, "--out")
+    if _is_chain(path):  # a chain description or scene: every level's segment test (mjjoint/validation/levels.py)
+        from mjjoint.validation.levels import validate_chain
+
+        summary, table, code = validate_chain(path)
+        text = json.dumps(summary, indent=1, allow_nan=False) + "\n"
+        if args.out is not None:
+            args.out.mkdir(parents=True, exist_ok=True)
+            write_text_atomic(args.out / "validation.json", text)
+            write_text_atomic(args.out / "table.txt", table + "\n")
+        sys.stdout.write(text if args.json else table + "\n")
+        return code
     report = validate(path)
     summary = report.as_json()
     text = json.dumps(summary, indent=1, allow_nan=False) + "\n"

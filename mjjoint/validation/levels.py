@@ -33,13 +33,18 @@ from mjjoint.validation.data import DIRECTIONS, SegmentCurve
 from mjjoint.validation.segment import PRELOAD_N, moment_grid, run_engine, run_reference
 
 DEFAULT_MOMENTS = (1.0, 1.5, 2.0, 3.5)
-STEP_NM = 1 / 32
-"""Moment step of the levels' runs: the per-level joints with soft discs turn through a neutral zone where a
-0.125 N·m step (the single joint's) leaves the engine's Newton iterations at their limit."""
+STEP_NM = 1 / 48
+"""Moment step of the levels' runs (the reported moments are steps). The engine's quasi-static Newton iterations
+(forward-difference Jacobian) stall when a step ends just past a ligament or disc component's slack transition,
+where the reference's converge; with the softer per-level discs that happens in extension at some levels for some
+steps (measured on assets/head_neck_physio.json: 0.125 N·m: C3-C4 and C2-C3; 1/32: C7-T1 and C3-C4; 1/64: C6-C7
+and C3-C4). With 1/48 N·m every level's engine run converges; a run that does not is reported, not compared."""
 MIN_SPECIMENS = 3
 SINGLE_JOINT_LEVEL = "C7-T1"
 """The level a single joint stands for (Eddy's joint is C7–T1)."""
 ROLES = ("fitted", "prediction", "no data")
+VALIDATE_MOMENTS = (1.5, 2.0, 3.5)
+"""The moments ``mjjoint validate`` judges a chain's levels at."""
 
 
 def data_level(name: str) -> str:
@@ -235,3 +240,88 @@ def summary(points: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     return {"points": len(points), "judged": len(judged), "inside": sum(bool(p.get("inside")) for p in judged),
             "predictions": len(pred), "predictions_inside": sum(bool(p.get("inside")) for p in pred),
             "predictions_mean_abs_z": float(np.mean(z)) if z else None}
+
+
+def chain_comparisons(results: Sequence[LevelResult]) -> tuple[list[dict[str, Any]], list[dict[str, Any]], list[str]]:
+    """``mjjoint validate``'s comparisons of a chain: every judged point (fitted or prediction) of every level, and
+    per level and direction the engine against the reference (cross-check); the points without data as informative
+    entries; notes on what was not compared. Same fields as :func:`mjjoint.validation.report.comparison`."""
+    from mjjoint.validation.report import result_of
+
+    comparisons, informative, notes = [], [], []
+    for r in results:
+        for p in r.points:
+            value = p["rotation_deg"] if p["rotation_deg"] is not None else math.nan
+            name = f"segment {p['level']} {p['direction']} at {p['moment_Nm']:g} N m"
+            entry = {"name": name, "quantity": "rotation", "value": p["rotation_deg"], "low": p.get("low"),
+                     "high": p.get("high"), "units": "deg", "role": p["role"], "mean": p.get("mean"),
+                     "sd": p.get("sd"), "n": p["n"],
+                     "ratio_to_mean": _num(value / p["mean"]) if p.get("mean") else None}
+            if p["role"] == "no data":
+                informative.append({**entry, "inside": False, "result": "no data"})
+                continue
+            result = result_of(value, p["low"], p["high"])
+            comparisons.append({**entry, "inside": result == "inside", "result": result})
+        for d, e in r.engine.items():
+            q = max((p["engine_vs_reference"] for p in r.points
+                     if p["direction"] == d and p["engine_vs_reference"] is not None), default=math.nan)
+            bound = e.bound if e.bound is not None else math.nan
+            result = result_of(e.max_rel_gamma, 0.0, bound)
+            comparisons.append({"name": f"engine vs reference, segment {r.subject.level} {d}",
+                                "quantity": "max relative deviation of gamma", "value": _num(e.max_rel_gamma),
+                                "low": 0.0, "high": _num(bound), "units": "1", "inside": result == "inside",
+                                "result": result, "role": "cross-check", "mean": None, "sd": None, "n": e.rows,
+                                "ratio_to_mean": None, "rotation_deviation_of_range": _num(q)})
+        for d, why in r.engine_failures.items():
+            comparisons.append({"name": f"engine vs reference, segment {r.subject.level} {d}",
+                                "quantity": "max relative deviation of gamma", "value": None, "low": 0.0,
+                                "high": None, "units": "1", "inside": False, "result": "not_computed",
+                                "role": "cross-check", "mean": None, "sd": None, "n": 0, "ratio_to_mean": None})
+            notes.append(f"segment {r.subject.level} {d}: no engine comparison: {why}")
+        for d, run in r.runs.items():
+            if run.failure:
+                notes.append(f"segment {r.subject.level} {d}: the reference stopped: {run.failure}")
+    return comparisons, informative, notes
+
+
+def validate_chain(path: Path) -> tuple[dict[str, Any], str, int]:
+    """``mjjoint validate`` of a chain description: every level's segment test (:func:`run_level` at
+    :data:`VALIDATE_MOMENTS`) judged against that level's specimens; returns the JSON summary, the table and the exit
+    status (as :class:`mjjoint.validation.report.Report`'s: FAIL 1, INCOMPLETE 3, PASS 0)."""
+    from collections import Counter
+
+    from mjjoint.errors import ExitCode
+    from mjjoint.validation.data import load_segment_curves
+    from mjjoint.validation.report import RESULTS
+
+    curves = load_segment_curves()
+    _, found = subjects(path)
+    results = [run_level(s, VALIDATE_MOMENTS, curves=curves) for s in found]
+    comparisons, informative, notes = chain_comparisons(results)
+    n = Counter(c["result"] for c in comparisons)
+    counts = {r: n.get(r, 0) for r in RESULTS}
+    verdict = "FAIL" if counts["outside"] or counts["off_branch"] else (
+        "INCOMPLETE" if counts["not_computed"] else "PASS")
+    summary_ = {"pass": verdict == "PASS", "verdict": verdict, "counts": counts, "joint": path.name,
+                "protocol": {"segment": (f"per level: the level cut out of the chain with its two vertebrae, "
+                                         f"elements and facets; pure moments in {STEP_NM:g} N m steps under "
+                                         f"{PRELOAD_N:g} N axial compression, reference and engine"),
+                             "judged": (f"{list(VALIDATE_MOMENTS)} N m where at least {MIN_SPECIMENS} specimens of "
+                                        "the level reach the moment (Nightingale, mjjoint/data/validation/"
+                                        "nightingale_segment)")},
+                "fitted_on": {r.subject.level: list(r.subject.fitted_on) for r in results},
+                "comparisons": comparisons, "informative": informative, "notes": notes}
+
+    def f(v, p=4):
+        return f"{v:.{p}g}" if v is not None else "-"
+
+    lines = [f"mjjoint validate: {path.name} (chain: {len(results)} levels)",
+             f"{'comparison':<52} {'value':>10} {'low':>10} {'high':>10} {'mean':>9} {'ratio':>7}  {'role':<11} result"]
+    for c in [*comparisons, *informative]:
+        lines.append(f"{c['name']:<52} {f(c['value']):>10} {f(c['low']):>10} {f(c['high']):>10} {f(c['mean']):>9} "
+                     f"{f(c['ratio_to_mean'], 3):>7}  {c['role']:<11} {c['result']}")
+    lines.append(f"{counts['inside']} of {len(comparisons)} inside, {counts['outside']} outside, "
+                 f"{counts['not_computed']} not computed: {verdict}")
+    lines += [f"note: {t}" for t in notes]
+    code = {"FAIL": ExitCode.MISMATCH, "INCOMPLETE": ExitCode.NO_CONVERGENCE, "PASS": ExitCode.OK}[verdict]
+    return summary_, "\n".join(lines), int(code)

@@ -106,7 +106,7 @@ def moment_grid(moments=(), step_nm: float = MOMENT_STEP_NM) -> np.ndarray:
     """The moment magnitudes [N·m] of the load steps: 0 to the largest of ``moments`` (none: :data:`MAX_MOMENT_NM`)
     in ``step_nm`` steps (default :data:`MOMENT_STEP_NM`), with each of ``moments`` added where it is not a step."""
     top = max(moments) if len(moments) else MAX_MOMENT_NM
-    steps = np.arange(math.floor(top / step_nm + 1e-9) + 1) * step_nm
+    steps = np.round(np.arange(math.floor(top / step_nm + 1e-9) + 1) * step_nm, 12)
     grid = np.union1d(steps, np.asarray(moments, dtype=float))
     return grid[np.concatenate([[True], np.diff(grid) > 1e-9])]
 

@@ -92,3 +92,30 @@ def test_bad_input_is_exit_2_naming_the_field(argv, field, capsys):
 def test_a_single_joint_has_only_its_own_level(capsys):
     rc = main(["segment-test", str(PHYSIOLOGICAL), "--level", "C4-C5"])
     assert rc == ExitCode.INPUT and "C7-T1" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_the_per_level_neck_meets_issue_24s_acceptance(capsys):
+    """Every level C3-C4 ... C7-T1: every point judged (>= 3 specimens) at 1.5, 2 and 3.5 N m, every prediction
+    inside the specimens' range, mean |z| of the predictions <= 1, the engine within 1e-6 of the reference."""
+    judged = []
+    for level in ("C3-C4", "C4-C5", "C5-C6", "C6-C7", "C7-T1"):
+        rc, doc = _json(capsys, ["segment-test", "assets/head_neck_physio.json", "--level", level,
+                                 "--moments", "1.5,2,3.5", "--json"])
+        assert rc == ExitCode.OK
+        assert all(p["role"] in ("fitted", "prediction") and p["n"] >= 3 for p in doc["results"])
+        assert {p["role"] for p in doc["results"] if p["direction"] == "extension"} == {"prediction"}
+        assert all(p["engine_vs_reference"] <= 1e-6 for p in doc["results"])
+        judged += doc["results"]
+    pred = [p for p in judged if p["role"] == "prediction"]
+    assert len(judged) == 30 and len(pred) == 15 and all(p["inside"] for p in pred)
+    assert np.mean([abs(p["z"]) for p in pred]) <= 1.0  # measured 0.47
+
+
+@pytest.mark.slow
+def test_validate_judges_every_level_of_the_neck(capsys):
+    rc, doc = _json(capsys, ["validate", "assets/head_neck_physio.json", "--json"])
+    judged = {c["name"].split()[1] for c in doc["comparisons"] if c["role"] in ("fitted", "prediction")}
+    assert judged == {"C3-C4", "C4-C5", "C5-C6", "C6-C7", "C7-T1"}  # C2-C3: no data, informative only
+    assert {c["name"].split()[1] for c in doc["informative"]} == {"C2-C3"}
+    assert rc == ExitCode.OK and doc["verdict"] == "PASS" and doc["counts"]["inside"] == 42
