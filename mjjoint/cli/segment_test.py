@@ -99,7 +99,7 @@ def table(model: str, results, points) -> str:
         lines.append(f"{p['level']:<7} {p['direction']:<9} {p['moment_Nm']:>7g} {f(p['rotation_deg']):>9} "
                      f"{p['role']:<10} {p['n']:>2} {f(p.get('low')):>7} {f(p.get('high')):>7} "
                      f"{f(p.get('mean')):>7} {f(p.get('sd'), 3):>6} {f(p.get('z'), 2):>6} {judged:<8} "
-                     f"{f(p['engine_vs_reference'], 2):>8}")
+                     f"{f(p['engine_vs_reference'], 2):>8}{'  facets pull' if p['facet_tension'] else ''}")
     s = summary(points)
     mz = "-" if s["predictions_mean_abs_z"] is None else f"{s['predictions_mean_abs_z']:.2f}"
     lines.append(f"{s['inside']} of {s['judged']} judged points inside the specimens' range; predictions: "

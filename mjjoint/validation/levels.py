@@ -169,7 +169,8 @@ def points_of(subject: Subject, direction: str, run, engine, moments: Sequence[f
     """One point per moment: rotation, role, the specimens' corridor and the engine's deviation (module docstring).
 
     ``engine_vs_reference`` is |rotation(engine) − rotation(reference)| at that moment over the range of the
-    reference's rotation in that direction.
+    reference's rotation in that direction. ``facet_tension``: the bilateral facet (eqs 2.2–2.4) pulls there
+    (F8 < 0), so the rotation is the bilateral joint's, not that of facets free to separate.
     """
     c = specimen_corridor(curves, subject.level, direction, moments)
     fitted = data_set(subject.level, direction) in subject.fitted_on
@@ -183,7 +184,8 @@ def points_of(subject: Subject, direction: str, run, engine, moments: Sequence[f
         if engine is not None and j.size and j[0] < min(n_ref, engine.rotation.size) and scale:
             dev = abs(float(engine.rotation[j[0]]) - value) / scale
         p: dict[str, Any] = {"level": subject.level, "direction": direction, "moment_Nm": float(m),
-                             "rotation_deg": _num(value), "engine_vs_reference": _num(dev)}
+                             "rotation_deg": _num(value), "engine_vs_reference": _num(dev),
+                             "facet_tension": bool(j.size and j[0] < n_ref and run.facet_force[j[0]] < 0.0)}
         defined = c is not None and bool(c.defined()[k])
         p["role"] = "fitted" if fitted and defined else ("prediction" if defined else "no data")
         p["n"] = int(c.n[k]) if c is not None else 0
