@@ -137,3 +137,21 @@ def test_validate_bad_input_exits_2_naming_the_file(tmp_path, capsys):
     err = capsys.readouterr().err
     assert str(wrong) in err and "constants" in err
     assert main(["validate", str(tmp_path / "missing.json")]) == 2
+
+
+def test_the_full_o_c2_file_holds_both_series_and_agrees_with_the_hinge_data():
+    """upper_neck/README.md: 25 female + 22 male rows; the 2002 rows agree with c0c2_moment_rotation.csv."""
+    full = load_segment_curves(data_path("neck/upper_neck/c0c2_moment_rotation_full.csv"))
+    assert len(full) == 47 and {c.level for c in full} == {"C0C2"}
+    assert sum(c.sex == "m" for c in full) == 22 and sum(c.study == "Nightingale2002" for c in full) == 25
+    lines = [ln for ln in data_path("neck/upper_neck/c0c2_moment_rotation.csv").read_text().splitlines()
+             if ln and not ln.startswith("#")][1:]
+    by_test = {(c.test_id, c.direction): c for c in full}
+    for ln in lines:
+        test_id, _, _, _, direction, *cells = ln.split(",")
+        c = by_test[(test_id, direction)]
+        for m, cell in zip((1.0, 2.0), cells[:2], strict=True):
+            assert abs(sample_curve(c.moment, c.rotation, [m])[0] - float(cell)) <= 5.5e-4  # both files rounded
+    males = [(c.specimen, c.moment, c.rotation) for c in full if c.sex == "m" and c.direction == "flexion"]
+    at = corridor(males, [3.5])
+    assert at.n[0] == 10 and round(float(at.mean[0]), 2) == 25.34
