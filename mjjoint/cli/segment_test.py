@@ -104,6 +104,9 @@ def table(model: str, results, points) -> str:
     mz = "-" if s["predictions_mean_abs_z"] is None else f"{s['predictions_mean_abs_z']:.2f}"
     lines.append(f"{s['inside']} of {s['judged']} judged points inside the specimens' range; predictions: "
                  f"{s['predictions_inside']} of {s['predictions']} inside, mean |z| {mz}")
+    if any(p["role"] == "unknown" for p in points):
+        lines.append("note: role 'unknown': a chain scene carries no calibration records; run the description JSON "
+                     "to see which points are fitted and which are predictions")
     for r in results:
         for d, run in r.runs.items():
             if run.failure:

@@ -12,6 +12,8 @@ Each point (level, direction, moment) gets a **role** against the shipped segmen
 (``calibration.fitted_on``: ``nightingale_<level>_<direction>``, e.g. ``nightingale_c4c5_flexion``), then no proof;
 ``prediction`` where at least :data:`MIN_SPECIMENS` specimens of that level and direction reach the moment;
 ``no data`` otherwise. A judged point (fitted or prediction) carries the specimens' range, mean, SD and its z-score.
+A chain **scene** does not carry its levels' calibration records (the chain builder writes none): its points with
+data get the role ``unknown`` (judged, but whether fitted or predicted needs the description JSON).
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ and C3-C4). With 1/48 N·m every level's engine run converges; a run that does n
 MIN_SPECIMENS = 3
 SINGLE_JOINT_LEVEL = "C7-T1"
 """The level a single joint stands for (Eddy's joint is C7–T1)."""
-ROLES = ("fitted", "prediction", "no data")
+ROLES = ("fitted", "prediction", "unknown", "no data")
 VALIDATE_MOMENTS = (1.5, 2.0, 3.5)
 """The moments ``mjjoint validate`` judges a chain's levels at."""
 
@@ -69,14 +71,14 @@ class Subject:
         The joint description (MODEL.md §11), in the description's units.
     scene : str or None
         A scene of exactly this joint, if the input was one.
-    fitted_on : tuple of str
-        The data sets its calibration names.
+    fitted_on : tuple of str or None
+        The data sets its calibration names; None where the input cannot say (a level of a chain scene).
     """
 
     level: str
     joint: dict[str, Any]
     scene: str | None
-    fitted_on: tuple[str, ...]
+    fitted_on: tuple[str, ...] | None
 
 
 def _fitted_on(obj: Mapping[str, Any]) -> tuple[str, ...]:
@@ -131,7 +133,9 @@ def subjects(path: Path, levels: Sequence[str] | None = None) -> tuple[str, list
     else:
         chain = {k: v for k, v in obj.items() if k != "head"}
         names = [lv.get("name", f"{lv.get('superior')}-{lv.get('inferior')}") for lv in chain["levels"]]
-        found = [Subject(n, level_joint(chain, k), None, _fitted_on(chain["levels"][k])) for k, n in enumerate(names)]
+        known = path.suffix.lower() != ".xml"  # a chain scene carries no calibration records
+        found = [Subject(n, level_joint(chain, k), None, _fitted_on(chain["levels"][k]) if known else None)
+                 for k, n in enumerate(names)]
     if levels:
         known = [s.level for s in found]
         for name in levels:
@@ -173,7 +177,7 @@ def points_of(subject: Subject, direction: str, run, engine, moments: Sequence[f
     (F8 < 0), so the rotation is the bilateral joint's, not that of facets free to separate.
     """
     c = specimen_corridor(curves, subject.level, direction, moments)
-    fitted = data_set(subject.level, direction) in subject.fitted_on
+    fitted = subject.fitted_on is not None and data_set(subject.level, direction) in subject.fitted_on
     n_ref = run.rotation.size
     scale = float(np.ptp(run.rotation)) if n_ref else math.nan
     out = []
@@ -187,7 +191,8 @@ def points_of(subject: Subject, direction: str, run, engine, moments: Sequence[f
                              "rotation_deg": _num(value), "engine_vs_reference": _num(dev),
                              "facet_tension": bool(j.size and j[0] < n_ref and run.facet_force[j[0]] < 0.0)}
         defined = c is not None and bool(c.defined()[k])
-        p["role"] = "fitted" if fitted and defined else ("prediction" if defined else "no data")
+        p["role"] = "no data" if not defined else (
+            "unknown" if subject.fitted_on is None else ("fitted" if fitted else "prediction"))
         p["n"] = int(c.n[k]) if c is not None else 0
         if defined:
             low, high, mean, sd = (float(v[k]) for v in (c.low, c.high, c.mean, c.sd))
@@ -311,7 +316,8 @@ def validate_chain(path: Path) -> tuple[dict[str, Any], str, int]:
                              "judged": (f"{list(VALIDATE_MOMENTS)} N m where at least {MIN_SPECIMENS} specimens of "
                                         "the level reach the moment (Nightingale, mjjoint/data/validation/"
                                         "nightingale_segment)")},
-                "fitted_on": {r.subject.level: list(r.subject.fitted_on) for r in results},
+                "fitted_on": {r.subject.level: None if r.subject.fitted_on is None else list(r.subject.fitted_on)
+                              for r in results},
                 "comparisons": comparisons, "informative": informative, "notes": notes}
 
     def f(v, p=4):

@@ -76,6 +76,17 @@ def test_chain_level_runs_and_the_figure_is_written(tmp_path, capsys):
     assert (out / "segment_C5-C6.png").stat().st_size > 1000 and (out / "table.txt").is_file()
 
 
+def test_a_chain_scene_cannot_say_what_was_fitted(capsys):
+    rc, doc = _json(capsys, ["segment-test", "assets/head_neck_physio.xml", "--level", "C4-C5", "--moments", "2",
+                             "--direction", "extension", "--json"])
+    [p] = doc["results"]
+    assert rc == ExitCode.OK and p["role"] == "unknown" and p["n"] == 12 and p["engine_vs_reference"] < 1e-6
+    rc, doc = _json(capsys, ["segment-test", "assets/head_neck_physio.json", "--level", "C4-C5", "--moments", "2",
+                             "--direction", "extension", "--json"])
+    assert doc["results"][0]["role"] == "prediction"
+    assert doc["results"][0]["rotation_deg"] == pytest.approx(p["rotation_deg"], rel=1e-9)  # the same level
+
+
 @pytest.mark.parametrize("argv, field", [
     (["--level", "C9-C8"], "--level"),
     (["--moments", "1,-2"], "--moments"),
