@@ -100,12 +100,13 @@ class ElementTest:
 
 
 def element_test(name: str, constants, kind: str, slack: bool, units: str,
-                 curves: list[LigamentCurve]) -> ElementTest | None:
-    """The element test of one joint element, or None if no data match its name."""
+                 curves: list[LigamentCurve], level: str = LEVEL) -> ElementTest | None:
+    """The element test of one joint element against ``level``'s curves (default :data:`LEVEL`), or None if no
+    data match its name or fewer than :data:`MIN_SPECIMENS` specimens give no corridor."""
     ligaments = ELEMENT_DATA.get(name)
     if ligaments is None:
         return None
-    data = data_curves(curves, ligaments)
+    data = data_curves(curves, ligaments, level)
     grid = grid_for(data)
     if grid.size == 0:
         return None

@@ -291,9 +291,39 @@ def chain_comparisons(results: Sequence[LevelResult]) -> tuple[list[dict[str, An
     return comparisons, informative, notes
 
 
+def level_element_comparisons(found: Sequence[Subject]) -> tuple[list[dict[str, Any]], list[str]]:
+    """Each level's ligament laws against that level's Mattucci corridor (:func:`mjjoint.validation.elements.
+    element_test` at the level), where it has the 3 specimens a corridor needs: role ``fitted`` when the level's
+    calibration names the data (the laws were fitted on them), else ``prediction``."""
+    from mjjoint.validation.data import load_ligament_curves
+    from mjjoint.validation.elements import element_test
+    from mjjoint.validation.report import comparison
+
+    ligaments = load_ligament_curves()
+    out, notes = [], []
+    for s in found:
+        slack = bool(s.joint.get("slack", False))
+        for e in s.joint.get("elements", []):
+            if e.get("kind") != "tension":
+                continue
+            test = element_test(e["name"], e["constants"], e["kind"], slack, s.joint["units"], ligaments, s.level)
+            if test is None:
+                notes.append(f"element {s.level} {e['name']}: fewer than 3 specimens of its data at this level: "
+                             "not judged")
+                continue
+            fitted = s.fitted_on is not None and any(f"mattucci_{lig}" in s.fitted_on for lig in test.ligaments)
+            role = "fitted" if fitted else ("unknown" if s.fitted_on is None else "prediction")
+            for k, x in enumerate(test.corridor.at):
+                out.append(comparison(f"element {s.level} {test.element} at {x * 1e3:.2f} mm", "force",
+                                      float(test.model_force[k]), test.corridor, k, "N", role,
+                                      bool(test.on_branch[k])))
+    return out, notes
+
+
 def validate_chain(path: Path) -> tuple[dict[str, Any], str, int]:
     """``mjjoint validate`` of a chain description: every level's segment test (:func:`run_level` at
-    :data:`VALIDATE_MOMENTS`) judged against that level's specimens; returns the JSON summary, the table and the exit
+    :data:`VALIDATE_MOMENTS`) judged against that level's specimens, and its ligament laws against that level's
+    element corridors (:func:`level_element_comparisons`); returns the JSON summary, the table and the exit
     status (as :class:`mjjoint.validation.report.Report`'s: FAIL 1, INCOMPLETE 3, PASS 0)."""
     from collections import Counter
 
@@ -305,6 +335,9 @@ def validate_chain(path: Path) -> tuple[dict[str, Any], str, int]:
     _, found = subjects(path)
     results = [run_level(s, VALIDATE_MOMENTS, curves=curves) for s in found]
     comparisons, informative, notes = chain_comparisons(results)
+    element_entries, element_notes = level_element_comparisons(found)
+    comparisons += element_entries
+    notes += element_notes
     n = Counter(c["result"] for c in comparisons)
     counts = {r: n.get(r, 0) for r in RESULTS}
     verdict = "FAIL" if counts["outside"] or counts["off_branch"] else (
