@@ -4,7 +4,8 @@ Runs the segment test (:mod:`mjjoint.validation.segment`) with the reference sol
 element tests (:mod:`mjjoint.validation.elements`), and compares both with the corridors of the shipped data
 (docs/VALIDATION.md). Exit status 0 when every comparison is computed and inside its corridor (PASS); 1 when any
 computed one is outside or off its law's rising branch (FAIL); else 3 when a step the solver did not reach leaves
-one not computed (INCOMPLETE); 2 for bad input (naming the file).
+one not computed (INCOMPLETE); 2 for bad input (naming the file). A chain description is judged level by level
+(:func:`mjjoint.validation.levels.validate_chain`, the protocol of ``mjjoint segment-test``).
 """
 
 from __future__ import annotations
@@ -35,7 +36,8 @@ def add_parser(sub) -> None:
                                    "rising branch; else 3 when one was not computed (the solver stopped); 2 for "
                                    "bad input.")
     p.add_argument("joint", nargs="?", type=Path,
-                   help=f"joint JSON or single-joint MJCF scene (default: the paper's joint, {DEFAULT_JOINT})")
+                   help=f"joint JSON, single-joint MJCF scene, or chain description JSON (every level's segment test "
+                        f"and element tests against that level's data) (default: the paper's joint, {DEFAULT_JOINT})")
     p.add_argument("--out", type=Path, help="folder for validation.json, table.txt and the figures (created)")
     p.add_argument("--json", action="store_true", help="print the JSON summary instead of the table")
     p.set_defaults(func=run)
