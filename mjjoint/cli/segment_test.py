@@ -88,6 +88,8 @@ def protocol(moments, preload: float, directions) -> dict:
 
 
 def table(model: str, results, points) -> str:
+    from mjjoint.validation.report import relabel_steps
+
     def f(v, p=4):
         return "-" if v is None else f"{v:.{p}g}"
 
@@ -95,7 +97,8 @@ def table(model: str, results, points) -> str:
              f"{'level':<7} {'direction':<9} {'M [N m]':>7} {'rot [deg]':>9} {'role':<10} {'n':>2} {'low':>7} "
              f"{'high':>7} {'mean':>7} {'sd':>6} {'z':>6} {'judged':<8} {'eng-ref':>8}"]
     for p in points:
-        judged = "-" if p["role"] == "no data" else ("inside" if p.get("inside") else "OUTSIDE")
+        judged = "-" if p["role"] == "no data" else (
+            "not computed" if p["rotation_deg"] is None else ("inside" if p.get("inside") else "OUTSIDE"))
         lines.append(f"{p['level']:<7} {p['direction']:<9} {p['moment_Nm']:>7g} {f(p['rotation_deg']):>9} "
                      f"{p['role']:<10} {p['n']:>2} {f(p.get('low')):>7} {f(p.get('high')):>7} "
                      f"{f(p.get('mean')):>7} {f(p.get('sd'), 3):>6} {f(p.get('z'), 2):>6} {judged:<8} "
@@ -110,7 +113,7 @@ def table(model: str, results, points) -> str:
     for r in results:
         for d, run in r.runs.items():
             if run.failure:
-                lines.append(f"note: {r.subject.level} {d}: the reference stopped: {run.failure}")
+                lines.append(f"note: {r.subject.level} {d}: the reference stopped: {relabel_steps(run, run.failure)}")
             if d in r.engine_failures:
                 lines.append(f"note: {r.subject.level} {d}: no engine comparison: {r.engine_failures[d]}")
     return "\n".join(lines)

@@ -245,6 +245,7 @@ def summary(points: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     pred = [p for p in judged if p["role"] == "prediction"]
     z = [abs(p["z"]) for p in pred if p.get("z") is not None]
     return {"points": len(points), "judged": len(judged), "inside": sum(bool(p.get("inside")) for p in judged),
+            "not_computed": sum(p["rotation_deg"] is None for p in judged),
             "predictions": len(pred), "predictions_inside": sum(bool(p.get("inside")) for p in pred),
             "predictions_mean_abs_z": float(np.mean(z)) if z else None}
 
@@ -253,7 +254,7 @@ def chain_comparisons(results: Sequence[LevelResult]) -> tuple[list[dict[str, An
     """``mjjoint validate``'s comparisons of a chain: every judged point (fitted or prediction) of every level, and
     per level and direction the engine against the reference (cross-check); the points without data as informative
     entries; notes on what was not compared. Same fields as :func:`mjjoint.validation.report.comparison`."""
-    from mjjoint.validation.report import result_of
+    from mjjoint.validation.report import relabel_steps, result_of
 
     comparisons, informative, notes = [], [], []
     for r in results:
@@ -287,7 +288,7 @@ def chain_comparisons(results: Sequence[LevelResult]) -> tuple[list[dict[str, An
             notes.append(f"segment {r.subject.level} {d}: no engine comparison: {why}")
         for d, run in r.runs.items():
             if run.failure:
-                notes.append(f"segment {r.subject.level} {d}: the reference stopped: {run.failure}")
+                notes.append(f"segment {r.subject.level} {d}: the reference stopped: {relabel_steps(run, run.failure)}")
     return comparisons, informative, notes
 
 
