@@ -137,3 +137,11 @@ def test_validate_judges_every_level_of_the_neck(capsys):
         "C7-T1 posterior_longitudinal_ligament", "C7-T1 posterior_arch_ligaments"}
     assert {c["role"] for c in elements} == {"fitted"} and len(elements) == 71
     assert rc == ExitCode.OK and doc["verdict"] == "PASS" and doc["counts"]["inside"] == 42 + 71
+
+
+def test_a_moment_the_solver_does_not_reach_is_not_computed_exit_3(capsys):
+    """The paper's joint stops before 3.5 N m in extension (docs/VALIDATION.md §4): no value, not 'outside'."""
+    rc = main(["segment-test", str(data_path("c7t1_paper.json")), "--direction", "extension", "--moments", "2,3.5"])
+    out = capsys.readouterr().out
+    assert rc == ExitCode.NO_CONVERGENCE and "not computed" in out and "reference stopped" in out
+    assert "N m) did not converge" in out  # the step named by its moment
