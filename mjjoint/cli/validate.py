@@ -4,7 +4,8 @@ Runs the segment test (:mod:`mjjoint.validation.segment`) with the reference sol
 element tests (:mod:`mjjoint.validation.elements`), and compares both with the corridors of the shipped data
 (docs/VALIDATION.md). Exit status 0 when every comparison is computed and inside its corridor (PASS); 1 when any
 computed one is outside or off its law's rising branch (FAIL); else 3 when a step the solver did not reach leaves
-one not computed (INCOMPLETE); 2 for bad input (naming the file).
+one not computed (INCOMPLETE); 2 for bad input (naming the file). A chain description is judged level by level
+(:func:`mjjoint.validation.levels.validate_chain`, the protocol of ``mjjoint segment-test``).
 """
 
 from __future__ import annotations
@@ -35,7 +36,8 @@ def add_parser(sub) -> None:
                                    "rising branch; else 3 when one was not computed (the solver stopped); 2 for "
                                    "bad input.")
     p.add_argument("joint", nargs="?", type=Path,
-                   help=f"joint JSON or single-joint MJCF scene (default: the paper's joint, {DEFAULT_JOINT})")
+                   help=f"joint JSON, single-joint MJCF scene, or chain description JSON (every level's segment test "
+                        f"and element tests against that level's data) (default: the paper's joint, {DEFAULT_JOINT})")
     p.add_argument("--out", type=Path, help="folder for validation.json, table.txt and the figures (created)")
     p.add_argument("--json", action="store_true", help="print the JSON summary instead of the table")
     p.set_defaults(func=run)
@@ -59,6 +61,17 @@ def _read_joint(path: Path) -> tuple[dict, str | None]:
     if not isinstance(obj, dict):
         raise InputError("(top level)", "a JSON object (schema eddy-c7t1-joint/1)", type(obj).__name__, str(path))
     return obj, None
+
+
+def _is_chain(path: Path) -> bool:
+    """Whether ``path`` is a chain description (JSON with ``levels``); chain scenes are refused by
+    :func:`_read_joint` as before."""
+    if path.suffix.lower() == ".xml":
+        return False
+    from mjjoint_reference.io import read_json
+
+    obj = read_json(str(path), "joint")
+    return isinstance(obj, dict) and "levels" in obj
 
 
 def validate(path: Path, progress=None):
@@ -114,6 +127,17 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("JOINT", "an existing joint JSON or scene file", str(path))
     if args.out is not None:
         check_output_folder(args.out, "--out")
+    if _is_chain(path):  # a chain description or scene: every level's segment test (mjjoint/validation/levels.py)
+        from mjjoint.validation.levels import validate_chain
+
+        summary, table, code = validate_chain(path)
+        text = json.dumps(summary, indent=1, allow_nan=False) + "\n"
+        if args.out is not None:
+            args.out.mkdir(parents=True, exist_ok=True)
+            write_text_atomic(args.out / "validation.json", text)
+            write_text_atomic(args.out / "table.txt", table + "\n")
+        sys.stdout.write(text if args.json else table + "\n")
+        return code
     report = validate(path)
     summary = report.as_json()
     text = json.dumps(summary, indent=1, allow_nan=False) + "\n"
