@@ -142,6 +142,11 @@ def _angle_y(mat: np.ndarray) -> float:
     return math.atan2(mat[0, 2], mat[0, 0])
 
 
+def _dot3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row by row the dot products of two (n, 3) arrays."""
+    return a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1] + a[:, 2] * b[:, 2]
+
+
 def _unwrap(angle: float, previous: float) -> float:
     """``angle`` [rad] moved by whole turns to lie within half a turn of ``previous`` (a continuous history)."""
     return angle - 2.0 * math.pi * round((angle - previous) / (2.0 * math.pi))
@@ -298,8 +303,19 @@ class ImpactCase:
                              level.joint.gamma) for k, level in enumerate(scene.levels, start=1)]
         """Per level the output columns' names (``L<k>.rot_deg``, ``L<k>.F8``, ``L<k>.<element>``) and its home γ."""
         self._head_angle0: float | None = None
-        self._keys: list[str] = []
-        self._rows: list[list[float]] = []
+        self._gamma0 = [level.joint.gamma for level in scene.levels]
+        self._row_qpos = [self._qpos["T1_x"], self._qpos["T1_z"], self._qpos["T1_rot"], head_qpos]
+        body, site = mujoco.mjtObj.mjOBJ_BODY, mujoco.mjtObj.mjOBJ_SITE
+        self._accelerations = ((body, self._bodies["head"]), (site, self._oc), (body, self._bodies["T1"]))
+        sizes = {"t": 1, "qpos": 4, "head_angle": 1, "head_omega": 1, "acc_head": 6, "acc_oc": 6, "acc_t1": 6,
+                 "hmat": 9, "t1mat": 9, "head_xipos": 3, "t1_xpos": 3, "gamma": len(scene.levels),
+                 "F8": len(scene.levels), "elements": sum(len(keys[2]) for keys in self._level_keys)}
+        ends = np.cumsum(list(sizes.values()))
+        self._layout = {k: int(e - 1) if k in ("t", "head_angle", "head_omega") else slice(int(e - n), int(e))
+                        for (k, n), e in zip(sizes.items(), ends, strict=True)}
+        """Where each part of a raw row lies (:meth:`_raw_row`): an index for a scalar, a slice for a vector."""
+        self._width = int(ends[-1])
+        self._rows: list[np.ndarray] = []
         self.tracking: float | None = None if drive == "inertial" else 0.0
         self.steps = 0
         self.diverged, self.stopped_at, self.stop_reason = False, None, None
@@ -330,70 +346,107 @@ class ImpactCase:
 
     def record(self, t: float) -> str | None:
         """Add the output row of time ``t`` (the current state) to the columns, or, where it is not physics
-        (:func:`divergence`), add nothing and say why."""
-        m, d, head = self.scene.model, self.scene.data, self.head
-        bodies, gvec = self._bodies, m.opt.gravity
-        mujoco.mj_forward(m, d)
-        mujoco.mj_rnePostConstraint(m, d)
-        acc = np.zeros(6)
-        mujoco.mj_objectAcceleration(m, d, mujoco.mjtObj.mjOBJ_BODY, bodies["head"], acc, 0)
-        proper = acc[3:].copy()  # a_G − g (MuJoCo's cacc carries −g)
-        a_g = proper + gvec
-        alpha = float(acc[1])
-        hmat = d.xmat[bodies["head"]].reshape(3, 3)  # the head's axes (its inertia is diagonal in them)
-        force = head.mass * proper  # F = m (a_G − g), world
-        r_head = m.body_ipos[bodies["head"]]
-        arm = hmat @ np.array([r_head[0], 0.0, r_head[2]])
-        moment = float(m.body_inertia[bodies["head"]][1]) * alpha + (arm[2] * force[0] - arm[0] * force[2])  # (r×F)_Y
-        fx = float(hmat[:, 0] @ force)
-        fz = -float(hmat[:, 2] @ force)
-        t1mat = d.xmat[bodies["T1"]].reshape(3, 3)
-        oc_acc = np.zeros(6)
-        mujoco.mj_objectAcceleration(m, d, mujoco.mjtObj.mjOBJ_SITE, self._oc, oc_acc, 0)
-        t1_acc = np.zeros(6)
-        mujoco.mj_objectAcceleration(m, d, mujoco.mjtObj.mjOBJ_BODY, bodies["T1"], t1_acc, 0)
-        # the T1 body's own acceleration (its mass centre is its frame origin): against the prescribed one
-        prescribed = self.motion.acceleration(t)
-        tracking = float(np.max(np.abs((t1_acc[3:] + gvec)[[0, 2]] - prescribed[:2])))
-        head_angle = _angle_y(hmat)
+        (:func:`divergence`), add nothing and say why.
+
+        A row keeps what MuJoCo and the levels' states give (:meth:`_raw_row`); the columns are computed from all the
+        rows at once (:meth:`_columns`). The row is judged by what :func:`divergence` judges: the angles and the head's
+        acceleration, and finite inputs (every column is a finite product of them); a row that fails is turned into
+        its columns and :func:`divergence` says why."""
+        raw, states = self._raw_row(t)
+        lay = self._layout
+        head_angle = raw[lay["head_angle"]]
         if self._head_angle0 is None:
             self._head_angle0 = self._head_angle = head_angle
         elif math.isfinite(head_angle):
-            head_angle = _unwrap(head_angle, self._head_angle)
-        hq = float(d.qpos[self._head_qpos])
-        values = {
-            "t": t,
-            "T1_x": float(d.qpos[self._qpos["T1_x"]]),
-            "T1_z": float(d.qpos[self._qpos["T1_z"]]),
-            "T1_rot_deg": math.degrees(float(d.qpos[self._qpos["T1_rot"]])),
-            "head_rot_deg": math.degrees(head_angle - self._head_angle0),
-            "head_omega": float(d.cvel[bodies["head"]][1]),
-            "head_alpha": alpha,
-            "head_ax": float(a_g[0]), "head_az": float(a_g[2]),
-            "head_x_rel_T1": float(d.xipos[bodies["head"]][0] - d.xpos[bodies["T1"]][0]),
-            "head_z_rel_T1": float(d.xipos[bodies["head"]][2] - d.xpos[bodies["T1"]][2]),
-            "c0c2_rot_deg": math.degrees(hq),
-            "c0c2_moment": float(head.upper_neck.moment(hq)),
-            "Fx": fx, "Fz": fz, "My": -moment,
-            "T1_ax_local": float(t1mat[:, 0] @ (t1_acc[3:] + gvec)),
-            "OC_ax_local": float(t1mat[:, 0] @ (oc_acc[3:] + gvec)),
-        }
-        states = self.scene.states(native_laws=True)
-        for (rot, f8, elements, gamma0), state in zip(self._level_keys, states, strict=True):
-            values[rot] = math.degrees(state.gamma - gamma0)
-            values[f8] = state.F8
-            values.update(zip(elements, np.hypot(state.forces[:, 0], state.forces[:, 1]).tolist(), strict=True))
-        reason = divergence(values)
-        if reason is not None:
-            return reason
+            head_angle = raw[lay["head_angle"]] = _unwrap(head_angle, self._head_angle)
+        a_g = raw[lay["acc_head"]][3:] + self.scene.model.opt.gravity
+        rotations = [math.degrees(g - g0) for g, g0 in zip(raw[lay["gamma"]], self._gamma0, strict=True)]
+        if (not np.all(np.isfinite(raw)) or max(map(abs, rotations), default=0.0) > DIVERGED_ROTATION_DEG
+                or abs(math.degrees(head_angle - self._head_angle0)) > DIVERGED_HEAD_ROTATION_DEG
+                or abs(math.degrees(float(raw[lay["qpos"]][3]))) > DIVERGED_HEAD_ROTATION_DEG
+                or math.hypot(a_g[0], a_g[2]) / STANDARD_GRAVITY > DIVERGED_ACCELERATION_G):
+            reason = divergence({k: float(v[0]) for k, v in self._columns(raw[None, :]).items()})
+            if reason is not None:
+                return reason
         self._head_angle = head_angle
-        if self.tracking is not None:
-            self.tracking = max(self.tracking, tracking)
         self.validity.observe(t, states)
-        if not self._keys:
-            self._keys = list(values)
-        self._rows.append(list(values.values()))
+        self._rows.append(raw)
         return None
+
+    def _raw_row(self, t: float) -> tuple[np.ndarray, list]:
+        """The current state's row of what the columns are computed from (:attr:`_layout`), and the levels' states."""
+        m, d = self.scene.model, self.scene.data
+        bodies = self._bodies
+        mujoco.mj_forward(m, d)
+        mujoco.mj_rnePostConstraint(m, d)
+        raw = np.empty(self._width)
+        lay = self._layout
+        for (kind, ident), part in zip(self._accelerations, ("acc_head", "acc_oc", "acc_t1"), strict=True):
+            mujoco.mj_objectAcceleration(m, d, kind, ident, raw[lay[part]], 0)
+        raw[0] = t
+        raw[lay["qpos"]] = d.qpos[self._row_qpos]
+        raw[lay["head_angle"]] = _angle_y(d.xmat[bodies["head"]].reshape(3, 3))
+        raw[lay["head_omega"]] = d.cvel[bodies["head"]][1]
+        raw[lay["hmat"]] = d.xmat[bodies["head"]]
+        raw[lay["t1mat"]] = d.xmat[bodies["T1"]]
+        raw[lay["head_xipos"]] = d.xipos[bodies["head"]]
+        raw[lay["t1_xpos"]] = d.xpos[bodies["T1"]]
+        states = self.scene.states(native_laws=True)
+        raw[lay["gamma"]] = [s.gamma for s in states]
+        raw[lay["F8"]] = [s.F8 for s in states]
+        raw[lay["elements"]] = np.concatenate([np.hypot(s.forces[:, 0], s.forces[:, 1]) for s in states])
+        return raw, states
+
+    def _columns(self, raw: np.ndarray) -> dict[str, np.ndarray]:
+        """The output columns of the rows ``raw`` (rows × :attr:`_layout`), all rows at once (SI, ``*_deg`` in deg;
+        the module docstring's upper-neck loads)."""
+        m, head, lay = self.scene.model, self.head, self._layout
+        gvec = m.opt.gravity
+        acc = raw[:, lay["acc_head"]]
+        proper = acc[:, 3:]  # a_G − g (MuJoCo's cacc carries −g)
+        a_g = proper + gvec
+        alpha = acc[:, 1]
+        hmat = raw[:, lay["hmat"]].reshape(-1, 3, 3)  # the head's axes (its inertia is diagonal in them)
+        force = head.mass * proper  # F = m (a_G − g), world
+        r_head = m.body_ipos[self._bodies["head"]]
+        arm = hmat @ np.array([r_head[0], 0.0, r_head[2]])
+        inertia = float(m.body_inertia[self._bodies["head"]][1])
+        moment = inertia * alpha + (arm[:, 2] * force[:, 0] - arm[:, 0] * force[:, 2])  # I α + (r×F)_Y
+        t1mat = raw[:, lay["t1mat"]].reshape(-1, 3, 3)
+        qpos = raw[:, lay["qpos"]]
+        hq = qpos[:, 3]
+        xipos, xpos = raw[:, lay["head_xipos"]], raw[:, lay["t1_xpos"]]
+        columns = {
+            "t": raw[:, 0], "T1_x": qpos[:, 0], "T1_z": qpos[:, 1], "T1_rot_deg": np.degrees(qpos[:, 2]),
+            "head_rot_deg": np.degrees(raw[:, lay["head_angle"]] - self._head_angle0),
+            "head_omega": raw[:, lay["head_omega"]], "head_alpha": alpha,
+            "head_ax": a_g[:, 0], "head_az": a_g[:, 2],
+            "head_x_rel_T1": xipos[:, 0] - xpos[:, 0], "head_z_rel_T1": xipos[:, 2] - xpos[:, 2],
+            "c0c2_rot_deg": np.degrees(hq), "c0c2_moment": head.upper_neck.moment(hq),
+            "Fx": _dot3(hmat[:, :, 0], force), "Fz": -_dot3(hmat[:, :, 2], force), "My": -moment,
+            "T1_ax_local": _dot3(t1mat[:, :, 0], raw[:, lay["acc_t1"]][:, 3:] + gvec),
+            "OC_ax_local": _dot3(t1mat[:, :, 0], raw[:, lay["acc_oc"]][:, 3:] + gvec),
+        }
+        gammas, f8s, forces = raw[:, lay["gamma"]], raw[:, lay["F8"]], raw[:, lay["elements"]]
+        e = 0
+        for k, (rot, f8, elements, gamma0) in enumerate(self._level_keys):
+            columns[rot] = np.degrees(gammas[:, k] - gamma0)
+            columns[f8] = f8s[:, k]
+            for name in elements:
+                columns[name] = forces[:, e]
+                e += 1
+        return {k: np.ascontiguousarray(v, dtype=float) for k, v in columns.items()}
+
+    def _tracking(self, columns: dict[str, np.ndarray], t1_acc: np.ndarray) -> float | None:
+        """Largest |T1's acceleration − the pulse's| over the rows [m/s²] (None with a held T1): the T1 body's own
+        acceleration (its mass centre is its frame origin) against the prescribed one."""
+        if self.tracking is None:
+            return None
+        p = self.motion.pulse
+        tc = np.minimum(np.maximum(columns["t"], 0.0), float(p.t[-1]))
+        prescribed = np.column_stack([np.interp(tc, p.t, p.ax), -np.interp(tc, p.t, p.az)])
+        measured = t1_acc[:, [3, 5]] + self.scene.model.opt.gravity[[0, 2]]
+        return max(0.0, float(np.max(np.abs(measured - prescribed))))
 
     def row_done(self, k: int, diverged: bool = False) -> bool:
         """After the steps to row ``k``: record it, or stop the run as diverged (MuJoCo's accelerations reset, or
@@ -420,8 +473,9 @@ class ImpactCase:
         self.restore()
         if not self._rows:
             raise MjjointError("impact run recorded nothing")
-        table = np.array(self._rows, dtype=float)
-        columns = {k: table[:, i].copy() for i, k in enumerate(self._keys)}
+        raw = np.array(self._rows)
+        columns = self._columns(raw)
+        self.tracking = self._tracking(columns, raw[:, self._layout["acc_t1"]])
         neck = self.head.upper_neck
         rows = int(columns["t"].size)
         notes = []
