@@ -145,17 +145,22 @@ def test_each_end_of_a_tested_range_is_reported_apart(physio):
 
 def test_a_diverged_run_without_a_horizon_is_valid_until_its_stop(monkeypatch):
     """A run stopped as diverged is not "valid to the end": its horizon is the stop time, limited by kind
-    'diverged' (before, valid_to_the_end was true beside "diverged": true)."""
+    'diverged' (before, valid_to_the_end was true beside "diverged": true). The stop is forced by lowering the
+    acceleration limit (:data:`mjjoint.impact.run.DIVERGED_ACCELERATION_G`) between the head's accelerations before
+    and at 2 ms of a ramp."""
     import mjjoint.impact.run as run
 
-    real = run.divergence
-    monkeypatch.setattr(run, "divergence", lambda v: "stub blow-up" if v["t"] >= 0.002 else real(v))
+    pulse = Pulse(np.linspace(0.0, 0.004, 9), np.linspace(0.0, -50.0, 9), np.zeros(9), np.zeros(9))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        pulse = Pulse(np.linspace(0.0, 0.004, 9), np.linspace(0.0, -50.0, 9), np.zeros(9), np.zeros(9))
+        free = run.run_impact(Scene(str(scene_path("head_neck.xml"))), pulse).columns
+        a_g = np.hypot(free["head_ax"], free["head_az"]) / run.STANDARD_GRAVITY
+        k = int(np.searchsorted(free["t"], 0.002 - 1e-12))
+        assert a_g[k] > a_g[:k].max()  # the ramp: the head's acceleration first exceeds its earlier peak there
+        monkeypatch.setattr(run, "DIVERGED_ACCELERATION_G", 0.5 * (a_g[k] + a_g[:k].max()))
         r = run.run_impact(Scene(str(scene_path("head_neck.xml"))), pulse)
     assert r.diverged and r.stopped_at == pytest.approx(0.002) and r.columns["t"][-1] < 0.002
     v = r.validity.as_json(float(r.columns["t"][-1]))
     assert not v["valid_to_the_end"] and v["valid_until_s"] == pytest.approx(0.002)
-    assert v["limited_by"]["kind"] == "diverged" and "stub blow-up" in v["limited_by"]["text"]
+    assert v["limited_by"]["kind"] == "diverged" and "head acceleration" in v["limited_by"]["text"]
     assert "diverged" in r.validity.summary_line()
