@@ -30,7 +30,14 @@ from mjjoint.impact.report import (
     summary,
     write_outputs,
 )
-from mjjoint.impact.run import DEFAULT_TIMESTEP, run_impact
+from mjjoint.impact.run import (
+    DEFAULT_SETTING,
+    DEFAULT_TIMESTEP,
+    PRECISE_SETTING,
+    SETTINGS,
+    run_impact,
+    setting_for,
+)
 from mjjoint.impact.sweep import run_impact_sweep
 from mjjoint.impact.sweep_spec import case_pulse, load_impact_sweep
 from mjjoint.output.files import check_output_folder
@@ -60,10 +67,18 @@ def add_parser(sub) -> None:
     p.add_argument("--pulse", type=Path, help=f"pulse CSV (default: the NBDL 15 g mean T1 pulse, {NBDL_PULSE})")
     p.add_argument("--out", type=Path, help=f"write {', '.join(OUTPUT_FILES)} here")
     p.add_argument("--json", action="store_true", help="print the JSON summary instead of the table")
-    p.add_argument("--timestep", type=float, default=DEFAULT_TIMESTEP,
-                   help=f"MuJoCo time step [s] (default {DEFAULT_TIMESTEP:g})")
-    p.add_argument("--integrator", choices=("RK4", "Euler", "implicitfast"), default="RK4",
-                   help="MuJoCo integrator (default RK4; Euler: semi-implicit, about 3x faster)")
+    p.add_argument("--accuracy", type=float, metavar="FRACTION",
+                   help=f"the fastest measured setting within this fraction of range of the dynamic reference "
+                        f"({', '.join(f'{s.accuracy:g}: {s.name}' for s in SETTINGS)}; default "
+                        f"{DEFAULT_SETTING.accuracy:g}; with --reference {PRECISE_SETTING.accuracy:g}, the "
+                        f"cross-check's own; measured by benchmarks/impact_precision.py)")
+    p.add_argument("--precise", action="store_true",
+                   help=f"--accuracy {PRECISE_SETTING.accuracy:g}: {PRECISE_SETTING.name}")
+    p.add_argument("--timestep", type=float,
+                   help=f"MuJoCo time step [s] instead of a measured setting (with --integrator alone: "
+                        f"{DEFAULT_TIMESTEP:g})")
+    p.add_argument("--integrator", choices=("RK4", "Euler", "implicitfast"),
+                   help="MuJoCo integrator instead of a measured setting (with --timestep alone: RK4)")
     p.add_argument("--duration", type=float, help="stop after this time [s] (default: the pulse's end)")
     p.add_argument("--facet", choices=FACET_MODES, default="equality",
                    help="facet contact of every level: equality (default: bilateral, the paper's; F8 < 0 is warned "
@@ -96,8 +111,9 @@ def run_sweep(args: argparse.Namespace) -> int:
         raise InputError("--out", "an output folder for impact_sweep.parquet", None)
     given = [name for name, set_ in (
         ("--pulse", args.pulse is not None), ("--nbdl-subject", args.nbdl_subject is not None),
-        ("--duration", args.duration is not None), ("--timestep", args.timestep != DEFAULT_TIMESTEP),
-        ("--integrator", args.integrator != "RK4"), ("--facet", args.facet != "equality"),
+        ("--duration", args.duration is not None), ("--timestep", args.timestep is not None),
+        ("--integrator", args.integrator is not None), ("--accuracy", args.accuracy is not None),
+        ("--precise", args.precise), ("--facet", args.facet != "equality"),
         ("--reference", args.reference), ("--reference-rtol", args.reference_rtol is not None)) if set_]
     if given:
         raise InputError("--sweep", "the pulse, duration, time step, integrator and facet mode in the sweep "
@@ -153,10 +169,11 @@ def run(args: argparse.Namespace) -> int:
     if args.duration is not None and not 0.0 < args.duration <= float(pulse.t[-1]):
         raise InputError("--duration", f"a time in (0, {float(pulse.t[-1]):g}] s (the pulse {pulse_path} ends at "
                          f"{float(pulse.t[-1]) * 1e3:g} ms)", args.duration)
+    integrator, timestep = _setting(args)
     scene = _scene(args.scene, args.facet)
     with progress_bar(len(pulse.t), "impact") as done:
-        result = run_impact(scene, pulse, timestep=args.timestep, integrator=args.integrator,
-                            duration=args.duration, progress=done)
+        result = run_impact(scene, pulse, timestep=timestep, integrator=integrator, duration=args.duration,
+                            progress=done)
     subject = (args.nbdl_subject, t_measured, rot_measured) if args.nbdl_subject is not None else None
     info = summary(result, scene=str(args.scene), pulse=str(pulse_path), corridors=corridors,
                    assumptions=scene_assumptions(scene), subject=subject)
@@ -263,6 +280,25 @@ def _print_table(info: dict, result) -> None:
             if key in whole:
                 entry = whole[key]["head_rotation"] if key == "nbdl" else whole[key]
                 _print_rotation("  whole run (NOT results) against the NBDL " + what, entry, who, what)
+
+
+def _setting(args: argparse.Namespace) -> tuple[str, float]:
+    """The run's integrator and time step: ``--timestep``/``--integrator`` as given (the other one today's: RK4,
+    :data:`DEFAULT_TIMESTEP`), else the fastest measured setting within ``--accuracy`` (``--precise``: the precise
+    setting; default :data:`DEFAULT_SETTING`, with ``--reference`` the precise one, the cross-check's)."""
+    explicit = [name for name, given in (("--timestep", args.timestep is not None),
+                                         ("--integrator", args.integrator is not None)) if given]
+    stated = [name for name, given in (("--accuracy", args.accuracy is not None), ("--precise", args.precise)) if given]
+    if (explicit and stated) or len(stated) > 1:
+        raise InputError(stated[-1], "one of --accuracy, --precise, or --timestep/--integrator", "/".join(
+            explicit + stated))
+    if explicit:
+        return args.integrator or "RK4", args.timestep if args.timestep is not None else DEFAULT_TIMESTEP
+    if args.accuracy is not None:
+        chosen = setting_for(args.accuracy)
+    else:
+        chosen = PRECISE_SETTING if args.precise or args.reference else DEFAULT_SETTING
+    return chosen.integrator, chosen.timestep
 
 
 def _scene(path: Path, facet: str) -> Scene:

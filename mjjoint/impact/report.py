@@ -26,6 +26,7 @@ from mjjoint.impact.run import (
     DIVERGED_HEAD_ROTATION_DEG,
     DIVERGED_ROTATION_DEG,
     ImpactResult,
+    measured_setting,
 )
 from mjjoint.impact.validity import horizon, rows_before
 from mjjoint.output.files import write_files_atomic
@@ -228,6 +229,16 @@ def _figures(c: dict[str, np.ndarray], level_names: tuple[str, ...], corridors: 
     return out
 
 
+def _accuracy(result: ImpactResult) -> dict:
+    """The run's setting's measured accuracy (:data:`mjjoint.impact.run.SETTINGS`), or that it has none."""
+    setting = measured_setting(result.integrator, result.timestep)
+    if setting is None:
+        return {"setting": f"{result.integrator} {result.timestep:g} s", "stated_accuracy": None,
+                "measured_deviation": None, "basis": "not measured: a setting outside mjjoint.impact.run.SETTINGS "
+                                                     "(benchmarks/impact_precision.py measures more)"}
+    return setting.as_dict()
+
+
 def summary(result: ImpactResult, *, scene: str, pulse: str, corridors: dict[str, np.ndarray] | None,
             assumptions: list[str] | None = None, subject: tuple[str, np.ndarray, np.ndarray] | None = None) -> dict:
     """The JSON summary of an impact run (what a safety engineer reads first).
@@ -253,7 +264,7 @@ def summary(result: ImpactResult, *, scene: str, pulse: str, corridors: dict[str
         "scene": scene, "pulse": pulse,
         "settings": {"integrator": result.integrator, "timestep_s": result.timestep, "steps": result.steps,
                      "wall_s": result.wall_s, "simulated_s": float(c["t"][-1]),
-                     "base_tracking_m_s2": result.base_tracking},
+                     "base_tracking_m_s2": result.base_tracking, "accuracy": _accuracy(result)},
         "start": {"stable": bool(result.start_omega2 > 0.0), "omega2_min_1_s2": result.start_omega2,
                   "residual": result.start_residual,
                   "note": "the static start with T1 held (mjjoint.impact.start): stable when its slowest mode has "

@@ -53,12 +53,82 @@ from mjjoint.scene.head_neck import (
 from mjjoint.units import STANDARD_GRAVITY
 from mjjoint_reference.history import RangeNote
 
-__all__ = ["DEFAULT_TIMESTEP", "DIVERGED_ACCELERATION_G", "DIVERGED_HEAD_ROTATION_DEG", "DIVERGED_ROTATION_DEG",
-           "DRIVES", "SOLVER_TOLERANCE", "ImpactCase", "ImpactResult", "RangeWarning", "divergence",
-           "fill_pulse_table", "pulse_table_capacity", "run_impact"]
+__all__ = ["ACCURACY_BASIS", "DEFAULT_SETTING", "DEFAULT_TIMESTEP", "DIVERGED_ACCELERATION_G",
+           "DIVERGED_HEAD_ROTATION_DEG", "DIVERGED_ROTATION_DEG", "DRIVES", "PRECISE_SETTING", "SETTINGS",
+           "SOLVER_TOLERANCE", "ImpactCase", "ImpactResult", "RangeWarning", "Setting", "divergence",
+           "fill_pulse_table", "measured_setting", "pulse_table_capacity", "run_impact", "setting_for"]
 
 DEFAULT_TIMESTEP = 1e-5
-"""MuJoCo time step of impact runs [s] (its convergence: docs/VALIDATION.md, the NBDL section)."""
+"""MuJoCo time step of :func:`run_impact` [s] (its convergence: docs/VALIDATION.md, the NBDL section): the precise
+setting (:data:`PRECISE_SETTING`)."""
+
+
+@dataclass(frozen=True)
+class Setting:
+    """An integrator and time step of impact runs with the accuracy it is stated to meet and its measured deviation.
+
+    Measured by ``benchmarks/impact_precision.py``: the largest deviation from the dynamic reference
+    (:mod:`mjjoint_reference.head_neck`) over every output column, as a fraction of the column's range (floored by the
+    head's scales, DESIGN.md §5), in the NBDL 15 g impact of ``assets/head_neck.xml``.
+    """
+
+    integrator: str
+    timestep: float
+    accuracy: float
+    """The accuracy stated (a fraction of range): at least the measured deviation."""
+    measured: float
+    """The measured deviation over the whole 299 ms (the benchmark's window; past the validity horizon, ~80 ms, it is
+    still the engine's numerical deviation from the same equations)."""
+    measured_valid: float
+    """The measured deviation over 0–80 ms (the rows before the validity horizon)."""
+
+    @property
+    def name(self) -> str:
+        return f"{self.integrator} {self.timestep:g} s"
+
+    def as_dict(self) -> dict:
+        return {"setting": self.name, "stated_accuracy": self.accuracy, "measured_deviation": self.measured,
+                "measured_deviation_0_80ms": self.measured_valid, "basis": ACCURACY_BASIS}
+
+
+ACCURACY_BASIS = ("largest |engine - dynamic reference| / range (floored, DESIGN.md §5) over every column of the "
+                  "whole 299 ms NBDL 15 g impact of assets/head_neck.xml (benchmarks/impact_precision.py, against its "
+                  "cached reference)")
+"""What a :class:`Setting`'s accuracy is measured on."""
+
+PRECISE_SETTING = Setting("RK4", DEFAULT_TIMESTEP, 1e-4, 4.06e-5, 1.9e-6)
+"""RK4 at 1e-5 s: today's settings, those of :func:`run_impact` and of the ``--reference`` cross-check (its bound
+1e-4)."""
+DEFAULT_SETTING = Setting("RK4", 1.25e-5, 1e-3, 4.12e-5, 2.0e-6)
+"""``mjjoint impact``'s default: the fastest setting within 1e-3 of range over the whole 299 ms
+(``benchmarks/impact_precision.py``, docs/VALIDATION.md §7 "Work and precision"). RK4 at 1.25e-5 s measures
+4.1e-5 (the truncation error is RK4's), but it is the last step below the stability edge of the folded neck past
+the validity horizon: at 1.5e-5 s a ligament's force rings (0.29 of range, at 2e-5 s 0.83), so the accuracy stated
+for other pulses is 1e-3, not the 4.1e-5 measured on this one. Semi-implicit Euler, implicitfast, implicit and
+discrete measure 1.1e-3 even at 5e-6 s (first order), every integrator diverges from 5e-5 s on."""
+SETTINGS = (DEFAULT_SETTING, PRECISE_SETTING)
+"""The measured settings, fastest first."""
+
+
+def setting_for(accuracy: float) -> Setting:
+    """The fastest of :data:`SETTINGS` within ``accuracy`` (a fraction of range).
+
+    Raises
+    ------
+    InputError
+        If no measured setting is that accurate.
+    """
+    fitting = [s for s in SETTINGS if s.accuracy <= accuracy]
+    if not (math.isfinite(accuracy) and fitting):
+        best = min(SETTINGS, key=lambda s: s.accuracy)
+        raise InputError("--accuracy", f"a fraction of range >= {best.accuracy:g} (the most accurate measured setting, "
+                         f"{best.name}; a finer one: --timestep/--integrator, unmeasured)", accuracy)
+    return fitting[0]
+
+
+def measured_setting(integrator: str, timestep: float) -> Setting | None:
+    """The measured setting of ``integrator`` at ``timestep`` (:data:`SETTINGS`), None if it is not one."""
+    return next((s for s in SETTINGS if (s.integrator, s.timestep) == (integrator, timestep)), None)
 
 
 SOLVER_TOLERANCE = 1e-12

@@ -1,19 +1,27 @@
 """Impact run settings (mjjoint/impact/run.py): today's results kept bit for bit, the stated-accuracy defaults."""
 
+import importlib.util
+import itertools
+import json
 from pathlib import Path
 
 import numpy as np
+import pytest
 
+from mjjoint.check.impact import column_floors, head_neck_description
+from mjjoint.cli.app import main
 from mjjoint.engine.scene import Scene
+from mjjoint.errors import ExitCode, InputError
 from mjjoint.impact.pulse import read_pulse
 from mjjoint.impact.report import NBDL_PULSE
-from mjjoint.impact.run import run_impact
+from mjjoint.impact.run import DEFAULT_SETTING, PRECISE_SETTING, SETTINGS, run_impact, setting_for
 from mjjoint.resources import data_path, scene_path
 
 #: The first 100 ms of the NBDL impact of assets/head_neck.xml at RK4 1e-5 s, every column, computed from main at
 #: fa06589 (before the output rows were vectorised) with ``run_impact(scene, pulse, duration=0.1)``; ``_meta``:
 #: steps, start residual, base tracking, start omega^2.
 MAIN = Path(__file__).parent / "data" / "impact_rk4_1e-5_main.npz"
+BENCHMARK = Path(__file__).parents[2] / "benchmarks" / "impact_precision.py"
 
 
 def test_today_s_settings_give_main_s_results_bit_for_bit():
@@ -25,3 +33,60 @@ def test_today_s_settings_give_main_s_results_bit_for_bit():
     steps, residual, tracking, omega2 = stored["_meta"]
     assert (result.steps, result.start_residual, result.base_tracking, result.start_omega2) == (
         steps, residual, tracking, omega2)
+
+
+def test_the_accuracy_picks_the_fastest_measured_setting_within_it_and_refuses_what_none_meets():
+    assert setting_for(1e-3) is DEFAULT_SETTING and setting_for(1.0) is SETTINGS[0]
+    assert setting_for(PRECISE_SETTING.accuracy) is PRECISE_SETTING
+    assert (PRECISE_SETTING.integrator, PRECISE_SETTING.timestep) == ("RK4", 1e-5)  # today's settings
+    assert all(a.accuracy >= b.accuracy for a, b in itertools.pairwise(SETTINGS))  # fastest (least accurate) first
+    assert all(s.measured <= s.accuracy for s in SETTINGS)  # each states no more than was measured
+    for bad in (PRECISE_SETTING.accuracy / 10, float("nan"), -1.0):
+        with pytest.raises(InputError) as err:
+            setting_for(bad)
+        assert err.value.field == "--accuracy" and PRECISE_SETTING.name in err.value.allowed
+
+
+@pytest.mark.parametrize(("options", "expected"), [
+    ([], DEFAULT_SETTING), (["--precise"], PRECISE_SETTING), (["--accuracy", "1e-3"], DEFAULT_SETTING),
+    (["--accuracy", str(PRECISE_SETTING.accuracy)], PRECISE_SETTING)])
+def test_impact_runs_at_the_setting_asked_for_and_the_summary_states_its_accuracy(options, expected, capsys):
+    code = main(["impact", str(scene_path("head_neck.xml")), "--duration", "0.002", "--json", *options])
+    info = json.loads(capsys.readouterr().out)
+    assert code == ExitCode.OK
+    settings = info["settings"]
+    assert (settings["integrator"], settings["timestep_s"]) == (expected.integrator, expected.timestep)
+    assert settings["accuracy"]["stated_accuracy"] == expected.accuracy
+    assert settings["accuracy"]["measured_deviation"] == expected.measured
+
+
+def test_an_explicit_time_step_is_today_s_rk4_and_not_claimed_measured_and_mixing_is_refused(capsys):
+    code = main(["impact", str(scene_path("head_neck.xml")), "--duration", "0.002", "--json", "--timestep", "2e-5"])
+    settings = json.loads(capsys.readouterr().out)["settings"]
+    assert code == ExitCode.OK and (settings["integrator"], settings["timestep_s"]) == ("RK4", 2e-5)
+    assert settings["accuracy"]["stated_accuracy"] is None
+    code = main(["impact", str(scene_path("head_neck.xml")), "--precise", "--integrator", "Euler"])
+    assert code == ExitCode.INPUT and "--timestep/--integrator" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_the_default_setting_is_within_its_stated_accuracy_of_the_cached_reference():
+    """The whole 299 ms NBDL impact at the default setting against the dynamic reference cached by
+    benchmarks/impact_precision.py (the benchmark refuses a cache whose scene or pulse changed; so does this test)."""
+    bench = _benchmark()
+    scene = Scene(str(scene_path("head_neck.xml")))
+    reference = bench.read_reference(scene, data_path(NBDL_PULSE))
+    floors = column_floors(head_neck_description(scene.model)["head"])
+    result = run_impact(scene, read_pulse(data_path(NBDL_PULSE)), timestep=DEFAULT_SETTING.timestep,
+                        integrator=DEFAULT_SETTING.integrator)
+    assert not result.diverged and result.columns["t"].size == reference["t"].size
+    worst, column = bench.worst(result.columns, reference, floors)
+    assert worst <= DEFAULT_SETTING.accuracy, column
+    assert worst == pytest.approx(DEFAULT_SETTING.measured, rel=1e-2)  # the deviation the setting states (3 digits)
+
+
+def _benchmark():
+    spec = importlib.util.spec_from_file_location("impact_precision", BENCHMARK)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
