@@ -20,12 +20,17 @@ native threads against N single runs, and prints the largest difference of the c
 one's largest deviation of the head rotation, the upper-neck Fz and My and the peak rotation from the finest RK4 run,
 and its wall time (the engine's dt convergence, docs/VALIDATION.md §7). Run:
 ``python benchmarks/impact_speed.py [--convergence]``; it prints the default run's wall time by part (scene load,
-static start, steps, output rows), and its last line is ``impact_wall_s: T``, the default RK4 run's wall time (the
-whole run_impact: static start, steps, outputs; the Euler run's is the line before, ``impact_wall_s_euler``).
+static start, steps, output rows), the impact sweep's scaling (:func:`scaling`: ``cases_per_s`` and
+``impact_sweep_scaling``, cases per second on every core against one core), and its last line is ``impact_wall_s: T``,
+the wall time of a run at ``mjjoint impact``'s default setting (:data:`mjjoint.impact.run.DEFAULT_SETTING`, chosen by
+``benchmarks/impact_precision.py``; the whole run_impact: static start, steps, outputs; the precise RK4 1e-5 s run's
+and the Euler run's are the lines before, ``impact_wall_s_precise`` and ``impact_wall_s_euler``).
+``--scaling-only`` runs only the sweep's scaling.
 """
 
 import ctypes
 import json
+import os
 import sys
 import tempfile
 import time
@@ -39,8 +44,8 @@ from mjjoint.engine.dynamic import _control_callback
 from mjjoint.engine.scene import Scene
 from mjjoint.impact.pulse import Pulse, read_pulse
 from mjjoint.impact.report import NBDL_PULSE, summary
-from mjjoint.impact.run import DEFAULT_TIMESTEP, ImpactCase, RangeWarning, run_impact
-from mjjoint.impact.sweep import run_impact_sweep
+from mjjoint.impact.run import DEFAULT_SETTING, DEFAULT_TIMESTEP, ImpactCase, RangeWarning, run_impact
+from mjjoint.impact.sweep import run_impact_cases, run_impact_sweep
 from mjjoint.impact.sweep_spec import SCHEMA, parse_impact_sweep
 from mjjoint.native import library
 from mjjoint.resources import data_path, scene_path
@@ -182,7 +187,7 @@ def breakdown() -> None:
         stepping, recording = stepping + t1 - t0, recording + time.perf_counter() - t1
     case.result(stepping + recording)
     rows = len(case.rows) - 1
-    print(f"breakdown of the default run (RK4 {case.timestep:g} s): scene load {loaded - start:.2f} s, set-up "
+    print(f"breakdown of the precise run (RK4 {case.timestep:g} s): scene load {loaded - start:.2f} s, set-up "
           f"(static start, row 0) {ready - loaded:.2f} s, {case.steps} steps {stepping:.2f} s "
           f"({stepping / case.steps * 1e6:.1f} us per step), {rows} output rows {recording:.2f} s "
           f"({recording / rows * 1e3:.2f} ms per row)")
@@ -212,7 +217,86 @@ def sweep(n: int) -> None:
           f"{n / batch:.2f} against {n / single:.2f}; largest |peak head rotation difference| {dev:.3g} deg")
 
 
+def serial_share(cases: list[ImpactCase], rows: int = 20) -> tuple[float, float]:
+    """CPU seconds per case and row of the batch's stepping (parallel: MuJoCo's threads) and of recording the row
+    (serial: Python on the caller's thread), measured on one thread (CPU time: what the machine's load does not
+    change much)."""
+    models = [c.scene.model for c in cases]
+    for c in cases:
+        c.arm()
+    batch = mujoco.batch.Batch(models[0], len(cases), 1)
+    batch.set_models(models)
+    for i, c in enumerate(cases):
+        mujoco.mj_getState(c.scene.model, c.scene.data, batch.state[i], mujoco.mjtState.mjSTATE_INTEGRATION)
+    n = cases[0].steps_to(1)[0]
+    ids = np.arange(len(cases))
+    stepping = recording = 0.0
+    for k in range(1, rows + 1):
+        start = time.process_time()
+        batch.step(ids, nstep=n)
+        middle = time.process_time()
+        for i, c in enumerate(cases):
+            mujoco.mj_setState(c.scene.model, c.scene.data, batch.state[i], mujoco.mjtState.mjSTATE_INTEGRATION)
+            c.record(float(c.rows[k]))
+        stepping, recording = stepping + middle - start, recording + time.process_time() - middle
+    for c in cases:
+        c.arm(False)
+    return stepping / (rows * len(cases)), recording / (rows * len(cases))
+
+
+def scaling(n: int = 8, duration: float = 0.1, repeats: int = 2) -> None:
+    """Impact sweep cases per second (:func:`mjjoint.impact.sweep.run_impact_cases`: the batch on MuJoCo's native
+    threads and the rows recorded in Python) on every core against one core, in one process: ``n`` cases (pulse
+    amplitudes 0.8 ... 1.2) of the first ``duration`` s of the NBDL pulse at the impact's default setting; one core
+    is the process pinned to one CPU with one thread, all cores unpinned with one thread per CPU; best of
+    ``repeats``, alternating. The cases' set-up (scene copy, static start) is timed apart: it is serial.
+
+    On a shared machine the wall-time ratio measures the scheduler as much as the code (Linux's autogroups share the
+    CPUs between sessions, not threads: a session's second thread gets no more CPU while the others are busy), so it
+    also prints the process's CPU time over its wall time in both runs and Amdahl's bound from the CPU time of the
+    parallel stepping and of the serial recording of a row (:func:`serial_share`)."""
+    cores = sorted(os.sched_getaffinity(0))
+    base = read_pulse(data_path(NBDL_PULSE))
+    setting = DEFAULT_SETTING
+
+    def cases() -> tuple[list[ImpactCase], float]:
+        start = time.perf_counter()
+        out = [ImpactCase(Scene(str(scene_path("head_neck.xml"))),
+                          Pulse(base.t, base.ax * a, base.az * a, base.theta * a), timestep=setting.timestep,
+                          integrator=setting.integrator, duration=duration) for a in np.linspace(0.8, 1.2, n)]
+        return out, time.perf_counter() - start
+
+    walls: dict[int, list[tuple[float, float]]] = {1: [], len(cores): []}
+    setup = []
+    for _ in range(repeats):
+        for threads in walls:
+            batch, ready = cases()
+            setup.append(ready / n)
+            os.sched_setaffinity(0, cores[:threads])  # the batch's threads inherit it
+            try:
+                start, cpu = time.perf_counter(), time.process_time()
+                run_impact_cases(batch, nthread=threads)
+                walls[threads].append((time.perf_counter() - start, time.process_time() - cpu))
+            finally:
+                os.sched_setaffinity(0, cores)
+    (one, one_cpu), (every, every_cpu) = min(walls[1]), min(walls[len(cores)])
+    print(f"impact sweep, {n} cases x {duration * 1e3:g} ms of the NBDL pulse, {setting.name}: one core "
+          f"{n / one:.2f} cases/s ({one:.2f} s wall, CPU/wall {one_cpu / one:.2f}), {len(cores)} cores "
+          f"{n / every:.2f} cases/s ({every:.2f} s wall, CPU/wall {every_cpu / every:.2f}); set-up (serial) "
+          f"{min(setup):.3f} s per case; load average {os.getloadavg()[0]:.1f}")
+    parallel, serial = serial_share(cases()[0])
+    share = serial / (serial + parallel)
+    bounds = ", ".join(f"{c} cores {1 / (share + (1 - share) / c):.2f}" for c in (len(cores), 16))
+    print(f"per case and row, CPU: stepping {parallel * 1e3:.2f} ms (parallel), recording {serial * 1e3:.2f} ms "
+          f"(serial Python): serial share {share:.2f}; Amdahl's bound on the scaling: {bounds}")
+    print(f"cases_per_s: {n / every:.2f}")
+    print(f"impact_sweep_scaling: {one / every:.2f} (on {len(cores)} cores; target >= {0.7 * len(cores):.1f})")
+
+
 def main() -> None:
+    if "--scaling-only" in sys.argv:
+        scaling()
+        return
     if "--sweep" in sys.argv:
         sweep(int(sys.argv[sys.argv.index("--sweep") + 1]))
     if "--profile" in sys.argv:
@@ -227,11 +311,16 @@ def main() -> None:
                       f"{wall:.2f} s")
     callback, wall_cb = impact(drive="callback")
     rk4, wall_rk4 = impact()
+    chosen, wall_chosen = impact(DEFAULT_SETTING.timestep, DEFAULT_SETTING.integrator)
     euler, wall_euler = impact(integrator="Euler")
     print("head_neck.xml, NBDL 15 g mean pulse, one process:")
     line("callback", callback, wall_cb)
     line("table RK4", rk4, wall_rk4)
     line("table Euler", euler, wall_euler)
+    line("default", chosen, wall_chosen)
+    print(f"default setting {DEFAULT_SETTING.name} (within {DEFAULT_SETTING.accuracy:g} of range, measured "
+          f"{DEFAULT_SETTING.measured:.3g}; benchmarks/impact_precision.py) against the precise RK4 1e-5 s: wall "
+          f"{wall_chosen / wall_rk4:.2f}x")
     same = max(float(np.max(np.abs(rk4.columns[k] - callback.columns[k]))) for k in callback.columns)
     print(f"table RK4 vs callback: largest deviation over all columns {same:.3g}; speed-up {wall_cb / wall_rk4:.2f}x "
           f"(RK4), {wall_cb / wall_euler:.2f}x (Euler)")
@@ -241,8 +330,10 @@ def main() -> None:
     for key, v in default.items():
         print(f"  {key:40s} {fast[key]:10.4f} {v:10.4f}  diff {abs(fast[key] - v):.2g}")
     breakdown()
+    scaling()
     print(f"impact_wall_s_euler: {wall_euler:.2f}")
-    print(f"impact_wall_s: {wall_rk4:.2f}")
+    print(f"impact_wall_s_precise: {wall_rk4:.2f}")
+    print(f"impact_wall_s: {wall_chosen:.2f}")
 
 
 def quietly(run) -> None:
