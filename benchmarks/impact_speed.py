@@ -44,7 +44,14 @@ from mjjoint.engine.dynamic import _control_callback
 from mjjoint.engine.scene import Scene
 from mjjoint.impact.pulse import Pulse, read_pulse
 from mjjoint.impact.report import NBDL_PULSE, summary
-from mjjoint.impact.run import DEFAULT_SETTING, DEFAULT_TIMESTEP, ImpactCase, RangeWarning, run_impact
+from mjjoint.impact.run import (
+    DEFAULT_SETTING,
+    DEFAULT_TIMESTEP,
+    PRECISE_SETTING,
+    ImpactCase,
+    RangeWarning,
+    run_impact,
+)
 from mjjoint.impact.sweep import run_impact_cases, run_impact_sweep
 from mjjoint.impact.sweep_spec import SCHEMA, parse_impact_sweep
 from mjjoint.native import library
@@ -167,30 +174,36 @@ def profile(n: int = 3000) -> None:
 
 
 def breakdown() -> None:
-    """The default run's wall time by part: scene load, set-up (static start), steps, output rows."""
+    """The precise run's and the default setting's run's time by part: scene load, set-up (static start), steps
+    (MuJoCo and the engine plugin: no Python), output rows (Python but for ``mj_forward``); wall, and the CPU time's
+    Python share (set-up and rows: what the machine's load changes less)."""
     pulse = read_pulse(data_path(NBDL_PULSE))
-    start = time.perf_counter()
-    scene = Scene(str(scene_path("head_neck.xml")))
-    loaded = time.perf_counter()
-    case = ImpactCase(scene, pulse)
-    ready = time.perf_counter()
-    m, d = scene.model, scene.data
-    stepping = recording = 0.0
-    case.arm()
-    for k in range(1, len(case.rows)):
-        t0 = time.perf_counter()
-        n, m.opt.timestep = case.steps_to(k)
-        mujoco.mj_step(m, d, n)
-        case.steps += n
-        t1 = time.perf_counter()
-        case.row_done(k)
-        stepping, recording = stepping + t1 - t0, recording + time.perf_counter() - t1
-    case.result(stepping + recording)
-    rows = len(case.rows) - 1
-    print(f"breakdown of the precise run (RK4 {case.timestep:g} s): scene load {loaded - start:.2f} s, set-up "
-          f"(static start, row 0) {ready - loaded:.2f} s, {case.steps} steps {stepping:.2f} s "
-          f"({stepping / case.steps * 1e6:.1f} us per step), {rows} output rows {recording:.2f} s "
-          f"({recording / rows * 1e3:.2f} ms per row)")
+    for setting in (PRECISE_SETTING, DEFAULT_SETTING):
+        start, cpu0 = time.perf_counter(), time.process_time()
+        scene = Scene(str(scene_path("head_neck.xml")))
+        loaded = time.perf_counter()
+        case = ImpactCase(scene, pulse, timestep=setting.timestep, integrator=setting.integrator)
+        ready, cpu_ready = time.perf_counter(), time.process_time()
+        m, d = scene.model, scene.data
+        stepping = recording = cpu_steps = 0.0
+        case.arm()
+        for k in range(1, len(case.rows)):
+            t0, c0 = time.perf_counter(), time.process_time()
+            n, m.opt.timestep = case.steps_to(k)
+            mujoco.mj_step(m, d, n)
+            case.steps += n
+            t1, c1 = time.perf_counter(), time.process_time()
+            case.row_done(k)
+            stepping, cpu_steps = stepping + t1 - t0, cpu_steps + c1 - c0
+            recording += time.perf_counter() - t1
+        case.result(stepping + recording)
+        cpu = time.process_time() - cpu0
+        rows = len(case.rows) - 1
+        print(f"breakdown, {setting.name}: scene load {loaded - start:.2f} s, set-up (static start, row 0) "
+              f"{ready - loaded:.2f} s, {case.steps} steps {stepping:.2f} s ({stepping / case.steps * 1e6:.1f} us per "
+              f"step), {rows} output rows {recording:.2f} s ({recording / rows * 1e3:.2f} ms per row); CPU "
+              f"{cpu:.2f} s, of it steps {cpu_steps:.2f} s, Python (set-up, rows) {cpu - cpu_steps:.2f} s = "
+              f"{(cpu - cpu_steps) / cpu:.0%} (set-up {cpu_ready - cpu0:.2f} s)")
 
 
 def sweep(n: int) -> None:
