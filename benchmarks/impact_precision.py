@@ -6,7 +6,8 @@ shipped NBDL 15 g mean pulse (:func:`mjjoint.impact.run.run_impact`, the whole r
 rows) and compares every output column with the dynamic reference (:mod:`mjjoint_reference.head_neck`, the
 ``mjjoint impact --reference`` machinery: :func:`mjjoint.check.impact.compare_impact`): the largest
 ``max |engine − reference|`` over the reference's range (floored by the head's scales, DESIGN.md §5; over the whole
-299 ms every range is far above its floor), against the run's wall time.
+299 ms every range is far above its floor), against the run's time (wall and CPU; the diagram and the choice of
+the fastest use the CPU time, which a shared machine's load changes less than the wall time).
 
 Two windows are judged, both printed:
 
@@ -21,11 +22,12 @@ head–neck description the engine simulates, :func:`mjjoint.check.impact.head_n
 file; the reference's method, tolerance and wall time; benchmarks/README_reference.md). A cache whose fingerprint no
 longer matches the scene or the pulse is refused (rerun ``--make-reference``).
 
-It writes the diagram (``--png PATH``, default ``impact_precision.png`` in the working folder), prints one line per
-setting, then ``fastest_within_1e-3: SETTING T s`` (the fastest setting within 1e-3 of range over the whole window)
-and last ``impact_wall_s: T``, the wall time of a run at the impact's default setting
-(:data:`mjjoint.impact.run.DEFAULT_SETTING`), measured in the same process. Wall times on a shared machine are noisy:
-compare them within one run.
+It writes the diagram (``--png PATH``, default ``impact_precision.png`` in the working folder; the shipped one is
+``docs/validation/impact/impact_precision.png``), prints one line per setting, then
+``fastest_within_1e-3: SETTING T s`` (the fastest of :func:`mjjoint.impact.run.run_impact`'s integrators within 1e-3
+of range over the whole window, its wall time) and last ``impact_wall_s: T``, the wall time of a run at the impact's
+default setting (:data:`mjjoint.impact.run.DEFAULT_SETTING`), measured in the same process. Wall times on a shared
+machine are noisy: compare them within one run.
 
 Run: ``python benchmarks/impact_precision.py [--make-reference] [--png PATH]``.
 """
