@@ -40,10 +40,10 @@ from mjjoint.engine.scene import Scene
 from mjjoint.impact.pulse import Pulse, read_pulse
 from mjjoint.impact.report import NBDL_PULSE, summary
 from mjjoint.impact.run import DEFAULT_TIMESTEP, ImpactCase, RangeWarning, run_impact
-from mjjoint.impact.sweep import run_impact_sweep
-from mjjoint.impact.sweep_spec import SCHEMA, parse_impact_sweep
 from mjjoint.native import library
 from mjjoint.resources import data_path, scene_path
+from mjjoint.sweep.impact_run import run_impact_sweep
+from mjjoint.sweep.impact_spec import SCHEMA, parse_impact_sweep
 
 STEPS = (2e-5, 1.5e-5, 1.25e-5, 1e-5, 5e-6)
 """RK4 time steps of ``--convergence`` [s] (Euler: the last two)."""

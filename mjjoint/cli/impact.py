@@ -31,13 +31,13 @@ from mjjoint.impact.report import (
     write_outputs,
 )
 from mjjoint.impact.run import DEFAULT_TIMESTEP, run_impact
-from mjjoint.impact.sweep import run_impact_sweep
-from mjjoint.impact.sweep_spec import case_pulse, load_impact_sweep
 from mjjoint.output.files import check_output_folder
 from mjjoint.output.progress import progress_bar
 from mjjoint.resources import data_path
 from mjjoint.scene.chain import load_chain
 from mjjoint.scene.facets import FACET_MODES
+from mjjoint.sweep.impact_run import run_impact_sweep
+from mjjoint.sweep.impact_spec import case_pulse, load_impact_sweep
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference.dynamic import METHODS, check_integrator
 

@@ -2,6 +2,6 @@
 
 ``pulse`` reads a T1 pulse (``eddy-pulse/1``), ``criteria`` computes Nij and NIC, ``run`` simulates the
 head–neck scene under a pulse, ``report`` writes its CSV, JSON summary, figures and the NBDL comparison,
-``sweep_spec`` reads an impact sweep (``eddy-impact-sweep/1``) and ``sweep`` runs its cases together on native
-threads into Parquet.
+``batch`` steps many set-up cases together on native threads (what an impact sweep, :mod:`mjjoint.sweep.impact_run`,
+runs its chunks on).
 """

@@ -226,7 +226,7 @@ def _saved_options(m: mujoco.MjModel) -> dict:
 
 class ImpactCase:
     """One impact run set up and at rest: stepped row by row (by :func:`run_impact`, or on native threads by
-    :mod:`mjjoint.impact.sweep`), recorded at the pulse's rows, and turned into an :class:`ImpactResult`.
+    :mod:`mjjoint.impact.batch`), recorded at the pulse's rows, and turned into an :class:`ImpactResult`.
 
     The constructor does :func:`run_impact`'s set-up (its parameters): the model's options (given back by
     :meth:`result`, or at once where the set-up fails: the caller's model is left as it was), the static start with T1

@@ -1,26 +1,10 @@
-"""Run a sweep: every case, in parallel, into a Parquet file written incrementally and resumable.
+"""Solve a joint sweep's cases: the joint kind of :mod:`mjjoint.sweep.runner` (chunks, part files, resume, Dask).
 
-Work is cut into *chunks* of ``run.chunk_size`` consecutive case ids (fixed by the description),
-solved on the local cores (:class:`concurrent.futures.ProcessPoolExecutor`; ``workers=1`` runs
-in this process) or on an existing Dask cluster (``scheduler=ADDRESS``, dask.distributed). A
-chunk is the unit of work and of writing; the reference solves its cases as vectorised batches
-(:mod:`mjjoint_reference.batch`), one per topology; the engine's dynamic formulation steps a
-chunk's cases together on native threads (:mod:`mjjoint.engine.dynamic_batch`, at the description's
+A chunk of ``run.chunk_size`` consecutive case ids is the unit of work and of writing; the reference solves its
+cases as vectorised batches (:mod:`mjjoint_reference.batch`), one per topology; the engine's dynamic
+formulation steps a chunk's cases together on native threads (:mod:`mjjoint.engine.dynamic_batch`, at the description's
 ``solver.timestep`` and ``solver.integrator``), as many as the cores the worker processes leave (all of
 them with ``workers=1``).
-
-On-disk layout of ``RESULTS`` (e.g. ``study.parquet``)::
-
-    RESULTS.parts/manifest.json        the sweep's fingerprint and size (written first)
-    RESULTS.parts/chunk-000017.parquet one file per finished chunk: one record per case
-    RESULTS                            the final file: all records sorted by case_id
-
-Only the process that runs the sweep writes, each part into a temporary file renamed into place,
-so a part file is either complete or absent whatever kills the run (SIGKILL included). A rerun
-of the same sweep computes only the chunks without a part file; when all are there it compacts
-them into ``RESULTS`` (sorted by ``case_id``, deterministic metadata; so the file equals an
-uninterrupted run's byte for byte) and removes ``RESULTS.parts``. A rerun against a complete
-``RESULTS`` of the same sweep does nothing; another sweep's results are never overwritten.
 
 Record columns: ``case_id``, ``role`` (design, base, fd+, fd−), ``fd_parameter``,
 ``param.NAME`` per parameter, ``out.NAME`` per summary output (null for a failed case),
@@ -31,50 +15,30 @@ metadata key ``mjjoint.sweep`` holds the description, its fingerprint and the un
 
 from __future__ import annotations
 
-import contextlib
 import json
 import math
-import os
-import shutil
 import warnings
-from collections.abc import Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
-import pyarrow.parquet as pq
 
 from mjjoint import units
 from mjjoint.errors import InputError
-from mjjoint.output.files import write_text_atomic
-from mjjoint.output.progress import progress_bar
+from mjjoint.sweep.combine import Case
 from mjjoint.sweep.outputs import CaseTable, history_kind, is_result_column, summarise
-from mjjoint.sweep.spec import Case, SweepSpec
+from mjjoint.sweep.runner import SweepRun, parts_dir, run_cases
+from mjjoint.sweep.spec import SweepSpec
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference import Loads, parse_joint, solve_history
 from mjjoint_reference.batch import BatchModel, solve_batch, topology
 from mjjoint_reference.law import rising_branch
 
-__all__ = ["METADATA_KEY", "SweepRun", "parts_dir", "results_schema", "run_sweep", "solve_chunk"]
+__all__ = ["METADATA_KEY", "JointSweep", "SweepRun", "parts_dir", "results_schema", "run_sweep", "solve_chunk"]
 
 METADATA_KEY = b"mjjoint.sweep"
-
-
-@dataclass(frozen=True)
-class SweepRun:
-    """What :func:`run_sweep` did: cases in the sweep, computed now, and failed (in the file)."""
-
-    path: Path
-    cases: int
-    computed: int
-    failed: int
-
-
-def parts_dir(results: Path) -> Path:
-    """The folder of part files beside ``results``."""
-    return results.with_name(results.name + ".parts")
 
 
 def _param_type(value) -> pa.DataType:
@@ -304,107 +268,46 @@ def solve_chunk(spec: SweepSpec, cases: Sequence[Case], threads: int | None = No
     return out
 
 
-# -- running and writing -------------------------------------------------------------------------
-def _metadata(spec: SweepSpec) -> dict[bytes, bytes]:
-    text = json.dumps({"fingerprint": spec.fingerprint, "units": spec.units, "description": spec.description},
-                      sort_keys=True)
-    return {METADATA_KEY: text.encode()}
+# -- running -------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class JointSweep:
+    """A joint sweep as the runner's kind (:class:`mjjoint.sweep.runner.SweepKind`)."""
 
+    spec: SweepSpec
 
-def _write_atomic(table: pa.Table, path: Path) -> None:
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    pq.write_table(table, tmp)
-    os.replace(tmp, path)
+    @property
+    def name(self) -> str:
+        return self.spec.name
 
+    @property
+    def cases(self) -> tuple[Case, ...]:
+        return self.spec.cases
 
-def _execute(spec: SweepSpec, chunks: list, todo: list[int], scheduler: str | None,
-             workers: int) -> Iterator[tuple[int, list[dict]]]:
-    if scheduler is not None:
-        from distributed import Client
-        from distributed import as_completed as dask_completed
+    @property
+    def chunk_size(self) -> int:
+        return self.spec.chunk_size
 
-        with Client(scheduler) as client:
-            shared = client.scatter(spec, broadcast=True)
-            futures = {client.submit(solve_chunk, shared, chunks[k], pure=False): k for k in todo}
-            for future in dask_completed(futures):
-                yield futures[future], future.result()
-        return
-    # an engine-dynamic chunk steps its cases on native threads: the cores the worker processes leave
-    threads = max(1, (os.cpu_count() or 1) // workers)
-    if workers == 1:
-        for k in todo:
-            yield k, solve_chunk(spec, chunks[k], threads)
-        return
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(solve_chunk, spec, chunks[k], threads): k for k in todo}
-        for future in as_completed(futures):
-            yield futures[future], future.result()
+    @property
+    def fingerprint(self) -> str:
+        return self.spec.fingerprint
+
+    def schema(self) -> pa.Schema:
+        return results_schema(self.spec).with_metadata(self.metadata())
+
+    def metadata(self) -> dict[bytes, bytes]:
+        text = json.dumps({"fingerprint": self.spec.fingerprint, "units": self.spec.units,
+                           "description": self.spec.description}, sort_keys=True)
+        return {METADATA_KEY: text.encode()}
+
+    def solve(self, cases: Sequence[Case], threads: int | None) -> list[dict]:
+        return solve_chunk(self.spec, cases, threads)
+
+    def failures(self, table: pa.Table) -> int:
+        return table.num_rows - sum(table["converged"].to_pylist())
 
 
 def run_sweep(spec: SweepSpec, out: str | Path, *, scheduler: str | None = None, workers: int | None = None,
               progress: bool = True) -> SweepRun:
-    """Run (or resume) ``spec`` into the Parquet file ``out`` (layout: module docstring).
-
-    Parameters
-    ----------
-    spec : SweepSpec
-    out : path-like
-        The results file.
-    scheduler : str, optional
-        Address of a running dask.distributed scheduler; default: the local cores.
-    workers : int, optional
-        Local worker processes (default ``os.cpu_count()``; 1 runs in this process).
-    progress : bool
-        Show a progress bar (on a terminal).
-
-    Raises
-    ------
-    InputError
-        If ``out`` (or its part folder) holds another sweep's results.
-    """
-    out = Path(out)
-    schema = results_schema(spec).with_metadata(_metadata(spec))
-    if out.exists():
-        if pq.read_schema(out).metadata != schema.metadata:
-            raise InputError("--out", "a new path or this sweep's own results (the file holds another sweep's)",
-                             str(out))
-        return SweepRun(out, len(spec.cases), 0, _failures(pq.read_table(out, columns=["converged"])))
-    parts = parts_dir(out)
-    parts.mkdir(parents=True, exist_ok=True)
-    manifest = parts / "manifest.json"
-    stamp = {"fingerprint": spec.fingerprint, "cases": len(spec.cases), "chunk_size": spec.chunk_size}
-    if manifest.exists():
-        if json.loads(manifest.read_text(encoding="utf-8")) != stamp:
-            raise InputError("--out", "a new path (its part folder holds another sweep's partial results)", str(out))
-    else:
-        write_text_atomic(manifest, json.dumps(stamp, indent=1) + "\n")
-    for stale in parts.glob(".chunk-*.tmp-*"):
-        stale.unlink()
-    cases = list(spec.cases)
-    chunks = [cases[i:i + spec.chunk_size] for i in range(0, len(cases), spec.chunk_size)]
-    todo = [k for k in range(len(chunks)) if not (parts / f"chunk-{k:06d}.parquet").is_file()]
-    finished = len(cases) - sum(len(chunks[k]) for k in todo)
-    computed = 0
-    bar_context = progress_bar(len(cases), f"sweep {spec.name}") if progress else contextlib.nullcontext(_silent)
-    with bar_context as bar:
-        bar(finished)
-        for k, records in _execute(spec, chunks, todo, scheduler, workers or os.cpu_count() or 1):
-            _write_atomic(pa.Table.from_pylist(records, schema=schema), parts / f"chunk-{k:06d}.parquet")
-            finished += len(records)
-            computed += len(records)
-            bar(finished)
-    table = pa.concat_tables([pq.read_table(p, schema=schema) for p in sorted(parts.glob("chunk-*.parquet"))])
-    table = table.sort_by("case_id").replace_schema_metadata(schema.metadata)
-    if table["case_id"].to_pylist() != list(range(len(cases))):
-        raise RuntimeError(f"{parts}: the part files do not hold every case exactly once")
-    _write_atomic(table, out)
-    shutil.rmtree(parts)
-    return SweepRun(out, len(cases), computed, _failures(table))
-
-
-def _silent(_: int) -> None:
-    """The progress callback of a run without a bar."""
-
-
-def _failures(table: pa.Table) -> int:
-    return table.num_rows - sum(table["converged"].to_pylist())
+    """Run (or resume) ``spec`` into the Parquet file ``out`` (:func:`mjjoint.sweep.runner.run_cases`: chunks,
+    part files, resume, the local cores or a Dask ``scheduler``)."""
+    return run_cases(JointSweep(spec), out, scheduler=scheduler, workers=workers, progress=progress)

@@ -20,7 +20,7 @@ Format (schema ``mjjoint-sweep/1``; every key but ``parameters`` has a default):
     options = {element_model = "component", velocity_form = "dissipative"}   # physics, every case
 
     [combine]
-    rule = "grid"                  # "grid", "one_at_a_time" or "latin_hypercube"
+    rule = "grid"                  # "grid", "zip", "one_at_a_time" or "latin_hypercube" (mjjoint.sweep.combine)
     samples = 100                  # latin_hypercube only
     seed = 1                       # latin_hypercube only (scipy.stats.qmc.LatinHypercube)
 
@@ -55,9 +55,7 @@ from __future__ import annotations
 
 import copy
 import hashlib
-import itertools
 import json
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -65,14 +63,16 @@ from typing import Any
 
 import numpy as np
 import tomllib
-from scipy.stats import norm, qmc
 
 from mjjoint import units as unit_conversion
 from mjjoint.errors import InputError
 from mjjoint.model.loads import read_loads
 from mjjoint.resources import data_path
+from mjjoint.sweep.combine import RULES, Case
+from mjjoint.sweep.combine import cases as designed_cases
 from mjjoint.sweep.ops import OPERATIONS, apply_change, base_value, resolve_path
 from mjjoint.sweep.outputs import OUTPUTS, check_history_name
+from mjjoint.sweep.parameters import Parameter, finite_number, parse_values
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference import parse_joint
 from mjjoint_reference.io import read_json
@@ -81,7 +81,6 @@ from mjjoint_reference.model import SolverModel
 __all__ = ["SCHEMA", "Case", "Parameter", "SweepSpec", "load_spec", "parse_spec"]
 
 SCHEMA = "mjjoint-sweep/1"
-RULES = ("grid", "one_at_a_time", "latin_hypercube")
 SOLVERS = {"reference": ("batch", "full", "reduced"), "engine": ("quasistatic", "dynamic")}
 #: Physics options of ``solver.options`` and where they live in the joint description.
 PHYSICS = {"element_model": ("element_model",), "trig": ("trig",), "slack": ("slack",),
@@ -104,60 +103,6 @@ MIN_TIMESTEP = 1e-7
 the load table's shortest interval."""
 DEFAULT_OUTPUTS = ("peak_gamma_deg", "final_gamma_deg", "delta_x23", "delta_x32", "peak_F8", "min_F8",
                    "peak_ligament_force", "min_ligament_margin")
-
-
-@dataclass(frozen=True)
-class Parameter:
-    """One swept quantity.
-
-    Attributes
-    ----------
-    name : str
-        Column name in the results.
-    path, op : str or None
-        Exactly one: a path into the joint description or a named operation.
-    values : tuple or None
-        The values of a list or range (None for a distribution).
-    distribution : dict or None
-        ``{"kind": "uniform", "low", "high"}`` or ``{"kind": "normal", "mean", "sd"}``.
-    base : object
-        The base-case value.
-    """
-
-    name: str
-    path: str | None
-    op: str | None
-    values: tuple | None
-    distribution: dict | None
-    base: Any
-
-    @property
-    def numeric(self) -> bool:
-        """Whether the values are numbers (not flags or labels)."""
-        return isinstance(self.base, (int, float)) and not isinstance(self.base, bool)
-
-    def from_unit(self, u: np.ndarray) -> list:
-        """Values for Latin-hypercube coordinates ``u`` in [0, 1)."""
-        if self.values is not None:
-            return [self.values[min(int(x * len(self.values)), len(self.values) - 1)] for x in u]
-        d = self.distribution
-        if d["kind"] == "uniform":
-            return [float(v) for v in d["low"] + u * (d["high"] - d["low"])]
-        return [float(v) for v in norm.ppf(u, loc=d["mean"], scale=d["sd"])]
-
-
-@dataclass(frozen=True)
-class Case:
-    """One case: its id, its role in the design and the value of every parameter.
-
-    ``role`` is ``"design"``, ``"base"`` or ``"fd+"``/``"fd-"`` (a finite-difference
-    neighbour of the base case in parameter ``fd_parameter``).
-    """
-
-    case_id: int
-    role: str
-    fd_parameter: str
-    values: dict
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -230,12 +175,6 @@ def _check_keys(obj: dict, allowed: str, where: str) -> None:
                          f"one of the keys {sorted(_KEYS[allowed])}", obj[unknown[0]])
 
 
-def _number(value: Any, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InputError(where, "a finite number", value)
-    return float(value)
-
-
 def _file(value: Any, where: str, base_dir: Path) -> Path:
     if not isinstance(value, str) or not value:
         raise InputError(where, "a file path or the name of a shipped data file", value)
@@ -246,42 +185,6 @@ def _file(value: Any, where: str, base_dir: Path) -> Path:
         return data_path(value)
     except FileNotFoundError:
         raise InputError(where, f"an existing file (relative to {base_dir}) or a shipped data file", value) from None
-
-
-def _values(spec: dict, where: str) -> tuple[tuple | None, dict | None]:
-    given = [k for k in ("values", "range", "distribution") if k in spec]
-    if len(given) != 1:
-        raise InputError(where, "exactly one of 'values', 'range' and 'distribution'", given)
-    if "values" in spec:
-        values = spec["values"]
-        if not isinstance(values, list) or not values:
-            raise InputError(f"{where}.values", "a non-empty list of values", values)
-        return tuple(values), None
-    if "range" in spec:
-        r = spec["range"]
-        if not isinstance(r, dict) or set(r) - {"start", "stop", "num", "step"} or ("num" in r) == ("step" in r):
-            raise InputError(f"{where}.range", "{start, stop, num} or {start, stop, step}", r)
-        start, stop = _number(r.get("start"), f"{where}.range.start"), _number(r.get("stop"), f"{where}.range.stop")
-        if "num" in r:
-            num = r["num"]
-            if isinstance(num, bool) or not isinstance(num, int) or num < 1:
-                raise InputError(f"{where}.range.num", "a whole number >= 1 (an empty grid runs nothing)", num)
-            return tuple(float(v) for v in np.linspace(start, stop, num)), None
-        step = _number(r["step"], f"{where}.range.step")
-        count = math.floor((stop - start) / step + 1e-9) + 1 if step != 0.0 else 0
-        if count < 1:
-            raise InputError(f"{where}.range", "a step that goes from start towards stop (the grid is empty)", r)
-        return tuple(float(start + i * step) for i in range(count)), None
-    d = spec["distribution"]
-    if not isinstance(d, dict) or d.get("kind") not in ("uniform", "normal"):
-        raise InputError(f"{where}.distribution", "{kind = 'uniform', low, high} or {kind = 'normal', mean, sd}", d)
-    keys = ("low", "high") if d["kind"] == "uniform" else ("mean", "sd")
-    if set(d) != {"kind", *keys}:
-        raise InputError(f"{where}.distribution", f"the keys kind, {', '.join(keys)}", d)
-    out = {"kind": d["kind"], **{k: _number(d[k], f"{where}.distribution.{k}") for k in keys}}
-    if (d["kind"] == "uniform" and not out["low"] < out["high"]) or (d["kind"] == "normal" and out["sd"] <= 0):
-        raise InputError(f"{where}.distribution", "low < high (uniform) or sd > 0 (normal)", d)
-    return None, out
 
 
 def _parameter(spec: Any, i: int, joint: dict) -> Parameter:
@@ -302,34 +205,19 @@ def _parameter(spec: Any, i: int, joint: dict) -> Parameter:
     name = spec.get("name", path or op)
     if not isinstance(name, str) or not name:
         raise InputError(f"{where}.name", "a non-empty string", name)
-    values, distribution = _values(spec, where)
+    values, distribution = parse_values(spec, where)
     base = spec["base"] if "base" in spec else base_value(joint, path=path, op=op)
-    return Parameter(name, path, op, values, distribution, base)
+    return Parameter(name=name, values=values, distribution=distribution, base=base, path=path, op=op)
 
 
 def _bounds(spec: dict, p: Parameter, values: list, where: str) -> None:
     for key, ok in (("min", lambda v, b: v >= b), ("max", lambda v, b: v <= b)):
         if key in spec:
-            bound = _number(spec[key], f"{where}.{key}")
+            bound = finite_number(spec[key], f"{where}.{key}")
             bad = [v for v in values if not ok(v, bound)]
             if bad:
                 raise InputError(f"{where}.values", f"values {'>=' if key == 'min' else '<='} {bound} "
                                  f"({key} of parameter '{p.name}')", bad[0])
-
-
-def _design(parameters: tuple[Parameter, ...], rule: str, samples: int | None, seed: int | None) -> list[dict]:
-    if rule == "grid":
-        return [dict(zip([p.name for p in parameters], combo, strict=True))
-                for combo in itertools.product(*(p.values for p in parameters))]
-    base = {p.name: p.base for p in parameters}
-    if rule == "one_at_a_time":
-        cases = [dict(base)]
-        for p in parameters:
-            cases += [base | {p.name: v} for v in p.values if v != p.base]
-        return cases
-    u = qmc.LatinHypercube(d=len(parameters), rng=seed).random(samples)
-    columns = [p.from_unit(u[:, k]) for k, p in enumerate(parameters)]
-    return [dict(zip([p.name for p in parameters], row, strict=True)) for row in zip(*columns, strict=True)]
 
 
 def _check_value(spec: SweepSpec, p: Parameter, value: Any, where: str) -> None:
@@ -373,7 +261,6 @@ def parse_spec(obj: Any, base_dir: str | Path = ".") -> SweepSpec:
     step = _sensitivity(obj)
     chunk = _chunk_size(obj.get("run", {}), formulation)
     name = obj.get("name", "sweep")
-    cases = _cases(parameters, rule, samples, seed, step)
     solver = {"kind": kind, "formulation": formulation, "facet": facet, "options": options}
     if timestep is not None:  # only dynamic sweeps carry them: the other sweeps' fingerprints are unchanged
         solver |= {"timestep": timestep, "integrator": integrator}
@@ -387,7 +274,8 @@ def parse_spec(obj: Any, base_dir: str | Path = ".") -> SweepSpec:
                      seed=seed, solver=kind, formulation=formulation, facet=facet, options=dict(options),
                      timestep=timestep, integrator=integrator,
                      outputs=tuple(summary), histories=tuple(histories), sensitivity_step=step, chunk_size=chunk,
-                     cases=tuple(cases), description=description, base_joint=base_joint, notices=notices)
+                     cases=tuple(designed_cases(parameters, rule, samples, seed, step, where="combine.rule")),
+                     description=description, base_joint=base_joint, notices=notices)
     _check_case_values(spec, obj["parameters"])
     return spec
 
@@ -508,7 +396,7 @@ def _sensitivity(obj: Mapping[str, Any]) -> float | None:
     if "sensitivity" not in obj:
         return None
     _check_keys(obj["sensitivity"], "sensitivity", "sensitivity")
-    step = _number(obj["sensitivity"].get("step"), "sensitivity.step")
+    step = finite_number(obj["sensitivity"].get("step"), "sensitivity.step")
     if not 0.0 < step < 0.5:
         raise InputError("sensitivity.step", "a relative step between 0 and 0.5", step)
     return step
@@ -521,22 +409,6 @@ def _chunk_size(run: Any, formulation: str) -> int:
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise InputError("run.chunk_size", "a whole number >= 1", chunk)
     return chunk
-
-
-def _cases(parameters: tuple[Parameter, ...], rule: str, samples: int | None, seed: int | None,
-           step: float | None) -> list[Case]:
-    """The design's cases, then (with a sensitivity step) the base case and ± steps of every numeric parameter."""
-    cases = [Case(i, "base" if rule == "one_at_a_time" and i == 0 else "design", "", values)
-             for i, values in enumerate(_design(parameters, rule, samples, seed))]
-    if step is not None:
-        base = {p.name: p.base for p in parameters}
-        if rule != "one_at_a_time":
-            cases.append(Case(len(cases), "base", "", dict(base)))
-        for p in (p for p in parameters if p.numeric):
-            h = step * abs(p.base) if p.base != 0 else step
-            for role, sign in (("fd-", -1.0), ("fd+", 1.0)):
-                cases.append(Case(len(cases), role, p.name, base | {p.name: float(p.base + sign * h)}))
-    return cases
 
 
 def _check_case_values(spec: SweepSpec, raw: list) -> None:

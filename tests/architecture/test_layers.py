@@ -23,8 +23,8 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("model", "paper"),
     ("scene",),
     ("engine",),
-    ("check", "impact", "ligament", "sweep"),
-    ("validation",),
+    ("check", "impact", "ligament"),
+    ("validation", "sweep"),
     ("cli",),
 )
 LAYER_OF = {room: level for level, rooms in enumerate(LAYERS) for room in rooms}

@@ -1,4 +1,4 @@
-"""Impact sweeps (mjjoint/impact/sweep.py, sweep_spec.py): the batch's cases against single runs built
+"""Impact sweeps (mjjoint/sweep/impact_run.py, impact_spec.py): the batch's cases against single runs built
 independently (the description changed by hand, the scene written by ``mjjoint chain``, ``run_impact``)."""
 
 from __future__ import annotations
@@ -18,9 +18,9 @@ from mjjoint.engine.scene import Scene
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.impact.pulse import Pulse, read_pulse
 from mjjoint.impact.run import run_impact
-from mjjoint.impact.sweep import METADATA_KEY, case_record, run_impact_sweep
-from mjjoint.impact.sweep_spec import SCHEMA, parse_impact_sweep
 from mjjoint.resources import scene_path
+from mjjoint.sweep.impact_run import METADATA_KEY, case_record, run_impact_sweep
+from mjjoint.sweep.impact_spec import SCHEMA, parse_impact_sweep
 from tests.helpers import ROOT
 
 DURATION = 0.01
@@ -141,7 +141,7 @@ def test_an_element_the_description_lacks_stops_the_sweep(tmp_path):
 def test_a_case_whose_start_is_not_physics_is_recorded_and_the_others_run(tmp_path, monkeypatch):
     """A plain MjjointError from one case's set-up (ImpactCase's "the static start is not physics") is that case's
     recorded error, not the sweep's end."""
-    import mjjoint.impact.sweep as sweep
+    import mjjoint.sweep.impact_run as sweep
     from mjjoint.errors import MjjointError
 
     real, calls = sweep.ImpactCase, []
@@ -166,9 +166,9 @@ def test_an_impact_batch_without_a_pulse_table_names_the_rows_and_the_capacity()
     import pytest
 
     from mjjoint.errors import MjjointError
+    from mjjoint.impact.batch import run_impact_cases
     from mjjoint.impact.pulse import Pulse
     from mjjoint.impact.run import ImpactCase
-    from mjjoint.impact.sweep import run_impact_cases
     from mjjoint.scene.head_neck import PULSE_TABLE_ROWS
 
     t = np.linspace(0.0, 0.002, 5)

@@ -21,11 +21,11 @@ from mjjoint.impact.pulse import Pulse
 from mjjoint.impact.report import summary
 from mjjoint.impact.run import ImpactResult, run_impact
 from mjjoint.impact.start import solve_static_start
-from mjjoint.impact.sweep import case_record, run_impact_sweep
-from mjjoint.impact.sweep_spec import SCHEMA, parse_impact_sweep
 from mjjoint.impact.validity import FACET_OPEN_GAP, HORIZON_KINDS, INFO_KINDS
 from mjjoint.resources import scene_path
 from mjjoint.scene.head_neck import BASE_JOINTS, HEAD_BODY, HEAD_JOINT, OC_SITE, read_head
+from mjjoint.sweep.impact_run import case_record, run_impact_sweep
+from mjjoint.sweep.impact_spec import SCHEMA, parse_impact_sweep
 from tests.helpers import run_command
 
 G = 9.80665

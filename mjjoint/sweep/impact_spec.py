@@ -9,10 +9,11 @@ A sweep varies the T1 pulse and the head–neck description of :func:`mjjoint.im
     duration = 0.3               # optional [s]: stop every case there (default: each case's pulse end)
     combine = "grid"             # grid: every combination (default) | zip: the i-th values together
     facet = "equality"           # equality: bilateral facets (default, the paper's) | contact: unilateral
+    chunk_size = 8               # optional: cases per unit of work and part file (default: all in one)
 
     [[parameter]]
     name = "pulse.amplitude"     # × the pulse's ax, az and theta (the whole base motion scaled)
-    values = [0.8, 1.0, 1.2]
+    values = [0.8, 1.0, 1.2]     # or range = {start, stop, num} (or step): mjjoint.sweep.parameters
 
     [[parameter]]
     name = "pulse.time_scale"    # × the pulse's times (the same accelerations over a longer or shorter pulse)
@@ -29,15 +30,15 @@ A sweep varies the T1 pulse and the head–neck description of :func:`mjjoint.im
 
 The other kinds: ``tissue.damping_scale`` (× A5, Eq 2.1's velocity constant) and ``upper_neck.stiffness_scale``
 (× the moments of the C0–C2 curve's points: a stiffer or softer hinge at the same rotations). File paths in the
-description are relative to it.
+description are relative to it. The parameters' values and the combine rules are every sweep's
+(:mod:`mjjoint.sweep.parameters`, :mod:`mjjoint.sweep.combine`); the cases run as
+:mod:`mjjoint.sweep.impact_run` runs them.
 """
 
 from __future__ import annotations
 
-import itertools
 import json
-import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -50,8 +51,10 @@ from mjjoint.impact.report import NBDL_PULSE
 from mjjoint.impact.run import DEFAULT_TIMESTEP
 from mjjoint.resources import data_path
 from mjjoint.scene.facets import FACET_MODES
+from mjjoint.sweep.combine import Case, cases
+from mjjoint.sweep.parameters import Parameter, finite_number, parse_values
 
-__all__ = ["KINDS", "SCHEMA", "ImpactCaseSpec", "ImpactSweepSpec", "case_description", "case_pulse",
+__all__ = ["KINDS", "SCHEMA", "ImpactSweepSpec", "case_description", "case_pulse",
            "load_impact_sweep", "parse_impact_sweep"]
 
 SCHEMA = "eddy-impact-sweep/1"
@@ -60,26 +63,11 @@ KINDS = ("pulse.amplitude", "pulse.time_scale", "tissue.elastic_scale", "tissue.
 """The parameters an impact sweep varies (module docstring); all but ``upper_neck.damping`` are scale factors."""
 
 TOP_KEYS = ("schema", "description", "pulse", "integrator", "timestep", "duration", "combine", "threads",
-            "facet", "parameter")
-PARAMETER_KEYS = ("name", "values", "elements")
+            "facet", "chunk_size", "parameter")
+PARAMETER_KEYS = ("name", "values", "range", "elements")
+RULES = ("grid", "zip")
+"""The combine rules of an impact sweep (:mod:`mjjoint.sweep.combine`; the others need a base case)."""
 INTEGRATORS = ("RK4", "Euler", "implicitfast")
-
-
-@dataclass(frozen=True)
-class Parameter:
-    """One swept parameter: its name (one of :data:`KINDS`), values, the elements it scales."""
-
-    name: str
-    values: tuple[float, ...]
-    elements: tuple[str, ...] | None = None
-
-
-@dataclass(frozen=True)
-class ImpactCaseSpec:
-    """One case: its id and the value of every parameter."""
-
-    case_id: int
-    values: dict[str, float]
 
 
 @dataclass(frozen=True)
@@ -95,23 +83,26 @@ class ImpactSweepSpec:
     combine: str
     threads: int | None
     parameters: tuple[Parameter, ...]
-    cases: tuple[ImpactCaseSpec, ...]
+    cases: tuple[Case, ...]
     facet: str = "equality"
     """Every case's facet mode (:data:`mjjoint.scene.facets.FACET_MODES`)."""
+    chunk_size: int | None = None
+    """Cases per unit of work and part file (None: all cases in one)."""
 
     def as_dict(self) -> dict[str, Any]:
         """What the results file records of the sweep (its metadata)."""
         return {"schema": SCHEMA, "source": self.source, "pulse": str(self.pulse_path), "integrator": self.integrator,
                 "timestep": self.timestep, "duration": self.duration, "combine": self.combine, "facet": self.facet,
                 "parameters": [{"name": p.name, "values": list(p.values),
-                                "elements": list(p.elements) if p.elements else None} for p in self.parameters]}
+                                "elements": list(p.elements) if p.elements else None} for p in self.parameters],
+                **({"chunk_size": self.chunk_size} if self.chunk_size is not None else {})}
 
 
 def _number(value: Any, where: str, source: str, *, positive: bool = False) -> float:
-    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
-    if not ok or (positive and not value > 0):
-        raise InputError(where, "a positive number" if positive else "a finite number", value, source=source)
-    return float(value)
+    number = finite_number(value, where, source)
+    if positive and not number > 0:
+        raise InputError(where, "a positive number", value, source=source)
+    return number
 
 
 def _parameter(raw: Any, i: int, source: str) -> Parameter:
@@ -124,9 +115,7 @@ def _parameter(raw: Any, i: int, source: str) -> Parameter:
     name = raw.get("name")
     if name not in KINDS:
         raise InputError(f"{where}.name", f"one of {KINDS}", name, source=source)
-    values = raw.get("values")
-    if not isinstance(values, list) or not values:
-        raise InputError(f"{where}.values", "a non-empty list of numbers", values, source=source)
+    values, _ = parse_values(raw, where, source, distributions=False)
     scale = name != "upper_neck.damping"
     vals = tuple(_number(v, f"{where}.values", source, positive=scale) for v in values)
     if not scale and min(vals) < 0:
@@ -138,20 +127,7 @@ def _parameter(raw: Any, i: int, source: str) -> Parameter:
             raise InputError(f"{where}.elements", "a list of element names, for tissue.* parameters only",
                              elements, source=source)
         elements = tuple(elements)
-    return Parameter(name, vals, elements)
-
-
-def _cases(parameters: Sequence[Parameter], combine: str, source: str) -> tuple[ImpactCaseSpec, ...]:
-    names = [p.name for p in parameters]
-    if combine == "grid":
-        rows = list(itertools.product(*(p.values for p in parameters)))
-    else:
-        sizes = {len(p.values) for p in parameters}
-        if len(sizes) > 1:
-            raise InputError("combine", "parameters with the same number of values for 'zip'",
-                             {p.name: len(p.values) for p in parameters}, source=source)
-        rows = list(zip(*(p.values for p in parameters), strict=True))
-    return tuple(ImpactCaseSpec(i, dict(zip(names, row, strict=True))) for i, row in enumerate(rows))
+    return Parameter(name=name, values=vals, base=1.0 if scale else None, elements=elements)
 
 
 def parse_impact_sweep(obj: Any, base_dir: str | Path = ".", source: str = "(sweep)") -> ImpactSweepSpec:
@@ -161,8 +137,8 @@ def parse_impact_sweep(obj: Any, base_dir: str | Path = ".", source: str = "(swe
     ------
     InputError
         Naming the file and the field: unknown keys, a wrong schema, a bad integrator, time step or duration, a
-        parameter not among :data:`KINDS`, non-positive scale factors, unequal lengths under
-        ``zip``, a facet mode not among :data:`mjjoint.scene.facets.FACET_MODES`, a pulse that cannot be read.
+        parameter not among :data:`KINDS`, non-positive scale factors, unequal lengths under ``zip``, a chunk size
+        below 1, a facet mode not among :data:`mjjoint.scene.facets.FACET_MODES`, a pulse that cannot be read.
     """
     if not isinstance(obj, Mapping):
         raise InputError("(file)", "a table of sweep settings", type(obj).__name__, source=source)
@@ -179,14 +155,15 @@ def parse_impact_sweep(obj: Any, base_dir: str | Path = ".", source: str = "(swe
     timestep = _number(obj.get("timestep", DEFAULT_TIMESTEP), "timestep", source, positive=True)
     duration = _number(obj["duration"], "duration", source, positive=True) if "duration" in obj else None
     combine = obj.get("combine", "grid")
-    if combine not in ("grid", "zip"):
+    if combine not in RULES:
         raise InputError("combine", "'grid' or 'zip'", combine, source=source)
     facet = obj.get("facet", "equality")
     if facet not in FACET_MODES:
         raise InputError("facet", f"one of {FACET_MODES}", facet, source=source)
-    threads = obj.get("threads")
-    if threads is not None and not (isinstance(threads, int) and not isinstance(threads, bool) and threads >= 1):
-        raise InputError("threads", "a whole number >= 1", threads, source=source)
+    threads, chunk_size = obj.get("threads"), obj.get("chunk_size")
+    for key, value in (("threads", threads), ("chunk_size", chunk_size)):
+        if value is not None and not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
+            raise InputError(key, "a whole number >= 1", value, source=source)
     raw = obj.get("parameter", [])
     if not isinstance(raw, list) or not raw:
         raise InputError("parameter", "at least one [[parameter]] table", raw, source=source)
@@ -195,7 +172,7 @@ def parse_impact_sweep(obj: Any, base_dir: str | Path = ".", source: str = "(swe
     if len(set(names)) != len(names):
         raise InputError("parameter", "each parameter once", names, source=source)
     return ImpactSweepSpec(source, pulse_path, read_pulse(pulse_path), integrator, timestep, duration, combine,
-                           threads, parameters, _cases(parameters, combine, source), facet)
+                           threads, parameters, tuple(cases(parameters, combine, source=source)), facet, chunk_size)
 
 
 def load_impact_sweep(path: str | Path) -> ImpactSweepSpec:
@@ -212,7 +189,7 @@ def load_impact_sweep(path: str | Path) -> ImpactSweepSpec:
     return parse_impact_sweep(obj, path.parent, str(path))
 
 
-def case_pulse(spec: ImpactSweepSpec, case: ImpactCaseSpec) -> Pulse:
+def case_pulse(spec: ImpactSweepSpec, case: Case) -> Pulse:
     """The case's pulse: the sweep's with its amplitude and time scale."""
     p, v = spec.pulse, case.values
     a, s = v.get("pulse.amplitude", 1.0), v.get("pulse.time_scale", 1.0)
@@ -244,7 +221,7 @@ def _scale_constants(description: dict, parameter: Parameter, factor: float) -> 
     return out
 
 
-def case_description(description: Mapping[str, Any], spec: ImpactSweepSpec, case: ImpactCaseSpec) -> dict:
+def case_description(description: Mapping[str, Any], spec: ImpactSweepSpec, case: Case) -> dict:
     """The head–neck chain description of a case: the base description with its tissue parameters set."""
     out = dict(description)
     for p in spec.parameters:

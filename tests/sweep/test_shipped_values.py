@@ -1,0 +1,64 @@
+"""The shipped studies give the Parquet values they gave before the sweep framework became one (issue 21).
+
+``data/chapter5_values.json`` and ``data/impact_sweep_values.json`` were written by the code of commit fa06589
+(two sweep systems), from ``mjjoint/data/study_chapter5.toml`` (every column; histories every 10th row and the
+last) and from the impact sweep of ``tests/impact/test_sweep.py`` (two cases, 10 ms). Numbers are compared, not
+bytes: the file layout may change, the values may not.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+
+from mjjoint.resources import data_path, scene_path
+from mjjoint.sweep.impact_run import run_impact_sweep
+from mjjoint.sweep.impact_spec import parse_impact_sweep
+from mjjoint.sweep.run import run_sweep
+from mjjoint.sweep.spec import load_spec
+
+DATA = Path(__file__).parent / "data"
+
+
+def _same(got, want, key):
+    if isinstance(want, float):
+        assert got is not None and math.isclose(got, want, rel_tol=1e-12, abs_tol=1e-12), (key, got, want)
+    elif isinstance(want, list) and want and isinstance(want[0], float):
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12, err_msg=key)
+    else:
+        assert got == want, (key, got, want)
+
+
+def test_the_chapter5_study_gives_its_values(tmp_path):
+    before = json.loads((DATA / "chapter5_values.json").read_text())["rows"]
+    path = tmp_path / "chapter5.parquet"
+    run_sweep(load_spec(data_path("study_chapter5.toml")), path, workers=1, progress=False)
+    rows = pq.read_table(path).to_pylist()
+    assert len(rows) == len(before) == 73
+    for got, want in zip(rows, before, strict=True):
+        assert set(got) == set(want)
+        for key, value in want.items():
+            _same([*got[key][::10], got[key][-1]] if key.startswith("hist.") else got[key], value, key)
+
+
+@pytest.mark.slow
+def test_an_impact_sweep_gives_its_values(tmp_path):
+    saved = json.loads((DATA / "impact_sweep_values.json").read_text())
+    t = np.linspace(0.0, 0.02, 41)
+    s = t / 0.02
+    rows = "\n".join(f"{a:.6g},{b:.8g},{c:.8g},{d:.8g}" for a, b, c, d in
+                     zip(t * 1e3, -12.0 * s, 3.0 * s, 0.15 * s**2 * (3 - 2 * s), strict=True))
+    (tmp_path / "pulse.csv").write_text(f"# units: t=ms ax=g az=g theta=rad\nt,ax,az,theta\n{rows}\n")
+    spec = parse_impact_sweep(saved["description"], tmp_path)
+    path, _ = run_impact_sweep(spec, json.loads(scene_path("head_neck.json").read_text()), tmp_path / "s.parquet")
+    got_rows = pq.read_table(path).to_pylist()
+    assert len(got_rows) == len(saved["rows"]) == 2
+    for got, want in zip(got_rows, saved["rows"], strict=True):
+        assert set(got) - {"wall_s"} == set(want)
+        for key, value in want.items():
+            _same(got[key], value, key)
