@@ -11,8 +11,10 @@ from __future__ import annotations
 import enum
 
 from mjjoint_reference.errors import ConvergenceError as ReferenceConvergenceError
+from mjjoint_reference.errors import InputError as ReferenceInputError
 
-__all__ = ["ConvergenceError", "ExitCode", "InputError", "MjjointError", "MjjointWarning", "exit_code_of"]
+__all__ = ["ConvergenceError", "ExitCode", "InputError", "MjjointError", "MjjointWarning", "exit_code_of",
+           "from_reference"]
 
 
 class ExitCode(enum.IntEnum):
@@ -64,6 +66,18 @@ class InputError(MjjointError, ValueError):
         where = f"{source}: " if source else ""
         tail = "" if got is ... else f"; got {_shown(got)!r}"
         super().__init__(f"{where}field '{field}': expected {allowed}{tail}")
+
+
+def from_reference(error: ReferenceInputError) -> InputError:
+    """The reference's :class:`mjjoint_reference.InputError` (from a reader both sides share, DESIGN.md §2a) as
+    mjjoint's: the same field, allowed values, value found and file.
+
+    Examples
+    --------
+    >>> str(from_reference(ReferenceInputError("units", "one units line", "2 units lines", "p.csv")))
+    "p.csv: field 'units': expected one units line; got '2 units lines'"
+    """
+    return InputError(error.field, error.allowed, error.got, source=error.source)
 
 
 def _shown(value: object) -> object:

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .base_motion import BaseMotion, rows_until
 from .chain_description import Chain, parse_chain
 from .chain_dynamic import ChainDynamics
 from .chain_history import ChainHistory, ChainStep, chain_columns
@@ -52,7 +53,7 @@ from .inertial import Inertial
 from .io import load_description, write_csv_atomic
 from .joint import frame_matrix
 from .kinematics import COMPLEX_STEP
-from .pulse import BaseMotion, Pulse, rows_until
+from .pulse import Pulse
 from .step import SolveRecord, StepInput
 
 __all__ = ["UNIT_SCALES", "HeadNeck", "HeadNeckDynamics", "HeadNeckHistory", "load_head_neck", "parse_head_neck",

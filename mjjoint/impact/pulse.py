@@ -1,139 +1,39 @@
-"""The T1 pulse of an impact run: the file format ``eddy-pulse/1`` and the prescribed base motion.
+"""The T1 pulse of an impact run: the file ``eddy-pulse/1`` read by the shared format, and the base motion.
 
-A pulse CSV prescribes T1's sagittal motion (docs/CHAIN.md §8)::
-
-    # units: t=ms ax=g az=g theta=deg
-    t,ax,az,theta
-    0,0,0,0
-    ...
-
-``ax`` is T1's anterior acceleration, ``az`` its acceleration along the crash-test z axis, which points
-**inferior** (SAE J211, as crash data come), ``theta`` T1's rotation, flexion positive. Allowed units:
-``t`` s or ms, ``ax``/``az`` m/s2 or g (9.80665 m/s²), ``theta`` rad or deg. The accelerations are kinematic
-(gravity is not in them: the run applies it), in an inertial frame that moves with the sled's initial speed.
-Times start at 0 and increase. In MuJoCo's axes (X anterior, Z superior, +Y the flexion axis) the base
-moves with acceleration (ax, −az) and turns by theta; the accelerations are linear between rows, theta a cubic
-spline through the rows (its second derivative is the prescribed angular acceleration).
+A pulse CSV prescribes T1's sagittal motion (docs/CHAIN.md §8; the format and its reader:
+:mod:`mjjoint_reference.pulse`, shared by rule, DESIGN.md §2a). In MuJoCo's axes (X anterior, Z superior, +Y the
+flexion axis) the base moves with acceleration (ax, −az) and turns by theta; the accelerations are linear between
+rows, theta a cubic spline through the rows (its second derivative is the prescribed angular acceleration). The
+motion is physics, written here apart from the reference's (:mod:`mjjoint_reference.base_motion`).
 """
 
 from __future__ import annotations
 
-import csv
-import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from mjjoint.errors import InputError
-from mjjoint.units import STANDARD_GRAVITY
+from mjjoint.errors import from_reference
+from mjjoint_reference import InputError as ReferenceInputError
+from mjjoint_reference.pulse import MIN_ROWS, UNITS, Pulse
+from mjjoint_reference.pulse import read_pulse as read_pulse_file
 
 __all__ = ["MIN_ROWS", "UNITS", "BaseMotion", "Pulse", "output_rows", "read_pulse"]
 
-UNITS = {"t": {"s": 1.0, "ms": 1e-3}, "ax": {"m/s2": 1.0, "g": STANDARD_GRAVITY},
-         "az": {"m/s2": 1.0, "g": STANDARD_GRAVITY}, "theta": {"rad": 1.0, "deg": math.pi / 180.0}}
-"""Allowed units per column and their factor to SI."""
-
-COLUMNS = ("t", "ax", "az", "theta")
-
-
-@dataclass(frozen=True)
-class Pulse:
-    """A T1 pulse in SI: times [s], accelerations [m/s²] (anterior, crash-z = inferior), rotation [rad]."""
-
-    t: np.ndarray
-    ax: np.ndarray
-    az: np.ndarray
-    theta: np.ndarray
-    source: str = ""
-
-
-MIN_ROWS = 4
-"""Fewest data rows of a pulse (theta's not-a-knot spline needs four)."""
-
-_UNITS_HELP = "a comment line '# units: t=ms ax=g az=g theta=deg' (t s|ms, ax/az m/s2|g, theta rad|deg)"
-
-
-def _units_line(comments: list[str], source: str) -> dict[str, float]:
-    """The factors to SI from the one ``units:`` comment among ``comments`` (their text after '#', stripped)."""
-    found = [c for c in comments if c.lower().startswith("units:")]
-    if len(found) != 1:
-        raise InputError("units", _UNITS_HELP if not found else "one units line",
-                         "no units line" if not found else f"{len(found)} units lines", source=source)
-    factors = {}
-    for item in found[0][len("units:"):].split():
-        name, sep, unit = item.partition("=")
-        if not sep or name not in UNITS or unit not in UNITS[name]:
-            allowed = ", ".join(f"{k}={'|'.join(v)}" for k, v in UNITS.items())
-            raise InputError("units", allowed, item, source=source)
-        factors[name] = UNITS[name][unit]
-    missing = [c for c in COLUMNS if c not in factors]
-    if missing:
-        raise InputError("units", f"a unit for every column {COLUMNS}", f"none for {missing}", source=source)
-    return factors
-
-
-def _number(text: str, column: str, row: int, source: str) -> float:
-    """One table value: a finite number, else an error naming its column and data row (from 1)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise InputError(f"{column} (row {row})", "a number", text.strip(), source=source) from None
-    if not math.isfinite(value):
-        raise InputError(f"{column} (row {row})", "a finite number", text.strip(), source=source)
-    return value
-
 
 def read_pulse(path: str | Path) -> Pulse:
-    """Read a pulse CSV (module docstring) and convert it to SI.
-
-    A line whose first non-blank character is '#' is a comment; exactly one comment is the units line; blank lines
-    are skipped; the rest is the CSV table (a header, then at least :data:`MIN_ROWS` rows of as many values).
-    The reference's reader (:mod:`mjjoint_reference.pulse`, written apart) accepts and refuses the same files.
+    """Read a pulse CSV in SI (:func:`mjjoint_reference.pulse.read_pulse`).
 
     Raises
     ------
     InputError
-        Naming the file and the field: ``(file)`` (unreadable, not UTF-8), ``units`` (none, more than one, a unit
-        not allowed), ``header`` (a missing column), ``rows`` (fewer than 4), ``rows (row k)`` (a row of another
-        length), ``<column> (row k)`` (a non-number, a non-finite value, a first time not 0, times that do not
-        increase); k counts the data rows from 1.
+        mjjoint's, naming the file and the field as the format's reader does.
     """
-    source = str(path)
     try:
-        lines = Path(path).read_text(encoding="utf-8").splitlines()
-    except OSError as exc:
-        raise InputError("(file)", "a readable pulse CSV", exc.strerror or str(exc), source=source) from None
-    except UnicodeDecodeError:
-        raise InputError("(file)", "a pulse CSV in UTF-8 text", "not UTF-8 text", source=source) from None
-    stripped = [ln.strip() for ln in lines]
-    factors = _units_line([ln.lstrip("#").strip() for ln in stripped if ln.startswith("#")], source)
-    table_rows = list(csv.reader(ln for ln in stripped if ln and not ln.startswith("#")))
-    if not table_rows:
-        raise InputError("header", f"a header row {','.join(COLUMNS)}", "an empty table", source=source)
-    header = [h.strip() for h in table_rows[0]]
-    missing = [c for c in COLUMNS if c not in header]
-    if missing:
-        raise InputError("header", f"the columns {','.join(COLUMNS)}", f"missing {missing}", source=source)
-    body = table_rows[1:]
-    if len(body) < MIN_ROWS:
-        raise InputError("rows", f"at least {MIN_ROWS} data rows (theta's cubic spline)", len(body), source=source)
-    for k, row in enumerate(body, start=1):
-        if len(row) != len(header):
-            raise InputError(f"rows (row {k})", f"{len(header)} values (the header's)", len(row), source=source)
-    raw = {c: np.array([_number(row[header.index(c)], c, k, source) for k, row in enumerate(body, start=1)])
-           for c in COLUMNS}
-    cols = {c: raw[c] * factors[c] for c in COLUMNS}
-    if cols["t"][0] != 0.0:
-        raise InputError("t (row 1)", "0: a pulse starts at the impact", raw["t"][0], source=source)
-    steps = np.diff(cols["t"])
-    if np.any(steps <= 0):
-        k = int(np.flatnonzero(steps <= 0)[0])
-        unit = next(u for u, f in UNITS["t"].items() if f == factors["t"])
-        raise InputError(f"t (row {k + 2})", f"times that increase: after row {k + 1}'s {raw['t'][k]:g} {unit}",
-                         f"{raw['t'][k + 1]:g} {unit}", source=source)
-    return Pulse(cols["t"], cols["ax"], cols["az"], cols["theta"], source)
+        return read_pulse_file(path)
+    except ReferenceInputError as exc:
+        raise from_reference(exc) from None
 
 
 def output_rows(t: np.ndarray, duration: float | None) -> np.ndarray:

@@ -1,4 +1,8 @@
-"""The pulse format eddy-pulse/1 and the prescribed base motion (mjjoint/impact/pulse.py)."""
+"""The pulse format eddy-pulse/1 (one reader, mjjoint_reference/pulse.py, shared by rule: DESIGN.md §2a) and the
+engine's prescribed base motion (mjjoint/impact/pulse.py). The reader is checked against values written by hand,
+since no second reader cross-checks it."""
+
+import math
 
 import numpy as np
 import pytest
@@ -105,17 +109,11 @@ _T = "t,ax,az,theta\n0,0,0,0\n1,1,0,0\n2,2,0,0\n3,3,0,0\n"
     (_U + "t,ax,az,theta\n0,0,0,0\n1,1,0,0\n2,2,0,0\n", "rows"),
     (_U.replace("t=ms", "t") + _T, "units"),
 ])
-def test_the_engine_and_the_reference_refuse_the_same_bad_pulses(tmp_path, text, field):
-    from mjjoint_reference import InputError as ReferenceInputError
-    from mjjoint_reference.pulse import read_pulse as reference_read_pulse
-
+def test_more_bad_pulses_are_mjjoints_input_errors_naming_the_field(tmp_path, text, field):
     path = _write(tmp_path, text)
     with pytest.raises(InputError) as err:
         read_pulse(path)
     assert err.value.field == field and str(path) in str(err.value)
-    with pytest.raises(ReferenceInputError) as ref:
-        reference_read_pulse(path)
-    assert ref.value.field == field
 
 
 @pytest.mark.parametrize("text", [
@@ -123,20 +121,35 @@ def test_the_engine_and_the_reference_refuse_the_same_bad_pulses(tmp_path, text,
     "  " + _U + "\n" + "   # a note\n" + _T,  # indented comments, blank lines
     _U + "t, ax, az, theta\n" + _T.split("\n", 1)[1],  # spaces in the header
     "# source: a test\n" + _U + _T.replace("\n", "\n\n"),
+    _U + "theta,az,t,ax\n0,0,0,0\n0,0,1,1\n0,0,2,2\n0,0,3,3\n",  # columns in another order
 ])
-def test_the_engine_and_the_reference_accept_the_same_good_pulses(tmp_path, text):
-    from mjjoint_reference.pulse import read_pulse as reference_read_pulse
+def test_good_pulses_read_as_written_by_hand(tmp_path, text):
+    p = read_pulse(_write(tmp_path, text))
+    assert p.t.tolist() == [0.0, 0.001, 0.002, 0.003]
+    assert p.ax.tolist() == [0.0, 9.80665, 2 * 9.80665, 3 * 9.80665]
+    assert p.az.tolist() == [0.0] * 4 and p.theta.tolist() == [0.0] * 4
 
-    path = _write(tmp_path, text)
-    a, b = read_pulse(path), reference_read_pulse(path)
-    for c in ("t", "ax", "az", "theta"):
-        np.testing.assert_array_equal(getattr(a, c), getattr(b, c))
+
+def test_each_unit_converts_by_its_factor_written_by_hand(tmp_path):
+    rows = "t,ax,az,theta\n0,0,0,0\n250,2,-1,90\n500,4,-2,180\n750,6,-3,270\n"
+    p = read_pulse(_write(tmp_path, "# units: t=ms ax=g az=g theta=deg\n" + rows))
+    assert p.t[1] == 0.25 and p.ax[1] == 2 * 9.80665 and p.az[1] == -9.80665
+    assert p.theta[1] == pytest.approx(math.pi / 2, rel=1e-15)
+    q = read_pulse(_write(tmp_path, "# units: t=s ax=m/s2 az=m/s2 theta=rad\n" + rows))
+    assert q.t[1] == 250.0 and q.ax[1] == 2.0 and q.az[1] == -1.0 and q.theta[1] == 90.0
+    assert len(q) == 4 and q.source.endswith("p.csv")
+
+
+def test_the_formats_gravity_is_the_units_modules():
+    from mjjoint_reference.pulse import STANDARD_GRAVITY
+
+    assert STANDARD_GRAVITY == G0
 
 
 def test_the_engine_and_the_reference_select_the_same_rows_for_a_duration():
     """Before, the engine took t <= duration + 1e-12 and the reference at least two rows with a relative 1e-12."""
     from mjjoint.impact.pulse import output_rows
-    from mjjoint_reference.pulse import rows_until
+    from mjjoint_reference.base_motion import rows_until
 
     t = np.arange(0.0, 0.0101, 0.0005)
     for duration in (None, 0.0, 1e-4, 0.0005, 0.0005 * (1 + 5e-13), 0.0005 * (1 + 1e-9), 0.003, 0.00999999999, 0.01,

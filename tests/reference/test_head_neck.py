@@ -10,11 +10,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mjjoint_reference.base_motion import BaseMotion
 from mjjoint_reference.chain_model import ChainModel
 from mjjoint_reference.errors import InputError
 from mjjoint_reference.head import GRAVITY, parse_head
 from mjjoint_reference.head_neck import HELD, HeadNeckDynamics, load_head_neck, parse_head_neck, solve_head_neck
-from mjjoint_reference.pulse import STANDARD_GRAVITY, BaseMotion, Pulse, read_pulse
+from mjjoint_reference.pulse import STANDARD_GRAVITY, Pulse, read_pulse
 
 ROOT = Path(__file__).resolve().parents[2]
 DESCRIPTION = ROOT / "assets" / "head_neck.json"
