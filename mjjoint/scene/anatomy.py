@@ -6,7 +6,7 @@ Inputs (each with its sources in its own file, docs/CHAIN.md §9):
   geometry, MODEL.md §12, with physiological constants, docs/VALIDATION.md §5);
 * the anatomy, ``mjjoint/data/neck/anatomy/levels.json`` (:data:`ANATOMY_FILE`);
 * the per-level ligament constants, ``mjjoint/data/neck/anatomy/ligaments.json`` (:data:`LIGAMENTS_FILE`,
-  written by ``python -m mjjoint.validation.neck_levels``: calibration on element data).
+  written by ``python -m mjjoint.tools.neck_levels``: calibration on element data).
 
 Level k (C7–T1 … C2–C3) is the level joint
 

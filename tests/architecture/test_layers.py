@@ -25,7 +25,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("engine",),
     ("check", "impact", "ligament"),
     ("validation", "sweep"),
-    ("cli",),
+    ("cli", "tools"),
 )
 LAYER_OF = {room: level for level, rooms in enumerate(LAYERS) for room in rooms}
 

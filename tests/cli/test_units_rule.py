@@ -198,7 +198,7 @@ def test_fit_corridor_stated_in_either_system(tmp_path, capsys):
     import warnings
 
     from mjjoint.ligament.fit import IdentifiabilityWarning
-    from mjjoint.validation.physiological import ligament_records
+    from mjjoint.tools.physiological import ligament_records
 
     records, bounds, _ = ligament_records("posterior_arch_ligaments")  # SI
     write_records(records, tmp_path / "arch.csv", xdot=True, units_stated="N-m-s")

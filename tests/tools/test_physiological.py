@@ -12,7 +12,7 @@ from mjjoint.errors import InputError
 from mjjoint.law.tissue import TissueLaw
 from mjjoint.ligament.fit import IdentifiabilityWarning, fit_records
 from mjjoint.resources import data_path
-from mjjoint.validation.physiological import build, ligament_fit, ligament_records, write_scene_asset
+from mjjoint.tools.physiological import build, ligament_fit, ligament_records, write_scene_asset
 from mjjoint.validation.segment import run_reference
 from mjjoint_reference import load_joint
 from mjjoint_reference.law import LawSet, rising_branch, slack_zone

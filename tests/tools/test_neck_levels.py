@@ -12,10 +12,10 @@ from mjjoint.resources import data_path, scene_path
 from mjjoint.scene.anatomy import LIGAMENTS_FILE, level_names
 from mjjoint.scene.chain import parse_chain
 from mjjoint.scene.head_neck import build_head_neck_spec, parse_head
+from mjjoint.tools.neck_levels import MIN_LEVEL_SPECIMENS, build_head_neck, build_ligaments
+from mjjoint.tools.physiological import LIGAMENTS
 from mjjoint.validation.data import load_ligament_curves
 from mjjoint.validation.elements import ELEMENT_DATA, data_curves
-from mjjoint.validation.neck_levels import MIN_LEVEL_SPECIMENS, build_head_neck, build_ligaments
-from mjjoint.validation.physiological import LIGAMENTS
 
 SHIPPED = json.loads(data_path(LIGAMENTS_FILE).read_text())
 
