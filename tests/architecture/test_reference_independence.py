@@ -11,7 +11,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-REFERENCE = Path(__file__).resolve().parents[2] / "reference"
+ROOT = Path(__file__).resolve().parents[2]
+#: The reference's folder: ``mjjoint_reference/`` (its import name), or the folder named ``reference`` before the
+#: move to rooms.
+REFERENCE = next(p for p in (ROOT / "mjjoint_reference", ROOT / "reference") if p.is_dir())
 
 _PROBE = """
 import importlib, json, sys
@@ -29,9 +32,11 @@ def _loaded_after_importing(names: list[str]) -> list[str]:
 
 
 def test_every_reference_module_imports_without_mujoco_or_mjjoint():
-    names = ["mjjoint_reference"] + [f"mjjoint_reference.{p.stem}" for p in sorted(REFERENCE.glob("*.py"))
-                                     if p.stem != "__init__"]
-    assert len(names) > 10
+    names = []
+    for path in sorted(REFERENCE.rglob("*.py")):
+        parts = ("mjjoint_reference", *path.relative_to(REFERENCE).with_suffix("").parts)
+        names.append(".".join(parts[:-1] if parts[-1] == "__init__" else parts))
+    assert "mjjoint_reference" in names and len(names) > 10
     assert _loaded_after_importing(names) == []
 
 
