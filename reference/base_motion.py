@@ -1,4 +1,4 @@
-"""T1's prescribed motion in the reference: a pulse (:mod:`mjjoint_reference.pulse`) as T1's path in the paper's axes.
+"""T1's prescribed motion in the reference: a pulse (:mod:`mjjoint_reference.pulse`) as T1's path.
 
 Interpolation (the format's rule, docs/CHAIN.md §8): the accelerations are linear between rows, so T1's
 displacement is a cubic on each interval, integrated exactly here from rest at t = 0; ``theta`` is scipy's
