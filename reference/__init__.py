@@ -18,8 +18,8 @@ from .dynamic import DynamicHistory, solve_dynamic
 from .errors import ConvergenceError, InputError, ModelRangeWarning, ReferenceError_
 from .history import History
 from .inertial import Inertial
-from .io import Loads, load_joint, load_loads, write_csv_atomic
-from .joint import Joint, parse_joint
+from .io import Loads, load_loads, write_csv_atomic
+from .joint import Joint, load_joint, parse_joint
 from .model import SolverModel
 from .solve import solve_history
 

@@ -22,9 +22,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .curves import _finite_number
 from .errors import InputError
-from .fields import point
+from .fields import finite_number, point
 from .io import load_description
 from .joint import SCHEMA as JOINT_SCHEMA
 from .joint import Joint, parse_joint
@@ -124,8 +123,8 @@ def _level_frame(level: dict, k: int) -> tuple[tuple[float, float], float]:
         raise InputError(field, "at most one of 'angle_deg' and 'angle_rad'", frame)
     origin = point(frame.get("origin", [0.0, 0.0]), f"{field}.origin")
     if "angle_deg" in frame:
-        return origin, math.radians(_finite_number(frame["angle_deg"], f"{field}.angle_deg"))
-    return origin, _finite_number(frame.get("angle_rad", 0.0), f"{field}.angle_rad")
+        return origin, math.radians(finite_number(frame["angle_deg"], f"{field}.angle_deg"))
+    return origin, finite_number(frame.get("angle_rad", 0.0), f"{field}.angle_rad")
 
 
 def _level_joint(level: dict, k: int, units: str, physics: dict) -> Joint:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
+from .fields import finite_number
 
 
 class FacetRangeError(ArithmeticError):
@@ -76,15 +77,6 @@ class CircleArc:
         return yc + sign * s, -sign * u / s, -sign * self.radius * self.radius / (s * h)
 
 
-def _finite_number(value, field: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InputError(field, "a number", value)
-    value = float(value)
-    if value != value or value in (float("inf"), float("-inf")):
-        raise InputError(field, "a finite number", value)
-    return value
-
-
 def parse_curve(spec, field: str):
     """Build a curve from its joint-JSON description (MODEL.md §11 ``facets``).
 
@@ -100,13 +92,13 @@ def parse_curve(spec, field: str):
         coeffs = spec.get("coeffs")
         if not isinstance(coeffs, list) or not coeffs:
             raise InputError(f"{field}.coeffs", "a non-empty list of numbers [a1, a2, ...]", coeffs)
-        return Polynomial(tuple(_finite_number(c, f"{field}.coeffs[{i}]") for i, c in enumerate(coeffs)))
+        return Polynomial(tuple(finite_number(c, f"{field}.coeffs[{i}]") for i, c in enumerate(coeffs)))
     if kind == "circle":
         center = spec.get("center")
         if not isinstance(center, list) or len(center) != 2:
             raise InputError(f"{field}.center", "a list of two numbers [xc, yc]", center)
-        center = tuple(_finite_number(c, f"{field}.center[{i}]") for i, c in enumerate(center))
-        radius = _finite_number(spec.get("radius"), f"{field}.radius")
+        center = tuple(finite_number(c, f"{field}.center[{i}]") for i, c in enumerate(center))
+        radius = finite_number(spec.get("radius"), f"{field}.radius")
         if radius <= 0.0:
             raise InputError(f"{field}.radius", "a radius > 0", radius)
         branch = spec.get("branch")

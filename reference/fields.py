@@ -5,13 +5,22 @@ from __future__ import annotations
 import difflib
 import warnings
 
-from .curves import _finite_number
 from .errors import InputError, UnknownKeyWarning
 
-__all__ = ["INFORMATIONAL_KEYS", "point", "warn_unknown_keys"]
+__all__ = ["INFORMATIONAL_KEYS", "finite_number", "point", "warn_unknown_keys"]
 
 #: Free-form keys a description may hold anywhere; never warned about.
 INFORMATIONAL_KEYS = ("description", "conventions", "calibration", "notes", "comment", "source")
+
+def finite_number(value, field: str) -> float:
+    """``value`` as a float: a number, not a flag, and finite; else an :class:`InputError` naming ``field``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(field, "a number", value)
+    value = float(value)
+    if value != value or value in (float("inf"), float("-inf")):
+        raise InputError(field, "a finite number", value)
+    return value
+
 
 def warn_unknown_keys(obj: dict, known, where: str) -> None:
     """Warn about each key of ``obj`` outside ``known`` (and the informational keys), with the
@@ -29,4 +38,4 @@ def point(value, field: str) -> tuple[float, float]:
     """A point ``[x, y]`` of two finite numbers."""
     if not isinstance(value, list) or len(value) != 2:
         raise InputError(field, "a list of two numbers [x, y]", value)
-    return (_finite_number(value[0], f"{field}[0]"), _finite_number(value[1], f"{field}[1]"))
+    return (finite_number(value[0], f"{field}[0]"), finite_number(value[1], f"{field}[1]"))

@@ -19,9 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .curves import _finite_number
 from .errors import InputError
-from .fields import point, warn_unknown_keys
+from .fields import finite_number, point, warn_unknown_keys
 
 INERTIAL_KEYS = ("mass", "inertia", "com")
 
@@ -90,14 +89,14 @@ def parse_inertial(spec, units: str, c7_points: np.ndarray) -> Inertial:
     for key in INERTIAL_KEYS:
         if key not in spec:
             raise InputError(f"inertial.{key}", "a value (mass, inertia and com are all required)", None)
-    mass = _finite_number(spec["mass"], "inertial.mass")
+    mass = finite_number(spec["mass"], "inertial.mass")
     lo, hi = MASS_RANGE.get(units, (0.0, math.inf))
     if not (mass > 0.0 and lo <= mass <= hi):
         unit = {"N-m-s": " kg", "lb-in-s": " lb s^2/in"}.get(units, "")
         raise InputError("inertial.mass", f"a mass > 0 in the file's units {units}"
                          + (f", between {lo:.4g} and {hi:.4g}{unit} (a vertebral segment)" if hi < math.inf else ""),
                          mass)
-    inertia = _finite_number(spec["inertia"], "inertial.inertia")
+    inertia = finite_number(spec["inertia"], "inertial.inertia")
     centre, size = c7_size(c7_points)
     reach = REACH * size
     if not inertia > 0.0 or math.sqrt(inertia / mass) > reach:

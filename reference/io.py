@@ -14,7 +14,6 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError, UnknownKeyWarning
-from .joint import Joint, parse_joint
 
 LOAD_COLUMNS = ("t", "F13", "F23", "M3")
 
@@ -37,17 +36,6 @@ def read_json(path: str, what: str):
     except json.JSONDecodeError as exc:
         raise InputError("(file)", f"valid JSON ({exc.msg}: line {exc.lineno}, column {exc.colno})", ...,
                          source=path) from None
-
-
-def load_joint(source) -> Joint:
-    """A validated :class:`Joint` from a JSON file path or an already-parsed object.
-
-    Raises
-    ------
-    InputError
-        Naming the file, the field and what is allowed.
-    """
-    return load_description(source, parse_joint, "joint JSON")
 
 
 def load_description(source, parse, what: str):

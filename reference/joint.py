@@ -12,10 +12,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .curves import CircleArc, FacetRangeError, Polynomial, _finite_number, parse_curve
+from .curves import CircleArc, FacetRangeError, Polynomial, parse_curve
 from .errors import InputError
-from .fields import point, warn_unknown_keys
+from .fields import finite_number, point, warn_unknown_keys
 from .inertial import Inertial, parse_inertial
+from .io import load_description
 from .law import VELOCITY_FORMS
 
 SCHEMA = "eddy-c7t1-joint/1"
@@ -163,11 +164,11 @@ def _element(spec, i: int, units: str, reference_mode: str) -> Element:
     constants = spec.get("constants")
     if not isinstance(constants, list) or len(constants) != 5:
         raise InputError(f"{f}.constants", "a list of five numbers [A1, A2, A3, A4, A5]", constants)
-    constants = tuple(_finite_number(c, f"{f}.constants[{k}]") for k, c in enumerate(constants))
+    constants = tuple(finite_number(c, f"{f}.constants[{k}]") for k, c in enumerate(constants))
     initial_force = spec.get("initial_force")
     if reference_mode == "section_5_1" or initial_force is not None:
         if initial_force != "static":
-            initial_force = _finite_number(initial_force, f"{f}.initial_force")
+            initial_force = finite_number(initial_force, f"{f}.initial_force")
             if initial_force < 0.0:
                 raise InputError(f"{f}.initial_force", "'static' or a preload >= 0", initial_force)
     signs = spec.get("component_signs")
@@ -198,7 +199,7 @@ def _explicit_reference(ref, field: str):
         if key in ("I", "d0"):
             return {key: point(value, f"{field}.{key}")}
         if key == "L0":
-            length = _finite_number(value, f"{field}.L0")
+            length = finite_number(value, f"{field}.L0")
             if length <= 0.0:
                 raise InputError(f"{field}.L0", "a reference length > 0", length)
             return {key: length}
@@ -241,9 +242,9 @@ def parse_joint(obj) -> Joint:
     if ("alpha_deg" in obj) == ("alpha_rad" in obj):
         raise InputError("alpha_deg", "exactly one of 'alpha_deg' and 'alpha_rad'", obj.get("alpha_deg"))
     if "alpha_deg" in obj:
-        alpha = math.radians(_finite_number(obj["alpha_deg"], "alpha_deg"))
+        alpha = math.radians(finite_number(obj["alpha_deg"], "alpha_deg"))
     else:
-        alpha = _finite_number(obj["alpha_rad"], "alpha_rad")
+        alpha = finite_number(obj["alpha_rad"], "alpha_rad")
     if abs(alpha) >= math.pi / 2:
         raise InputError("alpha_deg", "a facet angle between -90 and 90 degrees", math.degrees(alpha))
     p12 = point(obj.get("t1_facet_origin"), "t1_facet_origin")
@@ -275,9 +276,9 @@ def parse_joint(obj) -> Joint:
     if not isinstance(initial, dict):
         raise InputError("initial", "an object {x23, x32, gamma, reference}", initial)
     warn_unknown_keys(initial, INITIAL_KEYS, "initial.")
-    x23 = _finite_number(initial.get("x23"), "initial.x23")
-    x32 = _finite_number(initial.get("x32"), "initial.x32")
-    gamma = _finite_number(initial.get("gamma", 0.0), "initial.gamma")
+    x23 = finite_number(initial.get("x23"), "initial.x23")
+    x32 = finite_number(initial.get("x32"), "initial.x32")
+    gamma = finite_number(initial.get("gamma", 0.0), "initial.gamma")
     reference_mode = _choice(initial, "reference", REFERENCE_MODES, "section_5_1", "initial.reference")
     elements = obj.get("elements")
     if not isinstance(elements, list) or not elements:
@@ -350,3 +351,14 @@ def _to_c7_frame(elements, points, alpha, trig, p12, c1, c2, gamma):
 
     return ([dataclasses.replace(e, c7_point=local(e.c7_point)) for e in elements],
             [None if p is None else local(p) for p in points])
+
+
+def load_joint(source) -> Joint:
+    """A validated :class:`Joint` from a JSON file path or an already-parsed object.
+
+    Raises
+    ------
+    InputError
+        Naming the file, the field and what is allowed.
+    """
+    return load_description(source, parse_joint, "joint JSON")
