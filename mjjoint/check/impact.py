@@ -5,8 +5,9 @@ and the C0–C2 hinge's moment applied by the engine plugin from the scene's pul
 reference (:func:`mjjoint_reference.head_neck.solve_head_neck`: Newton–Euler on the chain's contact manifolds in
 the axes of the prescribed T1, scipy's Radau; docs/CHAIN.md §8.1). The reference is given the description the engine
 simulated
-(:func:`head_neck_description`: :func:`mjjoint.scene.export.export_chain` of the scene and its head) and reads the
-pulse file with its own reader. Each output column of the engine's impact CSV is compared over the whole history:
+(:func:`head_neck_description`: :func:`mjjoint.scene.export.export_chain` of the scene and its head) and the pulse
+(the file read by the one shared reader, DESIGN.md §2a; the motion is the reference's own). Each output column
+of the engine's impact CSV is compared over the whole history:
 ``max |engine − reference|`` over the reference's range (DESIGN.md §5, :func:`mjjoint.check.compare.deviation`), against
 the dynamic bound of the engine against the dynamic reference (:data:`mjjoint.check.compare.BOUNDS`: 1e-4 on
 circular facets, 1e-3 on polynomial ones).
@@ -128,7 +129,7 @@ def complete_masses(description: dict[str, Any]) -> dict[str, Any]:
 
 
 def reference_pulse(pulse):
-    """The reference's pulse: read by the reference's own reader from a file (a path), or the same numbers of a
+    """The reference's pulse: read by the shared pulse reader from a file (a path), or the same numbers of a
     pulse built in memory (an object with ``t, ax, az, theta`` in SI: a volunteer's,
     :func:`mjjoint.impact.report.nbdl_subject`)."""
     from mjjoint_reference import pulse as reference
