@@ -127,7 +127,7 @@ def _parameter(raw: Any, i: int, source: str) -> Parameter:
             raise InputError(f"{where}.elements", "a list of element names, for tissue.* parameters only",
                              elements, source=source)
         elements = tuple(elements)
-    return Parameter(name=name, values=vals, base=1.0 if scale else None, elements=elements)
+    return Parameter(name=name, values=vals, elements=elements)
 
 
 def parse_impact_sweep(obj: Any, base_dir: str | Path = ".", source: str = "(sweep)") -> ImpactSweepSpec:
