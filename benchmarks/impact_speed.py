@@ -42,6 +42,7 @@ import numpy as np
 
 from mjjoint.engine.dynamic import _control_callback
 from mjjoint.engine.scene import Scene
+from mjjoint.impact.batch import run_impact_cases
 from mjjoint.impact.pulse import Pulse, read_pulse
 from mjjoint.impact.report import NBDL_PULSE, summary
 from mjjoint.impact.run import (
@@ -52,10 +53,10 @@ from mjjoint.impact.run import (
     RangeWarning,
     run_impact,
 )
-from mjjoint.impact.sweep import run_impact_cases, run_impact_sweep
-from mjjoint.impact.sweep_spec import SCHEMA, parse_impact_sweep
 from mjjoint.native import library
 from mjjoint.resources import data_path, scene_path
+from mjjoint.sweep.impact_run import run_impact_sweep
+from mjjoint.sweep.impact_spec import SCHEMA, parse_impact_sweep
 
 STEPS = (2e-5, 1.5e-5, 1.25e-5, 1e-5, 5e-6)
 """RK4 time steps of ``--convergence`` [s] (Euler: the last two)."""
@@ -258,7 +259,7 @@ def serial_share(cases: list[ImpactCase], rows: int = 20) -> tuple[float, float]
 
 
 def scaling(n: int = 8, duration: float = 0.1, repeats: int = 2) -> None:
-    """Impact sweep cases per second (:func:`mjjoint.impact.sweep.run_impact_cases`: the batch on MuJoCo's native
+    """Impact sweep cases per second (:func:`mjjoint.impact.batch.run_impact_cases`: the batch on MuJoCo's native
     threads and the rows recorded in Python) on every core against one core, in one process: ``n`` cases (pulse
     amplitudes 0.8 ... 1.2) of the first ``duration`` s of the NBDL pulse at the impact's default setting; one core
     is the process pinned to one CPU with one thread, all cores unpinned with one thread per CPU; best of

@@ -127,7 +127,7 @@ def figures(out: Path, model: str, results, curves) -> None:
     import matplotlib.pyplot as plt
 
     from mjjoint.validation.levels import data_level
-    from mjjoint.validation.report import _save
+    from mjjoint.validation.report import save_figure
 
     for r in results:
         fig, axes = plt.subplots(1, len(r.runs), figsize=(5.2 * len(r.runs), 4), squeeze=False)
@@ -149,7 +149,7 @@ def figures(out: Path, model: str, results, curves) -> None:
             ax.set(xlabel="moment [N m]", ylabel=f"{d} rotation [deg]", xlim=(0, max(run.moment)),
                    title=f"{model}: {r.subject.level} {d}")
             ax.legend(fontsize=7)
-        _save(fig, out / f"segment_{r.subject.level}.png")
+        save_figure(fig, out / f"segment_{r.subject.level}.png")
         plt.close(fig)
 
 

@@ -297,7 +297,7 @@ class Report:
             ax.set(xlabel="moment [N m]", ylabel=f"{direction} rotation [deg]", xlim=(0, MAX_MOMENT_NM),
                    title=f"{self.joint}: C7-T1 {direction}, {PRELOAD_N:g} N preload")
             ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
-            written.append(_save(fig, out / f"segment_{direction}.png"))
+            written.append(save_figure(fig, out / f"segment_{direction}.png"))
             plt.close(fig)
         for test in self.elements:
             fig, ax = plt.subplots(figsize=(6, 4.2))
@@ -311,7 +311,7 @@ class Report:
                    title=f"{self.joint}: {test.element.replace('_', ' ')}\nvs {' + '.join(test.ligaments)}")
             ax.title.set_fontsize(10)
             ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
-            written.append(_save(fig, out / f"element_{test.element}.png"))
+            written.append(save_figure(fig, out / f"element_{test.element}.png"))
             plt.close(fig)
         return written
 
@@ -367,7 +367,7 @@ def _mark_stop(ax, moment: float, rotation: float, reason: str) -> None:
     ax.axvspan(moment, MAX_MOMENT_NM, color="0.6", alpha=0.15, lw=0, label="not computed")
 
 
-def _save(fig, path: Path) -> Path:
+def save_figure(fig, path: Path) -> Path:
     """Save ``fig`` as a PNG at ``path``, completely or not at all."""
     import os
     import tempfile

@@ -23,9 +23,9 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("model", "paper"),
     ("scene",),
     ("engine",),
-    ("check", "impact", "ligament", "sweep"),
-    ("validation", "tools"),
-    ("cli",),
+    ("check", "impact", "ligament"),
+    ("validation", "sweep"),
+    ("cli", "tools"),
 )
 LAYER_OF = {room: level for level, rooms in enumerate(LAYERS) for room in rooms}
 
