@@ -2,6 +2,8 @@
 
 One shared library, compiled from ``mjjoint/engine/native/``:
 
+* ``layout.h``: every layout shared with Python (read by ``mjjoint.layout``), reported by ``layout.c``;
+* ``law.c``: the tissue laws (Eq 2.1), apart from the drives;
 * ``tissue.c``: Eq 2.1's tissue forces on an mjjoint scene (the law, both element models, the load table);
 * ``plugin.c``: the MuJoCo engine plugin ``mjjoint.tissue`` (passive-force capability), registered when the
   library is loaded (``mj_loadPluginLibrary`` at ``import mjjoint``, or MuJoCo's ``simulate`` from its
@@ -51,13 +53,14 @@ class BuildTissueLibrary(build_ext):
 
     def get_export_symbols(self, ext):
         return ["mjjoint_passive", "mjjoint_header_version", "mjjoint_plugin_slot", "mjjoint_element_laws",
-                "mjjoint_qs_residual", "mjjoint_qs_differences", "mjjoint_clock_us"]
+                "mjjoint_qs_residual", "mjjoint_qs_differences", "mjjoint_clock_us", "mjjoint_layout_size",
+                "mjjoint_layout_name"]
 
 
 setup(
-    ext_modules=[Extension(LIBRARY, sources=[f"{NATIVE}/{name}.c" for name in ("tissue", "plugin", "passive",
-                                                                              "equilibrium")],
-                           depends=[f"{NATIVE}/tissue.h"], extra_compile_args=["-O2", "-std=c99"],
+    ext_modules=[Extension(LIBRARY, sources=[f"{NATIVE}/{name}.c" for name in ("law", "tissue", "plugin", "passive",
+                                                                              "equilibrium", "layout")],
+                           depends=[f"{NATIVE}/{name}.h" for name in ("tissue", "law", "layout")], extra_compile_args=["-O2", "-std=c99"],
                            extra_link_args=[])],
     cmdclass={"build_ext": BuildTissueLibrary},
 )

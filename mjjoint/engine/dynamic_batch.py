@@ -49,12 +49,17 @@ from mjjoint.engine.quasistatic import HazardWarning, _check_loads
 from mjjoint.engine.results import History
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import MjjointError
+from mjjoint.layout import LAYOUT, NUMERIC
 
-__all__ = ["BATCH_INTEGRATORS", "LOAD_TABLE", "BatchCaseError", "fill_load_table", "reserve_load_table",
+__all__ = ["ARMED", "BATCH_INTEGRATORS", "LOAD_TABLE", "BatchCaseError", "fill_load_table", "reserve_load_table",
            "run_dynamic_batch", "start_case", "topology"]
 
-LOAD_TABLE = "mjjoint_load_table"
-"""Numeric ``[armed, levels, rows, (site, body) per level, t per row, (F13, F23, M3) per level per row]``."""
+LOAD_TABLE = NUMERIC["LOAD_TABLE"]
+"""Numeric ``[armed, levels, rows, (site, body) per level, t per row, (F13, F23, M3) per level per row]`` (the lists
+``LOAD_TABLE_HEAD``, ``LOAD_LEVEL``, ``LOAD_ROW`` of layout.h, :mod:`mjjoint.layout`)."""
+_HEAD, _LEVEL, _ROW = (len(LAYOUT[k]) for k in ("LOAD_TABLE_HEAD", "LOAD_LEVEL", "LOAD_ROW"))
+ARMED = LAYOUT["LOAD_TABLE_HEAD"].index("armed")
+"""Index of the table's switch: 1 armed (the plugin applies the loads), 0 not."""
 
 BATCH_INTEGRATORS = ("Euler", "implicitfast")
 """``run_dynamic`` steps with ``mj_step1``/``mj_step2``, which do not run RK4 (MuJoCo's docs): not offered here."""
@@ -64,7 +69,7 @@ _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
 def table_size(levels: int, rows: int) -> int:
     """Length of the ``mjjoint_load_table`` numeric for ``levels`` moving bodies and ``rows`` load rows."""
-    return 3 + 2 * levels + rows * (1 + 3 * levels)
+    return _HEAD + _LEVEL * levels + rows * (1 + _ROW * levels)
 
 
 def reserve_load_table(spec: mujoco.MjSpec, levels: int, rows: int) -> None:
@@ -83,8 +88,12 @@ def fill_load_table(scene: Scene, loads: np.ndarray) -> np.ndarray:
                            f"{rows} load rows (mjjoint.engine.dynamic_batch.reserve_load_table before compiling)")
     adr = m.numeric_adr[id_]
     tab = m.numeric_data[adr:adr + size]
-    ids = np.array([(lv.load_site, lv.body) for lv in scene.levels], dtype=float).ravel()
-    tab[:] = np.concatenate([[0.0, levels, rows], ids, loads[:, 0], loads[:, 1:].ravel()])
+    level = {"site": lambda lv: lv.load_site, "body": lambda lv: lv.body}
+    ids = np.array([[level[k](lv) for k in LAYOUT["LOAD_LEVEL"]] for lv in scene.levels], dtype=float).ravel()
+    head = {"armed": 0.0, "levels": levels, "rows": rows}
+    order = [("F13", "F23", "M3").index(k) for k in LAYOUT["LOAD_ROW"]]  # the loads' columns in layout.h's order
+    body = loads[:, 1:].reshape(rows, levels, 3)[:, :, order].ravel()
+    tab[:] = np.concatenate([[head[k] for k in LAYOUT["LOAD_TABLE_HEAD"]], ids, loads[:, 0], body])
     return tab
 
 
@@ -178,7 +187,7 @@ def run_dynamic_batch(scenes: Sequence[Scene], loads: Sequence[np.ndarray], *, t
     wall0 = time.perf_counter()
     try:
         for tab in armed:
-            tab[0] = 1.0
+            tab[ARMED] = 1.0
         batch = mujoco.batch.Batch(models[0], len(scenes), nthread or os.cpu_count() or 1)
         batch.set_models(models)
         for i, s in enumerate(scenes):
@@ -211,7 +220,7 @@ def run_dynamic_batch(scenes: Sequence[Scene], loads: Sequence[np.ndarray], *, t
                 progress(k + 1)
     finally:
         for tab, m in zip(armed, models, strict=True):
-            tab[0] = 0.0
+            tab[ARMED] = 0.0
             m.opt.timestep = timestep
     wall = (time.perf_counter() - wall0) / len(scenes)
     return [DynamicResult(histories[i].columns(), timestep, integrator, steps, wall, i in unstable, "equilibrium",
@@ -286,9 +295,9 @@ def _record(scene: Scene, table: np.ndarray, history: History, row: np.ndarray) 
     the constraint warm start is that step's ``qacc``; the forward dynamics of the state is then
     evaluated with them, the table unarmed.
     """
-    table[0] = 0.0
+    table[ARMED] = 0.0
     try:
         mujoco.mj_forward(scene.model, scene.data)
     finally:
-        table[0] = 1.0
+        table[ARMED] = 1.0
     history.add(float(row[0]), row[1:], scene.states())

@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 
 from mjjoint.engine.dynamic import DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP, INTEGRATORS
-from mjjoint.engine.dynamic_batch import fill_load_table, reserve_load_table, start_case
+from mjjoint.engine.dynamic_batch import ARMED, fill_load_table, reserve_load_table, start_case
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import ConvergenceError
 
@@ -52,7 +52,7 @@ def playback_scene(path: str | os.PathLike, loads: np.ndarray, *, timestep: floa
     scene = Scene(spec.compile(), loads0=loads[0, 1:])
     table = fill_load_table(scene, loads)
     start_case(scene, loads, timestep, integrator)
-    table[0] = 1.0
+    table[ARMED] = 1.0
     return scene
 
 

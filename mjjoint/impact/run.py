@@ -40,11 +40,13 @@ from mjjoint.errors import InputError, MjjointError, MjjointWarning
 from mjjoint.impact.pulse import BaseMotion, Pulse, output_rows
 from mjjoint.impact.start import solve_static_start
 from mjjoint.impact.validity import Validity, ValidityTracker
+from mjjoint.layout import LAYOUT
 from mjjoint.scene.head_neck import (
     BASE_JOINTS,
     HEAD_BODY,
     HEAD_JOINT,
     OC_SITE,
+    PULSE_ROW,
     PULSE_TABLE,
     PULSE_TABLE_HEADER,
     Head,
@@ -194,7 +196,7 @@ def pulse_table_capacity(model: mujoco.MjModel) -> int:
     one."""
     if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, PULSE_TABLE) < 0:
         return 0
-    return max(0, (model.numeric(PULSE_TABLE).data.size - PULSE_TABLE_HEADER) // 5)
+    return max(0, (model.numeric(PULSE_TABLE).data.size - PULSE_TABLE_HEADER) // PULSE_ROW)
 
 
 def fill_pulse_table(model: mujoco.MjModel, motion: BaseMotion, base: np.ndarray, head_dof: int, head_qpos: int,
@@ -211,10 +213,13 @@ def fill_pulse_table(model: mujoco.MjModel, motion: BaseMotion, base: np.ndarray
         return None
     tab = model.numeric(PULSE_TABLE).data
     tab[:] = 0.0
-    tab[1:PULSE_TABLE_HEADER] = [len(t), *base, head_dof, head_qpos, preload]
+    head = {"armed": 0.0, "rows": len(t), "dof_T1_x": base[0], "dof_T1_z": base[1], "dof_T1_rot": base[2],
+            "dof_head": head_dof, "qpos_head": head_qpos, "preload": preload}
+    tab[:PULSE_TABLE_HEADER] = [head[k] for k in LAYOUT["PULSE_TABLE_HEAD"]]
     tab[PULSE_TABLE_HEADER:PULSE_TABLE_HEADER + len(t)] = t
     body = PULSE_TABLE_HEADER + capacity
-    tab[body:body + accel.size] = accel.ravel()
+    order = [("a_X", "a_Z", "c2", "c3").index(k) for k in LAYOUT["PULSE_ROW"]]  # table()'s columns, layout.h's order
+    tab[body:body + accel.size] = accel[:, order].ravel()
     return tab
 
 
@@ -320,7 +325,7 @@ class ImpactCase:
     def arm(self, on: bool = True) -> None:
         """Arm (or disarm) the scene's pulse table: while armed, every forward evaluation applies the drive."""
         if self.table is not None:
-            self.table[0] = 1.0 if on else 0.0
+            self.table[LAYOUT["PULSE_TABLE_HEAD"].index("armed")] = 1.0 if on else 0.0
 
     def steps_to(self, k: int) -> tuple[int, float]:
         """Steps and their length [s] from row ``k − 1`` to row ``k`` (a whole number of steps per interval)."""

@@ -33,6 +33,7 @@ import mujoco
 import numpy as np
 
 from mjjoint.errors import InputError
+from mjjoint.layout import LAYOUT, NUMERIC
 from mjjoint.output.files import write_text_atomic
 from mjjoint.scene import params
 from mjjoint.scene.build import scene_xml
@@ -40,7 +41,7 @@ from mjjoint.scene.chain import Chain, build_chain_spec, osculating_chain, top_l
 from mjjoint.units import STANDARD_GRAVITY
 
 __all__ = ["BASE_ARMATURE", "BASE_JOINTS", "HEAD_BODY", "HEAD_JOINT", "HEAD_MARKER", "OC_SITE",
-           "PULSE_TABLE", "PULSE_TABLE_HEADER", "PULSE_TABLE_ROWS", "UPPER_NECK", "Head", "UpperNeck",
+           "PULSE_ROW", "PULSE_TABLE", "PULSE_TABLE_HEADER", "PULSE_TABLE_ROWS", "UPPER_NECK", "Head", "UpperNeck",
            "build_head_neck_spec", "head_neck_description", "parse_head",
            "read_head", "write_head_neck_scene"]
 
@@ -49,13 +50,15 @@ BASE_ARMATURE = 1e8
 """Armature of T1's driven joints [kg, kg·m²]: the neck's reaction moves T1 by its ratio to this."""
 HEAD_BODY, HEAD_JOINT, OC_SITE = "head", "head_rot", "head_oc"
 HEAD_MARKER = "mjjoint_head"
-UPPER_NECK = "mjjoint_upper_neck"
-PULSE_TABLE = "mjjoint_pulse_table"
+UPPER_NECK = NUMERIC["UPPER_NECK"]
+PULSE_TABLE = NUMERIC["PULSE_TABLE"]
 """Numeric ``[armed, rows, dof T1_x, dof T1_z, dof T1_rot, dof head_rot, qpos head_rot, preload, t × capacity,
 (a_X, a_Z, c2, c3) × capacity]`` (c2, c3: T1's rotation spline on the interval from the row): T1's drive and the
 C0–C2 hinge for the engine plugin (``native/tissue.c``), filled and armed by the impact run
 (:mod:`mjjoint.impact.run`)."""
-PULSE_TABLE_HEADER = 8
+PULSE_TABLE_HEADER = len(LAYOUT["PULSE_TABLE_HEAD"])
+PULSE_ROW = 1 + len(LAYOUT["PULSE_ROW"])
+"""Numbers per pulse row: t, then :data:`mjjoint.layout.LAYOUT` ``["PULSE_ROW"]`` (layout.h)."""
 PULSE_TABLE_ROWS = 4096
 """Rows the scene's pulse table holds (a pulse with more rows runs on the Python control callback)."""
 HEAD_KEYS = ("mass_kg", "inertia_kg_m2", "com_m", "upper_neck", "schema", "source", "note")
@@ -94,13 +97,20 @@ class UpperNeck:
         return out
 
     def row(self) -> list[float]:
+        """The numbers of the numeric :data:`UPPER_NECK`, in the order of ``MJJ_UPPER_NECK`` (layout.h)."""
         (fa, fb), (ea, eb) = self.flexion, self.extension
-        return [*fa, *fb, *ea, *eb, self.damping, self.tested_moment]
+        named = {"flexion_Ma": fa[0], "flexion_theta_a": fa[1], "flexion_Mb": fb[0], "flexion_theta_b": fb[1],
+                 "extension_Ma": ea[0], "extension_theta_a": ea[1], "extension_Mb": eb[0],
+                 "extension_theta_b": eb[1], "damping": self.damping, "tested_moment": self.tested_moment}
+        return [named[k] for k in LAYOUT["UPPER_NECK"]]
 
     @classmethod
     def of_row(cls, row) -> UpperNeck:
-        r = [float(v) for v in row]
-        return cls(((r[0], r[1]), (r[2], r[3])), ((r[4], r[5]), (r[6], r[7])), r[8], r[9])
+        """The hinge of a :meth:`row`."""
+        r = {k: float(v) for k, v in zip(LAYOUT["UPPER_NECK"], row, strict=True)}
+        return cls(((r["flexion_Ma"], r["flexion_theta_a"]), (r["flexion_Mb"], r["flexion_theta_b"])),
+                   ((r["extension_Ma"], r["extension_theta_a"]), (r["extension_Mb"], r["extension_theta_b"])),
+                   r["damping"], r["tested_moment"])
 
 
 @dataclass(frozen=True)
@@ -210,7 +220,7 @@ def build_head_neck_spec(chain: Chain, head: Head, *, name: str = "head_neck") -
                   pos=[head.com[0], 0.0, head.com[1]], contype=0, conaffinity=0, density=0, rgba=[0.9, 0.8, 0.7, 0.4])
     spec.add_numeric(name=HEAD_MARKER, data=[head.mass, *head.inertia, *head.com])
     spec.add_numeric(name=UPPER_NECK, data=head.upper_neck.row())
-    spec.add_numeric(name=PULSE_TABLE, data=np.zeros(PULSE_TABLE_HEADER + 5 * PULSE_TABLE_ROWS))
+    spec.add_numeric(name=PULSE_TABLE, data=np.zeros(PULSE_TABLE_HEADER + PULSE_ROW * PULSE_TABLE_ROWS))
     spec.add_key(name="home", qpos=[0.0] * len(spec.joints))
     return spec
 

@@ -1,7 +1,8 @@
 """Where an mjjoint scene keeps its parameters inside the MuJoCo model.
 
 The compiled tissue law (``mjjoint/engine/native/tissue.c``, run by the engine plugin
-``mjjoint.tissue``) and the exporter read them from the model itself, at every evaluation.
+``mjjoint.tissue``) and the exporter read them from the model itself, at every evaluation. Every layout below is
+stated once, in the plugin's header ``mjjoint/engine/native/layout.h``, and read from there (:mod:`mjjoint.layout`).
 
 * numeric ``mjjoint_options`` (:data:`OPTIONS`): schema version, element model,
   velocity switch and form, slack switch, and whether native tendon springs carry
@@ -27,6 +28,7 @@ import mujoco
 import numpy as np
 
 from mjjoint.errors import MjjointError
+from mjjoint.layout import LAYOUT, SCHEMA_VERSION
 
 __all__ = [
     "CHAIN_MARKER",
@@ -54,10 +56,8 @@ __all__ = [
     "set_numeric",
 ]
 
-SCHEMA_VERSION = 1
-OPTIONS = ("version", "element_model", "velocity_enabled", "velocity_form", "slack", "native_elastic")
-USER = ("id", "kappa", "A1", "A2", "A3", "A4", "A5", "initial_mode", "preload", "sign_x", "sign_y",
-        "slack_mode", "slack_x", "slack_p", "u_x", "u_y", "I_x", "I_y", "L0")
+OPTIONS = LAYOUT["OPTIONS"]
+USER = LAYOUT["TENDON_USER"]
 NUSER = len(USER)
 U = {name: i for i, name in enumerate(USER)}
 NAMED_CONSTANTS = ("A1", "A2", "A3", "A4", "A5")
@@ -67,11 +67,11 @@ USER_COMMENT = (f" Element tendons: user = {' '.join(USER)} (SI: A1 N, A2 N/m, A
                 "the numerics mjjoint_<tendon>_A<k> and must agree with user (a scene that differs is refused): "
                 "edit the joint JSON and rebuild with 'mjjoint scene'. ")
 """The comment that names the ``user`` fields in a scene's ``<tendon>`` section."""
-USERDATA_HEAD = 3
-USERDATA_SLOT = 4
-MODEL_CODE = {"component": 0, "axial": 1}
-FORM_CODE = {"off": 0, "x_xdot": 1, "dissipative": 2}
-SLACK_CODE = {None: 0, "root": 1, "ramp": 2}
+USERDATA_HEAD = len(LAYOUT["USERDATA_HEAD"])
+USERDATA_SLOT = len(LAYOUT["USERDATA_SLOT"])
+MODEL_CODE = {name: i for i, name in enumerate(LAYOUT["ELEMENT_MODEL"])}
+FORM_CODE = {name: i for i, name in enumerate(LAYOUT["VELOCITY_FORM"])}
+SLACK_CODE = {(None if name == "none" else name): i for i, name in enumerate(LAYOUT["SLACK_MODE"])}
 TENDON_PREFIX = "elem"
 TESTED_SUFFIX = "_tested_range"
 """Numeric ``mjjoint_{tendon}_tested_range`` = [lo, hi] [m]: the element's ``tested_range`` (only where the

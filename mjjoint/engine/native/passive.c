@@ -35,5 +35,7 @@ void mjjoint_passive(const mjModel* m, mjData* d) {
   for (int i = 0; slot >= 0 && i < m->nplugin; i++) {
     if (m->plugin[i] == slot) return;
   }
-  mjjoint_tissue_forces(m, d);
+  mjjIds ids; /* the baseline as it was: the numerics looked up by name at every evaluation */
+  mjjoint_resolve_ids(m, &ids);
+  mjjoint_tissue_forces(m, d, &ids);
 }

@@ -13,10 +13,15 @@
    It was compiled against one MuJoCo's headers (mjModel/mjData layouts change between releases), so
    under another MuJoCo it warns and registers nothing.
 
-   The instance keeps no state (nstate 0, no plugin data): everything it reads is in the mjModel (the
-   parameters, the load table) and everything it writes is in the mjData (qfrc_passive, qfrc_applied,
-   the quasi-static slots of userdata), so it is thread-safe by construction. A model whose compile
-   declares the plugin but carries no mjjoint parameters fails to compile (init returns -1). */
+   The instance's state (nstate = TS_COUNT numbers, MJJ_TISSUE_STATE in layout.h) holds the ids of the model's
+   mjjoint numerics, resolved by name once, when MuJoCo resets the mjData (mj_makeData, mj_resetData), so that
+   no stage looks up a name. They are numbers in mjData.plugin_state, which mj_copyData, pickling and
+   mujoco.rollout's states carry as they are: no pointer (plugin data) that a copied mjData could carry into
+   another process. A state that holds none (TS_RESOLVED != 1, e.g. set to zeros from outside) is resolved again
+   at the next stage. Everything else it reads is in the mjModel (the parameters, the load and pulse tables)
+   and everything it writes is in the mjData (qfrc_passive, qfrc_applied, the quasi-static slots of userdata):
+   with one mjData per thread it is thread-safe. A model whose compile declares the plugin but carries no
+   mjjoint parameters fails to compile (init returns -1). */
 #include <mujoco/mujoco.h>
 
 #include "tissue.h"
@@ -24,25 +29,35 @@
 static int tissue_nstate(const mjModel* m, int instance) {
   (void)m;
   (void)instance;
-  return 0;
+  return TS_COUNT;
+}
+
+static void ids_to_state(const mjjIds* ids, mjtNum* state) {
+  state[TS_RESOLVED] = 1.0;
+  state[TS_ID_OPTIONS] = ids->options;
+  state[TS_ID_LOAD_TABLE] = ids->load_table;
+  state[TS_ID_PULSE_TABLE] = ids->pulse_table;
+  state[TS_ID_UPPER_NECK] = ids->upper_neck;
 }
 
 static int tissue_init(const mjModel* m, mjData* d, int instance) {
-  (void)d;
-  (void)instance;
-  if (!mjjoint_tissue_options(m)) {
-    mju_warning("%s: not an mjjoint scene: no custom numeric 'mjjoint_options' of schema version %d with "
-                "tendon user data of %d numbers", MJJ_PLUGIN_NAME, MJJ_VERSION, MJJ_NUSER);
+  mjjIds ids;
+  mjjoint_resolve_ids(m, &ids);
+  if (!mjjoint_tissue_options(m, ids.options)) {
+    mju_warning("%s: not an mjjoint scene: no custom numeric '%s' of schema version %d with "
+                "tendon user data of %d numbers", MJJ_PLUGIN_NAME, MJJ_NUMERIC_OPTIONS, MJJ_SCHEMA_VERSION, U_COUNT);
     return -1;
   }
+  ids_to_state(&ids, d->plugin_state + m->plugin_stateadr[instance]);
   return 0;
 }
 
 static void tissue_reset(const mjModel* m, mjtNum* plugin_state, void* plugin_data, int instance) {
-  (void)m;
-  (void)plugin_state;
   (void)plugin_data;
   (void)instance;
+  mjjIds ids;
+  mjjoint_resolve_ids(m, &ids);
+  ids_to_state(&ids, plugin_state);
 }
 
 static void tissue_compute(const mjModel* m, mjData* d, int instance, int capability_bit) {
@@ -50,7 +65,18 @@ static void tissue_compute(const mjModel* m, mjData* d, int instance, int capabi
   for (int i = 0; i < instance; i++) { /* one set of forces however many instances are declared */
     if (m->plugin[i] == m->plugin[instance]) return;
   }
-  mjjoint_tissue_forces(m, d);
+  mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
+  mjjIds ids;
+  if (state[TS_RESOLVED] != 1.0) {
+    mjjoint_resolve_ids(m, &ids);
+    ids_to_state(&ids, state);
+  } else {
+    ids.options = (int)state[TS_ID_OPTIONS];
+    ids.load_table = (int)state[TS_ID_LOAD_TABLE];
+    ids.pulse_table = (int)state[TS_ID_PULSE_TABLE];
+    ids.upper_neck = (int)state[TS_ID_UPPER_NECK];
+  }
+  mjjoint_tissue_forces(m, d, &ids);
 }
 
 mjPLUGIN_LIB_INIT(mjjoint_tissue) {

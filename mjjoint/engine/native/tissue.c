@@ -57,71 +57,26 @@
 
 #include <mujoco/mujoco.h>
 
+#include "law.h"
+#include "layout.h"
 #include "tissue.h"
-
-#define MJJ_NOPT 6
-#define MJJ_UD_HEAD 3
-#define MJJ_UD_SLOT 4
-
-/* tendon_user layout (see mjjoint/scene/params.py) */
-enum {
-  U_ID = 0, U_KAPPA, U_A1, U_A2, U_A3, U_A4, U_A5, U_INITMODE, U_PRELOAD, U_SIGX, U_SIGY,
-  U_SLACKMODE, U_XTHR, U_PTHR, U_UX, U_UY, U_IX, U_IY, U_L0
-};
-/* mjjoint_options layout */
-enum { O_VERSION = 0, O_MODEL, O_VEL_ENABLED, O_VEL_FORM, O_SLACK, O_NATIVE };
-enum { MODEL_COMPONENT = 0, MODEL_AXIAL = 1 };
-enum { FORM_OFF = 0, FORM_X_XDOT = 1, FORM_DISSIPATIVE = 2 };
-enum { SLACK_NONE = 0, SLACK_ROOT = 1, SLACK_RAMP = 2 };
-
-static double velocity_coefficient(const mjtNum* u, double x, int form) {
-  switch (form) {
-    case FORM_X_XDOT: return u[U_A5] * x;
-    case FORM_DISSIPATIVE: return x > 0.0 ? u[U_A5] * x : 0.0;
-    default: return 0.0;
-  }
-}
-
-static double elastic(const mjtNum* u, double x) {
-  return u[U_A1] + x * (u[U_A2] + x * (u[U_A3] + x * u[U_A4]));
-}
-
-/* Full law P(x, v) with the optional slack rule (MODEL.md §5). */
-static double law(const mjtNum* u, double x, double v, int form, int slack) {
-  double c = velocity_coefficient(u, x, form);
-  if (!slack) return elastic(u, x) + c * v;
-  double pe;
-  switch ((int)u[U_SLACKMODE]) {
-    case SLACK_ROOT:
-      if (x < u[U_XTHR]) return 0.0;
-      pe = elastic(u, x);
-      break;
-    case SLACK_RAMP:
-      if (x <= 0.0) return 0.0;
-      pe = x < u[U_XTHR] ? u[U_PTHR] * x / u[U_XTHR] : elastic(u, x);
-      break;
-    default:
-      pe = elastic(u, x);
-  }
-  double p = pe + c * v;
-  return p > 0.0 ? p : 0.0;
-}
 
 static int site_of(const mjModel* m, int adr) {
   return m->wrap_type[adr] == mjWRAP_SITE ? m->wrap_objid[adr] : -1;
 }
 
-static void axial(const mjModel* m, mjData* d, int t, const mjtNum* u, mjtNum* slot,
-                  int qs, double dt, int form, int slack, int native, mjtNum* law_out) {
+static void axial(const mjModel* m, mjData* d, int t, const mjjLaw* law, mjtNum* slot,
+                  int qs, double dt, int native, mjtNum* law_out) {
+  const mjtNum* u = law->user;
   double kappa = u[U_KAPPA];
   double x = kappa * (d->ten_length[t] - u[U_L0]);
-  double v = (qs && slot) ? (x - slot[0]) / dt : kappa * d->ten_velocity[t];
-  if (slot) slot[2] = x;
+  double v = (qs && slot) ? (x - slot[UDS_XPREV0]) / dt : kappa * d->ten_velocity[t];
+  if (slot) slot[UDS_XNOW0] = x;
   if (law_out) { /* the element's law force only, nothing applied */
-    law_out[0] = law(u, x, v, form, slack);
+    law_out[0] = mjj_law_force(law, x, v, NULL);
     return;
   }
-  double p = native ? velocity_coefficient(u, x, form) * v : law(u, x, v, form, slack);
+  double p = native ? mjj_law_damping(law, x) * v : mjj_law_force(law, x, v, NULL);
   double f = -kappa * p;
   int adr = m->ten_J_rowadr[t];
   for (int i = 0; i < m->ten_J_rownnz[t]; i++) {
@@ -143,22 +98,46 @@ static double dot_column(const mjtNum* jac, int nv, int k, const mjtNum* e) {
   return jac[k] * e[0] + jac[nv + k] * e[1] + jac[2 * nv + k] * e[2];
 }
 
-static void component(const mjModel* m, mjData* d, int t, const mjtNum* u, mjtNum* slot,
-                      int qs, double dt, int form, int slack, mjtNum* jac1p, mjtNum* jac1r,
-                      mjtNum* jac2p, int* dofs1, int* dofs2, mjtNum* law_out) {
+/* One evaluation's workspace, shared between the elements: the Jacobians and the dof lists of the last
+   inferior and superior bodies (a level's elements share their two bodies, so each list and the inferior
+   body's rotation Jacobian are made once per level; the site Jacobians differ per element). */
+typedef struct {
+  mjtNum *jac1p, *jac1r, *jac2p;
+  int *dofs1, *dofs2;
+  int body1, body2, n1, n2;  /* bodies whose lists (and jac1r) are current, -1: none */
+  int qs;                    /* quasi-static mode: rates from the slots, dt */
+  double dt;
+} mjjWork;
+
+static void component(const mjModel* m, mjData* d, int t, const mjjLaw* law, mjtNum* slot, mjjWork* w,
+                      mjtNum* law_out) {
+  const mjtNum* u = law->user;
   int nv = m->nv;
   int adr = m->tendon_adr[t];
   int s1 = site_of(m, adr), s2 = site_of(m, adr + m->tendon_num[t] - 1);
   if (s1 < 0 || s2 < 0) return;
+  int qs = w->qs && slot;
   const mjtNum* mat = d->site_xmat + 9 * s1;
   mjtNum e[2][3] = {{-mat[0], -mat[3], -mat[6]}, {mat[2], mat[5], mat[8]}};
   mjtNum r[3];
   mju_sub3(r, d->site_xpos + 3 * s2, d->site_xpos + 3 * s1);
-  mj_jacSite(m, d, jac1p, jac1r, s1);
-  mj_jacSite(m, d, jac2p, NULL, s2);
-  int n1 = chain_dofs(m, m->site_bodyid[s1], dofs1), n2 = chain_dofs(m, m->site_bodyid[s2], dofs2);
+  int b1 = m->site_bodyid[s1], b2 = m->site_bodyid[s2];
+  int new1 = b1 != w->body1;
+  mj_jacSite(m, d, w->jac1p, (new1 && !qs) ? w->jac1r : NULL, s1);  /* jac1r: the body's, shared */
+  mj_jacSite(m, d, w->jac2p, NULL, s2);
+  if (new1) {
+    w->n1 = chain_dofs(m, b1, w->dofs1);
+    w->body1 = qs ? -1 : b1;  /* jac1r is current only where it was made */
+  }
+  if (b2 != w->body2) {
+    w->n2 = chain_dofs(m, b2, w->dofs2);
+    w->body2 = b2;
+  }
+  const mjtNum *jac1p = w->jac1p, *jac1r = w->jac1r, *jac2p = w->jac2p;
+  const int *dofs1 = w->dofs1, *dofs2 = w->dofs2;
+  int n1 = w->n1, n2 = w->n2;
   mjtNum rdot[3] = {0, 0, 0}, omega[3] = {0, 0, 0};
-  if (!(qs && slot)) { /* relative velocity of the sites and angular velocity of the inferior site */
+  if (!qs) { /* relative velocity of the sites and angular velocity of the inferior site */
     for (int c = 0; c < 3; c++) {
       for (int i = 0; i < n2; i++) rdot[c] += jac2p[c * nv + dofs2[i]] * d->qvel[dofs2[i]];
       for (int i = 0; i < n1; i++) {
@@ -171,19 +150,19 @@ static void component(const mjModel* m, mjData* d, int t, const mjtNum* u, mjtNu
     double ui = u[U_UX + i];
     double x = ui * (mju_dot3(r, e[i]) - u[U_IX + i]);
     double v;
-    if (qs && slot) {
-      v = (x - slot[i]) / dt;
+    if (qs) {
+      v = (x - slot[UDS_XPREV0 + i]) / w->dt;
     } else {
       mjtNum exr[3];
       mju_cross(exr, e[i], r);
       v = ui * (mju_dot3(rdot, e[i]) + mju_dot3(omega, exr));
     }
-    if (slot) slot[2 + i] = x;
+    if (slot) slot[UDS_XNOW0 + i] = x;
     if (law_out) { /* the component's law force only, nothing applied */
-      law_out[i] = law(u, x, v, form, slack);
+      law_out[i] = mjj_law_force(law, x, v, NULL);
       continue;
     }
-    double g = -ui * law(u, x, v, form, slack); /* force along e_i on the superior site */
+    double g = -ui * mjj_law_force(law, x, v, NULL); /* force along e_i on the superior site */
     for (int k = 0; k < n2; k++) d->qfrc_passive[dofs2[k]] += g * dot_column(jac2p, nv, dofs2[k], e[i]);
     for (int k = 0; k < n1; k++) d->qfrc_passive[dofs1[k]] -= g * dot_column(jac1p, nv, dofs1[k], e[i]);
   }
@@ -204,24 +183,23 @@ static double interp(const mjtNum* tt, const mjtNum* f, int nrow, int ncol, int 
 }
 
 /* qfrc_applied from an armed load table (see the header); 0 if the model has none. */
-static void table_loads(const mjModel* m, mjData* d) {
-  int id = mj_name2id(m, mjOBJ_NUMERIC, "mjjoint_load_table");
+static void table_loads(const mjModel* m, mjData* d, int id) {
   if (id < 0) return;
   const mjtNum* tab = m->numeric_data + m->numeric_adr[id];
   int size = m->numeric_size[id];
-  if (size < 3 || tab[0] != 1.0) return;
-  int nlevel = (int)tab[1], nrow = (int)tab[2], ncol = 3 * nlevel;
-  if (nlevel < 1 || nrow < 1 || size < 3 + 2 * nlevel + nrow * (1 + ncol)) return;
-  const mjtNum* ids = tab + 3;
-  const mjtNum* tt = ids + 2 * nlevel;
+  if (size < LT_COUNT || tab[LT_ARMED] != 1.0) return;
+  int nlevel = (int)tab[LT_NLEVEL], nrow = (int)tab[LT_NROW], ncol = LR_COUNT * nlevel;
+  if (nlevel < 1 || nrow < 1 || size < LT_COUNT + LL_COUNT * nlevel + nrow * (1 + ncol)) return;
+  const mjtNum* ids = tab + LT_COUNT;
+  const mjtNum* tt = ids + LL_COUNT * nlevel;
   const mjtNum* f = tt + nrow;
   mju_zero(d->qfrc_applied, m->nv);
   for (int k = 0; k < nlevel; k++) {
-    double f13 = interp(tt, f, nrow, ncol, 3 * k, d->time);
-    double f23 = interp(tt, f, nrow, ncol, 3 * k + 1, d->time);
-    double m3 = interp(tt, f, nrow, ncol, 3 * k + 2, d->time);
+    double f13 = interp(tt, f, nrow, ncol, LR_COUNT * k + LR_F13, d->time);
+    double f23 = interp(tt, f, nrow, ncol, LR_COUNT * k + LR_F23, d->time);
+    double m3 = interp(tt, f, nrow, ncol, LR_COUNT * k + LR_M3, d->time);
     if (f13 == 0.0 && f23 == 0.0 && m3 == 0.0) continue;
-    int site = (int)ids[2 * k], body = (int)ids[2 * k + 1];
+    int site = (int)ids[LL_COUNT * k + LL_SITE], body = (int)ids[LL_COUNT * k + LL_BODY];
     mjtNum force[3] = {-f13, 0.0, f23}, torque[3] = {0.0, m3, 0.0};
     mj_applyFT(m, d, force, torque, d->site_xpos + 3 * site, body, d->qfrc_applied);
   }
@@ -230,8 +208,8 @@ static void table_loads(const mjModel* m, mjData* d) {
 /* The lumped C0-C2 hinge's moment on the head at angle a (mjjoint.scene.head_neck.UpperNeck.moment's
    arithmetic): bilinear per direction through (0, 0), (Ma, ta), (Mb, tb), opposing the rotation. */
 static double upper_neck_moment(const mjtNum* un, double a) {
-  const mjtNum* p = a >= 0.0 ? un : un + 4; /* flexion or extension points */
-  double x = fabs(a), ma = p[0], ta = p[1], mb = p[2], tb = p[3];
+  const mjtNum* p = a >= 0.0 ? un : un + (UN_EXT_MA - UN_FLEX_MA); /* flexion or extension points */
+  double x = fabs(a), ma = p[UN_FLEX_MA], ta = p[UN_FLEX_TA], mb = p[UN_FLEX_MB], tb = p[UN_FLEX_TB];
   double mag = x <= ta ? x * ma / ta : ma + (x - ta) * (mb - ma) / (tb - ta);
   return a >= 0.0 ? -mag : mag;
 }
@@ -251,93 +229,97 @@ static double spline_second(const mjtNum* tt, const mjtNum* f, int nrow, double 
       if (tt[mid] <= tc) lo = mid; else hi = mid;
     }
   }
-  return f[4 * lo + 2] * 2.0 + f[4 * lo + 3] * (tc - tt[lo]) * 6.0;
+  return f[PR_COUNT * lo + PR_C2] * 2.0 + f[PR_COUNT * lo + PR_C3] * (tc - tt[lo]) * 6.0;
 }
 
 /* T1's drive and the C0-C2 hinge from an armed pulse table (see the header comment). */
-static void pulse_drive(const mjModel* m, mjData* d) {
-  int id = mj_name2id(m, mjOBJ_NUMERIC, "mjjoint_pulse_table");
+static void pulse_drive(const mjModel* m, mjData* d, int id, int un_id) {
   if (id < 0) return;
   const mjtNum* tab = m->numeric_data + m->numeric_adr[id];
   int size = m->numeric_size[id];
-  if (size < 8 || tab[0] != 1.0) return;
-  int nrow = (int)tab[1], cap = (size - 8) / 5;
-  int un_id = mj_name2id(m, mjOBJ_NUMERIC, "mjjoint_upper_neck");
-  if (nrow < 1 || nrow > cap || un_id < 0 || m->numeric_size[un_id] < 9) return;
+  if (size < PT_COUNT || tab[PT_ARMED] != 1.0) return;
+  int nrow = (int)tab[PT_NROW], cap = (size - PT_COUNT) / (1 + PR_COUNT);
+  if (nrow < 1 || nrow > cap || un_id < 0 || m->numeric_size[un_id] < UN_DAMPING + 1) return;
   const mjtNum* un = m->numeric_data + m->numeric_adr[un_id];
-  const mjtNum* tt = tab + 8;
+  const mjtNum* tt = tab + PT_COUNT;
   const mjtNum* rows = tt + cap;
-  double accel[3] = {interp(tt, rows, nrow, 4, 0, d->time), interp(tt, rows, nrow, 4, 1, d->time),
-                     spline_second(tt, rows, nrow, d->time)};
+  double accel[3] = {interp(tt, rows, nrow, PR_COUNT, PR_AX, d->time),
+                     interp(tt, rows, nrow, PR_COUNT, PR_AZ, d->time), spline_second(tt, rows, nrow, d->time)};
   for (int k = 0; k < 3; k++) {
-    int dof = (int)tab[2 + k];
+    int dof = (int)tab[PT_DOF_X + k];
     d->qfrc_applied[dof] = m->dof_armature[dof] * accel[k];
   }
-  int head_dof = (int)tab[5], head_qpos = (int)tab[6];
+  int head_dof = (int)tab[PT_DOF_HEAD], head_qpos = (int)tab[PT_QPOS_HEAD];
   double angle = d->qpos[head_qpos], rate = d->qvel[head_dof];
-  d->qfrc_applied[head_dof] = (tab[7] + upper_neck_moment(un, angle)) - un[8] * rate;
+  d->qfrc_applied[head_dof] = (tab[PT_PRELOAD] + upper_neck_moment(un, angle)) - un[UN_DAMPING] * rate;
 }
 
-const mjtNum* mjjoint_tissue_options(const mjModel* m) {
-  if (m->nnumeric == 0 || m->nuser_tendon < MJJ_NUSER) return NULL;
-  int id = mj_name2id(m, mjOBJ_NUMERIC, "mjjoint_options");
-  if (id < 0 || m->numeric_size[id] < MJJ_NOPT) return NULL;
+void mjjoint_resolve_ids(const mjModel* m, mjjIds* ids) {
+  ids->options = mj_name2id(m, mjOBJ_NUMERIC, MJJ_NUMERIC_OPTIONS);
+  ids->load_table = mj_name2id(m, mjOBJ_NUMERIC, MJJ_NUMERIC_LOAD_TABLE);
+  ids->pulse_table = mj_name2id(m, mjOBJ_NUMERIC, MJJ_NUMERIC_PULSE_TABLE);
+  ids->upper_neck = mj_name2id(m, mjOBJ_NUMERIC, MJJ_NUMERIC_UPPER_NECK);
+}
+
+const mjtNum* mjjoint_tissue_options(const mjModel* m, int id) {
+  if (id < 0 || m->nuser_tendon < U_COUNT || m->numeric_size[id] < O_COUNT) return NULL;
   const mjtNum* o = m->numeric_data + m->numeric_adr[id];
-  return (int)o[O_VERSION] == MJJ_VERSION ? o : NULL;
+  return (int)o[O_VERSION] == MJJ_SCHEMA_VERSION ? o : NULL;
 }
 
 /* Every element of an mjjoint scene: its forces added to qfrc_passive, or (law_out != NULL) only its law
    forces written there, 2 per element in slot order (component: P_x, P_y; axial: P, 0). */
-static void each_element(const mjModel* m, mjData* d, const mjtNum* o, mjtNum* law_out) {
+static void each_element(const mjModel* m, mjData* d, const mjtNum* o, const mjjIds* ids, mjtNum* law_out) {
   int model = (int)o[O_MODEL];
-  int form = o[O_VEL_ENABLED] != 0.0 ? (int)o[O_VEL_FORM] : FORM_OFF;
-  int slack = o[O_SLACK] != 0.0;
+  mjjLaw law = {MJJ_LAW_EQ21, NULL, o[O_VEL_ENABLED] != 0.0 ? (int)o[O_VEL_FORM] : FORM_OFF, o[O_SLACK] != 0.0};
   int native = model == MODEL_AXIAL && o[O_NATIVE] != 0.0;
-  int qs = m->nuserdata >= MJJ_UD_HEAD && d->userdata[0] == 1.0 && d->userdata[1] > 0.0;
-  double dt = qs ? d->userdata[1] : 0.0;
-  if (!qs && !law_out) {
-    table_loads(m, d);
-    pulse_drive(m, d);
+  mjjWork w = {NULL, NULL, NULL, NULL, NULL, -1, -1, 0, 0, 0, 0.0};
+  w.qs = m->nuserdata >= UDH_COUNT && d->userdata[UDH_MODE] == 1.0 && d->userdata[UDH_DT] > 0.0;
+  w.dt = w.qs ? d->userdata[UDH_DT] : 0.0;
+  if (!w.qs && !law_out) {
+    table_loads(m, d, ids->load_table);
+    pulse_drive(m, d, ids->pulse_table, ids->upper_neck);
   }
 
   mj_markStack(d);
-  mjtNum *jac1p = NULL, *jac1r = NULL, *jac2p = NULL;
-  int *dofs1 = NULL, *dofs2 = NULL;
   if (model == MODEL_COMPONENT) {
-    jac1p = mj_stackAllocNum(d, 3 * m->nv);
-    jac1r = mj_stackAllocNum(d, 3 * m->nv);
-    jac2p = mj_stackAllocNum(d, 3 * m->nv);
-    dofs1 = mj_stackAllocInt(d, m->nv);
-    dofs2 = mj_stackAllocInt(d, m->nv);
+    w.jac1p = mj_stackAllocNum(d, 3 * m->nv);
+    w.jac1r = mj_stackAllocNum(d, 3 * m->nv);
+    w.jac2p = mj_stackAllocNum(d, 3 * m->nv);
+    w.dofs1 = mj_stackAllocInt(d, m->nv);
+    w.dofs2 = mj_stackAllocInt(d, m->nv);
   }
   int k = 0;
   for (int t = 0; t < m->ntendon; t++) {
     const mjtNum* u = m->tendon_user + t * m->nuser_tendon;
     if (u[U_ID] <= 0.0) continue;
     mjtNum* slot = NULL;
-    if (m->nuserdata >= MJJ_UD_HEAD + MJJ_UD_SLOT * (k + 1)) {
-      slot = d->userdata + MJJ_UD_HEAD + MJJ_UD_SLOT * k;
+    if (m->nuserdata >= UDH_COUNT + UDS_COUNT * (k + 1)) {
+      slot = d->userdata + UDH_COUNT + UDS_COUNT * k;
     }
     mjtNum* out = law_out ? law_out + 2 * k : NULL;
     k++;
+    law.user = u;
     if (model == MODEL_AXIAL) {
       if (out) out[1] = 0.0;
-      axial(m, d, t, u, slot, qs, dt, form, slack, native, out);
+      axial(m, d, t, &law, slot, w.qs, w.dt, native, out);
     } else {
-      component(m, d, t, u, slot, qs, dt, form, slack, jac1p, jac1r, jac2p, dofs1, dofs2, out);
+      component(m, d, t, &law, slot, &w, out);
     }
   }
   mj_freeStack(d);
 }
 
-void mjjoint_tissue_forces(const mjModel* m, mjData* d) {
-  const mjtNum* o = mjjoint_tissue_options(m);
-  if (o) each_element(m, d, o, NULL);
+void mjjoint_tissue_forces(const mjModel* m, mjData* d, const mjjIds* ids) {
+  const mjtNum* o = mjjoint_tissue_options(m, ids->options);
+  if (o) each_element(m, d, o, ids, NULL);
 }
 
 int mjjoint_element_laws(const mjModel* m, mjData* d, mjtNum* law_out) {
-  const mjtNum* o = mjjoint_tissue_options(m);
+  mjjIds ids;
+  mjjoint_resolve_ids(m, &ids);
+  const mjtNum* o = mjjoint_tissue_options(m, ids.options);
   if (!o) return -1;
-  each_element(m, d, o, law_out);
+  each_element(m, d, o, &ids, law_out);
   return 0;
 }

@@ -1,25 +1,36 @@
 /* mjjoint's tissue forces (tissue.c), shared by the engine plugin (plugin.c) and the plain passive
-   callback (passive.c). */
+   callback (passive.c). Layouts: layout.h; the law: law.h. */
 #ifndef MJJOINT_TISSUE_H_
 #define MJJOINT_TISSUE_H_
 
 #include <mujoco/mujoco.h>
 
-#define MJJ_EXPORT __attribute__((visibility("default")))
+#include "layout.h"
 
-/* Schema version of "mjjoint_options" and tendon user numbers per element (mjjoint.scene.params). */
-#define MJJ_VERSION 1
-#define MJJ_NUSER 19
+#define MJJ_EXPORT __attribute__((visibility("default")))
 
 /* Name under which plugin.c registers the engine plugin (mjjoint.native.PLUGIN). */
 #define MJJ_PLUGIN_NAME "mjjoint.tissue"
 
-/* The model's numeric "mjjoint_options" if it is an mjjoint scene of this schema version, else NULL. */
-const mjtNum* mjjoint_tissue_options(const mjModel* m);
+/* The ids of a model's mjjoint numerics (-1: absent), resolved once (mjjoint_resolve_ids) and kept in the
+   plugin's state (MJJ_TISSUE_STATE) as numbers, which a copied or pickled mjData carries as they are. */
+typedef struct {
+  int options;
+  int load_table;
+  int pulse_table;
+  int upper_neck;
+} mjjIds;
+
+/* The ids of m's numerics, by name. */
+void mjjoint_resolve_ids(const mjModel* m, mjjIds* ids);
+
+/* The model's numeric "mjjoint_options" (id `options`) if it is an mjjoint scene of this schema version, else
+   NULL. */
+const mjtNum* mjjoint_tissue_options(const mjModel* m, int options);
 
 /* Add Eq 2.1's forces of the model's element tendons to d->qfrc_passive (and, with an armed load
    table, set d->qfrc_applied); nothing for a model that is not an mjjoint scene. */
-void mjjoint_tissue_forces(const mjModel* m, mjData* d);
+void mjjoint_tissue_forces(const mjModel* m, mjData* d, const mjjIds* ids);
 
 /* The law forces of every element at the current (forwarded) state, as mjjoint_tissue_forces evaluates
    them, into law_out (2 per element in slot order: component P_x, P_y; axial P, 0), nothing applied;

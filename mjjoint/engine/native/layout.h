@@ -1,0 +1,186 @@
+/* Every layout an mjjoint scene shares between Python and the compiled plugin: the one place each is stated.
+
+   Each layout is an X-macro list, one X(C_NAME, python_name) entry per number, in order: the C side expands it
+   into enums (below), and Python (mjjoint.layout) reads the same lists out of this file with a regular
+   expression, so the two sides cannot drift apart. tests/engine/test_layout.py compares Python's reading with
+   what the compiled library reports (mjjoint_layout_size, mjjoint_layout_name) and with what the law reads.
+
+   A list may be edited (a field added, renamed, moved): both sides follow at the next build. Keep the form
+   `#define MJJ_<LIST>(X) \` followed by one `X(NAME, name)` per line; Python refuses a file it cannot read.
+
+   Lists
+     MJJ_TENDON_USER       tendon_user of every element tendon (nuser_tendon >= its size; id > 0 marks an element)
+     MJJ_OPTIONS           the numeric "mjjoint_options" (MJJ_SCHEMA_VERSION in its first number)
+     MJJ_USERDATA_HEAD     mjData.userdata's head (quasi-static mode)
+     MJJ_USERDATA_SLOT     then one slot per element tendon, in model order
+     MJJ_LOAD_TABLE_HEAD   the numeric "mjjoint_load_table": this head, then (site, body) per level
+                           (MJJ_LOAD_LEVEL), t per row, (F13, F23, M3) per level per row (MJJ_LOAD_ROW)
+     MJJ_PULSE_TABLE_HEAD  the numeric "mjjoint_pulse_table": this head, then t x capacity, then
+                           MJJ_PULSE_ROW x capacity
+     MJJ_UPPER_NECK        the numeric "mjjoint_upper_neck" (the C0-C2 hinge)
+     MJJ_TISSUE_STATE      the plugin state of an "mjjoint.tissue" instance (mjData.plugin_state from
+                           plugin_stateadr): the model's numerics' ids, resolved when the mjData is made or reset
+     MJJ_ELEMENT_MODEL, MJJ_VELOCITY_FORM, MJJ_SLACK_MODE: the codes stored in the fields above (value = position)
+*/
+#ifndef MJJOINT_LAYOUT_H_
+#define MJJOINT_LAYOUT_H_
+
+#define MJJ_SCHEMA_VERSION 1
+
+/* Names of the numerics (mjjoint.scene.params, mjjoint.engine.dynamic_batch, mjjoint.scene.head_neck). */
+#define MJJ_NUMERIC_OPTIONS "mjjoint_options"
+#define MJJ_NUMERIC_LOAD_TABLE "mjjoint_load_table"
+#define MJJ_NUMERIC_PULSE_TABLE "mjjoint_pulse_table"
+#define MJJ_NUMERIC_UPPER_NECK "mjjoint_upper_neck"
+
+#define MJJ_TENDON_USER(X) \
+  X(ID, id) \
+  X(KAPPA, kappa) \
+  X(A1, A1) \
+  X(A2, A2) \
+  X(A3, A3) \
+  X(A4, A4) \
+  X(A5, A5) \
+  X(INITMODE, initial_mode) \
+  X(PRELOAD, preload) \
+  X(SIGX, sign_x) \
+  X(SIGY, sign_y) \
+  X(SLACKMODE, slack_mode) \
+  X(XTHR, slack_x) \
+  X(PTHR, slack_p) \
+  X(UX, u_x) \
+  X(UY, u_y) \
+  X(IX, I_x) \
+  X(IY, I_y) \
+  X(L0, L0)
+
+#define MJJ_OPTIONS(X) \
+  X(VERSION, version) \
+  X(MODEL, element_model) \
+  X(VEL_ENABLED, velocity_enabled) \
+  X(VEL_FORM, velocity_form) \
+  X(SLACK, slack) \
+  X(NATIVE, native_elastic)
+
+#define MJJ_USERDATA_HEAD(X) \
+  X(MODE, mode) \
+  X(DT, dt) \
+  X(SPARE, spare)
+
+#define MJJ_USERDATA_SLOT(X) \
+  X(XPREV0, x_prev_0) \
+  X(XPREV1, x_prev_1) \
+  X(XNOW0, x_now_0) \
+  X(XNOW1, x_now_1)
+
+#define MJJ_LOAD_TABLE_HEAD(X) \
+  X(ARMED, armed) \
+  X(NLEVEL, levels) \
+  X(NROW, rows)
+
+#define MJJ_LOAD_LEVEL(X) \
+  X(SITE, site) \
+  X(BODY, body)
+
+#define MJJ_LOAD_ROW(X) \
+  X(F13, F13) \
+  X(F23, F23) \
+  X(M3, M3)
+
+#define MJJ_PULSE_TABLE_HEAD(X) \
+  X(ARMED, armed) \
+  X(NROW, rows) \
+  X(DOF_X, dof_T1_x) \
+  X(DOF_Z, dof_T1_z) \
+  X(DOF_ROT, dof_T1_rot) \
+  X(DOF_HEAD, dof_head) \
+  X(QPOS_HEAD, qpos_head) \
+  X(PRELOAD, preload)
+
+#define MJJ_PULSE_ROW(X) \
+  X(AX, a_X) \
+  X(AZ, a_Z) \
+  X(C2, c2) \
+  X(C3, c3)
+
+#define MJJ_UPPER_NECK(X) \
+  X(FLEX_MA, flexion_Ma) \
+  X(FLEX_TA, flexion_theta_a) \
+  X(FLEX_MB, flexion_Mb) \
+  X(FLEX_TB, flexion_theta_b) \
+  X(EXT_MA, extension_Ma) \
+  X(EXT_TA, extension_theta_a) \
+  X(EXT_MB, extension_Mb) \
+  X(EXT_TB, extension_theta_b) \
+  X(DAMPING, damping) \
+  X(TESTED, tested_moment)
+
+#define MJJ_TISSUE_STATE(X) \
+  X(RESOLVED, resolved) \
+  X(ID_OPTIONS, id_options) \
+  X(ID_LOAD_TABLE, id_load_table) \
+  X(ID_PULSE_TABLE, id_pulse_table) \
+  X(ID_UPPER_NECK, id_upper_neck)
+
+#define MJJ_ELEMENT_MODEL(X) \
+  X(COMPONENT, component) \
+  X(AXIAL, axial)
+
+#define MJJ_VELOCITY_FORM(X) \
+  X(OFF, off) \
+  X(X_XDOT, x_xdot) \
+  X(DISSIPATIVE, dissipative)
+
+#define MJJ_SLACK_MODE(X) \
+  X(NONE, none) \
+  X(ROOT, root) \
+  X(RAMP, ramp)
+
+/* The enums: U_ID, ..., U_COUNT; O_VERSION, ..., O_COUNT; and so on (prefix per list). */
+#define MJJ_ENUM_U(c, py) U_##c,
+#define MJJ_ENUM_O(c, py) O_##c,
+#define MJJ_ENUM_UDH(c, py) UDH_##c,
+#define MJJ_ENUM_UDS(c, py) UDS_##c,
+#define MJJ_ENUM_LT(c, py) LT_##c,
+#define MJJ_ENUM_LL(c, py) LL_##c,
+#define MJJ_ENUM_LR(c, py) LR_##c,
+#define MJJ_ENUM_PT(c, py) PT_##c,
+#define MJJ_ENUM_PR(c, py) PR_##c,
+#define MJJ_ENUM_UN(c, py) UN_##c,
+#define MJJ_ENUM_TS(c, py) TS_##c,
+#define MJJ_ENUM_MODEL(c, py) MODEL_##c,
+#define MJJ_ENUM_FORM(c, py) FORM_##c,
+#define MJJ_ENUM_SLACK(c, py) SLACK_##c,
+enum { MJJ_TENDON_USER(MJJ_ENUM_U) U_COUNT };
+enum { MJJ_OPTIONS(MJJ_ENUM_O) O_COUNT };
+enum { MJJ_USERDATA_HEAD(MJJ_ENUM_UDH) UDH_COUNT };
+enum { MJJ_USERDATA_SLOT(MJJ_ENUM_UDS) UDS_COUNT };
+enum { MJJ_LOAD_TABLE_HEAD(MJJ_ENUM_LT) LT_COUNT };
+enum { MJJ_LOAD_LEVEL(MJJ_ENUM_LL) LL_COUNT };
+enum { MJJ_LOAD_ROW(MJJ_ENUM_LR) LR_COUNT };
+enum { MJJ_PULSE_TABLE_HEAD(MJJ_ENUM_PT) PT_COUNT };
+enum { MJJ_PULSE_ROW(MJJ_ENUM_PR) PR_COUNT };
+enum { MJJ_UPPER_NECK(MJJ_ENUM_UN) UN_COUNT };
+enum { MJJ_TISSUE_STATE(MJJ_ENUM_TS) TS_COUNT };
+enum { MJJ_ELEMENT_MODEL(MJJ_ENUM_MODEL) MODEL_COUNT };
+enum { MJJ_VELOCITY_FORM(MJJ_ENUM_FORM) FORM_COUNT };
+enum { MJJ_SLACK_MODE(MJJ_ENUM_SLACK) SLACK_COUNT };
+
+/* The lists by name, for mjjoint_layout_size / mjjoint_layout_name (layout.c) and the test of both sides. */
+#define MJJ_LAYOUTS(L) \
+  L(TENDON_USER) \
+  L(OPTIONS) \
+  L(USERDATA_HEAD) \
+  L(USERDATA_SLOT) \
+  L(LOAD_TABLE_HEAD) \
+  L(LOAD_LEVEL) \
+  L(LOAD_ROW) \
+  L(PULSE_TABLE_HEAD) \
+  L(PULSE_ROW) \
+  L(UPPER_NECK) \
+  L(TISSUE_STATE) \
+  L(ELEMENT_MODEL) \
+  L(VELOCITY_FORM) \
+  L(SLACK_MODE)
+
+#endif  /* MJJOINT_LAYOUT_H_ */

@@ -1,0 +1,86 @@
+"""The layouts an mjjoint scene shares with the compiled plugin, read from the plugin's own header.
+
+``mjjoint/engine/native/layout.h`` is the one place each layout is stated: the tendon ``user`` fields, the
+numeric ``mjjoint_options``, ``mjData.userdata``'s quasi-static slots, the load and pulse tables, the C0–C2
+hinge's numbers and the codes stored in them. Each is an X-macro list, ``#define MJJ_<LIST>(X)`` followed by
+one ``X(C_NAME, python_name)`` per number in order; the C side expands the lists into enums and this module
+reads the same lists out of the file, so that a field added or moved there moves on both sides at the next
+build. ``tests/engine/test_layout.py`` compares what this module reads with what the compiled library reports.
+
+Examples
+--------
+>>> LAYOUT["TENDON_USER"][:3]
+('id', 'kappa', 'A1')
+>>> index("OPTIONS")["element_model"]
+1
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+__all__ = ["HEADER", "LAYOUT", "NUMERIC", "SCHEMA_VERSION", "LayoutError", "index", "read_layout"]
+
+HEADER = Path(__file__).resolve().parent / "engine" / "native" / "layout.h"
+"""The header (shipped with the package)."""
+
+_DEFINE = re.compile(r"^#define MJJ_(\w+)\((X|L)\) \\$")
+_ENTRY = re.compile(r"^\s*X\((\w+), (\w+)\)( \\)?$")
+_NAMED = re.compile(r"^\s*L\((\w+)\)( \\)?$")
+_STRING = re.compile(r'^#define MJJ_NUMERIC_(\w+) "(\w+)"', re.MULTILINE)
+_VERSION = re.compile(r"^#define MJJ_SCHEMA_VERSION (\d+)$", re.MULTILINE)
+
+
+class LayoutError(RuntimeError):
+    """The header cannot be read (a list not of the documented form)."""
+
+
+def read_layout(path: Path = HEADER) -> tuple[dict[str, tuple[str, ...]], dict[str, str], int]:
+    """The lists (name → Python names in order), the numerics' names and the schema version of ``path``.
+
+    Raises
+    ------
+    LayoutError
+        If a list named in ``MJJ_LAYOUTS`` is missing or not of the form ``X(C_NAME, python_name)`` per line.
+    """
+    text = path.read_text(encoding="utf-8")
+    lists: dict[str, tuple[str, ...]] = {}
+    wanted: list[str] = []
+    lines = text.splitlines()
+    for i, line in enumerate(lines):
+        define = _DEFINE.match(line)
+        if define is None:
+            continue
+        name, kind, entries = define.group(1), define.group(2), []
+        for j, body in enumerate(lines[i + 1:], start=i + 2):
+            entry = (_ENTRY if kind == "X" else _NAMED).match(body)
+            if entry is None:
+                raise LayoutError(f"{path}:{j}: MJJ_{name} holds {body.strip()!r}, not "
+                                  + ("X(C_NAME, python_name)" if kind == "X" else "L(LIST)"))
+            entries.append(entry.group(2) if kind == "X" else entry.group(1))
+            if not body.endswith("\\"):  # the list's last line
+                break
+        if kind == "X":
+            lists[name] = tuple(entries)
+        else:
+            wanted = entries
+    if not wanted:
+        raise LayoutError(f"{path}: no MJJ_LAYOUTS(L) list")
+    missing = [w for w in wanted if w not in lists]
+    if missing:
+        raise LayoutError(f"{path}: no layout MJJ_{missing[0]}(X)")
+    version = _VERSION.search(text)
+    if version is None:
+        raise LayoutError(f"{path}: no MJJ_SCHEMA_VERSION")
+    return ({w: lists[w] for w in wanted}, {k: v for k, v in _STRING.findall(text)}, int(version.group(1)))
+
+
+LAYOUT, NUMERIC, SCHEMA_VERSION = read_layout()
+"""Every list of the header (``LAYOUT["TENDON_USER"]`` …), the numerics' names (``NUMERIC["LOAD_TABLE"]`` …)
+and the schema version of ``mjjoint_options``."""
+
+
+def index(name: str) -> dict[str, int]:
+    """Position of each entry of list ``name`` (``"TENDON_USER"`` …)."""
+    return {field: i for i, field in enumerate(LAYOUT[name])}
