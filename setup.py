@@ -57,10 +57,12 @@ class BuildTissueLibrary(build_ext):
                 "mjjoint_layout_name"]
 
 
+SOURCES = ("law", "tissue", "plugin", "passive", "equilibrium", "layout")
+HEADERS = ("tissue", "law", "layout")
+
 setup(
-    ext_modules=[Extension(LIBRARY, sources=[f"{NATIVE}/{name}.c" for name in ("law", "tissue", "plugin", "passive",
-                                                                              "equilibrium", "layout")],
-                           depends=[f"{NATIVE}/{name}.h" for name in ("tissue", "law", "layout")], extra_compile_args=["-O2", "-std=c99"],
+    ext_modules=[Extension(LIBRARY, sources=[f"{NATIVE}/{name}.c" for name in SOURCES],
+                           depends=[f"{NATIVE}/{name}.h" for name in HEADERS], extra_compile_args=["-O2", "-std=c99"],
                            extra_link_args=[])],
     cmdclass={"build_ext": BuildTissueLibrary},
 )
