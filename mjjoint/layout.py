@@ -1,8 +1,8 @@
 """The layouts an mjjoint scene shares with the compiled plugin, read from the plugin's own header.
 
 ``mjjoint/engine/native/layout.h`` is the one place each layout is stated: the tendon ``user`` fields, the
-numeric ``mjjoint_options``, ``mjData.userdata``'s quasi-static slots, the load and pulse tables, the C0–C2
-hinge's numbers and the codes stored in them. Each is an X-macro list, ``#define MJJ_<LIST>(X)`` followed by
+numeric ``mjjoint_options``, the tissue plugin's state (quasi-static mode and slots), the load and pulse tables,
+the C0–C2 hinge's numbers and the codes stored in them. Each is an X-macro list, ``#define MJJ_<LIST>(X)`` followed by
 one ``X(C_NAME, python_name)`` per number in order; the C side expands the lists into enums and this module
 reads the same lists out of the file, so that a field added or moved there moves on both sides at the next
 build. ``tests/engine/test_layout.py`` compares what this module reads with what the compiled library reports.

@@ -122,7 +122,7 @@ def has_plugin(model: mujoco.MjModel) -> bool:
 
 def element_laws(model: mujoco.MjModel, data: mujoco.MjData, elements: int) -> np.ndarray:
     """Eq 2.1's law forces of a scene's ``elements`` element tendons at the current (forwarded) state, as the
-    plugin evaluates and applies them: (elements, 2), in ``mjData.userdata`` slot order (component model: P along
+    plugin evaluates and applies them: (elements, 2), in the plugin state's slot order (component model: P along
     the paper's x and y; axial: P, 0). Nothing is applied; the slots' current deflections are rewritten (the same
     values).
 

@@ -9,7 +9,7 @@ with ``c`` MuJoCo's equality-constraint positions (``efc_pos``) and, in contact 
 the facet limit ``g(q) ≥ 0`` of the ``facet_gap`` tendon, active while it carries
 compression (λ ≥ 0). The element velocities are the backward differences of the
 deflections, ``v = (x_k − x_{k−1}) / (t_k − t_{k−1})``, computed by the tissue
-plugin from the previous converged deflections held in ``mjData.userdata``.
+plugin from the previous converged deflections held in the plugin's state (:mod:`mjjoint.engine.state`).
 The residual and its finite differences are evaluated in compiled code
 (:mod:`mjjoint.engine.equilibrium_kernel`). Newton's method with a forward-difference Jacobian
 (λ enters linearly; MuJoCo has no analytic second derivatives of these forces), coloured so
@@ -40,11 +40,11 @@ import scipy.linalg.lapack
 import scipy.sparse
 import scipy.sparse.linalg
 
+from mjjoint.engine import state as tissue
 from mjjoint.engine.equilibrium_kernel import EquilibriumKernel
 from mjjoint.engine.results import History
 from mjjoint.engine.scene import Level, Scene
 from mjjoint.errors import MjjointWarning
-from mjjoint.scene import params
 
 __all__ = ["DampingHazard", "HazardWarning", "QuasiStaticResult", "damping_hazard", "solve_history"]
 
@@ -338,8 +338,9 @@ def damping_hazard(scene: Scene, problem: _Problem | None = None,
     """
     m, d = scene.model, scene.data
     problem = problem or _Problem(scene)
-    saved = d.userdata.copy(), d.qvel.copy()
-    d.userdata[0] = 0.0
+    qs = tissue.quasistatic(m, d)
+    saved = tissue.tissue_state(m, d).copy(), d.qvel.copy()
+    qs[tissue.MODE] = 0.0
     free = problem.free
     n = len(free)
     mujoco.mj_forward(m, d)
@@ -363,7 +364,7 @@ def damping_hazard(scene: Scene, problem: _Problem | None = None,
             mujoco.mj_forward(m, d)
             kmat[:, k] -= sign * (d.qfrc_passive + d.qfrc_actuator)[free] / (2 * h * 1e-2)
         d.qpos[free] = q0
-    d.userdata[:], d.qvel[:] = saved
+    tissue.tissue_state(m, d)[:], d.qvel[:] = saved
     mujoco.mj_forward(m, d)
     cn = null.T @ (0.5 * (cmat + cmat.T)) @ null
     kn = null.T @ (0.5 * (kmat + kmat.T)) @ null
@@ -372,11 +373,11 @@ def damping_hazard(scene: Scene, problem: _Problem | None = None,
     s = s[np.isfinite(s)]
     grow = float(max([v.real for v in s if abs(v.imag) < 1e-9 * max(1, abs(v.real)) and v.real > 0],
                      default=0.0))
-    slots = d.userdata[params.USERDATA_HEAD:].reshape(-1, params.USERDATA_SLOT)
+    slots = tissue.slots(m, d)
     worst, where, defl = np.inf, "", 0.0
     for lv in scene.levels:
         for e, i in zip(lv.joint.elements, lv.slots, strict=True):
-            for x in slots[i, 2:4] if lv.component else slots[i, 2:3]:
+            for x in slots[i, tissue.X_NOW] if lv.component else slots[i, tissue.X_NOW.start:tissue.X_NOW.start + 1]:
                 c = float(lv.joint.law(e).velocity_coefficient(x)[0])
                 if c < worst:
                     worst, where, defl = c, f"{lv.name}.{e.name}" if lv.name else e.name, float(x)
@@ -409,7 +410,7 @@ def solve_history(scene: Scene, loads: np.ndarray, *, tol: float = 1e-10, max_it
     loads = _check_loads(loads, len(scene.levels))
     start = time.perf_counter()
     scene.reset()
-    d = scene.data
+    m, d = scene.model, scene.data
     problem = _Problem(scene)
     q = d.qpos[problem.free].copy()
     n_eq = len(problem.eq_rows)
@@ -418,12 +419,13 @@ def solve_history(scene: Scene, loads: np.ndarray, *, tol: float = 1e-10, max_it
     hazard = None
     for k, row in enumerate(loads):
         t0 = time.perf_counter()
+        qs = tissue.quasistatic(m, d)
         if k == 0:
-            d.userdata[0] = 0.0
+            qs[tissue.MODE] = 0.0
         else:
-            slots = d.userdata[params.USERDATA_HEAD:].reshape(-1, params.USERDATA_SLOT)
-            slots[:, 0:2] = slots[:, 2:4]
-            d.userdata[0], d.userdata[1] = 1.0, row[0] - loads[k - 1, 0]
+            slots = tissue.slots(m, d)
+            slots[:, tissue.X_PREV] = slots[:, tissue.X_NOW]
+            qs[tissue.MODE], qs[tissue.DT] = 1.0, row[0] - loads[k - 1, 0]
         q, lam, closed, it, res, ok = _step(problem, q, lam, row[1:], tol=tol, max_iter=max_iter)
         for _ in range(TANGENT_REFITS):  # the contact slid off its tangent fits: recentre them, solve again
             if not scene.track_tangent_fits():

@@ -22,6 +22,7 @@ from dataclasses import dataclass, replace
 import mujoco
 import numpy as np
 
+from mjjoint.engine import state as tissue
 from mjjoint.law.tissue import TissueLawSet
 from mjjoint.model.geometry import Circle, from_mj, osculating_circle, rot, to_mj
 from mjjoint.model.joint import Joint, initial_state, parse_joint
@@ -73,7 +74,8 @@ class Level:
     prefix, superior, name : str
         Name prefix of its objects, its moving body, its name (chains).
     slots : list of int
-        Its element tendons' slots in ``mjData.userdata`` (rank among all element tendons).
+        Its element tendons' slots in the tissue plugin's state (rank among all element tendons,
+        :mod:`mjjoint.engine.state`).
     """
 
     def __init__(self, model: mujoco.MjModel, joint: Joint, options: Options, loads0: tuple[float, float, float],
@@ -182,8 +184,8 @@ class Level:
         else:
             s1p = j.t1_facet.f(x23, 1)
             normal = rot(j.alpha) @ np.array([-s1p, 1.0]) / math.hypot(1.0, s1p)
-        slots = d.userdata[params.USERDATA_HEAD:].reshape(-1, params.USERDATA_SLOT)[self.slots]
-        defl = slots[:, 2:4] if self.component else slots[:, 2:3]
+        slots = tissue.slots(m, d)[self.slots]
+        defl = slots[:, tissue.X_NOW] if self.component else slots[:, tissue.X_NOW.start:tissue.X_NOW.start + 1]
         r = d.site_xpos[self.site_b] - d.site_xpos[self.site_a]
         vectors = np.column_stack([-r[:, 0], r[:, 2]]) @ frame  # frame.T @ from_mj(r), per element
         if law_forces is None:
@@ -200,8 +202,10 @@ class Level:
                      float(f8_vec @ normal), o3, contact, defl.copy(), vectors, forces, law_f)
 
     def _rates(self, m: mujoco.MjModel, d: mujoco.MjData, slots: np.ndarray, defl: np.ndarray) -> np.ndarray:
-        if d.userdata[0] == 1.0 and d.userdata[1] > 0:
-            return (defl - slots[:, :defl.shape[1]]) / d.userdata[1]
+        qs = tissue.quasistatic(m, d)
+        if qs[tissue.MODE] == 1.0 and qs[tissue.DT] > 0:
+            prev = slots[:, tissue.X_PREV.start:tissue.X_PREV.start + defl.shape[1]]
+            return (defl - prev) / qs[tissue.DT]
         return self._dynamic_rates(m, d, defl)
 
     def _dynamic_rates(self, m: mujoco.MjModel, d: mujoco.MjData, defl: np.ndarray) -> np.ndarray:
@@ -327,9 +331,9 @@ class Scene:
         return export_joint(self.model) if self.chain is None else export_chain(self.model)
 
     def reset(self) -> None:
-        """Home state (section 5.1), zero velocity, dynamic velocity mode."""
+        """Home state (section 5.1), zero velocity, dynamic velocity mode (``mj_resetData`` resets the tissue
+        plugin's state: :mod:`mjjoint.engine.state`)."""
         mujoco.mj_resetDataKeyframe(self.model, self.data, self.model.key("home").id)
-        self.data.userdata[:] = 0.0
         for level in self.levels:
             level.reset_tangent_fits(self.model)
 

@@ -35,6 +35,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mjjoint import units as _units
+from mjjoint.engine import state as tissue
 from mjjoint.errors import InputError
 from mjjoint.law.tissue import DEFAULT_FORM, TissueLaw
 from mjjoint.ligament.records import Record
@@ -100,7 +101,6 @@ def build_machine(law: TissueLaw, gauge_length: float) -> mujoco.MjModel:
     spec.modelname = "ligament_test_machine"
     spec.option.gravity = [0.0, 0.0, 0.0]
     spec.nuser_tendon = params.NUSER
-    spec.nuserdata = params.USERDATA_HEAD + params.USERDATA_SLOT
     add_tissue_plugin(spec)
     spec.add_numeric(name="mjjoint_options", data=_options_row(si))
     spec.worldbody.add_site(name="clamp", pos=[0.0, 0.0, 0.0])
@@ -158,14 +158,14 @@ class TestMachine:
         kappa = self.law.kappa
         out = np.empty(x.shape)
         x_engine = np.empty(x.shape)
-        slot = params.USERDATA_HEAD + 2  # x_now of the first element slot
+        slots = tissue.slots(m, d)  # the plugin's state: x_now of the first element slot
         for k in range(x.size):
             d.qpos[0] = kappa * x.flat[k] * self._x_si
             d.qvel[0] = kappa * v.flat[k] * self._x_si
             mujoco.mj_forward(m, d)
             jac = d.ten_J[m.ten_J_rowadr[0]]  # the tendon's one non-zero: dL/dq of the slide
             out.flat[k] = -kappa * d.qfrc_passive[0] / jac / self._f_si
-            x_engine.flat[k] = d.userdata[slot] / self._x_si
+            x_engine.flat[k] = slots[0, tissue.X_NOW.start] / self._x_si
         return out, x_engine
 
 

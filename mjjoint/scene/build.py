@@ -113,7 +113,7 @@ def build_spec(joint: Joint | Mapping[str, Any], loads0: tuple[float, float, flo
     if c7_inertial is None:
         c7_inertial = CERVICAL["C7"] if described is None else \
             described_inertial(described, joint, element_rows(joint, loads0)[1].o3)
-    spec = new_spec(name, Options.of(joint), len(joint.elements), loads0)
+    spec = new_spec(name, Options.of(joint), loads0)
     if fitted_on:
         spec.add_text(name=params.FITTED_ON, data=params.FITTED_ON_SEPARATOR.join(fitted_on))
     t1 = spec.worldbody.add_body(name="T1")
@@ -122,7 +122,7 @@ def build_spec(joint: Joint | Mapping[str, Any], loads0: tuple[float, float, flo
     return spec
 
 
-def new_spec(name: str, options: Options, n_elements: int, loads0) -> mujoco.MjSpec:
+def new_spec(name: str, options: Options, loads0) -> mujoco.MjSpec:
     """An empty scene: compiler and physics settings, the tissue plugin, defaults, options and loads numerics,
     light, camera.
 
@@ -132,8 +132,6 @@ def new_spec(name: str, options: Options, n_elements: int, loads0) -> mujoco.MjS
         Model name.
     options : Options
         Physics options (numeric ``mjjoint_options``).
-    n_elements : int
-        Element tendons of the whole scene (sizes ``nuserdata``).
     loads0 : sequence of float
         Numeric ``mjjoint_loads0``: (F13, F23, M3) per moving body, SI.
     """
@@ -146,7 +144,6 @@ def new_spec(name: str, options: Options, n_elements: int, loads0) -> mujoco.MjS
     spec.option.timestep = 1e-5
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
     spec.nuser_tendon = params.NUSER
-    spec.nuserdata = params.USERDATA_HEAD + params.USERDATA_SLOT * n_elements
     spec.stat.extent = 0.08
     spec.stat.center = [0.0, 0.0, 0.0]
     add_tissue_plugin(spec)

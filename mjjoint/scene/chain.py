@@ -202,7 +202,7 @@ def build_chain_spec(chain: Chain, loads0: np.ndarray, *, name: str = "chain") -
     """
     n = len(chain.levels)
     loads0 = np.asarray(loads0, dtype=float).reshape(n, 3)
-    spec = new_spec(name, chain.options, sum(len(j.elements) for j in chain.levels), loads0)
+    spec = new_spec(name, chain.options, loads0)
     spec.add_numeric(name=params.CHAIN_MARKER, data=[float(params.CHAIN_VERSION), float(n)])
     body = spec.worldbody.add_body(name=chain.vertebrae[0])
     turn = 0.0  # angle of the body's frame in the frame of the vertebra it stands for (α + γ0 of the level below)

@@ -82,7 +82,7 @@ def check_scene(model: mujoco.MjModel, superior: str = "C7", prefix: str = "") -
     and finite, two end sites of the right names, a tendon for every pair of element
     sites, the A1 actuator where the scene has any, the element-name text), the load and facet sites, the
     facet tendon and numerics (sizes, finite values, curve encoding), the joints,
-    the ``home`` keyframe, ``nuserdata``, and the mass and inertia of the moving body.
+    the ``home`` keyframe, and the mass and inertia of the moving body.
     ``prefix`` and ``superior`` name a chain level's objects (:func:`export_chain`).
     """
     p = prefix
@@ -145,10 +145,6 @@ def check_scene(model: mujoco.MjModel, superior: str = "C7", prefix: str = "") -
     for joint in (f"{superior}_x", f"{superior}_z", f"{superior}_rot"):
         _named(model, mujoco.mjtObj.mjOBJ_JOINT, joint, "joint")
     _named(model, mujoco.mjtObj.mjOBJ_KEY, "home", "keyframe", "the section 5.1 state")
-    need = params.USERDATA_HEAD + params.USERDATA_SLOT * len(params.element_tendons(model))
-    if model.nuserdata < need:
-        raise SceneError(f"nuserdata must be at least {need} ({params.USERDATA_HEAD} + {params.USERDATA_SLOT} per "
-                         f"element), it is {model.nuserdata}")
     b = _body(model, superior)
     if not model.body_mass[b] > 0.0:
         raise SceneError(f"body '{superior}' must have a positive mass, it has {model.body_mass[b]}")

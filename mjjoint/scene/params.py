@@ -11,8 +11,9 @@ stated once, in the plugin's header ``mjjoint/engine/native/layout.h``, and read
   :data:`NUSER`): element id (> 0 marks an element tendon), κ, A1..A5 (SI), the
   §5.1 initial-force rule, the optional component signs, and the derived slack
   rule, component signs u = κσ, reference vector I and rest length L0.
-* ``mjData.userdata`` (:data:`USERDATA_HEAD` + :data:`USERDATA_SLOT` per element):
-  ``[mode (1 = quasi-static), dt, 0]`` and per element ``[x_prev(2), x_now(2)]``.
+* the tissue plugin's state (``mjData.plugin_state``, :mod:`mjjoint.engine.state`): the numerics' ids,
+  ``[mode (1 = quasi-static), dt, 0]`` and per element ``[x_prev(2), x_now(2)]``. ``mjData.userdata`` is the
+  user's: an mjjoint scene neither reads nor writes it.
 * further numerics (``mjjoint_alpha``, ``mjjoint_initial``, ``mjjoint_t1_facet``,
   ``mjjoint_c7_facet``, ``mjjoint_loads0``) carry the rest of the joint description.
 * for a reader of the MJCF, each element's law constants also stand in numerics named by
@@ -42,8 +43,6 @@ __all__ = [
     "SCHEMA_VERSION",
     "SLACK_CODE",
     "USER",
-    "USERDATA_HEAD",
-    "USERDATA_SLOT",
     "USER_COMMENT",
     "SceneError",
     "chain_levels",
@@ -67,8 +66,6 @@ USER_COMMENT = (f" Element tendons: user = {' '.join(USER)} (SI: A1 N, A2 N/m, A
                 "the numerics mjjoint_<tendon>_A<k> and must agree with user (a scene that differs is refused): "
                 "edit the joint JSON and rebuild with 'mjjoint scene'. ")
 """The comment that names the ``user`` fields in a scene's ``<tendon>`` section."""
-USERDATA_HEAD = len(LAYOUT["USERDATA_HEAD"])
-USERDATA_SLOT = len(LAYOUT["USERDATA_SLOT"])
 MODEL_CODE = {name: i for i, name in enumerate(LAYOUT["ELEMENT_MODEL"])}
 FORM_CODE = {name: i for i, name in enumerate(LAYOUT["VELOCITY_FORM"])}
 SLACK_CODE = {(None if name == "none" else name): i for i, name in enumerate(LAYOUT["SLACK_MODE"])}

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from mjjoint import layout
+from mjjoint.engine import state as tissue
 from mjjoint.native import element_laws, library
 from mjjoint.resources import scene_path
 from mjjoint.scene import params
@@ -52,8 +53,6 @@ def test_a_list_changed_in_the_header_is_what_python_reads(tmp_path):
 def test_the_params_and_tables_are_the_headers():
     assert params.USER == layout.LAYOUT["TENDON_USER"] and params.NUSER == len(params.USER)
     assert params.OPTIONS == layout.LAYOUT["OPTIONS"]
-    assert params.USERDATA_HEAD == len(layout.LAYOUT["USERDATA_HEAD"])
-    assert params.USERDATA_SLOT == len(layout.LAYOUT["USERDATA_SLOT"])
     assert params.SCHEMA_VERSION == layout.SCHEMA_VERSION
 
 
@@ -69,8 +68,7 @@ def test_the_plugin_reads_each_constant_where_python_writes_it(field):
     before = element_laws(model, data, len(tendons))
     t = tendons[0]
     u = layout.index("TENDON_USER")
-    slots = data.userdata[params.USERDATA_HEAD:].reshape(-1, params.USERDATA_SLOT)
-    x = slots[0, layout.index("USERDATA_SLOT")["x_now_0"]]
+    x = tissue.slots(model, data)[0, layout.index("ELEMENT_SLOT")["x_now_0"]]
     assert x != 0.0
     model.tendon_user[t, u[field]] += 1.0
     after = element_laws(model, data, len(tendons))

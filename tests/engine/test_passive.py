@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from mjjoint import units
+from mjjoint.engine import state as tissue
 from mjjoint.engine.passive import PassiveForces
 from mjjoint.engine.scene import Scene
 from mjjoint.law.tissue import TissueLaw
@@ -65,7 +66,9 @@ def test_axial_law_matches_tissue(consts, kind, form, slack, x, v, host):
         host, [kappa * v])
     expected = -kappa * float(law.force(x, v))
     assert d.qfrc_passive[0] == pytest.approx(expected, rel=1e-9, abs=1e-9)
-    assert d.userdata[params.USERDATA_HEAD + 2] == pytest.approx(x, abs=1e-15)
+    if host == "plugin":  # the deflections live in the plugin's state (the plain callback keeps none)
+        assert tissue.slots(d.model, d)[0, tissue.X_NOW.start] == pytest.approx(x, abs=1e-15)
+    np.testing.assert_array_equal(d.userdata, 0.0)  # the user's, untouched
 
 
 def test_scene_runs_on_its_plugin_and_other_models_are_ignored():
@@ -171,6 +174,7 @@ def test_component_law_matches_tissue(consts, kind, form, slack, xs, vs, host):
     # force on the C7 site f = −Σ u_i P_i e_i; generalized: f·∂r/∂q, with e_x·X = −1, e_y·Z = +1
     expected = [u[0] * p[0], -u[1] * p[1]]
     np.testing.assert_allclose(d.qfrc_passive, expected, rtol=1e-9, atol=1e-9)
-    np.testing.assert_allclose(d.userdata[params.USERDATA_HEAD + 2:params.USERDATA_HEAD + 4], xs, rtol=0,
-                               atol=1e-15)
+    if host == "plugin":
+        np.testing.assert_allclose(tissue.slots(d.model, d)[0, tissue.X_NOW], xs, rtol=0, atol=1e-15)
+    np.testing.assert_array_equal(d.userdata, 0.0)
     assert max(abs(v) for v in expected) > 0.1 or slack  # not vacuous where the law is active

@@ -78,7 +78,6 @@ CASES = {
                            "no equality 'facet_weld' (the facet constraint"),
     "missing hinge": (_sub(r'name="C7_rot"', 'name="C7_r"'), "no joint 'C7_rot'"),
     "missing home keyframe": (_sub(r'<key name="home"', '<key name="start"'), "no keyframe 'home'"),
-    "userdata too small": (_sub(r'nuserdata="23"', 'nuserdata="7"'), "nuserdata must be at least 23"),
     "not MJCF": ("<mujoco><worldbody><bogus/></worldbody></mujoco>", "MuJoCo cannot load"),
     "truncated file": (XML[: len(XML) // 2], "MuJoCo cannot load"),
     "plain MuJoCo model": ("<mujoco><worldbody><body><joint/><geom size='.1'/></body></worldbody></mujoco>",

@@ -11,15 +11,18 @@
    Lists
      MJJ_TENDON_USER       tendon_user of every element tendon (nuser_tendon >= its size; id > 0 marks an element)
      MJJ_OPTIONS           the numeric "mjjoint_options" (MJJ_SCHEMA_VERSION in its first number)
-     MJJ_USERDATA_HEAD     mjData.userdata's head (quasi-static mode)
-     MJJ_USERDATA_SLOT     then one slot per element tendon, in model order
+     MJJ_TISSUE_STATE      the plugin state of an "mjjoint.tissue" instance (mjData.plugin_state from
+                           plugin_stateadr): the model's numerics' ids, resolved when the mjData is made or reset;
+     MJJ_QUASISTATIC       then the quasi-static mode (set by mjjoint.engine.quasistatic, 0: dynamic);
+     MJJ_ELEMENT_SLOT      then one slot per tendon of the model (nstate is fixed before the compiler has filled
+                           tendon_user): the element tendons use the first ones, in model order (previous and
+                           current deflections).
+                           mjData.userdata is the user's: the plugin neither reads nor writes it.
      MJJ_LOAD_TABLE_HEAD   the numeric "mjjoint_load_table": this head, then (site, body) per level
                            (MJJ_LOAD_LEVEL), t per row, (F13, F23, M3) per level per row (MJJ_LOAD_ROW)
      MJJ_PULSE_TABLE_HEAD  the numeric "mjjoint_pulse_table": this head, then t x capacity, then
                            MJJ_PULSE_ROW x capacity
      MJJ_UPPER_NECK        the numeric "mjjoint_upper_neck" (the C0-C2 hinge)
-     MJJ_TISSUE_STATE      the plugin state of an "mjjoint.tissue" instance (mjData.plugin_state from
-                           plugin_stateadr): the model's numerics' ids, resolved when the mjData is made or reset
      MJJ_ELEMENT_MODEL, MJJ_VELOCITY_FORM, MJJ_SLACK_MODE: the codes stored in the fields above (value = position)
 */
 #ifndef MJJOINT_LAYOUT_H_
@@ -62,12 +65,12 @@
   X(SLACK, slack) \
   X(NATIVE, native_elastic)
 
-#define MJJ_USERDATA_HEAD(X) \
+#define MJJ_QUASISTATIC(X) \
   X(MODE, mode) \
   X(DT, dt) \
   X(SPARE, spare)
 
-#define MJJ_USERDATA_SLOT(X) \
+#define MJJ_ELEMENT_SLOT(X) \
   X(XPREV0, x_prev_0) \
   X(XPREV1, x_prev_1) \
   X(XNOW0, x_now_0) \
@@ -139,8 +142,8 @@
 /* The enums: U_ID, ..., U_COUNT; O_VERSION, ..., O_COUNT; and so on (prefix per list). */
 #define MJJ_ENUM_U(c, py) U_##c,
 #define MJJ_ENUM_O(c, py) O_##c,
-#define MJJ_ENUM_UDH(c, py) UDH_##c,
-#define MJJ_ENUM_UDS(c, py) UDS_##c,
+#define MJJ_ENUM_QS(c, py) QS_##c,
+#define MJJ_ENUM_ES(c, py) ES_##c,
 #define MJJ_ENUM_LT(c, py) LT_##c,
 #define MJJ_ENUM_LL(c, py) LL_##c,
 #define MJJ_ENUM_LR(c, py) LR_##c,
@@ -153,8 +156,8 @@
 #define MJJ_ENUM_SLACK(c, py) SLACK_##c,
 enum { MJJ_TENDON_USER(MJJ_ENUM_U) U_COUNT };
 enum { MJJ_OPTIONS(MJJ_ENUM_O) O_COUNT };
-enum { MJJ_USERDATA_HEAD(MJJ_ENUM_UDH) UDH_COUNT };
-enum { MJJ_USERDATA_SLOT(MJJ_ENUM_UDS) UDS_COUNT };
+enum { MJJ_QUASISTATIC(MJJ_ENUM_QS) QS_COUNT };
+enum { MJJ_ELEMENT_SLOT(MJJ_ENUM_ES) ES_COUNT };
 enum { MJJ_LOAD_TABLE_HEAD(MJJ_ENUM_LT) LT_COUNT };
 enum { MJJ_LOAD_LEVEL(MJJ_ENUM_LL) LL_COUNT };
 enum { MJJ_LOAD_ROW(MJJ_ENUM_LR) LR_COUNT };
@@ -170,8 +173,8 @@ enum { MJJ_SLACK_MODE(MJJ_ENUM_SLACK) SLACK_COUNT };
 #define MJJ_LAYOUTS(L) \
   L(TENDON_USER) \
   L(OPTIONS) \
-  L(USERDATA_HEAD) \
-  L(USERDATA_SLOT) \
+  L(QUASISTATIC) \
+  L(ELEMENT_SLOT) \
   L(LOAD_TABLE_HEAD) \
   L(LOAD_LEVEL) \
   L(LOAD_ROW) \

@@ -37,5 +37,5 @@ void mjjoint_passive(const mjModel* m, mjData* d) {
   }
   mjjIds ids; /* the baseline as it was: the numerics looked up by name at every evaluation */
   mjjoint_resolve_ids(m, &ids);
-  mjjoint_tissue_forces(m, d, &ids);
+  mjjoint_tissue_forces(m, d, &ids, NULL);
 }

@@ -13,13 +13,14 @@
    It was compiled against one MuJoCo's headers (mjModel/mjData layouts change between releases), so
    under another MuJoCo it warns and registers nothing.
 
-   The instance's state (nstate = TS_COUNT numbers, MJJ_TISSUE_STATE in layout.h) holds the ids of the model's
-   mjjoint numerics, resolved by name once, when MuJoCo resets the mjData (mj_makeData, mj_resetData), so that
-   no stage looks up a name. They are numbers in mjData.plugin_state, which mj_copyData, pickling and
+   The instance's state (nstate, layout.h) holds the ids of the model's mjjoint numerics (MJJ_TISSUE_STATE),
+   resolved by name once, when MuJoCo makes or resets the mjData (mj_makeData, mj_resetData), so that no stage
+   looks up a name; then the quasi-static mode (MJJ_QUASISTATIC) and one slot of deflections per tendon
+   (MJJ_ELEMENT_SLOT; the elements use the first ones), zeroed at reset (dynamic mode). They are numbers in mjData.plugin_state, which mj_copyData, pickling and
    mujoco.rollout's states carry as they are: no pointer (plugin data) that a copied mjData could carry into
    another process. A state that holds none (TS_RESOLVED != 1, e.g. set to zeros from outside) is resolved again
    at the next stage. Everything else it reads is in the mjModel (the parameters, the load and pulse tables)
-   and everything it writes is in the mjData (qfrc_passive, qfrc_applied, the quasi-static slots of userdata):
+   and everything it writes is in the mjData (qfrc_passive, qfrc_applied, its own state; never userdata):
    with one mjData per thread it is thread-safe. A model whose compile declares the plugin but carries no
    mjjoint parameters fails to compile (init returns -1). */
 #include <mujoco/mujoco.h>
@@ -27,9 +28,8 @@
 #include "tissue.h"
 
 static int tissue_nstate(const mjModel* m, int instance) {
-  (void)m;
   (void)instance;
-  return TS_COUNT;
+  return TS_COUNT + QS_COUNT + ES_COUNT * m->ntendon;
 }
 
 static void ids_to_state(const mjjIds* ids, mjtNum* state) {
@@ -54,10 +54,10 @@ static int tissue_init(const mjModel* m, mjData* d, int instance) {
 
 static void tissue_reset(const mjModel* m, mjtNum* plugin_state, void* plugin_data, int instance) {
   (void)plugin_data;
-  (void)instance;
   mjjIds ids;
   mjjoint_resolve_ids(m, &ids);
   ids_to_state(&ids, plugin_state);
+  mju_zero(plugin_state + TS_COUNT, m->plugin_statenum[instance] - TS_COUNT); /* dynamic mode, slots at 0 */
 }
 
 static void tissue_compute(const mjModel* m, mjData* d, int instance, int capability_bit) {
@@ -76,7 +76,7 @@ static void tissue_compute(const mjModel* m, mjData* d, int instance, int capabi
     ids.pulse_table = (int)state[TS_ID_PULSE_TABLE];
     ids.upper_neck = (int)state[TS_ID_UPPER_NECK];
   }
-  mjjoint_tissue_forces(m, d, &ids);
+  mjjoint_tissue_forces(m, d, &ids, state);
 }
 
 mjPLUGIN_LIB_INIT(mjjoint_tissue) {

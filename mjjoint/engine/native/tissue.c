@@ -22,8 +22,9 @@
                 pair carries the couple R x f; on a moving inferior body, a chain level,
                 this is docs/CHAIN.md's m'). The deflection rate does include that turning.
 
-   Quasi-static mode (mjData.userdata[0] == 1): v = (x - x_prev) / dt, x_prev read
-   from userdata; current deflections are always written back to userdata.
+   Quasi-static mode (the plugin state's MJJ_QUASISTATIC mode == 1, layout.h): v = (x - x_prev) / dt, x_prev
+   read from the element's slot of the plugin state; current deflections are always written back there.
+   mjData.userdata belongs to the user: nothing here reads or writes it.
 
    Load table (dynamic batches, mjjoint.engine.dynamic_batch): a model may carry a numeric
    "mjjoint_load_table" = [armed, nlevel, nrow, (site, body) x nlevel, t x nrow,
@@ -70,8 +71,8 @@ static void axial(const mjModel* m, mjData* d, int t, const mjjLaw* law, mjtNum*
   const mjtNum* u = law->user;
   double kappa = u[U_KAPPA];
   double x = kappa * (d->ten_length[t] - u[U_L0]);
-  double v = (qs && slot) ? (x - slot[UDS_XPREV0]) / dt : kappa * d->ten_velocity[t];
-  if (slot) slot[UDS_XNOW0] = x;
+  double v = (qs && slot) ? (x - slot[ES_XPREV0]) / dt : kappa * d->ten_velocity[t];
+  if (slot) slot[ES_XNOW0] = x;
   if (law_out) { /* the element's law force only, nothing applied */
     law_out[0] = mjj_law_force(law, x, v, NULL);
     return;
@@ -151,13 +152,13 @@ static void component(const mjModel* m, mjData* d, int t, const mjjLaw* law, mjt
     double x = ui * (mju_dot3(r, e[i]) - u[U_IX + i]);
     double v;
     if (qs) {
-      v = (x - slot[UDS_XPREV0 + i]) / w->dt;
+      v = (x - slot[ES_XPREV0 + i]) / w->dt;
     } else {
       mjtNum exr[3];
       mju_cross(exr, e[i], r);
       v = ui * (mju_dot3(rdot, e[i]) + mju_dot3(omega, exr));
     }
-    if (slot) slot[UDS_XNOW0 + i] = x;
+    if (slot) slot[ES_XNOW0 + i] = x;
     if (law_out) { /* the component's law force only, nothing applied */
       law_out[i] = mjj_law_force(law, x, v, NULL);
       continue;
@@ -269,13 +270,15 @@ const mjtNum* mjjoint_tissue_options(const mjModel* m, int id) {
 
 /* Every element of an mjjoint scene: its forces added to qfrc_passive, or (law_out != NULL) only its law
    forces written there, 2 per element in slot order (component: P_x, P_y; axial: P, 0). */
-static void each_element(const mjModel* m, mjData* d, const mjtNum* o, const mjjIds* ids, mjtNum* law_out) {
+static void each_element(const mjModel* m, mjData* d, const mjtNum* o, const mjjIds* ids, mjtNum* state,
+                         mjtNum* law_out) {
   int model = (int)o[O_MODEL];
   mjjLaw law = {MJJ_LAW_EQ21, NULL, o[O_VEL_ENABLED] != 0.0 ? (int)o[O_VEL_FORM] : FORM_OFF, o[O_SLACK] != 0.0};
   int native = model == MODEL_AXIAL && o[O_NATIVE] != 0.0;
   mjjWork w = {NULL, NULL, NULL, NULL, NULL, -1, -1, 0, 0, 0, 0.0};
-  w.qs = m->nuserdata >= UDH_COUNT && d->userdata[UDH_MODE] == 1.0 && d->userdata[UDH_DT] > 0.0;
-  w.dt = w.qs ? d->userdata[UDH_DT] : 0.0;
+  mjtNum* qs = state ? state + TS_COUNT : NULL; /* MJJ_QUASISTATIC, then the slots */
+  w.qs = qs && qs[QS_MODE] == 1.0 && qs[QS_DT] > 0.0;
+  w.dt = w.qs ? qs[QS_DT] : 0.0;
   if (!w.qs && !law_out) {
     table_loads(m, d, ids->load_table);
     pulse_drive(m, d, ids->pulse_table, ids->upper_neck);
@@ -293,10 +296,7 @@ static void each_element(const mjModel* m, mjData* d, const mjtNum* o, const mjj
   for (int t = 0; t < m->ntendon; t++) {
     const mjtNum* u = m->tendon_user + t * m->nuser_tendon;
     if (u[U_ID] <= 0.0) continue;
-    mjtNum* slot = NULL;
-    if (m->nuserdata >= UDH_COUNT + UDS_COUNT * (k + 1)) {
-      slot = d->userdata + UDH_COUNT + UDS_COUNT * k;
-    }
+    mjtNum* slot = qs ? qs + QS_COUNT + ES_COUNT * k : NULL;
     mjtNum* out = law_out ? law_out + 2 * k : NULL;
     k++;
     law.user = u;
@@ -310,9 +310,17 @@ static void each_element(const mjModel* m, mjData* d, const mjtNum* o, const mjj
   mj_freeStack(d);
 }
 
-void mjjoint_tissue_forces(const mjModel* m, mjData* d, const mjjIds* ids) {
+void mjjoint_tissue_forces(const mjModel* m, mjData* d, const mjjIds* ids, mjtNum* state) {
   const mjtNum* o = mjjoint_tissue_options(m, ids->options);
-  if (o) each_element(m, d, o, ids, NULL);
+  if (o) each_element(m, d, o, ids, state, NULL);
+}
+
+mjtNum* mjjoint_tissue_state(const mjModel* m, mjData* d) {
+  int slot = mjjoint_plugin_slot();
+  for (int i = 0; slot >= 0 && i < m->nplugin; i++) {
+    if (m->plugin[i] == slot) return d->plugin_state + m->plugin_stateadr[i];
+  }
+  return NULL;
 }
 
 int mjjoint_element_laws(const mjModel* m, mjData* d, mjtNum* law_out) {
@@ -320,6 +328,6 @@ int mjjoint_element_laws(const mjModel* m, mjData* d, mjtNum* law_out) {
   mjjoint_resolve_ids(m, &ids);
   const mjtNum* o = mjjoint_tissue_options(m, ids.options);
   if (!o) return -1;
-  each_element(m, d, o, &ids, law_out);
+  each_element(m, d, o, &ids, mjjoint_tissue_state(m, d), law_out);
   return 0;
 }

@@ -29,8 +29,13 @@ void mjjoint_resolve_ids(const mjModel* m, mjjIds* ids);
 const mjtNum* mjjoint_tissue_options(const mjModel* m, int options);
 
 /* Add Eq 2.1's forces of the model's element tendons to d->qfrc_passive (and, with an armed load
-   table, set d->qfrc_applied); nothing for a model that is not an mjjoint scene. */
-void mjjoint_tissue_forces(const mjModel* m, mjData* d, const mjjIds* ids);
+   table, set d->qfrc_applied); nothing for a model that is not an mjjoint scene. state: the plugin instance's
+   state (MJJ_TISSUE_STATE, MJJ_QUASISTATIC, then MJJ_ELEMENT_SLOT per element), or NULL (dynamic rates, no
+   slots: the plain callback of passive.c). */
+void mjjoint_tissue_forces(const mjModel* m, mjData* d, const mjjIds* ids, mjtNum* state);
+
+/* The state of m's first "mjjoint.tissue" instance in d, or NULL. */
+mjtNum* mjjoint_tissue_state(const mjModel* m, mjData* d);
 
 /* The law forces of every element at the current (forwarded) state, as mjjoint_tissue_forces evaluates
    them, into law_out (2 per element in slot order: component P_x, P_y; axial P, 0), nothing applied;
