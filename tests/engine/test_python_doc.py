@@ -1,0 +1,13 @@
+"""docs/PYTHON.md runs as written (a doctest of the page): loads applied with mj_applyFT between mj_step1 and
+mj_step2, and the same history from a load table the plugin interpolates, the same to the bit."""
+
+import doctest
+from pathlib import Path
+
+PAGE = Path(__file__).resolve().parents[2] / "docs" / "PYTHON.md"
+
+
+def test_the_python_page_runs_and_prints_what_it_says():
+    result = doctest.testfile(str(PAGE), module_relative=False, optionflags=doctest.ELLIPSIS, verbose=False)
+    assert result.attempted > 10
+    assert result.failed == 0
