@@ -191,27 +191,28 @@ def _validate(scene: Scene, pulse: Pulse, timestep: float, integrator: str, driv
     return head
 
 
-def pulse_table_capacity(model: mujoco.MjModel) -> int:
-    """How many pulse rows the model's pulse table (:data:`mjjoint.scene.head_neck.PULSE_TABLE`) holds; 0 without
-    one."""
-    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, PULSE_TABLE) < 0:
+def pulse_table_capacity(model: mujoco.MjModel, name: str = PULSE_TABLE) -> int:
+    """How many pulse rows the model's pulse table ``name`` (:data:`mjjoint.scene.head_neck.PULSE_TABLE`; a neck
+    attached into another model: with its prefix) holds; 0 without one."""
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, name) < 0:
         return 0
-    return max(0, (model.numeric(PULSE_TABLE).data.size - PULSE_TABLE_HEADER) // PULSE_ROW)
+    return max(0, (model.numeric(name).data.size - PULSE_TABLE_HEADER) // PULSE_ROW)
 
 
 def fill_pulse_table(model: mujoco.MjModel, motion: BaseMotion, base: np.ndarray, head_dof: int, head_qpos: int,
-                     preload: float) -> np.ndarray | None:
+                     preload: float, name: str = PULSE_TABLE) -> np.ndarray | None:
     """The model's pulse table (:data:`mjjoint.scene.head_neck.PULSE_TABLE`, a writable view) filled for
-    ``motion`` and unarmed; None if the model has none or the pulse has more rows than it holds.
+    ``motion`` and unarmed; None if the model has none or the pulse has more rows than it holds. ``name``: the
+    table's name (a neck attached into another model: with its prefix, :func:`mjjoint.scene.attach.attach`).
 
     The rows are :meth:`BaseMotion.table`'s: the plugin evaluates from them what :meth:`BaseMotion.acceleration`
     gives, with the same arithmetic.
     """
-    capacity = pulse_table_capacity(model)
+    capacity = pulse_table_capacity(model, name)
     t, accel = motion.table()
     if capacity == 0 or len(t) > capacity:
         return None
-    tab = model.numeric(PULSE_TABLE).data
+    tab = model.numeric(name).data
     tab[:] = 0.0
     head = {"armed": 0.0, "rows": len(t), "dof_T1_x": base[0], "dof_T1_z": base[1], "dof_T1_rot": base[2],
             "dof_head": head_dof, "qpos_head": head_qpos, "preload": preload}

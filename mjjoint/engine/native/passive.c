@@ -36,6 +36,6 @@ void mjjoint_passive(const mjModel* m, mjData* d) {
     if (m->plugin[i] == slot) return;
   }
   mjjIds ids; /* the baseline as it was: the numerics looked up by name at every evaluation */
-  mjjoint_resolve_ids(m, &ids);
+  mjjoint_resolve_ids(m, NULL, &ids);
   mjjoint_tissue_forces(m, d, &ids, NULL);
 }

@@ -21,7 +21,8 @@
    another process. A state that holds none (TS_RESOLVED != 1, e.g. set to zeros from outside) is resolved again
    at the next stage. Everything else it reads is in the mjModel (the parameters, the load and pulse tables)
    and everything it writes is in the mjData (qfrc_passive, qfrc_applied, its own state; never userdata):
-   with one mjData per thread it is thread-safe. A model whose compile declares the plugin but carries no
+   with one mjData per thread it is thread-safe. The config attribute "prefix" (MJJ_ATTR_PREFIX) names the prefix of
+   the numerics of a neck attached into another model (mjjoint.scene.attach); without it the names are plain. A model whose compile declares the plugin but carries no
    mjjoint parameters fails to compile (init returns -1). */
 #include <mujoco/mujoco.h>
 
@@ -40,12 +41,19 @@ static void ids_to_state(const mjjIds* ids, mjtNum* state) {
   state[TS_ID_UPPER_NECK] = ids->upper_neck;
 }
 
+/* The instance's name prefix (config attribute MJJ_ATTR_PREFIX; "" without one). */
+static const char* prefix_of(const mjModel* m, int instance) {
+  const char* prefix = mj_getPluginConfig(m, instance, MJJ_ATTR_PREFIX);
+  return prefix ? prefix : "";
+}
+
 static int tissue_init(const mjModel* m, mjData* d, int instance) {
   mjjIds ids;
-  mjjoint_resolve_ids(m, &ids);
+  mjjoint_resolve_ids(m, prefix_of(m, instance), &ids);
   if (!mjjoint_tissue_options(m, ids.options)) {
-    mju_warning("%s: not an mjjoint scene: no custom numeric '%s' of schema version %d with "
-                "tendon user data of %d numbers", MJJ_PLUGIN_NAME, MJJ_NUMERIC_OPTIONS, MJJ_SCHEMA_VERSION, U_COUNT);
+    mju_warning("%s: not an mjjoint scene: no custom numeric '%s%s' of schema version %d with "
+                "tendon user data of %d numbers", MJJ_PLUGIN_NAME, prefix_of(m, instance), MJJ_NUMERIC_OPTIONS,
+                MJJ_SCHEMA_VERSION, U_COUNT);
     return -1;
   }
   ids_to_state(&ids, d->plugin_state + m->plugin_stateadr[instance]);
@@ -55,7 +63,7 @@ static int tissue_init(const mjModel* m, mjData* d, int instance) {
 static void tissue_reset(const mjModel* m, mjtNum* plugin_state, void* plugin_data, int instance) {
   (void)plugin_data;
   mjjIds ids;
-  mjjoint_resolve_ids(m, &ids);
+  mjjoint_resolve_ids(m, prefix_of(m, instance), &ids);
   ids_to_state(&ids, plugin_state);
   mju_zero(plugin_state + TS_COUNT, m->plugin_statenum[instance] - TS_COUNT); /* dynamic mode, slots at 0 */
 }
@@ -68,7 +76,7 @@ static void tissue_compute(const mjModel* m, mjData* d, int instance, int capabi
   mjtNum* state = d->plugin_state + m->plugin_stateadr[instance];
   mjjIds ids;
   if (state[TS_RESOLVED] != 1.0) {
-    mjjoint_resolve_ids(m, &ids);
+    mjjoint_resolve_ids(m, prefix_of(m, instance), &ids);
     ids_to_state(&ids, state);
   } else {
     ids.options = (int)state[TS_ID_OPTIONS];
@@ -89,6 +97,9 @@ mjPLUGIN_LIB_INIT(mjjoint_tissue) {
   mjp_defaultPlugin(&plugin);
   plugin.name = MJJ_PLUGIN_NAME;
   plugin.capabilityflags = mjPLUGIN_PASSIVE;
+  static const char* attributes[] = {MJJ_ATTR_PREFIX};
+  plugin.nattribute = sizeof(attributes) / sizeof(attributes[0]);
+  plugin.attributes = attributes;
   plugin.nstate = tissue_nstate;
   plugin.init = tissue_init;
   plugin.reset = tissue_reset;

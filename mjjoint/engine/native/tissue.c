@@ -29,7 +29,8 @@
    Load table (dynamic batches, mjjoint.engine.dynamic_batch): a model may carry a numeric
    "mjjoint_load_table" = [armed, nlevel, nrow, (site, body) x nlevel, t x nrow,
    (F13, F23, M3) x nlevel x nrow] (SI, inertial paper components). While armed and not in
-   quasi-static mode, mjjoint_tissue_forces sets qfrc_applied to the loads linearly interpolated at
+   quasi-static mode, mjjoint_tissue_forces sets qfrc_applied of the load bodies' dofs (the rest of it is the
+   host model's and stays as it is) to the loads linearly interpolated at
    d->time (clamped to the table's ends, as numpy.interp) and applied at each level's load
    site with mj_applyFT, at the current kinematics: what mjjoint.engine.dynamic.run_dynamic writes
    between mj_step1 and mj_step2, so that mj_step (and mujoco.rollout) runs a load history
@@ -55,6 +56,7 @@
 */
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 #include <mujoco/mujoco.h>
 
@@ -183,7 +185,8 @@ static double interp(const mjtNum* tt, const mjtNum* f, int nrow, int ncol, int 
   return slope * (t - tt[lo]) + f0;
 }
 
-/* qfrc_applied from an armed load table (see the header); 0 if the model has none. */
+/* qfrc_applied of the load bodies' dofs from an armed load table (see the header); nothing if the model has
+   none. The other entries of qfrc_applied (a host model's own applied forces) are left as they are. */
 static void table_loads(const mjModel* m, mjData* d, int id) {
   if (id < 0) return;
   const mjtNum* tab = m->numeric_data + m->numeric_adr[id];
@@ -194,7 +197,13 @@ static void table_loads(const mjModel* m, mjData* d, int id) {
   const mjtNum* ids = tab + LT_COUNT;
   const mjtNum* tt = ids + LL_COUNT * nlevel;
   const mjtNum* f = tt + nrow;
-  mju_zero(d->qfrc_applied, m->nv);
+  for (int k = 0; k < nlevel; k++) { /* the dofs the loads act on (the load bodies' chains), the others kept */
+    int b = (int)ids[LL_COUNT * k + LL_BODY];
+    while (b > 0 && m->body_dofnum[b] == 0) b = m->body_parentid[b];
+    for (int j = b > 0 ? m->body_dofadr[b] + m->body_dofnum[b] - 1 : -1; j >= 0; j = m->dof_parentid[j]) {
+      d->qfrc_applied[j] = 0.0;
+    }
+  }
   for (int k = 0; k < nlevel; k++) {
     double f13 = interp(tt, f, nrow, ncol, LR_COUNT * k + LR_F13, d->time);
     double f23 = interp(tt, f, nrow, ncol, LR_COUNT * k + LR_F23, d->time);
@@ -255,11 +264,21 @@ static void pulse_drive(const mjModel* m, mjData* d, int id, int un_id) {
   d->qfrc_applied[head_dof] = (tab[PT_PRELOAD] + upper_neck_moment(un, angle)) - un[UN_DAMPING] * rate;
 }
 
-void mjjoint_resolve_ids(const mjModel* m, mjjIds* ids) {
-  ids->options = mj_name2id(m, mjOBJ_NUMERIC, MJJ_NUMERIC_OPTIONS);
-  ids->load_table = mj_name2id(m, mjOBJ_NUMERIC, MJJ_NUMERIC_LOAD_TABLE);
-  ids->pulse_table = mj_name2id(m, mjOBJ_NUMERIC, MJJ_NUMERIC_PULSE_TABLE);
-  ids->upper_neck = mj_name2id(m, mjOBJ_NUMERIC, MJJ_NUMERIC_UPPER_NECK);
+/* Id of numeric prefix + name (-1: none, or a name too long for the buffer). */
+static int numeric_id(const mjModel* m, const char* prefix, const char* name) {
+  char full[256];
+  size_t np = prefix ? strlen(prefix) : 0, nn = strlen(name);
+  if (np + nn + 1 > sizeof(full)) return -1;
+  memcpy(full, prefix ? prefix : "", np);
+  memcpy(full + np, name, nn + 1);
+  return mj_name2id(m, mjOBJ_NUMERIC, full);
+}
+
+void mjjoint_resolve_ids(const mjModel* m, const char* prefix, mjjIds* ids) {
+  ids->options = numeric_id(m, prefix, MJJ_NUMERIC_OPTIONS);
+  ids->load_table = numeric_id(m, prefix, MJJ_NUMERIC_LOAD_TABLE);
+  ids->pulse_table = numeric_id(m, prefix, MJJ_NUMERIC_PULSE_TABLE);
+  ids->upper_neck = numeric_id(m, prefix, MJJ_NUMERIC_UPPER_NECK);
 }
 
 const mjtNum* mjjoint_tissue_options(const mjModel* m, int id) {
@@ -324,8 +343,12 @@ mjtNum* mjjoint_tissue_state(const mjModel* m, mjData* d) {
 }
 
 int mjjoint_element_laws(const mjModel* m, mjData* d, mjtNum* law_out) {
+  int slot = mjjoint_plugin_slot(), instance = -1;
+  for (int i = 0; slot >= 0 && i < m->nplugin && instance < 0; i++) {
+    if (m->plugin[i] == slot) instance = i;
+  }
   mjjIds ids;
-  mjjoint_resolve_ids(m, &ids);
+  mjjoint_resolve_ids(m, instance >= 0 ? mj_getPluginConfig(m, instance, MJJ_ATTR_PREFIX) : NULL, &ids);
   const mjtNum* o = mjjoint_tissue_options(m, ids.options);
   if (!o) return -1;
   each_element(m, d, o, &ids, mjjoint_tissue_state(m, d), law_out);

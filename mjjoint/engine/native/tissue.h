@@ -21,8 +21,12 @@ typedef struct {
   int upper_neck;
 } mjjIds;
 
-/* The ids of m's numerics, by name. */
-void mjjoint_resolve_ids(const mjModel* m, mjjIds* ids);
+/* The ids of m's numerics, by name: `prefix` (NULL or "": none) followed by the names of layout.h, as
+   mjjoint.scene.attach prefixes the objects of a neck attached into another model. */
+void mjjoint_resolve_ids(const mjModel* m, const char* prefix, mjjIds* ids);
+
+/* Name of the plugin's config attribute that holds that prefix (<config key="prefix" value="neck/"/>). */
+#define MJJ_ATTR_PREFIX "prefix"
 
 /* The model's numeric "mjjoint_options" (id `options`) if it is an mjjoint scene of this schema version, else
    NULL. */

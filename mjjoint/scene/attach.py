@@ -1,0 +1,102 @@
+"""A neck inside another model: an mjjoint scene attached into a user's ``MjSpec`` (MuJoCo's attach).
+
+:func:`attach` puts a shipped scene (``head_neck.xml``, ``c7t1_circle.xml``, a chain …) or any mjjoint scene file
+into a user's model at one of its frames or sites, with MuJoCo's ``MjSpec.attach``: every named object of the
+neck (bodies, joints, sites, tendons, equalities, numerics, keyframes, its ``mjjoint.tissue`` plugin instance) is
+prefixed, and the neck's plugin instance gets the prefix as its config attribute ``prefix``, so that it finds its own
+numerics (``<prefix>mjjoint_options`` …; ``MjSpec.attach`` carries the neck's objects but not its ``<extension>``
+instances, so the host declares the instance). The host's global options stay the host's (time step, gravity,
+integrator; MuJoCo warns of each the neck authored differently). Its lowest vertebra (T1, or the scene's fixed
+body) rides on the frame.
+
+The neck's tissue forces go to ``qfrc_passive`` and its plugin keeps its numbers in its plugin state, so the host
+model's own ``qfrc_applied`` and ``mjData.userdata`` stay its own (an armed load or pulse table still sets
+``qfrc_applied`` of the neck's dofs it drives, and only those: docs/DESIGN.md §3). MuJoCo takes the Jacobians about
+the mass centre of the subtree of the neck's root body, so a host body of mass on that tree (a torso that carries
+the neck) changes the neck's forces by round-off. One neck per model: the plugin's forces act on every element
+tendon of the model, once however many instances there are.
+
+Examples
+--------
+>>> import mujoco
+>>> torso = mujoco.MjSpec()
+>>> body = torso.worldbody.add_body(name="torso", pos=[0.0, 0.0, 1.2])
+>>> _ = body.add_geom(size=[0.1, 0.1, 0.2], type=mujoco.mjtGeom.mjGEOM_BOX)
+>>> _ = attach(torso, body.add_frame(pos=[0.0, 0.0, 0.2]), neck="c7t1_circle.xml", prefix="neck/")
+>>> model = torso.compile()
+>>> model.joint("neck/C7_rot").id >= 0 and int(model.numeric("neck/mjjoint_options").size[0]) == 6
+True
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import mujoco
+
+from mjjoint.errors import InputError
+from mjjoint.native import PLUGIN
+from mjjoint.resources import scene_path
+
+__all__ = ["PREFIX_ATTRIBUTE", "attach"]
+
+PREFIX_ATTRIBUTE = "prefix"
+"""The ``mjjoint.tissue`` config attribute that names the prefix of its numerics (``MJJ_ATTR_PREFIX``, tissue.h)."""
+
+
+def _neck_file(neck: str | os.PathLike) -> Path:
+    path = Path(neck)
+    if path.is_file():
+        return path
+    try:
+        shipped = scene_path(str(neck))
+    except Exception:
+        shipped = None
+    if shipped is None or not Path(shipped).is_file():
+        raise InputError("neck", "an mjjoint scene file or the name of a shipped scene (e.g. 'head_neck.xml')",
+                         str(neck))
+    return Path(shipped)
+
+
+def attach(spec: mujoco.MjSpec, frame: mujoco.MjsFrame | mujoco.MjsSite, *,
+           neck: str | os.PathLike | mujoco.MjSpec = "head_neck.xml", prefix: str = "neck/") -> mujoco.MjsFrame:
+    """Attach the mjjoint scene ``neck`` into ``spec`` at ``frame`` (a frame or a site of ``spec``).
+
+    Parameters
+    ----------
+    spec : mujoco.MjSpec
+        The host model (edited in place; compile it afterwards).
+    frame : mujoco.MjsFrame or mujoco.MjsSite
+        Where the neck's world frame goes.
+    neck : str, path-like or mujoco.MjSpec
+        A shipped scene's name, an mjjoint scene file, or a scene's spec (e.g. with a load table added; it moves
+        into ``spec``).
+    prefix : str
+        Prefix of every name of the neck (non-empty: the neck's names must not clash with the host's).
+
+    Returns
+    -------
+    mujoco.MjsFrame
+        The frame the neck's world body became.
+
+    Raises
+    ------
+    InputError
+        If ``neck`` is not a scene, carries no ``mjjoint.tissue`` instance, or ``prefix`` is empty.
+    """
+    if not prefix:
+        raise InputError("prefix", "a non-empty name prefix (e.g. 'neck/')", prefix)
+    child = neck if isinstance(neck, mujoco.MjSpec) else mujoco.MjSpec.from_file(str(_neck_file(neck)))
+    instances = [p for p in child.plugins if p.plugin_name == PLUGIN]
+    if not instances:
+        raise InputError("neck", f"a scene that declares the engine plugin {PLUGIN}", str(neck))
+    spec.nuser_tendon = max(spec.nuser_tendon, child.nuser_tendon)  # the elements' user data (layout.h)
+    attached = (spec.attach(child, site=frame, prefix=prefix) if isinstance(frame, mujoco.MjsSite)
+                else spec.attach(child, frame=frame, prefix=prefix))
+    # MjSpec.attach carries the neck's objects but not its <extension> instances: the host declares the neck's
+    # instance, named with the prefix, configured with it so that the plugin finds the prefixed numerics
+    for child_instance in instances:
+        instance = spec.add_plugin(name=prefix + child_instance.name, plugin_name=PLUGIN, active=True)
+        instance.config = {**child_instance.config, PREFIX_ATTRIBUTE: prefix}
+    return attached
