@@ -11,10 +11,10 @@ body) rides on the frame.
 
 The neck's tissue forces go to ``qfrc_passive`` and its plugin keeps its numbers in its plugin state, so the host
 model's own ``qfrc_applied`` and ``mjData.userdata`` stay its own (an armed load or pulse table still sets
-``qfrc_applied`` of the neck's dofs it drives, and only those: docs/DESIGN.md §3). MuJoCo takes the Jacobians about
-the mass centre of the subtree of the neck's root body, so a host body of mass on that tree (a torso that carries
-the neck) changes the neck's forces by round-off. One neck per model: the plugin's forces act on every element
-tendon of the model, once however many instances there are.
+``qfrc_applied`` of the neck's dofs it drives, and only those: docs/DESIGN.md §4, the plugin's contract). MuJoCo
+takes the Jacobians about the mass centre of the subtree of the neck's root body, so a host body of mass on that
+tree (a torso that carries the neck) changes the neck's forces by round-off. One neck per model: the plugin's
+forces act on every element tendon of the model, once however many instances there are.
 
 Examples
 --------
