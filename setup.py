@@ -54,7 +54,7 @@ class BuildTissueLibrary(build_ext):
     def get_export_symbols(self, ext):
         return ["mjjoint_passive", "mjjoint_header_version", "mjjoint_plugin_slot", "mjjoint_element_laws",
                 "mjjoint_qs_residual", "mjjoint_qs_differences", "mjjoint_clock_us", "mjjoint_layout_size",
-                "mjjoint_layout_name"]
+                "mjjoint_layout_name", "mjjoint_problem_size"]
 
 
 SOURCES = ("law", "tissue", "plugin", "passive", "equilibrium", "layout")

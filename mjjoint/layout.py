@@ -2,7 +2,8 @@
 
 ``mjjoint/engine/native/layout.h`` is the one place each layout is stated: the tendon ``user`` fields, the
 numeric ``mjjoint_options``, the tissue plugin's state (quasi-static mode and slots), the load and pulse tables,
-the C0–C2 hinge's numbers and the codes stored in them. Each is an X-macro list, ``#define MJJ_<LIST>(X)`` followed by
+the C0–C2 hinge's numbers, the codes stored in them and the quasi-static kernel's problem struct. Each is an
+X-macro list, ``#define MJJ_<LIST>(X)`` followed by
 one ``X(C_NAME, python_name)`` per number in order; the C side expands the lists into enums and this module
 reads the same lists out of the file, so that a field added or moved there moves on both sides at the next
 build. ``tests/engine/test_layout.py`` compares what this module reads with what the compiled library reports.
@@ -20,7 +21,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-__all__ = ["HEADER", "LAYOUT", "NUMERIC", "SCHEMA_VERSION", "LayoutError", "index", "read_layout"]
+__all__ = ["HEADER", "LAYOUT", "NUMERIC", "PROBLEM_FIELDS", "SCHEMA_VERSION", "LayoutError", "index", "read_layout"]
 
 HEADER = Path(__file__).resolve().parent / "engine" / "native" / "layout.h"
 """The header (shipped with the package)."""
@@ -44,8 +45,15 @@ def read_layout(path: Path = HEADER) -> tuple[dict[str, tuple[str, ...]], dict[s
     LayoutError
         If a list named in ``MJJ_LAYOUTS`` is missing or not of the form ``X(C_NAME, python_name)`` per line.
     """
+    lists, _, numerics, version = _parse(path)
+    return lists, numerics, version
+
+
+def _parse(path: Path) -> tuple[dict[str, tuple[str, ...]], dict[str, tuple[str, ...]], dict[str, str], int]:
+    """:func:`read_layout`'s lists, and the C names of each list's entries."""
     text = path.read_text(encoding="utf-8")
     lists: dict[str, tuple[str, ...]] = {}
+    kinds: dict[str, tuple[str, ...]] = {}
     wanted: list[str] = []
     lines = text.splitlines()
     for i, line in enumerate(lines):
@@ -63,6 +71,7 @@ def read_layout(path: Path = HEADER) -> tuple[dict[str, tuple[str, ...]], dict[s
                 break
         if kind == "X":
             lists[name] = tuple(entries)
+            kinds[name] = tuple(_ENTRY.match(body).group(1) for body in lines[i + 1:i + 1 + len(entries)])
         else:
             wanted = entries
     if not wanted:
@@ -73,12 +82,17 @@ def read_layout(path: Path = HEADER) -> tuple[dict[str, tuple[str, ...]], dict[s
     version = _VERSION.search(text)
     if version is None:
         raise LayoutError(f"{path}: no MJJ_SCHEMA_VERSION")
-    return ({w: lists[w] for w in wanted}, {k: v for k, v in _STRING.findall(text)}, int(version.group(1)))
+    return ({w: lists[w] for w in wanted}, {w: kinds[w] for w in wanted}, dict(_STRING.findall(text)),
+            int(version.group(1)))
 
 
-LAYOUT, NUMERIC, SCHEMA_VERSION = read_layout()
+LAYOUT, _C_NAMES, NUMERIC, SCHEMA_VERSION = _parse(HEADER)
 """Every list of the header (``LAYOUT["TENDON_USER"]`` …), the numerics' names (``NUMERIC["LOAD_TABLE"]`` …)
 and the schema version of ``mjjoint_options``."""
+
+PROBLEM_FIELDS: tuple[tuple[str, str], ...] = tuple(zip(_C_NAMES["PROBLEM"], LAYOUT["PROBLEM"], strict=True))
+"""``(TYPE, field)`` of the quasi-static kernel's ``mjjProblem`` (``MJJ_PROBLEM``): TYPE ``INT``, ``INT_PTR`` or
+``NUM_PTR``."""
 
 
 def index(name: str) -> dict[str, int]:

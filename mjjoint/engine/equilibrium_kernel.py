@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 
 from mjjoint.errors import MjjointError
+from mjjoint.layout import PROBLEM_FIELDS
 from mjjoint.native import library
 
 __all__ = ["EquilibriumKernel"]
@@ -27,12 +28,13 @@ _INT_P = ctypes.POINTER(ctypes.c_int)
 _NUM_P = ctypes.POINTER(ctypes.c_double)
 
 
-class _Problem(ctypes.Structure):
-    """Mirror of ``mjjProblem`` in ``equilibrium.c``."""
+_TYPES = {"INT": ctypes.c_int, "INT_PTR": _INT_P, "NUM_PTR": _NUM_P}
 
-    _fields_ = [("n", ctypes.c_int), ("free", _INT_P), ("nlevel", ctypes.c_int), ("load_body", _INT_P),
-                ("load_site", _INT_P), ("load_ft", _NUM_P), ("neq", ctypes.c_int), ("eq_rows", _INT_P),
-                ("gap_closed", _INT_P), ("gap_tendon", _INT_P), ("gap_side", _NUM_P), ("gap_target", _NUM_P)]
+
+class _Problem(ctypes.Structure):
+    """``mjjProblem`` of ``equilibrium.c``: its fields and types from ``MJJ_PROBLEM`` in ``native/layout.h``."""
+
+    _fields_ = [(name, _TYPES[kind]) for kind, name in PROBLEM_FIELDS]
 
 
 def _functions() -> tuple:

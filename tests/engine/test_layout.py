@@ -75,3 +75,12 @@ def test_the_plugin_reads_each_constant_where_python_writes_it(field):
     change = 1.0 if field == "A1" else x  # dP/dA1 = 1, dP/dA2 = x (paper x of the component)
     assert after[0, 0] - before[0, 0] == pytest.approx(change, rel=1e-12)
     np.testing.assert_array_equal(after[1:], before[1:])
+
+
+def test_the_kernels_problem_struct_has_the_compiled_size():
+    """The ctypes.Structure built from MJJ_PROBLEM is as large as the C struct (fields, types and padding)."""
+    from mjjoint.engine.equilibrium_kernel import _Problem
+
+    library().mjjoint_problem_size.restype = ctypes.c_int
+    assert ctypes.sizeof(_Problem) == library().mjjoint_problem_size()
+    assert [name for name, _ in _Problem._fields_] == list(layout.LAYOUT["PROBLEM"])

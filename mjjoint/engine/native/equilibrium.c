@@ -20,23 +20,29 @@
 
 #include <mujoco/mujoco.h>
 
+#include "layout.h"
+
 #define MJJ_EXPORT __attribute__((visibility("default")))
 
-/* Layout mirrored by mjjoint.engine.equilibrium_kernel.Problem (ctypes.Structure). */
+/* The problem, fields as MJJ_PROBLEM of layout.h lists them (mjjoint.engine.equilibrium_kernel builds the same
+   ctypes.Structure from that list):
+     n            free dofs (1-dof joints: qpos address = dof address); free (n,)
+     nlevel       levels; load_body, load_site (nlevel,): each level's load site and its body;
+                  load_ft (nlevel, 6): force, torque in the MuJoCo frame
+     neq          equality rows; eq_rows (neq,): rows of efc_J / efc_pos
+     gap_closed   (nlevel,) 1 where the facet gap is a constraint (contact mode); gap_tendon, gap_side,
+                  gap_target (nlevel,) */
+#define MJJ_T_INT int
+#define MJJ_T_INT_PTR const int*
+#define MJJ_T_NUM_PTR const mjtNum*
+#define MJJ_PROBLEM_FIELD(type, name) MJJ_T_##type name;
 typedef struct {
-  int n;                   /* free dofs (1-dof joints: qpos address = dof address) */
-  const int* free;         /* (n,) */
-  int nlevel;
-  const int* load_body;    /* (nlevel,) body of each level's load site */
-  const int* load_site;    /* (nlevel,) */
-  const mjtNum* load_ft;   /* (nlevel, 6): force, torque in the MuJoCo frame */
-  int neq;
-  const int* eq_rows;      /* (neq,) rows of efc_J / efc_pos */
-  const int* gap_closed;   /* (nlevel,) 1 where the facet gap is a constraint (contact mode) */
-  const int* gap_tendon;   /* (nlevel,) */
-  const mjtNum* gap_side;  /* (nlevel,) */
-  const mjtNum* gap_target;/* (nlevel,) */
+  MJJ_PROBLEM(MJJ_PROBLEM_FIELD)
 } mjjProblem;
+
+/* sizeof(mjjProblem), for the test that the ctypes.Structure built from MJJ_PROBLEM has the same layout. */
+MJJ_EXPORT int mjjoint_problem_size(void);
+int mjjoint_problem_size(void) { return (int)sizeof(mjjProblem); }
 
 MJJ_EXPORT int mjjoint_qs_residual(const mjModel* m, mjData* d, const mjjProblem* p, const mjtNum* q,
                                    const mjtNum* lam, mjtNum* res, mjtNum* cjac);

@@ -24,6 +24,9 @@
                            MJJ_PULSE_ROW x capacity
      MJJ_UPPER_NECK        the numeric "mjjoint_upper_neck" (the C0-C2 hinge)
      MJJ_ELEMENT_MODEL, MJJ_VELOCITY_FORM, MJJ_SLACK_MODE: the codes stored in the fields above (value = position)
+     MJJ_PROBLEM           the fields of the quasi-static kernel's problem struct mjjProblem (equilibrium.c), which
+                           mjjoint.engine.equilibrium_kernel passes through ctypes: X(TYPE, field) with TYPE one of
+                           INT, INT_PTR (const int*), NUM_PTR (const mjtNum*)
 */
 #ifndef MJJOINT_LAYOUT_H_
 #define MJJOINT_LAYOUT_H_
@@ -139,6 +142,20 @@
   X(ROOT, root) \
   X(RAMP, ramp)
 
+#define MJJ_PROBLEM(X) \
+  X(INT, n) \
+  X(INT_PTR, free) \
+  X(INT, nlevel) \
+  X(INT_PTR, load_body) \
+  X(INT_PTR, load_site) \
+  X(NUM_PTR, load_ft) \
+  X(INT, neq) \
+  X(INT_PTR, eq_rows) \
+  X(INT_PTR, gap_closed) \
+  X(INT_PTR, gap_tendon) \
+  X(NUM_PTR, gap_side) \
+  X(NUM_PTR, gap_target)
+
 /* The enums: U_ID, ..., U_COUNT; O_VERSION, ..., O_COUNT; and so on (prefix per list). */
 #define MJJ_ENUM_U(c, py) U_##c,
 #define MJJ_ENUM_O(c, py) O_##c,
@@ -184,6 +201,7 @@ enum { MJJ_SLACK_MODE(MJJ_ENUM_SLACK) SLACK_COUNT };
   L(TISSUE_STATE) \
   L(ELEMENT_MODEL) \
   L(VELOCITY_FORM) \
-  L(SLACK_MODE)
+  L(SLACK_MODE) \
+  L(PROBLEM)
 
 #endif  /* MJJOINT_LAYOUT_H_ */
