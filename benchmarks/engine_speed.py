@@ -15,8 +15,8 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+from passive_baseline import PassiveForces, without_plugin  # benchmarks/passive_baseline.py
 
-from mjjoint.engine.passive import PassiveForces, without_plugin
 from mjjoint.engine.quasistatic import solve_history
 from mjjoint.engine.scene import Scene
 from mjjoint.model.loads import read_loads

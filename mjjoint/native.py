@@ -3,7 +3,7 @@
 ``mjjoint/engine/libmjjoint_tissue.so`` (built by ``pip install``, sources in
 ``mjjoint/engine/native/``) holds Eq 2.1's tissue forces as the engine plugin
 :data:`PLUGIN` (passive-force capability), the same forces as a plain passive callback
-(the measured baseline, :mod:`mjjoint.engine.passive`) and the quasi-static residual kernel.
+(the measured baseline, ``benchmarks/passive_baseline.py``) and the quasi-static residual kernel.
 ``import mjjoint`` loads it with ``mujoco.mj_loadPluginLibrary`` (:func:`register_plugin`),
 which registers the plugin, so that any scene that declares it (every scene mjjoint writes:
 ``<extension><plugin plugin="mjjoint.tissue"><instance name="tissue"/></plugin></extension>``)

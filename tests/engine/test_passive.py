@@ -6,9 +6,9 @@ import mujoco
 import numpy as np
 import pytest
 
+from benchmarks.passive_baseline import PassiveForces
 from mjjoint import units
 from mjjoint.engine import state as tissue
-from mjjoint.engine.passive import PassiveForces
 from mjjoint.engine.scene import Scene
 from mjjoint.law.tissue import TissueLaw
 from mjjoint.native import PLUGIN

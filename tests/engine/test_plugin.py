@@ -12,7 +12,7 @@ import mujoco.rollout
 import numpy as np
 import pytest
 
-from mjjoint.engine.passive import PassiveForces, without_plugin
+from benchmarks.passive_baseline import PassiveForces, without_plugin
 from mjjoint.engine.scene import Scene
 from mjjoint.native import PLUGIN, has_plugin, library_path
 from mjjoint.resources import scene_path

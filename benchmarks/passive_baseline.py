@@ -1,5 +1,8 @@
 """The tissue forces as MuJoCo's global passive callback: the baseline the engine plugin is measured against.
 
+A benchmark's helper, not part of the package: ``benchmarks/engine_speed.py`` times the plugin against it and
+``tests/engine/test_plugin.py``, ``tests/engine/test_passive.py`` compare their forces (both import it from here).
+
 Every mjjoint scene declares the engine plugin ``mjjoint.tissue`` (:mod:`mjjoint.native`), which
 adds Eq 2.1's forces in ``mj_passive``; no run path installs a global callback any more. The
 plain callback ``mjjoint_passive`` (``mjjoint/engine/native/passive.c``, the same C function
@@ -14,6 +17,7 @@ callback while it is installed and restores the previous one on exit (reference 
 
 Examples
 --------
+>>> import mjjoint  # registers the plugin, loads the library
 >>> from mjjoint.resources import scene_path
 >>> model = without_plugin(scene_path("c7t1_circle.xml"))
 >>> data = mujoco.MjData(model)
