@@ -40,7 +40,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from mjjoint.engine.dynamic import _control_callback
+from mjjoint.engine.dynamic import control_callback
 from mjjoint.engine.scene import Scene
 from mjjoint.impact.batch import run_impact_cases
 from mjjoint.impact.pulse import Pulse, read_pulse
@@ -138,7 +138,7 @@ def profile(n: int = 3000) -> None:
         case = ImpactCase(Scene(str(scene_path("head_neck.xml"))), pulse, integrator=integrator, drive=drive)
         m, d = case.scene.model, case.scene.data
         case.arm()
-        with _control_callback(case.callback):
+        with control_callback(case.callback):
             start = time.perf_counter()
             for _ in range(n):
                 mujoco.mj_step(m, d)

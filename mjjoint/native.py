@@ -3,7 +3,7 @@
 ``mjjoint/engine/libmjjoint_tissue.so`` (built by ``pip install``, sources in
 ``mjjoint/engine/native/``) holds Eq 2.1's tissue forces as the engine plugin
 :data:`PLUGIN` (passive-force capability), the same forces as a plain passive callback
-(the measured baseline, :mod:`mjjoint.engine.passive`) and the quasi-static residual kernel.
+(the measured baseline, ``benchmarks/passive_baseline.py``) and the quasi-static residual kernel.
 ``import mjjoint`` loads it with ``mujoco.mj_loadPluginLibrary`` (:func:`register_plugin`),
 which registers the plugin, so that any scene that declares it (every scene mjjoint writes:
 ``<extension><plugin plugin="mjjoint.tissue"><instance name="tissue"/></plugin></extension>``)
@@ -122,7 +122,7 @@ def has_plugin(model: mujoco.MjModel) -> bool:
 
 def element_laws(model: mujoco.MjModel, data: mujoco.MjData, elements: int) -> np.ndarray:
     """Eq 2.1's law forces of a scene's ``elements`` element tendons at the current (forwarded) state, as the
-    plugin evaluates and applies them: (elements, 2), in ``mjData.userdata`` slot order (component model: P along
+    plugin evaluates and applies them: (elements, 2), in the plugin state's slot order (component model: P along
     the paper's x and y; axial: P, 0). Nothing is applied; the slots' current deflections are rewritten (the same
     values).
 

@@ -250,7 +250,7 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TI
 
     if integrator == "RK4":
         d.qfrc_applied[:] = 0.0  # static_start left the row-0 loads there; the wrenches replace them
-    with _control_callback(apply_wrenches if integrator == "RK4" else None):
+    with control_callback(apply_wrenches if integrator == "RK4" else None):
         for k in range(1, len(loads)):
             n = max(1, round((loads[k, 0] - loads[k - 1, 0]) / timestep))
             m.opt.timestep = (loads[k, 0] - loads[k - 1, 0]) / n
@@ -275,7 +275,7 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TI
 
 
 @contextmanager
-def _control_callback(fn):
+def control_callback(fn):
     """Install ``fn`` as MuJoCo's (process-global) control callback for the block, then restore the previous
     one; ``None``: leave it alone. RK4 needs it: ``mj_step1``/``mj_step2`` do not work with RK4 (MuJoCo's
     API reference, "Main simulation"), so the loads are applied from ``mjcb_control`` at every stage."""

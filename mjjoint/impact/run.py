@@ -34,17 +34,19 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from mjjoint.engine.dynamic import INTEGRATORS, _control_callback
+from mjjoint.engine.dynamic import INTEGRATORS, control_callback
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import InputError, MjjointError, MjjointWarning
 from mjjoint.impact.pulse import BaseMotion, Pulse, output_rows
 from mjjoint.impact.start import solve_static_start
 from mjjoint.impact.validity import Validity, ValidityTracker
+from mjjoint.layout import LAYOUT
 from mjjoint.scene.head_neck import (
     BASE_JOINTS,
     HEAD_BODY,
     HEAD_JOINT,
     OC_SITE,
+    PULSE_ROW,
     PULSE_TABLE,
     PULSE_TABLE_HEADER,
     Head,
@@ -264,32 +266,36 @@ def _validate(scene: Scene, pulse: Pulse, timestep: float, integrator: str, driv
     return head
 
 
-def pulse_table_capacity(model: mujoco.MjModel) -> int:
-    """How many pulse rows the model's pulse table (:data:`mjjoint.scene.head_neck.PULSE_TABLE`) holds; 0 without
-    one."""
-    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, PULSE_TABLE) < 0:
+def pulse_table_capacity(model: mujoco.MjModel, name: str = PULSE_TABLE) -> int:
+    """How many pulse rows the model's pulse table ``name`` (:data:`mjjoint.scene.head_neck.PULSE_TABLE`; a neck
+    attached into another model: with its prefix) holds; 0 without one."""
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, name) < 0:
         return 0
-    return max(0, (model.numeric(PULSE_TABLE).data.size - PULSE_TABLE_HEADER) // 5)
+    return max(0, (model.numeric(name).data.size - PULSE_TABLE_HEADER) // PULSE_ROW)
 
 
 def fill_pulse_table(model: mujoco.MjModel, motion: BaseMotion, base: np.ndarray, head_dof: int, head_qpos: int,
-                     preload: float) -> np.ndarray | None:
+                     preload: float, name: str = PULSE_TABLE) -> np.ndarray | None:
     """The model's pulse table (:data:`mjjoint.scene.head_neck.PULSE_TABLE`, a writable view) filled for
-    ``motion`` and unarmed; None if the model has none or the pulse has more rows than it holds.
+    ``motion`` and unarmed; None if the model has none or the pulse has more rows than it holds. ``name``: the
+    table's name (a neck attached into another model: with its prefix, :func:`mjjoint.scene.attach.attach`).
 
     The rows are :meth:`BaseMotion.table`'s: the plugin evaluates from them what :meth:`BaseMotion.acceleration`
     gives, with the same arithmetic.
     """
-    capacity = pulse_table_capacity(model)
+    capacity = pulse_table_capacity(model, name)
     t, accel = motion.table()
     if capacity == 0 or len(t) > capacity:
         return None
-    tab = model.numeric(PULSE_TABLE).data
+    tab = model.numeric(name).data
     tab[:] = 0.0
-    tab[1:PULSE_TABLE_HEADER] = [len(t), *base, head_dof, head_qpos, preload]
+    head = {"armed": 0.0, "rows": len(t), "dof_T1_x": base[0], "dof_T1_z": base[1], "dof_T1_rot": base[2],
+            "dof_head": head_dof, "qpos_head": head_qpos, "preload": preload}
+    tab[:PULSE_TABLE_HEADER] = [head[k] for k in LAYOUT["PULSE_TABLE_HEAD"]]
     tab[PULSE_TABLE_HEADER:PULSE_TABLE_HEADER + len(t)] = t
     body = PULSE_TABLE_HEADER + capacity
-    tab[body:body + accel.size] = accel.ravel()
+    order = [("a_X", "a_Z", "c2", "c3").index(k) for k in LAYOUT["PULSE_ROW"]]  # table()'s columns, layout.h's order
+    tab[body:body + accel.size] = accel[:, order].ravel()
     return tab
 
 
@@ -406,7 +412,7 @@ class ImpactCase:
     def arm(self, on: bool = True) -> None:
         """Arm (or disarm) the scene's pulse table: while armed, every forward evaluation applies the drive."""
         if self.table is not None:
-            self.table[0] = 1.0 if on else 0.0
+            self.table[LAYOUT["PULSE_TABLE_HEAD"].index("armed")] = 1.0 if on else 0.0
 
     def steps_to(self, k: int) -> tuple[int, float]:
         """Steps and their length [s] from row ``k − 1`` to row ``k`` (a whole number of steps per interval)."""
@@ -613,7 +619,7 @@ def run_impact(scene: Scene, pulse: Pulse, *, timestep: float = DEFAULT_TIMESTEP
     wall0 = time.perf_counter()
     try:
         case.arm()
-        with _control_callback(case.callback):
+        with control_callback(case.callback):
             for k in range(1, len(case.rows)):
                 n, m.opt.timestep = case.steps_to(k)
                 mujoco.mj_step(m, d, n)  # n steps in one call (no Python between them)

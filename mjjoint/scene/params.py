@@ -1,7 +1,8 @@
 """Where an mjjoint scene keeps its parameters inside the MuJoCo model.
 
 The compiled tissue law (``mjjoint/engine/native/tissue.c``, run by the engine plugin
-``mjjoint.tissue``) and the exporter read them from the model itself, at every evaluation.
+``mjjoint.tissue``) and the exporter read them from the model itself, at every evaluation. Every layout below is
+stated once, in the plugin's header ``mjjoint/engine/native/layout.h``, and read from there (:mod:`mjjoint.layout`).
 
 * numeric ``mjjoint_options`` (:data:`OPTIONS`): schema version, element model,
   velocity switch and form, slack switch, and whether native tendon springs carry
@@ -10,8 +11,9 @@ The compiled tissue law (``mjjoint/engine/native/tissue.c``, run by the engine p
   :data:`NUSER`): element id (> 0 marks an element tendon), κ, A1..A5 (SI), the
   §5.1 initial-force rule, the optional component signs, and the derived slack
   rule, component signs u = κσ, reference vector I and rest length L0.
-* ``mjData.userdata`` (:data:`USERDATA_HEAD` + :data:`USERDATA_SLOT` per element):
-  ``[mode (1 = quasi-static), dt, 0]`` and per element ``[x_prev(2), x_now(2)]``.
+* the tissue plugin's state (``mjData.plugin_state``, :mod:`mjjoint.engine.state`): the numerics' ids,
+  ``[mode (1 = quasi-static), dt, 0]`` and per element ``[x_prev(2), x_now(2)]``. ``mjData.userdata`` is the
+  user's: an mjjoint scene neither reads nor writes it.
 * further numerics (``mjjoint_alpha``, ``mjjoint_initial``, ``mjjoint_t1_facet``,
   ``mjjoint_c7_facet``, ``mjjoint_loads0``) carry the rest of the joint description.
 * for a reader of the MJCF, each element's law constants also stand in numerics named by
@@ -27,6 +29,7 @@ import mujoco
 import numpy as np
 
 from mjjoint.errors import MjjointError
+from mjjoint.layout import LAYOUT, SCHEMA_VERSION
 
 __all__ = [
     "CHAIN_MARKER",
@@ -40,8 +43,6 @@ __all__ = [
     "SCHEMA_VERSION",
     "SLACK_CODE",
     "USER",
-    "USERDATA_HEAD",
-    "USERDATA_SLOT",
     "USER_COMMENT",
     "SceneError",
     "chain_levels",
@@ -54,10 +55,8 @@ __all__ = [
     "set_numeric",
 ]
 
-SCHEMA_VERSION = 1
-OPTIONS = ("version", "element_model", "velocity_enabled", "velocity_form", "slack", "native_elastic")
-USER = ("id", "kappa", "A1", "A2", "A3", "A4", "A5", "initial_mode", "preload", "sign_x", "sign_y",
-        "slack_mode", "slack_x", "slack_p", "u_x", "u_y", "I_x", "I_y", "L0")
+OPTIONS = LAYOUT["OPTIONS"]
+USER = LAYOUT["TENDON_USER"]
 NUSER = len(USER)
 U = {name: i for i, name in enumerate(USER)}
 NAMED_CONSTANTS = ("A1", "A2", "A3", "A4", "A5")
@@ -67,11 +66,9 @@ USER_COMMENT = (f" Element tendons: user = {' '.join(USER)} (SI: A1 N, A2 N/m, A
                 "the numerics mjjoint_<tendon>_A<k> and must agree with user (a scene that differs is refused): "
                 "edit the joint JSON and rebuild with 'mjjoint scene'. ")
 """The comment that names the ``user`` fields in a scene's ``<tendon>`` section."""
-USERDATA_HEAD = 3
-USERDATA_SLOT = 4
-MODEL_CODE = {"component": 0, "axial": 1}
-FORM_CODE = {"off": 0, "x_xdot": 1, "dissipative": 2}
-SLACK_CODE = {None: 0, "root": 1, "ramp": 2}
+MODEL_CODE = {name: i for i, name in enumerate(LAYOUT["ELEMENT_MODEL"])}
+FORM_CODE = {name: i for i, name in enumerate(LAYOUT["VELOCITY_FORM"])}
+SLACK_CODE = {(None if name == "none" else name): i for i, name in enumerate(LAYOUT["SLACK_MODE"])}
 TENDON_PREFIX = "elem"
 TESTED_SUFFIX = "_tested_range"
 """Numeric ``mjjoint_{tendon}_tested_range`` = [lo, hi] [m]: the element's ``tested_range`` (only where the

@@ -64,10 +64,7 @@ def private_imports(packages: dict[str, Path]) -> list[str]:
 
 #: The private imports across rooms that stand today, each with the change that removes it. The list must match
 #: exactly: a new one fails, and one that is gone must leave the list too.
-KNOWN = {
-    "mjjoint.impact.run: mjjoint.engine.dynamic._control_callback":
-        "the global mjcb_control retires with the plugin contract (issue 21, deliverable 1)",
-}
+KNOWN: dict[str, str] = {}
 
 
 def test_no_module_imports_a_private_name_from_another_room():
