@@ -257,11 +257,11 @@
   </worldbody>
   <tendon>
     <!-- Element tendons: user = id kappa A1 A2 A3 A4 A5 initial_mode preload sign_x sign_y slack_mode slack_x slack_p u_x u_y I_x I_y L0 (SI: A1 N, A2 N/m, A3 N/m^2, A4 N/m^3, A5 N s/m^2; kappa +1 tension, -1 compression; mjjoint/scene/params.py). The constants A1..A5 also stand in the numerics mjjoint_<tendon>_A<k> and must agree with user (a scene that differs is refused): edit the joint JSON and rebuild with 'mjjoint scene'. -->
-    <spatial name="L1_elem3" class="tissue" springlength="0.005662825406127962 0.005662825406127962" user="3 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.0029609748108866177 0.00487686775518623 0.005662825406127962">
+    <spatial name="L1_elem3" class="tissue" springlength="0.0056628254061279635 0.0056628254061279635" user="3 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.0029609748108866186 0.004876867755186231 0.0056628254061279635">
       <site site="L1_t1_elem3" />
       <site site="L1_c7_elem3" />
     </spatial>
-    <spatial name="L1_elem4" class="tissue" springlength="0.00495364231499661 0.00495364231499661" user="4 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.003030682204867726 0.0039879768191198655 0.00495364231499661">
+    <spatial name="L1_elem4" class="tissue" springlength="0.004953642314996608 0.004953642314996608" user="4 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.0030306822048677246 0.003987976819119865 0.004953642314996608">
       <site site="L1_t1_elem4" />
       <site site="L1_c7_elem4" />
     </spatial>
@@ -281,11 +281,11 @@
       <site site="L1_t1_facet_centre" />
       <site site="L1_c7_facet_centre" />
     </spatial>
-    <spatial name="L2_elem3" class="tissue" springlength="0.0054593966780635056 0.0054593966780635056" user="3 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.002859058701659494 0.004703152492062753 0.0054593966780635056">
+    <spatial name="L2_elem3" class="tissue" springlength="0.005459396678063506 0.005459396678063506" user="3 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.0028590587016594942 0.004703152492062755 0.005459396678063506">
       <site site="L2_t1_elem3" />
       <site site="L2_c7_elem3" />
     </spatial>
-    <spatial name="L2_elem4" class="tissue" springlength="0.004761198560991888 0.004761198560991888" user="4 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.002913190102010673 0.003833271895595272 0.004761198560991888">
+    <spatial name="L2_elem4" class="tissue" springlength="0.004761198560991886 0.004761198560991886" user="4 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.002913190102010672 0.003833271895595271 0.004761198560991886">
       <site site="L2_t1_elem4" />
       <site site="L2_c7_elem4" />
     </spatial>
@@ -305,11 +305,11 @@
       <site site="L2_t1_facet_centre" />
       <site site="L2_c7_facet_centre" />
     </spatial>
-    <spatial name="L3_elem3" class="tissue" springlength="0.005307177457577263 0.005307177457577263" user="3 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.0027828607660760145 0.004573189712163471 0.005307177457577263">
+    <spatial name="L3_elem3" class="tissue" springlength="0.005307177457577264 0.005307177457577264" user="3 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.0027828607660760154 0.0045731897121634715 0.005307177457577264">
       <site site="L3_t1_elem3" />
       <site site="L3_c7_elem3" />
     </spatial>
-    <spatial name="L3_elem4" class="tissue" springlength="0.004616221851278148 0.004616221851278148" user="4 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.002824534203050297 0.0037166526983809733 0.004616221851278148">
+    <spatial name="L3_elem4" class="tissue" springlength="0.004616221851278147 0.004616221851278147" user="4 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.0028245342030502963 0.0037166526983809724 0.004616221851278147">
       <site site="L3_t1_elem4" />
       <site site="L3_c7_elem4" />
     </spatial>
@@ -329,11 +329,11 @@
       <site site="L3_t1_facet_centre" />
       <site site="L3_c7_facet_centre" />
     </spatial>
-    <spatial name="L4_elem3" class="tissue" springlength="0.005205880004080523 0.005205880004080523" user="3 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.002732186427134895 0.004486715176556444 0.005205880004080523">
+    <spatial name="L4_elem3" class="tissue" springlength="0.005205880004080524 0.005205880004080524" user="3 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.0027321864271348953 0.0044867151765564444 0.005205880004080524">
       <site site="L4_t1_elem3" />
       <site site="L4_c7_elem3" />
     </spatial>
-    <spatial name="L4_elem4" class="tissue" springlength="0.0045192207404508335 0.0045192207404508335" user="4 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.00276513691563427 0.003638584995031355 0.0045192207404508335">
+    <spatial name="L4_elem4" class="tissue" springlength="0.004519220740450833 0.004519220740450833" user="4 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.002765136915634269 0.003638584995031354 0.004519220740450833">
       <site site="L4_t1_elem4" />
       <site site="L4_c7_elem4" />
     </spatial>
@@ -353,11 +353,11 @@
       <site site="L4_t1_facet_centre" />
       <site site="L4_c7_facet_centre" />
     </spatial>
-    <spatial name="L5_elem3" class="tissue" springlength="0.00515528900820434 0.00515528900820434" user="3 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.0027068888122410675 0.004443530992588282 0.00515528900820434">
+    <spatial name="L5_elem3" class="tissue" springlength="0.005155289008204341 0.005155289008204341" user="3 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.0027068888122410684 0.004443530992588283 0.005155289008204341">
       <site site="L5_t1_elem3" />
       <site site="L5_c7_elem3" />
     </spatial>
-    <spatial name="L5_elem4" class="tissue" springlength="0.004470605028920854 0.004470605028920854" user="4 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.0027353413466803685 0.0035994451767377565 0.004470605028920854">
+    <spatial name="L5_elem4" class="tissue" springlength="0.0044706050289208535 0.0044706050289208535" user="4 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.002735341346680368 0.0035994451767377557 0.0044706050289208535">
       <site site="L5_t1_elem4" />
       <site site="L5_c7_elem4" />
     </spatial>
@@ -377,11 +377,11 @@
       <site site="L5_t1_facet_centre" />
       <site site="L5_c7_facet_centre" />
     </spatial>
-    <spatial name="L6_elem3" class="tissue" springlength="0.00515528900820434 0.00515528900820434" user="3 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.002706888812241068 0.004443530992588282 0.00515528900820434">
+    <spatial name="L6_elem3" class="tissue" springlength="0.00515528900820434 0.00515528900820434" user="3 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.002706888812241068 0.004443530992588283 0.00515528900820434">
       <site site="L6_t1_elem3" />
       <site site="L6_c7_elem3" />
     </spatial>
-    <spatial name="L6_elem4" class="tissue" springlength="0.004470605028920854 0.004470605028920854" user="4 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.0027353413466803685 0.003599445176737756 0.004470605028920854">
+    <spatial name="L6_elem4" class="tissue" springlength="0.0044706050289208535 0.0044706050289208535" user="4 -1 6.355619043884201 -14448.611877124713 388958218.6185043 -39623710739.55831 1806426.4108101109 0 0 0 0 2 1.8626491315278952e-05 6.221183603996373 1 -1 -0.002735341346680368 0.003599445176737756 0.0044706050289208535">
       <site site="L6_t1_elem4" />
       <site site="L6_c7_elem4" />
     </spatial>
@@ -404,33 +404,33 @@
   </tendon>
   <equality>
     <joint name="L1_facet_y23" joint1="L1_facet_y23" joint2="L1_facet_x23" polycoef="0 0.1072003220275114 -23.62204724409449 0 0" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L1_facet_t1" joint1="L1_facet_t1" joint2="L1_facet_x23" polycoef="0 -46.707325725393545 -233.86512106130976 32745.06463990049 502837.0555613796" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L1_facet_c7" joint1="L1_facet_c7" joint2="L1_facet_x32" polycoef="0 23.353668619705967 58.466389677458665 -4097.739660886633 -31497.364379909905" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L1_facet_t1" joint1="L1_facet_t1" joint2="L1_facet_x23" polycoef="0 -46.70732572539353 -233.8651210613084 32745.064639900513 502837.0555554729" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L1_facet_c7" joint1="L1_facet_c7" joint2="L1_facet_x32" polycoef="0 23.353668619705957 58.46638967745464 -4097.739660881864 -31497.364373250817" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L1_facet_y32" joint1="L1_facet_y32" joint2="L1_facet_x32" polycoef="0 0.1072003220275114 -11.811023622047244 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <weld name="L1_facet_weld" body1="C7" body2="C7_follower" relpose="0 0 0 1 0 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L2_facet_y23" joint1="L2_facet_y23" joint2="L2_facet_x23" polycoef="0 0.1072003220275114 -24.606299212598426 0 0" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L2_facet_t1" joint1="L2_facet_t1" joint2="L2_facet_x23" polycoef="0 -48.65346203024764 -253.75980728201102 37006.394573329635 591878.7490963084" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L2_facet_c7" joint1="L2_facet_c7" joint2="L2_facet_x32" polycoef="0 24.32673807452579 63.44009155926415 -4631.448138517397 -37081.88878317562" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L2_facet_t1" joint1="L2_facet_t1" joint2="L2_facet_x23" polycoef="0 -48.653462030247624 -253.7598072820086 37006.394573325255 591878.7490902634" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L2_facet_c7" joint1="L2_facet_c7" joint2="L2_facet_x32" polycoef="0 24.32673807452578 63.440091559261916 -4631.44813851816 -37081.88877984018" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L2_facet_y32" joint1="L2_facet_y32" joint2="L2_facet_x32" polycoef="0 0.1072003220275114 -12.303149606299213 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <weld name="L2_facet_weld" body1="C6" body2="C6_follower" relpose="0 0 0 1 0 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L3_facet_y23" joint1="L3_facet_y23" joint2="L3_facet_x23" polycoef="0 0.10720032202751141 -25.4000508001016 0 0" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L3_facet_t1" joint1="L3_facet_t1" joint2="L3_facet_x23" polycoef="0 -50.22292644441231 -270.39537994231796 40700.08603846391 671883.933195121" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L3_facet_c7" joint1="L3_facet_c7" joint2="L3_facet_x32" polycoef="0 25.111471494928068 67.5990140083477 -5094.13054968548 -42100.96442360885" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L3_facet_t1" joint1="L3_facet_t1" joint2="L3_facet_x23" polycoef="0 -50.222926444412295 -270.3953799423162 40700.086038454014 671883.9331815221" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L3_facet_c7" joint1="L3_facet_c7" joint2="L3_facet_x32" polycoef="0 25.11147149492806 67.5990140083432 -5094.130549682123 -42100.96441649652" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L3_facet_y32" joint1="L3_facet_y32" joint2="L3_facet_x32" polycoef="0 0.10720032202751141 -12.7000254000508 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <weld name="L3_facet_weld" body1="C5" body2="C5_follower" relpose="0 0 0 1 0 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L4_facet_y23" joint1="L4_facet_y23" joint2="L4_facet_x23" polycoef="0 0.1072003220275114 -25.958293674829104 0 0" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L4_facet_t1" joint1="L4_facet_t1" joint2="L4_facet_x23" polycoef="0 -51.326725388671655 -282.41143284991267 43439.6737432617 732814.9200695887" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L4_facet_c7" joint1="L4_facet_c7" joint2="L4_facet_x32" polycoef="0 25.663371916061873 70.60305075262204 -5437.338481685389 -45924.21057668283" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L4_facet_t1" joint1="L4_facet_t1" joint2="L4_facet_x23" polycoef="0 -51.326725388671655 -282.41143284990807 43439.673743254854 732814.9200551558" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L4_facet_c7" joint1="L4_facet_c7" joint2="L4_facet_x32" polycoef="0 25.663371916061873 70.60305075261756 -5437.33848167919 -45924.21056985201" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L4_facet_y32" joint1="L4_facet_y32" joint2="L4_facet_x32" polycoef="0 0.1072003220275114 -12.979146837414552 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <weld name="L4_facet_weld" body1="C4" body2="C4_follower" relpose="0 0 0 1 0 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L5_facet_y23" joint1="L5_facet_y23" joint2="L5_facet_x23" polycoef="0 0.10720032202751142 -26.246719160104988 0 0" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L5_facet_t1" joint1="L5_facet_t1" joint2="L5_facet_x23" polycoef="0 -51.897021439470684 -288.72207019071357 44901.995451929455 765870.0409022988" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L5_facet_c7" joint1="L5_facet_c7" joint2="L5_facet_x32" polycoef="0 25.948520464773146 72.1807232674928 -5620.547495949504 -47998.59544819767" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L5_facet_t1" joint1="L5_facet_t1" joint2="L5_facet_x23" polycoef="0 -51.897021439470656 -288.7220701907154 44901.995451922085 765870.0408959398" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L5_facet_c7" joint1="L5_facet_c7" joint2="L5_facet_x32" polycoef="0 25.94852046477314 72.18072326749038 -5620.54749594805 -47998.59544463503" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L5_facet_y32" joint1="L5_facet_y32" joint2="L5_facet_x32" polycoef="0 0.10720032202751142 -13.123359580052494 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <weld name="L5_facet_weld" body1="C3" body2="C3_follower" relpose="0 0 0 1 0 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L6_facet_y23" joint1="L6_facet_y23" joint2="L6_facet_x23" polycoef="0 0.10720032202751142 -26.246719160104988 0 0" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L6_facet_t1" joint1="L6_facet_t1" joint2="L6_facet_x23" polycoef="0 -51.897021439470684 -288.72207019071357 44901.995451929455 765870.0409022988" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L6_facet_c7" joint1="L6_facet_c7" joint2="L6_facet_x32" polycoef="0 25.948520464773146 72.1807232674928 -5620.547495949504 -47998.59544819767" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L6_facet_t1" joint1="L6_facet_t1" joint2="L6_facet_x23" polycoef="0 -51.897021439470656 -288.7220701907154 44901.995451922085 765870.0408959398" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L6_facet_c7" joint1="L6_facet_c7" joint2="L6_facet_x32" polycoef="0 25.94852046477314 72.18072326749038 -5620.54749594805 -47998.59544463503" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L6_facet_y32" joint1="L6_facet_y32" joint2="L6_facet_x32" polycoef="0 0.10720032202751142 -13.123359580052494 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <weld name="L6_facet_weld" body1="C2" body2="C2_follower" relpose="0 0 0 1 0 0 0" solref="2e-05" solimp="0.9999 0.9999" />
   </equality>
@@ -468,7 +468,7 @@
     <numeric name="mjjoint_L1_elem7_A4" size="1" data="-113916048628.56775" />
     <numeric name="mjjoint_L1_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L1_mjjoint_facet_gap" size="2" data="0.021532581037420617 1" />
-    <numeric name="L1_mjjoint_facet_fit" size="3" data="0.001 2.487017347271858e-09 7.734926067703984e-11" />
+    <numeric name="L1_mjjoint_facet_fit" size="3" data="0.001 2.5e-09 7.8e-11" />
     <numeric name="L2_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L2_mjjoint_initial" size="3" data="-0.0021783105435990314 -0.004356621087198063 0" />
     <numeric name="L2_mjjoint_t1_facet" size="4" data="0 0 0 -24.606299212598426" />
@@ -499,7 +499,7 @@
     <numeric name="mjjoint_L2_elem7_A4" size="1" data="-113916048628.56775" />
     <numeric name="mjjoint_L2_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L2_mjjoint_facet_gap" size="2" data="0.02067127779592379 1" />
-    <numeric name="L2_mjjoint_facet_fit" size="3" data="0.001 3.0512227553597393e-09 9.488461665679848e-11" />
+    <numeric name="L2_mjjoint_facet_fit" size="3" data="0.001 3.1e-09 9.5e-11" />
     <numeric name="L3_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L3_mjjoint_initial" size="3" data="-0.002110238339111562 -0.004220476678223124 0" />
     <numeric name="L3_mjjoint_t1_facet" size="4" data="0 0 0 -25.4000508001016" />
@@ -530,7 +530,7 @@
     <numeric name="mjjoint_L3_elem7_A4" size="1" data="-113916048628.56775" />
     <numeric name="mjjoint_L3_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L3_mjjoint_facet_gap" size="2" data="0.020025300364801175 1" />
-    <numeric name="L3_mjjoint_facet_fit" size="3" data="0.001 3.5771315406302184e-09 1.1122796260421008e-10" />
+    <numeric name="L3_mjjoint_facet_fit" size="3" data="0.001 3.6e-09 1.2e-10" />
     <numeric name="L4_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L4_mjjoint_initial" size="3" data="-0.002064856869453249 -0.004129713738906498 0" />
     <numeric name="L4_mjjoint_t1_facet" size="4" data="0 0 0 -25.958293674829104" />
@@ -561,7 +561,7 @@
     <numeric name="mjjoint_L4_elem7_A4" size="1" data="-113916048628.56775" />
     <numeric name="mjjoint_L4_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L4_mjjoint_facet_gap" size="2" data="0.019594648744052763 1" />
-    <numeric name="L4_mjjoint_facet_fit" size="3" data="0.001 3.988646028046938e-09 1.240153119086429e-10" />
+    <numeric name="L4_mjjoint_facet_fit" size="3" data="0.001 4e-09 1.3e-10" />
     <numeric name="L5_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L5_mjjoint_initial" size="3" data="-0.0020421661346240925 -0.004084332269248185 0" />
     <numeric name="L5_mjjoint_t1_facet" size="4" data="0 0 0 -26.246719160104988" />
@@ -592,7 +592,7 @@
     <numeric name="mjjoint_L5_elem7_A4" size="1" data="-113916048628.56775" />
     <numeric name="mjjoint_L5_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L5_mjjoint_facet_gap" size="2" data="0.019379322933678556 1" />
-    <numeric name="L5_mjjoint_facet_fit" size="3" data="0.001 4.2156279474181435e-09 1.3106818755326266e-10" />
+    <numeric name="L5_mjjoint_facet_fit" size="3" data="0.001 4.3e-09 1.4e-10" />
     <numeric name="L6_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L6_mjjoint_initial" size="3" data="-0.0020421661346240925 -0.004084332269248185 0" />
     <numeric name="L6_mjjoint_t1_facet" size="4" data="0 0 0 -26.246719160104988" />
@@ -623,7 +623,7 @@
     <numeric name="mjjoint_L6_elem7_A4" size="1" data="-113916048628.56775" />
     <numeric name="mjjoint_L6_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="L6_mjjoint_facet_gap" size="2" data="0.019379322933678556 1" />
-    <numeric name="L6_mjjoint_facet_fit" size="3" data="0.001 4.2156279474181435e-09 1.3106818755326266e-10" />
+    <numeric name="L6_mjjoint_facet_fit" size="3" data="0.001 4.3e-09 1.4e-10" />
     <text name="mjjoint_L1_elem3" data="disc_anterior" />
     <text name="mjjoint_L1_elem4" data="disc_posterior" />
     <text name="mjjoint_L1_elem5" data="anterior_longitudinal_ligament" />

@@ -94,8 +94,8 @@
   </tendon>
   <equality>
     <joint name="facet_y23" joint1="facet_y23" joint2="facet_x23" polycoef="0 0.1072003220275114 -23.62204724409449 0 0" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="facet_t1" joint1="facet_t1" joint2="facet_x23" polycoef="0 -46.707325725393545 -233.86512106130976 32745.06463990049 502837.0555613796" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="facet_c7" joint1="facet_c7" joint2="facet_x32" polycoef="0 23.353668619705967 58.466389677458665 -4097.739660886633 -31497.364379909905" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="facet_t1" joint1="facet_t1" joint2="facet_x23" polycoef="0 -46.70732572539353 -233.8651210613084 32745.064639900513 502837.0555554729" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="facet_c7" joint1="facet_c7" joint2="facet_x32" polycoef="0 23.353668619705957 58.46638967745464 -4097.739660881864 -31497.364373250817" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="facet_y32" joint1="facet_y32" joint2="facet_x32" polycoef="0 0.1072003220275114 -11.811023622047244 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <weld name="facet_weld" body1="C7" body2="C7_follower" relpose="0 0 0 1 0 0 0" solref="2e-05" solimp="0.9999 0.9999" />
   </equality>
@@ -139,7 +139,7 @@
     <numeric name="mjjoint_elem7_A4" size="1" data="-113916048628.56775" />
     <numeric name="mjjoint_elem7_A5" size="1" data="3612852.8216202217" />
     <numeric name="mjjoint_facet_gap" size="2" data="0.021532581037420617 1" />
-    <numeric name="mjjoint_facet_fit" size="3" data="0.001 2.487017347271858e-09 7.734926067703984e-11" />
+    <numeric name="mjjoint_facet_fit" size="3" data="0.001 2.5e-09 7.8e-11" />
     <text name="mjjoint_elem3" data="disc_anterior" />
     <text name="mjjoint_elem4" data="disc_posterior" />
     <text name="mjjoint_elem5" data="anterior_longitudinal_ligament" />

@@ -67,11 +67,11 @@
   </worldbody>
   <tendon>
     <!-- Element tendons: user = id kappa A1 A2 A3 A4 A5 initial_mode preload sign_x sign_y slack_mode slack_x slack_p u_x u_y I_x I_y L0 (SI: A1 N, A2 N/m, A3 N/m^2, A4 N/m^3, A5 N s/m^2; kappa +1 tension, -1 compression; mjjoint/scene/params.py). The constants A1..A5 also stand in the numerics mjjoint_<tendon>_A<k> and must agree with user (a scene that differs is refused): edit the joint JSON and rebuild with 'mjjoint scene'. -->
-    <spatial name="elem3" class="tissue" springlength="0.005905712948733066 0.005905712948733066" user="3 -1 6.355619043884201 -399.3596322837271 10750805.16261546 -1095199364.8413918 0 0 0 0 0 2 1.8626491315278952e-05 6.351903248325701 1 -1 -0.0027572595022562632 0.005006037912037364 0.005905712948733066">
+    <spatial name="elem3" class="tissue" springlength="0.0059057129487330665 0.0059057129487330665" user="3 -1 6.355619043884201 -399.3596322837271 10750805.16261546 -1095199364.8413918 0 0 0 0 0 2 1.8626491315278952e-05 6.351903248325701 1 -1 -0.0027572595022562632 0.005006037912037365 0.0059057129487330665">
       <site site="t1_elem3" />
       <site site="c7_elem3" />
     </spatial>
-    <spatial name="elem4" class="tissue" springlength="0.005347338262495012 0.005347338262495012" user="4 -1 6.355619043884201 -399.3596322837271 10750805.16261546 -1095199364.8413918 0 0 0 0 0 2 1.8626491315278952e-05 6.351903248325701 1 -1 -0.0030335708907792006 0.004233135815167571 0.005347338262495012">
+    <spatial name="elem4" class="tissue" springlength="0.005347338262495011 0.005347338262495011" user="4 -1 6.355619043884201 -399.3596322837271 10750805.16261546 -1095199364.8413918 0 0 0 0 0 2 1.8626491315278952e-05 6.351903248325701 1 -1 -0.0030335708907791993 0.0042331358151675704 0.005347338262495011">
       <site site="t1_elem4" />
       <site site="c7_elem4" />
     </spatial>
@@ -94,8 +94,8 @@
   </tendon>
   <equality>
     <joint name="facet_y23" joint1="facet_y23" joint2="facet_x23" polycoef="0 0.1072003220275114 -23.62204724409449 0 0" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="facet_t1" joint1="facet_t1" joint2="facet_x23" polycoef="0 -46.707325725393545 -233.86512106130976 32745.06463990049 502837.0555613796" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="facet_c7" joint1="facet_c7" joint2="facet_x32" polycoef="0 23.353668619705967 58.466389677458665 -4097.739660886633 -31497.364379909905" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="facet_t1" joint1="facet_t1" joint2="facet_x23" polycoef="0 -46.70732572539353 -233.8651210613084 32745.064639900513 502837.0555554729" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="facet_c7" joint1="facet_c7" joint2="facet_x32" polycoef="0 23.353668619705957 58.46638967745464 -4097.739660881864 -31497.364373250817" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="facet_y32" joint1="facet_y32" joint2="facet_x32" polycoef="0 0.1072003220275114 -11.811023622047244 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <weld name="facet_weld" body1="C7" body2="C7_follower" relpose="0 0 0 1 0 0 0" solref="2e-05" solimp="0.9999 0.9999" />
   </equality>
@@ -142,7 +142,7 @@
     <numeric name="mjjoint_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_elem7_tested_range" size="2" data="0 0.00575" />
     <numeric name="mjjoint_facet_gap" size="2" data="0.021532581037420617 1" />
-    <numeric name="mjjoint_facet_fit" size="3" data="0.001 2.487017347271858e-09 7.734926067703984e-11" />
+    <numeric name="mjjoint_facet_fit" size="3" data="0.001 2.5e-09 7.8e-11" />
     <text name="mjjoint_fitted_on" data="mattucci_anterior_longitudinal;mattucci_posterior_longitudinal;mattucci_ligamentum_flavum;mattucci_interspinous;nightingale_c7t1_flexion" />
     <text name="mjjoint_elem3" data="disc_anterior" />
     <text name="mjjoint_elem4" data="disc_posterior" />

@@ -130,9 +130,12 @@ def _angle_fit(curve: Polynomial, x0: float, sign: float, centre: float = 0.0) -
     w = h * np.cos(np.pi * (np.arange(81) + 0.5) / 81)
     g0 = float(g(centre)[0]) if centre else 0.0
     target = g(centre + w) - g0
-    basis = np.stack([w ** k for k in range(1, 5)], axis=1)
-    coef, *_ = np.linalg.lstsq(basis, target, rcond=None)
-    err = float(np.max(np.abs(basis @ coef - target)))
+    # fitted in t = w / h (columns of one size; in powers of w the condition number is ~1e9, and the
+    # quartic's coefficient changed at 1e-11 with the LAPACK build): a_k = c_k / h^k
+    basis = np.stack([(w / h) ** k for k in range(1, 5)], axis=1)
+    scaled, *_ = np.linalg.lstsq(basis, target, rcond=None)
+    err = float(np.max(np.abs(basis @ scaled - target)))
+    coef = scaled / h ** np.arange(1, 5)
     if not centre:
         return [0.0, *coef.tolist()], err
     shifted = np.polynomial.Polynomial([g0, *coef])(np.polynomial.Polynomial([-centre, 1.0]))
@@ -230,7 +233,16 @@ def _follower(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, moving: mujoco.MjsB
                              name2=f"{superior}_follower")
     weld.data = [0.0] * 3 + [0.0] * 3 + [1.0, 0.0, 0.0, 0.0] + [1.0, 0.0]
     _soft(weld, spec)
-    spec.add_numeric(name=f"{p}mjjoint_facet_fit", data=[FIT_HALF_RANGE, err1, err2])
+    spec.add_numeric(name=f"{p}mjjoint_facet_fit", data=[FIT_HALF_RANGE, _rounded_up(err1), _rounded_up(err2)])
+
+
+def _rounded_up(bound: float, digits: int = 2) -> float:
+    """``bound`` rounded up to ``digits`` significant digits: a fit's largest error, whose later digits are round-off
+    (they change with the LAPACK build), kept as the bound it is."""
+    if not bound > 0.0:
+        return bound
+    step = 10.0 ** (math.floor(math.log10(bound)) - digits + 1)
+    return float(f"{math.ceil(bound / step) * step:.{digits}g}")
 
 
 def facet_equalities(model: mujoco.MjModel, prefix: str = "") -> list[int]:

@@ -9,6 +9,7 @@ import mujoco
 import numpy as np
 
 from tests.helpers import ASSETS, DATA, run_cli
+from tests.same_meaning import assert_same_arrays, assert_same_text
 
 SHORT = 7  # rows of the shipped ramp used for the quick comparisons
 
@@ -21,19 +22,19 @@ def _short_loads(tmp_path) -> str:
     return str(path)
 
 
-def _body(path) -> list[str]:
+def _body(path) -> str:
     """The MJCF without its first two lines (the model name and the header comment)."""
-    return path.read_text().splitlines()[2:]
+    return "\n".join(path.read_text().splitlines()[2:])
 
 
 def test_shipped_joint_gives_the_shipped_scenes(tmp_path, capsys):
     for facets, shipped in (("exact", "c7t1.xml"), ("circle", "c7t1_circle.xml")):
         out = tmp_path / f"{facets}.xml"
         assert run_cli(["scene", DATA / "c7t1_paper.json", "--facets", facets, "--out", out]) == 0
-        assert _body(out) == _body(ASSETS / shipped)
+        assert_same_text(_body(out), _body(ASSETS / shipped), shipped)
         a, b = mujoco.MjModel.from_xml_path(str(out)), mujoco.MjModel.from_xml_path(str(ASSETS / shipped))
-        for field in ("tendon_user", "numeric_data", "eq_data", "body_pos", "site_pos", "jnt_axis", "body_mass"):
-            np.testing.assert_array_equal(getattr(a, field), getattr(b, field), err_msg=field)
+        assert_same_arrays(a, b, ("tendon_user", "numeric_data", "eq_data", "body_pos", "site_pos", "jnt_axis",
+                                  "body_mass"), shipped)
     assert "wrote" in capsys.readouterr().out
     assert run_cli(["compare", tmp_path / "exact.xml", "--loads", _short_loads(tmp_path)]) == 0  # the 1e-4 bound
 

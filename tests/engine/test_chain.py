@@ -44,6 +44,7 @@ from mjjoint_reference.chain_loads import ChainLoads
 from mjjoint_reference.chain_stack import stacked_chain
 from tests.helpers import ROOT
 from tests.reference.test_chain import _equilibrium_defects
+from tests.same_meaning import assert_same_file, assert_same_text
 
 _RAW = load_loads(data_path("loads_ramp.csv"))
 RAMP = units.loads(np.column_stack([_RAW.t, _RAW.F13, _RAW.F23, _RAW.M3]), "lb-in-s", "N-m-s")
@@ -66,8 +67,8 @@ def _scene(obj: dict, path: Path, levels: int | None = None) -> Path:
     return path
 
 
-def test_shipped_chain_regenerates_byte_for_byte(tmp_path):
-    assert Path(write_chain_asset(tmp_path)).read_text() == scene_path(SCENE_CHAIN).read_text()
+def test_shipped_chain_regenerates(tmp_path):
+    assert_same_file(write_chain_asset(tmp_path), scene_path(SCENE_CHAIN))
 
 
 def test_shipped_chain_steps_in_stock_mujoco_without_warnings():
@@ -182,7 +183,7 @@ def test_run_on_a_chain_writes_the_level_rotations(tmp_path, capsys):
 def test_mjjoint_chain_writes_the_scene(tmp_path, capsys):
     out = tmp_path / "c2t1.xml"
     assert main(["chain", str(scene_path(CHAIN_DEFAULT)), "--out", str(out)]) == 0
-    assert out.read_text().split("-->", 1)[1] == scene_path(SCENE_CHAIN).read_text().split("-->", 1)[1]
+    assert_same_text(out.read_text().split("-->", 1)[1], scene_path(SCENE_CHAIN).read_text().split("-->", 1)[1])
     assert "6 levels" in capsys.readouterr().out
 
 

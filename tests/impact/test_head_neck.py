@@ -17,6 +17,7 @@ from mjjoint.scene.chain import parse_chain
 from mjjoint.scene.head_neck import build_head_neck_spec, head_neck_description, parse_head, read_head
 from mjjoint.units import STANDARD_GRAVITY as GRAVITY
 from mjjoint_reference.io import read_json
+from tests.same_meaning import assert_same_json
 
 HEAD = json.loads(data_path("neck/head.json").read_text())
 
@@ -24,7 +25,7 @@ HEAD = json.loads(data_path("neck/head.json").read_text())
 def test_shipped_description_regenerates_and_the_scene_rebuilds_from_it():
     desc = head_neck_description(read_json(str(scene_path("c2t1.json")), "chain"), HEAD)
     shipped = json.loads(scene_path("head_neck.json").read_text())
-    assert shipped == json.loads(json.dumps(desc))
+    assert_same_json(json.loads(json.dumps(desc)), shipped, "head_neck.json")
     built = build_head_neck_spec(parse_chain(shipped), parse_head(shipped["head"])).compile()
     model = mujoco.MjModel.from_xml_path(str(scene_path("head_neck.xml")))
     assert (built.nq, built.nv, built.nbody) == (model.nq, model.nv, model.nbody) == (22, 22, 14)

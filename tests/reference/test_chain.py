@@ -27,6 +27,7 @@ from mjjoint_reference.chain_loads import ChainLoads, load_chain_loads
 from mjjoint_reference.chain_model import ChainModel
 from mjjoint_reference.chain_stack import cervical_chain, stacked_chain
 from mjjoint_reference.history import velocity_input
+from tests.same_meaning import assert_same_json
 
 RAW = json.loads(data_path(DEFAULT_JOINT).read_text())
 LOADS = load_loads(data_path(LOADS_RAMP), "lb-in-s")
@@ -153,7 +154,7 @@ def test_jacobian_against_complex_step(element_model):
 
 def test_default_cervical_chain_regenerates_and_solves():
     shipped = json.loads(scene_path(CHAIN_DEFAULT).read_text())
-    assert json.loads(json.dumps(cervical_chain(RAW))) == shipped
+    assert_same_json(json.loads(json.dumps(cervical_chain(RAW))), shipped, CHAIN_DEFAULT)
     chain = load_chain(scene_path(CHAIN_DEFAULT))
     assert chain.vertebrae == ("T1", "C7", "C6", "C5", "C4", "C3", "C2") and chain.n_levels == 6
     loads = ChainLoads.at_top(LOADS, chain)

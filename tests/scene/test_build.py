@@ -21,6 +21,7 @@ from mjjoint.scene.facets import osculating_joint
 from mjjoint.scene.params import SceneError
 from mjjoint_reference import Loads, load_joint, solve_history
 from tests.helpers import DATA, ROOT
+from tests.same_meaning import assert_same_arrays, assert_same_file
 
 SCENES = {"c7t1.xml": "c7t1_paper.json", "c7t1_alpha35.xml": "c7t1_paper_m35.json",
           "c7t1_circle.xml": "c7t1_paper.json"}
@@ -64,15 +65,13 @@ def test_regenerating_reproduces_the_asset(scene):
     spec = build_spec(_joint(scene), LOADS0, name=Path(scene).stem)
     fresh = mujoco.MjModel.from_xml_string(scene_xml(spec))
     shipped = mujoco.MjModel.from_xml_path(str(ROOT / "assets" / scene))
-    for field in ("site_pos", "tendon_user", "numeric_data", "eq_data", "body_pos", "jnt_axis"):
-        np.testing.assert_array_equal(getattr(fresh, field), getattr(shipped, field), err_msg=field)
+    assert_same_arrays(fresh, shipped, ("site_pos", "tendon_user", "numeric_data", "eq_data", "body_pos", "jnt_axis"))
 
 
 def test_write_assets_reproduces_the_shipped_files(tmp_path):
-    """assets/ is exactly what mjjoint.scene.assets.write_assets generates (header comment included)."""
+    """assets/ is what mjjoint.scene.assets.write_assets generates (header comment included), by meaning."""
     for path in write_assets(str(tmp_path)):
-        name = Path(path).name
-        assert Path(path).read_text() == (ROOT / "assets" / name).read_text(), name
+        assert_same_file(path, ROOT / "assets" / Path(path).name)
 
 
 def test_scene_path_finds_every_shipped_scene():

@@ -16,12 +16,13 @@ from mjjoint.validation.data import load_ligament_curves
 from mjjoint.validation.elements import ELEMENT_DATA, data_curves
 from mjjoint.validation.neck_levels import MIN_LEVEL_SPECIMENS, build_head_neck, build_ligaments
 from mjjoint.validation.physiological import LIGAMENTS
+from tests.same_meaning import assert_same_json
 
 SHIPPED = json.loads(data_path(LIGAMENTS_FILE).read_text())
 
 
 def test_shipped_ligament_file_is_what_the_fits_give_and_says_it_is_calibration():
-    assert build_ligaments() == SHIPPED
+    assert_same_json(build_ligaments(), SHIPPED, LIGAMENTS_FILE)
     assert "CALIBRATION" in SHIPPED["description"] and "C7-T1 flexion" in SHIPPED["disc"]["note"]
 
 
@@ -48,7 +49,7 @@ def test_c7t1_is_the_physiological_joint_and_each_level_fits_its_own_data_or_say
 
 def test_shipped_physiological_head_neck_is_what_the_anatomy_gives_and_its_scene_rebuilds():
     shipped = json.loads(scene_path("head_neck_physio.json").read_text())
-    assert json.loads(json.dumps(build_head_neck())) == shipped
+    assert_same_json(json.loads(json.dumps(build_head_neck())), shipped, "head_neck_physio.json")
     built = build_head_neck_spec(parse_chain(shipped), parse_head(shipped["head"])).compile()
     model = mujoco.MjModel.from_xml_path(str(scene_path("head_neck_physio.xml")))
     assert (built.nq, built.nv, built.nbody) == (model.nq, model.nv, model.nbody) == (22, 22, 14)

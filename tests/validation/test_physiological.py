@@ -17,6 +17,7 @@ from mjjoint.validation.segment import run_reference
 from mjjoint_reference import load_joint
 from mjjoint_reference.law import LawSet, rising_branch, slack_zone
 from tests.helpers import ASSETS
+from tests.same_meaning import assert_same_file, assert_same_json
 
 
 @pytest.fixture(scope="module")
@@ -25,13 +26,13 @@ def shipped():
 
 
 def test_shipped_joint_is_what_the_builder_gives(shipped):
-    assert build() == shipped
+    assert_same_json(build(), shipped, "c7t1_physiological.json")
 
 
 def test_shipped_scene_is_what_the_joint_gives(shipped, tmp_path):
     out = tmp_path / "s.xml"
     write_scene_asset(shipped, out)
-    assert out.read_text() == (ASSETS / "c7t1_physio.xml").read_text()
+    assert_same_file(out, ASSETS / "c7t1_physio.xml")
 
 
 def test_calibration_says_what_was_fitted_on_what(shipped):
