@@ -14,9 +14,13 @@ It is a plain shared library (not a Python extension module, so its name carries
 build environment's ``libmujoco`` (resolved at run time to the one already loaded, by its soname) and compiled
 against that mujoco's headers; it reports the header version it was built with (``mjjoint_header_version``),
 which mjjoint checks against ``mujoco.mj_version()`` at load time, because mjModel/mjData layouts change between
-releases (the plugin checks the same before registering itself). All other metadata lives in pyproject.toml.
+releases (the plugin checks the same before registering itself). Beside it goes its build record
+(``libmjjoint_tissue.json``: the mujoco version, header version and sources digest, ``mjjoint/native_build.py``),
+which ``import mjjoint`` reads before loading: a library built for another MuJoCo (pip's isolated build takes the
+newest) is rebuilt into a per-version cache instead (docs/INSTALL.md). All other metadata lives in pyproject.toml.
 """
 
+import importlib.util
 import sys
 from pathlib import Path
 
@@ -24,23 +28,39 @@ from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
 LIBRARY = "mjjoint.engine.libmjjoint_tissue"
-NATIVE = "mjjoint/engine/native"
+ROOT = Path(__file__).resolve().parent
+
+
+def _native_build():
+    """``mjjoint/native_build.py`` alone (importing the package would load the library it is about to build)."""
+    spec = importlib.util.spec_from_file_location("_mjjoint_native_build", ROOT / "mjjoint" / "native_build.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+NATIVE_BUILD = _native_build()
 
 
 class BuildTissueLibrary(build_ext):
-    """Point the library at the headers and the shared library of the build environment's mujoco."""
+    """Point the library at the headers and the shared library of the build environment's mujoco; leave its
+    build record (mjjoint/native_build.py) beside it."""
 
     def run(self):
         import mujoco
 
-        root = Path(mujoco.__file__).parent
-        libs = sorted(root.glob("libmujoco.so*")) + sorted(root.glob("libmujoco*.dylib"))
-        if not libs:
-            raise RuntimeError(f"no libmujoco shared library in {root}")
+        include, libmujoco = NATIVE_BUILD.mujoco_files(Path(mujoco.__file__).parent)
         for ext in self.extensions:
-            ext.include_dirs.append(str(root / "include"))
-            ext.extra_link_args.append(str(libs[0]))
+            ext.include_dirs.append(str(include))
+            ext.extra_link_args.append(str(libmujoco))
         super().run()
+        for ext in self.extensions:
+            NATIVE_BUILD.write_record(Path(self.get_ext_fullpath(ext.name)), mujoco.__version__,
+                                      mujoco.mj_version())
+
+    def get_outputs(self):
+        return [*super().get_outputs(),
+                *(str(NATIVE_BUILD.record_path(Path(self.get_ext_fullpath(e.name)))) for e in self.extensions)]
 
     def get_ext_filename(self, fullname):
         # called with the full dotted name and with its last part alone: a plain library name for both
@@ -50,14 +70,12 @@ class BuildTissueLibrary(build_ext):
         return super().get_ext_filename(fullname)
 
     def get_export_symbols(self, ext):
-        return ["mjjoint_passive", "mjjoint_header_version", "mjjoint_plugin_slot", "mjjoint_element_laws",
-                "mjjoint_qs_residual", "mjjoint_qs_differences", "mjjoint_clock_us"]
+        return NATIVE_BUILD.EXPORTS
 
 
 setup(
-    ext_modules=[Extension(LIBRARY, sources=[f"{NATIVE}/{name}.c" for name in ("tissue", "plugin", "passive",
-                                                                              "equilibrium")],
-                           depends=[f"{NATIVE}/tissue.h"], extra_compile_args=["-O2", "-std=c99"],
-                           extra_link_args=[])],
+    ext_modules=[Extension(LIBRARY, sources=[str(p.relative_to(ROOT)) for p in NATIVE_BUILD.sources()],
+                           depends=[str((NATIVE_BUILD.NATIVE / "tissue.h").relative_to(ROOT))],
+                           extra_compile_args=NATIVE_BUILD.COMPILE_ARGS, extra_link_args=[])],
     cmdclass={"build_ext": BuildTissueLibrary},
 )
