@@ -13,32 +13,47 @@ Typical use::
     dynamic = solve_dynamic(joint, loads)  # a joint with C7's "inertial" (MODEL.md §11.1, §17)
 """
 
-from .compare import compare_histories
-from .dynamic import DynamicHistory, solve_dynamic
-from .errors import ConvergenceError, InputError, ModelRangeWarning, ReferenceError_
-from .history import History
-from .inertial import Inertial
-from .io import Loads, load_joint, load_loads, write_csv_atomic
-from .joint import Joint, parse_joint
-from .model import SolverModel
-from .solve import solve_history
+import importlib
 
-__all__ = [
-    "ConvergenceError",
-    "DynamicHistory",
-    "History",
-    "Inertial",
-    "InputError",
-    "Joint",
-    "Loads",
-    "ModelRangeWarning",
-    "ReferenceError_",
-    "SolverModel",
-    "compare_histories",
-    "load_joint",
-    "load_loads",
-    "parse_joint",
-    "solve_dynamic",
-    "solve_history",
-    "write_csv_atomic",
-]
+#: Public name → the submodule that defines it. Imported on first use (PEP 562), so that ``import
+#: mjjoint_reference.errors`` (mjjoint's error types) or one solver does not load scipy's integrators.
+_EXPORTS = {
+    "ConvergenceError": "errors",
+    "DynamicHistory": "dynamic",
+    "History": "history",
+    "Inertial": "inertial",
+    "InputError": "errors",
+    "Joint": "joint",
+    "Loads": "io",
+    "ModelRangeWarning": "errors",
+    "ReferenceError_": "errors",
+    "SolverModel": "model",
+    "compare_histories": "compare",
+    "load_joint": "io",
+    "load_loads": "io",
+    "parse_joint": "joint",
+    "solve_dynamic": "dynamic",
+    "solve_history": "solve",
+    "write_csv_atomic": "io",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    """A public name (imported from its submodule on first use) or a submodule."""
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    if not name.startswith("_"):
+        try:
+            return importlib.import_module(f".{name}", __name__)
+        except ModuleNotFoundError as exc:
+            if exc.name != f"{__name__}.{name}":
+                raise
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

@@ -7,6 +7,7 @@ bound failed; 2 bad input or usage; 3 a solver did not converge, what was comput
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
 import warnings
@@ -14,38 +15,39 @@ import warnings
 import mujoco
 
 from mjjoint import __version__
-from mjjoint.cli import (
-    chain,
-    compare,
-    export,
-    fit,
-    impact,
-    ligament,
-    paper_study,
-    paper_tables,
-    reference,
-    run,
-    scene,
-    sweep,
-    validate,
-    view,
-)
+from mjjoint.cli.commands import COMMANDS
 from mjjoint.errors import ExitCode, MjjointError, exit_code_of
-from mjjoint_reference import ReferenceError_
-
-#: Sub-command modules; each has ``add_parser(subparsers)`` and ``run(args) -> int``.
-COMMANDS = [run, compare, scene, export, reference, paper_tables, paper_study, ligament, fit, chain, sweep,
-            validate, impact, view]
+from mjjoint_reference.errors import ReferenceError_
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _command_of(argv: list[str]) -> str | None:
+    """The sub-command named in ``argv`` (its first word that is not an option), or None."""
+    return next((word for word in argv if not word.startswith("-")), None)
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser of every sub-command (``command`` None), or of ``command`` alone (``""``: of none) with the
+    others' summaries.
+
+    Each sub-command's module (:data:`mjjoint.cli.commands.COMMANDS`; ``add_parser(subparsers)`` and
+    ``run(args) -> int``) is imported only when its parser is built: ``mjjoint --help`` and ``mjjoint
+    --version`` load none of them, ``mjjoint run ...`` only :mod:`mjjoint.cli.run`; a word that names no
+    command gets argparse's "invalid choice" with the list.
+    """
     parser = argparse.ArgumentParser(
         prog="mjjoint",
         description="Eddy's (1977) nonlinear C7–T1 joint: MuJoCo engine and independent reference solver.")
-    parser.add_argument("--version", action="version", version=f"mjjoint {__version__}")
+    parser.add_argument("--version", action="version", version=f"mjjoint {__version__} (mujoco "
+                        f"{mujoco.__version__}; mjjoint doctor for the details)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for module in COMMANDS:
-        module.add_parser(sub)
+    chosen = COMMANDS.get(command, ("",))[0]
+    for name, (module, text) in COMMANDS.items():
+        if name in sub.choices:
+            continue  # added by the module of an earlier name (sweep adds sweep-report)
+        if command is None or module == chosen:
+            importlib.import_module(f"mjjoint.cli.{module}").add_parser(sub)
+        else:
+            sub.add_parser(name, help=text, add_help=False)
     return parser
 
 
@@ -82,7 +84,8 @@ class _MujocoWarnings:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``mjjoint`` script."""
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else argv
+    args = build_parser(_command_of(argv) or "").parse_args(argv)
     with _MujocoWarnings():
         return _run(args)
 

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from mjjoint import units
+from mjjoint.cli.commands import summary
 from mjjoint.cli.options import notice
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.law.tissue import StaticForceError
@@ -17,7 +18,7 @@ from mjjoint.scene.head_neck import parse_head, write_head_neck_scene
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("chain", help="build the MuJoCo scene of a chain description (eddy-chain/1)",
+    p = sub.add_parser("chain", help=summary("chain"),
                        description="Validate a chain description (docs/CHAIN.md §2) and write its MJCF scene, "
                                    "built with MjSpec: vertebra bodies nested bottom-up, each level's planar "
                                    "joints, facets, element tendons and sites with the prefix L{k}_; plain MJCF "

@@ -15,6 +15,7 @@ from mjjoint import units as unit_conversion
 from mjjoint.check.compare import AGAINST, DYNAMIC_REFERENCE_REFINEMENT, Comparison, compare
 from mjjoint.check.notes import summary_line
 from mjjoint.check.table import format_table
+from mjjoint.cli.commands import summary
 from mjjoint.cli.options import add_physics_options, notice, physics_overrides
 from mjjoint.engine.dynamic import DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP, INTEGRATORS
 from mjjoint.engine.quasistatic import HazardWarning
@@ -69,7 +70,7 @@ def _timestep(text: str) -> float:
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("compare", help="run engine and reference on one scene and print the deviations",
+    p = sub.add_parser("compare", help=summary("compare"),
                        description="Run the MuJoCo engine and the independent reference solver on the same "
                                    "model (the joint exported from the compiled scene) and load history, and "
                                    "print the deviation of gamma, x23, x32, F8 and every element force with "

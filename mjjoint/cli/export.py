@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from mjjoint import units as unit_conversion
+from mjjoint.cli.commands import summary
 from mjjoint.errors import ExitCode
 from mjjoint.output.files import check_output_file, write_text_atomic
 from mjjoint.scene import params
@@ -17,7 +18,7 @@ from mjjoint.scene.load import load_model
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("export-joint", help="write the joint JSON of a scene (what the reference solves)",
+    p = sub.add_parser("export-joint", help=summary("export-joint"),
                        description="Export the joint description (schema eddy-c7t1-joint/1), or of a chain scene "
                                    "the chain description (eddy-chain/1, with every moving vertebra's mass "
                                    "properties), from the compiled scene, in float64, so the reference solves "

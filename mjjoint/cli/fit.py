@@ -23,6 +23,7 @@ import warnings
 from pathlib import Path
 
 from mjjoint import units as _units
+from mjjoint.cli.commands import summary
 from mjjoint.cli.options import UNIT_CHOICES, notice
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.ligament.fit import (
@@ -46,7 +47,7 @@ __all__ = ["add_parser", "fit_label", "run"]
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("fit", help="fit the Eq 2.1 constants A1..A5 to ligament test data",
+    p = sub.add_parser("fit", help=summary("fit"),
                        description="Least-squares fit of Eq 2.1 (A1 + A2 x + A3 x² + A4 x³ + A5 max(x,0) ẋ, "
                                    "which is the paper's A5 x ẋ on test records, x ≥ 0) to load-deflection "
                                    "records, per test and pooled, with standard errors; the velocity is the "

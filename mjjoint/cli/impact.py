@@ -17,6 +17,8 @@ from mjjoint.check.impact import (
     reference_impact,
     summary_entry,
 )
+from mjjoint.cli.commands import summary as command_summary
+from mjjoint.cli.extras import require_extra
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.impact.assumptions import scene_assumptions
@@ -31,7 +33,6 @@ from mjjoint.impact.report import (
     write_outputs,
 )
 from mjjoint.impact.run import DEFAULT_TIMESTEP, run_impact
-from mjjoint.impact.sweep import run_impact_sweep
 from mjjoint.impact.sweep_spec import case_pulse, load_impact_sweep
 from mjjoint.output.files import check_output_folder
 from mjjoint.output.progress import progress_bar
@@ -43,7 +44,7 @@ from mjjoint_reference.dynamic import METHODS, check_integrator
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("impact", help="run the head-neck scene with T1 driven by a crash pulse",
+    p = sub.add_parser("impact", help=command_summary("impact"),
                        description="Simulate a head-neck scene (mjjoint chain of a description with a 'head', e.g. "
                                    "assets/head_neck.xml) with T1 driven by a pulse CSV (eddy-pulse/1: t, ax, az, "
                                    "theta with a units line; docs/CHAIN.md §8), gravity on. Prints the validity "
@@ -92,6 +93,9 @@ def add_parser(sub) -> None:
 
 def run_sweep(args: argparse.Namespace) -> int:
     """The ``--sweep`` form: every case on native threads, one Parquet record each, a line per case printed."""
+    require_extra("sweep", "impact --sweep", ("pyarrow",))
+    from mjjoint.impact.sweep import run_impact_sweep  # pyarrow: the extra "sweep"
+
     if args.out is None:
         raise InputError("--out", "an output folder for impact_sweep.parquet", None)
     given = [name for name, set_ in (

@@ -22,6 +22,7 @@ import sys
 from pathlib import Path
 
 from mjjoint import units as _units
+from mjjoint.cli.commands import summary
 from mjjoint.cli.options import UNIT_CHOICES
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.law.constants import TABLE_4_1, ligament_constants, tested_range
@@ -41,7 +42,7 @@ _RANGE_SLACK = 1e-9
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("ligament-test", help="simulate Appendix C ligament tensile tests (Fig. 3.1, 4.1)",
+    p = sub.add_parser("ligament-test", help=summary("ligament-test"),
                        description="Simulate triangular-pulse tensile tests of a ligament with Eq 2.1 "
                                    "(the hysteresis loops of Fig. 4.1) and write test,t,x,F records and a "
                                    "load-deflection PNG.")

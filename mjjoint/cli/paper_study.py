@@ -8,6 +8,7 @@ import importlib.util
 import sys
 from pathlib import Path
 
+from mjjoint.cli.commands import summary
 from mjjoint.cli.options import UNIT_CHOICES, notice
 from mjjoint.errors import ExitCode
 from mjjoint.model.loads import read_loads
@@ -31,7 +32,7 @@ from mjjoint_reference import Loads, load_joint, solve_history
 
 def add_parser(sub) -> None:
     """Register ``paper-study`` on the CLI's sub-parsers (``argparse`` ``add_subparsers`` object)."""
-    p = sub.add_parser("paper-study", help="Chapter V on the default joint: Figs 5.1-5.6 and the claims checked",
+    p = sub.add_parser("paper-study", help=summary("paper-study"),
                        description="Run Eddy's Chapter V study with the reference solver (component model; "
                                    "alpha -22 and -35 deg, velocity term on and off; the paper's x*xdot form on "
                                    "-22 deg for reference), write Figs 5.1-5.6 and claims.md, which states from "

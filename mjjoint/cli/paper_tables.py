@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 
+from mjjoint.cli.commands import summary
 from mjjoint.errors import ExitCode
 from mjjoint.paper.numbers import TABLE_5_1, TABLE_5_2
 from mjjoint.paper.tables import BOUND, section_5_1_values, table_rows
@@ -12,7 +13,7 @@ from mjjoint.resources import DEFAULT_JOINT, DEFAULT_JOINT_M35
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("paper-tables", help="section 5.1 solution of the default joint vs Tables 5.1, 5.2",
+    p = sub.add_parser("paper-tables", help=summary("paper-tables"),
                        description="Solve the section 5.1 static state of the default joint at alpha = -22 "
                                    "and -35 deg and print F3, F4, F8 and M2 beside Eddy's Tables 5.1 and "
                                    "5.2 with the relative errors.")

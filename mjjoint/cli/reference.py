@@ -21,6 +21,7 @@ import numpy as np
 
 from mjjoint import units
 from mjjoint.check.impact import complete_masses
+from mjjoint.cli.commands import summary
 from mjjoint.cli.compare import print_notes
 from mjjoint.cli.options import add_physics_options, notice, physics_overrides
 from mjjoint.errors import ExitCode, InputError
@@ -39,7 +40,7 @@ from mjjoint_reference.pulse import read_pulse
 
 def add_parser(sub) -> None:
 
-    p = sub.add_parser("reference", help="solve a joint under a load history with the reference solver",
+    p = sub.add_parser("reference", help=summary("reference"),
                        description="Quasi-static solution of the paper's 31 equations (and/or the reduced "
                                    "formulation) for a joint JSON and a loads CSV (MODEL.md §11); with --dynamic, "
                                    "C7's motion with its mass and inertia (MODEL.md §17).")

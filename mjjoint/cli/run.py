@@ -13,6 +13,7 @@ import numpy as np
 
 from mjjoint.check.compare import Comparison
 from mjjoint.check.table import format_table
+from mjjoint.cli.commands import summary
 from mjjoint.cli.compare import add_engine_arguments, exit_status, run_comparison
 from mjjoint.engine.scene import Scene
 from mjjoint.model.element_forces import axial_forces
@@ -27,7 +28,7 @@ from mjjoint_reference import write_csv_atomic
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("run", help="the main job: engine run, reference run, comparison and figures",
+    p = sub.add_parser("run", help=summary("run"),
                        description="Run a scene in MuJoCo (quasi-static or dynamic) and the independent "
                                    "reference on the same model and load history; write engine.csv, "
                                    "reference.csv, compare.json, figures of the rotation angle, the contact "

@@ -13,6 +13,7 @@ import argparse
 from pathlib import Path
 
 from mjjoint import units
+from mjjoint.cli.commands import summary
 from mjjoint.cli.options import notice
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.law.tissue import StaticForceError
@@ -34,7 +35,7 @@ _AXES = ("Axes: MuJoCo X = -x2 (anterior), Z = y2 (superior), Y = paper z (left)
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("scene", help="build the MuJoCo scene of a joint JSON (eddy-c7t1-joint/1)",
+    p = sub.add_parser("scene", help=summary("scene"),
                        description="Validate a joint description (MODEL.md §11) and write its MJCF scene, built "
                                    "with MjSpec like the shipped assets/c7t1.xml: plain MJCF that stock MuJoCo "
                                    "opens, SI units, full float64 precision, the law constants named per element. "

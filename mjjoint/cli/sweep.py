@@ -11,6 +11,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from mjjoint.cli.commands import summary
+from mjjoint.cli.extras import require_extra
 from mjjoint.errors import ExitCode
 from mjjoint.output.files import check_output_file, check_output_folder
 
@@ -18,7 +20,7 @@ __all__ = ["add_parser", "run"]
 
 
 def _add_sweep(sub) -> None:
-    p = sub.add_parser("sweep", help="run a parametric sweep (a TOML or JSON description) into a Parquet file",
+    p = sub.add_parser("sweep", help=summary("sweep"),
                        description="Run every case of a sweep description in parallel on the local cores (or on "
                                    "a running Dask cluster) into a Parquet file written incrementally; rerun the "
                                    "same command after an interruption to compute only the missing cases.")
@@ -30,6 +32,7 @@ def _add_sweep(sub) -> None:
 
 
 def _run_sweep(args: argparse.Namespace) -> int:
+    require_extra("sweep", "sweep", ("pyarrow", "distributed") if args.scheduler else ("pyarrow",))
     from mjjoint.sweep.run import run_sweep
     from mjjoint.sweep.spec import load_spec
 
@@ -47,7 +50,7 @@ def _run_sweep(args: argparse.Namespace) -> int:
 
 
 def _add_report(sub) -> None:
-    p = sub.add_parser("sweep-report", help="response plots, sensitivities and distributions of a sweep",
+    p = sub.add_parser("sweep-report", help=summary("sweep-report"),
                        description="Write response plots (each output against each swept parameter), the local "
                                    "sensitivities at the base case (central finite differences of the sweep's own "
                                    "cases) and, for a Latin-hypercube sweep, the distribution of every output.")
@@ -57,6 +60,7 @@ def _add_report(sub) -> None:
 
 
 def _run_report(args: argparse.Namespace) -> int:
+    require_extra("sweep", "sweep-report", ("pyarrow",))
     from mjjoint.sweep.report import write_report
 
     out = args.out or args.results.with_name(args.results.stem + "_report")

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from mjjoint import units as unit_conversion
+from mjjoint.cli.commands import summary
 from mjjoint.errors import InputError
 from mjjoint.output.files import check_output_folder, write_text_atomic
 from mjjoint.resources import data_path
@@ -26,7 +27,7 @@ DEFAULT_JOINT = "c7t1_paper.json"
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("validate", help="compare a joint with published segment and ligament experiments",
+    p = sub.add_parser("validate", help=summary("validate"),
                        description="Segment test (pure flexion/extension moments 0-3.5 N m under 50 N axial "
                                    "compression, quasi-static, velocity term off; reference and engine) and element "
                                    "tests (each ligament law over its data's range) against the corridors of the "

@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 from mjjoint import units as unit_conversion
+from mjjoint.cli.commands import summary
 from mjjoint.cli.compare import _timestep
 from mjjoint.engine.dynamic import DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP, INTEGRATORS
 from mjjoint.engine.playback import frames, playback_scene
@@ -34,7 +35,7 @@ VIDEO_SECONDS = 4.0
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("view", help="MuJoCo's viewer on a scene under a load history (or --video OUT.mp4)",
+    p = sub.add_parser("view", help=summary("view"),
                        description="Open MuJoCo's interactive viewer on SCENE with its tissue forces (the engine "
                                    "plugin mjjoint.tissue) and the load history applied at C7's load point, "
                                    "starting at rest in the static equilibrium under the first row; or, with "

@@ -68,6 +68,7 @@ def test_contact_on_polynomial_facets_has_no_bound():
     assert max(q["max_rel"] for q in c.quantities.values()) > 1e-4  # the osculating circles' error shows
 
 
+@pytest.mark.slow
 def test_dynamic_runs_on_the_load_table_clock():
     """A history that starts at t = 1 s is the same physics as one that starts at 0."""
     shifted = RAMP[::4].copy()

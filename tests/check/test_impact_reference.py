@@ -51,6 +51,7 @@ def test_the_two_pulse_readers_agree_on_the_shipped_pulse():
         assert a.rotation(np.array([t]))[0] == pytest.approx(b.angle(t), abs=1e-15)
 
 
+@pytest.mark.slow
 def test_engine_and_reference_agree_on_the_head_neck_scene_and_a_wrong_head_is_found(gentle):
     scene = Scene(str(scene_path("head_neck.xml")))
     engine = run_impact(scene, read_pulse(gentle)).columns
@@ -69,6 +70,7 @@ def test_engine_and_reference_agree_on_the_head_neck_scene_and_a_wrong_head_is_f
     assert not wrong["pass"] and wrong["columns"]["Fz"]["relative"] > 10 * BOUNDS["dynamic_circle"]
 
 
+@pytest.mark.slow
 def test_a_short_run_is_judged_on_the_head_s_scales_and_a_heavier_head_still_fails():
     """4 ms of the NBDL pulse: the ranges are ≈ 1 N, so the noise-level differences (1e-4 N of F8, the two static
     starts) are above 1e-4 of the range; against the floors (the head's weight for forces) they are far below it,
@@ -93,6 +95,7 @@ def test_a_short_run_is_judged_on_the_head_s_scales_and_a_heavier_head_still_fai
     assert not wrong["pass"] and wrong["columns"]["Fz"]["relative"] > 10 * bound
 
 
+@pytest.mark.slow
 def test_impact_reference_writes_the_comparison_and_the_description_route_agrees(tmp_path, gentle, capsys):
     """``mjjoint impact --reference`` (the scene's SI export) and ``mjjoint reference --dynamic --pulse`` on the
     shipped lb-in-s description (masses from the literature table) give the same reference history."""
@@ -133,6 +136,7 @@ def test_reference_pulse_needs_dynamic_and_names_bad_input(tmp_path, gentle, cap
     assert not (tmp_path / "r.csv").exists()
 
 
+@pytest.mark.slow
 def test_engine_and_reference_warn_the_same_range_crossings(gentle):
     """The same 4 ms pulse: the engine's impact range warnings (mjjoint/impact/validity.py) and the reference's
     range checks (its own code) name the same crossings, the ligaments' deflections below the tested range's lower

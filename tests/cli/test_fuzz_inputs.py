@@ -18,6 +18,7 @@ import os
 import tempfile
 from pathlib import Path
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -163,12 +164,14 @@ def _check_command(name: str, content: bytes) -> None:
             os.chdir(here)
 
 
+@pytest.mark.slow
 @settings(max_examples=_EXAMPLES)
 @given(name=st.sampled_from([n for n, (s, _) in COMMANDS.items() if s == ".csv"]), content=_content)
 def test_random_csv_inputs(name, content):
     _check_command(name, content)
 
 
+@pytest.mark.slow
 @settings(max_examples=_EXAMPLES)
 @given(name=st.sampled_from([n for n, (s, _) in COMMANDS.items() if s in (".json", ".toml")]), content=_content)
 def test_random_json_inputs(name, content):
@@ -179,5 +182,6 @@ def test_random_json_inputs(name, content):
 @given(name=st.sampled_from([n for n, (s, _) in COMMANDS.items() if s in (".xml", ".parquet")]),
        content=st.one_of(st.binary(max_size=64), _mutated_scene(),
                          st.sampled_from([b"<mujoco/>", b"<mujoco><worldbody/></mujoco>", b"<mujoco", b""])))
+@pytest.mark.slow
 def test_random_scene_and_results_inputs(name, content):
     _check_command(name, content)

@@ -13,6 +13,7 @@ from mjjoint.errors import ExitCode
 from mjjoint.resources import scene_path
 
 
+@pytest.mark.slow
 def test_impact_writes_history_summary_and_figures(tmp_path, capsys):
     out = tmp_path / "imp"
     code = main(["impact", str(scene_path("head_neck.xml")), "--out", str(out), "--duration", "0.004", "--json"])
@@ -65,6 +66,7 @@ def test_chain_command_builds_the_shipped_head_neck_scene(tmp_path, capsys):
     assert "a head" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_a_diverging_run_exits_3_and_keeps_what_it_computed(tmp_path, capsys):
     """Without the slack rule the shipped NBDL run diverges at 110 ms (docs/VALIDATION.md §7)."""
     from mjjoint.scene.chain import parse_chain
@@ -120,6 +122,7 @@ def test_the_printed_nbdl_subject_comparison_is_the_jsons(capsys):
     assert "whole-test peak 87.6 deg at 164.0 ms" in out
 
 
+@pytest.mark.slow
 def test_verbose_warnings_come_before_the_wrote_lines(tmp_path, capsys):
     """--verbose: every range warning is printed before the files are written (review item 13)."""
     args = ["impact", str(scene_path("head_neck.xml")), "--duration", "0.068", "--verbose", "--out", str(tmp_path)]
@@ -130,6 +133,7 @@ def test_verbose_warnings_come_before_the_wrote_lines(tmp_path, capsys):
     assert notes and wrote and max(notes) < min(wrote)
 
 
+@pytest.mark.slow
 def test_impact_outputs_are_written_all_or_none(tmp_path, monkeypatch, capsys):
     """A figure that fails leaves the folder as it was (no new CSV/JSON beside old PNGs, no temporary file); a run
     without --reference removes an older run's reference.csv/.png, which its summary ("not run") does not describe."""

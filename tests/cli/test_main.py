@@ -23,7 +23,7 @@ def test_exit_code_by_type(error, code):
 
 
 def _parser_raising(error: BaseException):
-    def build() -> argparse.ArgumentParser:
+    def build(command: str | None = None) -> argparse.ArgumentParser:
         parser = argparse.ArgumentParser(prog="mjjoint")
         sub = parser.add_subparsers(dest="command", required=True)
 

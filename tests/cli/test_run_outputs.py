@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import re
 
+import pytest
+
 from tests.helpers import CIRCLE, DATA, ROOT, run_cli
 
 
+@pytest.mark.slow
 def test_every_file_run_writes_is_named_in_the_readme(tmp_path, capsys):
     rows = [ln for ln in (DATA / "loads_ramp.csv").read_text().splitlines() if ln and not ln.startswith("#")][:5]
     loads = tmp_path / "short.csv"

@@ -7,6 +7,7 @@ import json
 
 import mujoco
 import numpy as np
+import pytest
 
 from tests.helpers import ASSETS, DATA, run_cli
 from tests.same_meaning import assert_same_arrays, assert_same_text
@@ -27,6 +28,7 @@ def _body(path) -> str:
     return "\n".join(path.read_text().splitlines()[2:])
 
 
+@pytest.mark.versions
 def test_shipped_joint_gives_the_shipped_scenes(tmp_path, capsys):
     for facets, shipped in (("exact", "c7t1.xml"), ("circle", "c7t1_circle.xml")):
         out = tmp_path / f"{facets}.xml"

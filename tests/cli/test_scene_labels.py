@@ -35,6 +35,7 @@ def test_labels_name_vertebrae_elements_facet_and_load():
                                                                             "C2"]
 
 
+@pytest.mark.slow
 def test_a_label_lands_on_its_point_in_the_render(tmp_path):
     sc = _home(DEFAULT)
     load = next(xyz for text, xyz in scene_labels(sc) if text.startswith("load point"))

@@ -12,6 +12,7 @@ from mjjoint.resources import scene_path
 SCENE = str(scene_path("c7t1.xml"))
 
 
+@pytest.mark.slow
 def test_video_of_the_dynamic_run(tmp_path, capsys):
     imageio = pytest.importorskip("imageio.v2")
     pytest.importorskip("imageio_ffmpeg")

@@ -67,6 +67,7 @@ def _scene(obj: dict, path: Path, levels: int | None = None) -> Path:
     return path
 
 
+@pytest.mark.versions
 def test_shipped_chain_regenerates(tmp_path):
     assert_same_file(write_chain_asset(tmp_path), scene_path(SCENE_CHAIN))
 
@@ -166,6 +167,7 @@ def test_default_chain_cli_compare_prints_the_level_table(tmp_path, capsys):
     assert "chain of 3 levels" in out and "C6-C7" in out and "every bound holds" in out
 
 
+@pytest.mark.slow
 def test_run_on_a_chain_writes_the_level_rotations(tmp_path, capsys):
     loads = tmp_path / "short.csv"
     loads.write_text("t,F13,F23,M3,C7.F13,C7.F23,C7.M3\n" + "\n".join(
@@ -180,6 +182,7 @@ def test_run_on_a_chain_writes_the_level_rotations(tmp_path, capsys):
     assert "C6-C7" in capsys.readouterr().out
 
 
+@pytest.mark.versions
 def test_mjjoint_chain_writes_the_scene(tmp_path, capsys):
     out = tmp_path / "c2t1.xml"
     assert main(["chain", str(scene_path(CHAIN_DEFAULT)), "--out", str(out)]) == 0

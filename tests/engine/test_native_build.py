@@ -22,6 +22,8 @@ from mjjoint import native_build
 from mjjoint.native import installed_library_path
 from tests.helpers import ROOT
 
+pytestmark = pytest.mark.versions  # CI runs these on the oldest supported versions too (.ci/run)
+
 OTHER = "3.99.0"  # a MuJoCo version that is not the installed one
 
 

@@ -62,6 +62,7 @@ def _python(code: str) -> subprocess.CompletedProcess:
                           timeout=60)
 
 
+@pytest.mark.slow
 def test_a_host_without_the_plugin_refuses_the_scene_and_import_mjjoint_registers_it():
     scene = str(scene_path("c7t1.xml"))
     bare = _python(f"import mujoco\nmujoco.MjModel.from_xml_path({scene!r})")
@@ -72,6 +73,7 @@ def test_a_host_without_the_plugin_refuses_the_scene_and_import_mjjoint_register
     assert with_mjjoint.stdout.strip() == "1"
 
 
+@pytest.mark.slow
 def test_a_plugin_directory_serves_the_scene_as_simulate_loads_it(tmp_path):
     """``simulate`` calls ``mj_loadAllPluginLibraries`` on its ``mujoco_plugin`` directory: a copy of the library
     there is all a host needs (no mjjoint import)."""
@@ -156,6 +158,7 @@ def test_element_laws_refuses_a_buffer_of_another_size():
             element_laws(m, d, wrong)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["c7t1.xml", "head_neck.xml"])
 def test_a_pickled_scene_steps_in_another_process_as_here(name):
     """The picture and video renderers send (model, data) to a child process by pickle: the plugin must keep no

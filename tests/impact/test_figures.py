@@ -1,6 +1,7 @@
 """Impact figures: y-axes scaled to the rows before the validity horizon, the time past it drawn but clipped."""
 
 import numpy as np
+import pytest
 
 from mjjoint.impact.figures import criteria_figure, kinematics_figure, levels_figure
 
@@ -24,6 +25,7 @@ def _info(until: float) -> dict:
             "level_rotation_peak_deg": {"C7-T1": 1.0, "C6-C7": 1.0}}
 
 
+@pytest.mark.slow
 def test_garbage_past_the_horizon_does_not_set_the_scales(tmp_path):
     until = 0.06
     c = _columns(until)
@@ -56,6 +58,7 @@ def _legend_colours(fig) -> list[tuple]:
     return out
 
 
+@pytest.mark.slow
 def test_no_two_legend_entries_share_a_colour(tmp_path):
     """criteria.png had blue for X, NTE and NIC(t), orange for Z and NTF; kinematics.png blue for the model and Fz."""
     from mjjoint.impact.report import read_corridors

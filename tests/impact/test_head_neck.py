@@ -22,6 +22,7 @@ from tests.same_meaning import assert_same_json
 HEAD = json.loads(data_path("neck/head.json").read_text())
 
 
+@pytest.mark.versions
 def test_shipped_description_regenerates_and_the_scene_rebuilds_from_it():
     desc = head_neck_description(read_json(str(scene_path("c2t1.json")), "chain"), HEAD)
     shipped = json.loads(scene_path("head_neck.json").read_text())
@@ -89,6 +90,7 @@ def test_first_20_ms_of_the_nbdl_pulse_tracks_t1_and_starts_the_head_backwards()
     assert c["t"][-1] == pytest.approx(0.02)
 
 
+@pytest.mark.slow
 def test_driven_base_agrees_with_dalembert_forces_on_a_held_t1():
     """Two computations of one motion: T1 moved by the pulse, or T1 held and every body loaded with −m a(t)."""
     t = np.linspace(0.0, 0.03, 61)

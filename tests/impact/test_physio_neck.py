@@ -1,6 +1,7 @@
 """Impact runs on the physiological per-level neck (assets/head_neck_physio.xml, docs/CHAIN.md §9)."""
 
 import numpy as np
+import pytest
 
 from mjjoint.engine.scene import Scene
 from mjjoint.impact.pulse import Pulse
@@ -8,6 +9,7 @@ from mjjoint.impact.run import run_impact
 from mjjoint.resources import scene_path
 
 
+@pytest.mark.slow
 def test_driven_base_agrees_with_dalembert_forces_on_the_physiological_neck():
     """The cross-check of tests/impact/test_head_neck.py on the second scene: T1 moved, or T1 held and −m a(t)."""
     t = np.linspace(0.0, 0.03, 61)

@@ -24,6 +24,7 @@ def _turning_pulse() -> Pulse:
     return Pulse(t, -98.0665 * s, 29.41995 * s, 0.1 * s**2 * (3.0 - 2.0 * s))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("integrator", ["RK4", "Euler"])
 def test_the_table_driven_run_is_the_callback_run(integrator):
     """Every output column at every row. Measured: bit-identical (0); the bound allows rounding where a compiler

@@ -35,6 +35,7 @@ def test_two_time_steps_start_from_the_same_rest_state(name):
     assert np.all(c1.scene.model.eq_solref[:, 0] == START_TIMECONST)
 
 
+@pytest.mark.slow
 def test_the_start_states_its_stability():
     """The paper's chain rests in a stable equilibrium; the physiological neck's start is unstable (omega^2 < 0),
     and the run says so."""

@@ -63,6 +63,7 @@ def _single(tmp_path, k: int, amplitude: float, time_scale: float, elastic: floa
     return case_record(result, {})
 
 
+@pytest.mark.slow
 def test_sweep_cases_agree_with_single_impact_runs(tmp_path):
     spec = parse_impact_sweep(_spec(tmp_path), tmp_path)
     desc = json.loads(scene_path("head_neck.json").read_text())
@@ -85,6 +86,7 @@ def test_sweep_cases_agree_with_single_impact_runs(tmp_path):
                 assert math.isclose(rec[key], single[key], rel_tol=1e-12, abs_tol=1e-12), (key, rec[key], single[key])
 
 
+@pytest.mark.slow
 def test_the_sweep_command_writes_one_record_per_case(tmp_path, capsys):
     spec = {"schema": SCHEMA, "duration": 0.002, "combine": "zip",
             "parameter": [{"name": "pulse.amplitude", "values": [0.5, 1.0]},

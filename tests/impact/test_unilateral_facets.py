@@ -51,6 +51,7 @@ def _f8(result: ImpactResult) -> np.ndarray:
     return np.array([result.columns[f"L{k}.F8"] for k in range(1, 7)])
 
 
+@pytest.mark.slow
 def test_bilateral_facets_pull_in_the_pulse(runs):
     result = runs["equality"][0]
     assert np.all(_f8(result).min(axis=1) < -100.0)  # measured: -548 ... -429 N

@@ -72,6 +72,7 @@ def test_noiseless_round_trip_with_xdot(test, rate):
     (0.1, 2e-3, 0.03, 7e-4),
     (0.2, 1e-3, 0.015, 4e-4),
 ])
+@pytest.mark.slow
 def test_noiseless_round_trip_with_estimated_velocity(rounding, v_rms, v_max, a_err):
     """Error of the velocity estimate (401 samples per loop) and what it does to the constants.
 
@@ -224,6 +225,7 @@ def data_csv(tmp_path):
     return path
 
 
+@pytest.mark.slow
 def test_fit_command_json(data_csv, capsys):
     assert run_command(["fit", str(data_csv), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -234,6 +236,7 @@ def test_fit_command_json(data_csv, capsys):
     assert (data_csv.parent / "data_fit.png").stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_fit_command_text_and_si(tmp_path, capsys):
     rec = _record(184, 1.0)
     si = Record(rec.test, rec.t, rec.x * 0.0254, rec.F * 4.4482216152605, rec.xdot * 0.0254)
@@ -247,6 +250,7 @@ def test_fit_command_text_and_si(tmp_path, capsys):
     assert "rising branch" in text and "Table 3.3 ALL yield load 138 lb" in text and "PLL" not in text
 
 
+@pytest.mark.slow
 def test_fit_command_writes_the_scene(data_csv, tmp_path, capsys):
     scene = scene_path("c7t1.xml")
     new = tmp_path / "new.xml"
@@ -263,6 +267,7 @@ def test_fit_command_writes_the_scene(data_csv, tmp_path, capsys):
                                                                "posterior_longitudinal_ligament"]
 
 
+@pytest.mark.slow
 def test_a_refit_scene_records_its_data_after_the_data_it_was_built_with(data_csv, tmp_path, capsys):
     """The physiological scene was built on Mattucci and Nightingale data; a refit of one element adds its data."""
     scene, new = scene_path("c7t1_physio.xml"), tmp_path / "refit.xml"
@@ -309,6 +314,7 @@ def test_pooling_ligaments_warns_and_skips_the_pooled_yield_check():
     assert partly.yield_ligaments() == ()
 
 
+@pytest.mark.slow
 def test_fit_command_mixed_ligaments(tmp_path, capsys):
     path = tmp_path / "mixed.csv"
     write_records([_record(n, appendix_c()[n].rate, noise=0.01) for n in (184, 185, 173, 175)], path, xdot=True,

@@ -114,6 +114,7 @@ def test_ligament_test_command_series_and_units(tmp_path):
     assert max(r.x.max() for r in recs) == pytest.approx(0.10 * 0.0254)
 
 
+@pytest.mark.slow
 def test_ligament_test_warns_beyond_the_tested_range(tmp_path, capsys):
     assert run_command(["ligament-test", "179", "184", "127", "--samples", "21", "--out", str(tmp_path / "w.csv")]) == 0
     err = capsys.readouterr().err.splitlines()
@@ -134,6 +135,7 @@ def test_ligament_test_warns_beyond_the_tested_range(tmp_path, capsys):
     (["--rounding", "1"], "rounding"),
     (["999"], "test"),
 ])
+@pytest.mark.slow
 def test_ligament_test_checks_options_before_any_output(tmp_path, capsys, argv, field):
     out = tmp_path / "x.csv"
     with pytest.raises(InputError) as info:

@@ -135,6 +135,7 @@ def test_png_writer_round_trips(tmp_path):
     np.testing.assert_array_equal(np.round(imread(path) * 255).astype(np.uint8), image)
 
 
+@pytest.mark.slow
 def test_render_scene_writes_a_captioned_png(tmp_path):
     scene = Scene(str(ROOT / "assets" / "c7t1.xml"))
     scene.reset()

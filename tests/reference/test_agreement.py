@@ -93,6 +93,7 @@ def _assert_agree(full, reduced, tol=1e-9):
     assert np.array_equal(a["converged"], b["converged"])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("joint", "loads", "element_model", "trig", "slack", "velocity"), CASES)
 def test_full_and_reduced_agree(joint, loads, element_model, trig, slack, velocity):
     j = load_joint(JOINTS[joint]).with_options(**_options(element_model, trig, slack, velocity))
@@ -212,6 +213,7 @@ def test_constructed_ramp_is_the_data_file():
         np.testing.assert_allclose(getattr(lo, name), getattr(ref, name), rtol=0, atol=1e-12)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("element_model", ["component", "axial"])
 def test_ramp_converges_at_first_order_in_dt(element_model):
     joint = load_joint(JOINTS["m22"]).with_options(element_model=element_model)

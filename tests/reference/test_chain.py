@@ -152,6 +152,7 @@ def test_jacobian_against_complex_step(element_model):
     assert not numeric[:6, 12:].any() and not numeric[12:, :6].any()
 
 
+@pytest.mark.versions
 def test_default_cervical_chain_regenerates_and_solves():
     shipped = json.loads(scene_path(CHAIN_DEFAULT).read_text())
     assert_same_json(json.loads(json.dumps(cervical_chain(RAW))), shipped, CHAIN_DEFAULT)

@@ -23,6 +23,7 @@ def _chain(n: int, **physics) -> dict:
     return stacked_chain({**_raw(), **physics}, NAMES[:n + 1])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("element_model", ["component", "axial"])
 def test_one_level_chain_is_the_single_joint(element_model, tmp_path):
     """Two formulations: the single joint's Newton–Euler on its manifold, and the chain's, whose forces come from

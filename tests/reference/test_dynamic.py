@@ -123,6 +123,7 @@ def _energy(joint, cols) -> np.ndarray:
     return kinetic + elastic + loads, kinetic
 
 
+@pytest.mark.slow
 def test_energy_is_conserved_while_the_loads_hold():
     """Axial model, no velocity term, no slack: a conservative system. After a 10 ms ramp the loads hold and C7
     rings; kinetic + elastic − load potential stays constant to the integrator's tolerance."""
@@ -172,6 +173,7 @@ def test_massless_limit_closes_on_the_quasi_static_reference_at_rate_one_half():
     assert np.all((ratios > 1.7) & (ratios < 2.4)), (devs, ratios)
 
 
+@pytest.mark.slow
 def test_tolerance_controls_the_error():
     """Tightening rtol by 100 moves the history by less than 1e-6 of range: the answer is the integrator's."""
     joint = load_joint(_raw())

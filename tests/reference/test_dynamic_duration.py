@@ -58,6 +58,7 @@ def test_the_limit_is_the_stated_number_of_periods(monkeypatch):
     assert history.failure is None and len(history.steps) == 2
 
 
+@pytest.mark.slow
 def test_progress_hears_of_the_time_reached_inside_a_long_interval(monkeypatch):
     monkeypatch.setattr(dynamic, "PROGRESS_INTERVAL", 0.0)
     seen = []

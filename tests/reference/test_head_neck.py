@@ -97,6 +97,7 @@ def head_neck():
     return load_head_neck(_masses(json.loads(DESCRIPTION.read_text())))
 
 
+@pytest.mark.slow
 def test_at_rest_the_head_hangs_on_its_hinge_and_t1_carries_every_weight(head_neck):
     """The static start by hand: the hinge force on the head is its weight, the hinge moment its weight's lever
     arm, and the bottom level carries the weight of every body above it (nothing accelerates)."""
@@ -119,6 +120,7 @@ def test_at_rest_the_head_hangs_on_its_hinge_and_t1_carries_every_weight(head_ne
     assert history.failure is None and residual < 1e-7
 
 
+@pytest.mark.slow
 def test_the_head_acceleration_is_the_second_derivative_of_its_position(head_neck):
     """Kinematics of the moving frame: the head's world acceleration (from T1's acceleration, the Euler,
     centripetal and Coriolis terms and the relative one) against central differences of its world position."""
@@ -138,6 +140,7 @@ def test_the_head_acceleration_is_the_second_derivative_of_its_position(head_nec
     assert np.max(np.abs(fd[1:] - simpson[1:])) < 1e-3 * np.max(np.abs(omega))
 
 
+@pytest.mark.slow
 def test_a_shorter_run_is_the_start_of_the_whole_one(head_neck):
     """``duration`` stops at a row but keeps T1's angle the spline through every row (a spline through fewer rows
     would differ near its end), so the shorter run repeats the first rows of the whole one."""
@@ -150,6 +153,7 @@ def test_a_shorter_run_is_the_start_of_the_whole_one(head_neck):
         np.testing.assert_array_equal(values, whole[name][:3])
 
 
+@pytest.mark.slow
 def test_every_impact_column_has_a_value_per_recorded_row(head_neck):
     """The element forces, rotations and facet forces come from the chain's table, the rest from the recorder: one
     row each per recorded time (an element-force slice [:rows] there was a no-op and is gone)."""

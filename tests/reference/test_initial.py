@@ -115,6 +115,7 @@ def _explicit(raw: dict, reference) -> dict:
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("element_model", ["component", "axial"])
 def test_explicit_zero_deflection_reading_converges_to_a_static_state(element_model):
     raw = json.loads(JOINTS["m22"].read_text(encoding="utf-8"))

@@ -12,6 +12,7 @@ import json
 
 import mujoco
 import numpy as np
+import pytest
 
 from mjjoint.engine.scene import Scene
 from mjjoint.resources import scene_path
@@ -44,6 +45,7 @@ def test_actuators_only_for_the_native_split():
     assert axial.nu == len(element_tendons(axial))
 
 
+@pytest.mark.slow
 def test_axial_model_without_actuators_runs_on_the_plugin_with_the_same_forces():
     with_a1 = Scene(_model(element_model="axial", slack=False))
     without = Scene(_model(), options=Options("axial", slack=False))

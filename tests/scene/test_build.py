@@ -60,6 +60,7 @@ def test_export_reproduces_the_joint(scene):
         np.testing.assert_allclose(ea.t1_point, eb.t1_point, rtol=0, atol=0)
 
 
+@pytest.mark.versions
 @pytest.mark.parametrize("scene", sorted(SCENES))
 def test_regenerating_reproduces_the_asset(scene):
     spec = build_spec(_joint(scene), LOADS0, name=Path(scene).stem)
@@ -68,6 +69,7 @@ def test_regenerating_reproduces_the_asset(scene):
     assert_same_arrays(fresh, shipped, ("site_pos", "tendon_user", "numeric_data", "eq_data", "body_pos", "jnt_axis"))
 
 
+@pytest.mark.versions
 def test_write_assets_reproduces_the_shipped_files(tmp_path):
     """assets/ is what mjjoint.scene.assets.write_assets generates (header comment included), by meaning."""
     for path in write_assets(str(tmp_path)):

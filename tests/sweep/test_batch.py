@@ -64,6 +64,7 @@ def _solve(cases):
     return joints, tables, model, solve_batch(model, tables[0, :, 0], tables[:, :, 1:])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(TOPOLOGIES))
 def test_batch_agrees_with_single_case_solver(name):
     joints, tables, _, batch = _solve(_variants(TOPOLOGIES[name]))

@@ -52,6 +52,7 @@ def test_stepping_keys_are_checked(solver, field, allowed):
     assert info.value.field == field and allowed in info.value.allowed
 
 
+@pytest.mark.slow
 def test_a_chunk_of_cases_equals_their_single_runs_bit_for_bit(tmp_path, monkeypatch):
     """Four cases of different geometry (facet angle) and loads in one chunk, at a chosen step and
     integrator, against four single ``run_dynamic`` runs: every kept history and output identical. The

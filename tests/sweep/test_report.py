@@ -19,6 +19,7 @@ OUTPUTS = {"summary": ["final_gamma_deg", "peak_F8", "min_ligament_margin"]}
 
 
 
+@pytest.mark.slow
 def test_grid_report_through_the_commands(tmp_path):
     spec = tmp_path / "grid.json"
     spec.write_text(json.dumps({"name": "grid", "outputs": OUTPUTS, "sensitivity": {"step": 0.02}, "parameters": [
@@ -38,6 +39,7 @@ def test_grid_report_through_the_commands(tmp_path):
     assert not (report / "distributions.png").exists()
 
 
+@pytest.mark.slow
 def test_monte_carlo_distributions(tmp_path):
     spec = parse_spec({"name": "mc", "outputs": OUTPUTS, "combine": {"rule": "latin_hypercube", "samples": 24,
                                                                        "seed": 5},

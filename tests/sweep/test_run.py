@@ -22,6 +22,7 @@ GRID = {"name": "grid", "parameters": [
     "outputs": {"histories": ["gamma_deg", "F8"]}, "sensitivity": {"step": 0.01}, "run": {"chunk_size": 4}}
 
 
+@pytest.mark.slow
 def test_records_failures_and_reruns(tmp_path):
     spec = parse_spec(GRID | {"parameters": [{"name": "scale", "op": "load_scale", "values": [1.0, 60.0]}]})
     out = tmp_path / "r.parquet"

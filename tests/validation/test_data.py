@@ -29,6 +29,7 @@ def test_shipped_segment_corridors_are_the_published_c7t1_numbers():
     assert {c.level for c in curves} == {"C6C7", "C7T1"}
 
 
+@pytest.mark.slow
 def test_shipped_ligament_numbers_at_1_27_mm():
     """Issue 15: ALL 19–226 N, PLL 81–201 N... at 1.27 mm; flavum + interspinous 4–22 N (C7–T1)."""
     curves = load_ligament_curves()

@@ -21,6 +21,7 @@ from tests.same_meaning import assert_same_json
 SHIPPED = json.loads(data_path(LIGAMENTS_FILE).read_text())
 
 
+@pytest.mark.versions
 def test_shipped_ligament_file_is_what_the_fits_give_and_says_it_is_calibration():
     assert_same_json(build_ligaments(), SHIPPED, LIGAMENTS_FILE)
     assert "CALIBRATION" in SHIPPED["description"] and "C7-T1 flexion" in SHIPPED["disc"]["note"]
@@ -47,6 +48,7 @@ def test_c7t1_is_the_physiological_joint_and_each_level_fits_its_own_data_or_say
     assert own == 8  # C7-T1 (3 groups); C3-C4 ALL, PLL; C5-C6 ALL, PLL, posterior arch (2-3 specimens each)
 
 
+@pytest.mark.versions
 def test_shipped_physiological_head_neck_is_what_the_anatomy_gives_and_its_scene_rebuilds():
     shipped = json.loads(scene_path("head_neck_physio.json").read_text())
     assert_same_json(json.loads(json.dumps(build_head_neck())), shipped, "head_neck_physio.json")

@@ -25,10 +25,13 @@ def shipped():
     return json.loads(data_path("c7t1_physiological.json").read_text())
 
 
+@pytest.mark.versions
+@pytest.mark.slow
 def test_shipped_joint_is_what_the_builder_gives(shipped):
     assert_same_json(build(), shipped, "c7t1_physiological.json")
 
 
+@pytest.mark.versions
 def test_shipped_scene_is_what_the_joint_gives(shipped, tmp_path):
     out = tmp_path / "s.xml"
     write_scene_asset(shipped, out)
@@ -48,6 +51,7 @@ def test_calibration_says_what_was_fitted_on_what(shipped):
 
 @pytest.mark.parametrize("name", ["anterior_longitudinal_ligament", "posterior_longitudinal_ligament",
                                   "posterior_arch_ligaments"])
+@pytest.mark.slow
 def test_law_copies_agree_on_the_physiological_laws_with_slack(shipped, name):
     c = np.array(next(e["constants"] for e in shipped["elements"] if e["name"] == name))
     law = TissueLaw(tuple(c), slack=True, units="N-m-s", form="off")
@@ -99,6 +103,7 @@ def test_arch_fit_rests_on_its_corridor_where_least_squares_overshoots(shipped):
     assert shipped["calibration"]["ligaments"]["posterior_arch_ligaments"]["active_bounds"] == fit.active_bounds
 
 
+@pytest.mark.slow
 def test_fit_command_within_reproduces_the_shipped_arch_constants(shipped, tmp_path, capsys):
     """`mjjoint fit DATA.csv --within CORRIDOR.csv`: the command gives the shipped posterior-arch law."""
     from mjjoint.ligament.records import write_records

@@ -28,6 +28,7 @@ def _by_name(summary):
     return {c["name"]: c for c in summary["comparisons"]}
 
 
+@pytest.mark.slow
 def test_paper_joint_fails_with_the_issue_ratios(paper_summary):
     rc, summary, out = paper_summary
     assert rc == 1 and summary["pass"] is False and summary["joint"] == "c7t1_paper.json"
@@ -129,6 +130,7 @@ def test_reference_segment_run_measures_from_the_neutral_state():
     assert np.isnan(run.rotation_at(4.0))
 
 
+@pytest.mark.slow
 def test_physiological_joint_passes_with_extension_a_prediction(tmp_path, capsys):
     rc = main(["validate", str(data_path("c7t1_physiological.json")), "--json"])
     summary = json.loads(capsys.readouterr().out)
@@ -150,6 +152,7 @@ def test_physiological_joint_passes_with_extension_a_prediction(tmp_path, capsys
     assert all(x["role"] == "fitted" for x in summary["comparisons"] if x["name"].startswith("element"))
 
 
+@pytest.mark.slow
 def test_validate_on_the_scene_keeps_the_roles(capsys):
     """The physiological scene carries its joint's calibration.fitted_on: the same comparisons, the same roles."""
     from mjjoint.scene.export import export_joint
