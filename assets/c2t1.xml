@@ -404,33 +404,33 @@
   </tendon>
   <equality>
     <joint name="L1_facet_y23" joint1="L1_facet_y23" joint2="L1_facet_x23" polycoef="0 0.1072003220275114 -23.62204724409449 0 0" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L1_facet_t1" joint1="L1_facet_t1" joint2="L1_facet_x23" polycoef="0 -46.70732572539353 -233.8651210613084 32745.064639900513 502837.0555554729" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L1_facet_c7" joint1="L1_facet_c7" joint2="L1_facet_x32" polycoef="0 23.353668619705957 58.46638967745464 -4097.739660881864 -31497.364373250817" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L1_facet_t1" joint1="L1_facet_t1" joint2="L1_facet_x23" polycoef="0 -46.70732572539355 -233.8651210613077 32745.064639931392 502837.0555542459" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L1_facet_c7" joint1="L1_facet_c7" joint2="L1_facet_x32" polycoef="0 23.353668619705967 58.46638967745714 -4097.739660896921 -31497.364377179176" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L1_facet_y32" joint1="L1_facet_y32" joint2="L1_facet_x32" polycoef="0 0.1072003220275114 -11.811023622047244 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <weld name="L1_facet_weld" body1="C7" body2="C7_follower" relpose="0 0 0 1 0 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L2_facet_y23" joint1="L2_facet_y23" joint2="L2_facet_x23" polycoef="0 0.1072003220275114 -24.606299212598426 0 0" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L2_facet_t1" joint1="L2_facet_t1" joint2="L2_facet_x23" polycoef="0 -48.653462030247624 -253.7598072820086 37006.394573325255 591878.7490902634" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L2_facet_c7" joint1="L2_facet_c7" joint2="L2_facet_x32" polycoef="0 24.32673807452578 63.440091559261916 -4631.44813851816 -37081.88877984018" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L2_facet_t1" joint1="L2_facet_t1" joint2="L2_facet_x23" polycoef="0 -48.65346203024769 -253.75980728201046 37006.394573393896 591878.7490903473" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L2_facet_c7" joint1="L2_facet_c7" joint2="L2_facet_x32" polycoef="0 24.32673807452578 63.44009155926168 -4631.448138517893 -37081.888779968576" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L2_facet_y32" joint1="L2_facet_y32" joint2="L2_facet_x32" polycoef="0 0.1072003220275114 -12.303149606299213 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <weld name="L2_facet_weld" body1="C6" body2="C6_follower" relpose="0 0 0 1 0 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L3_facet_y23" joint1="L3_facet_y23" joint2="L3_facet_x23" polycoef="0 0.10720032202751141 -25.4000508001016 0 0" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L3_facet_t1" joint1="L3_facet_t1" joint2="L3_facet_x23" polycoef="0 -50.222926444412295 -270.3953799423162 40700.086038454014 671883.9331815221" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L3_facet_c7" joint1="L3_facet_c7" joint2="L3_facet_x32" polycoef="0 25.11147149492806 67.5990140083432 -5094.130549682123 -42100.96441649652" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L3_facet_t1" joint1="L3_facet_t1" joint2="L3_facet_x23" polycoef="0 -50.2229264444123 -270.3953799423148 40700.08603847877 671883.9331844855" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L3_facet_c7" joint1="L3_facet_c7" joint2="L3_facet_x32" polycoef="0 25.111471494928043 67.59901400834869 -5094.130549662063 -42100.96442313212" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L3_facet_y32" joint1="L3_facet_y32" joint2="L3_facet_x32" polycoef="0 0.10720032202751141 -12.7000254000508 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <weld name="L3_facet_weld" body1="C5" body2="C5_follower" relpose="0 0 0 1 0 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L4_facet_y23" joint1="L4_facet_y23" joint2="L4_facet_x23" polycoef="0 0.1072003220275114 -25.958293674829104 0 0" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L4_facet_t1" joint1="L4_facet_t1" joint2="L4_facet_x23" polycoef="0 -51.326725388671655 -282.41143284990807 43439.673743254854 732814.9200551558" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L4_facet_c7" joint1="L4_facet_c7" joint2="L4_facet_x32" polycoef="0 25.663371916061873 70.60305075261756 -5437.33848167919 -45924.21056985201" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L4_facet_t1" joint1="L4_facet_t1" joint2="L4_facet_x23" polycoef="0 -51.3267253886716 -282.41143284990835 43439.67374319826 732814.920056933" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L4_facet_c7" joint1="L4_facet_c7" joint2="L4_facet_x32" polycoef="0 25.663371916061887 70.60305075262123 -5437.338481706118 -45924.21057489922" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L4_facet_y32" joint1="L4_facet_y32" joint2="L4_facet_x32" polycoef="0 0.1072003220275114 -12.979146837414552 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <weld name="L4_facet_weld" body1="C4" body2="C4_follower" relpose="0 0 0 1 0 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L5_facet_y23" joint1="L5_facet_y23" joint2="L5_facet_x23" polycoef="0 0.10720032202751142 -26.246719160104988 0 0" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L5_facet_t1" joint1="L5_facet_t1" joint2="L5_facet_x23" polycoef="0 -51.897021439470656 -288.7220701907154 44901.995451922085 765870.0408959398" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L5_facet_c7" joint1="L5_facet_c7" joint2="L5_facet_x32" polycoef="0 25.94852046477314 72.18072326749038 -5620.54749594805 -47998.59544463503" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L5_facet_t1" joint1="L5_facet_t1" joint2="L5_facet_x23" polycoef="0 -51.89702143947067 -288.72207019071107 44901.99545194716 765870.0408900393" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L5_facet_c7" joint1="L5_facet_c7" joint2="L5_facet_x32" polycoef="0 25.948520464773146 72.1807232675005 -5620.547495975624 -47998.59545934041" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L5_facet_y32" joint1="L5_facet_y32" joint2="L5_facet_x32" polycoef="0 0.10720032202751142 -13.123359580052494 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <weld name="L5_facet_weld" body1="C3" body2="C3_follower" relpose="0 0 0 1 0 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L6_facet_y23" joint1="L6_facet_y23" joint2="L6_facet_x23" polycoef="0 0.10720032202751142 -26.246719160104988 0 0" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L6_facet_t1" joint1="L6_facet_t1" joint2="L6_facet_x23" polycoef="0 -51.897021439470656 -288.7220701907154 44901.995451922085 765870.0408959398" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="L6_facet_c7" joint1="L6_facet_c7" joint2="L6_facet_x32" polycoef="0 25.94852046477314 72.18072326749038 -5620.54749594805 -47998.59544463503" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L6_facet_t1" joint1="L6_facet_t1" joint2="L6_facet_x23" polycoef="0 -51.89702143947067 -288.72207019071107 44901.99545194716 765870.0408900393" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="L6_facet_c7" joint1="L6_facet_c7" joint2="L6_facet_x32" polycoef="0 25.948520464773146 72.1807232675005 -5620.547495975624 -47998.59545934041" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="L6_facet_y32" joint1="L6_facet_y32" joint2="L6_facet_x32" polycoef="0 0.10720032202751142 -13.123359580052494 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <weld name="L6_facet_weld" body1="C2" body2="C2_follower" relpose="0 0 0 1 0 0 0" solref="2e-05" solimp="0.9999 0.9999" />
   </equality>

@@ -94,8 +94,8 @@
   </tendon>
   <equality>
     <joint name="facet_y23" joint1="facet_y23" joint2="facet_x23" polycoef="0 0.1072003220275114 -23.62204724409449 0 0" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="facet_t1" joint1="facet_t1" joint2="facet_x23" polycoef="0 -46.70732572539353 -233.8651210613084 32745.064639900513 502837.0555554729" solref="2e-05" solimp="0.9999 0.9999" />
-    <joint name="facet_c7" joint1="facet_c7" joint2="facet_x32" polycoef="0 23.353668619705957 58.46638967745464 -4097.739660881864 -31497.364373250817" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="facet_t1" joint1="facet_t1" joint2="facet_x23" polycoef="0 -46.70732572539355 -233.8651210613077 32745.064639931392 502837.0555542459" solref="2e-05" solimp="0.9999 0.9999" />
+    <joint name="facet_c7" joint1="facet_c7" joint2="facet_x32" polycoef="0 23.353668619705967 58.46638967745714 -4097.739660896921 -31497.364377179176" solref="2e-05" solimp="0.9999 0.9999" />
     <joint name="facet_y32" joint1="facet_y32" joint2="facet_x32" polycoef="0 0.1072003220275114 -11.811023622047244 0 0" solref="2e-05" solimp="0.9999 0.9999" />
     <weld name="facet_weld" body1="C7" body2="C7_follower" relpose="0 0 0 1 0 0 0" solref="2e-05" solimp="0.9999 0.9999" />
   </equality>

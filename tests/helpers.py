@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+
+import pytest
 
 from mjjoint.cli.app import build_parser, main
 
@@ -25,3 +28,12 @@ def run_command(argv: list[str]) -> int:
     (to test what a command raises, not what the command line prints)."""
     args = build_parser().parse_args([str(a) for a in argv])
     return int(args.func(args))
+
+
+def no_render_backend(what: str) -> None:
+    """A render test found no OpenGL backend: a failure where ``CI`` is set (the CI machine must render; a crash
+    once hid behind such a skip), a skip elsewhere. docs/INSTALL.md names the packages a headless machine needs."""
+    message = f"no OpenGL backend renders on this machine (EGL, OSMesa; docs/INSTALL.md): {what}"
+    if os.environ.get("CI"):
+        pytest.fail(f"CI is set and {message}")
+    pytest.skip(message)

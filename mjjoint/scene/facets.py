@@ -121,25 +121,49 @@ def _angle_fit(curve: Polynomial, x0: float, sign: float, centre: float = 0.0) -
 
     Exact at ``u = centre`` (the fit is of ``g(u) − g(centre)`` in powers of ``u − centre``); returned as
     the joint coupling's ``a0..a4`` in powers of ``u`` (``a0 = 0`` at ``centre = 0``), with the fit's
-    largest error [rad] on the range.
+    largest error [rad] on the range. Computed in Python floats (:func:`_least_squares`), so that a shipped
+    scene's coefficients are the same digits under every supported numpy.
     """
-    def g(u: np.ndarray) -> np.ndarray:
-        return sign * (np.arctan([curve.f(x0 + ui, 1) for ui in np.atleast_1d(u)]) - math.atan(curve.f(x0, 1)))
+    def g(u: float) -> float:
+        return sign * (math.atan(curve.f(x0 + u, 1)) - math.atan(curve.f(x0, 1)))
 
     h = FIT_HALF_RANGE
-    w = h * np.cos(np.pi * (np.arange(81) + 0.5) / 81)
-    g0 = float(g(centre)[0]) if centre else 0.0
-    target = g(centre + w) - g0
-    # fitted in t = w / h (columns of one size; in powers of w the condition number is ~1e9, and the
-    # quartic's coefficient changed at 1e-11 with the LAPACK build): a_k = c_k / h^k
-    basis = np.stack([(w / h) ** k for k in range(1, 5)], axis=1)
-    scaled, *_ = np.linalg.lstsq(basis, target, rcond=None)
-    err = float(np.max(np.abs(basis @ scaled - target)))
-    coef = scaled / h ** np.arange(1, 5)
+    nodes = [math.cos(math.pi * (k + 0.5) / 81) for k in range(81)]  # w = h t, t on Chebyshev nodes
+    g0 = g(centre) if centre else 0.0
+    target = [g(centre + h * t) - g0 for t in nodes]
+    basis = [[t, t * t, t * t * t, t * t * t * t] for t in nodes]  # in t = w / h: columns of one size
+    scaled = _least_squares(basis, target)
+    err = max(abs(math.fsum(c * b for c, b in zip(scaled, row, strict=True)) - y)
+              for row, y in zip(basis, target, strict=True))
+    coef = [c / h ** (k + 1) for k, c in enumerate(scaled)]
     if not centre:
-        return [0.0, *coef.tolist()], err
+        return [0.0, *coef], err
     shifted = np.polynomial.Polynomial([g0, *coef])(np.polynomial.Polynomial([-centre, 1.0]))
     return np.pad(shifted.coef, (0, 5 - shifted.coef.size)).tolist(), err
+
+
+def _least_squares(basis: list[list[float]], target: list[float]) -> list[float]:
+    """Least-squares coefficients of ``basis`` (rows) for ``target``: the normal equations, every sum correctly
+    rounded (``math.fsum``), solved by Gaussian elimination with partial pivoting, in Python floats.
+
+    The same digits under every numpy and LAPACK build: through ``numpy.linalg.lstsq`` the quartic's coefficient
+    (whose term is 1e-5 of the fit's size on the range) moved at 1e-11 between builds. The basis here is scaled to
+    [-1, 1], so the normal equations' condition number stays small (about 1e3).
+    """
+    n = len(basis[0])
+    a = [[math.fsum(row[i] * row[j] for row in basis) for j in range(n)] for i in range(n)]
+    b = [math.fsum(row[i] * y for row, y in zip(basis, target, strict=True)) for i in range(n)]
+    for k in range(n):
+        pivot = max(range(k, n), key=lambda i: abs(a[i][k]))
+        a[k], a[pivot], b[k], b[pivot] = a[pivot], a[k], b[pivot], b[k]
+        for i in range(k + 1, n):
+            m = a[i][k] / a[k][k]
+            a[i] = [x - m * y for x, y in zip(a[i], a[k], strict=True)]
+            b[i] -= m * b[k]
+    x = [0.0] * n
+    for k in reversed(range(n)):
+        x[k] = (b[k] - math.fsum(a[k][j] * x[j] for j in range(k + 1, n))) / a[k][k]
+    return x
 
 
 def recentre_tangent_fits(model: mujoco.MjModel, joint: Joint, u23: float, u32: float, prefix: str = "") -> None:

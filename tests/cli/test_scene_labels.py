@@ -16,7 +16,7 @@ from matplotlib.image import imread
 from mjjoint.cli.run import scene_labels
 from mjjoint.engine.scene import Scene
 from mjjoint.output.render import render_scene
-from tests.helpers import ASSETS, DEFAULT
+from tests.helpers import ASSETS, DEFAULT, no_render_backend
 
 
 def _home(path) -> Scene:
@@ -46,7 +46,7 @@ def test_a_label_lands_on_its_point_in_the_render(tmp_path):
                            env=env, capture_output=True, timeout=120, check=False)
     if child.returncode != 0:
         if render_scene(sc.model, sc.data, tmp_path / "probe.png") is None:
-            pytest.skip("no offscreen renderer here")
+            no_render_backend("the label's place is not checked")
         raise AssertionError(f"the EGL render child failed: {child.stderr.decode(errors='replace')[-2000:]}")
     (_, u, v), = json.loads(target.with_suffix(".json").read_text())["labels"]
     image = imread(target)

@@ -8,6 +8,7 @@ import pytest
 from mjjoint.cli.app import main
 from mjjoint.errors import ExitCode
 from mjjoint.resources import scene_path
+from tests.helpers import no_render_backend
 
 SCENE = str(scene_path("c7t1.xml"))
 
@@ -20,7 +21,7 @@ def test_video_of_the_dynamic_run(tmp_path, capsys):
     code = main(["view", SCENE, "--video", str(out), "--seconds", "0.4"])
     err = capsys.readouterr().err
     if code == ExitCode.INPUT and "no OpenGL backend" in err:
-        pytest.skip("no OpenGL backend renders on this machine (EGL, OSMesa): nothing to check")
+        no_render_backend("nothing to check")
     assert code == ExitCode.OK, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ramp.mp4"]  # no partial file left
     with imageio.get_reader(out) as reader:

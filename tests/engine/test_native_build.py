@@ -19,7 +19,7 @@ import mujoco
 import pytest
 
 from mjjoint import native_build
-from mjjoint.native import installed_library_path
+from mjjoint.native import installed_library_path, library_path
 from tests.helpers import ROOT
 
 pytestmark = pytest.mark.versions  # CI runs these on the oldest supported versions too (.ci/run)
@@ -28,16 +28,17 @@ OTHER = "3.99.0"  # a MuJoCo version that is not the installed one
 
 
 def _package(tmp_path: Path, record: str | None, library: bool = True) -> Path:
-    """A copy of mjjoint's modules and C sources under ``tmp_path``; its library (a copy of the installed one)
-    with its build record's MuJoCo version set to ``record`` (None: as built), or no library at all."""
+    """A copy of mjjoint's modules and C sources under ``tmp_path``; its library: the one this process loaded (it
+    fits this MuJoCo) with its build record's MuJoCo version set to ``record`` (None: as built), or none at all."""
     shutil.copytree(ROOT / "mjjoint", tmp_path / "mjjoint", ignore=shutil.ignore_patterns("data", "__pycache__"))
     copy = tmp_path / "mjjoint" / "engine" / installed_library_path().name
-    if not library:
-        copy.unlink()
-        native_build.record_path(copy).unlink(missing_ok=True)
-    elif record is not None:
-        rec = native_build.read_record(installed_library_path()) or {"header_version": mujoco.mj_version()}
-        native_build.record_path(copy).write_text(json.dumps({**rec, "mujoco": record}), encoding="utf-8")
+    copy.unlink(missing_ok=True)
+    native_build.record_path(copy).unlink(missing_ok=True)
+    if library:
+        shutil.copy(library_path(), copy)
+        rec = native_build.read_record(library_path()) or {"header_version": mujoco.mj_version()}
+        rec = rec if record is None else {**rec, "mujoco": record}
+        native_build.record_path(copy).write_text(json.dumps(rec), encoding="utf-8")
     return tmp_path
 
 

@@ -18,7 +18,7 @@ from mjjoint.paper import study as paper_study_module
 from mjjoint.paper.study import CASE_STYLES, CASES, FAILS, HOLDS, WEAK, claims, grade
 from mjjoint.resources import LOADS_RAMP, data_path
 from mjjoint_reference import load_joint, load_loads, solve_history
-from tests.helpers import ROOT
+from tests.helpers import ROOT, no_render_backend
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -143,7 +143,7 @@ def test_render_scene_writes_a_captioned_png(tmp_path):
     out = render_scene(scene.model, scene.data, tmp_path / "scene.png", width=900, height=640)
     np.testing.assert_array_equal(scene.data.qpos, qpos)
     if out is None:
-        pytest.skip("no OpenGL backend renders on this machine (EGL, OSMesa): nothing to check")
+        no_render_backend("nothing to check")
     assert out == tmp_path / "scene.png" and out.read_bytes()[:8] == PNG
     assert imread(out).shape[:2] == (640 + 100, 900)  # captioned: as wide as the render, taller by the captions
 
