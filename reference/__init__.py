@@ -1,7 +1,7 @@
 """mjjoint's independent quasi-static reference solver of Eddy's (1977) C7–T1 joint.
 
 numpy and scipy only: this package never imports mjjoint or mujoco, so that a bug
-shared with the engine cannot hide in the cross-check (DESIGN.md §3).
+shared with the engine cannot hide in the cross-check (DESIGN.md §2a).
 
 Typical use::
 

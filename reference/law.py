@@ -1,6 +1,6 @@
 """The reference solver's own copy of the Eq 2.1 tissue law.
 
-This copy is deliberately independent of ``mjjoint.law.tissue`` (DESIGN.md §3): the
+This copy is deliberately independent of ``mjjoint.law.tissue`` (DESIGN.md §2a): the
 cross-check between the engine and this solver would not catch a bug that both
 shared. ``tests/law/test_law_copies.py`` compares the two.
 

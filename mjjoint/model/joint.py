@@ -128,7 +128,7 @@ def _flag(obj: Mapping[str, Any], key: str, default: bool, field: str) -> bool:
 def parse_joint(joint: Mapping[str, Any]) -> Joint:
     """Validate a joint dict (MODEL.md §11) and return it as a :class:`Joint` in SI.
 
-    The schema is the reference's (:mod:`mjjoint_reference.joint`, DESIGN.md §3): the same keys are
+    The schema is the reference's (:mod:`mjjoint_reference.joint`, DESIGN.md §2a): the same keys are
     known (an unknown one is warned about with the nearest known key) and the same ranges hold.
 
     Raises

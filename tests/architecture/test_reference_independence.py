@@ -1,4 +1,4 @@
-"""The independence rule (docs/DESIGN.md §3): the reference never imports mjjoint or mujoco.
+"""The independence rule (docs/DESIGN.md §2a): the reference never imports mjjoint or mujoco.
 
 Every module of ``mjjoint_reference`` is imported in a fresh interpreter, which then reports
 what it has loaded; a shared bug cannot hide in the cross-check only while this holds.

@@ -1,6 +1,6 @@
 """The two copies of the Eq 2.1 law agree: mjjoint.law.tissue and the reference solver's own.
 
-DESIGN.md §3 keeps the tissue law twice on purpose (``mjjoint/law/tissue.py`` for the
+DESIGN.md §2a keeps the tissue law twice on purpose (``mjjoint/law/tissue.py`` for the
 engine, ``reference/law.py`` for the independent solver), so that a bug in one
 cannot hide in the cross-check. This test compares them on dense grids of x and v
 for every element's constants (the shipped joints, the §5.1 average set, the four

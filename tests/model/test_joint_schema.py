@@ -1,4 +1,4 @@
-"""The engine's and the reference's joint parsers hold one schema (docs/DESIGN.md §3): the same keys are
+"""The engine's and the reference's joint parsers hold one schema (docs/DESIGN.md §2a): the same keys are
 known, the same ranges refused. The law and the initial state stay written twice; the schema does not."""
 
 from __future__ import annotations
