@@ -11,6 +11,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 REFERENCE = Path(__file__).resolve().parents[2] / "reference"
 
 _PROBE = """
@@ -28,6 +30,7 @@ def _loaded_after_importing(names: list[str]) -> list[str]:
     return json.loads(out.stdout)
 
 
+@pytest.mark.slow
 def test_every_reference_module_imports_without_mujoco_or_mjjoint():
     names = ["mjjoint_reference"] + [f"mjjoint_reference.{p.stem}" for p in sorted(REFERENCE.glob("*.py"))
                                      if p.stem != "__init__"]
@@ -35,6 +38,7 @@ def test_every_reference_module_imports_without_mujoco_or_mjjoint():
     assert _loaded_after_importing(names) == []
 
 
+@pytest.mark.slow
 def test_the_probe_sees_an_import_of_mjjoint():
     """The check can fail: importing mjjoint's errors module pulls in mjjoint."""
     assert "mjjoint.errors" in _loaded_after_importing(["mjjoint.errors"])

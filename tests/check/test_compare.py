@@ -123,6 +123,7 @@ def test_dynamic_tends_to_the_reference_as_c7s_inertia_vanishes(tmp_path):
     assert worst[0] > 1e-2 >= worst[1] and worst[2] <= 2e-3
 
 
+@pytest.mark.slow
 def test_dynamic_reference_refinement_matters():
     """At the table's own 2 ms step the reference's first-order velocity error is a visible part
     of the dynamic deviation of F8; halving the reference's step moves it towards the engine."""

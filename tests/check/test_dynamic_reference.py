@@ -32,6 +32,7 @@ def _worst(c) -> float:
     return max(q["max_rel"] for q in c.quantities.values())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", ["component", "axial"])
 @pytest.mark.parametrize("velocity", [True, False])
 @pytest.mark.parametrize("slack", [False, True])
@@ -187,6 +188,7 @@ def test_a_dynamic_reference_that_diverges_fails_the_comparison():
     assert any("damping matrix indefinite" in w for w in c.warnings)
 
 
+@pytest.mark.slow
 def test_two_level_chain_dynamic_within_1e_4_of_the_chain_dynamic_reference(tmp_path):
     """Two vertebrae with their literature masses on circular facets (the osculating chain): every level's
     quantities and both vertebrae's poses within 1e-4 of range (measured on the whole ramp at RK4 and 5e-6 s:

@@ -28,6 +28,7 @@ def test_an_engine_step_that_did_not_converge_is_an_error():
     assert info.value.step == 1
 
 
+@pytest.mark.slow
 def test_reference_converges_on_the_subdivided_axial_history():
     """In SI on 0.125 ms steps the residual's rounding floor is ≈ 2e-12 N; Newton must accept it
     (the dynamic comparison used to compare a reference that had stopped at 13 of 101 rows)."""
@@ -79,6 +80,7 @@ def test_dynamic_runs_on_the_load_table_clock():
         assert np.allclose(a.engine[name], b.engine[name], rtol=1e-6, atol=1e-12), name
 
 
+@pytest.mark.slow
 def test_an_unstable_dynamic_run_fails():
     from mjjoint.engine.quasistatic import HazardWarning
 

@@ -173,6 +173,7 @@ def test_a_scene_of_another_mujoco_model_is_named(tmp_path, capsys):
 
 # --- a dynamic run that diverges --------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_a_diverging_dynamic_run_exits_3_without_a_mujoco_log(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert run_cli(["compare", DEFAULT, "--loads", _ramp(tmp_path, 8), "--mode", "dynamic",

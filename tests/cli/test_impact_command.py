@@ -109,6 +109,7 @@ def test_a_chain_description_without_sweep_says_to_pass_the_xml(capsys):
     assert ".xml" in err and "--sweep" in err and "XML parse error" not in err
 
 
+@pytest.mark.slow
 def test_the_printed_nbdl_subject_comparison_is_the_jsons(capsys):
     """--nbdl-subject: the comparison at the window's end and the peaks in it, printed as the JSON holds them."""
     args = ["impact", str(scene_path("head_neck.xml")), "--nbdl-subject", "1635", "--duration", "0.03"]

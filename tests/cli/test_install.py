@@ -21,6 +21,7 @@ from tests.helpers import ROOT, run_cli
 HEAVY = ("scipy", "matplotlib", "mjjoint.engine.scene", "mjjoint.cli.run", "mjjoint_reference.dynamic")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv", [["--help"], ["--version"]])
 def test_help_and_version_load_no_command(argv):
     code = ("import sys\nfrom mjjoint.cli import main\ntry:\n    main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"

@@ -20,6 +20,7 @@ def _rows(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(line for line in fh if not line.startswith("#")))
 
 
+@pytest.mark.slow
 def test_both_solvers_agree_and_write_both_tables(tmp_path, capsys):
     out = tmp_path / "ramp.csv"
     assert main(["reference", str(JOINT), str(data_path(LOADS_RAMP)), "--out", str(out), "--solver", "both"]) == 0
@@ -42,6 +43,7 @@ def test_options_override_the_file(tmp_path):
     assert "L3" in _rows(out)[0]  # axial columns
 
 
+@pytest.mark.slow
 def test_disagreement_beyond_tol_exits_1(tmp_path):
     out = tmp_path / "r.csv"
     assert main(["reference", str(JOINT), str(data_path(LOADS_RAMP)), "--out", str(out), "--solver", "both",

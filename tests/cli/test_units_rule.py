@@ -130,6 +130,7 @@ def test_sweep_description_units(tmp_path):
     assert results[1]["out.peak_gamma_deg"] == pytest.approx(results[0]["out.peak_gamma_deg"], rel=1e-9)
 
 
+@pytest.mark.slow
 def test_fit(tmp_path, capsys):
     t = np.linspace(0.0, 0.1, 41)
     x = 0.05 * np.minimum(t, 0.1 - t) / 0.05

@@ -147,6 +147,7 @@ def test_batch_refuses_what_it_cannot_run():
         run_dynamic_batch([scene, scene], [lo, other])
 
 
+@pytest.mark.slow
 def test_engine_dynamic_sweep_records_and_resume(tmp_path):
     loads = tmp_path / "short.csv"
     rows = "\n".join(f"{0.002 * k:g},{-0.15 * k:g},{-12 - 0.28 * k:g},{8 + 0.42 * k:g}" for k in range(4))

@@ -54,6 +54,7 @@ def _one_line(stderr: str) -> str:
     return lines[0]
 
 
+@pytest.mark.slow
 def test_a_library_built_for_another_mujoco_is_reported_in_one_line_without_a_compiler(tmp_path):
     where = _package(tmp_path, OTHER)
     done = _import(where, tmp_path / "cache", "print(n.register_plugin() is None)", CC="no-such-compiler")
@@ -64,6 +65,7 @@ def test_a_library_built_for_another_mujoco_is_reported_in_one_line_without_a_co
     assert not (tmp_path / "cache").exists() or not any((tmp_path / "cache").rglob("*.so"))
 
 
+@pytest.mark.slow
 def test_a_missing_library_is_reported_in_one_line_with_its_fix(tmp_path):
     where = _package(tmp_path, None, library=False)
     done = _import(where, tmp_path / "cache", CC="no-such-compiler")
@@ -72,6 +74,7 @@ def test_a_missing_library_is_reported_in_one_line_with_its_fix(tmp_path):
     assert "libmjjoint_tissue" in line and "is missing" in line and "fix: install a C compiler" in line
 
 
+@pytest.mark.slow
 def test_the_library_is_used_without_a_word_where_it_fits(tmp_path):
     where = _package(tmp_path, None)
     done = _import(where, tmp_path / "cache", "print(n.library_path())", CC="no-such-compiler")

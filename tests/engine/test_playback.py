@@ -13,6 +13,7 @@ from mjjoint.resources import scene_path
 LOADS = read_loads(None)[0][:21]  # the ramp's first 40 ms
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("integrator, timestep", [("Euler", 1e-5), ("RK4", 1e-5)])
 def test_plain_mj_step_runs_the_history_of_run_dynamic(integrator, timestep):
     """Plain ``mj_step`` (nothing in Python: the plugin applies the loads) reaches ``run_dynamic``'s rotation at every

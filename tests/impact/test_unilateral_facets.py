@@ -60,6 +60,7 @@ def test_bilateral_facets_pull_in_the_pulse(runs):
     assert not any(kind == "facet_open" for kind, _ in kinds)
 
 
+@pytest.mark.slow
 def test_unilateral_facets_open_instead_of_pulling(runs):
     result, scene = runs["contact"]
     f8 = _f8(result)
@@ -121,6 +122,7 @@ def test_the_impact_command_runs_unilateral_facets(tmp_path, capsys):
     assert any("unilateral" in a for a in info["assumptions"])
 
 
+@pytest.mark.slow
 def test_an_impact_sweep_runs_unilateral_facets_as_a_single_run_does(tmp_path, runs):
     path = tmp_path / "stretch.csv"
     rows = "\n".join(f"{t * 1e3:.6g},{ax:.9g},{az / G:.12g},0" for t, ax, az in

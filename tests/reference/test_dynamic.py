@@ -219,6 +219,7 @@ def test_anti_damping_form_diverges_with_the_hazard_reported_and_rows_kept():
     assert history.steps[0].hazard.growth_rate > 100.0
 
 
+@pytest.mark.slow
 def test_dissipative_form_is_stable():
     history = solve_dynamic(load_joint(_raw()), _rows(RAMP, 4))
     assert history.ok

@@ -50,6 +50,7 @@ def test_paper_joint_fails_with_the_issue_ratios(paper_summary):
                                                    "element_anterior_longitudinal_ligament.png"}
 
 
+@pytest.mark.slow
 def test_paper_joint_counts_each_result_apart_and_its_notes_are_in_the_table_s_units(paper_summary):
     _, summary, out = paper_summary
     results = [x["result"] for x in summary["comparisons"]]

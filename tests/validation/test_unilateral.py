@@ -16,6 +16,7 @@ def joint():
     return load_joint(data_path("c7t1_physiological.json")).with_options(velocity_enabled=False)
 
 
+@pytest.mark.slow
 def test_contact_is_lost_and_regained_and_the_return_is_the_neutral_state(joint):
     up, _ = segment_loads(joint.units, "flexion", "neutral")
     rows = np.vstack([up, up[-2::-1]])  # 0 -> 3.5 N m -> 0
@@ -76,6 +77,7 @@ def test_facet_contact_key_of_the_joint_file():
     assert any(issubclass(w.category, UnknownKeyWarning) and "facet_contact'" in str(w.message) for w in caught)
 
 
+@pytest.mark.slow
 def test_solve_history_with_unilateral_facets(joint):
     from mjjoint_reference import solve_history
 
