@@ -1,4 +1,4 @@
-"""The independence rule (docs/DESIGN.md §3): the reference never imports mjjoint or mujoco.
+"""The independence rule (docs/DESIGN.md §2a): the reference never imports mjjoint or mujoco.
 
 Every module of ``mjjoint_reference`` is imported in a fresh interpreter, which then reports
 what it has loaded; a shared bug cannot hide in the cross-check only while this holds.
@@ -10,6 +10,8 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 #: The reference's folder: ``mjjoint_reference/`` (its import name), or the folder named ``reference`` before the
@@ -31,6 +33,7 @@ def _loaded_after_importing(names: list[str]) -> list[str]:
     return json.loads(out.stdout)
 
 
+@pytest.mark.slow
 def test_every_reference_module_imports_without_mujoco_or_mjjoint():
     names = []
     for path in sorted(REFERENCE.rglob("*.py")):
@@ -40,6 +43,7 @@ def test_every_reference_module_imports_without_mujoco_or_mjjoint():
     assert _loaded_after_importing(names) == []
 
 
+@pytest.mark.slow
 def test_the_probe_sees_an_import_of_mjjoint():
     """The check can fail: importing mjjoint's errors module pulls in mjjoint."""
     assert "mjjoint.errors" in _loaded_after_importing(["mjjoint.errors"])

@@ -8,10 +8,12 @@ import pytest
 from mjjoint.cli.app import main
 from mjjoint.errors import ExitCode
 from mjjoint.resources import scene_path
+from tests.helpers import no_render_backend
 
 SCENE = str(scene_path("c7t1.xml"))
 
 
+@pytest.mark.slow
 def test_video_of_the_dynamic_run(tmp_path, capsys):
     imageio = pytest.importorskip("imageio.v2")
     pytest.importorskip("imageio_ffmpeg")
@@ -20,7 +22,7 @@ def test_video_of_the_dynamic_run(tmp_path, capsys):
     captured = capsys.readouterr()
     err = captured.err
     if code == ExitCode.INPUT and "no OpenGL backend" in err:
-        pytest.skip("no OpenGL backend renders on this machine (EGL, OSMesa): nothing to check")
+        no_render_backend("nothing to check")
     assert code == ExitCode.OK, err
     assert "motion magnified x10 (peak C7 rotation 0.758 deg" in captured.out  # the ramp's 0.76 deg, made visible
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ramp.mp4"]  # no partial file left

@@ -2,6 +2,7 @@
 height), a blow-up past the horizon off the axes with a note, titles naming scene and pulse, a diverged run's stop."""
 
 import numpy as np
+import pytest
 
 from mjjoint.impact.figures import criteria_figure, kinematics_figure, levels_figure
 
@@ -39,6 +40,7 @@ def _reach(ax) -> float:
     return float(np.max(np.abs(values[np.isfinite(values)])))
 
 
+@pytest.mark.slow
 def test_a_blow_up_past_the_horizon_leaves_the_axes_with_a_note(tmp_path):
     until = 0.06
     c = _columns(until)
@@ -116,6 +118,7 @@ def _legend_colours(fig) -> list[tuple]:
     return out
 
 
+@pytest.mark.slow
 def test_no_two_legend_entries_share_a_colour(tmp_path):
     """criteria.png had blue for X, NTE and NIC(t), orange for Z and NTF; kinematics.png blue for the model and Fz."""
     from mjjoint.impact.report import read_corridors

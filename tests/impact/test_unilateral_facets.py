@@ -51,6 +51,7 @@ def _f8(result: ImpactResult) -> np.ndarray:
     return np.array([result.columns[f"L{k}.F8"] for k in range(1, 7)])
 
 
+@pytest.mark.slow
 def test_bilateral_facets_pull_in_the_pulse(runs):
     result = runs["equality"][0]
     assert np.all(_f8(result).min(axis=1) < -100.0)  # measured: -548 ... -429 N
@@ -59,6 +60,7 @@ def test_bilateral_facets_pull_in_the_pulse(runs):
     assert not any(kind == "facet_open" for kind, _ in kinds)
 
 
+@pytest.mark.slow
 def test_unilateral_facets_open_instead_of_pulling(runs):
     result, scene = runs["contact"]
     f8 = _f8(result)
@@ -120,6 +122,7 @@ def test_the_impact_command_runs_unilateral_facets(tmp_path, capsys):
     assert any("unilateral" in a for a in info["assumptions"])
 
 
+@pytest.mark.slow
 def test_an_impact_sweep_runs_unilateral_facets_as_a_single_run_does(tmp_path, runs):
     path = tmp_path / "stretch.csv"
     rows = "\n".join(f"{t * 1e3:.6g},{ax:.9g},{az / G:.12g},0" for t, ax, az in

@@ -26,19 +26,22 @@ from mjjoint.validation.data import load_ligament_curves
 from mjjoint.validation.elements import ELEMENT_DATA, POOLED, data_curves
 from mjjoint.validation.levels import data_set, subjects
 from mjjoint.validation.segment import run_reference
+from tests.same_meaning import assert_same_json
 
 SHIPPED = json.loads(data_path(LIGAMENTS_FILE).read_text())
 DISCS = json.loads(data_path(DISCS_FILE).read_text())
 
 
+@pytest.mark.versions
 def test_shipped_ligament_file_is_what_the_fits_give_and_says_it_is_calibration():
-    assert build_ligaments() == SHIPPED
+    assert_same_json(build_ligaments(), SHIPPED, LIGAMENTS_FILE)
     assert "CALIBRATION" in SHIPPED["description"] and "discs.json" in SHIPPED["disc"]["source"]
 
 
 @pytest.mark.slow
+@pytest.mark.versions
 def test_shipped_disc_file_is_what_the_calibration_gives():
-    assert build_discs() == DISCS
+    assert_same_json(build_discs(), DISCS, DISCS_FILE)
 
 
 def test_each_levels_disc_is_fitted_on_its_own_flexion_and_says_so():
@@ -83,9 +86,10 @@ def test_c7t1_is_the_physiological_joint_and_each_level_fits_its_own_data_or_say
     assert own == 8  # C7-T1 (3 groups); C3-C4 ALL, PLL; C5-C6 ALL, PLL, posterior arch (2-3 specimens each)
 
 
+@pytest.mark.versions
 def test_shipped_physiological_head_neck_is_what_the_anatomy_gives_and_its_scene_rebuilds():
     shipped = json.loads(scene_path("head_neck_physio.json").read_text())
-    assert json.loads(json.dumps(build_head_neck())) == shipped
+    assert_same_json(json.loads(json.dumps(build_head_neck())), shipped, "head_neck_physio.json")
     built = build_head_neck_spec(parse_chain(shipped), parse_head(shipped["head"])).compile()
     model = mujoco.MjModel.from_xml_path(str(scene_path("head_neck_physio.xml")))
     assert (built.nq, built.nv, built.nbody) == (model.nq, model.nv, model.nbody) == (22, 22, 14)

@@ -17,6 +17,7 @@ from mjjoint.validation.segment import run_reference
 from mjjoint_reference import load_joint
 from mjjoint_reference.law import LawSet, rising_branch, slack_zone
 from tests.helpers import ASSETS
+from tests.same_meaning import assert_same_file, assert_same_json
 
 
 @pytest.fixture(scope="module")
@@ -24,14 +25,17 @@ def shipped():
     return json.loads(data_path("c7t1_physiological.json").read_text())
 
 
+@pytest.mark.versions
+@pytest.mark.slow
 def test_shipped_joint_is_what_the_builder_gives(shipped):
-    assert build() == shipped
+    assert_same_json(build(), shipped, "c7t1_physiological.json")
 
 
+@pytest.mark.versions
 def test_shipped_scene_is_what_the_joint_gives(shipped, tmp_path):
     out = tmp_path / "s.xml"
     write_scene_asset(shipped, out)
-    assert out.read_text() == (ASSETS / "c7t1_physio.xml").read_text()
+    assert_same_file(out, ASSETS / "c7t1_physio.xml")
 
 
 def test_calibration_says_what_was_fitted_on_what(shipped):
@@ -47,6 +51,7 @@ def test_calibration_says_what_was_fitted_on_what(shipped):
 
 @pytest.mark.parametrize("name", ["anterior_longitudinal_ligament", "posterior_longitudinal_ligament",
                                   "posterior_arch_ligaments"])
+@pytest.mark.slow
 def test_law_copies_agree_on_the_physiological_laws_with_slack(shipped, name):
     c = np.array(next(e["constants"] for e in shipped["elements"] if e["name"] == name))
     law = TissueLaw(tuple(c), slack=True, units="N-m-s", form="off")
@@ -98,6 +103,7 @@ def test_arch_fit_rests_on_its_corridor_where_least_squares_overshoots(shipped):
     assert shipped["calibration"]["ligaments"]["posterior_arch_ligaments"]["active_bounds"] == fit.active_bounds
 
 
+@pytest.mark.slow
 def test_fit_command_within_reproduces_the_shipped_arch_constants(shipped, tmp_path, capsys):
     """`mjjoint fit DATA.csv --within CORRIDOR.csv`: the command gives the shipped posterior-arch law."""
     from mjjoint.ligament.records import write_records

@@ -54,6 +54,7 @@ def test_full_ligament_curves_extend_the_no_failure_curves_to_their_peak():
     assert lower == [("capsular", "C090033", "A", "C3-C4")]  # its full curve starts at the peak (README)
 
 
+@pytest.mark.slow
 def test_shipped_ligament_numbers_at_1_27_mm():
     """Issue 15: ALL 19–226 N, PLL 81–201 N... at 1.27 mm; flavum + interspinous 4–22 N (C7–T1)."""
     curves = load_ligament_curves()
