@@ -29,7 +29,7 @@ _EXPORTS = {
     "ReferenceError_": "errors",
     "SolverModel": "model",
     "compare_histories": "compare",
-    "load_joint": "io",
+    "load_joint": "joint",
     "load_loads": "io",
     "parse_joint": "joint",
     "solve_dynamic": "dynamic",

@@ -45,7 +45,6 @@ from mjjoint.output.progress import progress_bar
 from mjjoint.resources import data_path
 from mjjoint.scene.chain import load_chain
 from mjjoint.scene.facets import FACET_MODES
-from mjjoint.sweep.impact_run import run_impact_sweep
 from mjjoint.sweep.impact_spec import case_pulse, load_impact_sweep
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference.dynamic import METHODS, check_integrator
@@ -110,7 +109,7 @@ def add_parser(sub) -> None:
 def run_sweep(args: argparse.Namespace) -> int:
     """The ``--sweep`` form: every case on native threads, one Parquet record each, a line per case printed."""
     require_extra("sweep", "impact --sweep", ("pyarrow",))
-    from mjjoint.impact.sweep import run_impact_sweep  # pyarrow: the extra "sweep"
+    from mjjoint.sweep.impact_run import run_impact_sweep  # pyarrow: the extra "sweep"
 
     if args.out is None:
         raise InputError("--out", "an output folder for impact_sweep.parquet", None)

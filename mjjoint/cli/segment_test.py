@@ -17,11 +17,11 @@ import math
 import sys
 from pathlib import Path
 
+from mjjoint.cli.commands import summary as command_summary
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.output.files import check_output_folder, write_text_atomic
 from mjjoint.validation.data import DIRECTIONS
 from mjjoint.validation.levels import DEFAULT_MOMENTS, STEP_NM, run_level, subjects, summary
-from mjjoint.cli.commands import summary
 from mjjoint.validation.segment import MAX_MOMENT_NM, PRELOAD_N
 
 ENGINE_BOUND = 1e-6
@@ -29,7 +29,7 @@ ENGINE_BOUND = 1e-6
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("segment-test", help=summary("segment-test"),
+    p = sub.add_parser("segment-test", help=command_summary("segment-test"),
                        description="Pure flexion/extension moments under an axial compressive preload, "
                                    "quasi-static, velocity term off, by the reference and the engine, on a joint "
                                    "(JSON or scene) or on levels of a chain description, each cut out with its two "
