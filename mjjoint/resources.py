@@ -55,3 +55,28 @@ def scene_path(name: str = SCENE_DEFAULT) -> Path:
         shipped = sorted(p.name for p in root.iterdir() if p.name.endswith(".xml"))
         raise FileNotFoundError(f"mjjoint ships no scene {name!r} (shipped: {', '.join(shipped)})")
     return Path(str(path))
+
+
+#: Folders of a clone that shipped names may be given under (``assets/head_neck.xml``, ``mjjoint/data/x.csv``).
+_CLONE_FOLDERS = ("assets/", "mjjoint/data/", "mjjoint/assets/")
+
+
+def shipped_file(name: str) -> Path | None:
+    """The shipped file a user's ``name`` means, or None.
+
+    ``name`` is a shipped data file's or scene's name (``c7t1_physiological.json``, ``head_neck.xml``), optionally
+    under the folder it has in a clone (``assets/head_neck.xml``, ``mjjoint/data/loads_ramp.csv``); so the names the
+    documentation shows work outside a clone too, as the files a sweep description names do.
+    """
+    text = str(name).replace("\\", "/")
+    for folder in _CLONE_FOLDERS:
+        if text.startswith(folder):
+            text = text[len(folder):]
+            break
+    if not text or text.startswith(("/", ".")):
+        return None
+    for root in (resources.files("mjjoint") / "data", resources.files("mjjoint.assets")):
+        path = root / text
+        if path.is_file():
+            return Path(str(path))
+    return None

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from mjjoint import units
-from mjjoint.cli.options import notice
+from mjjoint.cli.options import input_file, notice
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.law.tissue import StaticForceError
 from mjjoint.model.loads import read_chain_loads, row0_error, static_force_reason
@@ -24,9 +24,9 @@ def add_parser(sub) -> None:
                                    "that stock MuJoCo opens, SI units, full float64 precision. Home (qpos 0) is "
                                    "every level's section 5.1 state under the row-0 loads. Exit status 2 for a "
                                    "bad description.")
-    p.add_argument("description", type=Path, help="chain description JSON (schema eddy-chain/1)")
+    p.add_argument("description", type=input_file, help="chain description JSON (schema eddy-chain/1)")
     p.add_argument("--out", type=Path, required=True, help="MJCF scene to write")
-    p.add_argument("--loads", type=Path,
+    p.add_argument("--loads", type=input_file,
                    help="chain loads CSV whose row 0 gives the section 5.1 loads of every vertebra (default: "
                         "F13 = 0, F23 = -12 lb, M3 = 8 in lb at the top vertebra, the paper's section 5.1)")
     p.set_defaults(func=run)

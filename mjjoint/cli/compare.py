@@ -15,7 +15,7 @@ from mjjoint import units as unit_conversion
 from mjjoint.check.compare import AGAINST, DYNAMIC_REFERENCE_REFINEMENT, Comparison, compare
 from mjjoint.check.notes import summary_line
 from mjjoint.check.table import format_table
-from mjjoint.cli.options import add_physics_options, notice, physics_overrides
+from mjjoint.cli.options import add_physics_options, input_file, notice, physics_overrides, timestep
 from mjjoint.engine.dynamic import DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP, INTEGRATORS
 from mjjoint.engine.quasistatic import HazardWarning
 from mjjoint.errors import ExitCode, InputError
@@ -34,15 +34,15 @@ def add_engine_arguments(p: argparse.ArgumentParser, *, scene_optional: bool) ->
     """Scene, loads, mode, facet and physics options (shared by ``compare`` and ``run``)."""
 
     if scene_optional:
-        p.add_argument("scene", nargs="?", type=Path, help="MJCF scene (default: the C7-T1 scene)")
+        p.add_argument("scene", nargs="?", type=input_file, help="MJCF scene (default: the C7-T1 scene)")
     else:
-        p.add_argument("scene", type=Path, help="MJCF scene of an mjjoint joint")
-    p.add_argument("--loads", type=Path, help="loads CSV t,F13,F23,M3 (default: the shipped ramp)")
+        p.add_argument("scene", type=input_file, help="MJCF scene of an mjjoint joint")
+    p.add_argument("--loads", type=input_file, help="loads CSV t,F13,F23,M3 (default: the shipped ramp)")
     p.add_argument("--mode", choices=("quasistatic", "dynamic"), default="quasistatic",
                    help="an equilibrium per load step, or mj_step with C7's mass (default quasistatic)")
     p.add_argument("--facet", choices=("equality", "contact"), default="equality",
                    help="bilateral facet constraint like the paper's, or unilateral contact")
-    p.add_argument("--timestep", type=_timestep, default=None, metavar="S",
+    p.add_argument("--timestep", type=timestep, default=None, metavar="S",
                    help=f"MuJoCo time step of --mode dynamic [s] (default {DEFAULT_TIMESTEP:g}; lighter vertebrae "
                         "need a shorter one: the elements' forces are explicit)")
     p.add_argument("--integrator", choices=tuple(INTEGRATORS), default=None,
@@ -55,17 +55,6 @@ def add_engine_arguments(p: argparse.ArgumentParser, *, scene_optional: bool) ->
     add_physics_options(p, engine=True)
     p.add_argument("--verbose", action="store_true",
                    help="print every range warning (value, limit, first time, steps), not one summary line")
-
-
-def _timestep(text: str) -> float:
-    """``--timestep``: a positive number of seconds, at most 1 ms (the stiffest element modes need far less)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds in (0, 1e-3], got {text!r}") from None
-    if not 0.0 < value <= 1e-3:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds in (0, 1e-3], got {text!r}")
-    return value
 
 
 def add_parser(sub) -> None:

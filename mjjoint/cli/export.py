@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from mjjoint import units as unit_conversion
+from mjjoint.cli.options import input_file
 from mjjoint.errors import ExitCode
 from mjjoint.output.files import check_output_file, write_text_atomic
 from mjjoint.scene import params
@@ -22,7 +23,7 @@ def add_parser(sub) -> None:
                                    "the chain description (eddy-chain/1, with every moving vertebra's mass "
                                    "properties), from the compiled scene, in float64, so the reference solves "
                                    "exactly the scene's model.")
-    p.add_argument("scene", type=Path, help="MJCF scene")
+    p.add_argument("scene", type=input_file, help="MJCF scene")
     p.add_argument("--out", type=Path, help="JSON file to write (default: standard output)")
     p.add_argument("--units", choices=unit_conversion.UNIT_SYSTEMS, default=unit_conversion.SI,
                    help="unit system of the JSON (default N-m-s, the scene's)")

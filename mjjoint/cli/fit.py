@@ -23,7 +23,7 @@ import warnings
 from pathlib import Path
 
 from mjjoint import units as _units
-from mjjoint.cli.options import UNIT_CHOICES, notice
+from mjjoint.cli.options import UNIT_CHOICES, input_file, notice
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.ligament.fit import (
     FitReport,
@@ -52,17 +52,17 @@ def add_parser(sub) -> None:
                                    "records, per test and pooled, with standard errors; the velocity is the "
                                    "xdot column or a Savitzky-Golay estimate. Fit one ligament at a time: "
                                    "pooling A.L.L. and P.L.L. tests is warned about.")
-    p.add_argument("data", type=Path, metavar="DATA.csv", help="CSV with columns test,t,x,F[,xdot]")
+    p.add_argument("data", type=input_file, metavar="DATA.csv", help="CSV with columns test,t,x,F[,xdot]")
     p.add_argument("--units", choices=tuple(UNIT_CHOICES), default="lb-in-s",
                    help="units of the printed constants (default lb-in-s); data stating other units "
                         "('# units: N-m-s') are converted, data stating none are read in these")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("--within", type=Path, metavar="CORRIDOR.csv",
+    p.add_argument("--within", type=input_file, metavar="CORRIDOR.csv",
                    help="keep the pooled fit's static law inside a corridor: CSV x,low,high in --units (least "
                         "squares subject to low <= P(x, 0) <= high, 0.5 %% of the band kept clear)")
     p.add_argument("--element", metavar="NAME",
                    help="scene element to receive the pooled constants (name, id or tendon name)")
-    p.add_argument("--scene", type=Path, metavar="SCENE.xml", help="scene whose element gets the constants")
+    p.add_argument("--scene", type=input_file, metavar="SCENE.xml", help="scene whose element gets the constants")
     p.add_argument("--out", type=Path, metavar="NEW.xml", help="the new scene to write (with --scene)")
     p.set_defaults(func=run)
 

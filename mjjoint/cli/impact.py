@@ -17,6 +17,7 @@ from mjjoint.check.impact import (
     reference_impact,
     summary_entry,
 )
+from mjjoint.cli.options import input_file, timestep
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.impact.assumptions import scene_assumptions
@@ -38,6 +39,7 @@ from mjjoint.output.progress import progress_bar
 from mjjoint.resources import data_path
 from mjjoint.scene.chain import load_chain
 from mjjoint.scene.facets import FACET_MODES
+from mjjoint.scene.load import load_model
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference.dynamic import METHODS, check_integrator
 
@@ -55,12 +57,12 @@ def add_parser(sub) -> None:
                                    "rows before are still written), 1 when --reference finds a column beyond its "
                                    "dynamic bound, 2 for bad input. A run ends at the pulse's last row (the "
                                    "shipped NBDL pulse: 299.0 ms) or at --duration.")
-    p.add_argument("scene", type=Path, help="head-neck MJCF scene (with --sweep: its chain description JSON, e.g. "
-                                             "assets/head_neck.json)")
-    p.add_argument("--pulse", type=Path, help=f"pulse CSV (default: the NBDL 15 g mean T1 pulse, {NBDL_PULSE})")
+    p.add_argument("scene", type=input_file,
+                   help="head-neck MJCF scene (with --sweep: its chain description JSON, e.g. assets/head_neck.json)")
+    p.add_argument("--pulse", type=input_file, help=f"pulse CSV (default: the NBDL 15 g mean T1 pulse, {NBDL_PULSE})")
     p.add_argument("--out", type=Path, help=f"write {', '.join(OUTPUT_FILES)} here")
     p.add_argument("--json", action="store_true", help="print the JSON summary instead of the table")
-    p.add_argument("--timestep", type=float, default=DEFAULT_TIMESTEP,
+    p.add_argument("--timestep", type=timestep, default=DEFAULT_TIMESTEP,
                    help=f"MuJoCo time step [s] (default {DEFAULT_TIMESTEP:g})")
     p.add_argument("--integrator", choices=("RK4", "Euler", "implicitfast"), default="RK4",
                    help="MuJoCo integrator (default RK4; Euler: semi-implicit, about 3x faster)")
@@ -76,7 +78,7 @@ def add_parser(sub) -> None:
     p.add_argument("--nbdl-subject", choices=NBDL_SUBJECTS, metavar="PID",
                    help=f"drive T1 with one NBDL volunteer's pulse and compare with their head rotation "
                         f"({', '.join(NBDL_SUBJECTS)})")
-    p.add_argument("--sweep", type=Path, metavar="SPEC",
+    p.add_argument("--sweep", type=input_file, metavar="SPEC",
                    help="run the impact sweep SPEC (eddy-impact-sweep/1, TOML or JSON: pulse amplitude, time scale, "
                         "tissue parameters; docs/SWEEP.md) on the chain description SCENE; writes "
                         "DIR/impact_sweep.parquet (one record per case)")
@@ -135,6 +137,8 @@ def run_sweep(args: argparse.Namespace) -> int:
 def run(args: argparse.Namespace) -> int:
     if args.sweep is not None:
         return run_sweep(args)
+    if args.out is not None:
+        check_output_folder(args.out, "--out")  # before the run: a place it cannot write must not cost the run
     if args.nbdl_subject is not None:
         if args.pulse is not None:
             raise InputError("--nbdl-subject", "either --pulse or --nbdl-subject", "both")
@@ -271,7 +275,7 @@ def _scene(path: Path, facet: str) -> Scene:
     if path.suffix.lower() == ".json":
         raise InputError("scene", "the head-neck MJCF scene (.xml, e.g. assets/head_neck.xml; build one with "
                          f"'mjjoint chain {path} --out SCENE.xml'), or this .json with --sweep SPEC", str(path))
-    return Scene(str(path), facet=facet)
+    return Scene(load_model(path), facet=facet)
 
 
 def _check_reference_rtol(args: argparse.Namespace) -> None:

@@ -4,10 +4,16 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from mjjoint import units
+from mjjoint.resources import shipped_file
 
-__all__ = ["UNIT_CHOICES", "add_physics_options", "notice", "physics_overrides"]
+__all__ = ["MAX_TIMESTEP", "UNIT_CHOICES", "add_physics_options", "input_file", "notice", "physics_overrides",
+           "timestep"]
+
+#: The longest MuJoCo time step any command accepts [s] (the stiffest element modes need far less).
+MAX_TIMESTEP = 1e-3
 
 #: Unit-system names a user may give on the command line (``--units``), and the system each names.
 UNIT_CHOICES = {"lb-in-s": units.US, "SI": units.SI}
@@ -54,3 +60,31 @@ def notice(reading: units.Reading) -> None:
     """Print the notice of the units rule (:func:`mjjoint.units.read_in`) on stderr, if it has one."""
     if reading.notice:
         print(f"mjjoint: note: {reading.notice}", file=sys.stderr)
+
+
+def timestep(text: str) -> float:
+    """``--timestep`` of every command (an argparse ``type``): a positive number of seconds, at most
+    :data:`MAX_TIMESTEP`; anything else is a usage error (exit 2) before any work."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not 0.0 < value <= MAX_TIMESTEP:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds in (0, 1e-3], got {text!r}")
+    return value
+
+
+def input_file(text: str) -> Path:
+    """An input file named on the command line (an argparse ``type``).
+
+    A path that exists is the user's file; a folder is refused ("is a directory", exit 2); a name that does not exist
+    here but names a file mjjoint ships (``c7t1_physiological.json``, ``assets/head_neck.xml``,
+    ``mjjoint/data/loads_ramp.csv``: :func:`mjjoint.resources.shipped_file`) is that file, wherever the user stands;
+    any other name is passed on as given (the command says that no such file exists).
+    """
+    path = Path(text)
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text} is a directory, not a file")
+    if path.exists():
+        return path
+    return shipped_file(text) or path

@@ -8,7 +8,7 @@ import importlib.util
 import sys
 from pathlib import Path
 
-from mjjoint.cli.options import UNIT_CHOICES, notice
+from mjjoint.cli.options import UNIT_CHOICES, input_file, notice
 from mjjoint.errors import ExitCode
 from mjjoint.model.loads import read_loads
 from mjjoint.output.files import check_output_folder, write_text_atomic
@@ -37,7 +37,7 @@ def add_parser(sub) -> None:
                                    "-22 deg for reference), write Figs 5.1-5.6 and claims.md, which states from "
                                    "the computed numbers whether each claim of sections 5.2-5.3 holds.")
     p.add_argument("--out", type=Path, default=Path("paper_study"), help="output folder (default paper_study)")
-    p.add_argument("--loads", type=Path, default=None,
+    p.add_argument("--loads", type=input_file, default=None,
                    help="loads CSV (stated units are converted; none stated: read in lb-in-s, the joint's), "
                         f"spanning at least {LATE[1] * 1e3:.0f} ms "
                         f"(default the shipped {LOADS_RAMP})")

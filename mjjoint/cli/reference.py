@@ -22,7 +22,7 @@ import numpy as np
 from mjjoint import units
 from mjjoint.check.impact import complete_masses
 from mjjoint.cli.compare import print_notes
-from mjjoint.cli.options import add_physics_options, notice, physics_overrides
+from mjjoint.cli.options import add_physics_options, input_file, notice, physics_overrides
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.model.loads import read_loads, row0_error, static_force_reason
 from mjjoint.output.files import check_output_file, write_text_atomic
@@ -43,9 +43,10 @@ def add_parser(sub) -> None:
                        description="Quasi-static solution of the paper's 31 equations (and/or the reduced "
                                    "formulation) for a joint JSON and a loads CSV (MODEL.md §11); with --dynamic, "
                                    "C7's motion with its mass and inertia (MODEL.md §17).")
-    p.add_argument("joint", type=Path, help="joint JSON (schema eddy-c7t1-joint/1); with --pulse a head-neck chain "
-                                            "description (eddy-chain/1 with a 'head')")
-    p.add_argument("loads", type=Path, nargs="?",
+    p.add_argument("joint", type=input_file,
+                   help="joint JSON (schema eddy-c7t1-joint/1); with --pulse a head-neck chain description "
+                        "(eddy-chain/1 with a 'head')")
+    p.add_argument("loads", type=input_file, nargs="?",
                    help="loads CSV: t,F13,F23,M3 (stated units are converted to the joint's; a file that states none "
                         "is read in the joint's units); not with --pulse")
     p.add_argument("--out", type=Path, required=True, help="result CSV to write")
@@ -67,7 +68,7 @@ def add_parser(sub) -> None:
                    help="--dynamic: scipy's stiff integrator (default Radau)")
     p.add_argument("--rtol", type=float, default=DEFAULT_RTOL,
                    help=f"--dynamic: the integrator's relative tolerance (default {DEFAULT_RTOL:g})")
-    p.add_argument("--pulse", type=Path, metavar="PULSE.csv",
+    p.add_argument("--pulse", type=input_file, metavar="PULSE.csv",
                    help="--dynamic on a head-neck description: T1 driven by this pulse (eddy-pulse/1, docs/CHAIN.md "
                         "§8), gravity on, from the static equilibrium with T1 held; the result has the columns of "
                         "'mjjoint impact'")

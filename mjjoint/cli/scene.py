@@ -13,7 +13,7 @@ import argparse
 from pathlib import Path
 
 from mjjoint import units
-from mjjoint.cli.options import notice
+from mjjoint.cli.options import input_file, notice
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.law.tissue import StaticForceError
 from mjjoint.model.loads import read_loads, row0_error, static_force_reason
@@ -39,13 +39,13 @@ def add_parser(sub) -> None:
                                    "with MjSpec like the shipped assets/c7t1.xml: plain MJCF that stock MuJoCo "
                                    "opens, SI units, full float64 precision, the law constants named per element. "
                                    "For a chain of vertebrae use 'mjjoint chain'. Exit status 2 for bad input.")
-    p.add_argument("joint", type=Path, help="joint JSON (schema eddy-c7t1-joint/1)")
+    p.add_argument("joint", type=input_file, help="joint JSON (schema eddy-c7t1-joint/1)")
     p.add_argument("--out", type=Path, required=True, help="MJCF scene to write")
     p.add_argument("--facets", choices=("exact", "circle"), default="exact",
                    help="the joint's own facet curves (exact follower kinematics for polynomials), or their "
                         "osculating circles at the initial contact (the exact cross-check case, like "
                         "assets/c7t1_circle.xml)")
-    p.add_argument("--loads", type=Path,
+    p.add_argument("--loads", type=input_file,
                    help="loads CSV whose row 0 gives the section 5.1 loads (units rule of MODEL.md §11; "
                         "default: the paper's F13 = 0, F23 = -12 lb, M3 = 8 in lb)")
     p.set_defaults(func=run)

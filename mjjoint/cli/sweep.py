@@ -11,6 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from mjjoint.cli.options import input_file
 from mjjoint.errors import ExitCode
 from mjjoint.output.files import check_output_file, check_output_folder
 
@@ -22,7 +23,7 @@ def _add_sweep(sub) -> None:
                        description="Run every case of a sweep description in parallel on the local cores (or on "
                                    "a running Dask cluster) into a Parquet file written incrementally; rerun the "
                                    "same command after an interruption to compute only the missing cases.")
-    p.add_argument("spec", type=Path, help="sweep description (.toml or .json, schema mjjoint-sweep/1)")
+    p.add_argument("spec", type=input_file, help="sweep description (.toml or .json, schema mjjoint-sweep/1)")
     p.add_argument("--out", type=Path, required=True, help="results file (Parquet) to write or resume")
     p.add_argument("--scheduler", metavar="ADDRESS", help="address of a running dask.distributed scheduler")
     p.add_argument("--workers", type=int, help="local worker processes (default: the number of cores)")

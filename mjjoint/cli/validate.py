@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from mjjoint import units as unit_conversion
+from mjjoint.cli.options import input_file
 from mjjoint.errors import InputError
 from mjjoint.output.files import check_output_folder, write_text_atomic
 from mjjoint.resources import data_path
@@ -34,7 +35,7 @@ def add_parser(sub) -> None:
                                    "computed and inside its corridor; 1 when any is outside or off its law's "
                                    "rising branch; else 3 when one was not computed (the solver stopped); 2 for "
                                    "bad input.")
-    p.add_argument("joint", nargs="?", type=Path,
+    p.add_argument("joint", nargs="?", type=input_file,
                    help=f"joint JSON or single-joint MJCF scene (default: the paper's joint, {DEFAULT_JOINT})")
     p.add_argument("--out", type=Path, help="folder for validation.json, table.txt and the figures (created)")
     p.add_argument("--json", action="store_true", help="print the JSON summary instead of the table")

@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from mjjoint import units as unit_conversion
-from mjjoint.cli.compare import _timestep
+from mjjoint.cli.options import input_file, timestep
 from mjjoint.engine.dynamic import DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP, INTEGRATORS
 from mjjoint.engine.playback import frames, playback_scene
 from mjjoint.errors import ExitCode, InputError
@@ -40,12 +40,12 @@ def add_parser(sub) -> None:
                                    "starting at rest in the static equilibrium under the first row; or, with "
                                    "--video, run the same dynamic history and render it offscreen to an MP4 "
                                    "(no display needed; needs pip install \"mjjoint[video]\").")
-    p.add_argument("scene", type=Path, help="MJCF scene of an mjjoint joint or chain")
-    p.add_argument("--loads", type=Path, help="loads CSV t,F13,F23,M3 (default: the shipped ramp)")
+    p.add_argument("scene", type=input_file, help="MJCF scene of an mjjoint joint or chain")
+    p.add_argument("--loads", type=input_file, help="loads CSV t,F13,F23,M3 (default: the shipped ramp)")
     p.add_argument("--video", type=Path, metavar="OUT.mp4", help="write an MP4 of the dynamic run instead")
     p.add_argument("--seconds", type=float, default=VIDEO_SECONDS,
                    help=f"length of the video [s] (default {VIDEO_SECONDS:g}; the history is slowed down to fill it)")
-    p.add_argument("--timestep", type=_timestep, default=DEFAULT_TIMESTEP, metavar="S",
+    p.add_argument("--timestep", type=timestep, default=DEFAULT_TIMESTEP, metavar="S",
                    help=f"MuJoCo time step [s] (default {DEFAULT_TIMESTEP:g})")
     p.add_argument("--integrator", choices=tuple(INTEGRATORS), default=DEFAULT_INTEGRATOR,
                    help=f"MuJoCo integrator (default {DEFAULT_INTEGRATOR})")

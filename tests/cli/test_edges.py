@@ -1,0 +1,89 @@
+"""Edges a new user meets (issue 20): where results go, usage errors, folders given as files, shipped names."""
+
+from __future__ import annotations
+
+import pytest
+
+import mjjoint.cli.impact
+from mjjoint.errors import ExitCode
+from tests.helpers import ASSETS, build_parser, run_cli
+
+HEAD_NECK = ASSETS / "head_neck.xml"
+
+
+def _no_impact_run(monkeypatch):
+    def refuse(*a, **k):
+        raise AssertionError("the impact ran before its --out was checked")
+
+    monkeypatch.setattr(mjjoint.cli.impact, "run_impact", refuse)
+
+
+@pytest.mark.parametrize("place", ["file", "under a file", "proc"])
+def test_impact_refuses_an_out_it_cannot_write_before_the_run(tmp_path, capsys, monkeypatch, place):
+    _no_impact_run(monkeypatch)
+    blocker = tmp_path / "file"
+    blocker.write_text("keep me")
+    out = {"file": blocker, "under a file": blocker / "sub", "proc": "/proc/mjjoint_impact"}[place]
+    assert run_cli(["impact", HEAD_NECK, "--duration", "0.001", "--out", out]) == ExitCode.INPUT
+    err = capsys.readouterr().err
+    assert "--out" in err and "Traceback" not in err
+    assert blocker.read_text() == "keep me"
+
+
+@pytest.mark.parametrize("argv", [
+    ["impact", HEAD_NECK, "--timestep", "1"],
+    ["impact", HEAD_NECK, "--timestep", "0"],
+    ["compare", ASSETS / "c7t1.xml", "--mode", "dynamic", "--timestep", "1"],
+    ["view", ASSETS / "c7t1.xml", "--timestep", "1"],
+], ids=["impact", "impact-zero", "compare", "view"])
+def test_a_time_step_out_of_range_is_a_usage_error_everywhere(capsys, monkeypatch, argv):
+    _no_impact_run(monkeypatch)
+    with pytest.raises(SystemExit) as exc:
+        run_cli(argv)
+    assert exc.value.code == ExitCode.INPUT
+    assert "--timestep" in capsys.readouterr().err
+
+
+def test_the_time_step_checker_is_one(capsys):
+    for argv in (["impact", HEAD_NECK, "--timestep", "1"], ["compare", ASSETS / "c7t1.xml", "--timestep", "2"]):
+        with pytest.raises(SystemExit):
+            run_cli(argv)
+        assert "expected a number of seconds in (0, 1e-3]" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv", [
+    lambda d: ["impact", d],
+    lambda d: ["compare", d],
+    lambda d: ["validate", d],
+    lambda d: ["reference", d, ASSETS / "c2t1.json", "--out", d / "r.csv"],
+    lambda d: ["chain", d, "--out", d / "s.xml"],
+], ids=["impact", "compare", "validate", "reference", "chain"])
+def test_a_folder_given_as_an_input_file_is_named_a_folder(tmp_path, capsys, argv):
+    with pytest.raises(SystemExit) as exc:
+        run_cli(argv(tmp_path))
+    assert exc.value.code == ExitCode.INPUT
+    err = capsys.readouterr().err
+    assert "is a directory" in err and str(tmp_path) in err and "Traceback" not in err
+
+
+def test_shipped_names_resolve_outside_a_clone(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert run_cli(["impact", "assets/head_neck.xml", "--duration", "0.001", "--json"]) == ExitCode.OK
+    assert run_cli(["impact", "head_neck.xml", "--duration", "0.001", "--json"]) == ExitCode.OK
+    assert run_cli(["export-joint", "c7t1.xml", "--out", "j.json"]) == ExitCode.OK
+    assert run_cli(["scene", "c7t1_paper.json", "--out", "p.xml"]) == ExitCode.OK
+    assert build_parser().parse_args(["validate", "c7t1_physiological.json"]).joint.is_file()
+    assert run_cli(["compare", "c7t1.xml", "--loads", "mjjoint/data/loads_ramp.csv", "--json"]) in (0, 1)
+
+
+def test_a_file_of_the_users_wins_over_a_shipped_name(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "head_neck.xml").write_text("<mujoco/>")
+    assert run_cli(["impact", "head_neck.xml", "--duration", "0.001"]) == ExitCode.INPUT
+    assert "not an mjjoint scene" in capsys.readouterr().err
+
+
+def test_an_unknown_name_is_still_no_such_file(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert run_cli(["compare", "nope.xml"]) == ExitCode.INPUT
+    assert "nope.xml" in capsys.readouterr().err
