@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from mjjoint import units as unit_conversion
-from mjjoint.cli.options import input_file, timestep
+from mjjoint.cli.options import input_file, notice, timestep
 from mjjoint.engine.dynamic import DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP, INTEGRATORS
 from mjjoint.engine.playback import frames, playback_scene
 from mjjoint.errors import ExitCode, InputError
@@ -25,6 +25,7 @@ from mjjoint.model.loads import read_chain_loads, read_loads
 from mjjoint.output.files import check_output_file
 from mjjoint.output.render import VIDEO_MODULES, render_video
 from mjjoint.scene.export import export_chain
+from mjjoint.scene.head_neck import read_head
 from mjjoint.scene.load import load_model
 from mjjoint.scene.params import chain_levels
 
@@ -73,12 +74,15 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("--video", f"imageio and imageio-ffmpeg installed (pip install \"mjjoint[video]\"; "
                              f"missing: {', '.join(missing)})", str(args.video))
     model = load_model(args.scene)
+    if read_head(model) is not None:
+        raise InputError("scene", "a joint or chain scene driven by a load history; a head-neck scene is driven by a "
+                         f"crash pulse at T1: run 'mjjoint impact {args.scene} --out DIR' for its history and figures",
+                         "a head-neck scene", str(args.scene))
     if chain_levels(model) is None:
-        loads, stated = read_loads(args.loads, unit_conversion.SI)
+        loads, reading = read_loads(args.loads, unit_conversion.SI)
     else:
-        loads, stated = read_chain_loads(args.loads, export_chain(model))
-    if stated != unit_conversion.SI:
-        print(f"loads converted from {stated} to {unit_conversion.SI} (the scene's units)", file=sys.stderr)
+        loads, reading = read_chain_loads(args.loads, export_chain(model))
+    notice(reading)
     scene = playback_scene(args.scene, loads, timestep=args.timestep, integrator=args.integrator)
     if args.video is None:
         import mujoco.viewer

@@ -65,3 +65,23 @@ def test_no_display_is_a_clear_error_before_any_work(monkeypatch, capsys):
     monkeypatch.setattr("sys.platform", "linux")
     assert main(["view", "missing.xml"]) == ExitCode.INPUT
     assert "--video OUT.mp4 renders the run offscreen" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("video", [True, False], ids=["video", "viewer"])
+def test_a_head_neck_scene_is_refused_with_its_reason(tmp_path, capsys, monkeypatch, video):
+    monkeypatch.setenv("DISPLAY", ":0")  # the refusal comes before the viewer would need one
+    argv = ["view", str(scene_path("head_neck.xml"))] + (["--video", str(tmp_path / "hn.mp4"), "--seconds", "2"]
+                                                         if video else [])
+    assert main(argv) == ExitCode.INPUT
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and "head" in err and "mjjoint impact" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_loads_notice_is_a_sentence_not_a_repr(tmp_path, capsys):
+    pytest.importorskip("imageio_ffmpeg")
+    loads = tmp_path / "ramp.csv"
+    loads.write_text("# units: lb-in-s\nt,F13,F23,M3\n0,0,-12,8\n0.002,0,-12,8.1\n")
+    main(["view", SCENE, "--loads", str(loads), "--video", str(tmp_path / "r.mp4"), "--seconds", "0.08"])
+    err = capsys.readouterr().err
+    assert "Reading(" not in err and "lb-in-s" in err
