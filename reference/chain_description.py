@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 from .curves import _finite_number
 from .errors import InputError
-from .fields import point
+from .fields import key_prefix, point, warn_unknown_keys
 from .io import load_description
 from .joint import SCHEMA as JOINT_SCHEMA
 from .joint import Joint, parse_joint
@@ -34,6 +34,8 @@ SCHEMA = "eddy-chain/1"
 PHYSICS_KEYS = ("element_model", "trig", "velocity", "slack")
 #: A level's keys beyond the joint object's.
 LEVEL_KEYS = ("name", "inferior", "superior", "frame")
+#: The description's own keys (``head``: a head-neck description, docs/CHAIN.md §8).
+CHAIN_KEYS = ("schema", "units", "vertebrae", "levels", "head", *PHYSICS_KEYS)
 
 
 @dataclass(frozen=True)
@@ -139,7 +141,8 @@ def _level_joint(level: dict, k: int, units: str, physics: dict) -> Joint:
     spec = {key: value for key, value in level.items() if key not in LEVEL_KEYS}
     spec = {**physics, **spec, "schema": JOINT_SCHEMA, "units": units}
     try:
-        return parse_joint(spec)
+        with key_prefix(f"{field}."):
+            return parse_joint(spec)
     except InputError as exc:
         raise InputError(f"{field}.{exc.field}", exc.allowed, exc.got) from None
 
@@ -157,6 +160,7 @@ def parse_chain(obj) -> Chain:
         raise InputError("(top level)", "a JSON object", type(obj).__name__)
     if obj.get("schema") != SCHEMA:
         raise InputError("schema", f"'{SCHEMA}'", obj.get("schema"))
+    warn_unknown_keys(obj, CHAIN_KEYS, "")
     units = obj.get("units")
     if not isinstance(units, str) or not units:
         raise InputError("units", "a unit-system string such as 'lb-in-s' or 'N-m-s'", units)

@@ -28,6 +28,7 @@ each level's name (text ``L{k}_mjjoint_level``), so that
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -49,6 +50,7 @@ from mjjoint.scene.facets import osculating_joint
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference.chain_description import LEVEL_KEYS, PHYSICS_KEYS
 from mjjoint_reference.chain_description import parse_chain as reference_parse_chain
+from mjjoint_reference.errors import UnknownKeyWarning
 from mjjoint_reference.io import read_json
 
 __all__ = ["Chain", "build_chain_spec", "level_wrenches", "load_chain", "osculating_chain", "parse_chain",
@@ -107,7 +109,9 @@ def parse_chain(obj: Mapping[str, Any]) -> Chain:
     for k, level in enumerate(obj["levels"]):
         spec = {**physics, **{key: v for key, v in level.items() if key not in LEVEL_KEYS}, "units": obj["units"]}
         try:
-            joints.append(parse_joint(spec))
+            with warnings.catch_warnings():  # the reference's parse above warned of the same keys, with the level
+                warnings.simplefilter("ignore", UnknownKeyWarning)
+                joints.append(parse_joint(spec))
         except InputError as exc:
             raise InputError(f"levels[{k}].{exc.field}", exc.allowed, exc.got) from None
     frames = tuple((tuple(float(v) for v in units.length(list(origin), obj["units"], units.SI)), float(angle))

@@ -87,3 +87,34 @@ def test_an_unknown_name_is_still_no_such_file(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert run_cli(["compare", "nope.xml"]) == ExitCode.INPUT
     assert "nope.xml" in capsys.readouterr().err
+
+
+def _chain_warnings(change) -> list[str]:
+    import copy
+    import json
+    import warnings
+
+    from mjjoint.scene.chain import parse_chain
+
+    desc = copy.deepcopy(json.loads((ASSETS / "c2t1.json").read_text()))
+    change(desc)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            parse_chain(desc)
+        except Exception:  # the warnings before the error are what is checked
+            pass
+    return [str(w.message) for w in caught if "unknown key" in str(w.message)]
+
+
+def test_a_levels_typo_is_warned_once_with_its_level():
+    assert _chain_warnings(lambda d: d["levels"][0].update(slak=True)) == [
+        "field 'levels[0].slak': unknown key, ignored; did you mean 'slack'?"]
+
+
+@pytest.mark.parametrize("typo, meant", [("levles", "levels"), ("slak", "slack")])
+def test_a_top_level_typo_is_warned_with_the_key_meant(typo, meant):
+    def change(d):
+        d[typo] = d.pop(meant) if meant in d else True
+
+    assert _chain_warnings(change) == [f"field '{typo}': unknown key, ignored; did you mean '{meant}'?"]
