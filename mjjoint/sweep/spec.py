@@ -545,8 +545,9 @@ def _check_case_values(spec: SweepSpec, raw: list) -> None:
         used = [c.values[p.name] for c in spec.cases]
         where = f"parameters[{i}]"
         if p.numeric:
-            if any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in used):
-                raise InputError(f"{where}.values", "numbers only (the base value is a number)", used)
+            bad = [v for v in used if isinstance(v, bool) or not isinstance(v, (int, float))]
+            if bad:  # the value as the user wrote it, not the design's expanded list
+                raise InputError(f"{where}.values", "numbers only (the base value is a number)", bad[0])
             _bounds(rawp, p, used, where)
             checks = sorted({min(used), max(used)})
         else:

@@ -118,3 +118,13 @@ def test_a_top_level_typo_is_warned_with_the_key_meant(typo, meant):
         d[typo] = d.pop(meant) if meant in d else True
 
     assert _chain_warnings(change) == [f"field '{typo}': unknown key, ignored; did you mean '{meant}'?"]
+
+
+def test_a_sweeps_bad_value_is_quoted_as_the_user_wrote_it():
+    from mjjoint.errors import InputError
+    from mjjoint.sweep.spec import parse_spec
+
+    with pytest.raises(InputError) as info:
+        parse_spec({"parameters": [{"op": "load_scale", "values": [0.5, 1.0, 1.5]},
+                                   {"op": "facet_angle", "values": [-22.0, "steep"]}]})
+    assert info.value.field == "parameters[1].values" and info.value.got == "steep"
