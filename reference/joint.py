@@ -16,7 +16,7 @@ from .curves import CircleArc, FacetRangeError, Polynomial, _finite_number, pars
 from .errors import InputError
 from .fields import point, warn_unknown_keys
 from .inertial import Inertial, parse_inertial
-from .law import VELOCITY_FORMS
+from .law import VELOCITY_FORMS, rising_branch
 
 SCHEMA = "eddy-c7t1-joint/1"
 ELEMENT_MODELS = ("component", "axial")
@@ -185,9 +185,58 @@ def _element(spec, i: int, units: str, reference_mode: str) -> Element:
             raise InputError(f"{f}.tested_range", "[lo, hi] with lo < hi", list(tested))
     elif kind == "tension":
         tested = LIGAMENT_TESTED_RANGE.get(units)
+    check_law_where_tested(constants, kind, tested, f"{f}.constants", name, units)
     return Element(eid, name, kind, point(spec.get("t1_point"), f"{f}.t1_point"),
                    point(spec.get("c7_point"), f"{f}.c7_point"), constants, initial_force, signs,
                    reference, tested)
+
+
+def _unit_names(units: str) -> tuple[str, str]:
+    """The length and force units of a unit system, as the messages write them."""
+    return ("in", "lb") if units == "lb-in-s" else ("m", "N")
+
+
+def _span(lo: float, hi: float, unit: str) -> str:
+    if math.isinf(hi):
+        return f"from {lo:.4g} {unit} on"
+    if math.isinf(lo):
+        return f"up to {hi:.4g} {unit}"
+    return f"{lo:.4g} ... {hi:.4g} {unit}"
+
+
+def check_law_where_tested(constants, kind: str, tested, field: str, name: str, units: str) -> None:
+    """Refuse a law that cannot be what its element is where it was tested (the schema's rule; the engine's parser
+    applies the same one, docs/DESIGN.md §2a).
+
+    On the tested range ``tested`` = [lo, hi] (the element's ``tested_range``, a ligament's default the paper's
+    Appendix C 0–0.05 in: :data:`LIGAMENT_TESTED_RANGE`; none for a disc that states none), in the file's units:
+
+    * a tension element's elastic force ``P(x, 0) = A1 + A2 x + A3 x² + A4 x³`` (Eq 2.1) must be positive somewhere:
+      a law that pushes or is slack on all of it (every constant's sign flipped) is no ligament;
+    * the law's rising branch (:func:`~.law.rising_branch`; none at all is refused there) must reach into it.
+
+    Raises
+    ------
+    InputError
+        Naming the field (``elements[k].constants``), the element, the range and the law's values, in the file's
+        units; ``got`` is the constants as written.
+    """
+    if tested is None:
+        return
+    length, force = _unit_names(units)
+    lo, hi = float(tested[0]), float(tested[1])
+    a1, a2, a3, a4 = (float(c) for c in constants[:4])
+    critical = np.roots([3.0 * a4, 2.0 * a3, a2]).real  # a complex pair's real part is one more sample: harmless
+    inside = [float(r) for r in critical if lo < r < hi]
+    values = [((a4 * x + a3) * x + a2) * x + a1 for x in (lo, hi, *inside)]
+    if kind == "tension" and max(values) <= 0.0:
+        raise InputError(field, f"a tension law that pulls (P(x, 0) > 0) somewhere on its tested range "
+                         f"{_span(lo, hi, length)}: {name}'s P(x, 0) is {min(values):.4g} ... {max(values):.4g} "
+                         f"{force} there (it pushes when stretched: constants of the wrong sign?)", list(constants))
+    branch = rising_branch(constants, field)
+    if branch.hi <= lo or branch.lo >= hi:
+        raise InputError(field, f"a law that rises somewhere on its tested range {_span(lo, hi, length)}: {name}'s "
+                         f"rising branch is {_span(branch.lo, branch.hi, length)}", list(constants))
 
 
 def _explicit_reference(ref, field: str):

@@ -20,6 +20,7 @@ from mjjoint import units
 from mjjoint.errors import InputError
 from mjjoint.law.tissue import DEFAULT_FORM, TissueLaw
 from mjjoint.model.geometry import Curve, parse_curve, rot
+from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference.fields import warn_unknown_keys
 from mjjoint_reference.joint import (
     CURVE_KEYS,
@@ -27,8 +28,10 @@ from mjjoint_reference.joint import (
     FACET_CONTACTS,
     FACET_KEYS,
     INITIAL_KEYS,
+    LIGAMENT_TESTED_RANGE,
     TOP_KEYS,
     VELOCITY_KEYS,
+    check_law_where_tested,
 )
 
 __all__ = ["ELEMENT_MODELS", "VELOCITY_FORMS", "Element", "InitialState", "Joint", "initial_state",
@@ -171,7 +174,20 @@ def parse_joint(joint: Mapping[str, Any]) -> Joint:
               x23=x23, x32=x32, gamma=gamma, elements=_elements(si["elements"], to_c7_frame))
     for el in j.elements:
         j.law(el)  # validates the constants (rising branch, slack rule)
+    _check_laws_where_tested(joint, j)
     return j
+
+
+def _check_laws_where_tested(joint: Mapping[str, Any], j: Joint) -> None:
+    """The reference's rule for a law on its tested range (schema, shared: docs/DESIGN.md §2a), on the file's own
+    numbers and units so the message quotes them (``joint``: as given; ``j``: parsed, so its elements are sound)."""
+    fu = joint.get("units", units.US)
+    for i, (raw, el) in enumerate(zip(joint["elements"], j.elements, strict=True)):
+        tested = raw.get("tested_range") or (LIGAMENT_TESTED_RANGE.get(fu) if el.kind == "tension" else None)
+        try:
+            check_law_where_tested(raw["constants"], el.kind, tested, f"elements[{i}].constants", el.name, fu)
+        except ReferenceInputError as exc:
+            raise InputError(exc.field, exc.allowed, exc.got) from None
 
 
 def _warn_unknown(joint: Mapping[str, Any]) -> None:

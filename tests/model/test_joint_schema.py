@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import copy
 import json
+import re
 import warnings
 
 import pytest
@@ -100,3 +101,51 @@ def test_both_parsers_hold_the_same_facet_contact_values(contact, velocity, refu
         reference_parse_joint(joint)
     with pytest.raises(InputError, match=refused):
         parse_joint(joint)
+
+
+def _element_with(name: str, **changes) -> dict:
+    joint = copy.deepcopy(BASE)
+    element = next(e for e in joint["elements"] if e["name"] == name)
+    element.update(changes)
+    return joint
+
+
+PLL = next(e for e in BASE["elements"] if e["name"] == "posterior_longitudinal_ligament")
+
+
+@pytest.mark.parametrize("joint, words", [
+    (_element_with("posterior_longitudinal_ligament", constants=[-c for c in PLL["constants"]]),
+     ["posterior_longitudinal_ligament", "pulls", "0 ... 0.05 in", "-7.57"]),
+    # rises only from 0.2 in on, beyond its tested 0 ... 0.05 in: no rising branch where it was tested
+    (_element_with("posterior_longitudinal_ligament", constants=[10.0, -1200.0, 3000.0, 0.0, 262.0]),
+     ["posterior_longitudinal_ligament", "rises", "0.2 in", "0 ... 0.05 in"]),
+    (_element_with("anterior_longitudinal_ligament", constants=[5.0, 100.0, 0.0, 0.0, 0.0],
+                   tested_range=[0.1, 0.2]),
+     None),
+], ids=["sign-flipped", "rises-too-late", "stated-range-ok"])
+def test_both_parsers_refuse_a_tension_law_that_does_not_pull_where_it_was_tested(joint, words):
+    if words is None:
+        reference_parse_joint(joint)
+        parse_joint(joint)
+        return
+    for parse, error in ((reference_parse_joint, ReferenceInputError), (parse_joint, InputError)):
+        with pytest.raises(error) as info:
+            parse(joint)
+        text = str(info.value)
+        assert "elements[3].constants" in text
+        for word in words:
+            assert word in text, (parse.__module__, text)
+
+
+def test_a_stated_tested_range_is_the_one_checked():
+    joint = _element_with("posterior_longitudinal_ligament", tested_range=[0.2, 0.3])  # beyond its rising branch
+    for parse, error in ((reference_parse_joint, ReferenceInputError), (parse_joint, InputError)):
+        with pytest.raises(error, match=re.escape("0.2 ... 0.3 in")):
+            parse(joint)
+
+
+@pytest.mark.parametrize("name", ["c7t1_paper.json", "c7t1_paper_m35.json", "c7t1_physiological.json"])
+def test_every_shipped_joint_passes_the_tension_rule_on_both_sides(name):
+    joint = json.loads((DATA / name).read_text(encoding="utf-8"))
+    reference_parse_joint(joint)
+    parse_joint(joint)
