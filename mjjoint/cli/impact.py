@@ -21,7 +21,7 @@ from mjjoint.cli.options import input_file, timestep
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.impact.assumptions import scene_assumptions
-from mjjoint.impact.pulse import read_pulse
+from mjjoint.impact.pulse import implausible_peak, read_pulse
 from mjjoint.impact.report import (
     NBDL_PULSE,
     NBDL_SUBJECTS,
@@ -147,6 +147,9 @@ def run(args: argparse.Namespace) -> int:
     else:
         pulse_path = args.pulse or data_path(NBDL_PULSE)
         pulse = read_pulse(pulse_path)
+        implausible = implausible_peak(pulse)
+        if implausible is not None:
+            print(f"mjjoint: note: {implausible}", file=sys.stderr)
         shipped = Path(pulse_path).resolve() == data_path(NBDL_PULSE).resolve()
         corridors = read_corridors() if shipped and not args.no_corridors else None
     if args.reference and args.facet != "equality":
@@ -224,8 +227,8 @@ def _print_table(info: dict, result) -> None:
               f"before are kept and written")
     v = info["validity"]
     if v["valid_to_the_end"]:
-        print("valid to the end of the run (no law beyond its rising "
-              "branch, no element beyond its failure force, no level beyond the rotation limit)")
+        print("valid to the end of the run (no law beyond its rising branch, no element beyond its failure force, no "
+              "level beyond the rotation limit, no C0-C2 moment beyond its tests)")
     elif v["limited_by"]["kind"] == "diverged":
         print(f"valid until {v['valid_until_s'] * 1e3:.1f} ms: the run diverged there; the figures below are the rows "
               f"before it (to {info['results_until_s'] * 1e3:.1f} ms)")
@@ -234,6 +237,12 @@ def _print_table(info: dict, result) -> None:
         print(f"valid until {v['valid_until_s'] * 1e3:.1f} ms: {first['subject']} {first['kind']} "
               f"({first['value']:.4g} against {first['limit']:.4g} {first['unit']}); the figures below are "
               f"the rows before it (to {info['results_until_s'] * 1e3:.1f} ms)")
+    extrapolated = v["extrapolated_before_horizon"]
+    if extrapolated["count"]:
+        first = extrapolated["first"]
+        print(f"extrapolated within these results: {extrapolated['count']} law deflections beyond the ranges their "
+              f"constants were tested on (first {first['subject']} at {first['time_s'] * 1e3:.1f} ms; each: "
+              f"--verbose): those elements' forces are their fitted laws, extrapolated")
     if v.get("facets_open_from_s") is not None:
         print(f"unilateral facets (--facet contact): open from {v['facets_open_from_s'] * 1e3:.1f} ms "
               f"(information; every opening: --verbose)")

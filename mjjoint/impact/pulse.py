@@ -29,7 +29,8 @@ from scipy.interpolate import CubicSpline
 from mjjoint.errors import InputError
 from mjjoint.units import STANDARD_GRAVITY
 
-__all__ = ["MIN_ROWS", "UNITS", "BaseMotion", "Pulse", "output_rows", "read_pulse"]
+__all__ = ["MIN_ROWS", "PLAUSIBLE_PEAK_G", "UNITS", "BaseMotion", "Pulse", "implausible_peak", "output_rows",
+           "read_pulse"]
 
 UNITS = {"t": {"s": 1.0, "ms": 1e-3}, "ax": {"m/s2": 1.0, "g": STANDARD_GRAVITY},
          "az": {"m/s2": 1.0, "g": STANDARD_GRAVITY}, "theta": {"rad": 1.0, "deg": math.pi / 180.0}}
@@ -47,6 +48,37 @@ class Pulse:
     az: np.ndarray
     theta: np.ndarray
     source: str = ""
+    units: dict[str, str] | None = None
+    """The unit of each column as the file states it (``{"t": "ms", "ax": "g", ...}``); None where the pulse was
+    not read from a file."""
+
+
+PLAUSIBLE_PEAK_G = (5.0, 200.0)
+"""The peak T1 acceleration [g] of a crash pulse, roughly: frontal sled and vehicle pulses reach some g to some tens
+of g at T1 (the NBDL 15 g volunteers' mean T1 pulse peaks at 29.2 g), head impacts a few hundred. A peak outside
+this range is as likely a units line that does not match the numbers (that NBDL pulse labelled m/s2 peaks at
+29.2 m/s2 = 2.97 g; a pulse in m/s2 labelled g at hundreds of g) as an intended run (a low-speed sub-injury test
+may peak at 2-4 g): it is noticed (:func:`implausible_peak`), not refused."""
+
+
+def implausible_peak(pulse: Pulse) -> str | None:
+    """A notice where the pulse's peak acceleration is implausible for a crash pulse in the units its file states
+    (:data:`PLAUSIBLE_PEAK_G`): the peak in the file's own units and in g, and what the units line may mean; None
+    where it is plausible, the pulse is still, or it was not read from a file."""
+    if pulse.units is None:
+        return None
+    column = "ax" if np.max(np.abs(pulse.ax)) >= np.max(np.abs(pulse.az)) else "az"
+    peak = float(np.max(np.abs(getattr(pulse, column))))
+    low, high = PLAUSIBLE_PEAK_G
+    peak_g = peak / STANDARD_GRAVITY
+    if peak == 0.0 or low <= peak_g <= high:
+        return None
+    unit = pulse.units[column]
+    stated = peak / UNITS[column][unit]
+    other = "g" if unit == "m/s2" else "m/s2"
+    return (f"{pulse.source}: the pulse's peak acceleration is {stated:.4g} {unit} ({column}; {peak_g:.3g} g), "
+            f"implausibly {'low' if peak_g < low else 'high'} for a crash pulse ({low:g} ... {high:g} g); if its "
+            f"numbers are in {other}, state '{column}={other}' in its units line")
 
 
 MIN_ROWS = 4
@@ -133,7 +165,8 @@ def read_pulse(path: str | Path) -> Pulse:
         unit = next(u for u, f in UNITS["t"].items() if f == factors["t"])
         raise InputError(f"t (row {k + 2})", f"times that increase: after row {k + 1}'s {raw['t'][k]:g} {unit}",
                          f"{raw['t'][k + 1]:g} {unit}", source=source)
-    return Pulse(cols["t"], cols["ax"], cols["az"], cols["theta"], source)
+    names = {c: next(u for u, f in UNITS[c].items() if f == factors[c]) for c in COLUMNS}
+    return Pulse(cols["t"], cols["ax"], cols["az"], cols["theta"], source, names)
 
 
 def output_rows(t: np.ndarray, duration: float | None) -> np.ndarray:

@@ -118,7 +118,7 @@ class ImpactResult:
     """The static start's slowest mode, ω² [1/s²] (negative: an unstable equilibrium; :mod:`mjjoint.impact.start`)."""
     warnings: list[RangeNote] = field(default_factory=list)
     """Every warning of the run, each with its kind, subject, first time, value, limit and unit (the static start's
-    stability, the C0–C2 hinge's extrapolation, then the validity notes)."""
+    stability, then the validity notes in time order, the C0–C2 hinge's extrapolation among them)."""
     level_names: tuple[str, ...] = ()
     validity: Validity | None = None
     """The range warnings per element and level and the validity horizon (:mod:`mjjoint.impact.validity`)."""
@@ -430,21 +430,25 @@ class ImpactCase:
                                    f"{self.start_omega2:.3g} 1/s^2 < 0): the neck does not rest there",
                                    kind="unstable_start", subject="static start", time=0.0, value=self.start_omega2,
                                    limit=0.0, unit="1/s^2"))
-        moment = np.abs(columns["c0c2_moment"])
-        peak = float(np.max(moment))
-        if peak > neck.tested_moment:
-            i = int(np.argmax(moment))
-            beyond = int(np.count_nonzero(moment > neck.tested_moment))
-            notes.append(RangeNote(f"C0-C2 moment {peak:.3g} N m at t = {columns['t'][i]:.4g} s exceeds the "
-                                   f"{neck.tested_moment:g} N m of its tests (Nightingale et al. 2002): the bilinear "
-                                   f"curve is extrapolated there", kind="extrapolated", subject="C0-C2 moment",
-                                   time=float(columns["t"][i]), value=peak, limit=neck.tested_moment, unit="N m",
-                                   count=beyond, steps=rows))
+        moment, t = np.abs(columns["c0c2_moment"]), columns["t"]
+        beyond = moment > neck.tested_moment
+        hinge = None
+        if np.any(beyond):  # from its first exceedance: a horizon (mjjoint.impact.validity)
+            i, peak = int(np.argmax(beyond)), int(np.argmax(moment))
+            hinge = RangeNote(f"C0-C2 moment {moment[i]:.4g} N m at t = {t[i]:.4g} s exceeds the "
+                              f"{neck.tested_moment:g} N m of its tests (Nightingale et al. 2002): the bilinear "
+                              f"curve is extrapolated from there (peak {moment[peak]:.3g} N m at {t[peak]:.4g} s)",
+                              kind="extrapolated", subject="C0-C2 moment", time=float(t[i]), value=float(moment[i]),
+                              limit=neck.tested_moment, unit="N m", count=int(np.count_nonzero(beyond)), steps=rows)
+            notes.append(hinge)
         validity = self.validity.validity()
+        if hinge is not None:
+            validity.add(hinge)
         if self.diverged:
             validity.stop(self.stopped_at, self.stop_reason)
         for note in notes:
             warnings.warn(note, RangeWarning, stacklevel=3)
+        notes = [n for n in notes if n is not hinge]  # the hinge's is among the validity's notes now
         if validity.notes or notes:
             warnings.warn(validity.summary_line(also=notes), RangeWarning, stacklevel=3)
         notes += validity.notes

@@ -21,6 +21,10 @@ notes of ``mjjoint run``/``compare``, :mod:`mjjoint.check.notes`):
     :data:`LEVEL_ROTATION_LIMIT_DEG`;
 ``facet_tension``
     a level's facet force F8 < 0 (bilateral facets, facet mode ``equality``: the facets would separate);
+``extrapolated``
+    the C0–C2 hinge's moment beyond the moment its curve was tested to (Nightingale et al. 2002, 2 N m;
+    :attr:`mjjoint.scene.head_neck.UpperNeck.tested_moment`), noted by the run (:meth:`Validity.add`) from its
+    first exceedance;
 ``facet_open``
     information, not a range warning: a level's facet open, its gap beyond :data:`FACET_OPEN_GAP` (unilateral
     facets, facet mode ``contact``: the facet-gap tendon off its limit, F8 = 0; the gap is the circles' separation
@@ -28,10 +32,14 @@ notes of ``mjjoint run``/``compare``, :mod:`mjjoint.check.notes`):
     how many rows.
 
 **The validity horizon** (:attr:`Validity.valid_until`, :data:`HORIZON_KINDS`): the first recorded time at which a
-law is beyond its rising branch, a ligament beyond its failure force or a level beyond the rotation limit — past it
-the model's laws describe nothing measured (the rising branch ends where the fitted cubic turns; the laws were
-fitted on tests up to the onset of damage) and the chain no longer stands. Deflections beyond the tested range but
-on the rising branch and the C0–C2 hinge's extrapolation are warned, not horizons: the law still rises there.
+law is beyond its rising branch, a ligament beyond its failure force, a level beyond the rotation limit or the
+C0–C2 hinge beyond the moment of its tests — past it the model's laws describe nothing measured (the rising branch
+ends where the fitted cubic turns; the laws were fitted on tests up to the onset of damage; the hinge's bilinear
+curve is a straight line past its data, which would carry the head anywhere) and the chain no longer stands. The
+discs' range is their law's rising branch (the paper states none), so ``off_branch`` ends it. Law deflections beyond
+the tested range but on the rising branch are warned, not horizons (a ligament's fitted cubic still rises there, and
+the shipped levels leave Appendix C's 0–0.05 in at rest already): the summary lists them, plainly, as extrapolated
+before the horizon (:meth:`Validity.extrapolated`).
 Facet tension is warned and its first time stated (``facets_in_tension_from_s``), not a horizon: the paper's
 contact is bilateral, separation is reported, not modelled (docs/MODEL.md), and on the shipped scenes it starts
 15 and 7 ms before the horizon. With unilateral facets (``mjjoint impact --facet contact``) separation is modelled:
@@ -62,7 +70,7 @@ stated (no data set here gives the levels' rotation range; 30° is far beyond th
 segment data end, docs/VALIDATION.md §4–§5). The engine's trigonometry is exact: the reference's small-angle limit
 (5°, its ``trig = "small_angle"`` only) does not apply."""
 
-HORIZON_KINDS = ("off_branch", "failure", "rotation")
+HORIZON_KINDS = ("off_branch", "failure", "rotation", "extrapolated")
 """The kinds of warning whose first time ends the validity horizon."""
 
 FACET_OPEN_GAP = 1e-6
@@ -76,9 +84,10 @@ INFO_KINDS = ("facet_open",)
 """The kinds of note that are information about the motion, not the model leaving its range."""
 
 HORIZON_RULE = ("valid_until_s = the first recorded time at which a law deflection is beyond its law's rising "
-                "branch, a ligament element's force beyond the mean failure force of its level's tests, or a "
-                f"level's rotation beyond {LEVEL_ROTATION_LIMIT_DEG:g} deg, else the time a diverged run was stopped "
-                "(limited_by kind 'diverged'), else the end of the run; the results are the rows before it")
+                "branch, a ligament element's force beyond the mean failure force of its level's tests, a "
+                f"level's rotation beyond {LEVEL_ROTATION_LIMIT_DEG:g} deg, or the C0-C2 moment beyond the moment of "
+                "its tests, else the time a diverged run was stopped (limited_by kind 'diverged'), else the end of "
+                "the run; the results are the rows before it")
 
 
 def rows_before(t: np.ndarray, until: float | None) -> int:
@@ -104,6 +113,19 @@ class Validity:
     diverged: tuple[float, str] | None = None
     """Where the run left physics and was stopped: its stop time [s] and why (:func:`mjjoint.impact.run.divergence`).
     With no earlier horizon it ends the horizon there (:meth:`stop`)."""
+
+    def add(self, note: RangeNote) -> None:
+        """One more warning of the run (the C0–C2 hinge's, judged by the run from its columns), in time order; a
+        :data:`HORIZON_KINDS` one ends the horizon at its first time if nothing did before."""
+        self.notes = sorted([*self.notes, note], key=lambda n: n.time)
+        if note.kind in HORIZON_KINDS and (self.valid_until is None or note.time < self.valid_until):
+            self.valid_until = note.time
+
+    def extrapolated(self) -> list[RangeNote]:
+        """The law deflections beyond their tested range (kind ``untested``) before the horizon: the elements whose
+        forces are extrapolated within the results."""
+        return [n for n in self.notes if n.kind == "untested"
+                and (self.valid_until is None or n.time < self.valid_until)]
 
     def stop(self, time: float, reason: str) -> None:
         """The run diverged at ``time`` (``reason``): the horizon ends there unless a range warning ended it
@@ -144,8 +166,8 @@ class Validity:
                 f"warnings")
 
     def as_json(self, simulated: float) -> dict:
-        """``{"valid_until_s", "valid_to_the_end", "rule", "limited_by", "rotation_limit_deg", "facet_mode",
-        "facets_in_tension_from_s", "facets_open_from_s", "facets_note"}``."""
+        """``{"valid_until_s", "valid_to_the_end", "rule", "limited_by", "extrapolated_before_horizon",
+        "rotation_limit_deg", "facet_mode", "facets_in_tension_from_s", "facets_open_from_s", "facets_note"}``."""
         first = self.limited_by()
         limited = None if first is None else first.as_dict()
         if self._limited_by_divergence():
@@ -153,9 +175,17 @@ class Validity:
                        "kind": "diverged", "subject": "run", "time": self.diverged[0], "reason": self.diverged[1]}
         apart = [n.time for n in self.notes if n.kind == "facet_tension"]
         opened = [n.time for n in self.notes if n.kind == "facet_open"]
+        extrapolated = self.extrapolated()
         return {"valid_until_s": simulated if self.valid_until is None else self.valid_until,
                 "valid_to_the_end": self.valid_until is None, "rule": HORIZON_RULE,
                 "limited_by": limited,
+                "extrapolated_before_horizon": {
+                    "what": "law deflections beyond the range their constants were tested on, before the horizon: "
+                            "these elements' forces are the fitted laws extrapolated (on their rising branches)",
+                    "count": len(extrapolated),
+                    "first": None if not extrapolated else {"subject": extrapolated[0].subject,
+                                                            "time_s": extrapolated[0].time},
+                    "subjects": [n.subject for n in extrapolated]},
                 "rotation_limit_deg": LEVEL_ROTATION_LIMIT_DEG,
                 "facet_mode": self.facet_mode,
                 "facets_in_tension_from_s": min(apart) if apart else None,

@@ -15,7 +15,7 @@ from mjjoint.impact.pulse import Pulse
 from mjjoint.impact.report import WHOLE_RUN_NOTE, summary
 from mjjoint.impact.run import RangeWarning, run_impact
 from mjjoint.impact.validity import HORIZON_KINDS, LEVEL_ROTATION_LIMIT_DEG, ValidityTracker
-from mjjoint.resources import scene_path
+from mjjoint.resources import data_path, scene_path
 
 PLL = "posterior_longitudinal_ligament"
 
@@ -75,7 +75,7 @@ def test_each_kind_is_reported_once_per_channel_with_its_first_time_value_and_li
     assert rotation.value == pytest.approx(LEVEL_ROTATION_LIMIT_DEG + 1) and rotation.limit == 30.0
     assert len(v.notes) == 4 + len(at_rest) and v.notes == sorted(v.notes, key=lambda n: n.time)
     assert v.valid_until == 0.020 and v.limited_by() is off  # past the tested range alone is no horizon
-    assert set(HORIZON_KINDS) == {"off_branch", "failure", "rotation"}
+    assert set(HORIZON_KINDS) == {"off_branch", "failure", "rotation", "extrapolated"}
 
 
 def _hard_pulse() -> Pulse:
@@ -159,3 +159,52 @@ def test_a_diverged_run_without_a_horizon_is_valid_until_its_stop(monkeypatch):
     assert not v["valid_to_the_end"] and v["valid_until_s"] == pytest.approx(0.002)
     assert v["limited_by"]["kind"] == "diverged" and "stub blow-up" in v["limited_by"]["text"]
     assert "diverged" in r.validity.summary_line()
+
+
+def _mislabelled_nbdl(tmp_path):
+    """The shipped NBDL 15 g pulse with its g-valued numbers labelled m/s²: a 2.97 g pulse (issue 20's case; its
+    "0.15 g" is the sled's nominal 15 g read as m/s², the T1 pulse itself peaks at 29.2 g)."""
+    from mjjoint.impact.report import NBDL_PULSE
+
+    text = data_path(NBDL_PULSE).read_text(encoding="utf-8")
+    path = tmp_path / "nbdl_in_m_s2.csv"
+    path.write_text(text.replace("# units: t=ms ax=g az=g theta=deg", "# units: t=ms ax=m/s2 az=m/s2 theta=deg"))
+    return path
+
+
+def test_the_c0_c2_hinge_beyond_its_tests_ends_the_horizon_at_its_first_exceedance(tmp_path, capsys):
+    """The mislabelled pulse folds the head onto the extrapolated hinge: C0-C2 first exceeds its 2 N m at 186.5 ms
+    (its peak is later); that is the horizon, and the pulse's implausible peak is noticed with its units."""
+    import json
+
+    from mjjoint.cli.app import main
+
+    code = main(["impact", str(scene_path("head_neck.xml")), "--pulse", str(_mislabelled_nbdl(tmp_path)),
+                 "--duration", "0.2", "--json"])
+    assert code == 0
+    captured = capsys.readouterr()
+    info = json.loads(captured.out)
+    v = info["validity"]
+    assert not v["valid_to_the_end"] and v["limited_by"]["kind"] == "extrapolated"
+    assert v["limited_by"]["subject"] == "C0-C2 moment" and v["valid_until_s"] == pytest.approx(0.1865)
+    assert 2.0 < v["limited_by"]["value"] < 2.5  # the moment at the first exceedance, not the peak
+    assert info["results_until_s"] < 0.1865
+    assert "29.16 m/s2" in captured.err and "2.97 g" in captured.err and "implausibly low" in captured.err
+
+
+def test_the_summary_states_the_extrapolated_elements_before_the_horizon(physio):
+    from mjjoint.impact.report import summary as make_summary
+
+    t = np.linspace(0.0, 0.004, 5)
+    result = run_impact(physio, Pulse(t, 0 * t, 0 * t, 0 * t), duration=0.004)
+    entry = make_summary(result, scene="physio", pulse="still", corridors=None)["validity"][
+        "extrapolated_before_horizon"]
+    untested = [n for n in result.validity.notes if n.kind == "untested"]
+    assert entry["count"] == len(untested) > 0 and entry["subjects"] == [n.subject for n in untested]
+
+
+def test_the_nbdl_pulse_read_in_its_own_units_is_plausible():
+    from mjjoint.impact.pulse import implausible_peak, read_pulse
+    from mjjoint.impact.report import NBDL_PULSE
+
+    assert implausible_peak(read_pulse(data_path(NBDL_PULSE))) is None
