@@ -1,7 +1,8 @@
 """The ``mjjoint`` command line: one sub-command per job, each in its own module.
 
 Exit status of every command: :class:`mjjoint.errors.ExitCode` (0 success; 1 a cross-check or
-bound failed; 2 bad input or usage; 3 a solver did not converge, what was computed is still written).
+bound failed; 2 bad input or usage; 3 a solver did not converge, what was computed is still written);
+130 interrupted (Ctrl-C: one line, and no partial output: :mod:`mjjoint.output.files`).
 """
 
 from __future__ import annotations
@@ -80,11 +81,19 @@ class _MujocoWarnings:
         mujoco.set_mju_user_warning(self.previous)
 
 
+INTERRUPTED = 130
+"""The exit status of a command stopped by Ctrl-C (SIGINT), as a shell reports 128 + 2."""
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``mjjoint`` script."""
-    args = build_parser().parse_args(argv)
-    with _MujocoWarnings():
-        return _run(args)
+    try:
+        args = build_parser().parse_args(argv)
+        with _MujocoWarnings():
+            return _run(args)
+    except KeyboardInterrupt:  # every output is written through a temporary file or folder: none is partial
+        print("mjjoint: interrupted: nothing partial was written", file=sys.stderr)
+        return INTERRUPTED
 
 
 def _run(args: argparse.Namespace) -> int:

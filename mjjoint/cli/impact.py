@@ -26,6 +26,7 @@ from mjjoint.impact.report import (
     NBDL_PULSE,
     NBDL_SUBJECTS,
     OUTPUT_FILES,
+    REFERENCE_FILES,
     nbdl_subject,
     read_corridors,
     summary,
@@ -34,7 +35,7 @@ from mjjoint.impact.report import (
 from mjjoint.impact.run import DEFAULT_TIMESTEP, run_impact
 from mjjoint.impact.sweep import run_impact_sweep
 from mjjoint.impact.sweep_spec import case_pulse, load_impact_sweep
-from mjjoint.output.files import check_output_folder
+from mjjoint.output.files import check_output_folder, staged_folder
 from mjjoint.output.progress import progress_bar
 from mjjoint.resources import data_path
 from mjjoint.scene.chain import load_chain
@@ -173,8 +174,11 @@ def run(args: argparse.Namespace) -> int:
     checked = _reference(args, scene, pulse if args.nbdl_subject is not None else pulse_path, result, info)
     if args.out is not None:
         extra = _reference_writers(result, *checked) if checked is not None else None
-        for path in write_outputs(result, args.out, info, extra):  # all or none; without --reference, no reference.*
-            print(f"wrote {path}", file=sys.stderr)
+        # all or none; the files of an older run there that this one does not write go (mjjoint.output.files)
+        with staged_folder(args.out, owned=(*OUTPUT_FILES, *REFERENCE_FILES)) as stage:
+            written = write_outputs(result, stage, info, extra)
+        for path in written:
+            print(f"wrote {args.out / path.name}", file=sys.stderr)
     if args.json:
         print(json.dumps(info, indent=1, default=float))
     else:

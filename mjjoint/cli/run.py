@@ -18,7 +18,7 @@ from mjjoint.engine.scene import Scene
 from mjjoint.model.element_forces import axial_forces
 from mjjoint.model.geometry import to_mj
 from mjjoint.model.joint import parse_joint
-from mjjoint.output.files import check_output_folder, write_text_atomic
+from mjjoint.output.files import check_output_folder, staged_folder, write_text_atomic
 from mjjoint.output.render import render_scene
 from mjjoint.resources import scene_path
 from mjjoint.scene.export import export_joint
@@ -44,8 +44,15 @@ def run(args: argparse.Namespace) -> int:
     check_output_folder(args.out, "--out")
     scene = args.scene or scene_path()
     result = run_comparison(args, scene)
-    out = args.out
-    out.mkdir(parents=True, exist_ok=True)
+    with staged_folder(args.out) as out:  # all or none; files of an older run there it does not write go
+        written = _write(scene, result, out)
+    print(format_table(result))
+    print(f"wrote into {args.out}/: {', '.join(written)}")
+    return exit_status(result)
+
+
+def _write(scene: Path, result: Comparison, out: Path) -> list[str]:
+    """Write the run's files into ``out``; returns their names."""
     if "levels" not in result.settings:  # along each element's line, tension +: in the CSVs and the forces figure
         joint = parse_joint(export_joint(load_model(Path(scene))))
         for cols in (result.engine, result.reference):
@@ -73,9 +80,7 @@ def run(args: argparse.Namespace) -> int:
         print("scene picture skipped: no offscreen renderer (EGL or OSMesa) works on this machine")
     else:
         written.append(picture.name)
-    print(format_table(result))
-    print(f"wrote into {out}/: {', '.join(written)}")
-    return exit_status(result)
+    return written
 
 
 def _level_rotations(result: Comparison, path: Path, label: str) -> Path:

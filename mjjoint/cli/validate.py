@@ -20,7 +20,7 @@ import numpy as np
 from mjjoint import units as unit_conversion
 from mjjoint.cli.options import input_file
 from mjjoint.errors import InputError
-from mjjoint.output.files import check_output_folder, write_text_atomic
+from mjjoint.output.files import check_output_folder, staged_folder, write_text_atomic
 from mjjoint.resources import data_path
 
 DEFAULT_JOINT = "c7t1_paper.json"
@@ -119,9 +119,9 @@ def run(args: argparse.Namespace) -> int:
     summary = report.as_json()
     text = json.dumps(summary, indent=1, allow_nan=False) + "\n"
     if args.out is not None:
-        args.out.mkdir(parents=True, exist_ok=True)
-        write_text_atomic(args.out / "validation.json", text)
-        write_text_atomic(args.out / "table.txt", report.table() + "\n")
-        report.figures(args.out)
+        with staged_folder(args.out) as stage:  # all or nothing (mjjoint.output.files)
+            write_text_atomic(stage / "validation.json", text)
+            write_text_atomic(stage / "table.txt", report.table() + "\n")
+            report.figures(stage)
     sys.stdout.write(text if args.json else report.table() + "\n")
     return report.exit_code

@@ -1,10 +1,20 @@
-"""Writing result files completely or not at all."""
+"""Writing result files completely or not at all.
+
+An output folder (``--out DIR``) is written through :func:`staged_folder`: the command writes into a temporary folder
+beside it, which becomes the folder only when everything is written (a new folder: renamed at once; an existing one:
+each file replaced). An interrupt (Ctrl-C) or an error before leaves nothing of the run. The folder's manifest
+(:data:`MANIFEST`) lists the files mjjoint wrote there; a later run into the same folder removes those of them it
+does not write again (a chain run leaves no older single-joint ``forces.png``), and never touches a file it did not
+write (a user's own notes beside the results stay).
+"""
 
 from __future__ import annotations
 
+import contextlib
 import os
+import shutil
 import tempfile
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
 
 from mjjoint.errors import InputError
@@ -105,3 +115,59 @@ def write_files_atomic(writers: Mapping[Path, Callable[[Path], None]], remove: I
         for tmp in temps.values():
             tmp.unlink(missing_ok=True)
     return [Path(p) for p in writers]
+
+
+MANIFEST = ".mjjoint-files"
+"""The file in an output folder that lists, one a line, the files the last mjjoint run wrote there."""
+
+
+def _umask_mode(mode: int) -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mode & ~mask
+
+
+def _manifest(folder: Path) -> set[str]:
+    try:
+        return {ln for ln in (folder / MANIFEST).read_text(encoding="utf-8").splitlines() if ln and "/" not in ln}
+    except (OSError, UnicodeDecodeError):
+        return set()
+
+
+@contextlib.contextmanager
+def staged_folder(out: Path, owned: Iterable[str] = ()) -> Iterator[Path]:
+    """A temporary folder to write a run's output files into; on leaving the block without an error they become
+    ``out``'s files (module docstring), else the temporary folder is removed and ``out`` is left as it was.
+
+    Parameters
+    ----------
+    out : Path
+        The output folder (checked beforehand: :func:`check_output_folder`); created with its parents if missing.
+    owned : iterable of str
+        File names that are the command's own even where the manifest does not list them (a folder written before
+        manifests were): removed, like the manifest's, where this run does not write them.
+
+    Yields
+    ------
+    Path
+        The folder to write into (flat: the files of the run, no sub-folders).
+    """
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
+    try:
+        yield stage
+        written = sorted(p.name for p in stage.iterdir() if p.is_file())
+        (stage / MANIFEST).write_text("".join(f"{name}\n" for name in written), encoding="utf-8")
+        if not out.exists():
+            os.chmod(stage, _umask_mode(0o777))
+            os.rename(stage, out)
+            return
+        stale = (_manifest(out) | set(owned)) - set(written)
+        for name in written:
+            os.replace(stage / name, out / name)
+        for name in stale:
+            (out / name).unlink(missing_ok=True)
+        os.replace(stage / MANIFEST, out / MANIFEST)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)

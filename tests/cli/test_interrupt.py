@@ -1,0 +1,72 @@
+"""Ctrl-C (SIGINT) ends any command with one line, exit status 130, and no partial output (issue 20)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from mjjoint.output.files import MANIFEST, staged_folder
+from tests.helpers import ASSETS, CIRCLE, ROOT
+
+
+def _interrupt(argv: list[str], cwd, after: float) -> tuple[int, str]:
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen([sys.executable, "-m", "mjjoint.cli.app", *map(str, argv)], cwd=cwd, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(after)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    return proc.returncode, err
+
+
+@pytest.mark.skipif(os.name != "posix", reason="SIGINT to a child process")
+@pytest.mark.parametrize("argv", [
+    ["impact", ASSETS / "head_neck.xml", "--out", "out"],
+    ["run", CIRCLE, "--mode", "dynamic", "--out", "out"],
+], ids=["impact", "run"])
+def test_ctrl_c_is_one_line_exit_130_and_no_output(tmp_path, argv):
+    code, err = _interrupt(argv, tmp_path, after=6.0)
+    assert code == 130, err
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err, err
+    assert err.strip().splitlines()[-1] == "mjjoint: interrupted: nothing partial was written"
+    assert sorted(p.name for p in tmp_path.iterdir()) == []  # no out/, no temporary folder beside it
+
+
+def test_a_staged_folder_interrupted_while_writing_leaves_nothing(tmp_path):
+    out = tmp_path / "out"
+    with pytest.raises(KeyboardInterrupt):
+        with staged_folder(out) as stage:
+            (stage / "impact.csv").write_text("t\n0\n")
+            raise KeyboardInterrupt
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_existing_folder_interrupted_keeps_what_it_had(tmp_path):
+    out = tmp_path / "out"
+    with staged_folder(out) as stage:
+        (stage / "a.csv").write_text("old")
+    with pytest.raises(KeyboardInterrupt):
+        with staged_folder(out) as stage:
+            (stage / "a.csv").write_text("new")
+            raise KeyboardInterrupt
+    assert (out / "a.csv").read_text() == "old" and sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_a_reused_folder_loses_only_the_files_mjjoint_wrote_there_before(tmp_path):
+    out = tmp_path / "out"
+    with staged_folder(out) as stage:
+        for name in ("engine.csv", "forces.png"):
+            (stage / name).write_text("single joint")
+    (out / "my_notes.txt").write_text("the user's")
+    with staged_folder(out) as stage:
+        for name in ("engine.csv", "rotation_levels.png"):
+            (stage / name).write_text("chain")
+    assert sorted(p.name for p in out.iterdir()) == sorted([MANIFEST, "engine.csv", "my_notes.txt",
+                                                            "rotation_levels.png"])
+    assert (out / "engine.csv").read_text() == "chain" and (out / "my_notes.txt").read_text() == "the user's"
+    assert (out / MANIFEST).read_text().split() == ["engine.csv", "rotation_levels.png"]
