@@ -313,8 +313,11 @@ def _metadata(spec: SweepSpec) -> dict[bytes, bytes]:
 
 def _write_atomic(table: pa.Table, path: Path) -> None:
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    pq.write_table(table, tmp)
-    os.replace(tmp, path)
+    try:
+        pq.write_table(table, tmp)
+        os.replace(tmp, path)
+    finally:  # an interrupt (Ctrl-C) inside write_table leaves no temporary file
+        tmp.unlink(missing_ok=True)
 
 
 def _execute(spec: SweepSpec, chunks: list, todo: list[int], scheduler: str | None,
