@@ -175,8 +175,10 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         extra = _reference_writers(result, *checked) if checked is not None else None
         # all or none; the files of an older run there that this one does not write go (mjjoint.output.files)
-        with staged_folder(args.out, owned=(*OUTPUT_FILES, *REFERENCE_FILES)) as stage:
-            written = write_outputs(result, stage, info, extra)
+        files = len(OUTPUT_FILES) + len(extra or {})
+        with (staged_folder(args.out, owned=(*OUTPUT_FILES, *REFERENCE_FILES)) as stage,
+              progress_bar(files, "impact: writing the history, summary and figures") as done):
+            written = write_outputs(result, stage, info, extra, progress=done)
         for path in written:
             print(f"wrote {args.out / path.name}", file=sys.stderr)
     if args.json:

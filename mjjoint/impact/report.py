@@ -294,12 +294,14 @@ REFERENCE_FILES = ("reference.csv", "reference.png")
 
 
 def write_outputs(result: ImpactResult, out: Path, info: dict,
-                  extra: dict[str, Callable[[Path], None]] | None = None) -> list[Path]:
+                  extra: dict[str, Callable[[Path], None]] | None = None,
+                  progress: Callable[[int], None] | None = None) -> list[Path]:
     """Write :data:`OUTPUT_FILES` into ``out``, all or none (:func:`mjjoint.output.files.write_files_atomic`): the
     history, the summary ``info`` (:func:`summary`), the head against the NBDL corridors (where ``info`` has the
     comparison), the criteria's time histories, the per-level rotations and the per-level element margins; then
     ``extra`` (file name → its writer, e.g. :data:`REFERENCE_FILES`). The :data:`REFERENCE_FILES` not among them
-    are removed (an older run's, which this run's summary does not describe). Returns the paths written."""
+    are removed (an older run's, which this run's summary does not describe). ``progress``, if given, is called
+    with the number of files written so far (of ``len(OUTPUT_FILES) + len(extra)``). Returns the paths written."""
     out.mkdir(parents=True, exist_ok=True)
     corridors = read_corridors() if "nbdl" in info else None
     until = horizon(info["validity"])
@@ -312,5 +314,7 @@ def write_outputs(result: ImpactResult, out: Path, info: dict,
         "margins.png": lambda p: margins_figure(info, p),
         **(extra or {}),
     }
+    if progress is not None:
+        writers = {name: (lambda p, w=w, k=k: (w(p), progress(k))) for k, (name, w) in enumerate(writers.items(), 1)}
     stale = [out / name for name in REFERENCE_FILES if name not in writers]
     return write_files_atomic({out / name: write for name, write in writers.items()}, remove=stale)

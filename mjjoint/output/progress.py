@@ -1,22 +1,46 @@
-"""Progress bars for long runs (tqdm; silent when stderr is not a terminal)."""
+"""Progress of long runs on stderr: a tqdm bar on a terminal, else (a log, a pipe, a batch job) a plain line every
+:data:`LINE_INTERVAL_S` seconds."""
 
 from __future__ import annotations
 
 import contextlib
+import sys
+import time
 from collections.abc import Callable, Iterator
 
 from tqdm import tqdm
 
+LINE_INTERVAL_S = 5.0
+"""Seconds between two progress lines where stderr is no terminal; a run shorter than this prints none."""
+
 
 @contextlib.contextmanager
 def progress_bar(total: int, description: str) -> Iterator[Callable[[int], None]]:
-    """A callable ``done(k)`` that moves a bar to ``k`` of ``total`` finished items."""
-    bar = tqdm(total=total, desc=description, unit="step", disable=None, leave=False, mininterval=0.5)
+    """A callable ``done(k)`` that reports ``k`` of ``total`` finished items.
 
-    def done(k: int) -> None:
-        bar.update(k - bar.n)
+    On a terminal a tqdm bar (cleared at the end); elsewhere a line ``mjjoint: DESCRIPTION: k/total (p %), t s`` on
+    stderr at most every :data:`LINE_INTERVAL_S` seconds, the first after that long (a short run stays silent).
+    """
+    stream = sys.stderr
+    if stream is not None and stream.isatty():
+        bar = tqdm(total=total, desc=description, unit="step", leave=False, mininterval=0.5)
 
-    try:
-        yield done
-    finally:
-        bar.close()
+        def done(k: int) -> None:
+            bar.update(k - bar.n)
+
+        try:
+            yield done
+        finally:
+            bar.close()
+        return
+    start = time.monotonic()
+    last = [start]
+
+    def line(k: int) -> None:
+        now = time.monotonic()
+        if now - last[0] >= LINE_INTERVAL_S and stream is not None:
+            last[0] = now
+            share = f" ({100.0 * k / total:.0f} %)" if total else ""
+            print(f"mjjoint: {description}: {k}/{total}{share}, {now - start:.0f} s", file=stream, flush=True)
+
+    yield line

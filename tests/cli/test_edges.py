@@ -128,3 +128,15 @@ def test_a_sweeps_bad_value_is_quoted_as_the_user_wrote_it():
         parse_spec({"parameters": [{"op": "load_scale", "values": [0.5, 1.0, 1.5]},
                                    {"op": "facet_angle", "values": [-22.0, "steep"]}]})
     assert info.value.field == "parameters[1].values" and info.value.got == "steep"
+
+
+def test_progress_without_a_terminal_is_a_line_every_few_seconds(capsys, monkeypatch):
+    import mjjoint.output.progress as progress
+
+    clock = iter([0.0, 1.0, 6.0, 7.0, 12.5])
+    monkeypatch.setattr(progress.time, "monotonic", lambda: next(clock))
+    with progress.progress_bar(100, "impact") as done:
+        for k in (10, 60, 70, 100):
+            done(k)
+    assert capsys.readouterr().err.splitlines() == ["mjjoint: impact: 60/100 (60 %), 6 s",
+                                                    "mjjoint: impact: 100/100 (100 %), 12 s"]
