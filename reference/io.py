@@ -28,7 +28,7 @@ def read_json(path: str, what: str):
         If the file cannot be read or is not valid JSON.
     """
     try:
-        with open(path, encoding="utf-8") as fh:
+        with open(path, encoding="utf-8-sig") as fh:  # a BOM (Excel, Notepad) is no character of the file
             return json.load(fh)  # NaN and Infinity literals parse; the field checks name them
     except OSError as exc:
         raise InputError("(file)", f"a readable {what} file", exc.strerror, source=path) from None
@@ -143,7 +143,7 @@ def read_csv_table(path: str, what: str, check_header):
     rows = []
     header = None
     try:
-        with open(path, encoding="utf-8", newline="") as fh:
+        with open(path, encoding="utf-8-sig", newline="") as fh:  # a BOM (Excel, Notepad) is read as none
             for lineno, line in enumerate(fh, start=1):
                 text = line.strip()
                 if not text:

@@ -99,7 +99,7 @@ def read_pulse(path) -> Pulse:
     """
     source = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = Path(path).read_text(encoding="utf-8-sig")  # a BOM (Excel, Notepad) is read as none
     except OSError as exc:
         raise InputError("(file)", "a readable pulse CSV", exc.strerror or str(exc), source) from None
     except UnicodeDecodeError:

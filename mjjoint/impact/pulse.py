@@ -134,7 +134,7 @@ def read_pulse(path: str | Path) -> Pulse:
     """
     source = str(path)
     try:
-        lines = Path(path).read_text(encoding="utf-8").splitlines()
+        lines = Path(path).read_text(encoding="utf-8-sig").splitlines()  # a BOM (Excel, Notepad) is read as none
     except OSError as exc:
         raise InputError("(file)", "a readable pulse CSV", exc.strerror or str(exc), source=source) from None
     except UnicodeDecodeError:

@@ -194,7 +194,7 @@ def read_records(path: str | Path, stated: list[str | None] | None = None) -> li
     """
     source = str(path)
     try:
-        with Path(path).open(newline="", encoding="utf-8") as fh:
+        with Path(path).open(newline="", encoding="utf-8-sig") as fh:  # a BOM (Excel, Notepad) is read as none
             return _read(fh, source, stated)
     except OSError as exc:
         raise RecordFileError(source, "(file)", _EXPECTED_FILE, _Text(exc.strerror or str(exc))) from None

@@ -140,3 +140,38 @@ def test_progress_without_a_terminal_is_a_line_every_few_seconds(capsys, monkeyp
             done(k)
     assert capsys.readouterr().err.splitlines() == ["mjjoint: impact: 60/100 (60 %), 6 s",
                                                     "mjjoint: impact: 100/100 (100 %), 12 s"]
+
+
+_BOM = "\ufeff"
+
+
+def _with_bom(tmp_path, source, name):
+    path = tmp_path / name
+    path.write_text(_BOM + source.read_text(encoding="utf-8"), encoding="utf-8")
+    return path
+
+
+def test_every_table_reader_reads_a_file_saved_with_a_bom(tmp_path):
+    """Excel and Notepad save UTF-8 with a byte-order mark: every reader of a user's table or description reads it
+    as the same file without one."""
+    from mjjoint.impact.pulse import read_pulse
+    from mjjoint.impact.report import NBDL_PULSE
+    from mjjoint.ligament.records import read_records
+    from mjjoint.model.loads import read_loads
+    from mjjoint.resources import data_path
+    from mjjoint_reference.io import read_json
+    from mjjoint_reference.pulse import read_pulse as reference_read_pulse
+
+    loads = data_path("loads_ramp.csv")
+    np = pytest.importorskip("numpy")
+    np.testing.assert_array_equal(read_loads(_with_bom(tmp_path, loads, "l.csv"))[0], read_loads(loads)[0])
+    pulse = data_path(NBDL_PULSE)
+    np.testing.assert_array_equal(read_pulse(_with_bom(tmp_path, pulse, "p.csv")).ax, read_pulse(pulse).ax)
+    np.testing.assert_array_equal(reference_read_pulse(_with_bom(tmp_path, pulse, "q.csv")).ax,
+                                  reference_read_pulse(pulse).ax)
+    joint = data_path("c7t1_paper.json")
+    assert read_json(str(_with_bom(tmp_path, joint, "j.json")), "joint") == read_json(str(joint), "joint")
+    records = tmp_path / "r.csv"
+    records.write_text("test,t,x,F\n" + "".join(f"a,{k * 0.01},{k * 0.001},{k * 0.5}\n" for k in range(12)))
+    assert [r.F.tolist() for r in read_records(_with_bom(tmp_path, records, "rb.csv"))] == \
+        [r.F.tolist() for r in read_records(records)]
