@@ -93,9 +93,9 @@ def read_pulse(path) -> Pulse:
     Raises
     ------
     InputError
-        Naming the file and the field: ``(file)``, ``units``, ``header``, ``rows``, or ``<column> (row k)`` (k counts
-        the data rows from 1) for a value that is not a finite number, a first time that is not 0, times that do
-        not increase.
+        Naming the file and the field: ``(file)``, ``units``, ``header``, ``rows``, or ``<column> (line k)`` (k the
+        file's line, from 1, as every table reader names rows) for a value that is not a finite number, a first time
+        that is not 0, times that do not increase.
     """
     source = str(path)
     try:
@@ -104,13 +104,14 @@ def read_pulse(path) -> Pulse:
         raise InputError("(file)", "a readable pulse CSV", exc.strerror or str(exc), source) from None
     except UnicodeDecodeError:
         raise InputError("(file)", "a pulse CSV in UTF-8 text", "not UTF-8 text", source) from None
-    comments, data = [], []
-    for line in text.splitlines():
+    comments, data, lines = [], [], []
+    for n, line in enumerate(text.splitlines(), start=1):
         stripped = line.strip()
         if stripped.startswith("#"):
             comments.append(stripped.lstrip("#").strip())
         elif stripped:
             data.append(stripped)
+            lines.append(n)  # the file's line: every table reader names rows so
     factors = _units(comments, source)
     if not data:
         raise InputError("header", f"a header row {','.join(PULSE_COLUMNS)}", "no table", source)
@@ -127,23 +128,24 @@ def read_pulse(path) -> Pulse:
         i = header.index(name)
         values = np.empty(len(body))
         for k, row in enumerate(body):
+            where = f"(line {lines[k + 1]})"
             if len(row) != len(header):
-                raise InputError(f"rows (row {k + 1})", f"{len(header)} values", len(row), source)
+                raise InputError(f"rows {where}", f"{len(header)} values", len(row), source)
             try:
                 values[k] = float(row[i])
             except ValueError:
-                raise InputError(f"{name} (row {k + 1})", "a number", row[i].strip(), source) from None
+                raise InputError(f"{name} {where}", "a number", row[i].strip(), source) from None
             if not math.isfinite(values[k]):
-                raise InputError(f"{name} (row {k + 1})", "a finite number", row[i].strip(), source)
+                raise InputError(f"{name} {where}", "a finite number", row[i].strip(), source)
         columns[name] = values * factors[name]
     t = columns["t"]
     if t[0] != 0.0:
-        raise InputError("t (row 1)", "0 (a pulse starts at the impact)", float(t[0]), source)
+        raise InputError(f"t (line {lines[1]})", "0 (a pulse starts at the impact)", float(t[0]), source)
     bad = np.flatnonzero(np.diff(t) <= 0.0)
     if bad.size:
         k = int(bad[0]) + 1
-        raise InputError(f"t (row {k + 1})", f"a time after row {k}'s {t[k - 1]:.9g} s (times increase)",
-                         float(t[k]), source)
+        raise InputError(f"t (line {lines[k + 1]})", f"a time after line {lines[k]}'s {t[k - 1]:.9g} s (times "
+                         "increase)", float(t[k]), source)
     return Pulse(t, columns["ax"], columns["az"], columns["theta"], source)
 
 

@@ -106,14 +106,14 @@ def _units_line(comments: list[str], source: str) -> dict[str, float]:
     return factors
 
 
-def _number(text: str, column: str, row: int, source: str) -> float:
-    """One table value: a finite number, else an error naming its column and data row (from 1)."""
+def _number(text: str, column: str, line: int, source: str) -> float:
+    """One table value: a finite number, else an error naming its column and the file's line (from 1)."""
     try:
         value = float(text)
     except ValueError:
-        raise InputError(f"{column} (row {row})", "a number", text.strip(), source=source) from None
+        raise InputError(f"{column} (line {line})", "a number", text.strip(), source=source) from None
     if not math.isfinite(value):
-        raise InputError(f"{column} (row {row})", "a finite number", text.strip(), source=source)
+        raise InputError(f"{column} (line {line})", "a finite number", text.strip(), source=source)
     return value
 
 
@@ -128,9 +128,9 @@ def read_pulse(path: str | Path) -> Pulse:
     ------
     InputError
         Naming the file and the field: ``(file)`` (unreadable, not UTF-8), ``units`` (none, more than one, a unit
-        not allowed), ``header`` (a missing column), ``rows`` (fewer than 4), ``rows (row k)`` (a row of another
-        length), ``<column> (row k)`` (a non-number, a non-finite value, a first time not 0, times that do not
-        increase); k counts the data rows from 1.
+        not allowed), ``header`` (a missing column), ``rows`` (fewer than 4), ``rows (line k)`` (a row of another
+        length), ``<column> (line k)`` (a non-number, a non-finite value, a first time not 0, times that do not
+        increase); k is the file's line, from 1 (as every table reader names rows).
     """
     source = str(path)
     try:
@@ -141,7 +141,9 @@ def read_pulse(path: str | Path) -> Pulse:
         raise InputError("(file)", "a pulse CSV in UTF-8 text", "not UTF-8 text", source=source) from None
     stripped = [ln.strip() for ln in lines]
     factors = _units_line([ln.lstrip("#").strip() for ln in stripped if ln.startswith("#")], source)
-    table_rows = list(csv.reader(ln for ln in stripped if ln and not ln.startswith("#")))
+    numbered = [(n, ln) for n, ln in enumerate(stripped, start=1) if ln and not ln.startswith("#")]
+    table_rows = list(csv.reader(ln for _, ln in numbered))
+    line = [n for n, _ in numbered[1:]]  # the file's line of each data row
     if not table_rows:
         raise InputError("header", f"a header row {','.join(COLUMNS)}", "an empty table", source=source)
     header = [h.strip() for h in table_rows[0]]
@@ -151,20 +153,20 @@ def read_pulse(path: str | Path) -> Pulse:
     body = table_rows[1:]
     if len(body) < MIN_ROWS:
         raise InputError("rows", f"at least {MIN_ROWS} data rows (theta's cubic spline)", len(body), source=source)
-    for k, row in enumerate(body, start=1):
+    for n, row in zip(line, body, strict=True):
         if len(row) != len(header):
-            raise InputError(f"rows (row {k})", f"{len(header)} values (the header's)", len(row), source=source)
-    raw = {c: np.array([_number(row[header.index(c)], c, k, source) for k, row in enumerate(body, start=1)])
+            raise InputError(f"rows (line {n})", f"{len(header)} values (the header's)", len(row), source=source)
+    raw = {c: np.array([_number(row[header.index(c)], c, n, source) for n, row in zip(line, body, strict=True)])
            for c in COLUMNS}
     cols = {c: raw[c] * factors[c] for c in COLUMNS}
     if cols["t"][0] != 0.0:
-        raise InputError("t (row 1)", "0: a pulse starts at the impact", raw["t"][0], source=source)
+        raise InputError(f"t (line {line[0]})", "0: a pulse starts at the impact", raw["t"][0], source=source)
     steps = np.diff(cols["t"])
     if np.any(steps <= 0):
         k = int(np.flatnonzero(steps <= 0)[0])
         unit = next(u for u, f in UNITS["t"].items() if f == factors["t"])
-        raise InputError(f"t (row {k + 2})", f"times that increase: after row {k + 1}'s {raw['t'][k]:g} {unit}",
-                         f"{raw['t'][k + 1]:g} {unit}", source=source)
+        raise InputError(f"t (line {line[k + 1]})", f"times that increase: after line {line[k]}'s {raw['t'][k]:g} "
+                         f"{unit}", f"{raw['t'][k + 1]:g} {unit}", source=source)
     names = {c: next(u for u, f in UNITS[c].items() if f == factors[c]) for c in COLUMNS}
     return Pulse(cols["t"], cols["ax"], cols["az"], cols["theta"], source, names)
 

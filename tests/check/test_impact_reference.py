@@ -129,7 +129,7 @@ def test_reference_pulse_needs_dynamic_and_names_bad_input(tmp_path, gentle, cap
     assert main(["reference", "--dynamic", "--pulse", str(bad), desc, "--out", str(tmp_path / "r.csv")]) == \
         ExitCode.INPUT
     err = capsys.readouterr().err
-    assert str(bad) in err and "ax (row 2)" in err
+    assert str(bad) in err and "ax (line 4)" in err
     assert not (tmp_path / "r.csv").exists()
 
 

@@ -47,10 +47,10 @@ def test_angular_acceleration_of_a_parabola(tmp_path):
     ("# units: t=min ax=g az=g theta=deg\nt,ax,az,theta\n0,0,0,0\n", "units"),
     ("# units: t=ms ax=g az=g\nt,ax,az,theta\n0,0,0,0\n", "units"),
     ("# units: t=ms ax=g az=g theta=deg\nt,ax,theta\n0,0,0\n1,0,0\n2,0,0\n3,0,0\n", "header"),
-    ("# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n1,0,0,0\n2,0,0,0\n3,0,0,0\n4,0,0,0\n", "t (row 1)"),
-    ("# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n0,0,0,0\n2,0,0,0\n2,0,0,0\n4,0,0,0\n", "t (row 3)"),
-    ("# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n0,0,0,0\n1,nan,0,0\n2,0,0,0\n3,0,0,0\n", "ax (row 2)"),
-    ("# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n0,0,0,0\n1,abc,0,0\n2,0,0,0\n3,0,0,0\n", "ax (row 2)"),
+    ("# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n1,0,0,0\n2,0,0,0\n3,0,0,0\n4,0,0,0\n", "t (line 3)"),
+    ("# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n0,0,0,0\n2,0,0,0\n2,0,0,0\n4,0,0,0\n", "t (line 5)"),
+    ("# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n0,0,0,0\n1,nan,0,0\n2,0,0,0\n3,0,0,0\n", "ax (line 4)"),
+    ("# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n0,0,0,0\n1,abc,0,0\n2,0,0,0\n3,0,0,0\n", "ax (line 4)"),
     ("# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n", "rows"),
 ])
 def test_bad_pulses_name_the_file_and_field(tmp_path, text, field):
@@ -76,17 +76,17 @@ def test_the_volunteers_pulses_average_to_the_shipped_mean_pulse():
 def test_times_that_do_not_increase_are_named_in_the_files_unit_with_the_previous_time(tmp_path):
     path = _write(tmp_path, "# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n0,0,0,0\n1,1,0,0\n3,1,0,0\n3,1,0,0\n"
                             "4,0,0,0\n")
-    with pytest.raises(InputError, match=r"t \(row 4\)'.*after row 3's 3 ms; got '3 ms'"):
+    with pytest.raises(InputError, match=r"t \(line 6\)'.*after line 5's 3 ms; got '3 ms'"):
         read_pulse(path)
 
 
-def test_a_non_number_names_its_column_and_row_and_an_empty_table_asks_for_data_rows(tmp_path):
+def test_a_non_number_names_its_column_and_line_and_an_empty_table_asks_for_data_rows(tmp_path):
     """It said "field 'rows': expected numbers; got could not convert string to float: 'abc'" and "shape (0,)"."""
     path = _write(tmp_path, "# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n0,0,0,0\n\n1,0,0,abc\n"
                             "2,0,0,0\n3,0,0,0\n")
     with pytest.raises(InputError) as err:
         read_pulse(path)
-    assert err.value.field == "theta (row 2)" and "abc" in str(err.value)
+    assert err.value.field == "theta (line 5)" and "abc" in str(err.value)
     with pytest.raises(InputError) as err:
         read_pulse(_write(tmp_path, "# units: t=ms ax=g az=g theta=deg\nt,ax,az,theta\n"))
     assert "data rows" in str(err.value) and "shape" not in str(err.value)
@@ -99,9 +99,9 @@ _T = "t,ax,az,theta\n0,0,0,0\n1,1,0,0\n2,2,0,0\n3,3,0,0\n"
 @pytest.mark.parametrize(("text", "field"), [
     (_U + "# units: t=s ax=g az=g theta=deg\n" + _T, "units"),  # two units lines: which one?
     ("  " + _U + "  # units: t=s ax=g az=g theta=rad\n" + _T, "units"),  # indented comments are comments
-    (_U + "t,ax,az,theta\n0,0,0,0\n1,1,0\n2,2,0,0\n3,3,0,0\n", "rows (row 2)"),  # ragged: named, no numpy message
-    (_U + "t,ax,az,theta\n0,0,0,0\n1,1,0,0,9\n2,2,0,0\n3,3,0,0\n", "rows (row 2)"),
-    (_U + "t,ax,az,theta\n0,0,0,0\n1,x,0,0\n2,2,0,0\n3,3,0,0\n", "ax (row 2)"),
+    (_U + "t,ax,az,theta\n0,0,0,0\n1,1,0\n2,2,0,0\n3,3,0,0\n", "rows (line 4)"),  # ragged: named, no numpy message
+    (_U + "t,ax,az,theta\n0,0,0,0\n1,1,0,0,9\n2,2,0,0\n3,3,0,0\n", "rows (line 4)"),
+    (_U + "t,ax,az,theta\n0,0,0,0\n1,x,0,0\n2,2,0,0\n3,3,0,0\n", "ax (line 4)"),
     (_U + "t,ax,az,theta\n0,0,0,0\n1,1,0,0\n2,2,0,0\n", "rows"),
     (_U.replace("t=ms", "t") + _T, "units"),
 ])

@@ -33,10 +33,10 @@ def _pulse_file(tmp_path, text: str) -> Path:
     ("# units: t=ms ax=g az=g\nt,ax,az,theta\n0,0,0,0\n1,0,0,0\n2,0,0,0\n3,0,0,0\n", "units"),
     (UNITS + "t,ax,theta\n0,0,0\n1,0,0\n2,0,0\n3,0,0\n", "header"),
     (UNITS + "t,ax,az,theta\n0,0,0,0\n1,0,0,0\n2,0,0,0\n", "rows"),
-    (UNITS + "t,ax,az,theta\n0,0,0,0\n1,x,0,0\n2,0,0,0\n3,0,0,0\n", "ax (row 2)"),
-    (UNITS + "t,ax,az,theta\n0,0,0,0\n1,0,nan,0\n2,0,0,0\n3,0,0,0\n", "az (row 2)"),
-    (UNITS + "t,ax,az,theta\n1,0,0,0\n2,0,0,0\n3,0,0,0\n4,0,0,0\n", "t (row 1)"),
-    (UNITS + "t,ax,az,theta\n0,0,0,0\n2,0,0,0\n2,0,0,0\n3,0,0,0\n", "t (row 3)"),
+    (UNITS + "t,ax,az,theta\n0,0,0,0\n1,x,0,0\n2,0,0,0\n3,0,0,0\n", "ax (line 4)"),
+    (UNITS + "t,ax,az,theta\n0,0,0,0\n1,0,nan,0\n2,0,0,0\n3,0,0,0\n", "az (line 4)"),
+    (UNITS + "t,ax,az,theta\n1,0,0,0\n2,0,0,0\n3,0,0,0\n4,0,0,0\n", "t (line 3)"),
+    (UNITS + "t,ax,az,theta\n0,0,0,0\n2,0,0,0\n2,0,0,0\n3,0,0,0\n", "t (line 5)"),
 ])
 def test_a_bad_pulse_names_the_file_and_the_field(tmp_path, text, field):
     path = _pulse_file(tmp_path, text)
