@@ -64,6 +64,9 @@ def add_parser(sub) -> None:
                    help="scene element to receive the pooled constants (name, id or tendon name)")
     p.add_argument("--scene", type=input_file, metavar="SCENE.xml", help="scene whose element gets the constants")
     p.add_argument("--out", type=Path, metavar="NEW.xml", help="the new scene to write (with --scene)")
+    p.add_argument("--out-figure", type=Path, metavar="PATH.png",
+                   help="the fit's figure (default: DATA_fit.png beside DATA.csv; give a path for data in a folder "
+                        "that cannot be written)")
     p.set_defaults(func=run)
 
 
@@ -136,8 +139,11 @@ def _json(report: FitReport, units_label: str, within: bool = False) -> dict:
 def run(args: argparse.Namespace) -> int:
     _check_scene_args(args)
     units = UNIT_CHOICES[args.units]
-    png = args.data.with_name(args.data.stem + "_fit.png")
-    check_output_file(png, "DATA.csv (its figure DATA_fit.png)")
+    if args.out_figure is not None:
+        png = check_output_file(args.out_figure, "--out-figure")
+    else:
+        png = check_output_file(args.data.with_name(args.data.stem + "_fit.png"),
+                                "DATA.csv (its figure DATA_fit.png; --out-figure PATH.png writes it elsewhere)")
     if args.out is not None:
         check_output_file(args.out, "--out")
     records, reading = records_in(args.data, units)

@@ -175,3 +175,17 @@ def test_every_table_reader_reads_a_file_saved_with_a_bom(tmp_path):
     records.write_text("test,t,x,F\n" + "".join(f"a,{k * 0.01},{k * 0.001},{k * 0.5}\n" for k in range(12)))
     assert [r.F.tolist() for r in read_records(_with_bom(tmp_path, records, "rb.csv"))] == \
         [r.F.tolist() for r in read_records(records)]
+
+
+@pytest.mark.skipif(__import__("sys").platform != "linux", reason="/proc is Linux's")
+def test_fit_writes_its_figure_where_the_user_says(tmp_path, capsys):
+    records = tmp_path / "ALL.csv"
+    rows = [f"a,{k * 0.01:.2f},{k * 0.002:.4f},{2.4 + 489 * k * 0.002 + 18218 * (k * 0.002) ** 2:.4f}"
+            for k in range(25)]
+    records.write_text("# units: lb-in-s\ntest,t,x,F\n" + "\n".join(rows) + "\n")
+    figure = tmp_path / "figs" / "all.png"
+    figure.parent.mkdir()
+    assert run_cli(["fit", records, "--out-figure", figure]) == ExitCode.OK
+    assert figure.is_file() and not (tmp_path / "ALL_fit.png").exists()
+    assert run_cli(["fit", records, "--out-figure", "/proc/all.png"]) == ExitCode.INPUT
+    assert "--out-figure" in capsys.readouterr().err
