@@ -17,7 +17,7 @@ from mjjoint.check.impact import (
     reference_impact,
     summary_entry,
 )
-from mjjoint.cli.options import input_file, timestep
+from mjjoint.cli.options import check_duration, input_file, timestep
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.impact.assumptions import scene_assumptions
@@ -158,9 +158,7 @@ def run(args: argparse.Namespace) -> int:
                          "solves bilateral facets only: its facet forces are the multipliers of the tendon equality, "
                          "so it cannot check a run whose facets open)", args.facet)
     _check_reference_rtol(args)  # before the engine's run: a bad tolerance must not cost the run first
-    if args.duration is not None and not 0.0 < args.duration <= float(pulse.t[-1]):
-        raise InputError("--duration", f"a time in (0, {float(pulse.t[-1]):g}] s (the pulse {pulse_path} ends at "
-                         f"{float(pulse.t[-1]) * 1e3:g} ms)", args.duration)
+    check_duration(args.duration, float(pulse.t[-1]), str(pulse_path))
     scene = _scene(args.scene, args.facet)
     with progress_bar(len(pulse.t), "impact") as done:
         result = run_impact(scene, pulse, timestep=args.timestep, integrator=args.integrator,

@@ -7,10 +7,11 @@ import sys
 from pathlib import Path
 
 from mjjoint import units
+from mjjoint.errors import InputError
 from mjjoint.resources import shipped_file
 
-__all__ = ["MAX_TIMESTEP", "UNIT_CHOICES", "add_physics_options", "input_file", "notice", "physics_overrides",
-           "timestep"]
+__all__ = ["MAX_TIMESTEP", "UNIT_CHOICES", "add_physics_options", "check_duration", "input_file", "notice",
+           "physics_overrides", "timestep"]
 
 #: The longest MuJoCo time step any command accepts [s] (the stiffest element modes need far less).
 MAX_TIMESTEP = 1e-3
@@ -72,6 +73,13 @@ def timestep(text: str) -> float:
     if not 0.0 < value <= MAX_TIMESTEP:
         raise argparse.ArgumentTypeError(f"expected a number of seconds in (0, 1e-3], got {text!r}")
     return value
+
+
+def check_duration(duration: float | None, pulse_end: float, pulse: str) -> None:
+    """``--duration`` of every command that runs a pulse: None (the whole pulse) or a time in (0, its end] [s]."""
+    if duration is not None and not 0.0 < duration <= pulse_end:
+        raise InputError("--duration", f"a time in (0, {pulse_end:g}] s (the pulse {pulse} ends at "
+                         f"{pulse_end * 1e3:g} ms)", duration)
 
 
 def input_file(text: str) -> Path:

@@ -22,7 +22,7 @@ import numpy as np
 from mjjoint import units
 from mjjoint.check.impact import complete_masses
 from mjjoint.cli.compare import print_notes
-from mjjoint.cli.options import add_physics_options, input_file, notice, physics_overrides
+from mjjoint.cli.options import add_physics_options, check_duration, input_file, notice, physics_overrides
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.model.loads import read_loads, row0_error, static_force_reason
 from mjjoint.output.files import check_output_file, write_text_atomic
@@ -180,8 +180,6 @@ def _run_head_neck(args: argparse.Namespace) -> int:
     if unused:
         raise InputError(unused[0], "not with --pulse (the description states the head-neck chain's physics)",
                          unused[0])
-    if args.duration is not None and not args.duration > 0:
-        raise InputError("--duration", "a positive time [s]", args.duration)
     source = str(args.joint)
     try:
         description = complete_masses(read_json(source, "head-neck chain JSON"))
@@ -191,6 +189,7 @@ def _run_head_neck(args: argparse.Namespace) -> int:
         raise exc.in_file(exc.source or source) from None
     except InputError as exc:
         raise InputError(exc.field, exc.allowed, exc.got, source) from None
+    check_duration(args.duration, float(pulse.t[-1]), str(args.pulse))
     rows = len(pulse) if args.duration is None else int(np.searchsorted(pulse.t, args.duration, side="right"))
     with progress_bar(rows, f"dynamic reference, head-neck ({args.method})") as bar:
         history = solve_head_neck(head_neck, pulse, duration=args.duration, method=args.method, rtol=args.rtol,

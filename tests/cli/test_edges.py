@@ -189,3 +189,19 @@ def test_fit_writes_its_figure_where_the_user_says(tmp_path, capsys):
     assert figure.is_file() and not (tmp_path / "ALL_fit.png").exists()
     assert run_cli(["fit", records, "--out-figure", "/proc/all.png"]) == ExitCode.INPUT
     assert "--out-figure" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("duration", ["5", "nan", "-1", "0"])
+def test_a_duration_outside_the_pulse_is_refused_the_same_way_by_impact_and_reference(tmp_path, capsys, monkeypatch,
+                                                                                      duration):
+    import mjjoint.cli.reference
+
+    _no_impact_run(monkeypatch)
+    monkeypatch.setattr(mjjoint.cli.reference, "solve_head_neck", lambda *a, **k: pytest.fail("ran"))
+    messages = []
+    pulse = ASSETS.parent / "mjjoint" / "data" / "neck" / "nbdl_15g" / "pulse_t1_mean.csv"
+    for argv in (["impact", HEAD_NECK, "--pulse", pulse],
+                 ["reference", "--dynamic", "--pulse", pulse, ASSETS / "head_neck.json", "--out", tmp_path / "r.csv"]):
+        assert run_cli([*argv, f"--duration={duration}"]) == ExitCode.INPUT
+        messages.append(capsys.readouterr().err.split("field '--duration'")[1])
+    assert messages[0] == messages[1] and "(0, 0.299] s" in messages[0]
