@@ -173,6 +173,21 @@ def read_csv_table(path: str, what: str, check_header):
     return header, np.array(rows), units
 
 
+def data_lines(path) -> list[int]:
+    """The file's line number (from 1) of each data row of a table :func:`read_csv_table` reads (its rows, in
+    order): what every table reader names a row by."""
+    lines, header = [], False
+    with open(path, encoding="utf-8-sig", newline="") as fh:
+        for lineno, line in enumerate(fh, start=1):
+            text = line.strip()
+            if not text or text.startswith("#"):
+                continue
+            if header:
+                lines.append(lineno)
+            header = True
+    return lines
+
+
 def load_loads(source, joint_units: str | None = None) -> Loads:
     """Read a loads CSV: header ``t,F13,F23,M3``; ``#`` lines are comments.
 
@@ -187,7 +202,14 @@ def load_loads(source, joint_units: str | None = None) -> Loads:
 
     header, data, units = read_csv_table(path, "loads CSV", check_header)
     order = [header.index(c) for c in LOAD_COLUMNS]
-    loads = Loads.from_arrays(*(data[:, k] for k in order), units=units, source=path)
+    try:
+        loads = Loads.from_arrays(*(data[:, k] for k in order), units=units, source=path)
+    except InputError as exc:  # a row of the file is named by its line, as every table reader names rows
+        name, sep, row = exc.field.partition(" (data row ")
+        if not sep:
+            raise
+        line = data_lines(path)[int(row.rstrip(")")) - 1]
+        raise InputError(f"{name} (line {line})", exc.allowed, exc.got, path) from None
     if joint_units is not None:
         loads.checked_against(joint_units, path)
     return loads

@@ -23,7 +23,7 @@ from mjjoint.resources import LOADS_RAMP, data_path
 from mjjoint_reference import load_loads
 from mjjoint_reference.chain_description import parse_chain
 from mjjoint_reference.chain_loads import load_chain_loads
-from mjjoint_reference.io import read_csv_table
+from mjjoint_reference.io import data_lines, read_csv_table
 
 
 def read_loads(path: str | Path | None, to_units: str = unit_conversion.SI, *,
@@ -123,8 +123,9 @@ def row0_error(source: str | Path | None, reading: unit_conversion.Reading, row:
     how = "as stated" if reading.stated else "the default: the file states no units"
     got = (f"t = {t:g} s, F13 = {f13:.6g} {force}, F23 = {f23:.6g} {force}, M3 = {m3:.6g} {moment} "
            f"(read in {reading.units}, {how})")
-    return InputError("row 0", f"loads the joint can carry in its section 5.1 state ({why})", _Shown(got),
-                      str(data_path(LOADS_RAMP) if source is None else source))
+    path = data_path(LOADS_RAMP) if source is None else source
+    return InputError(f"row 0 (line {data_lines(path)[0]})", f"loads the joint can carry in its section 5.1 state "
+                      f"({why})", _Shown(got), str(path))
 
 
 def static_force_reason(exc: Any) -> str:
@@ -156,6 +157,6 @@ def _check_start(t: np.ndarray, source: str | Path) -> None:
     """Raise if a history has negative times (row 0 is the static state at the start, t ≥ 0)."""
     if t.size and t[0] < 0.0:
         k = int(np.flatnonzero(t < 0.0)[-1])
-        raise InputError(f"t (data row {k + 1})" if k else "t (row 0)",
-                         "times >= 0 s (row 0 is the section 5.1 state at the start of the history)",
+        raise InputError(f"t (line {data_lines(source)[k]})",
+                         "times >= 0 s (the first row is the section 5.1 state at the start of the history)",
                          float(t[k]), str(source))

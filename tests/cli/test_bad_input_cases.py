@@ -149,7 +149,7 @@ def test_unusable_row_0_names_the_loads_file_row_0_and_units(tmp_path, capsys, c
     _clean(err)
     line = next(ln for ln in err.splitlines() if "error" in ln)
     units = "lb-in-s" if command == "reference" else "N-m-s"
-    assert line.startswith(f"mjjoint: error: {loads}: field 'row 0'") and f"read in {units}" in line, line
+    assert line.startswith(f"mjjoint: error: {loads}: field 'row 0 (line 2)'") and f"read in {units}" in line, line
     assert "constants" not in line and "disc_anterior" in line
     assert not (tmp_path / "r.csv").exists() and not (tmp_path / "s.xml").exists()
 
@@ -159,7 +159,7 @@ def test_negative_times_name_the_file(tmp_path, capsys):
     loads.write_text("# units: lb-in-s\nt,F13,F23,M3\n-0.002,0,-12,8\n0,0,-12,8\n")
     assert run_cli(["reference", DATA / "c7t1_paper.json", loads, "--out", tmp_path / "r.csv"]) == 2
     err = capsys.readouterr().err
-    assert f"{loads}: field 't (row 0)'" in err and "times >= 0" in err
+    assert f"{loads}: field 't (line 3)'" in err and "times >= 0" in err
 
 
 def test_a_scene_of_another_mujoco_model_is_named(tmp_path, capsys):
