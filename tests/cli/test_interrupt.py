@@ -14,9 +14,13 @@ from mjjoint.output.files import MANIFEST, staged_folder
 from tests.helpers import ASSETS, CIRCLE, ROOT
 
 
+#: The ``mjjoint`` command as a child process.
+MJJOINT = [sys.executable, "-c", "import sys; from mjjoint.cli.app import main; sys.exit(main())"]
+
+
 def _interrupt(argv: list[str], cwd, after: float) -> tuple[int, str]:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    proc = subprocess.Popen([sys.executable, "-m", "mjjoint.cli.app", *map(str, argv)], cwd=cwd, env=env,
+    proc = subprocess.Popen([*MJJOINT, *map(str, argv)], cwd=cwd, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(after)
     proc.send_signal(signal.SIGINT)
@@ -70,3 +74,4 @@ def test_a_reused_folder_loses_only_the_files_mjjoint_wrote_there_before(tmp_pat
                                                             "rotation_levels.png"])
     assert (out / "engine.csv").read_text() == "chain" and (out / "my_notes.txt").read_text() == "the user's"
     assert (out / MANIFEST).read_text().split() == ["engine.csv", "rotation_levels.png"]
+
