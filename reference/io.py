@@ -27,7 +27,7 @@ def read_json(path: str, what: str):
         If the file cannot be read or is not valid JSON.
     """
     try:
-        with open(path, encoding="utf-8") as fh:
+        with open(path, encoding="utf-8-sig") as fh:  # a BOM (Excel, Notepad) is no character of the file
             return json.load(fh)  # NaN and Infinity literals parse; the field checks name them
     except OSError as exc:
         raise InputError("(file)", f"a readable {what} file", exc.strerror, source=path) from None
@@ -131,7 +131,7 @@ def read_csv_table(path: str, what: str, check_header):
     rows = []
     header = None
     try:
-        with open(path, encoding="utf-8", newline="") as fh:
+        with open(path, encoding="utf-8-sig", newline="") as fh:  # a BOM (Excel, Notepad) is read as none
             for lineno, line in enumerate(fh, start=1):
                 text = line.strip()
                 if not text:
@@ -161,6 +161,21 @@ def read_csv_table(path: str, what: str, check_header):
     return header, np.array(rows), units
 
 
+def data_lines(path) -> list[int]:
+    """The file's line number (from 1) of each data row of a table :func:`read_csv_table` reads (its rows, in
+    order): what every table reader names a row by."""
+    lines, header = [], False
+    with open(path, encoding="utf-8-sig", newline="") as fh:
+        for lineno, line in enumerate(fh, start=1):
+            text = line.strip()
+            if not text or text.startswith("#"):
+                continue
+            if header:
+                lines.append(lineno)
+            header = True
+    return lines
+
+
 def load_loads(source, joint_units: str | None = None) -> Loads:
     """Read a loads CSV: header ``t,F13,F23,M3``; ``#`` lines are comments.
 
@@ -175,7 +190,14 @@ def load_loads(source, joint_units: str | None = None) -> Loads:
 
     header, data, units = read_csv_table(path, "loads CSV", check_header)
     order = [header.index(c) for c in LOAD_COLUMNS]
-    loads = Loads.from_arrays(*(data[:, k] for k in order), units=units, source=path)
+    try:
+        loads = Loads.from_arrays(*(data[:, k] for k in order), units=units, source=path)
+    except InputError as exc:  # a row of the file is named by its line, as every table reader names rows
+        name, sep, row = exc.field.partition(" (data row ")
+        if not sep:
+            raise
+        line = data_lines(path)[int(row.rstrip(")")) - 1]
+        raise InputError(f"{name} (line {line})", exc.allowed, exc.got, path) from None
     if joint_units is not None:
         loads.checked_against(joint_units, path)
     return loads

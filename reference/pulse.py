@@ -50,6 +50,9 @@ class Pulse:
     az: np.ndarray
     theta: np.ndarray
     source: str = ""
+    units: dict[str, str] | None = None
+    """The unit of each column as the file states it (``{"t": "ms", "ax": "g", ...}``); None where the pulse was
+    not read from a file."""
 
     def __len__(self) -> int:
         return len(self.t)
@@ -80,14 +83,14 @@ def _units_line(comments: list[str], source: str) -> dict[str, float]:
     return factors
 
 
-def _number(text: str, column: str, row: int, source: str) -> float:
-    """One table value: a finite number, else an error naming its column and data row (from 1)."""
+def _number(text: str, column: str, line: int, source: str) -> float:
+    """One table value: a finite number, else an error naming its column and the file's line (from 1)."""
     try:
         value = float(text)
     except ValueError:
-        raise InputError(f"{column} (row {row})", "a number", text.strip(), source) from None
+        raise InputError(f"{column} (line {line})", "a number", text.strip(), source) from None
     if not math.isfinite(value):
-        raise InputError(f"{column} (row {row})", "a finite number", text.strip(), source)
+        raise InputError(f"{column} (line {line})", "a finite number", text.strip(), source)
     return value
 
 
@@ -101,20 +104,22 @@ def read_pulse(path: str | Path) -> Pulse:
     ------
     InputError
         Naming the file and the field: ``(file)`` (unreadable, not UTF-8), ``units`` (none, more than one, a unit
-        not allowed), ``header`` (a missing column), ``rows`` (fewer than 4), ``rows (row k)`` (a row of another
-        length), ``<column> (row k)`` (a non-number, a non-finite value, a first time not 0, times that do not
-        increase); k counts the data rows from 1.
+        not allowed), ``header`` (a missing column), ``rows`` (fewer than 4), ``rows (line k)`` (a row of another
+        length), ``<column> (line k)`` (a non-number, a non-finite value, a first time not 0, times that do not
+        increase); k is the file's line, from 1 (as every table reader names rows).
     """
     source = str(path)
     try:
-        lines = Path(path).read_text(encoding="utf-8").splitlines()
+        lines = Path(path).read_text(encoding="utf-8-sig").splitlines()  # a BOM (Excel, Notepad) is read as none
     except OSError as exc:
         raise InputError("(file)", "a readable pulse CSV", exc.strerror or str(exc), source) from None
     except UnicodeDecodeError:
         raise InputError("(file)", "a pulse CSV in UTF-8 text", "not UTF-8 text", source) from None
     stripped = [ln.strip() for ln in lines]
     factors = _units_line([ln.lstrip("#").strip() for ln in stripped if ln.startswith("#")], source)
-    table_rows = list(csv.reader(ln for ln in stripped if ln and not ln.startswith("#")))
+    numbered = [(n, ln) for n, ln in enumerate(stripped, start=1) if ln and not ln.startswith("#")]
+    table_rows = list(csv.reader(ln for _, ln in numbered))
+    line = [n for n, _ in numbered[1:]]  # the file's line of each data row
     if not table_rows:
         raise InputError("header", f"a header row {','.join(COLUMNS)}", "an empty table", source)
     header = [h.strip() for h in table_rows[0]]
@@ -124,18 +129,19 @@ def read_pulse(path: str | Path) -> Pulse:
     body = table_rows[1:]
     if len(body) < MIN_ROWS:
         raise InputError("rows", f"at least {MIN_ROWS} data rows (theta's cubic spline)", len(body), source)
-    for k, row in enumerate(body, start=1):
+    for n, row in zip(line, body, strict=True):
         if len(row) != len(header):
-            raise InputError(f"rows (row {k})", f"{len(header)} values (the header's)", len(row), source)
-    raw = {c: np.array([_number(row[header.index(c)], c, k, source) for k, row in enumerate(body, start=1)])
+            raise InputError(f"rows (line {n})", f"{len(header)} values (the header's)", len(row), source)
+    raw = {c: np.array([_number(row[header.index(c)], c, n, source) for n, row in zip(line, body, strict=True)])
            for c in COLUMNS}
     cols = {c: raw[c] * factors[c] for c in COLUMNS}
     if cols["t"][0] != 0.0:
-        raise InputError("t (row 1)", "0: a pulse starts at the impact", raw["t"][0], source)
+        raise InputError(f"t (line {line[0]})", "0: a pulse starts at the impact", raw["t"][0], source)
     steps = np.diff(cols["t"])
     if np.any(steps <= 0):
         k = int(np.flatnonzero(steps <= 0)[0])
         unit = next(u for u, f in UNITS["t"].items() if f == factors["t"])
-        raise InputError(f"t (row {k + 2})", f"times that increase: after row {k + 1}'s {raw['t'][k]:g} {unit}",
-                         f"{raw['t'][k + 1]:g} {unit}", source)
-    return Pulse(cols["t"], cols["ax"], cols["az"], cols["theta"], source)
+        raise InputError(f"t (line {line[k + 1]})", f"times that increase: after line {line[k]}'s {raw['t'][k]:g} "
+                         f"{unit}", f"{raw['t'][k + 1]:g} {unit}", source)
+    names = {c: next(u for u, f in UNITS[c].items() if f == factors[c]) for c in COLUMNS}
+    return Pulse(cols["t"], cols["ax"], cols["az"], cols["theta"], source, names)

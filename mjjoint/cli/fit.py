@@ -24,7 +24,7 @@ from pathlib import Path
 
 from mjjoint import units as _units
 from mjjoint.cli.commands import summary
-from mjjoint.cli.options import UNIT_CHOICES, notice
+from mjjoint.cli.options import UNIT_CHOICES, input_file, notice
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.ligament.fit import (
     FitReport,
@@ -53,18 +53,21 @@ def add_parser(sub) -> None:
                                    "records, per test and pooled, with standard errors; the velocity is the "
                                    "xdot column or a Savitzky-Golay estimate. Fit one ligament at a time: "
                                    "pooling A.L.L. and P.L.L. tests is warned about.")
-    p.add_argument("data", type=Path, metavar="DATA.csv", help="CSV with columns test,t,x,F[,xdot]")
+    p.add_argument("data", type=input_file, metavar="DATA.csv", help="CSV with columns test,t,x,F[,xdot]")
     p.add_argument("--units", choices=tuple(UNIT_CHOICES), default="lb-in-s",
                    help="units of the printed constants (default lb-in-s); data stating other units "
                         "('# units: N-m-s') are converted, data stating none are read in these")
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("--within", type=Path, metavar="CORRIDOR.csv",
+    p.add_argument("--within", type=input_file, metavar="CORRIDOR.csv",
                    help="keep the pooled fit's static law inside a corridor: CSV x,low,high in --units (least "
                         "squares subject to low <= P(x, 0) <= high, 0.5 %% of the band kept clear)")
     p.add_argument("--element", metavar="NAME",
                    help="scene element to receive the pooled constants (name, id or tendon name)")
-    p.add_argument("--scene", type=Path, metavar="SCENE.xml", help="scene whose element gets the constants")
+    p.add_argument("--scene", type=input_file, metavar="SCENE.xml", help="scene whose element gets the constants")
     p.add_argument("--out", type=Path, metavar="NEW.xml", help="the new scene to write (with --scene)")
+    p.add_argument("--out-figure", type=Path, metavar="PATH.png",
+                   help="the fit's figure (default: DATA_fit.png beside DATA.csv; give a path for data in a folder "
+                        "that cannot be written)")
     p.set_defaults(func=run)
 
 
@@ -137,8 +140,11 @@ def _json(report: FitReport, units_label: str, within: bool = False) -> dict:
 def run(args: argparse.Namespace) -> int:
     _check_scene_args(args)
     units = UNIT_CHOICES[args.units]
-    png = args.data.with_name(args.data.stem + "_fit.png")
-    check_output_file(png, "DATA.csv (its figure DATA_fit.png)")
+    if args.out_figure is not None:
+        png = check_output_file(args.out_figure, "--out-figure")
+    else:
+        png = check_output_file(args.data.with_name(args.data.stem + "_fit.png"),
+                                "DATA.csv (its figure DATA_fit.png; --out-figure PATH.png writes it elsewhere)")
     if args.out is not None:
         check_output_file(args.out, "--out")
     records, reading = records_in(args.data, units)

@@ -19,14 +19,16 @@ from mjjoint.check.impact import (
 )
 from mjjoint.cli.commands import summary as command_summary
 from mjjoint.cli.extras import require_extra
+from mjjoint.cli.options import check_duration, input_file, timestep
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.impact.assumptions import scene_assumptions
-from mjjoint.impact.pulse import read_pulse
+from mjjoint.impact.pulse import implausible_peak, read_pulse
 from mjjoint.impact.report import (
     NBDL_PULSE,
     NBDL_SUBJECTS,
     OUTPUT_FILES,
+    REFERENCE_FILES,
     nbdl_subject,
     read_corridors,
     summary,
@@ -40,11 +42,12 @@ from mjjoint.impact.run import (
     run_impact,
     setting_for,
 )
-from mjjoint.output.files import check_output_folder
+from mjjoint.output.files import check_output_folder, staged_folder
 from mjjoint.output.progress import progress_bar
 from mjjoint.resources import data_path
 from mjjoint.scene.chain import load_chain
 from mjjoint.scene.facets import FACET_MODES
+from mjjoint.scene.load import load_model
 from mjjoint.sweep.impact_spec import case_pulse, load_impact_sweep
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference.dynamic import METHODS, check_integrator
@@ -63,9 +66,9 @@ def add_parser(sub) -> None:
                                    "rows before are still written), 1 when --reference finds a column beyond its "
                                    "dynamic bound, 2 for bad input. A run ends at the pulse's last row (the "
                                    "shipped NBDL pulse: 299.0 ms) or at --duration.")
-    p.add_argument("scene", type=Path, help="head-neck MJCF scene (with --sweep: its chain description JSON, e.g. "
-                                             "assets/head_neck.json)")
-    p.add_argument("--pulse", type=Path, help=f"pulse CSV (default: the NBDL 15 g mean T1 pulse, {NBDL_PULSE})")
+    p.add_argument("scene", type=input_file,
+                   help="head-neck MJCF scene (with --sweep: its chain description JSON, e.g. assets/head_neck.json)")
+    p.add_argument("--pulse", type=input_file, help=f"pulse CSV (default: the NBDL 15 g mean T1 pulse, {NBDL_PULSE})")
     p.add_argument("--out", type=Path, help=f"write {', '.join(OUTPUT_FILES)} here")
     p.add_argument("--json", action="store_true", help="print the JSON summary instead of the table")
     p.add_argument("--accuracy", type=float, metavar="FRACTION",
@@ -75,7 +78,7 @@ def add_parser(sub) -> None:
                         f"cross-check's own; measured by benchmarks/impact_precision.py)")
     p.add_argument("--precise", action="store_true",
                    help=f"--accuracy {PRECISE_SETTING.accuracy:g}: {PRECISE_SETTING.name}")
-    p.add_argument("--timestep", type=float,
+    p.add_argument("--timestep", type=timestep,
                    help=f"MuJoCo time step [s] instead of a measured setting (with --integrator alone: "
                         f"{DEFAULT_TIMESTEP:g})")
     p.add_argument("--integrator", choices=("RK4", "Euler", "implicitfast"),
@@ -92,7 +95,7 @@ def add_parser(sub) -> None:
     p.add_argument("--nbdl-subject", choices=NBDL_SUBJECTS, metavar="PID",
                    help=f"drive T1 with one NBDL volunteer's pulse and compare with their head rotation "
                         f"({', '.join(NBDL_SUBJECTS)})")
-    p.add_argument("--sweep", type=Path, metavar="SPEC",
+    p.add_argument("--sweep", type=input_file, metavar="SPEC",
                    help="run the impact sweep SPEC (eddy-impact-sweep/1, TOML or JSON: pulse amplitude, time scale, "
                         "tissue parameters; docs/SWEEP.md) on the chain description SCENE; writes "
                         "DIR/impact_sweep.parquet (one record per case)")
@@ -155,6 +158,8 @@ def run_sweep(args: argparse.Namespace) -> int:
 def run(args: argparse.Namespace) -> int:
     if args.sweep is not None:
         return run_sweep(args)
+    if args.out is not None:
+        check_output_folder(args.out, "--out")  # before the run: a place it cannot write must not cost the run
     if args.nbdl_subject is not None:
         if args.pulse is not None:
             raise InputError("--nbdl-subject", "either --pulse or --nbdl-subject", "both")
@@ -163,6 +168,9 @@ def run(args: argparse.Namespace) -> int:
     else:
         pulse_path = args.pulse or data_path(NBDL_PULSE)
         pulse = read_pulse(pulse_path)
+        implausible = implausible_peak(pulse)
+        if implausible is not None:
+            print(f"mjjoint: note: {implausible}", file=sys.stderr)
         shipped = Path(pulse_path).resolve() == data_path(NBDL_PULSE).resolve()
         corridors = read_corridors() if shipped and not args.no_corridors else None
     if args.reference and args.facet != "equality":
@@ -170,9 +178,7 @@ def run(args: argparse.Namespace) -> int:
                          "solves bilateral facets only: its facet forces are the multipliers of the tendon equality, "
                          "so it cannot check a run whose facets open)", args.facet)
     _check_reference_rtol(args)  # before the engine's run: a bad tolerance must not cost the run first
-    if args.duration is not None and not 0.0 < args.duration <= float(pulse.t[-1]):
-        raise InputError("--duration", f"a time in (0, {float(pulse.t[-1]):g}] s (the pulse {pulse_path} ends at "
-                         f"{float(pulse.t[-1]) * 1e3:g} ms)", args.duration)
+    check_duration(args.duration, float(pulse.t[-1]), str(pulse_path))
     integrator, timestep = _setting(args)
     scene = _scene(args.scene, args.facet)
     with progress_bar(len(pulse.t), "impact") as done:
@@ -187,8 +193,13 @@ def run(args: argparse.Namespace) -> int:
     checked = _reference(args, scene, pulse if args.nbdl_subject is not None else pulse_path, result, info)
     if args.out is not None:
         extra = _reference_writers(result, *checked) if checked is not None else None
-        for path in write_outputs(result, args.out, info, extra):  # all or none; without --reference, no reference.*
-            print(f"wrote {path}", file=sys.stderr)
+        # all or none; the files of an older run there that this one does not write go (mjjoint.output.files)
+        files = len(OUTPUT_FILES) + len(extra or {})
+        with (staged_folder(args.out, owned=(*OUTPUT_FILES, *REFERENCE_FILES)) as stage,
+              progress_bar(files, "impact: writing the history, summary and figures") as done):
+            written = write_outputs(result, stage, info, extra, progress=done)
+        for path in written:
+            print(f"wrote {args.out / path.name}", file=sys.stderr)
     if args.json:
         print(json.dumps(info, indent=1, default=float))
     else:
@@ -241,8 +252,8 @@ def _print_table(info: dict, result) -> None:
               f"before are kept and written")
     v = info["validity"]
     if v["valid_to_the_end"]:
-        print("valid to the end of the run (no law beyond its rising "
-              "branch, no element beyond its failure force, no level beyond the rotation limit)")
+        print("valid to the end of the run (no law beyond its rising branch, no element beyond its failure force, no "
+              "level beyond the rotation limit, no C0-C2 moment beyond its tests)")
     elif v["limited_by"]["kind"] == "diverged":
         print(f"valid until {v['valid_until_s'] * 1e3:.1f} ms: the run diverged there; the figures below are the rows "
               f"before it (to {info['results_until_s'] * 1e3:.1f} ms)")
@@ -251,6 +262,12 @@ def _print_table(info: dict, result) -> None:
         print(f"valid until {v['valid_until_s'] * 1e3:.1f} ms: {first['subject']} {first['kind']} "
               f"({first['value']:.4g} against {first['limit']:.4g} {first['unit']}); the figures below are "
               f"the rows before it (to {info['results_until_s'] * 1e3:.1f} ms)")
+    extrapolated = v["extrapolated_before_horizon"]
+    if extrapolated["count"]:
+        first = extrapolated["first"]
+        print(f"extrapolated within these results: {extrapolated['count']} law deflections beyond the ranges their "
+              f"constants were tested on (first {first['subject']} at {first['time_s'] * 1e3:.1f} ms; each: "
+              f"--verbose): those elements' forces are their fitted laws, extrapolated")
     if v.get("facets_open_from_s") is not None:
         print(f"unilateral facets (--facet contact): open from {v['facets_open_from_s'] * 1e3:.1f} ms "
               f"(information; every opening: --verbose)")
@@ -311,7 +328,7 @@ def _scene(path: Path, facet: str) -> Scene:
     if path.suffix.lower() == ".json":
         raise InputError("scene", "the head-neck MJCF scene (.xml, e.g. assets/head_neck.xml; build one with "
                          f"'mjjoint chain {path} --out SCENE.xml'), or this .json with --sweep SPEC", str(path))
-    return Scene(str(path), facet=facet)
+    return Scene(load_model(path), facet=facet)
 
 
 def _check_reference_rtol(args: argparse.Namespace) -> None:

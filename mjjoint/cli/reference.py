@@ -23,7 +23,7 @@ from mjjoint import units
 from mjjoint.check.impact import complete_masses
 from mjjoint.cli.commands import summary
 from mjjoint.cli.compare import print_notes
-from mjjoint.cli.options import add_physics_options, notice, physics_overrides
+from mjjoint.cli.options import add_physics_options, check_duration, input_file, notice, physics_overrides
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.model.loads import read_loads, row0_error, static_force_reason
 from mjjoint.output.files import check_output_file, write_text_atomic
@@ -44,9 +44,10 @@ def add_parser(sub) -> None:
                        description="Quasi-static solution of the paper's 31 equations (and/or the reduced "
                                    "formulation) for a joint JSON and a loads CSV (MODEL.md §11); with --dynamic, "
                                    "C7's motion with its mass and inertia (MODEL.md §17).")
-    p.add_argument("joint", type=Path, help="joint JSON (schema eddy-c7t1-joint/1); with --pulse a head-neck chain "
-                                            "description (eddy-chain/1 with a 'head')")
-    p.add_argument("loads", type=Path, nargs="?",
+    p.add_argument("joint", type=input_file,
+                   help="joint JSON (schema eddy-c7t1-joint/1); with --pulse a head-neck chain description "
+                        "(eddy-chain/1 with a 'head')")
+    p.add_argument("loads", type=input_file, nargs="?",
                    help="loads CSV: t,F13,F23,M3 (stated units are converted to the joint's; a file that states none "
                         "is read in the joint's units); not with --pulse")
     p.add_argument("--out", type=Path, required=True, help="result CSV to write")
@@ -68,7 +69,7 @@ def add_parser(sub) -> None:
                    help="--dynamic: scipy's stiff integrator (default Radau)")
     p.add_argument("--rtol", type=float, default=DEFAULT_RTOL,
                    help=f"--dynamic: the integrator's relative tolerance (default {DEFAULT_RTOL:g})")
-    p.add_argument("--pulse", type=Path, metavar="PULSE.csv",
+    p.add_argument("--pulse", type=input_file, metavar="PULSE.csv",
                    help="--dynamic on a head-neck description: T1 driven by this pulse (eddy-pulse/1, docs/CHAIN.md "
                         "§8), gravity on, from the static equilibrium with T1 held; the result has the columns of "
                         "'mjjoint impact'")
@@ -180,8 +181,6 @@ def _run_head_neck(args: argparse.Namespace) -> int:
     if unused:
         raise InputError(unused[0], "not with --pulse (the description states the head-neck chain's physics)",
                          unused[0])
-    if args.duration is not None and not args.duration > 0:
-        raise InputError("--duration", "a positive time [s]", args.duration)
     source = str(args.joint)
     try:
         description = complete_masses(read_json(source, "head-neck chain JSON"))
@@ -191,6 +190,7 @@ def _run_head_neck(args: argparse.Namespace) -> int:
         raise exc.in_file(exc.source or source) from None
     except InputError as exc:
         raise InputError(exc.field, exc.allowed, exc.got, source) from None
+    check_duration(args.duration, float(pulse.t[-1]), str(args.pulse))
     rows = len(pulse) if args.duration is None else int(np.searchsorted(pulse.t, args.duration, side="right"))
     with progress_bar(rows, f"dynamic reference, head-neck ({args.method})") as bar:
         history = solve_head_neck(head_neck, pulse, duration=args.duration, method=args.method, rtol=args.rtol,

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from mjjoint import units as unit_conversion
 from mjjoint.cli.commands import summary
-from mjjoint.cli.compare import _timestep
+from mjjoint.cli.options import input_file, notice, timestep
 from mjjoint.engine.dynamic import DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP, INTEGRATORS
 from mjjoint.engine.playback import frames, playback_scene
 from mjjoint.errors import ExitCode, InputError
@@ -26,6 +26,7 @@ from mjjoint.model.loads import read_chain_loads, read_loads
 from mjjoint.output.files import check_output_file
 from mjjoint.output.render import VIDEO_MODULES, magnification, render_video
 from mjjoint.scene.export import export_chain
+from mjjoint.scene.head_neck import read_head
 from mjjoint.scene.load import load_model
 from mjjoint.scene.params import chain_levels
 
@@ -41,12 +42,12 @@ def add_parser(sub) -> None:
                                    "starting at rest in the static equilibrium under the first row; or, with "
                                    "--video, run the same dynamic history and render it offscreen to an MP4 "
                                    "(no display needed; needs pip install \"mjjoint[video]\").")
-    p.add_argument("scene", type=Path, help="MJCF scene of an mjjoint joint or chain")
-    p.add_argument("--loads", type=Path, help="loads CSV t,F13,F23,M3 (default: the shipped ramp)")
+    p.add_argument("scene", type=input_file, help="MJCF scene of an mjjoint joint or chain")
+    p.add_argument("--loads", type=input_file, help="loads CSV t,F13,F23,M3 (default: the shipped ramp)")
     p.add_argument("--video", type=Path, metavar="OUT.mp4", help="write an MP4 of the dynamic run instead")
     p.add_argument("--seconds", type=float, default=VIDEO_SECONDS,
                    help=f"length of the video [s] (default {VIDEO_SECONDS:g}; the history is slowed down to fill it)")
-    p.add_argument("--timestep", type=_timestep, default=DEFAULT_TIMESTEP, metavar="S",
+    p.add_argument("--timestep", type=timestep, default=DEFAULT_TIMESTEP, metavar="S",
                    help=f"MuJoCo time step [s] (default {DEFAULT_TIMESTEP:g})")
     p.add_argument("--integrator", choices=tuple(INTEGRATORS), default=DEFAULT_INTEGRATOR,
                    help=f"MuJoCo integrator (default {DEFAULT_INTEGRATOR})")
@@ -89,12 +90,15 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("--video", f"imageio and imageio-ffmpeg installed (pip install \"mjjoint[video]\"; "
                              f"missing: {', '.join(missing)})", str(args.video))
     model = load_model(args.scene)
+    if read_head(model) is not None:
+        raise InputError("scene", "a joint or chain scene driven by a load history; a head-neck scene is driven by a "
+                         f"crash pulse at T1: run 'mjjoint impact {args.scene} --out DIR' for its history and figures",
+                         "a head-neck scene", str(args.scene))
     if chain_levels(model) is None:
-        loads, stated = read_loads(args.loads, unit_conversion.SI)
+        loads, reading = read_loads(args.loads, unit_conversion.SI)
     else:
-        loads, stated = read_chain_loads(args.loads, export_chain(model))
-    if stated != unit_conversion.SI:
-        print(f"loads converted from {stated} to {unit_conversion.SI} (the scene's units)", file=sys.stderr)
+        loads, reading = read_chain_loads(args.loads, export_chain(model))
+    notice(reading)
     scene = playback_scene(args.scene, loads, timestep=args.timestep, integrator=args.integrator)
     if args.video is None:
         import mujoco.viewer

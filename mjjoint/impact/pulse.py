@@ -16,10 +16,11 @@ from scipy.interpolate import CubicSpline
 
 from mjjoint.errors import from_reference
 from mjjoint_reference import InputError as ReferenceInputError
-from mjjoint_reference.pulse import MIN_ROWS, UNITS, Pulse
+from mjjoint_reference.pulse import MIN_ROWS, STANDARD_GRAVITY, UNITS, Pulse
 from mjjoint_reference.pulse import read_pulse as read_pulse_file
 
-__all__ = ["MIN_ROWS", "UNITS", "BaseMotion", "Pulse", "output_rows", "read_pulse"]
+__all__ = ["MIN_ROWS", "PLAUSIBLE_PEAK_G", "UNITS", "BaseMotion", "Pulse", "implausible_peak", "output_rows",
+           "read_pulse"]
 
 
 def read_pulse(path: str | Path) -> Pulse:
@@ -34,6 +35,34 @@ def read_pulse(path: str | Path) -> Pulse:
         return read_pulse_file(path)
     except ReferenceInputError as exc:
         raise from_reference(exc) from None
+
+
+PLAUSIBLE_PEAK_G = (5.0, 200.0)
+"""The peak T1 acceleration [g] of a crash pulse, roughly: frontal sled and vehicle pulses reach some g to some tens
+of g at T1 (the NBDL 15 g volunteers' mean T1 pulse peaks at 29.2 g), head impacts a few hundred. A peak outside
+this range is as likely a units line that does not match the numbers (that NBDL pulse labelled m/s2 peaks at
+29.2 m/s2 = 2.97 g; a pulse in m/s2 labelled g at hundreds of g) as an intended run (a low-speed sub-injury test
+may peak at 2-4 g): it is noticed (:func:`implausible_peak`), not refused."""
+
+
+def implausible_peak(pulse: Pulse) -> str | None:
+    """A notice where the pulse's peak acceleration is implausible for a crash pulse in the units its file states
+    (:data:`PLAUSIBLE_PEAK_G`): the peak in the file's own units and in g, and what the units line may mean; None
+    where it is plausible, the pulse is still, or it was not read from a file."""
+    if pulse.units is None:
+        return None
+    column = "ax" if np.max(np.abs(pulse.ax)) >= np.max(np.abs(pulse.az)) else "az"
+    peak = float(np.max(np.abs(getattr(pulse, column))))
+    low, high = PLAUSIBLE_PEAK_G
+    peak_g = peak / STANDARD_GRAVITY
+    if peak == 0.0 or low <= peak_g <= high:
+        return None
+    unit = pulse.units[column]
+    stated = peak / UNITS[column][unit]
+    other = "g" if unit == "m/s2" else "m/s2"
+    return (f"{pulse.source}: the pulse's peak acceleration is {stated:.4g} {unit} ({column}; {peak_g:.3g} g), "
+            f"implausibly {'low' if peak_g < low else 'high'} for a crash pulse ({low:g} ... {high:g} g); if its "
+            f"numbers are in {other}, state '{column}={other}' in its units line")
 
 
 def output_rows(t: np.ndarray, duration: float | None) -> np.ndarray:
