@@ -32,6 +32,7 @@ from .chain_loads import ChainLoads
 from .chain_model import F8, OX, OY, THETA, X23, X32, ChainModel
 from .dynamic import DEFAULT_RTOL, MOTION_SCALE, IntegratorRecord, check_integrator, divergence_cause, integrate_rows
 from .errors import ConvergenceError, InputError
+from .facet_events import FacetEvent, FacetModes, check_facets, solve_modes
 from .inertial import Inertial, c7_size
 from .joint import frame_matrix
 from .kinematics import COMPLEX_STEP, pose, real_part
@@ -72,12 +73,20 @@ class ChainDynamics:
     model : ChainModel
     inertials : list of Inertial
         Per level, its superior vertebra's mass properties (its frame).
+    unilateral : bool
+        Facets that open (:mod:`.facet_events`): three coordinates per level ``(x23, x32, h)``, the mode of each
+        level in ``open``; otherwise two, every facet closed.
     """
 
-    def __init__(self, model: ChainModel, inertials: list[Inertial]):
+    def __init__(self, model: ChainModel, inertials: list[Inertial], unilateral: bool = False):
         self.model, self.inertials = model, inertials
         self.system = ChainSystem(model)
         self.n = model.n
+        self.coords = 3 if unilateral else 2
+        self.open = np.zeros(self.n, dtype=bool)
+        self.n_accel = self.coords * self.n
+        self.h_cols = [self.coords * k + 2 for k in range(self.n)] if unilateral else []
+        self.f8_cols = [self.n_accel + k for k in range(self.n)] if unilateral else []
         self.points = [np.vstack([m.P2, m.p22, inertial.com, np.zeros(2)])
                        for m, inertial in zip(model.models, inertials, strict=True)]
         self.mass = np.array([i.mass for i in inertials])
@@ -85,15 +94,15 @@ class ChainDynamics:
         self.size = max(c7_size(np.vstack([m.P2, m.p22]))[1] for m in model.models)
 
     def chain_pose(self, q) -> ChainPose:
-        """Poses and Jacobians at relative coordinates ``q`` (n, 2), real or complex."""
-        model, n = self.model, self.n
+        """Poses and Jacobians at relative coordinates ``q`` (n, c), real or complex."""
+        model, n, c = self.model, self.n, self.coords
         dtype = np.result_type(q, float)
         origins = np.zeros((n, 2), dtype=dtype)
         theta = np.zeros(n, dtype=dtype)
         G = np.zeros((n, 2), dtype=dtype)
-        J_O = np.zeros((n, 2, 2 * n), dtype=dtype)
-        J_G = np.zeros((n, 2, 2 * n), dtype=dtype)
-        J_theta = np.zeros((n, 2 * n), dtype=dtype)
+        J_O = np.zeros((n, 2, c * n), dtype=dtype)
+        J_G = np.zeros((n, 2, c * n), dtype=dtype)
+        J_theta = np.zeros((n, c * n), dtype=dtype)
         levels = []
         contact = np.zeros((n, 2), dtype=dtype)
         normal = np.zeros((n, 2), dtype=dtype)
@@ -110,12 +119,12 @@ class ChainDynamics:
             theta[k] = turn + m.alpha + p.gamma
             if k:  # vertebra k rides rigidly on vertebra k − 1 for the coordinates of the levels below
                 for X, J in ((origins[k], J_O), (G[k], J_G)):
-                    J[k, :, :2 * k] = (J_O[k - 1, :, :2 * k]
-                                       + np.outer(_TURN @ (X - origins[k - 1]), J_theta[k - 1, :2 * k]))
-                J_theta[k, :2 * k] = J_theta[k - 1, :2 * k]
-            J_O[k, :, 2 * k:2 * k + 2] = place @ p.J[-1]
-            J_G[k, :, 2 * k:2 * k + 2] = place @ p.J[-2]
-            J_theta[k, 2 * k:2 * k + 2] = p.dgamma
+                    J[k, :, :c * k] = (J_O[k - 1, :, :c * k]
+                                       + np.outer(_TURN @ (X - origins[k - 1]), J_theta[k - 1, :c * k]))
+                J_theta[k, :c * k] = J_theta[k - 1, :c * k]
+            J_O[k, :, c * k:c * k + c] = place @ p.J[-1]
+            J_G[k, :, c * k:c * k + c] = place @ p.J[-2]
+            J_theta[k, c * k:c * k + c] = p.dgamma
             below_O, below_theta = origins[k], theta[k]
         return ChainPose(origins, theta, G, J_O, J_G, J_theta, levels, contact, normal)
 
@@ -144,18 +153,19 @@ class ChainDynamics:
     def moving(self, y: np.ndarray) -> tuple[ChainPose, ChainPose, np.ndarray]:
         """At state ``y = (q, q̇)`` (flattened): the pose, the pose shifted by i·ε·q̇ (its imaginary parts carry
         the Jacobians' velocity products) and the exact law channel rates."""
-        n = self.n
-        q, qd = y[:2 * n].reshape(n, 2), y[2 * n:4 * n]
-        shifted = self.chain_pose(q + 1j * COMPLEX_STEP * qd.reshape(n, 2))  # its real part is the pose at q
+        n, c = self.n, self.coords
+        q, qd = y[:c * n].reshape(n, c), y[c * n:2 * c * n]
+        shifted = self.chain_pose(q + 1j * COMPLEX_STEP * qd.reshape(n, c))  # its real part is the pose at q
         cp = ChainPose(**{f.name: getattr(shifted, f.name).real for f in fields(ChainPose) if f.name != "levels"},
                        levels=[real_part(p) for p in shifted.levels])
-        return cp, shifted, self.channel_rates(cp, qd.reshape(n, 2))
+        return cp, shifted, self.channel_rates(cp, qd.reshape(n, c))
 
     def equations(self, y: np.ndarray, loads, moving=None) -> tuple[np.ndarray, np.ndarray]:
         """The 3n Newton–Euler rows ``a @ (q̈, F8) = b`` at state ``y`` under ``loads`` (n, 3) (module docstring);
-        ``moving``: :meth:`moving` of ``y`` if already computed."""
-        n = self.n
-        q, qd = y[:2 * n].reshape(n, 2), y[2 * n:4 * n]
+        ``moving``: :meth:`moving` of ``y`` if already computed. Unilateral: every level's gap acceleration is a
+        column too (3n × 4n; :mod:`.facet_events` picks the columns of the modes)."""
+        n, c = self.n, self.coords
+        q, qd = y[:c * n].reshape(n, c), y[c * n:2 * c * n]
         cp, shifted, v = moving or self.moving(y)
         step = StepInput(np.asarray(loads).reshape(n, 3), 0.0, np.zeros_like(v), v)
         base = self.system.residual(self.absolute(cp, q, np.zeros(n)), step)[0][:, 3:]
@@ -171,27 +181,31 @@ class ChainDynamics:
         bias_G = np.einsum("kcj,j->kc", shifted.J_G.imag / COMPLEX_STEP, qd)
         bias_theta = (shifted.J_theta.imag / COMPLEX_STEP) @ qd
         arm = cp.G - cp.origin
-        a = np.zeros((3 * n, 3 * n))
+        a = np.zeros((3 * n, c * n + n))
         b = np.empty(3 * n)
         for k in range(n):
             rows = slice(3 * k, 3 * k + 3)
-            a[3 * k:3 * k + 2, :2 * n] = self.mass[k] * cp.J_G[k]
-            a[3 * k + 2, :2 * n] = self.inertia[k] * cp.J_theta[k]
+            a[3 * k:3 * k + 2, :c * n] = self.mass[k] * cp.J_G[k]
+            a[3 * k + 2, :c * n] = self.inertia[k] * cp.J_theta[k]
             moment = columns[k, 2] - _cross(arm[k][None, :], columns[k, :2].T)
-            a[rows, 2 * n:] = -np.vstack([columns[k, :2], moment])
+            a[rows, c * n:] = -np.vstack([columns[k, :2], moment])
             b[3 * k:3 * k + 2] = base[k, :2] - self.mass[k] * bias_G[k]
             b[3 * k + 2] = base[k, 2] - _cross(arm[k], base[k, :2]) - self.inertia[k] * bias_theta[k]
         return a, b
 
+    def equations_full(self, _t: float, y: np.ndarray, loads) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`equations` as :class:`.facet_events.FacetModes` calls it."""
+        return self.equations(y, loads)
+
     def instant(self, y: np.ndarray, loads) -> tuple[np.ndarray, np.ndarray, ChainPose, np.ndarray]:
-        """``(q̈, F8, pose, channel rates)`` at state ``y = (q, q̇)`` (flattened) under ``loads`` (n, 3)."""
-        n = self.n
+        """``(q̈, F8, pose, channel rates)`` at state ``y = (q, q̇)`` (flattened) under ``loads`` (n, 3), the levels'
+        facets in their modes ``open``."""
         moving = self.moving(y)
-        sol = np.linalg.solve(*self.equations(y, loads, moving))
-        return sol[:2 * n], sol[2 * n:], moving[0], moving[2]
+        sol = solve_modes(*self.equations(y, loads, moving), self.h_cols, self.f8_cols, self.open)
+        return sol[:self.n_accel], sol[self.n_accel:], moving[0], moving[2]
 
     def rhs(self, _t: float, y: np.ndarray, loads) -> np.ndarray:
-        return np.concatenate([y[2 * self.n:], self.instant(y, loads)[0]])
+        return np.concatenate([y[self.n_accel:], self.instant(y, loads)[0]])
 
 
 @dataclass
@@ -203,6 +217,11 @@ class ChainDynamicHistory(ChainHistory):
     rtol: float = DEFAULT_RTOL
     velocities: list[np.ndarray] = field(default_factory=list)
     integrator: list[IntegratorRecord] = field(default_factory=list)
+    facets: str = "bilateral"
+    open: list[np.ndarray] = field(default_factory=list)
+    """Per row, every level's facet mode (True: open; unilateral runs)."""
+    events: list[FacetEvent] = field(default_factory=list)
+    """Every opening and closing (unilateral runs, :mod:`.facet_events`)."""
 
     @property
     def columns(self) -> dict[str, np.ndarray]:
@@ -212,6 +231,8 @@ class ChainDynamicHistory(ChainHistory):
             for i, name in enumerate(("x_dot", "y_dot", "theta_dot")):
                 cols[f"V{k + 1}.{name}"] = V[:, k, i]
             cols[f"L{k + 1}.x23_dot"], cols[f"L{k + 1}.x32_dot"] = V[:, k, 3], V[:, k, 4]
+            if self.facets == "unilateral":
+                cols[f"L{k + 1}.facet_open"] = np.array([float(o[k]) for o in self.open])
         for name in ("steps", "nfev", "njev", "nlu"):
             cols[f"ode_{name}"] = np.array([getattr(r, name) for r in self.integrator], dtype=float)
         return cols
@@ -225,7 +246,8 @@ class ChainDynamicHistory(ChainHistory):
 
 
 def solve_chain_dynamic(chain: Chain, loads: ChainLoads, *, method: str = "Radau", rtol: float = DEFAULT_RTOL,
-                        model: ChainModel | None = None, progress=None) -> ChainDynamicHistory:
+                        model: ChainModel | None = None, progress=None, facets: str = "bilateral"
+                        ) -> ChainDynamicHistory:
     """Integrate every moving vertebra's Newton–Euler equations over the load history (module docstring).
 
     Parameters
@@ -238,51 +260,61 @@ def solve_chain_dynamic(chain: Chain, loads: ChainLoads, *, method: str = "Radau
         As :func:`.dynamic.solve_dynamic`.
     model : ChainModel, optional
     progress : callable, optional
+    facets : {"bilateral", "unilateral"}
+        Unilateral: a level's facets open where F8 would pull and close, inelastically, where they meet
+        (:mod:`.facet_events`); every level starts closed.
 
     Returns
     -------
     ChainDynamicHistory
         The rows reached; ``failure`` says where and why a run stopped.
     """
+    check_facets(facets)
     for k, level in enumerate(chain.levels):
         if level.inertial is None:
             raise InputError(f"levels[{k}].inertial", "the superior vertebra's mass properties {mass, inertia, com} "
                              "for a dynamic run (MODEL.md §11.1)", None)
     check_integrator(method, rtol)
     model = model or ChainModel(chain, loads.row(0))
-    dynamics = ChainDynamics(model, [level.inertial for level in chain.levels])
-    n = model.n
-    history = ChainDynamicHistory(model, loads, method=method, rtol=rtol)
+    dynamics = ChainDynamics(model, [level.inertial for level in chain.levels], facets == "unilateral")
+    modes = FacetModes(dynamics) if facets == "unilateral" else None
+    n, c = model.n, dynamics.coords
+    history = ChainDynamicHistory(model, loads, method=method, rtol=rtol, facets=facets)
     begin = time.perf_counter()
     static = solve_chain_history(chain, ChainLoads(loads.t[:1], loads.values[:1], loads.units), model=model)
     if static.failure is not None:
         raise ConvergenceError(0, float(loads.t[0]), f"no static equilibrium at row 0: {static.failure.reason}")
     q0 = static.steps[0].q
-    y = np.concatenate([q0[:, [X23, X32]].ravel(), np.zeros(2 * n)])
+    q = np.zeros((n, c))
+    q[:, :2] = q0[:, [X23, X32]]
+    y = np.concatenate([q.ravel(), np.zeros(c * n)])
     interval = float(np.min(np.diff(loads.t))) if len(loads) > 1 else 1.0
     motion = MOTION_SCALE * dynamics.size
-    atol = rtol * np.concatenate([np.full(2 * n, motion), np.full(2 * n, motion / interval)])
+    atol = rtol * np.concatenate([np.full(c * n, motion), np.full(c * n, motion / interval)])
 
     def on_row(k: int, y_row: np.ndarray, record: IntegratorRecord, wall: float) -> None:
         row = loads.row(k)
         _, F8s, cp, v = dynamics.instant(y_row, row)
-        q = y_row[:2 * n].reshape(n, 2)
+        q = y_row[:c * n].reshape(n, c)
         step = StepInput(np.asarray(row).reshape(n, 3), 0.0, np.zeros_like(v), v)
         absolute = dynamics.absolute(cp, q, F8s)
         parts = dynamics.system.residual(absolute, step)[1]
         history.steps.append(ChainStep(absolute, parts, SolveRecord(True, record.message, record.steps), wall))
-        qd = y_row[2 * n:]
+        qd = y_row[c * n:]
         velocity = np.column_stack([np.einsum("kcj,j->kc", cp.J_O, qd),
-                                    cp.J_theta @ qd, qd.reshape(n, 2)])
+                                    cp.J_theta @ qd, qd.reshape(n, c)[:, :2]])
         history.velocities.append(velocity)
         history.integrator.append(record)
+        history.open.append(dynamics.open.copy())
 
     on_row_0 = IntegratorRecord(message="start")
     on_row(0, y, on_row_0, time.perf_counter() - begin)
     if progress is not None:
         progress(1)
     history.failure = integrate_rows(dynamics.rhs, y, loads.t, loads.values, rotation=lambda yy: float(
-        dynamics.chain_pose(yy[:2 * n].reshape(n, 2)).theta[-1]), what="the top vertebra's rotation",
-        cause=divergence_cause(chain.physics), method=method, rtol=rtol, atol=atol, on_row=on_row, progress=progress)
+        dynamics.chain_pose(yy[:c * n].reshape(n, c)).theta[-1]), what="the top vertebra's rotation",
+        cause=divergence_cause(chain.physics), method=method, rtol=rtol, atol=atol, on_row=on_row, progress=progress,
+        modes=modes)
+    history.events = modes.events if modes is not None else []
     return history
 

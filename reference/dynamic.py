@@ -19,6 +19,7 @@ solve). The exact trigonometry is required (a small-angle "rotation" is not a ro
 
 from __future__ import annotations
 
+import dataclasses
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -28,6 +29,7 @@ from scipy.integrate import solve_ivp
 
 from .curves import FacetRangeError
 from .errors import ConvergenceError, InputError
+from .facet_events import MAX_EVENTS, FacetEvent, FacetModes, solve_modes
 from .hazard import Hazard
 from .history import History, StepResult, level_range_warnings, result_columns, solve_bilateral
 from .inertial import Inertial, c7_size
@@ -99,6 +101,10 @@ class DynamicSystem:
         The joint and its reference vectors (``trig == "exact"``).
     inertial : Inertial
         C7's mass properties (the joint file's units).
+
+    With the joint's ``facet_contact`` "unilateral" the facets open and close (:mod:`.facet_events`): the
+    coordinates are ``(x23, x32, h)`` (the gap h, :mod:`.kinematics`), the mode in ``open``, and the three
+    Newton–Euler rows have the columns ``(q̈ (3), F8)`` (:meth:`equations_full`).
     """
 
     def __init__(self, model: SolverModel, inertial: Inertial):
@@ -114,6 +120,11 @@ class DynamicSystem:
         self.points = np.vstack([model.P2, model.p22, inertial.com, np.zeros(2)])
         self.i_load, self.i_com, self.i_origin = n, n + 1, n + 2
         self.size = c7_size(np.vstack([model.P2, model.p22]))[1]
+        unilateral = model.joint.facet_contact == "unilateral"
+        self.coords = 3 if unilateral else 2
+        self.n_accel = self.coords
+        self.h_cols, self.f8_cols = ([2], [3]) if unilateral else ([], [])
+        self.open = np.zeros(1, dtype=bool)
 
     def channel_rates(self, R: np.ndarray, Rdot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Law deflections and their exact rates of every channel from R and Ṙ (n, 2)."""
@@ -124,9 +135,17 @@ class DynamicSystem:
         return m.kappa * (L - m.L0), m.kappa * np.einsum("ij,ij->i", R, Rdot) / L
 
     def instant(self, t: float, y: np.ndarray, loads) -> Instant:
-        """Solve the three Newton–Euler equations at ``(t, y)`` under ``loads = (F13, F23, M3)``."""
-        m, n = self.model, self.model.n
-        q, qd = y[:2], y[2:]
+        """Solve the three Newton–Euler equations at ``(t, y)`` under ``loads = (F13, F23, M3)`` (the facets in their
+        mode ``open``)."""
+        return self._equations(t, y, loads)
+
+    def equations_full(self, t: float, y: np.ndarray, loads) -> tuple[np.ndarray, np.ndarray]:
+        """The rows ``a @ (q̈, F8) = b`` at ``(t, y)``, every column (:class:`.facet_events.FacetModes`)."""
+        return self._equations(t, y, loads, matrix_only=True)
+
+    def _equations(self, t: float, y: np.ndarray, loads, matrix_only: bool = False):
+        m, n, c = self.model, self.model.n, self.coords
+        q, qd = y[:c], y[c:]
         p, bias, bias_gamma = pose_in_motion(m, q, qd, self.points)
         Rm = p.r[:n] - m.P1
         x, v = self.channel_rates(Rm, p.J[:n] @ qd)
@@ -135,21 +154,23 @@ class DynamicSystem:
         rG = p.r[self.i_com]
         load = np.array(loads[:2])
         mass, inertia = self.inertial.mass, self.inertial.inertia
-        a = np.zeros((3, 3))
-        a[:2, :2] = mass * p.J[self.i_com]
-        a[:2, 2] = -p.normal
-        a[2, :2] = inertia * p.dgamma
-        a[2, 2] = -_cross(p.C - rG, p.normal)
+        a = np.zeros((3, c + 1))
+        a[:2, :c] = mass * p.J[self.i_com]
+        a[:2, c] = -p.normal
+        a[2, :c] = inertia * p.dgamma
+        a[2, c] = -_cross(p.C - rG, p.normal)
         b = np.empty(3)
         b[:2] = forces.sum(axis=0) + load - mass * bias[self.i_com]
         b[2] = (_cross(p.r[:n] - rG, forces).sum() + _cross(p.r[self.i_load] - rG, load) + loads[2]
                 - inertia * bias_gamma)
-        sol = np.linalg.solve(a, b)
-        return Instant(t, y, p, x, v, P, dP_dx, dP_dv, forces, float(sol[2]), sol[:2])
+        if matrix_only:
+            return a, b
+        sol = solve_modes(a, b, self.h_cols, self.f8_cols, self.open)
+        return Instant(t, y, p, x, v, P, dP_dx, dP_dv, forces, float(sol[c]), sol[:c])
 
     def rhs(self, t: float, y: np.ndarray, loads) -> np.ndarray:
         """``ẏ = (q̇, q̈)``."""
-        return np.concatenate([y[2:], self.instant(t, y, loads).qdd])
+        return np.concatenate([y[self.coords:], self.instant(t, y, loads).qdd])
 
     def hazard(self, inst: Instant, loads) -> Hazard:
         """The velocity term's hazard at one instant (MODEL.md §9, §17).
@@ -169,12 +190,13 @@ class DynamicSystem:
             g = m.kappa[:, None] * np.einsum("jc,jcq->jq", e, J)
         damping = np.einsum("ci,c,cj->ij", g, inst.dP_dv, g)
         min_eig = float(np.linalg.eigvalsh(0.5 * (damping + damping.T))[0])
-        rest = np.concatenate([inst.y[:2], np.zeros(2)])
+        c = self.coords
+        rest = np.concatenate([inst.y[:c], np.zeros(c)])
         # positions: 1e-7 of C7's size; rates: the same per ms (q̈ is linear plus quadratic in q̇: exact)
-        scale = self.size * 1e-7 * np.array([1.0, 1.0, 1e3, 1e3])
+        scale = self.size * 1e-7 * np.repeat([1.0, 1e3], c)
         cols = []
-        for k in range(4):
-            e = np.zeros(4)
+        for k in range(2 * c):
+            e = np.zeros(2 * c)
             e[k] = scale[k]
             cols.append((self.rhs(inst.t, rest + e, loads) - self.rhs(inst.t, rest - e, loads)) / (2 * scale[k]))
         eig = np.linalg.eigvals(np.column_stack(cols))
@@ -217,6 +239,8 @@ class DynamicHistory(History):
     atol: np.ndarray | None = None
     velocities: list[np.ndarray] = field(default_factory=list)
     integrator: list[IntegratorRecord] = field(default_factory=list)
+    events: list[FacetEvent] = field(default_factory=list)
+    """Every facet opening and closing (``facet_contact`` "unilateral", :mod:`.facet_events`)."""
 
     @property
     def columns(self) -> dict[str, np.ndarray]:
@@ -253,15 +277,19 @@ def _row_result(system: DynamicSystem, inst: Instant, loads, record: IntegratorR
                 ) -> tuple[StepResult, np.ndarray]:
     m = system.model
     p = inst.pose
+    c = system.coords
     geo = m.geometry(inst.y[0], inst.y[1], float(p.gamma))
+    if c == 3:  # the facets' points at the gap h apart (0 when closed)
+        geo = dataclasses.replace(geo, O3=p.r[system.i_origin], r2=p.r[:m.n], R=p.r[:m.n] - m.P1,
+                                  r22=p.r[system.i_load])
     z = m.state_vector(geo, inst.forces, inst.F8 * p.normal)
-    qd = inst.y[2:]
+    qd = inst.y[c:]
     vel = p.J @ qd
     velocities = np.array([qd[0], qd[1], p.dgamma @ qd, *vel[system.i_origin], *p.r[system.i_com],
                            *vel[system.i_com]])
     law = {"x": inst.x, "P": inst.P, "dP_dx": inst.dP_dx, "dP_dv": inst.dP_dv}
     solve = SolveRecord(converged=True, reason=record.message, iterations=record.steps)
-    return StepResult(z, law, solve, system.hazard(inst, loads), wall), velocities
+    return StepResult(z, law, solve, system.hazard(inst, loads), wall, bool(system.open[0])), velocities
 
 
 def check_integrator(method: str, rtol) -> None:
@@ -301,7 +329,7 @@ def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = Non
     atol : float or array of 4, optional
         Absolute tolerance of ``(x23, x32, ẋ23, ẋ32)``; default :func:`default_atol`.
     start : array of 4, optional
-        ``(x23, x32, ẋ23, ẋ32)`` at row 0; default: at rest in the static equilibrium of row 0.
+        ``(x23, x32, ẋ23, ẋ32)`` at row 0 (closed facets); default: at rest in the static equilibrium of row 0.
     model : SolverModel, optional
         A prepared model of ``joint`` for row 0.
     progress : callable, optional
@@ -338,6 +366,10 @@ def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = Non
         y = np.array([z[model.layout.X23], z[model.layout.X32], 0.0, 0.0])
     else:
         y = np.asarray(start, dtype=float).reshape(4)
+    modes = None
+    if system.coords == 3:  # the gap and its rate (0: closed at the start), its tolerances the coordinates'
+        y, atol = np.insert(y, [2, 4], 0.0), np.insert(atol, [2, 4], atol[[0, 2]])
+        modes = FacetModes(system)
     record = IntegratorRecord(message="start")
     step, vel = _row_result(system, system.instant(float(loads.t[0]), y, loads.row(0)), loads.row(0), record,
                             time.perf_counter() - begin)
@@ -358,13 +390,16 @@ def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = Non
 
     history.failure = integrate_rows(system.rhs, y, loads.t, np.array([loads.row(k) for k in range(len(loads))]),
                                      rotation=rotation, what="C7's rotation", cause=divergence_cause(joint),
-                                     method=method, rtol=rtol, atol=atol, on_row=on_row, progress=progress)
+                                     method=method, rtol=rtol, atol=atol, on_row=on_row, progress=progress,
+                                     modes=modes)
+    history.events = modes.events if modes is not None else []
     history.warnings = dynamic_warnings(history)
     return history
 
 
 def integrate_rows(rhs, y: np.ndarray, t: np.ndarray, rows: np.ndarray, *, rotation, what: str, cause: str,
-                   method: str, rtol: float, atol, on_row, progress=None) -> ConvergenceError | None:
+                   method: str, rtol: float, atol, on_row, progress=None, modes: FacetModes | None = None
+                   ) -> ConvergenceError | None:
     """Integrate ``ẏ = rhs(t, y, loads)`` from ``t[0]`` row by row, the loads linear in time between ``rows``.
 
     Each load interval is one ``solve_ivp`` call, so every kink of the input is a step boundary.
@@ -387,6 +422,9 @@ def integrate_rows(rhs, y: np.ndarray, t: np.ndarray, rows: np.ndarray, *, rotat
     progress : callable, optional
         Called with the number of rows done, with a fraction of the row under way every
         :data:`PROGRESS_INTERVAL` s of wall time inside a long interval.
+    modes : FacetModes, optional
+        Facets that open and close (:mod:`.facet_events`): their events stop the integrator, which restarts from the
+        switched state (the rows' records sum the stretches).
 
     Returns
     -------
@@ -418,20 +456,39 @@ def integrate_rows(rhs, y: np.ndarray, t: np.ndarray, rows: np.ndarray, *, rotat
         def diverged(_time, yy):
             return ROTATION_LIMIT - abs(rotation(yy) - start)
 
+        def loads_at(time_, a=a, b=b, t0=t0, t1=t1):
+            return a + (time_ - t0) / (t1 - t0) * (b - a)
+
         diverged.terminal = True
-        try:
-            sol = solve_ivp(fun, (t0, t1), y, method=method, rtol=rtol, atol=atol, events=diverged)
-        except (FacetRangeError, np.linalg.LinAlgError, FloatingPointError) as exc:
-            return ConvergenceError(k, reached[0], f"the integrator stopped at t = {reached[0]:.9g}: {exc}")
-        if sol.status == 1:
-            when = float(sol.t_events[0][0])
-            return ConvergenceError(k, when, f"{what} moved more than {ROTATION_LIMIT} rad from its start by "
-                                             f"t = {when:.9g}: the motion diverged{cause}")
-        if sol.status != 0 or not np.all(np.isfinite(sol.y[:, -1])):
+        record, t_from = IntegratorRecord(), t0
+        for _ in range(MAX_EVENTS + 1):  # one solve_ivp per stretch between facet events
+            events = [diverged] + (modes.event_functions(loads_at) if modes is not None else [])
+            try:
+                sol = solve_ivp(fun, (t_from, t1), y, method=method, rtol=rtol, atol=atol, events=events)
+            except (FacetRangeError, np.linalg.LinAlgError, FloatingPointError) as exc:
+                return ConvergenceError(k, reached[0], f"the integrator stopped at t = {reached[0]:.9g}: {exc}")
+            record = IntegratorRecord(record.steps + len(sol.t) - 1, record.nfev + sol.nfev, record.njev + sol.njev,
+                                      record.nlu + sol.nlu, sol.message)
+            if sol.status == 1 and sol.t_events[0].size:
+                when = float(sol.t_events[0][0])
+                return ConvergenceError(k, when, f"{what} moved more than {ROTATION_LIMIT} rad from its start by "
+                                                 f"t = {when:.9g}: the motion diverged{cause}")
+            if sol.status != 1:
+                break
+            fired = min((i for i in range(1, len(events)) if sol.t_events[i].size),
+                        key=lambda i: sol.t_events[i][0])
+            t_from = float(sol.t_events[fired][0])
+            y = modes.switch(t_from, sol.y_events[fired][0], loads_at(t_from), fired - 1)
+            if t_from >= t1:  # the event ends the interval
+                break
+        else:
+            return ConvergenceError(k, t_from, f"more than {MAX_EVENTS} facet openings and closings between "
+                                               f"t = {t0:.9g} and {t1:.9g} (chattering)")
+        if sol.status == 0:
+            y = sol.y[:, -1]
+        if sol.status not in (0, 1) or not np.all(np.isfinite(y)):
             return ConvergenceError(k, float(sol.t[-1]), f"{method} failed at t = {sol.t[-1]:.9g}: {sol.message}")
-        y = sol.y[:, -1]
-        on_row(k, y, IntegratorRecord(len(sol.t) - 1, sol.nfev, sol.njev, sol.nlu, sol.message),
-               time.perf_counter() - begin)
+        on_row(k, y, record, time.perf_counter() - begin)
         if progress is not None:
             progress(k + 1)
     return None

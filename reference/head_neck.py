@@ -47,6 +47,7 @@ from .chain_loads import ChainLoads
 from .chain_model import ChainModel
 from .dynamic import DEFAULT_RTOL, MOTION_SCALE, IntegratorRecord, check_integrator, divergence_cause, integrate_rows
 from .errors import ConvergenceError, InputError
+from .facet_events import FacetEvent, FacetModes, check_facets, solve_modes
 from .head import GRAVITY, Head, parse_head
 from .inertial import Inertial
 from .io import load_description, write_csv_atomic
@@ -212,12 +213,19 @@ class HeadNeckDynamics:
     head_neck : HeadNeck
     model : ChainModel
         Its chain prepared under :meth:`HeadNeck.loads0`.
+    unilateral : bool
+        Facets that open (:mod:`.facet_events`): the chain's three coordinates per level, the modes in
+        ``chain.open``; the columns are ``(q̈ (c n), ψ̈, F8 (n), H (2))``.
     """
 
-    def __init__(self, head_neck: HeadNeck, model: ChainModel):
+    def __init__(self, head_neck: HeadNeck, model: ChainModel, unilateral: bool = False):
         self.head_neck, self.model = head_neck, model
-        self.chain = ChainDynamics(model, level_inertials(head_neck, model))
-        self.n = model.n
+        self.chain = ChainDynamics(model, level_inertials(head_neck, model), unilateral)
+        self.n = n = model.n
+        c = self.chain.coords
+        self.n_accel = c * n + 1
+        self.h_cols = [c * k + 2 for k in range(n)] if unilateral else []
+        self.f8_cols = [c * n + 1 + k for k in range(n)] if unilateral else []
         length, force = head_neck.length, head_neck.force
         head = head_neck.head
         self.gravity = np.array([0.0, -GRAVITY / length])
@@ -238,11 +246,27 @@ class HeadNeckDynamics:
         return (R.T @ (self.gravity - base.accel) - 2.0 * base.rate * v @ _S.T - base.angular * x @ _S.T
                 + base.rate ** 2 * x)
 
+    @property
+    def open(self) -> np.ndarray:
+        """Every level's facet mode (True: open), the chain's."""
+        return self.chain.open
+
+    @open.setter
+    def open(self, value) -> None:
+        self.chain.open = value
+
     def instant(self, y: np.ndarray, base: Base) -> Instant:
-        """Solve the 3n + 3 equations at ``y = (q, ψ, q̇, ψ̇)`` under T1's motion ``base``."""
-        n = self.n
-        q, psi = y[:2 * n], float(y[2 * n])
-        qd, psid = y[2 * n + 1:4 * n + 1], float(y[4 * n + 1])
+        """Solve the 3n + 3 equations at ``y = (q, ψ, q̇, ψ̇)`` under T1's motion ``base``, the facets in their modes."""
+        return self._solve(y, base)
+
+    def equations(self, y: np.ndarray, base: Base) -> tuple[np.ndarray, np.ndarray]:
+        """The rows ``a @ (q̈, ψ̈, F8, H) = b`` at ``y`` under ``base`` (every gap column where unilateral)."""
+        return self._solve(y, base, matrix_only=True)
+
+    def _solve(self, y: np.ndarray, base: Base, matrix_only: bool = False):
+        n, c = self.n, self.chain.coords
+        q, psi = y[:c * n], float(y[c * n])
+        qd, psid = y[c * n + 1:2 * c * n + 1], float(y[2 * c * n + 1])
         chain_y = np.concatenate([q, qd])
         cp, shifted, rates = moving = self.chain.moving(chain_y)
         mass, inertia = self.chain.mass, self.chain.inertia
@@ -268,12 +292,12 @@ class HeadNeckDynamics:
         loads[-1, 2] -= moment
         a_chain, b_chain = self.chain.equations(chain_y, loads, moving)
         size = 3 * n + 3
-        cols_q, col_psi = slice(0, 2 * n), 2 * n
-        cols_f8, cols_h = slice(2 * n + 1, 3 * n + 1), slice(3 * n + 1, 3 * n + 3)
-        a = np.zeros((size, size))
+        cols_q, col_psi = slice(0, c * n), c * n
+        cols_f8, cols_h = slice(c * n + 1, c * n + n + 1), slice(c * n + n + 1, c * n + n + 3)
+        a = np.zeros((size, size + (c - 2) * n))
         b = np.zeros(size)
-        a[:3 * n, cols_q] = a_chain[:, :2 * n]
-        a[:3 * n, cols_f8] = a_chain[:, 2 * n:]
+        a[:3 * n, cols_q] = a_chain[:, :c * n]
+        a[:3 * n, cols_f8] = a_chain[:, c * n:]
         b[:3 * n] = b_chain
         top = 3 * (n - 1)
         a[top:top + 2, cols_h] = np.eye(2)  # −H on the top vertebra at the hinge
@@ -288,7 +312,9 @@ class HeadNeckDynamics:
         a[3 * n + 2, col_psi] = I_h
         a[3 * n + 2, cols_h] = (-r2[1], r2[0])  # −(L − G_h) × H with L − G_h = −r2
         b[3 * n + 2] = moment - I_h * base.angular - I_h * bias_theta
-        sol = np.linalg.solve(a, b)
+        if matrix_only:
+            return a, b
+        sol = solve_modes(a, b, self.h_cols, self.f8_cols, self.chain.open)
         qdd, psidd = sol[cols_q], float(sol[col_psi])
         theta_dd = float(cp.J_theta[-1] @ qdd) + bias_theta
         head_a = J_head @ qdd + _S @ r2 * psidd + head_bias
@@ -299,9 +325,15 @@ class HeadNeckDynamics:
 
     def rhs(self, y: np.ndarray, base: Base) -> np.ndarray:
         """``ẏ`` at ``y`` under ``base``."""
-        n = self.n
         inst = self.instant(y, base)
-        return np.concatenate([y[2 * n + 1:], inst.qdd, [inst.psidd]])
+        return np.concatenate([y[self.n_accel:], inst.qdd, [inst.psidd]])
+
+    def embed(self, z: np.ndarray) -> np.ndarray:
+        """The state ``y`` at rest with the contact coordinates and ψ ``z = (x23, x32 per level, ψ)``, every gap 0."""
+        n, c = self.n, self.chain.coords
+        q = np.zeros((n, c))
+        q[:, :2] = z[:2 * n].reshape(n, 2)
+        return np.concatenate([q.ravel(), z[2 * n:], np.zeros(self.n_accel)])
 
     def static_start(self) -> tuple[np.ndarray, float, int]:
         """The state at rest in the static equilibrium with T1 held (module docstring): ``(y, max |acceleration|,
@@ -316,8 +348,11 @@ class HeadNeckDynamics:
         z = np.concatenate([self.model.q0[:, 3:5].ravel(), [0.0]])
         scale = np.concatenate([np.full(2 * n, self.size), [1.0]])
 
+        c = self.chain.coords
+        kept = np.concatenate([np.arange(c * n).reshape(n, c)[:, :2].ravel(), [c * n]])  # no gap accelerations
+
         def accelerations(zz: np.ndarray) -> np.ndarray:
-            return self.rhs(np.concatenate([zz, np.zeros(2 * n + 1)]), HELD)[2 * n + 1:]
+            return self.rhs(self.embed(zz), HELD)[self.n_accel:][kept]
 
         r = accelerations(z)
         h = 1e-7 * scale
@@ -331,7 +366,7 @@ class HeadNeckDynamics:
             z = z - step
             r = accelerations(z)
             if np.max(np.abs(step) / scale) < STATIC_STEP_TOL:
-                return np.concatenate([z, np.zeros(2 * n + 1)]), float(np.max(np.abs(r))), iteration
+                return self.embed(z), float(np.max(np.abs(r))), iteration
         raise ConvergenceError(0, 0.0, f"no static equilibrium under gravity with T1 held: Newton's step still "
                                        f"{np.max(np.abs(step) / scale):.3g} (relative) after {STATIC_ITERATIONS} "
                                        "iterations")
@@ -354,6 +389,9 @@ class HeadNeckHistory:
     warnings: list[str] = field(default_factory=list)
     """Where the run leaves the range of the model: the levels' laws
     (:meth:`.chain_history.ChainHistory.range_warnings`) and the C0–C2 hinge's tested moment."""
+    facets: str = "bilateral"
+    events: list[FacetEvent] = field(default_factory=list)
+    """Every facet opening and closing (unilateral runs; :mod:`.facet_events`), SI-free: the chain's units."""
 
     def write_csv(self, path, source: str = "") -> None:
         """Write the impact columns, completely or not at all."""
@@ -363,6 +401,9 @@ class HeadNeckHistory:
                     f"{self.start_residual:.3g} after {self.start_iterations} Newton iterations)"]
         if self.failure is not None:
             comments.append(str(self.failure))
+        if self.facets == "unilateral":
+            comments.append("unilateral facets (open where F8 would pull, inelastic closing): " + (", ".join(
+                f"L{e.level + 1} {e.kind} at {e.t * 1e3:.6g} ms" for e in self.events) or "none opened"))
         write_csv_atomic(path, self.columns, comments)
 
 
@@ -378,6 +419,7 @@ class _Recorder:
         self.d, self.motion = dynamics, motion
         self.rows: dict[str, list[float]] = {}
         self.steps: list[ChainStep] = []
+        self.open: list[np.ndarray] = []
         self.loads: list[np.ndarray] = []
         self.head0: float | None = None
 
@@ -390,13 +432,13 @@ class _Recorder:
                     self.motion.angle(t, 2))
 
     def record(self, t: float, y: np.ndarray, wall: float, message: str, start: bool = False) -> None:
-        d, n = self.d, self.d.n
+        d, n, c = self.d, self.d.n, self.d.chain.coords
         hn = d.head_neck
         length, force = hn.length, hn.force
         base = self.base(t, start)
         inst = d.instant(y, base)
         cp = inst.pose
-        psi, qd, psid = float(y[2 * n]), y[2 * n + 1:4 * n + 1], float(y[4 * n + 1])
+        psi, qd, psid = float(y[c * n]), y[c * n + 1:2 * c * n + 1], float(y[2 * c * n + 1])
         R = frame_matrix(base.angle, 0.0, "exact")
         theta, omega = float(cp.theta[-1]), float(cp.J_theta[-1] @ qd)
 
@@ -430,8 +472,9 @@ class _Recorder:
         }
         for key, value in values.items():
             self.rows.setdefault(key, []).append(float(value))
-        q = y[:2 * n].reshape(n, 2)
+        q = y[:c * n].reshape(n, c)
         absolute = d.chain.absolute(cp, q, inst.F8)
+        self.open.append(d.open.copy())
         step = StepInput(inst.loads, 0.0, np.zeros_like(inst.rates), inst.rates)
         parts = d.chain.system.residual(absolute, step)[1]
         self.steps.append(ChainStep(absolute, parts, SolveRecord(True, message, 0), wall))
@@ -459,11 +502,13 @@ class _Recorder:
             out[f"L{k}.F8"] = chain[f"L{k}.F8"] * hn.force
             for e, name in zip(joint.elements, hn.element_names[k - 1], strict=True):
                 out[f"L{k}.{name}"] = chain[f"L{k}.f{e.id}_mag"] * hn.force
+            if len(d.h_cols):
+                out[f"L{k}.facet_open"] = np.array([float(o[k - 1]) for o in self.open])
         return out, chain, notes
 
 
 def solve_head_neck(head_neck: HeadNeck, pulse: Pulse, *, duration: float | None = None, method: str = "Radau",
-                    rtol: float = DEFAULT_RTOL, progress=None) -> HeadNeckHistory:
+                    rtol: float = DEFAULT_RTOL, progress=None, facets: str = "bilateral") -> HeadNeckHistory:
     """The head–neck chain under ``pulse`` from rest in its static equilibrium (module docstring).
 
     Parameters
@@ -479,6 +524,10 @@ def solve_head_neck(head_neck: HeadNeck, pulse: Pulse, *, duration: float | None
         scipy's stiff integrator and its relative tolerance (:func:`.dynamic.check_integrator`).
     progress : callable, optional
         Called with the number of rows done.
+    facets : {"bilateral", "unilateral"}
+        Unilateral: every level's facets open where F8 would pull and close, inelastically, where they meet
+        (:mod:`.facet_events`; every level closed at the start); columns ``L{k}.facet_open`` and the history's
+        ``events``.
 
     Returns
     -------
@@ -493,10 +542,11 @@ def solve_head_neck(head_neck: HeadNeck, pulse: Pulse, *, duration: float | None
         No static start.
     """
     check_integrator(method, rtol)
+    check_facets(facets)
     begin = time.perf_counter()
     model = ChainModel(head_neck.chain, head_neck.loads0())
-    dynamics = HeadNeckDynamics(head_neck, model)
-    n = dynamics.n
+    dynamics = HeadNeckDynamics(head_neck, model, facets == "unilateral")
+    n, c = dynamics.n, dynamics.chain.coords
     y, residual, iterations = dynamics.static_start()
     motion = BaseMotion(pulse)
     # at rest relative to T1, which turns at the spline's initial rate (Base.rate): the whole neck turns with it
@@ -507,16 +557,22 @@ def solve_head_neck(head_neck: HeadNeck, pulse: Pulse, *, duration: float | None
         progress(1)
     interval = float(np.min(np.diff(pulse.t)))
     motion_scale = MOTION_SCALE * dynamics.size
-    positions = np.concatenate([np.full(2 * n, motion_scale), [MOTION_SCALE]])
+    positions = np.concatenate([np.full(c * n, motion_scale), [MOTION_SCALE]])
     atol = rtol * np.concatenate([positions, positions / interval])
-    start_gamma = np.array([p.gamma for p in dynamics.chain.chain_pose(y[:2 * n].reshape(n, 2)).levels])
+    start_gamma = np.array([p.gamma for p in dynamics.chain.chain_pose(y[:c * n].reshape(n, c)).levels])
     rows = motion.a / head_neck.length
 
+    def base(t: float, accel: np.ndarray) -> Base:
+        return Base(accel, motion.angle(t), motion.angle(t, 1), motion.angle(t, 2))
+
     def rhs(t: float, yy: np.ndarray, accel: np.ndarray) -> np.ndarray:
-        return dynamics.rhs(yy, Base(accel, motion.angle(t), motion.angle(t, 1), motion.angle(t, 2)))
+        return dynamics.rhs(yy, base(t, accel))
+
+    modes = (FacetModes(dynamics, lambda t, yy, accel: dynamics.equations(yy, base(t, accel)))
+             if facets == "unilateral" else None)
 
     def rotation(yy: np.ndarray) -> float:
-        levels = dynamics.chain.chain_pose(yy[:2 * n].reshape(n, 2)).levels
+        levels = dynamics.chain.chain_pose(yy[:c * n].reshape(n, c)).levels
         return float(np.max(np.abs(np.array([p.gamma for p in levels]) - start_gamma)))
 
     def on_row(k: int, y_row: np.ndarray, record: IntegratorRecord, wall: float) -> None:
@@ -526,7 +582,7 @@ def solve_head_neck(head_neck: HeadNeck, pulse: Pulse, *, duration: float | None
     last = rows_until(pulse.t, duration)
     failure = integrate_rows(rhs, y, pulse.t[:last], rows[:last], rotation=rotation, what="a level's rotation",
                              cause=divergence_cause(head_neck.chain.physics), method=method, rtol=rtol, atol=atol,
-                             on_row=on_row, progress=progress)
+                             on_row=on_row, progress=progress, modes=modes)
     columns, chain, notes = recorder.columns()
     return HeadNeckHistory(columns, chain, method, rtol, residual, iterations, records, failure,
-                           time.perf_counter() - begin, notes)
+                           time.perf_counter() - begin, notes, facets, modes.events if modes is not None else [])

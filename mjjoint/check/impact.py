@@ -139,13 +139,14 @@ def reference_pulse(pulse):
 
 
 def reference_impact(description: dict[str, Any], pulse, *, duration: float | None = None, method: str = "Radau",
-                     rtol: float | None = None, progress=None):
-    """The dynamic reference's head–neck history (:func:`mjjoint_reference.head_neck.solve_head_neck`)."""
+                     rtol: float | None = None, progress=None, facets: str = "bilateral"):
+    """The dynamic reference's head–neck history (:func:`mjjoint_reference.head_neck.solve_head_neck`); ``facets``
+    "unilateral" for a scene in ``--facet contact`` mode."""
     from mjjoint_reference.dynamic import DEFAULT_RTOL
     from mjjoint_reference.head_neck import parse_head_neck, solve_head_neck
 
     return solve_head_neck(parse_head_neck(description), reference_pulse(pulse), duration=duration, method=method,
-                           rtol=DEFAULT_RTOL if rtol is None else rtol, progress=progress)
+                           rtol=DEFAULT_RTOL if rtol is None else rtol, progress=progress, facets=facets)
 
 
 def bound_for(description: dict[str, Any]) -> float:

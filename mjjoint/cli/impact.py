@@ -68,7 +68,7 @@ def add_parser(sub) -> None:
     p.add_argument("--facet", choices=FACET_MODES, default="equality",
                    help="facet contact of every level: equality (default: bilateral, the paper's; F8 < 0 is warned "
                         "where the facets would separate) or contact (unilateral: a facet opens instead of pulling, "
-                        "F8 >= 0; openings reported; not with --reference)")
+                        "F8 >= 0; openings reported; --reference then solves unilateral facets too)")
     p.add_argument("--no-corridors", action="store_true", help="do not compare with the NBDL volunteers")
     p.add_argument("--verbose", action="store_true",
                    help="print every range warning (per element and level: first time, value, limit) instead of "
@@ -145,10 +145,6 @@ def run(args: argparse.Namespace) -> int:
         pulse = read_pulse(pulse_path)
         shipped = Path(pulse_path).resolve() == data_path(NBDL_PULSE).resolve()
         corridors = read_corridors() if shipped and not args.no_corridors else None
-    if args.reference and args.facet != "equality":
-        raise InputError("--facet", "equality with --reference (the dynamic reference, mjjoint_reference.head_neck, "
-                         "solves bilateral facets only: its facet forces are the multipliers of the tendon equality, "
-                         "so it cannot check a run whose facets open)", args.facet)
     _check_reference_rtol(args)  # before the engine's run: a bad tolerance must not cost the run first
     if args.duration is not None and not 0.0 < args.duration <= float(pulse.t[-1]):
         raise InputError("--duration", f"a time in (0, {float(pulse.t[-1]):g}] s (the pulse {pulse_path} ends at "
@@ -298,7 +294,8 @@ def _reference(args: argparse.Namespace, scene: Scene, pulse, result, info: dict
     t_end = float(result.columns["t"][-1])
     with progress_bar(int(result.columns["t"].size), "dynamic reference (Radau)") as done:
         try:
-            history = reference_impact(description, pulse, duration=t_end, rtol=args.reference_rtol, progress=done)
+            history = reference_impact(description, pulse, duration=t_end, rtol=args.reference_rtol, progress=done,
+                                       facets="unilateral" if args.facet == "contact" else "bilateral")
         except ReferenceInputError as exc:
             raise InputError(f"--reference: {exc.field}", exc.allowed, exc.got) from None
     comparison = compare_impact(result.columns, history.columns, bound_for(description),
