@@ -102,14 +102,14 @@ def test_the_default_facet_mode_is_the_bilateral_one_bit_for_bit(runs):
     assert default.validity.as_json(0.01) == eq.validity.as_json(0.01)
 
 
-def test_the_reference_is_refused_with_unilateral_facets(capsys):
-    with pytest.raises(InputError) as err:
-        run_command(["impact", scene_path("head_neck.xml"), "--facet", "contact", "--reference", "--duration",
-                     "0.001"])
-    assert err.value.field == "--facet" and "bilateral facets only" in str(err.value)
-    assert main(["impact", str(scene_path("head_neck.xml")), "--facet", "contact", "--reference"]) == \
-        ExitCode.INPUT
-    assert "--facet" in capsys.readouterr().err
+def test_the_reference_checks_unilateral_facets(capsys):
+    """``--facet contact --reference`` runs the reference with unilateral facets (every level closed over the first
+    2 ms) and judges it: every column within the circle scene's bound."""
+    code = main(["impact", str(scene_path("head_neck.xml")), "--facet", "contact", "--reference", "--duration",
+                 "0.002", "--json"])
+    info = json.loads(capsys.readouterr().out)
+    assert code == ExitCode.OK and info["reference"]["pass"]
+    assert info["reference"]["rows"] == 5  # the pulse's rows 0, 0.5, ..., 2 ms
 
 
 def test_the_impact_command_runs_unilateral_facets(tmp_path, capsys):
