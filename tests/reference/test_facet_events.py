@@ -10,7 +10,11 @@ import numpy as np
 import pytest
 
 from mjjoint_reference import Loads, load_joint
+from mjjoint_reference.chain_description import parse_chain
+from mjjoint_reference.chain_dynamic import solve_chain_dynamic
+from mjjoint_reference.chain_loads import ChainLoads
 from mjjoint_reference.chain_model import ChainModel
+from mjjoint_reference.chain_stack import stacked_chain
 from mjjoint_reference.dynamic import DynamicSystem, solve_dynamic
 from mjjoint_reference.facet_events import GAP_HYSTERESIS, FacetModes, solve_modes
 from mjjoint_reference.head_neck import load_head_neck
@@ -113,3 +117,21 @@ def test_a_single_joint_opens_where_the_bilateral_F8_crosses_zero_and_closes_at_
     closing = uni.events[1]
     assert closing.impulse > 0.0 and closing.t > t_open
     assert GAP_HYSTERESIS < 1e-9
+
+
+def test_a_one_level_chain_opens_and_closes_as_the_single_joint():
+    """The chain's formulation (forces from its equilibrium rows, Jacobians propagated) with unilateral facets: the
+    single joint's events at the same times, its columns to 1e-8 of their scale."""
+    obj = json.loads((DATA / "c7t1_physiological.json").read_text(encoding="utf-8"))
+    obj.update(inertial=dict(INERTIAL), element_model="axial")
+    chain = parse_chain(stacked_chain(obj, ["T1", "C7"]))
+    loads = _flexion()
+    history = solve_chain_dynamic(chain, ChainLoads.at_top(loads, chain), facets="unilateral")
+    single = solve_dynamic(_physio("unilateral"), loads)
+    assert [(e.kind, e.level) for e in history.events] == [(e.kind, e.level) for e in single.events]
+    np.testing.assert_allclose([e.t for e in history.events], [e.t for e in single.events], rtol=0, atol=1e-9)
+    cols, ref = history.columns, single.columns
+    np.testing.assert_array_equal(cols["L1.facet_open"], ref["facet_open"])
+    for name in ("gamma", "F8", "f3_x", "f7_y", "O3_x"):
+        scale = np.abs(ref[name]).max()
+        assert np.abs(cols[f"L1.{name}"] - ref[name]).max() <= 1e-8 * scale, name
