@@ -30,14 +30,22 @@ from mjjoint.model.geometry import Circle
 from mjjoint.model.joint import Joint
 from mjjoint.scene.configure import Options
 
-__all__ = ["AGAINST", "BOUNDS", "Comparison", "compare", "deviation"]
+__all__ = ["AGAINST", "BOUNDS", "EVENT_WINDOW_S", "Comparison", "compare", "deviation"]
 
 BOUNDS = {"quasistatic_circle": 1e-6, "quasistatic_polynomial_equality": 1e-4, "dynamic_circle": 1e-4,
-          "dynamic_polynomial_equality": 1e-3, "dynamic_against_quasistatic": 1e-2}
+          "dynamic_polynomial_equality": 1e-3, "dynamic_against_quasistatic": 1e-2, "dynamic_unilateral": 1e-3,
+          "dynamic_unilateral_away": 1e-4}
 """DESIGN.md §5's bounds on the relative deviation. ``dynamic_*``: the engine's dynamic run against the dynamic
 reference (:func:`mjjoint_reference.dynamic.solve_dynamic`, C7's mass and inertia); the polynomial scenes' follower
 carries regularisation masses (0.5 % of C7's, plus armature) that the reference has not.
-``dynamic_against_quasistatic``: against the massless reference, which C7's inertia departs from by ringing."""
+``dynamic_against_quasistatic``: against the massless reference, which C7's inertia departs from by ringing.
+``dynamic_unilateral``: an impact run with facets that open (``--facet contact``) against the unilateral reference, over
+the run; ``dynamic_unilateral_away``: the same at the rows farther than :data:`EVENT_WINDOW_S` from every opening and
+closing of the reference (MuJoCo's soft contact lets go and takes hold over a few of its time constants, 2·dt, and the
+rows there are not converged in dt: docs/VALIDATION.md §7)."""
+
+EVENT_WINDOW_S = 1e-3
+"""Half width [s] of the window about each facet opening or closing that ``dynamic_unilateral_away`` leaves out."""
 
 AGAINST = ("dynamic", "quasistatic")
 """What a dynamic run is judged against: the dynamic reference, or the massless quasi-static one."""

@@ -22,7 +22,7 @@ import mujoco
 import numpy as np
 from matplotlib.figure import Figure
 
-from mjjoint.check.compare import BOUNDS, deviation
+from mjjoint.check.compare import BOUNDS, EVENT_WINDOW_S, deviation
 from mjjoint.errors import InputError
 from mjjoint.model.inertials import COM_KEY, INERTIA_KEY, MASS_KEY, vertebra_inertial
 from mjjoint.scene.export import export_chain
@@ -149,39 +149,62 @@ def reference_impact(description: dict[str, Any], pulse, *, duration: float | No
                            rtol=DEFAULT_RTOL if rtol is None else rtol, progress=progress, facets=facets)
 
 
-def bound_for(description: dict[str, Any]) -> float:
-    """The dynamic bound that applies to the description's facets (circles: no followers)."""
+def bound_for(description: dict[str, Any], facets: str = "bilateral") -> float:
+    """The dynamic bound that applies to the description's facets (circles: no followers); over the run with facets
+    that open (``facets`` "unilateral": ``dynamic_unilateral``, with ``dynamic_unilateral_away`` away from the
+    openings and closings, :func:`compare_impact`)."""
+    if facets == "unilateral":
+        return BOUNDS["dynamic_unilateral"]
     circles = all(lv["facets"][side]["type"] == "circle" for lv in description["levels"] for side in ("t1", "c7"))
     return BOUNDS["dynamic_circle"] if circles else BOUNDS["dynamic_polynomial_equality"]
 
 
 def compare_impact(engine: dict[str, np.ndarray], reference: dict[str, np.ndarray], bound: float,
-                   floors: dict[str, float]) -> dict[str, Any]:
+                   floors: dict[str, float], *, instants=None, away_bound: float | None = None,
+                   window: float = EVENT_WINDOW_S) -> dict[str, Any]:
     """Per common column (``t`` aside): ``max_abs``, ``relative`` (over the reference's range, never below the
     column's ``range_floor`` of its ``kind``: ``floors``, :func:`column_floors` of the head the engine simulated),
     where (``at_s``), the reference's ``range``, the difference of the two static starts (``start``, row 0: the
     engine's is converged to 1e-8 of the head's weight, the reference's to a Newton step of 1e-13), ``pass``; the
-    worst column; and the ``range_floors`` per kind."""
+    worst column; and the ``range_floors`` per kind.
+
+    ``instants`` (unilateral facets: the reference's openings and closings [s]) with ``away_bound``: each column also
+    has ``away``, its largest deviation at the rows farther than ``window`` from every instant over the same
+    normaliser, and passes only if that is within ``away_bound`` too; the result names the ``window``."""
     n = min(len(engine["t"]), len(reference["t"]))
     if n and not np.allclose(engine["t"][:n], reference["t"][:n], rtol=0.0, atol=1e-12):
         raise ValueError("engine and reference rows are not at the same times")
+    t = np.asarray(reference["t"][:n], dtype=float)
+    events = np.asarray([] if instants is None else list(instants), dtype=float)
+    away_rows = np.all(np.abs(t[:, None] - events[None, :]) > window, axis=1)
     columns = {}
     for name in reference:
         if name == "t" or name not in engine:
             continue
         kind = column_kind(name)
-        max_abs, rel = deviation(engine[name][:n], reference[name][:n], floors[kind])
-        k = int(np.argmax(np.abs(engine[name][:n] - reference[name][:n]))) if n else 0
+        e, r = engine[name][:n], reference[name][:n]
+        max_abs, rel = deviation(e, r, floors[kind])
+        k = int(np.argmax(np.abs(e - r))) if n else 0
         columns[name] = {"max_abs": max_abs, "relative": rel, "at_s": float(reference["t"][k]),
-                         "range": float(np.ptp(reference[name][:n])) if n else 0.0,
+                         "range": float(np.ptp(r)) if n else 0.0,
                          "kind": kind, "range_floor": floors[kind],
-                         "start": float(abs(engine[name][0] - reference[name][0])) if n else 0.0,
+                         "start": float(abs(e[0] - r[0])) if n else 0.0,
                          "pass": bool(rel <= bound)}
+        if away_bound is not None:
+            scale = max_abs / rel if rel > 0 else 1.0  # the normaliser of ``relative``
+            away = float(np.max(np.abs(e - r)[away_rows]) / scale) if away_rows.any() else 0.0
+            columns[name]["away"] = away
+            columns[name]["pass"] = bool(rel <= bound and away <= away_bound)
     worst = max(columns, key=lambda c: columns[c]["relative"])
-    return {"bound": bound, "rows": n, "pass": all(c["pass"] for c in columns.values()),
-            "range_floors": {"values": dict(floors), "rule": RANGE_FLOOR_RULE},
-            "worst": {"column": worst, **columns[worst]},
-            "named": {c: columns[c] for c in COMPARED if c in columns}, "columns": columns}
+    out = {"bound": bound, "rows": n, "pass": all(c["pass"] for c in columns.values()),
+           "range_floors": {"values": dict(floors), "rule": RANGE_FLOOR_RULE},
+           "worst": {"column": worst, **columns[worst]},
+           "named": {c: columns[c] for c in COMPARED if c in columns}, "columns": columns}
+    if away_bound is not None:
+        worst_away = max(columns, key=lambda c: columns[c]["away"])
+        out["away"] = {"bound": away_bound, "window_s": window, "instants_s": events.tolist(),
+                       "rows": int(away_rows.sum()), "worst": {"column": worst_away, **columns[worst_away]}}
+    return out
 
 
 def summary_entry(comparison: dict[str, Any], history) -> dict[str, Any]:

@@ -8,6 +8,7 @@ import json
 import sys
 from pathlib import Path
 
+from mjjoint.check.compare import BOUNDS
 from mjjoint.check.impact import (
     bound_for,
     column_floors,
@@ -292,14 +293,17 @@ def _reference(args: argparse.Namespace, scene: Scene, pulse, result, info: dict
         return None
     description = head_neck_description(scene.model)
     t_end = float(result.columns["t"][-1])
+    facets = "unilateral" if args.facet == "contact" else "bilateral"
     with progress_bar(int(result.columns["t"].size), "dynamic reference (Radau)") as done:
         try:
             history = reference_impact(description, pulse, duration=t_end, rtol=args.reference_rtol, progress=done,
-                                       facets="unilateral" if args.facet == "contact" else "bilateral")
+                                       facets=facets)
         except ReferenceInputError as exc:
             raise InputError(f"--reference: {exc.field}", exc.allowed, exc.got) from None
-    comparison = compare_impact(result.columns, history.columns, bound_for(description),
-                                column_floors(description["head"]))
+    away = {"instants": [e.t for e in history.events], "away_bound": BOUNDS["dynamic_unilateral_away"]} \
+        if facets == "unilateral" else {}
+    comparison = compare_impact(result.columns, history.columns, bound_for(description, facets),
+                                column_floors(description["head"]), **away)
     info["reference"] = summary_entry(comparison, history)
     return history, comparison
 
@@ -316,6 +320,11 @@ def _print_reference(ref: dict) -> None:
     w = ref["worst"]
     print(f"dynamic reference ({ref['method']}, rtol {ref['rtol']:g}, {ref['wall_s']:.0f} s): {verdict} the bound "
           f"{ref['bound']:g} of range; {named}; largest {w['column']} {w['relative']:.2g} at {w['at_s'] * 1e3:.1f} ms")
+    if "away" in ref:
+        a = ref["away"]
+        print(f"  away from the facets' {len(a['instants_s'])} openings and closings (rows beyond ±"
+              f"{a['window_s'] * 1e3:g} ms of them): bound {a['bound']:g}; largest {a['worst']['column']} "
+              f"{a['worst']['away']:.2g}")
     if w["range"] < w["range_floor"]:
         print(f"  ({w['column']}'s range {w['range']:.3g} is below its {w['kind']} floor {w['range_floor']:.3g} (SI, "
               "from the head at rest: DESIGN.md §5), which it is judged against)")
