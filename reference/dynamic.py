@@ -35,7 +35,7 @@ from .history import History, StepResult, level_range_warnings, result_columns, 
 from .inertial import Inertial, c7_size
 from .io import Loads, write_csv_atomic
 from .joint import Joint
-from .kinematics import pose, pose_in_motion
+from .kinematics import COMPLEX_STEP, pose, pose_in_motion
 from .model import SolverModel
 from .step import SolveRecord
 
@@ -76,6 +76,45 @@ def _cross(a, b):
 
 
 @dataclass(frozen=True)
+class FollowerInertia:
+    """The engine's facet follower as a part of the model (MODEL.md §17.2): what a MuJoCo scene with polynomial
+    facets moves besides C7 (the joint file's units).
+
+    Attributes
+    ----------
+    mass, inertia : float
+        The follower body's mass and moment of inertia about C7's mass centre: welded to C7 with C7's mass centre,
+        they add to C7's.
+    slide_armature : float
+        Armature of each of its four slides, ``x23, y23 = f1(x23)`` and ``x32, y32 = f2(x32)``.
+    hinge_armature : float
+        Armature of each of its two hinges, ``θ1 = atan f1'(x23)`` and ``θ2 = atan f2'(x32)``.
+    """
+
+    mass: float
+    inertia: float
+    slide_armature: float
+    hinge_armature: float
+
+    def generalised(self, joint: Joint, q, qd) -> tuple[np.ndarray, np.ndarray]:
+        """The armatures' mass ``μ(q)`` (diagonal in ``(x23, x32)``) and their velocity terms ``½ μ'(q) q̇²``.
+
+        The six joints' kinetic energy is ``½ μ1(x23) ẋ23² + ½ μ2(x32) ẋ32²`` with ``μ = a_s (1 + f'²) +
+        a_h (f''/(1 + f'²))²``; Lagrange's equations give ``μ q̈ + ½ μ' q̇²``, μ' by the complex step."""
+        h = COMPLEX_STEP
+
+        def mu(curve, x):
+            _, s, k = curve.derivatives(x)
+            return self.slide_armature * (1.0 + s * s) + self.hinge_armature * (k / (1.0 + s * s)) ** 2
+
+        out, slope = np.empty(2), np.empty(2)
+        for i, curve in enumerate((joint.t1_facet, joint.c7_facet)):
+            out[i] = float(np.real(mu(curve, q[i])))
+            slope[i] = float(np.imag(mu(curve, q[i] + 1j * h)) / h)
+        return out, 0.5 * slope * np.asarray(qd) ** 2
+
+
+@dataclass(frozen=True)
 class Instant:
     """Everything at one time: the pose, the element law and forces, the accelerations and F8."""
 
@@ -107,7 +146,7 @@ class DynamicSystem:
     Newton–Euler rows have the columns ``(q̈ (3), F8)`` (:meth:`equations_full`).
     """
 
-    def __init__(self, model: SolverModel, inertial: Inertial):
+    def __init__(self, model: SolverModel, inertial: Inertial, follower: FollowerInertia | None = None):
         if model.joint.trig != "exact":
             raise InputError("trig", "'exact' for a dynamic run (a small-angle rotation is not a rotation)",
                              model.joint.trig)
@@ -121,6 +160,10 @@ class DynamicSystem:
         self.i_load, self.i_com, self.i_origin = n, n + 1, n + 2
         self.size = c7_size(np.vstack([model.P2, model.p22]))[1]
         unilateral = model.joint.facet_contact == "unilateral"
+        if follower is not None and unilateral:
+            raise InputError("follower", "bilateral facets with a follower (the follower models the engine's "
+                             "equality mode)", follower)
+        self.follower = follower
         self.coords = 3 if unilateral else 2
         self.n_accel = self.coords
         self.h_cols, self.f8_cols = ([2], [3]) if unilateral else ([], [])
@@ -165,8 +208,26 @@ class DynamicSystem:
                 - inertia * bias_gamma)
         if matrix_only:
             return a, b
+        if self.follower is not None:
+            qdd, F8 = self._with_follower(q, qd, p, bias, bias_gamma, b)
+            return Instant(t, y, p, x, v, P, dP_dx, dP_dv, forces, F8, qdd)
         sol = solve_modes(a, b, self.h_cols, self.f8_cols, self.open)
         return Instant(t, y, p, x, v, P, dP_dx, dP_dv, forces, float(sol[c]), sol[:c])
+
+    def _with_follower(self, q, qd, p, bias, bias_gamma, b) -> tuple[np.ndarray, float]:
+        """``(q̈, F8)`` of C7 with the follower (MODEL.md §17.2): Lagrange's equations of C7, the follower welded to
+        it and the follower's armatures; F8 the normal component of the force the follower exerts on C7,
+        ``n · (m a_G − F)`` (C7's own mass)."""
+        f, inertial = self.follower, self.inertial
+        mass, inertia = inertial.mass + f.mass, inertial.inertia + f.inertia
+        J, dgamma = p.J[self.i_com], p.dgamma
+        applied = b[:2] + inertial.mass * bias[self.i_com]  # Σ f_j + the load
+        moment = b[2] + inertial.inertia * bias_gamma  # about G
+        mu, velocity_terms = f.generalised(self.model.joint, q, qd)
+        K = mass * J.T @ J + inertia * np.outer(dgamma, dgamma) + np.diag(mu)
+        rhs = J.T @ (applied - mass * bias[self.i_com]) + dgamma * (moment - inertia * bias_gamma) - velocity_terms
+        qdd = np.linalg.solve(K, rhs)
+        return qdd, float(p.normal @ (inertial.mass * (J @ qdd + bias[self.i_com]) - applied))
 
     def rhs(self, t: float, y: np.ndarray, loads) -> np.ndarray:
         """``ẏ = (q̇, q̈)``."""
@@ -311,7 +372,7 @@ def default_atol(model: SolverModel, loads: Loads, rtol: float) -> np.ndarray:
 
 def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = None, method: str = "Radau",
                   rtol: float = DEFAULT_RTOL, atol=None, start=None, model: SolverModel | None = None,
-                  progress=None) -> DynamicHistory:
+                  progress=None, follower: FollowerInertia | None = None) -> DynamicHistory:
     """Integrate C7's Newton–Euler equations over the load history (module docstring).
 
     Parameters
@@ -334,6 +395,8 @@ def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = Non
         A prepared model of ``joint`` for row 0.
     progress : callable, optional
         Called with the number of finished rows.
+    follower : FollowerInertia, optional
+        The engine's facet follower as a part of the model (MODEL.md §17.2; bilateral facets).
 
     Returns
     -------
@@ -353,7 +416,7 @@ def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = Non
                          "(MODEL.md §11.1); a joint without them is massless", None)
     check_integrator(method, rtol)
     model = model or SolverModel(joint, loads.row(0))
-    system = DynamicSystem(model, inertial)
+    system = DynamicSystem(model, inertial, follower)
     atol = default_atol(model, loads, rtol) if atol is None else np.broadcast_to(np.asarray(atol, float), (4,))
     history = DynamicHistory(model, loads, f"dynamic-{method}", inertial=inertial, method=method, rtol=rtol,
                              atol=atol)
@@ -569,5 +632,6 @@ def dynamic_warnings(history: DynamicHistory) -> list[str]:
 
 
 __all__ = ["DEFAULT_RTOL", "METHODS", "PERIODS_LIMIT", "PERIODS_WARN", "DynamicHistory", "DynamicSystem",
+           "FollowerInertia",
            "IntegratorRecord", "check_duration", "check_integrator", "default_atol", "dynamic_warnings",
            "integrate_rows", "solve_dynamic", "stiffest_frequency"]

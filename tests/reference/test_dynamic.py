@@ -12,8 +12,9 @@ import pytest
 
 from mjjoint_reference import InputError, Loads, load_joint, load_loads, solve_history
 from mjjoint_reference.compare import relative_deviation
-from mjjoint_reference.dynamic import VELOCITY_COLUMNS, solve_dynamic
+from mjjoint_reference.dynamic import VELOCITY_COLUMNS, DynamicSystem, solve_dynamic
 from mjjoint_reference.inertial import SLINCH_KG
+from mjjoint_reference.kinematics import pose_in_motion
 from tests.helpers import DATA
 
 #: C7's literature mass properties (mjjoint/model/inertials.py: AMMR) in the paper joint's lb-in-s units; the mass
@@ -226,3 +227,42 @@ def test_dissipative_form_is_stable():
 def test_small_angle_joint_is_refused():
     with pytest.raises(InputError, match="trig"):
         solve_dynamic(load_joint(_raw()).with_options(trig="small_angle"), _rows(RAMP, 2))
+
+
+# -- the engine's facet follower as a part of the model (MODEL.md §17.2) ----------------------------------------
+
+def test_a_follower_without_inertia_is_the_plain_reference():
+    from mjjoint_reference.dynamic import FollowerInertia
+
+    joint, loads = load_joint(_raw()), _rows(RAMP, 4)
+    plain = solve_dynamic(joint, loads).columns
+    zero = solve_dynamic(joint, loads, follower=FollowerInertia(0.0, 0.0, 0.0, 0.0)).columns
+    for name in ("F8", "gamma", "x23", "f3_x"):
+        assert np.abs(zero[name] - plain[name]).max() <= 1e-11 * np.abs(plain[name]).max(), name
+
+
+def test_a_welded_follower_moves_as_a_heavier_c7_and_F8_is_the_weld_force():
+    """Two formulations: Lagrange's equations with the follower's mass and inertia welded to C7 (the follower path),
+    and Newton–Euler of a C7 that carries them itself. The motion is the same; the follower's F8 (the force the
+    follower exerts on C7) is the heavier C7's F8 less the follower's own normal inertial force, m_f a_G · n."""
+    from mjjoint_reference.dynamic import FollowerInertia
+
+    raw = _raw()
+    joint, loads = load_joint(raw), _rows(RAMP, 4)
+    m, inertia = joint.inertial.mass, joint.inertial.inertia
+    follower = FollowerInertia(0.05 * m, 0.05 * inertia, 0.0, 0.0)
+    with_follower = solve_dynamic(joint, loads, follower=follower)
+    raw["inertial"] = {**raw["inertial"], "mass": 1.05 * m, "inertia": 1.05 * inertia}
+    heavy = solve_dynamic(load_joint(raw), loads, model=with_follower.model)
+    a, b = with_follower.columns, heavy.columns
+    for name in ("gamma", "x23", "x32", "f3_x"):
+        assert np.abs(a[name] - b[name]).max() <= 1e-9 * np.ptp(b[name]), name
+    assert np.abs(a["F8"] - b["F8"]).max() > 1e-4 * np.ptp(b["F8"])  # the follower's inertia is not in the weld force
+    system = DynamicSystem(with_follower.model, joint.inertial, follower)
+    for k, t in enumerate(loads.t):
+        y = np.array([a["x23"][k], a["x32"][k], a["x23_dot"][k], a["x32_dot"][k]])
+        inst = system.instant(float(t), y, loads.row(k))
+        _, bias, _ = pose_in_motion(system.model, y[:2], y[2:], system.points)
+        accel = inst.pose.J[system.i_com] @ inst.qdd + bias[system.i_com]
+        assert a["F8"][k] == pytest.approx(b["F8"][k] - 0.05 * m * accel @ inst.pose.normal,
+                                           abs=1e-8 * np.ptp(b["F8"]))
