@@ -30,7 +30,15 @@ from .chain_description import Chain
 from .chain_history import ChainHistory, ChainStep, chain_columns, solve_chain_history, write_chain_csv
 from .chain_loads import ChainLoads
 from .chain_model import F8, OX, OY, THETA, X23, X32, ChainModel
-from .dynamic import DEFAULT_RTOL, MOTION_SCALE, IntegratorRecord, check_integrator, divergence_cause, integrate_rows
+from .dynamic import (
+    DEFAULT_RTOL,
+    MOTION_SCALE,
+    FollowerInertia,
+    IntegratorRecord,
+    check_integrator,
+    divergence_cause,
+    integrate_rows,
+)
 from .errors import ConvergenceError, InputError
 from .facet_events import FacetEvent, FacetModes, check_facets, solve_modes
 from .inertial import Inertial, c7_size
@@ -76,9 +84,16 @@ class ChainDynamics:
     unilateral : bool
         Facets that open (:mod:`.facet_events`): three coordinates per level ``(x23, x32, h)``, the mode of each
         level in ``open``; otherwise two, every facet closed.
+    followers : list of FollowerInertia, optional
+        Per level, the engine's facet follower as a part of the model (MODEL.md §17.2; bilateral facets): welded to
+        the level's superior vertebra, its joints' armature on the level's coordinates.
     """
 
-    def __init__(self, model: ChainModel, inertials: list[Inertial], unilateral: bool = False):
+    def __init__(self, model: ChainModel, inertials: list[Inertial], unilateral: bool = False,
+                 followers: list[FollowerInertia] | None = None):
+        if followers is not None and (unilateral or len(followers) != model.n):
+            raise InputError("followers", "one per level, with bilateral facets", followers)
+        self.followers = followers
         self.model, self.inertials = model, inertials
         self.system = ChainSystem(model)
         self.n = model.n
@@ -201,8 +216,43 @@ class ChainDynamics:
         """``(q̈, F8, pose, channel rates)`` at state ``y = (q, q̇)`` (flattened) under ``loads`` (n, 3), the levels'
         facets in their modes ``open``."""
         moving = self.moving(y)
-        sol = solve_modes(*self.equations(y, loads, moving), self.h_cols, self.f8_cols, self.open)
+        a, b = self.equations(y, loads, moving)
+        if self.followers is not None:
+            return (*self._with_followers(y, a, b, moving), moving[0], moving[2])
+        sol = solve_modes(a, b, self.h_cols, self.f8_cols, self.open)
         return sol[:self.n_accel], sol[self.n_accel:], moving[0], moving[2]
+
+    def _with_followers(self, y: np.ndarray, a: np.ndarray, b: np.ndarray, moving) -> tuple[np.ndarray, np.ndarray]:
+        """``(q̈, F8)`` with the followers (MODEL.md §17.2): Lagrange's equations of the vertebrae, each carrying its
+        level's follower, and the followers' armatures; level k's F8 the normal component of the force its follower
+        exerts on vertebra k, top-down ``W_k = m_k a_Gk − N_k + m_f,k+1 a_G,k+1 + W_k+1`` (follower k + 1 hangs on
+        vertebra k by its joints)."""
+        n = self.n
+        cp, shifted, _ = moving
+        q, qd = y[:2 * n].reshape(n, 2), y[2 * n:].reshape(n, 2)
+        bias_G = np.einsum("kcj,j->kc", shifted.J_G.imag / COMPLEX_STEP, y[2 * n:])
+        bias_theta = (shifted.J_theta.imag / COMPLEX_STEP) @ y[2 * n:]
+        K = np.zeros((2 * n, 2 * n))
+        rhs = np.zeros(2 * n)
+        applied = np.empty((n, 2))
+        for k, f in enumerate(self.followers):
+            applied[k] = b[3 * k:3 * k + 2] + self.mass[k] * bias_G[k]  # N_k
+            moment = b[3 * k + 2] + self.inertia[k] * bias_theta[k]  # about G_k
+            mass, inertia = self.mass[k] + f.mass, self.inertia[k] + f.inertia
+            K += mass * cp.J_G[k].T @ cp.J_G[k] + inertia * np.outer(cp.J_theta[k], cp.J_theta[k])
+            rhs += cp.J_G[k].T @ (applied[k] - mass * bias_G[k]) + cp.J_theta[k] * (moment - inertia * bias_theta[k])
+            mu, velocity_terms = f.generalised(self.model.models[k].joint, q[k], qd[k])
+            K[2 * k:2 * k + 2, 2 * k:2 * k + 2] += np.diag(mu)
+            rhs[2 * k:2 * k + 2] -= velocity_terms
+        qdd = np.linalg.solve(K, rhs)
+        accel = np.einsum("kcj,j->kc", cp.J_G, qdd) + bias_G
+        F8 = np.empty(n)
+        above = np.zeros(2)  # what the follower of the level above takes from vertebra k: m_f a_G + W
+        for k in range(n - 1, -1, -1):
+            weld = self.mass[k] * accel[k] - applied[k] + above
+            F8[k] = cp.normal[k] @ weld
+            above = self.followers[k].mass * accel[k] + weld
+        return qdd, F8
 
     def rhs(self, _t: float, y: np.ndarray, loads) -> np.ndarray:
         return np.concatenate([y[self.n_accel:], self.instant(y, loads)[0]])
@@ -246,8 +296,8 @@ class ChainDynamicHistory(ChainHistory):
 
 
 def solve_chain_dynamic(chain: Chain, loads: ChainLoads, *, method: str = "Radau", rtol: float = DEFAULT_RTOL,
-                        model: ChainModel | None = None, progress=None, facets: str = "bilateral"
-                        ) -> ChainDynamicHistory:
+                        model: ChainModel | None = None, progress=None, facets: str = "bilateral",
+                        followers: list[FollowerInertia] | None = None) -> ChainDynamicHistory:
     """Integrate every moving vertebra's Newton–Euler equations over the load history (module docstring).
 
     Parameters
@@ -263,6 +313,8 @@ def solve_chain_dynamic(chain: Chain, loads: ChainLoads, *, method: str = "Radau
     facets : {"bilateral", "unilateral"}
         Unilateral: a level's facets open where F8 would pull and close, inelastically, where they meet
         (:mod:`.facet_events`); every level starts closed.
+    followers : list of FollowerInertia, optional
+        Per level, the engine's facet follower as a part of the model (MODEL.md §17.2; bilateral facets).
 
     Returns
     -------
@@ -276,7 +328,7 @@ def solve_chain_dynamic(chain: Chain, loads: ChainLoads, *, method: str = "Radau
                              "for a dynamic run (MODEL.md §11.1)", None)
     check_integrator(method, rtol)
     model = model or ChainModel(chain, loads.row(0))
-    dynamics = ChainDynamics(model, [level.inertial for level in chain.levels], facets == "unilateral")
+    dynamics = ChainDynamics(model, [level.inertial for level in chain.levels], facets == "unilateral", followers)
     modes = FacetModes(dynamics) if facets == "unilateral" else None
     n, c = model.n, dynamics.coords
     history = ChainDynamicHistory(model, loads, method=method, rtol=rtol, facets=facets)

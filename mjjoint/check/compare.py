@@ -257,28 +257,31 @@ def _chain_quantities(scene: Scene) -> list[str]:
     return names + [f"V{k}.{q}" for k in range(1, len(scene.levels) + 1) for q in ("x", "y", "theta")]
 
 
-def follower_inertia(scene: Scene) -> dict[str, float] | None:
-    """What the facet follower of a single joint's scene moves besides C7 (polynomial facets in equality mode;
-    :mod:`mjjoint.scene.facets`), in the scene's SI units: its body's mass and sagittal moment of inertia (welded to
-    C7 at C7's mass centre) and the armatures of its slides and hinges, as
-    :class:`mjjoint_reference.dynamic.FollowerInertia` takes them (docs/MODEL.md §17.2). None without a follower,
-    for a chain, or in contact mode."""
-    if scene.chain is not None or scene.facet != "equality" or not scene.levels[0].follower:
+def follower_inertia(scene: Scene) -> list[dict[str, float]] | None:
+    """Per level, what the facet follower of a scene moves besides the level's superior vertebra (polynomial facets in
+    equality mode; :mod:`mjjoint.scene.facets`), in the scene's SI units: its body's mass and sagittal moment of
+    inertia (welded to the vertebra at its mass centre) and the armatures of its slides and hinges, as
+    :class:`mjjoint_reference.dynamic.FollowerInertia` takes them (docs/MODEL.md §17.2). None without followers
+    (circular facets) or in contact mode."""
+    if scene.facet != "equality" or not all(level.follower for level in scene.levels):
         return None
-    m, joints = scene.model, scene.levels[0].follower  # x23, y23, t1, c7, x32, y32
-    body = m.jnt_bodyid[joints[0]]
-    armature = [float(m.dof_armature[m.jnt_dofadr[j]]) for j in joints]
-    return {"mass": float(m.body_mass[body]), "inertia": float(m.body_inertia[body][1]),
-            "slide_armature": armature[0], "hinge_armature": armature[2]}
+    m, out = scene.model, []
+    for level in scene.levels:
+        joints = level.follower  # x23, y23, t1, c7, x32, y32
+        body = m.jnt_bodyid[joints[0]]
+        armature = [float(m.dof_armature[m.jnt_dofadr[j]]) for j in joints]
+        out.append({"mass": float(m.body_mass[body]), "inertia": float(m.body_inertia[body][1]),
+                    "slide_armature": armature[0], "hinge_armature": armature[2]})
+    return out
 
 
 def _dynamic_reference(exported: dict[str, Any], loads: np.ndarray, progress=None,
-                       follower: dict[str, float] | None = None
+                       followers: list[dict[str, float]] | None = None
                        ) -> tuple[dict[str, np.ndarray], list[str], str | None]:
     """The dynamic reference's history of the exported joint or chain (each moving body with its ``inertial``)
     under ``loads``: its columns, its range (and, for a joint, hazard) warnings, and why it stopped (None: it
-    reached the last row). ``follower`` (:func:`follower_inertia`, the exported joint's SI units): the reference
-    carries the engine's follower as a part of the model."""
+    reached the last row). ``followers`` (:func:`follower_inertia`, the exported description's SI units): the
+    reference carries the engine's followers as a part of the model."""
     from mjjoint_reference import Loads, load_joint
     from mjjoint_reference.chain_description import parse_chain
     from mjjoint_reference.chain_dynamic import solve_chain_dynamic
@@ -287,12 +290,13 @@ def _dynamic_reference(exported: dict[str, Any], loads: np.ndarray, progress=Non
 
     if exported["schema"] == "eddy-chain/1":
         chain = parse_chain(exported)
+        inertias = None if followers is None else [FollowerInertia(**f) for f in followers]
         history = solve_chain_dynamic(chain, ChainLoads(loads[:, 0], loads[:, 1:].reshape(len(loads), -1, 3)),
-                                      progress=progress)
+                                      progress=progress, followers=inertias)
         notes = history.range_warnings()
     else:
         history = solve_dynamic(load_joint(exported), Loads.from_arrays(*loads.T), progress=progress,
-                                follower=None if follower is None else FollowerInertia(**follower))
+                                follower=None if followers is None else FollowerInertia(**followers[0]))
         notes = history.warnings
     return history.columns, notes, None if history.failure is None else str(history.failure)
 

@@ -86,3 +86,21 @@ def test_chain_level_without_inertial_is_refused():
     with pytest.raises(InputError, match=r"levels\[1\]\.inertial"):
         solve_chain_dynamic(chain, ChainLoads.at_top(Loads(RAMP.t[:2], RAMP.F13[:2], RAMP.F23[:2], RAMP.M3[:2]),
                                                      chain))
+
+
+def test_one_level_chain_with_a_follower_is_the_single_joint_with_it():
+    """The followers of the engine's polynomial facets as a part of the model (MODEL.md §17.2): the chain's
+    formulation (its weld force found top-down) and the single joint's agree."""
+    from mjjoint_reference.dynamic import FollowerInertia
+
+    joint, loads = load_joint(_raw()), _rows(RAMP, 4)
+    m, inertia = joint.inertial.mass, joint.inertial.inertia
+    follower = FollowerInertia(0.005 * m, 0.005 * inertia, 0.01 * m, 0.01 * inertia)
+    single = solve_dynamic(joint, loads, follower=follower).columns
+    plain = solve_dynamic(joint, loads).columns
+    chain = parse_chain(_chain(1))
+    cols = solve_chain_dynamic(chain, ChainLoads.at_top(loads, chain), followers=[follower]).columns
+    for name in ("gamma", "x23", "F8", "f3_x"):
+        scale = np.abs(single[name]).max()
+        assert np.abs(cols[f"L1.{name}"] - single[name]).max() <= 1e-9 * scale, name
+    assert np.abs(single["F8"] - plain["F8"]).max() > 1e-4 * np.abs(plain["F8"]).max()  # the follower counts
