@@ -37,7 +37,8 @@ BOUNDS = {"quasistatic_circle": 1e-6, "quasistatic_polynomial_equality": 1e-4, "
           "dynamic_unilateral_away": 1e-4}
 """DESIGN.md §5's bounds on the relative deviation. ``dynamic_*``: the engine's dynamic run against the dynamic
 reference (:func:`mjjoint_reference.dynamic.solve_dynamic`, C7's mass and inertia); the polynomial scenes' follower
-carries regularisation masses (0.5 % of C7's, plus armature) that the reference has not.
+(regularisation masses of 0.5 % of C7's, plus armature) is carried by the reference too (:func:`follower_inertia`,
+docs/MODEL.md §17.2), and what is left is MuJoCo's soft facet constraint, converging in dt.
 ``dynamic_against_quasistatic``: against the massless reference, which C7's inertia departs from by ringing.
 ``dynamic_unilateral``: an impact run with facets that open (``--facet contact``) against the unilateral reference, over
 the run; ``dynamic_unilateral_away``: the same at the rows farther than :data:`EVENT_WINDOW_S` from every opening and

@@ -55,7 +55,9 @@ direction of motion. With these two fractions the scene's inertia, restricted to
 motions the facet allows, is 1.006–1.017 times C7's (1.005–1.054 times the vertebrae's in
 the six-level chain ``c2t1.xml``, where the followers' armatures add up; ``tests/model/test_inertials.py``);
 less armature makes MuJoCo's regularisation of the follower's equalities soft (a steady
-F8 offset of 0.2 % of its range at 0.001, 1.4 % at 0.0001)."""
+F8 offset of 0.2 % of its range at 0.001, 1.4 % at 0.0001). The dynamic references carry the same follower as a part
+of the model (docs/MODEL.md §17.2, ``mjjoint.check.compare.follower_inertia``), so this inertia is not an error of
+the engine against them."""
 _SOLIMP = [0.9999, 0.9999, 0.001, 0.5, 2.0]
 
 
