@@ -1,0 +1,32 @@
+"""What the engine's facet follower moves, as the dynamic reference is given it (mjjoint/check/compare.py,
+docs/MODEL.md §17.2)."""
+
+from __future__ import annotations
+
+import pytest
+
+from mjjoint.check.compare import follower_inertia
+from mjjoint.engine.scene import Scene
+from mjjoint.scene.facets import FOLLOWER_ARMATURE, FOLLOWER_FRACTION
+from tests.helpers import ASSETS
+
+
+def test_the_follower_is_read_from_the_compiled_scene():
+    scene = Scene(str(ASSETS / "c7t1.xml"))
+    (follower,) = follower_inertia(scene)
+    m = scene.model
+    mass, inertia = float(m.body_mass[scene.levels[0].body]), float(m.body_inertia[scene.levels[0].body][1])
+    assert follower["mass"] == pytest.approx(FOLLOWER_FRACTION * mass, rel=1e-12)
+    assert follower["inertia"] == pytest.approx(FOLLOWER_FRACTION * inertia, rel=1e-12)
+    # the shipped MJCF writes the armatures to six digits; the reference is given the compiled values
+    assert follower["slide_armature"] == pytest.approx(FOLLOWER_ARMATURE * mass, rel=1e-5)
+    assert follower["hinge_armature"] == pytest.approx(FOLLOWER_ARMATURE * inertia, rel=1e-5)
+
+
+def test_no_follower_on_circles_or_in_contact_mode():
+    assert follower_inertia(Scene(str(ASSETS / "c7t1_circle.xml"))) is None
+    assert follower_inertia(Scene(str(ASSETS / "c7t1.xml"), facet="contact")) is None
+
+
+def test_every_level_of_a_chain_has_its_follower():
+    assert len(follower_inertia(Scene(str(ASSETS / "c2t1.xml")))) == 6
