@@ -48,8 +48,8 @@ def test_circle_dynamic_within_1e_4_of_the_dynamic_reference(model, velocity, sl
 
 def test_parabolic_dynamic_within_1e_3_of_the_dynamic_reference():
     """The polynomial facets' follower at the default RK4 and 5e-6 s, over the start, where the deviation peaks
-    (whole ramp, measured: F8 5.1e-4 of its range). The ranges are those of the whole ramp (the quasi-static
-    reference's; the first 10 ms span a fraction of them)."""
+    (whole ramp, measured: F8 4.1e-4 of its range; the reference carries the follower, MODEL.md §17.2). The ranges
+    are those of the whole ramp (the quasi-static reference's; the first 10 ms span a fraction of them)."""
     from mjjoint_reference import Loads, load_joint, solve_history
 
     c = compare(DEFAULT, START, mode="dynamic")
@@ -59,6 +59,16 @@ def test_parabolic_dynamic_within_1e_3_of_the_dynamic_reference():
                           Loads.from_arrays(*RAMP.T)).columns
     for name, q in c.quantities.items():
         assert q["max_abs"] <= 1e-3 * np.ptp(whole[name]), (name, q["max_abs"] / np.ptp(whole[name]))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("model", ["component", "axial"])
+def test_parabolic_dynamic_without_the_velocity_term_within_1e_3(model):
+    """Undamped, C7 rings for the whole 200 ms ramp: a follower inertia the reference lacked shifted the ringing's
+    phase (F8 6.2e-2, f4 1.3e-2). With the follower a part of the reference's model (MODEL.md §17.2) every quantity
+    holds 1e-3 (measured: component F8 5.4e-4, axial ≤ 1e-4)."""
+    c = compare(DEFAULT, RAMP, mode="dynamic", options=Options(model, False, "dissipative", True))
+    assert c.passed and _worst(c) <= 1e-3, {k: q["max_rel"] for k, q in c.quantities.items()}
 
 
 @pytest.mark.slow
