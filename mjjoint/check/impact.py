@@ -208,7 +208,9 @@ def compare_impact(engine: dict[str, np.ndarray], reference: dict[str, np.ndarra
 
 
 def summary_entry(comparison: dict[str, Any], history) -> dict[str, Any]:
-    """The summary's ``reference`` object: the comparison, the reference's settings and the bound's source."""
+    """The summary's ``reference`` object: the comparison, the reference's settings (its facets, bilateral or
+    unilateral, and every opening and closing: time [s], level (1 = the lowest), kind, the closing's normal impulse
+    in the chain's units) and the bound's source."""
     return {"what": "engine vs the dynamic reference (mjjoint_reference.head_neck, docs/CHAIN.md §8.1): "
                     "max |engine - reference| over the reference's range per column",
             "method": history.method, "rtol": history.rtol, "wall_s": history.wall_s,
@@ -216,6 +218,8 @@ def summary_entry(comparison: dict[str, Any], history) -> dict[str, Any]:
             "start_residual": history.start_residual,
             "failure": None if history.failure is None else str(history.failure),
             "warnings": history.warnings,
+            "facets": history.facets,
+            "facet_events": [e.as_dict() for e in history.events],
             "bound_source": "DESIGN.md §5 dynamic bound (mjjoint.check.compare.BOUNDS)", **comparison}
 
 

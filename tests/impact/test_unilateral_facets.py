@@ -110,6 +110,7 @@ def test_the_reference_checks_unilateral_facets(capsys):
     info = json.loads(capsys.readouterr().out)
     assert code == ExitCode.OK and info["reference"]["pass"]
     assert info["reference"]["rows"] == 5  # the pulse's rows 0, 0.5, ..., 2 ms
+    assert info["reference"]["facets"] == "unilateral" and info["reference"]["facet_events"] == []
 
 
 def test_the_impact_command_runs_unilateral_facets(tmp_path, capsys):
