@@ -30,14 +30,23 @@ from mjjoint.model.geometry import Circle
 from mjjoint.model.joint import Joint
 from mjjoint.scene.configure import Options
 
-__all__ = ["AGAINST", "BOUNDS", "Comparison", "compare", "deviation"]
+__all__ = ["AGAINST", "BOUNDS", "EVENT_WINDOW_S", "Comparison", "compare", "deviation"]
 
 BOUNDS = {"quasistatic_circle": 1e-6, "quasistatic_polynomial_equality": 1e-4, "dynamic_circle": 1e-4,
-          "dynamic_polynomial_equality": 1e-3, "dynamic_against_quasistatic": 1e-2}
+          "dynamic_polynomial_equality": 1e-3, "dynamic_against_quasistatic": 1e-2, "dynamic_unilateral": 1e-3,
+          "dynamic_unilateral_away": 1e-4}
 """DESIGN.md §5's bounds on the relative deviation. ``dynamic_*``: the engine's dynamic run against the dynamic
 reference (:func:`mjjoint_reference.dynamic.solve_dynamic`, C7's mass and inertia); the polynomial scenes' follower
-carries regularisation masses (0.5 % of C7's, plus armature) that the reference has not.
-``dynamic_against_quasistatic``: against the massless reference, which C7's inertia departs from by ringing."""
+(regularisation masses of 0.5 % of C7's, plus armature) is carried by the reference too (:func:`follower_inertia`,
+docs/MODEL.md §17.2), and what is left is MuJoCo's soft facet constraint, converging in dt.
+``dynamic_against_quasistatic``: against the massless reference, which C7's inertia departs from by ringing.
+``dynamic_unilateral``: an impact run with facets that open (``--facet contact``) against the unilateral reference, over
+the run; ``dynamic_unilateral_away``: the same at the rows farther than :data:`EVENT_WINDOW_S` from every opening and
+closing of the reference (MuJoCo's soft contact lets go and takes hold over a few of its time constants, 2·dt, and the
+rows there are not converged in dt: docs/VALIDATION.md §7)."""
+
+EVENT_WINDOW_S = 1e-3
+"""Half width [s] of the window about each facet opening or closing that ``dynamic_unilateral_away`` leaves out."""
 
 AGAINST = ("dynamic", "quasistatic")
 """What a dynamic run is judged against: the dynamic reference, or the massless quasi-static one."""
@@ -191,7 +200,7 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     fine = subdivide(loads, refine)
     _check_engine_converged(run.columns)
     if against == "dynamic":
-        ref, notes, failure = _dynamic_reference(exported, loads, reference_progress)
+        ref, notes, failure = _dynamic_reference(exported, loads, reference_progress, follower_inertia(scene))
         extra["reference"] = "dynamic (scipy Radau, rtol 1e-10)"
         if failure is not None:
             extra["reference_failure"] = failure
@@ -249,24 +258,46 @@ def _chain_quantities(scene: Scene) -> list[str]:
     return names + [f"V{k}.{q}" for k in range(1, len(scene.levels) + 1) for q in ("x", "y", "theta")]
 
 
-def _dynamic_reference(exported: dict[str, Any], loads: np.ndarray, progress=None
+def follower_inertia(scene: Scene) -> list[dict[str, float]] | None:
+    """Per level, what the facet follower of a scene moves besides the level's superior vertebra (polynomial facets in
+    equality mode; :mod:`mjjoint.scene.facets`), in the scene's SI units: its body's mass and sagittal moment of
+    inertia (welded to the vertebra at its mass centre) and the armatures of its slides and hinges, as
+    :class:`mjjoint_reference.dynamic.FollowerInertia` takes them (docs/MODEL.md §17.2). None without followers
+    (circular facets) or in contact mode."""
+    if scene.facet != "equality" or not all(level.follower for level in scene.levels):
+        return None
+    m, out = scene.model, []
+    for level in scene.levels:
+        joints = level.follower  # x23, y23, t1, c7, x32, y32
+        body = m.jnt_bodyid[joints[0]]
+        armature = [float(m.dof_armature[m.jnt_dofadr[j]]) for j in joints]
+        out.append({"mass": float(m.body_mass[body]), "inertia": float(m.body_inertia[body][1]),
+                    "slide_armature": armature[0], "hinge_armature": armature[2]})
+    return out
+
+
+def _dynamic_reference(exported: dict[str, Any], loads: np.ndarray, progress=None,
+                       followers: list[dict[str, float]] | None = None
                        ) -> tuple[dict[str, np.ndarray], list[str], str | None]:
     """The dynamic reference's history of the exported joint or chain (each moving body with its ``inertial``)
     under ``loads``: its columns, its range (and, for a joint, hazard) warnings, and why it stopped (None: it
-    reached the last row)."""
+    reached the last row). ``followers`` (:func:`follower_inertia`, the exported description's SI units): the
+    reference carries the engine's followers as a part of the model."""
     from mjjoint_reference import Loads, load_joint
     from mjjoint_reference.chain_description import parse_chain
     from mjjoint_reference.chain_dynamic import solve_chain_dynamic
     from mjjoint_reference.chain_loads import ChainLoads
-    from mjjoint_reference.dynamic import solve_dynamic
+    from mjjoint_reference.dynamic import FollowerInertia, solve_dynamic
 
     if exported["schema"] == "eddy-chain/1":
         chain = parse_chain(exported)
+        inertias = None if followers is None else [FollowerInertia(**f) for f in followers]
         history = solve_chain_dynamic(chain, ChainLoads(loads[:, 0], loads[:, 1:].reshape(len(loads), -1, 3)),
-                                      progress=progress)
+                                      progress=progress, followers=inertias)
         notes = history.range_warnings()
     else:
-        history = solve_dynamic(load_joint(exported), Loads.from_arrays(*loads.T), progress=progress)
+        history = solve_dynamic(load_joint(exported), Loads.from_arrays(*loads.T), progress=progress,
+                                follower=None if followers is None else FollowerInertia(**followers[0]))
         notes = history.warnings
     return history.columns, notes, None if history.failure is None else str(history.failure)
 

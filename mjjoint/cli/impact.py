@@ -8,6 +8,7 @@ import json
 import sys
 from pathlib import Path
 
+from mjjoint.check.compare import BOUNDS
 from mjjoint.check.impact import (
     bound_for,
     column_floors,
@@ -87,7 +88,7 @@ def add_parser(sub) -> None:
     p.add_argument("--facet", choices=FACET_MODES, default="equality",
                    help="facet contact of every level: equality (default: bilateral, the paper's; F8 < 0 is warned "
                         "where the facets would separate) or contact (unilateral: a facet opens instead of pulling, "
-                        "F8 >= 0; openings reported; not with --reference)")
+                        "F8 >= 0; openings reported; --reference then solves unilateral facets too)")
     p.add_argument("--no-corridors", action="store_true", help="do not compare with the NBDL volunteers")
     p.add_argument("--verbose", action="store_true",
                    help="print every range warning (per element and level: first time, value, limit) instead of "
@@ -173,10 +174,6 @@ def run(args: argparse.Namespace) -> int:
             print(f"mjjoint: note: {implausible}", file=sys.stderr)
         shipped = Path(pulse_path).resolve() == data_path(NBDL_PULSE).resolve()
         corridors = read_corridors() if shipped and not args.no_corridors else None
-    if args.reference and args.facet != "equality":
-        raise InputError("--facet", "equality with --reference (the dynamic reference, mjjoint_reference.head_neck, "
-                         "solves bilateral facets only: its facet forces are the multipliers of the tendon equality, "
-                         "so it cannot check a run whose facets open)", args.facet)
     _check_reference_rtol(args)  # before the engine's run: a bad tolerance must not cost the run first
     check_duration(args.duration, float(pulse.t[-1]), str(pulse_path))
     integrator, timestep = _setting(args)
@@ -353,13 +350,17 @@ def _reference(args: argparse.Namespace, scene: Scene, pulse, result, info: dict
         return None
     description = head_neck_description(scene.model)
     t_end = float(result.columns["t"][-1])
+    facets = "unilateral" if args.facet == "contact" else "bilateral"
     with progress_bar(int(result.columns["t"].size), "dynamic reference (Radau)") as done:
         try:
-            history = reference_impact(description, pulse, duration=t_end, rtol=args.reference_rtol, progress=done)
+            history = reference_impact(description, pulse, duration=t_end, rtol=args.reference_rtol, progress=done,
+                                       facets=facets)
         except ReferenceInputError as exc:
             raise InputError(f"--reference: {exc.field}", exc.allowed, exc.got) from None
-    comparison = compare_impact(result.columns, history.columns, bound_for(description),
-                                column_floors(description["head"]))
+    away = {"instants": [e.t for e in history.events], "away_bound": BOUNDS["dynamic_unilateral_away"]} \
+        if facets == "unilateral" else {}
+    comparison = compare_impact(result.columns, history.columns, bound_for(description, facets),
+                                column_floors(description["head"]), **away)
     info["reference"] = summary_entry(comparison, history)
     return history, comparison
 
@@ -376,6 +377,11 @@ def _print_reference(ref: dict) -> None:
     w = ref["worst"]
     print(f"dynamic reference ({ref['method']}, rtol {ref['rtol']:g}, {ref['wall_s']:.0f} s): {verdict} the bound "
           f"{ref['bound']:g} of range; {named}; largest {w['column']} {w['relative']:.2g} at {w['at_s'] * 1e3:.1f} ms")
+    if "away" in ref:
+        a = ref["away"]
+        print(f"  away from the facets' {len(a['instants_s'])} openings and closings (rows beyond ±"
+              f"{a['window_s'] * 1e3:g} ms of them): bound {a['bound']:g}; largest {a['worst']['column']} "
+              f"{a['worst']['away']:.2g}")
     if w["range"] < w["range_floor"]:
         print(f"  ({w['column']}'s range {w['range']:.3g} is below its {w['kind']} floor {w['range_floor']:.3g} (SI, "
               "from the head at rest: DESIGN.md §5), which it is judged against)")
