@@ -1,0 +1,160 @@
+"""Fit the ligament law through failure (MODEL.md §21, :mod:`mjjoint.law.failure`) to quasi-static tensile curves.
+
+A curve is one specimen's force–deflection record to failure and beyond (SI: m, N). It is read on its monotone
+envelope (samples whose deflection exceeds every earlier one) and resampled every :data:`STEP` so that a densely
+sampled record weighs no more than a sparse one. On a monotone pull the state ``x_max`` equals ``x``, so the
+loading curve ``P(x, x)`` is fitted.
+
+**One specimen** (:func:`fit_curve`). Failure is the record's peak: ``(x_f, F_f)`` are the deflection and force of
+its largest force, taken as measured (Mattucci et al. 2012 define failure so). The other four parameters are fitted
+by bounded least squares (scipy's trust-region-reflective ``least_squares``) on the force residual, written so
+that every trial law is admissible: ``x_t = a x_f``, ``x_y = x_t + b (x_f − x_t)``,
+``F_f = F_y + r k (x_f − x_y)``, i.e. ``k = F_f / ((x_y − x_t/2) + r (x_f − x_y))``, and ``λ``, with
+``a ∈ [0, 0.95]``, ``b ∈ [0.01, 0.99]``, ``r ∈ [1/3, 2/3]``, ``λ ≥ 0.01 mm``; ``F_y = k (x_y − x_t/2)`` (the join).
+``r ≥ 1/3`` is the law's no-overshoot bound; ``r ≤ 2/3`` makes the traumatic cubic concave (``c₂ ≤ 0``), so
+that its slope falls from ``k`` at yield to 0 at failure: the tissue softens from yield on, which is what
+"yield" means here.
+
+**A group** (one ligament at one level, or pooled over levels; :func:`characteristic_law`): the group's law takes
+the mean of its specimens' failure points ``(x_f, F_f)`` and the mean of their shape parameters ``(a, b, r, λ)``:
+a characteristic-point average in the manner of Mattucci & Cronin (2015), which keeps the failure point sharp
+where a pointwise mean of curves failing at different deflections would smear it. It is admissible by
+construction. Its failure point lies inside the specimens' range of failure points by construction (a mean);
+whether the law lies inside the specimens' corridor up to failure is a check, not a construction
+(:mod:`mjjoint.validation.failure_laws`).
+
+Examples
+--------
+>>> from mjjoint.law.failure import FailureLaw
+>>> true = FailureLaw(0.001, 1.0e5, 0.003, 250.0, 0.0045, 320.0, 0.002)
+>>> x = np.linspace(0.0, 0.012, 481)
+>>> fit = fit_curve(x, true.force(x, x))
+>>> round(fit.law.yield_deflection * 1e3, 3), round(fit.law.stiffness), round(fit.law.decay * 1e3, 3)
+(3.0, 100000, 2.0)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import least_squares
+
+from mjjoint.errors import InputError
+from mjjoint.law.failure import FailureLaw
+
+__all__ = ["STEP", "CurveFit", "characteristic_law", "envelope_of", "fit_curve", "peak_of", "resample", "shape_of"]
+
+FloatArray = NDArray[np.float64]
+Curve = tuple[FloatArray, FloatArray]
+
+STEP = 5e-5
+"""Resampling step of a curve [m] (0.05 mm)."""
+_LOWER = np.array([0.0, 0.01, 1.0 / 3.0, 1e-5])  # a, b, r, λ [m]
+_UPPER = np.array([0.95, 0.99, 2.0 / 3.0, np.inf])
+
+
+def envelope_of(x: FloatArray, F: FloatArray) -> Curve:
+    """The samples whose deflection exceeds every earlier one (the record's jitter cannot fold it back)."""
+    x = np.asarray(x, dtype=float)
+    F = np.asarray(F, dtype=float)
+    keep = np.ones(x.size, dtype=bool)
+    keep[1:] = x[1:] > np.maximum.accumulate(x)[:-1]
+    return x[keep], F[keep]
+
+
+def resample(x: FloatArray, F: FloatArray, step: float = STEP) -> Curve:
+    """The envelope of a curve read every ``step`` from its first to its last deflection (linear interpolation)."""
+    xe, fe = envelope_of(x, F)
+    if xe.size < 2 or not np.all(np.isfinite(xe)) or not np.all(np.isfinite(fe)):
+        raise InputError("curve", "at least 2 finite samples with increasing deflection", xe.size)
+    grid = np.arange(xe[0], xe[-1] + 0.5 * step, step)
+    return grid, np.interp(grid, xe, fe)
+
+
+def peak_of(x: FloatArray, F: FloatArray) -> tuple[float, float]:
+    """The deflection and force of a curve's largest force (its failure point)."""
+    i = int(np.argmax(F))
+    return float(x[i]), float(F[i])
+
+
+def law_of(x_f: float, f_f: float, shape: Sequence[float]) -> FailureLaw:
+    """The law with failure point ``(x_f, F_f)`` and shape ``(a, b, r, λ)`` (module docstring)."""
+    a, b, r, lam = (float(v) for v in shape)
+    x_t = a * x_f
+    x_y = x_t + b * (x_f - x_t)
+    k = f_f / ((x_y - 0.5 * x_t) + r * (x_f - x_y))
+    return FailureLaw(x_t, k, x_y, k * (x_y - 0.5 * x_t), x_f, f_f, lam)
+
+
+def shape_of(law: FailureLaw) -> FloatArray:
+    """``(a, b, r, λ)`` of a law (the inverse of :func:`law_of` at its failure point)."""
+    x_t, x_y, x_f = law.toe_end, law.yield_deflection, law.failure_deflection
+    r = (law.failure_force - law.yield_force) / (law.stiffness * (x_f - x_y))
+    return np.array([x_t / x_f, (x_y - x_t) / (x_f - x_t), r, law.decay])
+
+
+@dataclass(frozen=True)
+class CurveFit:
+    """The law through failure fitted to one curve.
+
+    Attributes
+    ----------
+    law : FailureLaw
+    rms : float
+        Force residual RMS on the resampled curve [N].
+    r2 : float
+        Coefficient of determination there.
+    n : int
+        Resampled points.
+    """
+
+    law: FailureLaw
+    rms: float
+    r2: float
+    n: int
+
+
+def fit_curve(x: FloatArray, F: FloatArray, step: float = STEP) -> CurveFit:
+    """Fit the law through failure to one monotone pull (module docstring, "One specimen").
+
+    Parameters
+    ----------
+    x, F : ndarray
+        Deflection [m] and force [N], to failure and past it.
+    step : float
+        Resampling step [m].
+
+    Raises
+    ------
+    InputError
+        A curve of fewer than 2 usable samples, or one whose peak is at or below zero deflection or force.
+    """
+    xs, fs = resample(x, F, step)
+    x_f, f_f = peak_of(xs, fs)
+    if not (x_f > 0.0 and f_f > 0.0):
+        raise InputError("curve", "a peak at a positive deflection and force", (x_f, f_f))
+    after = (xs > x_f) & (fs < f_f / np.e)
+    lam0 = float(xs[after][0] - x_f) if np.any(after) else max(float(xs[-1] - x_f), 1e-3)
+    theta0 = np.clip(np.array([0.2, 0.6, 0.5, max(lam0, 1e-4)]), _LOWER, _UPPER)
+
+    def residual(theta: FloatArray) -> FloatArray:
+        return law_of(x_f, f_f, theta).force(xs, xs) - fs
+
+    res = least_squares(residual, theta0, bounds=(_LOWER, _UPPER), x_scale=np.array([0.1, 0.1, 0.1, lam0]),
+                        method="trf", xtol=1e-10, ftol=1e-10, max_nfev=2000)
+    r = residual(res.x)
+    sst = float(np.sum((fs - fs.mean()) ** 2))
+    return CurveFit(law_of(x_f, f_f, res.x), float(np.sqrt(np.mean(r * r))),
+                    1.0 - float(r @ r) / sst if sst > 0 else float("nan"), int(xs.size))
+
+
+def characteristic_law(fits: Sequence[CurveFit]) -> FailureLaw:
+    """A group's law: the mean failure point and the mean shape of its specimens' fits (module docstring)."""
+    if not fits:
+        raise InputError("curves", "at least one fitted curve", 0)
+    x_f = float(np.mean([f.law.failure_deflection for f in fits]))
+    f_f = float(np.mean([f.law.failure_force for f in fits]))
+    return law_of(x_f, f_f, np.mean([shape_of(f.law) for f in fits], axis=0))

@@ -1,0 +1,159 @@
+"""Ligament laws through failure fitted on Mattucci's full quasi-static curves, per level (MODEL.md §21).
+
+Calibration on element data: every law here is *fitted* on the Mattucci et al. (2012) quasi-static full curves
+shipped in ``mjjoint/data/validation/mattucci_ligaments/quasi_static_full_curves.csv`` (curves the source leaves
+out of its average are left out here too). A (ligament, level) with at least :data:`MIN_LEVEL_CURVES` curves is
+fitted on that level's curves; one with fewer is given the law fitted on the ligament's curves of every level
+pooled, and says so (``fitted_on``). A capsular curve counts its side (A, B) as a curve of its own.
+
+Each law is the characteristic law of its curves (:func:`mjjoint.ligament.failure_fit.characteristic_law`), and is
+checked against the curves it was fitted on:
+
+* ``corridor``: the specimens' range (min–max) every :data:`CHECK_STEP` from ``CHECK_STEP`` up to the law's failure
+  deflection, where at least 2 curves reach (:func:`mjjoint.validation.corridor.corridor`); the law's force
+  ``P(x, x)`` is inside or outside, and the largest excursion outside is reported in N;
+* ``failure``: the law's failure deflection and force against the specimens' range of peaks (the law takes
+  the specimens' mean, so this holds by construction; it is reported, not claimed as a test).
+
+``python -m mjjoint.validation.failure_laws`` writes :data:`LAWS_FILE` (completely or not at all) and prints the
+table.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import tempfile
+from typing import Any
+
+import numpy as np
+
+from mjjoint.law.failure import FailureLaw
+from mjjoint.ligament.failure_fit import characteristic_law, fit_curve, peak_of
+from mjjoint.resources import data_path
+from mjjoint.validation.corridor import corridor
+from mjjoint.validation.data import LigamentCurve, load_ligament_curves
+
+__all__ = ["CHECK_STEP", "LAWS_FILE", "MIN_LEVEL_CURVES", "build", "check_law", "curves_by_group", "main"]
+
+LAWS_FILE = "validation/mattucci_ligaments/failure_laws.json"
+MIN_LEVEL_CURVES = 2
+"""Fewest curves of one level for a fit of that level's own (else: pooled over levels)."""
+CHECK_STEP = 2.5e-4
+"""Spacing of the corridor check [m] (0.25 mm)."""
+_JOIN_GAP = 5e-4
+
+
+def _whole(full: LigamentCurve, rising: list[LigamentCurve]) -> tuple[np.ndarray, np.ndarray]:
+    """A full curve; where it starts past :data:`_JOIN_GAP` (the source's capsular C090033 A C3-C4 holds only its
+    post-peak part, README), its "No Failure" curve's samples below that start are put in front."""
+    x, f = full.deflection, full.force
+    if x[0] <= _JOIN_GAP:
+        return x, f
+    part = next(c for c in rising if (c.ligament, c.specimen, c.side, c.level)
+                == (full.ligament, full.specimen, full.side, full.level))
+    below = part.deflection < x[0]
+    return np.concatenate([part.deflection[below], x]), np.concatenate([part.force[below], f])
+
+
+def curves_by_group() -> dict[str, dict[str, list[tuple[str, np.ndarray, np.ndarray]]]]:
+    """``{ligament: {level: [(label, x [m], F [N]), ...]}}`` of the shipped full curves not flagged by the source."""
+    rising = load_ligament_curves()
+    out: dict[str, dict[str, list[tuple[str, np.ndarray, np.ndarray]]]] = {}
+    for c in load_ligament_curves(full=True):
+        if c.excluded:
+            continue
+        x, f = _whole(c, rising)
+        out.setdefault(c.ligament, {}).setdefault(c.level, []).append((f"{c.specimen}{c.side}", x, f))
+    return out
+
+
+def check_law(law: FailureLaw, curves: list[tuple[str, np.ndarray, np.ndarray]]) -> dict[str, Any]:
+    """The corridor and failure checks of ``law`` against ``curves`` (module docstring)."""
+    n = int(np.floor(law.failure_deflection / CHECK_STEP + 1e-9))
+    at = np.arange(1, n + 1) * CHECK_STEP
+    c = corridor(curves, at, min_specimens=2)
+    judged = np.isfinite(c.low)
+    p = law.force(at, at)
+    below = np.clip(c.low - p, 0.0, None)
+    above = np.clip(p - c.high, 0.0, None)
+    outside = judged & ((below > 0.0) | (above > 0.0))
+    peaks = np.array([peak_of(x, f) for _, x, f in curves])
+    worst = float(np.max(np.where(judged, np.maximum(below, above), 0.0), initial=0.0))
+    return {
+        "corridor": {"points": int(judged.sum()), "inside": int((judged & ~outside).sum()),
+                     "largest_excursion_N": worst,
+                     "outside_at_mm": [round(float(v) * 1e3, 3) for v in at[outside]]},
+        "failure": {"deflection_mm": law.failure_deflection * 1e3, "force_N": law.failure_force,
+                    "specimens_deflection_mm": [float(peaks[:, 0].min()) * 1e3, float(peaks[:, 0].max()) * 1e3],
+                    "specimens_force_N": [float(peaks[:, 1].min()), float(peaks[:, 1].max())],
+                    "within_range": bool(peaks[:, 0].min() <= law.failure_deflection <= peaks[:, 0].max()
+                                         and peaks[:, 1].min() <= law.failure_force <= peaks[:, 1].max())},
+    }
+
+
+def _fit_group(curves: list[tuple[str, np.ndarray, np.ndarray]]) -> tuple[FailureLaw, list[dict[str, Any]]]:
+    fits = [fit_curve(x, f) for _, x, f in curves]
+    per = [{"curve": label, "r2": fit.r2, "rms_N": fit.rms, **fit.law.as_dict()}
+           for (label, _, _), fit in zip(curves, fits, strict=True)]
+    return characteristic_law(fits), per
+
+
+def build(progress=None) -> dict[str, Any]:
+    """Fit and check every (ligament, level) of the shipped curves; the :data:`LAWS_FILE` object."""
+    groups = curves_by_group()
+    laws: dict[str, dict[str, Any]] = {}
+    for lig in sorted(groups):
+        levels = groups[lig]
+        pooled_curves = [(f"{label} {lv}", x, f) for lv in sorted(levels) for label, x, f in levels[lv]]
+        pooled: tuple[FailureLaw, list[dict[str, Any]]] | None = None
+        for lv in sorted(levels):
+            own = levels[lv]
+            if len(own) >= MIN_LEVEL_CURVES:
+                law, per = _fit_group(own)
+                on, checked = "level", own
+            else:
+                pooled = pooled or _fit_group(pooled_curves)
+                (law, per), on, checked = pooled, "pooled", pooled_curves
+            laws.setdefault(lig, {})[lv] = {
+                "fitted_on": on, "curves": [c[0] for c in checked], **law.as_dict(),
+                "check": check_law(law, checked), "per_curve": per if on == "level" else "see a level fitted pooled"}
+            if progress:
+                progress(lig, lv, laws[lig][lv])
+    return {
+        "about": "Ligament laws through failure (MODEL.md §21), FITTED (calibration on element data) on Mattucci et "
+                 "al. 2012 quasi-static full curves (quasi_static_full_curves.csv, README.md; curves flagged (x) by "
+                 "the source left out): per level where the level has >= 2 curves, else pooled over every level of "
+                 "the ligament ('fitted_on'). Law = the curves' mean failure point and mean shape "
+                 "(mjjoint.ligament.failure_fit). 'check': the law against the specimens' min-max corridor every "
+                 "0.25 mm up to its failure (>= 2 curves reaching), and its failure point against the specimens' "
+                 "peaks (within by construction: a mean). Written by python -m mjjoint.validation.failure_laws.",
+        "units": "SI (m, N/m, N) in the law fields; mm and N in 'check'",
+        "laws": laws,
+    }
+
+
+def _row(lig: str, lv: str, entry: dict[str, Any]) -> str:
+    c, f = entry["check"]["corridor"], entry["check"]["failure"]
+    return (f"{lig:24s} {lv:6s} {entry['fitted_on']:6s} {len(entry['curves']):2d}  inside {c['inside']:2d}/"
+            f"{c['points']:2d}  worst {c['largest_excursion_N']:6.1f} N  failure {f['deflection_mm']:.2f} mm "
+            f"[{f['specimens_deflection_mm'][0]:.2f}, {f['specimens_deflection_mm'][1]:.2f}]  {f['force_N']:.0f} N "
+            f"[{f['specimens_force_N'][0]:.0f}, {f['specimens_force_N'][1]:.0f}]")
+
+
+def main() -> None:
+    """Write :data:`LAWS_FILE` and print one line per (ligament, level)."""
+    obj = build(progress=lambda lig, lv, e: print(_row(lig, lv, e), file=sys.stderr))
+    path = data_path("validation/mattucci_ligaments/README.md").parent / LAWS_FILE.rsplit("/", 1)[1]
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+    with os.fdopen(fd, "w", encoding="utf-8") as fh:
+        json.dump(obj, fh, indent=1)
+        fh.write("\n")
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, path)
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,88 @@
+"""Fitting the ligament law through failure (MODEL.md §21); shipped per-level laws fitted on Mattucci's curves."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from mjjoint.errors import InputError
+from mjjoint.law.failure import FailureLaw, load_failure_law
+from mjjoint.ligament.failure_fit import characteristic_law, fit_curve, law_of, shape_of
+from mjjoint.resources import data_path
+from mjjoint.validation import failure_laws
+
+TRUE = FailureLaw(0.0012, 9.0e4, 0.0034, 9.0e4 * 0.0028, 0.0046, 9.0e4 * 0.0028 + 0.5 * 9.0e4 * 0.0012, 0.0018)
+
+
+def test_fit_recovers_a_law_from_its_noisy_pull():
+    x = np.linspace(0.0, 0.014, 700)
+    noise = np.random.default_rng(7).normal(0.0, 2.0, x.size)
+    fit = fit_curve(x, TRUE.force(x, x) + noise)
+    got = fit.law
+    assert got.failure_deflection == pytest.approx(TRUE.failure_deflection, abs=1e-4)
+    assert got.failure_force == pytest.approx(TRUE.failure_force, abs=8.0)  # the peak of a noisy record
+    assert got.stiffness == pytest.approx(TRUE.stiffness, rel=0.05)
+    assert got.yield_deflection == pytest.approx(TRUE.yield_deflection, abs=1.5e-4)
+    assert got.decay == pytest.approx(TRUE.decay, rel=0.05)
+    assert fit.rms == pytest.approx(2.0, rel=0.3)
+
+
+def test_shape_round_trip_and_mean_of_two():
+    shape = shape_of(TRUE)
+    back = law_of(TRUE.failure_deflection, TRUE.failure_force, shape)
+    np.testing.assert_allclose(back.parameters(), TRUE.parameters(), rtol=1e-12)
+    x = np.linspace(0.0, 0.012, 400)
+    other = law_of(0.0056, 330.0, shape)
+    both = characteristic_law([fit_curve(x, TRUE.force(x, x)), fit_curve(x, other.force(x, x))])
+    assert both.failure_deflection == pytest.approx(0.5 * (0.0046 + 0.0056), abs=5e-5)
+
+
+def test_curve_without_a_positive_peak_is_refused():
+    with pytest.raises(InputError):
+        fit_curve(np.linspace(0, 0.01, 50), -np.ones(50))
+
+
+@pytest.fixture(scope="module")
+def shipped():
+    return json.loads(data_path(failure_laws.LAWS_FILE).read_text(encoding="utf-8"))
+
+
+@pytest.fixture(scope="module")
+def groups():
+    return failure_laws.curves_by_group()
+
+
+def test_shipped_laws_load_and_match_a_refit(shipped, groups):
+    path = data_path(failure_laws.LAWS_FILE)
+    assert {lig: set(levels) for lig, levels in shipped["laws"].items()} == \
+        {lig: set(levels) for lig, levels in groups.items()}
+    lig, lv = "capsular", "C7-T1"  # a level fit of its own (6 curves); refitting all groups is the build's job
+    entry = shipped["laws"][lig][lv]
+    assert entry["fitted_on"] == "level" and len(groups[lig][lv]) == len(entry["curves"])
+    refit = characteristic_law([fit_curve(x, f) for _, x, f in groups[lig][lv]])
+    np.testing.assert_allclose(refit.parameters(), FailureLaw.from_fields(entry).parameters(), rtol=1e-6)
+    for lig_, levels in shipped["laws"].items():
+        for lv_, e in levels.items():
+            law = FailureLaw.from_fields(e, f"laws.{lig_}.{lv_}.", str(path))
+            assert (e["fitted_on"] == "level") == (len(groups[lig_][lv_]) >= failure_laws.MIN_LEVEL_CURVES)
+            assert e["check"]["failure"]["within_range"]
+            assert law.failure_force > law.yield_force > 0.0
+
+
+def test_recorded_checks_are_the_checks_of_the_laws(shipped, groups):
+    for lig, levels in shipped["laws"].items():
+        for lv, e in levels.items():
+            law = FailureLaw.from_fields(e)
+            pooled = [(f"{label} {v}", x, f) for v in sorted(groups[lig]) for label, x, f in groups[lig][v]]
+            curves = groups[lig][lv] if e["fitted_on"] == "level" else pooled
+            assert failure_laws.check_law(law, curves)["corridor"] == e["check"]["corridor"]
+
+
+def test_a_shipped_law_from_a_file_key(tmp_path, shipped):
+    path = tmp_path / "laws.json"
+    entry = dict(shipped["laws"]["anterior_longitudinal"]["C7-T1"], stiffness_N_per_m=-1.0)
+    path.write_text(json.dumps({"ALL": entry}), encoding="utf-8")
+    with pytest.raises(InputError, match="stiffness_N_per_m"):
+        load_failure_law(path, "ALL")
