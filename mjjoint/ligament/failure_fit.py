@@ -15,13 +15,14 @@ that every trial law is admissible: ``x_t = a x_f``, ``x_y = x_t + b (x_f − x_
 that its slope falls from ``k`` at yield to 0 at failure: the tissue softens from yield on, which is what
 "yield" means here.
 
-**A group** (one ligament at one level, or pooled over levels; :func:`characteristic_law`): the group's law takes
-the mean of its specimens' failure points ``(x_f, F_f)`` and the mean of their shape parameters ``(a, b, r, λ)``:
-a characteristic-point average in the manner of Mattucci & Cronin (2015), which keeps the failure point sharp
-where a pointwise mean of curves failing at different deflections would smear it. It is admissible by
-construction. Its failure point lies inside the specimens' range of failure points by construction (a mean);
-whether the law lies inside the specimens' corridor up to failure is a check, not a construction
-(:mod:`mjjoint.validation.failure_laws`).
+**A group** (one ligament at one level, or pooled over levels): the group's law takes the mean of its specimens'
+failure points ``(x_f, F_f)`` and decay lengths ``λ`` (:func:`characteristic_law`: a characteristic-point average in
+the manner of Mattucci & Cronin 2015, which keeps the failure point sharp where a pointwise mean of curves failing
+at different deflections would smear it), and then its shape ``(a, b, r)`` is fitted to the specimens' pointwise
+mean curve up to that failure, each point weighted by the inverse width of the specimens' band there
+(:func:`fit_shape_to_band`; the band comes from :mod:`mjjoint.validation.corridor`). Its failure point lies inside
+the specimens' range of failure points by construction (a mean); whether the law lies inside the specimens'
+corridor up to failure is a check, not a construction (:mod:`mjjoint.validation.failure_laws`).
 
 Examples
 --------
@@ -45,7 +46,8 @@ from scipy.optimize import least_squares
 from mjjoint.errors import InputError
 from mjjoint.law.failure import FailureLaw
 
-__all__ = ["STEP", "CurveFit", "characteristic_law", "envelope_of", "fit_curve", "peak_of", "resample", "shape_of"]
+__all__ = ["STEP", "CurveFit", "characteristic_law", "envelope_of", "fit_curve", "fit_shape_to_band", "law_of",
+           "peak_of", "resample", "shape_of"]
 
 FloatArray = NDArray[np.float64]
 Curve = tuple[FloatArray, FloatArray]
@@ -152,9 +154,35 @@ def fit_curve(x: FloatArray, F: FloatArray, step: float = STEP) -> CurveFit:
 
 
 def characteristic_law(fits: Sequence[CurveFit]) -> FailureLaw:
-    """A group's law: the mean failure point and the mean shape of its specimens' fits (module docstring)."""
+    """The mean failure point and the mean shape ``(a, b, r, λ)`` of the specimens' fits (module docstring)."""
     if not fits:
         raise InputError("curves", "at least one fitted curve", 0)
     x_f = float(np.mean([f.law.failure_deflection for f in fits]))
     f_f = float(np.mean([f.law.failure_force for f in fits]))
     return law_of(x_f, f_f, np.mean([shape_of(f.law) for f in fits], axis=0))
+
+
+def fit_shape_to_band(start: FailureLaw, x: FloatArray, mean: FloatArray, width: FloatArray) -> FailureLaw:
+    """``start``'s failure point and ``λ`` with ``(a, b, r)`` fitted to a band's mean curve (module docstring).
+
+    Parameters
+    ----------
+    start : FailureLaw
+        The group's characteristic law (:func:`characteristic_law`): keeps its ``x_f``, ``F_f`` and ``λ``.
+    x, mean, width : ndarray
+        Deflections [m] up to ``x_f``, the specimens' mean force and the band's width (max − min) there [N]; the
+        residual at each point is divided by ``max(width, 1 N)``.
+    """
+    x, mean, width = (np.asarray(v, dtype=float) for v in (x, mean, width))
+    if x.size < 3:
+        return start
+    shape0 = shape_of(start)
+    x_f, f_f, lam = start.failure_deflection, start.failure_force, start.decay
+    weight = 1.0 / np.maximum(width, 1.0)
+
+    def residual(abr: FloatArray) -> FloatArray:
+        return (law_of(x_f, f_f, (*abr, lam)).force(x, x) - mean) * weight
+
+    res = least_squares(residual, np.clip(shape0[:3], _LOWER[:3], _UPPER[:3]), bounds=(_LOWER[:3], _UPPER[:3]),
+                        method="trf", xtol=1e-10, ftol=1e-10, max_nfev=2000)
+    return law_of(x_f, f_f, (*res.x, lam))

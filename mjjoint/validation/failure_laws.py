@@ -6,8 +6,8 @@ out of its average are left out here too). A (ligament, level) with at least :da
 fitted on that level's curves; one with fewer is given the law fitted on the ligament's curves of every level
 pooled, and says so (``fitted_on``). A capsular curve counts its side (A, B) as a curve of its own.
 
-Each law is the characteristic law of its curves (:func:`mjjoint.ligament.failure_fit.characteristic_law`), and is
-checked against the curves it was fitted on:
+Each law takes its curves' mean failure point and decay length, with its shape fitted to their mean curve
+(:mod:`mjjoint.ligament.failure_fit`, "A group"), and is checked against the curves it was fitted on:
 
 * ``corridor``: the specimens' range (min–max) every :data:`CHECK_STEP` from ``CHECK_STEP`` up to the law's failure
   deflection, where at least 2 curves reach (:func:`mjjoint.validation.corridor.corridor`); the law's force
@@ -30,12 +30,12 @@ from typing import Any
 import numpy as np
 
 from mjjoint.law.failure import FailureLaw
-from mjjoint.ligament.failure_fit import characteristic_law, fit_curve, peak_of
+from mjjoint.ligament.failure_fit import characteristic_law, fit_curve, fit_shape_to_band, peak_of
 from mjjoint.resources import data_path
 from mjjoint.validation.corridor import corridor
 from mjjoint.validation.data import LigamentCurve, load_ligament_curves
 
-__all__ = ["CHECK_STEP", "LAWS_FILE", "MIN_LEVEL_CURVES", "build", "check_law", "curves_by_group", "main"]
+__all__ = ["CHECK_STEP", "LAWS_FILE", "MIN_LEVEL_CURVES", "build", "check_law", "curves_by_group", "fit_group", "main"]
 
 LAWS_FILE = "validation/mattucci_ligaments/failure_laws.json"
 MIN_LEVEL_CURVES = 2
@@ -69,10 +69,14 @@ def curves_by_group() -> dict[str, dict[str, list[tuple[str, np.ndarray, np.ndar
     return out
 
 
+def _check_points(law: FailureLaw) -> np.ndarray:
+    """Every :data:`CHECK_STEP` from ``CHECK_STEP`` up to the law's failure deflection."""
+    return np.arange(1, int(np.floor(law.failure_deflection / CHECK_STEP + 1e-9)) + 1) * CHECK_STEP
+
+
 def check_law(law: FailureLaw, curves: list[tuple[str, np.ndarray, np.ndarray]]) -> dict[str, Any]:
     """The corridor and failure checks of ``law`` against ``curves`` (module docstring)."""
-    n = int(np.floor(law.failure_deflection / CHECK_STEP + 1e-9))
-    at = np.arange(1, n + 1) * CHECK_STEP
+    at = _check_points(law)
     c = corridor(curves, at, min_specimens=2)
     judged = np.isfinite(c.low)
     p = law.force(at, at)
@@ -93,11 +97,16 @@ def check_law(law: FailureLaw, curves: list[tuple[str, np.ndarray, np.ndarray]])
     }
 
 
-def _fit_group(curves: list[tuple[str, np.ndarray, np.ndarray]]) -> tuple[FailureLaw, list[dict[str, Any]]]:
+def fit_group(curves: list[tuple[str, np.ndarray, np.ndarray]]) -> tuple[FailureLaw, list[dict[str, Any]]]:
+    """The group's law (module docstring) and each curve's own fit (R², RMS, parameters)."""
     fits = [fit_curve(x, f) for _, x, f in curves]
     per = [{"curve": label, "r2": fit.r2, "rms_N": fit.rms, **fit.law.as_dict()}
            for (label, _, _), fit in zip(curves, fits, strict=True)]
-    return characteristic_law(fits), per
+    start = characteristic_law(fits)
+    at = _check_points(start)
+    band = corridor(curves, at, min_specimens=2)
+    ok = np.isfinite(band.mean)
+    return fit_shape_to_band(start, at[ok], band.mean[ok], (band.high - band.low)[ok]), per
 
 
 def build(progress=None) -> dict[str, Any]:
@@ -111,22 +120,23 @@ def build(progress=None) -> dict[str, Any]:
         for lv in sorted(levels):
             own = levels[lv]
             if len(own) >= MIN_LEVEL_CURVES:
-                law, per = _fit_group(own)
+                law, per = fit_group(own)
                 on, checked = "level", own
             else:
-                pooled = pooled or _fit_group(pooled_curves)
+                pooled = pooled or fit_group(pooled_curves)
                 (law, per), on, checked = pooled, "pooled", pooled_curves
             laws.setdefault(lig, {})[lv] = {
                 "fitted_on": on, "curves": [c[0] for c in checked], **law.as_dict(),
-                "check": check_law(law, checked), "per_curve": per if on == "level" else "see a level fitted pooled"}
+                "check": check_law(law, checked), "per_curve": per}
             if progress:
                 progress(lig, lv, laws[lig][lv])
     return {
         "about": "Ligament laws through failure (MODEL.md §21), FITTED (calibration on element data) on Mattucci et "
                  "al. 2012 quasi-static full curves (quasi_static_full_curves.csv, README.md; curves flagged (x) by "
                  "the source left out): per level where the level has >= 2 curves, else pooled over every level of "
-                 "the ligament ('fitted_on'). Law = the curves' mean failure point and mean shape "
-                 "(mjjoint.ligament.failure_fit). 'check': the law against the specimens' min-max corridor every "
+                 "the ligament ('fitted_on'). Law = the curves' mean failure point and decay length, its shape fitted "
+                 "to their mean curve up to failure (mjjoint.ligament.failure_fit). 'check': the law against the "
+                 "specimens' min-max corridor every "
                  "0.25 mm up to its failure (>= 2 curves reaching), and its failure point against the specimens' "
                  "peaks (within by construction: a mean). Written by python -m mjjoint.validation.failure_laws.",
         "units": "SI (m, N/m, N) in the law fields; mm and N in 'check'",

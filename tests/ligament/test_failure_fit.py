@@ -61,7 +61,7 @@ def test_shipped_laws_load_and_match_a_refit(shipped, groups):
     lig, lv = "capsular", "C7-T1"  # a level fit of its own (6 curves); refitting all groups is the build's job
     entry = shipped["laws"][lig][lv]
     assert entry["fitted_on"] == "level" and len(groups[lig][lv]) == len(entry["curves"])
-    refit = characteristic_law([fit_curve(x, f) for _, x, f in groups[lig][lv]])
+    refit, _ = failure_laws.fit_group(groups[lig][lv])
     np.testing.assert_allclose(refit.parameters(), FailureLaw.from_fields(entry).parameters(), rtol=1e-6)
     for lig_, levels in shipped["laws"].items():
         for lv_, e in levels.items():
