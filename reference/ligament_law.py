@@ -21,6 +21,11 @@ and the damage factor (decay length ``λ``)::
     g(x_max) = 1                                      x_max ≤ x_f
              = exp(−((x_max − x_f) / λ)²)             x_max > x_f        (post-failure)
 
+and, where a rate sensitivity ``β`` is given, the rate factor of the strain rate ``ε̇`` (reference rate
+``ε̇_qs``, at and below which the law is the quasi-static one)::
+
+    P(x, x_max, ε̇) = s(ε̇) · g(x_max) · E(x),     s(ε̇) = 1 + β ln(max(ε̇, ε̇_qs) / ε̇_qs)
+
 On monotone loading ``x_max = x``, so past failure the force falls from ``F_f`` as a half Gaussian. A ligament
 whose ``x_max`` passed ``x_f`` has failed: it keeps ``g(x_max)`` for the rest of the run, on unloading and on
 reloading alike, and never carries more than ``g(x_max) F_f``. Below failure the law is elastic (no damage is
@@ -56,6 +61,8 @@ from .errors import InputError
 
 FIELDS = ("toe_end_m", "stiffness_N_per_m", "yield_m", "yield_force_N", "failure_m", "failure_force_N", "decay_m")
 """The fields of a ligament-law object, SI: lengths in m, stiffness in N/m, forces in N."""
+RATE_FIELDS = {"rate_sensitivity": 0.0, "reference_strain_rate_per_s": 0.5}
+"""Optional fields and their defaults: ``β`` (dimensionless, ≥ 0; 0: quasi-static) and ``ε̇_qs`` [1/s] (> 0)."""
 JOIN_RTOL = 1e-9
 """Relative tolerance of the yield join ``F_y = k (x_y − x_t/2)`` (of ``max(1, |F_y|)``)."""
 
@@ -76,6 +83,8 @@ class LigamentLaw:
         ``x_f`` [m] (> ``x_y``) and ``F_f`` [N] (≥ ``F_y + k (x_f − x_y)/3``): the peak, end of the traumatic region.
     decay : float
         ``λ`` [m] (> 0), length over which the post-failure force falls by a factor e.
+    rate_sensitivity, reference_rate : float
+        ``β`` (≥ 0) and ``ε̇_qs`` [1/s] (> 0) of the rate factor.
     """
 
     toe_end: float
@@ -85,6 +94,8 @@ class LigamentLaw:
     failure_deflection: float
     failure_force: float
     decay: float
+    rate_sensitivity: float = 0.0
+    reference_rate: float = 0.5
 
 
 def parse_ligament_law(obj, source: str | None = None, where: str = "") -> LigamentLaw:
@@ -134,7 +145,17 @@ def parse_ligament_law(obj, source: str | None = None, where: str = "") -> Ligam
     if f_f < lowest * (1.0 - JOIN_RTOL):
         raise InputError(where + "failure_force_N", f"a failure force >= F_y + k (x_f - x_y)/3 = {lowest:.6g} N "
                          "(the traumatic region must rise from yield to its peak without overshoot)", f_f, source)
-    return LigamentLaw(x_t, k, x_y, f_y, x_f, f_f, lam)
+    rate = []
+    for name, default in RATE_FIELDS.items():
+        v = obj.get(name, default)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise InputError(where + name, "a finite number", v, source)
+        rate.append(float(v))
+    if rate[0] < 0.0:
+        raise InputError(where + "rate_sensitivity", "a rate sensitivity >= 0", rate[0], source)
+    if rate[1] <= 0.0:
+        raise InputError(where + "reference_strain_rate_per_s", "a reference strain rate > 0 /s", rate[1], source)
+    return LigamentLaw(x_t, k, x_y, f_y, x_f, f_f, lam, rate[0], rate[1])
 
 
 def load_ligament_law(path: str) -> LigamentLaw:
@@ -178,8 +199,16 @@ def damage_factor(law: LigamentLaw, x_max) -> tuple[np.ndarray, np.ndarray]:
     return g, -2.0 * u / law.decay * g
 
 
-def force(law: LigamentLaw, x, x_max) -> tuple[np.ndarray, np.ndarray]:
-    """``P(x, x_max)`` and ``dP/dx`` along a path where ``x_max`` follows ``x`` (loading where ``x ≥ x_max``).
+def rate_factor(law: LigamentLaw, strain_rate) -> tuple[np.ndarray, np.ndarray]:
+    """``s(ε̇)`` and ``ds/dε̇`` (module docstring), elementwise."""
+    rate = np.asarray(strain_rate, dtype=float)
+    above = rate > law.reference_rate
+    s = 1.0 + law.rate_sensitivity * np.log(np.where(above, rate, law.reference_rate) / law.reference_rate)
+    return s, np.where(above, law.rate_sensitivity / np.where(above, rate, 1.0), 0.0)
+
+
+def force(law: LigamentLaw, x, x_max, strain_rate=0.0) -> tuple[np.ndarray, np.ndarray]:
+    """``P(x, x_max, ε̇)`` and ``dP/dx`` along a path where ``x_max`` follows ``x`` (loading where ``x ≥ x_max``).
 
     ``x_max`` is the largest deflection reached before this sample; the state after it is ``max(x_max, x)``.
     """
@@ -187,11 +216,13 @@ def force(law: LigamentLaw, x, x_max) -> tuple[np.ndarray, np.ndarray]:
     reached = np.maximum(np.asarray(x_max, dtype=float), x)
     e, de = envelope(law, x)
     g, dg = damage_factor(law, reached)
+    s, _ = rate_factor(law, strain_rate)
     loading = x >= reached
-    return g * e, g * de + np.where(loading, dg * e, 0.0)
+    return s * g * e, s * (g * de + np.where(loading, dg * e, 0.0))
 
 
-def carry_history(law: LigamentLaw, deflections, x_max0: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def carry_history(law: LigamentLaw, deflections, x_max0: float = 0.0, strain_rates=0.0
+                  ) -> tuple[np.ndarray, np.ndarray]:
     """Forces along a deflection history, the damage state carried from sample to sample.
 
     Parameters
@@ -201,6 +232,8 @@ def carry_history(law: LigamentLaw, deflections, x_max0: float = 0.0) -> tuple[n
         ``x`` at each sample, in order.
     x_max0 : float
         The damage state before the first sample (largest deflection reached earlier).
+    strain_rates : float or array_like, shape (n,)
+        ``ε̇`` [1/s] at each sample (default 0: quasi-static).
 
     Returns
     -------
@@ -211,7 +244,8 @@ def carry_history(law: LigamentLaw, deflections, x_max0: float = 0.0) -> tuple[n
     reached = np.maximum.accumulate(np.concatenate([[float(x_max0)], x]))[1:]
     e, _ = envelope(law, x)
     g, _ = damage_factor(law, reached)
-    return g * e, reached
+    s, _ = rate_factor(law, np.broadcast_to(np.asarray(strain_rates, dtype=float), x.shape))
+    return s * g * e, reached
 
 
 def failed(law: LigamentLaw, x_max) -> np.ndarray:

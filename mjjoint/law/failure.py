@@ -17,7 +17,9 @@ post-failure       ``x > x_f``                  ``F_f``, times ``g(x_max) = exp(
 
 with ``d = x_f − x_y``, ``ΔF = F_f − F_y``, ``c₂ = (3ΔF − 2kd)/d²``, ``c₃ = (kd − 2ΔF)/d³`` (the cubic leaving
 yield with slope ``k`` and reaching the peak ``(x_f, F_f)`` with slope 0); ``g = 1`` while ``x_max ≤ x_f``.
-C1 everywhere for ``x_t > 0``. A failed ligament (``x_max > x_f``) carries at most ``g(x_max) F_f`` for the rest
+C1 everywhere for ``x_t > 0``. With a rate sensitivity ``β`` the force is multiplied by
+``s(ε̇) = 1 + β ln(max(ε̇, ε̇_qs)/ε̇_qs)`` of the strain rate ``ε̇`` [1/s] (the caller's ``v / L0``); ``β = 0``
+(the default) is the quasi-static law. A failed ligament (``x_max > x_f``) carries at most ``g(x_max) F_f`` for the rest
 of the run.
 
 Examples
@@ -31,6 +33,7 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections.abc import Mapping
@@ -42,12 +45,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from mjjoint.errors import InputError
 
-__all__ = ["FIELDS", "FailureLaw", "load_failure_law"]
+__all__ = ["FIELDS", "RATE_FIELDS", "FailureLaw", "load_failure_law"]
 
 FloatArray = NDArray[np.float64]
 
 FIELDS = ("toe_end_m", "stiffness_N_per_m", "yield_m", "yield_force_N", "failure_m", "failure_force_N", "decay_m")
 """A law's fields (JSON keys), SI: m, N/m, N."""
+RATE_FIELDS = ("rate_sensitivity", "reference_strain_rate_per_s")
+"""Optional fields: ``β`` (≥ 0, default 0) and ``ε̇_qs`` [1/s] (> 0, default 0.5)."""
 _JOIN_RTOL = 1e-9
 
 
@@ -68,6 +73,8 @@ class FailureLaw:
         rises monotonically to its peak).
     decay : float
         ``λ`` [m] > 0.
+    rate_sensitivity, reference_rate : float
+        ``β`` ≥ 0 and ``ε̇_qs`` [1/s] > 0 of the rate factor.
     name, source : str
         Field prefix and file named in errors.
 
@@ -85,6 +92,8 @@ class FailureLaw:
     failure_deflection: float
     failure_force: float
     decay: float
+    rate_sensitivity: float = 0.0
+    reference_rate: float = 0.5
     name: str = ""
     source: str | None = None
 
@@ -105,6 +114,11 @@ class FailureLaw:
                          "yield is refused)", x_f)
         if not lam > 0.0:
             self._refuse("decay_m", "a decay length > 0 m", lam)
+        beta, rate0 = float(self.rate_sensitivity), float(self.reference_rate)
+        if not (math.isfinite(beta) and beta >= 0.0):
+            self._refuse("rate_sensitivity", "a finite rate sensitivity >= 0", beta)
+        if not (math.isfinite(rate0) and rate0 > 0.0):
+            self._refuse("reference_strain_rate_per_s", "a finite reference strain rate > 0 /s", rate0)
         at_yield = k * (x_y - x_t / 2.0)
         if abs(f_y - at_yield) > _JOIN_RTOL * max(1.0, abs(f_y)):
             self._refuse("yield_force_N", f"k (x_y - x_t/2) = {at_yield:.12g} N, where the linear region ends "
@@ -124,8 +138,8 @@ class FailureLaw:
             raise InputError(name.rstrip(".") or "(top level)", "an object with " + ", ".join(FIELDS),
                              type(obj).__name__, source)
         got = []
-        for key in FIELDS:
-            v = obj.get(key)
+        for key in FIELDS + RATE_FIELDS:
+            v = obj.get(key, {"rate_sensitivity": 0.0, "reference_strain_rate_per_s": 0.5}.get(key))
             if isinstance(v, bool) or not isinstance(v, (int, float)):
                 raise InputError(name + key, "a finite number", v, source)
             got.append(float(v))
@@ -137,8 +151,13 @@ class FailureLaw:
                 float(self.failure_deflection), float(self.failure_force), float(self.decay))
 
     def as_dict(self) -> dict[str, float]:
-        """:data:`FIELDS` to values (JSON-ready)."""
-        return dict(zip(FIELDS, self.parameters(), strict=True))
+        """:data:`FIELDS` and :data:`RATE_FIELDS` to values (JSON-ready)."""
+        return {**dict(zip(FIELDS, self.parameters(), strict=True)), "rate_sensitivity": float(self.rate_sensitivity),
+                "reference_strain_rate_per_s": float(self.reference_rate)}
+
+    def with_rate(self, rate_sensitivity: float, reference_rate: float = 0.5) -> FailureLaw:
+        """The same law with a rate factor (checked)."""
+        return dataclasses.replace(self, rate_sensitivity=rate_sensitivity, reference_rate=reference_rate)
 
     # -- evaluation
     def _traumatic_coefficients(self) -> tuple[float, float]:
@@ -170,19 +189,29 @@ class FailureLaw:
         g = np.exp(-((past / self.decay) ** 2))
         return g, -2.0 * past / self.decay ** 2 * g
 
-    def evaluate(self, x: ArrayLike, x_max: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """Force and ``dP/dx`` at ``x`` given the state ``x_max`` reached before it (loading where ``x ≥ x_max``:
-        the state moves with ``x``, and the slope includes ``g'``)."""
+    def rate(self, strain_rate: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """``s(ε̇)`` and ``ds/dε̇``."""
+        r = np.asarray(strain_rate, dtype=float)
+        fast = r > self.reference_rate
+        r_used = np.where(fast, r, self.reference_rate)
+        return 1.0 + self.rate_sensitivity * np.log(r_used / self.reference_rate), \
+            np.where(fast, self.rate_sensitivity / r_used, 0.0)
+
+    def evaluate(self, x: ArrayLike, x_max: ArrayLike, strain_rate: ArrayLike = 0.0
+                 ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Force, ``dP/dx`` and ``dP/dε̇`` at ``x`` given the state ``x_max`` reached before it (loading where
+        ``x ≥ x_max``: the state moves with ``x``, and the slope includes ``g'``)."""
         x = np.asarray(x, dtype=float)
         state = self.advance(x_max, x)
         e, de = self.intact(x)
         g, dg = self.damage(state)
+        s, ds = self.rate(strain_rate)
         slope = g * de
-        return g * e, np.where(x >= state, slope + dg * e, slope)
+        return s * g * e, s * np.where(x >= state, slope + dg * e, slope), ds * g * e
 
-    def force(self, x: ArrayLike, x_max: ArrayLike) -> FloatArray:
+    def force(self, x: ArrayLike, x_max: ArrayLike, strain_rate: ArrayLike = 0.0) -> FloatArray:
         """Force only (:meth:`evaluate`)."""
-        return self.evaluate(x, x_max)[0]
+        return self.evaluate(x, x_max, strain_rate)[0]
 
     @staticmethod
     def advance(x_max: ArrayLike, x: ArrayLike) -> FloatArray:

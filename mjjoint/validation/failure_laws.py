@@ -15,6 +15,9 @@ Each law takes its curves' mean failure point and decay length, with its shape f
 * ``failure``: the law's failure deflection and force against the specimens' range of peaks (the law takes
   the specimens' mean, so this holds by construction; it is reported, not claimed as a test).
 
+Each law carries its ligament's rate sensitivity ``β`` where one is calibrated (:mod:`mjjoint.validation.failure_rates`;
+0 otherwise).
+
 ``python -m mjjoint.validation.failure_laws`` writes :data:`LAWS_FILE` (completely or not at all) and prints the
 table.
 """
@@ -34,6 +37,7 @@ from mjjoint.ligament.failure_fit import characteristic_law, fit_curve, fit_shap
 from mjjoint.resources import data_path
 from mjjoint.validation.corridor import corridor
 from mjjoint.validation.data import LigamentCurve, load_ligament_curves
+from mjjoint.validation.failure_rates import RateCalibration, calibrate
 
 __all__ = ["CHECK_STEP", "LAWS_FILE", "MIN_LEVEL_CURVES", "build", "check_law", "curves_by_group", "fit_group", "main"]
 
@@ -112,6 +116,7 @@ def fit_group(curves: list[tuple[str, np.ndarray, np.ndarray]]) -> tuple[Failure
 def build(progress=None) -> dict[str, Any]:
     """Fit and check every (ligament, level) of the shipped curves; the :data:`LAWS_FILE` object."""
     groups = curves_by_group()
+    rates = calibrate()
     laws: dict[str, dict[str, Any]] = {}
     for lig in sorted(groups):
         levels = groups[lig]
@@ -125,6 +130,9 @@ def build(progress=None) -> dict[str, Any]:
             else:
                 pooled = pooled or fit_group(pooled_curves)
                 (law, per), on, checked = pooled, "pooled", pooled_curves
+            cal = rates.get(lig)
+            if isinstance(cal, RateCalibration):
+                law = law.with_rate(cal.beta, cal.rates["quasi_static"])
             laws.setdefault(lig, {})[lv] = {
                 "fitted_on": on, "curves": [c[0] for c in checked], **law.as_dict(),
                 "check": check_law(law, checked), "per_curve": per}
@@ -138,7 +146,11 @@ def build(progress=None) -> dict[str, Any]:
                  "to their mean curve up to failure (mjjoint.ligament.failure_fit). 'check': the law against the "
                  "specimens' min-max corridor every "
                  "0.25 mm up to its failure (>= 2 curves reaching), and its failure point against the specimens' "
-                 "peaks (within by construction: a mean). Written by python -m mjjoint.validation.failure_laws.",
+                 "peaks (within by construction: a mean). rate_sensitivity: calibrated per ligament on the "
+                 "quasi-static "
+                 "and medium-rate failure forces (mjjoint.validation.failure_rates; the high rate is its prediction); "
+                 "0 (quasi-static only) where the public copy has no medium-rate tests (A.L.L., capsular). "
+                 "Written by python -m mjjoint.validation.failure_laws.",
         "units": "SI (m, N/m, N) in the law fields; mm and N in 'check'",
         "laws": laws,
     }

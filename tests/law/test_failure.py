@@ -39,7 +39,7 @@ def test_engine_law_equals_reference_along_a_history(x_t, k, dy, df, extra, lam,
         got[i] = float(law.force(x, state))
         state = float(law.advance(state, x))
     np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-9 * max(1.0, fields["failure_force_N"]))
-    p, dp = law.evaluate(path, np.concatenate([[0.0], reached[:-1]]))
+    p, dp, _ = law.evaluate(path, np.concatenate([[0.0], reached[:-1]]))
     rp, rdp = ref.force(other, path, np.concatenate([[0.0], reached[:-1]]))
     np.testing.assert_allclose(p, rp, rtol=1e-12, atol=1e-9 * max(1.0, fields["failure_force_N"]))
     np.testing.assert_allclose(dp, rdp, rtol=1e-9, atol=1e-6 * k)
@@ -64,7 +64,7 @@ def test_c1_at_every_join():
     law = FailureLaw.from_fields(GOOD)
     for x0 in (0.0, GOOD["toe_end_m"], GOOD["yield_m"], GOOD["failure_m"]):
         x = np.array([x0 - 1e-10, x0 + 1e-10])
-        p, dp = law.evaluate(x, x)
+        p, dp, _ = law.evaluate(x, x)
         assert abs(p[1] - p[0]) < 1e-4 and abs(dp[1] - dp[0]) < 1e-3 * GOOD["stiffness_N_per_m"]
 
 
@@ -81,4 +81,19 @@ def test_bad_file_names_file_and_field(tmp_path, field, value):
 
 def test_round_trip_of_fields():
     law = FailureLaw.from_fields(GOOD)
-    assert tuple(law.as_dict()) == FIELDS and FailureLaw.from_fields(law.as_dict()) == law
+    assert tuple(law.as_dict())[:7] == FIELDS and FailureLaw.from_fields(law.as_dict()) == law
+
+
+def test_rate_factor_equals_reference():
+    fields = dict(GOOD, rate_sensitivity=0.12, reference_strain_rate_per_s=0.5)
+    law, other = FailureLaw.from_fields(fields), ref.parse_ligament_law(fields)
+    x = np.linspace(0.0, 0.01, 41)
+    rates = np.geomspace(0.01, 300.0, 41)
+    p, _, dp_drate = law.evaluate(x, x, rates)
+    np.testing.assert_allclose(p, ref.force(other, x, x, rates)[0], rtol=1e-13, atol=1e-12)
+    h = 1e-6 * rates
+    fd = (law.force(x, x, rates + h) - law.force(x, x, rates - h)) / (2 * h)
+    fast = rates > 0.5 * (1 + 1e-5)
+    np.testing.assert_allclose(dp_drate[fast], fd[fast], rtol=1e-6, atol=1e-9)
+    with pytest.raises(InputError, match="rate_sensitivity"):
+        law.with_rate(-0.1)

@@ -86,3 +86,13 @@ def test_a_shipped_law_from_a_file_key(tmp_path, shipped):
     path.write_text(json.dumps({"ALL": entry}), encoding="utf-8")
     with pytest.raises(InputError, match="stiffness_N_per_m"):
         load_failure_law(path, "ALL")
+
+
+def test_shipped_rate_sensitivities_are_the_calibrated_ones(shipped):
+    from mjjoint.validation.failure_rates import RateCalibration, calibrate
+
+    cal = calibrate()
+    for lig, levels in shipped["laws"].items():
+        c = cal[lig]
+        want = c.beta if isinstance(c, RateCalibration) else 0.0
+        assert all(e["rate_sensitivity"] == want for e in levels.values())

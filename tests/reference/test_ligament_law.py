@@ -105,3 +105,22 @@ def test_good_file_loads(tmp_path):
     path = tmp_path / "law.json"
     path.write_text(json.dumps(GOOD), encoding="utf-8")
     assert load_ligament_law(str(path)) == LAW
+
+
+def test_rate_factor_scales_force_above_the_reference_rate():
+    fast = parse_ligament_law(dict(GOOD, rate_sensitivity=0.1, reference_strain_rate_per_s=0.5))
+    assert fast.rate_sensitivity == 0.1 and LAW.rate_sensitivity == 0.0  # default: quasi-static
+    x = np.array([0.002, 0.0035, 0.004])
+    slow, _ = force(fast, x, x, 0.2)
+    np.testing.assert_array_equal(slow, force(LAW, x, x)[0])  # below the reference rate: quasi-static
+    quick, _ = force(fast, x, x, 0.5 * np.e ** 2)
+    np.testing.assert_allclose(quick, 1.2 * slow, rtol=1e-14)
+    p, _ = carry_history(fast, x, strain_rates=[0.5, 20.0, 150.0])
+    np.testing.assert_allclose(p / slow, 1.0 + 0.1 * np.log(np.array([0.5, 20.0, 150.0]) / 0.5), rtol=1e-14)
+
+
+@pytest.mark.parametrize(("field", "value"), [("rate_sensitivity", -0.1), ("reference_strain_rate_per_s", 0.0)])
+def test_bad_rate_fields(field, value):
+    with pytest.raises(InputError) as info:
+        parse_ligament_law(dict(GOOD, **{field: value}), "laws.json")
+    assert info.value.field == field and "laws.json" in str(info.value)
