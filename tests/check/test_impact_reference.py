@@ -22,6 +22,7 @@ from mjjoint.impact.pulse import BaseMotion, read_pulse
 from mjjoint.impact.report import NBDL_PULSE
 from mjjoint.impact.run import run_impact
 from mjjoint.resources import data_path, scene_path
+from mjjoint_reference import base_motion as reference_motion
 from mjjoint_reference import pulse as reference_pulse
 
 #: A gentle 8 ms pulse (≈ 4 g, 1.5° of T1 rotation): the stiff modes it excites stay small, so the reference's
@@ -37,13 +38,14 @@ def gentle(tmp_path):
     return path
 
 
-def test_the_two_pulse_readers_agree_on_the_shipped_pulse():
-    """The engine's and the reference's readers, written independently, give the same motion of T1."""
+def test_the_two_base_motions_agree_on_the_shipped_pulse():
+    """The engine's and the reference's base motions, written independently, give the same motion of T1 from the
+    pulse the one reader gives (its own expectations: tests/impact/test_pulse.py)."""
     path = data_path(NBDL_PULSE)
     engine, reference = read_pulse(path), reference_pulse.read_pulse(path)
     for name in ("t", "ax", "az", "theta"):
         np.testing.assert_array_equal(getattr(engine, name), getattr(reference, name))
-    a, b = BaseMotion(engine), reference_pulse.BaseMotion(reference)
+    a, b = BaseMotion(engine), reference_motion.BaseMotion(reference)
     for t in np.linspace(0.0, 0.299, 37):
         mj = a.acceleration(t)  # MuJoCo (X anterior, Z superior, about Y); the reference's paper axes (x2 posterior)
         assert (mj[0], mj[1]) == pytest.approx((-b.acceleration(t)[0], b.acceleration(t)[1]), rel=1e-12, abs=1e-9)
