@@ -17,8 +17,8 @@ Examples
 >>> mujoco.mj_forward(model, data)
 >>> bool(abs(slots(model, data)[0, X_NOW]).max() > 0)  # the first element's current deflections
 True
->>> float(abs(data.userdata).max())  # the user's userdata untouched
-0.0
+>>> model.nuserdata  # the shipped scenes claim no userdata: it is the user's (tests/scene/test_attach.py)
+0
 """
 
 from __future__ import annotations
