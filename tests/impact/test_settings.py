@@ -16,6 +16,7 @@ from mjjoint.impact.pulse import read_pulse
 from mjjoint.impact.report import NBDL_PULSE
 from mjjoint.impact.run import DEFAULT_SETTING, PRECISE_SETTING, SETTINGS, run_impact, setting_for
 from mjjoint.resources import data_path, scene_path
+from tests.recorded_versions import on_recorded_versions
 
 #: The first 100 ms of the NBDL impact of assets/head_neck.xml at RK4 1e-5 s, every column, computed from main at
 #: fa06589 (before the output rows were vectorised) with ``run_impact(scene, pulse, duration=0.1)``; ``_meta``:
@@ -23,16 +24,30 @@ from mjjoint.resources import data_path, scene_path
 MAIN = Path(__file__).parent / "data" / "impact_rk4_1e-5_main.npz"
 BENCHMARK = Path(__file__).parents[2] / "benchmarks" / "impact_precision.py"
 
+OTHER_RELEASE_TOL = 1e-6
+"""The stored run against another MuJoCo or numpy release, per column, relative to its range: another release's
+constraint solver and rounding, amplified by 10,000 RK4 steps of a stiff neck (MuJoCo 4.0.1 with numpy 1.24:
+1.2e-7, the facet forces L2.F8; positions far less); 1000x below the default's stated accuracy (1e-3)."""
 
+
+@pytest.mark.versions
 def test_today_s_settings_give_main_s_results_bit_for_bit():
+    """Bit for bit on the versions the stored run was made with (tests/recorded_versions.py); on others every
+    column within :data:`OTHER_RELEASE_TOL` of its range and the same steps."""
     stored = np.load(MAIN)
     result = run_impact(Scene(str(scene_path("head_neck.xml"))), read_pulse(data_path(NBDL_PULSE)), duration=0.1)
     assert list(result.columns) == [k for k in stored.files if k != "_meta"]
+    exact = on_recorded_versions()
     for name, values in result.columns.items():
-        np.testing.assert_array_equal(values, stored[name], err_msg=name)
+        if exact:
+            np.testing.assert_array_equal(values, stored[name], err_msg=name)
+        else:
+            span = float(np.ptp(stored[name]))
+            np.testing.assert_allclose(values, stored[name], rtol=0, atol=OTHER_RELEASE_TOL * span, err_msg=name)
     steps, residual, tracking, omega2 = stored["_meta"]
-    assert (result.steps, result.start_residual, result.base_tracking, result.start_omega2) == (
-        steps, residual, tracking, omega2)
+    assert result.steps == steps
+    if exact:
+        assert (result.start_residual, result.base_tracking, result.start_omega2) == (residual, tracking, omega2)
 
 
 def test_the_accuracy_picks_the_fastest_measured_setting_within_it_and_refuses_what_none_meets():

@@ -12,6 +12,12 @@ from mjjoint.law.failure import FailureLaw, load_failure_law
 from mjjoint.ligament.failure_fit import characteristic_law, fit_curve, law_of, shape_of
 from mjjoint.resources import data_path
 from mjjoint.validation import failure_laws
+from tests.recorded_versions import on_recorded_versions
+
+REFIT_FORCE_TOL = 1e-4
+"""A refit's force along its curves on versions other than the recorded ones, relative to the group's peak force:
+two optimisers' stopping points in a flat valley (parameters 2e-5 apart measured on scipy 1.15), far below the
+fit's own residual and the corridors' widths."""
 
 TRUE = FailureLaw(0.0012, 9.0e4, 0.0034, 9.0e4 * 0.0028, 0.0046, 9.0e4 * 0.0028 + 0.5 * 9.0e4 * 0.0012, 0.0018)
 
@@ -54,6 +60,7 @@ def groups():
     return failure_laws.curves_by_group()
 
 
+@pytest.mark.versions
 def test_shipped_laws_load_and_match_a_refit(shipped, groups):
     path = data_path(failure_laws.LAWS_FILE)
     assert {lig: set(levels) for lig, levels in shipped["laws"].items()} == \
@@ -62,7 +69,13 @@ def test_shipped_laws_load_and_match_a_refit(shipped, groups):
     entry = shipped["laws"][lig][lv]
     assert entry["fitted_on"] == "level" and len(groups[lig][lv]) == len(entry["curves"])
     refit, _ = failure_laws.fit_group(groups[lig][lv])
-    np.testing.assert_allclose(refit.parameters(), FailureLaw.from_fields(entry).parameters(), rtol=1e-6)
+    law = FailureLaw.from_fields(entry)
+    if on_recorded_versions():
+        np.testing.assert_allclose(refit.parameters(), law.parameters(), rtol=1e-6)
+    else:  # another scipy's least_squares stops elsewhere in the fit's flat valley: the laws' forces must agree
+        peak = max(float(np.max(f)) for _, _, f in groups[lig][lv])
+        for _, x, _ in groups[lig][lv]:
+            np.testing.assert_allclose(refit.force(x, x), law.force(x, x), rtol=0, atol=REFIT_FORCE_TOL * peak)
     for lig_, levels in shipped["laws"].items():
         for lv_, e in levels.items():
             law = FailureLaw.from_fields(e, f"laws.{lig_}.{lv_}.", str(path))

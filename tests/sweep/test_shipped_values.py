@@ -3,7 +3,8 @@
 ``data/chapter5_values.json`` and ``data/impact_sweep_values.json`` were written by the code of commit fa06589
 (two sweep systems), from ``mjjoint/data/study_chapter5.toml`` (every column; histories every 10th row and the
 last) and from the impact sweep of ``tests/impact/test_sweep.py`` (two cases, 10 ms). Numbers are compared, not
-bytes: the file layout may change, the values may not.
+bytes: the file layout may change, the values may not (the solver's iteration counts: only on the versions they were
+recorded with, tests/recorded_versions.py).
 """
 
 from __future__ import annotations
@@ -21,19 +22,36 @@ from mjjoint.sweep.impact_run import run_impact_sweep
 from mjjoint.sweep.impact_spec import parse_impact_sweep
 from mjjoint.sweep.run import run_sweep
 from mjjoint.sweep.spec import load_spec
+from tests.recorded_versions import on_recorded_versions
 
 DATA = Path(__file__).parent / "data"
 
 
+#: Columns that count a solver's work, not a result: exact on the recorded versions, not compared on others (a
+#: last-bit change may take one Newton iteration more or less to the same tolerance).
+SOLVER_COUNTS = ("iterations",)
+
+
+OTHER_RELEASE_RTOL = 1e-10
+"""Numbers on versions other than the recorded ones: the reference's Newton stops at a relative step of 1e-12
+(``STEP_TOL``), so another release's rounding moves a result by a few of those over a history's load steps
+(numpy 1.24 and scipy 1.15: 3.5e-12, a rotation history)."""
+
+
 def _same(got, want, key):
+    exact = on_recorded_versions()
+    if key in SOLVER_COUNTS and not exact:
+        return
+    tol = 1e-12 if exact else OTHER_RELEASE_RTOL
     if isinstance(want, float):
-        assert got is not None and math.isclose(got, want, rel_tol=1e-12, abs_tol=1e-12), (key, got, want)
+        assert got is not None and math.isclose(got, want, rel_tol=tol, abs_tol=1e-12), (key, got, want)
     elif isinstance(want, list) and want and isinstance(want[0], float):
-        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12, err_msg=key)
+        np.testing.assert_allclose(got, want, rtol=tol, atol=1e-12, err_msg=key)
     else:
         assert got == want, (key, got, want)
 
 
+@pytest.mark.versions
 def test_the_chapter5_study_gives_its_values(tmp_path):
     before = json.loads((DATA / "chapter5_values.json").read_text())["rows"]
     path = tmp_path / "chapter5.parquet"
@@ -47,6 +65,7 @@ def test_the_chapter5_study_gives_its_values(tmp_path):
 
 
 @pytest.mark.slow
+@pytest.mark.versions
 def test_an_impact_sweep_gives_its_values(tmp_path):
     saved = json.loads((DATA / "impact_sweep_values.json").read_text())
     t = np.linspace(0.0, 0.02, 41)
