@@ -32,21 +32,28 @@ DATA = Path(__file__).parent / "data"
 SOLVER_COUNTS = ("iterations",)
 
 
-OTHER_RELEASE_RTOL = 1e-10
-"""Numbers on versions other than the recorded ones: the reference's Newton stops at a relative step of 1e-12
-(``STEP_TOL``), so another release's rounding moves a result by a few of those over a history's load steps
+QUASISTATIC_OTHER_RELEASE_RTOL = 1e-10
+"""The study's numbers on versions other than the recorded ones: the reference's Newton stops at a relative step of
+1e-12 (``STEP_TOL``), so another release's rounding moves a result by a few of those over a history's load steps
 (numpy 1.24 and scipy 1.15: 3.5e-12, a rotation history)."""
 
+IMPACT_OTHER_RELEASE_RTOL = 1e-6
+"""The impact sweep's numbers on another MuJoCo release, relative and absolute (SI: N, m, rad, m²/s²): its
+constraint solver and rounding through thousands of RK4 steps (MuJoCo 4.0.1: 5.6e-10 of a facet force peak; an NIC
+of 1.7e-9 against 6.6e-10 m²/s², both the noise of a neck at rest); as tests/impact/test_settings.py's
+OTHER_RELEASE_TOL."""
 
-def _same(got, want, key):
+
+def _same(got, want, key, other_release_rtol: float = QUASISTATIC_OTHER_RELEASE_RTOL,
+          other_release_atol: float = 1e-12):
     exact = on_recorded_versions()
     if key in SOLVER_COUNTS and not exact:
         return
-    tol = 1e-12 if exact else OTHER_RELEASE_RTOL
+    tol, floor = (1e-12, 1e-12) if exact else (other_release_rtol, other_release_atol)
     if isinstance(want, float):
-        assert got is not None and math.isclose(got, want, rel_tol=tol, abs_tol=1e-12), (key, got, want)
+        assert got is not None and math.isclose(got, want, rel_tol=tol, abs_tol=floor), (key, got, want)
     elif isinstance(want, list) and want and isinstance(want[0], float):
-        np.testing.assert_allclose(got, want, rtol=tol, atol=1e-12, err_msg=key)
+        np.testing.assert_allclose(got, want, rtol=tol, atol=floor, err_msg=key)
     else:
         assert got == want, (key, got, want)
 
@@ -80,4 +87,4 @@ def test_an_impact_sweep_gives_its_values(tmp_path):
     for got, want in zip(got_rows, saved["rows"], strict=True):
         assert set(got) - {"wall_s"} == set(want)
         for key, value in want.items():
-            _same(got[key], value, key)
+            _same(got[key], value, key, IMPACT_OTHER_RELEASE_RTOL, IMPACT_OTHER_RELEASE_RTOL)
