@@ -67,6 +67,7 @@ def private_imports(packages: dict[str, Path]) -> list[str]:
 KNOWN: dict[str, str] = {}
 
 
+@pytest.mark.slow
 def test_no_module_imports_a_private_name_from_another_room():
     assert private_imports(PACKAGES) == sorted(KNOWN)
 

@@ -47,6 +47,7 @@ def test_circle_dynamic_within_1e_4_of_the_dynamic_reference(model, velocity, sl
     assert _worst(c) <= 1e-4
 
 
+@pytest.mark.slow
 def test_parabolic_dynamic_within_1e_3_of_the_dynamic_reference():
     """The polynomial facets' follower at the default RK4 and 5e-6 s, over the start, where the deviation peaks
     (whole ramp, measured: F8 4.1e-4 of its range; the reference carries the follower, MODEL.md §17.2). The ranges
@@ -87,6 +88,7 @@ def test_rk4_converges_at_second_order_and_euler_at_first():
     assert worst["RK4"] < 0.1 * worst["Euler"]
 
 
+@pytest.mark.slow
 def test_against_quasistatic_keeps_the_massless_comparison():
     c = compare(CIRCLE, START, mode="dynamic", against="quasistatic", integrator="Euler", timestep=1e-5)
     assert c.settings["against"] == "quasistatic" and c.settings["reference_substeps"] > 1

@@ -66,6 +66,7 @@ def test_a_folder_given_as_an_input_file_is_named_a_folder(tmp_path, capsys, arg
     assert "is a directory" in err and str(tmp_path) in err and "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_shipped_names_resolve_outside_a_clone(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert run_cli(["impact", "assets/head_neck.xml", "--duration", "0.001", "--json"]) == ExitCode.OK

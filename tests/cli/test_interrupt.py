@@ -32,6 +32,7 @@ def _interrupt(argv: list[str], cwd, after: float) -> tuple[int, str]:
     ["impact", ASSETS / "head_neck.xml", "--out", "out"],
     ["run", CIRCLE, "--mode", "dynamic", "--out", "out"],
 ], ids=["impact", "run"])
+@pytest.mark.slow
 def test_ctrl_c_is_one_line_exit_130_and_no_output(tmp_path, argv):
     code, err = _interrupt(argv, tmp_path, after=6.0)
     assert code == 130, err

@@ -105,6 +105,7 @@ def test_a_head_neck_scene_is_refused_with_its_reason(tmp_path, capsys, monkeypa
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_the_loads_notice_is_a_sentence_not_a_repr(tmp_path, capsys):
     pytest.importorskip("imageio_ffmpeg")
     loads = tmp_path / "ramp.csv"

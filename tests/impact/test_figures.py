@@ -59,6 +59,7 @@ def test_a_blow_up_past_the_horizon_leaves_the_axes_with_a_note(tmp_path):
         assert (tmp_path / path).stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_what_follows_the_horizon_stays_on_the_axes(tmp_path):
     """The head rotation, the moment, every history rises 50-fold past the horizon: each axis shows all of it."""
     until = 0.06
@@ -76,6 +77,7 @@ def test_what_follows_the_horizon_stays_on_the_axes(tmp_path):
             assert not any("off the axes" in t.get_text() for t in ax.texts)
 
 
+@pytest.mark.slow
 def test_the_corridors_at_full_height_and_the_titles_name_scene_and_pulse(tmp_path):
     from mjjoint.impact.report import read_corridors
 
@@ -91,6 +93,7 @@ def test_the_corridors_at_full_height_and_the_titles_name_scene_and_pulse(tmp_pa
         assert "head_neck.xml" in title and "NBDL 15 g" in title, title
 
 
+@pytest.mark.slow
 def test_a_diverged_run_marks_its_stop(tmp_path):
     until = 0.06
     c = _columns(until)

@@ -30,6 +30,7 @@ constraint solver and rounding, amplified by 10,000 RK4 steps of a stiff neck (M
 1.2e-7, the facet forces L2.F8; positions far less); 1000x below the default's stated accuracy (1e-3)."""
 
 
+@pytest.mark.slow
 @pytest.mark.versions
 def test_today_s_settings_give_main_s_results_bit_for_bit():
     """Bit for bit on the versions the stored run was made with (tests/recorded_versions.py); on others every

@@ -104,6 +104,7 @@ def test_the_default_facet_mode_is_the_bilateral_one_bit_for_bit(runs):
     assert default.validity.as_json(0.01) == eq.validity.as_json(0.01)
 
 
+@pytest.mark.slow
 def test_the_reference_checks_unilateral_facets(capsys):
     """``--facet contact --reference`` runs the reference with unilateral facets (every level closed over the first
     2 ms) and judges it: every column within the circle scene's bound."""

@@ -177,6 +177,7 @@ def _mislabelled_nbdl(tmp_path):
     return path
 
 
+@pytest.mark.slow
 def test_the_c0_c2_hinge_beyond_its_tests_ends_the_horizon_at_its_first_exceedance(tmp_path, capsys):
     """The mislabelled pulse folds the head onto the extrapolated hinge: C0-C2 first exceeds its 2 N m at 186.5 ms
     (its peak is later); that is the horizon, and the pulse's implausible peak is noticed with its units."""

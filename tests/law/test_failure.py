@@ -27,6 +27,7 @@ def _fields(x_t, k, dy, df, extra, lam):
 @settings(max_examples=60, deadline=None)
 @given(x_t=st.floats(0.0, 0.005), k=st.floats(1e3, 1e6), dy=st.floats(1e-4, 0.005), df=st.floats(1e-4, 0.005),
        extra=st.floats(0.0, 500.0), lam=st.floats(1e-4, 0.01), seed=st.integers(0, 2 ** 31))
+@pytest.mark.slow
 def test_engine_law_equals_reference_along_a_history(x_t, k, dy, df, extra, lam, seed):
     fields = _fields(x_t, k, dy, df, extra, lam)
     law, other = FailureLaw.from_fields(fields), ref.parse_ligament_law(fields)

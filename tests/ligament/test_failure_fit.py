@@ -60,6 +60,7 @@ def groups():
     return failure_laws.curves_by_group()
 
 
+@pytest.mark.slow
 @pytest.mark.versions
 def test_shipped_laws_load_and_match_a_refit(shipped, groups):
     path = data_path(failure_laws.LAWS_FILE)

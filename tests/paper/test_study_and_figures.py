@@ -148,6 +148,7 @@ def test_render_scene_writes_a_captioned_png(tmp_path):
     assert imread(out).shape[:2] == (640 + 100, 900)  # captioned: as wide as the render, taller by the captions
 
 
+@pytest.mark.slow
 def test_render_scene_without_a_backend_returns_none(tmp_path, monkeypatch):
     scene = Scene(str(ROOT / "assets" / "c7t1.xml"))
     monkeypatch.setenv("MUJOCO_GL", "no-such-backend")

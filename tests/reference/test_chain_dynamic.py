@@ -89,6 +89,7 @@ def test_chain_level_without_inertial_is_refused():
                                                      chain))
 
 
+@pytest.mark.slow
 def test_one_level_chain_with_a_follower_is_the_single_joint_with_it():
     """The followers of the engine's polynomial facets as a part of the model (MODEL.md §17.2): the chain's
     formulation (its weld force found top-down) and the single joint's agree."""

@@ -234,6 +234,7 @@ def test_small_angle_joint_is_refused():
 
 # -- the engine's facet follower as a part of the model (MODEL.md §17.2) ----------------------------------------
 
+@pytest.mark.slow
 def test_a_follower_without_inertia_is_the_plain_reference():
     from mjjoint_reference.dynamic import FollowerInertia
 
@@ -244,6 +245,7 @@ def test_a_follower_without_inertia_is_the_plain_reference():
         assert np.abs(zero[name] - plain[name]).max() <= 1e-11 * np.abs(plain[name]).max(), name
 
 
+@pytest.mark.slow
 def test_a_welded_follower_moves_as_a_heavier_c7_and_F8_is_the_weld_force():
     """Two formulations: Lagrange's equations with the follower's mass and inertia welded to C7 (the follower path),
     and Newton–Euler of a C7 that carries them itself. The motion is the same; the follower's F8 (the force the

@@ -94,6 +94,7 @@ def test_the_closing_impulse_is_normal_momentum_consistent_and_inelastic():
     assert kinetic(after) < kinetic(y)
 
 
+@pytest.mark.slow
 def test_a_single_joint_opens_where_the_bilateral_F8_crosses_zero_and_closes_at_zero_gap():
     """Until the first opening the unilateral run is the bilateral one; the opening's time is where the bilateral
     run (a load row added there, the loads unchanged: linear between rows) has F8 = 0 to 1e-6 of F8's range; F8 ≥ 0
@@ -119,6 +120,7 @@ def test_a_single_joint_opens_where_the_bilateral_F8_crosses_zero_and_closes_at_
     assert GAP_HYSTERESIS < 1e-9
 
 
+@pytest.mark.slow
 def test_a_one_level_chain_opens_and_closes_as_the_single_joint():
     """The chain's formulation (forces from its equilibrium rows, Jacobians propagated) with unilateral facets: the
     single joint's events at the same times, its columns to 1e-8 of their scale."""

@@ -22,6 +22,7 @@ def _spec(**change):
                                "parameter": [{"name": "pulse.amplitude", "values": [1.0, 0.5]}], **change})
 
 
+@pytest.mark.slow
 def test_an_interrupted_impact_sweep_resumes_with_the_values_of_an_uninterrupted_one(tmp_path, monkeypatch):
     whole_path, whole = run_impact_sweep(_spec(), DESCRIPTION, tmp_path / "whole.parquet")
     out = tmp_path / "resumed.parquet"
@@ -45,6 +46,7 @@ def test_an_interrupted_impact_sweep_resumes_with_the_values_of_an_uninterrupted
     assert pq.read_table(out).column_names == pq.read_table(whole_path).column_names
 
 
+@pytest.mark.slow
 def test_another_impact_sweep_is_not_written_over_a_results_file(tmp_path):
     out = tmp_path / "s.parquet"
     run_impact_sweep(_spec(), DESCRIPTION, out)

@@ -58,6 +58,7 @@ def _same(got, want, key, other_release_rtol: float = QUASISTATIC_OTHER_RELEASE_
         assert got == want, (key, got, want)
 
 
+@pytest.mark.slow
 @pytest.mark.versions
 def test_the_chapter5_study_gives_its_values(tmp_path):
     before = json.loads((DATA / "chapter5_values.json").read_text())["rows"]

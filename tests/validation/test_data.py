@@ -40,6 +40,7 @@ def test_shipped_per_level_corridors_at_2_nm_are_the_readme_numbers(level, direc
     assert [round(float(v[0]), 2) for v in (c.mean, c.sd, c.low, c.high)] == [mean, sd, low, high]
 
 
+@pytest.mark.slow
 def test_full_ligament_curves_extend_the_no_failure_curves_to_their_peak():
     """README: 83 of the 84 'No Failure' curves are the first samples of their full curve; the peaks are
     ligament_failure.csv's."""

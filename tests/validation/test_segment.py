@@ -68,6 +68,7 @@ def test_paper_joint_counts_each_result_apart_and_its_notes_are_in_the_table_s_u
                for x in ranges)
 
 
+@pytest.mark.slow
 def test_an_element_is_inside_only_on_its_law_s_rising_branch(paper_summary):
     """The paper's posterior-arch law peaks at 2.56 mm and falls to −7398 N by 5.75 mm: its value at 4.00 mm
     (147.7 N) lies in the corridor only because the fall crosses it."""

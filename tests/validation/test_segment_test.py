@@ -30,6 +30,7 @@ def test_moment_grid_adds_requested_moments_to_the_steps():
     assert g[-1] == 2.0 and 1.3 in g and np.all(np.diff(g) > 0) and g.size == 18
 
 
+@pytest.mark.slow
 def test_single_joint_points_carry_roles_and_agree_with_validate(capsys):
     rc, doc = _json(capsys, ["segment-test", str(PHYSIOLOGICAL), "--moments", "2,3.5", "--json"])
     assert rc == ExitCode.OK and doc["model"] == "c7t1_physiological.json"
@@ -64,6 +65,7 @@ def test_a_level_cut_from_a_chain_is_the_joint_it_was_built_from(tmp_path):
     assert found[0].joint == level_joint(chain, 1)
 
 
+@pytest.mark.slow
 def test_chain_level_runs_and_the_figure_is_written(tmp_path, capsys):
     out = tmp_path / "out"
     rc = main(["segment-test", "assets/head_neck_physio.json", "--level", "C5-C6", "--moments", "2",
@@ -76,6 +78,7 @@ def test_chain_level_runs_and_the_figure_is_written(tmp_path, capsys):
     assert (out / "segment_C5-C6.png").stat().st_size > 1000 and (out / "table.txt").is_file()
 
 
+@pytest.mark.slow
 def test_a_chain_scene_cannot_say_what_was_fitted(capsys):
     rc, doc = _json(capsys, ["segment-test", "assets/head_neck_physio.xml", "--level", "C4-C5", "--moments", "2",
                              "--direction", "extension", "--json"])
