@@ -133,6 +133,9 @@ class BatchModel:
         self.t1 = _stack_curve([j.t1_facet for j in self.joints])
         self.c7 = _stack_curve([j.c7_facet for j in self.joints])
         self.errors: list[str | None] = [None] * B
+        if any(e.law is not None for j in self.joints for e in j.elements):
+            raise InputError("elements[].law", "Eq 2.1 elements only in a batch (a law through failure carries a "
+                             "damage state along one history: solve it with solve_history)", "law")
         constants = np.array([[e.constants for e in j.elements] for j in self.joints])
         self.law = self._law(np.concatenate([constants, constants], axis=1) if self.component else constants)
         self.lo = self.law.lo.reshape(B, self.m)

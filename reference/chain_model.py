@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from .chain_description import Chain
+from .errors import InputError
 from .joint import frame_matrix
 from .law import LawSet
 from .model import SolverModel
@@ -105,6 +106,9 @@ class ChainModel:
         return -np.array([*f.sum(axis=0), _cross(points, f).sum()])
 
     def _law_set(self) -> LawSet:
+        if any(m.law.failing for m in self.models):
+            raise InputError("levels[].elements[].law", "Eq 2.1 elements only in a chain (a law through failure is "
+                             "a single joint's, MODEL.md §18)", "law")
         parts = []
         for m, level in zip(self.models, self.chain.level_names, strict=True):
             n = m.n

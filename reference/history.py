@@ -156,6 +156,7 @@ def solve_bilateral(joint: Joint, loads: Loads, solver: str = "full", *, model: 
     xs: list[np.ndarray] = []
     zs: list[np.ndarray] = []
     jacobians, weights = [], []
+    model.law.reset_damage()
     for k in range(len(loads)):
         step = _step_input(model, loads, k, xs)
         start = time.perf_counter()
@@ -176,6 +177,7 @@ def solve_bilateral(joint: Joint, loads: Loads, solver: str = "full", *, model: 
             history.failure = ConvergenceError(k, float(loads.t[k]), record.reason)
             break
         xs.append(np.asarray(law["x"], dtype=float))
+        model.law.commit(xs[-1])  # the converged step's deflections enter the damage state (MODEL.md §18)
         zs.append(z)
         jacobians.append(jac)
         weights.append(step.w)

@@ -18,6 +18,7 @@ from .fields import finite_number, point, warn_unknown_keys
 from .inertial import Inertial, parse_inertial
 from .io import load_description
 from .law import VELOCITY_FORMS, rising_branch
+from .ligament_law import LigamentLaw, parse_joint_law
 
 SCHEMA = "eddy-c7t1-joint/1"
 ELEMENT_MODELS = ("component", "axial")
@@ -34,7 +35,7 @@ TOP_KEYS = ("schema", "units", "alpha_deg", "alpha_rad", "t1_facet_origin", "c7_
             "facets", "facet_contact", "element_model", "trig", "velocity", "slack", "initial", "elements", "inertial")
 #: Free-form keys that describe the file and are ignored silently.
 ELEMENT_KEYS = ("id", "name", "kind", "t1_point", "c7_point", "constants", "initial_force", "component_signs",
-                "reference", "tested_range")
+                "reference", "tested_range", "law")
 VELOCITY_KEYS = ("enabled", "scheme", "form")
 INITIAL_KEYS = ("x23", "x32", "gamma", "reference")
 FACET_KEYS = ("t1", "c7")
@@ -67,6 +68,9 @@ class Element:
         Explicit reference (``"zero_deflection"``, ``{"I": ..}``, ``{"d0": ..}``, ``{"L0": ..}``).
     tested_range : (float, float) or None
         Deflections the constants were fitted on; None: the rising branch only.
+    law : LigamentLaw or None
+        The element's law through failure (MODEL.md §18; ``"law"`` in the file), or None: Eq 2.1 with
+        ``constants``. An element with a law has no Eq 2.1 constants (``constants`` all zero, unused).
     """
 
     id: int
@@ -79,6 +83,7 @@ class Element:
     component_signs: tuple[int, int] | None
     reference: object
     tested_range: tuple[float, float] | None
+    law: LigamentLaw | None = None
 
     @property
     def kappa(self) -> int:
@@ -161,16 +166,22 @@ def _element(spec, i: int, units: str, reference_mode: str) -> Element:
     if not isinstance(name, str) or not name:
         raise InputError(f"{f}.name", "a non-empty string", name)
     kind = _choice(spec, "kind", KINDS, None, f"{f}.kind")
-    constants = spec.get("constants")
-    if not isinstance(constants, list) or len(constants) != 5:
-        raise InputError(f"{f}.constants", "a list of five numbers [A1, A2, A3, A4, A5]", constants)
-    constants = tuple(finite_number(c, f"{f}.constants[{k}]") for k, c in enumerate(constants))
+    law = _element_law(spec, f, kind, units)
+    if law is None:
+        constants = spec.get("constants")
+        if not isinstance(constants, list) or len(constants) != 5:
+            raise InputError(f"{f}.constants", "a list of five numbers [A1, A2, A3, A4, A5]", constants)
+        constants = tuple(finite_number(c, f"{f}.constants[{k}]") for k, c in enumerate(constants))
+    else:
+        constants = (0.0,) * 5
     initial_force = spec.get("initial_force")
     if reference_mode == "section_5_1" or initial_force is not None:
         if initial_force != "static":
             initial_force = finite_number(initial_force, f"{f}.initial_force")
             if initial_force < 0.0:
                 raise InputError(f"{f}.initial_force", "'static' or a preload >= 0", initial_force)
+        if law is not None:
+            check_failure_preload(law, initial_force, f"{f}.initial_force", units)
     signs = spec.get("component_signs")
     if signs is not None:
         if not isinstance(signs, list) or len(signs) != 2 or any(s not in (-1, 1) for s in signs):
@@ -184,12 +195,36 @@ def _element(spec, i: int, units: str, reference_mode: str) -> Element:
         tested = point(tested, f"{f}.tested_range")
         if not tested[0] < tested[1]:
             raise InputError(f"{f}.tested_range", "[lo, hi] with lo < hi", list(tested))
-    elif kind == "tension":
+    elif kind == "tension" and law is None:
         tested = LIGAMENT_TESTED_RANGE.get(units)
-    check_law_where_tested(constants, kind, tested, f"{f}.constants", name, units)
+    if law is None:
+        check_law_where_tested(constants, kind, tested, f"{f}.constants", name, units)
     return Element(eid, name, kind, point(spec.get("t1_point"), f"{f}.t1_point"),
                    point(spec.get("c7_point"), f"{f}.c7_point"), constants, initial_force, signs,
-                   reference, tested)
+                   reference, tested, law)
+
+
+def _element_law(spec: dict, f: str, kind: str, units: str) -> LigamentLaw | None:
+    """The element's ``law`` (MODEL.md §11, §18), or None (Eq 2.1 by its ``constants``); a law replaces the
+    constants, on a tension element only."""
+    if "law" not in spec:
+        return None
+    if "constants" in spec:
+        raise InputError(f"{f}.constants", "no Eq 2.1 constants beside a 'law' object (one law per element)",
+                         spec["constants"])
+    if kind != "tension":
+        raise InputError(f"{f}.law", "a law through failure on a tension element only (a ligament)", spec["law"])
+    return parse_joint_law(spec["law"], f"{f}.law", _unit_names(units))
+
+
+def check_failure_preload(law: LigamentLaw, preload, field: str, units: str) -> None:
+    """Refuse an initial force that a law through failure cannot carry before it fails: ``"static"`` (section
+    5.1's unknown forces are Eq 2.1 elements') or a preload outside ``[0, F_f)``, in the file's units."""
+    force = _unit_names(units)[1]
+    if preload == "static" or not 0.0 <= preload < law.failure_force:
+        raise InputError(field, f"a preload >= 0 and below the law's failure force {law.failure_force:.6g} {force} "
+                         "(an element with a law through failure is never one of section 5.1's two 'static' "
+                         "elements)", preload)
 
 
 def _unit_names(units: str) -> tuple[str, str]:
@@ -333,6 +368,9 @@ def parse_joint(obj) -> Joint:
     if not isinstance(elements, list) or not elements:
         raise InputError("elements", "a non-empty list of elements", elements)
     elements = [_element(e, i, units, reference_mode) for i, e in enumerate(elements)]
+    if element_model != "axial" and any(e.law is not None for e in elements):
+        raise InputError("element_model", "'axial' for a joint with a law through failure (the law is one of a "
+                         "ligament's elongation, MODEL.md §18)", element_model)
     ids = [e.id for e in elements]
     if len(set(ids)) != len(ids):
         raise InputError("elements[].id", "unique element ids", ids)

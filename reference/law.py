@@ -23,6 +23,13 @@ The optional slack rule (MODEL.md §5) makes tension elements tension-only from 
 real root ``x_s`` of the elastic polynomial on its rising branch, and compression
 elements whose polynomial stays positive at the lower branch end ``x_lo`` ramp
 linearly to zero between ``x_lo`` and 0 and carry nothing below.
+
+A channel may instead follow the ligament law through failure (MODEL.md §18,
+:mod:`.ligament_law`): ``P = s(ε̇) g(max(x_max, x)) E(x)`` with the strain rate
+``ε̇ = v / L0`` (0 with the velocity term off), its slack built in. Its damage state
+``x_max`` is carried by the :class:`LawSet` along a history: a solver calls
+:meth:`LawSet.reset_damage` before the first step and :meth:`LawSet.commit` with every
+accepted state's deflections.
 """
 
 from __future__ import annotations
@@ -33,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from . import ligament_law
 from .errors import InputError
 
 VELOCITY_FORMS = ("dissipative", "x_xdot", "xdot", "off")
@@ -156,9 +164,13 @@ class LawSet:
         Apply the slack rule of MODEL.md §5.
     names : list of str, optional
         Channel names for messages.
+    failure : sequence of LigamentLaw or None, optional
+        Per channel, a law through failure (MODEL.md §18) that replaces Eq 2.1 there (its constants unused).
+    lengths : array_like, shape (m,), optional
+        Per channel, the length that turns a deflection rate into the strain rate of a failure law (``L0``).
     """
 
-    def __init__(self, constants, form: str, slack: bool, names=None):
+    def __init__(self, constants, form: str, slack: bool, names=None, failure=None, lengths=None):
         self.a = np.array(constants, dtype=float).reshape(-1, 5)
         if form not in _FORM_CODE:
             raise InputError("velocity.form", f"one of {VELOCITY_FORMS}", form)
@@ -167,13 +179,21 @@ class LawSet:
         self.slack = bool(slack)
         m = self.a.shape[0]
         self.names = list(names) if names is not None else [f"channel {i}" for i in range(m)]
-        self.branches = [rising_branch(self.a[i], self.names[i]) for i in range(m)]
+        self.failure = tuple(failure) if failure is not None else (None,) * m
+        self.failing = [c for c in range(m) if self.failure[c] is not None]
+        """Channels that follow a law through failure."""
+        self.lengths = np.ones(m) if lengths is None else np.asarray(lengths, dtype=float)
+        self.x_max = np.zeros(m)
+        """The damage state of every channel (used by the failure channels): the largest deflection committed."""
+        self.branches = [Branch(-math.inf, math.inf) if self.failure[i] is not None
+                         else rising_branch(self.a[i], self.names[i]) for i in range(m)]
         self.lo = np.array([b.lo for b in self.branches])
         self.hi = np.array([b.hi for b in self.branches])
         self._c = [self.a[:, k].copy() for k in range(5)]  # A1..A5, contiguous
         self._zeros = np.zeros(m)
         if self.slack:
-            zones = [slack_zone(self.a[i], self.branches[i], self.names[i]) for i in range(m)]
+            zones = [SlackZone("root", -math.inf, -math.inf, -math.inf) if self.failure[i] is not None
+                     else slack_zone(self.a[i], self.branches[i], self.names[i]) for i in range(m)]
             self.is_ramp = np.array([z.kind == "ramp" for z in zones])
             # Lower end of the active region: x_s for root laws, 0 for ramp laws.
             self.x_off = np.array([z.x_s for z in zones])
@@ -213,6 +233,8 @@ class LawSet:
         p = ((a4 * x + a3) * x + a2) * x + a1
         dp = (3.0 * a4 * x + 2.0 * a3) * x + a2
         c, dc = self.velocity_coefficient(x)
+        if self.failing:
+            return self._with_failure(x, v, p + c * v, dp + dc * v, c)
         if not self.slack:
             return p + c * v, dp + dc * v, c
         # Ramp zone of compression-type laws: elastic P(lo)·x/lo on 0 < x < lo.
@@ -225,6 +247,38 @@ class LawSet:
         return (np.where(active, total, 0.0), np.where(active, dp + dc * v, 0.0),
                 np.where(active, c, 0.0))
 
+    def _with_failure(self, x, v, p, dp, dv):
+        """``(P, dP/dx, dP/dv)`` with the failure channels' own law (MODEL.md §18): Eq 2.1's values (``p``, ``dp``,
+        ``dv``, no slack) elsewhere, the slack rule applied to those channels when the set has it."""
+        if self.slack:
+            p, dp, dv = self._slack_only(x, v)
+        p, dp, dv = (np.array(a, dtype=float) for a in np.broadcast_arrays(p, dp, dv))
+        for c in self.failing:
+            law = self.failure[c]
+            scale = 1.0 / self.lengths[c] if self.code != 0 else 0.0
+            rate = float(v[c]) * scale
+            p[c], dp[c] = (float(a) for a in ligament_law.force(law, x[c], self.x_max[c], rate))
+            _, ds = ligament_law.rate_factor(law, rate)
+            elastic = float(ligament_law.force(law, x[c], self.x_max[c])[0])
+            dv[c] = float(ds) * scale * elastic
+        return p, dp, dv
+
+    def _slack_only(self, x, v):
+        """Eq 2.1 with the slack rule (the failure channels' placeholder zones carry nothing)."""
+        failing, self.failing = self.failing, []
+        try:
+            return self.evaluate(x, v)
+        finally:
+            self.failing = failing
+
+    def reset_damage(self) -> None:
+        """The damage state at the start of a run: nothing reached (``x_max = 0``)."""
+        self.x_max = np.zeros_like(self.x_max)
+
+    def commit(self, x) -> None:
+        """An accepted state's deflections enter the damage state: ``x_max ← max(x_max, x)`` (MODEL.md §18)."""
+        self.x_max = np.maximum(self.x_max, np.real(x))
+
     def invert_static(self, p_target, channel: int) -> float:
         """Deflection on the rising branch at which ``P(x, 0) = p_target``.
 
@@ -233,6 +287,15 @@ class LawSet:
         InputError
             If the force cannot be carried on the rising branch.
         """
+        law = self.failure[channel]
+        if law is not None:  # the intact envelope rises from 0 at x = 0 to F_f at x_f
+            if not 0.0 <= p_target < law.failure_force:
+                raise InputError(self.names[channel], f"an initial force in [0, {law.failure_force:.6g}) (below "
+                                 "the law's failure force)", p_target)
+            if p_target == 0.0:
+                return 0.0
+            return brentq(lambda x: float(ligament_law.envelope(law, x)[0][()]) - p_target, 0.0,
+                          law.failure_deflection, xtol=1e-300, rtol=1e-15, maxiter=200)
         lo, hi = self.lo[channel], self.hi[channel]
         if self.slack:
             lo = self.x_off[channel]

@@ -58,6 +58,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
+from .fields import warn_unknown_keys
 
 FIELDS = ("toe_end_m", "stiffness_N_per_m", "yield_m", "yield_force_N", "failure_m", "failure_force_N", "decay_m")
 """The fields of a ligament-law object, SI: lengths in m, stiffness in N/m, forces in N."""
@@ -65,6 +66,14 @@ RATE_FIELDS = {"rate_sensitivity": 0.0, "reference_strain_rate_per_s": 0.5}
 """Optional fields and their defaults: ``β`` (dimensionless, ≥ 0; 0: quasi-static) and ``ε̇_qs`` [1/s] (> 0)."""
 JOIN_RTOL = 1e-9
 """Relative tolerance of the yield join ``F_y = k (x_y − x_t/2)`` (of ``max(1, |F_y|)``)."""
+JOINT_LAW_KIND = "ligament_failure"
+"""The ``kind`` of an element law of this form in a joint file (MODEL.md §11, §18)."""
+JOINT_KEYS = {"toe_end_m": "toe_end", "stiffness_N_per_m": "stiffness", "yield_m": "yield",
+              "yield_force_N": "yield_force", "failure_m": "failure", "failure_force_N": "failure_force",
+              "decay_m": "decay", "rate_sensitivity": "rate_sensitivity",
+              "reference_strain_rate_per_s": "reference_strain_rate"}
+"""The keys of an element's ``law`` object in a joint file, per field: the same quantities in the file's units
+(lengths, forces, force per length; the reference strain rate in 1/s, the rate sensitivity dimensionless)."""
 
 
 @dataclass(frozen=True)
@@ -98,7 +107,8 @@ class LigamentLaw:
     reference_rate: float = 0.5
 
 
-def parse_ligament_law(obj, source: str | None = None, where: str = "") -> LigamentLaw:
+def parse_ligament_law(obj, source: str | None = None, where: str = "", keys: dict[str, str] | None = None,
+                       units: tuple[str, str] = ("m", "N")) -> LigamentLaw:
     """A :class:`LigamentLaw` from a mapping with :data:`FIELDS`, checked.
 
     Parameters
@@ -109,53 +119,89 @@ def parse_ligament_law(obj, source: str | None = None, where: str = "") -> Ligam
         File the mapping came from (named in errors).
     where : str
         Dotted prefix of the mapping in its file (e.g. ``ligaments.ALL.``).
+    keys : dict, optional
+        The key in ``obj`` of each field of :data:`FIELDS` and :data:`RATE_FIELDS` (default: the field's own name);
+        a joint file's element law uses :data:`JOINT_KEYS`.
+    units : (str, str)
+        The length and force units that the messages name (the values are checked in whatever consistent units
+        they are given).
 
     Raises
     ------
     InputError
         A missing or non-finite field, a negative stiffness, a failure before yield, regions that do not join.
     """
+    key = keys or {name: name for name in (*FIELDS, *RATE_FIELDS)}
+    length, force_unit = units
     if not isinstance(obj, dict):
-        raise InputError(where.rstrip(".") or "(top level)", "an object with the fields " + ", ".join(FIELDS),
-                         type(obj).__name__, source)
+        raise InputError(where.rstrip(".") or "(top level)", "an object with the fields "
+                         + ", ".join(key[name] for name in FIELDS), type(obj).__name__, source)
     vals = {}
     for name in FIELDS:
-        v = obj.get(name)
+        v = obj.get(key[name])
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise InputError(where + name, "a finite number", v, source)
+            raise InputError(where + key[name], "a finite number", v, source)
         vals[name] = float(v)
     x_t, k, x_y, f_y = vals["toe_end_m"], vals["stiffness_N_per_m"], vals["yield_m"], vals["yield_force_N"]
     x_f, f_f, lam = vals["failure_m"], vals["failure_force_N"], vals["decay_m"]
     if k <= 0.0:
-        raise InputError(where + "stiffness_N_per_m", "a stiffness > 0 N/m", k, source)
+        raise InputError(where + key["stiffness_N_per_m"], f"a stiffness > 0 {force_unit}/{length}", k, source)
     if x_t < 0.0:
-        raise InputError(where + "toe_end_m", "a toe end >= 0 m", x_t, source)
+        raise InputError(where + key["toe_end_m"], f"a toe end >= 0 {length}", x_t, source)
     if x_y <= x_t:
-        raise InputError(where + "yield_m", f"a yield deflection > the toe end ({x_t:.6g} m)", x_y, source)
+        raise InputError(where + key["yield_m"], f"a yield deflection > the toe end ({x_t:.6g} {length})", x_y, source)
     if x_f <= x_y:
-        raise InputError(where + "failure_m", f"a failure deflection > the yield deflection ({x_y:.6g} m): "
+        raise InputError(where + key["failure_m"], f"a failure deflection > the yield deflection ({x_y:.6g} {length}): "
                          "failure before yield", x_f, source)
     if lam <= 0.0:
-        raise InputError(where + "decay_m", "a decay length > 0 m", lam, source)
+        raise InputError(where + key["decay_m"], f"a decay length > 0 {length}", lam, source)
     joined = k * (x_y - 0.5 * x_t)
     if abs(f_y - joined) > JOIN_RTOL * max(1.0, abs(f_y)):
-        raise InputError(where + "yield_force_N", f"the linear region's force at yield, k (x_y - x_t/2) = "
-                         f"{joined:.12g} N (the regions must join)", f_y, source)
+        raise InputError(where + key["yield_force_N"], f"the linear region's force at yield, k (x_y - x_t/2) = "
+                         f"{joined:.12g} {force_unit} (the regions must join)", f_y, source)
     lowest = f_y + k * (x_f - x_y) / 3.0
     if f_f < lowest * (1.0 - JOIN_RTOL):
-        raise InputError(where + "failure_force_N", f"a failure force >= F_y + k (x_f - x_y)/3 = {lowest:.6g} N "
-                         "(the traumatic region must rise from yield to its peak without overshoot)", f_f, source)
+        raise InputError(where + key["failure_force_N"], f"a failure force >= F_y + k (x_f - x_y)/3 = "
+                         f"{lowest:.6g} {force_unit} (the traumatic region must rise from yield to its peak without "
+                         "overshoot)", f_f, source)
     rate = []
     for name, default in RATE_FIELDS.items():
-        v = obj.get(name, default)
+        v = obj.get(key[name], default)
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise InputError(where + name, "a finite number", v, source)
+            raise InputError(where + key[name], "a finite number", v, source)
         rate.append(float(v))
     if rate[0] < 0.0:
-        raise InputError(where + "rate_sensitivity", "a rate sensitivity >= 0", rate[0], source)
+        raise InputError(where + key["rate_sensitivity"], "a rate sensitivity >= 0", rate[0], source)
     if rate[1] <= 0.0:
-        raise InputError(where + "reference_strain_rate_per_s", "a reference strain rate > 0 /s", rate[1], source)
+        raise InputError(where + key["reference_strain_rate_per_s"], "a reference strain rate > 0 /s", rate[1], source)
     return LigamentLaw(x_t, k, x_y, f_y, x_f, f_f, lam, rate[0], rate[1])
+
+
+def parse_joint_law(obj, where: str, units: tuple[str, str]) -> LigamentLaw:
+    """The ``law`` object of a joint file's element (MODEL.md §11, §18): ``kind`` :data:`JOINT_LAW_KIND` and the
+    fields of :data:`JOINT_KEYS` in the file's units, checked by :func:`parse_ligament_law`.
+
+    Parameters
+    ----------
+    obj : mapping
+        The element's ``law`` object.
+    where : str
+        Its field in the file, e.g. ``elements[4].law``.
+    units : (str, str)
+        The file's length and force units, for the messages.
+
+    Raises
+    ------
+    InputError
+        Naming ``where.kind`` or ``where.FIELD``: another kind, a missing or bad field (:func:`parse_ligament_law`).
+    """
+    if not isinstance(obj, dict):
+        raise InputError(where, f"an object {{\"kind\": \"{JOINT_LAW_KIND}\", ...}}", obj)
+    if obj.get("kind") != JOINT_LAW_KIND:
+        raise InputError(f"{where}.kind", f"'{JOINT_LAW_KIND}' (an element without a law object follows Eq 2.1 "
+                         "through its constants)", obj.get("kind"))
+    warn_unknown_keys(obj, ("kind", *JOINT_KEYS.values()), f"{where}.")
+    return parse_ligament_law(obj, None, f"{where}.", JOINT_KEYS, units)
 
 
 def load_ligament_law(path: str) -> LigamentLaw:

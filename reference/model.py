@@ -121,11 +121,15 @@ class SolverModel:
         constants = np.array([e.constants for e in joint.elements])
         geo = self.geometry(joint.x23_0, joint.x32_0, joint.gamma_0)
         self.u = self._component_signs(geo.R)
+        failure = [e.law for e in joint.elements]
         if joint.element_model == "component":
+            if any(f is not None for f in failure):
+                raise InputError("element_model", "'axial' for a joint with a law through failure (MODEL.md §18)",
+                                 joint.element_model)
             names = [f"{nm}.x" for nm in self.names] + [f"{nm}.y" for nm in self.names]
             self.law = LawSet(np.vstack([constants, constants]), joint.law_form, joint.slack, names)
         else:
-            self.law = LawSet(constants, joint.law_form, joint.slack, self.names)
+            self.law = LawSet(constants, joint.law_form, joint.slack, self.names, failure)
         self.tested_lo, self.tested_hi = self._tested_ranges()
         if joint.reference_mode == "section_5_1":
             forces, f8 = self._section_5_1_forces(geo, first_loads)
@@ -133,6 +137,8 @@ class SolverModel:
         else:
             self.I = self._explicit_reference(geo)
         self.L0 = np.hypot(self.I[:, 0], self.I[:, 1])
+        if joint.element_model == "axial":
+            self.law.lengths = self.L0  # a failure law's strain rate is its deflection rate over L0 (MODEL.md §18)
         if joint.reference_mode == "explicit":
             forces = self.law_forces(geo.R - self.I, np.zeros(self.law.a.shape[0]))
             f8 = np.zeros(2)

@@ -121,6 +121,7 @@ def solve_unilateral(joint: Joint, loads: Loads, *, model: SolverModel | None = 
     q = reduced.q_from_z(model.z0)
     history = History(model, loads, "unilateral")
     is_open = False
+    model.law.reset_damage()
     for k in range(len(loads)):
         step = StepInput(loads.row(k), 0.0, zero, zero)
         start = time.perf_counter()
@@ -157,6 +158,7 @@ def solve_unilateral(joint: Joint, loads: Loads, *, model: SolverModel | None = 
             record = SolveRecord(True, f"facets apart (F8 = 0), smallest gap {g:.6g}", 1,
                                  [float(np.abs(opened.residual(q[:3], step) / opened.r_scale).max())])
         z, law = reduced.state(q, step)
+        model.law.commit(law["x"])  # the accepted step's deflections enter the damage state (MODEL.md §18)
         history.steps.append(StepResult(z, law, record, Hazard(0.0, 0.0, 0.0), time.perf_counter() - start,
                                         is_open))
         if progress is not None:

@@ -10,20 +10,25 @@
 
    Lists
      MJJ_TENDON_USER       tendon_user of every element tendon (nuser_tendon >= its size; id > 0 marks an element)
+     MJJ_TENDON_LAW        then, in a scene with a law other than Eq 2.1 (nuser_tendon = both sizes), the element's
+                           law kind (MJJ_LAW_KIND; 0 = Eq 2.1 by A1..A5) and the parameters of the ligament law
+                           through failure (MODEL.md §18, SI); a scene whose user rows stop before it is Eq 2.1 only
      MJJ_OPTIONS           the numeric "mjjoint_options" (MJJ_SCHEMA_VERSION in its first number)
      MJJ_TISSUE_STATE      the plugin state of an "mjjoint.tissue" instance (mjData.plugin_state from
                            plugin_stateadr): the model's numerics' ids, resolved when the mjData is made or reset;
      MJJ_QUASISTATIC       then the quasi-static mode (set by mjjoint.engine.quasistatic, 0: dynamic);
      MJJ_ELEMENT_SLOT      then one slot per tendon of the model (nstate is fixed before the compiler has filled
                            tendon_user): the element tendons use the first ones, in model order (previous and
-                           current deflections).
+                           current deflections; x_max, the damage state of a law through failure: the largest
+                           deflection committed, MODEL.md §18).
                            mjData.userdata is the user's: the plugin neither reads nor writes it.
      MJJ_LOAD_TABLE_HEAD   the numeric "mjjoint_load_table": this head, then (site, body) per level
                            (MJJ_LOAD_LEVEL), t per row, (F13, F23, M3) per level per row (MJJ_LOAD_ROW)
      MJJ_PULSE_TABLE_HEAD  the numeric "mjjoint_pulse_table": this head, then t x capacity, then
                            MJJ_PULSE_ROW x capacity
      MJJ_UPPER_NECK        the numeric "mjjoint_upper_neck" (the C0-C2 hinge)
-     MJJ_ELEMENT_MODEL, MJJ_VELOCITY_FORM, MJJ_SLACK_MODE: the codes stored in the fields above (value = position)
+     MJJ_ELEMENT_MODEL, MJJ_VELOCITY_FORM, MJJ_SLACK_MODE, MJJ_LAW_KIND: the codes stored in the fields above
+                           (value = position)
      MJJ_PROBLEM           the fields of the quasi-static kernel's problem struct mjjProblem (equilibrium.c), which
                            mjjoint.engine.equilibrium_kernel passes through ctypes: X(TYPE, field) with TYPE one of
                            INT, INT_PTR (const int*), NUM_PTR (const mjtNum*)
@@ -60,6 +65,18 @@
   X(IY, I_y) \
   X(L0, L0)
 
+#define MJJ_TENDON_LAW(X) \
+  X(KIND, law_kind) \
+  X(TOE, toe_end) \
+  X(K, stiffness) \
+  X(XY, yield) \
+  X(FY, yield_force) \
+  X(XF, failure) \
+  X(FF, failure_force) \
+  X(DECAY, decay) \
+  X(BETA, rate_sensitivity) \
+  X(RATE0, reference_strain_rate)
+
 #define MJJ_OPTIONS(X) \
   X(VERSION, version) \
   X(MODEL, element_model) \
@@ -71,13 +88,14 @@
 #define MJJ_QUASISTATIC(X) \
   X(MODE, mode) \
   X(DT, dt) \
-  X(SPARE, spare)
+  X(COMMIT, damage_commit)
 
 #define MJJ_ELEMENT_SLOT(X) \
   X(XPREV0, x_prev_0) \
   X(XPREV1, x_prev_1) \
   X(XNOW0, x_now_0) \
-  X(XNOW1, x_now_1)
+  X(XNOW1, x_now_1) \
+  X(XMAX, x_max)
 
 #define MJJ_LOAD_TABLE_HEAD(X) \
   X(ARMED, armed) \
@@ -142,6 +160,10 @@
   X(ROOT, root) \
   X(RAMP, ramp)
 
+#define MJJ_LAW_KIND(X) \
+  X(EQ21, eq21) \
+  X(LIGAMENT_FAILURE, ligament_failure)
+
 #define MJJ_PROBLEM(X) \
   X(INT, n) \
   X(INT_PTR, free) \
@@ -158,6 +180,7 @@
 
 /* The enums: U_ID, ..., U_COUNT; O_VERSION, ..., O_COUNT; and so on (prefix per list). */
 #define MJJ_ENUM_U(c, py) U_##c,
+#define MJJ_ENUM_TL(c, py) TL_##c,
 #define MJJ_ENUM_O(c, py) O_##c,
 #define MJJ_ENUM_QS(c, py) QS_##c,
 #define MJJ_ENUM_ES(c, py) ES_##c,
@@ -171,7 +194,9 @@
 #define MJJ_ENUM_MODEL(c, py) MODEL_##c,
 #define MJJ_ENUM_FORM(c, py) FORM_##c,
 #define MJJ_ENUM_SLACK(c, py) SLACK_##c,
+#define MJJ_ENUM_LAW(c, py) LAW_##c,
 enum { MJJ_TENDON_USER(MJJ_ENUM_U) U_COUNT };
+enum { MJJ_TENDON_LAW(MJJ_ENUM_TL) TL_COUNT };
 enum { MJJ_OPTIONS(MJJ_ENUM_O) O_COUNT };
 enum { MJJ_QUASISTATIC(MJJ_ENUM_QS) QS_COUNT };
 enum { MJJ_ELEMENT_SLOT(MJJ_ENUM_ES) ES_COUNT };
@@ -185,10 +210,12 @@ enum { MJJ_TISSUE_STATE(MJJ_ENUM_TS) TS_COUNT };
 enum { MJJ_ELEMENT_MODEL(MJJ_ENUM_MODEL) MODEL_COUNT };
 enum { MJJ_VELOCITY_FORM(MJJ_ENUM_FORM) FORM_COUNT };
 enum { MJJ_SLACK_MODE(MJJ_ENUM_SLACK) SLACK_COUNT };
+enum { MJJ_LAW_KIND(MJJ_ENUM_LAW) LAW_COUNT };
 
 /* The lists by name, for mjjoint_layout_size / mjjoint_layout_name (layout.c) and the test of both sides. */
 #define MJJ_LAYOUTS(L) \
   L(TENDON_USER) \
+  L(TENDON_LAW) \
   L(OPTIONS) \
   L(QUASISTATIC) \
   L(ELEMENT_SLOT) \
@@ -202,6 +229,7 @@ enum { MJJ_SLACK_MODE(MJJ_ENUM_SLACK) SLACK_COUNT };
   L(ELEMENT_MODEL) \
   L(VELOCITY_FORM) \
   L(SLACK_MODE) \
+  L(LAW_KIND) \
   L(PROBLEM)
 
 #endif  /* MJJOINT_LAYOUT_H_ */

@@ -15,7 +15,8 @@
 
    The instance's state (nstate, layout.h) holds the ids of the model's mjjoint numerics (MJJ_TISSUE_STATE),
    resolved by name once, when MuJoCo makes or resets the mjData (mj_makeData, mj_resetData), so that no stage
-   looks up a name; then the quasi-static mode (MJJ_QUASISTATIC) and one slot of deflections per tendon
+   looks up a name; then the quasi-static mode and the damage-commit flag that the advance callback sets after
+   every step (MJJ_QUASISTATIC) and one slot of deflections and damage state per tendon
    (MJJ_ELEMENT_SLOT; the elements use the first ones), zeroed at reset (dynamic mode). They are numbers in mjData.plugin_state, which mj_copyData, pickling and
    mujoco.rollout's states carry as they are: no pointer (plugin data) that a copied mjData could carry into
    another process. A state that holds none (TS_RESOLVED != 1, e.g. set to zeros from outside) is resolved again
@@ -87,6 +88,11 @@ static void tissue_compute(const mjModel* m, mjData* d, int instance, int capabi
   mjjoint_tissue_forces(m, d, &ids, state);
 }
 
+/* After a step: the next evaluation, at the accepted state, commits the laws' states (tissue.c, MODEL.md §18). */
+static void tissue_advance(const mjModel* m, mjData* d, int instance) {
+  d->plugin_state[m->plugin_stateadr[instance] + TS_COUNT + QS_COMMIT] = 1.0;
+}
+
 mjPLUGIN_LIB_INIT(mjjoint_tissue) {
   if (mj_version() != mjVERSION_HEADER) {
     mju_warning("mjjoint.tissue: built for MuJoCo headers %d but MuJoCo %d is running; not registered "
@@ -104,6 +110,7 @@ mjPLUGIN_LIB_INIT(mjjoint_tissue) {
   plugin.init = tissue_init;
   plugin.reset = tissue_reset;
   plugin.compute = tissue_compute;
+  plugin.advance = tissue_advance;
   mjp_registerPlugin(&plugin);
 }
 

@@ -69,17 +69,20 @@ static int site_of(const mjModel* m, int adr) {
 }
 
 static void axial(const mjModel* m, mjData* d, int t, const mjjLaw* law, mjtNum* slot,
-                  int qs, double dt, int native, mjtNum* law_out) {
+                  int qs, double dt, int native, int commit, mjtNum* law_out) {
   const mjtNum* u = law->user;
   double kappa = u[U_KAPPA];
   double x = kappa * (d->ten_length[t] - u[U_L0]);
   double v = (qs && slot) ? (x - slot[ES_XPREV0]) / dt : kappa * d->ten_velocity[t];
+  mjtNum* state = slot ? slot + ES_XMAX : NULL;
   if (slot) slot[ES_XNOW0] = x;
+  if (commit) mjj_law_commit(law, x, state);
   if (law_out) { /* the element's law force only, nothing applied */
-    law_out[0] = mjj_law_force(law, x, v, NULL);
+    law_out[0] = mjj_law_force(law, x, v, state);
     return;
   }
-  double p = native ? mjj_law_damping(law, x) * v : mjj_law_force(law, x, v, NULL);
+  /* native springs carry Eq 2.1's elastic part (a law through failure has none: its force is all here) */
+  double p = (native && law->kind == MJJ_LAW_EQ21) ? mjj_law_damping(law, x) * v : mjj_law_force(law, x, v, state);
   double f = -kappa * p;
   int adr = m->ten_J_rowadr[t];
   for (int i = 0; i < m->ten_J_rownnz[t]; i++) {
@@ -311,6 +314,11 @@ static void each_element(const mjModel* m, mjData* d, const mjtNum* o, const mjj
     w.dofs1 = mj_stackAllocInt(d, m->nv);
     w.dofs2 = mj_stackAllocInt(d, m->nv);
   }
+  /* the first evaluation after a step (plugin advance) is at the accepted state: its deflections enter the laws'
+     states there (MODEL.md §18); quasi-static runs commit their converged steps themselves */
+  int commit = qs && !w.qs && !law_out && qs[QS_COMMIT] == 1.0;
+  if (commit) qs[QS_COMMIT] = 0.0;
+  int has_law = m->nuser_tendon >= U_COUNT + TL_COUNT;
   int k = 0;
   for (int t = 0; t < m->ntendon; t++) {
     const mjtNum* u = m->tendon_user + t * m->nuser_tendon;
@@ -319,9 +327,10 @@ static void each_element(const mjModel* m, mjData* d, const mjtNum* o, const mjj
     mjtNum* out = law_out ? law_out + 2 * k : NULL;
     k++;
     law.user = u;
+    law.kind = has_law ? (mjjLawKind)(int)u[U_COUNT + TL_KIND] : MJJ_LAW_EQ21;
     if (model == MODEL_AXIAL) {
       if (out) out[1] = 0.0;
-      axial(m, d, t, &law, slot, w.qs, w.dt, native, out);
+      axial(m, d, t, &law, slot, w.qs, w.dt, native, commit, out);
     } else {
       component(m, d, t, &law, slot, &w, out);
     }
