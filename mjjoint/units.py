@@ -421,6 +421,25 @@ def chain_dict(chain: Mapping[str, Any], to_units: str) -> dict[str, Any]:
     return out
 
 
+_LAW_LENGTHS = ("toe_end", "yield", "failure", "decay")
+_LAW_FORCES = ("yield_force", "failure_force")
+
+
+def _convert_element_law(law: Mapping[str, Any], fu: str, tu: str) -> dict[str, Any]:
+    """An element's ``law`` object (MODEL.md §11, §18) in ``tu``: its lengths, forces and stiffness (force per
+    length); the rate sensitivity and the reference strain rate (1/s) are unit-free in a consistent system. A
+    malformed entry is copied for the parser to name."""
+    out = dict(law)
+    for keys, convert in ((_LAW_LENGTHS, length), (_LAW_FORCES, force)):
+        for key in keys:
+            if isinstance(law.get(key), (int, float)) and not isinstance(law.get(key), bool):
+                out[key] = convert(law[key], fu, tu)
+    k = law.get("stiffness")
+    if isinstance(k, (int, float)) and not isinstance(k, bool):
+        out["stiffness"] = stiffness(k, fu, tu)
+    return out
+
+
 def joint_dict(joint: Mapping[str, Any], to_units: str, *,
                from_units: str | None = None) -> dict[str, Any]:
     """Convert a whole joint description (schema ``eddy-c7t1-joint/1``) to ``to_units``.
@@ -428,7 +447,8 @@ def joint_dict(joint: Mapping[str, Any], to_units: str, *,
     Converted: ``t1_facet_origin``, ``c7_load_point``; the facet curves (polynomial
     coefficients, circle ``center`` and ``radius``); ``initial.x23``/``x32`` (and
     ``y23``/``y32`` if present); per element ``t1_point``, ``c7_point``, ``tested_range``,
-    ``constants`` (A5 per ``velocity.form``), a numeric ``initial_force`` and the
+    ``constants`` (A5 per ``velocity.form``), a ``law`` object's lengths, forces and stiffness (MODEL.md §18), a
+    numeric ``initial_force`` and the
     explicit ``reference`` entries ``I``, ``d0``, ``L0``; C7's ``inertial`` (``mass``, ``inertia``,
     ``com``; MODEL.md §11.1); the ``units`` key.
     Angles, signs, flags and keywords are unit-free and copied. Keys the schema does
@@ -504,6 +524,8 @@ def joint_dict(joint: Mapping[str, Any], to_units: str, *,
                 except InputError as exc:
                     field = f"{where}.constants" if exc.field == "constants" else "velocity.form"
                     raise InputError(field, exc.allowed, exc.got) from None
+            if isinstance(elem.get("law"), Mapping):
+                e["law"] = _convert_element_law(elem["law"], fu, tu)
             init_f = elem.get("initial_force")
             if isinstance(init_f, (int, float)) and not isinstance(init_f, bool):
                 if not math.isfinite(float(init_f)):

@@ -161,7 +161,10 @@ def solve_bilateral(joint: Joint, loads: Loads, solver: str = "full", *, model: 
         step = _step_input(model, loads, k, xs)
         start = time.perf_counter()
         if reduced is None:
-            z, record, jac, law = full.solve(_predict(model.z0, zs, loads.t[:k + 1]), step)
+            # a law through failure softens past its peak, so one load may have several equilibria: Newton starts
+            # from the last converged state and stays on its branch (an extrapolation can jump to another)
+            guess = zs[-1] if zs and model.law.failing else _predict(model.z0, zs, loads.t[:k + 1])
+            z, record, jac, law = full.solve(guess, step)
             if not record.converged and len(zs) >= 2:  # the extrapolation misled: start from the last state
                 z, record, jac, law = full.solve(zs[-1], step)
         else:

@@ -377,6 +377,8 @@ def damping_hazard(scene: Scene, problem: _Problem | None = None,
     worst, where, defl = np.inf, "", 0.0
     for lv in scene.levels:
         for e, i in zip(lv.joint.elements, lv.slots, strict=True):
+            if e.law is not None:  # a law through failure has no Eq 2.1 velocity term
+                continue
             for x in slots[i, tissue.X_NOW] if lv.component else slots[i, tissue.X_NOW.start:tissue.X_NOW.start + 1]:
                 c = float(lv.joint.law(e).velocity_coefficient(x)[0])
                 if c < worst:
@@ -423,6 +425,7 @@ def solve_history(scene: Scene, loads: np.ndarray, *, tol: float = 1e-10, max_it
         if k == 0:
             qs[tissue.MODE] = 0.0
         else:
+            tissue.commit_damage(m, d)  # the previous step converged: its deflections enter the damage states
             slots = tissue.slots(m, d)
             slots[:, tissue.X_PREV] = slots[:, tissue.X_NOW]
             qs[tissue.MODE], qs[tissue.DT] = 1.0, row[0] - loads[k - 1, 0]

@@ -108,9 +108,14 @@ class Level:
         self.c7c = m.site(f"{prefix}c7_facet_centre").id
         self.site_a = np.array([m.wrap_objid[m.tendon_adr[t]] for t in self.tendons], dtype=int)
         self.site_b = np.array([m.wrap_objid[m.tendon_adr[t] + m.tendon_num[t] - 1] for t in self.tendons], dtype=int)
-        laws = [self.joint.law(e) for e in self.joint.elements]
+        elements = self.joint.elements
+        self.eq21 = np.array([i for i, e in enumerate(elements) if e.law is None], dtype=int)
+        """The elements that follow Eq 2.1 (their rank in the level)."""
+        self.failure = [(i, e.law) for i, e in enumerate(elements) if e.law is not None]
+        """The elements that follow the law through failure (MODEL.md §18; axial) and their laws."""
+        laws = [self.joint.law(elements[i]) for i in self.eq21]
         self.laws = TissueLawSet.from_laws([law for law in laws for _ in range(2 if self.component else 1)])
-        """The elements' Eq 2.1 laws, one channel per law deflection (two per element in the component model)."""
+        """The Eq 2.1 elements' laws, one channel per law deflection (two per element in the component model)."""
 
     def track_tangent_fits(self, m: mujoco.MjModel, d: mujoco.MjData) -> bool:
         """Recentre the follower's tangent-angle fits on the current contact when it has slid more than
@@ -190,7 +195,12 @@ class Level:
         vectors = np.column_stack([-r[:, 0], r[:, 2]]) @ frame  # frame.T @ from_mj(r), per element
         if law_forces is None:
             rate = self._rates(m, d, slots, defl)
-            law_f = self.laws.evaluate(defl.ravel(), rate.ravel())[0].reshape(defl.shape)
+            law_f = np.zeros(defl.shape)
+            eq = self.eq21
+            law_f[eq] = self.laws.evaluate(defl[eq].ravel(), rate[eq].ravel())[0].reshape(defl[eq].shape)
+            for i, law in self.failure:  # at the damage state the plugin carries (its x_max)
+                strain = rate[i, 0] / self.rows[i, params.U["L0"]] if j.velocity_enabled else 0.0
+                law_f[i, 0] = float(law.force(defl[i, 0], slots[i, tissue.X_MAX], strain))
         else:
             law_f = law_forces[:, :defl.shape[1]]
         if self.component:

@@ -2,8 +2,9 @@
 
 An ``mjjoint.tissue`` instance keeps, in its plugin state (``nstate``; layout ``MJJ_TISSUE_STATE``,
 ``MJJ_QUASISTATIC``, ``MJJ_ELEMENT_SLOT`` of ``native/layout.h``, read by :mod:`mjjoint.layout`), the ids of the
-model's numerics, then ``[mode (1 = quasi-static), dt, spare]``, then one slot per tendon ``[x_prev(2), x_now(2)]``
-(the element tendons use the first ones, in model order). ``mjData.userdata`` stays the user's: the plugin neither
+model's numerics, then ``[mode (1 = quasi-static), dt, damage commit]``, then one slot per tendon ``[x_prev(2),
+x_now(2), x_max]`` (the element tendons use the first ones, in model order; ``x_max`` the damage state of a law
+through failure, MODEL.md §18). ``mjData.userdata`` stays the user's: the plugin neither
 reads nor writes it. The state is copied by ``mj_copyData``, pickled with the data and reset by ``mj_resetData``
 (dynamic mode, slots at zero).
 
@@ -30,7 +31,8 @@ from mjjoint.layout import LAYOUT
 from mjjoint.native import PLUGIN, library
 from mjjoint.scene.params import SceneError
 
-__all__ = ["DT", "MODE", "X_NOW", "X_PREV", "quasistatic", "slots", "tissue_state"]
+__all__ = ["COMMIT", "DT", "MODE", "X_MAX", "X_NOW", "X_PREV", "commit_damage", "quasistatic", "slots",
+           "tissue_state"]
 
 _HEAD = len(LAYOUT["TISSUE_STATE"])
 _QS = len(LAYOUT["QUASISTATIC"])
@@ -41,6 +43,11 @@ X_PREV = slice(LAYOUT["ELEMENT_SLOT"].index("x_prev_0"), LAYOUT["ELEMENT_SLOT"].
 X_NOW = slice(LAYOUT["ELEMENT_SLOT"].index("x_now_0"), LAYOUT["ELEMENT_SLOT"].index("x_now_1") + 1)
 """Columns of a slot: the previous (quasi-static) and the current deflections (component model: x, y; axial:
 the first)."""
+X_MAX = LAYOUT["ELEMENT_SLOT"].index("x_max")
+"""Column of a slot: the damage state of a law through failure (MODEL.md §18), the largest deflection committed."""
+COMMIT = LAYOUT["QUASISTATIC"].index("damage_commit")
+"""Entry of :func:`quasistatic`: 1 after a step (the plugin's advance), until the next evaluation, at the accepted
+state, has committed every element's deflection to its damage state."""
 
 
 def tissue_state(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
@@ -60,10 +67,17 @@ def tissue_state(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
 
 
 def quasistatic(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
-    """``[mode, dt, spare]`` (a writable view): mode 1 with dt > 0 is quasi-static (rates (x − x_prev) / dt)."""
+    """``[mode, dt, damage commit]`` (a writable view): mode 1 with dt > 0 is quasi-static (rates (x − x_prev) / dt)."""
     return tissue_state(model, data)[_HEAD:_HEAD + _QS]
 
 
 def slots(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
     """The tendons' slots, shape (ntendon, 4) (a writable view; the element tendons' are the first rows)."""
     return tissue_state(model, data)[_HEAD + _QS:].reshape(-1, _SLOT)
+
+
+def commit_damage(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """A converged quasi-static step's deflections enter the damage states: ``x_max ← max(x_max, x_now)`` of every
+    slot (the axial deflection; MODEL.md §18). The plugin does the same itself after each dynamic step."""
+    s = slots(model, data)
+    np.maximum(s[:, X_MAX], s[:, X_NOW.start], out=s[:, X_MAX])

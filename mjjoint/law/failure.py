@@ -42,6 +42,7 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.optimize import brentq
 
 from mjjoint.errors import InputError
 
@@ -212,6 +213,23 @@ class FailureLaw:
     def force(self, x: ArrayLike, x_max: ArrayLike, strain_rate: ArrayLike = 0.0) -> FloatArray:
         """Force only (:meth:`evaluate`)."""
         return self.evaluate(x, x_max, strain_rate)[0]
+
+    def invert_intact(self, force: float) -> float:
+        """The deflection at which the intact law carries ``force`` (a preload at the section 5.1 state, MODEL.md §8):
+        the root of ``E(x) = force`` on ``[0, x_f]``, where ``E`` rises from 0 to ``F_f``; 0 for no force.
+
+        Raises
+        ------
+        InputError
+            If ``force`` is outside ``[0, F_f)`` (more than the ligament carries before it fails).
+        """
+        if not 0.0 <= force < self.failure_force:
+            raise InputError(self.name + "initial_force", f"a preload in [0, {self.failure_force:.6g}) N (below the "
+                             "law's failure force)", force, self.source)
+        if force == 0.0:
+            return 0.0
+        return float(brentq(lambda x: float(self.intact(x)[0]) - force, 0.0, self.failure_deflection,
+                            xtol=1e-300, rtol=4.0 * np.finfo(float).eps, maxiter=500))
 
     @staticmethod
     def advance(x_max: ArrayLike, x: ArrayLike) -> FloatArray:

@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 
 from mjjoint import units
-from mjjoint.errors import InputError
+from mjjoint.errors import InputError, from_reference
+from mjjoint.law.failure import FailureLaw
 from mjjoint.law.tissue import DEFAULT_FORM, TissueLaw
 from mjjoint.model.geometry import Curve, parse_curve, rot
 from mjjoint_reference import InputError as ReferenceInputError
@@ -31,8 +32,10 @@ from mjjoint_reference.joint import (
     LIGAMENT_TESTED_RANGE,
     TOP_KEYS,
     VELOCITY_KEYS,
+    check_failure_preload,
     check_law_where_tested,
 )
+from mjjoint_reference.ligament_law import JOINT_KEYS, parse_joint_law
 
 __all__ = ["ELEMENT_MODELS", "VELOCITY_FORMS", "Element", "InitialState", "Joint", "initial_state",
            "parse_joint"]
@@ -50,6 +53,8 @@ class Element:
     the preload along the line; ``signs`` the optional ``component_signs`` override;
     ``tested_range`` the optional deflection range [m] its constants were fitted on
     (MODEL.md §11; the reference warns outside it, and defaults it for tension elements).
+    ``law`` the element's law through failure (MODEL.md §18, the file's ``law`` object), or None: Eq 2.1 by its
+    ``constants`` (all zero and unused where it has a law).
     """
 
     id: int
@@ -61,6 +66,7 @@ class Element:
     initial_force: float | None
     signs: tuple[int, int] | None
     tested_range: tuple[float, float] | None = None
+    law: FailureLaw | None = None
 
     @property
     def kappa(self) -> int:
@@ -86,8 +92,14 @@ class Joint:
     gamma: float
     elements: tuple[Element, ...]
 
+    @property
+    def has_failure_laws(self) -> bool:
+        """Whether an element follows the law through failure (MODEL.md §18) instead of Eq 2.1."""
+        return any(e.law is not None for e in self.elements)
+
     def law(self, e: Element, *, form: str | None = None) -> TissueLaw:
-        """The tissue law of element ``e`` (SI) with this joint's velocity form and slack."""
+        """The Eq 2.1 tissue law of element ``e`` (SI) with this joint's velocity form and slack (an element with a
+        law through failure has none: its ``law``)."""
         f = form or (self.velocity_form if self.velocity_enabled else "off")
         return _law(e.constants, e.kind, f, self.slack, f"elements[{e.name}].constants")
 
@@ -148,6 +160,7 @@ def parse_joint(joint: Mapping[str, Any]) -> Joint:
         if key not in joint:
             raise InputError(key, "present (MODEL.md §11)")
     _warn_unknown(joint)
+    _check_element_laws(joint)
     si = units.joint_dict(joint, units.SI)
     alpha = _alpha(si)
     if _choice(si, "trig", ("exact", "small_angle"), "exact", "trig") != "exact":
@@ -173,9 +186,36 @@ def parse_joint(joint: Mapping[str, Any]) -> Joint:
               velocity_enabled=enabled, velocity_form=form, slack=_flag(si, "slack", False, "slack"),
               x23=x23, x32=x32, gamma=gamma, elements=_elements(si["elements"], to_c7_frame))
     for el in j.elements:
-        j.law(el)  # validates the constants (rising branch, slack rule)
+        if el.law is None:
+            j.law(el)  # validates the constants (rising branch, slack rule)
+    if j.has_failure_laws and j.element_model != "axial":
+        raise InputError("element_model", "'axial' for a joint with a law through failure (the law is one of a "
+                         "ligament's elongation, MODEL.md §18)", j.element_model)
     _check_laws_where_tested(joint, j)
     return j
+
+
+def _check_element_laws(joint: Mapping[str, Any]) -> None:
+    """The reference's schema of an element's ``law`` (shared, docs/DESIGN.md §2a) on the file's own numbers and
+    units, so the message quotes them: the kind, every field, the regions' joins, the preload it can carry."""
+    fu = joint.get("units", units.US)
+    names = ("in", "lb") if fu == units.US else ("m", "N")
+    elements = joint.get("elements")
+    for i, raw in enumerate(elements if isinstance(elements, list) else []):
+        if not isinstance(raw, Mapping) or "law" not in raw:
+            continue
+        where = f"elements[{i}]"
+        if "constants" in raw:
+            raise InputError(f"{where}.constants", "no Eq 2.1 constants beside a 'law' object (one law per element)",
+                             raw["constants"])
+        if raw.get("kind") != "tension":
+            raise InputError(f"{where}.law", "a law through failure on a tension element only (a ligament)",
+                             raw["law"])
+        try:
+            law = parse_joint_law(raw["law"], f"{where}.law", names)
+            check_failure_preload(law, raw.get("initial_force", "static"), f"{where}.initial_force", fu)
+        except ReferenceInputError as exc:
+            raise from_reference(exc) from None
 
 
 def _check_laws_where_tested(joint: Mapping[str, Any], j: Joint) -> None:
@@ -183,6 +223,8 @@ def _check_laws_where_tested(joint: Mapping[str, Any], j: Joint) -> None:
     numbers and units so the message quotes them (``joint``: as given; ``j``: parsed, so its elements are sound)."""
     fu = joint.get("units", units.US)
     for i, (raw, el) in enumerate(zip(joint["elements"], j.elements, strict=True)):
+        if el.law is not None:
+            continue
         tested = raw.get("tested_range") or (LIGAMENT_TESTED_RANGE.get(fu) if el.kind == "tension" else None)
         try:
             check_law_where_tested(raw["constants"], el.kind, tested, f"elements[{i}].constants", el.name, fu)
@@ -279,7 +321,11 @@ def _element(e: Any, where: str, to_c7_frame) -> Element:
     if eid <= 0:
         raise InputError(f"{where}.id", "a positive integer, unique", eid)
     kind = _choice(e, "kind", ("tension", "compression"), "", f"{where}.kind")
-    consts = e.get("constants")
+    law = None
+    if "law" in e:  # checked in the file's units (_check_element_laws); here its SI values
+        law = FailureLaw.from_fields({si: e["law"].get(key) for si, key in JOINT_KEYS.items() if key in e["law"]},
+                                     f"{where}.law.")
+    consts = e.get("constants", [0.0] * 5 if law is not None else None)
     if not isinstance(consts, (list, tuple)) or len(consts) != 5:
         raise InputError(f"{where}.constants", "5 numbers A1..A5 (Eq 2.1)", consts)
     f0 = e.get("initial_force", "static")
@@ -301,7 +347,7 @@ def _element(e: Any, where: str, to_c7_frame) -> Element:
             raise InputError(f"{where}.tested_range", "[lo, hi] with lo < hi", list(tested))
     return Element(eid, str(e.get("name", f"element_{eid}")), kind, _pair(e.get("t1_point"), f"{where}.t1_point"),
                    to_c7_frame(_pair(e.get("c7_point"), f"{where}.c7_point")), tuple(float(c) for c in consts),
-                   init_force, signs, tested)
+                   init_force, signs, tested, law)
 
 
 @dataclass(frozen=True)
@@ -396,14 +442,18 @@ def initial_state(joint: Joint, loads0: tuple[float, float, float], element_mode
     reference = np.zeros((n, 2))
     rest = np.zeros(n)
     for i, e in enumerate(joint.elements):
-        law = joint.law(e, form="off")
+        law = joint.law(e, form="off") if e.law is None else None
         sigma = np.array(e.signs) if e.signs else np.sign(r[i])
         if np.any(sigma == 0):
             raise InputError(f"elements[{e.name}]", "an element vector with non-zero components "
                              "(or component_signs)", r[i].tolist())
         u = e.kappa * sigma
         signs[i] = u
-        if model == "component":
+        if e.law is not None:  # axial only (parse_joint): the intact envelope carries the preload
+            x0 = e.law.invert_intact(-e.kappa * float(forces[i] @ unit[i]))
+            rest[i] = lengths[i] - e.kappa * x0
+            reference[i] = r[i] * rest[i] / lengths[i]
+        elif model == "component":
             p = -u * forces[i]
             x0 = np.array([float(law.invert_static(p[0])), float(law.invert_static(p[1]))])
             reference[i] = r[i] - u * x0

@@ -181,6 +181,7 @@ def add_level(spec: mujoco.MjSpec, inferior: mujoco.MjsBody, joint: Joint,
     the tissue plugin alone, and every other model never reads them.
     """
     rows, state, _ = element_rows(joint, loads0)
+    spec.nuser_tendon = max(spec.nuser_tendon, rows.shape[1])  # the law block of a law through failure
     p = prefix
     spec.add_numeric(name=f"{p}mjjoint_alpha", data=[joint.alpha])
     spec.add_numeric(name=f"{p}mjjoint_initial", data=[joint.x23, joint.x32, joint.gamma])

@@ -34,7 +34,7 @@ import numpy as np
 
 from mjjoint.model.joint import ELEMENT_MODELS, InitialState, Joint, initial_state
 from mjjoint.scene import params
-from mjjoint.scene.params import FORM_CODE, MODEL_CODE, NUSER, SLACK_CODE, U
+from mjjoint.scene.params import FORM_CODE, LAW_CODE, MODEL_CODE, NUSER, NUSER_LAW, SLACK_CODE, L, U
 
 __all__ = ["Options", "a1_actuator", "configure", "element_rows", "has_a1_actuators", "options_row"]
 
@@ -79,10 +79,13 @@ def options_row(opts: Options, *, native_elastic: bool | None = None) -> list[fl
 
 def element_rows(joint: Joint, loads0: tuple[float, float, float]) -> tuple[np.ndarray, InitialState,
                                                                               InitialState]:
-    """Parameter rows of the element tendons, shape (n, :data:`~mjjoint.scene.params.NUSER`).
+    """Parameter rows of the element tendons, shape (n, :data:`~mjjoint.scene.params.NUSER`), or (n,
+    :data:`~mjjoint.scene.params.NUSER_LAW`) for a joint with a law through failure (its kind and parameters after
+    the Eq 2.1 fields; MODEL.md §18).
 
     Both element models' reference data are filled (I from the component-model
-    initialisation, L0 from the axial one), so a compiled scene can switch models.
+    initialisation, L0 from the axial one), so a compiled scene can switch models; a joint with a law through
+    failure is axial only, and its I are the axial state's.
 
     Returns
     -------
@@ -90,12 +93,16 @@ def element_rows(joint: Joint, loads0: tuple[float, float, float]) -> tuple[np.n
     component, axial : InitialState
         The section 5.1 states of both element models.
     """
-    comp = initial_state(joint, loads0, "component")
     ax = initial_state(joint, loads0, "axial")
-    rows = np.zeros((len(joint.elements), NUSER))
+    comp = ax if joint.has_failure_laws else initial_state(joint, loads0, "component")
+    rows = np.zeros((len(joint.elements), NUSER_LAW if joint.has_failure_laws else NUSER))
     for i, e in enumerate(joint.elements):
-        rule = joint.law(e).slack_rule
+        rule = joint.law(e).slack_rule if e.law is None else None
         row = rows[i]
+        if e.law is not None:
+            row[L["law_kind"]] = LAW_CODE["ligament_failure"]
+            row[L["toe_end"]:L["decay"] + 1] = e.law.parameters()
+            row[L["rate_sensitivity"]], row[L["reference_strain_rate"]] = e.law.rate_sensitivity, e.law.reference_rate
         row[U["id"]] = e.id
         row[U["kappa"]] = e.kappa
         row[U["A1"]:U["A5"] + 1] = e.constants
@@ -130,7 +137,9 @@ def configure(model, joint: Joint, opts: Options, loads0: tuple[float, float, fl
     ``prefix`` selects a chain level's tendons (:func:`mjjoint.scene.params.level_tendons`).
     Returns the rows written (n, NUSER).
     """
-    if opts.slack and any(joint.law(e).slack_rule is None for e in joint.elements):
+    if opts.element_model != "axial" and joint.has_failure_laws:
+        raise ValueError("a joint with a law through failure runs in the axial element model only (MODEL.md §18)")
+    if opts.slack and any(e.law is None and joint.law(e).slack_rule is None for e in joint.elements):
         raise ValueError("slack requested but an element's law has no slack rule")
     rows, _, _ = element_rows(joint, loads0)
     native = opts.native_elastic and has_a1_actuators(model)

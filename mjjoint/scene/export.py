@@ -57,6 +57,21 @@ def _named(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str, what: str, not
     return idx
 
 
+def _element_law(model: mujoco.MjModel, t: int) -> dict[str, Any] | None:
+    """The ``law`` object (MODEL.md §11, §18; SI) of element tendon ``t`` with a law through failure, or None (Eq
+    2.1 by its constants: a scene without the law block, or law kind 0)."""
+    if model.nuser_tendon < params.NUSER_LAW:
+        return None
+    row = model.tendon_user[t]
+    kind = int(row[params.L["law_kind"]])
+    if kind == params.LAW_CODE["eq21"]:
+        return None
+    if kind != params.LAW_CODE["ligament_failure"]:
+        raise SceneError(f"tendon '{model.tendon(t).name}': user law_kind {row[params.L['law_kind']]:g} is none of "
+                         f"{params.LAW_CODE}")
+    return {"kind": "ligament_failure", **{name: float(row[params.L[name]]) for name in params.LAW[1:]}}
+
+
 def _check_row(model: mujoco.MjModel, t: int, prefix: str) -> None:
     """The element parameter row of tendon ``t`` (:data:`mjjoint.scene.params.USER`), named ``{prefix}elem{id}``."""
     name = model.tendon(t).name
@@ -93,9 +108,9 @@ def check_scene(model: mujoco.MjModel, superior: str = "C7", prefix: str = "") -
     if int(opts[1]) not in _MODEL_NAME or int(opts[3]) not in _FORM_NAME:
         raise SceneError(f"custom numeric 'mjjoint_options' {opts.tolist()}: element model must be one of "
                          f"{_MODEL_NAME} and velocity form one of {_FORM_NAME}")
-    if model.nuser_tendon != params.NUSER:
-        raise SceneError(f"nuser_tendon must be {params.NUSER} (the element parameters), "
-                         f"it is {model.nuser_tendon}")
+    if model.nuser_tendon not in (params.NUSER, params.NUSER_LAW):
+        raise SceneError(f"nuser_tendon must be {params.NUSER} (the element parameters) or {params.NUSER_LAW} (with "
+                         f"the law block of a law through failure), it is {model.nuser_tendon}")
     tendons = params.level_tendons(model, p)
     if not tendons:
         raise SceneError(f"scene has no element tendon '{p}{params.TENDON_PREFIX}*' (tendon user data with an id > 0)")
@@ -205,9 +220,13 @@ def export_joint(model: mujoco.MjModel, superior: str = "C7", prefix: str = "", 
             "kind": "tension" if u[U["kappa"]] > 0 else "compression",
             "t1_point": t1_point(f"{p}t1_{params.TENDON_PREFIX}{eid}"),
             "c7_point": c7_point(f"{p}c7_{params.TENDON_PREFIX}{eid}"),
-            "constants": [float(c) for c in u[U["A1"]:U["A5"] + 1]],
             "initial_force": "static" if u[U["initial_mode"]] == 0 else float(u[U["preload"]]),
         }
+        law = _element_law(model, t)
+        if law is None:
+            e["constants"] = [float(c) for c in u[U["A1"]:U["A5"] + 1]]
+        else:
+            e["law"] = law
         if u[U["sign_x"]] != 0:
             e["component_signs"] = [int(u[U["sign_x"]]), int(u[U["sign_y"]])]
         tested = f"mjjoint_{name}{params.TESTED_SUFFIX}"

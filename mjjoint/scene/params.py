@@ -10,10 +10,12 @@ stated once, in the plugin's header ``mjjoint/engine/native/layout.h``, and read
 * ``tendon_user`` of every element tendon (:data:`USER`, ``nuser_tendon`` =
   :data:`NUSER`): element id (> 0 marks an element tendon), κ, A1..A5 (SI), the
   §5.1 initial-force rule, the optional component signs, and the derived slack
-  rule, component signs u = κσ, reference vector I and rest length L0.
+  rule, component signs u = κσ, reference vector I and rest length L0; in a scene
+  with a law through failure (MODEL.md §18) then :data:`LAW` (``nuser_tendon`` =
+  :data:`NUSER_LAW`): the law kind (:data:`LAW_CODE`) and that law's parameters (SI).
 * the tissue plugin's state (``mjData.plugin_state``, :mod:`mjjoint.engine.state`): the numerics' ids,
-  ``[mode (1 = quasi-static), dt, 0]`` and per element ``[x_prev(2), x_now(2)]``. ``mjData.userdata`` is the
-  user's: an mjjoint scene neither reads nor writes it.
+  ``[mode (1 = quasi-static), dt, damage commit]`` and per element ``[x_prev(2), x_now(2), x_max]``.
+  ``mjData.userdata`` is the user's: an mjjoint scene neither reads nor writes it.
 * further numerics (``mjjoint_alpha``, ``mjjoint_initial``, ``mjjoint_t1_facet``,
   ``mjjoint_c7_facet``, ``mjjoint_loads0``) carry the rest of the joint description.
 * for a reader of the MJCF, each element's law constants also stand in numerics named by
@@ -35,10 +37,13 @@ __all__ = [
     "CHAIN_MARKER",
     "CHAIN_VERSION",
     "FORM_CODE",
+    "LAW",
+    "LAW_CODE",
     "LEVEL_NAME",
     "MODEL_CODE",
     "NAMED_CONSTANTS",
     "NUSER",
+    "NUSER_LAW",
     "OPTIONS",
     "SCHEMA_VERSION",
     "SLACK_CODE",
@@ -59,6 +64,13 @@ OPTIONS = LAYOUT["OPTIONS"]
 USER = LAYOUT["TENDON_USER"]
 NUSER = len(USER)
 U = {name: i for i, name in enumerate(USER)}
+LAW = LAYOUT["TENDON_LAW"]
+"""The fields after :data:`USER` in a scene with a law through failure (MODEL.md §18): ``nuser_tendon`` =
+:data:`NUSER_LAW`; a scene of Eq 2.1 elements only keeps :data:`NUSER`."""
+NUSER_LAW = NUSER + len(LAW)
+L = {name: NUSER + i for i, name in enumerate(LAW)}
+"""Positions of :data:`LAW`'s fields in a tendon's user row."""
+LAW_CODE = {name: i for i, name in enumerate(LAYOUT["LAW_KIND"])}
 NAMED_CONSTANTS = ("A1", "A2", "A3", "A4", "A5")
 """The user fields that also stand in named numerics (:func:`constant_name`)."""
 USER_COMMENT = (f" Element tendons: user = {' '.join(USER)} (SI: A1 N, A2 N/m, A3 N/m^2, A4 N/m^3, A5 N s/m^2; "
