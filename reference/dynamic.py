@@ -15,6 +15,12 @@ error-controlled stiff integrators (Radau IIA of order 5, or BDF) with the loads
 time between rows, so that each kink of the input is a step boundary. C7 starts at rest in
 the static equilibrium of row 0 (the section 5.1 state, or the explicit reference's static
 solve). The exact trigonometry is required (a small-angle "rotation" is not a rotation).
+
+A law through failure (MODEL.md §18) carries its damage state ``x_max`` through the integration exactly
+(:class:`DamagePeaks`): its force is ``P(x, max(x_max, x))`` at every evaluation, and ``x_max`` is committed where
+it can change, at every local maximum of the deflection above ``max(x_max, x_f)`` (a terminal event: ẋ falls
+through 0 there; the integrator restarts from that state) and at the end of every load row. So ``x_max`` is the
+running maximum of the computed trajectory, to the event location's tolerance, on loading and unloading alike.
 """
 
 from __future__ import annotations
@@ -176,6 +182,12 @@ class DynamicSystem:
             return (m.u * (R - m.I)).T.ravel(), (m.u * Rdot).T.ravel()
         L = np.hypot(R[:, 0], R[:, 1])
         return m.kappa * (L - m.L0), m.kappa * np.einsum("ij,ij->i", R, Rdot) / L
+
+    def deflections(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Law deflections of every channel and their exact rates at ``y``."""
+        m, c = self.model, self.coords
+        p, _, _ = pose_in_motion(m, y[:c], y[c:], self.points)
+        return self.channel_rates(p.r[:m.n] - m.P1, p.J[:m.n] @ y[c:])
 
     def instant(self, t: float, y: np.ndarray, loads) -> Instant:
         """Solve the three Newton–Euler equations at ``(t, y)`` under ``loads = (F13, F23, M3)`` (the facets in their
@@ -429,6 +441,12 @@ def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = Non
         y = np.array([z[model.layout.X23], z[model.layout.X32], 0.0, 0.0])
     else:
         y = np.asarray(start, dtype=float).reshape(4)
+    damage = None
+    if model.law.failing:  # the damage state from C7's start at rest (MODEL.md §18)
+        model.law.reset_damage()
+        damage = DamagePeaks(system)
+        y_start = y if system.coords == 2 else np.insert(y, [2, 4], 0.0)
+        damage.commit(y_start)
     modes = None
     if system.coords == 3:  # the gap and its rate (0: closed at the start), its tolerances the coordinates'
         y, atol = np.insert(y, [2, 4], 0.0), np.insert(atol, [2, 4], atol[[0, 2]])
@@ -454,15 +472,48 @@ def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = Non
     history.failure = integrate_rows(system.rhs, y, loads.t, np.array([loads.row(k) for k in range(len(loads))]),
                                      rotation=rotation, what="C7's rotation", cause=divergence_cause(joint),
                                      method=method, rtol=rtol, atol=atol, on_row=on_row, progress=progress,
-                                     modes=modes)
+                                     modes=modes, damage=damage)
     history.events = modes.events if modes is not None else []
     history.warnings = dynamic_warnings(history)
     return history
 
 
+class DamagePeaks:
+    """The damage states of a joint's laws through failure carried through the integrator (module docstring).
+
+    Parameters
+    ----------
+    system : DynamicSystem
+        Its model's law set holds the states (:meth:`.law.LawSet.commit`).
+    """
+
+    def __init__(self, system: DynamicSystem):
+        self.system = system
+        self.law = system.model.law
+
+    def event_functions(self) -> list:
+        """Per failure channel, a terminal event at a local maximum of its deflection above ``max(x_max, x_f)``:
+        ``max(ẋ · 1 s, threshold − x)`` falls through 0 only where ẋ does while ``x`` is above the threshold."""
+        events = []
+        for c in self.law.failing:
+            threshold = max(float(self.law.x_max[c]), self.law.failure[c].failure_deflection)
+
+            def peak(_time, yy, c=c, threshold=threshold):
+                x, v = self.system.deflections(yy)
+                return max(float(v[c]), threshold - float(x[c]))
+
+            peak.terminal, peak.direction = True, -1
+            events.append(peak)
+        return events
+
+    def commit(self, y: np.ndarray) -> None:
+        """The state ``y``'s deflections enter the damage states."""
+        self.law.commit(self.system.deflections(y)[0])
+
+
 def integrate_rows(rhs, y: np.ndarray, t: np.ndarray, rows: np.ndarray, *, rotation, what: str, cause: str,
-                   method: str, rtol: float, atol, on_row, progress=None, modes: FacetModes | None = None
-                   ) -> ConvergenceError | None:
+                   method: str, rtol: float, atol, on_row, progress=None, modes: FacetModes | None = None,
+                   damage: DamagePeaks | None = None) -> ConvergenceError | None:
     """Integrate ``ẏ = rhs(t, y, loads)`` from ``t[0]`` row by row, the loads linear in time between ``rows``.
 
     Each load interval is one ``solve_ivp`` call, so every kink of the input is a step boundary.
@@ -488,6 +539,9 @@ def integrate_rows(rhs, y: np.ndarray, t: np.ndarray, rows: np.ndarray, *, rotat
     modes : FacetModes, optional
         Facets that open and close (:mod:`.facet_events`): their events stop the integrator, which restarts from the
         switched state (the rows' records sum the stretches).
+    damage : DamagePeaks, optional
+        Laws through failure: their peaks stop the integrator, which commits the damage states and restarts from
+        the same state; every row's end state is committed too.
 
     Returns
     -------
@@ -524,8 +578,9 @@ def integrate_rows(rhs, y: np.ndarray, t: np.ndarray, rows: np.ndarray, *, rotat
 
         diverged.terminal = True
         record, t_from = IntegratorRecord(), t0
-        for _ in range(MAX_EVENTS + 1):  # one solve_ivp per stretch between facet events
-            events = [diverged] + (modes.event_functions(loads_at) if modes is not None else [])
+        for _ in range(MAX_EVENTS + 1):  # one solve_ivp per stretch between facet events and damage peaks
+            facet_events = modes.event_functions(loads_at) if modes is not None else []
+            events = [diverged] + facet_events + (damage.event_functions() if damage is not None else [])
             try:
                 sol = solve_ivp(fun, (t_from, t1), y, method=method, rtol=rtol, atol=atol, events=events)
             except (FacetRangeError, np.linalg.LinAlgError, FloatingPointError) as exc:
@@ -541,7 +596,11 @@ def integrate_rows(rhs, y: np.ndarray, t: np.ndarray, rows: np.ndarray, *, rotat
             fired = min((i for i in range(1, len(events)) if sol.t_events[i].size),
                         key=lambda i: sol.t_events[i][0])
             t_from = float(sol.t_events[fired][0])
-            y = modes.switch(t_from, sol.y_events[fired][0], loads_at(t_from), fired - 1)
+            if fired > len(facet_events):  # a damage peak: committed, the motion goes on from the same state
+                y = sol.y_events[fired][0]
+                damage.commit(y)
+            else:
+                y = modes.switch(t_from, sol.y_events[fired][0], loads_at(t_from), fired - 1)
             if t_from >= t1:  # the event ends the interval
                 break
         else:
@@ -551,6 +610,8 @@ def integrate_rows(rhs, y: np.ndarray, t: np.ndarray, rows: np.ndarray, *, rotat
             y = sol.y[:, -1]
         if sol.status not in (0, 1) or not np.all(np.isfinite(y)):
             return ConvergenceError(k, float(sol.t[-1]), f"{method} failed at t = {sol.t[-1]:.9g}: {sol.message}")
+        if damage is not None:
+            damage.commit(y)
         on_row(k, y, record, time.perf_counter() - begin)
         if progress is not None:
             progress(k + 1)
@@ -631,7 +692,6 @@ def dynamic_warnings(history: DynamicHistory) -> list[str]:
     return out
 
 
-__all__ = ["DEFAULT_RTOL", "METHODS", "PERIODS_LIMIT", "PERIODS_WARN", "DynamicHistory", "DynamicSystem",
-           "FollowerInertia",
-           "IntegratorRecord", "check_duration", "check_integrator", "default_atol", "dynamic_warnings",
-           "integrate_rows", "solve_dynamic", "stiffest_frequency"]
+__all__ = ["DEFAULT_RTOL", "METHODS", "PERIODS_LIMIT", "PERIODS_WARN", "DamagePeaks", "DynamicHistory",
+           "DynamicSystem", "FollowerInertia", "IntegratorRecord", "check_duration", "check_integrator", "default_atol",
+           "dynamic_warnings", "integrate_rows", "solve_dynamic", "stiffest_frequency"]

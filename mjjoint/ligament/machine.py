@@ -18,6 +18,13 @@ tension ``P = −κ qfrc_passive / J`` (``J = ∂L/∂q = 1`` along the slide).
 :func:`law_deviation` compares it with :class:`mjjoint.law.tissue.TissueLaw` on the same
 samples (DESIGN.md §5's relative measure).
 
+A specimen may instead follow the ligament law through failure (:class:`mjjoint.law.failure.FailureLaw`, SI;
+MODEL.md §18): its tendon row then carries the law block (:data:`mjjoint.scene.params.LAW`), the plugin keeps its
+damage state ``x_max`` in its own state, and every sample is an accepted state (its deflection is committed after
+it, :func:`mjjoint.engine.state.commit_damage`), so that a pull past failure stays failed on unloading and
+reloading. :func:`failure_forces` is the law module's own forces along the same history, the damage carried from
+sample to sample, the strain rate the crosshead's over the gauge length.
+
 Examples
 --------
 >>> from mjjoint.law.constants import TABLE_4_1
@@ -37,14 +44,18 @@ from numpy.typing import ArrayLike, NDArray
 from mjjoint import units as _units
 from mjjoint.engine import state as tissue
 from mjjoint.errors import InputError
+from mjjoint.law.failure import FailureLaw
 from mjjoint.law.tissue import DEFAULT_FORM, TissueLaw
 from mjjoint.ligament.records import Record
 from mjjoint.scene import params
 from mjjoint.scene.build import add_tissue_plugin
 from mjjoint.scene.configure import Options, options_row
-from mjjoint.scene.params import FORM_CODE, SLACK_CODE, U
+from mjjoint.scene.params import FORM_CODE, LAW_CODE, SLACK_CODE, L, U
 
-__all__ = ["TENDON", "TestMachine", "build_machine", "law_deviation", "machine_record"]
+__all__ = ["TENDON", "TestMachine", "build_machine", "failure_forces", "law_deviation", "machine_record"]
+
+Specimen = TissueLaw | FailureLaw
+"""A specimen's law: Eq 2.1 (any unit system) or the law through failure (SI)."""
 
 FloatArray = NDArray[np.float64]
 
@@ -53,8 +64,11 @@ TENDON = f"{params.TENDON_PREFIX}1"
 _CROSSHEAD_MASS = 0.1  # kg; irrelevant to the displacement-controlled test, but MuJoCo needs one
 
 
-def _options_row(law: TissueLaw) -> list[float]:
-    """``mjjoint_options`` of the machine (:data:`mjjoint.scene.params.OPTIONS`): axial, no native springs."""
+def _options_row(law: Specimen) -> list[float]:
+    """``mjjoint_options`` of the machine (:data:`mjjoint.scene.params.OPTIONS`): axial, no native springs (a law
+    through failure: the velocity term on, which gives it its strain rate)."""
+    if isinstance(law, FailureLaw):
+        return options_row(Options("axial", True, DEFAULT_FORM, False), native_elastic=False)
     if law.form not in FORM_CODE:
         raise InputError("form", f"a velocity form the engine implements, one of {tuple(FORM_CODE)}",
                          law.form)
@@ -62,8 +76,16 @@ def _options_row(law: TissueLaw) -> list[float]:
     return options_row(options, native_elastic=False)
 
 
-def _tendon_row(law: TissueLaw, gauge_length: float) -> list[float]:
-    """The ``tendon_user`` row (:data:`mjjoint.scene.params.USER`) of the specimen, SI."""
+def _tendon_row(law: Specimen, gauge_length: float) -> list[float]:
+    """The ``tendon_user`` row (:data:`mjjoint.scene.params.USER`, then :data:`~mjjoint.scene.params.LAW` for a
+    law through failure) of the specimen, SI."""
+    if isinstance(law, FailureLaw):
+        row = np.zeros(params.NUSER_LAW)
+        row[U["id"]], row[U["kappa"]], row[U["L0"]] = 1.0, 1.0, gauge_length
+        row[L["law_kind"]] = LAW_CODE["ligament_failure"]
+        row[L["toe_end"]:L["decay"] + 1] = law.parameters()
+        row[L["rate_sensitivity"]], row[L["reference_strain_rate"]] = law.rate_sensitivity, law.reference_rate
+        return row.tolist()
     row = np.zeros(params.NUSER)
     row[U["id"]] = 1.0
     row[U["kappa"]] = law.kappa
@@ -77,14 +99,14 @@ def _tendon_row(law: TissueLaw, gauge_length: float) -> list[float]:
     return row.tolist()
 
 
-def build_machine(law: TissueLaw, gauge_length: float) -> mujoco.MjModel:
+def build_machine(law: Specimen, gauge_length: float) -> mujoco.MjModel:
     """Compile the test machine holding one specimen with ``law``.
 
     Parameters
     ----------
-    law : TissueLaw
-        The specimen's Eq 2.1 law (any unit system; converted to SI). Its form must be
-        one the engine implements (``off``, ``x_xdot``, ``dissipative``).
+    law : TissueLaw or FailureLaw
+        The specimen's Eq 2.1 law (any unit system; converted to SI; its form must be
+        one the engine implements: ``off``, ``x_xdot``, ``dissipative``), or its law through failure (SI).
     gauge_length : float
         Clamp-to-grip distance at ``x = 0`` (the Appendix C initial set), in the
         law's length unit; the tendon's rest length L0.
@@ -95,12 +117,13 @@ def build_machine(law: TissueLaw, gauge_length: float) -> mujoco.MjModel:
     """
     if not (np.isfinite(gauge_length) and gauge_length > 0.0):
         raise InputError("gauge_length", "a positive length", gauge_length)
-    si = law.to_units(_units.SI)
-    length = float(_units.length(gauge_length, law.units, _units.SI))
+    failure = isinstance(law, FailureLaw)
+    si = law if failure else law.to_units(_units.SI)
+    length = float(gauge_length if failure else _units.length(gauge_length, law.units, _units.SI))
     spec = mujoco.MjSpec()
     spec.modelname = "ligament_test_machine"
     spec.option.gravity = [0.0, 0.0, 0.0]
-    spec.nuser_tendon = params.NUSER
+    spec.nuser_tendon = params.NUSER_LAW if failure else params.NUSER
     add_tissue_plugin(spec)
     spec.add_numeric(name="mjjoint_options", data=_options_row(si))
     spec.worldbody.add_site(name="clamp", pos=[0.0, 0.0, 0.0])
@@ -122,20 +145,23 @@ class TestMachine:
 
     Parameters
     ----------
-    law : TissueLaw
-        The specimen's law; deflections, velocities and loads are in its units.
+    law : TissueLaw or FailureLaw
+        The specimen's law; deflections, velocities and loads are in its units (SI for a law through failure,
+        whose damage state the machine carries from sample to sample).
     gauge_length : float
         See :func:`build_machine`.
     """
 
     __test__ = False  # not a pytest test class
 
-    def __init__(self, law: TissueLaw, gauge_length: float) -> None:
+    def __init__(self, law: Specimen, gauge_length: float) -> None:
         self.law = law
         self.model = build_machine(law, gauge_length)
         self.data = mujoco.MjData(self.model)
-        self._x_si = _units.length(1.0, law.units, _units.SI)
-        self._f_si = _units.force(1.0, law.units, _units.SI)
+        self.failure = isinstance(law, FailureLaw)
+        self.kappa = 1 if self.failure else law.kappa
+        self._x_si = 1.0 if self.failure else _units.length(1.0, law.units, _units.SI)
+        self._f_si = 1.0 if self.failure else _units.force(1.0, law.units, _units.SI)
 
     def load(self, x: ArrayLike, v: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Load-cell force and the plugin's deflection for each sample.
@@ -155,7 +181,7 @@ class TestMachine:
         x = np.asarray(x, dtype=float)
         v = np.broadcast_to(np.asarray(v, dtype=float), x.shape)
         m, d = self.model, self.data
-        kappa = self.law.kappa
+        kappa = self.kappa
         out = np.empty(x.shape)
         x_engine = np.empty(x.shape)
         slots = tissue.slots(m, d)  # the plugin's state: x_now of the first element slot
@@ -166,7 +192,17 @@ class TestMachine:
             jac = d.ten_J[m.ten_J_rowadr[0]]  # the tendon's one non-zero: dL/dq of the slide
             out.flat[k] = -kappa * d.qfrc_passive[0] / jac / self._f_si
             x_engine.flat[k] = slots[0, tissue.X_NOW.start] / self._x_si
+            if self.failure:  # the sample is an accepted state: its deflection enters the damage state
+                tissue.commit_damage(m, d)
         return out, x_engine
+
+
+def failure_forces(law: FailureLaw, x: ArrayLike, v: ArrayLike, gauge_length: float) -> FloatArray:
+    """The law module's forces along a deflection history (SI), the damage state ``x_max`` carried from sample to
+    sample (0 before the first; MODEL.md §18) and the strain rate ``v / gauge_length``: what the machine must read."""
+    x = np.asarray(x, dtype=float)
+    before = np.maximum.accumulate(np.concatenate([[0.0], x[:-1]]))
+    return law.force(x, before, np.asarray(v, dtype=float) / gauge_length)
 
 
 def machine_record(law: TissueLaw, record: Record, *, gauge_length: float) -> Record:

@@ -17,12 +17,13 @@ import pytest
 
 from mjjoint.check.compare import compare
 from mjjoint.engine import state as tissue
+from mjjoint.engine.dynamic import run_dynamic
 from mjjoint.engine.quasistatic import solve_history as engine_history
 from mjjoint.engine.scene import Scene
 from mjjoint.scene.build import build_spec, scene_xml
 from mjjoint.scene.configure import Options
 from mjjoint.scene.export import export_joint
-from mjjoint_reference import Loads, load_joint, solve_history
+from mjjoint_reference import Loads, load_joint, solve_dynamic, solve_history
 from mjjoint_reference.ligament_law import JOINT_KEYS, damage_factor, envelope
 from tests.helpers import CIRCLE, DATA
 
@@ -91,3 +92,34 @@ def test_quasistatic_engine_and_reference_agree_through_failure_within_1e_6(tmp_
     engine_history(sim, loads)
     engine_x_max = tissue.slots(sim.model, sim.data)[FAILING, tissue.X_MAX]
     assert engine_x_max == pytest.approx(x[:-1].max(), rel=1e-9)  # the last row's step is not committed yet
+
+
+@pytest.mark.slow
+def test_dynamic_engine_and_reference_agree_through_failure(tmp_path):
+    """The same history in 0.1 s, C7 with its mass and inertia (RK4 at 5e-6 s against Radau at rtol 1e-10): the
+    ligament fails while the moment holds (C7 snaps forward, x to 2.1 mm, 0.6 mm past x_f) and stays failed
+    through the unloading and the reloading. The damage state is carried by the engine as x_max over its accepted
+    steps (committed at the first evaluation after each step) and by the reference exactly (terminal events at the
+    deflection's peaks, MODEL.md §18); both end with the same x_max to 1e-6. Every quantity within 1e-6 of its range
+    (measured: x32 5.8e-7, f4 4.2e-7, the rest ≤ 1.6e-7) but the facet force F8, 7.1e-6 (bound 1e-5): the same
+    history with the Eq 2.1 posterior arch gives F8 6.7e-7, so the snap at failure adds it (docs/VALIDATION.md)."""
+    loads = history(PEAK[True], DURATION[True], 41)
+    scene = failure_scene(tmp_path / "fail.xml", velocity=True)
+    options = Options("axial", True, "dissipative", True)
+    c = compare(scene, loads, mode="dynamic", options=options)
+    assert c.settings["integrator"] == "RK4" and c.settings["timestep"] == 5e-6
+    worst = {k: q["max_rel"] for k, q in c.quantities.items()}
+    assert worst.pop("F8") <= 1e-5
+    assert max(worst.values()) <= 1e-6, worst
+
+    joint = load_joint(export_joint(mujoco.MjModel.from_xml_path(scene)))
+    ref = solve_dynamic(joint, Loads.from_arrays(*loads.T))
+    law = joint.elements[FAILING].law
+    x = np.array([s.law["x"][FAILING] for s in ref.steps])
+    ref_x_max = float(ref.model.law.x_max[FAILING])
+    assert ref_x_max >= x.max() and ref_x_max > law.failure_deflection + 0.5e-3
+    assert damage_factor(law, ref_x_max)[0] < 0.95  # failed, and kept to the end: the last rows are unloaded
+    sim = Scene(scene, options=options)
+    run_dynamic(sim, loads)
+    engine_x_max = tissue.slots(sim.model, sim.data)[FAILING, tissue.X_MAX]
+    assert engine_x_max == pytest.approx(ref_x_max, abs=1e-6 * ref_x_max)
