@@ -12,11 +12,18 @@ per test, the fewest ``mjjoint fit`` accepts. ``--engine mujoco`` runs
 the test in the MuJoCo test machine (:mod:`mjjoint.ligament.machine`) and checks it
 against the law module (exit status 1 beyond 1e-9 relative). Writes the records as CSV
 (``test,t,x,F`` and, with ``--xdot``, the exact velocity) and a load–deflection PNG.
+
+``--failure-law LIGAMENT[:LEVEL]`` tests the fitted law through failure of a ligament and level of
+``failure_laws.json`` (MODEL.md §18; default level C7-T1) instead: a displacement history that pulls it past
+failure, unloads it, reloads it and unloads it again (:func:`mjjoint.ligament.machine.failure_pulls`, in
+``--duration`` seconds, the strain rate over ``--gauge-length``), with the damage carried from sample to sample; with
+``--engine mujoco`` in the test machine, checked against the law module. Its record is test 0.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 from pathlib import Path
@@ -26,12 +33,15 @@ from mjjoint.cli.commands import summary
 from mjjoint.cli.options import UNIT_CHOICES
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.law.constants import TABLE_4_1, ligament_constants, tested_range
+from mjjoint.law.failure import FailureLaw
 from mjjoint.law.tissue import DEFAULT_FORM, TissueLaw
-from mjjoint.ligament.machine import law_deviation, machine_record
+from mjjoint.ligament.machine import TestMachine, failure_forces, failure_pulls, law_deviation, machine_record
 from mjjoint.ligament.plots import plot_loops
 from mjjoint.ligament.records import MIN_SAMPLES, Record, convert_record, write_records
 from mjjoint.ligament.tensile import AppendixCTest, Pulse, add_noise, appendix_c, pulse_of, series, simulate
 from mjjoint.output.files import check_output_file
+from mjjoint.resources import data_path
+from mjjoint.validation.failure_laws import LAWS_FILE
 
 __all__ = ["MACHINE_TOLERANCE", "add_parser", "run"]
 
@@ -67,6 +77,14 @@ def add_parser(sub) -> None:
                    help="load from the law module or from the MuJoCo test machine")
     p.add_argument("--units", choices=tuple(UNIT_CHOICES), default="lb-in-s",
                    help="units of the CSV (default lb-in-s)")
+    p.add_argument("--failure-law", metavar="LIGAMENT[:LEVEL]",
+                   help="instead of Appendix C tests: pull the fitted law through failure of this ligament and level "
+                        "(failure_laws.json, e.g. posterior_longitudinal:C7-T1) past failure, unload and reload it")
+    p.add_argument("--duration", type=float, default=1.0, metavar="S",
+                   help="--failure-law: the history's duration in s (default 1)")
+    p.add_argument("--gauge-length", type=float, default=0.02, metavar="M",
+                   help="--failure-law: the specimen's length at zero deflection in m, for its strain rate "
+                        "(default 0.02)")
     p.add_argument("--out", type=Path, required=True, metavar="CSV", help="records to write")
     p.add_argument("--png", type=Path, help="load-deflection figure (default: CSV name with .png)")
     p.set_defaults(func=run)
@@ -116,9 +134,56 @@ def _range_warning(row: AppendixCTest, pulse: Pulse, record: Record) -> str | No
             f"({rng.source}): {', '.join(beyond)}; its loads there extrapolate Eq 2.1")
 
 
+def _failure_law(args: argparse.Namespace) -> FailureLaw:
+    """The fitted law named by ``--failure-law`` (its history's options checked)."""
+    if args.tests or args.specimen or args.constants is not None:
+        raise InputError("--failure-law", "no Appendix C tests, --specimen or --constants beside it",
+                         args.failure_law)
+    for option, value in (("--duration", args.duration), ("--gauge-length", args.gauge_length)):
+        if not (math.isfinite(value) and value > 0.0):
+            raise InputError(option, "a positive number", value)
+    ligament, _, level = args.failure_law.partition(":")
+    level = level or "C7-T1"
+    path = data_path(LAWS_FILE)
+    laws = json.loads(path.read_text(encoding="utf-8"))["laws"]
+    if ligament not in laws:
+        raise InputError("--failure-law", f"a ligament of {LAWS_FILE}: {', '.join(laws)}", args.failure_law)
+    if level not in laws[ligament]:
+        raise InputError("--failure-law", f"a level of {ligament}: {', '.join(laws[ligament])}", args.failure_law)
+    return FailureLaw.from_fields(laws[ligament][level], f"laws.{ligament}.{level}.", str(path))
+
+
+def _run_failure(args: argparse.Namespace, units: str) -> int:
+    """``--failure-law``: the pulls through failure, by the law module or in the MuJoCo machine (module docstring)."""
+    law = _failure_law(args)
+    t, x, v = failure_pulls(law, args.duration, max(args.samples, MIN_SAMPLES))
+    expected = failure_forces(law, x, v, args.gauge_length)
+    status = ExitCode.OK
+    line = (f"{args.failure_law}: pulled to {max(x) * 1e3:.4g} mm ({max(x) / law.failure_deflection:g} x_f), "
+            f"peak load {max(expected):.4g} N, after failure at most {float(law.damage(max(x))[0]):.4g} of it")
+    force = expected
+    if args.engine == "mujoco":
+        force, _ = TestMachine(law, args.gauge_length).load(x, v)
+        dev = float(max(abs(force - expected)) / max(abs(expected)))
+        ok = dev <= MACHINE_TOLERANCE
+        status = status if ok else ExitCode.MISMATCH
+        line += f"; MuJoCo vs law {dev:.2e} of the peak ({'ok' if ok else 'FAIL'} ≤ {MACHINE_TOLERANCE:g})"
+    print(line)
+    record = convert_record(Record(0, t, x, force, v), _units.SI, units)
+    write_records([record], args.out, xdot=args.xdot, units_stated=units)
+    png = args.png or args.out.with_suffix(".png")
+    plot_loops([record], png, units=units, title="Load vs. deflection (law through failure, MODEL.md §18)")
+    print(f"wrote {args.out} and {png}")
+    return status
+
+
 def run(args: argparse.Namespace) -> int:
     units = UNIT_CHOICES[args.units]
     _check_options(args)
+    if args.failure_law is not None:
+        check_output_file(args.out, "--out")
+        check_output_file(args.png or args.out.with_suffix(".png"), "--png")
+        return _run_failure(args, units)
     check_output_file(args.out, "--out")
     check_output_file(args.png or args.out.with_suffix(".png"), "--png")
     plan: list[tuple[Pulse, AppendixCTest, TissueLaw]] = [

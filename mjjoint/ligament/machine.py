@@ -52,7 +52,8 @@ from mjjoint.scene.build import add_tissue_plugin
 from mjjoint.scene.configure import Options, options_row
 from mjjoint.scene.params import FORM_CODE, LAW_CODE, SLACK_CODE, L, U
 
-__all__ = ["TENDON", "TestMachine", "build_machine", "failure_forces", "law_deviation", "machine_record"]
+__all__ = ["FAILURE_TURNS", "TENDON", "TestMachine", "build_machine", "failure_forces", "failure_pulls",
+           "law_deviation", "machine_record"]
 
 Specimen = TissueLaw | FailureLaw
 """A specimen's law: Eq 2.1 (any unit system) or the law through failure (SI)."""
@@ -195,6 +196,24 @@ class TestMachine:
             if self.failure:  # the sample is an accepted state: its deflection enters the damage state
                 tissue.commit_damage(m, d)
         return out, x_engine
+
+
+FAILURE_TURNS = (0.0, 1.6, 0.3, 1.3, 0.0)
+"""The turning points of :func:`failure_pulls`, in multiples of the failure deflection: pulled past failure,
+unloaded, reloaded (still past failure), unloaded."""
+
+
+def failure_pulls(law: FailureLaw, duration: float, samples: int = 2001) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """A displacement history through failure and back (SI): times, deflections and their exact rates, a half cosine
+    between each two of :data:`FAILURE_TURNS` (times ``x_f``), the turns equally spaced over ``duration``."""
+    turns = np.array(FAILURE_TURNS) * law.failure_deflection
+    s = np.linspace(0.0, len(turns) - 1.0, samples)
+    k = np.minimum(s.astype(int), len(turns) - 2)
+    phase = s - k
+    a, b = turns[k], turns[k + 1]
+    x = a + (b - a) * 0.5 * (1.0 - np.cos(np.pi * phase))
+    v = (b - a) * 0.5 * np.pi * np.sin(np.pi * phase) * (len(turns) - 1.0) / duration
+    return s * duration / (len(turns) - 1.0), x, v
 
 
 def failure_forces(law: FailureLaw, x: ArrayLike, v: ArrayLike, gauge_length: float) -> FloatArray:

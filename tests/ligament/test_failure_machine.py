@@ -9,25 +9,12 @@ import numpy as np
 import pytest
 
 from mjjoint.law.failure import FailureLaw
-from mjjoint.ligament.machine import TestMachine, failure_forces
-from tests.helpers import DATA
+from mjjoint.ligament.machine import TestMachine, failure_forces, failure_pulls
+from tests.helpers import DATA, run_cli
 
 LAWS = json.loads((DATA / "validation" / "mattucci_ligaments" / "failure_laws.json").read_text(encoding="utf-8"))
 GAUGE = 0.02
 """Clamp-to-grip length at zero deflection [m]."""
-
-
-def pulls(law: FailureLaw, duration: float, samples: int = 2001) -> tuple[np.ndarray, np.ndarray]:
-    """Deflection and its exact rate: to 1.6 x_f, back to 0.3 x_f, again to 1.3 x_f and back to 0 (a cosine
-    between the turning points)."""
-    turns = np.array([0.0, 1.6, 0.3, 1.3, 0.0]) * law.failure_deflection
-    s = np.linspace(0.0, len(turns) - 1.0, samples)
-    k = np.minimum(s.astype(int), len(turns) - 2)
-    phase = s - k
-    a, b = turns[k], turns[k + 1]
-    x = a + (b - a) * 0.5 * (1.0 - np.cos(np.pi * phase))
-    v = (b - a) * 0.5 * np.pi * np.sin(np.pi * phase) * (len(turns) - 1.0) / duration
-    return x, v
 
 
 @pytest.mark.parametrize("ligament, duration", [("interspinous", 0.05), ("posterior_longitudinal", 10.0),
@@ -36,7 +23,7 @@ def test_the_machine_reads_the_law_through_failure_unloading_and_reloading(ligam
     """Within 1e-12 of the peak force on every sample (measured ≤ 1.3e-15; in 0.05 s the interspinous ligament at up to
     84 /s, its rate factor 1.93); once failed, unloaded and reloaded, it carries g(x_max) of its intact force."""
     law = FailureLaw.from_fields(LAWS["laws"][ligament]["C7-T1"])
-    x, v = pulls(law, duration)
+    _, x, v = failure_pulls(law, duration)
     machine = TestMachine(law, GAUGE)
     force, x_engine = machine.load(x, v)
     expected = failure_forces(law, x, v, GAUGE)
@@ -53,7 +40,30 @@ def test_the_machine_reads_the_law_through_failure_unloading_and_reloading(ligam
 def test_a_new_run_starts_intact():
     """The damage state lives in the mjData's plugin state: a fresh machine (or mj_resetData) starts undamaged."""
     law = FailureLaw.from_fields(LAWS["laws"]["capsular"]["C7-T1"])
-    x, v = pulls(law, 1.0, 401)
+    _, x, v = failure_pulls(law, 1.0, 401)
     first, _ = TestMachine(law, GAUGE).load(x, v)
     second, _ = TestMachine(law, GAUGE).load(x, v)
     assert np.array_equal(first, second)
+
+
+def test_the_command_runs_the_law_through_failure_in_mujoco(tmp_path, capsys):
+    out = tmp_path / "pull.csv"
+    assert run_cli(["ligament-test", "--failure-law", "interspinous:C7-T1", "--duration", "0.05", "--engine", "mujoco",
+                    "--units", "SI", "--out", out]) == 0
+    printed = capsys.readouterr().out
+    assert "MuJoCo vs law" in printed and "(ok" in printed
+    rows = np.loadtxt(out, delimiter=",", skiprows=2)
+    law = FailureLaw.from_fields(LAWS["laws"]["interspinous"]["C7-T1"])
+    assert rows[:, 2].max() == pytest.approx(1.6 * law.failure_deflection, rel=1e-12)
+    assert (tmp_path / "pull.png").is_file()
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["--failure-law", "interspinus"], "--failure-law"),
+    (["--failure-law", "capsular:C9-C10"], "--failure-law"),
+    (["--failure-law", "capsular", "184"], "--failure-law"),
+    (["--failure-law", "capsular", "--duration", "0"], "--duration"),
+])
+def test_the_command_refuses_a_bad_failure_test_naming_the_option(tmp_path, capsys, argv, field):
+    assert run_cli(["ligament-test", *argv, "--out", tmp_path / "x.csv"]) == 2
+    assert f"field '{field}'" in capsys.readouterr().err
