@@ -147,7 +147,7 @@ class FailureLaw:
         return cls(*got, name=name, source=source)
 
     def parameters(self) -> tuple[float, ...]:
-        """The seven parameters in :data:`FIELDS` order (the C side's layout would follow it)."""
+        """The seven parameters in :data:`FIELDS` order (the order of ``MJJ_TENDON_LAW`` in ``layout.h``)."""
         return (float(self.toe_end), float(self.stiffness), float(self.yield_deflection), float(self.yield_force),
                 float(self.failure_deflection), float(self.failure_force), float(self.decay))
 

@@ -6,7 +6,10 @@
    The parameter layout is the one mjjoint.scene.params writes and this file reads.
 
    The law (MODEL.md §5):  P(x, v) = A1 + A2 x + A3 x^2 + A4 x^3 + c(x) v,
-     c = A5 x (x_xdot), A5 max(x, 0) (dissipative), 0 (off); optional slack rule.
+     c = A5 x (x_xdot), A5 max(x, 0) (dissipative), 0 (off); optional slack rule. An axial element whose
+     MJJ_TENDON_LAW kind is the ligament law through failure (law.h, MODEL.md §18) follows that law instead, its
+     damage state x_max in its slot: the first evaluation after a step (the damage-commit flag of the plugin's
+     advance callback) commits x_max <- max(x_max, x) there, at the accepted state.
 
    It returns at once for any model that has no numeric field "mjjoint_options" of the expected
    version (mjjoint_tissue_options).
