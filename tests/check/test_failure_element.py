@@ -101,8 +101,9 @@ def test_dynamic_engine_and_reference_agree_through_failure(tmp_path):
     through the unloading and the reloading. The damage state is carried by the engine as x_max over its accepted
     steps (committed at the first evaluation after each step) and by the reference exactly (terminal events at the
     deflection's peaks, MODEL.md §18); both end with the same x_max to 1e-6. Every quantity within 1e-6 of its range
-    (measured: x32 5.8e-7, f4 4.2e-7, the rest ≤ 1.6e-7) but the facet force F8, 7.1e-6 (bound 1e-5): the same
-    history with the Eq 2.1 posterior arch gives F8 6.7e-7, so the snap at failure adds it (docs/VALIDATION.md)."""
+    (measured: x32 5.8e-7, f4 4.2e-7, the rest ≤ 1.6e-7) but the facet force F8, 7.1e-6 (bound 1e-5): the same at
+    2.5e-6 s, the reference converged (7e-11 from rtol 1e-10 to 1e-12), the same history with the Eq 2.1 posterior
+    arch 6.7e-7; its cause is not identified (docs/VALIDATION.md §8)."""
     loads = history(PEAK[True], DURATION[True], 41)
     scene = failure_scene(tmp_path / "fail.xml", velocity=True)
     options = Options("axial", True, "dissipative", True)
