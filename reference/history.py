@@ -156,11 +156,15 @@ def solve_bilateral(joint: Joint, loads: Loads, solver: str = "full", *, model: 
     xs: list[np.ndarray] = []
     zs: list[np.ndarray] = []
     jacobians, weights = [], []
+    model.law.reset_damage()
     for k in range(len(loads)):
         step = _step_input(model, loads, k, xs)
         start = time.perf_counter()
         if reduced is None:
-            z, record, jac, law = full.solve(_predict(model.z0, zs, loads.t[:k + 1]), step)
+            # a law through failure softens past its peak, so one load may have several equilibria: Newton starts
+            # from the last converged state and stays on its branch (an extrapolation can jump to another)
+            guess = zs[-1] if zs and model.law.failing else _predict(model.z0, zs, loads.t[:k + 1])
+            z, record, jac, law = full.solve(guess, step)
             if not record.converged and len(zs) >= 2:  # the extrapolation misled: start from the last state
                 z, record, jac, law = full.solve(zs[-1], step)
         else:
@@ -176,6 +180,7 @@ def solve_bilateral(joint: Joint, loads: Loads, solver: str = "full", *, model: 
             history.failure = ConvergenceError(k, float(loads.t[k]), record.reason)
             break
         xs.append(np.asarray(law["x"], dtype=float))
+        model.law.commit(xs[-1])  # the converged step's deflections enter the damage state (MODEL.md §18)
         zs.append(z)
         jacobians.append(jac)
         weights.append(step.w)
