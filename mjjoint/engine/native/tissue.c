@@ -103,17 +103,35 @@ static int chain_dofs(const mjModel* m, int b, int* idx) {
   return n;
 }
 
-static double dot_column(const mjtNum* jac, int nv, int k, const mjtNum* e) {
-  return jac[k] * e[0] + jac[nv + k] * e[1] + jac[2 * nv + k] * e[2];
+/* Translation Jacobian of site s on the dofs dofs[0..n) (the chain of its body, chain_dofs), 3 numbers per dof in
+   that order: mj_jac's arithmetic column by column (cdof's linear part plus its angular part x the offset from the
+   subtree's centre of mass), without the 3 x nv zeros and the dofs that do not move the site. */
+static void site_columns(const mjModel* m, const mjData* d, int s, const int* dofs, int n, mjtNum* jac) {
+  mjtNum offset[3];
+  mju_sub3(offset, d->site_xpos + 3 * s, d->subtree_com + 3 * m->body_rootid[m->site_bodyid[s]]);
+  for (int k = 0; k < n; k++) {
+    const mjtNum* cdof = d->cdof + 6 * dofs[k];
+    mjtNum tmp[3];
+    mju_cross(tmp, cdof, offset);
+    jac[3 * k] = cdof[3] + tmp[0];
+    jac[3 * k + 1] = cdof[4] + tmp[1];
+    jac[3 * k + 2] = cdof[5] + tmp[2];
+  }
 }
 
-/* One evaluation's workspace, shared between the elements: the Jacobians and the dof lists of the last
-   inferior and superior bodies (a level's elements share their two bodies, so each list and the inferior
-   body's rotation Jacobian are made once per level; the site Jacobians differ per element). */
+static double dot_column(const mjtNum* jac, int k, const mjtNum* e) {
+  return jac[3 * k] * e[0] + jac[3 * k + 1] * e[1] + jac[3 * k + 2] * e[2];
+}
+
+/* One evaluation's workspace, shared between the elements: the site Jacobians (site_columns) and the dof lists
+   of the last inferior and superior bodies and the inferior body's angular velocity (a level's elements share
+   their two bodies, so each list and that velocity are made once per level; the site Jacobians differ per
+   element). */
 typedef struct {
-  mjtNum *jac1p, *jac1r, *jac2p;
+  mjtNum *jac1p, *jac2p;
   int *dofs1, *dofs2;
-  int body1, body2, n1, n2;  /* bodies whose lists (and jac1r) are current, -1: none */
+  int body1, body2, n1, n2;  /* bodies whose lists (and omega1) are current, -1: none */
+  mjtNum omega1[3];          /* the inferior body's angular velocity (dynamic mode) */
   int qs;                    /* quasi-static mode: rates from the slots, dt */
   double dt;
 } mjjWork;
@@ -121,7 +139,6 @@ typedef struct {
 static void component(const mjModel* m, mjData* d, int t, const mjjLaw* law, mjtNum* slot, mjjWork* w,
                       mjtNum* law_out) {
   const mjtNum* u = law->user;
-  int nv = m->nv;
   int adr = m->tendon_adr[t];
   int s1 = site_of(m, adr), s2 = site_of(m, adr + m->tendon_num[t] - 1);
   if (s1 < 0 || s2 < 0) return;
@@ -131,28 +148,32 @@ static void component(const mjModel* m, mjData* d, int t, const mjjLaw* law, mjt
   mjtNum r[3];
   mju_sub3(r, d->site_xpos + 3 * s2, d->site_xpos + 3 * s1);
   int b1 = m->site_bodyid[s1], b2 = m->site_bodyid[s2];
-  int new1 = b1 != w->body1;
-  mj_jacSite(m, d, w->jac1p, (new1 && !qs) ? w->jac1r : NULL, s1);  /* jac1r: the body's, shared */
-  mj_jacSite(m, d, w->jac2p, NULL, s2);
-  if (new1) {
+  if (b1 != w->body1) {
     w->n1 = chain_dofs(m, b1, w->dofs1);
-    w->body1 = qs ? -1 : b1;  /* jac1r is current only where it was made */
+    w->body1 = b1;
+    for (int c = 0; c < 3; c++) { /* the rotation Jacobian's rows (cdof's angular part) x qvel */
+      mjtNum sum = 0;
+      for (int i = 0; !qs && i < w->n1; i++) sum += d->cdof[6 * w->dofs1[i] + c] * d->qvel[w->dofs1[i]];
+      w->omega1[c] = sum;
+    }
   }
   if (b2 != w->body2) {
     w->n2 = chain_dofs(m, b2, w->dofs2);
     w->body2 = b2;
   }
-  const mjtNum *jac1p = w->jac1p, *jac1r = w->jac1r, *jac2p = w->jac2p;
   const int *dofs1 = w->dofs1, *dofs2 = w->dofs2;
   int n1 = w->n1, n2 = w->n2;
-  mjtNum rdot[3] = {0, 0, 0}, omega[3] = {0, 0, 0};
-  if (!qs) { /* relative velocity of the sites and angular velocity of the inferior site */
+  mjtNum *jac1p = w->jac1p, *jac2p = w->jac2p;
+  site_columns(m, d, s1, dofs1, n1, jac1p);
+  site_columns(m, d, s2, dofs2, n2, jac2p);
+  mjtNum rdot[3] = {0, 0, 0};
+  const mjtNum* omega = w->omega1;
+  if (!qs) { /* relative velocity of the sites (the inferior site's angular velocity: omega1) */
     for (int c = 0; c < 3; c++) {
-      for (int i = 0; i < n2; i++) rdot[c] += jac2p[c * nv + dofs2[i]] * d->qvel[dofs2[i]];
-      for (int i = 0; i < n1; i++) {
-        rdot[c] -= jac1p[c * nv + dofs1[i]] * d->qvel[dofs1[i]];
-        omega[c] += jac1r[c * nv + dofs1[i]] * d->qvel[dofs1[i]];
-      }
+      mjtNum sum = 0;
+      for (int i = 0; i < n2; i++) sum += jac2p[3 * i + c] * d->qvel[dofs2[i]];
+      for (int i = 0; i < n1; i++) sum -= jac1p[3 * i + c] * d->qvel[dofs1[i]];
+      rdot[c] = sum;
     }
   }
   for (int i = 0; i < 2; i++) {
@@ -172,8 +193,8 @@ static void component(const mjModel* m, mjData* d, int t, const mjjLaw* law, mjt
       continue;
     }
     double g = -ui * mjj_law_force(law, x, v, NULL); /* force along e_i on the superior site */
-    for (int k = 0; k < n2; k++) d->qfrc_passive[dofs2[k]] += g * dot_column(jac2p, nv, dofs2[k], e[i]);
-    for (int k = 0; k < n1; k++) d->qfrc_passive[dofs1[k]] -= g * dot_column(jac1p, nv, dofs1[k], e[i]);
+    for (int k = 0; k < n2; k++) d->qfrc_passive[dofs2[k]] += g * dot_column(jac2p, k, e[i]);
+    for (int k = 0; k < n1; k++) d->qfrc_passive[dofs1[k]] -= g * dot_column(jac1p, k, e[i]);
   }
 }
 
@@ -300,7 +321,7 @@ static void each_element(const mjModel* m, mjData* d, const mjtNum* o, const mjj
   int model = (int)o[O_MODEL];
   mjjLaw law = {MJJ_LAW_EQ21, NULL, o[O_VEL_ENABLED] != 0.0 ? (int)o[O_VEL_FORM] : FORM_OFF, o[O_SLACK] != 0.0};
   int native = model == MODEL_AXIAL && o[O_NATIVE] != 0.0;
-  mjjWork w = {NULL, NULL, NULL, NULL, NULL, -1, -1, 0, 0, 0, 0.0};
+  mjjWork w = {NULL, NULL, NULL, NULL, -1, -1, 0, 0, {0, 0, 0}, 0, 0.0};
   mjtNum* qs = state ? state + TS_COUNT : NULL; /* MJJ_QUASISTATIC, then the slots */
   w.qs = qs && qs[QS_MODE] == 1.0 && qs[QS_DT] > 0.0;
   w.dt = w.qs ? qs[QS_DT] : 0.0;
@@ -312,7 +333,6 @@ static void each_element(const mjModel* m, mjData* d, const mjtNum* o, const mjj
   mj_markStack(d);
   if (model == MODEL_COMPONENT) {
     w.jac1p = mj_stackAllocNum(d, 3 * m->nv);
-    w.jac1r = mj_stackAllocNum(d, 3 * m->nv);
     w.jac2p = mj_stackAllocNum(d, 3 * m->nv);
     w.dofs1 = mj_stackAllocInt(d, m->nv);
     w.dofs2 = mj_stackAllocInt(d, m->nv);
