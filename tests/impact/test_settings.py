@@ -18,9 +18,11 @@ from mjjoint.impact.run import DEFAULT_SETTING, PRECISE_SETTING, SETTINGS, run_i
 from mjjoint.resources import data_path, scene_path
 from tests.recorded_versions import on_recorded_versions
 
-#: The first 100 ms of the NBDL impact of assets/head_neck.xml at RK4 1e-5 s, every column, computed from main at
-#: fa06589 (before the output rows were vectorised) with ``run_impact(scene, pulse, duration=0.1)``; ``_meta``:
-#: steps, start residual, base tracking, start omega^2.
+#: The first 100 ms of the NBDL impact of assets/head_neck.xml at RK4 1e-5 s, every column, computed with
+#: ``run_impact(scene, pulse, duration=0.1)``; ``_meta``: steps, start residual, base tracking, start omega^2. Made at
+#: main's fa06589 and made again when the tissue plugin's component model came to map its forces through one wrench
+#: per body (mjjoint/engine/native/tissue.c, a change of rounding only): against the first recording every column
+#: within 1.2e-7 of its range (the facet forces F8; the head rotation 2e-15, Fz 8.6e-11), as another release.
 MAIN = Path(__file__).parent / "data" / "impact_rk4_1e-5_main.npz"
 BENCHMARK = Path(__file__).parents[2] / "benchmarks" / "impact_precision.py"
 

@@ -4,7 +4,10 @@
 (two sweep systems), from ``mjjoint/data/study_chapter5.toml`` (every column; histories every 10th row and the
 last) and from the impact sweep of ``tests/impact/test_sweep.py`` (two cases, 10 ms). Numbers are compared, not
 bytes: the file layout may change, the values may not (the solver's iteration counts: only on the versions they were
-recorded with, tests/recorded_versions.py).
+recorded with, tests/recorded_versions.py). The impact values were recorded again when the tissue plugin's component
+model came to map its forces through one wrench per body (``mjjoint/engine/native/tissue.c``, a change of rounding
+only): against the earlier recording every value within 4.9e-9 of itself (Fz's minimum) but the NIC, the noise of a
+neck at rest (6.6e-10 against 2.1e-9 m²/s²), all within :data:`IMPACT_OTHER_RELEASE_RTOL`.
 """
 
 from __future__ import annotations

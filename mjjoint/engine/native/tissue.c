@@ -23,7 +23,9 @@
                 f = -sum_i u_i P_i e_i on the superior site, -f on the inferior site, and no
                 couple from the turning of the inferior site's axes (MODEL.md 5a: the
                 pair carries the couple R x f; on a moving inferior body, a chain level,
-                this is docs/CHAIN.md's m'). The deflection rate does include that turning.
+                this is docs/CHAIN.md's m'). The deflection rate does include that turning. The pairs
+                enter qfrc_passive as one wrench per body (couples about its tree's centre of mass),
+                summed over the elements and mapped through the bodies' dofs once a stage.
 
    Quasi-static mode (the plugin state's MJJ_QUASISTATIC mode == 1, layout.h): v = (x - x_prev) / dt, x_prev
    read from the element's slot of the plugin state; current deflections are always written back there.
@@ -93,48 +95,63 @@ static void axial(const mjModel* m, mjData* d, int t, const mjjLaw* law, mjtNum*
   }
 }
 
-/* Dofs that move body b (its own and its ancestors'), via dof_parentid; returns how many. */
-static int chain_dofs(const mjModel* m, int b, int* idx) {
-  while (b > 0 && m->body_dofnum[b] == 0) b = m->body_parentid[b];
-  int n = 0;
-  for (int j = b > 0 ? m->body_dofadr[b] + m->body_dofnum[b] - 1 : -1; j >= 0; j = m->dof_parentid[j]) {
-    idx[n++] = j;
-  }
-  return n;
-}
-
-/* Translation Jacobian of site s on the dofs dofs[0..n) (the chain of its body, chain_dofs), 3 numbers per dof in
-   that order: mj_jac's arithmetic column by column (cdof's linear part plus its angular part x the offset from the
-   subtree's centre of mass), without the 3 x nv zeros and the dofs that do not move the site. */
-static void site_columns(const mjModel* m, const mjData* d, int s, const int* dofs, int n, mjtNum* jac) {
-  mjtNum offset[3];
-  mju_sub3(offset, d->site_xpos + 3 * s, d->subtree_com + 3 * m->body_rootid[m->site_bodyid[s]]);
-  for (int k = 0; k < n; k++) {
-    const mjtNum* cdof = d->cdof + 6 * dofs[k];
-    mjtNum tmp[3];
-    mju_cross(tmp, cdof, offset);
-    jac[3 * k] = cdof[3] + tmp[0];
-    jac[3 * k + 1] = cdof[4] + tmp[1];
-    jac[3 * k + 2] = cdof[5] + tmp[2];
-  }
-}
-
-static double dot_column(const mjtNum* jac, int k, const mjtNum* e) {
-  return jac[3 * k] * e[0] + jac[3 * k + 1] * e[1] + jac[3 * k + 2] * e[2];
-}
-
-/* One evaluation's workspace, shared between the elements: the site Jacobians (site_columns) and the dof lists
-   of the last inferior and superior bodies and the inferior body's angular velocity (a level's elements share
-   their two bodies, so each list and that velocity are made once per level; the site Jacobians differ per
-   element). */
+/* One evaluation's workspace, shared between the elements: per body, its velocity (angular, then linear at its
+   tree's centre of mass: the spatial velocity of its chain, made for every body in one pass from the root as
+   MuJoCo's cvel) and the wrench its elements put on it (force, then couple about that centre of mass), mapped to the
+   dofs once after the last element (apply_wrenches): the body chains are walked once a stage, not twice per element
+   (MODEL.md 5a's force pair; the same generalized forces up to rounding). */
 typedef struct {
-  mjtNum *jac1p, *jac2p;
-  int *dofs1, *dofs2;
-  int body1, body2, n1, n2;  /* bodies whose lists (and omega1) are current, -1: none */
-  mjtNum omega1[3];          /* the inferior body's angular velocity (dynamic mode) */
-  int qs;                    /* quasi-static mode: rates from the slots, dt */
+  mjtNum* vel;     /* 6 per body (dynamic mode) */
+  mjtNum* wrench;  /* 6 per body */
+  int qs;          /* quasi-static mode: rates from the slots, dt */
   double dt;
 } mjjWork;
+
+static void cross3(mjtNum res[3], const mjtNum a[3], const mjtNum b[3]) {
+  res[0] = a[1] * b[2] - a[2] * b[1];
+  res[1] = a[2] * b[0] - a[0] * b[2];
+  res[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static mjtNum dot3(const mjtNum a[3], const mjtNum b[3]) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* Every body's spatial velocity: its parent's plus cdof x qvel of its own dofs (bodies follow their parents). */
+static void body_velocities(const mjModel* m, const mjData* d, mjtNum* vel) {
+  mju_zero(vel, 6);
+  for (int b = 1; b < m->nbody; b++) {
+    mjtNum* v = vel + 6 * b;
+    mju_copy(v, vel + 6 * m->body_parentid[b], 6);
+    for (int j = m->body_dofadr[b]; j < m->body_dofadr[b] + m->body_dofnum[b]; j++) {
+      for (int c = 0; c < 6; c++) v[c] += d->cdof[6 * j + c] * d->qvel[j];
+    }
+  }
+}
+
+/* Force f at the point `offset` from the tree's centre of mass, added to a body's wrench (force, couple). */
+static void add_force(mjtNum* wrench, const mjtNum f[3], const mjtNum offset[3]) {
+  mjtNum couple[3];
+  cross3(couple, offset, f);
+  for (int c = 0; c < 3; c++) {
+    wrench[c] += f[c];
+    wrench[3 + c] += couple[c];
+  }
+}
+
+/* The elements' wrenches into qfrc_passive: summed over each body's subtree (from the leaves), each dof gets cdof's
+   linear part . force + its angular part . couple of its body's subtree (the transposed Jacobian of the centre of
+   mass, where the couples are taken). */
+static void apply_wrenches(const mjModel* m, mjData* d, mjtNum* wrench) {
+  for (int b = m->nbody - 1; b > 0; b--) {
+    mjtNum* w = wrench + 6 * b;
+    for (int j = m->body_dofadr[b]; j < m->body_dofadr[b] + m->body_dofnum[b]; j++) {
+      const mjtNum* cdof = d->cdof + 6 * j;
+      d->qfrc_passive[j] += dot3(cdof + 3, w) + dot3(cdof, w + 3);
+    }
+    if (m->body_parentid[b] > 0) mju_addTo(wrench + 6 * m->body_parentid[b], w, 6);
+  }
+}
 
 static void component(const mjModel* m, mjData* d, int t, const mjjLaw* law, mjtNum* slot, mjjWork* w,
                       mjtNum* law_out) {
@@ -145,57 +162,50 @@ static void component(const mjModel* m, mjData* d, int t, const mjjLaw* law, mjt
   int qs = w->qs && slot;
   const mjtNum* mat = d->site_xmat + 9 * s1;
   mjtNum e[2][3] = {{-mat[0], -mat[3], -mat[6]}, {mat[2], mat[5], mat[8]}};
-  mjtNum r[3];
-  mju_sub3(r, d->site_xpos + 3 * s2, d->site_xpos + 3 * s1);
+  const mjtNum *p1 = d->site_xpos + 3 * s1, *p2 = d->site_xpos + 3 * s2;
   int b1 = m->site_bodyid[s1], b2 = m->site_bodyid[s2];
-  if (b1 != w->body1) {
-    w->n1 = chain_dofs(m, b1, w->dofs1);
-    w->body1 = b1;
-    for (int c = 0; c < 3; c++) { /* the rotation Jacobian's rows (cdof's angular part) x qvel */
-      mjtNum sum = 0;
-      for (int i = 0; !qs && i < w->n1; i++) sum += d->cdof[6 * w->dofs1[i] + c] * d->qvel[w->dofs1[i]];
-      w->omega1[c] = sum;
-    }
+  mjtNum r[3], off1[3], off2[3];
+  const mjtNum *c1 = d->subtree_com + 3 * m->body_rootid[b1], *c2 = d->subtree_com + 3 * m->body_rootid[b2];
+  for (int c = 0; c < 3; c++) {
+    r[c] = p2[c] - p1[c];
+    off1[c] = p1[c] - c1[c];
+    off2[c] = p2[c] - c2[c];
   }
-  if (b2 != w->body2) {
-    w->n2 = chain_dofs(m, b2, w->dofs2);
-    w->body2 = b2;
-  }
-  const int *dofs1 = w->dofs1, *dofs2 = w->dofs2;
-  int n1 = w->n1, n2 = w->n2;
-  mjtNum *jac1p = w->jac1p, *jac2p = w->jac2p;
-  site_columns(m, d, s1, dofs1, n1, jac1p);
-  site_columns(m, d, s2, dofs2, n2, jac2p);
-  mjtNum rdot[3] = {0, 0, 0};
-  const mjtNum* omega = w->omega1;
-  if (!qs) { /* relative velocity of the sites (the inferior site's angular velocity: omega1) */
+  mjtNum rdot[3] = {0, 0, 0}, omega[3] = {0, 0, 0};
+  if (!qs) { /* relative velocity of the sites and angular velocity of the inferior site */
+    const mjtNum *v1 = w->vel + 6 * b1, *v2 = w->vel + 6 * b2;
+    mjtNum t1[3], t2[3];
+    cross3(t1, v1, off1);
+    cross3(t2, v2, off2);
     for (int c = 0; c < 3; c++) {
-      mjtNum sum = 0;
-      for (int i = 0; i < n2; i++) sum += jac2p[3 * i + c] * d->qvel[dofs2[i]];
-      for (int i = 0; i < n1; i++) sum -= jac1p[3 * i + c] * d->qvel[dofs1[i]];
-      rdot[c] = sum;
+      rdot[c] = (v2[3 + c] + t2[c]) - (v1[3 + c] + t1[c]);
+      omega[c] = v1[c];
     }
   }
+  mjtNum f[3] = {0, 0, 0}; /* the force on the superior site */
   for (int i = 0; i < 2; i++) {
     double ui = u[U_UX + i];
-    double x = ui * (mju_dot3(r, e[i]) - u[U_IX + i]);
+    double x = ui * (dot3(r, e[i]) - u[U_IX + i]);
     double v;
     if (qs) {
       v = (x - slot[ES_XPREV0 + i]) / w->dt;
     } else {
       mjtNum exr[3];
-      mju_cross(exr, e[i], r);
-      v = ui * (mju_dot3(rdot, e[i]) + mju_dot3(omega, exr));
+      cross3(exr, e[i], r);
+      v = ui * (dot3(rdot, e[i]) + dot3(omega, exr));
     }
     if (slot) slot[ES_XNOW0 + i] = x;
     if (law_out) { /* the component's law force only, nothing applied */
       law_out[i] = mjj_law_force(law, x, v, NULL);
       continue;
     }
-    double g = -ui * mjj_law_force(law, x, v, NULL); /* force along e_i on the superior site */
-    for (int k = 0; k < n2; k++) d->qfrc_passive[dofs2[k]] += g * dot_column(jac2p, k, e[i]);
-    for (int k = 0; k < n1; k++) d->qfrc_passive[dofs1[k]] -= g * dot_column(jac1p, k, e[i]);
+    double g = -ui * mjj_law_force(law, x, v, NULL); /* along e_i */
+    for (int c = 0; c < 3; c++) f[c] += g * e[i][c];
   }
+  if (law_out) return;
+  add_force(w->wrench + 6 * b2, f, off2);
+  for (int c = 0; c < 3; c++) f[c] = -f[c];
+  add_force(w->wrench + 6 * b1, f, off1);
 }
 
 /* Linear interpolation of column c of the table at t, numpy.interp's arithmetic. */
@@ -321,7 +331,7 @@ static void each_element(const mjModel* m, mjData* d, const mjtNum* o, const mjj
   int model = (int)o[O_MODEL];
   mjjLaw law = {MJJ_LAW_EQ21, NULL, o[O_VEL_ENABLED] != 0.0 ? (int)o[O_VEL_FORM] : FORM_OFF, o[O_SLACK] != 0.0};
   int native = model == MODEL_AXIAL && o[O_NATIVE] != 0.0;
-  mjjWork w = {NULL, NULL, NULL, NULL, -1, -1, 0, 0, {0, 0, 0}, 0, 0.0};
+  mjjWork w = {NULL, NULL, 0, 0.0};
   mjtNum* qs = state ? state + TS_COUNT : NULL; /* MJJ_QUASISTATIC, then the slots */
   w.qs = qs && qs[QS_MODE] == 1.0 && qs[QS_DT] > 0.0;
   w.dt = w.qs ? qs[QS_DT] : 0.0;
@@ -332,10 +342,12 @@ static void each_element(const mjModel* m, mjData* d, const mjtNum* o, const mjj
 
   mj_markStack(d);
   if (model == MODEL_COMPONENT) {
-    w.jac1p = mj_stackAllocNum(d, 3 * m->nv);
-    w.jac2p = mj_stackAllocNum(d, 3 * m->nv);
-    w.dofs1 = mj_stackAllocInt(d, m->nv);
-    w.dofs2 = mj_stackAllocInt(d, m->nv);
+    w.wrench = mj_stackAllocNum(d, 6 * m->nbody);
+    mju_zero(w.wrench, 6 * m->nbody);
+    if (!w.qs) {
+      w.vel = mj_stackAllocNum(d, 6 * m->nbody);
+      body_velocities(m, d, w.vel);
+    }
   }
   /* the first evaluation after a step (plugin advance) is at the accepted state: its deflections enter the laws'
      states there (MODEL.md §18); quasi-static runs commit their converged steps themselves */
@@ -358,6 +370,7 @@ static void each_element(const mjModel* m, mjData* d, const mjtNum* o, const mjj
       component(m, d, t, &law, slot, &w, out);
     }
   }
+  if (model == MODEL_COMPONENT && !law_out) apply_wrenches(m, d, w.wrench);
   mj_freeStack(d);
 }
 
