@@ -21,7 +21,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-__all__ = ["HEADER", "LAYOUT", "NUMERIC", "PROBLEM_FIELDS", "SCHEMA_VERSION", "LayoutError", "index", "read_layout"]
+__all__ = ["HEADER", "HINGE_POINTS", "LAYOUT", "NUMERIC", "PROBLEM_FIELDS", "SCHEMA_VERSION", "LayoutError", "index",
+           "read_layout"]
 
 HEADER = Path(__file__).resolve().parent / "engine" / "native" / "layout.h"
 """The header (shipped with the package)."""
@@ -31,6 +32,7 @@ _ENTRY = re.compile(r"^\s*X\((\w+), (\w+)\)( \\)?$")
 _NAMED = re.compile(r"^\s*L\((\w+)\)( \\)?$")
 _STRING = re.compile(r'^#define MJJ_NUMERIC_(\w+) "(\w+)"', re.MULTILINE)
 _VERSION = re.compile(r"^#define MJJ_SCHEMA_VERSION (\d+)$", re.MULTILINE)
+_HINGE_POINTS = re.compile(r"^#define MJJ_HINGE_POINTS (\d+)$", re.MULTILINE)
 
 
 class LayoutError(RuntimeError):
@@ -89,6 +91,13 @@ def _parse(path: Path) -> tuple[dict[str, tuple[str, ...]], dict[str, tuple[str,
 LAYOUT, _C_NAMES, NUMERIC, SCHEMA_VERSION = _parse(HEADER)
 """Every list of the header (``LAYOUT["TENDON_USER"]`` …), the numerics' names (``NUMERIC["LOAD_TABLE"]`` …)
 and the schema version of ``mjjoint_options``."""
+
+_points = _HINGE_POINTS.search(HEADER.read_text(encoding="utf-8"))
+if _points is None:
+    raise LayoutError(f"{HEADER}: no MJJ_HINGE_POINTS")
+HINGE_POINTS = int(_points.group(1))
+"""Most (moment, rotation) points per direction of one upper-neck hinge law (``MJJ_HINGE_POINTS``): each law block
+of the numeric ``mjjoint_upper_neck`` is ``MJJ_HINGE_LAW`` then this many (M, θ) of flexion, then of extension."""
 
 PROBLEM_FIELDS: tuple[tuple[str, str], ...] = tuple(zip(_C_NAMES["PROBLEM"], LAYOUT["PROBLEM"], strict=True))
 """``(TYPE, field)`` of the quasi-static kernel's ``mjjProblem`` (``MJJ_PROBLEM``): TYPE ``INT``, ``INT_PTR`` or

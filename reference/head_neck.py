@@ -103,11 +103,17 @@ class HeadNeck:
         return UNIT_SCALES[self.chain.units][1]
 
     def loads0(self) -> np.ndarray:
-        """Row-0 loads (n, 3), the chain's units: the head's static wrench on the top vertebra at its load point,
-        ``(0, −m_h g, a m_h g)`` (the reference vectors' state, docs/CHAIN.md §8)."""
-        weight = self.head.mass * GRAVITY
+        """Row-0 loads (n, 3), the chain's units: the static wrench of the head (and C1, where it is a body) on the
+        top vertebra at its load point, ``(0, −m_h g, a m_h g)`` for a lumped hinge (the reference vectors' state,
+        docs/CHAIN.md §8)."""
+        head, atlas = self.head, self.head.upper_neck.atlas
+        if atlas is None:
+            mass, moment = head.mass, head.com[0] * head.mass
+        else:  # the head on the C0-C1 joint, C1 on the load point: both weights and their moments about it
+            mass = head.mass + atlas.mass
+            moment = head.mass * (atlas.c0c1[0] + head.com[0]) + atlas.mass * atlas.com[0]
         out = np.zeros((self.chain.n_levels, 3))
-        out[-1] = (0.0, -weight / self.force, self.head.com[0] * weight / (self.force * self.length))
+        out[-1] = (0.0, -mass * GRAVITY / self.force, moment * GRAVITY / (self.force * self.length))
         return out
 
 
@@ -191,7 +197,7 @@ class Instant:
     """Everything at one instant (chain units, T1's axes): accelerations, facet forces, hinge force and moment."""
 
     qdd: np.ndarray
-    psidd: float
+    psidd: np.ndarray
     F8: np.ndarray
     H: np.ndarray
     moment: float
@@ -202,6 +208,7 @@ class Instant:
     head_v: np.ndarray
     head_a: np.ndarray
     hinge: np.ndarray
+    hinge_v: np.ndarray
     hinge_a: np.ndarray
     theta_dd: float
 
@@ -224,22 +231,42 @@ class HeadNeckDynamics:
         self.chain = ChainDynamics(model, level_inertials(head_neck, model), unilateral)
         self.n = n = model.n
         c = self.chain.coords
-        self.n_accel = c * n + 1
-        self.h_cols = [c * k + 2 for k in range(n)] if unilateral else []
-        self.f8_cols = [c * n + 1 + k for k in range(n)] if unilateral else []
-        length, force = head_neck.length, head_neck.force
         head = head_neck.head
+        self.k = k = len(head.upper_neck.laws)  # the bodies above the top vertebra: the head, or C1 and the head
+        self.n_accel = c * n + k
+        self.h_cols = [c * i + 2 for i in range(n)] if unilateral else []
+        self.f8_cols = [c * n + k + i for i in range(n)] if unilateral else []
+        length, force = head_neck.length, head_neck.force
         self.gravity = np.array([0.0, -GRAVITY / length])
-        self.head_mass = head.mass * length / force
-        self.head_inertia = head.inertia / (force * length)
-        # the head's rest axes are the top level's frame: the top vertebra's turned back by alpha + gamma_0
+        # the rest axes of the bodies above are the top level's frame: the top vertebra's turned back by alpha + gamma_0
         top = head_neck.chain.levels[-1]
         self.rest_turn = turn = top.alpha + top.gamma_0
-        self.head_com = frame_matrix(-turn, 0.0, "exact") @ (np.array([-head.com[0], head.com[1]]) / length)
+        back = frame_matrix(-turn, 0.0, "exact")
+
+        def offset(v) -> np.ndarray:  # (anterior, superior) [m] -> the top vertebra's frame at home, chain units
+            return back @ (np.array([-v[0], v[1]]) / length)
+
+        atlas = head.upper_neck.atlas
+        bodies = [] if atlas is None else [(atlas.mass, atlas.inertia, offset(atlas.com), offset(atlas.c0c1))]
+        bodies.append((head.mass, head.inertia, offset(head.com), None))
+        self.masses = np.array([b[0] for b in bodies]) * length / force
+        self.inertias = np.array([b[1] for b in bodies]) / (force * length)
+        self.coms = [b[2] for b in bodies]
+        """Each body's mass centre from its hinge, in its frame (bottom-up: C1, then the head)."""
+        self.next_hinges = [b[3] for b in bodies]
+        """Each body's hinge of the body above it, from its own hinge (None for the head)."""
+        self.head_mass, self.head_inertia, self.head_com = self.masses[-1], self.inertias[-1], self.coms[-1]
         self.hinge_point = np.asarray(model.p22[-1], dtype=float)  # top vertebra's load point, its frame
         self.load_points = np.asarray(model.p22, dtype=float)
         self.moment_unit = force * length
         self.size = self.chain.size
+
+    def hinge_moments(self, psi: np.ndarray, rate: np.ndarray) -> list[float]:
+        """Each hinge's whole moment on the body above it [N·m], bottom-up (:class:`.head.Head`)."""
+        head = self.head_neck.head
+        if self.k == 1:
+            return [head.moment(float(psi[0]), float(rate[0]))]
+        return [head.atlas_moment(float(psi[0]), float(rate[0])), head.moment(float(psi[1]), float(rate[1]))]
 
     def field(self, base: Base, x: np.ndarray, v: np.ndarray) -> np.ndarray:
         """``f(x, ẋ)`` per unit mass (module docstring) at points ``x`` (…, 2) moving at ``v``."""
@@ -257,7 +284,8 @@ class HeadNeckDynamics:
         self.chain.open = value
 
     def instant(self, y: np.ndarray, base: Base) -> Instant:
-        """Solve the 3n + 3 equations at ``y = (q, ψ, q̇, ψ̇)`` under T1's motion ``base``, the facets in their modes."""
+        """Solve the 3n + 3k equations at ``y = (q, ψ, q̇, ψ̇)`` under T1's motion ``base``, the facets in their
+        modes (k bodies above the top vertebra, ψ one rotation per hinge, bottom-up)."""
         return self._solve(y, base)
 
     def equations(self, y: np.ndarray, base: Base) -> tuple[np.ndarray, np.ndarray]:
@@ -265,9 +293,9 @@ class HeadNeckDynamics:
         return self._solve(y, base, matrix_only=True)
 
     def _solve(self, y: np.ndarray, base: Base, matrix_only: bool = False):
-        n, c = self.n, self.chain.coords
-        q, psi = y[:c * n], float(y[c * n])
-        qd, psid = y[c * n + 1:2 * c * n + 1], float(y[2 * c * n + 1])
+        n, c, k = self.n, self.chain.coords, self.k
+        q, psi = y[:c * n], y[c * n:c * n + k]
+        qd, psid = y[c * n + k:2 * c * n + k], y[2 * c * n + k:2 * c * n + 2 * k]
         chain_y = np.concatenate([q, qd])
         cp, shifted, rates = moving = self.chain.moving(chain_y)
         mass, inertia = self.chain.mass, self.chain.inertia
@@ -276,58 +304,80 @@ class HeadNeckDynamics:
                                    self.load_points)
         force = mass[:, None] * self.field(base, cp.G, vG)
         loads = np.column_stack([force, _cross(cp.G - lp, force) - inertia * base.angular])
-        # the head
         theta, omega = float(cp.theta[-1]), float(cp.J_theta[-1] @ qd)
-        r1 = frame_matrix(theta, 0.0, "exact") @ self.hinge_point
-        r2 = frame_matrix(theta + psi, 0.0, "exact") @ self.head_com
-        hinge = cp.origin[-1] + r1
-        G = hinge + r2
-        J_hinge = cp.J_O[-1] + np.outer(_S @ r1, cp.J_theta[-1])
-        J_head = J_hinge + np.outer(_S @ r2, cp.J_theta[-1])
         bias_O = (shifted.J_O[-1].imag / COMPLEX_STEP) @ qd
         bias_theta = float((shifted.J_theta[-1].imag / COMPLEX_STEP) @ qd)
-        hinge_bias = bias_O + _S @ r1 * bias_theta - r1 * omega ** 2
-        head_bias = hinge_bias + _S @ r2 * bias_theta - r2 * (omega + psid) ** 2
-        v = J_head @ qd + _S @ r2 * psid
-        moment = self.head_neck.head.moment(psi, psid) / self.moment_unit
-        loads[-1, 2] -= moment
+        moments = [m / self.moment_unit for m in self.hinge_moments(psi, psid)]
+        loads[-1, 2] -= moments[0]
         a_chain, b_chain = self.chain.equations(chain_y, loads, moving)
-        size = 3 * n + 3
-        cols_q, col_psi = slice(0, c * n), c * n
-        cols_f8, cols_h = slice(c * n + 1, c * n + n + 1), slice(c * n + n + 1, c * n + n + 3)
+        size = 3 * n + 3 * k
+        cols_q, cols_psi = slice(0, c * n), slice(c * n, c * n + k)
+        cols_f8 = slice(c * n + k, c * n + k + n)
+
+        def cols_h(j: int) -> slice:
+            return slice(c * n + k + n + 2 * j, c * n + k + n + 2 * j + 2)
+
         a = np.zeros((size, size + (c - 2) * n))
         b = np.zeros(size)
         a[:3 * n, cols_q] = a_chain[:, :c * n]
         a[:3 * n, cols_f8] = a_chain[:, c * n:]
         b[:3 * n] = b_chain
+        # the first hinge: the top vertebra's load point; a point's acceleration = A_q q̈ + A_psi ψ̈ + bias
+        r1 = frame_matrix(theta, 0.0, "exact") @ self.hinge_point
+        hinge = cp.origin[-1] + r1
+        A_q = cp.J_O[-1] + np.outer(_S @ r1, cp.J_theta[-1])
+        A_psi = np.zeros((2, k))
+        bias = bias_O + _S @ r1 * bias_theta - r1 * omega ** 2
+        vel = A_q @ qd
         top = 3 * (n - 1)
-        a[top:top + 2, cols_h] = np.eye(2)  # −H on the top vertebra at the hinge
+        a[top:top + 2, cols_h(0)] = np.eye(2)  # −H on the top vertebra at the hinge
         arm = hinge - cp.G[-1]
-        a[top + 2, cols_h] = (-arm[1], arm[0])
-        m_h, I_h = self.head_mass, self.head_inertia
-        a[3 * n:3 * n + 2, cols_q] = m_h * J_head
-        a[3 * n:3 * n + 2, col_psi] = m_h * (_S @ r2)
-        a[3 * n:3 * n + 2, cols_h] = -np.eye(2)
-        b[3 * n:3 * n + 2] = m_h * self.field(base, G, v) - m_h * head_bias
-        a[3 * n + 2, cols_q] = I_h * cp.J_theta[-1]
-        a[3 * n + 2, col_psi] = I_h
-        a[3 * n + 2, cols_h] = (-r2[1], r2[0])  # −(L − G_h) × H with L − G_h = −r2
-        b[3 * n + 2] = moment - I_h * base.angular - I_h * bias_theta
+        a[top + 2, cols_h(0)] = (-arm[1], arm[0])
+        angle, rate = theta, omega
+        for j in range(k):
+            angle, rate = angle + float(psi[j]), rate + float(psid[j])
+            turn = frame_matrix(angle, 0.0, "exact")
+            rc = turn @ self.coms[j]
+            G_q, G_psi = A_q + np.outer(_S @ rc, cp.J_theta[-1]), A_psi.copy()
+            G_psi[:, :j + 1] += (_S @ rc)[:, None]
+            G_bias = bias + _S @ rc * bias_theta - rc * rate ** 2
+            G_v = vel + _S @ rc * rate
+            m_j, I_j, row = self.masses[j], self.inertias[j], 3 * n + 3 * j
+            a[row:row + 2, cols_q] = m_j * G_q
+            a[row:row + 2, cols_psi] = m_j * G_psi
+            a[row:row + 2, cols_h(j)] = -np.eye(2)
+            b[row:row + 2] = m_j * self.field(base, hinge + rc, G_v) - m_j * G_bias
+            a[row + 2, cols_q] = I_j * cp.J_theta[-1]
+            a[row + 2, c * n:c * n + j + 1] = I_j  # the body's angle: θ_top + ψ_0 + … + ψ_j
+            a[row + 2, cols_h(j)] = (-rc[1], rc[0])  # −(P_j − G_j) × H_j with P_j − G_j = −rc
+            b[row + 2] = moments[j] - I_j * base.angular - I_j * bias_theta
+            if j + 1 < k:  # the hinge of the body above: its force −H_{j+1} and moment −M_{j+1} on this body
+                rd = turn @ self.next_hinges[j]
+                a[row:row + 2, cols_h(j + 1)] = np.eye(2)
+                lever = rd - rc
+                a[row + 2, cols_h(j + 1)] = (-lever[1], lever[0])
+                b[row + 2] -= moments[j + 1]
+                A_q = A_q + np.outer(_S @ rd, cp.J_theta[-1])
+                A_psi = A_psi.copy()
+                A_psi[:, :j + 1] += (_S @ rd)[:, None]
+                bias = bias + _S @ rd * bias_theta - rd * rate ** 2
+                vel = vel + _S @ rd * rate
+                hinge = hinge + rd
         if matrix_only:
             return a, b
         sol = solve_modes(a, b, self.h_cols, self.f8_cols, self.chain.open)
-        qdd, psidd = sol[cols_q], float(sol[col_psi])
+        qdd, psidd = sol[cols_q], sol[cols_psi]
         theta_dd = float(cp.J_theta[-1] @ qdd) + bias_theta
-        head_a = J_head @ qdd + _S @ r2 * psidd + head_bias
-        hinge_a = J_hinge @ qdd + hinge_bias
-        loads[-1, :2] -= sol[cols_h]  # at the hinge, the top vertebra's load point
-        return Instant(qdd, psidd, sol[cols_f8], sol[cols_h], moment, loads, cp, rates, G, v, head_a, hinge,
-                       hinge_a, theta_dd)
+        head_a = G_q @ qdd + G_psi @ psidd + G_bias
+        hinge_a = A_q @ qdd + A_psi @ psidd + bias
+        loads[-1, :2] -= sol[cols_h(0)]  # at the first hinge, the top vertebra's load point
+        return Instant(qdd, psidd, sol[cols_f8], sol[cols_h(k - 1)], moments[-1], loads, cp, rates, hinge + rc, G_v,
+                       head_a, hinge, vel, hinge_a, theta_dd)
 
     def rhs(self, y: np.ndarray, base: Base) -> np.ndarray:
         """``ẏ`` at ``y`` under ``base``."""
         inst = self.instant(y, base)
-        return np.concatenate([y[self.n_accel:], inst.qdd, [inst.psidd]])
+        return np.concatenate([y[self.n_accel:], inst.qdd, inst.psidd])
 
     def embed(self, z: np.ndarray) -> np.ndarray:
         """The state ``y`` at rest with the contact coordinates and ψ ``z = (x23, x32 per level, ψ)``, every gap 0."""
@@ -345,12 +395,12 @@ class HeadNeckDynamics:
         ConvergenceError
             At row 0, when Newton's method does not converge.
         """
-        n = self.n
-        z = np.concatenate([self.model.q0[:, 3:5].ravel(), [0.0]])
-        scale = np.concatenate([np.full(2 * n, self.size), [1.0]])
+        n, k = self.n, self.k
+        z = np.concatenate([self.model.q0[:, 3:5].ravel(), np.zeros(k)])
+        scale = np.concatenate([np.full(2 * n, self.size), np.ones(k)])
 
         c = self.chain.coords
-        kept = np.concatenate([np.arange(c * n).reshape(n, c)[:, :2].ravel(), [c * n]])  # no gap accelerations
+        kept = np.concatenate([np.arange(c * n).reshape(n, c)[:, :2].ravel(), c * n + np.arange(k)])  # no gaps
 
         def accelerations(zz: np.ndarray) -> np.ndarray:
             return self.rhs(self.embed(zz), HELD)[self.n_accel:][kept]
@@ -408,6 +458,18 @@ class HeadNeckHistory:
         write_csv_atomic(path, self.columns, comments)
 
 
+def _hinge_values(neck, psi: np.ndarray) -> dict[str, float]:
+    """The upper neck's columns at its hinges' rotations ``psi`` (bottom-up): ``c0c2_rot_deg`` (O–C2: their sum)
+    and ``c0c2_moment`` (the curve moment of the hinge on C2: the lumped one, or C1–C2), and with two joints each
+    joint's rotation and curve moment."""
+    if neck.atlas is None:
+        return {"c0c2_rot_deg": math.degrees(psi[0]), "c0c2_moment": neck.laws[0].curve(float(psi[0]))}
+    c1c2, c0c1 = float(psi[0]), float(psi[1])
+    m12 = neck.laws[1].curve(c1c2)
+    return {"c0c2_rot_deg": math.degrees(c1c2 + c0c1), "c0c2_moment": m12, "c0c1_rot_deg": math.degrees(c0c1),
+            "c1c2_rot_deg": math.degrees(c1c2), "c0c1_moment": neck.laws[0].curve(c0c1), "c1c2_moment": m12}
+
+
 def _mj(v: np.ndarray) -> tuple[float, float]:
     """Paper (x2, y2) → MuJoCo (X, Z) = (−x2, y2)."""
     return -float(v[0]), float(v[1])
@@ -439,7 +501,8 @@ class _Recorder:
         base = self.base(t, start)
         inst = d.instant(y, base)
         cp = inst.pose
-        psi, qd, psid = float(y[c * n]), y[c * n + 1:2 * c * n + 1], float(y[2 * c * n + 1])
+        k = d.k
+        psi, qd, psid = y[c * n:c * n + k], y[c * n + k:2 * c * n + k], y[2 * c * n + k:2 * c * n + 2 * k]
         R = frame_matrix(base.angle, 0.0, "exact")
         theta, omega = float(cp.theta[-1]), float(cp.J_theta[-1] @ qd)
 
@@ -447,14 +510,13 @@ class _Recorder:
             rel = a + 2 * base.rate * _S @ v + base.angular * _S @ x - base.rate ** 2 * x
             return (base.accel + R @ rel) * length
 
-        head_angle = base.angle + theta + psi
+        head_angle = base.angle + theta + float(np.sum(psi))
         if self.head0 is None:
             self.head0 = head_angle
         head_a = world_accel(inst.head_G, inst.head_v, inst.head_a)
-        hinge_v = (cp.J_O[-1] + np.outer(_S @ (inst.hinge - cp.origin[-1]), cp.J_theta[-1])) @ qd
-        hinge_a = world_accel(inst.hinge, hinge_v, inst.hinge_a)
+        hinge_a = world_accel(inst.hinge, inst.hinge_v, inst.hinge_a)
         t1_axis = R @ np.array([-1.0, 0.0])  # T1's anterior axis
-        axes = theta + psi - d.rest_turn
+        axes = theta + float(np.sum(psi)) - d.rest_turn
         anterior = frame_matrix(axes, 0.0, "exact") @ np.array([-1.0, 0.0])
         superior = frame_matrix(axes, 0.0, "exact") @ np.array([0.0, 1.0])
         offset = R @ inst.head_G * length
@@ -462,11 +524,11 @@ class _Recorder:
         values = {
             "t": t, "T1_x": _mj(position)[0], "T1_z": _mj(position)[1], "T1_rot_deg": math.degrees(base.angle),
             "head_rot_deg": math.degrees(head_angle - self.head0),
-            "head_omega": base.rate + omega + psid,
-            "head_alpha": base.angular + inst.theta_dd + inst.psidd,
+            "head_omega": base.rate + omega + float(np.sum(psid)),
+            "head_alpha": base.angular + inst.theta_dd + float(np.sum(inst.psidd)),
             "head_ax": _mj(head_a)[0], "head_az": _mj(head_a)[1],
             "head_x_rel_T1": _mj(offset)[0], "head_z_rel_T1": _mj(offset)[1],
-            "c0c2_rot_deg": math.degrees(psi), "c0c2_moment": hn.head.upper_neck.curve(psi),
+            **_hinge_values(hn.head.upper_neck, psi),
             "Fx": float(inst.H @ anterior) * force, "Fz": -float(inst.H @ superior) * force,
             "My": -inst.moment * d.moment_unit,
             "T1_ax_local": float(base.accel @ t1_axis) * length, "OC_ax_local": float(R.T @ hinge_a @ [-1.0, 0.0]),
@@ -492,12 +554,13 @@ class _Recorder:
         history = ChainHistory(d.model, ChainLoads(out["t"], np.array(self.loads)), self.steps)
         chain = chain_columns(history)
         notes = history.range_warnings()
-        moment = np.abs(out["c0c2_moment"])
-        tested = hn.head.upper_neck.tested_moment
-        if moment.max() > tested:
-            i = int(np.argmax(moment))
-            notes.append(f"C0-C2 moment {moment[i]:.3g} N m at t = {out['t'][i]:.4g} s exceeds the {tested:g} N m of "
-                         "its tests: the bilinear curve is extrapolated there")
+        neck = hn.head.upper_neck
+        for joint, law in zip(neck.joints, neck.laws, strict=True):
+            moment, tested = np.abs(out[f"{joint.lower()}_moment"]), law.tested_moment
+            if moment.max() > tested:
+                i = int(np.argmax(moment))
+                notes.append(f"{joint[:2]}-{joint[2:]} moment {moment[i]:.3g} N m at t = {out['t'][i]:.4g} s exceeds "
+                             f"the {tested:g} N m of its tests: its curve is extrapolated there")
         for k, joint in enumerate(hn.chain.levels, start=1):
             out[f"L{k}.rot_deg"] = np.degrees(chain[f"L{k}.gamma"] - joint.gamma_0)
             out[f"L{k}.F8"] = chain[f"L{k}.F8"] * hn.force
@@ -558,7 +621,7 @@ def solve_head_neck(head_neck: HeadNeck, pulse: Pulse, *, duration: float | None
         progress(1)
     interval = float(np.min(np.diff(pulse.t)))
     motion_scale = MOTION_SCALE * dynamics.size
-    positions = np.concatenate([np.full(c * n, motion_scale), [MOTION_SCALE]])
+    positions = np.concatenate([np.full(c * n, motion_scale), np.full(dynamics.k, MOTION_SCALE)])
     atol = rtol * np.concatenate([positions, positions / interval])
     start_gamma = np.array([p.gamma for p in dynamics.chain.chain_pose(y[:c * n].reshape(n, c)).levels])
     rows = motion.a / head_neck.length

@@ -97,12 +97,7 @@ def column_kind(name: str) -> str:
 
 def head_object(head: Head) -> dict[str, Any]:
     """The description's ``head`` (docs/CHAIN.md §8) of a head the scene carries."""
-    neck = head.upper_neck
-    return {"mass_kg": head.mass, "inertia_kg_m2": list(head.inertia), "com_m": list(head.com),
-            "upper_neck": {"model": "bilinear",
-                           "flexion_deg_at_Nm": [[m, math.degrees(a)] for m, a in neck.flexion],
-                           "extension_deg_at_Nm": [[m, math.degrees(a)] for m, a in neck.extension],
-                           "tested_moment_Nm": neck.tested_moment, "damping_Nms_per_rad": neck.damping}}
+    return head.description()
 
 
 def head_neck_description(model: mujoco.MjModel) -> dict[str, Any]:

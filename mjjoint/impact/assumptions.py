@@ -24,7 +24,7 @@ from mjjoint.engine.scene import Scene
 from mjjoint.law.constants import paper_constants
 from mjjoint.model.geometry import Circle
 from mjjoint.resources import data_path
-from mjjoint.scene.head_neck import Head, parse_head, read_head
+from mjjoint.scene.head_neck import TWO_JOINT_HEAD, Head, parse_head, read_head
 from mjjoint.scene.params import FITTED_ON, FITTED_ON_SEPARATOR
 
 __all__ = ["scene_assumptions"]
@@ -152,19 +152,35 @@ def _shipped_head() -> Head:
     return parse_head(json.loads(data_path("neck/head.json").read_text(encoding="utf-8")))
 
 
+def _shipped_two_joint_head() -> Head:
+    return parse_head(json.loads(data_path(TWO_JOINT_HEAD).read_text(encoding="utf-8")))
+
+
 def _close(a: Head, b: Head) -> bool:
     x = [a.mass, *a.inertia, *a.com, *a.upper_neck.row()]
     y = [b.mass, *b.inertia, *b.com, *b.upper_neck.row()]
-    return all(math.isclose(u, v, rel_tol=1e-9, abs_tol=1e-12) for u, v in zip(x, y, strict=True))
+    return len(x) == len(y) and all(math.isclose(u, v, rel_tol=1e-9, abs_tol=1e-12) for u, v in zip(x, y, strict=True))
 
 
 def _head_lines(head: Head) -> list[str]:
     shipped = _close(head, _shipped_head())
-    neck = head.upper_neck
-    source = "the mean of Nightingale et al. 2002 (female O-C2)" if shipped else "the scene's own curve"
-    damping = "no damping (none verified)" if neck.damping == 0.0 else f"damping {neck.damping:g} N m s/rad"
-    return [f"C0-C2: one lumped bilinear hinge from {source}, to {neck.tested_moment:g} N m, extrapolated beyond; "
-            f"{damping}; a constant preload holds the head upright at rest",
+    un = head.upper_neck
+    if un.lumped:
+        law = un.laws[0]
+        source = "the mean of Nightingale et al. 2002 (female O-C2)" if shipped else "the scene's own curve"
+        damping = "no damping (none verified)" if law.damping == 0.0 else f"damping {law.damping:g} N m s/rad"
+        neck = [f"C0-C2: one lumped bilinear hinge from {source}, to {law.tested_moment:g} N m, extrapolated beyond; "
+                f"{damping}; a constant preload holds the head upright at rest"]
+    else:
+        calibrated = _close(head, _shipped_two_joint_head())
+        source = ("calibrated on the mean O-C2 curve of Nightingale et al. 2002/2007, split by Panjabi et al. 1988's "
+                  "ROM ratio (mjjoint/data/neck/upper_neck)" if calibrated else "the scene's own curves")
+        damping = ", ".join("no damping (none verified)" if un.law(j).damping == 0.0 else
+                            f"{j} damping {un.law(j).damping:g} N m s/rad" for j in un.joints)
+        neck = [f"upper neck: C0-C1 and C1-C2 hinges with C1 a body (AMMR mass properties and joint places), "
+                f"{source}, to {un.law('C0C1').tested_moment:g} / {un.law('C1C2').tested_moment:g} N m, "
+                f"extrapolated beyond; {damping}; constant preloads hold the head and C1 upright at rest"]
+    return [*neck,
             ("head: AMMR mass and inertia; centre of mass partly assumed (mjjoint/data/neck/README.md)" if shipped
              else f"head: the scene's own ({head.mass:g} kg; not the shipped mjjoint/data/neck/head.json)")]
 

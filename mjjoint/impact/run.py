@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 import time
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import mujoco
@@ -43,6 +44,7 @@ from mjjoint.impact.validity import Validity, ValidityTracker
 from mjjoint.layout import LAYOUT
 from mjjoint.scene.head_neck import (
     BASE_JOINTS,
+    C1_JOINT,
     HEAD_BODY,
     HEAD_JOINT,
     OC_SITE,
@@ -50,6 +52,7 @@ from mjjoint.scene.head_neck import (
     PULSE_TABLE,
     PULSE_TABLE_HEADER,
     Head,
+    HingeLaw,
     read_head,
 )
 from mjjoint.units import STANDARD_GRAVITY
@@ -274,10 +277,11 @@ def pulse_table_capacity(model: mujoco.MjModel, name: str = PULSE_TABLE) -> int:
     return max(0, (model.numeric(name).data.size - PULSE_TABLE_HEADER) // PULSE_ROW)
 
 
-def fill_pulse_table(model: mujoco.MjModel, motion: BaseMotion, base: np.ndarray, head_dof: int, head_qpos: int,
-                     preload: float, name: str = PULSE_TABLE) -> np.ndarray | None:
+def fill_pulse_table(model: mujoco.MjModel, motion: BaseMotion, base: np.ndarray,
+                     hinges: Sequence[tuple[int, int, float]], name: str = PULSE_TABLE) -> np.ndarray | None:
     """The model's pulse table (:data:`mjjoint.scene.head_neck.PULSE_TABLE`, a writable view) filled for
-    ``motion`` and unarmed; None if the model has none or the pulse has more rows than it holds. ``name``: the
+    ``motion`` and unarmed; None if the model has none or the pulse has more rows than it holds. ``hinges``: the
+    upper neck's hinges as (dof, qpos address, preload [N·m]), the head's first (then C1's, if a body). ``name``: the
     table's name (a neck attached into another model: with its prefix, :func:`mjjoint.scene.attach.attach`).
 
     The rows are :meth:`BaseMotion.table`'s: the plugin evaluates from them what :meth:`BaseMotion.acceleration`
@@ -289,8 +293,11 @@ def fill_pulse_table(model: mujoco.MjModel, motion: BaseMotion, base: np.ndarray
         return None
     tab = model.numeric(name).data
     tab[:] = 0.0
+    (head_dof, head_qpos, preload), *c1 = hinges
+    c1_dof, c1_qpos, c1_preload = c1[0] if c1 else (-1, -1, 0.0)
     head = {"armed": 0.0, "rows": len(t), "dof_T1_x": base[0], "dof_T1_z": base[1], "dof_T1_rot": base[2],
-            "dof_head": head_dof, "qpos_head": head_qpos, "preload": preload}
+            "dof_head": head_dof, "qpos_head": head_qpos, "preload": preload,
+            "dof_c1": c1_dof, "qpos_c1": c1_qpos, "preload_c1": c1_preload}
     tab[:PULSE_TABLE_HEADER] = [head[k] for k in LAYOUT["PULSE_TABLE_HEAD"]]
     tab[PULSE_TABLE_HEADER:PULSE_TABLE_HEADER + len(t)] = t
     body = PULSE_TABLE_HEADER + capacity
@@ -335,13 +342,12 @@ class ImpactCase:
         m.opt.integrator = INTEGRATORS[integrator]
         m.opt.tolerance = SOLVER_TOLERANCE
         base = _dofs(m, BASE_JOINTS)
-        head_dof = int(_dofs(m, [HEAD_JOINT])[0])
-        head_qpos = int(m.jnt_qposadr[m.joint(HEAD_JOINT).id])
+        joints = (HEAD_JOINT,) if head.upper_neck.lumped else (HEAD_JOINT, C1_JOINT)
+        hinges = [(int(_dofs(m, [j])[0]), int(m.jnt_qposadr[m.joint(j).id]), preload, law)
+                  for j, preload, law in zip(joints, head.preloads, head.upper_neck.laws, strict=True)]
         free = np.setdiff1d(np.arange(m.nv), base)
         armature = m.dof_armature[base].copy()
         self.motion = motion = BaseMotion(pulse)
-        neck = head.upper_neck
-        preload = head.preload
         self.rows = output_rows(pulse.t, duration)
         moving = _subtree(m, m.body(scene.chain.vertebrae[0]).id)  # T1's subtree (T1 held: the bodies on it)
         masses = m.body_mass[moving]
@@ -354,8 +360,8 @@ class ImpactCase:
                 data.xfrc_applied[moving, 2] = -masses * accel[1]
             else:
                 data.qfrc_applied[base] = armature * accel
-            angle, rate = data.qpos[head_qpos], data.qvel[head_dof]
-            data.qfrc_applied[head_dof] = preload + float(neck.moment(angle)) - neck.damping * rate
+            for dof, qpos, preload, law in hinges:
+                data.qfrc_applied[dof] = preload + float(law.moment(data.qpos[qpos])) - law.damping * data.qvel[dof]
 
         def at_rest(_m, data) -> None:
             apply(_m, data)
@@ -368,23 +374,23 @@ class ImpactCase:
                                    2 * timestep)  # the facet constraints' solref: 2 dt (the start's: START_TIMECONST)
         self.start_residual, self.start_omega2 = start.residual, start.omega2_min
         d.qvel[base] = motion.initial_velocity()
-        self.table = fill_pulse_table(m, motion, base, head_dof, head_qpos, preload) if drive == "base" else None
+        self.table = (fill_pulse_table(m, motion, base, [h[:3] for h in hinges]) if drive == "base" else None)
         self.callback = None if self.table is not None else apply
         """MuJoCo's control callback the steps need (None: the plugin applies the drive from the armed table)."""
         self._bodies = {"head": m.body(HEAD_BODY).id, "T1": m.body(scene.chain.vertebrae[0]).id}
         self._oc = m.site(OC_SITE).id
         self._qpos = {k: int(m.jnt_qposadr[m.joint(k).id]) for k in BASE_JOINTS}
-        self._head_qpos = head_qpos
         self._level_keys = [(f"L{k}.rot_deg", f"L{k}.F8", [f"L{k}.{e.name}" for e in level.joint.elements],
                              level.joint.gamma) for k, level in enumerate(scene.levels, start=1)]
         """Per level the output columns' names (``L<k>.rot_deg``, ``L<k>.F8``, ``L<k>.<element>``) and its home γ."""
         self._head_angle0: float | None = None
         self._gamma0 = [level.joint.gamma for level in scene.levels]
-        self._row_qpos = [self._qpos["T1_x"], self._qpos["T1_z"], self._qpos["T1_rot"], head_qpos]
+        self._row_qpos = [self._qpos["T1_x"], self._qpos["T1_z"], self._qpos["T1_rot"],
+                          *(h[1] for h in hinges)]
         body, site = mujoco.mjtObj.mjOBJ_BODY, mujoco.mjtObj.mjOBJ_SITE
         self._accelerations = ((body, self._bodies["head"]), (site, self._oc), (body, self._bodies["T1"]))
-        sizes = {"t": 1, "qpos": 4, "head_angle": 1, "head_omega": 1, "acc_head": 6, "acc_oc": 6, "acc_t1": 6,
-                 "hmat": 9, "t1mat": 9, "head_xipos": 3, "t1_xpos": 3, "gamma": len(scene.levels),
+        sizes = {"t": 1, "qpos": len(self._row_qpos), "head_angle": 1, "head_omega": 1, "acc_head": 6, "acc_oc": 6,
+                 "acc_t1": 6, "hmat": 9, "t1mat": 9, "head_xipos": 3, "t1_xpos": 3, "gamma": len(scene.levels),
                  "F8": len(scene.levels), "elements": sum(len(keys[2]) for keys in self._level_keys)}
         ends = np.cumsum(list(sizes.values()))
         self._layout = {k: int(e - 1) if k in ("t", "head_angle", "head_omega") else slice(int(e - n), int(e))
@@ -439,7 +445,7 @@ class ImpactCase:
         rotations = [math.degrees(g - g0) for g, g0 in zip(raw[lay["gamma"]], self._gamma0, strict=True)]
         if (not np.all(np.isfinite(raw)) or max(map(abs, rotations), default=0.0) > DIVERGED_ROTATION_DEG
                 or abs(math.degrees(head_angle - self._head_angle0)) > DIVERGED_HEAD_ROTATION_DEG
-                or abs(math.degrees(float(raw[lay["qpos"]][3]))) > DIVERGED_HEAD_ROTATION_DEG
+                or abs(math.degrees(float(np.sum(raw[lay["qpos"]][3:])))) > DIVERGED_HEAD_ROTATION_DEG
                 or math.hypot(a_g[0], a_g[2]) / STANDARD_GRAVITY > DIVERGED_ACCELERATION_G):
             reason = divergence({k: float(v[0]) for k, v in self._columns(raw[None, :]).items()})
             if reason is not None:
@@ -490,7 +496,7 @@ class ImpactCase:
         moment = inertia * alpha + (arm[:, 2] * force[:, 0] - arm[:, 0] * force[:, 2])  # I α + (r×F)_Y
         t1mat = raw[:, lay["t1mat"]].reshape(-1, 3, 3)
         qpos = raw[:, lay["qpos"]]
-        hq = qpos[:, 3]
+        hinge_columns = self._hinge_columns(qpos[:, 3:])
         xipos, xpos = raw[:, lay["head_xipos"]], raw[:, lay["t1_xpos"]]
         columns = {
             "t": raw[:, 0], "T1_x": qpos[:, 0], "T1_z": qpos[:, 1], "T1_rot_deg": np.degrees(qpos[:, 2]),
@@ -498,7 +504,7 @@ class ImpactCase:
             "head_omega": raw[:, lay["head_omega"]], "head_alpha": alpha,
             "head_ax": a_g[:, 0], "head_az": a_g[:, 2],
             "head_x_rel_T1": xipos[:, 0] - xpos[:, 0], "head_z_rel_T1": xipos[:, 2] - xpos[:, 2],
-            "c0c2_rot_deg": np.degrees(hq), "c0c2_moment": head.upper_neck.moment(hq),
+            **hinge_columns,
             "Fx": _dot3(hmat[:, :, 0], force), "Fz": -_dot3(hmat[:, :, 2], force), "My": -moment,
             "T1_ax_local": _dot3(t1mat[:, :, 0], raw[:, lay["acc_t1"]][:, 3:] + gvec),
             "OC_ax_local": _dot3(t1mat[:, :, 0], raw[:, lay["acc_oc"]][:, 3:] + gvec),
@@ -512,6 +518,19 @@ class ImpactCase:
                 columns[name] = forces[:, e]
                 e += 1
         return {k: np.ascontiguousarray(v, dtype=float) for k, v in columns.items()}
+
+    def _hinge_columns(self, angles: np.ndarray) -> dict[str, np.ndarray]:
+        """The upper neck's columns from its hinges' angles (rows × hinges, the head's first): ``c0c2_rot_deg`` (the
+        O–C2 rotation: the lumped hinge's, or C0–C1's + C1–C2's) and ``c0c2_moment`` (the lumped hinge's curve
+        moment, or C1–C2's: what the upper neck puts on C2), and with two joints ``c0c1_rot_deg``,
+        ``c1c2_rot_deg``, ``c0c1_moment``, ``c1c2_moment``."""
+        un = self.head.upper_neck
+        if un.lumped:
+            return {"c0c2_rot_deg": np.degrees(angles[:, 0]), "c0c2_moment": un.laws[0].moment(angles[:, 0])}
+        m01, m12 = un.law("C0C1").moment(angles[:, 0]), un.law("C1C2").moment(angles[:, 1])
+        return {"c0c2_rot_deg": np.degrees(angles[:, 0] + angles[:, 1]), "c0c2_moment": m12,
+                "c0c1_rot_deg": np.degrees(angles[:, 0]), "c1c2_rot_deg": np.degrees(angles[:, 1]),
+                "c0c1_moment": m01, "c1c2_moment": m12}
 
     def _tracking(self, columns: dict[str, np.ndarray], t1_acc: np.ndarray) -> float | None:
         """Largest |T1's acceleration − the pulse's| over the rows [m/s²] (None with a held T1): the T1 body's own
@@ -560,31 +579,43 @@ class ImpactCase:
                                    f"{self.start_omega2:.3g} 1/s^2 < 0): the neck does not rest there",
                                    kind="unstable_start", subject="static start", time=0.0, value=self.start_omega2,
                                    limit=0.0, unit="1/s^2"))
-        moment, t = np.abs(columns["c0c2_moment"]), columns["t"]
-        beyond = moment > neck.tested_moment
-        hinge = None
-        if np.any(beyond):  # from its first exceedance: a horizon (mjjoint.impact.validity)
-            i, peak = int(np.argmax(beyond)), int(np.argmax(moment))
-            hinge = RangeNote(f"C0-C2 moment {moment[i]:.4g} N m at t = {t[i]:.4g} s exceeds the "
-                              f"{neck.tested_moment:g} N m of its tests (Nightingale et al. 2002): the bilinear "
-                              f"curve is extrapolated from there (peak {moment[peak]:.3g} N m at {t[peak]:.4g} s)",
-                              kind="extrapolated", subject="C0-C2 moment", time=float(t[i]), value=float(moment[i]),
-                              limit=neck.tested_moment, unit="N m", count=int(np.count_nonzero(beyond)), steps=rows)
-            notes.append(hinge)
+        hinges = [n for n in (_extrapolated(columns, joint, neck.law(joint), rows) for joint in neck.joints)
+                  if n is not None]  # from its first exceedance: a horizon (mjjoint.impact.validity)
+        notes += hinges
         validity = self.validity.validity()
-        if hinge is not None:
+        for hinge in hinges:
             validity.add(hinge)
         if self.diverged:
             validity.stop(self.stopped_at, self.stop_reason)
         for note in notes:
             warnings.warn(note, RangeWarning, stacklevel=3)
-        notes = [n for n in notes if n is not hinge]  # the hinge's is among the validity's notes now
+        notes = [n for n in notes if all(n is not h for h in hinges)]  # the hinges' are among the validity's now
         if validity.notes or notes:
             warnings.warn(validity.summary_line(also=notes), RangeWarning, stacklevel=3)
         notes += validity.notes
         return ImpactResult(columns, self.timestep, self.integrator, self.steps, wall, self.diverged, self.stopped_at,
                             self.stop_reason, self.start_residual, self.tracking, self.start_omega2, notes,
                             tuple(self.scene.chain.level_names), validity)
+
+
+JOINT_LABELS = {"C0C2": "C0-C2", "C0C1": "C0-C1", "C1C2": "C1-C2"}
+"""How the outputs name each upper-neck joint."""
+
+
+def _extrapolated(columns: dict[str, np.ndarray], joint: str, law: HingeLaw, rows: int) -> RangeNote | None:
+    """The ``extrapolated`` note of an upper-neck joint whose moment passes its tests' largest (None: it stays
+    within): at its first exceedance, with its peak."""
+    label = JOINT_LABELS[joint]
+    moment, t = np.abs(columns[f"{joint.lower()}_moment"]), columns["t"]
+    beyond = moment > law.tested_moment
+    if not np.any(beyond):
+        return None
+    i, peak = int(np.argmax(beyond)), int(np.argmax(moment))
+    return RangeNote(f"{label} moment {moment[i]:.4g} N m at t = {t[i]:.4g} s exceeds the {law.tested_moment:g} N m "
+                     f"of its tests (Nightingale et al. O-C2 flexibility tests): its curve is extrapolated from there "
+                     f"(peak {moment[peak]:.3g} N m at {t[peak]:.4g} s)",
+                     kind="extrapolated", subject=f"{label} moment", time=float(t[i]), value=float(moment[i]),
+                     limit=law.tested_moment, unit="N m", count=int(np.count_nonzero(beyond)), steps=rows)
 
 
 def run_impact(scene: Scene, pulse: Pulse, *, timestep: float = DEFAULT_TIMESTEP, integrator: str = "RK4",

@@ -13,6 +13,9 @@ wrench), the same way whatever the run's time step:
   Newton's path from home, which passes near several equilibria, ended in a different one at each step (C0–C2
   −12.0° at 1e-5 s, −16.3° at 5e-6 s), although the facets' violation at rest is only ≈ 1e-11 m: the start now
   takes the same path at every step (tested);
+* **a capped step.** Each Newton step is scaled down so that no position moves more than :data:`MAX_STEP` in one
+  iteration (the shipped scenes' steps stay below it: their path is plain Newton's method, tested bit for bit);
+  on the physiological neck with its two-joint upper neck the uncapped steps leave for the folded chain;
 * **a stability check.** The smallest eigenvalue of ``M⁻¹ K`` at the start (K = −∂(M q̈)/∂q by central
   differences) is the square of the slowest free vibration's angular frequency; a negative one means the start is
   an unstable equilibrium (the physiological neck's −12.0°: ω² = −4.95 s⁻²; its stable one, −16.3°, is not reached
@@ -120,6 +123,18 @@ def _set_softness(m: mujoco.MjModel, timeconst: float) -> None:
     m.tendon_solref_lim[:, 0] = timeconst
 
 
+MAX_STEP = 0.02
+"""Largest change [m or rad] of any position in one Newton step (:func:`_line_search`)."""
+
+
+def _line_search(net: Callable, q: np.ndarray, free: np.ndarray, step: np.ndarray,
+                 r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The Newton step ``step`` from ``q``, scaled down to at most :data:`MAX_STEP` in any position."""
+    trial = q.copy()
+    trial[free] -= step * min(1.0, MAX_STEP / float(np.max(np.abs(step))))
+    return trial, net(trial)
+
+
 def solve_static_start(scene: Scene, free: np.ndarray, apply: Callable, scale: float, run_timeconst: float, *,
                        tol: float = 1e-8, max_iter: int = 30) -> StaticStart:
     """Put ``scene.data`` at rest on the degrees of freedom ``free`` (the others held): Newton's method from its
@@ -176,12 +191,12 @@ def solve_static_start(scene: Scene, free: np.ndarray, apply: Callable, scale: f
                     if np.max(np.abs(r)) < tol:
                         break
                     try:
-                        q[free] -= np.linalg.solve(_jacobian(net, q, free), r)
+                        step = np.linalg.solve(_jacobian(net, q, free), r)
                     except np.linalg.LinAlgError as exc:
                         raise ConvergenceError(0, f"impact start: Newton iteration {iteration + 1} (facet solref "
                                                   f"{timeconst:g} s): the Jacobian of the net forces is singular "
                                                   f"({exc}); max |M qacc| = {np.max(np.abs(r)):.3g}") from exc
-                    r = net(q)
+                    q, r = _line_search(net, q, free, step, r)
                 res = float(np.max(np.abs(r)))
                 if not res < tol:
                     raise ConvergenceError(0, f"impact start: no static equilibrium under gravity with T1 held "

@@ -22,9 +22,10 @@ notes of ``mjjoint run``/``compare``, :mod:`mjjoint.check.notes`):
 ``facet_tension``
     a level's facet force F8 < 0 (bilateral facets, facet mode ``equality``: the facets would separate);
 ``extrapolated``
-    the C0–C2 hinge's moment beyond the moment its curve was tested to (Nightingale et al. 2002, 2 N m;
-    :attr:`mjjoint.scene.head_neck.UpperNeck.tested_moment`), noted by the run (:meth:`Validity.add`) from its
-    first exceedance;
+    an upper-neck joint's moment (the lumped C0–C2 hinge's, or each of C0–C1 and C1–C2) beyond the moment its
+    curve was tested to (:attr:`mjjoint.scene.head_neck.HingeLaw.tested_moment`: 2 N m for the lumped hinge of the
+    Nightingale et al. 2002 means, 3.5 N m for the calibrated two-joint neck), noted by the run
+    (:meth:`Validity.add`) from its first exceedance, per joint;
 ``facet_open``
     information, not a range warning: a level's facet open, its gap beyond :data:`FACET_OPEN_GAP` (unilateral
     facets, facet mode ``contact``: the facet-gap tendon off its limit, F8 = 0; the gap is the circles' separation

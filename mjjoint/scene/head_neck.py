@@ -23,6 +23,7 @@ an assumption, stated in every impact output.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -33,16 +34,17 @@ import mujoco
 import numpy as np
 
 from mjjoint.errors import InputError
-from mjjoint.layout import LAYOUT, NUMERIC
+from mjjoint.layout import HINGE_POINTS, LAYOUT, NUMERIC
 from mjjoint.output.files import write_text_atomic
 from mjjoint.scene import params
 from mjjoint.scene.build import scene_xml
 from mjjoint.scene.chain import Chain, build_chain_spec, osculating_chain, top_loads
 from mjjoint.units import STANDARD_GRAVITY
 
-__all__ = ["BASE_ARMATURE", "BASE_JOINTS", "HEAD_BODY", "HEAD_JOINT", "HEAD_MARKER", "OC_SITE",
-           "PULSE_ROW", "PULSE_TABLE", "PULSE_TABLE_HEADER", "PULSE_TABLE_ROWS", "UPPER_NECK", "Head", "UpperNeck",
-           "build_head_neck_spec", "head_neck_description", "parse_head",
+__all__ = ["BASE_ARMATURE", "BASE_JOINTS", "C1_BODY", "C1_JOINT", "HEAD_BODY", "HEAD_JOINT", "HEAD_MARKER", "OC_SITE",
+           "PULSE_ROW", "PULSE_TABLE", "PULSE_TABLE_HEADER", "PULSE_TABLE_ROWS", "TWO_JOINTS", "TWO_JOINT_HEAD",
+           "UPPER_NECK", "Atlas", "Head", "HingeLaw", "UpperNeck",
+           "build_head_neck_spec", "head_neck_description", "parse_head", "parse_law", "parse_upper_neck",
            "read_head", "write_head_neck_scene"]
 
 BASE_JOINTS = ("T1_x", "T1_z", "T1_rot")
@@ -52,9 +54,10 @@ HEAD_BODY, HEAD_JOINT, OC_SITE = "head", "head_rot", "head_oc"
 HEAD_MARKER = "mjjoint_head"
 UPPER_NECK = NUMERIC["UPPER_NECK"]
 PULSE_TABLE = NUMERIC["PULSE_TABLE"]
-"""Numeric ``[armed, rows, dof T1_x, dof T1_z, dof T1_rot, dof head_rot, qpos head_rot, preload, t × capacity,
-(a_X, a_Z, c2, c3) × capacity]`` (c2, c3: T1's rotation spline on the interval from the row): T1's drive and the
-C0–C2 hinge for the engine plugin (``native/tissue.c``), filled and armed by the impact run
+"""Numeric ``[armed, rows, dof T1_x, dof T1_z, dof T1_rot, dof head_rot, qpos head_rot, preload, dof c1_rot,
+qpos c1_rot, preload C1, t × capacity, (a_X, a_Z, c2, c3) × capacity]`` (c2, c3: T1's rotation spline on the
+interval from the row; dof c1_rot −1 with a lumped hinge): T1's drive and the upper neck's hinges for the engine
+plugin (``native/tissue.c``), filled and armed by the impact run
 (:mod:`mjjoint.impact.run`)."""
 PULSE_TABLE_HEADER = len(LAYOUT["PULSE_TABLE_HEAD"])
 PULSE_ROW = 1 + len(LAYOUT["PULSE_ROW"])
@@ -62,61 +65,127 @@ PULSE_ROW = 1 + len(LAYOUT["PULSE_ROW"])
 PULSE_TABLE_ROWS = 4096
 """Rows the scene's pulse table holds (a pulse with more rows runs on the Python control callback)."""
 HEAD_KEYS = ("mass_kg", "inertia_kg_m2", "com_m", "upper_neck", "schema", "source", "note")
-UPPER_NECK_KEYS = ("model", "flexion_deg_at_Nm", "extension_deg_at_Nm", "tested_moment_Nm", "damping_Nms_per_rad",
-                   "source")
+LAW_KEYS = ("model", "flexion_deg_at_Nm", "extension_deg_at_Nm", "tested_moment_Nm", "damping_Nms_per_rad",
+            "source")
+LAW_MODELS = ("bilinear", "piecewise_linear")
+TWO_JOINTS = "two_joints"
+TWO_JOINT_KEYS = ("model", "C1", "c0c1_m", "C0C1", "C1C2", "source", "note")
+C1_KEYS = ("mass_kg", "inertia_kg_m2", "com_m", "source")
+TWO_JOINT_HEAD = "neck/head_two_joints.json"
+"""The shipped head with its calibrated two-joint upper neck (package data; ``python -m mjjoint.tools.upper_neck``)."""
+C1_BODY, C1_JOINT = "C1", "c1_rot"
+"""The atlas body of a two-joint upper neck and its C1–C2 hinge (the head's ``head_rot`` is then C0–C1)."""
 
 
 @dataclass(frozen=True)
-class UpperNeck:
-    """The lumped C0–C2 hinge: bilinear per direction through (0, 0), (M_a, θ_a), (M_b, θ_b); SI.
+class HingeLaw:
+    """One upper-neck hinge's moment–rotation law: piecewise linear per direction through (0, 0) and its points
+    (M_i, θ_i), continued beyond the last with the last segment's slope (extrapolated, warned); SI.
+
+    The lumped C0–C2 hinge's ``bilinear`` form is this law with two points per direction (docs/CHAIN.md §8).
 
     Attributes
     ----------
-    flexion, extension : ((M_a, θ_a), (M_b, θ_b))
-        Moments [N·m] and rotations [rad] (positive) of the two points per direction.
+    flexion, extension : tuple of (M, θ)
+        Moments [N·m] and rotations [rad], positive and increasing, 1 ... :data:`HINGE_POINTS` per direction.
     damping : float
         [N·m·s/rad].
     tested_moment : float
-        The largest moment of the data [N·m]; beyond it the curve is extrapolated (warned).
+        The largest moment of the data [N·m]; beyond it the curve is extrapolated (warned, the validity horizon).
     """
 
-    flexion: tuple[tuple[float, float], tuple[float, float]]
-    extension: tuple[tuple[float, float], tuple[float, float]]
+    flexion: tuple[tuple[float, float], ...]
+    extension: tuple[tuple[float, float], ...]
     damping: float
     tested_moment: float
 
     def moment(self, angle: np.ndarray | float) -> np.ndarray:
-        """The hinge's moment on the head [N·m] about +Y (flexion positive) at ``angle`` [rad]: it opposes it."""
+        """The hinge's curve moment [N·m] about +Y (flexion positive) at ``angle`` [rad]: it opposes it (the
+        plugin's ``hinge_moment`` arithmetic, native/tissue.c)."""
         a = np.asarray(angle, dtype=float)
-        out = np.empty_like(a)
-        for sign, ((ma, ta), (mb, tb)) in ((1.0, self.flexion), (-1.0, self.extension)):
-            x = np.abs(a)
-            mag = np.where(x <= ta, x * ma / ta, ma + (x - ta) * (mb - ma) / (tb - ta))
+        x = np.abs(a)
+        out = np.zeros_like(a)
+        for sign, points in ((1.0, self.flexion), (-1.0, self.extension)):
+            m = np.array([0.0, *(p[0] for p in points)])
+            t = np.array([0.0, *(p[1] for p in points)])
+            i = np.minimum(np.searchsorted(t[1:], x, side="left"), len(points) - 1)
+            mag = m[i] + (x - t[i]) * (m[i + 1] - m[i]) / (t[i + 1] - t[i])
             side = a >= 0.0 if sign > 0 else a < 0.0
             out = np.where(side, -sign * mag, out)
         return out
 
     def row(self) -> list[float]:
-        """The numbers of the numeric :data:`UPPER_NECK`, in the order of ``MJJ_UPPER_NECK`` (layout.h)."""
-        (fa, fb), (ea, eb) = self.flexion, self.extension
-        named = {"flexion_Ma": fa[0], "flexion_theta_a": fa[1], "flexion_Mb": fb[0], "flexion_theta_b": fb[1],
-                 "extension_Ma": ea[0], "extension_theta_a": ea[1], "extension_Mb": eb[0],
-                 "extension_theta_b": eb[1], "damping": self.damping, "tested_moment": self.tested_moment}
-        return [named[k] for k in LAYOUT["UPPER_NECK"]]
+        """The numbers of one law block of the numeric :data:`UPPER_NECK` (``MJJ_HINGE_LAW`` then the points,
+        layout.h)."""
+        named = {"flexion_points": len(self.flexion), "extension_points": len(self.extension),
+                 "damping": self.damping, "tested_moment": self.tested_moment}
+        out = [float(named[k]) for k in LAYOUT["HINGE_LAW"]]
+        for points in (self.flexion, self.extension):
+            padded = list(points) + [(0.0, 0.0)] * (HINGE_POINTS - len(points))
+            out += [v for p in padded for v in p]
+        return out
 
     @classmethod
-    def of_row(cls, row) -> UpperNeck:
-        """The hinge of a :meth:`row`."""
-        r = {k: float(v) for k, v in zip(LAYOUT["UPPER_NECK"], row, strict=True)}
-        return cls(((r["flexion_Ma"], r["flexion_theta_a"]), (r["flexion_Mb"], r["flexion_theta_b"])),
-                   ((r["extension_Ma"], r["extension_theta_a"]), (r["extension_Mb"], r["extension_theta_b"])),
+    def of_row(cls, row) -> HingeLaw:
+        """The law of a :meth:`row`."""
+        n = len(LAYOUT["HINGE_LAW"])
+        r = {k: float(v) for k, v in zip(LAYOUT["HINGE_LAW"], row[:n], strict=True)}
+        flex = np.asarray(row[n:n + 2 * HINGE_POINTS], dtype=float).reshape(-1, 2)
+        ext = np.asarray(row[n + 2 * HINGE_POINTS:n + 4 * HINGE_POINTS], dtype=float).reshape(-1, 2)
+        return cls(tuple((float(m), float(t)) for m, t in flex[:int(r["flexion_points"])]),
+                   tuple((float(m), float(t)) for m, t in ext[:int(r["extension_points"])]),
                    r["damping"], r["tested_moment"])
+
+
+HINGE_ROW = len(LAYOUT["HINGE_LAW"]) + 4 * HINGE_POINTS
+"""Numbers of one law block of :data:`UPPER_NECK`."""
+
+
+@dataclass(frozen=True)
+class Atlas:
+    """C1 as a body of a two-joint upper neck: mass [kg], principal inertia about its mass centre [kg·m²] (MuJoCo
+    body X, Y, Z), mass centre [m] (anterior, superior) from the C1–C2 hinge, and the C0–C1 hinge's place [m]
+    (anterior, superior) from the C1–C2 hinge; axes: the head's rest axes (docs/CHAIN.md §8)."""
+
+    mass: float
+    inertia: tuple[float, float, float]
+    com: tuple[float, float]
+    c0c1: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class UpperNeck:
+    """The upper neck: the lumped C0–C2 hinge (``joints`` = ("C0C2",), ``atlas`` None) or C0–C1 and C1–C2 with C1
+    a body (``joints`` = ("C0C1", "C1C2")); ``laws`` in the same order."""
+
+    joints: tuple[str, ...]
+    laws: tuple[HingeLaw, ...]
+    atlas: Atlas | None = None
+
+    @property
+    def lumped(self) -> bool:
+        """One C0–C2 hinge."""
+        return self.atlas is None
+
+    def law(self, joint: str) -> HingeLaw:
+        """The law of ``joint`` ("C0C2", "C0C1" or "C1C2")."""
+        return self.laws[self.joints.index(joint)]
+
+    def row(self) -> list[float]:
+        """The numeric :data:`UPPER_NECK`: one law block per hinge, the head's hinge first."""
+        return [v for law in self.laws for v in law.row()]
+
+    @classmethod
+    def of_row(cls, row, atlas: Atlas | None) -> UpperNeck:
+        """The upper neck of a :meth:`row` (``atlas`` from the scene's :data:`HEAD_MARKER`)."""
+        laws = tuple(HingeLaw.of_row(row[i:i + HINGE_ROW]) for i in range(0, len(row), HINGE_ROW))
+        return cls(("C0C2",) if atlas is None else ("C0C1", "C1C2"), laws, atlas)
 
 
 @dataclass(frozen=True)
 class Head:
     """The head: mass [kg], principal inertia about its centre of mass [kg·m²] (MuJoCo body X, Y, Z), centre of mass
-    [m] (anterior, superior) from the C0–C2 hinge, and the hinge."""
+    [m] (anterior, superior) from its hinge (C0–C2 lumped, else C0–C1), and the upper neck."""
 
     mass: float
     inertia: tuple[float, float, float]
@@ -125,21 +194,133 @@ class Head:
 
     @property
     def preload(self) -> float:
-        """The hinge's constant moment on the head [N·m] about +Y that holds it upright at rest (module docstring)."""
+        """The head's hinge's constant moment on the head [N·m] about +Y that holds it upright at rest (module
+        docstring)."""
         return -self.com[0] * self.mass * STANDARD_GRAVITY
+
+    @property
+    def carried_mass(self) -> float:
+        """Mass [kg] the top vertebra carries: the head, and C1 where it is a body."""
+        atlas = self.upper_neck.atlas
+        return self.mass + (atlas.mass if atlas is not None else 0.0)
+
+    @property
+    def carried_arm(self) -> float:
+        """Anterior offset [m] of the carried mass centre (:attr:`carried_mass`) from the top vertebra's hinge."""
+        atlas = self.upper_neck.atlas
+        if atlas is None:
+            return self.com[0]
+        return (self.mass * (atlas.c0c1[0] + self.com[0]) + atlas.mass * atlas.com[0]) / self.carried_mass
+
+    @property
+    def preloads(self) -> tuple[float, ...]:
+        """Each hinge's preload [N·m] (the order of ``upper_neck.joints``): the lumped one, or C0–C1 (the head's
+        weight about it) and C1–C2 (the head's and C1's weight about it)."""
+        if self.upper_neck.lumped:
+            return (self.preload,)
+        return (self.preload, -self.carried_arm * self.carried_mass * STANDARD_GRAVITY)
+
+    def description(self) -> dict[str, Any]:
+        """The ``head`` object of this head (degrees, N·m), as :func:`parse_head` reads it back."""
+        def law_obj(law: HingeLaw) -> dict[str, Any]:
+            return {"model": "piecewise_linear",
+                    "flexion_deg_at_Nm": [[m, math.degrees(t)] for m, t in law.flexion],
+                    "extension_deg_at_Nm": [[m, math.degrees(t)] for m, t in law.extension],
+                    "tested_moment_Nm": law.tested_moment, "damping_Nms_per_rad": law.damping}
+
+        un = self.upper_neck
+        if un.lumped:
+            neck: dict[str, Any] = law_obj(un.laws[0])
+        else:
+            a = un.atlas
+            neck = {"model": TWO_JOINTS, "C1": {"mass_kg": a.mass, "inertia_kg_m2": list(a.inertia),
+                                                "com_m": list(a.com)},
+                    "c0c1_m": list(a.c0c1), "C0C1": law_obj(un.law("C0C1")), "C1C2": law_obj(un.law("C1C2"))}
+        return {"mass_kg": self.mass, "inertia_kg_m2": list(self.inertia), "com_m": list(self.com),
+                "upper_neck": neck}
 
 
 def _number(v: Any) -> bool:
     return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def _curve(obj: Any, field: str) -> tuple[tuple[float, float], tuple[float, float]]:
-    ok = (isinstance(obj, list) and len(obj) == 2 and all(isinstance(p, list) and len(p) == 2 for p in obj)
+def _curve(obj: Any, field: str, model: str) -> tuple[tuple[float, float], ...]:
+    count = (2, 2) if model == "bilinear" else (1, HINGE_POINTS)
+    allowed = (f"{count[0]} ... {count[1]} points [[M, deg], ...] with moments [N m] and rotations [deg] positive "
+               "and increasing" if count[0] != count[1] else
+               "two points [[M_a, deg_a], [M_b, deg_b]] with 0 < M_a < M_b [N m] and 0 < deg_a < deg_b [deg]")
+    ok = (isinstance(obj, list) and count[0] <= len(obj) <= count[1]
+          and all(isinstance(p, list) and len(p) == 2 for p in obj)
           and all(_number(v) and v > 0 for p in obj for v in p))
-    if not ok or not (obj[0][0] < obj[1][0] and obj[0][1] < obj[1][1]):
-        raise InputError(field, "two points [[M_a, deg_a], [M_b, deg_b]] with 0 < M_a < M_b [N m] and "
-                         "0 < deg_a < deg_b [deg]", obj)
-    return tuple((float(m), math.radians(d)) for m, d in obj)  # type: ignore[return-value]
+    if not ok or not all(a[0] < b[0] and a[1] < b[1] for a, b in itertools.pairwise(obj)):
+        raise InputError(field, allowed, obj)
+    return tuple((float(m), math.radians(d)) for m, d in obj)
+
+
+def _body_numbers(obj: Mapping[str, Any], where: str, mass_range: tuple[float, float], what: str) -> tuple:
+    """Mass, principal inertia and mass centre of a body object (the head's or C1's fields)."""
+    mass = obj.get("mass_kg")
+    if not (_number(mass) and mass_range[0] <= mass <= mass_range[1]):
+        raise InputError(f"{where}.mass_kg", f"{what} mass in kilograms, {mass_range[0]:g} ... {mass_range[1]:g}",
+                         mass)
+    inertia = obj.get("inertia_kg_m2")
+    if not (isinstance(inertia, list) and len(inertia) == 3 and all(_number(v) and 0 < v < 0.2 for v in inertia)):
+        raise InputError(f"{where}.inertia_kg_m2", "three principal moments [kg m^2] about MuJoCo X, Y, Z, each "
+                         "0 ... 0.2", inertia)
+    a, b, c = sorted(inertia)
+    if a + b < c:
+        raise InputError(f"{where}.inertia_kg_m2", "a rigid body's moments (the two smaller add up to the largest)",
+                         inertia)
+    return float(mass), tuple(float(v) for v in inertia), _pair(obj.get("com_m"), f"{where}.com_m")
+
+
+def _pair(value: Any, field: str) -> tuple[float, float]:
+    if not (isinstance(value, list) and len(value) == 2 and all(_number(v) and abs(v) < 0.2 for v in value)):
+        raise InputError(field, "two numbers [m], each within 0.2 m: (anterior, superior) from the hinge below",
+                         value)
+    return float(value[0]), float(value[1])
+
+
+def _unknown(obj: Mapping[str, Any], keys: tuple[str, ...], where: str) -> None:
+    unknown = sorted(set(obj) - set(keys))
+    if unknown:
+        raise InputError(f"{where}.{unknown[0]}", f"one of {keys}", unknown[0])
+
+
+def parse_law(un: Any, where: str) -> HingeLaw:
+    """Validate one hinge law object (``bilinear`` or ``piecewise_linear``, docs/CHAIN.md §8)."""
+    if not isinstance(un, Mapping):
+        raise InputError(where, "an object (model, flexion_deg_at_Nm, extension_deg_at_Nm, tested_moment_Nm, "
+                         "damping_Nms_per_rad)", un)
+    _unknown(un, LAW_KEYS, where)
+    model = un.get("model")
+    if model not in LAW_MODELS:
+        raise InputError(f"{where}.model", f"one of {LAW_MODELS}", model)
+    damping = un.get("damping_Nms_per_rad", 0.0)
+    if not (_number(damping) and damping >= 0):
+        raise InputError(f"{where}.damping_Nms_per_rad", "a number >= 0 [N m s/rad]", damping)
+    tested = un.get("tested_moment_Nm")
+    if not (_number(tested) and tested > 0):
+        raise InputError(f"{where}.tested_moment_Nm", "a positive moment [N m]", tested)
+    return HingeLaw(_curve(un.get("flexion_deg_at_Nm"), f"{where}.flexion_deg_at_Nm", model),
+                    _curve(un.get("extension_deg_at_Nm"), f"{where}.extension_deg_at_Nm", model),
+                    float(damping), float(tested))
+
+
+def parse_upper_neck(un: Any, where: str) -> UpperNeck:
+    """Validate the ``upper_neck``: a lumped hinge law, or ``model: two_joints`` with C1's mass properties, the
+    C0–C1 hinge's place and the laws ``C0C1``, ``C1C2`` (docs/CHAIN.md §8)."""
+    if not (isinstance(un, Mapping) and un.get("model") == TWO_JOINTS):
+        return UpperNeck(("C0C2",), (parse_law(un, where),))
+    _unknown(un, TWO_JOINT_KEYS, where)
+    c1 = un.get("C1")
+    if not isinstance(c1, Mapping):
+        raise InputError(f"{where}.C1", "an object {mass_kg, inertia_kg_m2, com_m}: C1's mass properties", c1)
+    _unknown(c1, C1_KEYS, f"{where}.C1")
+    mass, inertia, com = _body_numbers(c1, f"{where}.C1", (0.01, 1.0), "C1's")
+    atlas = Atlas(mass, inertia, com, _pair(un.get("c0c1_m"), f"{where}.c0c1_m"))
+    return UpperNeck(("C0C1", "C1C2"), (parse_law(un.get("C0C1"), f"{where}.C0C1"),
+                                        parse_law(un.get("C1C2"), f"{where}.C1C2")), atlas)
 
 
 def parse_head(obj: Mapping[str, Any], where: str = "head") -> Head:
@@ -152,49 +333,16 @@ def parse_head(obj: Mapping[str, Any], where: str = "head") -> Head:
     """
     if not isinstance(obj, Mapping):
         raise InputError(where, "an object with mass_kg, inertia_kg_m2, com_m, upper_neck", obj)
-    unknown = sorted(set(obj) - set(HEAD_KEYS))
-    if unknown:
-        raise InputError(f"{where}.{unknown[0]}", f"one of {HEAD_KEYS}", unknown[0])
-    mass = obj.get("mass_kg")
-    if not (_number(mass) and 0.5 <= mass <= 10.0):
-        raise InputError(f"{where}.mass_kg", "a head's mass in kilograms, 0.5 ... 10", mass)
-    inertia = obj.get("inertia_kg_m2")
-    if not (isinstance(inertia, list) and len(inertia) == 3 and all(_number(v) and 0 < v < 0.2 for v in inertia)):
-        raise InputError(f"{where}.inertia_kg_m2", "three principal moments [kg m^2] about MuJoCo X, Y, Z, each "
-                         "0 ... 0.2", inertia)
-    a, b, c = sorted(inertia)
-    if a + b < c:
-        raise InputError(f"{where}.inertia_kg_m2", "a rigid body's moments (the two smaller add up to the largest)",
-                         inertia)
-    com = obj.get("com_m")
-    if not (isinstance(com, list) and len(com) == 2 and all(_number(v) and abs(v) < 0.2 for v in com)):
-        raise InputError(f"{where}.com_m", "two numbers [m], each within 0.2 m: (anterior, superior) from the "
-                         "C0-C2 hinge", com)
-    un = obj.get("upper_neck")
-    if not isinstance(un, Mapping):
-        raise InputError(f"{where}.upper_neck", "an object (model, flexion_deg_at_Nm, extension_deg_at_Nm, "
-                         "tested_moment_Nm, damping_Nms_per_rad)", un)
-    unknown = sorted(set(un) - set(UPPER_NECK_KEYS))
-    if unknown:
-        raise InputError(f"{where}.upper_neck.{unknown[0]}", f"one of {UPPER_NECK_KEYS}", unknown[0])
-    if un.get("model") != "bilinear":
-        raise InputError(f"{where}.upper_neck.model", "'bilinear'", un.get("model"))
-    damping = un.get("damping_Nms_per_rad", 0.0)
-    if not (_number(damping) and damping >= 0):
-        raise InputError(f"{where}.upper_neck.damping_Nms_per_rad", "a number >= 0 [N m s/rad]", damping)
-    tested = un.get("tested_moment_Nm")
-    if not (_number(tested) and tested > 0):
-        raise InputError(f"{where}.upper_neck.tested_moment_Nm", "a positive moment [N m]", tested)
-    neck = UpperNeck(_curve(un.get("flexion_deg_at_Nm"), f"{where}.upper_neck.flexion_deg_at_Nm"),
-                     _curve(un.get("extension_deg_at_Nm"), f"{where}.upper_neck.extension_deg_at_Nm"),
-                     float(damping), float(tested))
-    return Head(float(mass), tuple(float(v) for v in inertia), tuple(float(v) for v in com), neck)  # type: ignore
+    _unknown(obj, HEAD_KEYS, where)
+    mass, inertia, com = _body_numbers(obj, where, (0.5, 10.0), "a head's")
+    return Head(mass, inertia, com, parse_upper_neck(obj.get("upper_neck"), f"{where}.upper_neck"))
 
 
 def head_loads0(chain: Chain, head: Head) -> np.ndarray:
-    """Row-0 loads (n, 3): the head's static wrench on the top vertebra at its load point (paper axes: x2 posterior)."""
-    weight = head.mass * STANDARD_GRAVITY
-    return top_loads(len(chain.levels), (0.0, -weight, head.com[0] * weight))
+    """Row-0 loads (n, 3): the static wrench of the head (and of C1 where it is a body) on the top vertebra at its
+    load point (paper axes: x2 posterior)."""
+    weight = head.carried_mass * STANDARD_GRAVITY
+    return top_loads(len(chain.levels), (0.0, -weight, head.carried_arm * weight))
 
 
 def build_head_neck_spec(chain: Chain, head: Head, *, name: str = "head_neck") -> mujoco.MjSpec:
@@ -211,14 +359,23 @@ def build_head_neck_spec(chain: Chain, head: Head, *, name: str = "head_neck") -
         t1.add_joint(name=joint, type=kind, axis=axis, armature=BASE_ARMATURE)
     top = spec.body(chain.vertebrae[-1])
     hinge = spec.site(f"{params.level_prefix(len(chain.levels))}load_point")
-    body = top.add_body(name=HEAD_BODY, pos=list(hinge.pos))
+    atlas = head.upper_neck.atlas
+    if atlas is None:
+        body = top.add_body(name=HEAD_BODY, pos=list(hinge.pos))
+    else:  # C1 on the C1-C2 hinge at the load point, the head on the C0-C1 hinge on C1
+        c1 = top.add_body(name=C1_BODY, pos=list(hinge.pos))
+        c1.mass, c1.inertia, c1.explicitinertial = atlas.mass, list(atlas.inertia), True
+        c1.ipos = [atlas.com[0], 0.0, atlas.com[1]]
+        c1.add_joint(name=C1_JOINT, type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0])
+        body = c1.add_body(name=HEAD_BODY, pos=[atlas.c0c1[0], 0.0, atlas.c0c1[1]])
     body.mass, body.inertia, body.explicitinertial = head.mass, list(head.inertia), True
     body.ipos = [head.com[0], 0.0, head.com[1]]
     body.add_joint(name=HEAD_JOINT, type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0, 1, 0])
     body.add_site(name=OC_SITE, pos=[0.0, 0.0, 0.0], size=[0.003, 0, 0])
     body.add_geom(name="head_shape", type=mujoco.mjtGeom.mjGEOM_ELLIPSOID, size=[0.095, 0.075, 0.1],
                   pos=[head.com[0], 0.0, head.com[1]], contype=0, conaffinity=0, density=0, rgba=[0.9, 0.8, 0.7, 0.4])
-    spec.add_numeric(name=HEAD_MARKER, data=[head.mass, *head.inertia, *head.com])
+    c1_data = [] if atlas is None else [atlas.mass, *atlas.inertia, *atlas.com, *atlas.c0c1]
+    spec.add_numeric(name=HEAD_MARKER, data=[head.mass, *head.inertia, *head.com, *c1_data])
     spec.add_numeric(name=UPPER_NECK, data=head.upper_neck.row())
     spec.add_numeric(name=PULSE_TABLE, data=np.zeros(PULSE_TABLE_HEADER + PULSE_ROW * PULSE_TABLE_ROWS))
     spec.add_key(name="home", qpos=[0.0] * len(spec.joints))
@@ -232,23 +389,27 @@ def read_head(model: mujoco.MjModel) -> Head | None:
         un = model.numeric(UPPER_NECK).data
     except KeyError:
         return None
-    return Head(float(h[0]), (float(h[1]), float(h[2]), float(h[3])), (float(h[4]), float(h[5])),
-                UpperNeck.of_row(un))
+    v = [float(x) for x in h]
+    atlas = None if len(v) == 6 else Atlas(v[6], (v[7], v[8], v[9]), (v[10], v[11]), (v[12], v[13]))
+    return Head(v[0], (v[1], v[2], v[3]), (v[4], v[5]), UpperNeck.of_row(un, atlas))
 
 
-def head_neck_description(chain_obj: Mapping[str, Any], head_obj: Mapping[str, Any]) -> dict[str, Any]:
+def head_neck_description(chain_obj: Mapping[str, Any], head_obj: Mapping[str, Any],
+                          head_source: str = "head and lumped C0-C2 from mjjoint/data/neck/head.json"
+                          ) -> dict[str, Any]:
     """The shipped head–neck description (``assets/head_neck.json``) from a chain description and a head object.
 
     The chain's polynomial facets become their osculating circles at the initial contact
     (:func:`mjjoint.scene.chain.osculating_chain`: exact facet kinematics without followers, docs/CHAIN.md §7) and
     the slack rule is on (MODEL.md §5): with the smooth polynomials the component model's elements push where a
-    ligament cannot, and the shipped NBDL run diverges at 110 ms (docs/VALIDATION.md).
+    ligament cannot, and the shipped NBDL run diverges at 110 ms (docs/VALIDATION.md). ``head_source`` names
+    where the head object comes from, in the description's text.
     """
     head = {k: v for k, v in head_obj.items() if k != "schema"}
     out = {**osculating_chain(chain_obj), "slack": True, "head": head}
     out["description"] = ("Head-neck chain for impact runs (issue 14): " + str(chain_obj.get("description", ""))
                           + " Facets replaced by their osculating circles at the initial contact; slack rule on; "
-                          "head and lumped C0-C2 from mjjoint/data/neck/head.json (sources in its README).")
+                          + head_source + " (sources in its README).")
     return out
 
 

@@ -51,6 +51,7 @@ from mjjoint.impact.report import NBDL_PULSE
 from mjjoint.impact.run import DEFAULT_TIMESTEP
 from mjjoint.resources import data_path
 from mjjoint.scene.facets import FACET_MODES
+from mjjoint.scene.head_neck import TWO_JOINTS
 from mjjoint.sweep.combine import Case, cases
 from mjjoint.sweep.parameters import Parameter, finite_number, parse_values
 
@@ -221,6 +222,18 @@ def _scale_constants(description: dict, parameter: Parameter, factor: float) -> 
     return out
 
 
+def _law_case(law: Mapping[str, Any], name: str, value: float) -> dict[str, Any]:
+    """An upper-neck hinge law object with ``upper_neck.damping`` set or ``upper_neck.stiffness_scale`` applied
+    (its moments × value)."""
+    out = dict(law)
+    if name == "upper_neck.damping":
+        out["damping_Nms_per_rad"] = value
+    else:
+        for key in ("flexion_deg_at_Nm", "extension_deg_at_Nm"):
+            out[key] = [[moment * value, angle] for moment, angle in out[key]]
+    return out
+
+
 def case_description(description: Mapping[str, Any], spec: ImpactSweepSpec, case: Case) -> dict:
     """The head–neck chain description of a case: the base description with its tissue parameters set."""
     out = dict(description)
@@ -230,10 +243,9 @@ def case_description(description: Mapping[str, Any], spec: ImpactSweepSpec, case
             out = _scale_constants(out, p, value)
         elif p.name.startswith("upper_neck."):
             un = dict(out["head"]["upper_neck"])
-            if p.name == "upper_neck.damping":
-                un["damping_Nms_per_rad"] = value
+            if un.get("model") == TWO_JOINTS:  # each joint's law alike
+                un.update({j: _law_case(un[j], p.name, value) for j in ("C0C1", "C1C2")})
             else:
-                for key in ("flexion_deg_at_Nm", "extension_deg_at_Nm"):
-                    un[key] = [[moment * value, angle] for moment, angle in un[key]]
+                un = _law_case(un, p.name, value)
             out["head"] = {**out["head"], "upper_neck": un}
     return out

@@ -31,7 +31,7 @@ from mjjoint.ligament.fit import IdentifiabilityWarning
 from mjjoint.output.files import write_text_atomic
 from mjjoint.resources import data_path
 from mjjoint.scene.anatomy import ANATOMY_FILE, LIGAMENTS_FILE, anatomical_chain, carried_home, level_names
-from mjjoint.scene.head_neck import head_neck_description
+from mjjoint.scene.head_neck import TWO_JOINT_HEAD, head_neck_description, parse_head
 from mjjoint.tools.physiological import JOINT_FILE, LIGAMENTS, ligament_fit
 from mjjoint.units import STANDARD_GRAVITY
 from mjjoint.validation.data import load_ligament_curves, load_segment_curves
@@ -136,12 +136,14 @@ def _neck_chain(factors: Mapping[str, float] | None = None) -> dict[str, Any]:
 
 def build_head_neck(discs: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """The physiological head–neck description: the per-level neck (each level's disc times its factor of the disc
-    file, ``discs``; default the shipped one) and the shipped head."""
+    file, ``discs``; default the shipped one) and the shipped head on its calibrated two-joint upper neck
+    (:data:`mjjoint.scene.head_neck.TWO_JOINT_HEAD`, :mod:`mjjoint.tools.upper_neck`)."""
     discs = discs if discs is not None else _read(DISCS_FILE)
     factors = {name: d["factor"] for name, d in discs["levels"].items()}
-    head = _read("neck/head.json")
+    head = _read(TWO_JOINT_HEAD)
     chain = _with_calibration(_neck_chain(factors), _read(LIGAMENTS_FILE), discs)
-    return head_neck_description(carried_home(chain, head["mass_kg"] * STANDARD_GRAVITY), head)
+    carried = parse_head(head).carried_mass  # the head and C1
+    return head_neck_description(carried_home(chain, carried * STANDARD_GRAVITY), head, HEAD_SOURCE)
 
 
 def _level_flexion(desc: Mapping[str, Any], k: int, factor: float, moments) -> np.ndarray:
@@ -214,6 +216,9 @@ def build_discs(progress=None) -> dict[str, Any]:
     }
 
 
+HEAD_SOURCE = ("head, C1 and the two-joint upper neck (C0-C1, C1-C2) from mjjoint/data/neck/head_two_joints.json, "
+               "built by python -m mjjoint.tools.upper_neck")
+"""What the physiological neck's description says of its head."""
 NECK_SCENE, NECK_XML = "head_neck_physio.json", "head_neck_physio.xml"
 """The physiological neck's description and scene in ``assets/``, beside the shipped ``head_neck.*`` (the paper's
 stacked chain): docs/CHAIN.md §9 says why it is not the default."""

@@ -37,7 +37,7 @@ def test_shipped_description_regenerates_and_the_scene_rebuilds_from_it():
 
 
 def test_upper_neck_curve_passes_through_the_data_means():
-    neck = parse_head(HEAD).upper_neck
+    neck = parse_head(HEAD).upper_neck.laws[0]
     m = neck.moment(np.radians([14.065, 23.539, -15.199, -24.048, 0.0]))
     np.testing.assert_allclose(m, [-1.0, -2.0, 1.0, 2.0, 0.0], atol=1e-12)  # it opposes the rotation
     # beyond the data: the 1 -> 2 N m slope continued

@@ -157,7 +157,7 @@ def test_a_facet_that_pulls_at_rest_is_refused():
     scene = Scene(str(scene_path("head_neck.xml")), facet="contact")
     m, d = scene.model, scene.data
     free = np.setdiff1d(np.arange(m.nv), [m.jnt_dofadr[m.joint(n).id] for n in BASE_JOINTS])
-    head, neck = read_head(m), read_head(m).upper_neck
+    head, neck = read_head(m), read_head(m).upper_neck.laws[0]
     body, site = m.body(HEAD_BODY).id, m.site(OC_SITE).id
     hinge_dof, hinge_qpos = m.jnt_dofadr[m.joint(HEAD_JOINT).id], m.jnt_qposadr[m.joint(HEAD_JOINT).id]
 

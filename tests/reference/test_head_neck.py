@@ -79,7 +79,7 @@ def test_a_bad_head_names_its_field():
 
 
 def test_the_bilinear_hinge_passes_through_its_points():
-    neck = parse_head(json.loads(DESCRIPTION.read_text())["head"]).upper_neck
+    neck = parse_head(json.loads(DESCRIPTION.read_text())["head"]).upper_neck.laws[0]
     for (m, a), sign, table in ((neck.flexion[0], 1, neck.flexion), (neck.extension[1], -1, neck.extension)):
         assert neck.curve(sign * a) == pytest.approx(-sign * m, rel=1e-12)
         assert table[0, 1] < table[1, 1]

@@ -133,7 +133,7 @@ def test_a_head_neck_driven_by_its_pulse_table_keeps_the_hosts_applied_forces_an
     for m, prefix in ((alone, ""), (composed, PREFIX)):
         base = np.array([m.jnt_dofadr[m.joint(prefix + j).id] for j in BASE_JOINTS])
         hinge = m.joint(prefix + HEAD_JOINT).id
-        tab = fill_pulse_table(m, motion, base, int(m.jnt_dofadr[hinge]), int(m.jnt_qposadr[hinge]), head.preload,
+        tab = fill_pulse_table(m, motion, base, [(int(m.jnt_dofadr[hinge]), int(m.jnt_qposadr[hinge]), head.preload)],
                                name=prefix + "mjjoint_pulse_table")
         tab[LAYOUT["PULSE_TABLE_HEAD"].index("armed")] = 1.0
 

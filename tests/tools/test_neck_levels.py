@@ -92,7 +92,7 @@ def test_shipped_physiological_head_neck_is_what_the_anatomy_gives_and_its_scene
     assert_same_json(json.loads(json.dumps(build_head_neck())), shipped, "head_neck_physio.json")
     built = build_head_neck_spec(parse_chain(shipped), parse_head(shipped["head"])).compile()
     model = mujoco.MjModel.from_xml_path(str(scene_path("head_neck_physio.xml")))
-    assert (built.nq, built.nv, built.nbody) == (model.nq, model.nv, model.nbody) == (22, 22, 14)
+    assert (built.nq, built.nv, built.nbody) == (model.nq, model.nv, model.nbody) == (23, 23, 15)  # C1 a body
     for field in ("body_mass", "body_ipos", "body_inertia", "body_pos", "dof_armature", "numeric_data", "tendon_user"):
         np.testing.assert_allclose(getattr(built, field), getattr(model, field), rtol=1e-12, atol=1e-15)
 

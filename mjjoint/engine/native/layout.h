@@ -22,7 +22,7 @@
                            (MJJ_LOAD_LEVEL), t per row, (F13, F23, M3) per level per row (MJJ_LOAD_ROW)
      MJJ_PULSE_TABLE_HEAD  the numeric "mjjoint_pulse_table": this head, then t x capacity, then
                            MJJ_PULSE_ROW x capacity
-     MJJ_UPPER_NECK        the numeric "mjjoint_upper_neck" (the C0-C2 hinge)
+     MJJ_HINGE_LAW         each law block of the numeric "mjjoint_upper_neck" (one per upper-neck hinge)
      MJJ_ELEMENT_MODEL, MJJ_VELOCITY_FORM, MJJ_SLACK_MODE: the codes stored in the fields above (value = position)
      MJJ_PROBLEM           the fields of the quasi-static kernel's problem struct mjjProblem (equilibrium.c), which
                            mjjoint.engine.equilibrium_kernel passes through ctypes: X(TYPE, field) with TYPE one of
@@ -101,7 +101,10 @@
   X(DOF_ROT, dof_T1_rot) \
   X(DOF_HEAD, dof_head) \
   X(QPOS_HEAD, qpos_head) \
-  X(PRELOAD, preload)
+  X(PRELOAD, preload) \
+  X(DOF_C1, dof_c1) \
+  X(QPOS_C1, qpos_c1) \
+  X(PRELOAD_C1, preload_c1)
 
 #define MJJ_PULSE_ROW(X) \
   X(AX, a_X) \
@@ -109,15 +112,12 @@
   X(C2, c2) \
   X(C3, c3)
 
-#define MJJ_UPPER_NECK(X) \
-  X(FLEX_MA, flexion_Ma) \
-  X(FLEX_TA, flexion_theta_a) \
-  X(FLEX_MB, flexion_Mb) \
-  X(FLEX_TB, flexion_theta_b) \
-  X(EXT_MA, extension_Ma) \
-  X(EXT_TA, extension_theta_a) \
-  X(EXT_MB, extension_Mb) \
-  X(EXT_TB, extension_theta_b) \
+/* One hinge law of the upper neck: this head, then MJJ_HINGE_POINTS x (M, theta) of flexion, then
+   MJJ_HINGE_POINTS x (M, theta) of extension (the first flexion_points / extension_points used). */
+#define MJJ_HINGE_POINTS 8
+#define MJJ_HINGE_LAW(X) \
+  X(FLEX_N, flexion_points) \
+  X(EXT_N, extension_points) \
   X(DAMPING, damping) \
   X(TESTED, tested_moment)
 
@@ -180,7 +180,8 @@ enum { MJJ_LOAD_LEVEL(MJJ_ENUM_LL) LL_COUNT };
 enum { MJJ_LOAD_ROW(MJJ_ENUM_LR) LR_COUNT };
 enum { MJJ_PULSE_TABLE_HEAD(MJJ_ENUM_PT) PT_COUNT };
 enum { MJJ_PULSE_ROW(MJJ_ENUM_PR) PR_COUNT };
-enum { MJJ_UPPER_NECK(MJJ_ENUM_UN) UN_COUNT };
+enum { MJJ_HINGE_LAW(MJJ_ENUM_UN) UN_COUNT };
+enum { UN_ROW = UN_COUNT + 4 * MJJ_HINGE_POINTS };
 enum { MJJ_TISSUE_STATE(MJJ_ENUM_TS) TS_COUNT };
 enum { MJJ_ELEMENT_MODEL(MJJ_ENUM_MODEL) MODEL_COUNT };
 enum { MJJ_VELOCITY_FORM(MJJ_ENUM_FORM) FORM_COUNT };
@@ -197,7 +198,7 @@ enum { MJJ_SLACK_MODE(MJJ_ENUM_SLACK) SLACK_COUNT };
   L(LOAD_ROW) \
   L(PULSE_TABLE_HEAD) \
   L(PULSE_ROW) \
-  L(UPPER_NECK) \
+  L(HINGE_LAW) \
   L(TISSUE_STATE) \
   L(ELEMENT_MODEL) \
   L(VELOCITY_FORM) \

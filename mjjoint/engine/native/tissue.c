@@ -39,17 +39,18 @@
 
    Pulse table (impact runs, mjjoint.impact.run): a head-neck scene carries a numeric
    "mjjoint_pulse_table" = [armed, nrow, dof T1_x, dof T1_z, dof T1_rot, dof head, qpos head,
-   preload, t x capacity, (a_X, a_Z, c2, c3) x capacity] (SI, MuJoCo axes; only the first nrow
-   rows are used; c2, c3: the quadratic and cubic coefficients of T1's rotation spline on the
-   interval that starts at the row) and "mjjoint_upper_neck" = [(M, theta) x 2 flexion, (M, theta)
-   x 2 extension, damping, tested moment]. While armed and not in quasi-static mode,
+   preload, dof C1, qpos C1, preload C1, t x capacity, (a_X, a_Z, c2, c3) x capacity] (SI, MuJoCo
+   axes; only the first nrow rows are used; c2, c3: the quadratic and cubic coefficients of T1's
+   rotation spline on the interval that starts at the row; dof C1 = -1: a lumped C0-C2 hinge) and
+   "mjjoint_upper_neck" = one MJJ_HINGE_LAW block per hinge (the head's, then C1-C2's). While armed
+   and not in quasi-static mode,
    mjjoint_tissue_forces sets qfrc_applied of T1's three driven dofs to armature x the prescribed
    accelerations at d->time (clamped to the rows): a_X, a_Z linearly interpolated (numpy.interp's
    arithmetic), alpha_Y = 2 c2 + 6 c3 (t - t_row), the spline's second derivative as scipy's PPoly
-   evaluates it, and that of the head's hinge to preload + the bilinear C0-C2 moment at its angle
-   - damping x its rate: what the impact run's Python control callback sets at every stage, to the
+   evaluates it, and that of each upper-neck hinge (the head's on C1 or C2, C1's on C2) to its preload +
+   its piecewise-linear curve moment at its angle - damping x its rate: what the impact run's Python control callback sets at every stage, to the
    bit, so that mj_step runs an impact (RK4 included) without Python in the step. It writes only
-   those four entries, after the load table.
+   those entries, after the load table.
 
    mjjoint_element_laws evaluates the same laws at the current state without applying anything
    (the run's outputs read the elements' forces from it: the forces the step applied).
@@ -215,13 +216,28 @@ static void table_loads(const mjModel* m, mjData* d, int id) {
   }
 }
 
-/* The lumped C0-C2 hinge's moment on the head at angle a (mjjoint.scene.head_neck.UpperNeck.moment's
-   arithmetic): bilinear per direction through (0, 0), (Ma, ta), (Mb, tb), opposing the rotation. */
-static double upper_neck_moment(const mjtNum* un, double a) {
-  const mjtNum* p = a >= 0.0 ? un : un + (UN_EXT_MA - UN_FLEX_MA); /* flexion or extension points */
-  double x = fabs(a), ma = p[UN_FLEX_MA], ta = p[UN_FLEX_TA], mb = p[UN_FLEX_MB], tb = p[UN_FLEX_TB];
-  double mag = x <= ta ? x * ma / ta : ma + (x - ta) * (mb - ma) / (tb - ta);
+/* An upper-neck hinge's curve moment at angle a (mjjoint.scene.head_neck.HingeLaw.moment's arithmetic):
+   piecewise linear per direction through (0, 0) and its points (M_i, theta_i), the last segment continued,
+   opposing the rotation. `law`: one MJJ_HINGE_LAW block. */
+static double hinge_moment(const mjtNum* law, double a) {
+  int n = (int)(a >= 0.0 ? law[UN_FLEX_N] : law[UN_EXT_N]);
+  const mjtNum* p = law + UN_COUNT + (a >= 0.0 ? 0 : 2 * MJJ_HINGE_POINTS); /* (M, theta) x n */
+  double x = fabs(a), m0 = 0.0, t0 = 0.0;
+  int i = 0;
+  while (i < n - 1 && x > p[2 * i + 1]) i++;
+  if (i > 0) {
+    m0 = p[2 * i - 2];
+    t0 = p[2 * i - 1];
+  }
+  double mag = m0 + (x - t0) * (p[2 * i] - m0) / (p[2 * i + 1] - t0);
   return a >= 0.0 ? -mag : mag;
+}
+
+/* qfrc_applied of one upper-neck hinge: preload + its curve moment - damping x rate (dof < 0: none). */
+static void hinge_apply(mjData* d, int dof, int qpos, double preload, const mjtNum* law) {
+  if (dof < 0) return;
+  double angle = d->qpos[qpos], rate = d->qvel[dof];
+  d->qfrc_applied[dof] = (preload + hinge_moment(law, angle)) - law[UN_DAMPING] * rate;
 }
 
 /* Second derivative of the rotation spline at t (clamped to the rows): scipy's PPoly arithmetic on the
@@ -249,7 +265,8 @@ static void pulse_drive(const mjModel* m, mjData* d, int id, int un_id) {
   int size = m->numeric_size[id];
   if (size < PT_COUNT || tab[PT_ARMED] != 1.0) return;
   int nrow = (int)tab[PT_NROW], cap = (size - PT_COUNT) / (1 + PR_COUNT);
-  if (nrow < 1 || nrow > cap || un_id < 0 || m->numeric_size[un_id] < UN_DAMPING + 1) return;
+  int c1 = (int)tab[PT_DOF_C1] >= 0;
+  if (nrow < 1 || nrow > cap || un_id < 0 || m->numeric_size[un_id] < (c1 ? 2 : 1) * UN_ROW) return;
   const mjtNum* un = m->numeric_data + m->numeric_adr[un_id];
   const mjtNum* tt = tab + PT_COUNT;
   const mjtNum* rows = tt + cap;
@@ -259,9 +276,8 @@ static void pulse_drive(const mjModel* m, mjData* d, int id, int un_id) {
     int dof = (int)tab[PT_DOF_X + k];
     d->qfrc_applied[dof] = m->dof_armature[dof] * accel[k];
   }
-  int head_dof = (int)tab[PT_DOF_HEAD], head_qpos = (int)tab[PT_QPOS_HEAD];
-  double angle = d->qpos[head_qpos], rate = d->qvel[head_dof];
-  d->qfrc_applied[head_dof] = (tab[PT_PRELOAD] + upper_neck_moment(un, angle)) - un[UN_DAMPING] * rate;
+  hinge_apply(d, (int)tab[PT_DOF_HEAD], (int)tab[PT_QPOS_HEAD], tab[PT_PRELOAD], un);
+  if (c1) hinge_apply(d, (int)tab[PT_DOF_C1], (int)tab[PT_QPOS_C1], tab[PT_PRELOAD_C1], un + UN_ROW);
 }
 
 /* Id of numeric prefix + name (-1: none, or a name too long for the buffer). */
