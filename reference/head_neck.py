@@ -69,6 +69,9 @@ _S = np.array([[0.0, -1.0], [1.0, 0.0]])
 #: Newton's method of the static start: its largest number of iterations, and the step (relative to the chain's
 #: size for q, in rad for ψ) below which it has converged.
 STATIC_ITERATIONS, STATIC_STEP_TOL = 40, 1e-13
+#: The largest Newton step of the static start (relative to the chain's size for q, in rad for ψ): a longer one is
+#: shortened to it (from home the physiological neck's first steps would leave the facets' arcs).
+STATIC_MAX_STEP = 0.05
 
 
 def _cross(a, b):
@@ -414,6 +417,7 @@ class HeadNeckDynamics:
                 e[i] = h[i]
                 jac[:, i] = (accelerations(z + e) - accelerations(z - e)) / (2 * h[i])
             step = np.linalg.solve(jac, r)
+            step *= min(1.0, STATIC_MAX_STEP / float(np.max(np.abs(step) / scale)))  # no leap off the facets' arcs
             z = z - step
             r = accelerations(z)
             if np.max(np.abs(step) / scale) < STATIC_STEP_TOL:

@@ -22,6 +22,8 @@ from mjjoint.impact.pulse import BaseMotion, read_pulse
 from mjjoint.impact.report import NBDL_PULSE
 from mjjoint.impact.run import run_impact
 from mjjoint.resources import data_path, scene_path
+from mjjoint.scene.chain import parse_chain
+from mjjoint.scene.head_neck import TWO_JOINT_HEAD, parse_head, write_head_neck_scene
 from mjjoint_reference import base_motion as reference_motion
 from mjjoint_reference import pulse as reference_pulse
 
@@ -157,3 +159,56 @@ def test_engine_and_reference_warn_the_same_range_crossings(gentle):
     assert {n.subject.split(".", 1)[1] for n in below} == {"posterior_longitudinal_ligament.x",
                                                           "posterior_longitudinal_ligament.y",
                                                           "posterior_arch_ligaments.x", "posterior_arch_ligaments.y"}
+
+
+def _two_joint_scene(tmp_path, chain: str, stiffness: float) -> Scene:
+    """A scene of the chain description ``chain`` with the shipped two-joint upper neck, its laws' moments ×
+    ``stiffness``."""
+    desc = json.loads(scene_path(chain).read_text())
+    head = {k: v for k, v in json.loads(data_path(TWO_JOINT_HEAD).read_text()).items() if k != "schema"}
+    for joint in ("C0C1", "C1C2"):
+        for key in ("flexion_deg_at_Nm", "extension_deg_at_Nm"):
+            head["upper_neck"][joint][key] = [[m * stiffness, a] for m, a in head["upper_neck"][joint][key]]
+    path = tmp_path / "two_joints.xml"
+    write_head_neck_scene(parse_chain(desc), parse_head(head), path)
+    return Scene(str(path))
+
+
+@pytest.mark.slow
+def test_engine_and_reference_agree_with_c1_a_body_and_a_wrong_c1_is_found(tmp_path, gentle):
+    """The paper's chain with the two-joint upper neck (C1 a body between its two hinges), the laws five times as
+    stiff so that both static starts are the one near upright (with the shipped laws this chain also rests 12.6°
+    flexed in C1-C2, which the reference's Newton path reaches): the gentle pulse within the bound; C1 twice as
+    heavy in the reference is found."""
+    scene = _two_joint_scene(tmp_path, "head_neck.json", 5.0)
+    engine = run_impact(scene, read_pulse(gentle)).columns
+    description = head_neck_description(scene.model)
+    assert description["head"]["upper_neck"]["model"] == "two_joints"
+    history = reference_impact(description, gentle, rtol=1e-8)
+    floors = column_floors(description["head"])
+    result = compare_impact(engine, history.columns, BOUNDS["dynamic_circle"], floors)
+    assert result["pass"], result["worst"]
+    assert {"c0c1_rot_deg", "c1c2_rot_deg", "c0c1_moment", "c1c2_moment"} <= set(result["columns"])
+    assert np.ptp(history.columns["c1c2_rot_deg"]) > 0.05 and np.ptp(history.columns["Fz"]) > 50.0
+    neck = description["head"]["upper_neck"]
+    heavy = {**description, "head": {**description["head"], "upper_neck": {
+        **neck, "C1": {**neck["C1"], "mass_kg": 2 * neck["C1"]["mass_kg"]}}}}
+    wrong = compare_impact(engine, reference_impact(heavy, gentle, rtol=1e-8).columns, BOUNDS["dynamic_circle"],
+                           floors)
+    assert not wrong["pass"]
+
+
+@pytest.mark.slow
+def test_the_physiological_neck_on_its_two_joint_upper_neck_agrees_with_the_reference_in_the_nbdl_pulse():
+    """The shipped physiological scene: both sides find the same static start (C0-C1 −1.47°, C1-C2 −0.80°) and
+    the first 10 ms of the NBDL pulse agree within the bound."""
+    scene = Scene(str(scene_path("head_neck_physio.xml")))
+    path = data_path(NBDL_PULSE)
+    engine = run_impact(scene, read_pulse(path), duration=0.01).columns
+    description = head_neck_description(scene.model)
+    reference = reference_impact(description, path, duration=float(engine["t"][-1])).columns
+    for joint, deg in (("c0c1_rot_deg", -1.47), ("c1c2_rot_deg", -0.80)):
+        assert engine[joint][0] == pytest.approx(deg, abs=0.01)
+        assert abs(engine[joint][0] - reference[joint][0]) < 1e-5
+    result = compare_impact(engine, reference, BOUNDS["dynamic_circle"], column_floors(description["head"]))
+    assert result["pass"], result["worst"]

@@ -106,7 +106,7 @@ def test_at_rest_the_head_hangs_on_its_hinge_and_t1_carries_every_weight(head_ne
     dynamics = HeadNeckDynamics(head_neck, model)
     y, residual, _ = dynamics.static_start()
     inst = dynamics.instant(y, HELD)
-    assert np.max(np.abs(np.concatenate([inst.qdd, [inst.psidd]]))) < 1e-7
+    assert np.max(np.abs(np.concatenate([inst.qdd, inst.psidd]))) < 1e-7
     weight = dynamics.head_mass * GRAVITY / head_neck.length  # the chain's units
     np.testing.assert_allclose(inst.H, [0.0, weight], rtol=0, atol=1e-9 * weight)
     arm = inst.head_G - inst.hinge
