@@ -164,3 +164,31 @@ def test_every_impact_column_has_a_value_per_recorded_row(head_neck):
     lengths = {k: len(v) for k, v in history.columns.items()}
     assert set(lengths.values()) == {2} and {"L1.rot_deg", "L1.F8"} <= set(lengths)
     assert len(history.chain_columns["t"]) == 2
+
+
+@pytest.mark.slow
+def test_with_c1_a_body_at_rest_each_hinge_carries_the_weights_above_it():
+    """The two-joint upper neck by hand: at rest the C0-C1 force is the head's weight, C1-C2's the head's and C1's,
+    each hinge's moment the lever arm of the weights above it, and the bottom level carries every weight."""
+    desc = _masses(json.loads(DESCRIPTION.read_text()))
+    desc["head"] = {k: v for k, v in json.loads((ROOT / "mjjoint" / "data" / "neck" / "head_two_joints.json")
+                                                .read_text()).items() if k != "schema"}
+    for joint in ("C0C1", "C1C2"):  # stiff enough for one rest state near upright on this hand-made chain
+        for key in ("flexion_deg_at_Nm", "extension_deg_at_Nm"):
+            desc["head"]["upper_neck"][joint][key] = [[5 * m, a] for m, a in desc["head"]["upper_neck"][joint][key]]
+    hn = load_head_neck(desc)
+    dynamics = HeadNeckDynamics(hn, ChainModel(hn.chain, hn.loads0()))
+    assert dynamics.k == 2
+    y, residual, _ = dynamics.static_start()
+    inst = dynamics.instant(y, HELD)
+    assert np.max(np.abs(np.concatenate([inst.qdd, inst.psidd]))) < 1e-7 and residual < 1e-7
+    head_w, c1_w = (m * GRAVITY / hn.length for m in dynamics.masses[::-1])
+    np.testing.assert_allclose(inst.H, [0.0, head_w], rtol=0, atol=1e-9 * head_w)  # C0-C1 on the head
+    assert inst.moment == pytest.approx((inst.head_G - inst.hinge)[0] * head_w, rel=1e-8)
+    history = solve_head_neck(hn, Pulse(np.arange(4) * 1e-3, *np.zeros((3, 4))), rtol=1e-8)
+    c, chain = history.columns, history.chain_columns
+    total = float(np.sum(dynamics.chain.mass)) * GRAVITY / hn.length + head_w + c1_w
+    np.testing.assert_allclose(chain["L1.F22"], total, rtol=1e-9)
+    np.testing.assert_allclose(np.hypot(c["Fx"], c["Fz"]), hn.head.mass * GRAVITY, rtol=1e-9)
+    assert np.max(np.abs(c["head_rot_deg"])) < 1e-8 and history.failure is None
+    assert {"c0c1_rot_deg", "c1c2_rot_deg", "c0c1_moment", "c1c2_moment"} <= set(c)
