@@ -216,11 +216,11 @@
   </worldbody>
   <tendon>
     <!-- Element tendons: user = id kappa A1 A2 A3 A4 A5 initial_mode preload sign_x sign_y slack_mode slack_x slack_p u_x u_y I_x I_y L0 (SI: A1 N, A2 N/m, A3 N/m^2, A4 N/m^3, A5 N s/m^2; kappa +1 tension, -1 compression; mjjoint/scene/params.py). The constants A1..A5 also stand in the numerics mjjoint_<tendon>_A<k> and must agree with user (a scene that differs is refused): edit the joint JSON and rebuild with 'mjjoint scene'. -->
-    <spatial name="L1_elem3" class="tissue" springlength="0.0064886972043307544 0.0064886972043307544" user="3 -1 6.355619043884201 -323.8926425710712 8719225.511036016 -888239540.867314 0 0 0 0 0 2 1.862649131527895e-05 6.352605422212391 1 -1 -0.003249621725588156 0.005580122967753174 0.0064886972043307544">
+    <spatial name="L1_elem3" class="tissue" springlength="0.0064963993526551056 0.0064963993526551056" user="3 -1 6.355619043884201 -326.8878398131991 8799856.549755631 -896453536.1036245 0 0 0 0 0 2 1.862649131527895e-05 6.352577553745703 1 -1 -0.0032613341073028197 0.005588097082375147 0.0064963993526551056">
       <site site="L1_t1_elem3" />
       <site site="L1_c7_elem3" />
     </spatial>
-    <spatial name="L1_elem4" class="tissue" springlength="0.005384398262153805 0.005384398262153805" user="4 -1 6.355619043884201 -323.8926425710712 8719225.511036016 -888239540.867314 0 1 11.086769 0 0 2 1.862649131527895e-05 6.352605422212391 1 -1 -0.002973774798714952 0.004244624445234704 0.005384398262153805">
+    <spatial name="L1_elem4" class="tissue" springlength="0.0053536729658086 0.0053536729658086" user="4 -1 6.355619043884201 -326.8878398131991 8799856.549755631 -896453536.1036245 0 1 10.77185 0 0 2 1.862649131527895e-05 6.352577553745703 1 -1 -0.0029015346635957923 0.004212789446847487 0.0053536729658086">
       <site site="L1_t1_elem4" />
       <site site="L1_c7_elem4" />
     </spatial>
@@ -232,7 +232,7 @@
       <site site="L1_t1_elem6" />
       <site site="L1_c7_elem6" />
     </spatial>
-    <spatial name="L1_elem7" class="tissue" springlength="0.009884965479907273 0.009884965479907273" user="7 1 6.293368 -13990.994225 14376792.444936 -804201813.398028 0 0 0 0 0 2 0.0005082577664888915 2.7906465727451097 -1 1 -0.0074306108502160805 0.006193677824917764 0.009884965479907273">
+    <spatial name="L1_elem7" class="tissue" springlength="0.009892032353807104 0.009892032353807104" user="7 1 6.293368 -13990.994225 14376792.444936 -804201813.398028 0 0 0 0 0 2 0.0005082577664888915 2.7906465727451097 -1 1 -0.007437476829586226 0.006200698132128909 0.009892032353807104">
       <site site="L1_t1_elem7" />
       <site site="L1_c7_elem7" />
     </spatial>
@@ -240,11 +240,11 @@
       <site site="L1_t1_facet_centre" />
       <site site="L1_c7_facet_centre" />
     </spatial>
-    <spatial name="L2_elem3" class="tissue" springlength="0.0069654504935513974 0.0069654504935513974" user="3 -1 6.355619043884201 -178.2262166955817 4797869.3279720275 -488765572.54141635 0 0 0 0 0 2 1.862649131527895e-05 6.353960758642354 1 -1 -0.003444453547355308 0.005987042449328989 0.0069654504935513974">
+    <spatial name="L2_elem3" class="tissue" springlength="0.006975519210594092 0.006975519210594092" user="3 -1 6.355619043884201 -180.0872325820239 4847968.080029815 -493869201.58157724 0 0 0 0 0 2 1.862649131527895e-05 6.353943443035051 1 -1 -0.003460348724680134 0.005997538128268673 0.006975519210594092">
       <site site="L2_t1_elem3" />
       <site site="L2_c7_elem3" />
     </spatial>
-    <spatial name="L2_elem4" class="tissue" springlength="0.005711249178960718 0.005711249178960718" user="4 -1 6.355619043884201 -178.2262166955817 4797869.3279720275 -488765572.54141635 0 1 11.086769 0 0 2 1.862649131527895e-05 6.353960758642354 1 -1 -0.0030662940051541378 0.00447908834640873 0.005711249178960718">
+    <spatial name="L2_elem4" class="tissue" springlength="0.00566775838600506 0.00566775838600506" user="4 -1 6.355619043884201 -180.0872325820239 4847968.080029815 -493869201.58157724 0 1 10.77185 0 0 2 1.862649131527895e-05 6.353943443035051 1 -1 -0.002967913428827658 0.00443474643784128 0.00566775838600506">
       <site site="L2_t1_elem4" />
       <site site="L2_c7_elem4" />
     </spatial>
@@ -256,7 +256,7 @@
       <site site="L2_t1_elem6" />
       <site site="L2_c7_elem6" />
     </spatial>
-    <spatial name="L2_elem7" class="tissue" springlength="0.010244616893298258 0.010244616893298258" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007786408735773177 0.006555905520287896 0.010244616893298258">
+    <spatial name="L2_elem7" class="tissue" springlength="0.010252667830772787 0.010252667830772787" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007794650414875009 0.0065649913481847805 0.010252667830772787">
       <site site="L2_t1_elem7" />
       <site site="L2_c7_elem7" />
     </spatial>
@@ -264,11 +264,11 @@
       <site site="L2_t1_facet_centre" />
       <site site="L2_c7_facet_centre" />
     </spatial>
-    <spatial name="L3_elem3" class="tissue" springlength="0.007595078873618706 0.007595078873618706" user="3 -1 6.355619043884201 -105.49484046406934 2839932.6917565 -289307864.2165021 0 0 0 0 0 2 1.862649131527895e-05 6.354637479329468 1 -1 -0.003792860833134741 0.006536004967327018 0.007595078873618706">
+    <spatial name="L3_elem3" class="tissue" springlength="0.007608891295212951 0.007608891295212951" user="3 -1 6.355619043884201 -105.47886607877801 2839502.6595499953 -289264056.24190843 0 0 0 0 0 2 1.8626491315278952e-05 6.35463762796129 1 -1 -0.0038045220319384452 0.006548713157236378 0.007608891295212951">
       <site site="L3_t1_elem3" />
       <site site="L3_c7_elem3" />
     </spatial>
-    <spatial name="L3_elem4" class="tissue" springlength="0.005280956693215272 0.005280956693215272" user="4 -1 6.355619043884201 -105.49484046406934 2839932.6917565 -289307864.2165021 0 1 7.824106 0 0 2 1.862649131527895e-05 6.354637479329468 1 -1 -0.002726272286108479 0.0036233181359848514 0.005280956693215272">
+    <spatial name="L3_elem4" class="tissue" springlength="0.005235278135011849 0.005235278135011849" user="4 -1 6.355619043884201 -105.47886607877801 2839502.6595499953 -289264056.24190843 0 1 7.657124 0 0 2 1.8626491315278952e-05 6.35463762796129 1 -1 -0.002725978008264999 0.0036229270296919353 0.005235278135011849">
       <site site="L3_t1_elem4" />
       <site site="L3_c7_elem4" />
     </spatial>
@@ -280,7 +280,7 @@
       <site site="L3_t1_elem6" />
       <site site="L3_c7_elem6" />
     </spatial>
-    <spatial name="L3_elem7" class="tissue" springlength="0.010107100104802286 0.010107100104802286" user="7 1 -0.959908 13975.253118 -3516609.963046 1057005946.290659 0 0 0 0 0 1 6.988955468549996e-05 0 -1 1 -0.007724170138313791 0.006504927983876731 0.010107100104802286">
+    <spatial name="L3_elem7" class="tissue" springlength="0.010112131317853911 0.010112131317853911" user="7 1 -0.959908 13975.253118 -3516609.963046 1057005946.290659 0 0 0 0 0 1 6.988955468549996e-05 0 -1 1 -0.007727844461989477 0.006507943874904277 0.010112131317853911">
       <site site="L3_t1_elem7" />
       <site site="L3_c7_elem7" />
     </spatial>
@@ -288,11 +288,11 @@
       <site site="L3_t1_facet_centre" />
       <site site="L3_c7_facet_centre" />
     </spatial>
-    <spatial name="L4_elem3" class="tissue" springlength="0.0069010680920420665 0.0069010680920420665" user="3 -1 6.355619043884201 -204.4122277844257 5502799.622484723 -560577794.8940665 0 0 0 0 0 2 1.862649131527895e-05 6.353717113927583 1 -1 -0.0035585883958611027 0.005960573395020416 0.0069010680920420665">
+    <spatial name="L4_elem3" class="tissue" springlength="0.006900013959217598 0.006900013959217598" user="3 -1 6.355619043884201 -204.49209971088246 5504949.783517246 -560796834.7670346 0 0 0 0 0 2 1.862649131527895e-05 6.353716370768471 1 -1 -0.0035578394103710303 0.005959616550674287 0.006900013959217598">
       <site site="L4_t1_elem3" />
       <site site="L4_c7_elem3" />
     </spatial>
-    <spatial name="L4_elem4" class="tissue" springlength="0.004410315039908729 0.004410315039908729" user="4 -1 6.355619043884201 -204.4122277844257 5502799.622484723 -560577794.8940665 0 1 3.841376 0 0 2 1.862649131527895e-05 6.353717113927583 1 -1 -0.002651653540894526 0.0035241470245020497 0.004410315039908729">
+    <spatial name="L4_elem4" class="tissue" springlength="0.004410354922576136 0.004410354922576136" user="4 -1 6.355619043884201 -204.49209971088246 5504949.783517246 -560796834.7670346 0 1 3.85498 0 0 2 1.862649131527895e-05 6.353716370768471 1 -1 -0.0026516775199108313 0.0035241788935142185 0.004410354922576136">
       <site site="L4_t1_elem4" />
       <site site="L4_c7_elem4" />
     </spatial>
@@ -304,7 +304,7 @@
       <site site="L4_t1_elem6" />
       <site site="L4_c7_elem6" />
     </spatial>
-    <spatial name="L4_elem7" class="tissue" springlength="0.009663995690885972 0.009663995690885972" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007339893450605334 0.006176992851611832 0.009663995690885972">
+    <spatial name="L4_elem7" class="tissue" springlength="0.009663656001087362 0.009663656001087362" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007339549006115581 0.006176618770217995 0.009663656001087362">
       <site site="L4_t1_elem7" />
       <site site="L4_c7_elem7" />
     </spatial>
@@ -312,11 +312,11 @@
       <site site="L4_t1_facet_centre" />
       <site site="L4_c7_facet_centre" />
     </spatial>
-    <spatial name="L5_elem3" class="tissue" springlength="0.007308154423488802 0.007308154423488802" user="3 -1 6.355619043884201 -101.51721852652342 2732854.6723368494 -278399678.54268175 0 0 0 0 0 2 1.8626491315278955e-05 6.35467448865323 1 -1 -0.003574049380286563 0.006276870199656431 0.007308154423488802">
+    <spatial name="L5_elem3" class="tissue" springlength="0.007308590845776078 0.007308590845776078" user="3 -1 6.355619043884201 -103.58190782543029 2788436.335027572 -284061859.2589118 0 0 0 0 0 2 1.8626491315278952e-05 6.354655277990193 1 -1 -0.003588374093983871 0.006279735800937616 0.007308590845776078">
       <site site="L5_t1_elem3" />
       <site site="L5_c7_elem3" />
     </spatial>
-    <spatial name="L5_elem4" class="tissue" springlength="0.0057943212568274975 0.0057943212568274975" user="4 -1 6.355619043884201 -101.51721852652342 2732854.6723368494 -278399678.54268175 0 1 10.945049 0 0 2 1.8626491315278955e-05 6.35467448865323 1 -1 -0.002939373325712768 0.004500893963540509 0.0057943212568274975">
+    <spatial name="L5_elem4" class="tissue" springlength="0.005727361299021891 0.005727361299021891" user="4 -1 6.355619043884201 -103.58190782543029 2788436.335027572 -284061859.2589118 0 1 10.636556 0 0 2 1.8626491315278952e-05 6.354655277990193 1 -1 -0.002768165881378022 0.00443568571039611 0.005727361299021891">
       <site site="L5_t1_elem4" />
       <site site="L5_c7_elem4" />
     </spatial>
@@ -328,7 +328,7 @@
       <site site="L5_t1_elem6" />
       <site site="L5_c7_elem6" />
     </spatial>
-    <spatial name="L5_elem7" class="tissue" springlength="0.009579034957404699 0.009579034957404699" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007270577276094484 0.006114348830638368 0.009579034957404699">
+    <spatial name="L5_elem7" class="tissue" springlength="0.009586566431259748 0.009586566431259748" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007278150060661095 0.006122469894334746 0.009586566431259748">
       <site site="L5_t1_elem7" />
       <site site="L5_c7_elem7" />
     </spatial>
@@ -336,11 +336,11 @@
       <site site="L5_t1_facet_centre" />
       <site site="L5_c7_facet_centre" />
     </spatial>
-    <spatial name="L6_elem3" class="tissue" springlength="0.006621245724443426 0.006621245724443426" user="3 -1 6.355619043884201 -101.51721852652342 2732854.6723368494 -278399678.54268175 0 0 0 0 0 2 1.8626491315278955e-05 6.35467448865323 1 -1 -0.002822810636548856 0.0056394673943769656 0.006621245724443426">
+    <spatial name="L6_elem3" class="tissue" springlength="0.00666726673296575 0.00666726673296575" user="3 -1 6.355619043884201 -103.58190782543029 2788436.335027572 -284061859.2589118 0 0 0 0 0 2 1.8626491315278952e-05 6.354655277990193 1 -1 -0.002949720820915374 0.005687088776648684 0.00666726673296575">
       <site site="L6_t1_elem3" />
       <site site="L6_c7_elem3" />
     </spatial>
-    <spatial name="L6_elem4" class="tissue" springlength="0.006703165061690973 0.006703165061690973" user="4 -1 6.355619043884201 -101.51721852652342 2732854.6723368494 -278399678.54268175 0 1 18.605443 0 0 2 1.8626491315278955e-05 6.35467448865323 1 -1 -0.004006755174073256 0.00538174822358365 0.006703165061690973">
+    <spatial name="L6_elem4" class="tissue" springlength="0.006595420816006919 0.006595420816006919" user="4 -1 6.355619043884201 -103.58190782543029 2788436.335027572 -284061859.2589118 0 1 17.94961 0 0 2 1.8626491315278952e-05 6.354655277990193 1 -1 -0.003926087402583334 0.005289308862553825 0.006595420816006919">
       <site site="L6_t1_elem4" />
       <site site="L6_c7_elem4" />
     </spatial>
@@ -352,7 +352,7 @@
       <site site="L6_t1_elem6" />
       <site site="L6_c7_elem6" />
     </spatial>
-    <spatial name="L6_elem7" class="tissue" springlength="0.00921200376207712 0.00921200376207712" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.006982695146276164 0.0058650231589752345 0.00921200376207712">
+    <spatial name="L6_elem7" class="tissue" springlength="0.009227343172008741 0.009227343172008741" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.006997893207780256 0.005880985390380184 0.009227343172008741">
       <site site="L6_t1_elem7" />
       <site site="L6_c7_elem7" />
     </spatial>
@@ -378,14 +378,14 @@
     <numeric name="L1_mjjoint_t1_facet" size="5" data="1 2.607598607710102e-05 -0.021531534778775636 0.021532581037420617 1" />
     <numeric name="L1_mjjoint_c7_facet" size="5" data="1 5.215197215420204e-05 -0.04306306955755127 0.043065162074841234 1" />
     <numeric name="mjjoint_L1_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L1_elem3_A2" size="1" data="-323.8926425710712" />
-    <numeric name="mjjoint_L1_elem3_A3" size="1" data="8719225.511036016" />
-    <numeric name="mjjoint_L1_elem3_A4" size="1" data="-888239540.867314" />
+    <numeric name="mjjoint_L1_elem3_A2" size="1" data="-326.8878398131991" />
+    <numeric name="mjjoint_L1_elem3_A3" size="1" data="8799856.549755631" />
+    <numeric name="mjjoint_L1_elem3_A4" size="1" data="-896453536.1036245" />
     <numeric name="mjjoint_L1_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L1_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L1_elem4_A2" size="1" data="-323.8926425710712" />
-    <numeric name="mjjoint_L1_elem4_A3" size="1" data="8719225.511036016" />
-    <numeric name="mjjoint_L1_elem4_A4" size="1" data="-888239540.867314" />
+    <numeric name="mjjoint_L1_elem4_A2" size="1" data="-326.8878398131991" />
+    <numeric name="mjjoint_L1_elem4_A3" size="1" data="8799856.549755631" />
+    <numeric name="mjjoint_L1_elem4_A4" size="1" data="-896453536.1036245" />
     <numeric name="mjjoint_L1_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L1_elem5_A1" size="1" data="-12.282948" />
     <numeric name="mjjoint_L1_elem5_A2" size="1" data="75759.16317" />
@@ -411,14 +411,14 @@
     <numeric name="L2_mjjoint_t1_facet" size="5" data="1 2.6315215307165605e-05 -0.021729071795094673 0.02173012765244282 1" />
     <numeric name="L2_mjjoint_c7_facet" size="5" data="1 5.263043061433121e-05 -0.043458143590189346 0.04346025530488564 1" />
     <numeric name="mjjoint_L2_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L2_elem3_A2" size="1" data="-178.2262166955817" />
-    <numeric name="mjjoint_L2_elem3_A3" size="1" data="4797869.3279720275" />
-    <numeric name="mjjoint_L2_elem3_A4" size="1" data="-488765572.54141635" />
+    <numeric name="mjjoint_L2_elem3_A2" size="1" data="-180.0872325820239" />
+    <numeric name="mjjoint_L2_elem3_A3" size="1" data="4847968.080029815" />
+    <numeric name="mjjoint_L2_elem3_A4" size="1" data="-493869201.58157724" />
     <numeric name="mjjoint_L2_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L2_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L2_elem4_A2" size="1" data="-178.2262166955817" />
-    <numeric name="mjjoint_L2_elem4_A3" size="1" data="4797869.3279720275" />
-    <numeric name="mjjoint_L2_elem4_A4" size="1" data="-488765572.54141635" />
+    <numeric name="mjjoint_L2_elem4_A2" size="1" data="-180.0872325820239" />
+    <numeric name="mjjoint_L2_elem4_A3" size="1" data="4847968.080029815" />
+    <numeric name="mjjoint_L2_elem4_A4" size="1" data="-493869201.58157724" />
     <numeric name="mjjoint_L2_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L2_elem5_A1" size="1" data="1.772741" />
     <numeric name="mjjoint_L2_elem5_A2" size="1" data="-1567.25159" />
@@ -444,14 +444,14 @@
     <numeric name="L3_mjjoint_t1_facet" size="5" data="1 2.5597527616970546e-05 -0.021136460746137543 0.0211374878073762 1" />
     <numeric name="L3_mjjoint_c7_facet" size="5" data="1 5.119505523394109e-05 -0.04227292149227509 0.0422749756147524 1" />
     <numeric name="mjjoint_L3_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L3_elem3_A2" size="1" data="-105.49484046406934" />
-    <numeric name="mjjoint_L3_elem3_A3" size="1" data="2839932.6917565" />
-    <numeric name="mjjoint_L3_elem3_A4" size="1" data="-289307864.2165021" />
+    <numeric name="mjjoint_L3_elem3_A2" size="1" data="-105.47886607877801" />
+    <numeric name="mjjoint_L3_elem3_A3" size="1" data="2839502.6595499953" />
+    <numeric name="mjjoint_L3_elem3_A4" size="1" data="-289264056.24190843" />
     <numeric name="mjjoint_L3_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L3_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L3_elem4_A2" size="1" data="-105.49484046406934" />
-    <numeric name="mjjoint_L3_elem4_A3" size="1" data="2839932.6917565" />
-    <numeric name="mjjoint_L3_elem4_A4" size="1" data="-289307864.2165021" />
+    <numeric name="mjjoint_L3_elem4_A2" size="1" data="-105.47886607877801" />
+    <numeric name="mjjoint_L3_elem4_A3" size="1" data="2839502.6595499953" />
+    <numeric name="mjjoint_L3_elem4_A4" size="1" data="-289264056.24190843" />
     <numeric name="mjjoint_L3_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L3_elem5_A1" size="1" data="2.399347" />
     <numeric name="mjjoint_L3_elem5_A2" size="1" data="-19540.872008" />
@@ -477,14 +477,14 @@
     <numeric name="L4_mjjoint_t1_facet" size="5" data="1 2.4959583003463393e-05 -0.02060969536928676 0.020610696833983644 1" />
     <numeric name="L4_mjjoint_c7_facet" size="5" data="1 4.9919166006926786e-05 -0.04121939073857352 0.04122139366796729 1" />
     <numeric name="mjjoint_L4_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L4_elem3_A2" size="1" data="-204.4122277844257" />
-    <numeric name="mjjoint_L4_elem3_A3" size="1" data="5502799.622484723" />
-    <numeric name="mjjoint_L4_elem3_A4" size="1" data="-560577794.8940665" />
+    <numeric name="mjjoint_L4_elem3_A2" size="1" data="-204.49209971088246" />
+    <numeric name="mjjoint_L4_elem3_A3" size="1" data="5504949.783517246" />
+    <numeric name="mjjoint_L4_elem3_A4" size="1" data="-560796834.7670346" />
     <numeric name="mjjoint_L4_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L4_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L4_elem4_A2" size="1" data="-204.4122277844257" />
-    <numeric name="mjjoint_L4_elem4_A3" size="1" data="5502799.622484723" />
-    <numeric name="mjjoint_L4_elem4_A4" size="1" data="-560577794.8940665" />
+    <numeric name="mjjoint_L4_elem4_A2" size="1" data="-204.49209971088246" />
+    <numeric name="mjjoint_L4_elem4_A3" size="1" data="5504949.783517246" />
+    <numeric name="mjjoint_L4_elem4_A4" size="1" data="-560796834.7670346" />
     <numeric name="mjjoint_L4_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L4_elem5_A1" size="1" data="1.772741" />
     <numeric name="mjjoint_L4_elem5_A2" size="1" data="-1567.25159" />
@@ -510,14 +510,14 @@
     <numeric name="L5_mjjoint_t1_facet" size="5" data="1 2.4800096850086713e-05 -0.02047800402507407 0.020478999090635507 1" />
     <numeric name="L5_mjjoint_c7_facet" size="5" data="1 4.960019370017343e-05 -0.04095600805014814 0.040957998181271014 1" />
     <numeric name="mjjoint_L5_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L5_elem3_A2" size="1" data="-101.51721852652342" />
-    <numeric name="mjjoint_L5_elem3_A3" size="1" data="2732854.6723368494" />
-    <numeric name="mjjoint_L5_elem3_A4" size="1" data="-278399678.54268175" />
+    <numeric name="mjjoint_L5_elem3_A2" size="1" data="-103.58190782543029" />
+    <numeric name="mjjoint_L5_elem3_A3" size="1" data="2788436.335027572" />
+    <numeric name="mjjoint_L5_elem3_A4" size="1" data="-284061859.2589118" />
     <numeric name="mjjoint_L5_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L5_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L5_elem4_A2" size="1" data="-101.51721852652342" />
-    <numeric name="mjjoint_L5_elem4_A3" size="1" data="2732854.6723368494" />
-    <numeric name="mjjoint_L5_elem4_A4" size="1" data="-278399678.54268175" />
+    <numeric name="mjjoint_L5_elem4_A2" size="1" data="-103.58190782543029" />
+    <numeric name="mjjoint_L5_elem4_A3" size="1" data="2788436.335027572" />
+    <numeric name="mjjoint_L5_elem4_A4" size="1" data="-284061859.2589118" />
     <numeric name="mjjoint_L5_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L5_elem5_A1" size="1" data="4.168558" />
     <numeric name="mjjoint_L5_elem5_A2" size="1" data="-3179.769399" />
@@ -543,14 +543,14 @@
     <numeric name="L6_mjjoint_t1_facet" size="5" data="1 2.400266608320288e-05 -0.019819547304010598 0.019820510373894817 1" />
     <numeric name="L6_mjjoint_c7_facet" size="5" data="1 4.800533216640576e-05 -0.039639094608021196 0.039641020747789635 1" />
     <numeric name="mjjoint_L6_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L6_elem3_A2" size="1" data="-101.51721852652342" />
-    <numeric name="mjjoint_L6_elem3_A3" size="1" data="2732854.6723368494" />
-    <numeric name="mjjoint_L6_elem3_A4" size="1" data="-278399678.54268175" />
+    <numeric name="mjjoint_L6_elem3_A2" size="1" data="-103.58190782543029" />
+    <numeric name="mjjoint_L6_elem3_A3" size="1" data="2788436.335027572" />
+    <numeric name="mjjoint_L6_elem3_A4" size="1" data="-284061859.2589118" />
     <numeric name="mjjoint_L6_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L6_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L6_elem4_A2" size="1" data="-101.51721852652342" />
-    <numeric name="mjjoint_L6_elem4_A3" size="1" data="2732854.6723368494" />
-    <numeric name="mjjoint_L6_elem4_A4" size="1" data="-278399678.54268175" />
+    <numeric name="mjjoint_L6_elem4_A2" size="1" data="-103.58190782543029" />
+    <numeric name="mjjoint_L6_elem4_A3" size="1" data="2788436.335027572" />
+    <numeric name="mjjoint_L6_elem4_A4" size="1" data="-284061859.2589118" />
     <numeric name="mjjoint_L6_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L6_elem5_A1" size="1" data="1.772741" />
     <numeric name="mjjoint_L6_elem5_A2" size="1" data="-1567.25159" />

@@ -6,8 +6,9 @@ Runge–Kutta stage, sets the generalized forces of
 * T1's three driven joints: armature × the pulse's acceleration (:class:`mjjoint.impact.pulse.BaseMotion`), so
   T1 follows the pulse (the joints' armature, :data:`mjjoint.scene.head_neck.BASE_ARMATURE`, makes the neck's
   reaction negligible; the tracking error is part of the result, ``base_tracking``, None with a held T1);
-* the C0–C2 hinge: its bilinear moment (:class:`mjjoint.scene.head_neck.UpperNeck`), its damping and the preload
-  that holds the head upright at rest.
+* each upper-neck hinge (the lumped C0–C2, or C0–C1 and C1–C2 with C1 a body): its curve moment
+  (:class:`mjjoint.scene.head_neck.HingeLaw`), its damping and the preload that holds the bodies above it upright at
+  rest.
 
 The run starts at rest in the engine's own static equilibrium under gravity with T1 held (Newton's method on the
 neck's and the head's degrees of freedom, the same at every time step: :mod:`mjjoint.impact.start`), then samples the

@@ -7,18 +7,20 @@ The chain is built as every chain (:func:`mjjoint.scene.chain.build_chain_spec`)
   prescribed acceleration, so T1 follows the pulse to ≈ (neck's reaction) / armature (≈ 1e-5 m/s², measured in
   ``tests/impact``);
 * the head is a body on the top vertebra at its load point (Eddy's point where the head's load acts), on the
-  hinge ``head_rot`` about +Y: the lumped C0–C2 joint, whose bilinear moment–rotation (flexion and extension),
-  damping and preload the scene carries in the numeric ``mjjoint_upper_neck`` and the impact run applies;
+  hinge ``head_rot`` about +Y: the lumped C0–C2 joint, whose moment–rotation law (:class:`HingeLaw`, flexion and
+  extension), damping and preload the scene carries in the numeric ``mjjoint_upper_neck`` and the impact run
+  applies; or, with a two-joint upper neck (docs/CHAIN.md §8), the body ``C1`` on the hinge ``c1_rot`` (C1–C2) at
+  that point and the head on ``head_rot`` (C0–C1) on C1, one law block each;
 * the numeric :data:`PULSE_TABLE` (unarmed) holds room for a pulse, which the impact run fills and arms so that the
-  engine plugin applies T1's drive and the hinge's moment at every stage (no Python in the step);
-* gravity is on (−Z, 9.80665 m/s²), and the row-0 loads of the chain are the head's static wrench on the top
-  vertebra (its weight and the moment of its weight about the hinge), so that home is the chain's section 5.1
-  state under the head it carries.
+  engine plugin applies T1's drive and the hinges' moments at every stage (no Python in the step);
+* gravity is on (−Z, 9.80665 m/s²), and the row-0 loads of the chain are the static wrench of the head (and C1) on
+  the top vertebra (the weights and their moment about the load point), so that home is the chain's section 5.1
+  state under what it carries.
 
 The preload: a passive C0–C2 cannot hold the head up (its weight's moment about the hinge, 0.81 N·m with the
 shipped head, rotates it ≈ 11° on the tested curve); the volunteers' muscles do. The hinge carries that moment
 as a constant preload, so the head starts upright in equilibrium and the curve acts on the rotation from there:
-an assumption, stated in every impact output.
+an assumption, stated in every impact output. With two joints each hinge carries the weights above it.
 """
 
 from __future__ import annotations

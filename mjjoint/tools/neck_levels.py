@@ -31,7 +31,7 @@ from mjjoint.ligament.fit import IdentifiabilityWarning
 from mjjoint.output.files import write_text_atomic
 from mjjoint.resources import data_path
 from mjjoint.scene.anatomy import ANATOMY_FILE, LIGAMENTS_FILE, anatomical_chain, carried_home, level_names
-from mjjoint.scene.head_neck import TWO_JOINT_HEAD, head_neck_description, parse_head
+from mjjoint.scene.head_neck import TWO_JOINT_HEAD, head_neck_description
 from mjjoint.tools.physiological import JOINT_FILE, LIGAMENTS, ligament_fit
 from mjjoint.units import STANDARD_GRAVITY
 from mjjoint.validation.data import load_ligament_curves, load_segment_curves
@@ -142,8 +142,10 @@ def build_head_neck(discs: Mapping[str, Any] | None = None) -> dict[str, Any]:
     factors = {name: d["factor"] for name, d in discs["levels"].items()}
     head = _read(TWO_JOINT_HEAD)
     chain = _with_calibration(_neck_chain(factors), _read(LIGAMENTS_FILE), discs)
-    carried = parse_head(head).carried_mass  # the head and C1
-    return head_neck_description(carried_home(chain, carried * STANDARD_GRAVITY), head, HEAD_SOURCE)
+    # the levels as on the lumped hinge: each posterior disc at its neutral force under the head's weight alone (C1's
+    # weight and the moments are the static arch's, mjjoint.scene.anatomy.carried_home), so the lower neck and its
+    # disc calibration do not change with the upper neck
+    return head_neck_description(carried_home(chain, head["mass_kg"] * STANDARD_GRAVITY), head, HEAD_SOURCE)
 
 
 def _level_flexion(desc: Mapping[str, Any], k: int, factor: float, moments) -> np.ndarray:

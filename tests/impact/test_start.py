@@ -25,7 +25,8 @@ def _start(name: str, timestep: float) -> tuple[np.ndarray, ImpactCase]:
 def test_two_time_steps_start_from_the_same_rest_state(name):
     """Before, the physiological neck started at C0-C2 -12.0 deg at 1e-5 s and -16.3 deg at 5e-6 s (Newton's
     path from home depended on the run's constraint softness); now both differ by the softness alone (measured:
-    4.0e-8 rad on the physiological neck, 5.4e-9 rad on the paper's chain; before: 0.075 rad)."""
+    6.1e-9 on the physiological neck on its two-joint upper neck, 4.0e-8 rad on its lumped hinge, 5.4e-9 rad on the
+    paper's chain; before: 0.075 rad)."""
     q1, c1 = _start(name, 1e-5)
     q2, c2 = _start(name, 5e-6)
     assert np.max(np.abs(q1 - q2)) < 2e-7
@@ -40,7 +41,7 @@ def test_the_start_states_its_stability():
     """The paper's chain rests in a stable equilibrium; the physiological neck's start is unstable (omega^2 < 0),
     and the run says so."""
     assert _start("head_neck.xml", 1e-5)[1].start_omega2 > 0.0  # measured 24.0 1/s^2
-    assert _start("head_neck_physio.xml", 1e-5)[1].start_omega2 < 0.0  # measured -4.95 1/s^2
+    assert _start("head_neck_physio.xml", 1e-5)[1].start_omega2 < 0.0  # measured -27.4 1/s^2 (lumped: -4.95)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         r = run_impact(Scene(str(scene_path("head_neck_physio.xml"))), STILL)

@@ -19,7 +19,6 @@ from mjjoint.scene.anatomy import (
     level_names,
     section_5_1_forces,
 )
-from mjjoint.scene.head_neck import parse_head
 from mjjoint.units import STANDARD_GRAVITY as GRAVITY
 from mjjoint_reference.chain_stack import turned_facets
 from mjjoint_reference.curves import parse_curve
@@ -117,14 +116,12 @@ def test_turned_facets_keep_every_body_point_and_turn_only_the_facets(delta_deg)
 
 
 def test_the_carried_home_is_the_neutral_state_under_no_moment_and_carries_the_head():
-    desc = json.loads(scene_path("head_neck_physio.json").read_text())
-    chain = {k: v for k, v in desc.items() if k != "head"}
-    carried = parse_head(desc["head"])  # the head and C1, on the two-joint upper neck
-    weight = carried.carried_mass * GRAVITY
+    chain = {k: v for k, v in json.loads(scene_path("head_neck_physio.json").read_text()).items() if k != "head"}
+    weight = json.loads(data_path("neck/head.json").read_text())["mass_kg"] * GRAVITY
     neutral = section_5_1_forces(chain, (0.0, -weight, 0.0))
     for level in neutral:  # the shipped chain holds the posterior disc at its neutral force: there the arch is 1 N
         assert level[CARRIER] == pytest.approx(1.0, rel=1e-6)  # the held force is rounded to 1e-6 N
-    moment = carried.carried_arm * weight
+    moment = 0.0184 * weight
     loaded = section_5_1_forces(carried_home(chain, weight), (0.0, -weight, moment))
     for level, plain in zip(loaded, neutral, strict=True):
         assert level[CARRIER] > 1.5 and level["disc_anterior"] > plain["disc_anterior"]  # the moment is carried
