@@ -130,8 +130,14 @@ def nbdl_comparison(columns: dict[str, np.ndarray], corridors: dict[str, np.ndar
 
 
 DATA_ROLES = (
-    {"data": "Nightingale et al. 2002 O-C2 flexibility tests (mjjoint/data/neck/upper_neck)",
-     "role": "fit: the lumped C0-C2 hinge is built from their means"},
+    {"data": "Nightingale et al. 2002 and 2007 O-C2 flexibility tests (mjjoint/data/neck/upper_neck)",
+     "role": "fit: the lumped C0-C2 hinge is built from the 2002 means to 2 N m; a two-joint upper neck's C0-C1 and "
+             "C1-C2 laws are calibrated on the mean of both series over 0-3.5 N m (two_joint_calibration.json)"},
+    {"data": "Panjabi et al. 1988 C0-C1 and C1-C2 ranges of motion at 1.5 N m (mjjoint/data/neck/upper_neck)",
+     "role": "fit (two-joint upper neck only): the split of the O-C2 rotation between its joints, an assumption "
+             "beyond 1.5 N m"},
+    {"data": "AMMR C1 mass, inertia and joint places (mjjoint/data/neck/upper_neck/c1_ammr.json)",
+     "role": "parameters (two-joint upper neck only): not fitted to any response"},
     {"data": "AMMR head mass and inertia, Chancey et al. 2007 and Beier et al. 1979 for its centre of mass "
              "(mjjoint/data/neck/head.json)", "role": "parameters (anthropometry): not fitted to any response"},
     {"data": "the lower neck's tissue constants", "role": "the scene's own (a fit, if any, is listed in the "
