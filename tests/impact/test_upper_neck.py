@@ -135,3 +135,30 @@ def test_the_shipped_physiological_scene_carries_the_two_joint_neck():
     assert not head.upper_neck.lumped and head == parse_head(TWO)
     assert isinstance(head.upper_neck.law("C1C2"), HingeLaw)
     assert {law.tested_moment for law in head.upper_neck.laws} == {3.5}
+
+
+def test_each_joints_tested_range_ends_the_validity_horizon_on_its_own(tmp_path):
+    """A C1-C2 law tested only to 0.01 N m: its moment passes that first, and the horizon is that joint's, while
+    C0-C1 (tested to 3.5 N m) stays inside; both moments are the columns the plugin's laws give."""
+    from mjjoint.engine.scene import Scene
+    from mjjoint.impact.pulse import Pulse
+    from mjjoint.impact.run import RangeWarning, run_impact
+    from mjjoint.scene.head_neck import write_head_neck_scene
+
+    desc = json.loads(scene_path("head_neck.json").read_text())
+    head = {k: v for k, v in TWO.items() if k != "schema"}
+    head["upper_neck"] = {**head["upper_neck"], "C1C2": {**head["upper_neck"]["C1C2"], "tested_moment_Nm": 0.01}}
+    path = tmp_path / "tested.xml"
+    write_head_neck_scene(parse_chain(desc), parse_head(head), path)
+    t = np.linspace(0.0, 0.02, 21)
+    with pytest.warns(RangeWarning):
+        result = run_impact(Scene(str(path)), Pulse(t, -2 * STANDARD_GRAVITY * t / t[-1], 0 * t, 0 * t))
+    c = result.columns
+    law = parse_head(head).upper_neck
+    np.testing.assert_allclose(c["c1c2_moment"], law.law("C1C2").moment(np.radians(c["c1c2_rot_deg"])), atol=1e-12)
+    limit = result.validity.limited_by()
+    assert limit.kind == "extrapolated" and limit.subject == "C1-C2 moment" and limit.limit == 0.01
+    first = int(np.argmax(np.abs(c["c1c2_moment"]) > 0.01))
+    assert result.validity.valid_until == pytest.approx(c["t"][first])
+    assert np.max(np.abs(c["c0c1_moment"])) < 3.5
+    assert not any(n.subject == "C0-C1 moment" for n in result.warnings)
