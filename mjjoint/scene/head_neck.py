@@ -225,7 +225,8 @@ class Head:
     def description(self) -> dict[str, Any]:
         """The ``head`` object of this head (degrees, N·m), as :func:`parse_head` reads it back."""
         def law_obj(law: HingeLaw) -> dict[str, Any]:
-            return {"model": "piecewise_linear",
+            two = len(law.flexion) == len(law.extension) == 2  # the same law either way, to the bit
+            return {"model": "bilinear" if two else "piecewise_linear",
                     "flexion_deg_at_Nm": [[m, math.degrees(t)] for m, t in law.flexion],
                     "extension_deg_at_Nm": [[m, math.degrees(t)] for m, t in law.extension],
                     "tested_moment_Nm": law.tested_moment, "damping_Nms_per_rad": law.damping}
