@@ -29,7 +29,7 @@ def _interrupt(argv: list[str], cwd, after: float) -> tuple[int, str]:
 
 @pytest.mark.skipif(os.name != "posix", reason="SIGINT to a child process")
 @pytest.mark.parametrize("argv", [
-    ["impact", ASSETS / "head_neck.xml", "--out", "out"],
+    ["impact", ASSETS / "head_neck.xml", "--timestep", "2e-6", "--out", "out"],  # ≈ 10 s, longer than the 6 s wait
     ["run", CIRCLE, "--mode", "dynamic", "--out", "out"],
 ], ids=["impact", "run"])
 @pytest.mark.slow
