@@ -27,11 +27,11 @@ from mjjoint.scene.build import scene_xml
 from mjjoint.scene.chain import build_chain_spec, top_loads
 from mjjoint.scene.chain import parse_chain as engine_chain
 from mjjoint_reference import load_loads
-from mjjoint_reference.chain_description import parse_chain
-from mjjoint_reference.chain_history import solve_chain_history
-from mjjoint_reference.chain_loads import ChainLoads
-from mjjoint_reference.chain_model import ChainModel
-from mjjoint_reference.chain_stack import stacked_chain
+from mjjoint_reference.chain.chain_description import parse_chain
+from mjjoint_reference.chain.chain_history import solve_chain_history
+from mjjoint_reference.chain.chain_loads import ChainLoads
+from mjjoint_reference.chain.chain_model import ChainModel
+from mjjoint_reference.chain.chain_stack import stacked_chain
 
 LEVELS = (1, 2, 4, 8, 16)
 REPEATS = 3

@@ -10,7 +10,7 @@ from mjjoint.engine.scene import Scene
 from mjjoint.model.loads import read_loads
 from mjjoint.resources import scene_path
 from mjjoint_reference import Loads, load_joint
-from mjjoint_reference.dynamic import DEFAULT_RTOL, solve_dynamic
+from mjjoint_reference.dynamic.dynamic import DEFAULT_RTOL, solve_dynamic
 
 SCENES = ("c7t1.xml", "c7t1_circle.xml")
 REPEATS = 2

@@ -24,7 +24,7 @@ from mjjoint.resources import DEFAULT_JOINT, LOADS_RAMP, data_path, scene_path
 from mjjoint.scene.configure import Options
 from mjjoint_reference import load_joint, load_loads
 from mjjoint_reference import solve_history as reference_history
-from mjjoint_reference.model import SolverModel
+from mjjoint_reference.joint.model import SolverModel
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = str(scene_path("c7t1.xml"))

@@ -3,7 +3,7 @@
 For each MuJoCo integrator (:data:`INTEGRATORS`: RK4, semi-implicit Euler, implicitfast) at each time step of
 :data:`TIMESTEPS` (5e-6 ... 2e-4 s) it runs the shipped head–neck scene (``assets/head_neck.xml``) under the
 shipped NBDL 15 g mean pulse (:func:`mjjoint.impact.run.run_impact`, the whole run: static start, steps, output
-rows) and compares every output column with the dynamic reference (:mod:`mjjoint_reference.head_neck`, the
+rows) and compares every output column with the dynamic reference (:mod:`mjjoint_reference.head_neck.head_neck`, the
 ``mjjoint impact --reference`` machinery: :func:`mjjoint.check.impact.compare_impact`): the largest
 ``max |engine − reference|`` over the reference's range (floored by the head's scales, DESIGN.md §5; over the whole
 299 ms every range is far above its floor), against the run's time (wall and CPU; the diagram and the choice of

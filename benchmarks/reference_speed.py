@@ -17,9 +17,9 @@ import numpy as np
 
 from mjjoint.resources import DEFAULT_JOINT, LOADS_RAMP, data_path
 from mjjoint_reference import load_joint, load_loads, solve_history
-from mjjoint_reference.full import FullSystem
-from mjjoint_reference.model import SolverModel
-from mjjoint_reference.step import StepInput
+from mjjoint_reference.joint.model import SolverModel
+from mjjoint_reference.quasistatic.full import FullSystem
+from mjjoint_reference.quasistatic.step import StepInput
 
 
 def per_step_ms(joint, loads, solver: str, model, repeats: int) -> float:

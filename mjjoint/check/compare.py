@@ -36,9 +36,9 @@ BOUNDS = {"quasistatic_circle": 1e-6, "quasistatic_polynomial_equality": 1e-4, "
           "dynamic_polynomial_equality": 1e-3, "dynamic_against_quasistatic": 1e-2, "dynamic_unilateral": 1e-3,
           "dynamic_unilateral_away": 1e-4}
 """DESIGN.md §5's bounds on the relative deviation. ``dynamic_*``: the engine's dynamic run against the dynamic
-reference (:func:`mjjoint_reference.dynamic.solve_dynamic`, C7's mass and inertia); the polynomial scenes' follower
-(regularisation masses of 0.5 % of C7's, plus armature) is carried by the reference too (:func:`follower_inertia`,
-docs/MODEL.md §17.2), and what is left is MuJoCo's soft facet constraint, converging in dt.
+reference (:func:`mjjoint_reference.dynamic.dynamic.solve_dynamic`, C7's mass and inertia); the polynomial scenes'
+follower (regularisation masses of 0.5 % of C7's, plus armature) is carried by the reference too
+(:func:`follower_inertia`, docs/MODEL.md §17.2), and what is left is MuJoCo's soft facet constraint, converging in dt.
 ``dynamic_against_quasistatic``: against the massless reference, which C7's inertia departs from by ringing.
 ``dynamic_unilateral``: an impact run with facets that open (``--facet contact``) against the unilateral reference, over
 the run; ``dynamic_unilateral_away``: the same at the rows farther than :data:`EVENT_WINDOW_S` from every opening and
@@ -69,7 +69,7 @@ class Comparison:
     reference: dict[str, np.ndarray] = field(repr=False)
     warnings: list[str] = field(default_factory=list)
     """Where the solution leaves the range of the model (the reference's range checks,
-    :func:`mjjoint_reference.history.range_warnings`): one line per kind and channel."""
+    :func:`mjjoint_reference.quasistatic.history.range_warnings`): one line per kind and channel."""
 
     @property
     def passed(self) -> bool:
@@ -173,7 +173,7 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     """
     from mjjoint_reference import Loads, load_joint
     from mjjoint_reference import solve_history as reference_history
-    from mjjoint_reference.history import range_warnings
+    from mjjoint_reference.quasistatic.history import range_warnings
 
     if mode not in ("quasistatic", "dynamic"):
         raise ValueError(f"mode must be 'quasistatic' or 'dynamic', got {mode!r}")
@@ -262,7 +262,7 @@ def follower_inertia(scene: Scene) -> list[dict[str, float]] | None:
     """Per level, what the facet follower of a scene moves besides the level's superior vertebra (polynomial facets in
     equality mode; :mod:`mjjoint.scene.facets`), in the scene's SI units: its body's mass and sagittal moment of
     inertia (welded to the vertebra at its mass centre) and the armatures of its slides and hinges, as
-    :class:`mjjoint_reference.dynamic.FollowerInertia` takes them (docs/MODEL.md §17.2). None without followers
+    :class:`mjjoint_reference.dynamic.dynamic.FollowerInertia` takes them (docs/MODEL.md §17.2). None without followers
     (circular facets) or in contact mode."""
     if scene.facet != "equality" or not all(level.follower for level in scene.levels):
         return None
@@ -284,10 +284,10 @@ def _dynamic_reference(exported: dict[str, Any], loads: np.ndarray, progress=Non
     reached the last row). ``followers`` (:func:`follower_inertia`, the exported description's SI units): the
     reference carries the engine's followers as a part of the model."""
     from mjjoint_reference import Loads, load_joint
-    from mjjoint_reference.chain_description import parse_chain
-    from mjjoint_reference.chain_dynamic import solve_chain_dynamic
-    from mjjoint_reference.chain_loads import ChainLoads
-    from mjjoint_reference.dynamic import FollowerInertia, solve_dynamic
+    from mjjoint_reference.chain.chain_description import parse_chain
+    from mjjoint_reference.chain.chain_dynamic import solve_chain_dynamic
+    from mjjoint_reference.chain.chain_loads import ChainLoads
+    from mjjoint_reference.dynamic.dynamic import FollowerInertia, solve_dynamic
 
     if exported["schema"] == "eddy-chain/1":
         chain = parse_chain(exported)
@@ -325,9 +325,9 @@ def _chain_reference(exported: dict[str, Any], loads: np.ndarray, every: int,
                      progress=None) -> tuple[dict[str, np.ndarray], list[str]]:
     """The reference's chain history of ``exported`` under ``loads``: its columns (docs/CHAIN.md §5) and
     its range warnings at every ``every``-th step (the table's rows)."""
-    from mjjoint_reference.chain_description import parse_chain
-    from mjjoint_reference.chain_history import solve_chain_history
-    from mjjoint_reference.chain_loads import ChainLoads
+    from mjjoint_reference.chain.chain_description import parse_chain
+    from mjjoint_reference.chain.chain_history import solve_chain_history
+    from mjjoint_reference.chain.chain_loads import ChainLoads
 
     chain = parse_chain(exported)
     history = solve_chain_history(chain, ChainLoads(loads[:, 0], loads[:, 1:].reshape(len(loads), -1, 3)),

@@ -2,8 +2,8 @@
 
 The engine (:func:`mjjoint.impact.run.run_impact`: MuJoCo, T1 on driven joints with a large armature, T1's drive
 and the C0–C2 hinge's moment applied by the engine plugin from the scene's pulse table) against the independent
-reference (:func:`mjjoint_reference.head_neck.solve_head_neck`: Newton–Euler on the chain's contact manifolds in
-the axes of the prescribed T1, scipy's Radau; docs/CHAIN.md §8.1). The reference is given the description the engine
+reference (:func:`mjjoint_reference.head_neck.head_neck.solve_head_neck`: Newton–Euler on the chain's contact manifolds
+in the axes of the prescribed T1, scipy's Radau; docs/CHAIN.md §8.1). The reference is given the description the engine
 simulated
 (:func:`head_neck_description`: :func:`mjjoint.scene.export.export_chain` of the scene and its head) and the pulse
 (the file read by the one shared reader, DESIGN.md §2a; the motion is the reference's own). Each output column
@@ -127,7 +127,7 @@ def reference_pulse(pulse):
     """The reference's pulse: read by the shared pulse reader from a file (a path), or the same numbers of a
     pulse built in memory (an object with ``t, ax, az, theta`` in SI: a volunteer's,
     :func:`mjjoint.impact.report.nbdl_subject`)."""
-    from mjjoint_reference import pulse as reference
+    from mjjoint_reference.formats import pulse as reference
 
     if isinstance(pulse, str | Path):
         return reference.read_pulse(pulse)
@@ -136,10 +136,10 @@ def reference_pulse(pulse):
 
 def reference_impact(description: dict[str, Any], pulse, *, duration: float | None = None, method: str = "Radau",
                      rtol: float | None = None, progress=None, facets: str = "bilateral"):
-    """The dynamic reference's head–neck history (:func:`mjjoint_reference.head_neck.solve_head_neck`); ``facets``
-    "unilateral" for a scene in ``--facet contact`` mode."""
-    from mjjoint_reference.dynamic import DEFAULT_RTOL
-    from mjjoint_reference.head_neck import parse_head_neck, solve_head_neck
+    """The dynamic reference's head–neck history (:func:`mjjoint_reference.head_neck.head_neck.solve_head_neck`);
+    ``facets`` "unilateral" for a scene in ``--facet contact`` mode."""
+    from mjjoint_reference.dynamic.dynamic import DEFAULT_RTOL
+    from mjjoint_reference.head_neck.head_neck import parse_head_neck, solve_head_neck
 
     return solve_head_neck(parse_head_neck(description), reference_pulse(pulse), duration=duration, method=method,
                            rtol=DEFAULT_RTOL if rtol is None else rtol, progress=progress, facets=facets)
@@ -207,7 +207,7 @@ def summary_entry(comparison: dict[str, Any], history) -> dict[str, Any]:
     """The summary's ``reference`` object: the comparison, the reference's settings (its facets, bilateral or
     unilateral, and every opening and closing: time [s], level (1 = the lowest), kind, the closing's normal impulse
     in the chain's units) and the bound's source."""
-    return {"what": "engine vs the dynamic reference (mjjoint_reference.head_neck, docs/CHAIN.md §8.1): "
+    return {"what": "engine vs the dynamic reference (mjjoint_reference.head_neck.head_neck, docs/CHAIN.md §8.1): "
                     "max |engine - reference| over the reference's range per column",
             "method": history.method, "rtol": history.rtol, "wall_s": history.wall_s,
             "steps": int(sum(r.steps for r in history.integrator)),

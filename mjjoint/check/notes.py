@@ -1,8 +1,8 @@
 """The range warnings of a run (where the solution leaves the model's range) as JSON objects and as one line.
 
 The reference judges its solution at the load table's rows and returns one
-:class:`mjjoint_reference.history.RangeNote` per kind and channel: a line of text that also carries the first
-time, the value, the limit and at how many steps. ``compare --json`` and ``compare.json`` list them as objects
+:class:`mjjoint_reference.quasistatic.history.RangeNote` per kind and channel: a line of text that also carries the
+first time, the value, the limit and at how many steps. ``compare --json`` and ``compare.json`` list them as objects
 (:func:`warning_objects`); the command line prints one summary line (:func:`summary_line`) and, with
 ``--verbose``, every line.
 """

@@ -51,7 +51,7 @@ from mjjoint.scene.facets import FACET_MODES
 from mjjoint.scene.load import load_model
 from mjjoint.sweep.impact_spec import case_pulse, load_impact_sweep
 from mjjoint_reference import InputError as ReferenceInputError
-from mjjoint_reference.dynamic import METHODS, check_integrator
+from mjjoint_reference.dynamic.dynamic import METHODS, check_integrator
 
 
 def add_parser(sub) -> None:
@@ -101,10 +101,11 @@ def add_parser(sub) -> None:
                         "tissue parameters; docs/SWEEP.md) on the chain description SCENE; writes "
                         "DIR/impact_sweep.parquet (one record per case)")
     p.add_argument("--reference", action="store_true",
-                   help="also run the independent dynamic reference (mjjoint_reference.head_neck: Radau, Newton-Euler "
-                        "with T1 prescribed; minutes for the NBDL pulse's 299 ms) on the scene's description and the "
-                        "same pulse, and compare every column against the dynamic bound (exit 1 when one is exceeded); "
-                        "with --out also reference.csv and reference.png (engine and reference overlaid)")
+                   help="also run the independent dynamic reference (mjjoint_reference.head_neck.head_neck: Radau, "
+                        "Newton-Euler with T1 prescribed; minutes for the NBDL pulse's 299 ms) on the scene's "
+                        "description and the same pulse, and compare every column against the dynamic bound (exit 1 "
+                        "when one is exceeded); with --out also reference.csv and reference.png (engine and reference "
+                        "overlaid)")
     p.add_argument("--reference-rtol", type=float, metavar="RTOL",
                    help="--reference: the reference's relative tolerance (default 1e-10)")
     p.set_defaults(func=run)
@@ -330,7 +331,7 @@ def _scene(path: Path, facet: str) -> Scene:
 
 def _check_reference_rtol(args: argparse.Namespace) -> None:
     """``--reference-rtol``: only with ``--reference``, and a relative tolerance the reference accepts
-    (:func:`mjjoint_reference.dynamic.check_integrator`: 1e-14 ... 1e-3)."""
+    (:func:`mjjoint_reference.dynamic.dynamic.check_integrator`: 1e-14 ... 1e-3)."""
     if args.reference_rtol is None:
         return
     if not args.reference:

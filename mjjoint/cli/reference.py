@@ -1,13 +1,13 @@
 """``mjjoint reference JOINT.json LOADS.csv --out RESULT.csv``: run the independent solver.
 
 ``--dynamic --pulse PULSE.csv DESCRIPTION.json``: the dynamic reference of a head–neck chain (an ``eddy-chain/1``
-description with a ``head``) with T1 driven by the pulse (:mod:`mjjoint_reference.head_neck`, docs/CHAIN.md §8.1); the
-result has the engine's impact columns. Vertebrae that state no mass properties get the literature values the engine
-uses (:func:`mjjoint.check.impact.complete_masses`).
+description with a ``head``) with T1 driven by the pulse (:mod:`mjjoint_reference.head_neck.head_neck`, docs/CHAIN.md
+§8.1); the result has the engine's impact columns. Vertebrae that state no mass properties get the literature values the
+engine uses (:func:`mjjoint.check.impact.complete_masses`).
 
 ``--facet unilateral`` (or the joint's ``facet_contact``) solves with one-sided facets, contact lost where the
 bilateral facet would pull and regained where the facets would overlap (quasi-static, velocity term off;
-:mod:`mjjoint_reference.unilateral`); the result gains the column ``facet_open``.
+:mod:`mjjoint_reference.quasistatic.unilateral`); the result gains the column ``facet_open``.
 """
 
 from __future__ import annotations
@@ -30,12 +30,12 @@ from mjjoint.output.files import check_output_file, write_text_atomic
 from mjjoint.output.progress import progress_bar
 from mjjoint_reference import History, Loads, compare_histories, load_joint, solve_history
 from mjjoint_reference import InputError as ReferenceInputError
-from mjjoint_reference.dynamic import DEFAULT_RTOL, solve_dynamic
-from mjjoint_reference.dynamic import METHODS as DYNAMIC_METHODS
-from mjjoint_reference.head_neck import parse_head_neck, solve_head_neck
-from mjjoint_reference.io import read_json
-from mjjoint_reference.model import SolverModel
-from mjjoint_reference.pulse import read_pulse
+from mjjoint_reference.dynamic.dynamic import DEFAULT_RTOL, solve_dynamic
+from mjjoint_reference.dynamic.dynamic import METHODS as DYNAMIC_METHODS
+from mjjoint_reference.formats.io import read_json
+from mjjoint_reference.formats.pulse import read_pulse
+from mjjoint_reference.head_neck.head_neck import parse_head_neck, solve_head_neck
+from mjjoint_reference.joint.model import SolverModel
 
 
 def add_parser(sub) -> None:

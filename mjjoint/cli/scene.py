@@ -25,7 +25,7 @@ from mjjoint.scene.facets import osculating_joint
 from mjjoint.scene.params import element_tendons
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference import parse_joint
-from mjjoint_reference.io import read_json
+from mjjoint_reference.formats.io import read_json
 
 __all__ = ["add_parser", "run"]
 

@@ -57,7 +57,7 @@ def _read_joint(path: Path) -> tuple[dict, str | None]:
             raise InputError("(scene)", "a single-joint scene (a chain has no C7-T1 segment test)", "a chain",
                              str(path))
         return export_joint(model), str(path)
-    from mjjoint_reference.io import read_json
+    from mjjoint_reference.formats.io import read_json
 
     obj = read_json(str(path), "joint")
     if not isinstance(obj, dict):
@@ -70,7 +70,7 @@ def _is_chain(path: Path) -> bool:
     :func:`_read_joint` as before."""
     if path.suffix.lower() == ".xml":
         return False
-    from mjjoint_reference.io import read_json
+    from mjjoint_reference.formats.io import read_json
 
     obj = read_json(str(path), "joint")
     return isinstance(obj, dict) and "levels" in obj

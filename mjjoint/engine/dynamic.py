@@ -24,7 +24,7 @@ off them (:meth:`mjjoint.engine.scene.Scene.track_tangent_fits`).
 
 The default is RK4 with dt = 5e-6 s; the facet equalities use solref (2 dt, 1), the
 stiffest MuJoCo integrates stably at that dt. Against the dynamic reference
-(:func:`mjjoint_reference.dynamic.solve_dynamic`, C7's mass and inertia on the exact
+(:func:`mjjoint_reference.dynamic.dynamic.solve_dynamic`, C7's mass and inertia on the exact
 contact manifold) the largest relative deviation on the default ramp (F8, component
 model, dissipative velocity term) converges in dt as (docs/VALIDATION.md §8, dynamic rows):
 

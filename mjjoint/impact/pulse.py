@@ -1,10 +1,10 @@
 """The T1 pulse of an impact run: the file ``eddy-pulse/1`` read by the shared format, and the base motion.
 
 A pulse CSV prescribes T1's sagittal motion (docs/CHAIN.md §8; the format and its reader:
-:mod:`mjjoint_reference.pulse`, shared by rule, DESIGN.md §2a). In MuJoCo's axes (X anterior, Z superior, +Y the
+:mod:`mjjoint_reference.formats.pulse`, shared by rule, DESIGN.md §2a). In MuJoCo's axes (X anterior, Z superior, +Y the
 flexion axis) the base moves with acceleration (ax, −az) and turns by theta; the accelerations are linear between
 rows, theta a cubic spline through the rows (its second derivative is the prescribed angular acceleration). The
-motion is physics, written here apart from the reference's (:mod:`mjjoint_reference.base_motion`).
+motion is physics, written here apart from the reference's (:mod:`mjjoint_reference.head_neck.base_motion`).
 """
 
 from __future__ import annotations
@@ -16,15 +16,15 @@ from scipy.interpolate import CubicSpline
 
 from mjjoint.errors import from_reference
 from mjjoint_reference import InputError as ReferenceInputError
-from mjjoint_reference.pulse import MIN_ROWS, STANDARD_GRAVITY, UNITS, Pulse
-from mjjoint_reference.pulse import read_pulse as read_pulse_file
+from mjjoint_reference.formats.pulse import MIN_ROWS, STANDARD_GRAVITY, UNITS, Pulse
+from mjjoint_reference.formats.pulse import read_pulse as read_pulse_file
 
 __all__ = ["MIN_ROWS", "PLAUSIBLE_PEAK_G", "UNITS", "BaseMotion", "Pulse", "implausible_peak", "output_rows",
            "read_pulse"]
 
 
 def read_pulse(path: str | Path) -> Pulse:
-    """Read a pulse CSV in SI (:func:`mjjoint_reference.pulse.read_pulse`).
+    """Read a pulse CSV in SI (:func:`mjjoint_reference.formats.pulse.read_pulse`).
 
     Raises
     ------
@@ -68,7 +68,7 @@ def implausible_peak(pulse: Pulse) -> str | None:
 def output_rows(t: np.ndarray, duration: float | None) -> np.ndarray:
     """The pulse times ``t`` [s] a run of ``duration`` [s] records: every row at or before it (a relative 1e-12
     over it counts as at it: a duration typed as a row's time), all of them when ``duration`` is None. The
-    reference selects the same rows (:func:`mjjoint_reference.head_neck.solve_head_neck`)."""
+    reference selects the same rows (:func:`mjjoint_reference.head_neck.head_neck.solve_head_neck`)."""
     if duration is None:
         return t.copy()
     return t[:max(1, int(np.searchsorted(t, duration * (1 + 1e-12), side="right")))]

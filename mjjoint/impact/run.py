@@ -57,7 +57,7 @@ from mjjoint.scene.head_neck import (
     read_head,
 )
 from mjjoint.units import STANDARD_GRAVITY
-from mjjoint_reference.history import RangeNote
+from mjjoint_reference.quasistatic.history import RangeNote
 
 __all__ = ["ACCURACY_BASIS", "DEFAULT_SETTING", "DEFAULT_TIMESTEP", "DIVERGED_ACCELERATION_G",
            "DIVERGED_HEAD_ROTATION_DEG", "DIVERGED_ROTATION_DEG", "DRIVES", "PRECISE_SETTING", "SETTINGS",
@@ -74,8 +74,8 @@ class Setting:
     """An integrator and time step of impact runs with the accuracy it is stated to meet and its measured deviation.
 
     Measured by ``benchmarks/impact_precision.py``: the largest deviation from the dynamic reference
-    (:mod:`mjjoint_reference.head_neck`) over every output column, as a fraction of the column's range (floored by the
-    head's scales, DESIGN.md §5), in the NBDL 15 g impact of ``assets/head_neck.xml``.
+    (:mod:`mjjoint_reference.head_neck.head_neck`) over every output column, as a fraction of the column's range
+    (floored by the head's scales, DESIGN.md §5), in the NBDL 15 g impact of ``assets/head_neck.xml``.
     """
 
     integrator: str

@@ -2,7 +2,7 @@
 
 Judged at every recorded row of the run (:meth:`ValidityTracker.observe`, from the levels' engine states), once per
 kind, channel and end of its range (below its lower end and above its upper end apart), with the first time, the
-value and the limit (:class:`mjjoint_reference.history.RangeNote`, the
+value and the limit (:class:`mjjoint_reference.quasistatic.history.RangeNote`, the
 notes of ``mjjoint run``/``compare``, :mod:`mjjoint.check.notes`):
 
 ``untested``
@@ -60,7 +60,7 @@ from mjjoint import units as _units
 from mjjoint.engine.scene import Scene, State
 from mjjoint.impact.failure import FAILURE_GROUPS, failure_force, failure_tests
 from mjjoint.law.constants import tested_range
-from mjjoint_reference.history import RangeNote
+from mjjoint_reference.quasistatic.history import RangeNote
 
 __all__ = ["FACET_OPEN_GAP", "HORIZON_KINDS", "HORIZON_RULE", "INFO_KINDS", "LEVEL_ROTATION_LIMIT_DEG", "Validity",
            "ValidityTracker", "horizon", "rows_before"]

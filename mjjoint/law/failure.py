@@ -1,6 +1,6 @@
 """The ligament law through failure (MODEL.md §18): toe, linear, traumatic, post-failure; damage kept.
 
-The engine side's Python copy; the reference's (``mjjoint_reference.ligament_law``) is written apart from it and
+The engine side's Python copy; the reference's (``mjjoint_reference.law.ligament_law``) is written apart from it and
 the two are compared in tests/law/test_failure.py. SI throughout: deflection ``x`` [m] (elongation from the
 zero-force length), force [N]. The state of one ligament is ``x_max`` [m], the largest deflection it has reached
 in the run; the force is ``P(x, x_max) = g(x_max) E(x)``:

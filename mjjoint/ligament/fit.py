@@ -373,7 +373,7 @@ def read_corridor(path, to_units: str | None, margin: float = BOUNDS_MARGIN
     InputError
         As :func:`read_force_bounds`, or for stated units that are not a unit system.
     """
-    from mjjoint_reference.io import read_csv_table
+    from mjjoint_reference.formats.io import read_csv_table
 
     def check_header(header: list[str]) -> None:
         if tuple(header) != BOUNDS_COLUMNS:

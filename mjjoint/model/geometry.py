@@ -28,7 +28,7 @@ import numpy as np
 
 from mjjoint.errors import InputError
 from mjjoint_reference import InputError as ReferenceInputError
-from mjjoint_reference.curves import parse_curve as reference_parse_curve
+from mjjoint_reference.joint.curves import parse_curve as reference_parse_curve
 
 __all__ = ["Circle", "Curve", "Polynomial", "from_mj", "osculating_circle", "parse_curve", "rot", "to_mj"]
 
@@ -109,7 +109,7 @@ Curve = Polynomial | Circle
 def parse_curve(spec: Mapping[str, Any], field: str) -> Curve:
     """A facet curve from its JSON form (MODEL.md §11).
 
-    The form is checked by the reference's curve schema (:func:`mjjoint_reference.curves.parse_curve`:
+    The form is checked by the reference's curve schema (:func:`mjjoint_reference.joint.curves.parse_curve`:
     the same fields, the same messages, DESIGN.md §2a); the curve's geometry is this module's own.
 
     Raises

@@ -52,7 +52,7 @@ import numpy as np
 from mjjoint.errors import InputError, MjjointWarning
 from mjjoint.model.geometry import rot
 from mjjoint.model.joint import Joint
-from mjjoint_reference.fields import warn_unknown_keys
+from mjjoint_reference.formats.fields import warn_unknown_keys
 
 __all__ = ["CERVICAL", "CERVICAL_SPINE_MASS", "COM_KEY", "INERTIA_KEY", "MASS_KEY", "PLANAR_RATIOS", "SOURCE",
            "VERTEBRA_KEYS", "Inertial", "check_fixed_vertebra", "described_inertial", "disc_centre", "mass_note",
@@ -283,7 +283,7 @@ def described_inertial(spec: Mapping[str, Any], joint: Joint, o3: np.ndarray) ->
     mjjoint_reference.InputError
         Naming the field (``inertial.mass`` ...) and its allowed range (the reference's own checks).
     """
-    from mjjoint_reference.inertial import parse_inertial
+    from mjjoint_reference.joint.inertial import parse_inertial
 
     points = np.array([*(e.c7_point for e in joint.elements), joint.c7_load_point,
                        (joint.x32, joint.c7_facet.f(joint.x32))])

@@ -22,8 +22,8 @@ from mjjoint.law.failure import FailureLaw
 from mjjoint.law.tissue import DEFAULT_FORM, TissueLaw
 from mjjoint.model.geometry import Curve, parse_curve, rot
 from mjjoint_reference import InputError as ReferenceInputError
-from mjjoint_reference.fields import warn_unknown_keys
-from mjjoint_reference.joint import (
+from mjjoint_reference.formats.fields import warn_unknown_keys
+from mjjoint_reference.joint.joint import (
     CURVE_KEYS,
     ELEMENT_KEYS,
     FACET_CONTACTS,
@@ -35,7 +35,7 @@ from mjjoint_reference.joint import (
     check_failure_preload,
     check_law_where_tested,
 )
-from mjjoint_reference.ligament_law import JOINT_KEYS, parse_joint_law
+from mjjoint_reference.law.ligament_law import JOINT_KEYS, parse_joint_law
 
 __all__ = ["ELEMENT_MODELS", "VELOCITY_FORMS", "Element", "InitialState", "Joint", "initial_state",
            "parse_joint"]
@@ -143,7 +143,7 @@ def _flag(obj: Mapping[str, Any], key: str, default: bool, field: str) -> bool:
 def parse_joint(joint: Mapping[str, Any]) -> Joint:
     """Validate a joint dict (MODEL.md §11) and return it as a :class:`Joint` in SI.
 
-    The schema is the reference's (:mod:`mjjoint_reference.joint`, DESIGN.md §2a): the same keys are
+    The schema is the reference's (:mod:`mjjoint_reference.joint.joint`, DESIGN.md §2a): the same keys are
     known (an unknown one is warned about with the nearest known key) and the same ranges hold.
 
     Raises

@@ -21,9 +21,9 @@ from mjjoint.errors import InputError
 from mjjoint.law.tissue import StaticForceError
 from mjjoint.resources import LOADS_RAMP, data_path
 from mjjoint_reference import load_loads
-from mjjoint_reference.chain_description import parse_chain
-from mjjoint_reference.chain_loads import load_chain_loads
-from mjjoint_reference.io import data_lines, read_csv_table
+from mjjoint_reference.chain.chain_description import parse_chain
+from mjjoint_reference.chain.chain_loads import load_chain_loads
+from mjjoint_reference.formats.io import data_lines, read_csv_table
 
 
 def read_loads(path: str | Path | None, to_units: str = unit_conversion.SI, *,

@@ -12,8 +12,8 @@ Level k (C7–T1 … C2–C3) is the level joint
 
 1. scaled by the **depth ratio** s_k = (mean end-plate depth at level k) / (the same at C7–T1): the mean of the
    superior vertebra's inferior and the inferior vertebra's superior end-plate depth (:func:`depth_ratio`);
-   lengths only, as :func:`mjjoint_reference.chain_stack.scaled_joint`;
-2. with its facets turned about the initial contact (:func:`mjjoint_reference.chain_stack.turned_facets`) so
+   lengths only, as :func:`mjjoint_reference.chain.chain_stack.scaled_joint`;
+2. with its facets turned about the initial contact (:func:`mjjoint_reference.chain.chain_stack.turned_facets`) so
    that their inclination to the end plate differs from C7–T1's by the published difference of the superior
    facets' angle to the transverse plane against C6–C7's (:func:`facet_turn`; C6–C7 and C7–T1 keep the
    reconstruction's inclination: the table has no C7–T1 row);
@@ -21,7 +21,7 @@ Level k (C7–T1 … C2–C3) is the level joint
    has too few specimens, as that file states); the disc keeps the level joint's constants (its factor was
    calibrated on C7–T1 flexion only).
 
-The levels are stacked as the default chain is (:func:`mjjoint_reference.chain_stack.stacked_levels`:
+The levels are stacked as the default chain is (:func:`mjjoint_reference.chain.chain_stack.stacked_levels`:
 parallel level frames, no lordosis). Everything the anatomy file marks ``scaled`` is the reconstruction's
 value scaled by s_k.
 """
@@ -35,10 +35,10 @@ from typing import Any
 
 import numpy as np
 
-from mjjoint_reference.chain_description import parse_chain
-from mjjoint_reference.chain_model import ChainModel
-from mjjoint_reference.chain_stack import scaled_joint as scale_lengths
-from mjjoint_reference.chain_stack import stacked_levels, turned_facets
+from mjjoint_reference.chain.chain_description import parse_chain
+from mjjoint_reference.chain.chain_model import ChainModel
+from mjjoint_reference.chain.chain_stack import scaled_joint as scale_lengths
+from mjjoint_reference.chain.chain_stack import stacked_levels, turned_facets
 
 __all__ = ["ANATOMY_FILE", "CARRIER", "FACET_ANCHOR", "HELD", "LIGAMENTS_FILE", "NECK_VERTEBRAE", "anatomical_chain",
            "carried_home", "depth_ratio", "facet_turn", "level_names", "section_5_1_forces"]

@@ -48,10 +48,10 @@ from mjjoint.scene.build import add_home, add_level, new_spec, quat_y, scene_xml
 from mjjoint.scene.configure import Options
 from mjjoint.scene.facets import osculating_joint
 from mjjoint_reference import InputError as ReferenceInputError
-from mjjoint_reference.chain_description import LEVEL_KEYS, PHYSICS_KEYS
-from mjjoint_reference.chain_description import parse_chain as reference_parse_chain
+from mjjoint_reference.chain.chain_description import LEVEL_KEYS, PHYSICS_KEYS
+from mjjoint_reference.chain.chain_description import parse_chain as reference_parse_chain
 from mjjoint_reference.errors import UnknownKeyWarning
-from mjjoint_reference.io import read_json
+from mjjoint_reference.formats.io import read_json
 
 __all__ = ["Chain", "build_chain_spec", "level_wrenches", "load_chain", "osculating_chain", "parse_chain",
            "top_loads", "write_chain_scene"]

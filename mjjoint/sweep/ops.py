@@ -34,8 +34,8 @@ import numpy as np
 
 from mjjoint.errors import InputError
 from mjjoint.law.constants import paper_constants
-from mjjoint_reference.curves import parse_curve
-from mjjoint_reference.joint import frame_matrix
+from mjjoint_reference.joint.curves import parse_curve
+from mjjoint_reference.joint.joint import frame_matrix
 
 __all__ = ["CONSTANT_SETS", "OPERATIONS", "apply_change", "base_value", "facet_angle", "load_scale",
            "resolve_path", "table_4_1_constants"]

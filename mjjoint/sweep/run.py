@@ -1,7 +1,7 @@
 """Solve a joint sweep's cases: the joint kind of :mod:`mjjoint.sweep.runner` (chunks, part files, resume, Dask).
 
 A chunk of ``run.chunk_size`` consecutive case ids is the unit of work and of writing; the reference solves its
-cases as vectorised batches (:mod:`mjjoint_reference.batch`), one per topology; the engine's dynamic
+cases as vectorised batches (:mod:`mjjoint_reference.batch.batch`), one per topology; the engine's dynamic
 formulation steps a chunk's cases together on native threads (:mod:`mjjoint.engine.dynamic_batch`, at the description's
 ``solver.timestep`` and ``solver.integrator``), as many as the cores the worker processes leave (all of
 them with ``workers=1``).
@@ -33,8 +33,8 @@ from mjjoint.sweep.runner import SweepRun, parts_dir, run_cases
 from mjjoint.sweep.spec import SweepSpec
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference import Loads, parse_joint, solve_history
-from mjjoint_reference.batch import BatchModel, solve_batch, topology
-from mjjoint_reference.law import rising_branch
+from mjjoint_reference.batch.batch import BatchModel, solve_batch, topology
+from mjjoint_reference.law.law import rising_branch
 
 __all__ = ["METADATA_KEY", "JointSweep", "SweepRun", "parts_dir", "results_schema", "run_sweep", "solve_chunk"]
 

@@ -75,8 +75,8 @@ from mjjoint.sweep.outputs import OUTPUTS, check_history_name
 from mjjoint.sweep.parameters import Parameter, finite_number, parse_values
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference import parse_joint
-from mjjoint_reference.io import read_json
-from mjjoint_reference.model import SolverModel
+from mjjoint_reference.formats.io import read_json
+from mjjoint_reference.joint.model import SolverModel
 
 __all__ = ["SCHEMA", "Case", "Parameter", "SweepSpec", "load_spec", "parse_spec"]
 

@@ -21,7 +21,7 @@ calibrations, each on its own data:
 2. **disc**: one factor ``s`` on the paper's disc constants A2..A4 (A1 kept), chosen by least squares of the
    segment test's flexion rotation against the **mean of the C7–T1 flexion specimens** at the check moments
    (2 and 3.5 N·m), nothing else; where the bilateral facet would pull, the flexion rotation is the one with
-   unilateral facets (:func:`mjjoint_reference.unilateral.solve_unilateral_history`). Extension, the element
+   unilateral facets (:func:`mjjoint_reference.quasistatic.unilateral.solve_unilateral_history`). Extension, the element
    data of other levels and everything else are predictions.
 
 Slack is on (tension-only ligaments, compression-only disc, MODEL.md §5); the ligaments carry

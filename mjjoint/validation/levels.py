@@ -88,7 +88,7 @@ def _fitted_on(obj: Mapping[str, Any]) -> tuple[str, ...]:
 
 def level_joint(chain_obj: Mapping[str, Any], k: int) -> dict[str, Any]:
     """Level ``k`` of a chain description as the joint the chain builds for it (module docstring), a copy."""
-    from mjjoint_reference.chain_description import JOINT_SCHEMA, LEVEL_KEYS, PHYSICS_KEYS
+    from mjjoint_reference.chain.chain_description import JOINT_SCHEMA, LEVEL_KEYS, PHYSICS_KEYS
 
     physics = {key: chain_obj[key] for key in PHYSICS_KEYS if key in chain_obj}
     level = chain_obj["levels"][k]
@@ -108,7 +108,7 @@ def subjects(path: Path, levels: Sequence[str] | None = None) -> tuple[str, list
     -------
     (kind, subjects) with kind ``"joint"`` or ``"chain"``.
     """
-    from mjjoint_reference.io import read_json
+    from mjjoint_reference.formats.io import read_json
 
     if path.suffix.lower() == ".xml":
         from mjjoint.scene.export import export_chain, export_joint

@@ -220,7 +220,7 @@ class UnilateralRun:
     """The segment test with unilateral facets (contact lost and regained), reference and engine.
 
     Run where the bilateral facet turns tensile. The reference solves it with
-    :func:`mjjoint_reference.unilateral.solve_unilateral_history`; the engine with its one-sided facet
+    :func:`mjjoint_reference.quasistatic.unilateral.solve_unilateral_history`; the engine with its one-sided facet
     constraint (``--facet contact``), which uses the facets' osculating circles, so their deviation is
     printed, not bounded (as ``mjjoint compare`` does).
 
@@ -255,7 +255,7 @@ def reference_unilateral(joint, run: SegmentRun) -> tuple[np.ndarray, np.ndarray
     state, and the failure message (None if every row was solved).
     """
     from mjjoint_reference import Loads
-    from mjjoint_reference.unilateral import solve_unilateral_history
+    from mjjoint_reference.quasistatic.unilateral import solve_unilateral_history
 
     j = joint.with_options(velocity_enabled=False)
     history = solve_unilateral_history(j, Loads.from_arrays(*run.loads.T, units=run.units))

@@ -14,9 +14,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-PACKAGES = {"mjjoint": ROOT / "mjjoint", "mjjoint_reference": ROOT / ("mjjoint_reference"
-                                                                     if (ROOT / "mjjoint_reference").is_dir()
-                                                                     else "reference")}
+PACKAGES = {"mjjoint": ROOT / "mjjoint", "mjjoint_reference": ROOT / "mjjoint_reference"}
 
 
 def _private(name: str) -> bool:

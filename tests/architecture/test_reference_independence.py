@@ -14,9 +14,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-#: The reference's folder: ``mjjoint_reference/`` (its import name), or the folder named ``reference`` before the
-#: move to rooms.
-REFERENCE = next(p for p in (ROOT / "mjjoint_reference", ROOT / "reference") if p.is_dir())
+#: The reference's folder, named as it is imported.
+REFERENCE = ROOT / "mjjoint_reference"
 
 _PROBE = """
 import importlib, json, sys

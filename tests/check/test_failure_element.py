@@ -24,7 +24,7 @@ from mjjoint.scene.build import build_spec, scene_xml
 from mjjoint.scene.configure import Options
 from mjjoint.scene.export import export_joint
 from mjjoint_reference import Loads, load_joint, solve_dynamic, solve_history
-from mjjoint_reference.ligament_law import JOINT_KEYS, damage_factor, envelope
+from mjjoint_reference.law.ligament_law import JOINT_KEYS, damage_factor, envelope
 from tests.helpers import CIRCLE, DATA
 
 LAWS = json.loads((DATA / "validation" / "mattucci_ligaments" / "failure_laws.json").read_text(encoding="utf-8"))

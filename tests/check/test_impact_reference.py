@@ -24,8 +24,8 @@ from mjjoint.impact.run import run_impact
 from mjjoint.resources import data_path, scene_path
 from mjjoint.scene.chain import parse_chain
 from mjjoint.scene.head_neck import TWO_JOINT_HEAD, parse_head, write_head_neck_scene
-from mjjoint_reference import base_motion as reference_motion
-from mjjoint_reference import pulse as reference_pulse
+from mjjoint_reference.formats import pulse as reference_pulse
+from mjjoint_reference.head_neck import base_motion as reference_motion
 
 #: A gentle 8 ms pulse (≈ 4 g, 1.5° of T1 rotation): the stiff modes it excites stay small, so the reference's
 #: Radau needs ≈ 140 steps (about 2 s).

@@ -160,8 +160,8 @@ def test_every_table_reader_reads_a_file_saved_with_a_bom(tmp_path):
     from mjjoint.ligament.records import read_records
     from mjjoint.model.loads import read_loads
     from mjjoint.resources import data_path
-    from mjjoint_reference.io import read_json
-    from mjjoint_reference.pulse import read_pulse as reference_read_pulse
+    from mjjoint_reference.formats.io import read_json
+    from mjjoint_reference.formats.pulse import read_pulse as reference_read_pulse
 
     loads = data_path("loads_ramp.csv")
     np = pytest.importorskip("numpy")

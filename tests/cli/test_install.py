@@ -18,7 +18,7 @@ from mjjoint.native import library_path
 from tests.helpers import ROOT, run_cli
 
 #: Modules that come with the commands, not with ``import mjjoint`` or the command line's face.
-HEAVY = ("scipy", "matplotlib", "mjjoint.engine.scene", "mjjoint.cli.run", "mjjoint_reference.dynamic")
+HEAVY = ("scipy", "matplotlib", "mjjoint.engine.scene", "mjjoint.cli.run", "mjjoint_reference.dynamic.dynamic")
 
 
 @pytest.mark.slow

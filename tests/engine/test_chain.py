@@ -39,9 +39,9 @@ from mjjoint.scene.chain import (
 from mjjoint.scene.configure import Options
 from mjjoint.scene.export import export_chain
 from mjjoint_reference import load_loads
-from mjjoint_reference.chain_description import parse_chain as reference_chain
-from mjjoint_reference.chain_loads import ChainLoads
-from mjjoint_reference.chain_stack import stacked_chain
+from mjjoint_reference.chain.chain_description import parse_chain as reference_chain
+from mjjoint_reference.chain.chain_loads import ChainLoads
+from mjjoint_reference.chain.chain_stack import stacked_chain
 from tests.helpers import ROOT
 from tests.reference.test_chain import _equilibrium_defects
 from tests.same_meaning import assert_same_file, assert_same_text

@@ -16,7 +16,7 @@ from mjjoint.resources import data_path, scene_path
 from mjjoint.scene.chain import parse_chain
 from mjjoint.scene.head_neck import build_head_neck_spec, head_neck_description, parse_head, read_head
 from mjjoint.units import STANDARD_GRAVITY as GRAVITY
-from mjjoint_reference.io import read_json
+from mjjoint_reference.formats.io import read_json
 from tests.same_meaning import assert_same_json
 
 HEAD = json.loads(data_path("neck/head.json").read_text())

@@ -1,4 +1,4 @@
-"""The pulse format eddy-pulse/1 (one reader, mjjoint_reference/pulse.py, shared by rule: DESIGN.md §2a) and the
+"""The pulse format eddy-pulse/1 (one reader, mjjoint_reference/formats/pulse.py, shared by rule: DESIGN.md §2a) and the
 engine's prescribed base motion (mjjoint/impact/pulse.py). The reader is checked against values written by hand,
 since no second reader cross-checks it."""
 
@@ -141,7 +141,7 @@ def test_each_unit_converts_by_its_factor_written_by_hand(tmp_path):
 
 
 def test_the_formats_gravity_is_the_units_modules():
-    from mjjoint_reference.pulse import STANDARD_GRAVITY
+    from mjjoint_reference.formats.pulse import STANDARD_GRAVITY
 
     assert STANDARD_GRAVITY == G0
 
@@ -149,7 +149,7 @@ def test_the_formats_gravity_is_the_units_modules():
 def test_the_engine_and_the_reference_select_the_same_rows_for_a_duration():
     """Before, the engine took t <= duration + 1e-12 and the reference at least two rows with a relative 1e-12."""
     from mjjoint.impact.pulse import output_rows
-    from mjjoint_reference.base_motion import rows_until
+    from mjjoint_reference.head_neck.base_motion import rows_until
 
     t = np.arange(0.0, 0.0101, 0.0005)
     for duration in (None, 0.0, 1e-4, 0.0005, 0.0005 * (1 + 5e-13), 0.0005 * (1 + 1e-9), 0.003, 0.00999999999, 0.01,

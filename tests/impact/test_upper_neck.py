@@ -26,7 +26,7 @@ from mjjoint.scene.head_neck import (
 )
 from mjjoint.units import STANDARD_GRAVITY
 from mjjoint_reference import InputError as ReferenceInputError
-from mjjoint_reference.head import parse_head as reference_head
+from mjjoint_reference.head_neck.head import parse_head as reference_head
 
 TWO = json.loads(data_path(TWO_JOINT_HEAD).read_text())
 LUMPED = json.loads(data_path("neck/head.json").read_text())

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from mjjoint.errors import InputError
 from mjjoint.law.failure import FIELDS, FailureLaw, load_failure_law
-from mjjoint_reference import ligament_law as ref
+from mjjoint_reference.law import ligament_law as ref
 
 GOOD = {"toe_end_m": 0.0012, "stiffness_N_per_m": 8.0e4, "yield_m": 0.0031, "yield_force_N": 8.0e4 * 0.0025,
         "failure_m": 0.0045, "failure_force_N": 260.0, "decay_m": 0.0015}

@@ -1,7 +1,7 @@
 """The two copies of the Eq 2.1 law agree: mjjoint.law.tissue and the reference solver's own.
 
 DESIGN.md §2a keeps the tissue law twice on purpose (``mjjoint/law/tissue.py`` for the
-engine, ``reference/law.py`` for the independent solver), so that a bug in one
+engine, ``mjjoint_reference/law/law.py`` for the independent solver), so that a bug in one
 cannot hide in the cross-check. This test compares them on dense grids of x and v
 for every element's constants (the shipped joints, the §5.1 average set, the four
 per-test sets of Table 4.1, the E13 alternative disc, and the default set in SI),
@@ -22,7 +22,7 @@ import pytest
 
 from mjjoint.law import constants as K
 from mjjoint.law.tissue import VELOCITY_FORMS, TissueLaw, TissueLawSet
-from mjjoint_reference.law import LawSet, rising_branch, slack_zone
+from mjjoint_reference.law.law import LawSet, rising_branch, slack_zone
 from tests.helpers import DATA
 
 RTOL = 1e-12

@@ -13,7 +13,7 @@ from mjjoint.errors import InputError
 from mjjoint.model.joint import parse_joint
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference import parse_joint as reference_parse_joint
-from mjjoint_reference.ligament_law import JOINT_KEYS
+from mjjoint_reference.law.ligament_law import JOINT_KEYS
 from tests.helpers import DATA, run_cli
 
 LAWS = json.loads((DATA / "validation" / "mattucci_ligaments" / "failure_laws.json").read_text(encoding="utf-8"))

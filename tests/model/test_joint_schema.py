@@ -15,7 +15,7 @@ from mjjoint.model.geometry import parse_curve
 from mjjoint.model.joint import parse_joint
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference import parse_joint as reference_parse_joint
-from mjjoint_reference.curves import parse_curve as reference_parse_curve
+from mjjoint_reference.joint.curves import parse_curve as reference_parse_curve
 from tests.helpers import DATA
 
 BASE = json.loads((DATA / "c7t1_paper.json").read_text(encoding="utf-8"))

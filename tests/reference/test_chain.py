@@ -20,13 +20,13 @@ import pytest
 
 from mjjoint.resources import CHAIN_DEFAULT, DEFAULT_JOINT, LOADS_RAMP, data_path, scene_path
 from mjjoint_reference import InputError, load_joint, load_loads, solve_history
-from mjjoint_reference.chain import ChainSystem
-from mjjoint_reference.chain_description import load_chain, parse_chain
-from mjjoint_reference.chain_history import solve_chain_history
-from mjjoint_reference.chain_loads import ChainLoads, load_chain_loads
-from mjjoint_reference.chain_model import ChainModel
-from mjjoint_reference.chain_stack import cervical_chain, stacked_chain
-from mjjoint_reference.history import velocity_input
+from mjjoint_reference.chain.chain import ChainSystem
+from mjjoint_reference.chain.chain_description import load_chain, parse_chain
+from mjjoint_reference.chain.chain_history import solve_chain_history
+from mjjoint_reference.chain.chain_loads import ChainLoads, load_chain_loads
+from mjjoint_reference.chain.chain_model import ChainModel
+from mjjoint_reference.chain.chain_stack import cervical_chain, stacked_chain
+from mjjoint_reference.quasistatic.history import velocity_input
 from tests.same_meaning import assert_same_json
 
 RAW = json.loads(data_path(DEFAULT_JOINT).read_text())

@@ -1,5 +1,5 @@
-"""The dynamic reference of a chain (reference/chain_dynamic.py): the single joint as a one-level chain, energy
-conservation of a two-level chain, and its input."""
+"""The dynamic reference of a chain (mjjoint_reference/chain/chain_dynamic.py): the single joint as a one-level chain,
+energy conservation of a two-level chain, and its input."""
 
 from __future__ import annotations
 
@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from mjjoint_reference import InputError, Loads, load_joint
-from mjjoint_reference.chain_description import parse_chain
-from mjjoint_reference.chain_dynamic import solve_chain_dynamic
-from mjjoint_reference.chain_loads import ChainLoads
-from mjjoint_reference.chain_stack import stacked_chain
-from mjjoint_reference.dynamic import solve_dynamic
+from mjjoint_reference.chain.chain_description import parse_chain
+from mjjoint_reference.chain.chain_dynamic import solve_chain_dynamic
+from mjjoint_reference.chain.chain_loads import ChainLoads
+from mjjoint_reference.chain.chain_stack import stacked_chain
+from mjjoint_reference.dynamic.dynamic import solve_dynamic
 from tests.reference.test_dynamic import RAMP, _ramp_and_hold, _raw, _rows
 
 NAMES = ["T1", "C7", "C6"]
@@ -93,7 +93,7 @@ def test_chain_level_without_inertial_is_refused():
 def test_one_level_chain_with_a_follower_is_the_single_joint_with_it():
     """The followers of the engine's polynomial facets as a part of the model (MODEL.md §17.2): the chain's
     formulation (its weld force found top-down) and the single joint's agree."""
-    from mjjoint_reference.dynamic import FollowerInertia
+    from mjjoint_reference.dynamic.dynamic import FollowerInertia
 
     joint, loads = load_joint(_raw()), _rows(RAMP, 4)
     m, inertia = joint.inertial.mass, joint.inertial.inertia

@@ -1,5 +1,5 @@
-"""The dynamic reference (reference/dynamic.py, MODEL.md §11.1 and §17): its input, and checks of it that do
-not use it: energy conservation, time reversal, the massless limit, and its failure record."""
+"""The dynamic reference (mjjoint_reference/dynamic/dynamic.py, MODEL.md §11.1 and §17): its input, and checks of it
+that do not use it: energy conservation, time reversal, the massless limit, and its failure record."""
 
 from __future__ import annotations
 
@@ -12,9 +12,9 @@ import pytest
 
 from mjjoint_reference import InputError, Loads, load_joint, load_loads, solve_history
 from mjjoint_reference.compare import relative_deviation
-from mjjoint_reference.dynamic import VELOCITY_COLUMNS, DynamicSystem, solve_dynamic
-from mjjoint_reference.inertial import SLINCH_KG
-from mjjoint_reference.kinematics import pose_in_motion
+from mjjoint_reference.dynamic.dynamic import VELOCITY_COLUMNS, DynamicSystem, solve_dynamic
+from mjjoint_reference.dynamic.kinematics import pose_in_motion
+from mjjoint_reference.joint.inertial import SLINCH_KG
 from tests.helpers import DATA
 
 #: C7's literature mass properties (mjjoint/model/inertials.py: AMMR) in the paper joint's lb-in-s units; the mass
@@ -93,7 +93,7 @@ def test_mass_centre_given_inertially_is_converted_like_the_points():
     joint = load_joint(obj)
     turn = joint.alpha + joint.gamma_0
     c, s = math.cos(turn), math.sin(turn)
-    from mjjoint_reference.model import SolverModel
+    from mjjoint_reference.joint.model import SolverModel
 
     o3 = SolverModel(joint, RAMP.row(0)).geometry(joint.x23_0, joint.x32_0, joint.gamma_0).O3
     to_inertial = lambda p: (o3 + np.array([[c, -s], [s, c]]) @ np.asarray(p)).tolist()  # noqa: E731
@@ -236,7 +236,7 @@ def test_small_angle_joint_is_refused():
 
 @pytest.mark.slow
 def test_a_follower_without_inertia_is_the_plain_reference():
-    from mjjoint_reference.dynamic import FollowerInertia
+    from mjjoint_reference.dynamic.dynamic import FollowerInertia
 
     joint, loads = load_joint(_raw()), _rows(RAMP, 4)
     plain = solve_dynamic(joint, loads).columns
@@ -250,7 +250,7 @@ def test_a_welded_follower_moves_as_a_heavier_c7_and_F8_is_the_weld_force():
     """Two formulations: Lagrange's equations with the follower's mass and inertia welded to C7 (the follower path),
     and Newton–Euler of a C7 that carries them itself. The motion is the same; the follower's F8 (the force the
     follower exerts on C7) is the heavier C7's F8 less the follower's own normal inertial force, m_f a_G · n."""
-    from mjjoint_reference.dynamic import FollowerInertia
+    from mjjoint_reference.dynamic.dynamic import FollowerInertia
 
     raw = _raw()
     joint, loads = load_joint(raw), _rows(RAMP, 4)

@@ -1,5 +1,5 @@
 """The dynamic reference's guard against impractically long histories and its progress inside a long load interval
-(reference/dynamic.py: stiffest_frequency, check_duration, integrate_rows)."""
+(mjjoint_reference/dynamic/dynamic.py: stiffest_frequency, check_duration, integrate_rows)."""
 
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ import math
 import numpy as np
 import pytest
 
-import mjjoint_reference.dynamic as dynamic
+import mjjoint_reference.dynamic.dynamic as dynamic
 from mjjoint_reference import InputError, Loads, load_joint, load_loads
-from mjjoint_reference.dynamic import PERIODS_LIMIT, solve_dynamic, stiffest_frequency
-from mjjoint_reference.inertial import SLINCH_KG
+from mjjoint_reference.dynamic.dynamic import PERIODS_LIMIT, solve_dynamic, stiffest_frequency
+from mjjoint_reference.joint.inertial import SLINCH_KG
 from tests.helpers import DATA
 
 OMEGA, DAMPING = 2 * math.pi * 50.0, 3.0

@@ -1,6 +1,6 @@
-"""Facets that open and close in the dynamic references (reference/facet_events.py, kinematics' gap coordinate;
-MODEL.md §17.1): the gap is the curves' signed distance, the closing impulse is momentum-consistent and inelastic,
-and a single joint's run opens where the bilateral run's F8 crosses zero."""
+"""Facets that open and close in the dynamic references (mjjoint_reference/dynamic/facet_events.py, kinematics' gap
+coordinate; MODEL.md §17.1): the gap is the curves' signed distance, the closing impulse is momentum-consistent and
+inelastic, and a single joint's run opens where the bilateral run's F8 crosses zero."""
 
 from __future__ import annotations
 
@@ -10,16 +10,16 @@ import numpy as np
 import pytest
 
 from mjjoint_reference import Loads, load_joint
-from mjjoint_reference.chain_description import parse_chain
-from mjjoint_reference.chain_dynamic import solve_chain_dynamic
-from mjjoint_reference.chain_loads import ChainLoads
-from mjjoint_reference.chain_model import ChainModel
-from mjjoint_reference.chain_stack import stacked_chain
-from mjjoint_reference.dynamic import DynamicSystem, solve_dynamic
-from mjjoint_reference.facet_events import GAP_HYSTERESIS, FacetModes, solve_modes
-from mjjoint_reference.head_neck import load_head_neck
-from mjjoint_reference.kinematics import pose
-from mjjoint_reference.model import SolverModel
+from mjjoint_reference.chain.chain_description import parse_chain
+from mjjoint_reference.chain.chain_dynamic import solve_chain_dynamic
+from mjjoint_reference.chain.chain_loads import ChainLoads
+from mjjoint_reference.chain.chain_model import ChainModel
+from mjjoint_reference.chain.chain_stack import stacked_chain
+from mjjoint_reference.dynamic.dynamic import DynamicSystem, solve_dynamic
+from mjjoint_reference.dynamic.facet_events import GAP_HYSTERESIS, FacetModes, solve_modes
+from mjjoint_reference.dynamic.kinematics import pose
+from mjjoint_reference.head_neck.head_neck import load_head_neck
+from mjjoint_reference.joint.model import SolverModel
 from tests.helpers import DATA, ROOT
 
 #: The physiological joint (it opens in flexion, VALIDATION.md) with C7's literature mass properties, axial model.

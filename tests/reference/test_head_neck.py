@@ -1,5 +1,5 @@
-"""The reference's pulse reader and the head-neck chain's dynamic reference (reference/pulse.py, head.py,
-head_neck.py; docs/CHAIN.md §8.1): reading, hand-checkable statics and kinematics."""
+"""The reference's pulse reader and the head-neck chain's dynamic reference (mjjoint_reference/formats/pulse.py,
+head.py, head_neck.py; docs/CHAIN.md §8.1): reading, hand-checkable statics and kinematics."""
 
 from __future__ import annotations
 
@@ -10,12 +10,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mjjoint_reference.base_motion import BaseMotion
-from mjjoint_reference.chain_model import ChainModel
+from mjjoint_reference.chain.chain_model import ChainModel
 from mjjoint_reference.errors import InputError
-from mjjoint_reference.head import GRAVITY, parse_head
-from mjjoint_reference.head_neck import HELD, HeadNeckDynamics, load_head_neck, parse_head_neck, solve_head_neck
-from mjjoint_reference.pulse import STANDARD_GRAVITY, Pulse, read_pulse
+from mjjoint_reference.formats.pulse import STANDARD_GRAVITY, Pulse, read_pulse
+from mjjoint_reference.head_neck.base_motion import BaseMotion
+from mjjoint_reference.head_neck.head import GRAVITY, parse_head
+from mjjoint_reference.head_neck.head_neck import (
+    HELD,
+    HeadNeckDynamics,
+    load_head_neck,
+    parse_head_neck,
+    solve_head_neck,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 DESCRIPTION = ROOT / "assets" / "head_neck.json"

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from mjjoint_reference import Loads, SolverModel, load_joint, load_loads, solve_history
-from mjjoint_reference.full import FullSystem
-from mjjoint_reference.reduced import ReducedSystem
-from mjjoint_reference.step import StepInput
+from mjjoint_reference.quasistatic.full import FullSystem
+from mjjoint_reference.quasistatic.reduced import ReducedSystem
+from mjjoint_reference.quasistatic.step import StepInput
 from tests.helpers import DATA
 
 JOINTS = {"m22": DATA / "c7t1_paper.json", "m35": DATA / "c7t1_paper_m35.json"}

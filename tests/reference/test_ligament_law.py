@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from mjjoint_reference import InputError
-from mjjoint_reference.ligament_law import (
+from mjjoint_reference.law.ligament_law import (
     carry_history,
     damage_factor,
     envelope,

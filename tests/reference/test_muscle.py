@@ -18,7 +18,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from mjjoint_reference import InputError
-from mjjoint_reference.muscle import (
+from mjjoint_reference.law.muscle import (
     Muscle,
     MuscleShape,
     active_force_length,

@@ -7,8 +7,8 @@ import csv
 import numpy as np
 import pytest
 
-import mjjoint_reference.full as full_module
-import mjjoint_reference.io as io_module
+import mjjoint_reference.formats.io as io_module
+import mjjoint_reference.quasistatic.full as full_module
 from mjjoint_reference import ConvergenceError, Loads, load_joint, load_loads, solve_history, write_csv_atomic
 from tests.helpers import DATA
 

@@ -1,11 +1,11 @@
-"""The reference's range checks judge each end of a channel's range apart (reference/history.py)."""
+"""The reference's range checks judge each end of a channel's range apart (mjjoint_reference/quasistatic/history.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from mjjoint_reference import SolverModel, load_joint
-from mjjoint_reference.history import level_range_warnings
+from mjjoint_reference.quasistatic.history import level_range_warnings
 from tests.helpers import DATA
 
 

@@ -20,8 +20,8 @@ from mjjoint.scene.anatomy import (
     section_5_1_forces,
 )
 from mjjoint.units import STANDARD_GRAVITY as GRAVITY
-from mjjoint_reference.chain_stack import turned_facets
-from mjjoint_reference.curves import parse_curve
+from mjjoint_reference.chain.chain_stack import turned_facets
+from mjjoint_reference.joint.curves import parse_curve
 
 ANATOMY = json.loads(data_path(ANATOMY_FILE).read_text())
 JOINT = json.loads(data_path("c7t1_physiological.json").read_text())

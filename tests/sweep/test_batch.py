@@ -1,4 +1,4 @@
-"""The reference's vectorised batch (``mjjoint_reference.batch``) against the one-case solver.
+"""The reference's vectorised batch (``mjjoint_reference.batch.batch``) against the one-case solver.
 
 Every case of a batch must agree with :func:`mjjoint_reference.solve_history` (full solver) to
 ≤ 1e-9 relative (DESIGN.md §5's deviation) on every output column; the section 5.1 preparation
@@ -17,8 +17,8 @@ from mjjoint.resources import data_path
 from mjjoint.scene.facets import osculating_joint
 from mjjoint.sweep.ops import facet_angle, load_scale, set_path, table_4_1_constants
 from mjjoint_reference import Loads, compare_histories, load_loads, parse_joint, solve_history
-from mjjoint_reference.batch import BatchModel, solve_batch
-from mjjoint_reference.model import SolverModel
+from mjjoint_reference.batch.batch import BatchModel, solve_batch
+from mjjoint_reference.joint.model import SolverModel
 
 BASE = json.loads(data_path("c7t1_paper.json").read_text(encoding="utf-8"))
 _L = load_loads(data_path("loads_ramp.csv"))

@@ -15,7 +15,7 @@ from mjjoint.resources import data_path
 from mjjoint.tools.physiological import build, ligament_fit, ligament_records, write_scene_asset
 from mjjoint.validation.segment import run_reference
 from mjjoint_reference import load_joint
-from mjjoint_reference.law import LawSet, rising_branch, slack_zone
+from mjjoint_reference.law.law import LawSet, rising_branch, slack_zone
 from tests.helpers import ASSETS
 from tests.same_meaning import assert_same_file, assert_same_json
 

@@ -13,8 +13,8 @@ from mjjoint.resources import data_path
 from mjjoint.validation.levels import level_joint, subjects
 from mjjoint.validation.segment import MOMENT_STEP_NM, moment_grid
 from mjjoint_reference import parse_joint as reference_joint
-from mjjoint_reference.chain_description import parse_chain
-from mjjoint_reference.chain_stack import stacked_levels
+from mjjoint_reference.chain.chain_description import parse_chain
+from mjjoint_reference.chain.chain_stack import stacked_levels
 
 PHYSIOLOGICAL = data_path("c7t1_physiological.json")
 

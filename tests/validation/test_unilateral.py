@@ -8,7 +8,7 @@ import pytest
 from mjjoint.resources import data_path
 from mjjoint.validation.segment import reference_unilateral, run_reference, segment_loads
 from mjjoint_reference import InputError, Loads, load_joint
-from mjjoint_reference.unilateral import solve_unilateral_history
+from mjjoint_reference.quasistatic.unilateral import solve_unilateral_history
 
 
 @pytest.fixture(scope="module")
