@@ -4,7 +4,7 @@ numpy and scipy only: this package never imports mjjoint or mujoco, so that a bu
 shared with the engine cannot hide in the cross-check (DESIGN.md §2a).
 
 Its modules live in rooms (subpackages) on floors, lowest first: the top level (errors,
-compare), formats and law, joint, quasistatic, dynamic and batch, chain, head_neck; a
+compare), formats, law, joint, quasistatic, dynamic and batch, chain, head_neck; a
 room imports only from its own room or from lower floors (DESIGN.md §2, the reference's
 rooms).
 
