@@ -24,7 +24,7 @@ from mjjoint.cli.options import check_duration, input_file, timestep
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import ExitCode, InputError
 from mjjoint.impact.assumptions import scene_assumptions
-from mjjoint.impact.pulse import implausible_peak, read_pulse
+from mjjoint.impact.pulse import implausible_pulse, read_pulse
 from mjjoint.impact.report import (
     NBDL_PULSE,
     NBDL_SUBJECTS,
@@ -170,13 +170,12 @@ def run(args: argparse.Namespace) -> int:
     else:
         pulse_path = args.pulse or data_path(NBDL_PULSE)
         pulse = read_pulse(pulse_path)
-        implausible = implausible_peak(pulse)
-        if implausible is not None:
+        for implausible in implausible_pulse(pulse):
             print(f"mjjoint: note: {implausible}", file=sys.stderr)
         shipped = Path(pulse_path).resolve() == data_path(NBDL_PULSE).resolve()
         corridors = read_corridors() if shipped and not args.no_corridors else None
     _check_reference_rtol(args)  # before the engine's run: a bad tolerance must not cost the run first
-    check_duration(args.duration, float(pulse.t[-1]), str(pulse_path))
+    check_duration(args.duration, pulse.t, str(pulse_path))
     integrator, timestep = _setting(args)
     scene = _scene(args.scene, args.facet)
     with progress_bar(len(pulse.t), "impact") as done:

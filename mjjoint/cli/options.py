@@ -75,11 +75,15 @@ def timestep(text: str) -> float:
     return value
 
 
-def check_duration(duration: float | None, pulse_end: float, pulse: str) -> None:
-    """``--duration`` of every command that runs a pulse: None (the whole pulse) or a time in (0, its end] [s]."""
-    if duration is not None and not 0.0 < duration <= pulse_end:
-        raise InputError("--duration", f"a time in (0, {pulse_end:g}] s (the pulse {pulse} ends at "
-                         f"{pulse_end * 1e3:g} ms)", duration)
+def check_duration(duration: float | None, pulse_times, pulse: str) -> None:
+    """``--duration`` of every command that runs a pulse: None (the whole pulse) or a time [s] from the pulse's
+    second row (a run records the rows up to it: one row is no history) to its end."""
+    if duration is None:
+        return
+    second, end = float(pulse_times[1]), float(pulse_times[-1])
+    if not second <= duration <= end:
+        raise InputError("--duration", f"a time in [{second:g}, {end:g}] s (from the second row of the pulse {pulse} "
+                         f"to its end at {end * 1e3:g} ms)", duration)
 
 
 def input_file(text: str) -> Path:

@@ -190,7 +190,7 @@ def _run_head_neck(args: argparse.Namespace) -> int:
         raise exc.in_file(exc.source or source) from None
     except InputError as exc:
         raise InputError(exc.field, exc.allowed, exc.got, source) from None
-    check_duration(args.duration, float(pulse.t[-1]), str(args.pulse))
+    check_duration(args.duration, pulse.t, str(args.pulse))
     rows = len(pulse) if args.duration is None else int(np.searchsorted(pulse.t, args.duration, side="right"))
     with progress_bar(rows, f"dynamic reference, head-neck ({args.method})") as bar:
         history = solve_head_neck(head_neck, pulse, duration=args.duration, method=args.method, rtol=args.rtol,

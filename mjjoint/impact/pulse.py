@@ -19,8 +19,8 @@ from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference.formats.pulse import MIN_ROWS, STANDARD_GRAVITY, UNITS, Pulse
 from mjjoint_reference.formats.pulse import read_pulse as read_pulse_file
 
-__all__ = ["MIN_ROWS", "PLAUSIBLE_PEAK_G", "UNITS", "BaseMotion", "Pulse", "implausible_peak", "output_rows",
-           "read_pulse"]
+__all__ = ["MIN_ROWS", "PLAUSIBLE_DURATION_S", "PLAUSIBLE_PEAK_G", "UNITS", "BaseMotion", "Pulse", "implausible_peak",
+           "implausible_pulse", "output_rows", "read_pulse"]
 
 
 def read_pulse(path: str | Path) -> Pulse:
@@ -43,6 +43,25 @@ of g at T1 (the NBDL 15 g volunteers' mean T1 pulse peaks at 29.2 g), head impac
 this range is as likely a units line that does not match the numbers (that NBDL pulse labelled m/s2 peaks at
 29.2 m/s2 = 2.97 g; a pulse in m/s2 labelled g at hundreds of g) as an intended run (a low-speed sub-injury test
 may peak at 2-4 g): it is noticed (:func:`implausible_peak`), not refused."""
+
+
+PLAUSIBLE_DURATION_S = 5.0
+"""The longest plausible crash pulse [s]: sled and vehicle pulses last some hundred milliseconds (the NBDL pulse
+0.3 s), a rollover a few seconds. A longer pulse is as likely a time column in ms labelled s (the NBDL pulse so
+labelled lasts 299 s, a run of about half an hour) and is noticed (:func:`implausible_pulse`), not refused."""
+
+
+def implausible_pulse(pulse: Pulse) -> list[str]:
+    """The notices on a pulse read from a file: an implausible peak (:func:`implausible_peak`) and a duration over
+    :data:`PLAUSIBLE_DURATION_S` in the units its file states."""
+    notices = [n for n in (implausible_peak(pulse),) if n is not None]
+    end = float(pulse.t[-1])
+    if pulse.units is not None and end > PLAUSIBLE_DURATION_S:
+        unit = pulse.units["t"]
+        hint = "; if its times are in ms, state 't=ms' in its units line" if unit == "s" else ""
+        notices.append(f"{pulse.source}: the pulse lasts {end / UNITS['t'][unit]:.4g} {unit} ({end:.4g} s), "
+                       f"implausibly long for a crash pulse (over {PLAUSIBLE_DURATION_S:g} s){hint}")
+    return notices
 
 
 def implausible_peak(pulse: Pulse) -> str | None:

@@ -166,7 +166,12 @@ def run_cases(kind: SweepKind, out: str | Path, *, scheduler: str | None = None,
     out = Path(out)
     metadata = _metadata(kind)
     if out.exists():
-        if pq.read_schema(out).metadata != metadata:
+        try:
+            found = pq.read_schema(out).metadata
+        except (pa.ArrowInvalid, OSError):
+            raise InputError("--out", "a new path or this sweep's own Parquet results", f"{out}: not a Parquet file",
+                             source=str(out)) from None
+        if found != metadata:
             raise InputError("--out", "a new path or this sweep's own results (the file holds another sweep's)",
                              str(out))
         return SweepRun(out, len(kind.cases), 0, kind.failures(pq.read_table(out)))

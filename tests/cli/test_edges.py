@@ -205,4 +205,31 @@ def test_a_duration_outside_the_pulse_is_refused_the_same_way_by_impact_and_refe
                  ["reference", "--dynamic", "--pulse", pulse, ASSETS / "head_neck.json", "--out", tmp_path / "r.csv"]):
         assert run_cli([*argv, f"--duration={duration}"]) == ExitCode.INPUT
         messages.append(capsys.readouterr().err.split("field '--duration'")[1])
-    assert messages[0] == messages[1] and "(0, 0.299] s" in messages[0]
+    assert messages[0] == messages[1] and "[0.0005, 0.299] s" in messages[0]
+
+
+def test_a_pulse_in_ms_labelled_s_is_noticed_and_a_duration_before_its_second_row_refused(tmp_path, capsys):
+    from mjjoint.impact.report import NBDL_PULSE
+    from mjjoint.resources import data_path
+
+    text = data_path(NBDL_PULSE).read_text(encoding="utf-8")
+    pulse = tmp_path / "seconds.csv"
+    pulse.write_text(text.replace("t=ms", "t=s"), encoding="utf-8")
+    code = run_cli(["impact", ASSETS / "head_neck.xml", "--pulse", pulse, "--duration", "0.05", "--out",
+                    tmp_path / "out"])
+    err = capsys.readouterr().err
+    assert code == ExitCode.INPUT and "Traceback" not in err
+    assert "lasts 299 s" in err and "implausibly long" in err and "'t=ms'" in err
+    assert "--duration" in err and "[0.5, 299] s" in err  # the second row is at 0.5 s: one row is no history
+    assert not (tmp_path / "out").exists()
+
+
+def test_sweep_onto_a_file_that_is_not_parquet_is_refused(tmp_path, capsys):
+    from mjjoint.resources import data_path
+
+    out = tmp_path / "all.csv"
+    out.write_text("t,F13,F23,M3\n0,0,0,0\n", encoding="utf-8")
+    code = run_cli(["sweep", data_path("study_chapter5.toml"), "--out", out])
+    err = capsys.readouterr().err
+    assert code == ExitCode.INPUT and "Traceback" not in err and "not a Parquet file" in err
+    assert out.read_text(encoding="utf-8") == "t,F13,F23,M3\n0,0,0,0\n"
