@@ -16,8 +16,9 @@ __all__ = ["MAX_TIMESTEP", "UNIT_CHOICES", "add_physics_options", "check_duratio
 #: The longest MuJoCo time step any command accepts [s] (the stiffest element modes need far less).
 MAX_TIMESTEP = 1e-3
 
-#: Unit-system names a user may give on the command line (``--units``), and the system each names.
-UNIT_CHOICES = {"lb-in-s": units.US, "SI": units.SI}
+#: Unit-system names a user may give on the command line (``--units``), and the system each names: the names the
+#: files use (``# units: lb-in-s``, ``"units": "N-m-s"``), and ``SI`` for N-m-s.
+UNIT_CHOICES = {"lb-in-s": units.US, "N-m-s": units.SI, "SI": units.SI}
 
 
 def add_physics_options(parser: argparse.ArgumentParser, *, engine: bool = False) -> None:
