@@ -16,8 +16,9 @@ __all__ = ["MAX_TIMESTEP", "UNIT_CHOICES", "add_physics_options", "check_duratio
 #: The longest MuJoCo time step any command accepts [s] (the stiffest element modes need far less).
 MAX_TIMESTEP = 1e-3
 
-#: Unit-system names a user may give on the command line (``--units``), and the system each names.
-UNIT_CHOICES = {"lb-in-s": units.US, "SI": units.SI}
+#: Unit-system names a user may give on the command line (``--units``), and the system each names: the names the
+#: files use (``# units: lb-in-s``, ``"units": "N-m-s"``), and ``SI`` for N-m-s.
+UNIT_CHOICES = {"lb-in-s": units.US, "N-m-s": units.SI, "SI": units.SI}
 
 
 def add_physics_options(parser: argparse.ArgumentParser, *, engine: bool = False) -> None:
@@ -75,11 +76,15 @@ def timestep(text: str) -> float:
     return value
 
 
-def check_duration(duration: float | None, pulse_end: float, pulse: str) -> None:
-    """``--duration`` of every command that runs a pulse: None (the whole pulse) or a time in (0, its end] [s]."""
-    if duration is not None and not 0.0 < duration <= pulse_end:
-        raise InputError("--duration", f"a time in (0, {pulse_end:g}] s (the pulse {pulse} ends at "
-                         f"{pulse_end * 1e3:g} ms)", duration)
+def check_duration(duration: float | None, pulse_times, pulse: str) -> None:
+    """``--duration`` of every command that runs a pulse: None (the whole pulse) or a time [s] from the pulse's
+    second row (a run records the rows up to it: one row is no history) to its end."""
+    if duration is None:
+        return
+    second, end = float(pulse_times[1]), float(pulse_times[-1])
+    if not second <= duration <= end:
+        raise InputError("--duration", f"a time in [{second:g}, {end:g}] s (from the second row of the pulse {pulse} "
+                         f"to its end at {end * 1e3:g} ms)", duration)
 
 
 def input_file(text: str) -> Path:

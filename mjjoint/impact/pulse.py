@@ -1,10 +1,10 @@
 """The T1 pulse of an impact run: the file ``eddy-pulse/1`` read by the shared format, and the base motion.
 
 A pulse CSV prescribes T1's sagittal motion (docs/CHAIN.md §8; the format and its reader:
-:mod:`mjjoint_reference.pulse`, shared by rule, DESIGN.md §2a). In MuJoCo's axes (X anterior, Z superior, +Y the
+:mod:`mjjoint_reference.formats.pulse`, shared by rule, DESIGN.md §2a). In MuJoCo's axes (X anterior, Z superior, +Y the
 flexion axis) the base moves with acceleration (ax, −az) and turns by theta; the accelerations are linear between
 rows, theta a cubic spline through the rows (its second derivative is the prescribed angular acceleration). The
-motion is physics, written here apart from the reference's (:mod:`mjjoint_reference.base_motion`).
+motion is physics, written here apart from the reference's (:mod:`mjjoint_reference.head_neck.base_motion`).
 """
 
 from __future__ import annotations
@@ -16,15 +16,15 @@ from scipy.interpolate import CubicSpline
 
 from mjjoint.errors import from_reference
 from mjjoint_reference import InputError as ReferenceInputError
-from mjjoint_reference.pulse import MIN_ROWS, STANDARD_GRAVITY, UNITS, Pulse
-from mjjoint_reference.pulse import read_pulse as read_pulse_file
+from mjjoint_reference.formats.pulse import MIN_ROWS, STANDARD_GRAVITY, UNITS, Pulse
+from mjjoint_reference.formats.pulse import read_pulse as read_pulse_file
 
-__all__ = ["MIN_ROWS", "PLAUSIBLE_PEAK_G", "UNITS", "BaseMotion", "Pulse", "implausible_peak", "output_rows",
-           "read_pulse"]
+__all__ = ["MIN_ROWS", "PLAUSIBLE_DURATION_S", "PLAUSIBLE_PEAK_G", "UNITS", "BaseMotion", "Pulse", "implausible_peak",
+           "implausible_pulse", "output_rows", "read_pulse"]
 
 
 def read_pulse(path: str | Path) -> Pulse:
-    """Read a pulse CSV in SI (:func:`mjjoint_reference.pulse.read_pulse`).
+    """Read a pulse CSV in SI (:func:`mjjoint_reference.formats.pulse.read_pulse`).
 
     Raises
     ------
@@ -43,6 +43,25 @@ of g at T1 (the NBDL 15 g volunteers' mean T1 pulse peaks at 29.2 g), head impac
 this range is as likely a units line that does not match the numbers (that NBDL pulse labelled m/s2 peaks at
 29.2 m/s2 = 2.97 g; a pulse in m/s2 labelled g at hundreds of g) as an intended run (a low-speed sub-injury test
 may peak at 2-4 g): it is noticed (:func:`implausible_peak`), not refused."""
+
+
+PLAUSIBLE_DURATION_S = 5.0
+"""The longest plausible crash pulse [s]: sled and vehicle pulses last some hundred milliseconds (the NBDL pulse
+0.3 s), a rollover a few seconds. A longer pulse is as likely a time column in ms labelled s (the NBDL pulse so
+labelled lasts 299 s, a run of about half an hour) and is noticed (:func:`implausible_pulse`), not refused."""
+
+
+def implausible_pulse(pulse: Pulse) -> list[str]:
+    """The notices on a pulse read from a file: an implausible peak (:func:`implausible_peak`) and a duration over
+    :data:`PLAUSIBLE_DURATION_S` in the units its file states."""
+    notices = [n for n in (implausible_peak(pulse),) if n is not None]
+    end = float(pulse.t[-1])
+    if pulse.units is not None and end > PLAUSIBLE_DURATION_S:
+        unit = pulse.units["t"]
+        hint = "; if its times are in ms, state 't=ms' in its units line" if unit == "s" else ""
+        notices.append(f"{pulse.source}: the pulse lasts {end / UNITS['t'][unit]:.4g} {unit} ({end:.4g} s), "
+                       f"implausibly long for a crash pulse (over {PLAUSIBLE_DURATION_S:g} s){hint}")
+    return notices
 
 
 def implausible_peak(pulse: Pulse) -> str | None:
@@ -68,7 +87,7 @@ def implausible_peak(pulse: Pulse) -> str | None:
 def output_rows(t: np.ndarray, duration: float | None) -> np.ndarray:
     """The pulse times ``t`` [s] a run of ``duration`` [s] records: every row at or before it (a relative 1e-12
     over it counts as at it: a duration typed as a row's time), all of them when ``duration`` is None. The
-    reference selects the same rows (:func:`mjjoint_reference.head_neck.solve_head_neck`)."""
+    reference selects the same rows (:func:`mjjoint_reference.head_neck.head_neck.solve_head_neck`)."""
     if duration is None:
         return t.copy()
     return t[:max(1, int(np.searchsorted(t, duration * (1 + 1e-12), side="right")))]

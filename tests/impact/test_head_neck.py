@@ -16,7 +16,7 @@ from mjjoint.resources import data_path, scene_path
 from mjjoint.scene.chain import parse_chain
 from mjjoint.scene.head_neck import build_head_neck_spec, head_neck_description, parse_head, read_head
 from mjjoint.units import STANDARD_GRAVITY as GRAVITY
-from mjjoint_reference.io import read_json
+from mjjoint_reference.formats.io import read_json
 from tests.same_meaning import assert_same_json
 
 HEAD = json.loads(data_path("neck/head.json").read_text())
@@ -37,7 +37,7 @@ def test_shipped_description_regenerates_and_the_scene_rebuilds_from_it():
 
 
 def test_upper_neck_curve_passes_through_the_data_means():
-    neck = parse_head(HEAD).upper_neck
+    neck = parse_head(HEAD).upper_neck.laws[0]
     m = neck.moment(np.radians([14.065, 23.539, -15.199, -24.048, 0.0]))
     np.testing.assert_allclose(m, [-1.0, -2.0, 1.0, 2.0, 0.0], atol=1e-12)  # it opposes the rotation
     # beyond the data: the 1 -> 2 N m slope continued
