@@ -24,6 +24,8 @@ from tests.recorded_versions import on_recorded_versions
 #: per body (mjjoint/engine/native/tissue.c, a change of rounding only): against the first recording every column
 #: within 1.2e-7 of its range (the facet forces F8; the head rotation 2e-15, Fz 8.6e-11), as another release.
 MAIN = Path(__file__).parent / "data" / "impact_rk4_1e-5_main.npz"
+#: The same run as first recorded, at fa06589 (per-element Jacobians in the plugin), kept to hold today's code to it.
+FIRST = Path(__file__).parent / "data" / "impact_rk4_1e-5_fa06589.npz"
 BENCHMARK = Path(__file__).parents[2] / "benchmarks" / "impact_precision.py"
 
 OTHER_RELEASE_TOL = 1e-6
@@ -51,6 +53,20 @@ def test_today_s_settings_give_main_s_results_bit_for_bit():
     assert result.steps == steps
     if exact:
         assert (result.start_residual, result.base_tracking, result.start_omega2) == (residual, tracking, omega2)
+
+
+@pytest.mark.slow
+def test_today_s_code_gives_the_first_recorded_results_within_a_change_of_rounding():
+    """Against the run as first recorded (before the plugin's per-body wrenches), every column within
+    :data:`OTHER_RELEASE_TOL` of its range: a change of the arithmetic's order, not of the results (measured 1.2e-7,
+    the facet forces), on any version."""
+    first = np.load(FIRST)
+    result = run_impact(Scene(str(scene_path("head_neck.xml"))), read_pulse(data_path(NBDL_PULSE)), duration=0.1)
+    assert list(result.columns) == [k for k in first.files if k != "_meta"]
+    for name, values in result.columns.items():
+        span = float(np.ptp(first[name]))
+        np.testing.assert_allclose(values, first[name], rtol=0, atol=OTHER_RELEASE_TOL * span, err_msg=name)
+    assert result.steps == first["_meta"][0]
 
 
 def test_the_accuracy_picks_the_fastest_measured_setting_within_it_and_refuses_what_none_meets():
