@@ -113,10 +113,3 @@ mjPLUGIN_LIB_INIT(mjjoint_tissue) {
   plugin.advance = tissue_advance;
   mjp_registerPlugin(&plugin);
 }
-
-/* Slot of the registered plugin (-1 if it is not registered): a model runs the tissue forces on the
-   plugin if one of its instances m->plugin[i] is this slot. */
-int mjjoint_plugin_slot(void) {
-  int slot = -1;
-  return mjp_getPlugin(MJJ_PLUGIN_NAME, &slot) ? slot : -1;
-}

@@ -395,6 +395,13 @@ void mjjoint_tissue_forces(const mjModel* m, mjData* d, const mjjIds* ids, mjtNu
   if (o) each_element(m, d, o, ids, state, NULL);
 }
 
+/* Slot of the registered plugin (-1 if it is not registered): a model runs the tissue forces on the
+   plugin if one of its instances m->plugin[i] is this slot. */
+int mjjoint_plugin_slot(void) {
+  int slot = -1;
+  return mjp_getPlugin(MJJ_PLUGIN_NAME, &slot) ? slot : -1;
+}
+
 mjtNum* mjjoint_tissue_state(const mjModel* m, mjData* d) {
   int slot = mjjoint_plugin_slot();
   for (int i = 0; slot >= 0 && i < m->nplugin; i++) {
