@@ -320,12 +320,10 @@ def _setting(args: argparse.Namespace) -> tuple[str, float]:
 
 
 def _scene(path: Path, facet: str) -> Scene:
-    """The head-neck MJCF scene at ``path`` with its facets in mode ``facet``; a chain description (.json) is refused
-    with what to pass instead."""
-    if path.suffix.lower() == ".json":
-        raise InputError("scene", "the head-neck MJCF scene (.xml, e.g. assets/head_neck.xml; build one with "
-                         f"'mjjoint chain {path} --out SCENE.xml'), or this .json with --sweep SPEC", str(path))
-    return Scene(load_model(path), facet=facet)
+    """The head-neck MJCF scene at ``path`` with its facets in mode ``facet``; a joint or chain description (.json) is
+    refused with the command that builds its scene (:func:`mjjoint.scene.load.load_model`) and the sweep form."""
+    return Scene(load_model(path, expected="impact takes the head-neck MJCF scene (.xml, e.g. assets/head_neck.xml), "
+                            "or a chain description .json with --sweep SPEC"), facet=facet)
 
 
 def _check_reference_rtol(args: argparse.Namespace) -> None:
