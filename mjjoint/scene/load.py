@@ -9,9 +9,10 @@ from typing import Any
 
 import mujoco
 
+from mjjoint.errors import InputError
 from mjjoint.scene.params import SceneError, check_named_constants
 
-__all__ = ["DESCRIPTIONS", "description_kind", "load_model", "not_a_scene"]
+__all__ = ["DESCRIPTIONS", "check_not_a_description", "description_kind", "load_model", "not_a_scene"]
 
 #: The JSON descriptions a scene is built from: schema → (what the file is, the command that builds its scene).
 DESCRIPTIONS: dict[str, tuple[str, str]] = {
@@ -25,6 +26,21 @@ def description_kind(obj: Any) -> str | None:
     "chain description"), else None."""
     schema = obj.get("schema") if isinstance(obj, Mapping) else None
     return DESCRIPTIONS[schema][0] if isinstance(schema, str) and schema in DESCRIPTIONS else None
+
+
+def check_not_a_description(obj: Any, what: str, schema: str, doc: str, source: str | None = None) -> None:
+    """Refuse a joint or chain description (:func:`description_kind`) read where ``what`` (schema ``schema``,
+    documented in ``doc``; with its article) belongs, e.g. given to ``mjjoint sweep``.
+
+    Raises
+    ------
+    InputError
+        Field ``schema``: says what the file is and what belongs there.
+    """
+    kind = description_kind(obj)
+    if kind is not None:
+        raise InputError("schema", f"'{schema}'; this is a {kind}, not {what} ({doc})", obj["schema"],
+                         source=source)
 
 
 def not_a_scene(path: Path) -> str | None:

@@ -52,6 +52,7 @@ from mjjoint.impact.run import DEFAULT_TIMESTEP
 from mjjoint.resources import data_path
 from mjjoint.scene.facets import FACET_MODES
 from mjjoint.scene.head_neck import TWO_JOINTS
+from mjjoint.scene.load import check_not_a_description
 from mjjoint.sweep.combine import Case, cases
 from mjjoint.sweep.parameters import Parameter, finite_number, parse_values
 
@@ -143,6 +144,7 @@ def parse_impact_sweep(obj: Any, base_dir: str | Path = ".", source: str = "(swe
     """
     if not isinstance(obj, Mapping):
         raise InputError("(file)", "a table of sweep settings", type(obj).__name__, source=source)
+    check_not_a_description(obj, "an impact sweep description", SCHEMA, 'docs/SWEEP.md "Impact sweeps"', source)
     unknown = sorted(set(obj) - set(TOP_KEYS))
     if unknown:
         raise InputError(unknown[0], f"one of {TOP_KEYS}", unknown[0], source=source)

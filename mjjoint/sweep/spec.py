@@ -68,6 +68,7 @@ from mjjoint import units as unit_conversion
 from mjjoint.errors import InputError
 from mjjoint.model.loads import read_loads
 from mjjoint.resources import data_path
+from mjjoint.scene.load import check_not_a_description
 from mjjoint.sweep.combine import RULES, Case
 from mjjoint.sweep.combine import cases as designed_cases
 from mjjoint.sweep.ops import OPERATIONS, apply_change, base_value, resolve_path
@@ -248,6 +249,7 @@ def parse_spec(obj: Any, base_dir: str | Path = ".") -> SweepSpec:
     InputError
         For the first problem found, naming the field; no case has run.
     """
+    check_not_a_description(obj, "a sweep description", SCHEMA, "docs/SWEEP.md")
     _check_keys(obj, "(top level)", "(top level)")
     if obj.get("schema", SCHEMA) != SCHEMA:
         raise InputError("schema", f"'{SCHEMA}'", obj.get("schema"))

@@ -28,3 +28,19 @@ def test_another_json_given_as_a_scene_names_both_builders(tmp_path, capsys):
     assert run_cli(["compare", tmp_path / "x.json"]) == ExitCode.INPUT
     err = capsys.readouterr().err
     assert "not an MJCF scene" in err and "mjjoint scene JOINT.json" in err and "mjjoint chain CHAIN.json" in err
+
+
+@pytest.mark.parametrize("description, kind", [(DATA / "c7t1_paper.json", "joint"),
+                                               (ASSETS / "head_neck.json", "chain")])
+def test_a_joint_or_chain_description_given_to_sweep_says_what_it_is(description, kind, tmp_path, capsys):
+    assert run_cli(["sweep", description, "--out", tmp_path / "s.parquet", "--workers", "1"]) == ExitCode.INPUT
+    err = capsys.readouterr().err
+    assert f"this is a {kind} description, not a sweep description (docs/SWEEP.md)" in err
+    assert "one of the keys" not in err
+    assert not (tmp_path / "s.parquet").exists()
+
+
+def test_a_chain_description_given_as_an_impact_sweep_says_what_it_is(tmp_path, capsys):
+    chain = ASSETS / "head_neck.json"
+    assert run_cli(["impact", chain, "--sweep", chain, "--out", tmp_path / "o"]) == ExitCode.INPUT
+    assert "this is a chain description, not an impact sweep description" in capsys.readouterr().err
