@@ -55,7 +55,7 @@ def _add_report(sub) -> None:
                        description="Write response plots (each output against each swept parameter), the local "
                                    "sensitivities at the base case (central finite differences of the sweep's own "
                                    "cases) and, for a Latin-hypercube sweep, the distribution of every output.")
-    p.add_argument("results", type=Path, help="results file of mjjoint sweep")
+    p.add_argument("results", type=input_file, help="results file of mjjoint sweep")
     p.add_argument("--out", type=Path, help="folder for the report (default: RESULTS without suffix + _report)")
     p.set_defaults(func=run)
 

@@ -37,16 +37,20 @@ def read_results(path: str | Path) -> tuple[dict[str, list], dict]:
     Raises
     ------
     InputError
-        If the file is not a finished mjjoint sweep.
+        If there is no such file, ``path`` is a directory or the file is not a finished mjjoint sweep.
     """
     path = Path(path)
+    allowed = "a Parquet file written by mjjoint sweep"
+    if not path.is_file():
+        raise InputError("RESULTS", allowed, "is a directory" if path.is_dir() else "no such file", source=str(path))
     try:
         table = pq.read_table(path)
     except (OSError, ValueError) as exc:
-        raise InputError("RESULTS", "a Parquet file written by mjjoint sweep", f"{path}: {exc}") from None
+        raise InputError("RESULTS", allowed, str(exc), source=str(path)) from None
     meta = (table.schema.metadata or {}).get(METADATA_KEY)
     if meta is None:
-        raise InputError("RESULTS", "a finished mjjoint sweep (metadata key mjjoint.sweep)", str(path))
+        raise InputError("RESULTS", "a finished mjjoint sweep (metadata key mjjoint.sweep)",
+                         "a Parquet file without it", source=str(path))
     return {name: table[name].to_pylist() for name in table.column_names}, json.loads(meta)
 
 

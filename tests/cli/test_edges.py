@@ -57,7 +57,8 @@ def test_the_time_step_checker_is_one(capsys):
     lambda d: ["validate", d],
     lambda d: ["reference", d, ASSETS / "c2t1.json", "--out", d / "r.csv"],
     lambda d: ["chain", d, "--out", d / "s.xml"],
-], ids=["impact", "compare", "validate", "reference", "chain"])
+    lambda d: ["sweep-report", d],
+], ids=["impact", "compare", "validate", "reference", "chain", "sweep-report"])
 def test_a_folder_given_as_an_input_file_is_named_a_folder(tmp_path, capsys, argv):
     with pytest.raises(SystemExit) as exc:
         run_cli(argv(tmp_path))

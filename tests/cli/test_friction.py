@@ -44,3 +44,11 @@ def test_a_chain_description_given_as_an_impact_sweep_says_what_it_is(tmp_path, 
     chain = ASSETS / "head_neck.json"
     assert run_cli(["impact", chain, "--sweep", chain, "--out", tmp_path / "o"]) == ExitCode.INPUT
     assert "this is a chain description, not an impact sweep description" in capsys.readouterr().err
+
+
+def test_sweep_report_on_a_missing_file_says_no_such_file(tmp_path, capsys):
+    missing = tmp_path / "ch5.parquet.bak"
+    assert run_cli(["sweep-report", missing, "--out", tmp_path / "r"]) == ExitCode.INPUT
+    err = capsys.readouterr().err
+    assert f"{missing}: field 'RESULTS'" in err and "got 'no such file'" in err
+
