@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import re
 import sys
 import warnings
 
@@ -26,6 +27,23 @@ def _command_of(argv: list[str]) -> str | None:
     return next((word for word in argv if not word.startswith("-")), None)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser (each sub-command's too: ``add_subparsers`` makes them of the parser's class), reading every
+    negative number after an option as its value: ``--timestep -1e-5`` as it reads ``--timestep -1``.
+
+    argparse takes an argument that starts with ``-`` for a value only where its ``_negative_number_matcher`` finds a
+    number (and no option of the parser looks like one); up to Python 3.13 that pattern knows ``-1`` and ``-0.5`` but
+    not ``-1e-5``, which then reads as an unknown option: "expected one argument" instead of the option's own range
+    message.
+    """
+
+    NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = self.NEGATIVE_NUMBER
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser of every sub-command (``command`` None), or of ``command`` alone (``""``: of none) with the
     others' summaries.
@@ -35,7 +53,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     --version`` load none of them, ``mjjoint run ...`` only :mod:`mjjoint.cli.run`; a word that names no
     command gets argparse's "invalid choice" with the list.
     """
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="mjjoint",
         description="Eddy's (1977) nonlinear C7–T1 joint: MuJoCo engine and independent reference solver.")
     parser.add_argument("--version", action="version", version=f"mjjoint {__version__} (mujoco "

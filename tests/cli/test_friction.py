@@ -52,3 +52,15 @@ def test_sweep_report_on_a_missing_file_says_no_such_file(tmp_path, capsys):
     err = capsys.readouterr().err
     assert f"{missing}: field 'RESULTS'" in err and "got 'no such file'" in err
 
+
+
+@pytest.mark.parametrize("value", ["-1e-5", "-1E-05", "-.5e-3"])
+def test_a_negative_time_step_in_exponent_notation_gets_the_range_message(value, capsys):
+    """argparse alone takes -1e-5 for an unknown option ("expected one argument"); it reaches the checker."""
+    for argv in (["compare", ASSETS / "c7t1.xml", "--timestep", value], ["impact", ASSETS / "head_neck.xml",
+                                                                         "--timestep", value]):
+        with pytest.raises(SystemExit) as exit_:
+            run_cli(argv)
+        assert exit_.value.code == ExitCode.INPUT
+        err = capsys.readouterr().err
+        assert f"expected a number of seconds in (0, 1e-3], got '{value}'" in err and "expected one argument" not in err
