@@ -105,11 +105,24 @@ INTERRUPTED = 130
 """The exit status of a command stopped by Ctrl-C (SIGINT), as a shell reports 128 + 2."""
 
 
+def _no_command(parser: argparse.ArgumentParser) -> int:
+    """What ``mjjoint`` without a command does: print the usage and every command with its one-line summary
+    (:data:`mjjoint.cli.commands.COMMANDS`) on stderr; exit status 2 (a usage error)."""
+    width = max(map(len, COMMANDS))
+    print(parser.format_usage(), "commands:", *(f"  {name:<{width}}  {text}" for name, (_, text) in COMMANDS.items()),
+          "", "'mjjoint COMMAND --help' gives a command's options; 'mjjoint --help' this list with the options of "
+          "mjjoint itself.", "mjjoint: error: no command given", sep="\n", file=sys.stderr)
+    return ExitCode.INPUT
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``mjjoint`` script."""
+    """Entry point of the ``mjjoint`` script; without a command, the list of commands (:func:`_no_command`)."""
     argv = sys.argv[1:] if argv is None else argv
     try:
-        args = build_parser(_command_of(argv) or "").parse_args(argv)
+        parser = build_parser(_command_of(argv) or "")
+        if _command_of(argv) is None and not {"-h", "--help", "--version"} & set(argv):
+            return _no_command(parser)
+        args = parser.parse_args(argv)
         with _MujocoWarnings():
             return _run(args)
     except KeyboardInterrupt:  # every output is written through a temporary file or folder: none is partial

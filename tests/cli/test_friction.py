@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from mjjoint.cli.commands import COMMANDS
 from mjjoint.errors import ExitCode
 from tests.helpers import ASSETS, DATA, run_cli
 
@@ -64,3 +65,11 @@ def test_a_negative_time_step_in_exponent_notation_gets_the_range_message(value,
         assert exit_.value.code == ExitCode.INPUT
         err = capsys.readouterr().err
         assert f"expected a number of seconds in (0, 1e-3], got '{value}'" in err and "expected one argument" not in err
+
+
+def test_mjjoint_without_a_command_lists_every_command_with_its_summary(capsys):
+    assert run_cli([]) == ExitCode.INPUT
+    err = capsys.readouterr().err
+    assert err.startswith("usage: mjjoint") and "no command given" in err
+    listed = {line.split()[0]: " ".join(line.split()[1:]) for line in err.splitlines() if line.startswith("  ")}
+    assert listed == {name: text for name, (_, text) in COMMANDS.items()}
