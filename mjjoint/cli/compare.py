@@ -30,6 +30,10 @@ from mjjoint.scene.export import export_chain, export_joint
 from mjjoint.scene.load import load_model
 from mjjoint.scene.params import chain_levels
 
+EXIT_STATUSES = ("Exit status 0 when every bound holds, 1 when one is exceeded, 2 for bad input, 3 when a solver "
+                 "did not converge or the dynamic run diverged.")
+"""The exit statuses of ``compare`` and ``run`` (:func:`exit_status`), as their ``--help`` states them."""
+
 
 def add_engine_arguments(p: argparse.ArgumentParser, *, scene_optional: bool) -> None:
     """Scene, loads, mode, facet and physics options (shared by ``compare`` and ``run``)."""
@@ -63,8 +67,7 @@ def add_parser(sub) -> None:
                        description="Run the MuJoCo engine and the independent reference solver on the same "
                                    "model (the joint exported from the compiled scene) and load history, and "
                                    "print the deviation of gamma, x23, x32, F8 and every element force with "
-                                   "the bound that applies. Exit status 0 when every bound holds, 1 when one "
-                                   "is exceeded, 2 for bad input, 3 when a solver did not converge.")
+                                   "the bound that applies. " + EXIT_STATUSES)
     add_engine_arguments(p, scene_optional=False)
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.set_defaults(func=run)

@@ -69,7 +69,8 @@ def add_parser(sub) -> None:
                                    "shipped NBDL pulse: 299.0 ms) or at --duration.")
     p.add_argument("scene", type=input_file,
                    help="head-neck MJCF scene (with --sweep: its chain description JSON, e.g. assets/head_neck.json)")
-    p.add_argument("--pulse", type=input_file, help=f"pulse CSV (default: the NBDL 15 g mean T1 pulse, {NBDL_PULSE})")
+    p.add_argument("--pulse", type=input_file, help=f"pulse CSV (default: the NBDL 15 g mean T1 pulse, "
+                                                          f"mjjoint/data/{NBDL_PULSE})")
     p.add_argument("--out", type=Path, help=f"write {', '.join(OUTPUT_FILES)} here")
     p.add_argument("--json", action="store_true", help="print the JSON summary instead of the table")
     p.add_argument("--accuracy", type=float, metavar="FRACTION",

@@ -14,7 +14,7 @@ import numpy as np
 from mjjoint.check.compare import Comparison
 from mjjoint.check.table import format_table
 from mjjoint.cli.commands import summary
-from mjjoint.cli.compare import add_engine_arguments, exit_status, run_comparison
+from mjjoint.cli.compare import EXIT_STATUSES, add_engine_arguments, exit_status, run_comparison
 from mjjoint.engine.scene import Scene
 from mjjoint.model.element_forces import axial_forces
 from mjjoint.model.geometry import to_mj
@@ -37,7 +37,7 @@ def add_parser(sub) -> None:
                                    "point and the element forces (engine and reference overlaid) and a "
                                    "picture of the scene into the output folder. On a chain scene (mjjoint "
                                    "chain) the table is per level and the figure rotation_levels.png shows "
-                                   "every level's rotation.")
+                                   "every level's rotation. " + EXIT_STATUSES)
     add_engine_arguments(p, scene_optional=True)
     p.add_argument("--out", type=Path, default=Path("mjjoint_run"), help="output folder (default mjjoint_run)")
     p.set_defaults(func=run)

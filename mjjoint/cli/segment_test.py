@@ -44,7 +44,9 @@ def add_parser(sub) -> None:
                    help="comma-separated moments [N m] to report, each > 0 (default %(default)s)")
     p.add_argument("--preload", type=str, default=f"{PRELOAD_N:g}",
                    help="axial compressive preload [N], >= 0 (default %(default)s)")
-    p.add_argument("--direction", choices=("flexion", "extension", "both"), default="both")
+    p.add_argument("--direction", choices=("flexion", "extension", "both"), default="both",
+                   help="the sign of the moments: flexion, extension or both (default %(default)s; "
+                        "--moments are magnitudes)")
     p.add_argument("--json", action="store_true", help="print the JSON result instead of the table")
     p.add_argument("--out", type=Path, help="folder for segment_test.json, table.txt and one figure per level")
     p.set_defaults(func=run)

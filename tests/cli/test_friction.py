@@ -6,7 +6,7 @@ import pytest
 
 from mjjoint.cli.commands import COMMANDS
 from mjjoint.errors import ExitCode
-from tests.helpers import ASSETS, DATA, run_cli
+from tests.helpers import ASSETS, DATA, ROOT, run_cli
 
 
 @pytest.mark.parametrize("command", [["run"], ["compare"], ["export-joint"], ["impact"]])
@@ -73,3 +73,26 @@ def test_mjjoint_without_a_command_lists_every_command_with_its_summary(capsys):
     assert err.startswith("usage: mjjoint") and "no command given" in err
     listed = {line.split()[0]: " ".join(line.split()[1:]) for line in err.splitlines() if line.startswith("  ")}
     assert listed == {name: text for name, (_, text) in COMMANDS.items()}
+
+
+
+def _help(command: str, capsys) -> str:
+    """``mjjoint COMMAND --help``, its line breaks made spaces."""
+    with pytest.raises(SystemExit):
+        run_cli([command, "--help"])
+    return " ".join(capsys.readouterr().out.split())
+
+
+def test_the_help_of_run_states_the_exit_statuses_as_compare_does(capsys):
+    statuses = "Exit status 0 when every bound holds, 1 when one is exceeded, 2 for bad input, 3 when"
+    assert statuses in _help("run", capsys) and statuses in _help("compare", capsys)
+
+
+def test_segment_test_direction_has_a_help_text(capsys):
+    assert "--direction {flexion,extension,both} the sign of the moments" in _help("segment-test", capsys)
+
+
+def test_impact_help_shows_the_default_pulse_from_the_repository_root(capsys):
+    text = _help("impact", capsys)
+    assert "mjjoint/data/neck/nbdl_15g/pulse_t1_mean.csv" in text
+    assert (ROOT / "mjjoint/data/neck/nbdl_15g/pulse_t1_mean.csv").is_file()
