@@ -47,7 +47,7 @@ from mjjoint.output.files import check_output_folder, staged_folder
 from mjjoint.output.progress import progress_bar
 from mjjoint.resources import data_path
 from mjjoint.scene.chain import load_chain
-from mjjoint.scene.facets import FACET_MODES
+from mjjoint.scene.facets import FACET_CONTACT, FACET_MODES
 from mjjoint.scene.load import load_model
 from mjjoint.sweep.impact_spec import case_pulse, load_impact_sweep
 from mjjoint_reference import InputError as ReferenceInputError
@@ -349,7 +349,7 @@ def _reference(args: argparse.Namespace, scene: Scene, pulse, result, info: dict
         return None
     description = head_neck_description(scene.model)
     t_end = float(result.columns["t"][-1])
-    facets = "unilateral" if args.facet == "contact" else "bilateral"
+    facets = FACET_CONTACT[args.facet]
     with progress_bar(int(result.columns["t"].size), "dynamic reference (Radau)") as done:
         try:
             history = reference_impact(description, pulse, duration=t_end, rtol=args.reference_rtol, progress=done,

@@ -28,6 +28,7 @@ from mjjoint.errors import ExitCode, InputError
 from mjjoint.model.loads import read_loads, row0_error, static_force_reason
 from mjjoint.output.files import check_output_file, write_text_atomic
 from mjjoint.output.progress import progress_bar
+from mjjoint.scene.facets import FACET_CONTACT
 from mjjoint_reference import History, Loads, compare_histories, load_joint, solve_history
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference.dynamic.dynamic import DEFAULT_RTOL, solve_dynamic
@@ -56,9 +57,10 @@ def add_parser(sub) -> None:
                         "(the reduced result goes to OUT with suffix .reduced.csv)")
     p.add_argument("--convergence-log", type=Path, metavar="JSON",
                    help="also write every step's convergence record (residual and step per iteration)")
-    p.add_argument("--facet", choices=("bilateral", "unilateral"),
-                   help="facet constraint: the paper's bilateral one (F8 may pull) or one-sided contact, lost and "
-                        "regained (quasi-static, needs the velocity term off); default: the joint's facet_contact "
+    p.add_argument("--facet", choices=(*FACET_CONTACT.values(), *FACET_CONTACT),
+                   help="facet constraint: bilateral, the paper's (F8 may pull), or unilateral, one-sided contact, "
+                        "lost and regained (quasi-static, needs the velocity term off); equality and contact, the "
+                        "names run, compare and impact use, are the same two; default: the joint's facet_contact "
                         "(bilateral if absent)")
     p.add_argument("--tol", type=float, default=1e-9,
                    help="largest relative deviation allowed between full and reduced (default 1e-9)")
@@ -100,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
                          "description", None)
     overrides = physics_overrides(args)
     if args.facet is not None:
-        overrides["facet_contact"] = args.facet
+        overrides["facet_contact"] = FACET_CONTACT.get(args.facet, args.facet)
     joint = load_joint(args.joint).with_options(**overrides)
     if joint.facet_contact == "unilateral" and args.solver == "both":
         raise InputError("--solver", "full or reduced with unilateral facets (--solver both cross-checks the two "

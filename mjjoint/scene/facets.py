@@ -36,10 +36,13 @@ from mjjoint.model.geometry import Circle, Curve, Polynomial, osculating_circle,
 from mjjoint.model.joint import InitialState, Joint
 from mjjoint.scene.params import SceneError
 
-__all__ = ["FACET_MODES", "add_facet", "apply_facet_mode", "curve_from_row", "curve_row",
+__all__ = ["FACET_CONTACT", "FACET_MODES", "add_facet", "apply_facet_mode", "curve_from_row", "curve_row",
            "facet_equalities", "osculating_joint", "recentre_tangent_fits"]
 
 FACET_MODES = ("equality", "contact")
+#: The reference's ``facet_contact`` (MODEL.md §11) that solves each facet mode of the engine: the bilateral facet
+#: constraint of the paper (an equality) or one-sided facets (a contact, lost and regained).
+FACET_CONTACT = {"equality": "bilateral", "contact": "unilateral"}
 FIT_HALF_RANGE = 0.001
 """Half range [m] of the quartic fits of the tangent angles (±0.04 in about the start)."""
 FOLLOWER_FRACTION = 0.005

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import pytest
 
+import mjjoint.cli.reference
 from mjjoint.cli.commands import COMMANDS
 from mjjoint.errors import ExitCode
-from tests.helpers import ASSETS, DATA, ROOT, run_cli
+from tests.helpers import ASSETS, DATA, ROOT, run_cli, run_command
 
 
 @pytest.mark.parametrize("command", [["run"], ["compare"], ["export-joint"], ["impact"]])
@@ -96,3 +97,26 @@ def test_impact_help_shows_the_default_pulse_from_the_repository_root(capsys):
     text = _help("impact", capsys)
     assert "mjjoint/data/neck/nbdl_15g/pulse_t1_mean.csv" in text
     assert (ROOT / "mjjoint/data/neck/nbdl_15g/pulse_t1_mean.csv").is_file()
+
+
+class _Solved(Exception):
+    """Raised in place of the reference's solve: carries the facet constraint it was given."""
+
+
+@pytest.mark.parametrize("given, solved", [("equality", "bilateral"), ("contact", "unilateral"),
+                                           ("bilateral", "bilateral"), ("unilateral", "unilateral")])
+def test_reference_accepts_the_engines_facet_names_as_its_own(given, solved, monkeypatch, tmp_path):
+    def solver_model(joint, row0):
+        raise _Solved(joint.facet_contact)
+
+    monkeypatch.setattr(mjjoint.cli.reference, "SolverModel", solver_model)
+    with pytest.raises(_Solved) as solve:
+        run_command(["reference", DATA / "c7t1_paper.json", DATA / "loads_fast.csv", "--facet", given,
+                     "--no-velocity", "--out", tmp_path / "r.csv"])
+    assert solve.value.args == (solved,)
+
+
+def test_reference_help_says_equality_and_contact_are_bilateral_and_unilateral(capsys):
+    text = _help("reference", capsys)
+    assert "--facet {bilateral,unilateral,equality,contact}" in text
+    assert "equality and contact, the names run, compare and impact use, are the same two" in text
