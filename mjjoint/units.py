@@ -63,6 +63,7 @@ __all__ = [
     "force",
     "joint_dict",
     "law_constant_factors",
+    "law_constant_units",
     "law_constants",
     "length",
     "loads",
@@ -296,11 +297,41 @@ def law_constant_factors(form: str, from_units: str, to_units: str) -> tuple[flo
     tuple of 5 floats
         ``A_k(to) = A_k(from) · factors[k-1]``.
     """
+    return tuple(factor(1, e, from_units, to_units) for e in _law_length_exponents(form))
+
+
+#: The names of force and length in each unit system (time is in seconds in both).
+_UNIT_NAMES = {US: ("lb", "in"), SI: ("N", "m")}
+
+
+def law_constant_units(form: str, units: str) -> tuple[str, str, str, str, str]:
+    """The units of the five Eq 2.1 constants A1..A5 in ``units`` (MODEL.md §10, the table above).
+
+    Parameters
+    ----------
+    form : str
+        Velocity form, which fixes the dimension of A5 (see :func:`law_constant_factors`).
+    units : str
+        Unit system.
+
+    Examples
+    --------
+    >>> law_constant_units("dissipative", "lb-in-s")
+    ('lb', 'lb/in', 'lb/in²', 'lb/in³', 'lb·s/in²')
+    >>> law_constant_units("xdot", "N-m-s")[4]
+    'N·s/m'
+    """
+    force_name, length_name = _UNIT_NAMES[check_units(units)]
+    powers = {1: "", 2: "²", 3: "³"}
+    per = [f"/{length_name}{powers[-e]}" if e else "" for e in _law_length_exponents(form)]
+    return tuple(f"{force_name}{'·s' if k == 4 else ''}{p}" for k, p in enumerate(per))  # type: ignore[return-value]
+
+
+def _law_length_exponents(form: str) -> tuple[int, int, int, int, int]:
+    """The powers of length in the dimensions of A1..A5 (each is force · length^e; A5 also · time)."""
     if form not in _FORMS:
         raise InputError("form", f"one of {_FORMS}", form)
-    a5_length_exp = -1 if form in _XDOT_FORMS else -2
-    exps = (0, -1, -2, -3, a5_length_exp)
-    return tuple(factor(1, e, from_units, to_units) for e in exps)
+    return 0, -1, -2, -3, -1 if form in _XDOT_FORMS else -2
 
 
 def law_constants(constants: Sequence[float], *, form: str, from_units: str,

@@ -101,8 +101,9 @@ def _fmt_fit(fit: LawFit, ligaments: tuple[str, ...]) -> list[str]:
     lines = [f"{fit.label}: n = {fit.n}, velocity from {fit.velocity}, rms = {fit.rms:.4g}, "
              f"R² = {fit.r2:.6f}, condition = {fit.condition:.3g}"
              + (f", {fit.active_bounds} corridor bound(s) active" if fit.active_bounds else "")]
-    lines += [f"  A{k + 1} = {a:.6g} ± {s:.3g}" for k, (a, s) in enumerate(zip(fit.constants, fit.stderr,
-                                                                                 strict=True))]
+    names = _units.law_constant_units(fit.form, fit.units)
+    lines += [f"  A{k + 1} = {a:.6g} ± {s:.3g} {unit}" for k, (a, s, unit) in enumerate(zip(fit.constants, fit.stderr,
+                                                                                           names, strict=True))]
     return lines + _fmt_yield(fit, ligaments)
 
 

@@ -27,6 +27,7 @@ from mjjoint.errors import InputError
 from mjjoint.output.files import write_text_atomic
 from mjjoint.sweep.outputs import output_unit
 from mjjoint.sweep.run import METADATA_KEY
+from mjjoint.units import UNIT_SYSTEMS, law_constant_units
 
 __all__ = ["OUTPUT_WORDS", "output_label", "read_results", "sensitivities", "write_report"]
 
@@ -119,11 +120,6 @@ def _positions(values: list) -> tuple[np.ndarray, list | None]:
     return np.array([labels.index(text(v)) for v in values], dtype=float), labels
 
 
-#: Units of Eq 2.1's A1..A5 per unit system (A5 of the x·ẋ forms).
-_CONSTANT_UNITS = {"lb-in-s": ("lb", "lb/in", "lb/in²", "lb/in³", "lb·s/in²"),
-                   "N-m-s": ("N", "N/m", "N/m²", "N/m³", "N·s/m²")}
-
-
 OUTPUT_WORDS = {
     "peak_gamma_deg": "peak rotation γ of C7 (flexion +)",
     "final_gamma_deg": "final rotation γ of C7 (flexion +)",
@@ -159,7 +155,7 @@ def _parameter_label(p: dict, units: str) -> str:
         return "velocity term"
     if path.endswith("]") and ".constants[" in path:
         k = int(path.rsplit("[", 1)[1][:-1])
-        names = _CONSTANT_UNITS.get(units)
+        names = law_constant_units("x_xdot", units) if units in UNIT_SYSTEMS else None
         element = path.split(".constants[")[0].removeprefix("elements")
         where = element_words(element.lstrip(".")) if element.startswith(".") else f"element {element.strip('[]')}"
         if names is not None and 0 <= k < 5:

@@ -120,3 +120,16 @@ def test_reference_help_says_equality_and_contact_are_bilateral_and_unilateral(c
     text = _help("reference", capsys)
     assert "--facet {bilateral,unilateral,equality,contact}" in text
     assert "equality and contact, the names run, compare and impact use, are the same two" in text
+
+
+@pytest.mark.parametrize("units, names", [("lb-in-s", ("lb", "lb/in", "lb/in²", "lb/in³", "lb·s/in²")),
+                                          ("N-m-s", ("N", "N/m", "N/m²", "N/m³", "N·s/m²"))])
+def test_fit_prints_each_constant_with_its_unit(units, names, tmp_path, capsys):
+    """Eq 2.1's A_k: force / length^(k-1) for A1..A4, force·s/length² for A5 of the x·ẋ reading (MODEL.md §10)."""
+    records = tmp_path / "all.csv"
+    rows = [f"a,{k * 0.01:.2f},{k * 0.002:.4f},{2.4 + 489 * k * 0.002 + 18218 * (k * 0.002) ** 2:.4f}"
+            for k in range(25)]
+    records.write_text("# units: lb-in-s\ntest,t,x,F\n" + "\n".join(rows) + "\n")
+    assert run_cli(["fit", records, "--units", units, "--out-figure", tmp_path / "f.png"]) == ExitCode.OK
+    lines = [line.split() for line in capsys.readouterr().out.splitlines() if line.startswith("  A")]
+    assert [(line[0], line[-1]) for line in lines[:5]] == [(f"A{k}", n) for k, n in enumerate(names, start=1)]
