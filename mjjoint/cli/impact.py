@@ -47,7 +47,7 @@ from mjjoint.output.files import check_output_folder, staged_folder
 from mjjoint.output.progress import progress_bar
 from mjjoint.resources import data_path
 from mjjoint.scene.chain import load_chain
-from mjjoint.scene.facets import FACET_MODES
+from mjjoint.scene.facets import FACET_CONTACT, FACET_MODES
 from mjjoint.scene.load import load_model
 from mjjoint.sweep.impact_spec import case_pulse, load_impact_sweep
 from mjjoint_reference import InputError as ReferenceInputError
@@ -69,7 +69,8 @@ def add_parser(sub) -> None:
                                    "shipped NBDL pulse: 299.0 ms) or at --duration.")
     p.add_argument("scene", type=input_file,
                    help="head-neck MJCF scene (with --sweep: its chain description JSON, e.g. assets/head_neck.json)")
-    p.add_argument("--pulse", type=input_file, help=f"pulse CSV (default: the NBDL 15 g mean T1 pulse, {NBDL_PULSE})")
+    p.add_argument("--pulse", type=input_file, help=f"pulse CSV (default: the NBDL 15 g mean T1 pulse, "
+                                                          f"mjjoint/data/{NBDL_PULSE})")
     p.add_argument("--out", type=Path, help=f"write {', '.join(OUTPUT_FILES)} here")
     p.add_argument("--json", action="store_true", help="print the JSON summary instead of the table")
     p.add_argument("--accuracy", type=float, metavar="FRACTION",
@@ -320,12 +321,10 @@ def _setting(args: argparse.Namespace) -> tuple[str, float]:
 
 
 def _scene(path: Path, facet: str) -> Scene:
-    """The head-neck MJCF scene at ``path`` with its facets in mode ``facet``; a chain description (.json) is refused
-    with what to pass instead."""
-    if path.suffix.lower() == ".json":
-        raise InputError("scene", "the head-neck MJCF scene (.xml, e.g. assets/head_neck.xml; build one with "
-                         f"'mjjoint chain {path} --out SCENE.xml'), or this .json with --sweep SPEC", str(path))
-    return Scene(load_model(path), facet=facet)
+    """The head-neck MJCF scene at ``path`` with its facets in mode ``facet``; a joint or chain description (.json) is
+    refused with the command that builds its scene (:func:`mjjoint.scene.load.load_model`) and the sweep form."""
+    return Scene(load_model(path, expected="impact takes the head-neck MJCF scene (.xml, e.g. assets/head_neck.xml), "
+                            "or a chain description .json with --sweep SPEC"), facet=facet)
 
 
 def _check_reference_rtol(args: argparse.Namespace) -> None:
@@ -350,7 +349,7 @@ def _reference(args: argparse.Namespace, scene: Scene, pulse, result, info: dict
         return None
     description = head_neck_description(scene.model)
     t_end = float(result.columns["t"][-1])
-    facets = "unilateral" if args.facet == "contact" else "bilateral"
+    facets = FACET_CONTACT[args.facet]
     with progress_bar(int(result.columns["t"].size), "dynamic reference (Radau)") as done:
         try:
             history = reference_impact(description, pulse, duration=t_end, rtol=args.reference_rtol, progress=done,
