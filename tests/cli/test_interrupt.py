@@ -29,8 +29,8 @@ def _interrupt(argv: list[str], cwd, after: float) -> tuple[int, str]:
 
 @pytest.mark.skipif(os.name != "posix", reason="SIGINT to a child process")
 @pytest.mark.parametrize("argv", [
-    ["impact", ASSETS / "head_neck.xml", "--timestep", "2e-6", "--out", "out"],  # ≈ 10 s, longer than the 6 s wait
-    ["run", CIRCLE, "--mode", "dynamic", "--out", "out"],
+    ["impact", ASSETS / "head_neck.xml", "--timestep", "1e-6", "--out", "out"],  # ≈ 15 s, past the 6 s wait
+    ["run", CIRCLE, "--mode", "dynamic", "--timestep", "1e-6", "--out", "out"],  # ≈ 30 s
 ], ids=["impact", "run"])
 @pytest.mark.slow
 def test_ctrl_c_is_one_line_exit_130_and_no_output(tmp_path, argv):
