@@ -16,7 +16,7 @@ Format (schema ``mjjoint-sweep/1``; every key but ``parameters`` has a default):
                                    #   chunk's cases together on native threads)
     facet = "equality"             # engine: facet mode ("equality" or "contact")
     timestep = 1e-5                # engine "dynamic" only: the MuJoCo time step [s] (default EULER_TIMESTEP)
-    integrator = "Euler"           # engine "dynamic" only: "Euler" or "implicitfast"
+    integrator = "Euler"           # engine "dynamic" only: "Euler", "implicitfast" or "RK4"
     options = {element_model = "component", velocity_form = "dissipative"}   # physics, every case
 
     [combine]
@@ -93,8 +93,9 @@ _KEYS = {"(top level)": {"schema", "name", "description", "joint", "loads", "uni
          "combine": {"rule", "samples", "seed"},
          "outputs": {"summary", "histories"}, "sensitivity": {"step"}, "run": {"chunk_size"},
          "parameter": {"name", "path", "op", "values", "range", "distribution", "base", "min", "max"}}
-DYNAMIC_INTEGRATORS = ("Euler", "implicitfast")
-"""Integrators of an engine-dynamic sweep (its native-thread batches step with ``mj_step``: no RK4;
+DYNAMIC_INTEGRATORS = ("Euler", "implicitfast", "RK4")
+"""Integrators of an engine-dynamic sweep, the first the default (its native-thread batches step the load table with
+``mj_step``, whose drives act at every stage, RK4's four included;
 :data:`mjjoint.engine.dynamic_batch.BATCH_INTEGRATORS`, checked equal by the tests)."""
 DYNAMIC_TIMESTEP = 1e-5
 """The default MuJoCo time step of an engine-dynamic sweep [s] (:data:`mjjoint.engine.dynamic.EULER_TIMESTEP`,
@@ -343,8 +344,7 @@ def _stepping(solver: dict, kind: str, formulation: str, loads: np.ndarray) -> t
                          f"interval {shortest:g}", timestep)
     integrator = solver.get("integrator", DYNAMIC_INTEGRATORS[0])
     if integrator not in DYNAMIC_INTEGRATORS:
-        raise InputError("solver.integrator", f"one of {DYNAMIC_INTEGRATORS} (the batches step with mj_step: no "
-                         "RK4)", integrator)
+        raise InputError("solver.integrator", f"one of {DYNAMIC_INTEGRATORS}", integrator)
     return float(timestep), integrator
 
 

@@ -27,7 +27,7 @@ def _spec(solver: dict, **extra) -> object:
 def test_stepping_keys_default_to_the_batch_defaults():
     spec = _spec(DYNAMIC)
     assert (spec.timestep, spec.integrator) == (EULER_TIMESTEP, "Euler") == (DYNAMIC_TIMESTEP, DYNAMIC_INTEGRATORS[0])
-    assert set(DYNAMIC_INTEGRATORS) <= set(BATCH_INTEGRATORS)
+    assert set(DYNAMIC_INTEGRATORS) == set(BATCH_INTEGRATORS)
     assert (spec.description["solver"]["timestep"], spec.description["solver"]["integrator"]) == (1e-5, "Euler")
     chosen = _spec(DYNAMIC | {"timestep": 5e-5, "integrator": "implicitfast"})
     assert (chosen.timestep, chosen.integrator) == (5e-5, "implicitfast")
@@ -45,7 +45,7 @@ def test_stepping_keys_default_to_the_batch_defaults():
     (DYNAMIC | {"timestep": 0.01}, "solver.timestep", "shortest interval 0.002"),
     (DYNAMIC | {"timestep": "1e-5"}, "solver.timestep", "a time step in seconds"),
     (DYNAMIC | {"timestep": True}, "solver.timestep", "a time step in seconds"),
-    (DYNAMIC | {"integrator": "RK4"}, "solver.integrator", "no RK4"),
+    (DYNAMIC | {"integrator": "RK45"}, "solver.integrator", "'Euler', 'implicitfast', 'RK4'"),
 ])
 def test_stepping_keys_are_checked(solver, field, allowed):
     with pytest.raises(InputError) as info:
@@ -54,19 +54,21 @@ def test_stepping_keys_are_checked(solver, field, allowed):
 
 
 @pytest.mark.slow
-def test_a_chunk_of_cases_equals_their_single_runs_bit_for_bit(tmp_path, monkeypatch):
-    """Four cases of different geometry (facet angle) and loads in one chunk, at a chosen step and
-    integrator, against four single ``run_dynamic`` runs: every kept history and output identical. The
-    60 ms ramp with load scales 0.83/1.17 makes the contact slide off the tangent fits (recentred
-    between rows) and the clock lag load knots by rounding (both step the same load table there)."""
+@pytest.mark.parametrize(("integrator", "angles"), [("implicitfast", [-22.0, -30.0]), ("RK4", [-30.0])])
+def test_a_chunk_of_cases_equals_their_single_runs_bit_for_bit(tmp_path, monkeypatch, integrator, angles):
+    """Cases of different geometry (facet angle) and loads in one chunk, at a chosen step and integrator,
+    against single ``run_dynamic`` runs: every kept history and output identical. The 60 ms ramp with load
+    scales 0.83/1.17 makes the contact slide off the tangent fits (recentred between rows) and the clock lag
+    load knots by rounding (both step the same load table there); under RK4 the loads act at
+    every stage in both."""
     ramp = data_path("loads_ramp.csv").read_text(encoding="utf-8").splitlines()
     header = [line for line in ramp if line.startswith("#") or line.startswith("t,")]
-    rows = [line for line in ramp if line and not line.startswith("#") and not line.startswith("t,")]
+    table = [line for line in ramp if line and not line.startswith("#") and not line.startswith("t,")]
     loads = tmp_path / "ramp60.csv"
-    loads.write_text("\n".join(header + rows[:31]) + "\n", encoding="utf-8")
+    loads.write_text("\n".join(header + table[:31]) + "\n", encoding="utf-8")
     histories = ["gamma_deg", "x23", "x32", "F8"]
-    spec = parse_spec({"loads": str(loads), "solver": DYNAMIC | {"timestep": 5e-5, "integrator": "implicitfast"},
-                       "parameters": [{"name": "alpha", "op": "facet_angle", "values": [-22.0, -30.0]},
+    spec = parse_spec({"loads": str(loads), "solver": DYNAMIC | {"timestep": 5e-5, "integrator": integrator},
+                       "parameters": [{"name": "alpha", "op": "facet_angle", "values": angles},
                                       {"name": "scale", "op": "load_scale", "values": [0.83, 1.17]}],
                        "outputs": {"summary": ["peak_F8", "final_gamma_deg", "delta_x32"], "histories": histories},
                        "run": {"chunk_size": 4}})
@@ -83,7 +85,7 @@ def test_a_chunk_of_cases_equals_their_single_runs_bit_for_bit(tmp_path, monkeyp
         built = build_spec(units.joint_dict(joint, units.SI), tuple(si[0, 1:]))
         reserve_load_table(built, 1, len(si))
         scene = Scene(built.compile(), loads0=tuple(si[0, 1:]))
-        single = run_dynamic(scene, si, timestep=5e-5, integrator="implicitfast")
+        single = run_dynamic(scene, si, timestep=5e-5, integrator=integrator)
         rec = records[case.case_id]
         for name in histories:
             want = single.columns[name]
@@ -92,4 +94,4 @@ def test_a_chunk_of_cases_equals_their_single_runs_bit_for_bit(tmp_path, monkeyp
         f8 = convert["F8"](single.columns["F8"], units.SI, spec.units)
         assert rec["out.peak_F8"] == f8.max() and rec["out.final_gamma_deg"] == single.columns["gamma_deg"][-1]
     assert any(refits)  # the tangent fits were recentred on the way
-    assert len({records[c.case_id]["out.final_gamma_deg"] for c in spec.cases}) == 4  # the cases differ
+    assert len({records[c.case_id]["out.final_gamma_deg"] for c in spec.cases}) == len(spec.cases)  # they differ
