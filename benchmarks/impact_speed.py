@@ -18,18 +18,19 @@ native threads against N single runs, and prints the largest difference of the c
 ``--convergence`` also runs RK4 at 2e-5, 1.5e-5, 1.25e-5, 1e-5, 5e-6 s and Euler at 1e-5, 5e-6 s and prints each
 one's largest deviation of the head rotation, the upper-neck Fz and My and the peak rotation from the finest RK4 run,
 and its wall time (the engine's dt convergence, docs/VALIDATION.md §7). Run:
-``python benchmarks/impact_speed.py [--convergence]``; it prints the default run's wall time by part (scene load,
-static start, steps, output rows), the impact sweep's scaling (:func:`scaling`: ``cases_per_s`` and
-``impact_sweep_scaling``, cases per second on every core against one core), and its last line is ``impact_wall_s: T``,
-the wall time of a run at ``mjjoint impact``'s default setting (:data:`mjjoint.impact.run.DEFAULT_SETTING`, chosen by
-``benchmarks/impact_precision.py``; the whole run_impact: static start, steps, outputs; the precise RK4 1e-5 s run's
-and the Euler run's are the lines before, ``impact_wall_s_precise`` and ``impact_wall_s_euler``).
+``python benchmarks/impact_speed.py [--convergence]``; it prints the default run's wall time by part (scene load, static
+start, steps, output rows), the impact sweep's scaling (:func:`scaling`: ``cases_per_s`` and ``impact_sweep_scaling``,
+cases per second on a worker process per core against one core), and its last line is ``impact_wall_s: T``, the wall
+time of a run at ``mjjoint impact``'s default setting (:data:`mjjoint.impact.run.DEFAULT_SETTING`, chosen by
+``benchmarks/impact_precision.py``; the whole run_impact: static start, steps, outputs; the precise RK4 1e-5 s run's and
+the Euler run's are the lines before, ``impact_wall_s_precise`` and ``impact_wall_s_euler``).
 ``--scaling-only`` runs only the sweep's scaling.
 """
 
 import ctypes
 import json
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -41,7 +42,6 @@ import numpy as np
 from plugin_cost import passive_us
 
 from mjjoint.engine.scene import Scene
-from mjjoint.impact.batch import run_impact_cases
 from mjjoint.impact.pulse import Pulse, read_pulse
 from mjjoint.impact.report import NBDL_PULSE, summary
 from mjjoint.impact.run import (
@@ -255,78 +255,44 @@ def sweep(n: int) -> None:
           f"{n / batch:.2f} against {n / single:.2f}; largest |peak head rotation difference| {dev:.3g} deg")
 
 
-def serial_share(cases: list[ImpactCase], rows: int = 20) -> tuple[float, float]:
-    """CPU seconds per case and row of the batch's stepping (parallel: MuJoCo's threads) and of recording the row
-    (serial: Python on the caller's thread), measured on one thread (CPU time: what the machine's load does not
-    change much)."""
-    models = [c.scene.model for c in cases]
-    for c in cases:
-        c.arm()
-    batch = mujoco.batch.Batch(models[0], len(cases), 1)
-    batch.set_models(models)
-    for i, c in enumerate(cases):
-        mujoco.mj_getState(c.scene.model, c.scene.data, batch.state[i], mujoco.mjtState.mjSTATE_INTEGRATION)
-    n = cases[0].steps_to(1)[0]
-    ids = np.arange(len(cases))
-    stepping = recording = 0.0
-    for k in range(1, rows + 1):
-        start = time.process_time()
-        batch.step(ids, nstep=n)
-        middle = time.process_time()
-        for i, c in enumerate(cases):
-            mujoco.mj_setState(c.scene.model, c.scene.data, batch.state[i], mujoco.mjtState.mjSTATE_INTEGRATION)
-            c.record(float(c.rows[k]))
-        stepping, recording = stepping + middle - start, recording + time.process_time() - middle
-    for c in cases:
-        c.arm(False)
-    return stepping / (rows * len(cases)), recording / (rows * len(cases))
-
-
 def scaling(n: int = 8, duration: float = 0.1, repeats: int = 2) -> None:
-    """Impact sweep cases per second (:func:`mjjoint.impact.batch.run_impact_cases`: the batch on MuJoCo's native
-    threads and the rows recorded in Python) on every core against one core, in one process: ``n`` cases (pulse
-    amplitudes 0.8 ... 1.2) of the first ``duration`` s of the NBDL pulse at the impact's default setting; one core
-    is the process pinned to one CPU with one thread, all cores unpinned with one thread per CPU; best of
-    ``repeats``, alternating. The cases' set-up (scene copy, static start) is timed apart: it is serial.
+    """Impact sweep cases per second (:func:`mjjoint.sweep.impact_run.run_impact_sweep`, everything a case costs:
+    its scene build, static start, steps and recorded rows, and the results file) on every core against one core:
+    ``n`` cases (pulse amplitudes 0.8 ... 1.2) of the first ``duration`` s of the NBDL pulse at the impact's default
+    setting, one native thread a chunk, a chunk per core. One core is this process pinned to one CPU, the chunks run
+    in it one after another; every core is a worker process per CPU (their start included); best of ``repeats``,
+    alternating.
 
     On a shared machine the wall-time ratio measures the scheduler as much as the code (Linux's autogroups share the
-    CPUs between sessions, not threads: a session's second thread gets no more CPU while the others are busy), so it
-    also prints the process's CPU time over its wall time in both runs and Amdahl's bound from the CPU time of the
-    parallel stepping and of the serial recording of a row (:func:`serial_share`)."""
+    CPUs between sessions, not processes: a session's second process gets no more CPU while the others are busy), so
+    it also prints the CPU time over the wall time of both runs (the worker processes' included) and the load."""
     cores = sorted(os.sched_getaffinity(0))
-    base = read_pulse(data_path(NBDL_PULSE))
     setting = DEFAULT_SETTING
+    description = json.loads(scene_path("head_neck.json").read_text())
+    spec = parse_impact_sweep({"schema": SCHEMA, "integrator": setting.integrator, "timestep": setting.timestep,
+                               "duration": duration, "threads": 1, "chunk_size": -(-n // len(cores)), "parameter": [
+                                   {"name": "pulse.amplitude", "values": np.linspace(0.8, 1.2, n).tolist()}]})
 
-    def cases() -> tuple[list[ImpactCase], float]:
-        start = time.perf_counter()
-        out = [ImpactCase(Scene(str(scene_path("head_neck.xml"))),
-                          Pulse(base.t, base.ax * a, base.az * a, base.theta * a), timestep=setting.timestep,
-                          integrator=setting.integrator, duration=duration) for a in np.linspace(0.8, 1.2, n)]
-        return out, time.perf_counter() - start
+    def cpu() -> float:
+        own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+        return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
     walls: dict[int, list[tuple[float, float]]] = {1: [], len(cores): []}
-    setup = []
     for _ in range(repeats):
-        for threads in walls:
-            batch, ready = cases()
-            setup.append(ready / n)
-            os.sched_setaffinity(0, cores[:threads])  # the batch's threads inherit it
+        for workers in walls:
+            os.sched_setaffinity(0, cores[:workers])  # the worker processes inherit it
             try:
-                start, cpu = time.perf_counter(), time.process_time()
-                run_impact_cases(batch, nthread=threads)
-                walls[threads].append((time.perf_counter() - start, time.process_time() - cpu))
+                with tempfile.TemporaryDirectory() as tmp:
+                    start, cpu0 = time.perf_counter(), cpu()
+                    run_impact_sweep(spec, description, Path(tmp) / "sweep.parquet", workers=workers)
+                    walls[workers].append((time.perf_counter() - start, cpu() - cpu0))
             finally:
                 os.sched_setaffinity(0, cores)
     (one, one_cpu), (every, every_cpu) = min(walls[1]), min(walls[len(cores)])
-    print(f"impact sweep, {n} cases x {duration * 1e3:g} ms of the NBDL pulse, {setting.name}: one core "
-          f"{n / one:.2f} cases/s ({one:.2f} s wall, CPU/wall {one_cpu / one:.2f}), {len(cores)} cores "
-          f"{n / every:.2f} cases/s ({every:.2f} s wall, CPU/wall {every_cpu / every:.2f}); set-up (serial) "
-          f"{min(setup):.3f} s per case; load average {os.getloadavg()[0]:.1f}")
-    parallel, serial = serial_share(cases()[0])
-    share = serial / (serial + parallel)
-    bounds = ", ".join(f"{c} cores {1 / (share + (1 - share) / c):.2f}" for c in (len(cores), 16))
-    print(f"per case and row, CPU: stepping {parallel * 1e3:.2f} ms (parallel), recording {serial * 1e3:.2f} ms "
-          f"(serial Python): serial share {share:.2f}; Amdahl's bound on the scaling: {bounds}")
+    print(f"impact sweep, {n} cases x {duration * 1e3:g} ms of the NBDL pulse, {setting.name}, chunks of "
+          f"{spec.chunk_size}: one core {n / one:.2f} cases/s ({one:.2f} s wall, CPU/wall {one_cpu / one:.2f}), "
+          f"{len(cores)} worker processes {n / every:.2f} cases/s ({every:.2f} s wall, CPU/wall "
+          f"{every_cpu / every:.2f}); load average {os.getloadavg()[0]:.1f}")
     print(f"cases_per_s: {n / every:.2f}")
     print(f"impact_sweep_scaling: {one / every:.2f} (on {len(cores)} cores; target >= {0.7 * len(cores):.1f})")
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -53,7 +54,7 @@ from mjjoint.resources import data_path
 from mjjoint.scene.chain import load_chain
 from mjjoint.scene.facets import FACET_CONTACT, FACET_MODES
 from mjjoint.scene.load import load_model
-from mjjoint.sweep.impact_spec import case_pulse, load_impact_sweep
+from mjjoint.sweep.impact_spec import load_impact_sweep
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference.dynamic.dynamic import METHODS, check_integrator
 
@@ -114,6 +115,9 @@ def add_parser(sub) -> None:
                    help="run the impact sweep SPEC (eddy-impact-sweep/1, TOML or JSON: pulse amplitude, time scale, "
                         "tissue parameters; docs/SWEEP.md) on the chain description SCENE; writes "
                         "DIR/impact_sweep.parquet (one record per case)")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="--sweep: worker processes the chunks of cases are shared out to (default: the number of "
+                        "cores; 1: in this process); the records do not depend on it")
     p.add_argument("--reference", action="store_true",
                    help="also run the independent dynamic reference (mjjoint_reference.head_neck.head_neck: Radau, "
                         "Newton-Euler with T1 prescribed; minutes for the NBDL pulse's 299 ms) on the scene's "
@@ -126,7 +130,7 @@ def add_parser(sub) -> None:
 
 
 def run_sweep(args: argparse.Namespace) -> int:
-    """The ``--sweep`` form: every case on native threads, one Parquet record each, a line per case printed."""
+    """The ``--sweep`` form: chunks of cases on worker processes, one Parquet record each, a line per case printed."""
     require_extra("sweep", "impact --sweep", ("pyarrow",))
     from mjjoint.sweep.impact_run import run_impact_sweep  # pyarrow: the extra "sweep"
 
@@ -152,9 +156,8 @@ def run_sweep(args: argparse.Namespace) -> int:
                          source=str(args.scene))
     out = check_output_folder(args.out, "--out")
     out.mkdir(parents=True, exist_ok=True)
-    longest = max(len(case_pulse(spec, c).t) for c in spec.cases)
-    with progress_bar(longest, f"impact sweep ({len(spec.cases)} cases)") as done:
-        path, records = run_impact_sweep(spec, chain_obj, out / "impact_sweep.parquet", progress=done)
+    path, records = run_impact_sweep(spec, chain_obj, out / "impact_sweep.parquet",
+                                     workers=args.workers or os.cpu_count() or 1, progress=True)
     names = [p.name for p in spec.parameters]
     print("peaks before each case's validity horizon (valid_until_ms)")
     print("case  " + "  ".join(names) + "  head_rot_peak_deg  Nij  NIC  valid_until_ms  status")
@@ -172,6 +175,8 @@ def run_sweep(args: argparse.Namespace) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.workers is not None and (args.sweep is None or args.workers < 1):
+        raise InputError("--workers", "a whole number >= 1, with --sweep", args.workers)
     if args.sweep is not None:
         return run_sweep(args)
     if args.out is not None:

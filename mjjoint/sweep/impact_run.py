@@ -1,10 +1,12 @@
 """An impact sweep's cases run: the impact kind of :mod:`mjjoint.sweep.runner` (chunks, part files, resume).
 
 Each case (:mod:`mjjoint.sweep.impact_spec`) is its own head–neck scene, built from the case's chain description
-as ``mjjoint chain`` builds it (the same MJCF text, compiled; cases of one description share the build and
-get copies), under the case's pulse; a chunk's cases step together on native threads
-(:func:`mjjoint.impact.batch.run_impact_cases`), so a case's columns are the single run's (tested:
-``tests/impact/test_sweep.py`` against single ``run_impact`` runs).
+as ``mjjoint chain`` builds it (the same MJCF text, compiled; the cases of a chunk with one description share the
+build and get copies), under the case's pulse. The chunks are shared out to worker processes (``workers``), and a
+chunk's cases step together on the native threads its process is given
+(:func:`mjjoint.impact.batch.run_impact_cases`), so everything a case costs, its set-up and its rows recorded in
+Python included, runs beside the other chunks; a case's columns are the single run's (tested:
+``tests/impact/test_sweep.py`` against single ``run_impact`` runs, and whatever the number of workers).
 
 Record columns: ``case_id``, ``param.NAME`` per parameter, ``out.NAME`` per summary output (:data:`OUTPUTS`, then
 ``out.LEVEL.rotation_peak_deg`` per level and ``out.LEVEL.ELEMENT.peak_N`` per element; all before the case's validity
@@ -18,6 +20,7 @@ file (:mod:`mjjoint.sweep.runner`).
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import hashlib
 import json
@@ -37,12 +40,13 @@ from mjjoint.errors import MjjointError
 from mjjoint.impact.batch import run_impact_cases
 from mjjoint.impact.report import summary, valid_rows
 from mjjoint.impact.run import ImpactCase, ImpactResult
+from mjjoint.output.progress import progress_bar
 from mjjoint.scene.build import scene_xml
 from mjjoint.scene.chain import parse_chain
 from mjjoint.scene.head_neck import build_head_neck_spec, parse_head
 from mjjoint.scene.muscles import muscle_bodies, parse_muscles
 from mjjoint.sweep.combine import Case
-from mjjoint.sweep.impact_spec import ImpactSweepSpec, case_description, case_pulse
+from mjjoint.sweep.impact_spec import DEFAULT_CHUNK_SIZE, ImpactSweepSpec, case_description, case_pulse
 from mjjoint.sweep.runner import run_cases
 
 __all__ = ["METADATA_KEY", "OUTPUTS", "ImpactSweep", "case_record", "case_scene", "run_impact_sweep"]
@@ -102,7 +106,8 @@ def _failed(values: Mapping[str, float], error: str) -> dict[str, Any]:
 @dataclass(frozen=True)
 class ImpactSweep:
     """An impact sweep on a head–neck chain description, as the runner's kind
-    (:class:`mjjoint.sweep.runner.SweepKind`; in this process: ``progress`` is called with each pulse row done)."""
+    (:class:`mjjoint.sweep.runner.SweepKind`; ``progress``, in this process only, is called with each pulse row
+    done)."""
 
     spec: ImpactSweepSpec
     description: Mapping[str, Any]
@@ -115,7 +120,7 @@ class ImpactSweep:
 
     @property
     def chunk_size(self) -> int:
-        return self.spec.chunk_size or len(self.spec.cases)
+        return self.spec.chunk_size or DEFAULT_CHUNK_SIZE
 
     @property
     def fingerprint(self) -> str:
@@ -164,11 +169,22 @@ class ImpactSweep:
         return sum(e is not None or bool(d) for e, d in zip(errors, diverged, strict=True))
 
 
-def run_impact_sweep(spec: ImpactSweepSpec, description: Mapping[str, Any], out: str | Path, *,
-                     progress: Callable[[int], None] | None = None) -> tuple[Path, list[dict[str, Any]]]:
+def run_impact_sweep(spec: ImpactSweepSpec, description: Mapping[str, Any], out: str | Path, *, workers: int = 1,
+                     progress: bool = False) -> tuple[Path, list[dict[str, Any]]]:
     """Run (or resume) every case of ``spec`` on the head–neck chain ``description`` into the Parquet file ``out``,
-    one record per case, in this process (a chunk's cases step on native threads). Returns the path and the records
-    (in case order; a column a case lacks, e.g. the outputs of one that could not start, is None).
+    one record per case. Returns the path and the records (in case order; a column a case lacks, e.g. the outputs of
+    one that could not start, is None).
+
+    Parameters
+    ----------
+    spec, description, out
+        The sweep, the chain description it varies, the results file.
+    workers : int
+        Worker processes the chunks are shared out to (at most one per chunk); 1 (the default) runs them in this
+        process, one after another. Each chunk's cases step on the native threads the workers leave (the sweep's
+        ``threads``, else the cores over the workers). The records do not depend on it.
+    progress : bool
+        Show progress on stderr: the pulse rows of the chunk being run (``workers`` 1), else the cases done.
 
     Raises
     ------
@@ -178,5 +194,11 @@ def run_impact_sweep(spec: ImpactSweepSpec, description: Mapping[str, Any], out:
     """
     for case in spec.cases:
         case_description(description, spec, case)  # bad input (an unknown element) stops the sweep
-    done = run_cases(ImpactSweep(spec, description, progress), out, workers=1, progress=False)
+    if workers > 1:
+        done = run_cases(ImpactSweep(spec, description), out, workers=workers, progress=progress)
+        return done.path, pq.read_table(done.path).to_pylist()
+    longest = max(len(case_pulse(spec, c).t) for c in spec.cases)
+    bar = progress_bar(longest, f"impact sweep ({len(spec.cases)} cases)") if progress else contextlib.nullcontext()
+    with bar as rows:
+        done = run_cases(ImpactSweep(spec, description, rows), out, workers=1, progress=False)
     return done.path, pq.read_table(done.path).to_pylist()

@@ -9,7 +9,7 @@ A sweep varies the T1 pulse and the head–neck description of :func:`mjjoint.im
     duration = 0.3               # optional [s]: stop every case there (default: each case's pulse end)
     combine = "grid"             # grid: every combination (default) | zip: the i-th values together
     facet = "equality"           # equality: bilateral facets (default, the paper's) | contact: unilateral
-    chunk_size = 8               # optional: cases per unit of work and part file (default: all in one)
+    chunk_size = 8               # optional: cases per unit of work and part file (default DEFAULT_CHUNK_SIZE)
 
     [[parameter]]
     name = "pulse.amplitude"     # × the pulse's ax, az and theta (the whole base motion scaled)
@@ -56,7 +56,7 @@ from mjjoint.scene.load import check_not_a_description
 from mjjoint.sweep.combine import Case, cases
 from mjjoint.sweep.parameters import Parameter, finite_number, parse_values
 
-__all__ = ["KINDS", "SCHEMA", "ImpactSweepSpec", "case_description", "case_pulse",
+__all__ = ["DEFAULT_CHUNK_SIZE", "KINDS", "SCHEMA", "ImpactSweepSpec", "case_description", "case_pulse",
            "load_impact_sweep", "parse_impact_sweep"]
 
 SCHEMA = "eddy-impact-sweep/1"
@@ -70,6 +70,10 @@ PARAMETER_KEYS = ("name", "values", "range", "elements")
 RULES = ("grid", "zip")
 """The combine rules of an impact sweep (:mod:`mjjoint.sweep.combine`; the others need a base case)."""
 INTEGRATORS = ("RK4", "Euler", "implicitfast")
+DEFAULT_CHUNK_SIZE = 4
+"""Cases per unit of work and part file where the description gives no ``chunk_size``: the chunks are what the worker
+processes share out (:func:`mjjoint.sweep.impact_run.run_impact_sweep`), so a sweep of many cases keeps every core
+busy, and an interruption loses at most a chunk."""
 
 
 @dataclass(frozen=True)
@@ -89,7 +93,7 @@ class ImpactSweepSpec:
     facet: str = "equality"
     """Every case's facet mode (:data:`mjjoint.scene.facets.FACET_MODES`)."""
     chunk_size: int | None = None
-    """Cases per unit of work and part file (None: all cases in one)."""
+    """Cases per unit of work and part file (None: :data:`DEFAULT_CHUNK_SIZE`)."""
 
     def as_dict(self) -> dict[str, Any]:
         """What the results file records of the sweep (its metadata)."""

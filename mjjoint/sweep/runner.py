@@ -106,6 +106,7 @@ def _execute(kind: SweepKind, chunks: list, todo: list[int], scheduler: str | No
             for future in dask_completed(futures):
                 yield futures[future], future.result()
         return
+    workers = max(1, min(workers, len(todo)))  # no idle worker: its cores go to the chunks' native threads
     # a chunk that steps its cases on native threads gets the cores the worker processes leave
     threads = max(1, (os.cpu_count() or 1) // workers)
     if workers == 1:

@@ -88,12 +88,12 @@ def test_sweep_cases_agree_with_single_impact_runs(tmp_path):
 
 @pytest.mark.slow
 def test_the_sweep_command_writes_one_record_per_case(tmp_path, capsys):
-    spec = {"schema": SCHEMA, "duration": 0.002, "combine": "zip",
+    spec = {"schema": SCHEMA, "duration": 0.002, "combine": "zip", "chunk_size": 1,
             "parameter": [{"name": "pulse.amplitude", "values": [0.5, 1.0]},
                           {"name": "upper_neck.damping", "values": [0.0, 0.4]}]}
     (tmp_path / "spec.json").write_text(json.dumps(spec))
     code = main(["impact", str(scene_path("head_neck.json")), "--sweep", str(tmp_path / "spec.json"), "--out",
-                 str(tmp_path / "out")])
+                 str(tmp_path / "out"), "--workers", "2"])  # a chunk per worker process
     assert code == ExitCode.OK
     table = pq.read_table(tmp_path / "out" / "impact_sweep.parquet")
     assert table.num_rows == 2
@@ -101,6 +101,15 @@ def test_the_sweep_command_writes_one_record_per_case(tmp_path, capsys):
     lines = capsys.readouterr().out.splitlines()
     assert len(lines) == 4 and "before each case's validity horizon" in lines[0] and "valid_until_ms" in lines[1]
     assert table.column("diverged").to_pylist() == [False, False] and "out.valid_until_s" in table.column_names
+
+
+@pytest.mark.parametrize("args", [["--workers", "0"], ["--workers", "2", "--no-sweep"]])
+def test_workers_are_a_whole_number_of_a_sweep(tmp_path, capsys, args):
+    spec = tmp_path / "spec.json"
+    spec.write_text(json.dumps({"schema": SCHEMA, "parameter": [{"name": "pulse.amplitude", "values": [1.0]}]}))
+    sweep = [] if "--no-sweep" in args else ["--sweep", str(spec)]
+    code = main(["impact", str(scene_path("head_neck.json")), *sweep, "--out", str(tmp_path / "out"), *args[:2]])
+    assert code == ExitCode.INPUT and "--workers" in capsys.readouterr().err and not (tmp_path / "out").exists()
 
 
 @pytest.mark.parametrize(("change", "field"), [
@@ -125,7 +134,7 @@ def test_the_documented_example_parses_with_its_cases():
     doc = (ROOT / "docs" / "SWEEP.md").read_text(encoding="utf-8")
     (block,) = re.findall(r"```toml impact-sweep\n(.*?)```", doc, flags=re.S)
     spec = parse_impact_sweep(tomllib.loads(block))
-    assert len(spec.cases) == 108 and spec.integrator == "RK4" and spec.threads == 2
+    assert len(spec.cases) == 108 and spec.integrator == "RK4" and spec.threads == 1
     assert [p.name for p in spec.parameters] == ["pulse.amplitude", "pulse.time_scale", "tissue.elastic_scale",
                                                  "upper_neck.stiffness_scale", "upper_neck.damping"]
 

@@ -53,3 +53,14 @@ def test_another_impact_sweep_is_not_written_over_a_results_file(tmp_path):
     with pytest.raises(InputError) as err:
         run_impact_sweep(_spec(duration=0.002), DESCRIPTION, out)
     assert err.value.field == "--out"
+
+
+@pytest.mark.slow
+def test_chunks_shared_out_to_worker_processes_give_the_records_of_one_process(tmp_path):
+    """Two chunks on two worker processes (each chunk's case on its own process's thread) against the same sweep in
+    this process: every record equal but the stepping's wall time."""
+    _, here = run_impact_sweep(_spec(), DESCRIPTION, tmp_path / "here.parquet")
+    _, pooled = run_impact_sweep(_spec(), DESCRIPTION, tmp_path / "pooled.parquet", workers=2)
+    assert len(pooled) == 2 and pooled[0]["out.head_rotation_peak_deg"] != pooled[1]["out.head_rotation_peak_deg"]
+    for a, b in zip(pooled, here, strict=True):
+        assert {k: v for k, v in a.items() if k != "wall_s"} == {k: v for k, v in b.items() if k != "wall_s"}
