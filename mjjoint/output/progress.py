@@ -16,7 +16,7 @@ LINE_INTERVAL_S = 5.0
 
 @contextlib.contextmanager
 def progress_bar(total: int, description: str) -> Iterator[Callable[[int], None]]:
-    """A callable ``done(k)`` that reports ``k`` of ``total`` finished items.
+    """A callable ``done(k)`` that reports ``k`` of ``total`` finished items (``k`` may count a part of one: a float).
 
     On a terminal a tqdm bar (cleared at the end); elsewhere a line ``mjjoint: DESCRIPTION: k/total (p %), t s`` on
     stderr at most every :data:`LINE_INTERVAL_S` seconds, the first after that long (a short run stays silent).
@@ -41,6 +41,7 @@ def progress_bar(total: int, description: str) -> Iterator[Callable[[int], None]
         if now - last[0] >= LINE_INTERVAL_S and stream is not None:
             last[0] = now
             share = f" ({100.0 * k / total:.0f} %)" if total else ""
-            print(f"mjjoint: {description}: {k}/{total}{share}, {now - start:.0f} s", file=stream, flush=True)
+            count = f"{k:.1f}" if isinstance(k, float) and not k.is_integer() else f"{int(k)}"  # a part of an item
+            print(f"mjjoint: {description}: {count}/{total}{share}, {now - start:.0f} s", file=stream, flush=True)
 
     yield line

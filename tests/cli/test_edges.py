@@ -135,13 +135,14 @@ def test_a_sweeps_bad_value_is_quoted_as_the_user_wrote_it():
 def test_progress_without_a_terminal_is_a_line_every_few_seconds(capsys, monkeypatch):
     import mjjoint.output.progress as progress
 
-    clock = iter([0.0, 1.0, 6.0, 7.0, 12.5])
+    clock = iter([0.0, 1.0, 6.0, 7.0, 12.5, 18.0])
     monkeypatch.setattr(progress.time, "monotonic", lambda: next(clock))
     with progress.progress_bar(100, "impact") as done:
-        for k in (10, 60, 70, 100):
+        for k in (10, 60, 70, 87.345, 100.0):  # a float: items done and a part of the next (an integrator's rows)
             done(k)
     assert capsys.readouterr().err.splitlines() == ["mjjoint: impact: 60/100 (60 %), 6 s",
-                                                    "mjjoint: impact: 100/100 (100 %), 12 s"]
+                                                    "mjjoint: impact: 87.3/100 (87 %), 12 s",
+                                                    "mjjoint: impact: 100/100 (100 %), 18 s"]
 
 
 _BOM = "\ufeff"
