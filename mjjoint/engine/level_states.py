@@ -72,6 +72,10 @@ class LevelStack:
     def __init__(self, levels: Sequence, facet: str):
         self.levels, self.facet = list(levels), facet
         self.component = levels[0].component
+        if any(lv.component != self.component for lv in levels):
+            raise params.SceneError("levels with two deflections per element (an element of the component model) "
+                                    "and levels with one: give every level's elements the same models (MODEL.md §11)")
+        self.axial = np.concatenate([lv.axial for lv in levels])
         ints = {k: np.array([getattr(lv, k) for lv in levels], dtype=int)
                 for k in ("frame_body", "body", "rot_qpos", "t1c", "c7c")}
         self.frame_body, self.body, self.rot_qpos, self.t1c, self.c7c = ints.values()
@@ -168,6 +172,11 @@ class LevelStack:
             law_f = law_forces[:, :width]
         if self.component:
             forces = -self.unit * law_f
+            a = self.axial
+            if a.any():  # axial elements among component-model ones: the force along the line (MODEL.md §5b)
+                va = vectors[a]
+                length = np.sqrt(va[:, 0] * va[:, 0] + va[:, 1] * va[:, 1])
+                forces[a] = -(self.kappa[a] * law_f[a, 0] / length)[:, None] * va
         else:
             length = np.sqrt(vectors[:, 0] * vectors[:, 0] + vectors[:, 1] * vectors[:, 1])
             forces = -(self.kappa * law_f[:, 0] / length)[:, None] * vectors

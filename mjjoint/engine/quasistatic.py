@@ -376,10 +376,11 @@ def damping_hazard(scene: Scene, problem: _Problem | None = None,
     slots = tissue.slots(m, d)
     worst, where, defl = np.inf, "", 0.0
     for lv in scene.levels:
-        for e, i in zip(lv.joint.elements, lv.slots, strict=True):
+        for e, i, mdl in zip(lv.joint.elements, lv.slots, lv.models, strict=True):
             if e.law is not None:  # a law through failure has no Eq 2.1 velocity term
                 continue
-            for x in slots[i, tissue.X_NOW] if lv.component else slots[i, tissue.X_NOW.start:tissue.X_NOW.start + 1]:
+            now = slots[i, tissue.X_NOW]
+            for x in now if mdl == "component" else now[:1]:
                 c = float(lv.joint.law(e).velocity_coefficient(x)[0])
                 if c < worst:
                     worst, where, defl = c, f"{lv.name}.{e.name}" if lv.name else e.name, float(x)

@@ -83,7 +83,7 @@ def level_columns(level: Level, s: State) -> dict[str, float]:
     for i, e in enumerate(j.elements):
         k = e.id
         row[f"d{k}_x"], row[f"d{k}_y"] = d[i]
-        if level.component:
+        if level.models[i] == "component":
             row[f"del{k}_x"], row[f"del{k}_y"] = defl[i]
             row[f"P{k}_x"], row[f"P{k}_y"] = law_f[i]
         else:
@@ -98,15 +98,15 @@ def level_columns(level: Level, s: State) -> dict[str, float]:
     row["F12"], row["F22"] = s.forces.sum(axis=0) + f8
     row["M2"] = float(np.sum(t1_points[:, 0] * s.forces[:, 1] - t1_points[:, 1] * s.forces[:, 0])
                       + s.contact[0] * f8[1] - s.contact[1] * f8[0])
-    row["n_branch_viol"] = float(_off_branch(level.laws, s.deflection[level.eq21]))
+    row["n_branch_viol"] = float(_off_branch(level.laws, s.deflection[level.eq_channels]))
     return row
 
 
 def _off_branch(laws: TissueLawSet, x: np.ndarray) -> int:
     """Law channels off the rising branch while carrying load (MODEL.md §5c; slack ones excepted).
 
-    ``x``: the law deflections of a level's Eq 2.1 elements, one channel of ``laws`` per entry (row-major; a law
-    through failure has no rising branch to leave).
+    ``x``: the law deflections of a level's Eq 2.1 channels, one channel of ``laws`` per entry (its
+    ``eq_channels``, row-major; a law through failure has no rising branch to leave).
     """
     x = np.asarray(x, dtype=float).ravel()
     above = x > laws.hi

@@ -102,7 +102,12 @@ class Level:
         self.joint: Joint = replace(joint, element_model=options.element_model,
                                     velocity_enabled=options.velocity_enabled,
                                     velocity_form=options.velocity_form, slack=options.slack)
-        self.component = options.element_model == "component"
+        self.models = self.joint.element_models
+        """Every element's element model (its own where it states one, else the run's; MODEL.md §11)."""
+        self.component = "component" in self.models
+        """Whether the level's deflections are two per element (its component-model elements' x and y components; an
+        axial element's deflection is then the first, the second unused)."""
+        self.axial = np.array([mdl == "axial" for mdl in self.models], dtype=bool)
         self.rows = configure(m, self.joint, options, loads0, prefix)
         self.references = initial_state(self.joint, loads0).reference
         self.body = m.body(superior).id
@@ -129,8 +134,17 @@ class Level:
         self.failure = [(i, e.law) for i, e in enumerate(elements) if e.law is not None]
         """The elements that follow the law through failure (MODEL.md §18; axial) and their laws."""
         laws = [self.joint.law(elements[i]) for i in self.eq21]
-        self.laws = TissueLawSet.from_laws([law for law in laws for _ in range(2 if self.component else 1)])
-        """The Eq 2.1 elements' laws, one channel per law deflection (two per element in the component model)."""
+        width = 2 if self.component else 1
+        self.eq_channels = np.zeros((len(elements), width), dtype=bool)
+        """The Eq 2.1 channels among the level's deflections (elements, width): both of a component-model element,
+        the first of an axial one; a law through failure is none."""
+        self.eq_channels[self.eq21, 0] = True
+        if width == 2:
+            self.eq_channels[self.eq21, 1] = ~self.axial[self.eq21]
+        self.laws = TissueLawSet.from_laws([law for i, law in zip(self.eq21, laws, strict=True)
+                                            for _ in range(int(self.eq_channels[i].sum()))])
+        """The Eq 2.1 elements' laws, one channel per law deflection (two per element in the component model),
+        :attr:`eq_channels` in row-major order."""
 
     def track_tangent_fits(self, m: mujoco.MjModel, d: mujoco.MjData) -> bool:
         """Recentre the follower's tangent-angle fits on the current contact when it has slid more than
@@ -171,8 +185,8 @@ class Level:
         j = self.joint
         rate = self._rates(m, d, slots, defl)
         law_f = np.zeros(defl.shape)
-        eq = self.eq21
-        law_f[eq] = self.laws.evaluate(defl[eq].ravel(), rate[eq].ravel())[0].reshape(defl[eq].shape)
+        eq = self.eq_channels
+        law_f[eq] = self.laws.evaluate(defl[eq], rate[eq])[0]
         for i, law in self.failure:
             strain = rate[i, 0] / self.rows[i, params.U["L0"]] if j.velocity_enabled else 0.0
             law_f[i, 0] = float(law.force(defl[i, 0], slots[i, tissue.X_MAX], strain))
@@ -188,8 +202,9 @@ class Level:
     def _dynamic_rates(self, m: mujoco.MjModel, d: mujoco.MjData, defl: np.ndarray) -> np.ndarray:
         """Deflection rates from the MuJoCo velocities (dynamic mode), as the tissue plugin has them."""
         u = self.rows
+        axial = (u[:, params.U["kappa"]] * d.ten_velocity[self.tendons])[:, None]
         if not self.component:
-            return (u[:, params.U["kappa"]] * d.ten_velocity[self.tendons])[:, None]
+            return axial
         n = len(self.tendons)
         rdot, omega = np.empty((n, 3)), np.empty((n, 3))
         jac_a, jac_ar, jac_b = np.zeros((3, m.nv)), np.zeros((3, m.nv)), np.zeros((3, m.nv))
@@ -201,7 +216,9 @@ class Level:
         mat = d.site_xmat[self.site_a].reshape(n, 3, 3)
         axes = np.stack([-mat[:, :, 0], mat[:, :, 2]], axis=1)  # (n, 2, 3): paper x = −site X, paper y = site Z
         rate = np.einsum("nkc,nc->nk", axes, rdot) + np.einsum("nc,nkc->nk", omega, _cross3(axes, r[:, None, :]))
-        return u[:, params.U["u_x"]:params.U["u_y"] + 1] * rate
+        rate = u[:, params.U["u_x"]:params.U["u_y"] + 1] * rate
+        rate[self.axial] = np.column_stack([axial[self.axial, 0], np.zeros(int(self.axial.sum()))])
+        return rate
 
 
 class Scene:

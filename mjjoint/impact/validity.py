@@ -245,7 +245,13 @@ class ValidityTracker:
             lo = np.full((len(_DEFLECTION_KINDS), len(joint.elements) * len(parts)), -math.inf)
             hi = np.full_like(lo, math.inf)
             eq = 0  # the Eq 2.1 channels' rank in the level's law set (a law through failure is not in it)
-            for k, (e, part) in enumerate((e, p) for e in joint.elements for p in parts):
+            for k, (i, part) in enumerate((i, p) for i in range(len(joint.elements)) for p in parts):
+                e = joint.elements[i]
+                if level.axial[i] and level.component:  # an axial element among component ones: its first only
+                    if part == "y":
+                        subjects.append(f"{name}.{e.name}.unused")
+                        continue
+                    part = ""
                 if e.law is not None:  # axial: its own failure, no rising branch to leave, fitted to failure
                     hi[2, k] = e.law.failure_deflection
                 else:

@@ -54,7 +54,8 @@ class Element:
     ``tested_range`` the optional deflection range [m] its constants were fitted on
     (MODEL.md §11; the reference warns outside it, and defaults it for tension elements).
     ``law`` the element's law through failure (MODEL.md §18, the file's ``law`` object), or None: Eq 2.1 by its
-    ``constants`` (all zero and unused where it has a law).
+    ``constants`` (all zero and unused where it has a law). ``element_model`` the element's own element model (the
+    file's per-element ``element_model``, MODEL.md §11), or None: the joint's (or the run's).
     """
 
     id: int
@@ -67,6 +68,7 @@ class Element:
     signs: tuple[int, int] | None
     tested_range: tuple[float, float] | None = None
     law: FailureLaw | None = None
+    element_model: str | None = None
 
     @property
     def kappa(self) -> int:
@@ -96,6 +98,16 @@ class Joint:
     def has_failure_laws(self) -> bool:
         """Whether an element follows the law through failure (MODEL.md §18) instead of Eq 2.1."""
         return any(e.law is not None for e in self.elements)
+
+    @property
+    def element_models(self) -> tuple[str, ...]:
+        """Every element's element model: its own where it states one, else the joint's (MODEL.md §5, §11)."""
+        return tuple(e.element_model or self.element_model for e in self.elements)
+
+    @property
+    def has_own_models(self) -> bool:
+        """Whether an element states its own element model."""
+        return any(e.element_model is not None for e in self.elements)
 
     def law(self, e: Element, *, form: str | None = None) -> TissueLaw:
         """The Eq 2.1 tissue law of element ``e`` (SI) with this joint's velocity form and slack (an element with a
@@ -188,9 +200,11 @@ def parse_joint(joint: Mapping[str, Any]) -> Joint:
     for el in j.elements:
         if el.law is None:
             j.law(el)  # validates the constants (rising branch, slack rule)
-    if j.has_failure_laws and j.element_model != "axial":
-        raise InputError("element_model", "'axial' for a joint with a law through failure (the law is one of a "
-                         "ligament's elongation, MODEL.md §18)", j.element_model)
+    for i, (el, model) in enumerate(zip(j.elements, j.element_models, strict=True)):
+        if el.law is not None and model != "axial":
+            raise InputError("element_model" if el.element_model is None else f"elements[{i}].element_model",
+                             "'axial' for an element with a law through failure, the joint's or the element's own "
+                             "(the law is one of a ligament's elongation, MODEL.md §18)", model)
     _check_laws_where_tested(joint, j)
     return j
 
@@ -345,9 +359,10 @@ def _element(e: Any, where: str, to_c7_frame) -> Element:
         tested = _pair(tested, f"{where}.tested_range")
         if not tested[0] < tested[1]:
             raise InputError(f"{where}.tested_range", "[lo, hi] with lo < hi", list(tested))
+    own = _choice(e, "element_model", ELEMENT_MODELS, "", f"{where}.element_model") if "element_model" in e else None
     return Element(eid, str(e.get("name", f"element_{eid}")), kind, _pair(e.get("t1_point"), f"{where}.t1_point"),
                    to_c7_frame(_pair(e.get("c7_point"), f"{where}.c7_point")), tuple(float(c) for c in consts),
-                   init_force, signs, tested, law)
+                   init_force, signs, tested, law, own)
 
 
 @dataclass(frozen=True)
@@ -403,7 +418,7 @@ def initial_state(joint: Joint, loads0: tuple[float, float, float], element_mode
     loads0 : (F13, F23, M3)
         Loads of row 0, SI.
     element_model : {"component", "axial"}, optional
-        Default ``joint.element_model``.
+        Default ``joint.element_model``; an element that states its own keeps it.
     """
     model = element_model or joint.element_model
     a = rot(joint.alpha)
@@ -453,7 +468,7 @@ def initial_state(joint: Joint, loads0: tuple[float, float, float], element_mode
             x0 = e.law.invert_intact(-e.kappa * float(forces[i] @ unit[i]))
             rest[i] = lengths[i] - e.kappa * x0
             reference[i] = r[i] * rest[i] / lengths[i]
-        elif model == "component":
+        elif (e.element_model or model) == "component":
             p = -u * forces[i]
             x0 = np.array([float(law.invert_static(p[0])), float(law.invert_static(p[1]))])
             reference[i] = r[i] - u * x0

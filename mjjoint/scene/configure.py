@@ -27,14 +27,14 @@ native split needs every element tendon's actuator (:func:`has_a1_actuators`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
 
 from mjjoint.model.joint import ELEMENT_MODELS, InitialState, Joint, initial_state
 from mjjoint.scene import params
-from mjjoint.scene.params import FORM_CODE, LAW_CODE, MODEL_CODE, NUSER, NUSER_LAW, SLACK_CODE, L, U
+from mjjoint.scene.params import FORM_CODE, LAW_CODE, MODEL_CODE, NUSER, NUSER_LAW, OWN_MODEL_CODE, SLACK_CODE, L, U
 
 __all__ = ["Options", "a1_actuator", "configure", "element_rows", "has_a1_actuators", "options_row"]
 
@@ -80,12 +80,13 @@ def options_row(opts: Options, *, native_elastic: bool | None = None) -> list[fl
 def element_rows(joint: Joint, loads0: tuple[float, float, float]) -> tuple[np.ndarray, InitialState,
                                                                               InitialState]:
     """Parameter rows of the element tendons, shape (n, :data:`~mjjoint.scene.params.NUSER`), or (n,
-    :data:`~mjjoint.scene.params.NUSER_LAW`) for a joint with a law through failure (its kind and parameters after
-    the Eq 2.1 fields; MODEL.md §18).
+    :data:`~mjjoint.scene.params.NUSER_LAW`) for a joint with a law through failure or an element of its own element
+    model (the law's kind and parameters and the element's own model after the Eq 2.1 fields; MODEL.md §11, §18).
 
     Both element models' reference data are filled (I from the component-model
-    initialisation, L0 from the axial one), so a compiled scene can switch models; a joint with a law through
-    failure is axial only, and its I are the axial state's.
+    initialisation, L0 from the axial one), so a compiled scene can switch models; an element of its own model
+    keeps it in both (an element with a law through failure is axial); an axial joint with a law through failure
+    runs axial only, and its I are the axial state's.
 
     Returns
     -------
@@ -94,11 +95,15 @@ def element_rows(joint: Joint, loads0: tuple[float, float, float]) -> tuple[np.n
         The section 5.1 states of both element models.
     """
     ax = initial_state(joint, loads0, "axial")
-    comp = ax if joint.has_failure_laws else initial_state(joint, loads0, "component")
-    rows = np.zeros((len(joint.elements), NUSER_LAW if joint.has_failure_laws else NUSER))
+    axial_only = joint.has_failure_laws and joint.element_model == "axial"
+    comp = ax if axial_only else initial_state(joint, loads0, "component")
+    long = joint.has_failure_laws or joint.has_own_models
+    rows = np.zeros((len(joint.elements), NUSER_LAW if long else NUSER))
     for i, e in enumerate(joint.elements):
         rule = joint.law(e).slack_rule if e.law is None else None
         row = rows[i]
+        if long:
+            row[L["element_model"]] = OWN_MODEL_CODE[e.element_model]
         if e.law is not None:
             row[L["law_kind"]] = LAW_CODE["ligament_failure"]
             row[L["toe_end"]:L["decay"] + 1] = e.law.parameters()
@@ -116,7 +121,8 @@ def element_rows(joint: Joint, loads0: tuple[float, float, float]) -> tuple[np.n
             row[U["slack_p"]] = 0.0 if rule.mode == "root" else rule.p_lo
         row[U["u_x"]], row[U["u_y"]] = comp.signs[i]
         row[U["I_x"]], row[U["I_y"]] = comp.reference[i]
-        row[U["L0"]] = ax.rest_length[i]
+        # an element of its own component model has no axial state: its rest length is |I| (MODEL.md §8)
+        row[U["L0"]] = float(np.hypot(*comp.reference[i])) if e.element_model == "component" else ax.rest_length[i]
     return rows, comp, ax
 
 
@@ -137,18 +143,22 @@ def configure(model, joint: Joint, opts: Options, loads0: tuple[float, float, fl
     ``prefix`` selects a chain level's tendons (:func:`mjjoint.scene.params.level_tendons`).
     Returns the rows written (n, NUSER).
     """
-    if opts.element_model != "axial" and joint.has_failure_laws:
-        raise ValueError("a joint with a law through failure runs in the axial element model only (MODEL.md §18)")
+    run = replace(joint, element_model=opts.element_model)
+    if any(e.law is not None and model != "axial" for e, model in zip(joint.elements, run.element_models,
+                                                                        strict=True)):
+        raise ValueError("an element with a law through failure runs in the axial element model only: the run's, "
+                         "or its own (MODEL.md §18)")
     if opts.slack and any(e.law is None and joint.law(e).slack_rule is None for e in joint.elements):
         raise ValueError("slack requested but an element's law has no slack rule")
     rows, _, _ = element_rows(joint, loads0)
-    native = opts.native_elastic and has_a1_actuators(model)
-    params.set_numeric(model, "mjjoint_options", options_row(opts, native_elastic=native))
-    for row, t in zip(rows, params.level_tendons(model, prefix), strict=True):
+    scene_native = opts.native_elastic and has_a1_actuators(model)
+    params.set_numeric(model, "mjjoint_options", options_row(opts, native_elastic=scene_native))
+    for row, t, own in zip(rows, params.level_tendons(model, prefix), run.element_models, strict=True):
         model.tendon_user[t] = 0.0  # a chain whose other levels have laws through failure: law kind 0 (Eq 2.1)
         model.tendon_user[t, :len(row)] = row
         kappa = row[U["kappa"]]
         a1, a2, a3, a4 = row[U["A1"]:U["A4"] + 1]
+        native = scene_native and own == "axial"  # an element of its own component model has no native spring
         model.tendon_stiffness[t] = a2 if native else 0.0
         model.tendon_stiffnesspoly[t] = (kappa * a3, a4) if native else (0.0, 0.0)
         model.tendon_lengthspring[t] = row[U["L0"]]

@@ -72,6 +72,19 @@ def _element_law(model: mujoco.MjModel, t: int) -> dict[str, Any] | None:
     return {"kind": "ligament_failure", **{name: float(row[params.L[name]]) for name in params.LAW[1:]}}
 
 
+def _own_model(model: mujoco.MjModel, t: int) -> str | None:
+    """The own element model (MODEL.md §11) of element tendon ``t``, or None: the scene's (a scene without the law
+    block, or code 0)."""
+    if model.nuser_tendon < params.NUSER_LAW:
+        return None
+    code = model.tendon_user[t, params.L["element_model"]]
+    names = {c: name for name, c in params.OWN_MODEL_CODE.items()}
+    if code not in names:
+        raise SceneError(f"tendon '{model.tendon(t).name}': user element_model {code:g} is none of "
+                         f"{params.OWN_MODEL_CODE}")
+    return names[code]
+
+
 def _check_row(model: mujoco.MjModel, t: int, prefix: str) -> None:
     """The element parameter row of tendon ``t`` (:data:`mjjoint.scene.params.USER`), named ``{prefix}elem{id}``."""
     name = model.tendon(t).name
@@ -230,6 +243,9 @@ def export_joint(model: mujoco.MjModel, superior: str = "C7", prefix: str = "", 
             e["constants"] = [float(c) for c in u[U["A1"]:U["A5"] + 1]]
         else:
             e["law"] = law
+        own = _own_model(model, t)
+        if own is not None:
+            e["element_model"] = own
         if u[U["sign_x"]] != 0:
             e["component_signs"] = [int(u[U["sign_x"]]), int(u[U["sign_y"]])]
         tested = f"mjjoint_{name}{params.TESTED_SUFFIX}"

@@ -11,8 +11,9 @@ stated once, in the plugin's header ``mjjoint/engine/native/layout.h``, and read
   :data:`NUSER`): element id (> 0 marks an element tendon), κ, A1..A5 (SI), the
   §5.1 initial-force rule, the optional component signs, and the derived slack
   rule, component signs u = κσ, reference vector I and rest length L0; in a scene
-  with a law through failure (MODEL.md §18) then :data:`LAW` (``nuser_tendon`` =
-  :data:`NUSER_LAW`): the law kind (:data:`LAW_CODE`) and that law's parameters (SI).
+  with a law through failure (MODEL.md §18) or an element of its own element model, then :data:`LAW`
+  (``nuser_tendon`` = :data:`NUSER_LAW`): the law kind (:data:`LAW_CODE`), that law's parameters (SI) and the
+  element's own element model (:data:`OWN_MODEL_CODE`; 0: the scene's).
 * the tissue plugin's state (``mjData.plugin_state``, :mod:`mjjoint.engine.state`): the numerics' ids,
   ``[mode (1 = quasi-static), dt, damage commit]`` and per element ``[x_prev(2), x_now(2), x_max]``.
   ``mjData.userdata`` is the user's: an mjjoint scene neither reads nor writes it.
@@ -45,6 +46,7 @@ __all__ = [
     "NUSER",
     "NUSER_LAW",
     "OPTIONS",
+    "OWN_MODEL_CODE",
     "SCHEMA_VERSION",
     "SLACK_CODE",
     "USER",
@@ -65,8 +67,9 @@ USER = LAYOUT["TENDON_USER"]
 NUSER = len(USER)
 U = {name: i for i, name in enumerate(USER)}
 LAW = LAYOUT["TENDON_LAW"]
-"""The fields after :data:`USER` in a scene with a law through failure (MODEL.md §18): ``nuser_tendon`` =
-:data:`NUSER_LAW`; a scene of Eq 2.1 elements only keeps :data:`NUSER`."""
+"""The fields after :data:`USER` in a scene with a law through failure (MODEL.md §18) or an element of its own element
+model: ``nuser_tendon`` = :data:`NUSER_LAW`; a scene of Eq 2.1 elements only, all in the scene's model, keeps
+:data:`NUSER`."""
 NUSER_LAW = NUSER + len(LAW)
 L = {name: NUSER + i for i, name in enumerate(LAW)}
 """Positions of :data:`LAW`'s fields in a tendon's user row."""
@@ -79,6 +82,8 @@ USER_COMMENT = (f" Element tendons: user = {' '.join(USER)} (SI: A1 N, A2 N/m, A
                 "edit the joint JSON and rebuild with 'mjjoint scene'. ")
 """The comment that names the ``user`` fields in a scene's ``<tendon>`` section."""
 MODEL_CODE = {name: i for i, name in enumerate(LAYOUT["ELEMENT_MODEL"])}
+OWN_MODEL_CODE = {(None if name == "scene" else name): i for i, name in enumerate(LAYOUT["OWN_MODEL"])}
+"""An element's own element model in its law block (``element_model``): None (the scene's), or its model."""
 FORM_CODE = {name: i for i, name in enumerate(LAYOUT["VELOCITY_FORM"])}
 SLACK_CODE = {(None if name == "none" else name): i for i, name in enumerate(LAYOUT["SLACK_MODE"])}
 TENDON_PREFIX = "elem"

@@ -136,6 +136,9 @@ class BatchModel:
         if any(e.law is not None for j in self.joints for e in j.elements):
             raise InputError("elements[].law", "Eq 2.1 elements only in a batch (a law through failure carries a "
                              "damage state along one history: solve it with solve_history)", "law")
+        if any(e.element_model not in (None, first.element_model) for j in self.joints for e in j.elements):
+            raise InputError("elements[].element_model", "the joint's element model for every element in a batch "
+                             "(elements of both models: solve each case with solve_history)", "element_model")
         constants = np.array([[e.constants for e in j.elements] for j in self.joints])
         self.law = self._law(np.concatenate([constants, constants], axis=1) if self.component else constants)
         self.lo = self.law.lo.reshape(B, self.m)

@@ -154,18 +154,19 @@ class ChainSystem:
         wy = se * self.P2x + ce * self.P2y
         Rx, Ry = ox[lev] + wx - self.P1x, oy[lev] + wy - self.P1y
         dx, dy = Rx - self.Ix, Ry - self.Iy
-        E = m.E
-        if m.component:
-            x = np.concatenate([self.ux * dx, self.uy * dy])
-            P, Px, Pv = m.law.evaluate(x, step.velocity(x))
-            fx, fy = -self.ux * P[:E], -self.uy * P[E:]
-            L = None
-        else:
-            L = np.sqrt(Rx * Rx + Ry * Ry)
-            x = m.kappa * (L - m.L0)
-            P, Px, Pv = m.law.evaluate(x, step.velocity(x))
-            kP = m.kappa * P / L
-            fx, fy = -kP * Rx, -kP * Ry
+        c, a = m.channels.comp, m.channels.axial  # each element in its own model
+        nc = len(c)
+        La = np.sqrt(Rx[a] * Rx[a] + Ry[a] * Ry[a])
+        x = np.concatenate([self.ux[c] * dx[c], self.uy[c] * dy[c], m.kappa[a] * (La - m.L0[a])])
+        P, Px, Pv = m.law.evaluate(x, step.velocity(x))
+        fx, fy = np.empty_like(Rx), np.empty_like(Ry)
+        fx[c], fy[c] = -self.ux[c] * P[:nc], -self.uy[c] * P[nc:2 * nc]
+        kP = m.kappa[a] * P[2 * nc:] / La
+        fx[a], fy[a] = -kP * Rx[a], -kP * Ry[a]
+        L = None
+        if len(a):  # the axial elements' lengths (NaN for the component-model ones)
+            L = np.full_like(Rx, np.nan)
+            L[a] = La
         Flx = _bsum(lev, fx, n) + f8x
         Fly = _bsum(lev, fy, n) + f8y
         ms = _bsum(lev, wx * fy - wy * fx, n) + bx * f8y - by * f8x
@@ -198,17 +199,19 @@ class ChainSystem:
         m = self.model
         law = parts["law"]
         kt = law["dP_dx"] + law["dP_dv"] * step.w
-        E = m.E
-        K = np.zeros((E, 2, 2))
-        if m.component:
-            K[:, 0, 0], K[:, 1, 1] = -kt[:E], -kt[E:]
+        c, a = m.channels.comp, m.channels.axial
+        nc = len(c)
+        K = np.zeros((m.E, 2, 2))
+        K[c, 0, 0], K[c, 1, 1] = -kt[:nc], -kt[nc:2 * nc]
+        if not len(a):
             return K
         _, _, Rx, Ry, _, _, _, _, L = parts["element"]
-        ex, ey = Rx / L, Ry / L
-        kn = m.kappa * law["P"] / L
-        K[:, 0, 0] = -(kt * ex * ex + kn * (1.0 - ex * ex))
-        K[:, 1, 1] = -(kt * ey * ey + kn * (1.0 - ey * ey))
-        K[:, 0, 1] = K[:, 1, 0] = -(kt - kn) * ex * ey
+        ex, ey = Rx[a] / L[a], Ry[a] / L[a]
+        ka = kt[2 * nc:]
+        kn = m.kappa[a] * law["P"][2 * nc:] / L[a]
+        K[a, 0, 0] = -(ka * ex * ex + kn * (1.0 - ex * ex))
+        K[a, 1, 1] = -(ka * ey * ey + kn * (1.0 - ey * ey))
+        K[a, 0, 1] = K[a, 1, 0] = -(ka - kn) * ex * ey
         return K
 
     def _level_jacobian(self, parts, step: StepInput) -> np.ndarray:

@@ -167,12 +167,12 @@ class ChainDynamics:
             R.append(p.r[:m.n] - m.P1)
             Rdot.append(p.J[:m.n] @ qd[k])
         R, Rdot = np.vstack(R), np.vstack(Rdot)
-        if model.component:
-            d = R - model.I
-            return (np.concatenate([model.u[:, 0] * d[:, 0], model.u[:, 1] * d[:, 1]]),
-                    np.concatenate([model.u[:, 0] * Rdot[:, 0], model.u[:, 1] * Rdot[:, 1]]))
-        L = np.hypot(R[:, 0], R[:, 1])
-        return model.kappa * (L - model.L0), model.kappa * np.einsum("ij,ij->i", R, Rdot) / L
+        c, a = model.channels.comp, model.channels.axial  # each element in its own model
+        d = R[c] - model.I[c]
+        L = np.hypot(R[a, 0], R[a, 1])
+        return (np.concatenate([model.u[c, 0] * d[:, 0], model.u[c, 1] * d[:, 1], model.kappa[a] * (L - model.L0[a])]),
+                np.concatenate([model.u[c, 0] * Rdot[c, 0], model.u[c, 1] * Rdot[c, 1],
+                                model.kappa[a] * np.einsum("ij,ij->i", R[a], Rdot[a]) / L]))
 
     def deflections(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Every law channel's deflection and exact rate at state ``y = (q, q̇)`` (flattened; what

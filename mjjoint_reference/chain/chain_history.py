@@ -152,15 +152,15 @@ def _level_columns(model: ChainModel, k: int, steps: list[ChainStep]) -> dict[st
     ch = model.level_channels(k)
     X = np.array([p["law"]["x"][ch] for p in rows]).reshape(len(rows), -1)
     P = np.array([p["law"]["P"][ch] for p in rows]).reshape(len(rows), -1)
-    n = sub.n
     for i, eid in enumerate(sub.ids):
         cols[f"d{eid}_x"], cols[f"d{eid}_y"] = el["dx"][:, i], el["dy"][:, i]
-        if model.component:
-            cols[f"del{eid}_x"], cols[f"del{eid}_y"] = X[:, i], X[:, n + i]
-            cols[f"P{eid}_x"], cols[f"P{eid}_y"] = P[:, i], P[:, n + i]
+        where = np.flatnonzero(sub.channels.element == i)  # its channels: x, y (component) or one (axial)
+        if len(where) == 2:
+            cols[f"del{eid}_x"], cols[f"del{eid}_y"] = X[:, where[0]], X[:, where[1]]
+            cols[f"P{eid}_x"], cols[f"P{eid}_y"] = P[:, where[0]], P[:, where[1]]
         else:
             cols[f"L{eid}"] = el["L"][:, i]
-            cols[f"del{eid}"], cols[f"P{eid}"] = X[:, i], P[:, i]
+            cols[f"del{eid}"], cols[f"P{eid}"] = X[:, where[0]], P[:, where[0]]
         cols[f"f{eid}_x"], cols[f"f{eid}_y"] = el["fx"][:, i], el["fy"][:, i]
         cols[f"f{eid}_mag"] = np.hypot(el["fx"][:, i], el["fy"][:, i])
     cols["f8_x"], cols["f8_y"] = level("f8x"), level("f8y")

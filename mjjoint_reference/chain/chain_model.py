@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..joint.joint import frame_matrix
-from ..joint.model import SolverModel
+from ..joint.model import Channels, SolverModel
 from ..law.law import LawSet
 from .chain_description import Chain
 
@@ -48,8 +48,11 @@ class ChainModel:
         Inferior points (level frame), superior points (superior frame), reference
         vectors and component signs (level frame).
     law : LawSet
-        All law channels: component model, the x components of all E elements, then the y
-        components; axial model, one per element.
+        All law channels, :attr:`channels`' order: component model, the x components of all E elements, then the y
+        components; axial model, one per element; elements of both models, the x, then the y components of the
+        component-model ones, then the axial ones.
+    channels : Channels
+        The law channels of the chain's E elements, each in its own element model.
     q0 : ndarray, shape (n, 6)
         The t = 0 state: per moving vertebra its frame origin (inertial), absolute angle,
         and the contact coordinates and facet force of the level below it.
@@ -76,8 +79,8 @@ class ChainModel:
                 wrench = self._reaction(models[k], local)
                 reaction = np.array([*(place @ wrench[:2]), wrench[2]])
         self.models = models
-        self.component = chain.physics.element_model == "component"
         counts = [m.n for m in models]
+        self.channels = Channels([mdl for m in models for mdl in m.joint.element_models])
         self.level_of = np.repeat(np.arange(n), counts)
         self.offsets = np.concatenate([[0], np.cumsum(counts)])
         self.E = int(self.offsets[-1])
@@ -105,26 +108,23 @@ class ChainModel:
         return -np.array([*f.sum(axis=0), _cross(points, f).sum()])
 
     def _law_set(self) -> LawSet:
-        """Every level's law channels in the chain's order, laws through failure (MODEL.md §18; axial levels only,
-        :class:`~.model.SolverModel` refuses them in the component model) with their ``L0`` for the strain rate."""
-        parts = []
-        for m, level in zip(self.models, self.chain.level_names, strict=True):
-            n = m.n
-            parts.append((m.law.a, [f"{level}.{nm}" for nm in m.law.names], n))
+        """Every level's law channels in the chain's order (:class:`~.model.Channels` of all the chain's elements:
+        the x components of its component-model elements, then their y components, then its axial elements), laws
+        through failure (MODEL.md §18; axial elements only, :class:`~.model.SolverModel` refuses them in the
+        component model) with their ``L0`` for the strain rate."""
+        ch = self.channels
+        a, names, failure = np.empty((ch.size, 5)), [""] * ch.size, [None] * ch.size
+        for k, (m, level) in enumerate(zip(self.models, self.chain.level_names, strict=True)):
+            for local, c in enumerate(self.level_channels(k)):
+                a[c], names[c], failure[c] = m.law.a[local], f"{level}.{m.law.names[local]}", m.law.failure[local]
         physics = self.chain.physics
-        if self.component:  # per level: x of its elements, then y; globally: all x, then all y
-            a = np.vstack([p[0][:p[2]] for p in parts] + [p[0][p[2]:] for p in parts])
-            names = [nm for p in parts for nm in p[1][:p[2]]] + [nm for p in parts for nm in p[1][p[2]:]]
-            return LawSet(a, physics.law_form, physics.slack, names)
-        a = np.vstack([p[0] for p in parts])
-        names = [nm for p in parts for nm in p[1]]
-        failure = [law for m in self.models for law in m.law.failure]
-        return LawSet(a, physics.law_form, physics.slack, names, failure, self.L0)
+        lengths = np.where(ch.part == 2, self.L0[ch.element], 1.0) if len(ch.axial) else None
+        return LawSet(a, physics.law_form, physics.slack, names, failure, lengths)
 
     def level_channels(self, k: int) -> np.ndarray:
         """Indices of level ``k``'s law channels, in its own :class:`SolverModel`'s order."""
-        own = np.arange(self.offsets[k], self.offsets[k + 1])
-        return np.concatenate([own, self.E + own]) if self.component else own
+        own = self.models[k].channels
+        return self.channels.index(self.offsets[k] + own.element, own.part)
 
     def _initial_state(self, theta0) -> np.ndarray:
         q = np.empty((self.n, 6))

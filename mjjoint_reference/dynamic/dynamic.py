@@ -176,12 +176,13 @@ class DynamicSystem:
         self.open = np.zeros(1, dtype=bool)
 
     def channel_rates(self, R: np.ndarray, Rdot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Law deflections and their exact rates of every channel from R and Ṙ (n, 2)."""
+        """Law deflections and their exact rates of every channel from R and Ṙ (n, 2), each element in its own
+        model (:class:`~..joint.model.Channels`' order)."""
         m = self.model
-        if m.joint.element_model == "component":
-            return (m.u * (R - m.I)).T.ravel(), (m.u * Rdot).T.ravel()
-        L = np.hypot(R[:, 0], R[:, 1])
-        return m.kappa * (L - m.L0), m.kappa * np.einsum("ij,ij->i", R, Rdot) / L
+        c, a = m.channels.comp, m.channels.axial
+        L = np.hypot(R[a, 0], R[a, 1])
+        return (np.concatenate([(m.u[c] * (R[c] - m.I[c])).T.ravel(), m.kappa[a] * (L - m.L0[a])]),
+                np.concatenate([(m.u[c] * Rdot[c]).T.ravel(), m.kappa[a] * np.einsum("ij,ij->i", R[a], Rdot[a]) / L]))
 
     def deflections(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Law deflections of every channel and their exact rates at ``y``."""
@@ -255,12 +256,11 @@ class DynamicSystem:
         """
         m, n = self.model, self.model.n
         J = inst.pose.J[:n]
-        if m.joint.element_model == "component":
-            g = np.concatenate([m.u[:, 0, None] * J[:, 0], m.u[:, 1, None] * J[:, 1]])
-        else:
-            R = inst.pose.r[:n] - m.P1
-            e = R / np.hypot(R[:, 0], R[:, 1])[:, None]
-            g = m.kappa[:, None] * np.einsum("jc,jcq->jq", e, J)
+        c, a = m.channels.comp, m.channels.axial
+        R = inst.pose.r[:n][a] - m.P1[a]
+        e = R / np.hypot(R[:, 0], R[:, 1])[:, None]
+        g = np.concatenate([m.u[c, 0, None] * J[c, 0], m.u[c, 1, None] * J[c, 1],
+                            m.kappa[a, None] * np.einsum("jc,jcq->jq", e, J[a])])
         damping = np.einsum("ci,c,cj->ij", g, inst.dP_dv, g)
         min_eig = float(np.linalg.eigvalsh(0.5 * (damping + damping.T))[0])
         c = self.coords

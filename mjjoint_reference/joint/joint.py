@@ -35,7 +35,7 @@ TOP_KEYS = ("schema", "units", "alpha_deg", "alpha_rad", "t1_facet_origin", "c7_
             "facets", "facet_contact", "element_model", "trig", "velocity", "slack", "initial", "elements", "inertial")
 #: Free-form keys that describe the file and are ignored silently.
 ELEMENT_KEYS = ("id", "name", "kind", "t1_point", "c7_point", "constants", "initial_force", "component_signs",
-                "reference", "tested_range", "law")
+                "reference", "tested_range", "law", "element_model")
 VELOCITY_KEYS = ("enabled", "scheme", "form")
 INITIAL_KEYS = ("x23", "x32", "gamma", "reference")
 FACET_KEYS = ("t1", "c7")
@@ -71,6 +71,8 @@ class Element:
     law : LigamentLaw or None
         The element's law through failure (MODEL.md §18; ``"law"`` in the file), or None: Eq 2.1 with
         ``constants``. An element with a law has no Eq 2.1 constants (``constants`` all zero, unused).
+    element_model : {"component", "axial"} or None
+        The element's own element model (MODEL.md §5a, §5b; ``"element_model"`` in the file), or None: the joint's.
     """
 
     id: int
@@ -84,6 +86,7 @@ class Element:
     reference: object
     tested_range: tuple[float, float] | None
     law: LigamentLaw | None = None
+    element_model: str | None = None
 
     @property
     def kappa(self) -> int:
@@ -119,6 +122,11 @@ class Joint:
     def law_form(self) -> str:
         """The velocity form in force: ``"off"`` when the velocity term is disabled."""
         return self.velocity_form if self.velocity_enabled else "off"
+
+    @property
+    def element_models(self) -> tuple[str, ...]:
+        """Every element's element model: its own where it states one, else the joint's (MODEL.md §5, §11)."""
+        return tuple(e.element_model or self.element_model for e in self.elements)
 
     def with_options(self, **changes) -> Joint:
         """A copy with physics options replaced (the CLI's overrides), validated.
@@ -166,6 +174,8 @@ def _element(spec, i: int, units: str, reference_mode: str) -> Element:
     if not isinstance(name, str) or not name:
         raise InputError(f"{f}.name", "a non-empty string", name)
     kind = _choice(spec, "kind", KINDS, None, f"{f}.kind")
+    model = _choice(spec, "element_model", ELEMENT_MODELS, None, f"{f}.element_model") if "element_model" in spec \
+        else None
     law = _element_law(spec, f, kind, units)
     if law is None:
         constants = spec.get("constants")
@@ -201,7 +211,7 @@ def _element(spec, i: int, units: str, reference_mode: str) -> Element:
         check_law_where_tested(constants, kind, tested, f"{f}.constants", name, units)
     return Element(eid, name, kind, point(spec.get("t1_point"), f"{f}.t1_point"),
                    point(spec.get("c7_point"), f"{f}.c7_point"), constants, initial_force, signs,
-                   reference, tested, law)
+                   reference, tested, law, model)
 
 
 def _element_law(spec: dict, f: str, kind: str, units: str) -> LigamentLaw | None:
@@ -368,9 +378,12 @@ def parse_joint(obj) -> Joint:
     if not isinstance(elements, list) or not elements:
         raise InputError("elements", "a non-empty list of elements", elements)
     elements = [_element(e, i, units, reference_mode) for i, e in enumerate(elements)]
-    if element_model != "axial" and any(e.law is not None for e in elements):
-        raise InputError("element_model", "'axial' for a joint with a law through failure (the law is one of a "
-                         "ligament's elongation, MODEL.md §18)", element_model)
+    for k, e in enumerate(elements):
+        if e.law is not None and (e.element_model or element_model) != "axial":
+            raise InputError("element_model" if e.element_model is None else f"elements[{k}].element_model",
+                             "'axial' for an element with a law through failure, the joint's or the element's own "
+                             "(the law is one of a ligament's elongation, MODEL.md §18)",
+                             e.element_model or element_model)
     ids = [e.id for e in elements]
     if len(set(ids)) != len(ids):
         raise InputError("elements[].id", "unique element ids", ids)

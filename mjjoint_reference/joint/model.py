@@ -56,6 +56,53 @@ class Layout:
         return slice(10 + 3 * self.n, 11 + 4 * self.n)
 
 
+class Channels:
+    """The law channels of elements each in its own element model (MODEL.md §5a, §5b, §11 ``element_model``).
+
+    Channel order: the x components of the component-model elements, then their y components, then one channel per
+    axial element, each group in element order (a joint of one model: the x of all elements, then the y; or one per
+    element).
+
+    Parameters
+    ----------
+    models : sequence of {"component", "axial"}
+        Every element's model.
+
+    Attributes
+    ----------
+    comp, axial : ndarray of int
+        The component-model and the axial elements.
+    element : ndarray of int
+        The element of every channel.
+    part : ndarray of int
+        What every channel is of its element: 0 its x component, 1 its y component, 2 its axial deflection.
+    size : int
+        The number of channels.
+    """
+
+    def __init__(self, models):
+        component = np.array([mdl == "component" for mdl in models], dtype=bool)
+        self.comp = np.flatnonzero(component)
+        self.axial = np.flatnonzero(~component)
+        self.element = np.concatenate([self.comp, self.comp, self.axial])
+        nc = len(self.comp)
+        self.part = np.repeat([0, 1, 2], [nc, nc, len(self.axial)])
+        self.size = len(self.element)
+        self.x, self.y, self.a = slice(0, nc), slice(nc, 2 * nc), slice(2 * nc, self.size)
+
+    def index(self, element, part) -> np.ndarray:
+        """The channels of ``(element, part)`` pairs (arrays of the same shape)."""
+        lookup = {(int(e), int(p)): c for c, (e, p) in enumerate(zip(self.element, self.part, strict=True))}
+        return np.array([lookup[int(e), int(p)] for e, p in zip(np.ravel(element), np.ravel(part), strict=True)],
+                        dtype=int)
+
+    @property
+    def mixed(self) -> bool:
+        """Whether the elements are of both models."""
+        return len(self.comp) > 0 and len(self.axial) > 0
+
+
+
 @dataclass(frozen=True)
 class Geometry:
     """Positions at one configuration (MODEL.md §3–§4), inertial components.
@@ -98,8 +145,10 @@ class SolverModel:
         Reference vectors (MODEL.md §8).
     L0 : ndarray, shape (n,)
         Reference lengths |I_j|.
+    channels : Channels
+        The law channels of the elements, each in its own element model.
     law : LawSet
-        Law channels: 2n (x components, then y) in the component model, n in the axial model.
+        Law channels (``channels``' order): 2n (x components, then y) in the component model, n in the axial model.
     z0 : ndarray, shape (11 + 4n,)
         The section 5.1 state (``reference = "section_5_1"``), or the Newton initial guess at
         the x-ray configuration (``"explicit"``).
@@ -122,14 +171,14 @@ class SolverModel:
         geo = self.geometry(joint.x23_0, joint.x32_0, joint.gamma_0)
         self.u = self._component_signs(geo.R)
         failure = [e.law for e in joint.elements]
-        if joint.element_model == "component":
-            if any(f is not None for f in failure):
-                raise InputError("element_model", "'axial' for a joint with a law through failure (MODEL.md §18)",
-                                 joint.element_model)
-            names = [f"{nm}.x" for nm in self.names] + [f"{nm}.y" for nm in self.names]
-            self.law = LawSet(np.vstack([constants, constants]), joint.law_form, joint.slack, names)
-        else:
-            self.law = LawSet(constants, joint.law_form, joint.slack, self.names, failure)
+        ch = self.channels = Channels(joint.element_models)
+        if any(failure[k] is not None for k in ch.comp):
+            raise InputError("element_model", "'axial' for an element with a law through failure (MODEL.md §18)",
+                             joint.element_model)
+        names = ([f"{self.names[k]}.x" for k in ch.comp] + [f"{self.names[k]}.y" for k in ch.comp]
+                 + [self.names[k] for k in ch.axial])
+        self.law = LawSet(constants[ch.element], joint.law_form, joint.slack, names,
+                          [failure[k] for k in ch.element])
         self.tested_lo, self.tested_hi = self._tested_ranges()
         if joint.reference_mode == "section_5_1":
             forces, f8 = self._section_5_1_forces(geo, first_loads)
@@ -137,8 +186,8 @@ class SolverModel:
         else:
             self.I = self._explicit_reference(geo)
         self.L0 = np.hypot(self.I[:, 0], self.I[:, 1])
-        if joint.element_model == "axial":
-            self.law.lengths = self.L0  # a failure law's strain rate is its deflection rate over L0 (MODEL.md §18)
+        if len(ch.axial):  # a failure law's strain rate is its deflection rate over L0 (MODEL.md §18)
+            self.law.lengths = np.where(np.arange(ch.size) >= ch.a.start, self.L0[ch.element], 1.0)
         if joint.reference_mode == "explicit":
             forces = self.law_forces(geo.R - self.I, np.zeros(self.law.a.shape[0]))
             f8 = np.zeros(2)
@@ -164,7 +213,7 @@ class SolverModel:
         for k, e in enumerate(self.joint.elements):
             if e.component_signs is not None:
                 sigma[k] = e.component_signs
-            elif self.joint.element_model == "component" and np.any(sigma[k] == 0.0):
+            elif self.joint.element_models[k] == "component" and np.any(sigma[k] == 0.0):
                 raise InputError(f"elements[{k}].component_signs",
                                  "explicit signs: a component of R_j is zero at the initial state", None)
         return self.kappa[:, None] * sigma
@@ -175,10 +224,8 @@ class SolverModel:
             rng = e.tested_range or (-np.inf, np.inf)
             lo.append(rng[0])
             hi.append(rng[1])
-        lo, hi = np.array(lo), np.array(hi)
-        if self.joint.element_model == "component":
-            return np.concatenate([lo, lo]), np.concatenate([hi, hi])
-        return lo, hi
+        element = self.channels.element
+        return np.array(lo)[element], np.array(hi)[element]
 
     # -- section 5.1 ----------------------------------------------------------------------------
     def _section_5_1_forces(self, geo: Geometry, loads):
@@ -214,17 +261,21 @@ class SolverModel:
         return forces, solution[2] * geo.normal
 
     def _reference_from_forces(self, geo: Geometry, forces) -> np.ndarray:
-        """Reference vectors I_j for which the law at zero velocity gives ``forces`` (MODEL.md §8.4)."""
-        if self.joint.element_model == "component":
-            p = (-self.u * forces).T.ravel()  # channels: x of all elements, then y
-            x = np.array([self.law.invert_static(p[c], c) for c in range(2 * self.n)])
-            d = self.u * x.reshape(2, self.n).T
-            return geo.R - d
-        length = np.hypot(geo.R[:, 0], geo.R[:, 1])
-        p = -self.kappa * np.einsum("ij,ij->i", forces, geo.R) / length
-        x = np.array([self.law.invert_static(p[c], c) for c in range(self.n)])
-        reference_length = length - self.kappa * x
-        return geo.R * (reference_length / length)[:, None]
+        """Reference vectors I_j for which the law at zero velocity gives ``forces`` (MODEL.md §8.4), each element
+        in its own model."""
+        ch = self.channels
+        vectors = np.empty((self.n, 2))
+        c, a = ch.comp, ch.axial
+        p = (-self.u[c] * forces[c]).T.ravel()  # channels: x of the component elements, then y
+        x = np.array([self.law.invert_static(p[i], i) for i in range(2 * len(c))])
+        vectors[c] = geo.R[c] - self.u[c] * x.reshape(2, len(c)).T
+        R = geo.R[a]
+        length = np.hypot(R[:, 0], R[:, 1])
+        p = -self.kappa[a] * np.einsum("ij,ij->i", forces[a], R) / length
+        x = np.array([self.law.invert_static(p[i], ch.a.start + i) for i in range(len(a))])
+        reference_length = length - self.kappa[a] * x
+        vectors[a] = R * (reference_length / length)[:, None]
+        return vectors
 
     def _explicit_reference(self, geo: Geometry) -> np.ndarray:
         vectors = np.empty((self.n, 2))
@@ -243,10 +294,9 @@ class SolverModel:
     # -- element forces from deflections (used for initial guesses and output) ------------------
     def law_deflections(self, d):
         """Law deflections of every channel from deflection vectors d (n, 2) (§5a, §5b)."""
-        if self.joint.element_model == "component":
-            return (self.u * d).T.ravel()
-        R = self.I + d
-        return self.kappa * (np.hypot(R[:, 0], R[:, 1]) - self.L0)
+        c, a = self.channels.comp, self.channels.axial
+        R = self.I[a] + d[a]
+        return np.concatenate([(self.u[c] * d[c]).T.ravel(), self.kappa[a] * (np.hypot(R[:, 0], R[:, 1]) - self.L0[a])])
 
     def law_forces(self, d, v) -> np.ndarray:
         """Element forces on C7 (n, 2) from deflections d (n, 2) and channel velocities v."""
@@ -255,10 +305,13 @@ class SolverModel:
     def forces_from_law(self, d, P) -> np.ndarray:
         """Element forces on C7 (n, 2) from deflections d (n, 2) and the law forces P of every channel
         (§5a: ``f_ji = −u_ji P_ji``; §5b: ``f_j = −kappa_j P_j R_j/|R_j|``)."""
-        if self.joint.element_model == "component":
-            return -self.u * P.reshape(2, self.n).T
-        R = self.I + d
-        return -(self.kappa * P / np.hypot(R[:, 0], R[:, 1]))[:, None] * R
+        ch = self.channels
+        c, a = ch.comp, ch.axial
+        f = np.empty((self.n, 2), dtype=np.result_type(d, P, float))
+        f[c] = -self.u[c] * P[:ch.a.start].reshape(2, len(c)).T
+        R = self.I[a] + d[a]
+        f[a] = -(self.kappa[a] * P[ch.a] / np.hypot(R[:, 0], R[:, 1]))[:, None] * R
+        return f
 
     def state_vector(self, geo: Geometry, forces, f8) -> np.ndarray:
         """Assemble z (Table 2.1 order) from a configuration and forces; T1 reactions follow."""

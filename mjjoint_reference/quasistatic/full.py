@@ -48,7 +48,10 @@ class FullSystem:
         n = model.n
         self.n = n
         self.size = lay.size
-        self.component = model.joint.element_model == "component"
+        ch = model.channels
+        self.comp, self.axial = ch.comp, ch.axial  # the elements of each model (their law channels: ch's order)
+        self.comp_rows = np.concatenate([ch.comp, n + ch.comp])  # their x, then y rows among the 2n law rows
+        self.nc = len(ch.comp)
         self.exact = model.joint.trig == "exact"
         self.t1 = model.joint.t1_facet
         self.c7 = model.joint.c7_facet
@@ -59,7 +62,7 @@ class FullSystem:
         self.P1x, self.P1y = model.P1[:, 0].copy(), model.P1[:, 1].copy()
         self.P2x, self.P2y = model.P2[:, 0].copy(), model.P2[:, 1].copy()
         self.Ix, self.Iy = model.I[:, 0].copy(), model.I[:, 1].copy()
-        self.uu = np.concatenate([model.u[:, 0], model.u[:, 1]])
+        self.uu = np.concatenate([model.u[ch.comp, 0], model.u[ch.comp, 1]])
         # Row offsets.
         self.r_d = 5
         self.r_law = 5 + 2 * n
@@ -95,13 +98,12 @@ class FullSystem:
                    (c7m, self.f8x), (c7m, self.f8y), (c7m, G), (c7m, X32), (c7m, Y32),
                    (t1m, self.f8x), (t1m, self.f8y), (t1m, X23), (t1m, Y23)]
         entries += [(r, X32) for r in d_rows] + [(r, Y32) for r in d_rows] + [(r, G) for r in d_rows]
-        rx, ry = self.rows_law[:n], self.rows_law[n:]
-        cx, cy = self.cols_d[:n], self.cols_d[n:]
-        if self.component:
-            entries += list(zip(self.rows_law, self.cols_d, strict=False))
-        else:
-            for rows, cols in ((rx, cx), (rx, cy), (ry, cx), (ry, cy)):
-                entries += list(zip(rows, cols, strict=False))
+        a = self.axial
+        rx, ry = self.rows_law[a], self.rows_law[n + a]
+        cx, cy = self.cols_d[a], self.cols_d[n + a]
+        entries += list(zip(self.rows_law[self.comp_rows], self.cols_d[self.comp_rows], strict=True))
+        for rows, cols in ((rx, cx), (rx, cy), (ry, cx), (ry, cy)):
+            entries += list(zip(rows, cols, strict=True))
         entries += [(c7m, c) for c in self.cols_f]
         rows, cols = np.array(entries).T
         return rows * self.size + cols
@@ -182,20 +184,18 @@ class FullSystem:
         f = z[self.cols_f]
         fx, fy = f[:n], f[n:]
         f8x, f8y = z[self.f8x], z[self.f8y]
-        # Element law (eq 2.14 component model, or axial).
-        if self.component:
-            x = self.uu * d
-            P, Px, Pv = m.law.evaluate(x, step.velocity(x))
-            law_res = f + self.uu * P
-            e = L = None
-        else:
-            vx, vy = self.Ix + d[:n], self.Iy + d[n:]
-            L = (vx * vx + vy * vy) ** 0.5
-            e = (vx / L, vy / L)
-            x = m.kappa * (L - m.L0)
-            P, Px, Pv = m.law.evaluate(x, step.velocity(x))
-            kP = m.kappa * P
-            law_res = f + np.concatenate([kP * e[0], kP * e[1]])
+        # Element law (eq 2.14 component model, or axial), each element in its own model.
+        a, nc2 = self.axial, 2 * self.nc
+        vx, vy = self.Ix[a] + d[a], self.Iy[a] + d[n + a]
+        L = (vx * vx + vy * vy) ** 0.5
+        e = (vx / L, vy / L)
+        x = np.concatenate([self.uu * d[self.comp_rows], m.kappa[a] * (L - m.L0[a])])
+        P, Px, Pv = m.law.evaluate(x, step.velocity(x))
+        kP = m.kappa[a] * P[nc2:]
+        law_res = np.empty(2 * n, dtype=np.result_type(f, P))
+        law_res[self.comp_rows] = f[self.comp_rows] + self.uu * P[:nc2]
+        axial_rows = np.concatenate([a, n + a])
+        law_res[axial_rows] = f[axial_rows] + np.concatenate([kP * e[0], kP * e[1]])
         # Moment arms about the load point: w_j = M (p2j − p22), w8 = M (c2 − p22).
         wx = M00 * self.ax + M01 * self.ay
         wy = M10 * self.ax + M11 * self.ay
@@ -249,14 +249,13 @@ class FullSystem:
         ]
         scalars += [M00] * n + [M10] * n + [M01] * n + [M11] * n  # d rows: x32, y32 columns
         kt = law["dP_dx"] + law["dP_dv"] * step.w
-        if self.component:
-            law_entries = kt
-        else:
-            ex, ey = parts["e"]
-            kn = m.kappa * law["P"] / parts["L"]  # across the line
-            ixy = (kt - kn) * ex * ey
-            law_entries = (kt * ex * ex + kn * (1 - ex * ex), ixy, ixy, kt * ey * ey + kn * (1 - ey * ey))
-        values = np.concatenate((scalars, -(D00 * qx + D01 * qy), -(D10 * qx + D11 * qy), *np.atleast_2d(law_entries),
+        nc2 = 2 * self.nc
+        ex, ey = parts["e"]
+        ka = kt[nc2:]
+        kn = m.kappa[self.axial] * law["P"][nc2:] / parts["L"]  # across the line
+        ixy = (ka - kn) * ex * ey
+        law_entries = (kt[:nc2], ka * ex * ex + kn * (1 - ex * ex), ixy, ixy, ka * ey * ey + kn * (1 - ey * ey))
+        values = np.concatenate((scalars, -(D00 * qx + D01 * qy), -(D10 * qx + D11 * qy), *law_entries,
                                  -(M10 * self.ax + M11 * self.ay), M00 * self.ax + M01 * self.ay))
         J = self.J0.copy()
         J.ravel()[self.flat_index] = values

@@ -89,11 +89,11 @@ def contact_derivatives(model: SolverModel, Z) -> tuple[np.ndarray, np.ndarray]:
     t2 = np.einsum("kab,kb->ka", M, np.stack([np.ones_like(s2), s2], axis=-1))
     grad = np.stack([t1[:, None] + turn * dg[:, None, None, 0], -t2[:, None] + turn * dg[:, None, None, 1]],
                     axis=-1)
-    if joint.element_model == "component":
-        per = model.u[None, :, :, None] * grad  # (K, n, 2, 2)
-        return np.concatenate([per[:, :, 0], per[:, :, 1]], axis=1), grad
-    e = element_directions(model, Z)
-    return model.kappa[None, :, None] * np.einsum("knc,kncq->knq", e, grad), grad
+    c, a = model.channels.comp, model.channels.axial
+    per = model.u[None, c, :, None] * grad[:, c]  # (K, nc, 2, 2)
+    e = element_directions(model, Z)[:, a]
+    axial = model.kappa[None, a, None] * np.einsum("knc,kncq->knq", e, grad[:, a])
+    return np.concatenate([per[:, :, 0], per[:, :, 1], axial], axis=1), grad
 
 
 def element_directions(model: SolverModel, Z) -> np.ndarray:
@@ -133,14 +133,15 @@ def analyse(model: SolverModel, Z, dP_dv, J, w) -> list[Hazard]:
     n, lay = model.n, model.layout
     rows_law = 5 + 2 * n
     rhs = np.zeros((K, lay.size, 2))
-    if model.joint.element_model == "component":
-        uu = np.concatenate([model.u[:, 0], model.u[:, 1]])
-        rhs[:, rows_law:rows_law + 2 * n] = (cv * uu)[..., None] * g
-    else:
-        e = element_directions(model, Z)
-        per = (cv * model.kappa)[..., None] * g
-        rhs[:, rows_law:rows_law + n] = e[..., :1] * per
-        rhs[:, rows_law + n:rows_law + 2 * n] = e[..., 1:] * per
+    ch = model.channels
+    c, a = ch.comp, ch.axial
+    nc2 = 2 * len(c)
+    uu = np.concatenate([model.u[c, 0], model.u[c, 1]])
+    rhs[:, rows_law + np.concatenate([c, n + c])] = (cv[:, :nc2] * uu)[..., None] * g[:, :nc2]
+    e = element_directions(model, Z)[:, a]
+    per = (cv[:, nc2:] * model.kappa[a])[..., None] * g[:, nc2:]
+    rhs[:, rows_law + a] = e[..., :1] * per
+    rhs[:, rows_law + n + a] = e[..., 1:] * per
     y = np.linalg.solve(J, rhs)[:, [lay.X23, lay.X32]]
     mu = np.linalg.eigvals(y)  # (K, 2)
     out = []

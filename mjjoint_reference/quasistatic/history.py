@@ -407,15 +407,15 @@ def result_columns(history: History) -> dict[str, np.ndarray]:
     cols["O3_x"], cols["O3_y"], cols["C_x"], cols["C_y"] = points.T
     fx, fy = Z[:, lay.fx], Z[:, lay.fy]
     dx, dy = Z[:, lay.dx], Z[:, lay.dy]
-    component = model.joint.element_model == "component"
     for i, eid in enumerate(model.ids):
         cols[f"d{eid}_x"], cols[f"d{eid}_y"] = dx[:, i], dy[:, i]
-        if component:
-            cols[f"del{eid}_x"], cols[f"del{eid}_y"] = X[:, i], X[:, n + i]
-            cols[f"P{eid}_x"], cols[f"P{eid}_y"] = P[:, i], P[:, n + i]
+        where = np.flatnonzero(model.channels.element == i)  # its channels: x, y (component) or one (axial)
+        if len(where) == 2:
+            cols[f"del{eid}_x"], cols[f"del{eid}_y"] = X[:, where[0]], X[:, where[1]]
+            cols[f"P{eid}_x"], cols[f"P{eid}_y"] = P[:, where[0]], P[:, where[1]]
         else:
             cols[f"L{eid}"] = np.hypot(model.I[i, 0] + dx[:, i], model.I[i, 1] + dy[:, i])
-            cols[f"del{eid}"], cols[f"P{eid}"] = X[:, i], P[:, i]
+            cols[f"del{eid}"], cols[f"P{eid}"] = X[:, where[0]], P[:, where[0]]
         cols[f"f{eid}_x"], cols[f"f{eid}_y"] = fx[:, i], fy[:, i]
         cols[f"f{eid}_mag"] = np.hypot(fx[:, i], fy[:, i])
     cols["f8_x"], cols["f8_y"] = fx[:, n], fy[:, n]

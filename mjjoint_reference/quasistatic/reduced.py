@@ -54,17 +54,19 @@ class ReducedSystem:
         """Element forces on C7 (n, 2) from the element vectors ``R`` (n, 2), and law data.
 
         Component model: the law on ``x_ji = u_ji (R_ji − I_ji)`` with ``f_ji = −u_ji P_ji``;
-        axial model: on ``x_j = kappa_j (|R_j| − L0_j)`` with ``f_j = −kappa_j P_j R_j/|R_j|``.
+        axial model: on ``x_j = kappa_j (|R_j| − L0_j)`` with ``f_j = −kappa_j P_j R_j/|R_j|``; each element in its
+        own model, the channels in :class:`~..joint.model.Channels`' order.
         """
         m = self.model
-        if m.joint.element_model == "component":
-            x = (m.u * (R - m.I)).T.ravel()
-            P, _, Pv = m.law.evaluate(x, step.velocity(x))
-            return -m.u * P.reshape(2, m.n).T, {"x": x, "P": P, "dP_dv": Pv}
-        L = np.hypot(R[:, 0], R[:, 1])
-        x = m.kappa * (L - m.L0)
+        ch = m.channels
+        c, a = ch.comp, ch.axial
+        L = np.hypot(R[a, 0], R[a, 1])
+        x = np.concatenate([(m.u[c] * (R[c] - m.I[c])).T.ravel(), m.kappa[a] * (L - m.L0[a])])
         P, _, Pv = m.law.evaluate(x, step.velocity(x))
-        return -(m.kappa * P / L)[:, None] * R, {"x": x, "P": P, "dP_dv": Pv}
+        f = np.empty((m.n, 2), dtype=np.result_type(R, P, float))
+        f[c] = -m.u[c] * P[:ch.a.start].reshape(2, len(c)).T
+        f[a] = -(m.kappa[a] * P[ch.a] / L)[:, None] * R[a]
+        return f, {"x": x, "P": P, "dP_dv": Pv}
 
     def _parts(self, q, step: StepInput):
         m = self.model

@@ -10,9 +10,11 @@
 
    Lists
      MJJ_TENDON_USER       tendon_user of every element tendon (nuser_tendon >= its size; id > 0 marks an element)
-     MJJ_TENDON_LAW        then, in a scene with a law other than Eq 2.1 (nuser_tendon = both sizes), the element's
-                           law kind (MJJ_LAW_KIND; 0 = Eq 2.1 by A1..A5) and the parameters of the ligament law
-                           through failure (MODEL.md §18, SI); a scene whose user rows stop before it is Eq 2.1 only
+     MJJ_TENDON_LAW        then, in a scene with a law other than Eq 2.1 or an element of its own element model
+                           (nuser_tendon = both sizes), the element's law kind (MJJ_LAW_KIND; 0 = Eq 2.1 by A1..A5),
+                           the parameters of the ligament law through failure (MODEL.md §18, SI) and the element's
+                           own element model (MJJ_OWN_MODEL; 0 = the scene's, mjjoint_options); a scene whose user
+                           rows stop before it is Eq 2.1 only, every element in the scene's model
      MJJ_OPTIONS           the numeric "mjjoint_options" (MJJ_SCHEMA_VERSION in its first number)
      MJJ_TISSUE_STATE      the plugin state of an "mjjoint.tissue" instance (mjData.plugin_state from
                            plugin_stateadr): the id of its options numeric, resolved when the mjData is made or reset;
@@ -32,8 +34,8 @@
                            (drives.c): the address of the scene's tissue state (its quasi-static mode idles them;
                            -1: none) and the ids their config attributes name, resolved when the mjData is made or
                            reset; a hinge's arming and preload (set by the impact run, zero at reset)
-     MJJ_ELEMENT_MODEL, MJJ_VELOCITY_FORM, MJJ_SLACK_MODE, MJJ_LAW_KIND, MJJ_PULSE_MODE: the codes stored in the
-                           fields above
+     MJJ_ELEMENT_MODEL, MJJ_OWN_MODEL, MJJ_VELOCITY_FORM, MJJ_SLACK_MODE, MJJ_LAW_KIND, MJJ_PULSE_MODE: the codes
+                           stored in the fields above
                            (value = position)
      MJJ_PROBLEM           the fields of the quasi-static kernel's problem struct mjjProblem (equilibrium.c), which
                            mjjoint.engine.equilibrium_kernel passes through ctypes: X(TYPE, field) with TYPE one of
@@ -81,7 +83,8 @@
   X(FF, failure_force) \
   X(DECAY, decay) \
   X(BETA, rate_sensitivity) \
-  X(RATE0, reference_strain_rate)
+  X(RATE0, reference_strain_rate) \
+  X(OWN_MODEL, element_model)
 
 #define MJJ_OPTIONS(X) \
   X(VERSION, version) \
@@ -171,6 +174,12 @@
   X(COMPONENT, component) \
   X(AXIAL, axial)
 
+/* An element's own element model: the scene's, or one of MJJ_ELEMENT_MODEL's (code = its code + 1). */
+#define MJJ_OWN_MODEL(X) \
+  X(SCENE, scene) \
+  X(COMPONENT, component) \
+  X(AXIAL, axial)
+
 #define MJJ_VELOCITY_FORM(X) \
   X(OFF, off) \
   X(X_XDOT, x_xdot) \
@@ -217,6 +226,7 @@
 #define MJJ_ENUM_HS(c, py) HS_##c,
 #define MJJ_ENUM_PM(c, py) PULSE_##c,
 #define MJJ_ENUM_MODEL(c, py) MODEL_##c,
+#define MJJ_ENUM_OWN(c, py) OWN_##c,
 #define MJJ_ENUM_FORM(c, py) FORM_##c,
 #define MJJ_ENUM_SLACK(c, py) SLACK_##c,
 #define MJJ_ENUM_LAW(c, py) LAW_##c,
@@ -238,6 +248,7 @@ enum { MJJ_PULSE_STATE(MJJ_ENUM_PS) PS_COUNT };
 enum { MJJ_HINGE_STATE(MJJ_ENUM_HS) HS_COUNT };
 enum { MJJ_PULSE_MODE(MJJ_ENUM_PM) PULSE_COUNT };
 enum { MJJ_ELEMENT_MODEL(MJJ_ENUM_MODEL) MODEL_COUNT };
+enum { MJJ_OWN_MODEL(MJJ_ENUM_OWN) OWN_COUNT };
 enum { MJJ_VELOCITY_FORM(MJJ_ENUM_FORM) FORM_COUNT };
 enum { MJJ_SLACK_MODE(MJJ_ENUM_SLACK) SLACK_COUNT };
 enum { MJJ_LAW_KIND(MJJ_ENUM_LAW) LAW_COUNT };
@@ -261,6 +272,7 @@ enum { MJJ_LAW_KIND(MJJ_ENUM_LAW) LAW_COUNT };
   L(HINGE_STATE) \
   L(PULSE_MODE) \
   L(ELEMENT_MODEL) \
+  L(OWN_MODEL) \
   L(VELOCITY_FORM) \
   L(SLACK_MODE) \
   L(LAW_KIND) \

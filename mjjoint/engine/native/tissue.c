@@ -14,7 +14,8 @@
    It returns at once for any model that has no numeric field "mjjoint_options" of the expected
    version (mjjoint_tissue_options).
 
-   Element models
+   Element models (the scene's, in mjjoint_options; an element may state its own in MJJ_TENDON_LAW, so a component
+   level can hold axial ligaments: each element is evaluated in its own model, MODEL.md §11)
      axial      x = kappa (L - L0), v = kappa dL/dt; tendon force -kappa P through the
                 tendon Jacobian (with native springs carrying A2..A4 and an actuator A1,
                 only the velocity term is added here).
@@ -206,6 +207,13 @@ const mjtNum* mjjoint_tissue_options(const mjModel* m, int id) {
   return (int)o[O_VERSION] == MJJ_SCHEMA_VERSION ? o : NULL;
 }
 
+/* The element model of the element whose user row is u: its own (MJJ_TENDON_LAW's OWN_MODEL, in a scene whose rows
+   have that block), else the scene's. */
+static int element_model(const mjtNum* u, int scene_model, int has_law) {
+  int own = has_law ? (int)u[U_COUNT + TL_OWN_MODEL] : OWN_SCENE;
+  return own == OWN_SCENE ? scene_model : own - 1;
+}
+
 /* Every element of an mjjoint scene: its forces added to qfrc_passive, or (law_out != NULL) only its law
    forces written there, 2 per element in slot order (component: P_x, P_y; axial: P, 0). */
 static void each_element(const mjModel* m, mjData* d, const mjtNum* o, mjtNum* state, mjtNum* law_out) {
@@ -216,8 +224,14 @@ static void each_element(const mjModel* m, mjData* d, const mjtNum* o, mjtNum* s
   mjtNum* qs = state ? state + TS_COUNT : NULL; /* MJJ_QUASISTATIC, then the slots */
   w.qs = qs && qs[QS_MODE] == 1.0 && qs[QS_DT] > 0.0;
   w.dt = w.qs ? qs[QS_DT] : 0.0;
+  int has_law = m->nuser_tendon >= U_COUNT + TL_COUNT;
+  int any_component = 0; /* whether an element follows the component model (its own or the scene's) */
+  for (int t = 0; t < m->ntendon && !any_component; t++) {
+    const mjtNum* u = m->tendon_user + t * m->nuser_tendon;
+    if (u[U_ID] > 0.0) any_component = element_model(u, model, has_law) == MODEL_COMPONENT;
+  }
   mj_markStack(d);
-  if (model == MODEL_COMPONENT) {
+  if (any_component) {
     w.wrench = mj_stackAllocNum(d, 6 * m->nbody);
     mju_zero(w.wrench, 6 * m->nbody);
     if (!w.qs) {
@@ -229,7 +243,6 @@ static void each_element(const mjModel* m, mjData* d, const mjtNum* o, mjtNum* s
      states there (MODEL.md §18); quasi-static runs commit their converged steps themselves */
   int commit = qs && !w.qs && !law_out && qs[QS_COMMIT] == 1.0;
   if (commit) qs[QS_COMMIT] = 0.0;
-  int has_law = m->nuser_tendon >= U_COUNT + TL_COUNT;
   int k = 0;
   for (int t = 0; t < m->ntendon; t++) {
     const mjtNum* u = m->tendon_user + t * m->nuser_tendon;
@@ -239,14 +252,14 @@ static void each_element(const mjModel* m, mjData* d, const mjtNum* o, mjtNum* s
     k++;
     law.user = u;
     law.kind = has_law ? (mjjLawKind)(int)u[U_COUNT + TL_KIND] : MJJ_LAW_EQ21;
-    if (model == MODEL_AXIAL) {
+    if (element_model(u, model, has_law) == MODEL_AXIAL) {
       if (out) out[1] = 0.0;
       axial(m, d, t, &law, slot, w.qs, w.dt, native, commit, out);
     } else {
       component(m, d, t, &law, slot, &w, out);
     }
   }
-  if (model == MODEL_COMPONENT && !law_out) apply_wrenches(m, d, w.wrench);
+  if (any_component && !law_out) apply_wrenches(m, d, w.wrench);
   mj_freeStack(d);
 }
 
