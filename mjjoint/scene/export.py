@@ -69,7 +69,7 @@ def _element_law(model: mujoco.MjModel, t: int) -> dict[str, Any] | None:
     if kind != params.LAW_CODE["ligament_failure"]:
         raise SceneError(f"tendon '{model.tendon(t).name}': user law_kind {row[params.L['law_kind']]:g} is none of "
                          f"{params.LAW_CODE}")
-    return {"kind": "ligament_failure", **{name: float(row[params.L[name]]) for name in params.LAW[1:]}}
+    return {"kind": "ligament_failure", **{name: float(row[params.L[name]]) for name in params.LAW_PARAMETERS}}
 
 
 def _own_model(model: mujoco.MjModel, t: int) -> str | None:

@@ -40,6 +40,7 @@ __all__ = [
     "FORM_CODE",
     "LAW",
     "LAW_CODE",
+    "LAW_PARAMETERS",
     "LEVEL_NAME",
     "MODEL_CODE",
     "NAMED_CONSTANTS",
@@ -70,6 +71,8 @@ LAW = LAYOUT["TENDON_LAW"]
 """The fields after :data:`USER` in a scene with a law through failure (MODEL.md §18) or an element of its own element
 model: ``nuser_tendon`` = :data:`NUSER_LAW`; a scene of Eq 2.1 elements only, all in the scene's model, keeps
 :data:`NUSER`."""
+LAW_PARAMETERS = LAW[1:LAW.index("element_model")]
+"""The parameters of the ligament law through failure among :data:`LAW`'s fields (SI; MODEL.md §18)."""
 NUSER_LAW = NUSER + len(LAW)
 L = {name: NUSER + i for i, name in enumerate(LAW)}
 """Positions of :data:`LAW`'s fields in a tendon's user row."""
