@@ -182,14 +182,14 @@ def test_quasistatic_chain_with_axial_failure_ligaments_in_component_levels(tmp_
 @pytest.mark.slow
 def test_dynamic_chain_with_axial_failure_ligaments_in_component_levels(tmp_path):
     """The chain with both vertebrae's mass and inertia (RK4 at 5e-6 s against Radau at rtol 1e-10): every quantity
-    within 1e-6 of its range but the levels' facet forces (bound 5e-5, the soft facet constraint's J̇v deviation of
-    MODEL.md §18.1); level 1's arch fails and both sides end with the same damage state to 1e-6."""
+    within 1e-6 of its range, the levels' facet forces included (measured L1.F8 8.9e-7, L2.F8 5.4e-7, the rest
+    ≤ 2.4e-7: the vertebrae do not snap, so the soft facet constraint's J̇v deviation of MODEL.md §18.1 stays below
+    the bound); level 1's arch fails and both sides end with the same damage state to 1e-6."""
     path, desc = mixed_chain(tmp_path)
     loads = chain_loads(41)
     c = compare(path, loads, mode="dynamic", options=options(True))
-    worst = {k: q["max_rel"] for k, q in c.quantities.items()}
-    assert max(worst.pop(f"L{k}.F8") for k in (1, 2)) <= 5e-5
-    assert max(worst.values()) <= 1e-6, worst
+    assert c.settings["integrator"] == "RK4" and c.settings["timestep"] == 5e-6
+    assert max(q["max_rel"] for q in c.quantities.values()) <= 1e-6, c.quantities
     chain = reference_chain(desc)
     ref = solve_chain_dynamic(chain, _chain_loads(loads))
     x_max = ref.model.law.x_max
