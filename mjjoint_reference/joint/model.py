@@ -6,6 +6,7 @@ every solver and every load step (and by chains and sweeps) without re-reading f
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -78,9 +79,11 @@ class Channels:
         What every channel is of its element: 0 its x component, 1 its y component, 2 its axial deflection.
     size : int
         The number of channels.
+    a : slice
+        The axial elements' channels.
     """
 
-    def __init__(self, models):
+    def __init__(self, models: Sequence[str]) -> None:
         component = np.array([mdl == "component" for mdl in models], dtype=bool)
         self.comp = np.flatnonzero(component)
         self.axial = np.flatnonzero(~component)
@@ -88,9 +91,9 @@ class Channels:
         nc = len(self.comp)
         self.part = np.repeat([0, 1, 2], [nc, nc, len(self.axial)])
         self.size = len(self.element)
-        self.x, self.y, self.a = slice(0, nc), slice(nc, 2 * nc), slice(2 * nc, self.size)
+        self.a = slice(2 * nc, self.size)
 
-    def index(self, element, part) -> np.ndarray:
+    def index(self, element: np.ndarray, part: np.ndarray) -> np.ndarray:
         """The channels of ``(element, part)`` pairs (arrays of the same shape)."""
         lookup = {(int(e), int(p)): c for c, (e, p) in enumerate(zip(self.element, self.part, strict=True))}
         return np.array([lookup[int(e), int(p)] for e, p in zip(np.ravel(element), np.ravel(part), strict=True)],

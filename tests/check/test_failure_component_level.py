@@ -37,7 +37,6 @@ from mjjoint.scene.export import export_chain, export_joint
 from mjjoint_reference import InputError as ReferenceInputError
 from mjjoint_reference import Loads, load_joint, load_loads, solve_dynamic, solve_history
 from mjjoint_reference.chain.chain_description import parse_chain as reference_chain
-from mjjoint_reference.chain.chain_dynamic import solve_chain_dynamic
 from mjjoint_reference.chain.chain_history import solve_chain_history
 from mjjoint_reference.chain.chain_loads import ChainLoads
 from mjjoint_reference.law.ligament_law import JOINT_KEYS, damage_factor
@@ -184,21 +183,20 @@ def test_dynamic_chain_with_axial_failure_ligaments_in_component_levels(tmp_path
     """The chain with both vertebrae's mass and inertia (RK4 at 5e-6 s against Radau at rtol 1e-10): every quantity
     within 1e-6 of its range, the levels' facet forces included (measured L1.F8 8.9e-7, L2.F8 5.4e-7, the rest
     ≤ 2.4e-7: the vertebrae do not snap, so the soft facet constraint's J̇v deviation of MODEL.md §18.1 stays below
-    the bound); level 1's arch fails and both sides end with the same damage state to 1e-6."""
+    the bound). On both sides level 1's arch fails mid-run (0.5 mm past x_f by the recorded rows) and level 2's stays
+    intact; its force after failure, g(x_max) of the intact one, is among the quantities within 1e-6, so the two
+    damage states agree (the single joint's test compares them directly)."""
     path, desc = mixed_chain(tmp_path)
     loads = chain_loads(41)
     c = compare(path, loads, mode="dynamic", options=options(True))
     assert c.settings["integrator"] == "RK4" and c.settings["timestep"] == 5e-6
     assert max(q["max_rel"] for q in c.quantities.values()) <= 1e-6, c.quantities
     chain = reference_chain(desc)
-    ref = solve_chain_dynamic(chain, _chain_loads(loads))
-    x_max = ref.model.law.x_max
-    assert x_max[16] > chain.levels[0].elements[FAILING].law.failure_deflection + 0.5e-3
-    sim = load_scene(path, loads, options=options(True))
-    run_dynamic(sim, loads)
-    slots = tissue.slots(sim.model, sim.data)
-    first = slots[sim.levels[0].slots[FAILING], tissue.X_MAX]
-    assert first == pytest.approx(x_max[16], abs=1e-6 * x_max[16])
+    first, second = (chain.levels[k].elements[FAILING].law.failure_deflection for k in (0, 1))
+    for side in (c.reference, c.engine):
+        x = side["L1.del7"]
+        assert x.max() > first + 0.5e-3 and np.argmax(np.maximum.accumulate(x) > first) < len(x) // 2
+        assert side["L2.del7"].max() < second
 
 
 def test_an_eq21_ligament_axial_in_a_component_joint_agrees_on_both_sides(tmp_path):
