@@ -131,8 +131,11 @@ def _lower_neck(scene: Scene) -> str:
     velocity = f"velocity term on ({o.velocity_form})" if o.velocity_enabled else "velocity term off"
     contact = ("unilateral (--facet contact: open where they would pull, F8 >= 0)" if scene.facet == "contact"
                else "bilateral, as the paper's (F8 < 0 where they would separate: warned)")
+    own = sorted({f"{e.name} {e.element_model}" for j in chain.levels for e in j.elements
+                  if e.element_model not in (None, o.element_model)})
+    model = f"{o.element_model} element model" + (f", of their own: {', '.join(own)}" if own else "")
     return (f"lower neck: {len(names)} levels {names[0]} ... {names[-1]} (Eddy's joint per level, "
-            f"{o.element_model} element model); facets: {' and '.join(sorted(facets))}, {contact}; slack rule "
+            f"{model}); facets: {' and '.join(sorted(facets))}, {contact}; slack rule "
             f"{'on' if o.slack else 'off'}; {velocity}")
 
 

@@ -28,6 +28,7 @@ from mjjoint.engine.load_table import load_scene
 from mjjoint.engine.quasistatic import solve_history as engine_history
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import InputError
+from mjjoint.impact.assumptions import scene_assumptions
 from mjjoint.model.joint import parse_joint as engine_joint
 from mjjoint.resources import CHAIN_DEFAULT, DEFAULT_JOINT, data_path, scene_path
 from mjjoint.scene.build import build_spec, scene_xml
@@ -158,7 +159,8 @@ def test_dynamic_joint_with_an_axial_failure_ligament_in_the_component_model(tmp
 
 def test_quasistatic_chain_with_axial_failure_ligaments_in_component_levels(tmp_path):
     """Every level's quantities and every vertebra's pose within 1e-6 of range (measured 1.5e-13); level 1's arch
-    fails, level 2's stays intact; the engine's damage states are the reference's."""
+    fails, level 2's stays intact; the engine's damage states are the reference's; a run's statement of its
+    assumptions names the elements of their own model."""
     path, desc = mixed_chain(tmp_path)
     loads = chain_loads(81)
     c = compare(path, loads, options=options(True))
@@ -172,6 +174,8 @@ def test_quasistatic_chain_with_axial_failure_ligaments_in_component_levels(tmp_
     first, second = (chain.levels[k].elements[FAILING].law for k in (0, 1))
     assert law.x_max[16] > first.failure_deflection + 0.5e-3 and law.x_max[17] < second.failure_deflection
     sim = Scene(path, options=options(True))
+    lower_neck = next(line for line in scene_assumptions(sim) if line.startswith("lower neck"))
+    assert "component element model, of their own: posterior_arch_ligaments axial" in lower_neck  # what a run says
     engine_history(sim, loads)
     slots = tissue.slots(sim.model, sim.data)
     for lv, channel in zip(sim.levels, (16, 17), strict=True):
