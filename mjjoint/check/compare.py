@@ -36,8 +36,8 @@ __all__ = ["AGAINST", "BOUNDS", "EVENT_WINDOW_S", "Comparison", "compare", "devi
 
 BOUNDS = {"quasistatic_circle": 1e-6, "quasistatic_polynomial_equality": 1e-4, "quasistatic_polynomial_contact": 1e-4,
           "dynamic_circle": 1e-4,
-          "dynamic_polynomial_equality": 1e-3, "dynamic_against_quasistatic": 1e-2, "dynamic_unilateral": 1e-3,
-          "dynamic_unilateral_away": 1e-4}
+          "dynamic_polynomial_equality": 1e-3, "dynamic_polynomial_contact": 1e-3, "dynamic_against_quasistatic": 1e-2,
+          "dynamic_unilateral": 1e-3, "dynamic_unilateral_away": 1e-4}
 """DESIGN.md §5's bounds on the relative deviation. ``dynamic_*``: the engine's dynamic run against the dynamic
 reference (:func:`mjjoint_reference.dynamic.dynamic.solve_dynamic`, C7's mass and inertia); the polynomial scenes'
 follower (regularisation masses of 0.5 % of C7's, plus armature) is carried by the reference too
@@ -45,6 +45,9 @@ follower (regularisation masses of 0.5 % of C7's, plus armature) is carried by t
 ``dynamic_against_quasistatic``: against the massless reference, which C7's inertia departs from by ringing.
 ``quasistatic_polynomial_contact``: polynomial facets in contact mode (the follower's gap slide h limited,
 :mod:`mjjoint.scene.facets`) against the reference's solve (unilateral where the joint's facets open).
+``dynamic_polynomial_contact``: a single joint's or a chain's dynamic run in contact mode on polynomial facets (the
+facets switched between steps, :mod:`mjjoint.engine.facet_switch`) against the unilateral dynamic reference with the
+same follower, its gap slide's armature included; on circular facets in contact mode ``dynamic_circle`` applies.
 ``dynamic_unilateral``: an impact run with facets that open (``--facet contact``) against the unilateral reference, over
 the run; ``dynamic_unilateral_away``: the same at the rows farther than :data:`EVENT_WINDOW_S` from every opening and
 closing of the reference (MuJoCo's soft contact lets go and takes hold over a few of its time constants, 2·dt, and the
@@ -117,16 +120,13 @@ def subdivide(loads: np.ndarray, parts: int) -> np.ndarray:
 
 
 def _bound(scene: Scene, mode: str, against: str) -> float | None:
-    """DESIGN.md §5's bound for this comparison; None for a dynamic run in contact mode on polynomial facets (the
-    dynamic reference does not carry the follower's gap slide, whose armature moves while the facets are apart)."""
+    """DESIGN.md §5's bound for this comparison (:data:`BOUNDS`)."""
     circles = all(isinstance(lv.joint.t1_facet, Circle) and isinstance(lv.joint.c7_facet, Circle)
                   for lv in scene.levels)
-    if scene.facet == "contact" and not circles:
-        return BOUNDS["quasistatic_polynomial_contact"] if mode == "quasistatic" else None
     if mode == "dynamic" and against == "quasistatic":
         return BOUNDS["dynamic_against_quasistatic"]
     kind = "dynamic" if mode == "dynamic" else "quasistatic"
-    return BOUNDS[f"{kind}_circle"] if circles else BOUNDS[f"{kind}_polynomial_equality"]
+    return BOUNDS[f"{kind}_circle"] if circles else BOUNDS[f"{kind}_polynomial_{scene.facet}"]
 
 
 def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", facet: str = "equality",
@@ -207,8 +207,10 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     refine = DYNAMIC_REFERENCE_REFINEMENT if against == "quasistatic" and mode == "dynamic" else 1
     fine = subdivide(loads, refine)
     _check_engine_converged(run.columns)
+    events: list[dict[str, Any]] = []
     if against == "dynamic":
-        ref, notes, failure = _dynamic_reference(exported, loads, reference_progress, follower_inertia(scene))
+        ref, notes, failure, events = _dynamic_reference(exported, loads, reference_progress, follower_inertia(scene),
+                                                         "unilateral" if scene.facet == "contact" else "bilateral")
         extra["reference"] = "dynamic (scipy Radau, rtol 1e-10)"
         if failure is not None:
             extra["reference_failure"] = failure
@@ -233,15 +235,20 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     if refine > 1:
         extra["reference_substeps"] = refine
     bound = _bound(scene, mode, against)
-    if bound is None:
-        extra["bound_note"] = ("no bound applies: the dynamic reference does not carry the polynomial facets' "
-                               "follower in contact mode (deviations printed only)")
+    away = None
+    if against == "dynamic" and scene.facet == "contact":
+        extra["facet_events"] = events
+        extra["engine_facet_events"] = [{"t": t, "level": k + 1, "kind": kind} for t, k, kind in dyn.facet_events]
+        away = away_rows(run.columns["t"], [e["t"] for e in events])
+        extra["event_window_s"] = EVENT_WINDOW_S
     quantities: dict[str, dict[str, float | bool | None]] = {}
     for name in names:
         floor = range_floor(name)
         max_abs, max_rel = deviation(run.columns[name], rc[name], floor)
-        ok = None if bound is None else bool(max_rel <= bound)
-        quantities[name] = {"max_abs": max_abs, "max_rel": max_rel, "bound": bound, "pass": ok, "range_floor": floor}
+        quantities[name] = {"max_abs": max_abs, "max_rel": max_rel, "bound": bound, "pass": bool(max_rel <= bound),
+                            "range_floor": floor}
+        if away is not None:  # measured away from the openings and closings (no bound of its own)
+            quantities[name]["max_rel_away"] = _relative_away(run.columns[name], rc[name], floor, away)
     o = scene.options
     settings = {"scene": str(scene_path), "mode": mode, "facet": facet, "element_model": o.element_model,
                 "velocity": o.velocity_enabled, "velocity_form": o.velocity_form, "slack": o.slack,
@@ -269,12 +276,12 @@ def _chain_quantities(scene: Scene) -> list[str]:
 
 
 def follower_inertia(scene: Scene) -> list[dict[str, float]] | None:
-    """Per level, what the facet follower of a scene moves besides the level's superior vertebra (polynomial facets in
-    equality mode; :mod:`mjjoint.scene.facets`), in the scene's SI units: its body's mass and sagittal moment of
-    inertia (welded to the vertebra at its mass centre) and the armatures of its slides and hinges, as
-    :class:`mjjoint_reference.dynamic.dynamic.FollowerInertia` takes them (docs/MODEL.md §17.2). None without followers
-    (circular facets) or in contact mode."""
-    if scene.facet != "equality" or not all(level.follower for level in scene.levels):
+    """Per level, what the facet follower of a scene moves besides the level's superior vertebra (polynomial facets;
+    :mod:`mjjoint.scene.facets`), in the scene's SI units: its body's mass and sagittal moment of inertia (welded to
+    the vertebra at its mass centre) and the armatures of its slides, hinges and gap slide h (it moves only where the
+    facets open, in contact mode), as :class:`mjjoint_reference.dynamic.dynamic.FollowerInertia` takes them
+    (docs/MODEL.md §17.2). None without followers (circular facets)."""
+    if not all(level.follower for level in scene.levels):
         return None
     m, out = scene.model, []
     for level in scene.levels:
@@ -282,17 +289,38 @@ def follower_inertia(scene: Scene) -> list[dict[str, float]] | None:
         body = m.body(f"{level.superior}_follower").id
         armature = [float(m.dof_armature[m.jnt_dofadr[j]]) for j in joints]
         out.append({"mass": float(m.body_mass[body]), "inertia": float(m.body_inertia[body][1]),
-                    "slide_armature": armature[0], "hinge_armature": armature[2]})
+                    "slide_armature": armature[0], "hinge_armature": armature[2], "gap_armature": armature[3]})
     return out
 
 
+def away_rows(t: np.ndarray, instants: list[float], window: float = EVENT_WINDOW_S) -> np.ndarray:
+    """The rows at times ``t`` farther than ``window`` [s] from every instant (a facet's openings and closings)."""
+    t = np.asarray(t, dtype=float)
+    if not instants:
+        return np.ones(len(t), dtype=bool)
+    return np.min(np.abs(t[:, None] - np.asarray(instants, dtype=float)[None, :]), axis=1) > window
+
+
+def _relative_away(engine: np.ndarray, reference: np.ndarray, floor: float, away: np.ndarray) -> float | None:
+    """The largest deviation at the ``away`` rows, over the normaliser of the whole run (:func:`deviation`); None
+    where no row is away."""
+    n = min(len(engine), len(reference), len(away))
+    rows = np.flatnonzero(away[:n])
+    if not rows.size:
+        return None
+    max_abs, max_rel = deviation(engine[:n], reference[:n], floor)
+    away_abs = float(np.max(np.abs(np.asarray(engine, float)[rows] - np.asarray(reference, float)[rows])))
+    return away_abs * (max_rel / max_abs) if max_abs > 0 else 0.0
+
+
 def _dynamic_reference(exported: dict[str, Any], loads: np.ndarray, progress=None,
-                       followers: list[dict[str, float]] | None = None
-                       ) -> tuple[dict[str, np.ndarray], list[str], str | None]:
+                       followers: list[dict[str, float]] | None = None, facets: str = "bilateral"
+                       ) -> tuple[dict[str, np.ndarray], list[str], str | None, list[dict[str, Any]]]:
     """The dynamic reference's history of the exported joint or chain (each moving body with its ``inertial``)
-    under ``loads``: its columns, its range (and, for a joint, hazard) warnings, and why it stopped (None: it
-    reached the last row). ``followers`` (:func:`follower_inertia`, the exported description's SI units): the
-    reference carries the engine's followers as a part of the model."""
+    under ``loads``: its columns, its range (and, for a joint, hazard) warnings, why it stopped (None: it
+    reached the last row) and its facet events (``facets`` "unilateral": every opening and closing,
+    :meth:`mjjoint_reference.dynamic.facet_events.FacetEvent.as_dict`). ``followers`` (:func:`follower_inertia`, the
+    exported description's SI units): the reference carries the engine's followers as a part of the model."""
     from mjjoint_reference import Loads, load_joint
     from mjjoint_reference.chain.chain_description import parse_chain
     from mjjoint_reference.chain.chain_dynamic import solve_chain_dynamic
@@ -303,13 +331,15 @@ def _dynamic_reference(exported: dict[str, Any], loads: np.ndarray, progress=Non
         chain = parse_chain(exported)
         inertias = None if followers is None else [FollowerInertia(**f) for f in followers]
         history = solve_chain_dynamic(chain, ChainLoads(loads[:, 0], loads[:, 1:].reshape(len(loads), -1, 3)),
-                                      progress=progress, followers=inertias)
+                                      progress=progress, followers=inertias, facets=facets)
         notes = history.range_warnings()
     else:
         history = solve_dynamic(load_joint(exported), Loads.from_arrays(*loads.T), progress=progress,
-                                follower=None if followers is None else FollowerInertia(**followers[0]))
+                                follower=None if followers is None else FollowerInertia(**followers[0]),
+                                facets=facets)
         notes = history.warnings
-    return history.columns, notes, None if history.failure is None else str(history.failure)
+    return (history.columns, notes, None if history.failure is None else str(history.failure),
+            [e.as_dict() for e in history.events])
 
 
 def _moving_mass(scene: Scene) -> float | dict[str, float]:

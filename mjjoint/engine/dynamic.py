@@ -21,6 +21,10 @@ its loads those at the row's time. The tissue plugin evaluates the velocity term
 After each load row the polynomial facets' tangent-angle fits are recentred on the contact if it slid
 off them (:meth:`mjjoint.engine.scene.Scene.track_tangent_fits`).
 
+Facets in contact mode (``--facet contact``) open and close between MuJoCo's steps
+(:func:`mjjoint.engine.facet_switch.stepping`, docs/MODEL.md §17.3): each facet held closed by its equality or
+open on its gap limit, every facet closed at the start (the static start solves the closed scene).
+
 The default is RK4 with dt = 5e-6 s; the facet equalities use solref (2 dt, 1), the
 stiffest MuJoCo integrates stably at that dt. Against the dynamic reference
 (:func:`mjjoint_reference.dynamic.dynamic.solve_dynamic`, C7's mass and inertia on the exact
@@ -36,11 +40,12 @@ from __future__ import annotations
 
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
 
+from mjjoint.engine.facet_switch import stepping
 from mjjoint.engine.load_table import ARMED, fill_load_table
 from mjjoint.engine.quasistatic import HazardWarning, _check_loads
 from mjjoint.engine.results import History
@@ -86,6 +91,9 @@ class DynamicResult:
     """Max |M q̈| [N or N·m] at t = 0 (after :func:`static_start`, or at home)."""
     instability: str | None = None
     """Why the run was stopped (:func:`instability_cause`), when ``unstable``."""
+    facet_events: list[tuple[float, int, str]] = field(default_factory=list)
+    """Contact mode: every facet opening and closing, ``(t [s], level (0-based), "opens" or "closes")`` at the end of
+    the step that switched it (:class:`mjjoint.engine.facet_switch.FacetSwitch`)."""
 
 
 def instability_cause(scene: Scene, timestep: float, integrator: str) -> str:
@@ -227,28 +235,29 @@ def run_dynamic(scene: Scene, loads: np.ndarray, *, timestep: float = DEFAULT_TI
     unstable, cause = False, None
     rot = np.array([level.rot_qpos for level in scene.levels])
     try:
-        if start == "equilibrium":  # arms the table at its first time: MuJoCo's clock runs on the table's times
-            start_residual = static_start(scene, table)
-        else:
-            table[ARMED], d.time = 1.0, loads[0, 0]
-            start_residual = float(np.max(np.abs(_net_force(scene, d.qpos.copy()))))
-        history.add(float(loads[0, 0]), loads[0, 1:], scene.states())
-        wall0 = time.perf_counter()
-        for k in range(1, len(loads)):
-            n = max(1, round((loads[k, 0] - loads[k - 1, 0]) / timestep))
-            m.opt.timestep = (loads[k, 0] - loads[k - 1, 0]) / n
-            mujoco.mj_step(m, d, n)  # the load drive applies the table at every stage of every step
-            steps += n
-            if not _row_done(scene, loads, k, rot, growth_limit, timestep, integrator, history, progress):
-                unstable = True
-                cause = instability_cause(scene, timestep, integrator)
-                break
-            scene.track_tangent_fits()  # between load rows: recentre the facets' tangent fits the contact slid off
+        with stepping(scene) as (step, events):  # contact mode: every facet closed at the start, switched
+            if start == "equilibrium":  # arms the table at its first time: MuJoCo's clock runs on the table's times
+                start_residual = static_start(scene, table)
+            else:
+                table[ARMED], d.time = 1.0, loads[0, 0]
+                start_residual = float(np.max(np.abs(_net_force(scene, d.qpos.copy()))))
+            history.add(float(loads[0, 0]), loads[0, 1:], scene.states())
+            wall0 = time.perf_counter()
+            for k in range(1, len(loads)):
+                n = max(1, round((loads[k, 0] - loads[k - 1, 0]) / timestep))
+                m.opt.timestep = (loads[k, 0] - loads[k - 1, 0]) / n
+                step(n)  # the load drive applies the table at every stage of every step
+                steps += n
+                if not _row_done(scene, loads, k, rot, growth_limit, timestep, integrator, history, progress):
+                    unstable = True
+                    cause = instability_cause(scene, timestep, integrator)
+                    break
+                scene.track_tangent_fits()  # between load rows: recentre the tangent fits the contact slid off
     finally:
         table[ARMED] = 0.0
         m.opt.timestep = timestep
     return DynamicResult(history.columns(), timestep, integrator, steps, time.perf_counter() - wall0,
-                         unstable, start, start_residual, cause if unstable else None)
+                         unstable, start, start_residual, cause if unstable else None, list(events))
 
 
 def _row_done(scene: Scene, loads: np.ndarray, k: int, rot: np.ndarray, growth_limit: float, timestep: float,

@@ -9,17 +9,30 @@ fades the row leaves and rejoins the constraint set at single steps, and the for
 of newtons (the chatter of docs/VALIDATION.md §7). So a level is kept in one of two modes:
 
 * **closed**: the equality that holds it shut (:func:`mjjoint.scene.facets.closing_equality`, the bilateral
-  constraint), its limit off. The facet moves exactly as the bilateral one (the same soft equality) until its
-  compressive force ``−side·f`` (f the equality row's force) falls below 0 at the end of a step: it opens;
-* **open**: the equality off, the limit on (it takes a closing impact within the step, critically damped,
-  ``solref`` (2·dt, 1)). When the gap (:meth:`mjjoint.engine.scene.Level.facet_gap`) is ≤ 0 at the end of a step it
-  closes: the equality on, the limit off. A closing whose force then pulls opens again at the next step.
+  constraint), its limit off. The facet moves exactly as the bilateral one (the same soft equality) until, at the
+  end of a step, its compressive force ``−side·f`` (f the equality row's force) is below 0 with the gap
+  (:meth:`mjjoint.engine.scene.Level.facet_gap`) above 0: it opens. A soft equality that carries the force
+  quasi-statically is violated in proportion to it (the gap > 0 exactly where it pulls), so this is the force's
+  sign change; but the equality that has just closed a facet with the gap < 0 and closing (critically damped,
+  ``solref`` (2·dt, 1)) pulls at the tail of its transient, as the overlap and its rate fade together, and opening
+  there would hand the elastic part of the soft closing back as a rebound (measured: a 2 ms bounce of the
+  physiological joint's facets, F8 4e-2 of range off the reference's inelastic closing). With the gap's condition
+  the closing stays inelastic, as the reference's impact law (docs/MODEL.md §17.1);
+* **open**: the equality off, the limit on (it takes a closing impact within the step). When the gap is ≤ 0 at the
+  end of a step it closes: the equality on, the limit off.
 
 The switches are located to one time step (the reference's events to 4 machine epsilons on its continuous
 extension), so the instants converge at first order in dt.
+
+Every stepping of a scene goes through :func:`stepping` (the single joint's and the chain's dynamic runs,
+:func:`mjjoint.engine.dynamic.run_dynamic`, and the head–neck impact, :func:`mjjoint.impact.run.step_case`): in
+equality mode it is MuJoCo's ``mj_step`` of n steps in one call, in contact mode this switch.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
 import mujoco
 import numpy as np
@@ -27,7 +40,25 @@ import numpy as np
 from mjjoint.engine.scene import Scene
 from mjjoint.scene.facets import closing_equality
 
-__all__ = ["FacetSwitch"]
+__all__ = ["FacetSwitch", "stepping"]
+
+
+@contextmanager
+def stepping(scene: Scene) -> Iterator[tuple[Callable[[int], None], list[tuple[float, int, str]]]]:
+    """``(step, events)``: ``step(n)`` takes ``n`` MuJoCo steps of ``scene``, in equality mode ``mj_step`` of ``n``
+    steps in one call (no Python between them), in contact mode one step at a time with the facets switched after
+    each (:class:`FacetSwitch`: every facet closed on entry, the scene's contact mode restored on exit); ``events``
+    the switches so far (:attr:`FacetSwitch.events`; none in equality mode)."""
+    m, d = scene.model, scene.data
+    if scene.facet != "contact":
+        yield (lambda n: mujoco.mj_step(m, d, n)), []
+        return
+    switch = FacetSwitch(scene)
+    switch.close_all()
+    try:
+        yield switch.step, switch.events
+    finally:
+        switch.restore()
 
 
 class FacetSwitch:
@@ -51,6 +82,8 @@ class FacetSwitch:
         self.closed = np.ones(len(scene.levels), dtype=bool)
         self.switches = 0
         """Openings and closings so far."""
+        self.events: list[tuple[float, int, str]] = []
+        """Every switch so far: ``(time [s] at the end of its step, level (0-based), "opens" or "closes")``."""
 
     def close_all(self) -> None:
         """Every facet closed (the start: every facet pressed at rest)."""
@@ -87,12 +120,14 @@ class FacetSwitch:
         d = self.scene.data
         gap = self.sides * (self.targets - d.ten_length[self.gaps])
         force = self.compression()
-        opening = self.closed & (force < 0.0)
+        opening = self.closed & (force < 0.0) & (gap > 0.0)
         closing = ~self.closed & (gap <= 0.0)
         if not (opening.any() or closing.any()):
             return False
         self.closed = (self.closed & ~opening) | closing
         self.switches += int(opening.sum() + closing.sum())
+        self.events += [(float(d.time), int(k), "opens" if opening[k] else "closes")
+                        for k in np.flatnonzero(opening | closing)]
         self._apply()
         return True
 

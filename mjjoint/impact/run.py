@@ -43,7 +43,7 @@ import mujoco
 import numpy as np
 
 from mjjoint.engine.dynamic import INTEGRATORS
-from mjjoint.engine.facet_switch import FacetSwitch
+from mjjoint.engine.facet_switch import stepping
 from mjjoint.engine.level_states import LevelStates
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import InputError, MjjointError, MjjointWarning
@@ -671,30 +671,22 @@ def step_case(case: ImpactCase, progress=None) -> ImpactResult:
     """Step a set-up case row by row to its end and return its result: each row's MuJoCo steps in one call, or, with
     facets that open (facet mode ``contact``), one step at a time with the facets switched between them
     (:class:`mjjoint.engine.facet_switch.FacetSwitch`). ``progress``: called with the number of rows done."""
-    scene = case.scene
-    m, d = scene.model, scene.data
-    switch = FacetSwitch(scene) if scene.facet == "contact" else None
+    m = case.scene.model
     wall0 = time.perf_counter()
     try:
         case.arm()
-        if switch is not None:
-            switch.close_all()
-        for k in range(1, len(case.rows)):
-            n, m.opt.timestep = case.steps_to(k)
-            if switch is not None:
-                switch.step(n)
-            else:
-                mujoco.mj_step(m, d, n)  # n steps in one call (no Python between them)
-            case.steps += n
-            if not case.row_done(k):
-                break
-            if progress is not None:
-                progress(k + 1)
+        with stepping(case.scene) as (step, _):
+            for k in range(1, len(case.rows)):
+                n, m.opt.timestep = case.steps_to(k)
+                step(n)
+                case.steps += n
+                if not case.row_done(k):
+                    break
+                if progress is not None:
+                    progress(k + 1)
     except BaseException:
         case.restore()
         raise
     finally:
         case.arm(False)
-        if switch is not None:
-            switch.restore()
     return case.result(time.perf_counter() - wall0)

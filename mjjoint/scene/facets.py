@@ -370,7 +370,10 @@ def apply_facet_mode(model: mujoco.MjModel, mode: str, prefix: str = "") -> None
 
     In contact mode the equality that closes the facets (``facet`` of circular arcs, ``facet_h`` of a
     follower) is released and the limit of :func:`contact_gap`'s tendon set; a follower stays welded to
-    C7 and keeps its couplings, and its gap slide gets the other slides' armature (:data:`GAP_CLOSED_ARMATURE`).
+    C7 and keeps its couplings, and its gap slide gets the other slides' armature (:data:`GAP_CLOSED_ARMATURE`). A
+    changed armature changes the constants MuJoCo derives from the mass matrix at ``qpos0`` (``dof_M0``, the inverse
+    weights ``dof_invweight0``, ``body_invweight0``, ``tendon_invweight0`` that scale the constraints' softness), so
+    they are computed again (``mj_setConst``), as the compiler would have with that armature.
     Call :func:`mujoco.mj_resetData` (or set ``data.eq_active``) afterwards.
     """
     if mode not in FACET_MODES:
@@ -386,7 +389,10 @@ def apply_facet_mode(model: mujoco.MjModel, mode: str, prefix: str = "") -> None
     h = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"{prefix}facet_h")
     if h >= 0:  # the gap slide's armature: GAP_CLOSED_ARMATURE times the other slides' while held closed
         slide = float(model.dof_armature[model.jnt_dofadr[model.joint(f"{prefix}facet_x23").id]])
-        model.dof_armature[model.jnt_dofadr[h]] = slide * (GAP_CLOSED_ARMATURE if mode == "equality" else 1.0)
+        armature = slide * (GAP_CLOSED_ARMATURE if mode == "equality" else 1.0)
+        if model.dof_armature[model.jnt_dofadr[h]] != armature:
+            model.dof_armature[model.jnt_dofadr[h]] = armature
+            mujoco.mj_setConst(model, mujoco.MjData(model))
 
 
 def osculating_joint(joint: dict) -> dict:

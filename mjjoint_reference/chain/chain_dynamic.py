@@ -87,14 +87,14 @@ class ChainDynamics:
         Facets that open (:mod:`.facet_events`): three coordinates per level ``(x23, x32, h)``, the mode of each
         level in ``open``; otherwise two, every facet closed.
     followers : list of FollowerInertia, optional
-        Per level, the engine's facet follower as a part of the model (MODEL.md §17.2; bilateral facets): welded to
-        the level's superior vertebra, its joints' armature on the level's coordinates.
+        Per level, the engine's facet follower as a part of the model (MODEL.md §17.2): welded to the level's
+        superior vertebra, its joints' armature on the level's coordinates (the gap's too, unilateral).
     """
 
     def __init__(self, model: ChainModel, inertials: list[Inertial], unilateral: bool = False,
                  followers: list[FollowerInertia] | None = None):
-        if followers is not None and (unilateral or len(followers) != model.n):
-            raise InputError("followers", "one per level, with bilateral facets", followers)
+        if followers is not None and len(followers) != model.n:
+            raise InputError("followers", "one per level", followers)
         self.followers = followers
         self.model, self.inertials = model, inertials
         self.system = ChainSystem(model)
@@ -225,31 +225,39 @@ class ChainDynamics:
         return a, b
 
     def equations_full(self, _t: float, y: np.ndarray, loads) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`equations` as :class:`.facet_events.FacetModes` calls it."""
-        return self.equations(y, loads)
+        """The rows :class:`.facet_events.FacetModes` solves: :meth:`equations`, or with the followers
+        :meth:`lagrange`'s."""
+        if self.followers is None:
+            return self.equations(y, loads)
+        moving = self.moving(y)
+        return self.lagrange(y, *self.equations(y, loads, moving), moving)[:2]
 
     def instant(self, y: np.ndarray, loads) -> tuple[np.ndarray, np.ndarray, ChainPose, np.ndarray]:
         """``(q̈, F8, pose, channel rates)`` at state ``y = (q, q̇)`` (flattened) under ``loads`` (n, 3), the levels'
         facets in their modes ``open``."""
         moving = self.moving(y)
         a, b = self.equations(y, loads, moving)
-        if self.followers is not None:
-            return (*self._with_followers(y, a, b, moving), moving[0], moving[2])
-        sol = solve_modes(a, b, self.h_cols, self.f8_cols, self.open)
-        return sol[:self.n_accel], sol[self.n_accel:], moving[0], moving[2]
+        if self.followers is None:
+            sol = solve_modes(a, b, self.h_cols, self.f8_cols, self.open)
+            return sol[:self.n_accel], sol[self.n_accel:], moving[0], moving[2]
+        K, rhs, applied, bias_G = self.lagrange(y, a, b, moving)
+        qdd = solve_modes(K, rhs, self.h_cols, self.f8_cols, self.open)[:self.n_accel]
+        return qdd, self._weld_forces(moving[0], qdd, applied, bias_G), moving[0], moving[2]
 
-    def _with_followers(self, y: np.ndarray, a: np.ndarray, b: np.ndarray, moving) -> tuple[np.ndarray, np.ndarray]:
-        """``(q̈, F8)`` with the followers (MODEL.md §17.2): Lagrange's equations of the vertebrae, each carrying its
-        level's follower, and the followers' armatures; level k's F8 the normal component of the force its follower
-        exerts on vertebra k, top-down ``W_k = m_k a_Gk − N_k + m_f,k+1 a_G,k+1 + W_k+1`` (follower k + 1 hangs on
-        vertebra k by its joints)."""
-        n = self.n
+    def lagrange(self, y: np.ndarray, a: np.ndarray, b: np.ndarray,
+                 moving) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Lagrange's equations with the followers (MODEL.md §17.2), ``K q̈ − Σ_l e_h,l F8_l = rhs``: the vertebrae,
+        each carrying its level's follower, and the followers' armatures (``K`` over the c·n coordinates); unilateral,
+        each level's facet force has the column ``−e_h`` (its virtual work ``F8·δh``), bilateral none. Returns
+        ``(K with those columns, rhs, N, a_G's velocity products)`` (``N`` (n, 2): every vertebra's net force without
+        the facets, from the Newton–Euler rows ``a``, ``b`` of :meth:`equations`)."""
+        n, c = self.n, self.coords
         cp, shifted, _ = moving
-        q, qd = y[:2 * n].reshape(n, 2), y[2 * n:].reshape(n, 2)
-        bias_G = np.einsum("kcj,j->kc", shifted.J_G.imag / COMPLEX_STEP, y[2 * n:])
-        bias_theta = (shifted.J_theta.imag / COMPLEX_STEP) @ y[2 * n:]
-        K = np.zeros((2 * n, 2 * n))
-        rhs = np.zeros(2 * n)
+        q, qd = y[:c * n].reshape(n, c), y[c * n:].reshape(n, c)
+        bias_G = np.einsum("kcj,j->kc", shifted.J_G.imag / COMPLEX_STEP, y[c * n:])
+        bias_theta = (shifted.J_theta.imag / COMPLEX_STEP) @ y[c * n:]
+        K = np.zeros((c * n, c * n))
+        rhs = np.zeros(c * n)
         applied = np.empty((n, 2))
         for k, f in enumerate(self.followers):
             applied[k] = b[3 * k:3 * k + 2] + self.mass[k] * bias_G[k]  # N_k
@@ -258,17 +266,24 @@ class ChainDynamics:
             K += mass * cp.J_G[k].T @ cp.J_G[k] + inertia * np.outer(cp.J_theta[k], cp.J_theta[k])
             rhs += cp.J_G[k].T @ (applied[k] - mass * bias_G[k]) + cp.J_theta[k] * (moment - inertia * bias_theta[k])
             mu, velocity_terms = f.generalised(self.model.models[k].joint, q[k], qd[k])
-            K[2 * k:2 * k + 2, 2 * k:2 * k + 2] += np.diag(mu)
-            rhs[2 * k:2 * k + 2] -= velocity_terms
-        qdd = np.linalg.solve(K, rhs)
+            K[c * k:c * k + c, c * k:c * k + c] += np.diag(mu)
+            rhs[c * k:c * k + c] -= velocity_terms
+        if self.h_cols:
+            K = np.column_stack([K, -np.eye(c * n)[:, self.h_cols]])
+        return K, rhs, applied, bias_G
+
+    def _weld_forces(self, cp: ChainPose, qdd: np.ndarray, applied: np.ndarray, bias_G: np.ndarray) -> np.ndarray:
+        """Level k's F8 with the followers: the normal component of the force its follower exerts on vertebra k,
+        top-down ``W_k = m_k a_Gk − N_k + m_f,k+1 a_G,k+1 + W_k+1`` (follower k + 1 hangs on vertebra k by its
+        joints)."""
         accel = np.einsum("kcj,j->kc", cp.J_G, qdd) + bias_G
-        F8 = np.empty(n)
+        F8 = np.empty(self.n)
         above = np.zeros(2)  # what the follower of the level above takes from vertebra k: m_f a_G + W
-        for k in range(n - 1, -1, -1):
+        for k in range(self.n - 1, -1, -1):
             weld = self.mass[k] * accel[k] - applied[k] + above
             F8[k] = cp.normal[k] @ weld
             above = self.followers[k].mass * accel[k] + weld
-        return qdd, F8
+        return F8
 
     def rhs(self, _t: float, y: np.ndarray, loads) -> np.ndarray:
         return np.concatenate([y[self.n_accel:], self.instant(y, loads)[0]])
@@ -330,7 +345,7 @@ def solve_chain_dynamic(chain: Chain, loads: ChainLoads, *, method: str = "Radau
         Unilateral: a level's facets open where F8 would pull and close, inelastically, where they meet
         (:mod:`.facet_events`); every level starts closed.
     followers : list of FollowerInertia, optional
-        Per level, the engine's facet follower as a part of the model (MODEL.md §17.2; bilateral facets).
+        Per level, the engine's facet follower as a part of the model (MODEL.md §17.2), with either facets.
 
     Returns
     -------

@@ -42,7 +42,7 @@ from ..joint.model import SolverModel
 from ..quasistatic.hazard import Hazard
 from ..quasistatic.history import History, StepResult, level_range_warnings, result_columns, solve_bilateral
 from ..quasistatic.step import SolveRecord
-from .facet_events import MAX_EVENTS, FacetEvent, FacetModes, solve_modes
+from .facet_events import MAX_EVENTS, FacetEvent, FacetModes, check_facets, solve_modes
 from .kinematics import COMPLEX_STEP, pose, pose_in_motion
 
 METHODS = ("Radau", "BDF")
@@ -95,18 +95,24 @@ class FollowerInertia:
         Armature of each of its four slides, ``x23, y23 = f1(x23)`` and ``x32, y32 = f2(x32)``.
     hinge_armature : float
         Armature of each of its two hinges, ``θ1 = atan f1'(x23)`` and ``θ2 = atan f2'(x32)``.
+    gap_armature : float
+        Armature of its gap slide ``h`` (MODEL.md §17.1, §17.3): kinetic energy only where the facets open
+        (``h`` moves; unilateral facets), none on the contact manifold.
     """
 
     mass: float
     inertia: float
     slide_armature: float
     hinge_armature: float
+    gap_armature: float = 0.0
 
     def generalised(self, joint: Joint, q, qd) -> tuple[np.ndarray, np.ndarray]:
-        """The armatures' mass ``μ(q)`` (diagonal in ``(x23, x32)``) and their velocity terms ``½ μ'(q) q̇²``.
+        """The armatures' mass ``μ(q)`` (diagonal in ``(x23, x32)``, or ``(x23, x32, h)`` with the gap) and their
+        velocity terms ``½ μ'(q) q̇²``.
 
-        The six joints' kinetic energy is ``½ μ1(x23) ẋ23² + ½ μ2(x32) ẋ32²`` with ``μ = a_s (1 + f'²) +
-        a_h (f''/(1 + f'²))²``; Lagrange's equations give ``μ q̈ + ½ μ' q̇²``, μ' by the complex step."""
+        The seven joints' kinetic energy is ``½ μ1(x23) ẋ23² + ½ μ2(x32) ẋ32² + ½ a_g ḣ²`` with ``μ = a_s (1 + f'²) +
+        a_h (f''/(1 + f'²))²``; Lagrange's equations give ``μ q̈ + ½ μ' q̇²``, μ' by the complex step (the gap's
+        armature is constant: no velocity term)."""
         h = COMPLEX_STEP
 
         def mu(curve, x):
@@ -117,7 +123,10 @@ class FollowerInertia:
         for i, curve in enumerate((joint.t1_facet, joint.c7_facet)):
             out[i] = float(np.real(mu(curve, q[i])))
             slope[i] = float(np.imag(mu(curve, q[i] + 1j * h)) / h)
-        return out, 0.5 * slope * np.asarray(qd) ** 2
+        terms = 0.5 * slope * np.asarray(qd[:2]) ** 2
+        if len(q) == 3:
+            return np.append(out, self.gap_armature), np.append(terms, 0.0)
+        return out, terms
 
 
 @dataclass(frozen=True)
@@ -147,12 +156,19 @@ class DynamicSystem:
     inertial : Inertial
         C7's mass properties (the joint file's units).
 
-    With the joint's ``facet_contact`` "unilateral" the facets open and close (:mod:`.facet_events`): the
-    coordinates are ``(x23, x32, h)`` (the gap h, :mod:`.kinematics`), the mode in ``open``, and the three
-    Newton–Euler rows have the columns ``(q̈ (3), F8)`` (:meth:`equations_full`).
+    follower : FollowerInertia, optional
+        The engine's facet follower as a part of the model (MODEL.md §17.2).
+    unilateral : bool, optional
+        Facets that open and close (default: the joint's ``facet_contact`` is "unilateral").
+
+    With unilateral facets (:mod:`.facet_events`) the coordinates are ``(x23, x32, h)`` (the gap h,
+    :mod:`.kinematics`), the mode in ``open``, and the three Newton–Euler rows have the columns ``(q̈ (3), F8)``
+    (:meth:`equations_full`); with a follower the rows are Lagrange's equations in the coordinates, the facet force's
+    column its generalised force (``F8·δh``: the gap's unit vector).
     """
 
-    def __init__(self, model: SolverModel, inertial: Inertial, follower: FollowerInertia | None = None):
+    def __init__(self, model: SolverModel, inertial: Inertial, follower: FollowerInertia | None = None,
+                 unilateral: bool | None = None):
         if model.joint.trig != "exact":
             raise InputError("trig", "'exact' for a dynamic run (a small-angle rotation is not a rotation)",
                              model.joint.trig)
@@ -165,10 +181,8 @@ class DynamicSystem:
         self.points = np.vstack([model.P2, model.p22, inertial.com, np.zeros(2)])
         self.i_load, self.i_com, self.i_origin = n, n + 1, n + 2
         self.size = c7_size(np.vstack([model.P2, model.p22]))[1]
-        unilateral = model.joint.facet_contact == "unilateral"
-        if follower is not None and unilateral:
-            raise InputError("follower", "bilateral facets with a follower (the follower models the engine's "
-                             "equality mode)", follower)
+        if unilateral is None:
+            unilateral = model.joint.facet_contact == "unilateral"
         self.follower = follower
         self.coords = 3 if unilateral else 2
         self.n_accel = self.coords
@@ -218,18 +232,17 @@ class DynamicSystem:
         b[:2] = forces.sum(axis=0) + load - mass * bias[self.i_com]
         b[2] = (_cross(p.r[:n] - rG, forces).sum() + _cross(p.r[self.i_load] - rG, load) + loads[2]
                 - inertia * bias_gamma)
+        rows = (a, b) if self.follower is None else self._lagrange(q, qd, p, bias, bias_gamma, b)
         if matrix_only:
-            return a, b
-        if self.follower is not None:
-            qdd, F8 = self._with_follower(q, qd, p, bias, bias_gamma, b)
-            return Instant(t, y, p, x, v, P, dP_dx, dP_dv, forces, F8, qdd)
-        sol = solve_modes(a, b, self.h_cols, self.f8_cols, self.open)
-        return Instant(t, y, p, x, v, P, dP_dx, dP_dv, forces, float(sol[c]), sol[:c])
+            return rows
+        sol = solve_modes(*rows, self.h_cols, self.f8_cols, self.open)
+        F8 = float(sol[c]) if self.follower is None else self._weld_force(p, bias, sol[:c], b)
+        return Instant(t, y, p, x, v, P, dP_dx, dP_dv, forces, F8, sol[:c])
 
-    def _with_follower(self, q, qd, p, bias, bias_gamma, b) -> tuple[np.ndarray, float]:
-        """``(q̈, F8)`` of C7 with the follower (MODEL.md §17.2): Lagrange's equations of C7, the follower welded to
-        it and the follower's armatures; F8 the normal component of the force the follower exerts on C7,
-        ``n · (m a_G − F)`` (C7's own mass)."""
+    def _lagrange(self, q, qd, p, bias, bias_gamma, b) -> tuple[np.ndarray, np.ndarray]:
+        """The rows ``K q̈ − e_h F8 = rhs`` of C7 with the follower (MODEL.md §17.2): Lagrange's equations of C7, the
+        follower welded to it and the follower's armatures (``K`` c × c); unilateral, the facet force's column
+        ``−e_h`` (its virtual work ``F8·δh``), bilateral none (it does no work on the manifold)."""
         f, inertial = self.follower, self.inertial
         mass, inertia = inertial.mass + f.mass, inertial.inertia + f.inertia
         J, dgamma = p.J[self.i_com], p.dgamma
@@ -238,8 +251,16 @@ class DynamicSystem:
         mu, velocity_terms = f.generalised(self.model.joint, q, qd)
         K = mass * J.T @ J + inertia * np.outer(dgamma, dgamma) + np.diag(mu)
         rhs = J.T @ (applied - mass * bias[self.i_com]) + dgamma * (moment - inertia * bias_gamma) - velocity_terms
-        qdd = np.linalg.solve(K, rhs)
-        return qdd, float(p.normal @ (inertial.mass * (J @ qdd + bias[self.i_com]) - applied))
+        if self.coords == 3:
+            K = np.column_stack([K, -np.eye(3)[:, 2]])
+        return K, rhs
+
+    def _weld_force(self, p, bias, qdd, b) -> float:
+        """F8 with the follower: the normal component of the force the follower exerts on C7, ``n · (m a_G − F)``
+        (C7's own mass, F the element forces and the load; ``b`` C7's Newton–Euler right-hand side)."""
+        m = self.inertial.mass
+        applied = b[:2] + m * bias[self.i_com]
+        return float(p.normal @ (m * (p.J[self.i_com] @ qdd + bias[self.i_com]) - applied))
 
     def rhs(self, t: float, y: np.ndarray, loads) -> np.ndarray:
         """``ẏ = (q̇, q̈)``."""
@@ -313,7 +334,9 @@ class DynamicHistory(History):
     velocities: list[np.ndarray] = field(default_factory=list)
     integrator: list[IntegratorRecord] = field(default_factory=list)
     events: list[FacetEvent] = field(default_factory=list)
-    """Every facet opening and closing (``facet_contact`` "unilateral", :mod:`.facet_events`)."""
+    """Every facet opening and closing (unilateral facets, :mod:`.facet_events`)."""
+    facets: str = "bilateral"
+    """The facet contact integrated (:data:`.facet_events.FACET_KINDS`)."""
 
     @property
     def columns(self) -> dict[str, np.ndarray]:
@@ -323,6 +346,8 @@ class DynamicHistory(History):
             cols[name] = V[:, i]
         for name in ("steps", "nfev", "njev", "nlu"):
             cols[f"ode_{name}"] = np.array([getattr(r, name) for r in self.integrator], dtype=float)
+        if self.facets == "unilateral":
+            cols["facet_open"] = np.array([float(s.open) for s in self.steps])
         return cols
 
     def convergence_log(self) -> list[dict]:
@@ -384,7 +409,8 @@ def default_atol(model: SolverModel, loads: Loads, rtol: float) -> np.ndarray:
 
 def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = None, method: str = "Radau",
                   rtol: float = DEFAULT_RTOL, atol=None, start=None, model: SolverModel | None = None,
-                  progress=None, follower: FollowerInertia | None = None) -> DynamicHistory:
+                  progress=None, follower: FollowerInertia | None = None,
+                  facets: str | None = None) -> DynamicHistory:
     """Integrate C7's Newton–Euler equations over the load history (module docstring).
 
     Parameters
@@ -408,7 +434,10 @@ def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = Non
     progress : callable, optional
         Called with the number of finished rows.
     follower : FollowerInertia, optional
-        The engine's facet follower as a part of the model (MODEL.md §17.2; bilateral facets).
+        The engine's facet follower as a part of the model (MODEL.md §17.2), with either facets.
+    facets : {"bilateral", "unilateral"}, optional
+        Unilateral: the facets open where F8 would pull and close, inelastically, where they meet (MODEL.md §17.1),
+        with the velocity term on or off; default the joint's ``facet_contact``.
 
     Returns
     -------
@@ -428,10 +457,12 @@ def solve_dynamic(joint: Joint, loads: Loads, *, inertial: Inertial | None = Non
                          "(MODEL.md §11.1); a joint without them is massless", None)
     check_integrator(method, rtol)
     model = model or SolverModel(joint, loads.row(0))
-    system = DynamicSystem(model, inertial, follower)
+    if facets is not None:
+        check_facets(facets)
+    system = DynamicSystem(model, inertial, follower, None if facets is None else facets == "unilateral")
     atol = default_atol(model, loads, rtol) if atol is None else np.broadcast_to(np.asarray(atol, float), (4,))
     history = DynamicHistory(model, loads, f"dynamic-{method}", inertial=inertial, method=method, rtol=rtol,
-                             atol=atol)
+                             atol=atol, facets="unilateral" if system.coords == 3 else "bilateral")
     begin = time.perf_counter()
     if start is None:
         static = solve_bilateral(joint, Loads(loads.t[:1], loads.F13[:1], loads.F23[:1], loads.M3[:1]), model=model)

@@ -7,7 +7,7 @@ import pytest
 
 from mjjoint.check.compare import follower_inertia
 from mjjoint.engine.scene import Scene
-from mjjoint.scene.facets import FOLLOWER_ARMATURE, FOLLOWER_FRACTION
+from mjjoint.scene.facets import FOLLOWER_ARMATURE, FOLLOWER_FRACTION, GAP_CLOSED_ARMATURE
 from tests.helpers import ASSETS
 
 
@@ -23,9 +23,17 @@ def test_the_follower_is_read_from_the_compiled_scene():
     assert follower["hinge_armature"] == pytest.approx(FOLLOWER_ARMATURE * inertia, rel=1e-5)
 
 
-def test_no_follower_on_circles_or_in_contact_mode():
+def test_no_follower_on_circles():
     assert follower_inertia(Scene(str(ASSETS / "c7t1_circle.xml"))) is None
-    assert follower_inertia(Scene(str(ASSETS / "c7t1.xml"), facet="contact")) is None
+
+
+def test_the_gap_slide_carries_its_armature_of_each_mode():
+    """Held closed (equality mode) the gap slide h carries GAP_CLOSED_ARMATURE slides' armature; in contact mode,
+    where it moves while the facets are apart, one slide's, and the reference is given it (MODEL.md §17.2)."""
+    (closed,) = follower_inertia(Scene(str(ASSETS / "c7t1.xml")))
+    (contact,) = follower_inertia(Scene(str(ASSETS / "c7t1.xml"), facet="contact"))
+    assert closed["gap_armature"] == pytest.approx(GAP_CLOSED_ARMATURE * closed["slide_armature"], rel=1e-12)
+    assert contact["gap_armature"] == pytest.approx(contact["slide_armature"], rel=1e-12)
 
 
 def test_every_level_of_a_chain_has_its_follower():
