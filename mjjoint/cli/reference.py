@@ -59,8 +59,9 @@ def add_parser(sub) -> None:
                    help="also write every step's convergence record (residual and step per iteration)")
     p.add_argument("--facet", choices=(*FACET_CONTACT.values(), *FACET_CONTACT),
                    help="facet constraint: bilateral, the paper's (F8 may pull), or unilateral, one-sided contact, "
-                        "lost and regained (quasi-static, needs the velocity term off); equality and contact, the "
-                        "names run, compare and impact use, are the same two; default: the joint's facet_contact "
+                        "lost and regained (quasi-static: needs the velocity term off; --dynamic: either); "
+                        "equality and contact, the names run, compare and impact use, are the same two; default: "
+                        "the joint's facet_contact "
                         "(bilateral if absent)")
     p.add_argument("--tol", type=float, default=1e-9,
                    help="largest relative deviation allowed between full and reduced (default 1e-9)")
@@ -101,8 +102,9 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("loads", "a loads CSV (t,F13,F23,M3), or --dynamic --pulse PULSE.csv for a head-neck "
                          "description", None)
     overrides = physics_overrides(args)
-    if args.facet is not None:
-        overrides["facet_contact"] = FACET_CONTACT.get(args.facet, args.facet)
+    facets = None if args.facet is None else FACET_CONTACT.get(args.facet, args.facet)
+    if facets is not None and not args.dynamic:  # dynamic: solve_dynamic's facets, with the velocity term on or off
+        overrides["facet_contact"] = facets
     joint = load_joint(args.joint).with_options(**overrides)
     if joint.facet_contact == "unilateral" and args.solver == "both":
         raise InputError("--solver", "full or reduced with unilateral facets (--solver both cross-checks the two "
@@ -119,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
         row0 = units.loads(table[:1], joint.units, reading.units)[0] if reading.converts else table[0]
         raise row0_error(args.loads, reading, row0, static_force_reason(exc)) from None
     if args.dynamic:
-        return _run_dynamic(args, joint, loads, model)
+        return _run_dynamic(args, joint, loads, model, facets)
     solvers = ("full", "reduced") if args.solver == "both" else (args.solver,)
     histories = {name: _solve(joint, loads, name, model) for name in solvers}
     outputs = {"full" if args.solver != "reduced" else "reduced": args.out}
@@ -149,15 +151,17 @@ def run(args: argparse.Namespace) -> int:
     return status
 
 
-def _run_dynamic(args: argparse.Namespace, joint, loads, model: SolverModel) -> int:
-    """``--dynamic``: the dynamic reference's history, written like the quasi-static one."""
+def _run_dynamic(args: argparse.Namespace, joint, loads, model: SolverModel, facets: str | None) -> int:
+    """``--dynamic``: the dynamic reference's history, written like the quasi-static one (``facets``: ``--facet``,
+    None for the joint's ``facet_contact``)."""
     if args.solver != "full":
         print("mjjoint: error: --solver: the dynamic reference has one formulation (give --solver only without "
               "--dynamic)", file=sys.stderr)
         return ExitCode.INPUT
     with progress_bar(len(loads), f"dynamic reference ({args.method})") as bar:
         try:
-            history = solve_dynamic(joint, loads, method=args.method, rtol=args.rtol, model=model, progress=bar)
+            history = solve_dynamic(joint, loads, method=args.method, rtol=args.rtol, model=model, progress=bar,
+                                    facets=facets)
         except ReferenceInputError as exc:  # the loads' time column (a history too long to integrate) or the joint
             raise exc.in_file(str(args.loads if exc.field == "t" else args.joint)) from None
     history.write_csv(args.out)

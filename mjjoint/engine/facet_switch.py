@@ -40,7 +40,17 @@ import numpy as np
 from mjjoint.engine.scene import Scene
 from mjjoint.scene.facets import closing_equality
 
-__all__ = ["FacetSwitch", "stepping"]
+__all__ = ["GAP_REARM", "SETTLE_TIMECONSTS", "FacetSwitch", "stepping"]
+
+GAP_REARM = 1e-9
+"""[m] A level that has opened closes where its gap, closing, is ≤ 0 once it has been > 0, or ≤ −GAP_REARM before
+(module docstring): at the opening the soft equality leaves the gap at its violation, ~1e-12 m of either sign, and the
+force's sign change and the free gap's acceleration differ by its damping, so the gap may dip at first."""
+
+SETTLE_TIMECONSTS = 10.0
+"""After a closing, a level stays closed this many of its equality's ``solref`` time constants (module docstring):
+the soft equality's critically damped transient from the overlap left at the closing, ``(1 + t/τ) e^(−t/τ)``, is
+below 5e-4 of its start there, and its pulling tail is not an opening."""
 
 
 @contextmanager
@@ -80,6 +90,10 @@ class FacetSwitch:
         self.sides = np.array([lv.gap_side for lv in scene.levels])
         self.targets = np.array([lv.gap_target for lv in scene.levels])
         self.closed = np.ones(len(scene.levels), dtype=bool)
+        self.settled = np.zeros(len(scene.levels))
+        self.parted = np.zeros(len(scene.levels), dtype=bool)
+        """Per open level: whether its gap has been > 0 since it opened."""
+        """Per level the time [s] from which a closed level may open (after a closing: its transient's end)."""
         self.switches = 0
         """Openings and closings so far."""
         self.events: list[tuple[float, int, str]] = []
@@ -99,7 +113,7 @@ class FacetSwitch:
     def _apply(self) -> None:
         m, d = self.scene.model, self.scene.data
         d.eq_active[self.eqs] = self.closed
-        m.tendon_limited[self.gaps] = ~self.closed
+        m.tendon_limited[self.gaps] = 0
 
     def compression(self) -> np.ndarray:
         """Per level the closing equality's compressive force (−side·f, its row's ``efc_force``) in the data's
@@ -120,8 +134,11 @@ class FacetSwitch:
         d = self.scene.data
         gap = self.sides * (self.targets - d.ten_length[self.gaps])
         force = self.compression()
-        opening = self.closed & (force < 0.0) & (gap > 0.0)
-        closing = ~self.closed & (gap <= 0.0)
+        opening = self.closed & (force < 0.0) & (d.time >= self.settled)
+        self.parted |= ~self.closed & (gap > 0.0)
+        meeting = self.sides * d.ten_velocity[self.gaps] > 0.0  # the gap's rate < 0
+        closing = ~self.closed & meeting & ((self.parted & (gap <= 0.0)) | (gap <= -GAP_REARM))
+        self.parted[opening] = False
         if not (opening.any() or closing.any()):
             return False
         self.closed = (self.closed & ~opening) | closing
@@ -129,7 +146,34 @@ class FacetSwitch:
         self.events += [(float(d.time), int(k), "opens" if opening[k] else "closes")
                         for k in np.flatnonzero(opening | closing)]
         self._apply()
+        if closing.any():
+            self._closing_impact(closing)
         return True
+
+    def _closing_impact(self, closing: np.ndarray) -> None:
+        """The closing of the levels ``closing`` (just switched closed): the inelastic impulse, then those that
+        separate at once opened again, the others held for :data:`SETTLE_TIMECONSTS` (module docstring)."""
+        m, d = self.scene.model, self.scene.data
+        mujoco.mj_forward(m, d)
+        n = d.nefc
+        rows = np.flatnonzero(d.efc_type[:n] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+        jac = d.efc_J.reshape(n, m.nv)[rows]
+        inv_jt = np.empty_like(jac)  # rows of (M⁻¹ Jᵀ)ᵀ
+        mujoco.mj_solveM(m, d, inv_jt, jac)
+        impulse = np.linalg.lstsq(jac @ inv_jt.T, jac @ d.qvel, rcond=None)[0]  # a planar scene's rank-deficient rows
+        d.qvel[:] -= inv_jt.T @ impulse
+        self.closed[closing] = False  # each closing level free: does its gap accelerate apart?
+        self._apply()
+        mujoco.mj_forward(m, d)
+        apart = -self.sides * (_tendon_jacobian(m, d, self.gaps) @ d.qacc) > 0.0
+        for k in np.flatnonzero(closing):
+            if apart[k]:
+                self.switches += 1
+                self.events.append((float(d.time), int(k), "opens"))
+            else:
+                self.closed[k] = True
+                self.settled[k] = d.time + SETTLE_TIMECONSTS * float(m.eq_solref[self.eqs[k], 0])
+        self._apply()
 
     def step(self, n: int) -> None:
         """``n`` MuJoCo steps of the scene, the facets switched after each."""
@@ -137,3 +181,12 @@ class FacetSwitch:
         for _ in range(n):
             mujoco.mj_step(m, d)
             self.update()
+
+
+def _tendon_jacobian(m: mujoco.MjModel, d: mujoco.MjData, tendons: np.ndarray) -> np.ndarray:
+    """The dense rows (len(tendons), nv) of MuJoCo's sparse tendon Jacobian ``ten_J``."""
+    out = np.zeros((len(tendons), m.nv))
+    for row, i in enumerate(tendons):
+        a, nnz = m.ten_J_rowadr[i], m.ten_J_rownnz[i]
+        out[row, m.ten_J_colind[a:a + nnz]] = d.ten_J[a:a + nnz]
+    return out

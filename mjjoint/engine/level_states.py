@@ -128,7 +128,8 @@ class LevelStack:
             ca, sa, p12 = self.cos_a[k], self.sin_a[k], self.p12[k]
             w0, w1 = contact[0] - p12[0], contact[1] - p12[1]
             x23, y23 = ca * w0 + sa * w1, -sa * w0 + ca * w1
-            w0, w1 = contact[0] - o3[0], contact[1] - o3[1]
+            sr2 = sr1 + self.span[k]  # C7's point on the common normal (the T1 point while the facets touch)
+            w0, w1 = c2[0] + sr2 * n0 - o3[0], c2[1] + sr2 * n1 - o3[1]
             rows[k] = (x23, y23, cm * w0 + sm * w1, -sm * w0 + cm * w1, *o3, *contact, n0, n1)
         for k in self.followers:  # the follower's common-normal points (polynomial curves; C7's is h along the normal)
             lv = self.levels[k]
