@@ -9,17 +9,24 @@ fades the row leaves and rejoins the constraint set at single steps, and the for
 of newtons (the chatter of docs/VALIDATION.md §7). So a level is kept in one of two modes:
 
 * **closed**: the equality that holds it shut (:func:`mjjoint.scene.facets.closing_equality`, the bilateral
-  constraint), its limit off. The facet moves exactly as the bilateral one (the same soft equality) until, at the
-  end of a step, its compressive force ``−side·f`` (f the equality row's force) is below 0 with the gap
-  (:meth:`mjjoint.engine.scene.Level.facet_gap`) above 0: it opens. A soft equality that carries the force
-  quasi-statically is violated in proportion to it (the gap > 0 exactly where it pulls), so this is the force's
-  sign change; but the equality that has just closed a facet with the gap < 0 and closing (critically damped,
-  ``solref`` (2·dt, 1)) pulls at the tail of its transient, as the overlap and its rate fade together, and opening
-  there would hand the elastic part of the soft closing back as a rebound (measured: a 2 ms bounce of the
-  physiological joint's facets, F8 4e-2 of range off the reference's inelastic closing). With the gap's condition
-  the closing stays inelastic, as the reference's impact law (docs/MODEL.md §17.1);
-* **open**: the equality off, the limit on (it takes a closing impact within the step). When the gap is ≤ 0 at the
-  end of a step it closes: the equality on, the limit off.
+  constraint). The facet moves exactly as the bilateral one (the same soft equality) until its compressive force
+  ``−side·f`` (f the equality row's force) is below 0 at the end of a step: it opens;
+* **open**: no facet row (the equality off, and the gap limit off too while the switch runs). When the gap
+  (:meth:`mjjoint.engine.scene.Level.facet_gap`) is ≤ 0 and closing at the end of a step it closes, once the gap
+  has been > 0 since the level opened (or, before, where it is ≤ −:data:`GAP_REARM`): at an opening the soft
+  equality leaves the gap at its violation, of either sign.
+
+**The closing impact** is the reference's (docs/MODEL.md §17.1): perfectly inelastic, frictionless,
+momentum-consistent. At the switch the overlap of at most one step is removed, the positions moved onto the closed
+contact by the least mass-weighted step that leaves every other active equality row where it is (``Δq = −M⁻¹Jᵀ
+(J M⁻¹ Jᵀ)⁺ r``, r the closing rows' violations and 0 for the others), and the velocities are projected so that
+every active equality row (the closing level's, the other closed levels', the followers' welds and couplings) has
+zero rate: ``Δv = −M⁻¹Jᵀ (J M⁻¹ Jᵀ)⁺ J v`` (M MuJoCo's mass matrix, armature included; the pseudo-inverse for the
+planar scene's empty out-of-plane rows). A closing level whose gap then accelerates apart with its facet free
+(MuJoCo's ``J q̈`` of the gap tendon) opens again at once (the reference's closing whose F8 would pull). Without
+the projections the soft constraint took the closing over a few of its time constants and gave part of the
+overlap's elastic energy back as a rebound (the physiological joint's facets bounced for 2 ms, F8 4e-2 of range off
+the reference).
 
 The switches are located to one time step (the reference's events to 4 machine epsilons on its continuous
 extension), so the instants converge at first order in dt.
@@ -40,17 +47,12 @@ import numpy as np
 from mjjoint.engine.scene import Scene
 from mjjoint.scene.facets import closing_equality
 
-__all__ = ["GAP_REARM", "SETTLE_TIMECONSTS", "FacetSwitch", "stepping"]
+__all__ = ["GAP_REARM", "FacetSwitch", "stepping"]
 
 GAP_REARM = 1e-9
 """[m] A level that has opened closes where its gap, closing, is ≤ 0 once it has been > 0, or ≤ −GAP_REARM before
 (module docstring): at the opening the soft equality leaves the gap at its violation, ~1e-12 m of either sign, and the
 force's sign change and the free gap's acceleration differ by its damping, so the gap may dip at first."""
-
-SETTLE_TIMECONSTS = 10.0
-"""After a closing, a level stays closed this many of its equality's ``solref`` time constants (module docstring):
-the soft equality's critically damped transient from the overlap left at the closing, ``(1 + t/τ) e^(−t/τ)``, is
-below 5e-4 of its start there, and its pulling tail is not an opening."""
 
 
 @contextmanager
@@ -90,10 +92,8 @@ class FacetSwitch:
         self.sides = np.array([lv.gap_side for lv in scene.levels])
         self.targets = np.array([lv.gap_target for lv in scene.levels])
         self.closed = np.ones(len(scene.levels), dtype=bool)
-        self.settled = np.zeros(len(scene.levels))
         self.parted = np.zeros(len(scene.levels), dtype=bool)
         """Per open level: whether its gap has been > 0 since it opened."""
-        """Per level the time [s] from which a closed level may open (after a closing: its transient's end)."""
         self.switches = 0
         """Openings and closings so far."""
         self.events: list[tuple[float, int, str]] = []
@@ -134,7 +134,7 @@ class FacetSwitch:
         d = self.scene.data
         gap = self.sides * (self.targets - d.ten_length[self.gaps])
         force = self.compression()
-        opening = self.closed & (force < 0.0) & (d.time >= self.settled)
+        opening = self.closed & (force < 0.0)
         self.parted |= ~self.closed & (gap > 0.0)
         meeting = self.sides * d.ten_velocity[self.gaps] > 0.0  # the gap's rate < 0
         closing = ~self.closed & meeting & ((self.parted & (gap <= 0.0)) | (gap <= -GAP_REARM))
@@ -151,17 +151,15 @@ class FacetSwitch:
         return True
 
     def _closing_impact(self, closing: np.ndarray) -> None:
-        """The closing of the levels ``closing`` (just switched closed): the inelastic impulse, then those that
-        separate at once opened again, the others held for :data:`SETTLE_TIMECONSTS` (module docstring)."""
+        """The closing of the levels ``closing`` (just switched closed; module docstring): the state projected onto
+        their closed contact, the inelastic impulse, then those that separate at once opened again."""
         m, d = self.scene.model, self.scene.data
-        mujoco.mj_forward(m, d)
-        n = d.nefc
-        rows = np.flatnonzero(d.efc_type[:n] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-        jac = d.efc_J.reshape(n, m.nv)[rows]
-        inv_jt = np.empty_like(jac)  # rows of (M⁻¹ Jᵀ)ᵀ
-        mujoco.mj_solveM(m, d, inv_jt, jac)
-        impulse = np.linalg.lstsq(jac @ inv_jt.T, jac @ d.qvel, rcond=None)[0]  # a planar scene's rank-deficient rows
-        d.qvel[:] -= inv_jt.T @ impulse
+        rows, jac, inv_jt, gram = self._equality_rows()
+        overlap = np.where(np.isin(d.efc_id[rows], self.eqs[closing]), d.efc_pos[rows], 0.0)
+        step = -inv_jt.T @ np.linalg.lstsq(gram, overlap, rcond=None)[0]  # onto the closed contact, nothing else
+        mujoco.mj_integratePos(m, d.qpos, step, 1.0)
+        _, jac, inv_jt, gram = self._equality_rows()
+        d.qvel[:] -= inv_jt.T @ np.linalg.lstsq(gram, jac @ d.qvel, rcond=None)[0]
         self.closed[closing] = False  # each closing level free: does its gap accelerate apart?
         self._apply()
         mujoco.mj_forward(m, d)
@@ -172,8 +170,19 @@ class FacetSwitch:
                 self.events.append((float(d.time), int(k), "opens"))
             else:
                 self.closed[k] = True
-                self.settled[k] = d.time + SETTLE_TIMECONSTS * float(m.eq_solref[self.eqs[k], 0])
         self._apply()
+
+    def _equality_rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """At the data's state (forwarded here): the active equality rows' indices, their Jacobian J, ``(M⁻¹ Jᵀ)ᵀ``
+        and ``J M⁻¹ Jᵀ`` (rank-deficient in a planar scene: empty out-of-plane rows)."""
+        m, d = self.scene.model, self.scene.data
+        mujoco.mj_forward(m, d)
+        n = d.nefc
+        rows = np.flatnonzero(d.efc_type[:n] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+        jac = d.efc_J.reshape(n, m.nv)[rows]
+        inv_jt = np.empty_like(jac)
+        mujoco.mj_solveM(m, d, inv_jt, jac)
+        return rows, jac, inv_jt, jac @ inv_jt.T
 
     def step(self, n: int) -> None:
         """``n`` MuJoCo steps of the scene, the facets switched after each."""

@@ -22,9 +22,9 @@ def _stepped(scene: Scene, switch: FacetSwitch, loads: np.ndarray, steps: int) -
         mujoco.mj_step2(m, d)
         mujoco.mj_forward(m, d)
         before = switch.closed[0]
-        force = switch.compression()[0]
+        force, gap = switch.compression()[0], scene.levels[0].facet_gap(d)
         switch.update()
-        out.append((bool(before), float(force), scene.levels[0].facet_gap(d)))
+        out.append((bool(before), float(force), gap))
     return out
 
 
@@ -48,6 +48,35 @@ def test_the_facet_opens_where_its_equality_pulls_and_closes_where_the_gap_close
     j = next(i for i, (closed, _, _) in enumerate(pushed) if closed)
     assert pushed[j - 1][2] <= 0.0 < min(gap for _, _, gap in pushed[:j - 1])  # closed as the gap closed
     assert switch.closed[0] and switch.switches == 2
+
+
+def test_a_closing_is_an_inelastic_impact_onto_the_contact():
+    """At the closing switch the state is projected onto the closed contact: the overlap of the step removed and the
+    gap's rate 0 (the reference's inelastic impulse, docs/MODEL.md §17.3), the other facet rows kept."""
+    scene = Scene(DEFAULT, facet="contact")
+    scene.reset()
+    m, d = scene.model, scene.data
+    m.opt.integrator, m.opt.timestep = mujoco.mjtIntegrator.mjINT_EULER, 1e-5
+    switch = FacetSwitch(scene)
+    switch.close_all()
+    f13, f23, m3 = scene.loads0
+    _stepped(scene, switch, np.array([f13, -20.0 * f23, m3]), 400)
+    assert not switch.closed[0]
+    level = scene.levels[0]
+    for _ in range(2000):  # pushed back, until the switch closes it
+        mujoco.mj_step1(m, d)
+        d.qfrc_applied[:] = scene.load_force(np.array([f13, 20.0 * f23, m3]))
+        mujoco.mj_step2(m, d)
+        mujoco.mj_forward(m, d)
+        gap, rate = level.facet_gap(d), -level.gap_side * d.ten_velocity[level.gap]
+        if switch.update():
+            break
+    assert switch.closed[0] and gap <= 0.0 and rate < -1e-4  # m/s: it met the facet, closing
+    mujoco.mj_forward(m, d)
+    assert abs(level.facet_gap(d)) < 1e-15  # m: no overlap left
+    assert abs(-level.gap_side * d.ten_velocity[level.gap]) < 1e-12 * abs(rate)  # no closing rate left
+    weld = np.flatnonzero(d.efc_id[:d.nefc] == m.equality("facet_weld").id)
+    assert np.abs(d.efc_vel[weld]).max() < 1e-11 * abs(rate)  # the follower stays welded (1.3e-12 measured)
     switch.restore()
     assert scene.model.tendon_limited[scene.levels[0].gap] == 1
 
