@@ -26,17 +26,21 @@ PHYSIO = str(ASSETS / "c7t1_physio.xml")
 ALPHA35 = str(ASSETS / "c7t1_alpha35.xml")
 
 
-def flexion_history(path: str, peak: float, rows_s: float = 1e-3) -> np.ndarray:
-    """The module docstring's history [SI] on the scene ``path`` (the physiological joint from its neutral loads)."""
-    f13, f23, m0 = neutral_loads(units.SI) if path == PHYSIO else Scene(path).loads0
-    t = np.arange(0.0, 0.110 + 1e-12, rows_s)
-    m3 = m0 + np.interp(t, [0.0, 0.040, 0.050, 0.090], [0.0, peak, peak, 0.0])
+def flexion_history(start: tuple[float, float, float], peak: float, duration: float = 0.110) -> np.ndarray:
+    """The module docstring's history [SI] from the loads ``start`` (rows every ms; ``duration`` < 110 ms: every phase
+    shortened in proportion)."""
+    f13, f23, m0 = start
+    t = np.arange(0.0, duration + 1e-12, 1e-3)
+    m3 = m0 + np.interp(t, np.array([0.0, 0.040, 0.050, 0.090]) * duration / 0.110, [0.0, peak, peak, 0.0])
     return np.column_stack([t, np.full_like(t, f13), np.full_like(t, f23), m3])
 
 
 def _run(path: str, peak: float, model: str, velocity: bool, timestep: float = 5e-6):
-    options = replace(Options.of(Scene(path).joint), element_model=model, velocity_enabled=velocity)
-    return compare(path, flexion_history(path, peak), mode="dynamic", facet="contact", options=options,
+    """The single joint ``path`` (the physiological one from its neutral loads) in the flexion history."""
+    scene = Scene(path)
+    start = neutral_loads(units.SI) if path == PHYSIO else scene.loads0
+    options = replace(Options.of(scene.joint), element_model=model, velocity_enabled=velocity)
+    return compare(path, flexion_history(start, peak), mode="dynamic", facet="contact", options=options,
                    timestep=timestep)
 
 
@@ -97,3 +101,18 @@ def test_circular_facets_that_open_and_close_within_1e_4():
     facets close; every quantity within 1e-4 of range at 2.5e-6 s (at the default 5e-6 s, 1.1e-4: the closings'
     instants converge at first order, docs/VALIDATION.md §8)."""
     _check(_run(CIRCLE, 3.5, "component", False, timestep=2.5e-6), BOUNDS["dynamic_circle"], timestep=2.5e-6)
+
+
+@pytest.mark.slow
+def test_a_two_level_chain_whose_facets_open_and_close_within_1e_3(tmp_path):
+    """The shipped chain's two lowest levels (parabolic facets, each with its follower), the flexion history on the
+    top vertebra in 66 ms: both levels open and close (level 1 closes, pulls at once, closes again). Measured
+    (docs/VALIDATION.md §8): see the bound's row."""
+    from tests.engine.test_chain import DESCRIPTION, LOADS0, _chain_loads, _scene
+
+    path = str(_scene(DESCRIPTION, tmp_path / "two.xml", levels=2))
+    scene = Scene(path)
+    c = compare(path, _chain_loads(flexion_history(tuple(LOADS0), 3.5, duration=0.066), 2), mode="dynamic",
+                facet="contact", options=replace(scene.options, velocity_enabled=True))
+    assert {e["level"] for e in c.settings["facet_events"]} == {1, 2}
+    _check(c, BOUNDS["dynamic_polynomial_contact"])

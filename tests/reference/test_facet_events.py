@@ -137,3 +137,43 @@ def test_a_one_level_chain_opens_and_closes_as_the_single_joint():
     for name in ("gamma", "F8", "f3_x", "f7_y", "O3_x"):
         scale = np.abs(ref[name]).max()
         assert np.abs(cols[f"L1.{name}"] - ref[name]).max() <= 1e-8 * scale, name
+
+
+@pytest.mark.slow
+def test_the_follower_with_facets_that_open():
+    """The engine's follower with unilateral facets (MODEL.md §17.2): one without inertia is the plain run (events,
+    and columns to 1e-10 of their scale, the integrator's tolerance: Lagrange's rows against Newton–Euler's); one with mass, inertia and armature changes the motion, and its gap slide's armature
+    changes it only once the facets are open (to 1e-12 before the first opening); the same through the chain's
+    formulation (a one-level chain, 1e-8); the velocity term on (the joint's ``facet_contact`` bilateral, the
+    run's ``facets`` unilateral)."""
+    from mjjoint_reference.dynamic.dynamic import FollowerInertia
+
+    joint = _physio("unilateral")
+    loads = _flexion(rows=11, duration=0.02)
+    plain = solve_dynamic(joint, loads)
+    zero = solve_dynamic(joint, loads, follower=FollowerInertia(0.0, 0.0, 0.0, 0.0, 0.0))
+    assert [e.kind for e in zero.events] == [e.kind for e in plain.events] == ["opens", "closes"]
+    for name in ("gamma", "F8", "x23"):
+        scale = np.abs(plain.columns[name]).max()
+        assert np.abs(zero.columns[name] - plain.columns[name]).max() <= 1e-10 * scale, name
+    m, inertia = INERTIAL["mass"], INERTIAL["inertia"]
+    follower = FollowerInertia(0.005 * m, 0.005 * inertia, 0.001 * m, 0.001 * inertia, 0.0)
+    heavy_gap = FollowerInertia(0.005 * m, 0.005 * inertia, 0.001 * m, 0.001 * inertia, 0.1 * m)
+    a, b = (solve_dynamic(joint, loads, follower=f) for f in (follower, heavy_gap))
+    before = loads.t < a.events[0].t
+    assert np.abs(a.columns["gamma"][before] - b.columns["gamma"][before]).max() <= 1e-12
+    assert np.abs(a.columns["gamma"] - b.columns["gamma"]).max() > 1e-6  # rad: the gap's armature moves
+    assert np.abs(a.columns["gamma"] - plain.columns["gamma"]).max() > 1e-6
+    obj = json.loads((DATA / "c7t1_physiological.json").read_text(encoding="utf-8"))
+    obj.update(inertial=dict(INERTIAL), element_model="axial")
+    chain = parse_chain(stacked_chain(obj, ["T1", "C7"]))
+    history = solve_chain_dynamic(chain, ChainLoads.at_top(loads, chain), facets="unilateral", followers=[heavy_gap])
+    assert [e.kind for e in history.events] == [e.kind for e in b.events]
+    for name in ("gamma", "F8"):
+        scale = np.abs(b.columns[name]).max()
+        assert np.abs(history.columns[f"L1.{name}"] - b.columns[name]).max() <= 1e-8 * scale, name
+    damped = load_joint({**json.loads((DATA / "c7t1_physiological.json").read_text(encoding="utf-8")),
+                         "inertial": dict(INERTIAL), "element_model": "axial"}).with_options(velocity_enabled=True)
+    assert damped.law_form != "off" and damped.facet_contact == "bilateral"  # A5 = 0: the term is there, of no size
+    opened = solve_dynamic(damped, loads, follower=follower, facets="unilateral")
+    assert opened.events and opened.events[0].kind == "opens" and "facet_open" in opened.columns
