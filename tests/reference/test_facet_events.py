@@ -142,10 +142,10 @@ def test_a_one_level_chain_opens_and_closes_as_the_single_joint():
 @pytest.mark.slow
 def test_the_follower_with_facets_that_open():
     """The engine's follower with unilateral facets (MODEL.md §17.2): one without inertia is the plain run (events,
-    and columns to 1e-10 of their scale, the integrator's tolerance: Lagrange's rows against Newton–Euler's); one with mass, inertia and armature changes the motion, and its gap slide's armature
-    changes it only once the facets are open (to 1e-12 before the first opening); the same through the chain's
-    formulation (a one-level chain, 1e-8); the velocity term on (the joint's ``facet_contact`` bilateral, the
-    run's ``facets`` unilateral)."""
+    and columns to 1e-10 of their scale, the integrator's tolerance: Lagrange's rows against Newton–Euler's); one
+    with mass, inertia and armature changes the motion, and its gap slide's armature changes it only once the facets
+    are open (to 1e-12 before the first opening); the same through the chain's formulation (a one-level chain, 1e-8);
+    the velocity term on (the joint's ``facet_contact`` bilateral, the run's ``facets`` unilateral)."""
     from mjjoint_reference.dynamic.dynamic import FollowerInertia
 
     joint = _physio("unilateral")
