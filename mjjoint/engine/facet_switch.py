@@ -9,17 +9,37 @@ fades the row leaves and rejoins the constraint set at single steps, and the for
 of newtons (the chatter of docs/VALIDATION.md §7). So a level is kept in one of two modes:
 
 * **closed**: the equality that holds it shut (:func:`mjjoint.scene.facets.closing_equality`, the bilateral
-  constraint), its limit off. The facet moves exactly as the bilateral one (the same soft equality) until its
-  compressive force ``−side·f`` (f the equality row's force) falls below 0 at the end of a step: it opens;
-* **open**: the equality off, the limit on (it takes a closing impact within the step, critically damped,
-  ``solref`` (2·dt, 1)). When the gap (:meth:`mjjoint.engine.scene.Level.facet_gap`) is ≤ 0 at the end of a step it
-  closes: the equality on, the limit off. A closing whose force then pulls opens again at the next step.
+  constraint). The facet moves exactly as the bilateral one (the same soft equality) until its compressive force
+  ``−side·f`` (f the equality row's force) is below 0 at the end of a step: it opens;
+* **open**: no facet row (the equality off, and the gap limit off too while the switch runs). When the gap
+  (:meth:`mjjoint.engine.scene.Level.facet_gap`) is ≤ 0 and closing at the end of a step it closes, once the gap
+  has been > 0 since the level opened (or, before, where it is ≤ −:data:`GAP_REARM`): at an opening the soft
+  equality leaves the gap at its violation, of either sign.
+
+**The closing impact** is the reference's (docs/MODEL.md §17.1): perfectly inelastic, frictionless,
+momentum-consistent. At the switch the overlap of at most one step is removed, the positions moved onto the closed
+contact by the least mass-weighted step that leaves every other active equality row where it is (``Δq = −M⁻¹Jᵀ
+(J M⁻¹ Jᵀ)⁺ r``, r the closing rows' violations and 0 for the others), and the velocities are projected so that
+every active equality row (the closing level's, the other closed levels', the followers' welds and couplings) has
+zero rate: ``Δv = −M⁻¹Jᵀ (J M⁻¹ Jᵀ)⁺ J v`` (M MuJoCo's mass matrix, armature included; the pseudo-inverse for the
+planar scene's empty out-of-plane rows). A closing level whose gap then accelerates apart with its facet free
+(MuJoCo's ``J q̈`` of the gap tendon) opens again at once (the reference's closing whose F8 would pull). Without
+the projections the soft constraint took the closing over a few of its time constants and gave part of the
+overlap's elastic energy back as a rebound (the physiological joint's facets bounced for 2 ms, F8 4e-2 of range off
+the reference).
 
 The switches are located to one time step (the reference's events to 4 machine epsilons on its continuous
 extension), so the instants converge at first order in dt.
+
+Every stepping of a scene goes through :func:`stepping` (the single joint's and the chain's dynamic runs,
+:func:`mjjoint.engine.dynamic.run_dynamic`, and the head–neck impact, :func:`mjjoint.impact.run.step_case`): in
+equality mode it is MuJoCo's ``mj_step`` of n steps in one call, in contact mode this switch.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
 import mujoco
 import numpy as np
@@ -27,7 +47,30 @@ import numpy as np
 from mjjoint.engine.scene import Scene
 from mjjoint.scene.facets import closing_equality
 
-__all__ = ["FacetSwitch"]
+__all__ = ["GAP_REARM", "FacetSwitch", "stepping"]
+
+GAP_REARM = 1e-9
+"""[m] A level that has opened closes where its gap, closing, is ≤ 0 once it has been > 0, or ≤ −GAP_REARM before
+(module docstring): at the opening the soft equality leaves the gap at its violation, ~1e-12 m of either sign, and the
+force's sign change and the free gap's acceleration differ by its damping, so the gap may dip at first."""
+
+
+@contextmanager
+def stepping(scene: Scene) -> Iterator[tuple[Callable[[int], None], list[tuple[float, int, str]]]]:
+    """``(step, events)``: ``step(n)`` takes ``n`` MuJoCo steps of ``scene``, in equality mode ``mj_step`` of ``n``
+    steps in one call (no Python between them), in contact mode one step at a time with the facets switched after
+    each (:class:`FacetSwitch`: every facet closed on entry, the scene's contact mode restored on exit); ``events``
+    the switches so far (:attr:`FacetSwitch.events`; none in equality mode)."""
+    m, d = scene.model, scene.data
+    if scene.facet != "contact":
+        yield (lambda n: mujoco.mj_step(m, d, n)), []
+        return
+    switch = FacetSwitch(scene)
+    switch.close_all()
+    try:
+        yield switch.step, switch.events
+    finally:
+        switch.restore()
 
 
 class FacetSwitch:
@@ -49,8 +92,12 @@ class FacetSwitch:
         self.sides = np.array([lv.gap_side for lv in scene.levels])
         self.targets = np.array([lv.gap_target for lv in scene.levels])
         self.closed = np.ones(len(scene.levels), dtype=bool)
+        self.parted = np.zeros(len(scene.levels), dtype=bool)
+        """Per open level: whether its gap has been > 0 since it opened."""
         self.switches = 0
         """Openings and closings so far."""
+        self.events: list[tuple[float, int, str]] = []
+        """Every switch so far: ``(time [s] at the end of its step, level (0-based), "opens" or "closes")``."""
 
     def close_all(self) -> None:
         """Every facet closed (the start: every facet pressed at rest)."""
@@ -66,7 +113,7 @@ class FacetSwitch:
     def _apply(self) -> None:
         m, d = self.scene.model, self.scene.data
         d.eq_active[self.eqs] = self.closed
-        m.tendon_limited[self.gaps] = ~self.closed
+        m.tendon_limited[self.gaps] = 0
 
     def compression(self) -> np.ndarray:
         """Per level the closing equality's compressive force (−side·f, its row's ``efc_force``) in the data's
@@ -88,13 +135,54 @@ class FacetSwitch:
         gap = self.sides * (self.targets - d.ten_length[self.gaps])
         force = self.compression()
         opening = self.closed & (force < 0.0)
-        closing = ~self.closed & (gap <= 0.0)
+        self.parted |= ~self.closed & (gap > 0.0)
+        meeting = self.sides * d.ten_velocity[self.gaps] > 0.0  # the gap's rate < 0
+        closing = ~self.closed & meeting & ((self.parted & (gap <= 0.0)) | (gap <= -GAP_REARM))
+        self.parted[opening] = False
         if not (opening.any() or closing.any()):
             return False
         self.closed = (self.closed & ~opening) | closing
         self.switches += int(opening.sum() + closing.sum())
+        self.events += [(float(d.time), int(k), "opens" if opening[k] else "closes")
+                        for k in np.flatnonzero(opening | closing)]
         self._apply()
+        if closing.any():
+            self._closing_impact(closing)
         return True
+
+    def _closing_impact(self, closing: np.ndarray) -> None:
+        """The closing of the levels ``closing`` (just switched closed; module docstring): the state projected onto
+        their closed contact, the inelastic impulse, then those that separate at once opened again."""
+        m, d = self.scene.model, self.scene.data
+        rows, jac, inv_jt, gram = self._equality_rows()
+        overlap = np.where(np.isin(d.efc_id[rows], self.eqs[closing]), d.efc_pos[rows], 0.0)
+        step = -inv_jt.T @ np.linalg.lstsq(gram, overlap, rcond=None)[0]  # onto the closed contact, nothing else
+        mujoco.mj_integratePos(m, d.qpos, step, 1.0)
+        _, jac, inv_jt, gram = self._equality_rows()
+        d.qvel[:] -= inv_jt.T @ np.linalg.lstsq(gram, jac @ d.qvel, rcond=None)[0]
+        self.closed[closing] = False  # each closing level free: does its gap accelerate apart?
+        self._apply()
+        mujoco.mj_forward(m, d)
+        apart = -self.sides * (_tendon_jacobian(m, d, self.gaps) @ d.qacc) > 0.0
+        for k in np.flatnonzero(closing):
+            if apart[k]:
+                self.switches += 1
+                self.events.append((float(d.time), int(k), "opens"))
+            else:
+                self.closed[k] = True
+        self._apply()
+
+    def _equality_rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """At the data's state (forwarded here): the active equality rows' indices, their Jacobian J, ``(M⁻¹ Jᵀ)ᵀ``
+        and ``J M⁻¹ Jᵀ`` (rank-deficient in a planar scene: empty out-of-plane rows)."""
+        m, d = self.scene.model, self.scene.data
+        mujoco.mj_forward(m, d)
+        n = d.nefc
+        rows = np.flatnonzero(d.efc_type[:n] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+        jac = d.efc_J.reshape(n, m.nv)[rows]
+        inv_jt = np.empty_like(jac)
+        mujoco.mj_solveM(m, d, inv_jt, jac)
+        return rows, jac, inv_jt, jac @ inv_jt.T
 
     def step(self, n: int) -> None:
         """``n`` MuJoCo steps of the scene, the facets switched after each."""
@@ -102,3 +190,12 @@ class FacetSwitch:
         for _ in range(n):
             mujoco.mj_step(m, d)
             self.update()
+
+
+def _tendon_jacobian(m: mujoco.MjModel, d: mujoco.MjData, tendons: np.ndarray) -> np.ndarray:
+    """The dense rows (len(tendons), nv) of MuJoCo's sparse tendon Jacobian ``ten_J``."""
+    out = np.zeros((len(tendons), m.nv))
+    for row, i in enumerate(tendons):
+        a, nnz = m.ten_J_rowadr[i], m.ten_J_rownnz[i]
+        out[row, m.ten_J_colind[a:a + nnz]] = d.ten_J[a:a + nnz]
+    return out
