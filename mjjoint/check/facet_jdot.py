@@ -12,26 +12,17 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-__all__ = ["JDOT_STEP", "gap_error_of_jdot", "tendon_jdot"]
+from mjjoint.engine.exact_facets import JDOT_STEP, tendon_jdots
 
-#: The step [s] of the central difference along q̇ (the positions move by q̇ · JDOT_STEP).
-JDOT_STEP = 1e-6
+__all__ = ["JDOT_STEP", "gap_error_of_jdot", "tendon_jdot"]
 
 
 def tendon_jdot(model: mujoco.MjModel, data: mujoco.MjData, tendon: int, scratch: mujoco.MjData | None = None
                 ) -> float:
-    """``J̇q̇`` of ``tendon`` [m/s² for a spatial tendon] at the state of ``data``: the derivative of the tendon's rate
-    ``J(q) q̇`` along ``q̇`` at fixed ``q̇``, by a central difference of :data:`JDOT_STEP` (``data`` is not changed;
-    ``scratch`` a spare :class:`mujoco.MjData` of ``model``)."""
-    work = scratch if scratch is not None else mujoco.MjData(model)
-    rates = []
-    for sign in (1.0, -1.0):
-        mujoco.mj_copyData(work, model, data)
-        mujoco.mj_integratePos(model, work.qpos, data.qvel, sign * JDOT_STEP)
-        mujoco.mj_fwdPosition(model, work)
-        mujoco.mj_fwdVelocity(model, work)  # the tendon's rate J(q ± ε q̇) q̇
-        rates.append(float(work.ten_velocity[tendon]))
-    return (rates[0] - rates[1]) / (2.0 * JDOT_STEP)
+    """``J̇q̇`` of ``tendon`` [m/s² for a spatial tendon] at the state of ``data``
+    (:func:`mjjoint.engine.exact_facets.tendon_jdots`: a central difference of :data:`JDOT_STEP` along ``q̇``;
+    ``data`` is not changed; ``scratch`` a spare :class:`mujoco.MjData` of ``model``)."""
+    return float(tendon_jdots(model, data, [tendon], scratch)[0])
 
 
 def gap_error_of_jdot(jdot: float, solref: np.ndarray, solimp: np.ndarray) -> float:

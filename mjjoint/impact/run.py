@@ -43,6 +43,7 @@ import mujoco
 import numpy as np
 
 from mjjoint.engine.dynamic import INTEGRATORS
+from mjjoint.engine.exact_facets import exact_outputs
 from mjjoint.engine.facet_switch import FacetSwitch
 from mjjoint.engine.level_states import LevelStates
 from mjjoint.engine.scene import Scene
@@ -113,19 +114,19 @@ ACCURACY_BASIS = ("largest |engine - dynamic reference| / range (floored, DESIGN
                   "cached reference)")
 """What a :class:`Setting`'s accuracy is measured on."""
 
-PRECISE_SETTING = Setting("RK4", DEFAULT_TIMESTEP, 1e-4, 4.06e-5, 1.9e-6)
+PRECISE_SETTING = Setting("RK4", DEFAULT_TIMESTEP, 1e-4, 5.82e-6, 1.45e-6)
 """RK4 at 1e-5 s: today's settings, those of :func:`run_impact` and of the ``--reference`` cross-check (its bound
 1e-4)."""
-DEFAULT_SETTING = Setting("RK4", 1.25e-5, 1e-3, 4.12e-5, 2.0e-6)
+DEFAULT_SETTING = Setting("RK4", 1.25e-5, 1e-3, 2.02e-5, 1.45e-6)
 """``mjjoint impact``'s default: the fastest setting within 1e-3 of range over the whole 299 ms that stays so under
 0.8 and 1.2 times the pulse (``benchmarks/impact_precision.py``, docs/VALIDATION.md §7 "Work and precision"). RK4
-at 1.25e-5 s measures 4.1e-5 (the truncation error is RK4's), and 6.8e-6 from RK4 at 5e-6 s at 1.2 times the pulse.
-It is the last step of the diagram below the stability edge of the folded neck past the validity horizon: RK4 at
-1.4e-5 s (36 steps a 0.5 ms row) measures 4.1e-5 too under the mean pulse, but under 1.2 times it a posterior arch
-ligament's force rings (0.52 of range); at 1.45e-5 s it rings under the mean pulse (0.41, at 1.5e-5 s 0.29, at
-2e-5 s 0.83). So the accuracy stated for other pulses is 1e-3, not the 4.1e-5 measured on this one. Semi-implicit
-Euler, implicitfast, implicit and discrete measure 1.1e-3 even at 5e-6 s (first order), every integrator diverges
-from 5e-5 s on."""
+at 1.25e-5 s measures 2.0e-5 (C2–C3's disc: RK4's truncation error; 5.8e-6 at 1e-5 s, 1.7e-6 at 5e-6 s), and 6.8e-6
+from RK4 at 5e-6 s at 1.2 times the pulse. It is the last step of the diagram below the stability edge of the folded
+neck past the validity horizon: RK4 at 1.4e-5 s (36 steps a 0.5 ms row) measures 1.5e-5 under the mean pulse, but
+under 1.2 times it a posterior arch ligament's force rings (0.52 of range); at 1.45e-5 s it rings under the mean
+pulse (0.41, at 1.5e-5 s 0.29, at 2e-5 s 0.83). So the accuracy stated for other pulses is 1e-3, not the 2.0e-5
+measured on this one. Semi-implicit Euler, implicitfast, implicit and discrete measure 1.1e-3 even at 5e-6 s (first
+order), every integrator diverges from 5e-5 s on."""
 SETTINGS = (DEFAULT_SETTING, PRECISE_SETTING)
 """The measured settings, fastest first."""
 
@@ -384,6 +385,8 @@ class ImpactCase:
         d.qvel[base] = motion.initial_velocity()
         self._bodies = {"head": m.body(HEAD_BODY).id, "T1": m.body(scene.chain.vertebrae[0]).id}
         self._oc = m.site(OC_SITE).id
+        self._scratch = mujoco.MjData(m)
+        """A spare data of the scene's model (the facets' J̇q̇ at each output row, :func:`exact_outputs`)."""
         self._qpos = {k: int(m.jnt_qposadr[m.joint(k).id]) for k in BASE_JOINTS}
         self._level_keys = [(f"L{k}.rot_deg", f"L{k}.F8", [f"L{k}.{e.name}" for e in level.joint.elements],
                              level.joint.gamma) for k, level in enumerate(scene.levels, start=1)]
@@ -475,11 +478,13 @@ class ImpactCase:
         m, d = self.scene.model, self.scene.data
         bodies = self._bodies
         mujoco.mj_forward(m, d)
-        mujoco.mj_rnePostConstraint(m, d)
         raw = np.empty(self._width)
         lay = self._layout
-        for (kind, ident), part in zip(self._accelerations, ("acc_head", "acc_oc", "acc_t1"), strict=True):
-            mujoco.mj_objectAcceleration(m, d, kind, ident, raw[lay[part]], 0)
+        with exact_outputs(m, d, self._scratch):  # the rigid facets' accelerations and F8 at this state
+            mujoco.mj_rnePostConstraint(m, d)
+            for (kind, ident), part in zip(self._accelerations, ("acc_head", "acc_oc", "acc_t1"), strict=True):
+                mujoco.mj_objectAcceleration(m, d, kind, ident, raw[lay[part]], 0)
+            states = self.scene.level_states(native_laws=True)
         raw[0] = t
         raw[lay["qpos"]] = d.qpos[self._row_qpos]
         raw[lay["head_angle"]] = _angle_y(d.xmat[bodies["head"]].reshape(3, 3))
@@ -488,7 +493,6 @@ class ImpactCase:
         raw[lay["t1mat"]] = d.xmat[bodies["T1"]]
         raw[lay["head_xipos"]] = d.xipos[bodies["head"]]
         raw[lay["t1_xpos"]] = d.xpos[bodies["T1"]]
-        states = self.scene.level_states(native_laws=True)
         raw[lay["gamma"]] = states.gamma
         raw[lay["F8"]] = states.F8
         raw[lay["elements"]] = np.hypot(states.forces[:, 0], states.forces[:, 1])

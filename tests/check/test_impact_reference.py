@@ -212,3 +212,22 @@ def test_the_physiological_neck_on_its_two_joint_upper_neck_agrees_with_the_refe
         assert abs(engine[joint][0] - reference[joint][0]) < 1e-5
     result = compare_impact(engine, reference, BOUNDS["dynamic_circle"], column_floors(description["head"]))
     assert result["pass"], result["worst"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["head_neck_physio.xml", "head_neck_muscle.xml"])
+def test_the_physiological_necks_agree_with_the_reference_in_the_gentle_pulse(gentle, name):
+    """The gentle pulse on the physiological neck (its two-joint upper neck), without and with its muscles: every
+    column within the bound (measured 8.1e-6 of range, L2.F8, and 2.0e-6, L1.F8). The acceleration-level columns are
+    the rigid facets' at each row (mjjoint/engine/exact_facets.py): MuJoCo's own soft facet forces there are
+    1.5e-4 and 1.6e-4 off (head α; MODEL.md §17.4), a constant fraction of J̇q̇ at every time step. (That a wrong
+    head or C1 is found: the tests above.)"""
+    scene = Scene(str(scene_path(name)))
+    engine = run_impact(scene, read_pulse(gentle)).columns
+    description = head_neck_description(scene.model)
+    history = reference_impact(description, gentle, rtol=1e-8)
+    assert history.failure is None
+    result = compare_impact(engine, history.columns, BOUNDS["dynamic_circle"], column_floors(description["head"]))
+    assert result["pass"], result["worst"]
+    assert result["worst"]["relative"] < 0.2 * BOUNDS["dynamic_circle"]
+    assert np.ptp(history.columns["head_alpha"]) > 20.0 and np.ptp(history.columns["L1.F8"]) > 20.0  # loaded

@@ -20,13 +20,25 @@ from tests.recorded_versions import on_recorded_versions
 
 #: The first 100 ms of the NBDL impact of assets/head_neck.xml at RK4 1e-5 s, every column, computed with
 #: ``run_impact(scene, pulse, duration=0.1)``; ``_meta``: steps, start residual, base tracking, start omega^2. Made at
-#: main's fa06589 and made again when the tissue plugin's component model came to map its forces through one wrench
-#: per body (mjjoint/engine/native/tissue.c, a change of rounding only): against the first recording every column
-#: within 1.2e-7 of its range (the facet forces F8; the head rotation 2e-15, Fz 8.6e-11), as another release.
+#: main's fa06589, made again when the tissue plugin's component model came to map its forces through one wrench
+#: per body (mjjoint/engine/native/tissue.c, a change of rounding only: against the first recording every column
+#: within 1.2e-7 of its range, the facet forces F8; the head rotation 2e-15, Fz 8.6e-11, as another release), and
+#: again when the run came to record the rigid facets' accelerations and forces at each row instead of MuJoCo's soft
+#: constraint's (mjjoint/engine/exact_facets.py, MODEL.md §17.4): the trajectory and every column of the state bit
+#: for bit, the acceleration-level columns (:data:`ACCELERATION_LEVEL`) by up to 8.4e-6 of their range (L3.F8).
 MAIN = Path(__file__).parent / "data" / "impact_rk4_1e-5_main.npz"
 #: The same run as first recorded, at fa06589 (per-element Jacobians in the plugin), kept to hold today's code to it.
 FIRST = Path(__file__).parent / "data" / "impact_rk4_1e-5_fa06589.npz"
 BENCHMARK = Path(__file__).parents[2] / "benchmarks" / "impact_precision.py"
+
+ACCELERATION_LEVEL = ("head_alpha", "head_ax", "head_az", "Fx", "Fz", "My", "T1_ax_local", "OC_ax_local")
+"""The columns at the acceleration level (with every level's ``F8``): the rigid facets' since the stored run was
+last made; the first recording has MuJoCo's soft constraint's there."""
+
+SOFT_FORCE_TOL = 1e-5
+"""The first recording's acceleration-level columns (MuJoCo's soft facet constraint) against today's (the rigid
+facets' at the same states), per column, relative to its range: the soft constraint's own error at the sampled
+states, measured 8.4e-6 (L3.F8; head α 5.7e-6, Fz 5.1e-6) over these 100 ms (MODEL.md §17.4)."""
 
 OTHER_RELEASE_TOL = 1e-6
 """The stored run against another MuJoCo or numpy release, per column, relative to its range: another release's
@@ -57,15 +69,23 @@ def test_today_s_settings_give_main_s_results_bit_for_bit():
 
 @pytest.mark.slow
 def test_today_s_code_gives_the_first_recorded_results_within_a_change_of_rounding():
-    """Against the run as first recorded (before the plugin's per-body wrenches), every column within
-    :data:`OTHER_RELEASE_TOL` of its range: a change of the arithmetic's order, not of the results (measured 1.2e-7,
-    the facet forces), on any version."""
+    """Against the run as first recorded (before the plugin's per-body wrenches and the rigid facets' outputs), every
+    column of the state within :data:`OTHER_RELEASE_TOL` of its range: a change of the arithmetic's order, not of
+    the results (measured 1.2e-7), on any version; the acceleration-level columns within :data:`SOFT_FORCE_TOL`, the
+    soft constraint's error the rigid facets' outputs leave out (measured 8.4e-6), and beyond rounding (the first
+    recording's are MuJoCo's soft forces)."""
     first = np.load(FIRST)
     result = run_impact(Scene(str(scene_path("head_neck.xml"))), read_pulse(data_path(NBDL_PULSE)), duration=0.1)
     assert list(result.columns) == [k for k in first.files if k != "_meta"]
+    soft = []
     for name, values in result.columns.items():
         span = float(np.ptp(first[name]))
-        np.testing.assert_allclose(values, first[name], rtol=0, atol=OTHER_RELEASE_TOL * span, err_msg=name)
+        acceleration = name in ACCELERATION_LEVEL or name.endswith(".F8")
+        tol = SOFT_FORCE_TOL if acceleration else OTHER_RELEASE_TOL
+        np.testing.assert_allclose(values, first[name], rtol=0, atol=tol * span, err_msg=name)
+        if name.endswith(".F8"):
+            soft.append(float(np.max(np.abs(values - first[name]))) / span)
+    assert min(soft) > 5 * OTHER_RELEASE_TOL  # the facet forces are not the soft ones
     assert result.steps == first["_meta"][0]
 
 
