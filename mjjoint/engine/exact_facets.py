@@ -60,16 +60,6 @@ def facet_rows(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
     return rows[keep]
 
 
-def _dense_jacobian(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
-    """``efc_J`` as a dense (nefc, nv) matrix, whichever MuJoCo stores."""
-    n = data.nefc
-    if not mujoco.mj_isSparse(model):
-        return data.efc_J[:n * model.nv].reshape(n, model.nv)
-    out = np.zeros((n, model.nv))
-    mujoco.mju_sparse2dense(out, data.efc_J, data.efc_J_rownnz[:n], data.efc_J_rowadr[:n], data.efc_J_colind)
-    return out
-
-
 @dataclass(frozen=True)
 class ExactFacets:
     """The rigid facets' solution at one state: ``qacc`` (nv,), the facet rows of ``efc_force`` (``rows``) and their
@@ -88,15 +78,14 @@ def exact_facet_accelerations(model: mujoco.MjModel, data: mujoco.MjData, scratc
     """The accelerations and facet forces of the rigid facets at the forwarded state of ``data`` (module
     docstring); ``data`` is not changed."""
     rows = facet_rows(model, data)
-    jac = _dense_jacobian(model, data)
-    J = jac[rows]
+    J = data.efc_J.reshape(data.nefc, model.nv)[rows]  # dense: Scene sets mjJAC_DENSE
     other = data.qfrc_constraint - J.T @ data.efc_force[rows]  # every other row as MuJoCo has it
     f = data.qfrc_smooth + other
-    jdot = tendon_jdots(model, data, model.eq_obj1id[data.efc_id[rows]], scratch)
     minv_f = np.empty((1, model.nv))
     mujoco.mj_solveM(model, data, minv_f, f[None, :])
-    if rows.size == 0:
-        return ExactFacets(minv_f[0], rows, np.zeros(0), jdot, other)
+    if rows.size == 0:  # every facet open (contact mode)
+        return ExactFacets(minv_f[0], rows, np.zeros(0), np.zeros(0), other)
+    jdot = tendon_jdots(model, data, model.eq_obj1id[data.efc_id[rows]], scratch)
     minv_jt = np.empty((rows.size, model.nv))
     mujoco.mj_solveM(model, data, minv_jt, np.ascontiguousarray(J))
     force = np.linalg.solve(J @ minv_jt.T, -jdot - J @ minv_f[0])

@@ -19,7 +19,10 @@ and the delayed stretch reflex); no control callback.
 
 The run starts at rest in the engine's own static equilibrium under gravity with T1 held (Newton's method on the
 neck's and the head's degrees of freedom, the same at every time step: :mod:`mjjoint.impact.start`), then samples the
-state at the pulse's times, judging every sample against the model's range (:mod:`mjjoint.impact.validity`).
+state at the pulse's times, judging every sample against the model's range (:mod:`mjjoint.impact.validity`). A
+sample's accelerations and facet forces are the rigid facets' at MuJoCo's state
+(:func:`mjjoint.engine.exact_facets.exact_outputs`, docs/MODEL.md §17.4), not MuJoCo's soft constraint's, which miss
+them by a fixed fraction of the facets' J̇q̇ at a step's end; the state itself is MuJoCo's.
 
 A run that leaves physics is stopped as **diverged** (:func:`divergence`: a non-finite value, MuJoCo's accelerations
 reset, a level beyond :data:`DIVERGED_ROTATION_DEG` or the head or C0–C2 beyond :data:`DIVERGED_HEAD_ROTATION_DEG`,
