@@ -7,7 +7,12 @@ bytes: the file layout may change, the values may not (the solver's iteration co
 recorded with, tests/recorded_versions.py). The impact values were recorded again when the tissue plugin's component
 model came to map its forces through one wrench per body (``mjjoint/engine/native/tissue.c``, a change of rounding
 only): against the earlier recording every value within 4.9e-9 of itself (Fz's minimum) but the NIC, the noise of a
-neck at rest (6.6e-10 against 2.1e-9 m²/s²), all within :data:`IMPACT_OTHER_RELEASE_RTOL`.
+neck at rest (6.6e-10 against 2.1e-9 m²/s²), all within :data:`IMPACT_OTHER_RELEASE_RTOL`. They were recorded
+again when the impact run came to record the rigid facets' accelerations and forces at each row instead of MuJoCo's
+soft constraint's (``mjjoint/engine/exact_facets.py``, docs/MODEL.md §17.4; the trajectory unchanged): the values of
+the acceleration level move by at most 2.5e-5 of themselves (Fx's minimum; the facet force peaks 2.0e-5, Fz's maximum
+9.7e-6, the Nij 6.8e-6), the facet-tension warnings' forces in their fifth digit, the NIC, the noise of a neck at rest,
+from 2.1e-9 to −1.2e-8 m²/s².
 """
 
 from __future__ import annotations
