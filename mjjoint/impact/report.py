@@ -52,14 +52,16 @@ def _read_data_csv(name: str) -> dict[str, np.ndarray]:
 
 
 def nbdl_subject(pid: str) -> tuple[Pulse, np.ndarray, np.ndarray]:
-    """One NBDL volunteer: their T1 pulse (SI), and the times [s] and head rotation [deg] measured."""
+    """One NBDL volunteer: their T1 pulse (SI; ``az`` SAE-downward, the negative of ``t1_subjects.csv``'s
+    superior-positive z, ``mjjoint/data/neck/nbdl_15g/README.md``), and the times [s] and head rotation [deg]
+    measured."""
     if pid not in NBDL_SUBJECTS:
         raise InputError("pid", f"one of {NBDL_SUBJECTS}", pid)
     t1 = _read_data_csv("neck/nbdl_15g/t1_subjects.csv")
     head = _read_data_csv("neck/nbdl_15g/head_rotation_subjects.csv")
     t = t1["t_ms"] * 1e-3
     g = STANDARD_GRAVITY
-    pulse = Pulse(t, t1[f"t1_ax_g.{pid}"] * g, t1[f"t1_az_g.{pid}"] * g, np.radians(t1[f"t1_rot_deg.{pid}"]),
+    pulse = Pulse(t, t1[f"t1_ax_g.{pid}"] * g, -t1[f"t1_az_g.{pid}"] * g, np.radians(t1[f"t1_rot_deg.{pid}"]),
                   f"NBDL PID {pid}")
     return pulse, head["t_ms"] * 1e-3, head[f"head_rot_deg.{pid}"]
 

@@ -95,9 +95,11 @@ CHANNELS = (
             "the source's Head YrotDisp [deg]"),
     Channel("head_x_rel_t1_mm", "head CG x displacement relative to T1 (anterior +)", "mm",
             _from_start_mm("head_x_rel_T1"),
-            "the source's Head XDisp - T1 XDisp [mm] (both relative to the sled: the sled's motion cancels)"),
+            "the source's Head XDisp - T1 XDisp [mm] at 8 g (both relative to the sled: the sled's motion cancels), "
+            "its Head XDisp at 15 g (already relative to T1; README.md)"),
     Channel("head_z_rel_t1_mm", "head CG z displacement relative to T1", "mm", _from_start_mm("head_z_rel_T1"),
-            "the source's Head ZDisp - T1 ZDisp [mm], sign as in the source (read as superior +: README.md)"),
+            "the source's Head ZDisp - T1 ZDisp [mm] at 8 g, its Head ZDisp at 15 g (already relative to T1), sign "
+            "as in the source (superior +: README.md)"),
     Channel("head_ax_g", "head CG x acceleration (anterior +)", "g", lambda c: c["head_ax"] / STANDARD_GRAVITY,
             "the source's Head XAccel [g]"),
     Channel("head_az_g", "head CG z acceleration", "g", lambda c: c["head_az"] / STANDARD_GRAVITY,

@@ -6,10 +6,15 @@ per signal, ``NBDL <g>g Frontal - <signal>.mat`` (``responseCurves(i).specId``, 
 :func:`scipy.io.loadmat`; numbers only are written (6 significant digits), each file with a header naming its
 source, commit, units and transcription choices (the folders' README.md say more).
 
-Writes, for the 8 g severity, the files the 15 g one ships (:data:`SEVERITY_FILES`: the mean T1 pulse in
-``eddy-pulse/1``, the T1 signals and head rotation per volunteer, mean ± 1 SD of the head), and for both severities
-the seven rated channels per volunteer (``channels/<channel>.csv``, :data:`mjjoint.impact.volunteers.CHANNELS`) and
-their ARCGen corridors (``corridors/<channel>.csv``, :mod:`mjjoint.tools.nbdl_corridors`).
+Writes, for each severity, :data:`SEVERITY_FILES` (the mean T1 pulse in ``eddy-pulse/1``, the T1 signals and head
+rotation per volunteer, mean ± 1 SD of the head), the seven rated channels per volunteer (``channels/<channel>.csv``,
+:data:`mjjoint.impact.volunteers.CHANNELS`) and their ARCGen corridors (``corridors/<channel>.csv``,
+:mod:`mjjoint.tools.nbdl_corridors`).
+
+The source's z is superior-positive (its head z relative to T1 falls 120–343 mm in flexion, and its z displacements
+are the double integrals of its z accelerations): the rated channels keep it (the model's Z); the pulse's ``az``, SAE z
+downward by the ``eddy-pulse/1`` format, is its negative (:func:`sae_z`); ``t1_subjects.csv`` keeps the source's
+numbers and says so.
 
 Units as read (checked, not stated in the source): time ms, accelerations g, displacements mm, head rotation deg,
 head angular acceleration rad/s², T1 rotation deg at 15 g but **rad at 8 g** (its volunteers' T1 peaks at 0.16–0.29,
@@ -32,7 +37,8 @@ from mjjoint.errors import InputError
 from mjjoint.impact.volunteers import CHANNELS, SEVERITIES, Severity
 from mjjoint.output.files import write_text_atomic
 
-__all__ = ["COMMIT", "REPOSITORY", "channel_curves", "main", "read_signal", "write_channels", "write_severity_files"]
+__all__ = ["COMMIT", "REPOSITORY", "channel_curves", "main", "read_signal", "sae_z", "write_channels",
+           "write_severity_files"]
 
 REPOSITORY = "IMMC-UWaterloo/ARCGen"
 COMMIT = "dc2b5d116e86366c9225e2ce4c33112d3a487c30"
@@ -41,8 +47,14 @@ COMMIT = "dc2b5d116e86366c9225e2ce4c33112d3a487c30"
 T1_ROTATION_IN_RADIANS = {"8g": True, "15g": False}
 """Whether the source's ``T1 YrotDisp`` of a severity is in rad (converted to deg) or already in deg."""
 
+HEAD_DISPLACEMENT_RELATIVE_TO_T1 = {"8g": False, "15g": True}
+"""Whether the source's ``Head XDisp`` and ``Head ZDisp`` of a severity are already relative to T1 (checked: at 15 g
+each volunteer's equals the double integral of its head's minus T1's acceleration to 0.33 mm, x and z, while its
+``T1 XDisp`` and ``T1 ZDisp`` reach 83–116 and 63–146 mm) or relative to the sled like ``T1 XDisp`` (8 g: the head's z
+is the double integral of its own z acceleration to 0.18 mm, head − T1 that of the difference to 0.14 mm)."""
+
 SEVERITY_FILES = ("pulse_t1_mean.csv", "t1_subjects.csv", "head_rotation_subjects.csv", "head_corridors.csv")
-"""What the 8 g folder gets in the 15 g folder's formats (README.md there)."""
+"""The T1 pulse and head files of each severity (``nbdl_15g/README.md``)."""
 
 
 def read_signal(folder: Path, severity: Severity, signal: str) -> dict[str, np.ndarray]:
@@ -75,18 +87,24 @@ def _t1_rotation_deg(folder: Path, severity: Severity) -> dict[str, np.ndarray]:
 
 def channel_curves(folder: Path, severity: Severity) -> dict[str, dict[str, np.ndarray]]:
     """The rated channels per volunteer in the model's axes (:data:`mjjoint.impact.volunteers.CHANNELS`): head
-    rotation, head x and z displacement relative to T1 (head − T1, both relative to the sled in the source, so the
-    sled's motion cancels), head x and z acceleration, head angular acceleration, T1 rotation (deg)."""
+    rotation, head x and z displacement relative to T1 (head − T1 where the source's head is relative to the sled,
+    whose motion then cancels; the head's own where it is already relative to T1,
+    :data:`HEAD_DISPLACEMENT_RELATIVE_TO_T1`), head x and z acceleration, head angular acceleration, T1 rotation
+    (deg)."""
     def signal(name: str) -> dict[str, np.ndarray]:
         return read_signal(folder, severity, name)
 
-    def minus(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-        return {k: v if k == "t_ms" else v - b[k] for k, v in a.items()}
+    def relative_to_t1(axis: str) -> dict[str, np.ndarray]:
+        head = signal(f"Head {axis}Disp")
+        if HEAD_DISPLACEMENT_RELATIVE_TO_T1[severity.key]:
+            return head
+        t1 = signal(f"T1 {axis}Disp")
+        return {k: v if k == "t_ms" else v - t1[k] for k, v in head.items()}
 
     sources: dict[str, Callable[[], dict[str, np.ndarray]]] = {
         "head_rot_deg": lambda: signal("Head YrotDisp"),
-        "head_x_rel_t1_mm": lambda: minus(signal("Head XDisp"), signal("T1 XDisp")),
-        "head_z_rel_t1_mm": lambda: minus(signal("Head ZDisp"), signal("T1 ZDisp")),
+        "head_x_rel_t1_mm": lambda: relative_to_t1("X"),
+        "head_z_rel_t1_mm": lambda: relative_to_t1("Z"),
         "head_ax_g": lambda: signal("Head XAccel"),
         "head_az_g": lambda: signal("Head ZAccel"),
         "head_alpha_rad_s2": lambda: signal("Head YrotAccel"),
@@ -126,24 +144,35 @@ def write_channels(folder: Path, severity: Severity, out: Path) -> list[Path]:
     return written
 
 
+def sae_z(superior: np.ndarray) -> np.ndarray:
+    """The SAE z component (downward, the ``eddy-pulse/1`` pulse's ``az``) of the source's superior-positive z
+    (0 stays 0, not −0)."""
+    return 0.0 - superior
+
+
 def write_severity_files(folder: Path, severity: Severity, out: Path) -> list[Path]:
-    """Write :data:`SEVERITY_FILES` for ``severity`` in the 15 g folder's formats."""
+    """Write :data:`SEVERITY_FILES` for ``severity``: the pulse's ``az`` is :func:`sae_z` of the volunteers' mean T1
+    z acceleration; ``t1_subjects.csv`` keeps the source's superior-positive z (its header says so)."""
     pids = severity.pids
     ax, az = read_signal(folder, severity, "T1 XAccel"), read_signal(folder, severity, "T1 ZAccel")
     rot = _t1_rotation_deg(folder, severity)
     t = ax["t_ms"]
-    mean = [np.mean([s[p] for p in pids], axis=0) for s in (ax, az, rot)]
+    mean_ax, mean_az, mean_rot = (np.mean([s[p] for p in pids], axis=0) for s in (ax, az, rot))
     n, pid_text = len(pids), " ".join(pids)
     files = {
         "pulse_t1_mean.csv": (
             f"# eddy-pulse/1: the pointwise mean T1 pulse of the {n} NBDL {severity.label} frontal volunteers "
             f"(PID {pid_text}); README.md\n"
             "# frame: ax anterior (SAE x), az SAE z (downward), theta SAE +y (flexion positive); accelerations "
-            "kinematic, lab frame moving with the initial sled speed (README.md)\n"
-            "# units: t=ms ax=g az=g theta=deg\n" + _table(["t", "ax", "az", "theta"], [t, *mean])),
+            "kinematic, lab frame moving with the initial sled speed; az = -(the source's superior-positive z) "
+            "(README.md)\n"
+            "# units: t=ms ax=g az=g theta=deg\n"
+            + _table(["t", "ax", "az", "theta"], [t, mean_ax, sae_z(mean_az), mean_rot])),
         "t1_subjects.csv": (
             f"# NBDL {severity.label} frontal sled volunteers: T1 kinematics per subject (PID), public copy of "
-            f"{REPOSITORY} (README.md)\n# units: t_ms ms, t1_ax_g g, t1_az_g g, t1_rot_deg deg\n"
+            f"{REPOSITORY} (README.md)\n# axes: the source's numbers: t1_ax_g anterior, t1_az_g superior-positive "
+            "(not SAE; the pulse's az is its negative), t1_rot_deg flexion positive\n"
+            "# units: t_ms ms, t1_ax_g g, t1_az_g g, t1_rot_deg deg\n"
             + _table(["t_ms", *(f"{k}.{p}" for p in pids for k in ("t1_ax_g", "t1_az_g", "t1_rot_deg"))],
                      [t, *(s[p] for p in pids for s in (ax, az, rot))])),
     }
@@ -191,9 +220,7 @@ def main(argv: list[str] | None = None) -> int:
 
     for severity in SEVERITIES.values():
         out = severity.path
-        written = write_channels(args.source, severity, out)
-        if severity.key == "8g":
-            written += write_severity_files(args.source, severity, out)
+        written = write_channels(args.source, severity, out) + write_severity_files(args.source, severity, out)
         written += write_corridors(out)
         for path in written:
             print(f"wrote {path}")
