@@ -1,5 +1,6 @@
 """Impact run settings (mjjoint/impact/run.py): today's results kept bit for bit, the stated-accuracy defaults."""
 
+import dataclasses
 import importlib.util
 import itertools
 import json
@@ -22,9 +23,13 @@ from tests.recorded_versions import on_recorded_versions
 #: ``run_impact(scene, pulse, duration=0.1)``; ``_meta``: steps, start residual, base tracking, start omega^2. Made at
 #: main's fa06589 and made again when the tissue plugin's component model came to map its forces through one wrench
 #: per body (mjjoint/engine/native/tissue.c, a change of rounding only): against the first recording every column
-#: within 1.2e-7 of its range (the facet forces F8; the head rotation 2e-15, Fz 8.6e-11), as another release.
+#: within 1.2e-7 of its range (the facet forces F8; the head rotation 2e-15, Fz 8.6e-11), as another release. Made
+#: again when the shipped pulse's az became SAE-downward, the negative of the source's superior-positive T1 z
+#: (mjjoint/data/neck/nbdl_15g/README.md; a change of the input: the head rotation moves by 0.90 deg within 100 ms);
+#: the run before, driven by the pulse with az negated back, is the stored one bit for bit (checked at the change).
 MAIN = Path(__file__).parent / "data" / "impact_rk4_1e-5_main.npz"
-#: The same run as first recorded, at fa06589 (per-element Jacobians in the plugin), kept to hold today's code to it.
+#: The same run as first recorded, at fa06589 (per-element Jacobians in the plugin), kept to hold today's code to it:
+#: driven, as then, by the pulse with the az of that time (:func:`_pulse_as_first_recorded`).
 FIRST = Path(__file__).parent / "data" / "impact_rk4_1e-5_fa06589.npz"
 BENCHMARK = Path(__file__).parents[2] / "benchmarks" / "impact_precision.py"
 
@@ -57,16 +62,23 @@ def test_today_s_settings_give_main_s_results_bit_for_bit():
 
 @pytest.mark.slow
 def test_today_s_code_gives_the_first_recorded_results_within_a_change_of_rounding():
-    """Against the run as first recorded (before the plugin's per-body wrenches), every column within
-    :data:`OTHER_RELEASE_TOL` of its range: a change of the arithmetic's order, not of the results (measured 1.2e-7,
-    the facet forces), on any version."""
+    """Against the run as first recorded (before the plugin's per-body wrenches; the pulse's az of that time),
+    every column within :data:`OTHER_RELEASE_TOL` of its range: a change of the arithmetic's order, not of the results
+    (measured 1.2e-7, the facet forces), on any version."""
     first = np.load(FIRST)
-    result = run_impact(Scene(str(scene_path("head_neck.xml"))), read_pulse(data_path(NBDL_PULSE)), duration=0.1)
+    result = run_impact(Scene(str(scene_path("head_neck.xml"))), _pulse_as_first_recorded(), duration=0.1)
     assert list(result.columns) == [k for k in first.files if k != "_meta"]
     for name, values in result.columns.items():
         span = float(np.ptp(first[name]))
         np.testing.assert_allclose(values, first[name], rtol=0, atol=OTHER_RELEASE_TOL * span, err_msg=name)
     assert result.steps == first["_meta"][0]
+
+
+def _pulse_as_first_recorded():
+    """The shipped pulse as it was when :data:`FIRST` was recorded: its az the source's superior-positive T1 z,
+    the negative of today's SAE-downward one (the same numbers, negated exactly)."""
+    pulse = read_pulse(data_path(NBDL_PULSE))
+    return dataclasses.replace(pulse, az=-pulse.az)
 
 
 def test_the_accuracy_picks_the_fastest_measured_setting_within_it_and_refuses_what_none_meets():
