@@ -95,9 +95,10 @@ ACTIVATION = {
             "assumption. threshold: 0.01 L0 of stretch, this project's choice (no source): without one the delayed "
             "reflex is unstable at rest (gain 3: the head drifts 16 deg in 2 s at rest; with it, rest stays rest). "
             "gain: CALIBRATED on the NBDL 15 g mean pulse only (docs/CHAIN.md section 10), over the grid 0, 3, 10, "
-            "50 at co-contraction 0.05 and 0, 10 at 0.1: no point of it keeps the run valid past 80.5 ms (the "
-            "C7-T1 posterior longitudinal ligament's shear leaves its law's rising branch first, at every point); "
-            "50 puts the head nearest the volunteers' mean at 120 and 150 ms"),
+            "50 at co-contraction 0.05 and 0, 10 at 0.1 (threshold 0.01 at every point): no point of it keeps the "
+            "run valid past 82.0 ms (the C7-T1 posterior longitudinal ligament's shear leaves its law's rising "
+            "branch first, at every point); 50 puts the head nearest the volunteers' mean at 120 and 150 ms (0.6 "
+            "and 0.9 deg off)"),
     },
     "source": (
         "baseline: the co-contraction level every muscle's own baseline is balanced around (balance); 0.05, the "
