@@ -113,19 +113,19 @@ ACCURACY_BASIS = ("largest |engine - dynamic reference| / range (floored, DESIGN
                   "cached reference)")
 """What a :class:`Setting`'s accuracy is measured on."""
 
-PRECISE_SETTING = Setting("RK4", DEFAULT_TIMESTEP, 1e-4, 4.06e-5, 1.9e-6)
+PRECISE_SETTING = Setting("RK4", DEFAULT_TIMESTEP, 1e-4, 3.74e-5, 5.0e-6)
 """RK4 at 1e-5 s: today's settings, those of :func:`run_impact` and of the ``--reference`` cross-check (its bound
 1e-4)."""
-DEFAULT_SETTING = Setting("RK4", 1.25e-5, 1e-3, 4.12e-5, 2.0e-6)
-"""``mjjoint impact``'s default: the fastest setting within 1e-3 of range over the whole 299 ms that stays so under
-0.8 and 1.2 times the pulse (``benchmarks/impact_precision.py``, docs/VALIDATION.md §7 "Work and precision"). RK4
-at 1.25e-5 s measures 4.1e-5 (the truncation error is RK4's), and 6.8e-6 from RK4 at 5e-6 s at 1.2 times the pulse.
-It is the last step of the diagram below the stability edge of the folded neck past the validity horizon: RK4 at
-1.4e-5 s (36 steps a 0.5 ms row) measures 4.1e-5 too under the mean pulse, but under 1.2 times it a posterior arch
-ligament's force rings (0.52 of range); at 1.45e-5 s it rings under the mean pulse (0.41, at 1.5e-5 s 0.29, at
-2e-5 s 0.83). So the accuracy stated for other pulses is 1e-3, not the 4.1e-5 measured on this one. Semi-implicit
-Euler, implicitfast, implicit and discrete measure 1.1e-3 even at 5e-6 s (first order), every integrator diverges
-from 5e-5 s on."""
+DEFAULT_SETTING = Setting("RK4", 1.25e-5, 1e-3, 3.62e-5, 6.6e-6)
+"""``mjjoint impact``'s default, chosen as the fastest setting within 1e-3 of range over the whole 299 ms that stays
+so under 0.8 and 1.2 times the pulse (``benchmarks/impact_precision.py``, docs/VALIDATION.md §7 "Work and
+precision"). RK4 at 1.25e-5 s measures 3.6e-5 (the truncation error is RK4's). On the shipped pulse the rule
+picks RK4 at 1.4e-5 s (36 steps a 0.5 ms row: 3.4e-5 under the mean pulse, 1.1e-5 and 1.2e-5 from RK4 at 5e-6 s
+under 0.8 and 1.2 times it); the default has not been moved there: the stability edge of the folded neck past the
+validity horizon lies just beyond it (at 1.45e-5 s and 1.5e-5 s a posterior arch ligament's force rings under 1.2
+times the pulse, 0.29 and 0.59 of range; at 2e-5 s under the mean pulse, 0.84). So the accuracy stated for other
+pulses is 1e-3, not the 3.6e-5 measured on this one. Semi-implicit Euler, implicitfast, implicit and discrete
+measure 1.1e-3 even at 5e-6 s (first order), every integrator diverges from 5e-5 s on."""
 SETTINGS = (DEFAULT_SETTING, PRECISE_SETTING)
 """The measured settings, fastest first."""
 

@@ -47,7 +47,7 @@ def test_unwrap_removes_whole_turns():
 @pytest.mark.slow
 def test_the_physiological_run_stops_where_a_level_folds_and_keeps_the_rows_before():
     """The shipped physiological neck under the NBDL pulse: before this check it ran on to 40,000 g and 2995 deg
-    levels (review of 2026-12-16); now it stops at the first row past the limits (measured: L1 at 110.5 ms)."""
+    levels (review of 2026-12-16); now it stops at the first row past the limits (measured: L1 at 108.5 ms)."""
     from mjjoint.engine.scene import Scene
     from mjjoint.impact.pulse import read_pulse
     from mjjoint.impact.report import NBDL_PULSE
