@@ -179,8 +179,10 @@ def _mislabelled_nbdl(tmp_path):
 
 @pytest.mark.slow
 def test_the_c0_c2_hinge_beyond_its_tests_ends_the_horizon_at_its_first_exceedance(tmp_path, capsys):
-    """The mislabelled pulse folds the head onto the extrapolated hinge: C0-C2 first exceeds its 2 N m at 186.5 ms
-    (its peak is later); that is the horizon, and the pulse's implausible peak is noticed with its units."""
+    """The mislabelled pulse folds the head onto the extrapolated hinge: C0-C2 first exceeds its 2 N m at 185.5 ms
+    (its peak is later; 186.5 ms with the pulse's az of the opposite sign, before the shipped az became SAE-downward,
+    mjjoint/data/neck/nbdl_15g/README.md); that is the horizon, and the pulse's implausible peak is noticed with its
+    units."""
     import json
 
     from mjjoint.cli.app import main
@@ -192,9 +194,9 @@ def test_the_c0_c2_hinge_beyond_its_tests_ends_the_horizon_at_its_first_exceedan
     info = json.loads(captured.out)
     v = info["validity"]
     assert not v["valid_to_the_end"] and v["limited_by"]["kind"] == "extrapolated"
-    assert v["limited_by"]["subject"] == "C0-C2 moment" and v["valid_until_s"] == pytest.approx(0.1865)
+    assert v["limited_by"]["subject"] == "C0-C2 moment" and v["valid_until_s"] == pytest.approx(0.1855)
     assert 2.0 < v["limited_by"]["value"] < 2.5  # the moment at the first exceedance, not the peak
-    assert info["results_until_s"] < 0.1865
+    assert info["results_until_s"] < 0.1855
     assert "29.16 m/s2" in captured.err and "2.97 g" in captured.err and "implausibly low" in captured.err
 
 
