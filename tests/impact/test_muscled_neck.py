@@ -79,8 +79,8 @@ def test_the_reflex_acts_on_the_stretch_of_the_row_one_delay_back(scene):
 @pytest.mark.slow
 def test_engine_and_reference_agree_with_the_muscles_and_their_reflex_and_a_missing_reflex_is_found(scene):
     """The first 10 ms of the NBDL pulse with a 2 ms stretch reflex of gain 300 (the controls change at every row):
-    the engine within the bound (measured 6.2e-6 of range); an engine run without the reflex is far outside it
-    (0.93, head angular acceleration). The gentle 8 ms pulse is not used: on the physiological neck it is beyond
+    the engine within the bound (measured 3.2e-6 of range); an engine run without the reflex is far outside it
+    (over 100 times the bound). The gentle 8 ms pulse is not used: on the physiological neck it is beyond
     the bound without muscles already (docs/CHAIN.md §8.1)."""
     pulse = data_path(NBDL_PULSE)
     scene.model.numeric(MUSCLE_CONTROL).data[:3] = [0.002, 300.0, 0.0]  # no threshold: 10 ms stretch the neck little
