@@ -17,16 +17,14 @@ of newtons (the chatter of docs/VALIDATION.md §7). So a level is kept in one of
   equality leaves the gap at its violation, of either sign.
 
 **The closing impact** is the reference's (docs/MODEL.md §17.1): perfectly inelastic, frictionless,
-momentum-consistent. At the switch the overlap of at most one step is removed, the positions moved onto the closed
-contact by the least mass-weighted step that leaves every other active equality row where it is (``Δq = −M⁻¹Jᵀ
-(J M⁻¹ Jᵀ)⁺ r``, r the closing rows' violations and 0 for the others), and the velocities are projected so that
-every active equality row (the closing level's, the other closed levels', the followers' welds and couplings) has
-zero rate: ``Δv = −M⁻¹Jᵀ (J M⁻¹ Jᵀ)⁺ J v`` (M MuJoCo's mass matrix, armature included; the pseudo-inverse for the
-planar scene's empty out-of-plane rows). A closing level whose gap then accelerates apart with its facet free
-(MuJoCo's ``J q̈`` of the gap tendon) opens again at once (the reference's closing whose F8 would pull). Without
-the projections the soft constraint took the closing over a few of its time constants and gave part of the
-overlap's elastic energy back as a rebound (the physiological joint's facets bounced for 2 ms, F8 4e-2 of range off
-the reference).
+momentum-consistent. At the switch the velocities are projected so that every active equality row (the closing
+level's, the other closed levels', the followers' welds and couplings) has zero rate: ``Δv = −M⁻¹Jᵀ (J M⁻¹ Jᵀ)⁺ J v``
+(M MuJoCo's mass matrix, armature included; the pseudo-inverse for the planar scene's empty out-of-plane rows). A
+closing level whose gap then accelerates apart with its facet free (MuJoCo's ``J q̈`` of the gap tendon) opens
+again at once (the reference's closing whose F8 would pull). The overlap of at most one step left at the switch is
+the soft equality's to push out. Without the impulse the soft constraint took the closing over a few of its time
+constants and gave part of the overlap's elastic energy back as a rebound (the physiological joint's facets
+bounced for 2 ms, F8 4e-2 of range off the reference).
 
 The switches are located to one time step (the reference's events to 4 machine epsilons on its continuous
 extension), so the instants converge at first order in dt.
@@ -151,13 +149,9 @@ class FacetSwitch:
         return True
 
     def _closing_impact(self, closing: np.ndarray) -> None:
-        """The closing of the levels ``closing`` (just switched closed; module docstring): the state projected onto
-        their closed contact, the inelastic impulse, then those that separate at once opened again."""
+        """The closing of the levels ``closing`` (just switched closed; module docstring): the inelastic impulse,
+        then those that separate at once opened again."""
         m, d = self.scene.model, self.scene.data
-        rows, jac, inv_jt, gram = self._equality_rows()
-        overlap = np.where(np.isin(d.efc_id[rows], self.eqs[closing]), d.efc_pos[rows], 0.0)
-        step = -inv_jt.T @ np.linalg.lstsq(gram, overlap, rcond=None)[0]  # onto the closed contact, nothing else
-        mujoco.mj_integratePos(m, d.qpos, step, 1.0)
         _, jac, inv_jt, gram = self._equality_rows()
         d.qvel[:] -= inv_jt.T @ np.linalg.lstsq(gram, jac @ d.qvel, rcond=None)[0]
         self.closed[closing] = False  # each closing level free: does its gap accelerate apart?

@@ -51,8 +51,8 @@ def test_the_facet_opens_where_its_equality_pulls_and_closes_where_the_gap_close
 
 
 def test_a_closing_is_an_inelastic_impact_onto_the_contact():
-    """At the closing switch the state is projected onto the closed contact: the overlap of the step removed and the
-    gap's rate 0 (the reference's inelastic impulse, docs/MODEL.md §17.3), the other facet rows kept."""
+    """At the closing switch the velocities are projected onto the closed contact: the gap's rate 0 (the
+    reference's inelastic impulse, docs/MODEL.md §17.3), the follower's weld kept; the overlap is that one step."""
     scene = Scene(DEFAULT, facet="contact")
     scene.reset()
     m, d = scene.model, scene.data
@@ -73,7 +73,7 @@ def test_a_closing_is_an_inelastic_impact_onto_the_contact():
             break
     assert switch.closed[0] and gap <= 0.0 and rate < -1e-4  # m/s: it met the facet, closing
     mujoco.mj_forward(m, d)
-    assert abs(level.facet_gap(d)) < 1e-15  # m: no overlap left
+    assert gap == level.facet_gap(d) and -gap <= -rate * m.opt.timestep  # m: the positions are the step's
     assert abs(-level.gap_side * d.ten_velocity[level.gap]) < 1e-12 * abs(rate)  # no closing rate left
     weld = np.flatnonzero(d.efc_id[:d.nefc] == m.equality("facet_weld").id)
     assert np.abs(d.efc_vel[weld]).max() < 1e-11 * abs(rate)  # the follower stays welded (1.3e-12 measured)
