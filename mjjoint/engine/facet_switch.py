@@ -22,9 +22,10 @@ level's, the other closed levels', the followers' welds and couplings) has zero 
 (M MuJoCo's mass matrix, armature included; the pseudo-inverse for the planar scene's empty out-of-plane rows). A
 closing level whose gap then accelerates apart with its facet free (MuJoCo's ``J q̈`` of the gap tendon) opens
 again at once (the reference's closing whose F8 would pull). The overlap of at most one step left at the switch is
-the soft equality's to push out. Without the impulse the soft constraint took the closing over a few of its time
-constants and gave part of the overlap's elastic energy back as a rebound (the physiological joint's facets
-bounced for 2 ms, F8 4e-2 of range off the reference).
+the soft equality's to push out: the level stays closed for :data:`SETTLE_TIMECONSTS` time constants of its
+equality, as the critically damped transient from the overlap, whose tail pulls, dies out. Without the impulse the
+soft constraint took the closing over a few of its time constants and gave part of the overlap's elastic energy back
+as a rebound (the physiological joint's facets bounced for 2 ms, F8 4e-2 of range off the reference).
 
 The switches are located to one time step (the reference's events to 4 machine epsilons on its continuous
 extension), so the instants converge at first order in dt.
@@ -45,12 +46,18 @@ import numpy as np
 from mjjoint.engine.scene import Scene
 from mjjoint.scene.facets import closing_equality
 
-__all__ = ["GAP_REARM", "FacetSwitch", "stepping"]
+__all__ = ["GAP_REARM", "SETTLE_TIMECONSTS", "FacetSwitch", "stepping"]
 
 GAP_REARM = 1e-9
 """[m] A level that has opened closes where its gap, closing, is ≤ 0 once it has been > 0, or ≤ −GAP_REARM before
 (module docstring): at the opening the soft equality leaves the gap at its violation, ~1e-12 m of either sign, and the
 force's sign change and the free gap's acceleration differ by its damping, so the gap may dip at first."""
+
+SETTLE_TIMECONSTS = 10.0
+"""After a closing that holds, a level stays closed this many of its equality's ``solref`` time constants (20 steps;
+module docstring): the soft equality's critically damped transient from the overlap left at the switch,
+``(1 + t/τ) e^(−t/τ)``, is below 5e-4 of its start there, and its pulling tail is not an opening (without the hold:
+a spurious reopening 15 µs after the closing of ``c7t1.xml``'s facets)."""
 
 
 @contextmanager
@@ -92,6 +99,8 @@ class FacetSwitch:
         self.closed = np.ones(len(scene.levels), dtype=bool)
         self.parted = np.zeros(len(scene.levels), dtype=bool)
         """Per open level: whether its gap has been > 0 since it opened."""
+        self.settled = np.zeros(len(scene.levels))
+        """Per level the time [s] from which a closed level may open (after a closing: its transient's end)."""
         self.switches = 0
         """Openings and closings so far."""
         self.events: list[tuple[float, int, str]] = []
@@ -132,7 +141,7 @@ class FacetSwitch:
         d = self.scene.data
         gap = self.sides * (self.targets - d.ten_length[self.gaps])
         force = self.compression()
-        opening = self.closed & (force < 0.0)
+        opening = self.closed & (force < 0.0) & (d.time >= self.settled)
         self.parted |= ~self.closed & (gap > 0.0)
         meeting = self.sides * d.ten_velocity[self.gaps] > 0.0  # the gap's rate < 0
         closing = ~self.closed & meeting & ((self.parted & (gap <= 0.0)) | (gap <= -GAP_REARM))
@@ -150,7 +159,7 @@ class FacetSwitch:
 
     def _closing_impact(self, closing: np.ndarray) -> None:
         """The closing of the levels ``closing`` (just switched closed; module docstring): the inelastic impulse,
-        then those that separate at once opened again."""
+        then those that separate at once opened again, the others held for :data:`SETTLE_TIMECONSTS`."""
         m, d = self.scene.model, self.scene.data
         _, jac, inv_jt, gram = self._equality_rows()
         d.qvel[:] -= inv_jt.T @ np.linalg.lstsq(gram, jac @ d.qvel, rcond=None)[0]
@@ -164,6 +173,7 @@ class FacetSwitch:
                 self.events.append((float(d.time), int(k), "opens"))
             else:
                 self.closed[k] = True
+                self.settled[k] = d.time + SETTLE_TIMECONSTS * float(m.eq_solref[self.eqs[k], 0])
         self._apply()
 
     def _equality_rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
