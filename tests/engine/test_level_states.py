@@ -49,7 +49,7 @@ def _by_definition(scene: Scene, k: int, qc: np.ndarray, laws: np.ndarray) -> di
         n /= np.linalg.norm(n)
         contact = c1 + s1 * r1 * n
         x23, y23 = rot(j.alpha).T @ (contact - p12)
-        x32, y32 = rot(j.alpha + gamma).T @ (contact - o3)
+        x32, y32 = rot(j.alpha + gamma).T @ (c2 + s2 * r2 * n - o3)  # C7's point on the common normal
     if scene.facet == "contact" and not lv.follower:  # the circles' common normal
         normal = s1 * n
     else:
