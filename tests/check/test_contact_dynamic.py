@@ -107,8 +107,7 @@ def test_circular_facets_that_open_and_close_within_1e_4():
 @pytest.mark.slow
 def test_a_two_level_chain_whose_facets_open_and_close_within_1e_3(tmp_path):
     """The shipped chain's two lowest levels (parabolic facets, each with its follower), the flexion history on the
-    top vertebra in 66 ms: both levels open and close (level 1 closes, pulls at once, closes again). Measured
-    (docs/VALIDATION.md §8): see the bound's row."""
+    top vertebra in 66 ms: both levels open and close. Measured (docs/VALIDATION.md §8): L2.F8 1.2e-4."""
     from tests.engine.test_chain import DESCRIPTION, LOADS0, _chain_loads, _scene
 
     path = str(_scene(DESCRIPTION, tmp_path / "two.xml", levels=2))
