@@ -68,8 +68,7 @@ def format_table(result: Comparison) -> str:
         lines.append("dynamic against quasistatic: the reference is massless; after a jump in the load rate (the "
                      "ramp's start) the vertebrae ring about its path, which can exceed the bound for a few ms (one "
                      "joint) to ≈ 100 ms (the six-level chain; assets/README.md, docs/CHAIN.md §7)")
-    if "bound_note" in s:
-        lines.append(s["bound_note"])
-    else:
-        lines.append("every bound holds" if result.passed else "a bound is exceeded")
+    if s.get("facet_events") is not None:  # a dynamic run with facets that open, against the unilateral reference
+        lines.append(f"facet events: reference {len(s['facet_events'])}, engine {len(s['engine_facet_events'])}")
+    lines.append("every bound holds" if result.passed else "a bound is exceeded")
     return "\n".join(lines)
