@@ -17,19 +17,21 @@ of newtons (the chatter of docs/VALIDATION.md §7). So a level is kept in one of
   equality leaves the gap at its violation, of either sign.
 
 **The closing impact** is the reference's (docs/MODEL.md §17.1): perfectly inelastic, frictionless,
-momentum-consistent. At the switch the overlap of at most one step is removed, the positions moved onto the closed
-contact by the least mass-weighted step that leaves every other active equality row where it is (``Δq = −M⁻¹Jᵀ
-(J M⁻¹ Jᵀ)⁺ r``, r the closing rows' violations and 0 for the others), and the velocities are projected so that
-every active equality row (the closing level's, the other closed levels', the followers' welds and couplings) has
-zero rate: ``Δv = −M⁻¹Jᵀ (J M⁻¹ Jᵀ)⁺ J v`` (M MuJoCo's mass matrix, armature included; the pseudo-inverse for the
-planar scene's empty out-of-plane rows). A closing level whose gap then accelerates apart with its facet free
-(MuJoCo's ``J q̈`` of the gap tendon) opens again at once (the reference's closing whose F8 would pull). Without
-the projections the soft constraint took the closing over a few of its time constants and gave part of the
-overlap's elastic energy back as a rebound (the physiological joint's facets bounced for 2 ms, F8 4e-2 of range off
-the reference).
+momentum-consistent. At the switch the velocities are projected so that every active equality row (the closing
+level's, the other closed levels', the followers' welds and couplings) has zero rate: ``Δv = −M⁻¹Jᵀ (J M⁻¹ Jᵀ)⁺ J v``
+(M MuJoCo's mass matrix, armature included; the pseudo-inverse for the planar scene's empty out-of-plane rows). A
+closing level whose gap then accelerates apart with its facet free (MuJoCo's ``J q̈`` of the gap tendon) opens
+again at once (the reference's closing whose F8 would pull). The overlap of at most one step left at the switch is
+the soft equality's to push out: the level stays closed for :data:`SETTLE_TIMECONSTS` time constants of its
+equality, as the critically damped transient from the overlap, whose tail pulls, dies out. Without the impulse the
+soft constraint took the closing over a few of its time constants and gave part of the overlap's elastic energy back
+as a rebound (the physiological joint's facets bounced for 2 ms, F8 4e-2 of range off the reference).
 
-The switches are located to one time step (the reference's events to 4 machine epsilons on its continuous
-extension), so the instants converge at first order in dt.
+An opening is located to one time step (its force passes through zero there, so the late switch costs second
+order); a closing, whose impulse acts at once, to a :data:`CLOSING_SUBSTEPS`-th of one: a step after which a level
+would close is taken again from its start in that many substeps, each followed by the switch (the same integrator,
+the time at the step's end as one step leaves it). The reference's events are located to 4 machine epsilons on its
+continuous extension, so the instants converge at first order in dt, at a 16th of its constant for the closings.
 
 Every stepping of a scene goes through :func:`stepping` (the single joint's and the chain's dynamic runs,
 :func:`mjjoint.engine.dynamic.run_dynamic`, and the head–neck impact, :func:`mjjoint.impact.run.step_case`): in
@@ -47,12 +49,26 @@ import numpy as np
 from mjjoint.engine.scene import Scene
 from mjjoint.scene.facets import closing_equality
 
-__all__ = ["GAP_REARM", "FacetSwitch", "stepping"]
+__all__ = ["CLOSING_SUBSTEPS", "GAP_REARM", "SETTLE_TIMECONSTS", "FacetSwitch", "stepping"]
 
 GAP_REARM = 1e-9
 """[m] A level that has opened closes where its gap, closing, is ≤ 0 once it has been > 0, or ≤ −GAP_REARM before
 (module docstring): at the opening the soft equality leaves the gap at its violation, ~1e-12 m of either sign, and the
 force's sign change and the free gap's acceleration differ by its damping, so the gap may dip at first."""
+
+SETTLE_TIMECONSTS = 10.0
+"""After a closing that holds, a level stays closed this many of its equality's ``solref`` time constants (20 steps;
+module docstring): the soft equality's critically damped transient from the overlap left at the switch,
+``(1 + t/τ) e^(−t/τ)``, is below 5e-4 of its start there, and its pulling tail is not an opening (without the hold:
+a spurious reopening 15 µs after the closing of ``c7t1.xml``'s facets)."""
+
+
+CLOSING_SUBSTEPS = 16
+"""A step after which a level would close is taken again in this many substeps (module docstring): the closing's
+impulse then acts within a 16th of a step of the contact, not up to a step late, whose overlap the soft equality
+pushed out as a transient the next output row still saw (the NBDL impact's C2–C3 closing: L6.F8 4.1e-3 of range
+off the reference at 1e-5 s, docs/VALIDATION.md §7)."""
+_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 
 
 @contextmanager
@@ -94,6 +110,8 @@ class FacetSwitch:
         self.closed = np.ones(len(scene.levels), dtype=bool)
         self.parted = np.zeros(len(scene.levels), dtype=bool)
         """Per open level: whether its gap has been > 0 since it opened."""
+        self.settled = np.zeros(len(scene.levels))
+        """Per level the time [s] from which a closed level may open (after a closing: its transient's end)."""
         self.switches = 0
         """Openings and closings so far."""
         self.events: list[tuple[float, int, str]] = []
@@ -129,15 +147,23 @@ class FacetSwitch:
                 out[k] = -self.sides[k] * float(d.efc_force[hit[0]])
         return out
 
+    def _gap(self) -> np.ndarray:
+        d = self.scene.data
+        return self.sides * (self.targets - d.ten_length[self.gaps])
+
+    def _closing(self, gap: np.ndarray) -> np.ndarray:
+        """Per level: open, its gap closing and at or past the contact (module docstring)."""
+        meeting = self.sides * self.scene.data.ten_velocity[self.gaps] > 0.0  # the gap's rate < 0
+        return ~self.closed & meeting & ((self.parted & (gap <= 0.0)) | (gap <= -GAP_REARM))
+
     def update(self) -> bool:
         """Switch the levels whose event has come (module docstring) from the data after a step; whether any did."""
         d = self.scene.data
-        gap = self.sides * (self.targets - d.ten_length[self.gaps])
+        gap = self._gap()
         force = self.compression()
-        opening = self.closed & (force < 0.0)
+        opening = self.closed & (force < 0.0) & (d.time >= self.settled)
         self.parted |= ~self.closed & (gap > 0.0)
-        meeting = self.sides * d.ten_velocity[self.gaps] > 0.0  # the gap's rate < 0
-        closing = ~self.closed & meeting & ((self.parted & (gap <= 0.0)) | (gap <= -GAP_REARM))
+        closing = self._closing(gap)
         self.parted[opening] = False
         if not (opening.any() or closing.any()):
             return False
@@ -151,13 +177,9 @@ class FacetSwitch:
         return True
 
     def _closing_impact(self, closing: np.ndarray) -> None:
-        """The closing of the levels ``closing`` (just switched closed; module docstring): the state projected onto
-        their closed contact, the inelastic impulse, then those that separate at once opened again."""
+        """The closing of the levels ``closing`` (just switched closed; module docstring): the inelastic impulse,
+        then those that separate at once opened again, the others held for :data:`SETTLE_TIMECONSTS`."""
         m, d = self.scene.model, self.scene.data
-        rows, jac, inv_jt, gram = self._equality_rows()
-        overlap = np.where(np.isin(d.efc_id[rows], self.eqs[closing]), d.efc_pos[rows], 0.0)
-        step = -inv_jt.T @ np.linalg.lstsq(gram, overlap, rcond=None)[0]  # onto the closed contact, nothing else
-        mujoco.mj_integratePos(m, d.qpos, step, 1.0)
         _, jac, inv_jt, gram = self._equality_rows()
         d.qvel[:] -= inv_jt.T @ np.linalg.lstsq(gram, jac @ d.qvel, rcond=None)[0]
         self.closed[closing] = False  # each closing level free: does its gap accelerate apart?
@@ -170,6 +192,7 @@ class FacetSwitch:
                 self.events.append((float(d.time), int(k), "opens"))
             else:
                 self.closed[k] = True
+                self.settled[k] = d.time + SETTLE_TIMECONSTS * float(m.eq_solref[self.eqs[k], 0])
         self._apply()
 
     def _equality_rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -185,11 +208,33 @@ class FacetSwitch:
         return rows, jac, inv_jt, jac @ inv_jt.T
 
     def step(self, n: int) -> None:
-        """``n`` MuJoCo steps of the scene, the facets switched after each."""
+        """``n`` MuJoCo steps of the scene, the facets switched after each; a step after which a level would close
+        taken again in :data:`CLOSING_SUBSTEPS` substeps (module docstring)."""
         m, d = self.scene.model, self.scene.data
+        start = np.empty(mujoco.mj_stateSize(m, _STATE))
         for _ in range(n):
+            mujoco.mj_getState(m, d, start, _STATE)
             mujoco.mj_step(m, d)
-            self.update()
+            if self._closing(self._gap()).any():
+                end = d.time
+                mujoco.mj_setState(m, d, start, _STATE)
+                self._substeps(end)
+            else:
+                self.update()
+
+    def _substeps(self, end: float) -> None:
+        """The step from the data's state to the time ``end`` in :data:`CLOSING_SUBSTEPS` substeps, the facets switched
+        after each; the model's time step is given back."""
+        m, d = self.scene.model, self.scene.data
+        dt = m.opt.timestep
+        m.opt.timestep = dt / CLOSING_SUBSTEPS
+        try:
+            for _ in range(CLOSING_SUBSTEPS):
+                mujoco.mj_step(m, d)
+                self.update()
+        finally:
+            m.opt.timestep = dt
+        d.time = end
 
 
 def _tendon_jacobian(m: mujoco.MjModel, d: mujoco.MjData, tendons: np.ndarray) -> np.ndarray:

@@ -66,11 +66,12 @@ def _events(c, key: str) -> list[tuple[int, str]]:
 
 def _check(c, bound: float, timestep: float = 5e-6) -> None:
     """Every quantity within ``bound`` of range over the run; the engine switches as the reference does, each
-    switch within 40 steps of the reference's event."""
+    switch within 40 steps of the reference's event (at the end of the step after it, but a closing that follows a
+    grazing one, which opened again at once, may come early: the overlap of that step is left in the gap)."""
     assert c.settings["facet_events"], "the history must open the facets"
     assert _events(c, "engine_facet_events") == _events(c, "facet_events")
     for mine, theirs in zip(c.settings["engine_facet_events"], c.settings["facet_events"], strict=True):
-        assert 0.0 <= mine["t"] - theirs["t"] < 40 * timestep, (mine, theirs)
+        assert abs(mine["t"] - theirs["t"]) < 40 * timestep, (mine, theirs)
     assert c.passed, {k: q["max_rel"] for k, q in c.quantities.items() if not q["pass"]}
     assert all(q["bound"] == bound for q in c.quantities.values())
     assert max(q["max_rel"] for q in c.quantities.values()) <= bound
@@ -98,16 +99,15 @@ def test_the_physiological_joint_opens_twice_within_1e_3():
 @pytest.mark.slow
 def test_circular_facets_that_open_and_close_within_1e_4():
     """The circular-arc scene: two grazing closings (each pulls at once after the inelastic impact) before the
-    facets close; every quantity within 1e-4 of range at 2.5e-6 s (at the default 5e-6 s, 1.1e-4: the closings'
-    instants converge at first order, docs/VALIDATION.md §8)."""
-    _check(_run(CIRCLE, 3.5, "component", False, timestep=2.5e-6), BOUNDS["dynamic_circle"], timestep=2.5e-6)
+    facets close; every quantity within 1e-4 of range at 5e-6 s (measured 1.3e-5, F8; 1.1e-4 while a closing was
+    located to one step instead of a 16th of one, docs/VALIDATION.md §8)."""
+    _check(_run(CIRCLE, 3.5, "component", False), BOUNDS["dynamic_circle"])
 
 
 @pytest.mark.slow
 def test_a_two_level_chain_whose_facets_open_and_close_within_1e_3(tmp_path):
     """The shipped chain's two lowest levels (parabolic facets, each with its follower), the flexion history on the
-    top vertebra in 66 ms: both levels open and close (level 1 closes, pulls at once, closes again). Measured
-    (docs/VALIDATION.md §8): see the bound's row."""
+    top vertebra in 66 ms: both levels open and close. Measured (docs/VALIDATION.md §8): L2.F8 1.2e-4."""
     from tests.engine.test_chain import DESCRIPTION, LOADS0, _chain_loads, _scene
 
     path = str(_scene(DESCRIPTION, tmp_path / "two.xml", levels=2))
