@@ -72,6 +72,10 @@ class LevelStack:
     def __init__(self, levels: Sequence, facet: str):
         self.levels, self.facet = list(levels), facet
         self.component = levels[0].component
+        if any(lv.component != self.component for lv in levels):
+            raise params.SceneError("levels with two deflections per element (an element of the component model) "
+                                    "and levels with one: give every level's elements the same models (MODEL.md §11)")
+        self.axial = np.concatenate([lv.axial for lv in levels])
         ints = {k: np.array([getattr(lv, k) for lv in levels], dtype=int)
                 for k in ("frame_body", "body", "rot_qpos", "t1c", "c7c")}
         self.frame_body, self.body, self.rot_qpos, self.t1c, self.c7c = ints.values()
@@ -128,7 +132,8 @@ class LevelStack:
             ca, sa, p12 = self.cos_a[k], self.sin_a[k], self.p12[k]
             w0, w1 = contact[0] - p12[0], contact[1] - p12[1]
             x23, y23 = ca * w0 + sa * w1, -sa * w0 + ca * w1
-            w0, w1 = contact[0] - o3[0], contact[1] - o3[1]
+            sr2 = sr1 + self.span[k]  # C7's point on the common normal (the T1 point while the facets touch)
+            w0, w1 = c2[0] + sr2 * n0 - o3[0], c2[1] + sr2 * n1 - o3[1]
             rows[k] = (x23, y23, cm * w0 + sm * w1, -sm * w0 + cm * w1, *o3, *contact, n0, n1)
         for k in self.followers:  # the follower's common-normal points (polynomial curves; C7's is h along the normal)
             lv = self.levels[k]
@@ -168,6 +173,11 @@ class LevelStack:
             law_f = law_forces[:, :width]
         if self.component:
             forces = -self.unit * law_f
+            a = self.axial
+            if a.any():  # axial elements among component-model ones: the force along the line (MODEL.md §5b)
+                va = vectors[a]
+                length = np.sqrt(va[:, 0] * va[:, 0] + va[:, 1] * va[:, 1])
+                forces[a] = -(self.kappa[a] * law_f[a, 0] / length)[:, None] * va
         else:
             length = np.sqrt(vectors[:, 0] * vectors[:, 0] + vectors[:, 1] * vectors[:, 1])
             forces = -(self.kappa * law_f[:, 0] / length)[:, None] * vectors

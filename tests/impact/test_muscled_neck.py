@@ -12,7 +12,7 @@ from mjjoint.engine.scene import Scene
 from mjjoint.impact.muscle_control import START_STEP, MuscleControl, start_path
 from mjjoint.impact.pulse import read_pulse
 from mjjoint.impact.report import NBDL_PULSE
-from mjjoint.impact.run import run_impact
+from mjjoint.impact.run import DEFAULT_SETTING, run_impact
 from mjjoint.resources import data_path, scene_path
 from mjjoint.scene.muscles import MUSCLE_CONTROL
 
@@ -29,7 +29,7 @@ def scene() -> Scene:
 
 
 def test_the_start_is_stable_and_the_head_upright(scene, tmp_path):
-    result = run_impact(scene, _rest_pulse(tmp_path / "rest.csv", 0.1), timestep=1.25e-5)
+    result = run_impact(scene, _rest_pulse(tmp_path / "rest.csv", 0.1), timestep=DEFAULT_SETTING.timestep)
     assert result.start_omega2 > 0.0  # the passive physiological neck's: -27.4 1/s^2
     c = result.columns
     assert abs(c["c0c1_rot_deg"][0]) < 2.0 and abs(c["c1c2_rot_deg"][0]) < 2.0
@@ -39,7 +39,7 @@ def test_the_start_is_stable_and_the_head_upright(scene, tmp_path):
 
 @pytest.mark.slow
 def test_at_rest_under_gravity_the_head_stays_within_one_degree_for_two_seconds(scene, tmp_path):
-    result = run_impact(scene, _rest_pulse(tmp_path / "rest.csv", 2.0), timestep=1.25e-5)
+    result = run_impact(scene, _rest_pulse(tmp_path / "rest.csv", 2.0), timestep=DEFAULT_SETTING.timestep)
     assert not result.diverged and result.columns["t"][-1] == pytest.approx(2.0)
     assert np.max(np.abs(result.columns["head_rot_deg"])) < 1.0
 
@@ -79,9 +79,8 @@ def test_the_reflex_acts_on_the_stretch_of_the_row_one_delay_back(scene):
 @pytest.mark.slow
 def test_engine_and_reference_agree_with_the_muscles_and_their_reflex_and_a_missing_reflex_is_found(scene):
     """The first 10 ms of the NBDL pulse with a 2 ms stretch reflex of gain 300 (the controls change at every row):
-    the engine within the bound (measured 6.2e-6 of range); an engine run without the reflex is far outside it
-    (0.93, head angular acceleration). The gentle 8 ms pulse is not used: on the physiological neck it is beyond
-    the bound without muscles already (docs/CHAIN.md §8.1)."""
+    the engine within the bound; an engine run without the reflex is far outside it
+    (over 100 times the bound). The gentle 8 ms pulse: tests/check/test_impact_reference.py."""
     pulse = data_path(NBDL_PULSE)
     scene.model.numeric(MUSCLE_CONTROL).data[:3] = [0.002, 300.0, 0.0]  # no threshold: 10 ms stretch the neck little
     engine = run_impact(scene, read_pulse(pulse), duration=0.01).columns
