@@ -213,6 +213,10 @@ class FacetSwitch:
         m, d = self.scene.model, self.scene.data
         start = np.empty(mujoco.mj_stateSize(m, _STATE))
         for _ in range(n):
+            if self.closed.all():  # nothing can close: no step to take again
+                mujoco.mj_step(m, d)
+                self.update()
+                continue
             mujoco.mj_getState(m, d, start, _STATE)
             mujoco.mj_step(m, d)
             if self._closing(self._gap()).any():
