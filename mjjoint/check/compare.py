@@ -78,6 +78,11 @@ class Comparison:
     warnings: list[str] = field(default_factory=list)
     """Where the solution leaves the range of the model (the reference's range checks,
     :func:`mjjoint_reference.quasistatic.history.range_warnings`): one line per kind and channel."""
+    engine_scene: Scene | None = field(default=None, repr=False)
+    """The engine's scene as its run left it: its model and data, so its tissue slots (the damage states,
+    MODEL.md §18.1) at the last row."""
+    reference_history: Any = field(default=None, repr=False)
+    """The reference's history as its solver returned it (its steps, and its model's law state at the end)."""
 
     @property
     def passed(self) -> bool:
@@ -209,8 +214,10 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     _check_engine_converged(run.columns)
     events: list[dict[str, Any]] = []
     if against == "dynamic":
-        ref, notes, failure, events = _dynamic_reference(exported, loads, reference_progress, follower_inertia(scene),
-                                                         "unilateral" if scene.facet == "contact" else "bilateral")
+        history, notes = _dynamic_reference(exported, loads, reference_progress, follower_inertia(scene),
+                                            "unilateral" if scene.facet == "contact" else "bilateral")
+        ref, failure = history.columns, None if history.failure is None else str(history.failure)
+        events = [e.as_dict() for e in history.events]
         extra["reference"] = "dynamic (scipy Radau, rtol 1e-10)"
         if failure is not None:
             extra["reference_failure"] = failure
@@ -228,7 +235,8 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
         notes = range_warnings(history, every=refine)
         names = _quantities(scene.joint)
     else:
-        ref, notes = _chain_reference(exported, fine, refine, reference_progress)
+        history, notes = _chain_reference(exported, fine, refine, reference_progress)
+        ref = history.columns
         names = _chain_quantities(scene)
         extra["levels"] = list(scene.chain.level_names)
     rc = {name: values[::refine] for name, values in ref.items()}
@@ -253,7 +261,7 @@ def compare(scene_path: str, loads: np.ndarray, *, mode: str = "quasistatic", fa
     settings = {"scene": str(scene_path), "mode": mode, "facet": facet, "element_model": o.element_model,
                 "velocity": o.velocity_enabled, "velocity_form": o.velocity_form, "slack": o.slack,
                 "steps": len(loads)} | extra
-    return Comparison(settings, quantities, run.columns, rc, notes)
+    return Comparison(settings, quantities, run.columns, rc, notes, scene, history)
 
 
 def _against(mode: str, against: str | None) -> str | None:
@@ -315,12 +323,12 @@ def _relative_away(engine: np.ndarray, reference: np.ndarray, floor: float, away
 
 def _dynamic_reference(exported: dict[str, Any], loads: np.ndarray, progress=None,
                        followers: list[dict[str, float]] | None = None, facets: str = "bilateral"
-                       ) -> tuple[dict[str, np.ndarray], list[str], str | None, list[dict[str, Any]]]:
+                       ) -> tuple[Any, list[str]]:
     """The dynamic reference's history of the exported joint or chain (each moving body with its ``inertial``)
-    under ``loads``: its columns, its range (and, for a joint, hazard) warnings, why it stopped (None: it
-    reached the last row) and its facet events (``facets`` "unilateral": every opening and closing,
-    :meth:`mjjoint_reference.dynamic.facet_events.FacetEvent.as_dict`). ``followers`` (:func:`follower_inertia`, the
-    exported description's SI units): the reference carries the engine's followers as a part of the model."""
+    under ``loads`` (its columns, why it stopped, its facet events: ``facets`` "unilateral", every opening and
+    closing, :meth:`mjjoint_reference.dynamic.facet_events.FacetEvent.as_dict`) and its range (and, for a joint,
+    hazard) warnings. ``followers`` (:func:`follower_inertia`, the exported description's SI units): the reference
+    carries the engine's followers as a part of the model."""
     from mjjoint_reference import Loads, load_joint
     from mjjoint_reference.chain.chain_description import parse_chain
     from mjjoint_reference.chain.chain_dynamic import solve_chain_dynamic
@@ -338,8 +346,7 @@ def _dynamic_reference(exported: dict[str, Any], loads: np.ndarray, progress=Non
                                 follower=None if followers is None else FollowerInertia(**followers[0]),
                                 facets=facets)
         notes = history.warnings
-    return (history.columns, notes, None if history.failure is None else str(history.failure),
-            [e.as_dict() for e in history.events])
+    return history, notes
 
 
 def _moving_mass(scene: Scene) -> float | dict[str, float]:
@@ -362,8 +369,8 @@ def _check_engine_converged(columns: dict[str, np.ndarray]) -> None:
 
 
 def _chain_reference(exported: dict[str, Any], loads: np.ndarray, every: int,
-                     progress=None) -> tuple[dict[str, np.ndarray], list[str]]:
-    """The reference's chain history of ``exported`` under ``loads``: its columns (docs/CHAIN.md §5) and
+                     progress=None) -> tuple[Any, list[str]]:
+    """The reference's chain history of ``exported`` under ``loads`` (its columns: docs/CHAIN.md §5) and
     its range warnings at every ``every``-th step (the table's rows)."""
     from mjjoint_reference.chain.chain_description import parse_chain
     from mjjoint_reference.chain.chain_history import solve_chain_history
@@ -374,4 +381,4 @@ def _chain_reference(exported: dict[str, Any], loads: np.ndarray, every: int,
                                   progress=progress)
     if history.failure is not None:
         raise history.failure
-    return history.columns, history.range_warnings(every)
+    return history, history.range_warnings(every)

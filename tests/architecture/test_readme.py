@@ -25,9 +25,9 @@ def test_the_two_set_up_commands_are_there_exactly():
     blocks = re.findall(r"```bash\n(.*?)```", README, flags=re.S)
     assert 'python3 -m venv .venv && .venv/bin/python -m pip install -e ".[test]" && .venv/bin/mjjoint run --out ' \
            "run_c7t1\n" in blocks
-    assert ".venv/bin/python -m pytest -q\n" in blocks
+    assert ".venv/bin/python -m pytest -q -n auto\n" in blocks
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
-    assert "\n.venv/bin/python -m pytest -q\n" in ci  # CI runs README's test command
+    assert "\n.venv/bin/python -m pytest -q -n auto\n" in ci  # CI runs README's test command
 
 
 def test_the_validation_headline_counts_what_validate_counts():

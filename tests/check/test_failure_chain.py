@@ -19,8 +19,6 @@ import pytest
 
 from mjjoint.check.compare import compare
 from mjjoint.engine import state as tissue
-from mjjoint.engine.dynamic import run_dynamic
-from mjjoint.engine.load_table import load_scene
 from mjjoint.engine.quasistatic import solve_history as engine_history
 from mjjoint.engine.scene import Scene
 from mjjoint.impact.validity import ValidityTracker
@@ -30,7 +28,6 @@ from mjjoint.scene.configure import Options
 from mjjoint.scene.export import export_chain, export_joint
 from mjjoint_reference import Loads, load_joint, solve_history
 from mjjoint_reference.chain.chain_description import parse_chain as reference_chain
-from mjjoint_reference.chain.chain_dynamic import solve_chain_dynamic
 from mjjoint_reference.chain.chain_history import solve_chain_history
 from mjjoint_reference.chain.chain_loads import ChainLoads
 from mjjoint_reference.chain.chain_stack import stacked_chain
@@ -159,11 +156,9 @@ def test_dynamic_chain_engine_and_reference_agree_through_failure(tmp_path):
     assert max(worst.values()) <= 1e-6, worst
     deviation = np.abs(c.engine["L1.F8"] - c.reference["L1.F8"])
     assert set(np.argsort(-deviation)[:4]) == set(np.argsort(-np.abs(c.reference["V1.theta_dot"]))[:4])
-    ref = solve_chain_dynamic(reference_chain(desc), _chain_loads(loads))
-    x_max = ref.model.law.x_max
+    x_max = c.reference_history.model.law.x_max
     assert x_max[ARCH] > _failure_deflection(desc) + 0.5e-3
-    sim = load_scene(path, loads, options=OPTIONS)  # with its load table
-    run_dynamic(sim, loads)
+    sim = c.engine_scene
     slots = tissue.slots(sim.model, sim.data)
     first, second = (slots[lv.slots[ARCH], tissue.X_MAX] for lv in sim.levels)
     assert first == pytest.approx(x_max[ARCH], abs=1e-6 * x_max[ARCH])

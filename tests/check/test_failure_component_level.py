@@ -23,8 +23,6 @@ import pytest
 
 from mjjoint.check.compare import compare
 from mjjoint.engine import state as tissue
-from mjjoint.engine.dynamic import run_dynamic
-from mjjoint.engine.load_table import load_scene
 from mjjoint.engine.quasistatic import solve_history as engine_history
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import InputError
@@ -36,7 +34,7 @@ from mjjoint.scene.chain import osculating_chain, parse_chain, write_chain_scene
 from mjjoint.scene.configure import Options
 from mjjoint.scene.export import export_chain, export_joint
 from mjjoint_reference import InputError as ReferenceInputError
-from mjjoint_reference import Loads, load_joint, load_loads, solve_dynamic, solve_history
+from mjjoint_reference import Loads, load_joint, load_loads, solve_history
 from mjjoint_reference.chain.chain_description import parse_chain as reference_chain
 from mjjoint_reference.chain.chain_history import solve_chain_history
 from mjjoint_reference.chain.chain_loads import ChainLoads
@@ -148,11 +146,9 @@ def test_dynamic_joint_with_an_axial_failure_ligament_in_the_component_model(tmp
     assert c.settings["integrator"] == "RK4" and c.settings["timestep"] == 5e-6
     assert max(q["max_rel"] for q in c.quantities.values()) <= 1e-6, c.quantities
     joint = load_joint(mixed_joint(True))
-    ref = solve_dynamic(joint, Loads.from_arrays(*loads.T))
-    ref_x_max = float(ref.model.law.x_max[8])
+    ref_x_max = float(c.reference_history.model.law.x_max[8])
     assert ref_x_max > joint.elements[FAILING].law.failure_deflection + 0.2e-3
-    sim = load_scene(scene, loads, options=options(True))
-    run_dynamic(sim, loads)
+    sim = c.engine_scene
     engine_x_max = tissue.slots(sim.model, sim.data)[FAILING, tissue.X_MAX]
     assert engine_x_max == pytest.approx(ref_x_max, abs=1e-6 * ref_x_max)
 

@@ -18,14 +18,12 @@ import pytest
 
 from mjjoint.check.compare import compare
 from mjjoint.engine import state as tissue
-from mjjoint.engine.dynamic import run_dynamic
-from mjjoint.engine.load_table import load_scene
 from mjjoint.engine.quasistatic import solve_history as engine_history
 from mjjoint.engine.scene import Scene
 from mjjoint.scene.build import build_spec, scene_xml
 from mjjoint.scene.configure import Options
 from mjjoint.scene.export import export_joint
-from mjjoint_reference import Loads, load_joint, solve_dynamic, solve_history
+from mjjoint_reference import Loads, load_joint, solve_history
 from mjjoint_reference.law.ligament_law import JOINT_KEYS, damage_factor, envelope
 from tests.helpers import CIRCLE, DATA
 
@@ -127,13 +125,12 @@ def test_dynamic_engine_and_reference_agree_through_failure(tmp_path):
     assert max(q["max_rel"] for q in c2.quantities.values()) <= 1e-5
 
     joint = load_joint(export_joint(mujoco.MjModel.from_xml_path(scene)))
-    ref = solve_dynamic(joint, Loads.from_arrays(*loads.T))
+    ref = c.reference_history
     law = joint.elements[FAILING].law
     x = np.array([s.law["x"][FAILING] for s in ref.steps])
     ref_x_max = float(ref.model.law.x_max[FAILING])
     assert ref_x_max >= x.max() and ref_x_max > law.failure_deflection + 0.5e-3
     assert damage_factor(law, ref_x_max)[0] < 0.95  # failed, and kept to the end: the last rows are unloaded
-    sim = load_scene(scene, loads, options=options)
-    run_dynamic(sim, loads)
+    sim = c.engine_scene
     engine_x_max = tissue.slots(sim.model, sim.data)[FAILING, tissue.X_MAX]
     assert engine_x_max == pytest.approx(ref_x_max, abs=1e-6 * ref_x_max)
