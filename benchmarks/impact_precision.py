@@ -52,7 +52,7 @@ from mjjoint.engine.dynamic import INTEGRATORS as RUN_INTEGRATORS
 from mjjoint.engine.scene import Scene
 from mjjoint.impact.pulse import Pulse, read_pulse
 from mjjoint.impact.report import NBDL_PULSE
-from mjjoint.impact.run import DEFAULT_SETTING, RangeWarning, run_impact
+from mjjoint.impact.run import DEFAULT_SETTING, RangeWarning, run_impact, setting_name
 from mjjoint.resources import data_path, scene_path
 
 HERE = Path(__file__).resolve().parent
@@ -65,6 +65,12 @@ options of :func:`mjjoint.impact.run.run_impact`: this benchmark adds them to it
 (:data:`mjjoint.engine.dynamic.INTEGRATORS`) for the diagram only."""
 EXTRA_INTEGRATORS = {"implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT, "discrete": mujoco.mjtIntegrator.mjINT_DISCRETE}
 TIMESTEPS = (5e-6, 1e-5, 1.25e-5, 1.4e-5, 1.45e-5, 1.5e-5, 2e-5, 5e-5, 1e-4, 2e-4)
+BOUNDED = "RK4 bounded"
+"""The diagram's name of RK4 with a step that follows its stability bound (:mod:`mjjoint.impact.step_bound`)."""
+SAFETY = 0.8
+"""The bounded runs' fraction of the stability bound."""
+CAPS = (2.5e-5, 4e-5, 6e-5, 1e-4, 2e-4)
+"""The bounded runs' largest steps [s] (RK4's truncation error where the bound is far)."""
 VALID_WINDOW_S = 0.080
 """The ``valid`` window's end [s]: the NBDL run's validity horizon (docs/VALIDATION.md §7)."""
 ACCURACY = 1e-3
@@ -131,16 +137,17 @@ def worst(engine: dict[str, np.ndarray], reference: dict[str, np.ndarray], floor
     return float(w["relative"]), str(w["column"])
 
 
-def measure(scene_file: str, pulse, integrator: str, timestep: float):
+def measure(scene_file: str, pulse, integrator: str, timestep: float, safety: float | None = None):
     """One whole run (static start, steps, outputs), its wall time and its CPU time (what the machine's load changes
-    less)."""
+    less); ``safety``: the step follows RK4's stability bound, at most ``timestep``."""
     scene = Scene(scene_file)
     start, cpu = time.perf_counter(), time.process_time()
-    result = run_impact(scene, pulse, timestep=timestep, integrator=integrator)
+    result = run_impact(scene, pulse, timestep=timestep, integrator=integrator, step_safety=safety)
     return result, time.perf_counter() - start, time.process_time() - cpu
 
 
-def robust(scene_file: str, pulse, floors: dict[str, float], integrator: str, timestep: float) -> bool:
+def robust(scene_file: str, pulse, floors: dict[str, float], integrator: str, timestep: float,
+           safety: float | None = None) -> bool:
     """Whether ``integrator`` at ``timestep`` stays within :data:`ACCURACY` of RK4 at :data:`FINEST` (converged:
     within 4e-5 of the reference under the mean pulse) at each of :data:`AMPLITUDES` times the pulse, over the whole
     run, printing each deviation: a default's stated accuracy is claimed for other pulses than the one measured."""
@@ -148,10 +155,10 @@ def robust(scene_file: str, pulse, floors: dict[str, float], integrator: str, ti
     for a in AMPLITUDES:
         scaled = Pulse(pulse.t, pulse.ax * a, pulse.az * a, pulse.theta * a)
         fine = run_impact(Scene(scene_file), scaled, timestep=FINEST)
-        result = run_impact(Scene(scene_file), scaled, timestep=timestep, integrator=integrator)
+        result = run_impact(Scene(scene_file), scaled, timestep=timestep, integrator=integrator, step_safety=safety)
         dev, column = (float("inf"), "diverged") if result.diverged else worst(result.columns, fine.columns, floors)
-        print(f"{integrator} {timestep:g} s at {a:g} x the pulse, against RK4 {FINEST:g} s: {dev:.3g} ({column})",
-              flush=True)
+        print(f"{setting_name(integrator, timestep, safety)} at {a:g} x the pulse, against RK4 {FINEST:g} s: "
+              f"{dev:.3g} ({column}; {result.steps} steps)", flush=True)
         ok = ok and dev <= ACCURACY
     return ok
 
@@ -160,14 +167,15 @@ def diagram(rows: list[dict], path: Path) -> None:
     """Deviation (whole window, valid window dashed) against wall time per integrator; written whole or not at all."""
     fig = Figure(figsize=(8, 5.5), layout="constrained")
     ax = fig.subplots()
-    for k, integrator in enumerate(INTEGRATORS):
-        mine = [r for r in rows if r["integrator"] == integrator]
+    for k, integrator in enumerate((*INTEGRATORS, BOUNDED)):
+        mine = [r for r in rows if r["label"] == integrator]
         whole = [r for r in mine if np.isfinite(r["whole"])]
         valid = [r for r in mine if np.isfinite(r["valid"])]
+        named = f"RK4 <= cap at {SAFETY:g} x its stability bound" if integrator == BOUNDED else integrator
         ax.loglog([r["cpu_s"] for r in whole], [r["whole"] for r in whole], "o-", color=f"C{k}",
-                  label=f"{integrator}, 0-299 ms")
+                  label=f"{named}, 0-299 ms")
         ax.loglog([r["cpu_s"] for r in valid], [r["valid"] for r in valid], "s--", color=f"C{k}", alpha=0.6, ms=4,
-                  label=f"{integrator}, 0-{VALID_WINDOW_S * 1e3:.0f} ms (valid)")
+                  label=f"{named}, 0-{VALID_WINDOW_S * 1e3:.0f} ms (valid)")
         for r in whole:
             ax.annotate(f"{r['timestep']:g}", (r["cpu_s"], r["whole"]), fontsize=7, xytext=(3, 3),
                         textcoords="offset points")
@@ -175,8 +183,8 @@ def diagram(rows: list[dict], path: Path) -> None:
     ax.text(ax.get_xlim()[0], ACCURACY, " 1e-3 of range", va="bottom", fontsize=8)
     ax.set_xlabel("CPU time of the whole run [s] (static start, steps, rows; one process)")
     ax.set_ylabel("largest |engine - reference| / range, over every column")
-    ax.set_title("NBDL 15 g impact, head_neck.xml: work-precision (labels: time step [s]; a run that diverges has "
-                 "no 0-299 ms point)", fontsize=9)
+    ax.set_title("NBDL 15 g impact, head_neck.xml: work-precision (labels: time step [s], bounded: its cap; a run "
+                 "that diverges has no 0-299 ms point)", fontsize=9)
     ax.legend(fontsize=7)
     tmp = path.with_name(path.stem + ".tmp.png")
     fig.savefig(tmp, dpi=110)
@@ -200,30 +208,33 @@ def main() -> None:
     floors = column_floors(head_neck_description(scene.model)["head"])
     pulse = read_pulse(pulse_path)
     rows = []
-    print(f"{'setting':22s} {'wall_s':>7s} {'cpu_s':>6s} {'cpu us/step':>11s} {'dev 0-299 ms':>13s} {'(column)':14s} "
-          f"{'dev 0-80 ms':>12s} {'(column)':14s}")
-    for integrator in INTEGRATORS:
-        for dt in TIMESTEPS:
-            result, wall, cpu = measure(scene_file, pulse, integrator, dt)
-            whole, col = float("inf"), f"diverged {result.stopped_at * 1e3:.1f} ms" if result.diverged else ""
-            valid, vcol = whole, col
-            if not result.diverged:
-                whole, col = worst(result.columns, reference, floors)
-            if not result.diverged or result.stopped_at > VALID_WINDOW_S:  # the valid window's rows are all there
-                valid, vcol = worst(result.columns, reference, floors, VALID_WINDOW_S)
-            rows.append({"integrator": integrator, "timestep": dt, "wall_s": wall, "cpu_s": cpu, "whole": whole,
-                         "valid": valid})
-            print(f"{integrator + ' ' + format(dt, 'g') + ' s':22s} {wall:7.2f} {cpu:6.2f} "
-                  f"{cpu / result.steps * 1e6:11.1f} {whole:13.3g} {col:14s} {valid:12.3g} {vcol:14s}", flush=True)
+    print(f"{'setting':48s} {'wall_s':>7s} {'cpu_s':>6s} {'cpu us/step':>11s} {'dev 0-299 ms':>13s} {'(column)':14s} "
+          f"{'dev 0-80 ms':>12s} {'(column)':14s} {'steps':>6s}")
+    plan = [(i, dt, None, i) for i in INTEGRATORS for dt in TIMESTEPS] + [("RK4", cap, SAFETY, BOUNDED) for cap in CAPS]
+    for integrator, dt, safety, label in plan:
+        result, wall, cpu = measure(scene_file, pulse, integrator, dt, safety)
+        whole, col = float("inf"), f"diverged {result.stopped_at * 1e3:.1f} ms" if result.diverged else ""
+        valid, vcol = whole, col
+        if not result.diverged:
+            whole, col = worst(result.columns, reference, floors)
+        if not result.diverged or result.stopped_at > VALID_WINDOW_S:  # the valid window's rows are all there
+            valid, vcol = worst(result.columns, reference, floors, VALID_WINDOW_S)
+        rows.append({"integrator": integrator, "timestep": dt, "safety": safety, "label": label, "wall_s": wall,
+                     "cpu_s": cpu, "whole": whole, "valid": valid, "steps": result.steps})
+        print(f"{setting_name(integrator, dt, safety):48s} {wall:7.2f} {cpu:6.2f} "
+              f"{cpu / result.steps * 1e6:11.1f} {whole:13.3g} {col:14s} {valid:12.3g} {vcol:14s} "
+              f"{result.steps:6d}", flush=True)
     diagram(rows, png)
     print(f"wrote {png}", file=sys.stderr)
     within = sorted((r for r in rows if r["whole"] <= ACCURACY and r["integrator"] in RUN_OPTIONS),
                     key=lambda r: r["cpu_s"])  # CPU time: the wall time of a shared machine is its load's
-    best = next(r for r in within if robust(scene_file, pulse, floors, r["integrator"], r["timestep"]))
-    print(f"fastest_within_1e-3: {best['integrator']} {best['timestep']:g} s {best['wall_s']:.2f} s (CPU "
+    best = next(r for r in within if robust(scene_file, pulse, floors, r["integrator"], r["timestep"], r["safety"]))
+    print(f"fastest_within_1e-3: {setting_name(best['integrator'], best['timestep'], best['safety'])} "
+          f"{best['wall_s']:.2f} s (CPU "
           f"{best['cpu_s']:.2f} s; among run_impact's integrators {', '.join(RUN_OPTIONS)}, within 1e-3 at "
           f"{' and '.join(f'{a:g}' for a in AMPLITUDES)} times the pulse too)")
-    _, wall, _ = measure(scene_file, pulse, DEFAULT_SETTING.integrator, DEFAULT_SETTING.timestep)
+    _, wall, _ = measure(scene_file, pulse, DEFAULT_SETTING.integrator, DEFAULT_SETTING.timestep,
+                         DEFAULT_SETTING.safety)
     print(f"default setting {DEFAULT_SETTING.name}: stated accuracy {DEFAULT_SETTING.accuracy:.3g} of range")
     print(f"impact_wall_s: {wall:.2f}")
 

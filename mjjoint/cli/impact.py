@@ -196,11 +196,11 @@ def run(args: argparse.Namespace) -> int:
     volunteers = _volunteers(args, pulse_path if args.nbdl_subject is None else None)
     _check_reference_rtol(args)  # before the engine's run: a bad tolerance must not cost the run first
     check_duration(args.duration, pulse.t, str(pulse_path))
-    integrator, timestep = _setting(args)
+    integrator, timestep, safety = _setting(args)
     scene = _scene(args.scene, args.facet)
     with progress_bar(len(pulse.t), "impact") as done:
         result = run_impact(scene, pulse, timestep=timestep, integrator=integrator, duration=args.duration,
-                            progress=done)
+                            step_safety=safety, progress=done)
     subject = (args.nbdl_subject, t_measured, rot_measured) if args.nbdl_subject is not None else None
     info = summary(result, scene=str(args.scene), pulse=str(pulse_path), corridors=corridors,
                    assumptions=scene_assumptions(scene), subject=subject)
@@ -368,8 +368,9 @@ def _volunteers(args: argparse.Namespace, pulse_path) -> Volunteers | None:
     return read_volunteers(severity.path, f"the NBDL {severity.label} frontal volunteers")
 
 
-def _setting(args: argparse.Namespace) -> tuple[str, float]:
-    """The run's integrator and time step: ``--timestep``/``--integrator`` as given (the other one today's: RK4,
+def _setting(args: argparse.Namespace) -> tuple[str, float, float | None]:
+    """The run's integrator, time step and step safety (:class:`mjjoint.impact.run.Setting`; None: fixed steps):
+    ``--timestep``/``--integrator`` as given, fixed steps (the other one today's: RK4,
     :data:`DEFAULT_TIMESTEP`), else the fastest measured setting within ``--accuracy`` (``--precise``: the precise
     setting; default :data:`DEFAULT_SETTING`, with ``--reference`` the precise one, the cross-check's)."""
     explicit = [name for name, given in (("--timestep", args.timestep is not None),
@@ -379,12 +380,12 @@ def _setting(args: argparse.Namespace) -> tuple[str, float]:
         raise InputError(stated[-1], "one of --accuracy, --precise, or --timestep/--integrator", "/".join(
             explicit + stated))
     if explicit:
-        return args.integrator or "RK4", args.timestep if args.timestep is not None else DEFAULT_TIMESTEP
+        return args.integrator or "RK4", args.timestep if args.timestep is not None else DEFAULT_TIMESTEP, None
     if args.accuracy is not None:
         chosen = setting_for(args.accuracy)
     else:
         chosen = PRECISE_SETTING if args.precise or args.reference else DEFAULT_SETTING
-    return chosen.integrator, chosen.timestep
+    return chosen.integrator, chosen.timestep, chosen.safety
 
 
 def _scene(path: Path, facet: str) -> Scene:

@@ -27,6 +27,7 @@ from mjjoint.impact.run import (
     DIVERGED_ROTATION_DEG,
     ImpactResult,
     measured_setting,
+    setting_name,
 )
 from mjjoint.impact.validity import rows_before
 from mjjoint.impact.volunteers import SEVERITIES, Severity, read_volunteers, severity_of_pulse
@@ -242,9 +243,10 @@ def _figures(c: dict[str, np.ndarray], level_names: tuple[str, ...], corridors: 
 
 def _accuracy(result: ImpactResult) -> dict:
     """The run's setting's measured accuracy (:data:`mjjoint.impact.run.SETTINGS`), or that it has none."""
-    setting = measured_setting(result.integrator, result.timestep)
+    setting = measured_setting(result.integrator, result.timestep, result.step_safety)
     if setting is None:
-        return {"setting": f"{result.integrator} {result.timestep:g} s", "stated_accuracy": None,
+        return {"setting": setting_name(result.integrator, result.timestep, result.step_safety),
+                "stated_accuracy": None,
                 "measured_deviation": None, "basis": "not measured: a setting outside mjjoint.impact.run.SETTINGS "
                                                      "(benchmarks/impact_precision.py measures more)"}
     return setting.as_dict()
@@ -273,7 +275,8 @@ def summary(result: ImpactResult, *, scene: str, pulse: str, corridors: dict[str
                 {"valid_until_s": float(c["t"][-1]), "valid_to_the_end": True, "rule": "not judged"})
     out = {
         "scene": scene, "pulse": pulse,
-        "settings": {"integrator": result.integrator, "timestep_s": result.timestep, "steps": result.steps,
+        "settings": {"integrator": result.integrator, "timestep_s": result.timestep, "step_safety": result.step_safety,
+                     "steps": result.steps,
                      "wall_s": result.wall_s, "simulated_s": float(c["t"][-1]),
                      "base_tracking_m_s2": result.base_tracking, "accuracy": _accuracy(result)},
         "start": {"stable": bool(result.start_omega2 > 0.0), "omega2_min_1_s2": result.start_omega2,

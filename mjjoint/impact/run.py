@@ -53,7 +53,8 @@ from mjjoint.engine.scene import Scene
 from mjjoint.errors import InputError, MjjointError, MjjointWarning
 from mjjoint.impact.muscle_control import START_ITERATIONS, MuscleControl
 from mjjoint.impact.pulse import BaseMotion, Pulse, output_rows
-from mjjoint.impact.start import solve_static_start
+from mjjoint.impact.start import set_softness, solve_static_start
+from mjjoint.impact.step_bound import DampingRate, bounded_step
 from mjjoint.impact.validity import Validity, ValidityTracker
 from mjjoint.layout import LAYOUT
 from mjjoint.scene.drives import arm_hinge, hinge_instance
@@ -77,7 +78,7 @@ __all__ = ["ACCURACY_BASIS", "DEFAULT_SETTING", "DEFAULT_TIMESTEP", "DIVERGED_AC
            "DIVERGED_HEAD_ROTATION_DEG", "DIVERGED_ROTATION_DEG", "DRIVES", "PRECISE_SETTING", "SETTINGS",
            "SOLVER_TOLERANCE", "ImpactCase", "ImpactResult", "RangeWarning", "Setting", "divergence",
            "fill_pulse_table", "idle_stages", "measured_setting", "pulse_table_capacity", "run_impact", "setting_for",
-           "step_case"]
+           "setting_name", "step_case"]
 
 DEFAULT_TIMESTEP = 1e-5
 """MuJoCo time step of :func:`run_impact` [s] (its convergence: docs/VALIDATION.md, the NBDL section): the precise
@@ -102,14 +103,26 @@ class Setting:
     still the engine's numerical deviation from the same equations)."""
     measured_valid: float
     """The measured deviation over 0–80 ms (the rows before the validity horizon)."""
+    safety: float | None = None
+    """None: every step is ``timestep``. A fraction: each output interval's step follows RK4's stability bound at the
+    row's state, ``min(timestep, safety · bound)`` (:mod:`mjjoint.impact.step_bound`); ``timestep`` is then the
+    largest step."""
 
     @property
     def name(self) -> str:
-        return f"{self.integrator} {self.timestep:g} s"
+        return setting_name(self.integrator, self.timestep, self.safety)
 
     def as_dict(self) -> dict:
         return {"setting": self.name, "stated_accuracy": self.accuracy, "measured_deviation": self.measured,
                 "measured_deviation_0_80ms": self.measured_valid, "basis": ACCURACY_BASIS}
+
+
+def setting_name(integrator: str, timestep: float, safety: float | None = None) -> str:
+    """How the summary names a setting: ``RK4 1.4e-05 s``, or with a step safety ``RK4 <= 6e-05 s at 0.8 x its
+    stability bound``."""
+    if safety is None:
+        return f"{integrator} {timestep:g} s"
+    return f"{integrator} <= {timestep:g} s at {safety:g} x its stability bound"
 
 
 ACCURACY_BASIS = ("largest |engine - dynamic reference| / range (floored, DESIGN.md §5) over every column of the "
@@ -150,9 +163,10 @@ def setting_for(accuracy: float) -> Setting:
     return fitting[0]
 
 
-def measured_setting(integrator: str, timestep: float) -> Setting | None:
-    """The measured setting of ``integrator`` at ``timestep`` (:data:`SETTINGS`), None if it is not one."""
-    return next((s for s in SETTINGS if (s.integrator, s.timestep) == (integrator, timestep)), None)
+def measured_setting(integrator: str, timestep: float, safety: float | None = None) -> Setting | None:
+    """The measured setting of ``integrator`` at ``timestep`` and step ``safety`` (:data:`SETTINGS`), None if it is
+    not one."""
+    return next((s for s in SETTINGS if (s.integrator, s.timestep, s.safety) == (integrator, timestep, safety)), None)
 
 
 SOLVER_TOLERANCE = 1e-12
@@ -217,6 +231,9 @@ class ImpactResult:
     level_names: tuple[str, ...] = ()
     validity: Validity | None = None
     """The range warnings per element and level and the validity horizon (:mod:`mjjoint.impact.validity`)."""
+    step_safety: float | None = None
+    """None: every step was ``timestep``; a fraction: the steps followed RK4's stability bound at that fraction of it,
+    ``timestep`` the largest (:class:`Setting`)."""
 
 
 def _dofs(m: mujoco.MjModel, names) -> np.ndarray:
@@ -260,7 +277,7 @@ def divergence(values: dict[str, float]) -> str | None:
 
 
 def _validate(scene: Scene, pulse: Pulse, timestep: float, integrator: str, drive: str,
-              duration: float | None) -> Head:
+              duration: float | None, step_safety: float | None) -> Head:
     head: Head | None = read_head(scene.model)
     if head is None:
         raise InputError("scene", "a head-neck scene (mjjoint chain of a description with a 'head', docs/CHAIN.md §8)",
@@ -269,6 +286,9 @@ def _validate(scene: Scene, pulse: Pulse, timestep: float, integrator: str, driv
         raise InputError("integrator", f"one of {tuple(INTEGRATORS)}", integrator)
     if not timestep > 0:
         raise InputError("timestep", "a positive time step [s]", timestep)
+    if step_safety is not None and not (integrator == "RK4" and 0.0 < step_safety <= 1.0):
+        raise InputError("step_safety", "a fraction of RK4's stability bound in (0, 1] (with integrator RK4), or None "
+                         "(fixed steps)", f"{step_safety} with {integrator}")
     if duration is not None and not (math.isfinite(duration) and duration >= 0.0):
         raise InputError("duration", f"a time >= 0 [s] (0: the static start only; the pulse ends at "
                          f"{pulse.t[-1]:g} s)", duration)
@@ -342,8 +362,11 @@ class ImpactCase:
     """
 
     def __init__(self, scene: Scene, pulse: Pulse, *, timestep: float = DEFAULT_TIMESTEP, integrator: str = "RK4",
-                 duration: float | None = None, drive: str = "base"):
-        head = _validate(scene, pulse, timestep, integrator, drive, duration)
+                 duration: float | None = None, drive: str = "base", step_safety: float | None = None):
+        head = _validate(scene, pulse, timestep, integrator, drive, duration, step_safety)
+        self.step_safety = step_safety
+        self._damping = None if step_safety is None else DampingRate(scene.model)
+        """The damping's rate at each row (:mod:`mjjoint.impact.step_bound`), with a step that follows it."""
         self.scene, self._saved = scene, _saved_options(scene.model)
         try:
             self._set_up(scene, pulse, head, timestep, integrator, duration, drive)
@@ -439,9 +462,17 @@ class ImpactCase:
             arm_hinge(self.scene.model, self.scene.data, instance, preload, on)
 
     def steps_to(self, k: int) -> tuple[int, float]:
-        """Steps and their length [s] from row ``k − 1`` to row ``k`` (a whole number of steps per interval)."""
+        """Steps and their length [s] from row ``k − 1`` to row ``k`` (a whole number of steps per interval): at most
+        :attr:`timestep`, or with a step safety the stability bound's step at row ``k − 1``'s state (the scene's data
+        forwarded there by its record; :func:`mjjoint.impact.step_bound.bounded_step`), the facets' ``solref`` then
+        set to 2 × that step for the interval (the facets' softness follows the step, as in a fixed-step run; the
+        static start is solved at 2 × :attr:`timestep`, the step where the neck is soft)."""
         span = self.rows[k] - self.rows[k - 1]
-        n = max(1, round(span / self.timestep))
+        if self._damping is None:
+            n = max(1, round(span / self.timestep))
+            return n, span / n
+        n = max(1, round(span / bounded_step(self._damping(self.scene.data), self.step_safety, self.timestep)))
+        set_softness(self.scene.model, 2.0 * span / n)
         return n, span / n
 
     def record(self, t: float) -> str | None:
@@ -617,7 +648,7 @@ class ImpactCase:
         notes += validity.notes
         return ImpactResult(columns, self.timestep, self.integrator, self.steps, wall, self.diverged, self.stopped_at,
                             self.stop_reason, self.start_residual, self.tracking, self.start_omega2, notes,
-                            tuple(self.scene.chain.level_names), validity)
+                            tuple(self.scene.chain.level_names), validity, self.step_safety)
 
 
 JOINT_LABELS = {"C0C2": "C0-C2", "C0C1": "C0-C1", "C1C2": "C1-C2"}
@@ -641,7 +672,8 @@ def _extrapolated(columns: dict[str, np.ndarray], joint: str, law: HingeLaw, row
 
 
 def run_impact(scene: Scene, pulse: Pulse, *, timestep: float = DEFAULT_TIMESTEP, integrator: str = "RK4",
-               duration: float | None = None, drive: str = "base", progress=None) -> ImpactResult:
+               duration: float | None = None, drive: str = "base", step_safety: float | None = None,
+               progress=None) -> ImpactResult:
     """Simulate ``scene`` (a head–neck scene; its tissue forces are the model's engine plugin) under ``pulse``.
 
     Parameters
@@ -660,6 +692,9 @@ def run_impact(scene: Scene, pulse: Pulse, *, timestep: float = DEFAULT_TIMESTEP
         −m a(t) at its mass centre (the same motion seen from T1's translating frame; a cross-check of the driven
         base; only for pulses without rotation; accelerations and loads of the outputs are then relative to T1's
         frame).
+    step_safety : float, optional
+        With RK4: each output interval's step follows RK4's stability bound at the row's state, this fraction of it,
+        at most ``timestep`` (:mod:`mjjoint.impact.step_bound`); default None: every step ``timestep``.
     progress : callable, optional
         Called with the number of rows done.
 
@@ -670,7 +705,8 @@ def run_impact(scene: Scene, pulse: Pulse, *, timestep: float = DEFAULT_TIMESTEP
     ConvergenceError
         If no static start is found.
     """
-    case = ImpactCase(scene, pulse, timestep=timestep, integrator=integrator, duration=duration, drive=drive)
+    case = ImpactCase(scene, pulse, timestep=timestep, integrator=integrator, duration=duration, drive=drive,
+                      step_safety=step_safety)
     return step_case(case, progress)
 
 

@@ -42,7 +42,7 @@ import numpy as np
 from mjjoint.engine.scene import Scene
 from mjjoint.errors import ConvergenceError
 
-__all__ = ["START_TIMECONST", "StaticStart", "bilateral_facets", "solve_static_start"]
+__all__ = ["START_TIMECONST", "StaticStart", "bilateral_facets", "set_softness", "solve_static_start"]
 
 START_TIMECONST = 2e-5
 """``solref`` time constant [s] of the facet constraints while the static start is solved (2 × the default time
@@ -112,7 +112,8 @@ def _pressed_at_rest(scene: Scene, pressed: list[float]) -> None:
                                       f"with an open facet is not supported (run with facet mode equality)")
 
 
-def _set_softness(m: mujoco.MjModel, timeconst: float) -> None:
+def set_softness(m: mujoco.MjModel, timeconst: float) -> None:
+    """Set the facet constraints' ``solref`` time constant [s] (the equalities' and the tendon limits')."""
     m.eq_solref[:, 0] = timeconst
     m.tendon_solref_lim[:, 0] = timeconst
 
@@ -181,7 +182,7 @@ def solve_static_start(scene: Scene, free: np.ndarray, apply: Callable | None, s
         q = d.qpos.copy()
         with bilateral_facets(scene):
             for timeconst in dict.fromkeys((START_TIMECONST, run_timeconst)):
-                _set_softness(m, timeconst)
+                set_softness(m, timeconst)
                 r = net(q)
                 for iteration in range(max_iter):
                     if np.max(np.abs(r)) < tol:

@@ -121,7 +121,9 @@ def test_impact_runs_at_the_setting_asked_for_and_the_summary_states_its_accurac
     info = json.loads(capsys.readouterr().out)
     assert code == ExitCode.OK
     settings = info["settings"]
-    assert (settings["integrator"], settings["timestep_s"]) == (expected.integrator, expected.timestep)
+    assert (settings["integrator"], settings["timestep_s"], settings["step_safety"]) == (
+        expected.integrator, expected.timestep, expected.safety)
+    assert settings["accuracy"]["setting"] == expected.name
     assert settings["accuracy"]["stated_accuracy"] == expected.accuracy
     assert settings["accuracy"]["measured_deviation"] == expected.measured
 
@@ -130,6 +132,7 @@ def test_an_explicit_time_step_is_today_s_rk4_and_not_claimed_measured_and_mixin
     code = main(["impact", str(scene_path("head_neck.xml")), "--duration", "0.002", "--json", "--timestep", "2e-5"])
     settings = json.loads(capsys.readouterr().out)["settings"]
     assert code == ExitCode.OK and (settings["integrator"], settings["timestep_s"]) == ("RK4", 2e-5)
+    assert settings["step_safety"] is None and settings["accuracy"]["setting"] == "RK4 2e-05 s"
     assert settings["accuracy"]["stated_accuracy"] is None
     code = main(["impact", str(scene_path("head_neck.xml")), "--precise", "--integrator", "Euler"])
     assert code == ExitCode.INPUT and "--timestep/--integrator" in capsys.readouterr().err
@@ -144,7 +147,7 @@ def test_the_default_setting_is_within_its_stated_accuracy_of_the_cached_referen
     reference = bench.read_reference(scene, data_path(NBDL_PULSE))
     floors = column_floors(head_neck_description(scene.model)["head"])
     result = run_impact(scene, read_pulse(data_path(NBDL_PULSE)), timestep=DEFAULT_SETTING.timestep,
-                        integrator=DEFAULT_SETTING.integrator)
+                        integrator=DEFAULT_SETTING.integrator, step_safety=DEFAULT_SETTING.safety)
     assert not result.diverged and result.columns["t"].size == reference["t"].size
     worst, column = bench.worst(result.columns, reference, floors)
     assert worst <= DEFAULT_SETTING.accuracy, column
