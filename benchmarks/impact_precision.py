@@ -9,6 +9,11 @@ rows) and compares every output column with the dynamic reference (:mod:`mjjoint
 299 ms every range is far above its floor), against the run's time (wall and CPU; the diagram and the choice of
 the fastest use the CPU time, which a shared machine's load changes less than the wall time).
 
+RK4 also runs with a step that follows its stability bound (:mod:`mjjoint.impact.step_bound`: at each output row
+:data:`SAFETY` × the bound at the row's state, at most a cap, :data:`CAPS`; ``run_impact(step_safety=...)``), the
+diagram's "bounded" line. Each setting within 1e-3 is run :data:`RETIMES` more times, interleaved, and ranked by its
+least CPU time.
+
 Two windows are judged, both printed:
 
 * ``whole``: the whole 299 ms of the pulse (the benchmark's window, which the default is chosen on). Past the
@@ -76,6 +81,9 @@ VALID_WINDOW_S = 0.080
 ACCURACY = 1e-3
 AMPLITUDES = (0.8, 1.2)
 """The pulse's scales at which the fastest setting must stay within :data:`ACCURACY` too (:func:`robust`)."""
+RETIMES = 2
+"""Further interleaved runs of each setting within :data:`ACCURACY`, the least CPU time of all its runs ranking it
+(one run's time on a shared machine varies by half with the neighbours' load)."""
 FINEST = 5e-6
 """The RK4 step the scaled pulses' runs are judged against [s]."""
 
@@ -224,10 +232,15 @@ def main() -> None:
         print(f"{setting_name(integrator, dt, safety):48s} {wall:7.2f} {cpu:6.2f} "
               f"{cpu / result.steps * 1e6:11.1f} {whole:13.3g} {col:14s} {valid:12.3g} {vcol:14s} "
               f"{result.steps:6d}", flush=True)
+    within = [r for r in rows if r["whole"] <= ACCURACY and r["integrator"] in RUN_OPTIONS]
+    for _ in range(RETIMES):  # interleaved: a change of the machine's load meets every candidate alike
+        for r in within:
+            r["cpu_s"] = min(r["cpu_s"], measure(scene_file, pulse, r["integrator"], r["timestep"], r["safety"])[2])
+    within.sort(key=lambda r: r["cpu_s"])  # CPU time: the wall time of a shared machine is its load's
+    print("the settings within 1e-3, by the least CPU time of " + f"{RETIMES + 1} runs: " + ", ".join(
+        f"{setting_name(r['integrator'], r['timestep'], r['safety'])} {r['cpu_s']:.2f} s" for r in within))
     diagram(rows, png)
     print(f"wrote {png}", file=sys.stderr)
-    within = sorted((r for r in rows if r["whole"] <= ACCURACY and r["integrator"] in RUN_OPTIONS),
-                    key=lambda r: r["cpu_s"])  # CPU time: the wall time of a shared machine is its load's
     best = next(r for r in within if robust(scene_file, pulse, floors, r["integrator"], r["timestep"], r["safety"]))
     print(f"fastest_within_1e-3: {setting_name(best['integrator'], best['timestep'], best['safety'])} "
           f"{best['wall_s']:.2f} s (CPU "

@@ -1,105 +1,38 @@
-"""RK4's stability bound along the NBDL impact, and a time step that follows it, measured against the fixed default.
+"""RK4's stability bound along the NBDL impact: the whole linearised motion against the damping's bound.
 
-Along a run of the shipped head–neck scene (``assets/head_neck.xml``) under the shipped NBDL 15 g pulse, the
-fastest decaying mode of the neck sets RK4's largest stable step: the step's amplification ``R(z) = 1 + z + z²/2 +
-z³/6 + z⁴/24`` must stay within the unit circle for every eigenvalue ``λ`` of the linearised motion, ``z = λ dt``
-(on the negative real axis ``|z| ≤ 2.785``).
-
-* ``--profile`` (every :data:`PROFILE_EVERY` rows, at 1.0 and 1.2 times the pulse): the eigenvalues of the
-  linearised, constrained motion at the row's state, ``[[0, I], [−M⁻¹K, −M⁻¹D]]`` on the null space of the facets'
-  constraint rows, ``K`` and ``D`` the derivatives of the tissue's and the drives' generalized forces
-  (``qfrc_passive + qfrc_actuator``) by central differences along each dof's position and velocity; the bound
-  ``dt_max`` is the largest step with ``|R(λ dt)| ≤ 1`` for all of them (bisection), printed with the dominant
-  eigenvalue and, beside it, the largest rate of the damping alone (:func:`damping_rate`).
-* the schedule (always): at each output row the step is ``min(CAP, SAFETY · 2.785 / r)``, ``r`` the damping's
-  largest rate at the row's state (:func:`damping_rate`: a power iteration on the constrained ``M⁻¹D``, warm started
-  from the row before, whose each iteration is one directional difference of MuJoCo's velocity stage), against the
-  default fixed step (:data:`mjjoint.impact.run.DEFAULT_SETTING`) in the same process: steps, CPU time, and the
-  benchmark's rule (``benchmarks/impact_precision.py``): the largest deviation from the cached reference over every
-  column as a fraction of its range over the whole 299 ms and 0–80 ms, and at 0.8 and 1.2 times the pulse from RK4
-  at 5e-6 s.
-
-The schedule is measured here, not offered by ``mjjoint impact``. Last line ``schedule_vs_default_cpu: R`` (the
-schedule's CPU time over the default's, the mean pulse). Run: ``python benchmarks/impact_stability.py [--profile]``.
+Along a run of the shipped head–neck scene (``assets/head_neck.xml``) at the default step under the shipped NBDL 15 g
+pulse (1.0 and 1.2 times it), every :data:`PROFILE_EVERY` output rows: the eigenvalues of the linearised,
+constrained motion ``[[0, I], [−M⁻¹K, −M⁻¹D]]`` on the null space of the facets' constraint rows (``K`` and ``D``
+the derivatives of the tissue's and the drives' generalized forces ``qfrc_passive + qfrc_actuator`` by central
+differences along each dof's position and velocity), the largest step ``dt_max`` with ``|R(λ dt)| ≤ 1`` for all of
+them (RK4's amplification ``R(z) = 1 + z + z²/2 + z³/6 + z⁴/24``; bisection) and its dominant eigenvalue, beside the
+bound a bounded run uses, ``REAL_AXIS / r`` with ``r`` the damping's largest rate from
+:class:`mjjoint.impact.step_bound.DampingRate` (the power iteration, warm started row to row). Last line
+``bound_vs_linearised_min: R``, the smallest ratio of the damping's bound to ``dt_max`` over the probes (≤ 1: the
+damping's bound is no larger than the whole motion's). Run: ``python benchmarks/impact_stability.py``.
 """
 
 from __future__ import annotations
 
-import sys
-import time
 import warnings
 
 import mujoco
 import numpy as np
-from impact_precision import AMPLITUDES, FINEST, read_reference, worst
 
-from mjjoint.check.impact import column_floors, head_neck_description
 from mjjoint.engine.exact_facets import facet_rows
 from mjjoint.engine.scene import Scene
 from mjjoint.impact.pulse import Pulse, read_pulse
 from mjjoint.impact.report import NBDL_PULSE
-from mjjoint.impact.run import DEFAULT_SETTING, ImpactCase, RangeWarning, run_impact, step_case
+from mjjoint.impact.run import ImpactCase, RangeWarning
+from mjjoint.impact.step_bound import REAL_AXIS, DampingRate
 from mjjoint.resources import data_path, scene_path
 
-REAL_AXIS = 2.785293563405282
-"""RK4's stability limit on the negative real axis: the root of ``R(-x) = 1``, ``x > 0``."""
-CAP = 2.5e-5
-"""The schedule's largest step [s] (RK4's truncation error: 0–80 ms at 2.5e-5 s measures 6.7e-6 of range)."""
-SAFETY = 0.8
-"""The schedule's step as a fraction of the damping's real-axis bound."""
-ITERATIONS = 3
-"""Power iterations per output row (warm started)."""
+STEP = 1.4e-5
+"""The probed run's fixed RK4 step [s] (below the bound everywhere on these pulses)."""
 PROFILE_EVERY = 20
-"""Output rows between two eigenvalue probes of ``--profile``."""
+"""Output rows between two probes."""
 DIFF = 1e-7
 """Step of the finite differences [m, rad; m/s, rad/s]."""
-
-
-def forces(m: mujoco.MjModel, w: mujoco.MjData) -> np.ndarray:
-    """The tissue's and the drives' generalized forces of ``w`` after its velocity and actuation stages."""
-    mujoco.mj_fwdVelocity(m, w)
-    mujoco.mj_fwdActuation(m, w)
-    return w.qfrc_passive + w.qfrc_actuator
-
-
-class DampingRate:
-    """The largest rate of the constrained damping ``M⁻¹D`` (``D = −∂f/∂q̇``) at a forwarded state: a power iteration
-    on the facets' null space (M-orthogonal projection), warm started from the vector of the call before."""
-
-    def __init__(self, m: mujoco.MjModel):
-        self.m, self.work = m, mujoco.MjData(m)
-        self.v = np.ones(m.nv)
-
-    def _project(self, d: mujoco.MjData, J: np.ndarray, minv_jt: np.ndarray, x: np.ndarray) -> np.ndarray:
-        """``x`` less its part that moves the facets' rows (``P = I − M⁻¹Jᵀ (J M⁻¹ Jᵀ)⁻¹ J``)."""
-        if J.size == 0:
-            return x
-        return x - minv_jt.T @ np.linalg.solve(J @ minv_jt.T, J @ x)
-
-    def __call__(self, d: mujoco.MjData) -> float:
-        m, w = self.m, self.work
-        rows = facet_rows(m, d)
-        J = d.efc_J.reshape(d.nefc, m.nv)[rows]
-        minv_jt = np.empty((rows.size, m.nv))
-        if rows.size:
-            mujoco.mj_solveM(m, d, minv_jt, np.ascontiguousarray(J))
-        mujoco.mj_copyData(w, m, d)
-        v = self._project(d, J, minv_jt, self.v)
-        rate = 0.0
-        out = np.empty((1, m.nv))
-        for _ in range(ITERATIONS):
-            v = v / np.linalg.norm(v)
-            w.qvel[:] = d.qvel + DIFF * v
-            plus = forces(m, w).copy()
-            w.qvel[:] = d.qvel - DIFF * v
-            dv = -(plus - forces(m, w)) / (2 * DIFF)  # D v
-            mujoco.mj_solveM(m, d, out, dv[None, :])
-            mv = np.empty((1, m.nv))
-            mujoco.mj_mulM(m, d, mv[0], v)
-            rate = float(v @ dv) / float(v @ mv[0])  # Rayleigh quotient of (D, M) on the null space
-            v = self._project(d, J, minv_jt, out[0])
-        self.v = v
-        return max(rate, 0.0)
 
 
 def amplification(z: np.ndarray) -> np.ndarray:
@@ -107,11 +40,14 @@ def amplification(z: np.ndarray) -> np.ndarray:
 
 
 def stable_step(eigenvalues: np.ndarray) -> float:
-    """The largest ``dt`` with ``|R(λ dt)| ≤ 1`` for every eigenvalue (bisection)."""
+    """The largest ``dt`` with ``|R(λ dt)| ≤ max(1, |exp(λ dt)|)`` for every eigenvalue (bisection): a mode that
+    grows in the motion itself (a static instability of the folded neck, Re λ > 0) may grow as much in the step."""
     lo, hi = 0.0, 1e-2
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if np.all(amplification(eigenvalues * mid) <= 1 + 1e-12) else (lo, mid)
+        z = eigenvalues * mid
+        ok = np.all(amplification(z) <= np.maximum(1.0, np.exp(z.real)) * (1 + 1e-12))
+        lo, hi = (mid, hi) if ok else (lo, mid)
     return lo
 
 
@@ -143,9 +79,11 @@ def linearised(m: mujoco.MjModel, d: mujoco.MjData, work: mujoco.MjData) -> np.n
     return np.linalg.eigvals(A)
 
 
-def profile(scene_file: str, pulse: Pulse) -> None:
-    """Print the stability bound every :data:`PROFILE_EVERY` rows of a run at the default step."""
-    case = ImpactCase(Scene(scene_file), pulse, timestep=DEFAULT_SETTING.timestep)
+def profile(scene_file: str, pulse: Pulse) -> list[float]:
+    """Print the stability bound every :data:`PROFILE_EVERY` rows of a run at :data:`STEP`; the ratios of the
+    damping's bound to the whole motion's."""
+    case = ImpactCase(Scene(scene_file), pulse, timestep=STEP)
+    ratios = []
     m, d = case.scene.model, case.scene.data
     work, rate = mujoco.MjData(m), DampingRate(m)
     case.arm()
@@ -156,64 +94,23 @@ def profile(scene_file: str, pulse: Pulse) -> None:
         r = rate(d)
         if k % PROFILE_EVERY == 0:
             lam = linearised(m, d, work)
-            top = lam[np.argmax(np.abs(lam))]
-            print(f"  {case.rows[k] * 1e3:6.1f} ms  dt_max {stable_step(lam):.3g} s  dominant {top.real:.4g}"
+            top, dt_max = lam[np.argmax(np.abs(lam))], stable_step(lam)
+            ratios.append(REAL_AXIS / r / dt_max)
+            print(f"  {case.rows[k] * 1e3:6.1f} ms  dt_max {dt_max:.3g} s  dominant {top.real:.4g}"
                   f"{top.imag:+.3g}j 1/s  damping's rate {r:.4g} 1/s (bound {REAL_AXIS / max(r, 1e-30):.3g} s)",
                   flush=True)
     case.arm(False)
     case.restore()
-
-
-def scheduled(scene_file: str, pulse: Pulse, cap: float = CAP, safety: float = SAFETY):
-    """A run whose step follows the damping's bound, row by row (module docstring); (result, CPU time)."""
-    cpu = time.process_time()
-    case = ImpactCase(Scene(scene_file), pulse, timestep=DEFAULT_SETTING.timestep)
-    rate = DampingRate(case.scene.model)
-    d = case.scene.data
-    fixed = case.steps_to
-
-    def steps_to(k: int) -> tuple[int, float]:
-        r = rate(d)  # d is forwarded: the row before was just recorded
-        case.timestep = min(cap, safety * REAL_AXIS / r) if r > 0 else cap
-        return fixed(k)
-
-    case.steps_to = steps_to
-    result = step_case(case)
-    return result, time.process_time() - cpu
-
-
-def fixed_run(scene_file: str, pulse: Pulse, timestep: float):
-    cpu = time.process_time()
-    result = run_impact(Scene(scene_file), pulse, timestep=timestep)
-    return result, time.process_time() - cpu
+    return ratios
 
 
 def main() -> None:
-    scene_file, pulse_path = str(scene_path("head_neck.xml")), data_path(NBDL_PULSE)
-    scene = Scene(scene_file)
-    pulse = read_pulse(pulse_path)
-    if "--profile" in sys.argv:
-        for a in (1.0, 1.2):
-            print(f"RK4 stability bound along the run, {a:g} x the pulse (default step {DEFAULT_SETTING.name}):")
-            profile(scene_file, Pulse(pulse.t, pulse.ax * a, pulse.az * a, pulse.theta * a))
-    reference = read_reference(scene, pulse_path)
-    floors = column_floors(head_neck_description(scene.model)["head"])
-    base, base_cpu = fixed_run(scene_file, pulse, DEFAULT_SETTING.timestep)
-    mine, cpu = scheduled(scene_file, pulse)
-    for name, r, c in ((f"default {DEFAULT_SETTING.name}", base, base_cpu),
-                       (f"schedule cap {CAP:g} s, safety {SAFETY:g}", mine, cpu)):
-        whole = worst(r.columns, reference, floors) if not r.diverged else (float("inf"), "diverged")
-        valid = worst(r.columns, reference, floors, 0.080)
-        print(f"{name:34s} steps {r.steps:6d} CPU {c:5.2f} s ({c / r.steps * 1e6:5.1f} us/step with the rows)  "
-              f"0-299 ms {whole[0]:.3g} ({whole[1]})  0-80 ms {valid[0]:.3g} ({valid[1]})", flush=True)
-    for a in AMPLITUDES:
-        scaled = Pulse(pulse.t, pulse.ax * a, pulse.az * a, pulse.theta * a)
-        fine, _ = fixed_run(scene_file, scaled, FINEST)
-        r, c = scheduled(scene_file, scaled)
-        dev = worst(r.columns, fine.columns, floors) if not r.diverged else (float("inf"), "diverged")
-        print(f"schedule at {a:g} x the pulse against RK4 {FINEST:g} s: {dev[0]:.3g} ({dev[1]}), steps {r.steps}",
-              flush=True)
-    print(f"schedule_vs_default_cpu: {cpu / base_cpu:.2f}")
+    pulse = read_pulse(data_path(NBDL_PULSE))
+    ratios = []
+    for a in (1.0, 1.2):
+        print(f"RK4 stability bound along the run, {a:g} x the pulse (RK4 {STEP:g} s):")
+        ratios += profile(str(scene_path("head_neck.xml")), Pulse(pulse.t, pulse.ax * a, pulse.az * a, pulse.theta * a))
+    print(f"bound_vs_linearised_min: {min(ratios):.3f}")
 
 
 if __name__ == "__main__":
