@@ -47,10 +47,12 @@ from mjjoint.impact.report import NBDL_PULSE, summary
 from mjjoint.impact.run import (
     DEFAULT_SETTING,
     DEFAULT_TIMESTEP,
+    FIXED_SETTING,
     PRECISE_SETTING,
     ImpactCase,
     RangeWarning,
     run_impact,
+    setting_name,
 )
 from mjjoint.native import library
 from mjjoint.resources import data_path, scene_path
@@ -62,11 +64,11 @@ STEPS = (2e-5, 1.5e-5, 1.25e-5, 1e-5, 5e-6)
 KEYS = ("head_rot_deg", "Fz", "My")
 
 
-def impact(timestep: float = DEFAULT_TIMESTEP, integrator: str = "RK4"):
+def impact(timestep: float = DEFAULT_TIMESTEP, integrator: str = "RK4", safety: float | None = None):
     pulse = read_pulse(data_path(NBDL_PULSE))
     scene = Scene(str(scene_path("head_neck.xml")))
     start = time.perf_counter()
-    result = run_impact(scene, pulse, timestep=timestep, integrator=integrator)
+    result = run_impact(scene, pulse, timestep=timestep, integrator=integrator, step_safety=safety)
     return result, time.perf_counter() - start
 
 
@@ -97,7 +99,8 @@ def figures(result) -> dict[str, float]:
 
 def line(label: str, result, wall: float) -> float:
     simulated = float(result.columns["t"][-1])
-    print(f"{label:12s} {simulated * 1e3:.0f} ms simulated, {result.integrator} dt {result.timestep:g} s, "
+    named = setting_name(result.integrator, result.timestep, result.step_safety)
+    print(f"{label:12s} {simulated * 1e3:.0f} ms simulated, {named}, "
           f"{result.steps} steps: wall {wall:.2f} s, {wall / result.steps * 1e6:.1f} us per step (outputs at "
           f"{len(result.columns['t'])} rows included), simulated/wall {simulated / wall:.3f}")
     return wall
@@ -169,7 +172,7 @@ def profile(n: int = 3000) -> None:
         case.arm(False)
         print(f"profile: {integrator:5s} step, the scene's drives: {wall / n * 1e6:.1f} us per step "
               f"({wall / n * 29900:.2f} s for the 299 ms impact)")
-    timed = ImpactCase(Scene(str(scene_path("head_neck.xml"))), pulse, timestep=DEFAULT_SETTING.timestep)
+    timed = ImpactCase(Scene(str(scene_path("head_neck.xml"))), pulse, timestep=FIXED_SETTING.timestep)
     timers = stage_timers(timed, n)
     case = ImpactCase(Scene(str(scene_path("head_neck.xml"))), pulse)
     m, d = case.scene.model, case.scene.data
@@ -203,30 +206,34 @@ def breakdown() -> None:
     (MuJoCo and the engine plugin: no Python), output rows (Python but for ``mj_forward``); wall, and the CPU time's
     Python share (set-up and rows: what the machine's load changes less)."""
     pulse = read_pulse(data_path(NBDL_PULSE))
-    for setting in (PRECISE_SETTING, DEFAULT_SETTING):
+    for setting in (PRECISE_SETTING, FIXED_SETTING, DEFAULT_SETTING):
         start, cpu0 = time.perf_counter(), time.process_time()
         scene = Scene(str(scene_path("head_neck.xml")))
         loaded = time.perf_counter()
-        case = ImpactCase(scene, pulse, timestep=setting.timestep, integrator=setting.integrator)
+        case = ImpactCase(scene, pulse, timestep=setting.timestep, integrator=setting.integrator,
+                          step_safety=setting.safety)
         ready, cpu_ready = time.perf_counter(), time.process_time()
         m, d = scene.model, scene.data
-        stepping = recording = cpu_steps = 0.0
+        stepping = recording = cpu_steps = bounding = 0.0
         case.arm()
         for k in range(1, len(case.rows)):
-            t0, c0 = time.perf_counter(), time.process_time()
+            tb = time.perf_counter()
             n, m.opt.timestep = case.steps_to(k)
+            t0, c0 = time.perf_counter(), time.process_time()
+            bounding += t0 - tb
             mujoco.mj_step(m, d, n)
             case.steps += n
             t1, c1 = time.perf_counter(), time.process_time()
             case.row_done(k)
             stepping, cpu_steps = stepping + t1 - t0, cpu_steps + c1 - c0
             recording += time.perf_counter() - t1
-        case.result(stepping + recording)
+        case.result(stepping + recording + bounding)
         cpu = time.process_time() - cpu0
         rows = len(case.rows) - 1
         print(f"breakdown, {setting.name}: scene load {loaded - start:.2f} s, set-up (static start, row 0) "
               f"{ready - loaded:.2f} s, {case.steps} steps {stepping:.2f} s ({stepping / case.steps * 1e6:.1f} us per "
-              f"step), {rows} output rows {recording:.2f} s ({recording / rows * 1e3:.2f} ms per row); CPU "
+              f"step), {rows} output rows {recording:.2f} s ({recording / rows * 1e3:.2f} ms per row), the step's "
+              f"stability bound {bounding:.2f} s ({bounding / rows * 1e3:.3f} ms per row); CPU "
               f"{cpu:.2f} s, of it steps {cpu_steps:.2f} s, Python (set-up, rows) {cpu - cpu_steps:.2f} s = "
               f"{(cpu - cpu_steps) / cpu:.0%} (set-up {cpu_ready - cpu0:.2f} s)")
 
@@ -267,7 +274,7 @@ def scaling(n: int = 8, duration: float = 0.1, repeats: int = 2) -> None:
     CPUs between sessions, not processes: a session's second process gets no more CPU while the others are busy), so
     it also prints the CPU time over the wall time of both runs (the worker processes' included) and the load."""
     cores = sorted(os.sched_getaffinity(0))
-    setting = DEFAULT_SETTING
+    setting = FIXED_SETTING  # a sweep's steps are fixed (its spec's timestep)
     description = json.loads(scene_path("head_neck.json").read_text())
     spec = parse_impact_sweep({"schema": SCHEMA, "integrator": setting.integrator, "timestep": setting.timestep,
                                "duration": duration, "threads": 1, "chunk_size": -(-n // len(cores)), "parameter": [
@@ -314,15 +321,18 @@ def main() -> None:
                 print(f"{integrator} dt {dt:g} s vs RK4 {STEPS[-1]:g} s: {deviation(r.columns, finest)}; wall "
                       f"{wall:.2f} s")
     rk4, wall_rk4 = impact()
-    chosen, wall_chosen = impact(DEFAULT_SETTING.timestep, DEFAULT_SETTING.integrator)
+    fixed, wall_fixed = impact(FIXED_SETTING.timestep, FIXED_SETTING.integrator)
+    chosen, wall_chosen = impact(DEFAULT_SETTING.timestep, DEFAULT_SETTING.integrator, DEFAULT_SETTING.safety)
     euler, wall_euler = impact(integrator="Euler")
     print("head_neck.xml, NBDL 15 g mean pulse, one process:")
     line("table RK4", rk4, wall_rk4)
     line("table Euler", euler, wall_euler)
+    line("fixed", fixed, wall_fixed)
     line("default", chosen, wall_chosen)
     print(f"default setting {DEFAULT_SETTING.name} (within {DEFAULT_SETTING.accuracy:g} of range, measured "
-          f"{DEFAULT_SETTING.measured:.3g}; benchmarks/impact_precision.py) against the precise RK4 1e-5 s: wall "
-          f"{wall_chosen / wall_rk4:.2f}x")
+          f"{DEFAULT_SETTING.measured:.3g}; benchmarks/impact_precision.py): wall {wall_chosen / wall_rk4:.2f}x the "
+          f"precise RK4 1e-5 s, {wall_chosen / wall_fixed:.2f}x the fixed {FIXED_SETTING.name}; steps "
+          f"{chosen.steps / fixed.steps:.2f}x")
     print(f"table Euler vs table RK4: {deviation(euler.columns, rk4.columns)}")
     fast, default = figures(euler), figures(rk4)
     print("the figures of docs/VALIDATION.md §7, Euler 1e-5 s / RK4 1e-5 s (largest |difference| per figure):")
@@ -332,6 +342,7 @@ def main() -> None:
     scaling()
     print(f"impact_wall_s_euler: {wall_euler:.2f}")
     print(f"impact_wall_s_precise: {wall_rk4:.2f}")
+    print(f"impact_wall_s_fixed: {wall_fixed:.2f}")
     print(f"impact_wall_s: {wall_chosen:.2f}")
 
 

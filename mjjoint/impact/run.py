@@ -75,8 +75,8 @@ from mjjoint.units import STANDARD_GRAVITY
 from mjjoint_reference.quasistatic.history import RangeNote
 
 __all__ = ["ACCURACY_BASIS", "DEFAULT_SETTING", "DEFAULT_TIMESTEP", "DIVERGED_ACCELERATION_G",
-           "DIVERGED_HEAD_ROTATION_DEG", "DIVERGED_ROTATION_DEG", "DRIVES", "PRECISE_SETTING", "SETTINGS",
-           "SOLVER_TOLERANCE", "ImpactCase", "ImpactResult", "RangeWarning", "Setting", "divergence",
+           "DIVERGED_HEAD_ROTATION_DEG", "DIVERGED_ROTATION_DEG", "DRIVES", "FIXED_SETTING", "PRECISE_SETTING",
+           "SETTINGS", "SOLVER_TOLERANCE", "ImpactCase", "ImpactResult", "RangeWarning", "Setting", "divergence",
            "fill_pulse_table", "idle_stages", "measured_setting", "pulse_table_capacity", "run_impact", "setting_for",
            "setting_name", "step_case"]
 
@@ -133,17 +133,26 @@ ACCURACY_BASIS = ("largest |engine - dynamic reference| / range (floored, DESIGN
 PRECISE_SETTING = Setting("RK4", DEFAULT_TIMESTEP, 1e-4, 6.83e-6, 1.35e-6)
 """RK4 at 1e-5 s: today's settings, those of :func:`run_impact` and of the ``--reference`` cross-check (its bound
 1e-4)."""
-DEFAULT_SETTING = Setting("RK4", 1.4e-5, 1e-3, 1.33e-5, 2.04e-6)
-"""``mjjoint impact``'s default: the fastest setting within 1e-3 of range over the whole 299 ms that stays so under
-0.8 and 1.2 times the pulse (``benchmarks/impact_precision.py``, docs/VALIDATION.md §7 "Work and precision"). RK4
-at 1.4e-5 s (36 steps a 0.5 ms row) measures 1.3e-5 (an anterior longitudinal ligament past the horizon: RK4's
-truncation error; 1.07e-5 at 1.25e-5 s, 6.8e-6 at 1e-5 s, 2.5e-6 at 5e-6 s), and 1.1e-5 and 1.2e-5 from RK4 at
-5e-6 s at 0.8 and 1.2 times the pulse. It is the last step of the diagram below the stability edge of the folded
-neck past the validity horizon: at 1.45e-5 s a posterior arch ligament's force rings under 1.2 times the pulse (0.29
-of range; 1.5e-5 s 0.59), at 2e-5 s under the mean pulse (0.84). So the accuracy stated for other pulses is 1e-3,
-not the 1.3e-5 measured on this one. Semi-implicit Euler, implicitfast, implicit and discrete measure 1.1e-3 even at
-5e-6 s (first order), every integrator diverges from 5e-5 s on."""
-SETTINGS = (DEFAULT_SETTING, PRECISE_SETTING)
+FIXED_SETTING = Setting("RK4", 1.4e-5, 1e-3, 1.33e-5, 2.04e-6)
+"""The fastest fixed step within 1e-3 of range over the whole 299 ms that stays so under 0.8 and 1.2 times the pulse
+(``benchmarks/impact_precision.py``, docs/VALIDATION.md §7 "Work and precision"): RK4 at 1.4e-5 s (36 steps a 0.5 ms
+row) measures 1.3e-5 (an anterior longitudinal ligament past the horizon: RK4's truncation error; 1.07e-5 at
+1.25e-5 s, 6.8e-6 at 1e-5 s, 2.5e-6 at 5e-6 s), and 1.1e-5 and 1.2e-5 from RK4 at 5e-6 s at 0.8 and 1.2 times the
+pulse. It is the last step of the diagram below the stability edge of the folded neck past the validity horizon: at
+1.45e-5 s a posterior arch ligament's force rings under 1.2 times the pulse (0.29 of range; 1.5e-5 s 0.59), at 2e-5 s
+under the mean pulse (0.84). Semi-implicit Euler, implicitfast, implicit and discrete measure 1.1e-3 even at 5e-6 s
+(first order), every fixed step diverges from 5e-5 s on. The default before the bounded step; impact sweeps' steps
+are fixed."""
+DEFAULT_SETTING = Setting("RK4", 1e-4, 1e-3, 5.45e-5, 2.61e-5, safety=0.8)
+"""``mjjoint impact``'s default: the fastest setting within 1e-3 of range over the whole 299 ms that stays so under 0.8
+and 1.2 times the pulse (``benchmarks/impact_precision.py``, docs/VALIDATION.md §7 "Work and precision"): RK4 with
+each output interval's step at most 0.8 × its stability bound at the row's state and at most 1e-4 s
+(:mod:`mjjoint.impact.step_bound`): 1e-4 s (5 steps a 0.5 ms row) where the neck is soft, down to ≈ 1.2e-5 s where a
+ligament's damping is stiff in the folded neck; 9568 steps over the 299 ms against the fixed step's 21528
+(:data:`FIXED_SETTING`). It measures 5.5e-5 over the whole run (a disc past the horizon), 2.6e-5 over 0–80 ms (the
+head's z acceleration: RK4's truncation error at the long early steps), and 5.7e-5 and 2.2e-5 from RK4 at 5e-6 s at
+0.8 and 1.2 times the pulse. The accuracy stated for other pulses is 1e-3."""
+SETTINGS = (DEFAULT_SETTING, FIXED_SETTING, PRECISE_SETTING)
 """The measured settings, fastest first."""
 
 
@@ -471,7 +480,8 @@ class ImpactCase:
         if self._damping is None:
             n = max(1, round(span / self.timestep))
             return n, span / n
-        n = max(1, round(span / bounded_step(self._damping(self.scene.data), self.step_safety, self.timestep)))
+        bounded = bounded_step(self._damping(self.scene.data), self.step_safety, self.timestep)
+        n = max(1, math.ceil(span / bounded * (1.0 - 1e-12)))  # no step above the bounded one
         set_softness(self.scene.model, 2.0 * span / n)
         return n, span / n
 

@@ -29,7 +29,8 @@ def scene() -> Scene:
 
 
 def test_the_start_is_stable_and_the_head_upright(scene, tmp_path):
-    result = run_impact(scene, _rest_pulse(tmp_path / "rest.csv", 0.1), timestep=DEFAULT_SETTING.timestep)
+    result = run_impact(scene, _rest_pulse(tmp_path / "rest.csv", 0.1), timestep=DEFAULT_SETTING.timestep,
+                        step_safety=DEFAULT_SETTING.safety)
     assert result.start_omega2 > 0.0  # the passive physiological neck's: -27.4 1/s^2
     c = result.columns
     assert abs(c["c0c1_rot_deg"][0]) < 2.0 and abs(c["c1c2_rot_deg"][0]) < 2.0
@@ -39,7 +40,8 @@ def test_the_start_is_stable_and_the_head_upright(scene, tmp_path):
 
 @pytest.mark.slow
 def test_at_rest_under_gravity_the_head_stays_within_one_degree_for_two_seconds(scene, tmp_path):
-    result = run_impact(scene, _rest_pulse(tmp_path / "rest.csv", 2.0), timestep=DEFAULT_SETTING.timestep)
+    result = run_impact(scene, _rest_pulse(tmp_path / "rest.csv", 2.0), timestep=DEFAULT_SETTING.timestep,
+                        step_safety=DEFAULT_SETTING.safety)
     assert not result.diverged and result.columns["t"][-1] == pytest.approx(2.0)
     assert np.max(np.abs(result.columns["head_rot_deg"])) < 1.0
 

@@ -82,4 +82,4 @@ def test_a_bounded_run_takes_fewer_steps_where_the_neck_is_soft_and_records_its_
     result = run_impact(Scene(str(scene_path("head_neck.xml"))), read_pulse(data_path(NBDL_PULSE)), timestep=1e-4,
                         step_safety=0.8, duration=0.02)
     assert result.step_safety == 0.8 and result.timestep == 1e-4
-    assert result.steps == 200  # 40 rows of 0.5 ms, 5 steps each
+    assert result.steps == 200  # 40 rows of 0.5 ms, 5 steps each (none longer than the bounded step)
