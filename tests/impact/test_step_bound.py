@@ -83,3 +83,16 @@ def test_a_bounded_run_takes_fewer_steps_where_the_neck_is_soft_and_records_its_
                         step_safety=0.8, duration=0.02)
     assert result.step_safety == 0.8 and result.timestep == 1e-4
     assert result.steps == 200  # 40 rows of 0.5 ms, 5 steps each (none longer than the bounded step)
+
+
+def test_no_step_of_a_bounded_interval_is_longer_than_the_bounded_step_and_the_facets_follow_it():
+    """A bounded step of 1.45e-4 s over a 0.5 ms row: 4 steps of 1.25e-4 s (rounding would take 3 of 1.67e-4 s, past
+    the bound), the facets' solref 2 x 1.25e-4 s for the interval."""
+    case = ImpactCase(Scene(str(scene_path("head_neck.xml"))), read_pulse(data_path(NBDL_PULSE)), timestep=2e-4,
+                      step_safety=0.8, duration=0.001)
+    case._damping = lambda d: 0.8 * REAL_AXIS / 1.45e-4  # a rate whose bounded step is 1.45e-4 s
+    n, dt = case.steps_to(1)
+    assert n == 4 and dt == pytest.approx(1.25e-4, rel=1e-12)
+    m = case.scene.model
+    assert np.all(m.eq_solref[:, 0] == 2.0 * dt) and np.all(m.tendon_solref_lim[:, 0] == 2.0 * dt)
+    case.restore()
