@@ -55,6 +55,9 @@ _REUSE_RATE = 0.1
 """Kept Newton factors are refreshed when an iteration reduces the scaled residual by less than this."""
 _DENSE_LIMIT = 64
 """Newton matrices up to this size are factorised dense (a single joint), larger ones sparse (chains)."""
+CONTINUATION_HALVINGS = 6
+"""Halvings of a load step's increment where Newton from the last state does not converge (:func:`_continued`):
+down to 1/64 of the step."""
 TANGENT_REFITS = 3
 """Recentrings of the polynomial facets' tangent-angle fits per load step (Scene.track_tangent_fits):
 one suffices unless a step slides the contact by more than the fits' half range."""
@@ -430,7 +433,8 @@ def solve_history(scene: Scene, loads: np.ndarray, *, tol: float = 1e-10, max_it
             slots = tissue.slots(m, d)
             slots[:, tissue.X_PREV] = slots[:, tissue.X_NOW]
             qs[tissue.MODE], qs[tissue.DT] = 1.0, row[0] - loads[k - 1, 0]
-        q, lam, closed, it, res, ok = _step(problem, q, lam, row[1:], tol=tol, max_iter=max_iter)
+        q, lam, closed, it, res, ok = _continued(problem, q, lam, loads[max(k - 1, 0), 1:], row[1:], tol=tol,
+                                                 max_iter=max_iter)
         for _ in range(TANGENT_REFITS):  # the contact slid off its tangent fits: recentre them, solve again
             if not scene.track_tangent_fits():
                 break
@@ -495,6 +499,38 @@ def _step(problem: _Problem, q: np.ndarray, lam: np.ndarray, loads: np.ndarray, 
             q1, lam1, closed1, res1, ok1 = first
             problem.evaluate(q1, loads, _active(problem, lam1, closed1), closed1)
             return q1, lam1, closed1, total, res1, ok1
+
+
+def _continued(problem: _Problem, q: np.ndarray, lam: np.ndarray, before: np.ndarray, loads: np.ndarray, *,
+               tol: float, max_iter: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, float, bool]:
+    """One load step (:func:`_step`) from the last converged state ``q, lam`` at the loads ``before``; where Newton
+    does not converge, the same step by continuation in the load (MODEL.md §9).
+
+    Newton's method on the positions alone is far from the solution when a step stiffens a law strongly (an element
+    leaves its slack zone or its ramp, a soft level runs into its discs): the tangent of the last state overshoots
+    and the backtracking on the residual's max norm creeps. The load increment is then halved, up to
+    :data:`CONTINUATION_HALVINGS` times: the step's equations at the intermediate loads (the same previous
+    deflections and time step: only the loads move) are solved in turn from the last state, each solution the
+    next one's start, the last at ``loads``. The result solves the same equations as a direct solve; only its
+    start differs. Returns as :func:`_step`, the iterations summed; a step that fails every way returns the
+    direct attempt's last iterate and residual (at ``loads``).
+    """
+    direct = _step(problem, q, lam, loads, tol=tol, max_iter=max_iter)
+    total = direct[3]
+    if direct[5] or np.array_equal(before, loads):
+        return direct
+    for halvings in range(1, CONTINUATION_HALVINGS + 1):
+        parts, qc, lc = 2 ** halvings, q, lam
+        for i in range(1, parts + 1):
+            target = loads if i == parts else before + (loads - before) * (i / parts)
+            qc, lc, closed, it, res, ok = _step(problem, qc, lc, target, tol=tol, max_iter=max_iter)
+            total += it
+            if not ok:
+                break
+        if ok:
+            return qc, lc, closed, total, res, True
+    qd, ld, cd, _, rd, _ = direct
+    return qd, ld, cd, total, rd, False
 
 
 def _gap(scene: Scene, level: Level) -> float:

@@ -32,15 +32,15 @@ from mjjoint import units as unit_conversion
 from mjjoint.errors import InputError
 from mjjoint.validation.corridor import corridor
 from mjjoint.validation.data import DIRECTIONS, SegmentCurve
-from mjjoint.validation.segment import PRELOAD_N, moment_grid, run_engine, run_reference
+from mjjoint.validation.segment import MOMENT_STEP_NM, PRELOAD_N, moment_grid, run_engine, run_reference
 
 DEFAULT_MOMENTS = (1.0, 1.5, 2.0, 3.5)
-STEP_NM = 1 / 48
-"""Moment step of the levels' runs (the reported moments are steps). The engine's quasi-static Newton iterations
-(forward-difference Jacobian) stall when a step ends just past a ligament or disc component's slack transition,
-where the reference's converge; with the softer per-level discs that happens in extension at some levels for some
-steps (measured on assets/head_neck_physio.json: 0.125 N·m: C3-C4 and C2-C3; 1/32: C7-T1 and C3-C4; 1/64: C6-C7
-and C3-C4). With 1/48 N·m every level's engine run converges; a run that does not is reported, not compared."""
+STEP_NM = MOMENT_STEP_NM
+"""Moment step of the levels' runs (the reported moments are steps): the protocol's (docs/VALIDATION.md §3). The
+engine's quasi-static solver continues a load step in the load where Newton from the last state does not converge
+(:func:`mjjoint.engine.quasistatic.solve_history`): a soft level that shears by half a millimetre in one step, its
+elements leaving their slack and ramp zones (C3-C4 and C2-C3 in extension at 0.125 N·m), converges as every other;
+a run that still does not is reported, not compared."""
 MIN_SPECIMENS = 3
 SINGLE_JOINT_LEVEL = "C7-T1"
 """The level a single joint stands for (Eddy's joint is C7–T1)."""
