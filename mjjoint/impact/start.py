@@ -16,6 +16,12 @@ wrench), the same way whatever the run's time step:
 * **a capped step.** Each Newton step is scaled down so that no position moves more than :data:`MAX_STEP` in one
   iteration (the shipped scenes' steps stay below it: their path is plain Newton's method, tested bit for bit);
   on the physiological neck with its two-joint upper neck the uncapped steps leave for the folded chain;
+* **a continuation from home** where that Newton's method does not converge (:func:`_continued`): the residual less
+  ``(1 − s)`` times its value at home, zero at home, solved at s = 1/4, 2/4, …, 1 (then in 8, 16, 32 steps), each
+  solution the next one's start. Measured on the physiological neck with every P.L.L. on its law through failure
+  (docs/CHAIN.md §9): Newton from home wanders (its residual 30 … 9e4 N over 30 iterations; the laws are slack
+  0.02–0.06 mm below home) and the continuation in 4 steps rests; on the shipped neck, whose plain Newton converges
+  and is kept bit for bit, the continuation in 4 steps lands in the same rest state (positions 2.9e-15 apart);
 * **a stability check.** The smallest eigenvalue of ``M⁻¹ K`` at the start (K = −∂(M q̈)/∂q by central
   differences) is the square of the slowest free vibration's angular frequency; a negative one means the start is
   an unstable equilibrium (the physiological neck's −12.0°: ω² = −4.95 s⁻²; its stable one, −16.3°, is not reached
@@ -129,10 +135,63 @@ def _line_search(net: Callable, q: np.ndarray, free: np.ndarray, step: np.ndarra
     return trial, net(trial)
 
 
+def _newton(net: Callable[[np.ndarray], np.ndarray], q: np.ndarray, free: np.ndarray, tol: float, max_iter: int,
+            timeconst: float) -> tuple[np.ndarray, np.ndarray]:
+    """Newton's method on ``net`` from ``q``, each step capped (:func:`_line_search`), until ``max |net| < tol`` or
+    ``max_iter`` iterations: the last iterate and its residual.
+
+    Raises
+    ------
+    ConvergenceError
+        At a singular Jacobian (naming the iteration and the facets' ``solref`` ``timeconst``).
+    """
+    r = net(q)
+    for iteration in range(max_iter):
+        if np.max(np.abs(r)) < tol:
+            break
+        try:
+            step = np.linalg.solve(_jacobian(net, q, free), r)
+        except np.linalg.LinAlgError as exc:
+            raise ConvergenceError(0, f"impact start: Newton iteration {iteration + 1} (facet solref "
+                                      f"{timeconst:g} s): the Jacobian of the net forces is singular "
+                                      f"({exc}); max |M qacc| = {np.max(np.abs(r)):.3g}") from exc
+        q, r = _line_search(net, q, free, step, r)
+    return q, r
+
+
+START_CONTINUATION = (2, 3, 4, 5)
+"""The continuation from home (:func:`_continued`) in ``2**k`` steps, ``k`` taken in turn until one converges."""
+
+
+def _continued(net: Callable[[np.ndarray], np.ndarray], home: np.ndarray, free: np.ndarray, tol: float,
+               max_iter: int, timeconst: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """The rest state by continuation from ``home`` where Newton's method from it does not converge: the residual
+    ``net(q) − (1 − s) net(home)``, zero at home for s = 0 and the equations of rest for s = 1, solved by
+    :func:`_newton` at s = 1/n, 2/n, …, 1, each solution the next one's start, for n = 2**k of
+    :data:`START_CONTINUATION` in turn. Returns the first converged rest state and its residual (None if none
+    converges: the caller keeps its own last iterate)."""
+    r0 = net(home)
+    for k in START_CONTINUATION:
+        q, parts = home, 2 ** k
+        for i in range(1, parts + 1):
+            offset = (1.0 - i / parts) * r0
+
+            def shifted(x: np.ndarray, offset: np.ndarray = offset) -> np.ndarray:
+                return net(x) - offset
+
+            q, r = _newton(shifted, q, free, tol, max_iter, timeconst)
+            if not np.max(np.abs(r)) < tol:
+                break
+        else:
+            return q, r
+    return None
+
+
 def solve_static_start(scene: Scene, free: np.ndarray, apply: Callable | None, scale: float, run_timeconst: float, *,
                        tol: float = 1e-8, max_iter: int = 30) -> StaticStart:
     """Put ``scene.data`` at rest on the degrees of freedom ``free`` (the others held): Newton's method from its
-    current positions (home) with the facet constraints at :data:`START_TIMECONST`, then, where the run's
+    current positions (home) with the facet constraints at :data:`START_TIMECONST` (where it does not converge, the
+    continuation from home, :func:`_continued`), then, where the run's
     softness differs, Newton's method again from there at ``run_timeconst`` (the same equilibrium, moved by the
     softness alone, so that the run starts at rest). Unilateral facets (``scene.facet == "contact"``) are solved
     bilateral and then checked closed and pressed in the contact constraints (module docstring).
@@ -160,8 +219,8 @@ def solve_static_start(scene: Scene, free: np.ndarray, apply: Callable | None, s
     Raises
     ------
     ConvergenceError
-        If Newton's method does not reach the bound or meets a singular Jacobian (the message names the
-        iteration), or (unilateral facets) a facet pulls at rest.
+        If neither Newton's method nor the continuation from home (:func:`_continued`) reaches the bound, or at a
+        singular Jacobian (the message names the iteration), or (unilateral facets) a facet pulls at rest.
     """
     m, d = scene.model, scene.data
     tol = tol * max(1.0, scale)
@@ -180,24 +239,19 @@ def solve_static_start(scene: Scene, free: np.ndarray, apply: Callable | None, s
     try:
         q = d.qpos.copy()
         with bilateral_facets(scene):
+            home = q
             for timeconst in dict.fromkeys((START_TIMECONST, run_timeconst)):
                 _set_softness(m, timeconst)
-                r = net(q)
-                for iteration in range(max_iter):
-                    if np.max(np.abs(r)) < tol:
-                        break
-                    try:
-                        step = np.linalg.solve(_jacobian(net, q, free), r)
-                    except np.linalg.LinAlgError as exc:
-                        raise ConvergenceError(0, f"impact start: Newton iteration {iteration + 1} (facet solref "
-                                                  f"{timeconst:g} s): the Jacobian of the net forces is singular "
-                                                  f"({exc}); max |M qacc| = {np.max(np.abs(r)):.3g}") from exc
-                    q, r = _line_search(net, q, free, step, r)
+                q, r = _newton(net, q, free, tol, max_iter, timeconst)
+                how = f"{max_iter} Newton iterations"
+                if not np.max(np.abs(r)) < tol and timeconst == START_TIMECONST:
+                    q, r = _continued(net, home, free, tol, max_iter, timeconst) or (q, r)
+                    how += f", nor by continuation from home in up to {2 ** START_CONTINUATION[-1]} steps"
                 res = float(np.max(np.abs(r)))
                 if not res < tol:
                     raise ConvergenceError(0, f"impact start: no static equilibrium under gravity with T1 held "
                                               f"(facet solref {timeconst:g} s): max |M qacc| = {res:.3g} after "
-                                              f"{max_iter} Newton iterations")
+                                              f"{how}")
             stiffness = -_jacobian(net, q, free)
             if scene.facet != "equality":
                 net(q)

@@ -87,3 +87,36 @@ def test_a_run_leaves_the_callers_model_options_as_they_were(monkeypatch):
     with pytest.raises(start.ConvergenceError):
         ImpactCase(scene, STILL)
     assert _same(_options(scene.model), before)
+
+
+@pytest.fixture(scope="module")
+def pll_scene(tmp_path_factory) -> str:
+    """The ``pll`` variant of the physiological neck (:mod:`mjjoint.tools.neck_failure`: every level's P.L.L. on its
+    law through failure), its scene built as ``mjjoint chain`` builds it."""
+    import json
+
+    from mjjoint.cli.app import main
+    from mjjoint.resources import data_path
+    from mjjoint.tools.neck_failure import BASE, pll_variant
+    from mjjoint.validation.failure_laws import LAWS_FILE
+
+    folder = tmp_path_factory.mktemp("pll")
+    description = json.loads(scene_path(f"{BASE}.json").read_text(encoding="utf-8"))
+    laws = json.loads(data_path(LAWS_FILE).read_text(encoding="utf-8"))["laws"]
+    (folder / "pll.json").write_text(json.dumps(pll_variant(description, laws)), encoding="utf-8")
+    assert main(["chain", str(folder / "pll.json"), "--out", str(folder / "pll.xml")]) == 0
+    return str(folder / "pll.xml")
+
+
+def test_where_newton_from_home_wanders_the_start_is_continued_from_home(pll_scene, monkeypatch):
+    """Newton's method from home does not converge on the pll variant (its residual jumps between 30 and 9e4 over
+    30 iterations: the laws through failure are slack 0.02-0.06 mm below home); the continuation from home finds the
+    rest state (docs/CHAIN.md §9). Without it the start fails, saying how."""
+    import mjjoint.impact.start as start
+    from mjjoint.errors import ConvergenceError
+
+    case = ImpactCase(Scene(pll_scene), STILL, timestep=1e-5)
+    assert case.start_residual < 1e-6 and case.start_omega2 < 0.0  # measured 6.5e-8 N; -29.3 1/s^2: unstable
+    monkeypatch.setattr(start, "_continued", lambda *args: None)
+    with pytest.raises(ConvergenceError, match=r"after 30 Newton iterations, nor by continuation from home"):
+        ImpactCase(Scene(pll_scene), STILL, timestep=1e-5)
