@@ -16,7 +16,9 @@ The residual and its finite differences are evaluated in compiled code
 (λ enters linearly; MuJoCo has no analytic second derivatives of these forces), coloured so
 that its cost grows linearly with a chain's levels (:class:`_Problem`), its LU factors kept
 across iterations and load steps while Newton contracts fast, a dense solve for a single
-joint and a sparse one for a chain, and backtracking on a scaled residual norm. A chain is
+joint and a sparse one for a chain, and backtracking on a scaled residual norm. A step that does not
+converge is solved again (:func:`_continued`): with the Jacobian at the full step's end tried beside the iterate's,
+where a step stalls at an element's slack or ramp kink, then by continuation in the load. A chain is
 solved whole: every level's degrees of freedom and facet at once.
 Polynomial facets: when a step's contact has slid more than
 :data:`mjjoint.engine.scene.TANGENT_REFIT_SHIFT` from the centre of the follower's tangent-angle
@@ -56,8 +58,8 @@ _REUSE_RATE = 0.1
 _DENSE_LIMIT = 64
 """Newton matrices up to this size are factorised dense (a single joint), larger ones sparse (chains)."""
 CONTINUATION_HALVINGS = 6
-"""Halvings of a load step's increment where Newton from the last state does not converge (:func:`_continued`):
-down to 1/64 of the step."""
+"""Halvings of a load step's increment where Newton from the last state does not converge, even with the kinks'
+Jacobians (:func:`_continued`): down to 1/64 of the step."""
 TANGENT_REFITS = 3
 """Recentrings of the polynomial facets' tangent-angle fits per load step (Scene.track_tangent_fits):
 one suffices unless a step slides the contact by more than the fits' half range."""
@@ -275,7 +277,13 @@ class _Problem:
         return self._layout[key]
 
     def solve(self, q0: np.ndarray, loads: np.ndarray, lam0: np.ndarray, closed: np.ndarray, *,
-              tol: float, max_iter: int) -> tuple[np.ndarray, np.ndarray, int, float, bool]:
+              tol: float, max_iter: int, kinks: bool = False) -> tuple[np.ndarray, np.ndarray, int, float, bool]:
+        """Newton's method for one load step from ``q0, lam0``: positions, multipliers, iterations, scaled residual
+        and convergence.
+
+        ``kinks``: where a fresh Jacobian's step has to be backtracked, also try the step of the Jacobian at the
+        full step's end, and keep the better (:meth:`_other_side`).
+        """
         n = self.n
         q, lam = q0.copy(), lam0.copy()
         key = closed.tobytes()
@@ -292,14 +300,10 @@ class _Problem:
                     return q, lam, it, float(norm0), False
                 fresh = True
             step = factors.step(res)
-            alpha = 1.0
-            while True:
-                qn, ln = q + alpha * step[:n], lam + alpha * step[n:]
-                rn, cjn = self.evaluate(qn, loads, ln, closed)
-                now = _inf(rn * weights)
-                if now <= norm0 or alpha < 1e-4:
-                    break
-                alpha *= 0.5
+            alpha, qn, ln, rn, cjn, now = self._search(q, lam, step, loads, closed, weights, norm0)
+            if kinks and fresh and alpha < 1.0:
+                alpha, qn, ln, rn, cjn, now = self._other_side(q, lam, res, step, loads, closed, weights, norm0,
+                                                               (alpha, qn, ln, rn, cjn, now))
             q, lam, res, cj = qn, ln, rn, cjn  # the data are left at q
             small = _inf(step[:n]) < 1e-15 + 1e-12 * _inf(q)
             if now < tol and (small or now < 1e-3 * tol or now > 0.5 * norm0):  # (last: rounding level)
@@ -307,6 +311,43 @@ class _Problem:
             if alpha < 1.0 or now > (1e-3 if fresh else _REUSE_RATE) * norm0:  # not fast: a fresh Jacobian next
                 factors = None
         return q, lam, max_iter, _inf(res * weights), False
+
+    def _search(self, q: np.ndarray, lam: np.ndarray, step: np.ndarray, loads: np.ndarray, closed: np.ndarray,
+                weights: np.ndarray, norm0: float) -> tuple:
+        """Backtracking along ``step``: halved from 1 until the scaled residual is no larger than ``norm0`` (or
+        the fraction below 1e-4). Returns the fraction, the point, its residual, constraint rows and scaled norm;
+        the data are left there."""
+        n, alpha = self.n, 1.0
+        while True:
+            qn, ln = q + alpha * step[:n], lam + alpha * step[n:]
+            rn, cjn = self.evaluate(qn, loads, ln, closed)
+            now = _inf(rn * weights)
+            if now <= norm0 or alpha < 1e-4:
+                return alpha, qn, ln, rn, cjn, now
+            alpha *= 0.5
+
+    def _other_side(self, q: np.ndarray, lam: np.ndarray, res: np.ndarray, step: np.ndarray, loads: np.ndarray,
+                    closed: np.ndarray, weights: np.ndarray, norm0: float, tried: tuple) -> tuple:
+        """The better of ``tried`` (:meth:`_search` along the Newton step of the Jacobian at ``q``) and the search
+        along the step of the Jacobian at the full step's end ``q + step``.
+
+        Where the step crosses an element's kink (a slack point, the end of a ramp: its stiffness jumps), the
+        Jacobian at ``q`` is that of the side the iterate is on, and its step, aimed at a solution beyond the
+        kink, leaves the residual larger; the backtracking then closes in on the kink and stalls there. The
+        Jacobian at the step's end is that of the other side (MODEL.md §9). Its factors are not kept.
+        """
+        n = self.n
+        qe, le = q + step[:n], lam + step[n:]
+        re, cje = self.evaluate(qe, loads, le, closed)
+        try:
+            other = self._factorise(qe, le, re, closed, cje, weights).step(res)
+        except RuntimeError:
+            other = None
+        found = self._search(q, lam, other, loads, closed, weights, norm0) if other is not None else tried
+        if found[-1] < tried[-1]:
+            return found
+        alpha, qn, ln = tried[:3]
+        return (alpha, qn, ln, *self.evaluate(qn, loads, ln, closed), tried[-1])
 
     def _factorise(self, q: np.ndarray, lam: np.ndarray, res: np.ndarray, closed: np.ndarray, cj: np.ndarray,
                    weights: np.ndarray) -> _Factors:
@@ -465,7 +506,7 @@ def _active(problem: _Problem, lam: np.ndarray, closed: np.ndarray) -> np.ndarra
 
 
 def _step(problem: _Problem, q: np.ndarray, lam: np.ndarray, loads: np.ndarray, *, tol: float,
-          max_iter: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, float, bool]:
+          max_iter: int, kinks: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, float, bool]:
     """One load step; in contact mode a facet opens when it would carry tension.
 
     Returns the positions, all multipliers (equalities, then one gap per level, 0 where
@@ -480,7 +521,7 @@ def _step(problem: _Problem, q: np.ndarray, lam: np.ndarray, loads: np.ndarray, 
     total = 0
     while True:
         qn, ln, it, res, ok = problem.solve(q, loads, _active(problem, lam, closed), closed, tol=tol,
-                                            max_iter=max_iter)
+                                            max_iter=max_iter, kinks=kinks)
         total += it
         full = np.concatenate([ln[:n_eq], np.zeros(len(closed))])
         full[n_eq + np.flatnonzero(closed)] = ln[n_eq:]
@@ -504,26 +545,36 @@ def _step(problem: _Problem, q: np.ndarray, lam: np.ndarray, loads: np.ndarray, 
 def _continued(problem: _Problem, q: np.ndarray, lam: np.ndarray, before: np.ndarray, loads: np.ndarray, *,
                tol: float, max_iter: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, float, bool]:
     """One load step (:func:`_step`) from the last converged state ``q, lam`` at the loads ``before``; where Newton
-    does not converge, the same step by continuation in the load (MODEL.md §9).
+    does not converge, the same step again with the kinks' Jacobians, then by continuation in the load (MODEL.md §9).
 
-    Newton's method on the positions alone is far from the solution when a step stiffens a law strongly (an element
-    leaves its slack zone or its ramp, a soft level runs into its discs): the tangent of the last state overshoots
-    and the backtracking on the residual's max norm creeps. The load increment is then halved, up to
-    :data:`CONTINUATION_HALVINGS` times: the step's equations at the intermediate loads (the same previous
-    deflections and time step: only the loads move) are solved in turn from the last state, each solution the
-    next one's start, the last at ``loads``. The result solves the same equations as a direct solve; only its
-    start differs. Returns as :func:`_step`, the iterations summed; a step that fails every way returns the
-    direct attempt's last iterate and residual (at ``loads``).
+    Two ways Newton's method on the positions alone fails where the reference's full system converges:
+
+    * **a kink at the solution.** An element's stiffness jumps at its slack point or the end of its ramp. Where the
+      solution lies just past one, the Jacobian of the iterate's side aims beyond the kink, its step raises the
+      residual, and the backtracking closes in on the kink and stalls there. Retried with ``kinks``
+      (:meth:`_Problem._other_side`): a backtracked step is also tried with the Jacobian at the full step's end,
+      the other side's.
+    * **a step that stiffens the laws strongly** (an element leaves its slack zone or its ramp, a soft level runs
+      into its discs): the tangent of the last state overshoots by far and the backtracking creeps. The load
+      increment is then halved, up to :data:`CONTINUATION_HALVINGS` times: the step's equations at the
+      intermediate loads (the same previous deflections and time step: only the loads move) are solved in turn
+      from the last state, each solution the next one's start, the last at ``loads``.
+
+    Either way the result solves the same equations as a direct solve; only the path differs, and a step that
+    converges directly is untouched. Returns as :func:`_step`, the iterations summed; a step that fails every way
+    returns the direct attempt's last iterate and residual (at ``loads``).
     """
     direct = _step(problem, q, lam, loads, tol=tol, max_iter=max_iter)
     total = direct[3]
-    if direct[5] or np.array_equal(before, loads):
+    if direct[5]:
         return direct
-    for halvings in range(1, CONTINUATION_HALVINGS + 1):
+    for halvings in range(CONTINUATION_HALVINGS + 1):
+        if halvings and np.array_equal(before, loads):
+            break
         parts, qc, lc = 2 ** halvings, q, lam
         for i in range(1, parts + 1):
             target = loads if i == parts else before + (loads - before) * (i / parts)
-            qc, lc, closed, it, res, ok = _step(problem, qc, lc, target, tol=tol, max_iter=max_iter)
+            qc, lc, closed, it, res, ok = _step(problem, qc, lc, target, tol=tol, max_iter=max_iter, kinks=True)
             total += it
             if not ok:
                 break
