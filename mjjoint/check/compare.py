@@ -358,7 +358,9 @@ def _check_engine_converged(columns: dict[str, np.ndarray]) -> None:
     if "converged" in columns and not np.all(columns["converged"] == 1.0):
         k = int(np.flatnonzero(columns["converged"] != 1.0)[0])
         raise ConvergenceError(k, f"engine: load step {k} (t = {columns['t'][k]:.6g}) did not converge "
-                                  f"(scaled residual {columns['residual_inf'][k]:.3e})")
+                                  f"(scaled residual {columns['residual_inf'][k]:.3e} after "
+                                  f"{int(columns['iterations'][k])} Newton iterations, the retries of docs/MODEL.md §9 "
+                                  f"included)")
 
 
 def _chain_reference(exported: dict[str, Any], loads: np.ndarray, every: int,

@@ -38,8 +38,9 @@ DEFAULT_MOMENTS = (1.0, 1.5, 2.0, 3.5)
 STEP_NM = MOMENT_STEP_NM
 """Moment step of the levels' runs (the reported moments are steps): the protocol's (docs/VALIDATION.md §3). Where
 the engine's quasi-static Newton stalls at an element's slack or ramp kink, the step is solved again with the other
-side's Jacobian (docs/MODEL.md §9): a soft level that shears by half a millimetre in one step (C3-C4 and C2-C3 in
-extension at 0.125 N·m) converges as every other; a run that still does not is reported, not compared."""
+side's Jacobian (docs/MODEL.md §9): a soft level that shears by half a millimetre in one step (C3-C4 in extension
+from 0.125 to 0.25 N·m; C2-C3 stalled at the same step) converges as every other; a run that still does not is
+reported, not compared."""
 MIN_SPECIMENS = 3
 SINGLE_JOINT_LEVEL = "C7-T1"
 """The level a single joint stands for (Eddy's joint is C7–T1)."""
