@@ -84,3 +84,25 @@ def test_a_step_too_large_for_newton_is_continued_in_the_load(level, monkeypatch
     run, columns = _runs(level, (3.5,), 3.5)
     assert columns["converged"].tolist() == [1.0, 1.0]
     assert run_engine(level[1], run, _options(level[0])).max_rel_gamma <= 1e-6  # measured 2.8e-15
+
+
+def test_a_kink_at_the_solution_is_passed_with_the_other_sides_jacobian(tmp_path, monkeypatch):
+    """``data/c7t1_pll_level.json``: C7-T1 of the same neck with its P.L.L. on its law through failure
+    (``python -m mjjoint.tools.neck_failure``'s ``pll``), in extension in 1/48 N m steps. At 53/48 N m the solution
+    has the anterior disc's y component just past its slack point: Newton stalls with the component 3.7e-10 m from
+    it (scaled residual 2.75e-4), the continuation in the load as well; the other side's Jacobian passes it."""
+    joint = json.loads((Path(__file__).parent / "data" / "c7t1_pll_level.json").read_text(encoding="utf-8"))
+    path = str(tmp_path / "c7t1.xml")
+    run = run_reference(reference_joint(joint), "extension", moments=moment_grid((54 / 48,), 1 / 48))
+    loads = unit_conversion.loads(run.loads, run.units, unit_conversion.SI)
+    write_scene(joint, path, tuple(float(v) for v in loads[0, 1:]))
+
+    def engine():
+        scene = load_scene(path, loads, options=_options(joint))
+        return quasistatic.solve_history(scene, loads).columns
+
+    assert run.reached == 55 and np.all(engine()["converged"] == 1.0)
+    assert run_engine(path, run, _options(joint)).max_rel_gamma <= 1e-6  # measured 1e-14
+    monkeypatch.setattr(quasistatic._Problem, "_other_side", lambda self, *args: args[-1])
+    columns = engine()
+    assert np.flatnonzero(columns["converged"] == 0.0)[0] == 53 and columns["residual_inf"][53] > 1e-4
