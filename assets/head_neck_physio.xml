@@ -58,6 +58,7 @@
       <site name="L1_t1_elem5" pos="0.025143172459491162 0 -0.027199189387480876" />
       <site name="L1_t1_elem6" pos="0.011630359365233246 0 -0.016085517845832883" />
       <site name="L1_t1_elem7" pos="-0.012798406592413157 0 0.005856484231634546" />
+      <site name="L1_t1_elem8" pos="0.003134460440013705 0 -0.006911625833542928" />
       <site name="L1_t1_facet_centre" pos="0.008417377435358102 0 -0.022726752806519906" />
       <body name="C7" pos="-0.0017737091908787794 0 -0.0034905364393957466">
         <inertial pos="0.020833996340738015 0 -0.005513467083103785" mass="0.2132325" diaginertia="0.00022 0.00022 0.00043" />
@@ -73,6 +74,7 @@
         <site name="L1_c7_elem5" pos="0.030610170655047193 0 -0.017907565364008355" />
         <site name="L1_c7_elem6" pos="0.01680185527947467 0 -0.008159626532450757" />
         <site name="L1_c7_elem7" pos="-0.0026338086540171547 0 0.016419385286195548" />
+        <site name="L1_c7_elem8" pos="0.006831831535738931 0 -0.0028738007355377233" />
         <site name="L1_c7_facet_centre" pos="0.016083355322421555 0 -0.03994691929447668" />
         <body name="L2_frame" pos="0.001666964921151461 0 0.01641123264403646">
           <inertial pos="0.001666964921151461 0 0.01641123264403646" mass="0" diaginertia="0 0 0" />
@@ -85,6 +87,7 @@
           <site name="L2_t1_elem5" pos="0.02537384376645897 0 -0.027448723235072442" />
           <site name="L2_t1_elem6" pos="0.011737059909868413 0 -0.016233091404051533" />
           <site name="L2_t1_elem7" pos="-0.01291582316665548 0 0.005910213444768808" />
+          <site name="L2_t1_elem8" pos="0.005688706769886901 0 -0.0056763373081928055" />
           <site name="L2_t1_facet_centre" pos="0.008494601081554046 0 -0.022935255125845773" />
           <body name="C6" pos="-0.001789981752262988 0 -0.003522559709481946">
             <inertial pos="0.02103430823377231 0 -0.004655792469187303" mass="0.2321865" diaginertia="0.00024 0.00024 0.00047" />
@@ -100,6 +103,7 @@
             <site name="L2_c7_elem5" pos="0.030890997908763217 0 -0.018071854954503846" />
             <site name="L2_c7_elem6" pos="0.016956000740754252 0 -0.008234485491464069" />
             <site name="L2_c7_elem7" pos="-0.0026579720361641006 0 0.01657002184845422" />
+            <site name="L2_c7_elem8" pos="0.009402350426996336 0 -0.0016064889401014018" />
             <site name="L2_c7_facet_centre" pos="0.016230909040975877 0 -0.040313404792591136" />
             <body name="L3_frame" pos="0.0021102145614449383 0 0.01648764124272376">
               <inertial pos="0.0021102145614449383 0 0.01648764124272376" mass="0" diaginertia="0 0 0" />
@@ -112,6 +116,7 @@
               <site name="L3_t1_elem5" pos="0.024681829845555545 0 -0.02670012169229774" />
               <site name="L3_t1_elem6" pos="0.011416958275962912 0 -0.015790370729395584" />
               <site name="L3_t1_elem7" pos="-0.012563573443928512 0 0.005749025805366023" />
+              <site name="L3_t1_elem8" pos="0.004856654684844402 0 -0.006613315373409122" />
               <site name="L3_t1_facet_centre" pos="0.007460291625288338 0 -0.022521158750226894" />
               <body name="C5" pos="-0.0017947365511491909 0 -0.0032596998938010553">
                 <inertial pos="0.017486945037708257 0 -0.002395606316359036" mass="0.2227095" diaginertia="0.00023 0.00023 0.00045" />
@@ -127,6 +132,7 @@
                 <site name="L3_c7_elem5" pos="0.03010208863065397 0 -0.01774577618843967" />
                 <site name="L3_c7_elem6" pos="0.016547136839954336 0 -0.008176698619846434" />
                 <site name="L3_c7_elem7" pos="-0.0025319094066844298 0 0.0159513221562559" />
+                <site name="L3_c7_elem8" pos="0.008595056519130338 0 -0.002882271372687276" />
                 <site name="L3_c7_facet_centre" pos="0.01423654333299599 0 -0.039803559468387505" />
                 <body name="L4_frame" pos="0.0020793879370887046 0 0.01587584028597699">
                   <inertial pos="0.0020793879370887046 0 0.01587584028597699" mass="0" diaginertia="0 0 0" />
@@ -139,6 +145,7 @@
                   <site name="L4_t1_elem5" pos="0.024066706360308054 0 -0.026034698098720225" />
                   <site name="L4_t1_elem6" pos="0.011132423490269132 0 -0.015396841240812515" />
                   <site name="L4_t1_elem7" pos="-0.012250462579282318 0 0.005605747903674657" />
+                  <site name="L4_t1_elem8" pos="0.0064060181471621 0 -0.008254138854094019" />
                   <site name="L4_t1_facet_centre" pos="0.00636073767210556 0 -0.02215960872840163" />
                   <body name="C4" pos="-0.0018023641881894023 0 -0.0029881478560037033">
                     <inertial pos="0.017003801123681574 0 -0.0002022286043704643" mass="0.2227095" diaginertia="0.00023 0.00023 0.00044" />
@@ -154,6 +161,7 @@
                     <site name="L4_c7_elem5" pos="0.029404237088142656 0 -0.017493827264685843" />
                     <site name="L4_c7_elem6" pos="0.01618710341060688 0 -0.008163231380045093" />
                     <site name="L4_c7_elem7" pos="-0.002416452586894472 0 0.015363468005998622" />
+                    <site name="L4_c7_elem8" pos="0.010171428327856086 0 -0.0048833025721983295" />
                     <site name="L4_c7_facet_centre" pos="0.012106839424262042 0 -0.0394013337837372" />
                     <body name="L5_frame" pos="0.001873527034674277 0 0.015325629828000705">
                       <inertial pos="0.001873527034674277 0 0.015325629828000705" mass="0" diaginertia="0 0 0" />
@@ -166,6 +174,7 @@
                       <site name="L5_t1_elem5" pos="0.02391292548899618 0 -0.025868342200325845" />
                       <site name="L5_t1_elem6" pos="0.011061289793845686 0 -0.015298458868666747" />
                       <site name="L5_t1_elem7" pos="-0.012172184863120768 0 0.005569928428251816" />
+                      <site name="L5_t1_elem8" pos="0.006883113654473983 0 -0.009628575953544877" />
                       <site name="L5_t1_facet_centre" pos="0.007971131135802504 0 -0.021624491189821793" />
                       <body name="C3" pos="-0.0016893635142519237 0 -0.003312607792714927">
                         <inertial pos="0.016768107561977375 0 -0.000761536230212757" mass="0.2321865" diaginertia="0.00024 0.00024 0.00046" />
@@ -181,6 +190,7 @@
                         <site name="L5_c7_elem5" pos="0.0291148666193173 0 -0.017038492087586832" />
                         <site name="L5_c7_elem6" pos="0.015982187470072483 0 -0.0077675166239341955" />
                         <site name="L5_c7_elem7" pos="-0.002502495965144513 0 0.01560885241459486" />
+                        <site name="L5_c7_elem8" pos="0.010497091342088673 0 -0.0057720377574775016" />
                         <site name="L5_c7_facet_centre" pos="0.015230069767866302 0 -0.03801896935016701" />
                         <body name="L6_frame" pos="0.0020451777466763137 0 0.01552185490323879">
                           <inertial pos="0.0020451777466763137 0 0.01552185490323879" mass="0" diaginertia="0 0 0" />
@@ -193,6 +203,7 @@
                           <site name="L6_t1_elem5" pos="0.02314402113243682 0 -0.025036562708353954" />
                           <site name="L6_t1_elem6" pos="0.010705621311728461 0 -0.014806547007937914" />
                           <site name="L6_t1_elem7" pos="-0.011780796282313027 0 0.005390831051137609" />
+                          <site name="L6_t1_elem8" pos="0.0028499566804755638 0 -0.010326700192478677" />
                           <site name="L6_t1_facet_centre" pos="0.009582538834413679 0 -0.02029948072227966" />
                           <body name="C2" pos="-0.0014813507688732834 0 -0.003592660910130832">
                             <inertial pos="0.014946630377765117 0 0.004099679074435542" mass="0.2416635" diaginertia="0.00025 0.00025 0.00048" />
@@ -208,6 +219,7 @@
                             <site name="L6_c7_elem5" pos="0.028025004899499256 0 -0.016104062768231963" />
                             <site name="L6_c7_elem6" pos="0.015314598391709254 0 -0.007131189409519928" />
                             <site name="L6_c7_elem7" pos="-0.00257572223208597 0 0.015493527891435849" />
+                            <site name="L6_c7_elem8" pos="0.0061923824710408675 0 -0.006001646106769285" />
                             <site name="L6_c7_facet_centre" pos="0.01832209287044926 0 -0.035150548199170434" />
                             <body name="C1" pos="0.012191359164847445 0 0.01361324588554886">
                               <inertial pos="-0.017 0 -0.001" mass="0.2132325" diaginertia="0.00022 0.00022 0.00042" />
@@ -234,11 +246,11 @@
   </worldbody>
   <tendon>
     <!-- Element tendons: user = id kappa A1 A2 A3 A4 A5 initial_mode preload sign_x sign_y slack_mode slack_x slack_p u_x u_y I_x I_y L0 (SI: A1 N, A2 N/m, A3 N/m^2, A4 N/m^3, A5 N s/m^2; kappa +1 tension, -1 compression; mjjoint/scene/params.py). The constants A1..A5 also stand in the numerics mjjoint_<tendon>_A<k> and must agree with user (a scene that differs is refused): edit the joint JSON and rebuild with 'mjjoint scene'. -->
-    <spatial name="L1_elem3" class="tissue" springlength="0.0064963993526551056 0.0064963993526551056" user="3 -1 6.355619043884201 -326.8878398131991 8799856.549755631 -896453536.1036245 0 0 0 0 0 2 1.862649131527895e-05 6.352577553745703 1 -1 -0.0032613341073028197 0.005588097082375147 0.0064963993526551056">
+    <spatial name="L1_elem3" class="tissue" springlength="0.00644863843253939 0.00644863843253939" user="3 -1 6.355619043884201 -319.7512831842889 8607739.661499694 -876882323.4539088 0 0 0 0 0 2 1.8626491315278952e-05 6.352643955012333 1 -1 -0.0032001292926088073 0.00554066898224406 0.00644863843253939">
       <site site="L1_t1_elem3" />
       <site site="L1_c7_elem3" />
     </spatial>
-    <spatial name="L1_elem4" class="tissue" springlength="0.0053536729658086 0.0053536729658086" user="4 -1 6.355619043884201 -326.8878398131991 8799856.549755631 -896453536.1036245 0 1 10.77185 0 0 2 1.862649131527895e-05 6.352577553745703 1 -1 -0.0029015346635957923 0.004212789446847487 0.0053536729658086">
+    <spatial name="L1_elem4" class="tissue" springlength="0.005534785143518682 0.005534785143518682" user="4 -1 6.355619043884201 -319.7512831842889 8607739.661499694 -876882323.4539088 0 1 12.918571 0 0 2 1.8626491315278952e-05 6.352643955012333 1 -1 -0.003197284112182008 0.004398186959200597 0.005534785143518682">
       <site site="L1_t1_elem4" />
       <site site="L1_c7_elem4" />
     </spatial>
@@ -250,19 +262,23 @@
       <site site="L1_t1_elem6" />
       <site site="L1_c7_elem6" />
     </spatial>
-    <spatial name="L1_elem7" class="tissue" springlength="0.009892032353807104 0.009892032353807104" user="7 1 6.293368 -13990.994225 14376792.444936 -804201813.398028 0 0 0 0 0 2 0.0005082577664888915 2.7906465727451097 -1 1 -0.007437476829586226 0.006200698132128909 0.009892032353807104">
+    <spatial name="L1_elem7" class="tissue" springlength="0.00989203236909276 0.00989203236909276" user="7 1 6.293368 -13990.994225 14376792.444936 -804201813.398028 0 0 0 0 0 2 0.0005082577664888915 2.7906465727451097 -1 1 -0.0074374768444604505 0.006200698147366772 0.00989203236909276">
       <site site="L1_t1_elem7" />
       <site site="L1_c7_elem7" />
+    </spatial>
+    <spatial name="L1_elem8" class="tissue" springlength="0.0019054760388413341 0.0019054760388413341" user="8 1 -12.978121 147158.680097 8098772.356675 -5045410048.570113 0 1 1 0 0 1 8.779037924243589e-05 0 -1 1 -0.0018293948829832094 0.00045765526460122424 0.0019054760388413341">
+      <site site="L1_t1_elem8" />
+      <site site="L1_c7_elem8" />
     </spatial>
     <spatial name="L1_facet_gap" class="facet" limited="false" range="0 0.021532581037420617" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L1_t1_facet_centre" />
       <site site="L1_c7_facet_centre" />
     </spatial>
-    <spatial name="L2_elem3" class="tissue" springlength="0.006975519210594092 0.006975519210594092" user="3 -1 6.355619043884201 -180.0872325820239 4847968.080029815 -493869201.58157724 0 0 0 0 0 2 1.862649131527895e-05 6.353943443035051 1 -1 -0.003460348724680134 0.005997538128268673 0.006975519210594092">
+    <spatial name="L2_elem3" class="tissue" springlength="0.006903917200962583 0.006903917200962583" user="3 -1 6.355619043884201 -176.16152739667484 4742287.665281305 -483103391.8251863 0 0 0 0 0 2 1.862649131527895e-05 6.353979969305391 1 -1 -0.00337186608377312 0.005927212524432528 0.006903917200962583">
       <site site="L2_t1_elem3" />
       <site site="L2_c7_elem3" />
     </spatial>
-    <spatial name="L2_elem4" class="tissue" springlength="0.00566775838600506 0.00566775838600506" user="4 -1 6.355619043884201 -180.0872325820239 4847968.080029815 -493869201.58157724 0 1 10.77185 0 0 2 1.862649131527895e-05 6.353943443035051 1 -1 -0.002967913428827658 0.00443474643784128 0.00566775838600506">
+    <spatial name="L2_elem4" class="tissue" springlength="0.005924524289882981 0.005924524289882981" user="4 -1 6.355619043884201 -176.16152739667484 4742287.665281305 -483103391.8251863 0 1 12.949636 0 0 2 1.862649131527895e-05 6.353979969305391 1 -1 -0.0033749788121779966 0.004694433062700912 0.005924524289882981">
       <site site="L2_t1_elem4" />
       <site site="L2_c7_elem4" />
     </spatial>
@@ -274,19 +290,23 @@
       <site site="L2_t1_elem6" />
       <site site="L2_c7_elem6" />
     </spatial>
-    <spatial name="L2_elem7" class="tissue" springlength="0.010252667830772787 0.010252667830772787" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007794650414875009 0.0065649913481847805 0.010252667830772787">
+    <spatial name="L2_elem7" class="tissue" springlength="0.010252667849288742 0.010252667849288742" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007794650433883244 0.006564991369235857 0.010252667849288742">
       <site site="L2_t1_elem7" />
       <site site="L2_c7_elem7" />
+    </spatial>
+    <spatial name="L2_elem8" class="tissue" springlength="0.0018848066610153993 0.0018848066610153993" user="8 1 -10.328739 97338.251677 9050030.316056 -2661754144.088985 0 1 1 0 0 1 0.00010511625928460402 0 -1 1 -0.0018088528921527032 0.0004394131999297993 0.0018848066610153993">
+      <site site="L2_t1_elem8" />
+      <site site="L2_c7_elem8" />
     </spatial>
     <spatial name="L2_facet_gap" class="facet" limited="false" range="0 0.02173012765244282" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L2_t1_facet_centre" />
       <site site="L2_c7_facet_centre" />
     </spatial>
-    <spatial name="L3_elem3" class="tissue" springlength="0.007608891295212951 0.007608891295212951" user="3 -1 6.355619043884201 -105.47886607877801 2839502.6595499953 -289264056.24190843 0 0 0 0 0 2 1.8626491315278952e-05 6.35463762796129 1 -1 -0.0038045220319384452 0.006548713157236378 0.007608891295212951">
+    <spatial name="L3_elem3" class="tissue" springlength="0.007672010489313075 0.007672010489313075" user="3 -1 6.355619043884201 -92.44776127735999 2488703.8870938527 -253527700.9671338 0 0 0 0 0 2 1.8626491315278952e-05 6.354758874370364 1 -1 -0.0037732164909959056 0.00659081250019512 0.007672010489313075">
       <site site="L3_t1_elem3" />
       <site site="L3_c7_elem3" />
     </spatial>
-    <spatial name="L3_elem4" class="tissue" springlength="0.005235278135011849 0.005235278135011849" user="4 -1 6.355619043884201 -105.47886607877801 2839502.6595499953 -289264056.24190843 0 1 7.657124 0 0 2 1.8626491315278952e-05 6.35463762796129 1 -1 -0.002725978008264999 0.0036229270296919353 0.005235278135011849">
+    <spatial name="L3_elem4" class="tissue" springlength="0.00580499540835719 0.00580499540835719" user="4 -1 6.355619043884201 -92.44776127735999 2488703.8870938527 -253527700.9671338 0 1 9.851336 0 0 2 1.8626491315278952e-05 6.354758874370364 1 -1 -0.0027298446043981326 0.004441657189593714 0.00580499540835719">
       <site site="L3_t1_elem4" />
       <site site="L3_c7_elem4" />
     </spatial>
@@ -298,19 +318,23 @@
       <site site="L3_t1_elem6" />
       <site site="L3_c7_elem6" />
     </spatial>
-    <spatial name="L3_elem7" class="tissue" springlength="0.010112131317853911 0.010112131317853911" user="7 1 -0.959908 13975.253118 -3516609.963046 1057005946.290659 0 0 0 0 0 1 6.988955468549996e-05 0 -1 1 -0.007727844461989477 0.006507943874904277 0.010112131317853911">
+    <spatial name="L3_elem7" class="tissue" springlength="0.010112131321462185 0.010112131321462185" user="7 1 -0.959908 13975.253118 -3516609.963046 1057005946.290659 0 0 0 0 0 1 6.988955468549996e-05 0 -1 1 -0.007727844464624735 0.0065079438770674364 0.010112131321462185">
       <site site="L3_t1_elem7" />
       <site site="L3_c7_elem7" />
+    </spatial>
+    <spatial name="L3_elem8" class="tissue" springlength="0.0019654626613996164 0.0019654626613996164" user="8 1 2.038985 -6621.513506 53094664.757108 -7699353197.538961 0 1 1 0 0 2 6.322524543105878e-05 1.8306345535945416 -1 1 -0.0019101007701319925 0.00046320462141178145 0.0019654626613996164">
+      <site site="L3_t1_elem8" />
+      <site site="L3_c7_elem8" />
     </spatial>
     <spatial name="L3_facet_gap" class="facet" limited="false" range="0 0.0211374878073762" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L3_t1_facet_centre" />
       <site site="L3_c7_facet_centre" />
     </spatial>
-    <spatial name="L4_elem3" class="tissue" springlength="0.006900013959217598 0.006900013959217598" user="3 -1 6.355619043884201 -204.49209971088246 5504949.783517246 -560796834.7670346 0 0 0 0 0 2 1.862649131527895e-05 6.353716370768471 1 -1 -0.0035578394103710303 0.005959616550674287 0.006900013959217598">
+    <spatial name="L4_elem3" class="tissue" springlength="0.006776011744643193 0.006776011744643193" user="3 -1 6.355619043884201 -217.81873064019044 5863704.151793724 -597343637.5717919 0 0 0 0 0 2 1.8626491315278952e-05 6.353592374670685 1 -1 -0.003474313265442352 0.005847917732814319 0.006776011744643193">
       <site site="L4_t1_elem3" />
       <site site="L4_c7_elem3" />
     </spatial>
-    <spatial name="L4_elem4" class="tissue" springlength="0.004410354922576136 0.004410354922576136" user="4 -1 6.355619043884201 -204.49209971088246 5504949.783517246 -560796834.7670346 0 1 3.85498 0 0 2 1.862649131527895e-05 6.353716370768471 1 -1 -0.0026516775199108313 0.0035241788935142185 0.004410354922576136">
+    <spatial name="L4_elem4" class="tissue" springlength="0.004416690224588771 0.004416690224588771" user="4 -1 6.355619043884201 -217.81873064019044 5863704.151793724 -597343637.5717919 0 1 6.015909 0 0 2 1.8626491315278952e-05 6.353592374670685 1 -1 -0.0026554865507538495 0.003529241238388704 0.004416690224588771">
       <site site="L4_t1_elem4" />
       <site site="L4_c7_elem4" />
     </spatial>
@@ -322,19 +346,23 @@
       <site site="L4_t1_elem6" />
       <site site="L4_c7_elem6" />
     </spatial>
-    <spatial name="L4_elem7" class="tissue" springlength="0.009663656001087362 0.009663656001087362" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007339549006115581 0.006176618770217995 0.009663656001087362">
+    <spatial name="L4_elem7" class="tissue" springlength="0.009663656011153198 0.009663656011153198" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.0073395490163212125 0.006176618781299918 0.009663656011153198">
       <site site="L4_t1_elem7" />
       <site site="L4_c7_elem7" />
+    </spatial>
+    <spatial name="L4_elem8" class="tissue" springlength="0.0018848066610153962 0.0018848066610153962" user="8 1 -10.328739 97338.251677 9050030.316056 -2661754144.088985 0 1 1 0 0 1 0.00010511625928460402 0 -1 1 -0.0018480386964914522 0.00027564268006779547 0.0018848066610153962">
+      <site site="L4_t1_elem8" />
+      <site site="L4_c7_elem8" />
     </spatial>
     <spatial name="L4_facet_gap" class="facet" limited="false" range="0 0.020610696833983644" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L4_t1_facet_centre" />
       <site site="L4_c7_facet_centre" />
     </spatial>
-    <spatial name="L5_elem3" class="tissue" springlength="0.007308590845776078 0.007308590845776078" user="3 -1 6.355619043884201 -103.58190782543029 2788436.335027572 -284061859.2589118 0 0 0 0 0 2 1.8626491315278952e-05 6.354655277990193 1 -1 -0.003588374093983871 0.006279735800937616 0.007308590845776078">
+    <spatial name="L5_elem3" class="tissue" springlength="0.007288907466796846 0.007288907466796846" user="3 -1 6.355619043884201 -97.98288578081244 2637710.0466477033 -268707164.16383547 0 0 0 0 0 2 1.862649131527895e-05 6.354707373443923 1 -1 -0.003530023193535463 0.0062544710639704576 0.007288907466796846">
       <site site="L5_t1_elem3" />
       <site site="L5_c7_elem3" />
     </spatial>
-    <spatial name="L5_elem4" class="tissue" springlength="0.005727361299021891 0.005727361299021891" user="4 -1 6.355619043884201 -103.58190782543029 2788436.335027572 -284061859.2589118 0 1 10.636556 0 0 2 1.8626491315278952e-05 6.354655277990193 1 -1 -0.002768165881378022 0.00443568571039611 0.005727361299021891">
+    <spatial name="L5_elem4" class="tissue" springlength="0.006079766127925226 0.006079766127925226" user="4 -1 6.355619043884201 -97.98288578081244 2637710.0466477033 -268707164.16383547 0 1 12.549667 0 0 2 1.862649131527895e-05 6.354707373443923 1 -1 -0.003345903286117625 0.00478012277168864 0.006079766127925226">
       <site site="L5_t1_elem4" />
       <site site="L5_c7_elem4" />
     </spatial>
@@ -346,19 +374,23 @@
       <site site="L5_t1_elem6" />
       <site site="L5_c7_elem6" />
     </spatial>
-    <spatial name="L5_elem7" class="tissue" springlength="0.009586566431259748 0.009586566431259748" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007278150060661095 0.006122469894334746 0.009586566431259748">
+    <spatial name="L5_elem7" class="tissue" springlength="0.009586566448561823 0.009586566448561823" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007278150078096461 0.0061224699130932566 0.009586566448561823">
       <site site="L5_t1_elem7" />
       <site site="L5_c7_elem7" />
+    </spatial>
+    <spatial name="L5_elem8" class="tissue" springlength="0.0018908293623154924 0.0018908293623154924" user="8 1 -9.658313 96734.755619 8534304.434669 -3071002405.16725 0 1 1 0 0 1 9.900922634644087e-05 0 -1 1 -0.0018158262613369568 0.00044215605095776836 0.0018908293623154924">
+      <site site="L5_t1_elem8" />
+      <site site="L5_c7_elem8" />
     </spatial>
     <spatial name="L5_facet_gap" class="facet" limited="false" range="0 0.020478999090635507" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L5_t1_facet_centre" />
       <site site="L5_c7_facet_centre" />
     </spatial>
-    <spatial name="L6_elem3" class="tissue" springlength="0.00666726673296575 0.00666726673296575" user="3 -1 6.355619043884201 -103.58190782543029 2788436.335027572 -284061859.2589118 0 0 0 0 0 2 1.8626491315278952e-05 6.354655277990193 1 -1 -0.002949720820915374 0.005687088776648684 0.00666726673296575">
+    <spatial name="L6_elem3" class="tissue" springlength="0.006623088788242462 0.006623088788242462" user="3 -1 6.355619043884201 -97.98288578081244 2637710.0466477033 -268707164.16383547 0 0 0 0 0 2 1.862649131527895e-05 6.354707373443923 1 -1 -0.002738117825292947 0.005635817983035358 0.006623088788242462">
       <site site="L6_t1_elem3" />
       <site site="L6_c7_elem3" />
     </spatial>
-    <spatial name="L6_elem4" class="tissue" springlength="0.006595420816006919 0.006595420816006919" user="4 -1 6.355619043884201 -103.58190782543029 2788436.335027572 -284061859.2589118 0 1 17.94961 0 0 2 1.8626491315278952e-05 6.354655277990193 1 -1 -0.003926087402583334 0.005289308862553825 0.006595420816006919">
+    <spatial name="L6_elem4" class="tissue" springlength="0.006895147695040779 0.006895147695040779" user="4 -1 6.355619043884201 -97.98288578081244 2637710.0466477033 -268707164.16383547 0 1 19.740092 0 0 2 1.862649131527895e-05 6.354707373443923 1 -1 -0.004146307356079386 0.005544516957356997 0.006895147695040779">
       <site site="L6_t1_elem4" />
       <site site="L6_c7_elem4" />
     </spatial>
@@ -370,9 +402,13 @@
       <site site="L6_t1_elem6" />
       <site site="L6_c7_elem6" />
     </spatial>
-    <spatial name="L6_elem7" class="tissue" springlength="0.009227343172008741 0.009227343172008741" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.006997893207780256 0.005880985390380184 0.009227343172008741">
+    <spatial name="L6_elem7" class="tissue" springlength="0.009227343170797833 0.009227343170797833" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.00699789320657589 0.005880985389108575 0.009227343170797833">
       <site site="L6_t1_elem7" />
       <site site="L6_c7_elem7" />
+    </spatial>
+    <spatial name="L6_elem8" class="tissue" springlength="0.0018848066610153984 0.0018848066610153984" user="8 1 -10.328739 97338.251677 9050030.316056 -2661754144.088985 0 1 1 0 0 1 0.00010511625928460402 0 -1 1 -0.0017465811224741856 0.0006235847822954085 0.0018848066610153984">
+      <site site="L6_t1_elem8" />
+      <site site="L6_c7_elem8" />
     </spatial>
     <spatial name="L6_facet_gap" class="facet" limited="false" range="0 0.019820510373894817" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L6_t1_facet_centre" />
@@ -403,14 +439,14 @@
     <numeric name="L1_mjjoint_t1_facet" size="5" data="1 2.607598607710102e-05 -0.021531534778775636 0.021532581037420617 1" />
     <numeric name="L1_mjjoint_c7_facet" size="5" data="1 5.215197215420204e-05 -0.04306306955755127 0.043065162074841234 1" />
     <numeric name="mjjoint_L1_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L1_elem3_A2" size="1" data="-326.8878398131991" />
-    <numeric name="mjjoint_L1_elem3_A3" size="1" data="8799856.549755631" />
-    <numeric name="mjjoint_L1_elem3_A4" size="1" data="-896453536.1036245" />
+    <numeric name="mjjoint_L1_elem3_A2" size="1" data="-319.7512831842889" />
+    <numeric name="mjjoint_L1_elem3_A3" size="1" data="8607739.661499694" />
+    <numeric name="mjjoint_L1_elem3_A4" size="1" data="-876882323.4539088" />
     <numeric name="mjjoint_L1_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L1_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L1_elem4_A2" size="1" data="-326.8878398131991" />
-    <numeric name="mjjoint_L1_elem4_A3" size="1" data="8799856.549755631" />
-    <numeric name="mjjoint_L1_elem4_A4" size="1" data="-896453536.1036245" />
+    <numeric name="mjjoint_L1_elem4_A2" size="1" data="-319.7512831842889" />
+    <numeric name="mjjoint_L1_elem4_A3" size="1" data="8607739.661499694" />
+    <numeric name="mjjoint_L1_elem4_A4" size="1" data="-876882323.4539088" />
     <numeric name="mjjoint_L1_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L1_elem5_A1" size="1" data="-12.282948" />
     <numeric name="mjjoint_L1_elem5_A2" size="1" data="75759.16317" />
@@ -430,20 +466,26 @@
     <numeric name="mjjoint_L1_elem7_A4" size="1" data="-804201813.398028" />
     <numeric name="mjjoint_L1_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L1_elem7_tested_range" size="2" data="0 0.00575" />
+    <numeric name="mjjoint_L1_elem8_A1" size="1" data="-12.978121" />
+    <numeric name="mjjoint_L1_elem8_A2" size="1" data="147158.680097" />
+    <numeric name="mjjoint_L1_elem8_A3" size="1" data="8098772.356675" />
+    <numeric name="mjjoint_L1_elem8_A4" size="1" data="-5045410048.570113" />
+    <numeric name="mjjoint_L1_elem8_A5" size="1" data="0" />
+    <numeric name="mjjoint_L1_elem8_tested_range" size="2" data="0 0.00425" />
     <numeric name="L1_mjjoint_facet_gap" size="2" data="0.021532581037420617 1" />
     <numeric name="L2_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L2_mjjoint_initial" size="3" data="-0.002289890670832315 -0.00457978134166463 0" />
     <numeric name="L2_mjjoint_t1_facet" size="5" data="1 2.6315215307165605e-05 -0.021729071795094673 0.02173012765244282 1" />
     <numeric name="L2_mjjoint_c7_facet" size="5" data="1 5.263043061433121e-05 -0.043458143590189346 0.04346025530488564 1" />
     <numeric name="mjjoint_L2_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L2_elem3_A2" size="1" data="-180.0872325820239" />
-    <numeric name="mjjoint_L2_elem3_A3" size="1" data="4847968.080029815" />
-    <numeric name="mjjoint_L2_elem3_A4" size="1" data="-493869201.58157724" />
+    <numeric name="mjjoint_L2_elem3_A2" size="1" data="-176.16152739667484" />
+    <numeric name="mjjoint_L2_elem3_A3" size="1" data="4742287.665281305" />
+    <numeric name="mjjoint_L2_elem3_A4" size="1" data="-483103391.8251863" />
     <numeric name="mjjoint_L2_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L2_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L2_elem4_A2" size="1" data="-180.0872325820239" />
-    <numeric name="mjjoint_L2_elem4_A3" size="1" data="4847968.080029815" />
-    <numeric name="mjjoint_L2_elem4_A4" size="1" data="-493869201.58157724" />
+    <numeric name="mjjoint_L2_elem4_A2" size="1" data="-176.16152739667484" />
+    <numeric name="mjjoint_L2_elem4_A3" size="1" data="4742287.665281305" />
+    <numeric name="mjjoint_L2_elem4_A4" size="1" data="-483103391.8251863" />
     <numeric name="mjjoint_L2_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L2_elem5_A1" size="1" data="1.772741" />
     <numeric name="mjjoint_L2_elem5_A2" size="1" data="-1567.25159" />
@@ -463,20 +505,26 @@
     <numeric name="mjjoint_L2_elem7_A4" size="1" data="-768438776.534659" />
     <numeric name="mjjoint_L2_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L2_elem7_tested_range" size="2" data="0 0.0065" />
+    <numeric name="mjjoint_L2_elem8_A1" size="1" data="-10.328739" />
+    <numeric name="mjjoint_L2_elem8_A2" size="1" data="97338.251677" />
+    <numeric name="mjjoint_L2_elem8_A3" size="1" data="9050030.316056" />
+    <numeric name="mjjoint_L2_elem8_A4" size="1" data="-2661754144.088985" />
+    <numeric name="mjjoint_L2_elem8_A5" size="1" data="0" />
+    <numeric name="mjjoint_L2_elem8_tested_range" size="2" data="0 0.00575" />
     <numeric name="L2_mjjoint_facet_gap" size="2" data="0.02173012765244282 1" />
     <numeric name="L3_mjjoint_alpha" size="1" data="-0.34470252726888007" />
     <numeric name="L3_mjjoint_initial" size="3" data="-0.002227439107082343 -0.004454878214164686 0" />
     <numeric name="L3_mjjoint_t1_facet" size="5" data="1 2.5597527616970546e-05 -0.021136460746137543 0.0211374878073762 1" />
     <numeric name="L3_mjjoint_c7_facet" size="5" data="1 5.119505523394109e-05 -0.04227292149227509 0.0422749756147524 1" />
     <numeric name="mjjoint_L3_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L3_elem3_A2" size="1" data="-105.47886607877801" />
-    <numeric name="mjjoint_L3_elem3_A3" size="1" data="2839502.6595499953" />
-    <numeric name="mjjoint_L3_elem3_A4" size="1" data="-289264056.24190843" />
+    <numeric name="mjjoint_L3_elem3_A2" size="1" data="-92.44776127735999" />
+    <numeric name="mjjoint_L3_elem3_A3" size="1" data="2488703.8870938527" />
+    <numeric name="mjjoint_L3_elem3_A4" size="1" data="-253527700.9671338" />
     <numeric name="mjjoint_L3_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L3_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L3_elem4_A2" size="1" data="-105.47886607877801" />
-    <numeric name="mjjoint_L3_elem4_A3" size="1" data="2839502.6595499953" />
-    <numeric name="mjjoint_L3_elem4_A4" size="1" data="-289264056.24190843" />
+    <numeric name="mjjoint_L3_elem4_A2" size="1" data="-92.44776127735999" />
+    <numeric name="mjjoint_L3_elem4_A3" size="1" data="2488703.8870938527" />
+    <numeric name="mjjoint_L3_elem4_A4" size="1" data="-253527700.9671338" />
     <numeric name="mjjoint_L3_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L3_elem5_A1" size="1" data="2.399347" />
     <numeric name="mjjoint_L3_elem5_A2" size="1" data="-19540.872008" />
@@ -496,20 +544,26 @@
     <numeric name="mjjoint_L3_elem7_A4" size="1" data="1057005946.290659" />
     <numeric name="mjjoint_L3_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L3_elem7_tested_range" size="2" data="0 0.006527" />
+    <numeric name="mjjoint_L3_elem8_A1" size="1" data="2.038985" />
+    <numeric name="mjjoint_L3_elem8_A2" size="1" data="-6621.513506" />
+    <numeric name="mjjoint_L3_elem8_A3" size="1" data="53094664.757108" />
+    <numeric name="mjjoint_L3_elem8_A4" size="1" data="-7699353197.538961" />
+    <numeric name="mjjoint_L3_elem8_A5" size="1" data="0" />
+    <numeric name="mjjoint_L3_elem8_tested_range" size="2" data="0 0.005" />
     <numeric name="L3_mjjoint_facet_gap" size="2" data="0.0211374878073762 1" />
     <numeric name="L4_mjjoint_alpha" size="1" data="-0.2993239667170275" />
     <numeric name="L4_mjjoint_initial" size="3" data="-0.0021719266059712565 -0.004343853211942513 0" />
     <numeric name="L4_mjjoint_t1_facet" size="5" data="1 2.4959583003463393e-05 -0.02060969536928676 0.020610696833983644 1" />
     <numeric name="L4_mjjoint_c7_facet" size="5" data="1 4.9919166006926786e-05 -0.04121939073857352 0.04122139366796729 1" />
     <numeric name="mjjoint_L4_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L4_elem3_A2" size="1" data="-204.49209971088246" />
-    <numeric name="mjjoint_L4_elem3_A3" size="1" data="5504949.783517246" />
-    <numeric name="mjjoint_L4_elem3_A4" size="1" data="-560796834.7670346" />
+    <numeric name="mjjoint_L4_elem3_A2" size="1" data="-217.81873064019044" />
+    <numeric name="mjjoint_L4_elem3_A3" size="1" data="5863704.151793724" />
+    <numeric name="mjjoint_L4_elem3_A4" size="1" data="-597343637.5717919" />
     <numeric name="mjjoint_L4_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L4_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L4_elem4_A2" size="1" data="-204.49209971088246" />
-    <numeric name="mjjoint_L4_elem4_A3" size="1" data="5504949.783517246" />
-    <numeric name="mjjoint_L4_elem4_A4" size="1" data="-560796834.7670346" />
+    <numeric name="mjjoint_L4_elem4_A2" size="1" data="-217.81873064019044" />
+    <numeric name="mjjoint_L4_elem4_A3" size="1" data="5863704.151793724" />
+    <numeric name="mjjoint_L4_elem4_A4" size="1" data="-597343637.5717919" />
     <numeric name="mjjoint_L4_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L4_elem5_A1" size="1" data="1.772741" />
     <numeric name="mjjoint_L4_elem5_A2" size="1" data="-1567.25159" />
@@ -529,20 +583,26 @@
     <numeric name="mjjoint_L4_elem7_A4" size="1" data="-768438776.534659" />
     <numeric name="mjjoint_L4_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L4_elem7_tested_range" size="2" data="0 0.0065" />
+    <numeric name="mjjoint_L4_elem8_A1" size="1" data="-10.328739" />
+    <numeric name="mjjoint_L4_elem8_A2" size="1" data="97338.251677" />
+    <numeric name="mjjoint_L4_elem8_A3" size="1" data="9050030.316056" />
+    <numeric name="mjjoint_L4_elem8_A4" size="1" data="-2661754144.088985" />
+    <numeric name="mjjoint_L4_elem8_A5" size="1" data="0" />
+    <numeric name="mjjoint_L4_elem8_tested_range" size="2" data="0 0.00575" />
     <numeric name="L4_mjjoint_facet_gap" size="2" data="0.020610696833983644 1" />
     <numeric name="L5_mjjoint_alpha" size="1" data="-0.38222710618675815" />
     <numeric name="L5_mjjoint_initial" size="3" data="-0.0021580484806934847 -0.004316096961386969 0" />
     <numeric name="L5_mjjoint_t1_facet" size="5" data="1 2.4800096850086713e-05 -0.02047800402507407 0.020478999090635507 1" />
     <numeric name="L5_mjjoint_c7_facet" size="5" data="1 4.960019370017343e-05 -0.04095600805014814 0.040957998181271014 1" />
     <numeric name="mjjoint_L5_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L5_elem3_A2" size="1" data="-103.58190782543029" />
-    <numeric name="mjjoint_L5_elem3_A3" size="1" data="2788436.335027572" />
-    <numeric name="mjjoint_L5_elem3_A4" size="1" data="-284061859.2589118" />
+    <numeric name="mjjoint_L5_elem3_A2" size="1" data="-97.98288578081244" />
+    <numeric name="mjjoint_L5_elem3_A3" size="1" data="2637710.0466477033" />
+    <numeric name="mjjoint_L5_elem3_A4" size="1" data="-268707164.16383547" />
     <numeric name="mjjoint_L5_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L5_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L5_elem4_A2" size="1" data="-103.58190782543029" />
-    <numeric name="mjjoint_L5_elem4_A3" size="1" data="2788436.335027572" />
-    <numeric name="mjjoint_L5_elem4_A4" size="1" data="-284061859.2589118" />
+    <numeric name="mjjoint_L5_elem4_A2" size="1" data="-97.98288578081244" />
+    <numeric name="mjjoint_L5_elem4_A3" size="1" data="2637710.0466477033" />
+    <numeric name="mjjoint_L5_elem4_A4" size="1" data="-268707164.16383547" />
     <numeric name="mjjoint_L5_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L5_elem5_A1" size="1" data="4.168558" />
     <numeric name="mjjoint_L5_elem5_A2" size="1" data="-3179.769399" />
@@ -562,20 +622,26 @@
     <numeric name="mjjoint_L5_elem7_A4" size="1" data="-768438776.534659" />
     <numeric name="mjjoint_L5_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L5_elem7_tested_range" size="2" data="0 0.0065" />
+    <numeric name="mjjoint_L5_elem8_A1" size="1" data="-9.658313" />
+    <numeric name="mjjoint_L5_elem8_A2" size="1" data="96734.755619" />
+    <numeric name="mjjoint_L5_elem8_A3" size="1" data="8534304.434669" />
+    <numeric name="mjjoint_L5_elem8_A4" size="1" data="-3071002405.16725" />
+    <numeric name="mjjoint_L5_elem8_A5" size="1" data="0" />
+    <numeric name="mjjoint_L5_elem8_tested_range" size="2" data="0 0.0035" />
     <numeric name="L5_mjjoint_facet_gap" size="2" data="0.020478999090635507 1" />
     <numeric name="L6_mjjoint_alpha" size="1" data="-0.48171087355043496" />
     <numeric name="L6_mjjoint_initial" size="3" data="-0.002088657854304627 -0.004177315708609254 0" />
     <numeric name="L6_mjjoint_t1_facet" size="5" data="1 2.400266608320288e-05 -0.019819547304010598 0.019820510373894817 1" />
     <numeric name="L6_mjjoint_c7_facet" size="5" data="1 4.800533216640576e-05 -0.039639094608021196 0.039641020747789635 1" />
     <numeric name="mjjoint_L6_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L6_elem3_A2" size="1" data="-103.58190782543029" />
-    <numeric name="mjjoint_L6_elem3_A3" size="1" data="2788436.335027572" />
-    <numeric name="mjjoint_L6_elem3_A4" size="1" data="-284061859.2589118" />
+    <numeric name="mjjoint_L6_elem3_A2" size="1" data="-97.98288578081244" />
+    <numeric name="mjjoint_L6_elem3_A3" size="1" data="2637710.0466477033" />
+    <numeric name="mjjoint_L6_elem3_A4" size="1" data="-268707164.16383547" />
     <numeric name="mjjoint_L6_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L6_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L6_elem4_A2" size="1" data="-103.58190782543029" />
-    <numeric name="mjjoint_L6_elem4_A3" size="1" data="2788436.335027572" />
-    <numeric name="mjjoint_L6_elem4_A4" size="1" data="-284061859.2589118" />
+    <numeric name="mjjoint_L6_elem4_A2" size="1" data="-97.98288578081244" />
+    <numeric name="mjjoint_L6_elem4_A3" size="1" data="2637710.0466477033" />
+    <numeric name="mjjoint_L6_elem4_A4" size="1" data="-268707164.16383547" />
     <numeric name="mjjoint_L6_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L6_elem5_A1" size="1" data="1.772741" />
     <numeric name="mjjoint_L6_elem5_A2" size="1" data="-1567.25159" />
@@ -595,6 +661,12 @@
     <numeric name="mjjoint_L6_elem7_A4" size="1" data="-768438776.534659" />
     <numeric name="mjjoint_L6_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L6_elem7_tested_range" size="2" data="0 0.0065" />
+    <numeric name="mjjoint_L6_elem8_A1" size="1" data="-10.328739" />
+    <numeric name="mjjoint_L6_elem8_A2" size="1" data="97338.251677" />
+    <numeric name="mjjoint_L6_elem8_A3" size="1" data="9050030.316056" />
+    <numeric name="mjjoint_L6_elem8_A4" size="1" data="-2661754144.088985" />
+    <numeric name="mjjoint_L6_elem8_A5" size="1" data="0" />
+    <numeric name="mjjoint_L6_elem8_tested_range" size="2" data="0 0.00575" />
     <numeric name="L6_mjjoint_facet_gap" size="2" data="0.019820510373894817 1" />
     <numeric name="mjjoint_head" size="14" data="4.4955 0.0181 0.0236 0.0173 0.0184 0.0635 0.2132325 0.00022 0.00022 0.00042 -0.017 -0.001 -0.01 0.022" />
     <numeric name="mjjoint_upper_neck" size="72" data="8 8 0 3.5 0.3 0.028885199120506154 0.6 0.050616293637087556 1 0.06617939457712098 1.5 0.07752054405658014 2 0.08607963870836034 2.5 0.09168738159501812 3 0.09593551299437231 3.5 0.10171429814772553 0.3 0.09165422033923022 0.6 0.15016114752458415 1 0.20556662462914413 1.5 0.2577729132147985 2 0.2818130783317684 2.5 0.29340380989426273 3 0.30240098218829353 3.5 0.30965282523033 8 8 0 3.5 0.3 0.09490925939419964 0.6 0.16631067909328767 1 0.21744708084746953 1.5 0.2547081150482965 2 0.2828340959441851 2.5 0.3012612821867412 3 0.3152186802149399 3.5 0.33420437181813417 0.3 0.047572439421609436 0.6 0.07794116840631077 1 0.10669895849142134 1.5 0.13379694045788532 2 0.14627429928039276 2.5 0.15229044921201723 3 0.15695920496110205 3.5 0.16072388015765382" />
@@ -604,36 +676,42 @@
     <text name="mjjoint_L1_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L1_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L1_elem7" data="posterior_arch_ligaments" />
+    <text name="mjjoint_L1_elem8" data="capsular_ligaments" />
     <text name="L1_mjjoint_level" data="C7-T1" />
     <text name="mjjoint_L2_elem3" data="disc_anterior" />
     <text name="mjjoint_L2_elem4" data="disc_posterior" />
     <text name="mjjoint_L2_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L2_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L2_elem7" data="posterior_arch_ligaments" />
+    <text name="mjjoint_L2_elem8" data="capsular_ligaments" />
     <text name="L2_mjjoint_level" data="C6-C7" />
     <text name="mjjoint_L3_elem3" data="disc_anterior" />
     <text name="mjjoint_L3_elem4" data="disc_posterior" />
     <text name="mjjoint_L3_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L3_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L3_elem7" data="posterior_arch_ligaments" />
+    <text name="mjjoint_L3_elem8" data="capsular_ligaments" />
     <text name="L3_mjjoint_level" data="C5-C6" />
     <text name="mjjoint_L4_elem3" data="disc_anterior" />
     <text name="mjjoint_L4_elem4" data="disc_posterior" />
     <text name="mjjoint_L4_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L4_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L4_elem7" data="posterior_arch_ligaments" />
+    <text name="mjjoint_L4_elem8" data="capsular_ligaments" />
     <text name="L4_mjjoint_level" data="C4-C5" />
     <text name="mjjoint_L5_elem3" data="disc_anterior" />
     <text name="mjjoint_L5_elem4" data="disc_posterior" />
     <text name="mjjoint_L5_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L5_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L5_elem7" data="posterior_arch_ligaments" />
+    <text name="mjjoint_L5_elem8" data="capsular_ligaments" />
     <text name="L5_mjjoint_level" data="C3-C4" />
     <text name="mjjoint_L6_elem3" data="disc_anterior" />
     <text name="mjjoint_L6_elem4" data="disc_posterior" />
     <text name="mjjoint_L6_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L6_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L6_elem7" data="posterior_arch_ligaments" />
+    <text name="mjjoint_L6_elem8" data="capsular_ligaments" />
     <text name="L6_mjjoint_level" data="C2-C3" />
   </custom>
   <keyframe>

@@ -4,13 +4,15 @@ The failure forces are the peak forces of Mattucci's quasi-static ligament tests
 (``mjjoint/data/neck/ligament_failure.csv``, its README): for an element of level ``C5-C6`` the mean over that level's
 tests (the source's excluded curves left out) where the level has tests, else the mean over all cervical levels,
 each stated with its ``n``. Eddy's posterior arch group (his element 7) is the sum of flavum, interspinous and both
-capsules, an assumption; the discs have no verified compressive failure data (:data:`DISC_NOTE`), which the output
-says.
+capsules, an assumption, where the level has no capsule element of its own (:data:`OWN_ELEMENTS`; the
+physiological neck's levels have one, docs/CHAIN.md §9: there the group is flavum + interspinous); the discs have
+no verified compressive failure data (:data:`DISC_NOTE`), which the output says.
 The margin is failure force / peak force: above 1 the element stayed below the mean failure force of its tests.
 """
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass
 from functools import cache
 
@@ -18,17 +20,21 @@ import numpy as np
 
 from mjjoint.resources import data_path
 
-__all__ = ["ALL_LEVELS", "DISC_ELEMENTS", "FAILURE_DATA", "FAILURE_GROUPS", "FailureForce", "TestedPart",
-           "element_margins", "failure_force", "failure_tests", "lowest_margin"]
+__all__ = ["ALL_LEVELS", "DISC_ELEMENTS", "FAILURE_DATA", "FAILURE_GROUPS", "OWN_ELEMENTS", "FailureForce",
+           "TestedPart", "element_margins", "failure_force", "failure_tests", "lowest_margin"]
 
 FAILURE_DATA = "neck/ligament_failure.csv"
 ALL_LEVELS = "all levels"
 """The ``level`` of a part whose mean is taken over every cervical level (its own level has no test)."""
 FAILURE_GROUPS = {"anterior_longitudinal_ligament": (("anterior_longitudinal", 1.0),),
                   "posterior_longitudinal_ligament": (("posterior_longitudinal", 1.0),),
-                  "posterior_arch_ligaments": (("ligamentum_flavum", 1.0), ("interspinous", 1.0), ("capsular", 2.0))}
-"""Eddy's ligament elements and the tested ligaments whose mean failure forces add up to theirs (the posterior arch
-group: flavum, interspinous and both capsules, an assumption)."""
+                  "posterior_arch_ligaments": (("ligamentum_flavum", 1.0), ("interspinous", 1.0), ("capsular", 2.0)),
+                  "capsular_ligaments": (("capsular", 2.0),)}
+"""Eddy's ligament elements, and the capsule element of the physiological neck (both sides), and the tested ligaments
+whose mean failure forces add up to theirs (the posterior arch group: flavum, interspinous and both capsules, an
+assumption)."""
+OWN_ELEMENTS = {"capsular": "capsular_ligaments"}
+"""A tested ligament that leaves the posterior arch group's sum where the level carries it as this element."""
 DISC_ELEMENTS = ("disc_anterior", "disc_posterior")
 DISC_NOTE = ("no verified compressive failure data, no margin: the one disc failure force found in a public copy "
              "(Yoganandan et al. 1996, Med. Eng. Phys. 18:289, abstract: cervical intervertebral disc units failed "
@@ -84,7 +90,8 @@ def failure_tests() -> dict[str, list[tuple[str, float]]]:
     return {ligament: list(tests) for ligament, tests in _read_failure_tests()}
 
 
-def failure_force(element: str, level: str, tests: dict[str, list[tuple[str, float]]] | None = None) -> FailureForce:
+def failure_force(element: str, level: str, tests: dict[str, list[tuple[str, float]]] | None = None,
+                  level_elements: Collection[str] = ()) -> FailureForce:
     """The failure force of ligament element ``element`` (a key of :data:`FAILURE_GROUPS`) at ``level``.
 
     Parameters
@@ -95,10 +102,16 @@ def failure_force(element: str, level: str, tests: dict[str, list[tuple[str, flo
         there are any, else the mean over all levels.
     tests : dict, optional
         :func:`failure_tests` (default: read from the shipped file).
+    level_elements : collection of str
+        The element names of the level: a part that the level carries as an element of its own
+        (:data:`OWN_ELEMENTS`) is left out of the other elements' sums.
     """
     tests = failure_tests() if tests is None else tests
     parts = []
     for ligament, weight in FAILURE_GROUPS[element]:
+        own = OWN_ELEMENTS.get(ligament)
+        if own is not None and own != element and own in level_elements:
+            continue
         forces = [f for lv, f in tests[ligament] if lv == level]
         where = level
         if not forces:
@@ -126,6 +139,7 @@ def element_margins(columns: dict[str, np.ndarray], level_names: tuple[str, ...]
     out: dict[str, dict[str, dict]] = {}
     for k, level in enumerate(level_names, 1):
         out[level] = {}
+        present = [e for e in FAILURE_GROUPS if f"L{k}.{e}" in columns]
         for element in (*DISC_ELEMENTS, *FAILURE_GROUPS):
             key = f"L{k}.{element}"
             if key not in columns:
@@ -136,7 +150,7 @@ def element_margins(columns: dict[str, np.ndarray], level_names: tuple[str, ...]
             if element in DISC_ELEMENTS:
                 entry.update(failure_N=None, margin=None, failure_basis=DISC_NOTE)
             else:
-                limit = failure_force(element, level, tests)
+                limit = failure_force(element, level, tests, present)
                 entry.update(failure_N=limit.force_N, margin=limit.force_N / peak if peak > 0.0 else None,
                              failure_basis=limit.basis(),
                              failure_parts=[vars(p) for p in limit.parts])

@@ -311,9 +311,12 @@ def margins_figure(info: dict, path: Path) -> Figure:
     fig.suptitle(f"{run_title(info)}: peak forces "
                  + ("over the whole run" if until is None else f"before the validity horizon ({until * 1e3:.1f} ms)")
                  + "; margin = failure force / peak force", fontsize=10)
-    axes = fig.subplots(2, 2)
+    shown = [g for g in FAILURE_GROUPS if any(g in margins[level] for level in names)]
+    axes = fig.subplots(2, 2 if len(shown) < 4 else 3)
     x = np.arange(len(names))
-    for ax, element in zip(axes.flat, FAILURE_GROUPS, strict=False):
+    for ax in axes.flat[len(shown) + 1:]:
+        ax.set_visible(False)
+    for ax, element in zip(axes.flat, shown, strict=False):
         entries = [margins[level].get(element) for level in names]
         peak = [e["peak_N"] if e else np.nan for e in entries]
         fail = [e["failure_N"] if e else np.nan for e in entries]
@@ -326,7 +329,7 @@ def margins_figure(info: dict, path: Path) -> Figure:
         ax.set_xticks(x, names, fontsize=8)
         ax.set_ylabel("force [N]")
         ax.set_title(element.replace("_", " "), fontsize=9)
-    ax = axes.flat[3]
+    ax = axes.flat[len(shown)]
     for j, element in enumerate(("disc_anterior", "disc_posterior")):
         ax.bar(x + (j - 0.5) * 0.4, [margins[level].get(element, {}).get("peak_N", np.nan) for level in names], 0.4,
                color=f"C{j + 2}", label=element.replace("_", " "))

@@ -228,7 +228,8 @@ def _figures(c: dict[str, np.ndarray], level_names: tuple[str, ...], corridors: 
                                     "tests of the element's level where that level has tests, else of all "
                                     "cervical levels (failure_basis says which, with n; "
                                     "mjjoint/data/neck/ligament_failure.csv); the posterior arch group = flavum + "
-                                    "interspinous + 2 capsules (assumed); the discs have no verified compressive "
+                                    "interspinous + 2 capsules (assumed) where the level has no capsule element "
+                                    "of its own, else flavum + interspinous; the discs have no verified compressive "
                                     "failure data"},
     }
     if corridors is not None:

@@ -261,7 +261,8 @@ class ValidityTracker:
                         lo[1, k], hi[1, k] = rng  # untested, slack or not: MODEL.md §5's tested range (below 0 too)
                     eq += 1
                 subjects.append(f"{name}.{e.name}{'.' + part if part else ''}")
-            failure = [failure_force(e.name, name, tests).force_N if e.name in FAILURE_GROUPS and e.law is None
+            names = [e.name for e in joint.elements]
+            failure = [failure_force(e.name, name, tests, names).force_N if e.name in FAILURE_GROUPS and e.law is None
                        else math.inf for e in joint.elements]
             self._levels.append(_LevelLimits(subjects, lo, hi, [e.name for e in joint.elements], np.array(failure),
                                              level.joint.gamma))

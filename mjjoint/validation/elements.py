@@ -37,6 +37,10 @@ ELEMENT_DATA: dict[str, tuple[str, ...]] = {
     "capsular_ligaments": ("capsular",),
 }
 """Joint element name → the ligament data sets whose per-specimen sum it is compared with."""
+SIDES: dict[str, int] = {"capsular_ligaments": 2}
+"""Elements that stand for the left and the right ligament of a planar (sagittal) model: the element's force is the
+sum of both sides' at the same deflection (each side the tested ligament's law), so it is judged as its force over
+this number against one side's data (docs/CHAIN.md §9)."""
 
 
 def data_curves(curves: list[LigamentCurve], ligaments: tuple[str, ...],
@@ -113,6 +117,7 @@ def element_test(name: str, constants, kind: str, slack: bool, units: str,
     law = TissueLaw(tuple(constants), kind=kind, form="off", slack=slack, units=units, name=name)
     x = unit_conversion.length(grid, unit_conversion.SI, units)
     force = np.asarray(unit_conversion.force(np.asarray(law.force(np.asarray(x))), units, unit_conversion.SI))
+    force = force / SIDES.get(name, 1)
     hi = float(unit_conversion.length(law.branch.hi, units, unit_conversion.SI))
     # with the slack rule, below the branch the law is the rule's (zero, or the disc type's rising ramp), not the
     # cubic: off branch is past its upper end only (as the range checks judge it, MODEL.md §5c)

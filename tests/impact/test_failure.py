@@ -64,3 +64,28 @@ def test_margins_per_level_on_a_hand_made_history(monkeypatch):
     assert disc["peak_N"] == 900.0 and disc["failure_N"] is None and "no verified" in disc["failure_basis"]
     assert lowest_margin(out) == {"level": "C7-T1", "element": "anterior_longitudinal_ligament", "margin": 0.5,
                                   "peak_N": 800.0, "failure_N": 400.0}
+
+
+def test_a_level_with_a_capsule_element_of_its_own_leaves_the_capsules_out_of_the_arch_group():
+    level = ("posterior_arch_ligaments", "capsular_ligaments")
+    arch = failure_force("posterior_arch_ligaments", "C7-T1", TESTS, level)
+    assert arch.force_N == pytest.approx(120.0 + 40.0)  # flavum + interspinous only
+    assert [p.ligament for p in arch.parts] == ["ligamentum_flavum", "interspinous"]
+    capsule = failure_force("capsular_ligaments", "C7-T1", TESTS, level)
+    assert capsule.force_N == pytest.approx(2 * 200.0)  # both sides, the level's mean
+    # a level without its own capsule element keeps Eddy's grouping
+    assert failure_force("posterior_arch_ligaments", "C7-T1", TESTS, level[:1]).force_N == pytest.approx(560.0)
+
+
+def test_margins_follow_the_levels_own_elements(monkeypatch):
+    import mjjoint.impact.failure as failure
+
+    monkeypatch.setattr(failure, "failure_tests", lambda: TESTS)
+    cols = {"t": np.array([0.0, 0.1]), "L1.posterior_arch_ligaments": np.array([0.0, 80.0]),
+            "L1.capsular_ligaments": np.array([0.0, 100.0]), "L2.posterior_arch_ligaments": np.array([0.0, 280.0])}
+    out = element_margins(cols, ("C7-T1", "C6-C7"))
+    assert out["C7-T1"]["posterior_arch_ligaments"]["margin"] == pytest.approx((120.0 + 40.0) / 80.0)
+    assert out["C7-T1"]["capsular_ligaments"]["margin"] == pytest.approx(400.0 / 100.0)
+    # C6-C7 has no capsule element: its arch group keeps both capsules (flavum, interspinous, capsular: all levels)
+    assert out["C6-C7"]["posterior_arch_ligaments"]["failure_N"] == pytest.approx(100.0 + 40.0 + 2 * 200.0)
+    assert "capsular_ligaments" not in out["C6-C7"]
