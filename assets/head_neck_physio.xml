@@ -246,11 +246,11 @@
   </worldbody>
   <tendon>
     <!-- Element tendons: user = id kappa A1 A2 A3 A4 A5 initial_mode preload sign_x sign_y slack_mode slack_x slack_p u_x u_y I_x I_y L0 (SI: A1 N, A2 N/m, A3 N/m^2, A4 N/m^3, A5 N s/m^2; kappa +1 tension, -1 compression; mjjoint/scene/params.py). The constants A1..A5 also stand in the numerics mjjoint_<tendon>_A<k> and must agree with user (a scene that differs is refused): edit the joint JSON and rebuild with 'mjjoint scene'. -->
-    <spatial name="L1_elem3" class="tissue" springlength="0.00644863843253939 0.00644863843253939" user="3 -1 6.355619043884201 -319.7512831842889 8607739.661499694 -876882323.4539088 0 0 0 0 0 2 1.8626491315278952e-05 6.352643955012333 1 -1 -0.0032001292926088073 0.00554066898224406 0.00644863843253939">
+    <spatial name="L1_elem3" class="tissue" springlength="0.00644985558846216 0.00644985558846216" user="3 -1 6.355619043884201 -319.0843525983751 8589785.816878125 -875053340.5146236 0 0 0 0 0 2 1.8626491315278955e-05 6.352650160390915 1 -1 -0.00320059736439204 0.005541709148470259 0.00644985558846216">
       <site site="L1_t1_elem3" />
       <site site="L1_c7_elem3" />
     </spatial>
-    <spatial name="L1_elem4" class="tissue" springlength="0.005534785143518682 0.005534785143518682" user="4 -1 6.355619043884201 -319.7512831842889 8607739.661499694 -876882323.4539088 0 1 12.918571 0 0 2 1.8626491315278952e-05 6.352643955012333 1 -1 -0.003197284112182008 0.004398186959200597 0.005534785143518682">
+    <spatial name="L1_elem4" class="tissue" springlength="0.005535798856074064 0.005535798856074064" user="4 -1 6.355619043884201 -319.0843525983751 8589785.816878125 -875053340.5146236 0 1 12.918571 0 0 2 1.8626491315278955e-05 6.352650160390915 1 -1 -0.0031977270283231485 0.004398955112539941 0.005535798856074064">
       <site site="L1_t1_elem4" />
       <site site="L1_c7_elem4" />
     </spatial>
@@ -266,7 +266,7 @@
       <site site="L1_t1_elem7" />
       <site site="L1_c7_elem7" />
     </spatial>
-    <spatial name="L1_elem8" class="tissue" springlength="0.0019054760388413341 0.0019054760388413341" user="8 1 -12.978121 147158.680097 8098772.356675 -5045410048.570113 0 1 1 0 0 1 8.779037924243589e-05 0 -1 1 -0.0018293948829832094 0.00045765526460122424 0.0019054760388413341">
+    <spatial name="L1_elem8" class="tissue" springlength="0.0018914614024936975 0.0018914614024936975" user="8 1 -17.39314 170688.141316 -11147413.645031 -1398304249.878794 0 1 1 0 0 1 0.00010259639504046165 0 -1 1 -0.0018153502048903476 0.00044306669675331064 0.0018914614024936975">
       <site site="L1_t1_elem8" />
       <site site="L1_c7_elem8" />
     </spatial>
@@ -274,15 +274,15 @@
       <site site="L1_t1_facet_centre" />
       <site site="L1_c7_facet_centre" />
     </spatial>
-    <spatial name="L2_elem3" class="tissue" springlength="0.006903917200962583 0.006903917200962583" user="3 -1 6.355619043884201 -176.16152739667484 4742287.665281305 -483103391.8251863 0 0 0 0 0 2 1.862649131527895e-05 6.353979969305391 1 -1 -0.00337186608377312 0.005927212524432528 0.006903917200962583">
+    <spatial name="L2_elem3" class="tissue" springlength="0.006903599817966326 0.006903599817966326" user="3 -1 6.355619043884201 -176.2294185341631 4744115.30215895 -483289575.7172094 0 0 0 0 0 2 1.8626491315278952e-05 6.353979337620147 1 -1 -0.003371749810926304 0.005926944184859021 0.006903599817966326">
       <site site="L2_t1_elem3" />
       <site site="L2_c7_elem3" />
     </spatial>
-    <spatial name="L2_elem4" class="tissue" springlength="0.005924524289882981 0.005924524289882981" user="4 -1 6.355619043884201 -176.16152739667484 4742287.665281305 -483103391.8251863 0 1 12.949636 0 0 2 1.862649131527895e-05 6.353979969305391 1 -1 -0.0033749788121779966 0.004694433062700912 0.005924524289882981">
+    <spatial name="L2_elem4" class="tissue" springlength="0.00592426040425471 0.00592426040425471" user="4 -1 6.355619043884201 -176.2294185341631 4744115.30215895 -483289575.7172094 0 1 12.949636 0 0 2 1.8626491315278952e-05 6.353979337620147 1 -1 -0.0033748660717527242 0.004694235430151223 0.00592426040425471">
       <site site="L2_t1_elem4" />
       <site site="L2_c7_elem4" />
     </spatial>
-    <spatial name="L2_elem5" class="tissue" springlength="0.006931981363482961 0.006931981363482961" user="5 1 1.772741 -1567.25159 55085404.114188 -8075874741.614895 0 1 1 0 0 2 1.4270435680024498e-05 1.7615700531759177 -1 1 -0.003722821759832822 0.005847474990813587 0.006931981363482961">
+    <spatial name="L2_elem5" class="tissue" springlength="0.006807075687806521 0.006807075687806521" user="5 1 -1.983331 17033.556826 41335286.144202 -5736683110.292868 0 1 1 0 0 1 9.487910582728618e-05 0 -1 1 -0.003611277161348835 0.005726990476189446 0.006807075687806521">
       <site site="L2_t1_elem5" />
       <site site="L2_c7_elem5" />
     </spatial>
@@ -294,7 +294,7 @@
       <site site="L2_t1_elem7" />
       <site site="L2_c7_elem7" />
     </spatial>
-    <spatial name="L2_elem8" class="tissue" springlength="0.0018848066610153993 0.0018848066610153993" user="8 1 -10.328739 97338.251677 9050030.316056 -2661754144.088985 0 1 1 0 0 1 0.00010511625928460402 0 -1 1 -0.0018088528921527032 0.0004394131999297993 0.0018848066610153993">
+    <spatial name="L2_elem8" class="tissue" springlength="0.001869091267763487 0.001869091267763487" user="8 1 -13.858678 113809.295763 -2214924.609254 -889387976.021188 0 1 1 0 0 1 0.0001220752974233373 0 -1 1 -0.001793090401095347 0.00042279649125167304 0.001869091267763487">
       <site site="L2_t1_elem8" />
       <site site="L2_c7_elem8" />
     </spatial>
@@ -302,11 +302,11 @@
       <site site="L2_t1_facet_centre" />
       <site site="L2_c7_facet_centre" />
     </spatial>
-    <spatial name="L3_elem3" class="tissue" springlength="0.007672010489313075 0.007672010489313075" user="3 -1 6.355619043884201 -92.44776127735999 2488703.8870938527 -253527700.9671338 0 0 0 0 0 2 1.8626491315278952e-05 6.354758874370364 1 -1 -0.0037732164909959056 0.00659081250019512 0.007672010489313075">
+    <spatial name="L3_elem3" class="tissue" springlength="0.007731604708797218 0.007731604708797218" user="3 -1 6.355619043884201 -88.76566546770401 2389581.4634945383 -243429962.82329616 0 0 0 0 0 2 1.8626491315278945e-05 6.354793134005414 1 -1 -0.003796458564123431 0.006640311779004591 0.007731604708797218">
       <site site="L3_t1_elem3" />
       <site site="L3_c7_elem3" />
     </spatial>
-    <spatial name="L3_elem4" class="tissue" springlength="0.00580499540835719 0.00580499540835719" user="4 -1 6.355619043884201 -92.44776127735999 2488703.8870938527 -253527700.9671338 0 1 9.851336 0 0 2 1.8626491315278952e-05 6.354758874370364 1 -1 -0.0027298446043981326 0.004441657189593714 0.00580499540835719">
+    <spatial name="L3_elem4" class="tissue" springlength="0.005833340525327694 0.005833340525327694" user="4 -1 6.355619043884201 -88.76566546770401 2389581.4634945383 -243429962.82329616 0 1 9.851336 0 0 2 1.8626491315278945e-05 6.354793134005414 1 -1 -0.0027298445108024988 0.004459265041045604 0.005833340525327694">
       <site site="L3_t1_elem4" />
       <site site="L3_c7_elem4" />
     </spatial>
@@ -322,7 +322,7 @@
       <site site="L3_t1_elem7" />
       <site site="L3_c7_elem7" />
     </spatial>
-    <spatial name="L3_elem8" class="tissue" springlength="0.0019654626613996164 0.0019654626613996164" user="8 1 2.038985 -6621.513506 53094664.757108 -7699353197.538961 0 1 1 0 0 2 6.322524543105878e-05 1.8306345535945416 -1 1 -0.0019101007701319925 0.00046320462141178145 0.0019654626613996164">
+    <spatial name="L3_elem8" class="tissue" springlength="0.0018434715760699757 0.0018434715760699757" user="8 1 -1.899434 12496.299208 39351744.265176 -5411793646.137396 0 1 1 0 0 1 0.00011265414537216341 0 -1 1 -0.0017882924288012715 0.0003477619827813844 0.0018434715760699757">
       <site site="L3_t1_elem8" />
       <site site="L3_c7_elem8" />
     </spatial>
@@ -338,7 +338,7 @@
       <site site="L4_t1_elem4" />
       <site site="L4_c7_elem4" />
     </spatial>
-    <spatial name="L4_elem5" class="tissue" springlength="0.006574461970267383 0.006574461970267383" user="5 1 1.772741 -1567.25159 55085404.114188 -8075874741.614895 0 1 1 0 0 2 1.4270435680024498e-05 1.7615700531759177 -1 1 -0.003530815909436761 0.005545889397757618 0.006574461970267383">
+    <spatial name="L4_elem5" class="tissue" springlength="0.006449556294590943 0.006449556294590943" user="5 1 -1.983331 17033.556826 41335286.144202 -5736683110.292868 0 1 1 0 0 1 9.487910582728618e-05 0 -1 1 -0.0034192713109527737 0.005425404883133477 0.006449556294590943">
       <site site="L4_t1_elem5" />
       <site site="L4_c7_elem5" />
     </spatial>
@@ -350,7 +350,7 @@
       <site site="L4_t1_elem7" />
       <site site="L4_c7_elem7" />
     </spatial>
-    <spatial name="L4_elem8" class="tissue" springlength="0.0018848066610153962 0.0018848066610153962" user="8 1 -10.328739 97338.251677 9050030.316056 -2661754144.088985 0 1 1 0 0 1 0.00010511625928460402 0 -1 1 -0.0018480386964914522 0.00027564268006779547 0.0018848066610153962">
+    <spatial name="L4_elem8" class="tissue" springlength="0.001869091267763484 0.001869091267763484" user="8 1 -13.858678 113809.295763 -2214924.609254 -889387976.021188 0 1 1 0 0 1 0.0001220752974233373 0 -1 1 -0.0018323005076357674 0.00025892317376528497 0.001869091267763484">
       <site site="L4_t1_elem8" />
       <site site="L4_c7_elem8" />
     </spatial>
@@ -394,7 +394,7 @@
       <site site="L6_t1_elem4" />
       <site site="L6_c7_elem4" />
     </spatial>
-    <spatial name="L6_elem5" class="tissue" springlength="0.006322095339762255 0.006322095339762255" user="5 1 1.772741 -1567.25159 55085404.114188 -8075874741.614895 0 1 1 0 0 2 1.4270435680024498e-05 1.7615700531759177 -1 1 -0.003395282367980714 0.005333005449718095 0.006322095339762255">
+    <spatial name="L6_elem5" class="tissue" springlength="0.006197189664085815 0.006197189664085815" user="5 1 -1.983331 17033.556826 41335286.144202 -5736683110.292868 0 1 1 0 0 1 9.487910582728618e-05 0 -1 1 -0.003283737769496727 0.0052125209350939545 0.006197189664085815">
       <site site="L6_t1_elem5" />
       <site site="L6_c7_elem5" />
     </spatial>
@@ -406,7 +406,7 @@
       <site site="L6_t1_elem7" />
       <site site="L6_c7_elem7" />
     </spatial>
-    <spatial name="L6_elem8" class="tissue" springlength="0.0018848066610153984 0.0018848066610153984" user="8 1 -10.328739 97338.251677 9050030.316056 -2661754144.088985 0 1 1 0 0 1 0.00010511625928460402 0 -1 1 -0.0017465811224741856 0.0006235847822954085 0.0018848066610153984">
+    <spatial name="L6_elem8" class="tissue" springlength="0.001869091267763486 0.001869091267763486" user="8 1 -13.858678 113809.295763 -2214924.609254 -889387976.021188 0 1 1 0 0 1 0.0001220752974233373 0 -1 1 -0.0017307799957128741 0.000607083512607799 0.001869091267763486">
       <site site="L6_t1_elem8" />
       <site site="L6_c7_elem8" />
     </spatial>
@@ -439,14 +439,14 @@
     <numeric name="L1_mjjoint_t1_facet" size="5" data="1 2.607598607710102e-05 -0.021531534778775636 0.021532581037420617 1" />
     <numeric name="L1_mjjoint_c7_facet" size="5" data="1 5.215197215420204e-05 -0.04306306955755127 0.043065162074841234 1" />
     <numeric name="mjjoint_L1_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L1_elem3_A2" size="1" data="-319.7512831842889" />
-    <numeric name="mjjoint_L1_elem3_A3" size="1" data="8607739.661499694" />
-    <numeric name="mjjoint_L1_elem3_A4" size="1" data="-876882323.4539088" />
+    <numeric name="mjjoint_L1_elem3_A2" size="1" data="-319.0843525983751" />
+    <numeric name="mjjoint_L1_elem3_A3" size="1" data="8589785.816878125" />
+    <numeric name="mjjoint_L1_elem3_A4" size="1" data="-875053340.5146236" />
     <numeric name="mjjoint_L1_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L1_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L1_elem4_A2" size="1" data="-319.7512831842889" />
-    <numeric name="mjjoint_L1_elem4_A3" size="1" data="8607739.661499694" />
-    <numeric name="mjjoint_L1_elem4_A4" size="1" data="-876882323.4539088" />
+    <numeric name="mjjoint_L1_elem4_A2" size="1" data="-319.0843525983751" />
+    <numeric name="mjjoint_L1_elem4_A3" size="1" data="8589785.816878125" />
+    <numeric name="mjjoint_L1_elem4_A4" size="1" data="-875053340.5146236" />
     <numeric name="mjjoint_L1_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L1_elem5_A1" size="1" data="-12.282948" />
     <numeric name="mjjoint_L1_elem5_A2" size="1" data="75759.16317" />
@@ -466,10 +466,10 @@
     <numeric name="mjjoint_L1_elem7_A4" size="1" data="-804201813.398028" />
     <numeric name="mjjoint_L1_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L1_elem7_tested_range" size="2" data="0 0.00575" />
-    <numeric name="mjjoint_L1_elem8_A1" size="1" data="-12.978121" />
-    <numeric name="mjjoint_L1_elem8_A2" size="1" data="147158.680097" />
-    <numeric name="mjjoint_L1_elem8_A3" size="1" data="8098772.356675" />
-    <numeric name="mjjoint_L1_elem8_A4" size="1" data="-5045410048.570113" />
+    <numeric name="mjjoint_L1_elem8_A1" size="1" data="-17.39314" />
+    <numeric name="mjjoint_L1_elem8_A2" size="1" data="170688.141316" />
+    <numeric name="mjjoint_L1_elem8_A3" size="1" data="-11147413.645031" />
+    <numeric name="mjjoint_L1_elem8_A4" size="1" data="-1398304249.878794" />
     <numeric name="mjjoint_L1_elem8_A5" size="1" data="0" />
     <numeric name="mjjoint_L1_elem8_tested_range" size="2" data="0 0.00425" />
     <numeric name="L1_mjjoint_facet_gap" size="2" data="0.021532581037420617 1" />
@@ -478,19 +478,19 @@
     <numeric name="L2_mjjoint_t1_facet" size="5" data="1 2.6315215307165605e-05 -0.021729071795094673 0.02173012765244282 1" />
     <numeric name="L2_mjjoint_c7_facet" size="5" data="1 5.263043061433121e-05 -0.043458143590189346 0.04346025530488564 1" />
     <numeric name="mjjoint_L2_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L2_elem3_A2" size="1" data="-176.16152739667484" />
-    <numeric name="mjjoint_L2_elem3_A3" size="1" data="4742287.665281305" />
-    <numeric name="mjjoint_L2_elem3_A4" size="1" data="-483103391.8251863" />
+    <numeric name="mjjoint_L2_elem3_A2" size="1" data="-176.2294185341631" />
+    <numeric name="mjjoint_L2_elem3_A3" size="1" data="4744115.30215895" />
+    <numeric name="mjjoint_L2_elem3_A4" size="1" data="-483289575.7172094" />
     <numeric name="mjjoint_L2_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L2_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L2_elem4_A2" size="1" data="-176.16152739667484" />
-    <numeric name="mjjoint_L2_elem4_A3" size="1" data="4742287.665281305" />
-    <numeric name="mjjoint_L2_elem4_A4" size="1" data="-483103391.8251863" />
+    <numeric name="mjjoint_L2_elem4_A2" size="1" data="-176.2294185341631" />
+    <numeric name="mjjoint_L2_elem4_A3" size="1" data="4744115.30215895" />
+    <numeric name="mjjoint_L2_elem4_A4" size="1" data="-483289575.7172094" />
     <numeric name="mjjoint_L2_elem4_A5" size="1" data="0" />
-    <numeric name="mjjoint_L2_elem5_A1" size="1" data="1.772741" />
-    <numeric name="mjjoint_L2_elem5_A2" size="1" data="-1567.25159" />
-    <numeric name="mjjoint_L2_elem5_A3" size="1" data="55085404.114188" />
-    <numeric name="mjjoint_L2_elem5_A4" size="1" data="-8075874741.614895" />
+    <numeric name="mjjoint_L2_elem5_A1" size="1" data="-1.983331" />
+    <numeric name="mjjoint_L2_elem5_A2" size="1" data="17033.556826" />
+    <numeric name="mjjoint_L2_elem5_A3" size="1" data="41335286.144202" />
+    <numeric name="mjjoint_L2_elem5_A4" size="1" data="-5736683110.292868" />
     <numeric name="mjjoint_L2_elem5_A5" size="1" data="0" />
     <numeric name="mjjoint_L2_elem5_tested_range" size="2" data="0 0.005" />
     <numeric name="mjjoint_L2_elem6_A1" size="1" data="-4.560754" />
@@ -505,10 +505,10 @@
     <numeric name="mjjoint_L2_elem7_A4" size="1" data="-768438776.534659" />
     <numeric name="mjjoint_L2_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L2_elem7_tested_range" size="2" data="0 0.0065" />
-    <numeric name="mjjoint_L2_elem8_A1" size="1" data="-10.328739" />
-    <numeric name="mjjoint_L2_elem8_A2" size="1" data="97338.251677" />
-    <numeric name="mjjoint_L2_elem8_A3" size="1" data="9050030.316056" />
-    <numeric name="mjjoint_L2_elem8_A4" size="1" data="-2661754144.088985" />
+    <numeric name="mjjoint_L2_elem8_A1" size="1" data="-13.858678" />
+    <numeric name="mjjoint_L2_elem8_A2" size="1" data="113809.295763" />
+    <numeric name="mjjoint_L2_elem8_A3" size="1" data="-2214924.609254" />
+    <numeric name="mjjoint_L2_elem8_A4" size="1" data="-889387976.021188" />
     <numeric name="mjjoint_L2_elem8_A5" size="1" data="0" />
     <numeric name="mjjoint_L2_elem8_tested_range" size="2" data="0 0.00575" />
     <numeric name="L2_mjjoint_facet_gap" size="2" data="0.02173012765244282 1" />
@@ -517,14 +517,14 @@
     <numeric name="L3_mjjoint_t1_facet" size="5" data="1 2.5597527616970546e-05 -0.021136460746137543 0.0211374878073762 1" />
     <numeric name="L3_mjjoint_c7_facet" size="5" data="1 5.119505523394109e-05 -0.04227292149227509 0.0422749756147524 1" />
     <numeric name="mjjoint_L3_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L3_elem3_A2" size="1" data="-92.44776127735999" />
-    <numeric name="mjjoint_L3_elem3_A3" size="1" data="2488703.8870938527" />
-    <numeric name="mjjoint_L3_elem3_A4" size="1" data="-253527700.9671338" />
+    <numeric name="mjjoint_L3_elem3_A2" size="1" data="-88.76566546770401" />
+    <numeric name="mjjoint_L3_elem3_A3" size="1" data="2389581.4634945383" />
+    <numeric name="mjjoint_L3_elem3_A4" size="1" data="-243429962.82329616" />
     <numeric name="mjjoint_L3_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L3_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L3_elem4_A2" size="1" data="-92.44776127735999" />
-    <numeric name="mjjoint_L3_elem4_A3" size="1" data="2488703.8870938527" />
-    <numeric name="mjjoint_L3_elem4_A4" size="1" data="-253527700.9671338" />
+    <numeric name="mjjoint_L3_elem4_A2" size="1" data="-88.76566546770401" />
+    <numeric name="mjjoint_L3_elem4_A3" size="1" data="2389581.4634945383" />
+    <numeric name="mjjoint_L3_elem4_A4" size="1" data="-243429962.82329616" />
     <numeric name="mjjoint_L3_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L3_elem5_A1" size="1" data="2.399347" />
     <numeric name="mjjoint_L3_elem5_A2" size="1" data="-19540.872008" />
@@ -544,10 +544,10 @@
     <numeric name="mjjoint_L3_elem7_A4" size="1" data="1057005946.290659" />
     <numeric name="mjjoint_L3_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L3_elem7_tested_range" size="2" data="0 0.006527" />
-    <numeric name="mjjoint_L3_elem8_A1" size="1" data="2.038985" />
-    <numeric name="mjjoint_L3_elem8_A2" size="1" data="-6621.513506" />
-    <numeric name="mjjoint_L3_elem8_A3" size="1" data="53094664.757108" />
-    <numeric name="mjjoint_L3_elem8_A4" size="1" data="-7699353197.538961" />
+    <numeric name="mjjoint_L3_elem8_A1" size="1" data="-1.899434" />
+    <numeric name="mjjoint_L3_elem8_A2" size="1" data="12496.299208" />
+    <numeric name="mjjoint_L3_elem8_A3" size="1" data="39351744.265176" />
+    <numeric name="mjjoint_L3_elem8_A4" size="1" data="-5411793646.137396" />
     <numeric name="mjjoint_L3_elem8_A5" size="1" data="0" />
     <numeric name="mjjoint_L3_elem8_tested_range" size="2" data="0 0.005" />
     <numeric name="L3_mjjoint_facet_gap" size="2" data="0.0211374878073762 1" />
@@ -565,10 +565,10 @@
     <numeric name="mjjoint_L4_elem4_A3" size="1" data="5863704.151793724" />
     <numeric name="mjjoint_L4_elem4_A4" size="1" data="-597343637.5717919" />
     <numeric name="mjjoint_L4_elem4_A5" size="1" data="0" />
-    <numeric name="mjjoint_L4_elem5_A1" size="1" data="1.772741" />
-    <numeric name="mjjoint_L4_elem5_A2" size="1" data="-1567.25159" />
-    <numeric name="mjjoint_L4_elem5_A3" size="1" data="55085404.114188" />
-    <numeric name="mjjoint_L4_elem5_A4" size="1" data="-8075874741.614895" />
+    <numeric name="mjjoint_L4_elem5_A1" size="1" data="-1.983331" />
+    <numeric name="mjjoint_L4_elem5_A2" size="1" data="17033.556826" />
+    <numeric name="mjjoint_L4_elem5_A3" size="1" data="41335286.144202" />
+    <numeric name="mjjoint_L4_elem5_A4" size="1" data="-5736683110.292868" />
     <numeric name="mjjoint_L4_elem5_A5" size="1" data="0" />
     <numeric name="mjjoint_L4_elem5_tested_range" size="2" data="0 0.005" />
     <numeric name="mjjoint_L4_elem6_A1" size="1" data="-4.560754" />
@@ -583,10 +583,10 @@
     <numeric name="mjjoint_L4_elem7_A4" size="1" data="-768438776.534659" />
     <numeric name="mjjoint_L4_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L4_elem7_tested_range" size="2" data="0 0.0065" />
-    <numeric name="mjjoint_L4_elem8_A1" size="1" data="-10.328739" />
-    <numeric name="mjjoint_L4_elem8_A2" size="1" data="97338.251677" />
-    <numeric name="mjjoint_L4_elem8_A3" size="1" data="9050030.316056" />
-    <numeric name="mjjoint_L4_elem8_A4" size="1" data="-2661754144.088985" />
+    <numeric name="mjjoint_L4_elem8_A1" size="1" data="-13.858678" />
+    <numeric name="mjjoint_L4_elem8_A2" size="1" data="113809.295763" />
+    <numeric name="mjjoint_L4_elem8_A3" size="1" data="-2214924.609254" />
+    <numeric name="mjjoint_L4_elem8_A4" size="1" data="-889387976.021188" />
     <numeric name="mjjoint_L4_elem8_A5" size="1" data="0" />
     <numeric name="mjjoint_L4_elem8_tested_range" size="2" data="0 0.00575" />
     <numeric name="L4_mjjoint_facet_gap" size="2" data="0.020610696833983644 1" />
@@ -643,10 +643,10 @@
     <numeric name="mjjoint_L6_elem4_A3" size="1" data="2637710.0466477033" />
     <numeric name="mjjoint_L6_elem4_A4" size="1" data="-268707164.16383547" />
     <numeric name="mjjoint_L6_elem4_A5" size="1" data="0" />
-    <numeric name="mjjoint_L6_elem5_A1" size="1" data="1.772741" />
-    <numeric name="mjjoint_L6_elem5_A2" size="1" data="-1567.25159" />
-    <numeric name="mjjoint_L6_elem5_A3" size="1" data="55085404.114188" />
-    <numeric name="mjjoint_L6_elem5_A4" size="1" data="-8075874741.614895" />
+    <numeric name="mjjoint_L6_elem5_A1" size="1" data="-1.983331" />
+    <numeric name="mjjoint_L6_elem5_A2" size="1" data="17033.556826" />
+    <numeric name="mjjoint_L6_elem5_A3" size="1" data="41335286.144202" />
+    <numeric name="mjjoint_L6_elem5_A4" size="1" data="-5736683110.292868" />
     <numeric name="mjjoint_L6_elem5_A5" size="1" data="0" />
     <numeric name="mjjoint_L6_elem5_tested_range" size="2" data="0 0.005" />
     <numeric name="mjjoint_L6_elem6_A1" size="1" data="-4.560754" />
@@ -661,10 +661,10 @@
     <numeric name="mjjoint_L6_elem7_A4" size="1" data="-768438776.534659" />
     <numeric name="mjjoint_L6_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L6_elem7_tested_range" size="2" data="0 0.0065" />
-    <numeric name="mjjoint_L6_elem8_A1" size="1" data="-10.328739" />
-    <numeric name="mjjoint_L6_elem8_A2" size="1" data="97338.251677" />
-    <numeric name="mjjoint_L6_elem8_A3" size="1" data="9050030.316056" />
-    <numeric name="mjjoint_L6_elem8_A4" size="1" data="-2661754144.088985" />
+    <numeric name="mjjoint_L6_elem8_A1" size="1" data="-13.858678" />
+    <numeric name="mjjoint_L6_elem8_A2" size="1" data="113809.295763" />
+    <numeric name="mjjoint_L6_elem8_A3" size="1" data="-2214924.609254" />
+    <numeric name="mjjoint_L6_elem8_A4" size="1" data="-889387976.021188" />
     <numeric name="mjjoint_L6_elem8_A5" size="1" data="0" />
     <numeric name="mjjoint_L6_elem8_tested_range" size="2" data="0 0.00575" />
     <numeric name="L6_mjjoint_facet_gap" size="2" data="0.019820510373894817 1" />

@@ -133,6 +133,9 @@ YIELD_EXTENSION: tuple[float, float] = (0.05, 0.07)
 """Extensions at which yielding occurred [in] (Chapter III, "0.50 and 0.70" read as 0.05–0.07)."""
 BOUNDS_MARGIN = 0.005
 """Fraction of a corridor's width (high − low) that a ``within`` fit keeps clear of each bound."""
+RISING_SLOPE = 1e-3
+"""The least slope of a ``rising`` fit (:class:`ForceBounds`), as a fraction of the band's largest force over its span
+of deflections: strictly rising at the band's end, so that its rising branch ends past it."""
 _WINDOW_MIN = 5
 _WINDOW_MAX = 101
 WINDOW_TIE = 1e-9
@@ -316,12 +319,17 @@ class ForceBounds:
         Deflections and the force band there, in the data's units (``low ≤ high``, all finite).
     margin : float
         Fraction of ``high − low`` kept clear of each bound, in [0, 0.5) (default :data:`BOUNDS_MARGIN`).
+    rising : bool
+        Also hold the slope ``dP/dx(x, 0)`` at zero deflection and at the deflections ``x`` at or above
+        :data:`RISING_SLOPE` of the band's largest force over its span: the law stays on its rising branch
+        (MODEL.md §5c) from zero over the band, its end past the last ``x`` (default False: the force bounds only).
     """
 
     x: FloatArray
     low: FloatArray
     high: FloatArray
     margin: float = BOUNDS_MARGIN
+    rising: bool = False
 
     def __post_init__(self) -> None:
         x, low, high = (np.asarray(a, dtype=float).ravel() for a in (self.x, self.low, self.high))
@@ -395,7 +403,8 @@ def read_corridor(path, to_units: str | None, margin: float = BOUNDS_MARGIN
 
 def _within(X: FloatArray, F: FloatArray, scale: FloatArray, a0: FloatArray, bounds: ForceBounds,
             form: str, label: str) -> tuple[FloatArray, int]:
-    """Least squares ``min |X a − F|²`` subject to ``bounds`` on ``P(x_k, 0)``: (A, active bounds)."""
+    """Least squares ``min |X a − F|²`` subject to ``bounds`` on ``P(x_k, 0)`` (and, with ``bounds.rising``, on its
+    slope, ``≥ 0``): (A, active bounds)."""
     from scipy.optimize import minimize
 
     S = design_matrix(bounds.x, np.zeros_like(bounds.x), form) / scale
@@ -405,6 +414,12 @@ def _within(X: FloatArray, F: FloatArray, scale: FloatArray, a0: FloatArray, bou
     p_scale = max(float(np.max(np.abs(np.concatenate([lo, hi])))), np.finfo(float).tiny)
     G = np.vstack([S, -S]) / p_scale
     h = np.concatenate([lo, -hi]) / p_scale
+    if bounds.rising:  # dP/dx(x, 0) at 0 and each x_k, scaled to a force over the band's span
+        at = np.concatenate([[0.0], bounds.x])
+        span = max(float(np.max(at) - np.min(at)), np.finfo(float).tiny)
+        D = elastic(np.eye(5), at[:, None])[1] / scale
+        G = np.vstack([G, D * span / p_scale])
+        h = np.concatenate([h, np.full(at.size, RISING_SLOPE)])
 
     def objective(b: FloatArray) -> tuple[float, FloatArray]:
         r = Xs @ b - F

@@ -19,6 +19,7 @@ Tests: ``tests/tools/test_neck_levels.py``.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import warnings
 from collections.abc import Mapping, Sequence
@@ -27,12 +28,13 @@ from typing import Any
 
 import numpy as np
 
-from mjjoint.ligament.fit import IdentifiabilityWarning
+from mjjoint import units as unit_conversion
+from mjjoint.ligament.fit import IdentifiabilityWarning, LawFit, fit_records
 from mjjoint.output.files import write_text_atomic
 from mjjoint.resources import data_path
 from mjjoint.scene.anatomy import ANATOMY_FILE, LIGAMENTS_FILE, anatomical_chain, carried_home, level_names
 from mjjoint.scene.head_neck import TWO_JOINT_HEAD, head_neck_description
-from mjjoint.tools.physiological import JOINT_FILE, LIGAMENTS, ligament_fit
+from mjjoint.tools.physiological import JOINT_FILE, LIGAMENTS, ligament_fit, ligament_records
 from mjjoint.units import STANDARD_GRAVITY
 from mjjoint.validation.data import load_ligament_curves, load_segment_curves
 from mjjoint.validation.elements import ELEMENT_DATA, POOLED, SIDES, data_curves
@@ -58,12 +60,27 @@ normal: a choice of this project. The component law reads the points' displaceme
 sets the line's direction (the signs σ, MODEL.md §5a, and the split of its preload) and the drawn tendon only."""
 
 
-def _group(name: str, level: str, curves) -> dict[str, Any]:
-    n = len(data_curves(curves, ELEMENT_DATA[name], level))
-    source = level if n >= MIN_LEVEL_SPECIMENS else POOLED
+def _level_fit(name: str, curves, source: str) -> tuple[LawFit, tuple[float, float], bool]:
+    """The group's corridor-bounded fit (:func:`ligament_fit`) and its data range; where that law leaves its rising
+    branch inside the range (a cubic cannot follow a curve that flattens: the capsules), the same fit with its
+    slope also held ≥ 0 on the corridor's deflections (``ForceBounds.rising``); the flag says which."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", IdentifiabilityWarning)  # A5 = 0, as the physiological joint
         fit, tested = ligament_fit(name, curves, source)
+        if fit.branch is not None and fit.branch.hi >= tested[1]:
+            return fit, tested, False
+        records, bounds, top = ligament_records(name, curves, source)
+        if bounds is None:
+            raise ValueError(f"{name} at {source}: its fit leaves its rising branch at "
+                             f"{fit.branch.hi if fit.branch else 0.0:.6g} m inside its data, and no corridor")
+        report = fit_records(records, units=unit_conversion.SI, within=dataclasses.replace(bounds, rising=True))
+    return report.pooled, (0.0, top), True
+
+
+def _group(name: str, level: str, curves) -> dict[str, Any]:
+    n = len(data_curves(curves, ELEMENT_DATA[name], level))
+    source = level if n >= MIN_LEVEL_SPECIMENS else POOLED
+    fit, tested, rising = _level_fit(name, curves, source)
     sides = SIDES.get(name, 1)
     out: dict[str, Any] = {
         "constants": [*(round(float(a) * sides, 6) for a in fit.constants[:4]), 0.0],
@@ -74,6 +91,9 @@ def _group(name: str, level: str, curves) -> dict[str, Any]:
         "r2": round(fit.r2, 4), "rms_N": round(fit.rms, 3), "active_bounds": fit.active_bounds,
         "data": " + ".join(f"mattucci_{lig}" for lig in ELEMENT_DATA[name]),
     }
+    if rising:
+        out["rising_held"] = ("the corridor-bounded least squares leaves its rising branch inside the data's range: "
+                              "fitted with its slope also held >= 0 at the corridor's deflections")
     if sides != 1:
         out["sides"] = sides
         out["constants_per_side"] = [*(round(float(a), 6) for a in fit.constants[:4]), 0.0]

@@ -460,3 +460,28 @@ def test_the_fit_label_survives_the_scene_text(tmp_path):
     with pytest.raises(InputError, match="fitted_on"):
         write_element_constants(scene_path("c7t1.xml"), tmp_path / "y.xml", "6", [1.0] * 5, units="N-m-s",
                                 form="dissipative", fitted_on="a; b")
+
+
+def test_a_rising_fit_holds_its_slope_and_is_the_least_squares_with_its_active_slope():
+    """A curve that flattens: the plain cubic peaks inside the data; with ``rising`` the slope at the band's end is
+    the least allowed (an equality there: the KKT system's solution) and the rising branch ends past the band."""
+    from mjjoint.ligament.fit import RISING_SLOPE
+
+    x = np.linspace(0.0, 1.0, 60)
+    F = 100.0 * np.minimum(x / 0.6, 1.0)  # a linear rise to a plateau
+    plain = _fit(x, F)
+    assert plain.branch.hi < 1.0  # the plain least squares leaves its rising branch inside the data
+    at = np.linspace(0.1, 1.0, 10)
+    band = ForceBounds(at, np.full(at.size, -500.0), np.full(at.size, 500.0), margin=0.0, rising=True)
+    fit = _fit(x, F, band)
+    a = np.array(fit.constants[:4])
+    slope = np.polyval(np.polyder(a[::-1]), np.concatenate([[0.0], at]))
+    least = RISING_SLOPE * 500.0 / 1.0  # of the band's largest force over its span (0 to 1)
+    assert np.all(slope >= least - 1e-6) and fit.branch.hi > 1.0
+    d = np.array([0.0, 1.0, 2.0, 3.0])  # d/dx of [1, x, x^2, x^3] at x = 1
+    V = np.vander(x, 4, increasing=True)
+    kkt = np.block([[2 * V.T @ V, d[:, None]], [d[None, :], np.zeros((1, 1))]])
+    expected = np.linalg.solve(kkt, np.concatenate([2 * V.T @ F, [least]]))[:4]
+    assert np.allclose(a, expected, rtol=1e-5, atol=1e-5)
+    assert fit.active_bounds == 1 and fit.rms > plain.rms
+    assert _fit(x, F, ForceBounds(at, band.low, band.high, margin=0.0)).branch.hi < 1.0  # default: force bounds only

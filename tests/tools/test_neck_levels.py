@@ -13,8 +13,12 @@ from mjjoint.scene.anatomy import LIGAMENTS_FILE, level_names
 from mjjoint.scene.chain import parse_chain
 from mjjoint.scene.head_neck import build_head_neck_spec, parse_head
 from mjjoint.tools.neck_levels import (
+    CAPSULE,
+    CAPSULE_ID,
+    CAPSULE_SPAN_M,
     DISC_MOMENTS_NM,
     DISCS_FILE,
+    GROUPS,
     MIN_LEVEL_SPECIMENS,
     NO_SEGMENT_DATA_RULE,
     build_discs,
@@ -104,3 +108,57 @@ def test_the_physiological_neck_carries_each_levels_own_constants():
             if e["name"] in LIGAMENTS:
                 assert e["constants"] == SHIPPED["levels"][level["name"]][e["name"]]["constants"]
     assert desc["head"]["mass_kg"] == pytest.approx(4.4955)
+
+
+def test_each_levels_capsule_is_both_sides_of_its_own_data_or_the_pooled_and_every_law_rises_where_tested():
+    from mjjoint.law.tissue import rising_branch
+
+    curves = load_ligament_curves()
+    for level in level_names():
+        c = SHIPPED["levels"][level][CAPSULE]
+        n = len(data_curves(curves, ELEMENT_DATA[CAPSULE], level))
+        assert c["specimens_at_level"] == n and c["fitted_on_level"] == (level if n >= MIN_LEVEL_SPECIMENS else POOLED)
+        assert c["sides"] == 2 and c["constants"] == pytest.approx([2.0 * a for a in c["constants_per_side"]],
+                                                                   rel=1e-12, abs=2e-6)
+        for group in GROUPS:  # each law on its rising branch over the whole range it was fitted on
+            entry = SHIPPED["levels"][level][group]
+            assert rising_branch(entry["constants"]).hi > entry["tested_range"][1], (level, group)
+    assert [lv for lv in level_names() if SHIPPED["levels"][lv][CAPSULE]["fitted_on_level"] != POOLED] == [
+        "C7-T1", "C5-C6", "C3-C4"]  # 6, 7, 7 specimens (sides counted); C6-C7 0, C4-C5 1, C2-C3 1
+
+
+def test_each_capsule_lies_along_its_levels_facet_through_the_landmark_joint_centre_and_restrains_flexion():
+    """The capsule element (docs/CHAIN.md §9): on the facet tangent at the home contact, centred on the recorded
+    joint centre, 1 N at neutral; in the segment test at C7-T1 it pulls in flexion and is slack in extension."""
+    from mjjoint.validation.levels import level_joint
+    from mjjoint.validation.segment import choose_start, segment_loads
+    from mjjoint_reference import Loads, parse_joint, solve_history
+    from mjjoint_reference.joint.joint import frame_matrix
+
+    desc = json.loads(scene_path("head_neck_physio.json").read_text())
+    chain = {k: v for k, v in desc.items() if k != "head"}
+    for k, level in enumerate(desc["levels"]):
+        (cap,) = [e for e in level["elements"] if e["name"] == CAPSULE]
+        assert (cap["id"], cap["kind"], cap["initial_force"]) == (CAPSULE_ID, "tension", 1.0)
+        assert cap["constants"] == SHIPPED["levels"][level["name"]][CAPSULE]["constants"]
+        j = parse_joint(level_joint(chain, k))
+        y1, slope1, _ = j.t1_facet.derivatives(j.x23_0)
+        y2 = j.c7_facet.derivatives(j.x32_0)[0]
+        a, m = frame_matrix(j.alpha, 0.0, "exact"), frame_matrix(j.alpha, j.gamma_0, j.trig)
+        o3 = np.asarray(j.t1_facet_origin) + a @ np.array([j.x23_0, y1]) - m @ np.array([j.x32_0, y2])
+        p1, p2 = np.asarray(cap["t1_point"]), o3 + m @ np.asarray(cap["c7_point"])  # both in (x2, y2) at home
+        tangent = a @ np.array([1.0, slope1])
+        d = p2 - p1
+        assert abs(d[0] * tangent[1] - d[1] * tangent[0]) / np.hypot(*tangent) < 1e-12  # along the facet
+        assert np.linalg.norm(p2 - p1) == pytest.approx(CAPSULE_SPAN_M, rel=1e-9) and p2[0] < p1[0]  # up, forward
+        geo = level["calibration"]["capsule_geometry"]
+        np.testing.assert_allclose((p1 + p2) / 2.0, geo["joint_centre_t1_frame_m"], atol=1e-9)
+    j = parse_joint(level_joint(chain, 0)).with_options(velocity_enabled=False)
+    forces = {}
+    for direction in ("flexion", "extension"):
+        table, _ = segment_loads(j.units, direction, choose_start(j), 50.0, None)
+        h = solve_history(j, Loads.from_arrays(*table.T, units=j.units), solver="full")
+        last = [s for s in h.steps if s.record.converged][-1]  # 3.5 N m
+        f = np.hypot(last.z[h.model.layout.fx], last.z[h.model.layout.fy])
+        forces[direction] = float(f[[e.name for e in j.elements].index(CAPSULE)])
+    assert forces["flexion"] > 10.0 and forces["extension"] == 0.0, forces
