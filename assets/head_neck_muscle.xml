@@ -58,6 +58,7 @@
       <site name="L1_t1_elem5" pos="0.025143172459491162 0 -0.027199189387480876" />
       <site name="L1_t1_elem6" pos="0.011630359365233246 0 -0.016085517845832883" />
       <site name="L1_t1_elem7" pos="-0.012798406592413157 0 0.005856484231634546" />
+      <site name="L1_t1_elem8" pos="0.003134460440013705 0 -0.006911625833542928" />
       <site name="L1_t1_facet_centre" pos="0.008417377435358102 0 -0.022726752806519906" />
       <site name="muscle_Sterno_hyoid_1" pos="0.03868612540027757 0 -0.05592884954497777" />
       <site name="muscle_SternoThyroid_1" pos="0.03807612540027757 0 -0.06269884954497776" />
@@ -101,6 +102,7 @@
         <site name="L1_c7_elem5" pos="0.030610170655047193 0 -0.017907565364008355" />
         <site name="L1_c7_elem6" pos="0.01680185527947467 0 -0.008159626532450757" />
         <site name="L1_c7_elem7" pos="-0.0026338086540171547 0 0.016419385286195548" />
+        <site name="L1_c7_elem8" pos="0.006831831535738931 0 -0.0028738007355377233" />
         <site name="L1_c7_facet_centre" pos="0.016083355322421555 0 -0.03994691929447668" />
         <site name="muscle_long_col_c1thx_1" pos="0.023352834591156352 0 0.0030966868944179824" />
         <site name="muscle_long_col_c5thx_5" pos="0.011262834591156354 0 0.009306686894417975" />
@@ -116,6 +118,7 @@
           <site name="L2_t1_elem5" pos="0.02537384376645897 0 -0.027448723235072442" />
           <site name="L2_t1_elem6" pos="0.011737059909868413 0 -0.016233091404051533" />
           <site name="L2_t1_elem7" pos="-0.01291582316665548 0 0.005910213444768808" />
+          <site name="L2_t1_elem8" pos="0.005688706769886901 0 -0.0056763373081928055" />
           <site name="L2_t1_facet_centre" pos="0.008494601081554046 0 -0.022935255125845773" />
           <body name="C6" pos="-0.001789981752262988 0 -0.003522559709481946">
             <inertial pos="0.02103430823377231 0 -0.004655792469187303" mass="0.2321865" diaginertia="0.00024 0.00024 0.00047" />
@@ -131,6 +134,7 @@
             <site name="L2_c7_elem5" pos="0.030890997908763217 0 -0.018071854954503846" />
             <site name="L2_c7_elem6" pos="0.016956000740754252 0 -0.008234485491464069" />
             <site name="L2_c7_elem7" pos="-0.0026579720361641006 0 0.01657002184845422" />
+            <site name="L2_c7_elem8" pos="0.009402350426996336 0 -0.0016064889401014018" />
             <site name="L2_c7_facet_centre" pos="0.016230909040975877 0 -0.040313404792591136" />
             <site name="muscle_long_col_c1thx_2" pos="0.026821851422267885 0 0.0070685831044585215" />
             <site name="muscle_long_col_c5thx_6" pos="0.013291851422267884 0 0.011888583104458568" />
@@ -147,6 +151,7 @@
               <site name="L3_t1_elem5" pos="0.024681829845555545 0 -0.02670012169229774" />
               <site name="L3_t1_elem6" pos="0.011416958275962912 0 -0.015790370729395584" />
               <site name="L3_t1_elem7" pos="-0.012563573443928512 0 0.005749025805366023" />
+              <site name="L3_t1_elem8" pos="0.004856654684844402 0 -0.006613315373409122" />
               <site name="L3_t1_facet_centre" pos="0.007460291625288338 0 -0.022521158750226894" />
               <body name="C5" pos="-0.0017947365511491909 0 -0.0032596998938010553">
                 <inertial pos="0.017486945037708257 0 -0.002395606316359036" mass="0.2227095" diaginertia="0.00023 0.00023 0.00045" />
@@ -162,6 +167,7 @@
                 <site name="L3_c7_elem5" pos="0.03010208863065397 0 -0.01774577618843967" />
                 <site name="L3_c7_elem6" pos="0.016547136839954336 0 -0.008176698619846434" />
                 <site name="L3_c7_elem7" pos="-0.0025319094066844298 0 0.0159513221562559" />
+                <site name="L3_c7_elem8" pos="0.008595056519130338 0 -0.002882271372687276" />
                 <site name="L3_c7_facet_centre" pos="0.01423654333299599 0 -0.039803559468387505" />
                 <site name="muscle_scalenus_post_1" pos="0.0015863734119721338 0 0.020206104468914618" />
                 <site name="muscle_long_col_c1thx_3" pos="0.027066373411972138 0 0.008776104468914622" />
@@ -180,6 +186,7 @@
                   <site name="L4_t1_elem5" pos="0.024066706360308054 0 -0.026034698098720225" />
                   <site name="L4_t1_elem6" pos="0.011132423490269132 0 -0.015396841240812515" />
                   <site name="L4_t1_elem7" pos="-0.012250462579282318 0 0.005605747903674657" />
+                  <site name="L4_t1_elem8" pos="0.0064060181471621 0 -0.008254138854094019" />
                   <site name="L4_t1_facet_centre" pos="0.00636073767210556 0 -0.02215960872840163" />
                   <body name="C4" pos="-0.0018023641881894023 0 -0.0029881478560037033">
                     <inertial pos="0.017003801123681574 0 -0.0002022286043704643" mass="0.2227095" diaginertia="0.00023 0.00023 0.00044" />
@@ -195,6 +202,7 @@
                     <site name="L4_c7_elem5" pos="0.029404237088142656 0 -0.017493827264685843" />
                     <site name="L4_c7_elem6" pos="0.01618710341060688 0 -0.008163231380045093" />
                     <site name="L4_c7_elem7" pos="-0.002416452586894472 0 0.015363468005998622" />
+                    <site name="L4_c7_elem8" pos="0.010171428327856086 0 -0.0048833025721983295" />
                     <site name="L4_c7_facet_centre" pos="0.012106839424262042 0 -0.0394013337837372" />
                     <site name="muscle_scalenus_ant_1" pos="0.01274934966307283 0 0.014928224591239082" />
                     <site name="muscle_long_cap_sklc4_0" pos="0.01213934966307283 0 0.018668224591239048" />
@@ -212,6 +220,7 @@
                       <site name="L5_t1_elem5" pos="0.02391292548899618 0 -0.025868342200325845" />
                       <site name="L5_t1_elem6" pos="0.011061289793845686 0 -0.015298458868666747" />
                       <site name="L5_t1_elem7" pos="-0.012172184863120768 0 0.005569928428251816" />
+                      <site name="L5_t1_elem8" pos="0.006883113654473983 0 -0.009628575953544877" />
                       <site name="L5_t1_facet_centre" pos="0.007971131135802504 0 -0.021624491189821793" />
                       <body name="C3" pos="-0.0016893635142519237 0 -0.003312607792714927">
                         <inertial pos="0.016768107561977375 0 -0.000761536230212757" mass="0.2321865" diaginertia="0.00024 0.00024 0.00046" />
@@ -227,6 +236,7 @@
                         <site name="L5_c7_elem5" pos="0.0291148666193173 0 -0.017038492087586832" />
                         <site name="L5_c7_elem6" pos="0.015982187470072483 0 -0.0077675166239341955" />
                         <site name="L5_c7_elem7" pos="-0.002502495965144513 0 0.01560885241459486" />
+                        <site name="L5_c7_elem8" pos="0.010497091342088673 0 -0.0057720377574775016" />
                         <site name="L5_c7_facet_centre" pos="0.015230069767866302 0 -0.03801896935016701" />
                         <site name="muscle_digastric_post_1" pos="0.030715186142650477 0 0.014576102567980698" />
                         <site name="muscle_Sterno_hyoid_0" pos="0.06492518614265048 0 -0.014533897432019272" />
@@ -248,6 +258,7 @@
                           <site name="L6_t1_elem5" pos="0.02314402113243682 0 -0.025036562708353954" />
                           <site name="L6_t1_elem6" pos="0.010705621311728461 0 -0.014806547007937914" />
                           <site name="L6_t1_elem7" pos="-0.011780796282313027 0 0.005390831051137609" />
+                          <site name="L6_t1_elem8" pos="0.0028499566804755638 0 -0.010326700192478677" />
                           <site name="L6_t1_facet_centre" pos="0.009582538834413679 0 -0.02029948072227966" />
                           <body name="C2" pos="-0.0014813507688732834 0 -0.003592660910130832">
                             <inertial pos="0.014946630377765117 0 0.004099679074435542" mass="0.2416635" diaginertia="0.00025 0.00025 0.00048" />
@@ -263,6 +274,7 @@
                             <site name="L6_c7_elem5" pos="0.028025004899499256 0 -0.016104062768231963" />
                             <site name="L6_c7_elem6" pos="0.015314598391709254 0 -0.007131189409519928" />
                             <site name="L6_c7_elem7" pos="-0.00257572223208597 0 0.015493527891435849" />
+                            <site name="L6_c7_elem8" pos="0.0061923824710408675 0 -0.006001646106769285" />
                             <site name="L6_c7_facet_centre" pos="0.01832209287044926 0 -0.035150548199170434" />
                             <site name="muscle_long_cap_sklc4_2" pos="0.022501359164847443 0 0.000623245885548851" />
                             <site name="muscle_long_col_c1thx_6" pos="0.026521359164847446 0 0.002063245885548848" />
@@ -327,11 +339,11 @@
   </worldbody>
   <tendon>
     <!-- Element tendons: user = id kappa A1 A2 A3 A4 A5 initial_mode preload sign_x sign_y slack_mode slack_x slack_p u_x u_y I_x I_y L0 (SI: A1 N, A2 N/m, A3 N/m^2, A4 N/m^3, A5 N s/m^2; kappa +1 tension, -1 compression; mjjoint/scene/params.py). The constants A1..A5 also stand in the numerics mjjoint_<tendon>_A<k> and must agree with user (a scene that differs is refused): edit the joint JSON and rebuild with 'mjjoint scene'. -->
-    <spatial name="L1_elem3" class="tissue" springlength="0.0064963993526551056 0.0064963993526551056" user="3 -1 6.355619043884201 -326.8878398131991 8799856.549755631 -896453536.1036245 0 0 0 0 0 2 1.862649131527895e-05 6.352577553745703 1 -1 -0.0032613341073028197 0.005588097082375147 0.0064963993526551056">
+    <spatial name="L1_elem3" class="tissue" springlength="0.00644985558846216 0.00644985558846216" user="3 -1 6.355619043884201 -319.0843525983751 8589785.816878125 -875053340.5146236 0 0 0 0 0 2 1.8626491315278955e-05 6.352650160390915 1 -1 -0.00320059736439204 0.005541709148470259 0.00644985558846216">
       <site site="L1_t1_elem3" />
       <site site="L1_c7_elem3" />
     </spatial>
-    <spatial name="L1_elem4" class="tissue" springlength="0.0053536729658086 0.0053536729658086" user="4 -1 6.355619043884201 -326.8878398131991 8799856.549755631 -896453536.1036245 0 1 10.77185 0 0 2 1.862649131527895e-05 6.352577553745703 1 -1 -0.0029015346635957923 0.004212789446847487 0.0053536729658086">
+    <spatial name="L1_elem4" class="tissue" springlength="0.005535798856074064 0.005535798856074064" user="4 -1 6.355619043884201 -319.0843525983751 8589785.816878125 -875053340.5146236 0 1 12.918571 0 0 2 1.8626491315278955e-05 6.352650160390915 1 -1 -0.0031977270283231485 0.004398955112539941 0.005535798856074064">
       <site site="L1_t1_elem4" />
       <site site="L1_c7_elem4" />
     </spatial>
@@ -343,23 +355,27 @@
       <site site="L1_t1_elem6" />
       <site site="L1_c7_elem6" />
     </spatial>
-    <spatial name="L1_elem7" class="tissue" springlength="0.009892032353807104 0.009892032353807104" user="7 1 6.293368 -13990.994225 14376792.444936 -804201813.398028 0 0 0 0 0 2 0.0005082577664888915 2.7906465727451097 -1 1 -0.007437476829586226 0.006200698132128909 0.009892032353807104">
+    <spatial name="L1_elem7" class="tissue" springlength="0.00989203236909276 0.00989203236909276" user="7 1 6.293368 -13990.994225 14376792.444936 -804201813.398028 0 0 0 0 0 2 0.0005082577664888915 2.7906465727451097 -1 1 -0.0074374768444604505 0.006200698147366772 0.00989203236909276">
       <site site="L1_t1_elem7" />
       <site site="L1_c7_elem7" />
+    </spatial>
+    <spatial name="L1_elem8" class="tissue" springlength="0.0018914614024936975 0.0018914614024936975" user="8 1 -17.39314 170688.141316 -11147413.645031 -1398304249.878794 0 1 1 0 0 1 0.00010259639504046165 0 -1 1 -0.0018153502048903476 0.00044306669675331064 0.0018914614024936975">
+      <site site="L1_t1_elem8" />
+      <site site="L1_c7_elem8" />
     </spatial>
     <spatial name="L1_facet_gap" class="facet" limited="false" range="0 0.021532581037420617" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L1_t1_facet_centre" />
       <site site="L1_c7_facet_centre" />
     </spatial>
-    <spatial name="L2_elem3" class="tissue" springlength="0.006975519210594092 0.006975519210594092" user="3 -1 6.355619043884201 -180.0872325820239 4847968.080029815 -493869201.58157724 0 0 0 0 0 2 1.862649131527895e-05 6.353943443035051 1 -1 -0.003460348724680134 0.005997538128268673 0.006975519210594092">
+    <spatial name="L2_elem3" class="tissue" springlength="0.006903599817966326 0.006903599817966326" user="3 -1 6.355619043884201 -176.2294185341631 4744115.30215895 -483289575.7172094 0 0 0 0 0 2 1.8626491315278952e-05 6.353979337620147 1 -1 -0.003371749810926304 0.005926944184859021 0.006903599817966326">
       <site site="L2_t1_elem3" />
       <site site="L2_c7_elem3" />
     </spatial>
-    <spatial name="L2_elem4" class="tissue" springlength="0.00566775838600506 0.00566775838600506" user="4 -1 6.355619043884201 -180.0872325820239 4847968.080029815 -493869201.58157724 0 1 10.77185 0 0 2 1.862649131527895e-05 6.353943443035051 1 -1 -0.002967913428827658 0.00443474643784128 0.00566775838600506">
+    <spatial name="L2_elem4" class="tissue" springlength="0.00592426040425471 0.00592426040425471" user="4 -1 6.355619043884201 -176.2294185341631 4744115.30215895 -483289575.7172094 0 1 12.949636 0 0 2 1.8626491315278952e-05 6.353979337620147 1 -1 -0.0033748660717527242 0.004694235430151223 0.00592426040425471">
       <site site="L2_t1_elem4" />
       <site site="L2_c7_elem4" />
     </spatial>
-    <spatial name="L2_elem5" class="tissue" springlength="0.006931981363482961 0.006931981363482961" user="5 1 1.772741 -1567.25159 55085404.114188 -8075874741.614895 0 1 1 0 0 2 1.4270435680024498e-05 1.7615700531759177 -1 1 -0.003722821759832822 0.005847474990813587 0.006931981363482961">
+    <spatial name="L2_elem5" class="tissue" springlength="0.006807075687806521 0.006807075687806521" user="5 1 -1.983331 17033.556826 41335286.144202 -5736683110.292868 0 1 1 0 0 1 9.487910582728618e-05 0 -1 1 -0.003611277161348835 0.005726990476189446 0.006807075687806521">
       <site site="L2_t1_elem5" />
       <site site="L2_c7_elem5" />
     </spatial>
@@ -367,19 +383,23 @@
       <site site="L2_t1_elem6" />
       <site site="L2_c7_elem6" />
     </spatial>
-    <spatial name="L2_elem7" class="tissue" springlength="0.010252667830772787 0.010252667830772787" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007794650414875009 0.0065649913481847805 0.010252667830772787">
+    <spatial name="L2_elem7" class="tissue" springlength="0.010252667849288742 0.010252667849288742" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007794650433883244 0.006564991369235857 0.010252667849288742">
       <site site="L2_t1_elem7" />
       <site site="L2_c7_elem7" />
+    </spatial>
+    <spatial name="L2_elem8" class="tissue" springlength="0.001869091267763487 0.001869091267763487" user="8 1 -13.858678 113809.295763 -2214924.609254 -889387976.021188 0 1 1 0 0 1 0.0001220752974233373 0 -1 1 -0.001793090401095347 0.00042279649125167304 0.001869091267763487">
+      <site site="L2_t1_elem8" />
+      <site site="L2_c7_elem8" />
     </spatial>
     <spatial name="L2_facet_gap" class="facet" limited="false" range="0 0.02173012765244282" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L2_t1_facet_centre" />
       <site site="L2_c7_facet_centre" />
     </spatial>
-    <spatial name="L3_elem3" class="tissue" springlength="0.007608891295212951 0.007608891295212951" user="3 -1 6.355619043884201 -105.47886607877801 2839502.6595499953 -289264056.24190843 0 0 0 0 0 2 1.8626491315278952e-05 6.35463762796129 1 -1 -0.0038045220319384452 0.006548713157236378 0.007608891295212951">
+    <spatial name="L3_elem3" class="tissue" springlength="0.007731604708797218 0.007731604708797218" user="3 -1 6.355619043884201 -88.76566546770401 2389581.4634945383 -243429962.82329616 0 0 0 0 0 2 1.8626491315278945e-05 6.354793134005414 1 -1 -0.003796458564123431 0.006640311779004591 0.007731604708797218">
       <site site="L3_t1_elem3" />
       <site site="L3_c7_elem3" />
     </spatial>
-    <spatial name="L3_elem4" class="tissue" springlength="0.005235278135011849 0.005235278135011849" user="4 -1 6.355619043884201 -105.47886607877801 2839502.6595499953 -289264056.24190843 0 1 7.657124 0 0 2 1.8626491315278952e-05 6.35463762796129 1 -1 -0.002725978008264999 0.0036229270296919353 0.005235278135011849">
+    <spatial name="L3_elem4" class="tissue" springlength="0.005833340525327694 0.005833340525327694" user="4 -1 6.355619043884201 -88.76566546770401 2389581.4634945383 -243429962.82329616 0 1 9.851336 0 0 2 1.8626491315278945e-05 6.354793134005414 1 -1 -0.0027298445108024988 0.004459265041045604 0.005833340525327694">
       <site site="L3_t1_elem4" />
       <site site="L3_c7_elem4" />
     </spatial>
@@ -391,23 +411,27 @@
       <site site="L3_t1_elem6" />
       <site site="L3_c7_elem6" />
     </spatial>
-    <spatial name="L3_elem7" class="tissue" springlength="0.010112131317853911 0.010112131317853911" user="7 1 -0.959908 13975.253118 -3516609.963046 1057005946.290659 0 0 0 0 0 1 6.988955468549996e-05 0 -1 1 -0.007727844461989477 0.006507943874904277 0.010112131317853911">
+    <spatial name="L3_elem7" class="tissue" springlength="0.010112131321462185 0.010112131321462185" user="7 1 -0.959908 13975.253118 -3516609.963046 1057005946.290659 0 0 0 0 0 1 6.988955468549996e-05 0 -1 1 -0.007727844464624735 0.0065079438770674364 0.010112131321462185">
       <site site="L3_t1_elem7" />
       <site site="L3_c7_elem7" />
+    </spatial>
+    <spatial name="L3_elem8" class="tissue" springlength="0.0018434715760699757 0.0018434715760699757" user="8 1 -1.899434 12496.299208 39351744.265176 -5411793646.137396 0 1 1 0 0 1 0.00011265414537216341 0 -1 1 -0.0017882924288012715 0.0003477619827813844 0.0018434715760699757">
+      <site site="L3_t1_elem8" />
+      <site site="L3_c7_elem8" />
     </spatial>
     <spatial name="L3_facet_gap" class="facet" limited="false" range="0 0.0211374878073762" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L3_t1_facet_centre" />
       <site site="L3_c7_facet_centre" />
     </spatial>
-    <spatial name="L4_elem3" class="tissue" springlength="0.006900013959217598 0.006900013959217598" user="3 -1 6.355619043884201 -204.49209971088246 5504949.783517246 -560796834.7670346 0 0 0 0 0 2 1.862649131527895e-05 6.353716370768471 1 -1 -0.0035578394103710303 0.005959616550674287 0.006900013959217598">
+    <spatial name="L4_elem3" class="tissue" springlength="0.006776011744643193 0.006776011744643193" user="3 -1 6.355619043884201 -217.81873064019044 5863704.151793724 -597343637.5717919 0 0 0 0 0 2 1.8626491315278952e-05 6.353592374670685 1 -1 -0.003474313265442352 0.005847917732814319 0.006776011744643193">
       <site site="L4_t1_elem3" />
       <site site="L4_c7_elem3" />
     </spatial>
-    <spatial name="L4_elem4" class="tissue" springlength="0.004410354922576136 0.004410354922576136" user="4 -1 6.355619043884201 -204.49209971088246 5504949.783517246 -560796834.7670346 0 1 3.85498 0 0 2 1.862649131527895e-05 6.353716370768471 1 -1 -0.0026516775199108313 0.0035241788935142185 0.004410354922576136">
+    <spatial name="L4_elem4" class="tissue" springlength="0.004416690224588771 0.004416690224588771" user="4 -1 6.355619043884201 -217.81873064019044 5863704.151793724 -597343637.5717919 0 1 6.015909 0 0 2 1.8626491315278952e-05 6.353592374670685 1 -1 -0.0026554865507538495 0.003529241238388704 0.004416690224588771">
       <site site="L4_t1_elem4" />
       <site site="L4_c7_elem4" />
     </spatial>
-    <spatial name="L4_elem5" class="tissue" springlength="0.006574461970267383 0.006574461970267383" user="5 1 1.772741 -1567.25159 55085404.114188 -8075874741.614895 0 1 1 0 0 2 1.4270435680024498e-05 1.7615700531759177 -1 1 -0.003530815909436761 0.005545889397757618 0.006574461970267383">
+    <spatial name="L4_elem5" class="tissue" springlength="0.006449556294590943 0.006449556294590943" user="5 1 -1.983331 17033.556826 41335286.144202 -5736683110.292868 0 1 1 0 0 1 9.487910582728618e-05 0 -1 1 -0.0034192713109527737 0.005425404883133477 0.006449556294590943">
       <site site="L4_t1_elem5" />
       <site site="L4_c7_elem5" />
     </spatial>
@@ -415,19 +439,23 @@
       <site site="L4_t1_elem6" />
       <site site="L4_c7_elem6" />
     </spatial>
-    <spatial name="L4_elem7" class="tissue" springlength="0.009663656001087362 0.009663656001087362" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007339549006115581 0.006176618770217995 0.009663656001087362">
+    <spatial name="L4_elem7" class="tissue" springlength="0.009663656011153198 0.009663656011153198" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.0073395490163212125 0.006176618781299918 0.009663656011153198">
       <site site="L4_t1_elem7" />
       <site site="L4_c7_elem7" />
+    </spatial>
+    <spatial name="L4_elem8" class="tissue" springlength="0.001869091267763484 0.001869091267763484" user="8 1 -13.858678 113809.295763 -2214924.609254 -889387976.021188 0 1 1 0 0 1 0.0001220752974233373 0 -1 1 -0.0018323005076357674 0.00025892317376528497 0.001869091267763484">
+      <site site="L4_t1_elem8" />
+      <site site="L4_c7_elem8" />
     </spatial>
     <spatial name="L4_facet_gap" class="facet" limited="false" range="0 0.020610696833983644" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L4_t1_facet_centre" />
       <site site="L4_c7_facet_centre" />
     </spatial>
-    <spatial name="L5_elem3" class="tissue" springlength="0.007308590845776078 0.007308590845776078" user="3 -1 6.355619043884201 -103.58190782543029 2788436.335027572 -284061859.2589118 0 0 0 0 0 2 1.8626491315278952e-05 6.354655277990193 1 -1 -0.003588374093983871 0.006279735800937616 0.007308590845776078">
+    <spatial name="L5_elem3" class="tissue" springlength="0.007288907466796846 0.007288907466796846" user="3 -1 6.355619043884201 -97.98288578081244 2637710.0466477033 -268707164.16383547 0 0 0 0 0 2 1.862649131527895e-05 6.354707373443923 1 -1 -0.003530023193535463 0.0062544710639704576 0.007288907466796846">
       <site site="L5_t1_elem3" />
       <site site="L5_c7_elem3" />
     </spatial>
-    <spatial name="L5_elem4" class="tissue" springlength="0.005727361299021891 0.005727361299021891" user="4 -1 6.355619043884201 -103.58190782543029 2788436.335027572 -284061859.2589118 0 1 10.636556 0 0 2 1.8626491315278952e-05 6.354655277990193 1 -1 -0.002768165881378022 0.00443568571039611 0.005727361299021891">
+    <spatial name="L5_elem4" class="tissue" springlength="0.006079766127925226 0.006079766127925226" user="4 -1 6.355619043884201 -97.98288578081244 2637710.0466477033 -268707164.16383547 0 1 12.549667 0 0 2 1.862649131527895e-05 6.354707373443923 1 -1 -0.003345903286117625 0.00478012277168864 0.006079766127925226">
       <site site="L5_t1_elem4" />
       <site site="L5_c7_elem4" />
     </spatial>
@@ -439,23 +467,27 @@
       <site site="L5_t1_elem6" />
       <site site="L5_c7_elem6" />
     </spatial>
-    <spatial name="L5_elem7" class="tissue" springlength="0.009586566431259748 0.009586566431259748" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007278150060661095 0.006122469894334746 0.009586566431259748">
+    <spatial name="L5_elem7" class="tissue" springlength="0.009586566448561823 0.009586566448561823" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.007278150078096461 0.0061224699130932566 0.009586566448561823">
       <site site="L5_t1_elem7" />
       <site site="L5_c7_elem7" />
+    </spatial>
+    <spatial name="L5_elem8" class="tissue" springlength="0.0018908293623154924 0.0018908293623154924" user="8 1 -9.658313 96734.755619 8534304.434669 -3071002405.16725 0 1 1 0 0 1 9.900922634644087e-05 0 -1 1 -0.0018158262613369568 0.00044215605095776836 0.0018908293623154924">
+      <site site="L5_t1_elem8" />
+      <site site="L5_c7_elem8" />
     </spatial>
     <spatial name="L5_facet_gap" class="facet" limited="false" range="0 0.020478999090635507" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L5_t1_facet_centre" />
       <site site="L5_c7_facet_centre" />
     </spatial>
-    <spatial name="L6_elem3" class="tissue" springlength="0.00666726673296575 0.00666726673296575" user="3 -1 6.355619043884201 -103.58190782543029 2788436.335027572 -284061859.2589118 0 0 0 0 0 2 1.8626491315278952e-05 6.354655277990193 1 -1 -0.002949720820915374 0.005687088776648684 0.00666726673296575">
+    <spatial name="L6_elem3" class="tissue" springlength="0.006623088788242462 0.006623088788242462" user="3 -1 6.355619043884201 -97.98288578081244 2637710.0466477033 -268707164.16383547 0 0 0 0 0 2 1.862649131527895e-05 6.354707373443923 1 -1 -0.002738117825292947 0.005635817983035358 0.006623088788242462">
       <site site="L6_t1_elem3" />
       <site site="L6_c7_elem3" />
     </spatial>
-    <spatial name="L6_elem4" class="tissue" springlength="0.006595420816006919 0.006595420816006919" user="4 -1 6.355619043884201 -103.58190782543029 2788436.335027572 -284061859.2589118 0 1 17.94961 0 0 2 1.8626491315278952e-05 6.354655277990193 1 -1 -0.003926087402583334 0.005289308862553825 0.006595420816006919">
+    <spatial name="L6_elem4" class="tissue" springlength="0.006895147695040779 0.006895147695040779" user="4 -1 6.355619043884201 -97.98288578081244 2637710.0466477033 -268707164.16383547 0 1 19.740092 0 0 2 1.862649131527895e-05 6.354707373443923 1 -1 -0.004146307356079386 0.005544516957356997 0.006895147695040779">
       <site site="L6_t1_elem4" />
       <site site="L6_c7_elem4" />
     </spatial>
-    <spatial name="L6_elem5" class="tissue" springlength="0.006322095339762255 0.006322095339762255" user="5 1 1.772741 -1567.25159 55085404.114188 -8075874741.614895 0 1 1 0 0 2 1.4270435680024498e-05 1.7615700531759177 -1 1 -0.003395282367980714 0.005333005449718095 0.006322095339762255">
+    <spatial name="L6_elem5" class="tissue" springlength="0.006197189664085815 0.006197189664085815" user="5 1 -1.983331 17033.556826 41335286.144202 -5736683110.292868 0 1 1 0 0 1 9.487910582728618e-05 0 -1 1 -0.003283737769496727 0.0052125209350939545 0.006197189664085815">
       <site site="L6_t1_elem5" />
       <site site="L6_c7_elem5" />
     </spatial>
@@ -463,9 +495,13 @@
       <site site="L6_t1_elem6" />
       <site site="L6_c7_elem6" />
     </spatial>
-    <spatial name="L6_elem7" class="tissue" springlength="0.009227343172008741 0.009227343172008741" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.006997893207780256 0.005880985390380184 0.009227343172008741">
+    <spatial name="L6_elem7" class="tissue" springlength="0.009227343170797833 0.009227343170797833" user="7 1 4.187027 -6425.418384 12480883.091072 -768438776.534659 0 0 0 0 0 2 0.00026383926837322396 3.346444791048804 -1 1 -0.00699789320657589 0.005880985389108575 0.009227343170797833">
       <site site="L6_t1_elem7" />
       <site site="L6_c7_elem7" />
+    </spatial>
+    <spatial name="L6_elem8" class="tissue" springlength="0.001869091267763486 0.001869091267763486" user="8 1 -13.858678 113809.295763 -2214924.609254 -889387976.021188 0 1 1 0 0 1 0.0001220752974233373 0 -1 1 -0.0017307799957128741 0.000607083512607799 0.001869091267763486">
+      <site site="L6_t1_elem8" />
+      <site site="L6_c7_elem8" />
     </spatial>
     <spatial name="L6_facet_gap" class="facet" limited="false" range="0 0.019820510373894817" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L6_t1_facet_centre" />
@@ -697,14 +733,14 @@
     <numeric name="L1_mjjoint_t1_facet" size="5" data="1 2.607598607710102e-05 -0.021531534778775636 0.021532581037420617 1" />
     <numeric name="L1_mjjoint_c7_facet" size="5" data="1 5.215197215420204e-05 -0.04306306955755127 0.043065162074841234 1" />
     <numeric name="mjjoint_L1_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L1_elem3_A2" size="1" data="-326.8878398131991" />
-    <numeric name="mjjoint_L1_elem3_A3" size="1" data="8799856.549755631" />
-    <numeric name="mjjoint_L1_elem3_A4" size="1" data="-896453536.1036245" />
+    <numeric name="mjjoint_L1_elem3_A2" size="1" data="-319.0843525983751" />
+    <numeric name="mjjoint_L1_elem3_A3" size="1" data="8589785.816878125" />
+    <numeric name="mjjoint_L1_elem3_A4" size="1" data="-875053340.5146236" />
     <numeric name="mjjoint_L1_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L1_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L1_elem4_A2" size="1" data="-326.8878398131991" />
-    <numeric name="mjjoint_L1_elem4_A3" size="1" data="8799856.549755631" />
-    <numeric name="mjjoint_L1_elem4_A4" size="1" data="-896453536.1036245" />
+    <numeric name="mjjoint_L1_elem4_A2" size="1" data="-319.0843525983751" />
+    <numeric name="mjjoint_L1_elem4_A3" size="1" data="8589785.816878125" />
+    <numeric name="mjjoint_L1_elem4_A4" size="1" data="-875053340.5146236" />
     <numeric name="mjjoint_L1_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L1_elem5_A1" size="1" data="-12.282948" />
     <numeric name="mjjoint_L1_elem5_A2" size="1" data="75759.16317" />
@@ -724,25 +760,31 @@
     <numeric name="mjjoint_L1_elem7_A4" size="1" data="-804201813.398028" />
     <numeric name="mjjoint_L1_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L1_elem7_tested_range" size="2" data="0 0.00575" />
+    <numeric name="mjjoint_L1_elem8_A1" size="1" data="-17.39314" />
+    <numeric name="mjjoint_L1_elem8_A2" size="1" data="170688.141316" />
+    <numeric name="mjjoint_L1_elem8_A3" size="1" data="-11147413.645031" />
+    <numeric name="mjjoint_L1_elem8_A4" size="1" data="-1398304249.878794" />
+    <numeric name="mjjoint_L1_elem8_A5" size="1" data="0" />
+    <numeric name="mjjoint_L1_elem8_tested_range" size="2" data="0 0.00425" />
     <numeric name="L1_mjjoint_facet_gap" size="2" data="0.021532581037420617 1" />
     <numeric name="L2_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L2_mjjoint_initial" size="3" data="-0.002289890670832315 -0.00457978134166463 0" />
     <numeric name="L2_mjjoint_t1_facet" size="5" data="1 2.6315215307165605e-05 -0.021729071795094673 0.02173012765244282 1" />
     <numeric name="L2_mjjoint_c7_facet" size="5" data="1 5.263043061433121e-05 -0.043458143590189346 0.04346025530488564 1" />
     <numeric name="mjjoint_L2_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L2_elem3_A2" size="1" data="-180.0872325820239" />
-    <numeric name="mjjoint_L2_elem3_A3" size="1" data="4847968.080029815" />
-    <numeric name="mjjoint_L2_elem3_A4" size="1" data="-493869201.58157724" />
+    <numeric name="mjjoint_L2_elem3_A2" size="1" data="-176.2294185341631" />
+    <numeric name="mjjoint_L2_elem3_A3" size="1" data="4744115.30215895" />
+    <numeric name="mjjoint_L2_elem3_A4" size="1" data="-483289575.7172094" />
     <numeric name="mjjoint_L2_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L2_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L2_elem4_A2" size="1" data="-180.0872325820239" />
-    <numeric name="mjjoint_L2_elem4_A3" size="1" data="4847968.080029815" />
-    <numeric name="mjjoint_L2_elem4_A4" size="1" data="-493869201.58157724" />
+    <numeric name="mjjoint_L2_elem4_A2" size="1" data="-176.2294185341631" />
+    <numeric name="mjjoint_L2_elem4_A3" size="1" data="4744115.30215895" />
+    <numeric name="mjjoint_L2_elem4_A4" size="1" data="-483289575.7172094" />
     <numeric name="mjjoint_L2_elem4_A5" size="1" data="0" />
-    <numeric name="mjjoint_L2_elem5_A1" size="1" data="1.772741" />
-    <numeric name="mjjoint_L2_elem5_A2" size="1" data="-1567.25159" />
-    <numeric name="mjjoint_L2_elem5_A3" size="1" data="55085404.114188" />
-    <numeric name="mjjoint_L2_elem5_A4" size="1" data="-8075874741.614895" />
+    <numeric name="mjjoint_L2_elem5_A1" size="1" data="-1.983331" />
+    <numeric name="mjjoint_L2_elem5_A2" size="1" data="17033.556826" />
+    <numeric name="mjjoint_L2_elem5_A3" size="1" data="41335286.144202" />
+    <numeric name="mjjoint_L2_elem5_A4" size="1" data="-5736683110.292868" />
     <numeric name="mjjoint_L2_elem5_A5" size="1" data="0" />
     <numeric name="mjjoint_L2_elem5_tested_range" size="2" data="0 0.005" />
     <numeric name="mjjoint_L2_elem6_A1" size="1" data="-4.560754" />
@@ -757,20 +799,26 @@
     <numeric name="mjjoint_L2_elem7_A4" size="1" data="-768438776.534659" />
     <numeric name="mjjoint_L2_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L2_elem7_tested_range" size="2" data="0 0.0065" />
+    <numeric name="mjjoint_L2_elem8_A1" size="1" data="-13.858678" />
+    <numeric name="mjjoint_L2_elem8_A2" size="1" data="113809.295763" />
+    <numeric name="mjjoint_L2_elem8_A3" size="1" data="-2214924.609254" />
+    <numeric name="mjjoint_L2_elem8_A4" size="1" data="-889387976.021188" />
+    <numeric name="mjjoint_L2_elem8_A5" size="1" data="0" />
+    <numeric name="mjjoint_L2_elem8_tested_range" size="2" data="0 0.00575" />
     <numeric name="L2_mjjoint_facet_gap" size="2" data="0.02173012765244282 1" />
     <numeric name="L3_mjjoint_alpha" size="1" data="-0.34470252726888007" />
     <numeric name="L3_mjjoint_initial" size="3" data="-0.002227439107082343 -0.004454878214164686 0" />
     <numeric name="L3_mjjoint_t1_facet" size="5" data="1 2.5597527616970546e-05 -0.021136460746137543 0.0211374878073762 1" />
     <numeric name="L3_mjjoint_c7_facet" size="5" data="1 5.119505523394109e-05 -0.04227292149227509 0.0422749756147524 1" />
     <numeric name="mjjoint_L3_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L3_elem3_A2" size="1" data="-105.47886607877801" />
-    <numeric name="mjjoint_L3_elem3_A3" size="1" data="2839502.6595499953" />
-    <numeric name="mjjoint_L3_elem3_A4" size="1" data="-289264056.24190843" />
+    <numeric name="mjjoint_L3_elem3_A2" size="1" data="-88.76566546770401" />
+    <numeric name="mjjoint_L3_elem3_A3" size="1" data="2389581.4634945383" />
+    <numeric name="mjjoint_L3_elem3_A4" size="1" data="-243429962.82329616" />
     <numeric name="mjjoint_L3_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L3_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L3_elem4_A2" size="1" data="-105.47886607877801" />
-    <numeric name="mjjoint_L3_elem4_A3" size="1" data="2839502.6595499953" />
-    <numeric name="mjjoint_L3_elem4_A4" size="1" data="-289264056.24190843" />
+    <numeric name="mjjoint_L3_elem4_A2" size="1" data="-88.76566546770401" />
+    <numeric name="mjjoint_L3_elem4_A3" size="1" data="2389581.4634945383" />
+    <numeric name="mjjoint_L3_elem4_A4" size="1" data="-243429962.82329616" />
     <numeric name="mjjoint_L3_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L3_elem5_A1" size="1" data="2.399347" />
     <numeric name="mjjoint_L3_elem5_A2" size="1" data="-19540.872008" />
@@ -790,25 +838,31 @@
     <numeric name="mjjoint_L3_elem7_A4" size="1" data="1057005946.290659" />
     <numeric name="mjjoint_L3_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L3_elem7_tested_range" size="2" data="0 0.006527" />
+    <numeric name="mjjoint_L3_elem8_A1" size="1" data="-1.899434" />
+    <numeric name="mjjoint_L3_elem8_A2" size="1" data="12496.299208" />
+    <numeric name="mjjoint_L3_elem8_A3" size="1" data="39351744.265176" />
+    <numeric name="mjjoint_L3_elem8_A4" size="1" data="-5411793646.137396" />
+    <numeric name="mjjoint_L3_elem8_A5" size="1" data="0" />
+    <numeric name="mjjoint_L3_elem8_tested_range" size="2" data="0 0.005" />
     <numeric name="L3_mjjoint_facet_gap" size="2" data="0.0211374878073762 1" />
     <numeric name="L4_mjjoint_alpha" size="1" data="-0.2993239667170275" />
     <numeric name="L4_mjjoint_initial" size="3" data="-0.0021719266059712565 -0.004343853211942513 0" />
     <numeric name="L4_mjjoint_t1_facet" size="5" data="1 2.4959583003463393e-05 -0.02060969536928676 0.020610696833983644 1" />
     <numeric name="L4_mjjoint_c7_facet" size="5" data="1 4.9919166006926786e-05 -0.04121939073857352 0.04122139366796729 1" />
     <numeric name="mjjoint_L4_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L4_elem3_A2" size="1" data="-204.49209971088246" />
-    <numeric name="mjjoint_L4_elem3_A3" size="1" data="5504949.783517246" />
-    <numeric name="mjjoint_L4_elem3_A4" size="1" data="-560796834.7670346" />
+    <numeric name="mjjoint_L4_elem3_A2" size="1" data="-217.81873064019044" />
+    <numeric name="mjjoint_L4_elem3_A3" size="1" data="5863704.151793724" />
+    <numeric name="mjjoint_L4_elem3_A4" size="1" data="-597343637.5717919" />
     <numeric name="mjjoint_L4_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L4_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L4_elem4_A2" size="1" data="-204.49209971088246" />
-    <numeric name="mjjoint_L4_elem4_A3" size="1" data="5504949.783517246" />
-    <numeric name="mjjoint_L4_elem4_A4" size="1" data="-560796834.7670346" />
+    <numeric name="mjjoint_L4_elem4_A2" size="1" data="-217.81873064019044" />
+    <numeric name="mjjoint_L4_elem4_A3" size="1" data="5863704.151793724" />
+    <numeric name="mjjoint_L4_elem4_A4" size="1" data="-597343637.5717919" />
     <numeric name="mjjoint_L4_elem4_A5" size="1" data="0" />
-    <numeric name="mjjoint_L4_elem5_A1" size="1" data="1.772741" />
-    <numeric name="mjjoint_L4_elem5_A2" size="1" data="-1567.25159" />
-    <numeric name="mjjoint_L4_elem5_A3" size="1" data="55085404.114188" />
-    <numeric name="mjjoint_L4_elem5_A4" size="1" data="-8075874741.614895" />
+    <numeric name="mjjoint_L4_elem5_A1" size="1" data="-1.983331" />
+    <numeric name="mjjoint_L4_elem5_A2" size="1" data="17033.556826" />
+    <numeric name="mjjoint_L4_elem5_A3" size="1" data="41335286.144202" />
+    <numeric name="mjjoint_L4_elem5_A4" size="1" data="-5736683110.292868" />
     <numeric name="mjjoint_L4_elem5_A5" size="1" data="0" />
     <numeric name="mjjoint_L4_elem5_tested_range" size="2" data="0 0.005" />
     <numeric name="mjjoint_L4_elem6_A1" size="1" data="-4.560754" />
@@ -823,20 +877,26 @@
     <numeric name="mjjoint_L4_elem7_A4" size="1" data="-768438776.534659" />
     <numeric name="mjjoint_L4_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L4_elem7_tested_range" size="2" data="0 0.0065" />
+    <numeric name="mjjoint_L4_elem8_A1" size="1" data="-13.858678" />
+    <numeric name="mjjoint_L4_elem8_A2" size="1" data="113809.295763" />
+    <numeric name="mjjoint_L4_elem8_A3" size="1" data="-2214924.609254" />
+    <numeric name="mjjoint_L4_elem8_A4" size="1" data="-889387976.021188" />
+    <numeric name="mjjoint_L4_elem8_A5" size="1" data="0" />
+    <numeric name="mjjoint_L4_elem8_tested_range" size="2" data="0 0.00575" />
     <numeric name="L4_mjjoint_facet_gap" size="2" data="0.020610696833983644 1" />
     <numeric name="L5_mjjoint_alpha" size="1" data="-0.38222710618675815" />
     <numeric name="L5_mjjoint_initial" size="3" data="-0.0021580484806934847 -0.004316096961386969 0" />
     <numeric name="L5_mjjoint_t1_facet" size="5" data="1 2.4800096850086713e-05 -0.02047800402507407 0.020478999090635507 1" />
     <numeric name="L5_mjjoint_c7_facet" size="5" data="1 4.960019370017343e-05 -0.04095600805014814 0.040957998181271014 1" />
     <numeric name="mjjoint_L5_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L5_elem3_A2" size="1" data="-103.58190782543029" />
-    <numeric name="mjjoint_L5_elem3_A3" size="1" data="2788436.335027572" />
-    <numeric name="mjjoint_L5_elem3_A4" size="1" data="-284061859.2589118" />
+    <numeric name="mjjoint_L5_elem3_A2" size="1" data="-97.98288578081244" />
+    <numeric name="mjjoint_L5_elem3_A3" size="1" data="2637710.0466477033" />
+    <numeric name="mjjoint_L5_elem3_A4" size="1" data="-268707164.16383547" />
     <numeric name="mjjoint_L5_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L5_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L5_elem4_A2" size="1" data="-103.58190782543029" />
-    <numeric name="mjjoint_L5_elem4_A3" size="1" data="2788436.335027572" />
-    <numeric name="mjjoint_L5_elem4_A4" size="1" data="-284061859.2589118" />
+    <numeric name="mjjoint_L5_elem4_A2" size="1" data="-97.98288578081244" />
+    <numeric name="mjjoint_L5_elem4_A3" size="1" data="2637710.0466477033" />
+    <numeric name="mjjoint_L5_elem4_A4" size="1" data="-268707164.16383547" />
     <numeric name="mjjoint_L5_elem4_A5" size="1" data="0" />
     <numeric name="mjjoint_L5_elem5_A1" size="1" data="4.168558" />
     <numeric name="mjjoint_L5_elem5_A2" size="1" data="-3179.769399" />
@@ -856,25 +916,31 @@
     <numeric name="mjjoint_L5_elem7_A4" size="1" data="-768438776.534659" />
     <numeric name="mjjoint_L5_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L5_elem7_tested_range" size="2" data="0 0.0065" />
+    <numeric name="mjjoint_L5_elem8_A1" size="1" data="-9.658313" />
+    <numeric name="mjjoint_L5_elem8_A2" size="1" data="96734.755619" />
+    <numeric name="mjjoint_L5_elem8_A3" size="1" data="8534304.434669" />
+    <numeric name="mjjoint_L5_elem8_A4" size="1" data="-3071002405.16725" />
+    <numeric name="mjjoint_L5_elem8_A5" size="1" data="0" />
+    <numeric name="mjjoint_L5_elem8_tested_range" size="2" data="0 0.0035" />
     <numeric name="L5_mjjoint_facet_gap" size="2" data="0.020478999090635507 1" />
     <numeric name="L6_mjjoint_alpha" size="1" data="-0.48171087355043496" />
     <numeric name="L6_mjjoint_initial" size="3" data="-0.002088657854304627 -0.004177315708609254 0" />
     <numeric name="L6_mjjoint_t1_facet" size="5" data="1 2.400266608320288e-05 -0.019819547304010598 0.019820510373894817 1" />
     <numeric name="L6_mjjoint_c7_facet" size="5" data="1 4.800533216640576e-05 -0.039639094608021196 0.039641020747789635 1" />
     <numeric name="mjjoint_L6_elem3_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L6_elem3_A2" size="1" data="-103.58190782543029" />
-    <numeric name="mjjoint_L6_elem3_A3" size="1" data="2788436.335027572" />
-    <numeric name="mjjoint_L6_elem3_A4" size="1" data="-284061859.2589118" />
+    <numeric name="mjjoint_L6_elem3_A2" size="1" data="-97.98288578081244" />
+    <numeric name="mjjoint_L6_elem3_A3" size="1" data="2637710.0466477033" />
+    <numeric name="mjjoint_L6_elem3_A4" size="1" data="-268707164.16383547" />
     <numeric name="mjjoint_L6_elem3_A5" size="1" data="0" />
     <numeric name="mjjoint_L6_elem4_A1" size="1" data="6.355619043884201" />
-    <numeric name="mjjoint_L6_elem4_A2" size="1" data="-103.58190782543029" />
-    <numeric name="mjjoint_L6_elem4_A3" size="1" data="2788436.335027572" />
-    <numeric name="mjjoint_L6_elem4_A4" size="1" data="-284061859.2589118" />
+    <numeric name="mjjoint_L6_elem4_A2" size="1" data="-97.98288578081244" />
+    <numeric name="mjjoint_L6_elem4_A3" size="1" data="2637710.0466477033" />
+    <numeric name="mjjoint_L6_elem4_A4" size="1" data="-268707164.16383547" />
     <numeric name="mjjoint_L6_elem4_A5" size="1" data="0" />
-    <numeric name="mjjoint_L6_elem5_A1" size="1" data="1.772741" />
-    <numeric name="mjjoint_L6_elem5_A2" size="1" data="-1567.25159" />
-    <numeric name="mjjoint_L6_elem5_A3" size="1" data="55085404.114188" />
-    <numeric name="mjjoint_L6_elem5_A4" size="1" data="-8075874741.614895" />
+    <numeric name="mjjoint_L6_elem5_A1" size="1" data="-1.983331" />
+    <numeric name="mjjoint_L6_elem5_A2" size="1" data="17033.556826" />
+    <numeric name="mjjoint_L6_elem5_A3" size="1" data="41335286.144202" />
+    <numeric name="mjjoint_L6_elem5_A4" size="1" data="-5736683110.292868" />
     <numeric name="mjjoint_L6_elem5_A5" size="1" data="0" />
     <numeric name="mjjoint_L6_elem5_tested_range" size="2" data="0 0.005" />
     <numeric name="mjjoint_L6_elem6_A1" size="1" data="-4.560754" />
@@ -889,6 +955,12 @@
     <numeric name="mjjoint_L6_elem7_A4" size="1" data="-768438776.534659" />
     <numeric name="mjjoint_L6_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L6_elem7_tested_range" size="2" data="0 0.0065" />
+    <numeric name="mjjoint_L6_elem8_A1" size="1" data="-13.858678" />
+    <numeric name="mjjoint_L6_elem8_A2" size="1" data="113809.295763" />
+    <numeric name="mjjoint_L6_elem8_A3" size="1" data="-2214924.609254" />
+    <numeric name="mjjoint_L6_elem8_A4" size="1" data="-889387976.021188" />
+    <numeric name="mjjoint_L6_elem8_A5" size="1" data="0" />
+    <numeric name="mjjoint_L6_elem8_tested_range" size="2" data="0 0.00575" />
     <numeric name="L6_mjjoint_facet_gap" size="2" data="0.019820510373894817 1" />
     <numeric name="mjjoint_head" size="14" data="4.4955 0.0181 0.0236 0.0173 0.0184 0.0635 0.2132325 0.00022 0.00022 0.00042 -0.017 -0.001 -0.01 0.022" />
     <numeric name="mjjoint_upper_neck" size="72" data="8 8 0 3.5 0.3 0.028885199120506154 0.6 0.050616293637087556 1 0.06617939457712098 1.5 0.07752054405658014 2 0.08607963870836034 2.5 0.09168738159501812 3 0.09593551299437231 3.5 0.10171429814772553 0.3 0.09165422033923022 0.6 0.15016114752458415 1 0.20556662462914413 1.5 0.2577729132147985 2 0.2818130783317684 2.5 0.29340380989426273 3 0.30240098218829353 3.5 0.30965282523033 8 8 0 3.5 0.3 0.09490925939419964 0.6 0.16631067909328767 1 0.21744708084746953 1.5 0.2547081150482965 2 0.2828340959441851 2.5 0.3012612821867412 3 0.3152186802149399 3.5 0.33420437181813417 0.3 0.047572439421609436 0.6 0.07794116840631077 1 0.10669895849142134 1.5 0.13379694045788532 2 0.14627429928039276 2.5 0.15229044921201723 3 0.15695920496110205 3.5 0.16072388015765382" />
@@ -899,36 +971,42 @@
     <text name="mjjoint_L1_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L1_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L1_elem7" data="posterior_arch_ligaments" />
+    <text name="mjjoint_L1_elem8" data="capsular_ligaments" />
     <text name="L1_mjjoint_level" data="C7-T1" />
     <text name="mjjoint_L2_elem3" data="disc_anterior" />
     <text name="mjjoint_L2_elem4" data="disc_posterior" />
     <text name="mjjoint_L2_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L2_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L2_elem7" data="posterior_arch_ligaments" />
+    <text name="mjjoint_L2_elem8" data="capsular_ligaments" />
     <text name="L2_mjjoint_level" data="C6-C7" />
     <text name="mjjoint_L3_elem3" data="disc_anterior" />
     <text name="mjjoint_L3_elem4" data="disc_posterior" />
     <text name="mjjoint_L3_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L3_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L3_elem7" data="posterior_arch_ligaments" />
+    <text name="mjjoint_L3_elem8" data="capsular_ligaments" />
     <text name="L3_mjjoint_level" data="C5-C6" />
     <text name="mjjoint_L4_elem3" data="disc_anterior" />
     <text name="mjjoint_L4_elem4" data="disc_posterior" />
     <text name="mjjoint_L4_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L4_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L4_elem7" data="posterior_arch_ligaments" />
+    <text name="mjjoint_L4_elem8" data="capsular_ligaments" />
     <text name="L4_mjjoint_level" data="C4-C5" />
     <text name="mjjoint_L5_elem3" data="disc_anterior" />
     <text name="mjjoint_L5_elem4" data="disc_posterior" />
     <text name="mjjoint_L5_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L5_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L5_elem7" data="posterior_arch_ligaments" />
+    <text name="mjjoint_L5_elem8" data="capsular_ligaments" />
     <text name="L5_mjjoint_level" data="C3-C4" />
     <text name="mjjoint_L6_elem3" data="disc_anterior" />
     <text name="mjjoint_L6_elem4" data="disc_posterior" />
     <text name="mjjoint_L6_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L6_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L6_elem7" data="posterior_arch_ligaments" />
+    <text name="mjjoint_L6_elem8" data="capsular_ligaments" />
     <text name="L6_mjjoint_level" data="C2-C3" />
   </custom>
   <keyframe>
