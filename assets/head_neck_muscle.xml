@@ -58,7 +58,7 @@
       <site name="L1_t1_elem5" pos="0.025143172459491162 0 -0.027199189387480876" />
       <site name="L1_t1_elem6" pos="0.011630359365233246 0 -0.016085517845832883" />
       <site name="L1_t1_elem7" pos="-0.012798406592413157 0 0.005856484231634546" />
-      <site name="L1_t1_elem8" pos="0.003134460440013705 0 -0.006911625833542928" />
+      <site name="L1_t1_elem9" pos="0.003134460440013705 0 -0.006911625833542928" />
       <site name="L1_t1_facet_centre" pos="0.008417377435358102 0 -0.022726752806519906" />
       <site name="muscle_Sterno_hyoid_1" pos="0.03868612540027757 0 -0.05592884954497777" />
       <site name="muscle_SternoThyroid_1" pos="0.03807612540027757 0 -0.06269884954497776" />
@@ -102,7 +102,7 @@
         <site name="L1_c7_elem5" pos="0.030610170655047193 0 -0.017907565364008355" />
         <site name="L1_c7_elem6" pos="0.01680185527947467 0 -0.008159626532450757" />
         <site name="L1_c7_elem7" pos="-0.0026338086540171547 0 0.016419385286195548" />
-        <site name="L1_c7_elem8" pos="0.006831831535738931 0 -0.0028738007355377233" />
+        <site name="L1_c7_elem9" pos="0.006831831535738931 0 -0.0028738007355377233" />
         <site name="L1_c7_facet_centre" pos="0.016083355322421555 0 -0.03994691929447668" />
         <site name="muscle_long_col_c1thx_1" pos="0.023352834591156352 0 0.0030966868944179824" />
         <site name="muscle_long_col_c5thx_5" pos="0.011262834591156354 0 0.009306686894417975" />
@@ -118,7 +118,7 @@
           <site name="L2_t1_elem5" pos="0.02537384376645897 0 -0.027448723235072442" />
           <site name="L2_t1_elem6" pos="0.011737059909868413 0 -0.016233091404051533" />
           <site name="L2_t1_elem7" pos="-0.01291582316665548 0 0.005910213444768808" />
-          <site name="L2_t1_elem8" pos="0.005688706769886901 0 -0.0056763373081928055" />
+          <site name="L2_t1_elem9" pos="0.005688706769886901 0 -0.0056763373081928055" />
           <site name="L2_t1_facet_centre" pos="0.008494601081554046 0 -0.022935255125845773" />
           <body name="C6" pos="-0.001789981752262988 0 -0.003522559709481946">
             <inertial pos="0.02103430823377231 0 -0.004655792469187303" mass="0.2321865" diaginertia="0.00024 0.00024 0.00047" />
@@ -134,7 +134,7 @@
             <site name="L2_c7_elem5" pos="0.030890997908763217 0 -0.018071854954503846" />
             <site name="L2_c7_elem6" pos="0.016956000740754252 0 -0.008234485491464069" />
             <site name="L2_c7_elem7" pos="-0.0026579720361641006 0 0.01657002184845422" />
-            <site name="L2_c7_elem8" pos="0.009402350426996336 0 -0.0016064889401014018" />
+            <site name="L2_c7_elem9" pos="0.009402350426996336 0 -0.0016064889401014018" />
             <site name="L2_c7_facet_centre" pos="0.016230909040975877 0 -0.040313404792591136" />
             <site name="muscle_long_col_c1thx_2" pos="0.026821851422267885 0 0.0070685831044585215" />
             <site name="muscle_long_col_c5thx_6" pos="0.013291851422267884 0 0.011888583104458568" />
@@ -151,7 +151,7 @@
               <site name="L3_t1_elem5" pos="0.024681829845555545 0 -0.02670012169229774" />
               <site name="L3_t1_elem6" pos="0.011416958275962912 0 -0.015790370729395584" />
               <site name="L3_t1_elem7" pos="-0.012563573443928512 0 0.005749025805366023" />
-              <site name="L3_t1_elem8" pos="0.004856654684844402 0 -0.006613315373409122" />
+              <site name="L3_t1_elem9" pos="0.004856654684844402 0 -0.006613315373409122" />
               <site name="L3_t1_facet_centre" pos="0.007460291625288338 0 -0.022521158750226894" />
               <body name="C5" pos="-0.0017947365511491909 0 -0.0032596998938010553">
                 <inertial pos="0.017486945037708257 0 -0.002395606316359036" mass="0.2227095" diaginertia="0.00023 0.00023 0.00045" />
@@ -167,7 +167,7 @@
                 <site name="L3_c7_elem5" pos="0.03010208863065397 0 -0.01774577618843967" />
                 <site name="L3_c7_elem6" pos="0.016547136839954336 0 -0.008176698619846434" />
                 <site name="L3_c7_elem7" pos="-0.0025319094066844298 0 0.0159513221562559" />
-                <site name="L3_c7_elem8" pos="0.008595056519130338 0 -0.002882271372687276" />
+                <site name="L3_c7_elem9" pos="0.008595056519130338 0 -0.002882271372687276" />
                 <site name="L3_c7_facet_centre" pos="0.01423654333299599 0 -0.039803559468387505" />
                 <site name="muscle_scalenus_post_1" pos="0.0015863734119721338 0 0.020206104468914618" />
                 <site name="muscle_long_col_c1thx_3" pos="0.027066373411972138 0 0.008776104468914622" />
@@ -186,7 +186,7 @@
                   <site name="L4_t1_elem5" pos="0.024066706360308054 0 -0.026034698098720225" />
                   <site name="L4_t1_elem6" pos="0.011132423490269132 0 -0.015396841240812515" />
                   <site name="L4_t1_elem7" pos="-0.012250462579282318 0 0.005605747903674657" />
-                  <site name="L4_t1_elem8" pos="0.0064060181471621 0 -0.008254138854094019" />
+                  <site name="L4_t1_elem9" pos="0.0064060181471621 0 -0.008254138854094019" />
                   <site name="L4_t1_facet_centre" pos="0.00636073767210556 0 -0.02215960872840163" />
                   <body name="C4" pos="-0.0018023641881894023 0 -0.0029881478560037033">
                     <inertial pos="0.017003801123681574 0 -0.0002022286043704643" mass="0.2227095" diaginertia="0.00023 0.00023 0.00044" />
@@ -202,7 +202,7 @@
                     <site name="L4_c7_elem5" pos="0.029404237088142656 0 -0.017493827264685843" />
                     <site name="L4_c7_elem6" pos="0.01618710341060688 0 -0.008163231380045093" />
                     <site name="L4_c7_elem7" pos="-0.002416452586894472 0 0.015363468005998622" />
-                    <site name="L4_c7_elem8" pos="0.010171428327856086 0 -0.0048833025721983295" />
+                    <site name="L4_c7_elem9" pos="0.010171428327856086 0 -0.0048833025721983295" />
                     <site name="L4_c7_facet_centre" pos="0.012106839424262042 0 -0.0394013337837372" />
                     <site name="muscle_scalenus_ant_1" pos="0.01274934966307283 0 0.014928224591239082" />
                     <site name="muscle_long_cap_sklc4_0" pos="0.01213934966307283 0 0.018668224591239048" />
@@ -220,7 +220,7 @@
                       <site name="L5_t1_elem5" pos="0.02391292548899618 0 -0.025868342200325845" />
                       <site name="L5_t1_elem6" pos="0.011061289793845686 0 -0.015298458868666747" />
                       <site name="L5_t1_elem7" pos="-0.012172184863120768 0 0.005569928428251816" />
-                      <site name="L5_t1_elem8" pos="0.006883113654473983 0 -0.009628575953544877" />
+                      <site name="L5_t1_elem9" pos="0.006883113654473983 0 -0.009628575953544877" />
                       <site name="L5_t1_facet_centre" pos="0.007971131135802504 0 -0.021624491189821793" />
                       <body name="C3" pos="-0.0016893635142519237 0 -0.003312607792714927">
                         <inertial pos="0.016768107561977375 0 -0.000761536230212757" mass="0.2321865" diaginertia="0.00024 0.00024 0.00046" />
@@ -236,7 +236,7 @@
                         <site name="L5_c7_elem5" pos="0.0291148666193173 0 -0.017038492087586832" />
                         <site name="L5_c7_elem6" pos="0.015982187470072483 0 -0.0077675166239341955" />
                         <site name="L5_c7_elem7" pos="-0.002502495965144513 0 0.01560885241459486" />
-                        <site name="L5_c7_elem8" pos="0.010497091342088673 0 -0.0057720377574775016" />
+                        <site name="L5_c7_elem9" pos="0.010497091342088673 0 -0.0057720377574775016" />
                         <site name="L5_c7_facet_centre" pos="0.015230069767866302 0 -0.03801896935016701" />
                         <site name="muscle_digastric_post_1" pos="0.030715186142650477 0 0.014576102567980698" />
                         <site name="muscle_Sterno_hyoid_0" pos="0.06492518614265048 0 -0.014533897432019272" />
@@ -258,7 +258,7 @@
                           <site name="L6_t1_elem5" pos="0.02314402113243682 0 -0.025036562708353954" />
                           <site name="L6_t1_elem6" pos="0.010705621311728461 0 -0.014806547007937914" />
                           <site name="L6_t1_elem7" pos="-0.011780796282313027 0 0.005390831051137609" />
-                          <site name="L6_t1_elem8" pos="0.0028499566804755638 0 -0.010326700192478677" />
+                          <site name="L6_t1_elem9" pos="0.0028499566804755638 0 -0.010326700192478677" />
                           <site name="L6_t1_facet_centre" pos="0.009582538834413679 0 -0.02029948072227966" />
                           <body name="C2" pos="-0.0014813507688732834 0 -0.003592660910130832">
                             <inertial pos="0.014946630377765117 0 0.004099679074435542" mass="0.2416635" diaginertia="0.00025 0.00025 0.00048" />
@@ -274,7 +274,7 @@
                             <site name="L6_c7_elem5" pos="0.028025004899499256 0 -0.016104062768231963" />
                             <site name="L6_c7_elem6" pos="0.015314598391709254 0 -0.007131189409519928" />
                             <site name="L6_c7_elem7" pos="-0.00257572223208597 0 0.015493527891435849" />
-                            <site name="L6_c7_elem8" pos="0.0061923824710408675 0 -0.006001646106769285" />
+                            <site name="L6_c7_elem9" pos="0.0061923824710408675 0 -0.006001646106769285" />
                             <site name="L6_c7_facet_centre" pos="0.01832209287044926 0 -0.035150548199170434" />
                             <site name="muscle_long_cap_sklc4_2" pos="0.022501359164847443 0 0.000623245885548851" />
                             <site name="muscle_long_col_c1thx_6" pos="0.026521359164847446 0 0.002063245885548848" />
@@ -359,9 +359,9 @@
       <site site="L1_t1_elem7" />
       <site site="L1_c7_elem7" />
     </spatial>
-    <spatial name="L1_elem8" class="tissue" springlength="0.0018914614024936975 0.0018914614024936975" user="8 1 -17.39314 170688.141316 -11147413.645031 -1398304249.878794 0 1 1 0 0 1 0.00010259639504046165 0 -1 1 -0.0018153502048903476 0.00044306669675331064 0.0018914614024936975">
-      <site site="L1_t1_elem8" />
-      <site site="L1_c7_elem8" />
+    <spatial name="L1_elem9" class="tissue" springlength="0.0018914614024936975 0.0018914614024936975" user="9 1 -17.39314 170688.141316 -11147413.645031 -1398304249.878794 0 1 1 0 0 1 0.00010259639504046165 0 -1 1 -0.0018153502048903476 0.00044306669675331064 0.0018914614024936975">
+      <site site="L1_t1_elem9" />
+      <site site="L1_c7_elem9" />
     </spatial>
     <spatial name="L1_facet_gap" class="facet" limited="false" range="0 0.021532581037420617" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L1_t1_facet_centre" />
@@ -387,9 +387,9 @@
       <site site="L2_t1_elem7" />
       <site site="L2_c7_elem7" />
     </spatial>
-    <spatial name="L2_elem8" class="tissue" springlength="0.001869091267763487 0.001869091267763487" user="8 1 -13.858678 113809.295763 -2214924.609254 -889387976.021188 0 1 1 0 0 1 0.0001220752974233373 0 -1 1 -0.001793090401095347 0.00042279649125167304 0.001869091267763487">
-      <site site="L2_t1_elem8" />
-      <site site="L2_c7_elem8" />
+    <spatial name="L2_elem9" class="tissue" springlength="0.001869091267763487 0.001869091267763487" user="9 1 -13.858678 113809.295763 -2214924.609254 -889387976.021188 0 1 1 0 0 1 0.0001220752974233373 0 -1 1 -0.001793090401095347 0.00042279649125167304 0.001869091267763487">
+      <site site="L2_t1_elem9" />
+      <site site="L2_c7_elem9" />
     </spatial>
     <spatial name="L2_facet_gap" class="facet" limited="false" range="0 0.02173012765244282" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L2_t1_facet_centre" />
@@ -415,9 +415,9 @@
       <site site="L3_t1_elem7" />
       <site site="L3_c7_elem7" />
     </spatial>
-    <spatial name="L3_elem8" class="tissue" springlength="0.0018434715760699757 0.0018434715760699757" user="8 1 -1.899434 12496.299208 39351744.265176 -5411793646.137396 0 1 1 0 0 1 0.00011265414537216341 0 -1 1 -0.0017882924288012715 0.0003477619827813844 0.0018434715760699757">
-      <site site="L3_t1_elem8" />
-      <site site="L3_c7_elem8" />
+    <spatial name="L3_elem9" class="tissue" springlength="0.0018434715760699757 0.0018434715760699757" user="9 1 -1.899434 12496.299208 39351744.265176 -5411793646.137396 0 1 1 0 0 1 0.00011265414537216341 0 -1 1 -0.0017882924288012715 0.0003477619827813844 0.0018434715760699757">
+      <site site="L3_t1_elem9" />
+      <site site="L3_c7_elem9" />
     </spatial>
     <spatial name="L3_facet_gap" class="facet" limited="false" range="0 0.0211374878073762" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L3_t1_facet_centre" />
@@ -443,9 +443,9 @@
       <site site="L4_t1_elem7" />
       <site site="L4_c7_elem7" />
     </spatial>
-    <spatial name="L4_elem8" class="tissue" springlength="0.001869091267763484 0.001869091267763484" user="8 1 -13.858678 113809.295763 -2214924.609254 -889387976.021188 0 1 1 0 0 1 0.0001220752974233373 0 -1 1 -0.0018323005076357674 0.00025892317376528497 0.001869091267763484">
-      <site site="L4_t1_elem8" />
-      <site site="L4_c7_elem8" />
+    <spatial name="L4_elem9" class="tissue" springlength="0.001869091267763484 0.001869091267763484" user="9 1 -13.858678 113809.295763 -2214924.609254 -889387976.021188 0 1 1 0 0 1 0.0001220752974233373 0 -1 1 -0.0018323005076357674 0.00025892317376528497 0.001869091267763484">
+      <site site="L4_t1_elem9" />
+      <site site="L4_c7_elem9" />
     </spatial>
     <spatial name="L4_facet_gap" class="facet" limited="false" range="0 0.020610696833983644" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L4_t1_facet_centre" />
@@ -471,9 +471,9 @@
       <site site="L5_t1_elem7" />
       <site site="L5_c7_elem7" />
     </spatial>
-    <spatial name="L5_elem8" class="tissue" springlength="0.0018908293623154924 0.0018908293623154924" user="8 1 -9.658313 96734.755619 8534304.434669 -3071002405.16725 0 1 1 0 0 1 9.900922634644087e-05 0 -1 1 -0.0018158262613369568 0.00044215605095776836 0.0018908293623154924">
-      <site site="L5_t1_elem8" />
-      <site site="L5_c7_elem8" />
+    <spatial name="L5_elem9" class="tissue" springlength="0.0018908293623154924 0.0018908293623154924" user="9 1 -9.658313 96734.755619 8534304.434669 -3071002405.16725 0 1 1 0 0 1 9.900922634644087e-05 0 -1 1 -0.0018158262613369568 0.00044215605095776836 0.0018908293623154924">
+      <site site="L5_t1_elem9" />
+      <site site="L5_c7_elem9" />
     </spatial>
     <spatial name="L5_facet_gap" class="facet" limited="false" range="0 0.020478999090635507" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L5_t1_facet_centre" />
@@ -499,9 +499,9 @@
       <site site="L6_t1_elem7" />
       <site site="L6_c7_elem7" />
     </spatial>
-    <spatial name="L6_elem8" class="tissue" springlength="0.001869091267763486 0.001869091267763486" user="8 1 -13.858678 113809.295763 -2214924.609254 -889387976.021188 0 1 1 0 0 1 0.0001220752974233373 0 -1 1 -0.0017307799957128741 0.000607083512607799 0.001869091267763486">
-      <site site="L6_t1_elem8" />
-      <site site="L6_c7_elem8" />
+    <spatial name="L6_elem9" class="tissue" springlength="0.001869091267763486 0.001869091267763486" user="9 1 -13.858678 113809.295763 -2214924.609254 -889387976.021188 0 1 1 0 0 1 0.0001220752974233373 0 -1 1 -0.0017307799957128741 0.000607083512607799 0.001869091267763486">
+      <site site="L6_t1_elem9" />
+      <site site="L6_c7_elem9" />
     </spatial>
     <spatial name="L6_facet_gap" class="facet" limited="false" range="0 0.019820510373894817" solreflimit="2e-05" solimplimit="0.9999 0.9999" springlength="-1 -1">
       <site site="L6_t1_facet_centre" />
@@ -760,12 +760,12 @@
     <numeric name="mjjoint_L1_elem7_A4" size="1" data="-804201813.398028" />
     <numeric name="mjjoint_L1_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L1_elem7_tested_range" size="2" data="0 0.00575" />
-    <numeric name="mjjoint_L1_elem8_A1" size="1" data="-17.39314" />
-    <numeric name="mjjoint_L1_elem8_A2" size="1" data="170688.141316" />
-    <numeric name="mjjoint_L1_elem8_A3" size="1" data="-11147413.645031" />
-    <numeric name="mjjoint_L1_elem8_A4" size="1" data="-1398304249.878794" />
-    <numeric name="mjjoint_L1_elem8_A5" size="1" data="0" />
-    <numeric name="mjjoint_L1_elem8_tested_range" size="2" data="0 0.00425" />
+    <numeric name="mjjoint_L1_elem9_A1" size="1" data="-17.39314" />
+    <numeric name="mjjoint_L1_elem9_A2" size="1" data="170688.141316" />
+    <numeric name="mjjoint_L1_elem9_A3" size="1" data="-11147413.645031" />
+    <numeric name="mjjoint_L1_elem9_A4" size="1" data="-1398304249.878794" />
+    <numeric name="mjjoint_L1_elem9_A5" size="1" data="0" />
+    <numeric name="mjjoint_L1_elem9_tested_range" size="2" data="0 0.00425" />
     <numeric name="L1_mjjoint_facet_gap" size="2" data="0.021532581037420617 1" />
     <numeric name="L2_mjjoint_alpha" size="1" data="-0.3839724354387525" />
     <numeric name="L2_mjjoint_initial" size="3" data="-0.002289890670832315 -0.00457978134166463 0" />
@@ -799,12 +799,12 @@
     <numeric name="mjjoint_L2_elem7_A4" size="1" data="-768438776.534659" />
     <numeric name="mjjoint_L2_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L2_elem7_tested_range" size="2" data="0 0.0065" />
-    <numeric name="mjjoint_L2_elem8_A1" size="1" data="-13.858678" />
-    <numeric name="mjjoint_L2_elem8_A2" size="1" data="113809.295763" />
-    <numeric name="mjjoint_L2_elem8_A3" size="1" data="-2214924.609254" />
-    <numeric name="mjjoint_L2_elem8_A4" size="1" data="-889387976.021188" />
-    <numeric name="mjjoint_L2_elem8_A5" size="1" data="0" />
-    <numeric name="mjjoint_L2_elem8_tested_range" size="2" data="0 0.00575" />
+    <numeric name="mjjoint_L2_elem9_A1" size="1" data="-13.858678" />
+    <numeric name="mjjoint_L2_elem9_A2" size="1" data="113809.295763" />
+    <numeric name="mjjoint_L2_elem9_A3" size="1" data="-2214924.609254" />
+    <numeric name="mjjoint_L2_elem9_A4" size="1" data="-889387976.021188" />
+    <numeric name="mjjoint_L2_elem9_A5" size="1" data="0" />
+    <numeric name="mjjoint_L2_elem9_tested_range" size="2" data="0 0.00575" />
     <numeric name="L2_mjjoint_facet_gap" size="2" data="0.02173012765244282 1" />
     <numeric name="L3_mjjoint_alpha" size="1" data="-0.34470252726888007" />
     <numeric name="L3_mjjoint_initial" size="3" data="-0.002227439107082343 -0.004454878214164686 0" />
@@ -838,12 +838,12 @@
     <numeric name="mjjoint_L3_elem7_A4" size="1" data="1057005946.290659" />
     <numeric name="mjjoint_L3_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L3_elem7_tested_range" size="2" data="0 0.006527" />
-    <numeric name="mjjoint_L3_elem8_A1" size="1" data="-1.899434" />
-    <numeric name="mjjoint_L3_elem8_A2" size="1" data="12496.299208" />
-    <numeric name="mjjoint_L3_elem8_A3" size="1" data="39351744.265176" />
-    <numeric name="mjjoint_L3_elem8_A4" size="1" data="-5411793646.137396" />
-    <numeric name="mjjoint_L3_elem8_A5" size="1" data="0" />
-    <numeric name="mjjoint_L3_elem8_tested_range" size="2" data="0 0.005" />
+    <numeric name="mjjoint_L3_elem9_A1" size="1" data="-1.899434" />
+    <numeric name="mjjoint_L3_elem9_A2" size="1" data="12496.299208" />
+    <numeric name="mjjoint_L3_elem9_A3" size="1" data="39351744.265176" />
+    <numeric name="mjjoint_L3_elem9_A4" size="1" data="-5411793646.137396" />
+    <numeric name="mjjoint_L3_elem9_A5" size="1" data="0" />
+    <numeric name="mjjoint_L3_elem9_tested_range" size="2" data="0 0.005" />
     <numeric name="L3_mjjoint_facet_gap" size="2" data="0.0211374878073762 1" />
     <numeric name="L4_mjjoint_alpha" size="1" data="-0.2993239667170275" />
     <numeric name="L4_mjjoint_initial" size="3" data="-0.0021719266059712565 -0.004343853211942513 0" />
@@ -877,12 +877,12 @@
     <numeric name="mjjoint_L4_elem7_A4" size="1" data="-768438776.534659" />
     <numeric name="mjjoint_L4_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L4_elem7_tested_range" size="2" data="0 0.0065" />
-    <numeric name="mjjoint_L4_elem8_A1" size="1" data="-13.858678" />
-    <numeric name="mjjoint_L4_elem8_A2" size="1" data="113809.295763" />
-    <numeric name="mjjoint_L4_elem8_A3" size="1" data="-2214924.609254" />
-    <numeric name="mjjoint_L4_elem8_A4" size="1" data="-889387976.021188" />
-    <numeric name="mjjoint_L4_elem8_A5" size="1" data="0" />
-    <numeric name="mjjoint_L4_elem8_tested_range" size="2" data="0 0.00575" />
+    <numeric name="mjjoint_L4_elem9_A1" size="1" data="-13.858678" />
+    <numeric name="mjjoint_L4_elem9_A2" size="1" data="113809.295763" />
+    <numeric name="mjjoint_L4_elem9_A3" size="1" data="-2214924.609254" />
+    <numeric name="mjjoint_L4_elem9_A4" size="1" data="-889387976.021188" />
+    <numeric name="mjjoint_L4_elem9_A5" size="1" data="0" />
+    <numeric name="mjjoint_L4_elem9_tested_range" size="2" data="0 0.00575" />
     <numeric name="L4_mjjoint_facet_gap" size="2" data="0.020610696833983644 1" />
     <numeric name="L5_mjjoint_alpha" size="1" data="-0.38222710618675815" />
     <numeric name="L5_mjjoint_initial" size="3" data="-0.0021580484806934847 -0.004316096961386969 0" />
@@ -916,12 +916,12 @@
     <numeric name="mjjoint_L5_elem7_A4" size="1" data="-768438776.534659" />
     <numeric name="mjjoint_L5_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L5_elem7_tested_range" size="2" data="0 0.0065" />
-    <numeric name="mjjoint_L5_elem8_A1" size="1" data="-9.658313" />
-    <numeric name="mjjoint_L5_elem8_A2" size="1" data="96734.755619" />
-    <numeric name="mjjoint_L5_elem8_A3" size="1" data="8534304.434669" />
-    <numeric name="mjjoint_L5_elem8_A4" size="1" data="-3071002405.16725" />
-    <numeric name="mjjoint_L5_elem8_A5" size="1" data="0" />
-    <numeric name="mjjoint_L5_elem8_tested_range" size="2" data="0 0.0035" />
+    <numeric name="mjjoint_L5_elem9_A1" size="1" data="-9.658313" />
+    <numeric name="mjjoint_L5_elem9_A2" size="1" data="96734.755619" />
+    <numeric name="mjjoint_L5_elem9_A3" size="1" data="8534304.434669" />
+    <numeric name="mjjoint_L5_elem9_A4" size="1" data="-3071002405.16725" />
+    <numeric name="mjjoint_L5_elem9_A5" size="1" data="0" />
+    <numeric name="mjjoint_L5_elem9_tested_range" size="2" data="0 0.0035" />
     <numeric name="L5_mjjoint_facet_gap" size="2" data="0.020478999090635507 1" />
     <numeric name="L6_mjjoint_alpha" size="1" data="-0.48171087355043496" />
     <numeric name="L6_mjjoint_initial" size="3" data="-0.002088657854304627 -0.004177315708609254 0" />
@@ -955,12 +955,12 @@
     <numeric name="mjjoint_L6_elem7_A4" size="1" data="-768438776.534659" />
     <numeric name="mjjoint_L6_elem7_A5" size="1" data="0" />
     <numeric name="mjjoint_L6_elem7_tested_range" size="2" data="0 0.0065" />
-    <numeric name="mjjoint_L6_elem8_A1" size="1" data="-13.858678" />
-    <numeric name="mjjoint_L6_elem8_A2" size="1" data="113809.295763" />
-    <numeric name="mjjoint_L6_elem8_A3" size="1" data="-2214924.609254" />
-    <numeric name="mjjoint_L6_elem8_A4" size="1" data="-889387976.021188" />
-    <numeric name="mjjoint_L6_elem8_A5" size="1" data="0" />
-    <numeric name="mjjoint_L6_elem8_tested_range" size="2" data="0 0.00575" />
+    <numeric name="mjjoint_L6_elem9_A1" size="1" data="-13.858678" />
+    <numeric name="mjjoint_L6_elem9_A2" size="1" data="113809.295763" />
+    <numeric name="mjjoint_L6_elem9_A3" size="1" data="-2214924.609254" />
+    <numeric name="mjjoint_L6_elem9_A4" size="1" data="-889387976.021188" />
+    <numeric name="mjjoint_L6_elem9_A5" size="1" data="0" />
+    <numeric name="mjjoint_L6_elem9_tested_range" size="2" data="0 0.00575" />
     <numeric name="L6_mjjoint_facet_gap" size="2" data="0.019820510373894817 1" />
     <numeric name="mjjoint_head" size="14" data="4.4955 0.0181 0.0236 0.0173 0.0184 0.0635 0.2132325 0.00022 0.00022 0.00042 -0.017 -0.001 -0.01 0.022" />
     <numeric name="mjjoint_upper_neck" size="72" data="8 8 0 3.5 0.3 0.028885199120506154 0.6 0.050616293637087556 1 0.06617939457712098 1.5 0.07752054405658014 2 0.08607963870836034 2.5 0.09168738159501812 3 0.09593551299437231 3.5 0.10171429814772553 0.3 0.09165422033923022 0.6 0.15016114752458415 1 0.20556662462914413 1.5 0.2577729132147985 2 0.2818130783317684 2.5 0.29340380989426273 3 0.30240098218829353 3.5 0.30965282523033 8 8 0 3.5 0.3 0.09490925939419964 0.6 0.16631067909328767 1 0.21744708084746953 1.5 0.2547081150482965 2 0.2828340959441851 2.5 0.3012612821867412 3 0.3152186802149399 3.5 0.33420437181813417 0.3 0.047572439421609436 0.6 0.07794116840631077 1 0.10669895849142134 1.5 0.13379694045788532 2 0.14627429928039276 2.5 0.15229044921201723 3 0.15695920496110205 3.5 0.16072388015765382" />
@@ -971,42 +971,42 @@
     <text name="mjjoint_L1_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L1_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L1_elem7" data="posterior_arch_ligaments" />
-    <text name="mjjoint_L1_elem8" data="capsular_ligaments" />
+    <text name="mjjoint_L1_elem9" data="capsular_ligaments" />
     <text name="L1_mjjoint_level" data="C7-T1" />
     <text name="mjjoint_L2_elem3" data="disc_anterior" />
     <text name="mjjoint_L2_elem4" data="disc_posterior" />
     <text name="mjjoint_L2_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L2_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L2_elem7" data="posterior_arch_ligaments" />
-    <text name="mjjoint_L2_elem8" data="capsular_ligaments" />
+    <text name="mjjoint_L2_elem9" data="capsular_ligaments" />
     <text name="L2_mjjoint_level" data="C6-C7" />
     <text name="mjjoint_L3_elem3" data="disc_anterior" />
     <text name="mjjoint_L3_elem4" data="disc_posterior" />
     <text name="mjjoint_L3_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L3_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L3_elem7" data="posterior_arch_ligaments" />
-    <text name="mjjoint_L3_elem8" data="capsular_ligaments" />
+    <text name="mjjoint_L3_elem9" data="capsular_ligaments" />
     <text name="L3_mjjoint_level" data="C5-C6" />
     <text name="mjjoint_L4_elem3" data="disc_anterior" />
     <text name="mjjoint_L4_elem4" data="disc_posterior" />
     <text name="mjjoint_L4_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L4_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L4_elem7" data="posterior_arch_ligaments" />
-    <text name="mjjoint_L4_elem8" data="capsular_ligaments" />
+    <text name="mjjoint_L4_elem9" data="capsular_ligaments" />
     <text name="L4_mjjoint_level" data="C4-C5" />
     <text name="mjjoint_L5_elem3" data="disc_anterior" />
     <text name="mjjoint_L5_elem4" data="disc_posterior" />
     <text name="mjjoint_L5_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L5_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L5_elem7" data="posterior_arch_ligaments" />
-    <text name="mjjoint_L5_elem8" data="capsular_ligaments" />
+    <text name="mjjoint_L5_elem9" data="capsular_ligaments" />
     <text name="L5_mjjoint_level" data="C3-C4" />
     <text name="mjjoint_L6_elem3" data="disc_anterior" />
     <text name="mjjoint_L6_elem4" data="disc_posterior" />
     <text name="mjjoint_L6_elem5" data="anterior_longitudinal_ligament" />
     <text name="mjjoint_L6_elem6" data="posterior_longitudinal_ligament" />
     <text name="mjjoint_L6_elem7" data="posterior_arch_ligaments" />
-    <text name="mjjoint_L6_elem8" data="capsular_ligaments" />
+    <text name="mjjoint_L6_elem9" data="capsular_ligaments" />
     <text name="L6_mjjoint_level" data="C2-C3" />
   </custom>
   <keyframe>

@@ -32,7 +32,8 @@ __all__ = ["scene_assumptions"]
 
 _RTOL = 1e-6
 _SHORT = {"anterior_longitudinal_ligament": "A.L.L.", "posterior_longitudinal_ligament": "P.L.L.",
-          "posterior_arch_ligaments": "posterior arch", "disc_anterior": "disc", "disc_posterior": "disc"}
+          "posterior_arch_ligaments": "posterior arch", "capsular_ligaments": "capsules", "disc_anterior": "disc",
+          "disc_posterior": "disc"}
 
 
 def _same(a, b) -> bool:

@@ -50,8 +50,9 @@ DISC_MOMENTS_NM = (1.5, 2.0, 3.5)
 DISC_FACTOR_BOUNDS = (0.1, 10.0)
 NO_SEGMENT_DATA_RULE = {"C2-C3": "C3-C4"}
 """A level without segment data takes the disc factor of the named adjacent level."""
-CAPSULE, CAPSULE_ID = "capsular_ligaments", 8
-"""The capsular-ligament element of each level (its id the next after Eddy's seven)."""
+CAPSULE, CAPSULE_ID = "capsular_ligaments", 9
+"""The capsular-ligament element of each level (id 8 is the interspinous element of the split posterior arch,
+:mod:`mjjoint.tools.neck_failure`)."""
 GROUPS = (*LIGAMENTS, CAPSULE)
 """The ligament groups of each level in the ligament file."""
 CAPSULE_SPAN_M = 2e-3

@@ -55,7 +55,8 @@ def test_each_kind_is_reported_once_per_channel_with_its_first_time_value_and_li
         states[4] = dataclasses.replace(rest[4], deflection=defl)
         rows.append((t, states))
     arch = [e.name for e in physio.levels[2].joint.elements].index("posterior_arch_ligaments")
-    limit = failure_force("posterior_arch_ligaments", "C5-C6").force_N
+    limit = failure_force("posterior_arch_ligaments", "C5-C6",  # the level's own capsules not in the group's sum
+                          level_elements=[e.name for e in physio.levels[2].joint.elements]).force_N
     forces = rest[2].forces.copy()
     forces[arch] *= 1.2 * limit / np.hypot(*forces[arch])
     rows[2][1][2] = dataclasses.replace(rest[2], forces=forces)

@@ -19,6 +19,7 @@ from mjjoint.tools.neck_failure import (
     segment_group_forces,
     split_at_common_deflection,
 )
+from mjjoint.tools.neck_levels import CAPSULE
 from mjjoint.validation.failure_laws import LAWS_FILE
 from mjjoint_reference.chain.chain_description import parse_chain
 from mjjoint_reference.law.ligament_law import envelope, parse_joint_law
@@ -42,7 +43,7 @@ def test_pll_variant_puts_every_levels_pll_on_its_fitted_law_axial_and_changes_n
                 assert a == b
     chain = _chain(variant)
     for level in chain.levels:
-        assert level.element_models == ("component", "component", "component", "axial", "component")
+        assert level.element_models == ("component", "component", "component", "axial", "component", "component")
     # a level without its own fit (C4-C5 has no P.L.L. specimens' law) takes the pooled one
     assert LAWS[PLL[1]].get("C4-C5") is None
     assert failure_law(LAWS, PLL[1], "C4-C5") == failure_law(LAWS, PLL[1], "C2-C3")
@@ -67,4 +68,7 @@ def test_posterior_variant_replaces_the_group_by_two_axial_ligaments_and_makes_t
         assert [e["id"] for e in split] == [7, 8] and all(e["element_model"] == "axial" for e in split)
         assert np.sum([e["initial_force"] for e in split]) == pytest.approx(force, rel=1e-12)
         assert next(e for e in level["elements"] if e["name"] == HELD)["initial_force"] == "static"
-    assert all(level.element_models[-3:] == ("axial",) * 3 for level in _chain(variant).levels)
+    for level in _chain(variant).levels:  # the P.L.L. and the two arch parts axial, the capsule component
+        models = dict(zip([e.name for e in level.elements], level.element_models, strict=True))
+        assert [models[n] for n in (PLL[0], "ligamentum_flavum", "interspinous_ligament", CAPSULE)] == [
+            "axial", "axial", "axial", "component"]
