@@ -19,23 +19,25 @@ Tests: ``tests/tools/test_neck_levels.py``.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import warnings
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from mjjoint.ligament.fit import IdentifiabilityWarning
+from mjjoint import units as unit_conversion
+from mjjoint.ligament.fit import IdentifiabilityWarning, LawFit, fit_records
 from mjjoint.output.files import write_text_atomic
 from mjjoint.resources import data_path
 from mjjoint.scene.anatomy import ANATOMY_FILE, LIGAMENTS_FILE, anatomical_chain, carried_home, level_names
 from mjjoint.scene.head_neck import TWO_JOINT_HEAD, head_neck_description
-from mjjoint.tools.physiological import JOINT_FILE, LIGAMENTS, ligament_fit
+from mjjoint.tools.physiological import JOINT_FILE, LIGAMENTS, ligament_fit, ligament_records
 from mjjoint.units import STANDARD_GRAVITY
 from mjjoint.validation.data import load_ligament_curves, load_segment_curves
-from mjjoint.validation.elements import ELEMENT_DATA, POOLED, data_curves
+from mjjoint.validation.elements import ELEMENT_DATA, POOLED, SIDES, data_curves
 from mjjoint.validation.levels import STEP_NM, data_set, level_joint, specimen_corridor
 from mjjoint.validation.segment import moment_grid, run_reference
 
@@ -48,16 +50,41 @@ DISC_MOMENTS_NM = (1.5, 2.0, 3.5)
 DISC_FACTOR_BOUNDS = (0.1, 10.0)
 NO_SEGMENT_DATA_RULE = {"C2-C3": "C3-C4"}
 """A level without segment data takes the disc factor of the named adjacent level."""
+CAPSULE, CAPSULE_ID = "capsular_ligaments", 9
+"""The capsular-ligament element of each level (id 8 is the interspinous element of the split posterior arch,
+:mod:`mjjoint.tools.neck_failure`)."""
+GROUPS = (*LIGAMENTS, CAPSULE)
+"""The ligament groups of each level in the ligament file."""
+CAPSULE_SPAN_M = 2e-3
+"""Distance [m] between a capsule element's two attachment points, centred on the facet joint along the facet's
+normal: a choice of this project. The component law reads the points' displacements, not their distance: the span
+sets the line's direction (the signs σ, MODEL.md §5a, and the split of its preload) and the drawn tendon only."""
+
+
+def _level_fit(name: str, curves, source: str) -> tuple[LawFit, tuple[float, float], bool]:
+    """The group's corridor-bounded fit (:func:`ligament_fit`) and its data range; where that law leaves its rising
+    branch inside the range (a cubic cannot follow a curve that flattens: the capsules), the same fit with its
+    slope also held ≥ 0 on the corridor's deflections (``ForceBounds.rising``); the flag says which."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IdentifiabilityWarning)  # A5 = 0, as the physiological joint
+        fit, tested = ligament_fit(name, curves, source)
+        if fit.branch is not None and fit.branch.hi >= tested[1]:
+            return fit, tested, False
+        records, bounds, top = ligament_records(name, curves, source)
+        if bounds is None:
+            raise ValueError(f"{name} at {source}: its fit leaves its rising branch at "
+                             f"{fit.branch.hi if fit.branch else 0.0:.6g} m inside its data, and no corridor")
+        report = fit_records(records, units=unit_conversion.SI, within=dataclasses.replace(bounds, rising=True))
+    return report.pooled, (0.0, top), True
 
 
 def _group(name: str, level: str, curves) -> dict[str, Any]:
     n = len(data_curves(curves, ELEMENT_DATA[name], level))
     source = level if n >= MIN_LEVEL_SPECIMENS else POOLED
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", IdentifiabilityWarning)  # A5 = 0, as the physiological joint
-        fit, tested = ligament_fit(name, curves, source)
+    fit, tested, rising = _level_fit(name, curves, source)
+    sides = SIDES.get(name, 1)
     out: dict[str, Any] = {
-        "constants": [*(round(float(a), 6) for a in fit.constants[:4]), 0.0],
+        "constants": [*(round(float(a) * sides, 6) for a in fit.constants[:4]), 0.0],
         "tested_range": [round(v, 9) for v in tested],
         "fitted_on_level": source,
         "specimens_at_level": n,
@@ -65,6 +92,14 @@ def _group(name: str, level: str, curves) -> dict[str, Any]:
         "r2": round(fit.r2, 4), "rms_N": round(fit.rms, 3), "active_bounds": fit.active_bounds,
         "data": " + ".join(f"mattucci_{lig}" for lig in ELEMENT_DATA[name]),
     }
+    if rising:
+        out["rising_held"] = ("the corridor-bounded least squares leaves its rising branch inside the data's range: "
+                              "fitted with its slope also held >= 0 at the corridor's deflections")
+    if sides != 1:
+        out["sides"] = sides
+        out["constants_per_side"] = [*(round(float(a), 6) for a in fit.constants[:4]), 0.0]
+        out["sides_note"] = (f"the sagittal element stands for the left and the right ligament: its constants are "
+                             f"{sides} x one side's (the fit on the tested ligaments, each one side)")
     if source != level:
         out["reason"] = (f"{n} specimen(s) of this group at {level} (fewer than {MIN_LEVEL_SPECIMENS}): fitted on "
                          "the pooled curves of every level (each specimen and level one curve)")
@@ -74,10 +109,12 @@ def _group(name: str, level: str, curves) -> dict[str, Any]:
 def build_ligaments(curves=None) -> dict[str, Any]:
     """The ligament file's content (module docstring)."""
     curves = curves if curves is not None else load_ligament_curves()
-    levels = {name: {g: _group(g, name, curves) for g in LIGAMENTS} for name in level_names()}
+    levels = {name: {g: _group(g, name, curves) for g in GROUPS} for name in level_names()}
     return {
         "schema": SCHEMA,
-        "description": ("Per-level Eq 2.1 constants (SI: N, m) of the physiological neck's ligament groups. "
+        "description": ("Per-level Eq 2.1 constants (SI: N, m) of the physiological neck's ligament groups: "
+                        "Eddy's three (the posterior-arch group fitted on flavum + interspinous, no capsules) and "
+                        "the capsular ligaments, an element of their own (both sides in one sagittal element). "
                         "CALIBRATION on element data (Mattucci quasi-static ligament tests, "
                         "mjjoint/data/validation/mattucci_ligaments/), never proof. Generated by python -m "
                         "mjjoint.tools.neck_levels; do not edit by hand."),
@@ -116,21 +153,97 @@ def _with_calibration(chain_obj: dict[str, Any], ligaments: Mapping[str, Any],
     """Each level's ``calibration`` (informational: ``fitted_on``, the data sets its constants were fitted on)."""
     for level in chain_obj["levels"]:
         name = level["name"]
-        fitted = sorted({f"mattucci_{lig}" for g in LIGAMENTS for lig in ELEMENT_DATA[g]})
-        cal: dict[str, Any] = {"ligaments": {g: ligaments["levels"][name][g]["fitted_on_level"] for g in LIGAMENTS}}
+        fitted = sorted({f"mattucci_{lig}" for g in GROUPS for lig in ELEMENT_DATA[g]})
+        cal: dict[str, Any] = {"ligaments": {g: ligaments["levels"][name][g]["fitted_on_level"] for g in GROUPS}}
         if discs is not None:
             d = discs["levels"][name]
             cal["disc_factor"] = d["factor"]
             cal["disc_fitted_on"] = d["fitted_on"]
             if d["fitted_on"] == name:
                 fitted.append(data_set(name, "flexion"))
-        level["calibration"] = {"fitted_on": fitted, **cal}
+        level["calibration"] = {"fitted_on": fitted, **cal, **level.get("calibration", {})}
     return chain_obj
 
 
-def _neck_chain(factors: Mapping[str, float] | None = None) -> dict[str, Any]:
-    chain = anatomical_chain(_read(JOINT_FILE), _read(ANATOMY_FILE), _read(LIGAMENTS_FILE),
-                             description=NECK_DESCRIPTION)
+def _landmark(p: Sequence[float]) -> complex:
+    """A landmark (anterior, superior) [mm] of levels.json as a point (x posterior, y superior) [m], as a complex."""
+    return complex(-p[0], p[1]) * 1e-3
+
+
+def _placed(src: tuple[complex, complex], dst: tuple[complex, complex], p: complex) -> complex:
+    """``p`` carried by the similarity (turn, scale, shift) that takes the points ``src`` onto ``dst``."""
+    a = (dst[1] - dst[0]) / (src[1] - src[0])
+    return a * (p - src[0]) + dst[0]
+
+
+def capsule_geometry(chain_obj: Mapping[str, Any], k: int, anatomy: Mapping[str, Any]) -> dict[str, Any]:
+    """Level ``k``'s capsule element line (docs/CHAIN.md §9), in the level's frames [m].
+
+    Each vertebra's landmark frame (levels.json, ``landmarks_sagittal_mm``) is placed on the level by the similarity
+    that takes its midline A.L.L. and P.L.L. attachment points (``ligament_attachments_sagittal_mm``) onto the
+    level's A.L.L. and P.L.L. element points: the inferior vertebra's in the T1 frame, the superior vertebra's in
+    the T1 frame at the section 5.1 home. The joint centre is the mean of the inferior vertebra's superior facet
+    centre and the superior vertebra's inferior facet centre (``facet_centre_sagittal_mm``) so placed. The line is
+    the level's own facet normal at the home contact (the facet curves of the level, turned by its published facet
+    angle), :data:`CAPSULE_SPAN_M` long, centred on the joint centre; its C7 point re-expressed in the C7 facet
+    frame. The landmark set's own facet planes are not used (its two facets of one joint disagree by up to 25°)."""
+    from mjjoint_reference import parse_joint
+    from mjjoint_reference.joint.joint import frame_matrix
+
+    level = chain_obj["levels"][k]
+    entry = next(lv for lv in anatomy["levels"] if lv["name"] == level["name"])
+    inferior, superior = (anatomy["vertebrae"][entry[v]] for v in ("inferior", "superior"))
+    att = entry["ligament_attachments_sagittal_mm"]
+    j = parse_joint(level_joint(chain_obj, k))
+    y1, slope1, _ = j.t1_facet.derivatives(j.x23_0)
+    y2 = j.c7_facet.derivatives(j.x32_0)[0]
+    a, m = frame_matrix(j.alpha, 0.0, "exact"), frame_matrix(j.alpha, j.gamma_0, j.trig)
+    o3 = np.asarray(j.t1_facet_origin) + a @ np.array([j.x23_0, y1]) - m @ np.array([j.x32_0, y2])
+    el = {e.name: e for e in j.elements}
+    lines = ("anterior_longitudinal_ligament", "posterior_longitudinal_ligament")
+    on_t1 = tuple(complex(*el[n].t1_point) for n in lines)
+    on_c7 = tuple(complex(*(o3 + m @ np.asarray(el[n].c7_point))) for n in lines)
+    lower = _placed((_landmark(att["all"][0]), _landmark(att["pll"][0])), on_t1, _landmark(np.add(
+        inferior["landmarks_sagittal_mm"]["posterior_superior_vertebral_body"],
+        inferior["facet_centre_sagittal_mm"]["superior"])))
+    upper = _placed((_landmark(att["all"][1]), _landmark(att["pll"][1])), on_c7, _landmark(
+        superior["facet_centre_sagittal_mm"]["inferior"]))  # from its frame's origin, the posterior-inferior corner
+    centre = np.array([(lower + upper).real, (lower + upper).imag]) / 2.0
+    tangent = a @ np.array([1.0, slope1])
+    tangent = tangent / np.hypot(*tangent)
+    tangent = tangent if tangent[0] < 0.0 else -tangent  # up the facet plane, towards anterior (x2 < 0)
+    t1_point = centre - 0.5 * CAPSULE_SPAN_M * tangent
+    c7_point = np.linalg.solve(m, centre + 0.5 * CAPSULE_SPAN_M * tangent - o3)
+    return {"t1_point": [float(v) for v in t1_point], "c7_point": [float(v) for v in c7_point],
+            "joint_centre_t1_frame_m": [round(float(v), 9) for v in centre],
+            "facet_tangent_t1_frame": [round(float(v), 9) for v in tangent],
+            "landmark_facet_gap_m": round(abs(upper - lower), 9)}
+
+
+def with_capsules(chain_obj: Mapping[str, Any], anatomy: Mapping[str, Any],
+                  ligaments: Mapping[str, Any]) -> dict[str, Any]:
+    """A copy of the chain with each level's capsule element (:data:`CAPSULE`, id :data:`CAPSULE_ID`) on the line of
+    :func:`capsule_geometry`, its constants those of the ligament file (both sides), 1 N at its neutral state as
+    the level's other ligaments; each level's ``calibration.capsule_geometry`` records where the line comes from."""
+    out = copy.deepcopy(dict(chain_obj))
+    for k, level in enumerate(out["levels"]):
+        g = capsule_geometry(chain_obj, k, anatomy)
+        c = ligaments["levels"][level["name"]][CAPSULE]
+        level["elements"].append({"id": CAPSULE_ID, "name": CAPSULE, "kind": "tension", "t1_point": g.pop("t1_point"),
+                                  "c7_point": g.pop("c7_point"), "constants": list(c["constants"]),
+                                  "initial_force": 1.0, "tested_range": list(c["tested_range"])})
+        level.setdefault("calibration", {})["capsule_geometry"] = {
+            **g, "source": ("mjjoint/data/neck/anatomy/levels.json: the landmarks, facet centres and midline "
+                            "A.L.L./P.L.L. attachments of both vertebrae (cspinemodel), placed on the level by "
+                            "mjjoint.tools.neck_levels.capsule_geometry; the normal is the level's facet curve's")}
+    return out
+
+
+def _neck_chain(factors: Mapping[str, float] | None = None, capsules: bool = True) -> dict[str, Any]:
+    anatomy, ligaments = _read(ANATOMY_FILE), _read(LIGAMENTS_FILE)
+    chain = anatomical_chain(_read(JOINT_FILE), anatomy, ligaments, description=NECK_DESCRIPTION)
+    if capsules:
+        chain = with_capsules(chain, anatomy, ligaments)
     return scaled_discs(chain, factors or {})
 
 
