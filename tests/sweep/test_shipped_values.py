@@ -12,7 +12,9 @@ again when the impact run came to record the rigid facets' accelerations and for
 soft constraint's (``mjjoint/engine/exact_facets.py``, docs/MODEL.md §17.4; the trajectory unchanged): the values of
 the acceleration level move by at most 2.5e-5 of themselves (Fx's minimum; the facet force peaks 2.0e-5, Fz's maximum
 9.7e-6, the Nij 6.8e-6), the facet-tension warnings' forces in their fifth digit, the NIC, the noise of a neck at rest,
-from 2.1e-9 to −1.2e-8 m²/s².
+from 2.1e-9 to −1.2e-8 m²/s². The Chapter V values were recorded again on the development machine whose CPU kernels
+``tests/recorded_versions.py`` names (the first recording's machine chose other kernels): every value within 9.1e-13
+of itself (γ's history), two cases' Newton iteration counts by one (127 → 128, 121 → 120).
 """
 
 from __future__ import annotations
