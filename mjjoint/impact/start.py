@@ -18,10 +18,12 @@ wrench), the same way whatever the run's time step:
   on the physiological neck with its two-joint upper neck the uncapped steps leave for the folded chain;
 * **a continuation from home** where that Newton's method does not converge (:func:`_continued`): the residual less
   ``(1 − s)`` times its value at home, zero at home, solved at s = 1/4, 2/4, …, 1 (then in 8, 16, 32 steps), each
-  solution the next one's start. Measured on the physiological neck with every P.L.L. on its law through failure
-  (docs/CHAIN.md §9): Newton from home wanders (its residual 30 … 9e4 N over 30 iterations; the laws are slack
-  0.02–0.06 mm below home) and the continuation in 4 steps rests; on the shipped neck, whose plain Newton converges
-  and is kept bit for bit, the continuation in 4 steps lands in the same rest state (positions 2.9e-15 apart);
+  solution the next one's start. Measured on the physiological neck before its capsules with every P.L.L. on its
+  law through failure (docs/CHAIN.md §9): Newton from home wandered (its residual 30 … 9e4 N over 30 iterations;
+  the laws are slack 0.02–0.06 mm below home) and the continuation in 4 steps rested (with the capsules Newton
+  converges there; a Newton held to 5 iterations on the shipped neck needs the continuation: a test); on the
+  shipped neck, whose plain Newton converges and is kept bit for bit, the continuation in 4 steps lands in the
+  same rest state (positions 2.9e-15 apart);
 * **a stability check.** The smallest eigenvalue of ``M⁻¹ K`` at the start (K = −∂(M q̈)/∂q by central
   differences) is the square of the slowest free vibration's angular frequency; a negative one means the start is
   an unstable equilibrium (the physiological neck's −12.0°: ω² = −4.95 s⁻²; its stable one, −16.3°, is not reached

@@ -76,10 +76,13 @@ _S = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 #: Newton's method of the static start: its largest number of iterations, and the step (relative to the chain's
 #: size for q, in rad for ψ) below which it has converged.
-STATIC_ITERATIONS, STATIC_STEP_TOL = 40, 1e-13
+STATIC_ITERATIONS, STATIC_STEP_TOL = 100, 1e-13
 #: The largest Newton step of the static start (relative to the chain's size for q, in rad for ψ): a longer one is
 #: shortened to it (from home the physiological neck's first steps would leave the facets' arcs).
 STATIC_MAX_STEP = 0.05
+#: Halvings of a static-start Newton step at most, until the residual's 2-norm falls (backtracking; from home the
+#: muscled neck's first stage took 187 capped steps without, 76 with).
+STATIC_HALVINGS = 6
 
 
 def _cross(a, b):
@@ -504,20 +507,22 @@ class HeadNeckDynamics:
             z, iterations = np.concatenate([y[:self.n_accel].reshape(-1)[self._kept()]]), iterations + steps
         return y, residual, iterations
 
+    def _rest_accelerations(self, z: np.ndarray) -> np.ndarray:
+        """The accelerations of the contact coordinates and ψ at rest at ``z`` with T1 held."""
+        return self.rhs(self.embed(z), HELD)[self.n_accel:2 * self.n_accel][self._kept()]
+
     def _kept(self) -> np.ndarray:
         """The contact coordinates and the hinges' rotations among the positions (no gaps)."""
         n, c, k = self.n, self.chain.coords, self.k
         return np.concatenate([np.arange(c * n).reshape(n, c)[:, :2].ravel(), c * n + np.arange(k)])
 
     def _newton(self, z: np.ndarray) -> tuple[np.ndarray, float, int]:
-        """Newton's method of :meth:`static_start` from ``z`` (contact coordinates, ψ)."""
+        """Newton's method of :meth:`static_start` from ``z`` (contact coordinates, ψ): each step capped at
+        :data:`STATIC_MAX_STEP`, then halved until the residual falls (at most :data:`STATIC_HALVINGS` times)."""
         n, k = self.n, self.k
         scale = np.concatenate([np.full(2 * n, self.size), np.ones(k)])
 
-        kept = self._kept()
-
-        def accelerations(zz: np.ndarray) -> np.ndarray:
-            return self.rhs(self.embed(zz), HELD)[self.n_accel:2 * self.n_accel][kept]
+        accelerations = self._rest_accelerations
 
         r = accelerations(z)
         h = 1e-7 * scale
@@ -529,8 +534,15 @@ class HeadNeckDynamics:
                 jac[:, i] = (accelerations(z + e) - accelerations(z - e)) / (2 * h[i])
             step = np.linalg.solve(jac, r)
             step *= min(1.0, STATIC_MAX_STEP / float(np.max(np.abs(step) / scale)))  # no leap off the facets' arcs
-            z = z - step
-            r = accelerations(z)
+            norm = float(np.linalg.norm(r))
+            for _ in range(STATIC_HALVINGS):  # backtracking: halve the step until the residual falls
+                trial = accelerations(z - step)
+                if float(np.linalg.norm(trial)) < norm:
+                    break
+                step = 0.5 * step
+            else:
+                trial = accelerations(z - step)
+            z, r = z - step, trial
             if np.max(np.abs(step) / scale) < STATIC_STEP_TOL:
                 return self.embed(z), float(np.max(np.abs(r))), iteration
         raise ConvergenceError(0, 0.0, f"no static equilibrium under gravity with T1 held: Newton's step still "

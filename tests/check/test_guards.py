@@ -22,8 +22,8 @@ RAMP = units.loads(np.column_stack([_RAW.t, _RAW.F13, _RAW.F23, _RAW.M3]), "lb-i
 
 def test_an_engine_step_that_did_not_converge_is_an_error():
     columns = {"t": np.array([0.0, 0.1, 0.2]), "converged": np.array([1.0, 0.0, 1.0]),
-               "residual_inf": np.array([0.0, 3.0, 0.0])}
-    with pytest.raises(ConvergenceError, match="engine: load step 1") as info:
+               "residual_inf": np.array([0.0, 3.0, 0.0]), "iterations": np.array([4.0, 60.0, 3.0])}
+    with pytest.raises(ConvergenceError, match=r"engine: load step 1 .* after 60 Newton iterations") as info:
         _check_engine_converged(columns)
     assert info.value.step == 1
 

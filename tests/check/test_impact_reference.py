@@ -200,14 +200,14 @@ def test_engine_and_reference_agree_with_c1_a_body_and_a_wrong_c1_is_found(tmp_p
 
 @pytest.mark.slow
 def test_the_physiological_neck_on_its_two_joint_upper_neck_agrees_with_the_reference_in_the_nbdl_pulse():
-    """The shipped physiological scene: both sides find the same static start (C0-C1 −1.46°, C1-C2 −0.79°) and
+    """The shipped physiological scene: both sides find the same static start (C0-C1 −1.51°, C1-C2 −0.82°) and
     the first 10 ms of the NBDL pulse agree within the bound."""
     scene = Scene(str(scene_path("head_neck_physio.xml")))
     path = data_path(NBDL_PULSE)
     engine = run_impact(scene, read_pulse(path), duration=0.01).columns
     description = head_neck_description(scene.model)
     reference = reference_impact(description, path, duration=float(engine["t"][-1])).columns
-    for joint, deg in (("c0c1_rot_deg", -1.46), ("c1c2_rot_deg", -0.79)):
+    for joint, deg in (("c0c1_rot_deg", -1.51), ("c1c2_rot_deg", -0.82)):
         assert engine[joint][0] == pytest.approx(deg, abs=0.01)
         assert abs(engine[joint][0] - reference[joint][0]) < 1e-5
     result = compare_impact(engine, reference, BOUNDS["dynamic_circle"], column_floors(description["head"]))

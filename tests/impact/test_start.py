@@ -89,34 +89,21 @@ def test_a_run_leaves_the_callers_model_options_as_they_were(monkeypatch):
     assert _same(_options(scene.model), before)
 
 
-@pytest.fixture(scope="module")
-def pll_scene(tmp_path_factory) -> str:
-    """The ``pll`` variant of the physiological neck (:mod:`mjjoint.tools.neck_failure`: every level's P.L.L. on its
-    law through failure), its scene built as ``mjjoint chain`` builds it."""
-    import json
+def test_where_newton_from_home_does_not_converge_the_start_is_continued_from_home(monkeypatch):
+    """Newton's method from home reaches the physiological neck's rest in 7 iterations; allowed 5, it stops short
+    (max |M q̈| 7.4 N) and the continuation from home (docs/CHAIN.md §9) finds the same rest state (measured 7e-15
+    apart). Without the continuation the start fails, saying how. (The pll variant of the neck before its capsules
+    needed it with the full 30 iterations: its residual jumped between 30 and 9e4 N.)"""
+    import functools
 
-    from mjjoint.cli.app import main
-    from mjjoint.resources import data_path
-    from mjjoint.tools.neck_failure import BASE, pll_variant
-    from mjjoint.validation.failure_laws import LAWS_FILE
-
-    folder = tmp_path_factory.mktemp("pll")
-    description = json.loads(scene_path(f"{BASE}.json").read_text(encoding="utf-8"))
-    laws = json.loads(data_path(LAWS_FILE).read_text(encoding="utf-8"))["laws"]
-    (folder / "pll.json").write_text(json.dumps(pll_variant(description, laws)), encoding="utf-8")
-    assert main(["chain", str(folder / "pll.json"), "--out", str(folder / "pll.xml")]) == 0
-    return str(folder / "pll.xml")
-
-
-def test_where_newton_from_home_wanders_the_start_is_continued_from_home(pll_scene, monkeypatch):
-    """Newton's method from home does not converge on the pll variant (its residual jumps between 30 and 9e4 over
-    30 iterations: the laws through failure are slack 0.02-0.06 mm below home); the continuation from home finds the
-    rest state (docs/CHAIN.md §9). Without it the start fails, saying how."""
+    import mjjoint.impact.run as run
     import mjjoint.impact.start as start
     from mjjoint.errors import ConvergenceError
 
-    case = ImpactCase(Scene(pll_scene), STILL, timestep=1e-5)
-    assert case.start_residual < 1e-6 and case.start_omega2 < 0.0  # measured 6.5e-8 N; -29.3 1/s^2: unstable
+    rest, _ = _start("head_neck_physio.xml", 1e-5)
+    monkeypatch.setattr(run, "solve_static_start", functools.partial(start.solve_static_start, max_iter=5))
+    q, case = _start("head_neck_physio.xml", 1e-5)
+    assert case.start_residual < 1e-6 and np.max(np.abs(q - rest)) < 1e-10
     monkeypatch.setattr(start, "_continued", lambda *args: None)
-    with pytest.raises(ConvergenceError, match=r"after 30 Newton iterations, nor by continuation from home"):
-        ImpactCase(Scene(pll_scene), STILL, timestep=1e-5)
+    with pytest.raises(ConvergenceError, match=r"after 5 Newton iterations, nor by continuation from home"):
+        _start("head_neck_physio.xml", 1e-5)

@@ -133,13 +133,14 @@ def test_validate_judges_every_level_of_the_neck(capsys):
     assert judged == {"C3-C4", "C4-C5", "C5-C6", "C6-C7", "C7-T1"}  # C2-C3: no data, informative only
     assert {c["name"].split()[1] for c in doc["informative"]} == {"C2-C3"}
     elements = [c for c in doc["comparisons"] if c["name"].startswith("element")]
-    # the levels' own Mattucci corridors where 3 specimens give one: C3-C4 A.L.L., P.L.L.; C5-C6 P.L.L.; C7-T1 all
+    # the levels' own Mattucci corridors where 3 specimens give one: C3-C4 A.L.L., P.L.L., capsules; C5-C6 P.L.L.,
+    # capsules; C7-T1 all four groups
     assert {" ".join(c["name"].split()[1:3]) for c in elements} == {
-        "C3-C4 anterior_longitudinal_ligament", "C3-C4 posterior_longitudinal_ligament",
-        "C5-C6 posterior_longitudinal_ligament", "C7-T1 anterior_longitudinal_ligament",
-        "C7-T1 posterior_longitudinal_ligament", "C7-T1 posterior_arch_ligaments"}
-    assert {c["role"] for c in elements} == {"fitted"} and len(elements) == 71
-    assert rc == ExitCode.OK and doc["verdict"] == "PASS" and doc["counts"]["inside"] == 42 + 71
+        "C3-C4 anterior_longitudinal_ligament", "C3-C4 posterior_longitudinal_ligament", "C3-C4 capsular_ligaments",
+        "C5-C6 posterior_longitudinal_ligament", "C5-C6 capsular_ligaments", "C7-T1 anterior_longitudinal_ligament",
+        "C7-T1 posterior_longitudinal_ligament", "C7-T1 posterior_arch_ligaments", "C7-T1 capsular_ligaments"}
+    assert {c["role"] for c in elements} == {"fitted"} and len(elements) == 122  # 71 + 51 capsule points
+    assert rc == ExitCode.OK and doc["verdict"] == "PASS" and doc["counts"]["inside"] == 42 + 122
 
 
 def test_a_moment_the_solver_does_not_reach_is_not_computed_exit_3(capsys):
