@@ -22,8 +22,11 @@ and its wall time (the engine's dt convergence, docs/VALIDATION.md §7). Run:
 start, steps, output rows), the impact sweep's scaling (:func:`scaling`: ``cases_per_s`` and ``impact_sweep_scaling``,
 cases per second on a worker process per core against one core), and its last line is ``impact_wall_s: T``, the wall
 time of a run at ``mjjoint impact``'s default setting (:data:`mjjoint.impact.run.DEFAULT_SETTING`, chosen by
-``benchmarks/impact_precision.py``; the whole run_impact: static start, steps, outputs; the precise RK4 1e-5 s run's and
-the Euler run's are the lines before, ``impact_wall_s_precise`` and ``impact_wall_s_euler``).
+``benchmarks/impact_precision.py``; the whole run_impact: static start, steps, outputs), the least of :data:`REPEATS`
+runs interleaved with the other settings' (:func:`interleaved`; the precise RK4 1e-5 s run's, the fixed run's and the
+Euler run's are the lines before, ``impact_wall_s_precise``, ``impact_wall_s_fixed`` and ``impact_wall_s_euler``).
+It also runs the muscled scene (``assets/head_neck_muscle.xml``) at the fixed and the default setting: its run stops
+where the neck folds (the line says when), and ``impact_wall_s_muscle`` is the default run's wall time.
 ``--scaling-only`` runs only the sweep's scaling.
 """
 
@@ -62,11 +65,14 @@ from mjjoint.sweep.impact_spec import SCHEMA, parse_impact_sweep
 STEPS = (2e-5, 1.5e-5, 1.25e-5, 1e-5, 5e-6)
 """RK4 time steps of ``--convergence`` [s] (Euler: the last two)."""
 KEYS = ("head_rot_deg", "Fz", "My")
+REPEATS = 3
+"""Runs of each setting, interleaved; its wall time is the least (:func:`interleaved`)."""
 
 
-def impact(timestep: float = DEFAULT_TIMESTEP, integrator: str = "RK4", safety: float | None = None):
+def impact(timestep: float = DEFAULT_TIMESTEP, integrator: str = "RK4", safety: float | None = None,
+           scene_name: str = "head_neck.xml"):
     pulse = read_pulse(data_path(NBDL_PULSE))
-    scene = Scene(str(scene_path("head_neck.xml")))
+    scene = Scene(str(scene_path(scene_name)))
     start = time.perf_counter()
     result = run_impact(scene, pulse, timestep=timestep, integrator=integrator, step_safety=safety)
     return result, time.perf_counter() - start
@@ -95,6 +101,25 @@ def figures(result) -> dict[str, float]:
     out["NIC [m2/s2]"] = s["nic"]["max_m2_s2"]
     out.update({f"{k} rotation peak [deg]": v for k, v in s["level_rotation_peak_deg"].items()})
     return out
+
+
+def interleaved(settings: dict[str, dict], repeats: int = REPEATS) -> dict[str, tuple]:
+    """Each setting's run (:func:`impact`'s keywords) ``repeats`` times, the settings taking turns, and its least
+    wall time: what the code costs, the machine's neighbours' share least (on this shared virtual machine one
+    setting's wall time varies by half from run to run). Each repeat's columns are checked to be the first's, bit for
+    bit; prints every run's wall time."""
+    walls: dict[str, list[float]] = {name: [] for name in settings}
+    results: dict = {}
+    for _ in range(repeats):
+        for name, kwargs in settings.items():
+            result, wall = impact(**kwargs)
+            walls[name].append(wall)
+            first = results.setdefault(name, result)
+            if any(not np.array_equal(first.columns[k], result.columns[k], equal_nan=True) for k in first.columns):
+                raise SystemExit(f"{name}: a repeated run's columns differ from the first's")
+    for name, w in walls.items():
+        print(f"wall times of {repeats} interleaved runs, {name}: {', '.join(f'{v:.2f}' for v in w)} s")
+    return {name: (results[name], min(walls[name])) for name in settings}
 
 
 def line(label: str, result, wall: float) -> float:
@@ -320,15 +345,29 @@ def main() -> None:
             if (integrator, dt) != ("RK4", STEPS[-1]):
                 print(f"{integrator} dt {dt:g} s vs RK4 {STEPS[-1]:g} s: {deviation(r.columns, finest)}; wall "
                       f"{wall:.2f} s")
-    rk4, wall_rk4 = impact()
-    fixed, wall_fixed = impact(FIXED_SETTING.timestep, FIXED_SETTING.integrator)
-    chosen, wall_chosen = impact(DEFAULT_SETTING.timestep, DEFAULT_SETTING.integrator, DEFAULT_SETTING.safety)
-    euler, wall_euler = impact(integrator="Euler")
+    runs = interleaved({
+        "precise": dict(), "fixed": dict(timestep=FIXED_SETTING.timestep, integrator=FIXED_SETTING.integrator),
+        "default": dict(timestep=DEFAULT_SETTING.timestep, integrator=DEFAULT_SETTING.integrator,
+                        safety=DEFAULT_SETTING.safety),
+        "euler": dict(integrator="Euler"),
+        "muscled fixed": dict(timestep=FIXED_SETTING.timestep, integrator=FIXED_SETTING.integrator,
+                              scene_name="head_neck_muscle.xml"),
+        "muscled default": dict(timestep=DEFAULT_SETTING.timestep, integrator=DEFAULT_SETTING.integrator,
+                                safety=DEFAULT_SETTING.safety, scene_name="head_neck_muscle.xml")})
+    (rk4, wall_rk4), (fixed, wall_fixed), (chosen, wall_chosen) = runs["precise"], runs["fixed"], runs["default"]
+    (euler, wall_euler), (muscled_fixed, wall_muscled_fixed) = runs["euler"], runs["muscled fixed"]
+    muscled, wall_muscled = runs["muscled default"]
     print("head_neck.xml, NBDL 15 g mean pulse, one process:")
     line("table RK4", rk4, wall_rk4)
     line("table Euler", euler, wall_euler)
     line("fixed", fixed, wall_fixed)
     line("default", chosen, wall_chosen)
+    print("head_neck_muscle.xml (the muscled neck; its run stops where the neck folds), the same pulse:")
+    line("fixed", muscled_fixed, wall_muscled_fixed)
+    line("default", muscled, wall_muscled)
+    muscled_ms = float(muscled.columns["t"][-1]) * 1e3
+    print(f"muscled default: wall {wall_muscled / wall_muscled_fixed:.2f}x the fixed {FIXED_SETTING.name}; "
+          f"{muscled_ms:.1f} ms simulated ({'stopped: ' + muscled.stop_reason if muscled.diverged else 'whole pulse'})")
     print(f"default setting {DEFAULT_SETTING.name} (within {DEFAULT_SETTING.accuracy:g} of range, measured "
           f"{DEFAULT_SETTING.measured:.3g}; benchmarks/impact_precision.py): wall {wall_chosen / wall_rk4:.2f}x the "
           f"precise RK4 1e-5 s, {wall_chosen / wall_fixed:.2f}x the fixed {FIXED_SETTING.name}; steps "
@@ -343,6 +382,7 @@ def main() -> None:
     print(f"impact_wall_s_euler: {wall_euler:.2f}")
     print(f"impact_wall_s_precise: {wall_rk4:.2f}")
     print(f"impact_wall_s_fixed: {wall_fixed:.2f}")
+    print(f"impact_wall_s_muscle: {wall_muscled:.2f} ({muscled_ms:.1f} ms simulated)")
     print(f"impact_wall_s: {wall_chosen:.2f}")
 
 

@@ -5,6 +5,11 @@ arithmetic through numpy, scipy and MuJoCo; a new release of any of them may cha
 so the last printed digit. What must not change is the meaning:
 
 * numbers agree to :data:`RTOL` relative (``|a - b| <= RTOL * max(|a|, |b|)``; NaN only against NaN);
+* with ``rounded`` (a file whose numbers were rounded before they were written, regenerated off the versions its
+  numbers were recorded with: ``tests/recorded_versions.py``), a JSON float may also lie one unit of its last
+  printed decimal from the other (the finer-printed one's): a value a hair from a rounding boundary lands on either
+  side of it (a per-side capsule constant written to 6 decimals, 56904.647882 against 56904.647881, on the oldest
+  supported numpy and scipy);
 * in JSON (nested dicts and lists) keys, lengths and strings agree exactly, numbers as above;
 * in a text file (MJCF) everything between the numbers agrees exactly, the numbers as above;
 * arrays (a compiled model's fields) agree in shape, their elements as above.
@@ -37,6 +42,22 @@ def _close(a: float, b: float, rtol: float) -> bool:
     return a == b or abs(a - b) <= rtol * max(abs(a), abs(b))
 
 
+def _printed_unit(x: float) -> float:
+    """One unit of the last decimal of ``repr(x)`` (Python's shortest round-trip form: a number rounded to d decimals
+    prints with at most d), e.g. 1e-6 for 56904.647882 and 1e-7 for 1.5e-06."""
+    mantissa, _, exponent = repr(float(x)).lower().partition("e")
+    decimals = len(mantissa.partition(".")[2])
+    return 10.0 ** (int(exponent or 0) - decimals)
+
+
+def _one_printed_unit(a: float, b: float) -> bool:
+    """Whether ``a`` and ``b`` lie at most one unit of the finer-printed one's last decimal apart (a rounding
+    boundary straddled); a small relative slack absorbs the unit's own binary rounding."""
+    if not (math.isfinite(a) and math.isfinite(b)):
+        return False
+    return abs(a - b) <= min(_printed_unit(a), _printed_unit(b)) * (1.0 + 1e-6)
+
+
 def _text_differences(got: str, want: str, rtol: float, where: str) -> list[str]:
     """Text parts exact, number tokens at ``rtol`` (``re.split`` with a group: numbers at the odd indices)."""
     a, b = _NUMBER.split(got), _NUMBER.split(want)
@@ -51,16 +72,19 @@ def _text_differences(got: str, want: str, rtol: float, where: str) -> list[str]
     return found
 
 
-def differences(got, want, rtol: float = RTOL, where: str = "", text_numbers: bool = False) -> list[str]:
+def differences(got, want, rtol: float = RTOL, where: str = "", text_numbers: bool = False,
+                rounded: bool = False) -> list[str]:
     """Every difference of meaning between ``got`` and ``want`` (JSON-like values or arrays), as readable lines.
 
-    Strings are compared exactly unless ``text_numbers`` (then the numbers inside them at ``rtol``).
+    Strings are compared exactly unless ``text_numbers`` (then the numbers inside them at ``rtol``). ``rounded``: a
+    float (not an int) may also lie one unit of its last printed decimal away (module docstring).
     """
     here = where or "<top>"
     if isinstance(got, Mapping) and isinstance(want, Mapping):
         if set(got) != set(want):
             return [f"{here}: keys {sorted(set(got) ^ set(want))} in one only"]
-        return [d for key in want for d in differences(got[key], want[key], rtol, f"{where}.{key}", text_numbers)]
+        return [d for key in want for d in differences(got[key], want[key], rtol, f"{where}.{key}", text_numbers,
+                                                       rounded)]
     if isinstance(got, np.ndarray) or isinstance(want, np.ndarray):
         a, b = np.asarray(got, dtype=float), np.asarray(want, dtype=float)
         if a.shape != b.shape:
@@ -74,7 +98,7 @@ def differences(got, want, rtol: float = RTOL, where: str = "", text_numbers: bo
         if len(got) != len(want):
             return [f"{here}: {len(got)} items against {len(want)}"]
         return [d for k, (x, y) in enumerate(zip(got, want, strict=True))
-                for d in differences(x, y, rtol, f"{where}[{k}]", text_numbers)]
+                for d in differences(x, y, rtol, f"{where}[{k}]", text_numbers, rounded)]
     if isinstance(got, str) and isinstance(want, str):
         if text_numbers:
             return _text_differences(got, want, rtol, here)
@@ -82,7 +106,12 @@ def differences(got, want, rtol: float = RTOL, where: str = "", text_numbers: bo
     numbers = (int, float, np.integer, np.floating)
     if isinstance(got, bool) or isinstance(want, bool) or not (isinstance(got, numbers) and isinstance(want, numbers)):
         return [] if type(got) is type(want) and got == want else [f"{here}: {got!r} against {want!r}"]
-    return [] if _close(float(got), float(want), rtol) else [f"{here}: {got!r} against {want!r}"]
+    if _close(float(got), float(want), rtol):
+        return []
+    if rounded and isinstance(got, float | np.floating) and isinstance(want, float | np.floating) \
+            and _one_printed_unit(float(got), float(want)):
+        return []
+    return [f"{here}: {got!r} against {want!r}"]
 
 
 def _assert_none(found: list[str], what: str) -> None:
@@ -90,9 +119,10 @@ def _assert_none(found: list[str], what: str) -> None:
                        + "; ".join(found[:_SHOWN]))
 
 
-def assert_same_json(got, want, what: str = "JSON") -> None:
-    """Two JSON values (parsed): the same keys, lengths and strings; numbers at :data:`RTOL`."""
-    _assert_none(differences(got, want), what)
+def assert_same_json(got, want, what: str = "JSON", rounded: bool = False) -> None:
+    """Two JSON values (parsed): the same keys, lengths and strings; numbers at :data:`RTOL` (``rounded``: or one
+    unit of a float's last printed decimal apart, module docstring)."""
+    _assert_none(differences(got, want, rounded=rounded), what)
 
 
 def assert_same_text(got: str, want: str, what: str = "text") -> None:

@@ -70,3 +70,21 @@ def test_compiled_models_compare_their_arrays():
         assert_same_arrays(a, b, ("tendon_user", "body_pos"))
     with pytest.raises(AssertionError, match="shape"):
         assert_same_json(np.zeros(3), np.zeros(4))
+
+
+def test_a_rounded_file_s_number_may_straddle_its_rounding_by_one_unit_and_no_more():
+    """With ``rounded`` a float written to 6 decimals may land one unit of that decimal away (a value a hair from
+    the boundary on another numpy); two units, an int, or a number printed in full do not pass."""
+    want = {"constants": [56904.647882, 1.5e-06, 0.9876], "specimens": 6}
+    assert_same_json({"constants": [56904.647881, 1.6e-06, 0.9877], "specimens": 6}, want, rounded=True)
+    for key, value in (("constants", [56904.64788, 1.5e-06, 0.9876]),  # 2 units of the finer printing
+                       ("constants", [56904.647884, 1.5e-06, 0.9876]),
+                       ("constants", [56904.647882, 1.7e-06, 0.9876]),
+                       ("specimens", 7)):
+        with pytest.raises(AssertionError):
+            assert_same_json({**want, key: value}, want, rounded=True)
+    with pytest.raises(AssertionError):  # without it: the straddle is a difference
+        assert_same_json({**want, "constants": [56904.647881, 1.5e-06, 0.9876]}, want)
+    full = 0.12345678901234566
+    with pytest.raises(AssertionError):  # a number printed in full: its unit is 1e-17, RTOL rules
+        assert_same_json([full * (1 + 1e-11)], [full], rounded=True)

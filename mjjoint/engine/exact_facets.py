@@ -63,14 +63,18 @@ def facet_rows(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
 @dataclass(frozen=True)
 class ExactFacets:
     """The rigid facets' solution at one state: ``qacc`` (nv,), the facet rows of ``efc_force`` (``rows``) and their
-    multipliers ``force`` (MuJoCo's sign: ``qfrc_constraint = Jᵀ efc_force``), ``jdot`` each row's ``J̇q̇``, and
-    ``qfrc_constraint`` (nv,) with them."""
+    multipliers ``force`` (MuJoCo's sign: ``qfrc_constraint = Jᵀ efc_force``), ``jdot`` each row's ``J̇q̇``,
+    ``qfrc_constraint`` (nv,) with them, and what the solve was made of: the rows' Jacobian ``J`` (rows, nv) and
+    ``minv_jt`` (rows, nv), each row of ``J`` times ``M⁻¹`` (:class:`mjjoint.impact.step_bound.DampingRate` takes
+    them at the same state)."""
 
     qacc: np.ndarray
     rows: np.ndarray
     force: np.ndarray
     jdot: np.ndarray
     qfrc_constraint: np.ndarray
+    J: np.ndarray
+    minv_jt: np.ndarray
 
 
 def exact_facet_accelerations(model: mujoco.MjModel, data: mujoco.MjData, scratch: mujoco.MjData | None = None
@@ -84,12 +88,12 @@ def exact_facet_accelerations(model: mujoco.MjModel, data: mujoco.MjData, scratc
     minv_f = np.empty((1, model.nv))
     mujoco.mj_solveM(model, data, minv_f, f[None, :])
     if rows.size == 0:  # every facet open (contact mode)
-        return ExactFacets(minv_f[0], rows, np.zeros(0), np.zeros(0), other)
+        return ExactFacets(minv_f[0], rows, np.zeros(0), np.zeros(0), other, J, np.empty((0, model.nv)))
     jdot = tendon_jdots(model, data, model.eq_obj1id[data.efc_id[rows]], scratch)
     minv_jt = np.empty((rows.size, model.nv))
     mujoco.mj_solveM(model, data, minv_jt, np.ascontiguousarray(J))
     force = np.linalg.solve(J @ minv_jt.T, -jdot - J @ minv_f[0])
-    return ExactFacets(minv_f[0] + force @ minv_jt, rows, force, jdot, other + J.T @ force)
+    return ExactFacets(minv_f[0] + force @ minv_jt, rows, force, jdot, other + J.T @ force, J, minv_jt)
 
 
 @contextmanager

@@ -46,7 +46,7 @@ import mujoco
 import numpy as np
 
 from mjjoint.engine.dynamic import INTEGRATORS
-from mjjoint.engine.exact_facets import exact_outputs
+from mjjoint.engine.exact_facets import ExactFacets, exact_outputs
 from mjjoint.engine.facet_switch import stepping
 from mjjoint.engine.level_states import LevelStates
 from mjjoint.engine.scene import Scene
@@ -422,6 +422,9 @@ class ImpactCase:
         self._oc = m.site(OC_SITE).id
         self._scratch = mujoco.MjData(m)
         """A spare data of the scene's model (the facets' J̇q̇ at each output row, :func:`exact_outputs`)."""
+        self._facets: ExactFacets | None = None
+        """The rigid facets' solve at the last recorded row's state (:meth:`_raw_row`), which the next interval's
+        stability bound starts from (its rows' ``J`` and ``M⁻¹Jᵀ``: :meth:`steps_to`)."""
         self._qpos = {k: int(m.jnt_qposadr[m.joint(k).id]) for k in BASE_JOINTS}
         self._level_keys = [(f"L{k}.rot_deg", f"L{k}.F8", [f"L{k}.{e.name}" for e in level.joint.elements],
                              level.joint.gamma) for k, level in enumerate(scene.levels, start=1)]
@@ -480,7 +483,7 @@ class ImpactCase:
         if self._damping is None:
             n = max(1, round(span / self.timestep))
             return n, span / n
-        bounded = bounded_step(self._damping(self.scene.data), self.step_safety, self.timestep)
+        bounded = bounded_step(self._damping(self.scene.data, self._facets), self.step_safety, self.timestep)
         n = max(1, math.ceil(span / bounded * (1.0 - 1e-12)))  # no step above the bounded one
         set_softness(self.scene.model, 2.0 * span / n)
         return n, span / n
@@ -524,7 +527,7 @@ class ImpactCase:
         mujoco.mj_forward(m, d)
         raw = np.empty(self._width)
         lay = self._layout
-        with exact_outputs(m, d, self._scratch):  # the rigid facets' accelerations and F8 at this state
+        with exact_outputs(m, d, self._scratch) as self._facets:  # the rigid facets' accelerations and F8 here
             mujoco.mj_rnePostConstraint(m, d)
             for (kind, ident), part in zip(self._accelerations, ("acc_head", "acc_oc", "acc_t1"), strict=True):
                 mujoco.mj_objectAcceleration(m, d, kind, ident, raw[lay[part]], 0)

@@ -20,7 +20,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from mjjoint.engine.exact_facets import facet_rows
+from mjjoint.engine.exact_facets import ExactFacets, facet_rows
 
 __all__ = ["DIFFERENCE", "ITERATIONS", "REAL_AXIS", "DampingRate", "bounded_step"]
 
@@ -52,19 +52,25 @@ class DampingRate:
         self.m, self.work = m, mujoco.MjData(m)
         self.v = np.ones(m.nv)
 
-    def __call__(self, d: mujoco.MjData) -> float:
+    def __call__(self, d: mujoco.MjData, facets: ExactFacets | None = None) -> float:
         """``r`` at the state of ``d`` (forwarded: its mass matrix factor and constraint rows current); ``d`` is not
-        changed."""
+        changed. ``facets``: the rigid facets' solve at this same state (its rows' ``J`` and ``M⁻¹Jᵀ``, the same
+        numbers as made here), or None to make them."""
         m, w = self.m, self.work
-        rows = facet_rows(m, d)
-        J = d.efc_J.reshape(d.nefc, m.nv)[rows]  # dense: Scene sets mjJAC_DENSE
-        minv_jt = np.empty((rows.size, m.nv))
-        if rows.size:
-            mujoco.mj_solveM(m, d, minv_jt, np.ascontiguousarray(J))
+        if facets is None:
+            rows = facet_rows(m, d)
+            J = d.efc_J.reshape(d.nefc, m.nv)[rows]  # dense: Scene sets mjJAC_DENSE
+            minv_jt = np.empty((rows.size, m.nv))
+            if rows.size:
+                mujoco.mj_solveM(m, d, minv_jt, np.ascontiguousarray(J))
+        else:
+            J, minv_jt = facets.J, facets.minv_jt
+        held_rows = J.shape[0] > 0
+        if held_rows:
             schur = J @ minv_jt.T
 
         def held(x: np.ndarray) -> np.ndarray:  # P x: x less what moves the facets' rows
-            return x - minv_jt.T @ np.linalg.solve(schur, J @ x) if rows.size else x
+            return x - minv_jt.T @ np.linalg.solve(schur, J @ x) if held_rows else x
 
         mujoco.mj_copyData(w, m, d)
         v, rate = held(self.v), 0.0

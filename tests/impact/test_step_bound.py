@@ -69,6 +69,26 @@ def test_the_power_iteration_finds_the_constrained_damping_s_largest_rate(t_end)
     case.restore()
 
 
+def test_the_rate_from_the_rows_facet_solve_is_the_rate_made_from_the_data_to_the_bit():
+    """A run hands the bound the rigid facets' solve of its last row (their J and M^-1 J^T at that state): the rate
+    and its iterate are the ones made from the data alone, bit for bit, at 90 ms (the facets held)."""
+    case = ImpactCase(Scene(str(scene_path("head_neck.xml"))), read_pulse(data_path(NBDL_PULSE)), timestep=1e-4,
+                      step_safety=0.8, duration=0.09)
+    m, d = case.scene.model, case.scene.data
+    case.arm()
+    for k in range(1, len(case.rows)):
+        n, m.opt.timestep = case.steps_to(k)
+        mujoco.mj_step(m, d, n)
+        assert case.row_done(k)
+    assert case._facets.J.shape[0] > 0
+    shared, alone = DampingRate(m), DampingRate(m)
+    for _ in range(3):
+        assert shared(d, case._facets) == alone(d)
+        assert np.array_equal(shared.v, alone.v)
+    case.arm(False)
+    case.restore()
+
+
 def test_a_bounded_step_needs_rk4_and_a_fraction_of_the_bound():
     scene, pulse = Scene(str(scene_path("head_neck.xml"))), read_pulse(data_path(NBDL_PULSE))
     for integrator, safety in (("Euler", 0.8), ("RK4", 1.5), ("RK4", 0.0)):
@@ -90,7 +110,7 @@ def test_no_step_of_a_bounded_interval_is_longer_than_the_bounded_step_and_the_f
     the bound), the facets' solref 2 x 1.25e-4 s for the interval."""
     case = ImpactCase(Scene(str(scene_path("head_neck.xml"))), read_pulse(data_path(NBDL_PULSE)), timestep=2e-4,
                       step_safety=0.8, duration=0.001)
-    case._damping = lambda d: 0.8 * REAL_AXIS / 1.45e-4  # a rate whose bounded step is 1.45e-4 s
+    case._damping = lambda d, facets: 0.8 * REAL_AXIS / 1.45e-4  # a rate whose bounded step is 1.45e-4 s
     n, dt = case.steps_to(1)
     assert n == 4 and dt == pytest.approx(1.25e-4, rel=1e-12)
     m = case.scene.model

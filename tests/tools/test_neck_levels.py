@@ -30,6 +30,7 @@ from mjjoint.validation.data import load_ligament_curves
 from mjjoint.validation.elements import ELEMENT_DATA, POOLED, data_curves
 from mjjoint.validation.levels import data_set, subjects
 from mjjoint.validation.segment import run_reference
+from tests.recorded_versions import on_recorded_versions
 from tests.same_meaning import assert_same_json
 
 SHIPPED = json.loads(data_path(LIGAMENTS_FILE).read_text())
@@ -38,7 +39,10 @@ DISCS = json.loads(data_path(DISCS_FILE).read_text())
 
 @pytest.mark.versions
 def test_shipped_ligament_file_is_what_the_fits_give_and_says_it_is_calibration():
-    assert_same_json(build_ligaments(), SHIPPED, LIGAMENTS_FILE)
+    """The fits' constants are written rounded (6 decimals): on the recorded versions and kernels the rebuilt file
+    is the shipped one at 1e-12; elsewhere a constant a hair from a rounding boundary may land one unit of its last
+    decimal away (tests/same_meaning.py)."""
+    assert_same_json(build_ligaments(), SHIPPED, LIGAMENTS_FILE, rounded=not on_recorded_versions())
     assert "CALIBRATION" in SHIPPED["description"] and "discs.json" in SHIPPED["disc"]["source"]
 
 
