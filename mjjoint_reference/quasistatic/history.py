@@ -152,6 +152,36 @@ def step_guesses(z0, zs: list[np.ndarray], t, failing: bool) -> list[np.ndarray]
     return [extrapolated] + (zs[-1:] if len(zs) >= 2 else [])
 
 
+#: Halvings of a load step's increment the continuation may take (:func:`continued_solve`).
+CONTINUATION_HALVINGS = 6
+
+
+def continued_solve(full: FullSystem, z_from: np.ndarray, loads_from: tuple[float, ...], loads_to: tuple[float, ...],
+                    channels: int, halvings: int = CONTINUATION_HALVINGS):
+    """Newton's method at ``loads_to`` from the equilibrium ``z_from`` of ``loads_from`` (no velocity term), by
+    continuation in the load where it does not converge directly: the midpoint's equilibrium first (recursively,
+    at most ``halvings`` deep), then the rest of the way from it (MODEL.md §9).
+
+    The equations solved are those of ``loads_to`` alone (the damage state is the last committed one; nothing of the
+    midpoints is kept): the continuation only brings Newton's initial guess nearer, along the load path.
+
+    Returns
+    -------
+    (z, record, jacobian, law, substeps) as :meth:`FullSystem.solve`, and the number of solves at ``loads_to`` and
+    its midpoints that the continuation took (1: converged directly).
+    """
+    zero = np.zeros(channels)
+    z, record, jac, law = full.solve(z_from, StepInput(loads_to, 0.0, zero, zero))
+    if record.converged or halvings == 0:
+        return z, record, jac, law, 1
+    mid = tuple(0.5 * (a + b) for a, b in zip(loads_from, loads_to, strict=True))
+    z_mid, rec_mid, _, _, n_mid = continued_solve(full, z_from, loads_from, mid, channels, halvings - 1)
+    if not rec_mid.converged:
+        return z, record, jac, law, n_mid + 1
+    z2, rec2, jac2, law2, n2 = continued_solve(full, z_mid, mid, loads_to, channels, halvings - 1)
+    return z2, rec2, jac2, law2, n_mid + n2 + 1
+
+
 def solve_bilateral(joint: Joint, loads: Loads, solver: str = "full", *, model: SolverModel | None = None,
                     progress=None) -> History:
     """Solve every load step of ``loads`` (row 0 = the static initial state) with the paper's bilateral facet.
@@ -177,6 +207,12 @@ def solve_bilateral(joint: Joint, loads: Loads, solver: str = "full", *, model: 
                 z, record, jac, law = full.solve(guess, step)
                 if record.converged:
                     break
+            if not record.converged and zs and joint.law_form == "off":  # no rate term: continue in the load
+                z_c, rec_c, jac_c, law_c, solves = continued_solve(full, zs[-1], loads.row(k - 1), loads.row(k),
+                                                                   model.law.a.shape[0])
+                if rec_c.converged:
+                    rec_c.reason = f"converged (continued in the load: {solves} solves from step {k - 1}'s state)"
+                    z, record, jac, law = z_c, rec_c, jac_c, law_c
         else:
             q, record = reduced.solve(reduced.q_from_z(model.z0 if k == 0 else zs[-1]), step)
             z, law = reduced.state(q, step)
