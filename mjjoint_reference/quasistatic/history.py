@@ -152,34 +152,43 @@ def step_guesses(z0, zs: list[np.ndarray], t, failing: bool) -> list[np.ndarray]
     return [extrapolated] + (zs[-1:] if len(zs) >= 2 else [])
 
 
-#: Halvings of a load step's increment the continuation may take (:func:`continued_solve`).
+#: Halvings of a load step's increment the continuation may take (:func:`continued_solve`): down to 1/64 of it.
 CONTINUATION_HALVINGS = 6
 
 
 def continued_solve(full: FullSystem, z_from: np.ndarray, loads_from: tuple[float, ...], loads_to: tuple[float, ...],
                     channels: int, halvings: int = CONTINUATION_HALVINGS):
-    """Newton's method at ``loads_to`` from the equilibrium ``z_from`` of ``loads_from`` (no velocity term), by
-    continuation in the load where it does not converge directly: the midpoint's equilibrium first (recursively,
-    at most ``halvings`` deep), then the rest of the way from it (MODEL.md §9).
+    """The equilibrium at ``loads_to`` reached from the equilibrium ``z_from`` of ``loads_from`` through the
+    increment's midpoint, for a step Newton's method does not take directly (no velocity term, MODEL.md §9): the
+    midpoint's equilibrium first, then ``loads_to`` from it, each leg by Newton's method directly or, where that
+    does not converge, itself so continued (at most ``halvings`` halvings in all).
 
     The equations solved are those of ``loads_to`` alone (the damage state is the last committed one; nothing of the
-    midpoints is kept): the continuation only brings Newton's initial guess nearer, along the load path.
+    midpoint is kept): the continuation only brings Newton's initial guess nearer, along the load path.
 
     Returns
     -------
-    (z, record, jacobian, law, substeps) as :meth:`FullSystem.solve`, and the number of solves at ``loads_to`` and
-    its midpoints that the continuation took (1: converged directly).
+    (z, record, jacobian, law) as :meth:`FullSystem.solve` (of the last solve; not converged: of the leg that
+    failed) and the number of Newton solves taken.
     """
+    mid = tuple(0.5 * (a + b) for a, b in zip(loads_from, loads_to, strict=True))
+    *first, solves = _leg(full, z_from, loads_from, mid, channels, halvings - 1)
+    if not first[1].converged:
+        return (*first, solves)
+    *second, more = _leg(full, first[0], mid, loads_to, channels, halvings - 1)
+    return (*second, solves + more)
+
+
+def _leg(full: FullSystem, z_from: np.ndarray, loads_from: tuple[float, ...], loads_to: tuple[float, ...],
+         channels: int, halvings: int):
+    """One leg of :func:`continued_solve`: Newton's method at ``loads_to`` from ``z_from``, continued where it does
+    not converge and ``halvings`` remain; returns as :func:`continued_solve`."""
     zero = np.zeros(channels)
     z, record, jac, law = full.solve(z_from, StepInput(loads_to, 0.0, zero, zero))
     if record.converged or halvings == 0:
         return z, record, jac, law, 1
-    mid = tuple(0.5 * (a + b) for a, b in zip(loads_from, loads_to, strict=True))
-    z_mid, rec_mid, _, _, n_mid = continued_solve(full, z_from, loads_from, mid, channels, halvings - 1)
-    if not rec_mid.converged:
-        return z, record, jac, law, n_mid + 1
-    z2, rec2, jac2, law2, n2 = continued_solve(full, z_mid, mid, loads_to, channels, halvings - 1)
-    return z2, rec2, jac2, law2, n_mid + n2 + 1
+    *continued, solves = continued_solve(full, z_from, loads_from, loads_to, channels, halvings)
+    return (*continued, solves + 1)
 
 
 def solve_bilateral(joint: Joint, loads: Loads, solver: str = "full", *, model: SolverModel | None = None,
