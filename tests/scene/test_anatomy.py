@@ -125,3 +125,21 @@ def test_the_carried_home_is_the_neutral_state_under_no_moment_and_carries_the_h
     loaded = section_5_1_forces(carried_home(chain, weight), (0.0, -weight, moment))
     for level, plain in zip(loaded, neutral, strict=True):
         assert level[CARRIER] > 1.5 and level["disc_anterior"] > plain["disc_anterior"]  # the moment is carried
+
+
+def test_each_levels_neutral_angle_is_the_source_postures_slope_difference_recorded_not_used():
+    """levels.json's neutral_angle_deg (issue 24's lordosis, not yet applied: docs/CHAIN.md §9) is the inferior
+    vertebra's end-plate slope less the superior's in cspinemodel's neutral posture; the neck it describes is lordotic
+    from C7 to C3 (each level extended) with C2-C3 flexed (C2's inferior end plate), 10.8 deg from C2 to T1."""
+    vertebrae = ANATOMY["vertebrae"]
+    total = 0.0
+    for lv in ANATOMY["levels"]:
+        angle = lv["neutral_angle_deg"]
+        slope = {v: vertebrae[lv[v]]["inferior_endplate_slope_deg"]["value"] for v in ("inferior", "superior")}
+        assert angle["value"] == pytest.approx(slope["inferior"] - slope["superior"], abs=0.006)
+        assert angle["used"] is False and angle["source"] == "cspinemodel_orientation"
+        assert (angle["value"] < 0) == (lv["name"] == "C2-C3")
+        total += angle["value"]
+    assert total == pytest.approx(vertebrae["T1"]["inferior_endplate_slope_deg"]["value"]
+                                  - vertebrae["C2"]["inferior_endplate_slope_deg"]["value"], abs=0.03)
+    assert 5.0 < total < 20.0
