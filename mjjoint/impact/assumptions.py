@@ -3,11 +3,12 @@
 What is read from the scene: its levels (names), each element's Eq 2.1 constants A1..A4 matched against the
 shipped constant sets — the paper's (Tables 4.1–4.2, :func:`mjjoint.law.constants.paper_constants`), the
 physiological C7–T1 joint (``mjjoint/data/c7t1_physiological.json``) and the physiological neck's per-level fits
-(``mjjoint/data/neck/anatomy/ligaments.json``, which says on which level's specimens each was fitted) —, the elements'
-tested ranges, the facets' curves, the slack rule, the element model, the velocity term, the calibration data the
-scene names (``mjjoint_fitted_on``), the head and the C0–C2 hinge (against the shipped ``head.json``). What belongs
-to the run, not the scene (no muscles, T1's drive), is stated for every scene; whether the dynamic reference ran is
-added by ``mjjoint impact``.
+(``mjjoint/data/neck/anatomy/ligaments.json``, which says on which level's specimens each was fitted) —, each law
+through failure matched against the fitted laws (``mjjoint/data/validation/mattucci_ligaments/failure_laws.json``),
+the elements' tested ranges, the facets' curves, the slack rule, the element model, the velocity term, the
+calibration data the scene names (``mjjoint_fitted_on``), the head and the C0–C2 hinge (against the shipped
+``head.json``). What belongs to the run, not the scene (no muscles, T1's drive), is stated for every scene;
+whether the dynamic reference ran is added by ``mjjoint impact``.
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ import numpy as np
 from mjjoint import units as _units
 from mjjoint.engine.scene import Scene
 from mjjoint.law.constants import paper_constants
+from mjjoint.law.failure import FIELDS as FAILURE_FIELDS
+from mjjoint.law.failure import LAWS_FILE
 from mjjoint.model.geometry import Circle
 from mjjoint.resources import data_path
 from mjjoint.scene.head_neck import TWO_JOINT_HEAD, Head, parse_head, read_head
@@ -36,8 +39,9 @@ _SHORT = {"anterior_longitudinal_ligament": "A.L.L.", "posterior_longitudinal_li
           "disc_posterior": "disc"}
 
 
-def _same(a, b) -> bool:
-    return bool(np.allclose(np.asarray(a, dtype=float)[:4], np.asarray(b, dtype=float)[:4], rtol=_RTOL, atol=0.0))
+def _same(a, b, n: int = 4) -> bool:
+    """The first ``n`` numbers of ``a`` and ``b`` equal to :data:`_RTOL` (Eq 2.1's A1..A4 by default)."""
+    return bool(np.allclose(np.asarray(a, dtype=float)[:n], np.asarray(b, dtype=float)[:n], rtol=_RTOL, atol=0.0))
 
 
 @cache
@@ -50,6 +54,22 @@ def _known_sets() -> tuple[dict, dict, dict]:
               for e in json.loads(data_path("c7t1_physiological.json").read_text(encoding="utf-8"))["elements"]}
     fits = json.loads(data_path("neck/anatomy/ligaments.json").read_text(encoding="utf-8"))["levels"]
     return paper, physio, fits
+
+
+@cache
+def _failure_laws() -> dict:
+    """The fitted laws through failure (:data:`~mjjoint.law.failure.LAWS_FILE`) per ligament and level."""
+    return json.loads(data_path(LAWS_FILE).read_text(encoding="utf-8"))["laws"]
+
+
+def _law_source(level: str, law) -> str:
+    """Which fitted law an element's law through failure is (matched on its parameters among every ligament's):
+    ``law:<level>`` (its level's own fit), ``law:pooled`` or ``own law``."""
+    found = {(lv, entry["fitted_on"]) for table in _failure_laws().values() for lv, entry in table.items()
+             if _same(law.parameters(), [entry[k] for k in FAILURE_FIELDS], len(FAILURE_FIELDS))}
+    if (level, "level") in found:
+        return f"law:{level}"
+    return "law:pooled" if any(fitted == "pooled" for _, fitted in found) else "own law"
 
 
 @cache
@@ -81,14 +101,15 @@ def _source(level: str, name: str, constants) -> str:
 def _constants_line(scene: Scene) -> tuple[str, set[str]]:
     """The constants line and the sources of the scene's element constants (:func:`_source`'s, per element)."""
     chain = scene.chain
-    found = {(lv, e.name): _source(lv, e.name, e.constants)
+    found = {(lv, e.name): _source(lv, e.name, e.constants) if e.law is None else _law_source(lv, e.law)
              for lv, joint in zip(chain.level_names, chain.levels, strict=True) for e in joint.elements}
     kinds = set(found.values())
     if kinds == {"paper"}:
         return ("constants: the paper's C7-T1 joint (Eddy 1977 Tables 4.1-4.2) at every level, not fitted to any "
                 "level; the paper's joint is 13-23x too stiff against segment tests (docs/VALIDATION.md §4)"), kinds
     parts = []
-    ligaments = {k: v for k, v in found.items() if not k[1].startswith("disc")}
+    through = {k: v for k, v in found.items() if v.startswith("law:")}
+    ligaments = {k: v for k, v in found.items() if not k[1].startswith("disc") and k not in through}
     pooled = "fit:pooled" in ligaments.values()  # then C7-T1's own fits are no default: name them too
     own = sorted(f"{lv} {_SHORT.get(n, n)}" for (lv, n), v in ligaments.items()
                  if v == f"fit:{lv}" and (lv != "C7-T1" or pooled))
@@ -102,6 +123,12 @@ def _constants_line(scene: Scene) -> tuple[str, set[str]]:
                 "own": "the scene's own (no shipped set matches)"}
         used = sorted(text.get(v, f"the {v[4:]} fit") for v in set(ligaments.values()))
         parts.append("ligaments: " + ", ".join(used))
+    if through:
+        mine = sorted(f"{lv} {_SHORT.get(n, n)}" for (lv, n), v in through.items() if v == f"law:{lv}")
+        rest = sorted({_SHORT.get(n, n) for (lv, n), v in through.items() if v == "law:pooled"})
+        parts.append("laws through failure (calibration on Mattucci's full curves, failure included, "
+                     f"mjjoint/data/{LAWS_FILE}): " + ", ".join(mine) + " on their own level's curves"
+                     + (f", the other levels' {', '.join(rest)} on the pooled curves" if rest else ""))
     discs = {v for k, v in found.items() if k[1].startswith("disc")}
     disc_text = {"paper": "the paper's disc law (Table 4.2 x 0.38/2)",
                  "physio": "the physiological joint's disc (calibrated on C7-T1 flexion segment data only; at the "
@@ -116,9 +143,11 @@ def _constants_line(scene: Scene) -> tuple[str, set[str]]:
 
 
 def _tested_line(scene: Scene) -> str:
-    given = [e.tested_range is not None for j in scene.chain.levels for e in j.elements if e.kind == "tension"]
+    given = [e.tested_range is not None or e.law is not None
+             for j in scene.chain.levels for e in j.elements if e.kind == "tension"]
     if all(given):
-        return "tested ranges: every ligament's own, as the scene states it (its fit's data)"
+        return ("tested ranges: every ligament's own, as the scene states it (its fit's data; a law through failure "
+                "to its failure deflection)")
     if not any(given):
         return "tested ranges: the paper's Appendix C 0-0.05 in for every ligament (the scene states none)"
     return "tested ranges: the scene's where it states one, else the paper's Appendix C 0-0.05 in"

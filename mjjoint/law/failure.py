@@ -46,10 +46,13 @@ from scipy.optimize import brentq
 
 from mjjoint.errors import InputError
 
-__all__ = ["FIELDS", "RATE_FIELDS", "FailureLaw", "load_failure_law"]
+__all__ = ["FIELDS", "LAWS_FILE", "RATE_FIELDS", "FailureLaw", "load_failure_law"]
 
 FloatArray = NDArray[np.float64]
 
+LAWS_FILE = "validation/mattucci_ligaments/failure_laws.json"
+"""The shipped laws through failure, fitted per ligament and level (``mjjoint.data``; written by
+``python -m mjjoint.validation.failure_laws``)."""
 FIELDS = ("toe_end_m", "stiffness_N_per_m", "yield_m", "yield_force_N", "failure_m", "failure_force_N", "decay_m")
 """A law's fields (JSON keys), SI: m, N/m, N."""
 RATE_FIELDS = ("rate_sensitivity", "reference_strain_rate_per_s")

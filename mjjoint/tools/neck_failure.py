@@ -1,10 +1,8 @@
-"""Variants of the physiological neck whose limiting ligaments follow the law through failure, axial inside the
-component-model levels (docs/CHAIN.md §9, where they are measured; not shipped).
+"""A variant of the physiological neck whose posterior-arch group also follows the law through failure, axial inside
+the component-model levels (docs/CHAIN.md §9, where it is measured; not shipped). The shipped neck already has every
+level's P.L.L. on its law (:data:`mjjoint.tools.neck_levels.THROUGH_FAILURE`).
 
-* ``pll``: every level's posterior longitudinal ligament on its fitted law through failure
-  (``failure_laws.json``, MODEL.md §18; a level without its own fit takes the pooled one), axial by its own
-  ``element_model`` (MODEL.md §11); its preload (1 N) kept.
-* ``posterior``: also the posterior-arch group, as a ligamentum flavum and an interspinous element on its line, each on
+* ``posterior``: the posterior-arch group as a ligamentum flavum and an interspinous element on its line, each on
   its law, axial. Both share the group's length, so they share its deflection: the group's force is split at the
   common deflection ``x0`` where their intact envelopes sum to it. A law through failure is never one of section
   5.1's two ``static`` elements, so the posterior disc becomes static in the group's place. The group's force: that
@@ -14,7 +12,7 @@ component-model levels (docs/CHAIN.md §9, where they are measured; not shipped)
   disc would pull under the protocol's preload (section 5.1 refuses it).
 
 Every other number is the shipped description's (``assets/head_neck_physio.json``, built by
-:mod:`mjjoint.tools.neck_levels`). ``python -m mjjoint.tools.neck_failure OUT_DIR`` writes the three descriptions
+:mod:`mjjoint.tools.neck_levels`). ``python -m mjjoint.tools.neck_failure OUT_DIR`` writes the two descriptions
 there.
 """
 
@@ -34,42 +32,19 @@ from scipy.optimize import brentq
 from mjjoint.engine.scene import Scene
 from mjjoint.output.files import write_text_atomic
 from mjjoint.resources import data_path, scene_path
+from mjjoint.tools.neck_levels import failure_law, on_failure_law
 from mjjoint.validation.failure_laws import LAWS_FILE
 from mjjoint.validation.levels import level_joint
 from mjjoint.validation.segment import neutral_loads
 from mjjoint_reference import SolverModel, parse_joint
-from mjjoint_reference.law.ligament_law import JOINT_KEYS, envelope, parse_joint_law
+from mjjoint_reference.law.ligament_law import envelope, parse_joint_law
 
 BASE = "head_neck_physio"
 """The shipped neck the variants start from (description and scene in ``assets/``)."""
-PLL = ("posterior_longitudinal_ligament", "posterior_longitudinal")
 ARCH = "posterior_arch_ligaments"
 ARCH_PARTS = ((7, "ligamentum_flavum"), (8, "interspinous"))
 """The group's two elements: their ids and the failure laws' ligament names."""
 HELD = "disc_posterior"
-
-
-def failure_law(laws: Mapping[str, Any], ligament: str, level: str) -> dict[str, Any]:
-    """The ``law`` object (MODEL.md §11, SI) of ``ligament`` at ``level``: its own fit, else the pooled one."""
-    table = laws[ligament]
-    entry = table.get(level) or next(v for v in table.values() if v["fitted_on"] == "pooled")
-    return {"kind": "ligament_failure", **{key: entry[field] for field, key in JOINT_KEYS.items()}}
-
-
-def _axial(element: dict[str, Any], law: dict[str, Any]) -> None:
-    element.pop("constants", None)
-    element.pop("tested_range", None)
-    element.update(law=law, element_model="axial")
-
-
-def pll_variant(description: Mapping[str, Any], laws: Mapping[str, Any]) -> dict[str, Any]:
-    """The ``pll`` variant (module docstring) of a neck description (SI)."""
-    out = copy.deepcopy(dict(description))
-    for level in out["levels"]:
-        for e in level["elements"]:
-            if e["name"] == PLL[0]:
-                _axial(e, failure_law(laws, PLL[1], level["name"]))
-    return out
 
 
 def split_at_common_deflection(laws: Sequence[dict[str, Any]], force: float) -> tuple[float, list[float]]:
@@ -87,7 +62,7 @@ def split_at_common_deflection(laws: Sequence[dict[str, Any]], force: float) -> 
 def posterior_variant(description: Mapping[str, Any], laws: Mapping[str, Any],
                       group_forces: Sequence[float]) -> dict[str, Any]:
     """The ``posterior`` variant (module docstring) with the group's force ``group_forces`` [N] per level."""
-    out = pll_variant(description, laws)
+    out = copy.deepcopy(dict(description))
     for level, force in zip(out["levels"], group_forces, strict=True):
         elements = level["elements"]
         group = next(e for e in elements if e["name"] == ARCH)
@@ -97,7 +72,7 @@ def posterior_variant(description: Mapping[str, Any], laws: Mapping[str, Any],
         split = [{"id": eid, "name": f"{name}_ligament" if name == "interspinous" else name, **kept,
                   "initial_force": preload} for (eid, name), preload in zip(ARCH_PARTS, preloads, strict=True)]
         for e, law in zip(split, parts, strict=True):
-            _axial(e, law)
+            on_failure_law(e, law)
         next(e for e in elements if e["name"] == HELD)["initial_force"] = "static"
         level["elements"] = [e for e in elements if e["name"] != ARCH] + split
     return out
@@ -134,8 +109,7 @@ def main(argv: list[str] | None = None) -> None:
     out.mkdir(parents=True, exist_ok=True)
     description = json.loads(scene_path(f"{BASE}.json").read_text(encoding="utf-8"))
     laws = json.loads(data_path(LAWS_FILE).read_text(encoding="utf-8"))["laws"]
-    variants = {"pll": pll_variant(description, laws),
-                "posterior": posterior_variant(description, laws, home_group_forces()),
+    variants = {"posterior": posterior_variant(description, laws, home_group_forces()),
                 "posterior_segment": posterior_variant(description, laws, segment_group_forces(description))}
     for name, variant in variants.items():
         write_text_atomic(out / f"{name}.json", json.dumps(variant, indent=1) + "\n")

@@ -38,8 +38,10 @@ from mjjoint.tools.physiological import JOINT_FILE, LIGAMENTS, ligament_fit, lig
 from mjjoint.units import STANDARD_GRAVITY
 from mjjoint.validation.data import load_ligament_curves, load_segment_curves
 from mjjoint.validation.elements import ELEMENT_DATA, POOLED, SIDES, data_curves
+from mjjoint.validation.failure_laws import LAWS_FILE
 from mjjoint.validation.levels import STEP_NM, data_set, level_joint, specimen_corridor
 from mjjoint.validation.segment import moment_grid, run_reference
+from mjjoint_reference.law.ligament_law import JOINT_KEYS
 
 MIN_LEVEL_SPECIMENS = 2
 SCHEMA = "mjjoint-neck-ligaments/1"
@@ -55,6 +57,12 @@ CAPSULE, CAPSULE_ID = "capsular_ligaments", 9
 :mod:`mjjoint.tools.neck_failure`)."""
 GROUPS = (*LIGAMENTS, CAPSULE)
 """The ligament groups of each level in the ligament file."""
+THROUGH_FAILURE = {"posterior_longitudinal_ligament": "posterior_longitudinal"}
+"""The groups of every level on their fitted laws through failure (MODEL.md §18, :data:`~mjjoint.law.failure.
+LAWS_FILE`: element name -> the laws' ligament name), axial by their own ``element_model``: the
+P.L.L., whose Eq 2.1 shear component ended the NBDL horizons at the end of its law's rising branch
+(docs/CHAIN.md §9). The other groups stay on Eq 2.1 (in the axial model the levels cannot carry their segment
+calibration, docs/CHAIN.md §9)."""
 CAPSULE_SPAN_M = 2e-3
 """Distance [m] between a capsule element's two attachment points, centred on the facet joint along the facet's
 normal: a choice of this project. The component law reads the points' displacements, not their distance: the span
@@ -145,6 +153,41 @@ def scaled_discs(chain_obj: Mapping[str, Any], factors: Mapping[str, float]) -> 
             if e["kind"] == "compression":
                 a = e["constants"]
                 e["constants"] = [a[0], a[1] * f, a[2] * f, a[3] * f, a[4]]
+    return out
+
+
+def failure_law(laws: Mapping[str, Any], ligament: str, level: str) -> dict[str, Any]:
+    """The ``law`` object (MODEL.md §11, SI) of ``ligament`` at ``level`` from the laws file's ``laws``: the level's
+    own fit, else the pooled one."""
+    table = laws[ligament]
+    entry = table.get(level) or next(v for v in table.values() if v["fitted_on"] == POOLED)
+    return {"kind": "ligament_failure", **{key: entry[field] for field, key in JOINT_KEYS.items()}}
+
+
+def on_failure_law(element: dict[str, Any], law: Mapping[str, Any]) -> None:
+    """Put ``element`` (in place) on the law through failure ``law``, axial; its Eq 2.1 constants and tested range
+    go (the law carries its own regions)."""
+    element.pop("constants", None)
+    element.pop("tested_range", None)
+    element.update(law=dict(law), element_model="axial")
+
+
+def with_failure_laws(chain_obj: Mapping[str, Any], laws: Mapping[str, Any]) -> dict[str, Any]:
+    """A copy of the chain whose :data:`THROUGH_FAILURE` groups are on their fitted laws (preloads kept); each
+    level's ``calibration.ligaments`` then names the level the law was fitted on."""
+    out = copy.deepcopy(dict(chain_obj))
+    for level in out["levels"]:
+        for e in level["elements"]:
+            ligament = THROUGH_FAILURE.get(e["name"])
+            if ligament is None:
+                continue
+            on_failure_law(e, failure_law(laws, ligament, level["name"]))
+            own = laws[ligament].get(level["name"], {}).get("fitted_on") == "level"
+            fitted_on = level["name"] if own else POOLED
+            level["calibration"]["ligaments"][e["name"]] = fitted_on
+            level["calibration"].setdefault("through_failure", {})[e["name"]] = (
+                f"law through failure (mjjoint/data/{LAWS_FILE}, {ligament}), fitted on {fitted_on}: Mattucci's full "
+                "curves")
     return out
 
 
@@ -258,7 +301,8 @@ def build_head_neck(discs: Mapping[str, Any] | None = None) -> dict[str, Any]:
     # the levels as on the lumped hinge: each posterior disc at its neutral force under the head's weight alone (C1's
     # weight and the moments are the static arch's, mjjoint.scene.anatomy.carried_home), so the lower neck and its
     # disc calibration do not change with the upper neck
-    return head_neck_description(carried_home(chain, head["mass_kg"] * STANDARD_GRAVITY), head, HEAD_SOURCE)
+    home = carried_home(chain, head["mass_kg"] * STANDARD_GRAVITY)
+    return head_neck_description(with_failure_laws(home, _read(LAWS_FILE)["laws"]), head, HEAD_SOURCE)
 
 
 def _level_flexion(desc: Mapping[str, Any], k: int, factor: float, moments) -> np.ndarray:
@@ -346,7 +390,9 @@ NECK_DESCRIPTION = (
     "data; pooled over every level where a level has fewer than 2 specimens). Level k: the C7-T1 level scaled by its "
     "end-plate depth ratio, facets turned by the published facet-angle difference; discs: each level's own factor "
     "(mjjoint/data/neck/anatomy/discs.json), calibrated on that level's flexion segment data (C2-C3: C3-C4's), "
-    "extension predicted; each level's calibration names what it was fitted on. Parallel level frames "
+    "extension predicted; each level's calibration names what it was fitted on. The P.L.L. of every level on its "
+    "law through failure (mjjoint/data/validation/mattucci_ligaments/failure_laws.json, fitted on Mattucci's full "
+    "curves; pooled where the level has no fit), axial; the other groups Eq 2.1. Parallel level frames "
     "(no lordosis), docs/CHAIN.md sections 6 and 9. Home: each posterior disc "
     "held at its neutral force under the head's weight, the posterior-arch group static, so that the section 5.1 "
     "state carries the head's weight and moment (mjjoint.scene.anatomy.carried_home)."

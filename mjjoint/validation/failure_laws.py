@@ -32,16 +32,15 @@ from typing import Any
 
 import numpy as np
 
-from mjjoint.law.failure import FailureLaw
+from mjjoint.law.failure import LAWS_FILE, FailureLaw
 from mjjoint.ligament.failure_fit import characteristic_law, fit_curve, fit_shape_to_band, peak_of
 from mjjoint.resources import data_path
-from mjjoint.validation.corridor import corridor
+from mjjoint.validation.corridor import Corridor, corridor
 from mjjoint.validation.data import LigamentCurve, load_ligament_curves
 from mjjoint.validation.failure_rates import RateCalibration, calibrate
 
 __all__ = ["CHECK_STEP", "LAWS_FILE", "MIN_LEVEL_CURVES", "build", "check_law", "curves_by_group", "fit_group", "main"]
 
-LAWS_FILE = "validation/mattucci_ligaments/failure_laws.json"
 MIN_LEVEL_CURVES = 2
 """Fewest curves of one level for a fit of that level's own (else: pooled over levels)."""
 CHECK_STEP = 2.5e-4
@@ -78,12 +77,19 @@ def _check_points(law: FailureLaw) -> np.ndarray:
     return np.arange(1, int(np.floor(law.failure_deflection / CHECK_STEP + 1e-9)) + 1) * CHECK_STEP
 
 
+def law_corridor(law: FailureLaw, curves: list[tuple[str, np.ndarray, np.ndarray]],
+                 min_specimens: int = 2) -> tuple[Corridor, np.ndarray]:
+    """The specimens' corridor of ``curves`` at the law's check points (:func:`_check_points`, up to its failure
+    deflection) and the law's intact force ``P(x, x)`` [N] there."""
+    at = _check_points(law)
+    return corridor(curves, at, min_specimens=min_specimens), law.force(at, at)
+
+
 def check_law(law: FailureLaw, curves: list[tuple[str, np.ndarray, np.ndarray]]) -> dict[str, Any]:
     """The corridor and failure checks of ``law`` against ``curves`` (module docstring)."""
-    at = _check_points(law)
-    c = corridor(curves, at, min_specimens=2)
+    c, p = law_corridor(law, curves)
+    at = c.at
     judged = np.isfinite(c.low)
-    p = law.force(at, at)
     below = np.clip(c.low - p, 0.0, None)
     above = np.clip(p - c.high, 0.0, None)
     outside = judged & ((below > 0.0) | (above > 0.0))

@@ -307,6 +307,11 @@ def level_element_comparisons(found: Sequence[Subject]) -> tuple[list[dict[str, 
         for e in s.joint.get("elements", []):
             if e.get("kind") != "tension":
                 continue
+            if "law" in e:
+                entries, note = _failure_law_comparisons(s, e["name"])
+                out += entries
+                notes += [note] if note else []
+                continue
             test = element_test(e["name"], e["constants"], e["kind"], slack, s.joint["units"], ligaments, s.level)
             if test is None:
                 notes.append(f"element {s.level} {e['name']}: fewer than 3 specimens of its data at this level: "
@@ -319,6 +324,31 @@ def level_element_comparisons(found: Sequence[Subject]) -> tuple[list[dict[str, 
                                       float(test.model_force[k]), test.corridor, k, "N", role,
                                       bool(test.on_branch[k])))
     return out, notes
+
+
+def _failure_law_comparisons(s: Subject, name: str) -> tuple[list[dict[str, Any]], str | None]:
+    """The level's element ``name`` on its law through failure (MODEL.md §18) against that level's Mattucci full
+    curves, failure included, every :data:`mjjoint.validation.failure_laws.CHECK_STEP` up to the law's failure
+    deflection where at least :data:`~mjjoint.validation.elements.MIN_SPECIMENS` curves reach; role ``fitted`` when
+    the level's calibration names the data (the laws were fitted on them, the level's own or pooled), else
+    ``prediction``; or a note where the level has too few curves."""
+    from mjjoint.model.joint import parse_joint
+    from mjjoint.validation.elements import ELEMENT_DATA, MIN_SPECIMENS, SIDES
+    from mjjoint.validation.failure_laws import curves_by_group, law_corridor
+    from mjjoint.validation.report import comparison
+
+    data = ELEMENT_DATA.get(name, ())
+    curves = curves_by_group().get(data[0], {}).get(s.level, []) if len(data) == 1 else []
+    if len(curves) < MIN_SPECIMENS:
+        return [], (f"element {s.level} {name} (law through failure): {len(curves)} full curve(s) of its data at this "
+                    f"level, fewer than {MIN_SPECIMENS}: not judged")
+    law = next(e.law for e in parse_joint(s.joint).elements if e.name == name)
+    c, force = law_corridor(law, curves, MIN_SPECIMENS)
+    fitted = s.fitted_on is not None and f"mattucci_{data[0]}" in s.fitted_on
+    role = "fitted" if fitted else ("unknown" if s.fitted_on is None else "prediction")
+    return [comparison(f"element {s.level} {name} (law through failure) at {x * 1e3:.2f} mm", "force",
+                       float(force[k]) / SIDES.get(name, 1), c, k, "N", role)
+            for k, x in enumerate(c.at) if np.isfinite(c.low[k])], None
 
 
 def validate_chain(path: Path) -> tuple[dict[str, Any], str, int]:

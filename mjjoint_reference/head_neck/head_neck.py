@@ -24,12 +24,15 @@ forces and H are 3n + 3 linear equations at every instant. T1's motion is prescr
 on it); gravity acts on every body.
 
 The start: at rest in the static equilibrium under gravity with T1 held (Newton's method on ``q, ψ`` with the
-accelerations as the residual), from the chain's section 5.1 state under the head's static wrench (weight and its
-moment about the hinge) on the top vertebra, the row-0 loads that define the chain's reference vectors; at rest
-relative to T1, which turns at the rate of the pulse's spline at 0. Then scipy's Radau (or BDF) per pulse interval
-(:func:`.dynamic.integrate_rows`). The outputs are those of the engine's impact run at the pulse's rows, in SI with
-MuJoCo's axes (X anterior, Z superior, rotations about +Y, flexion positive); row 0 is that start, before the pulse
-acts (T1's accelerations zero there, as in the engine's row 0), every later row under the pulse.
+accelerations as the residual; where it does not converge, a continuation from home: the residual less ``(1 − s)``
+times its value at home, solved from s = 0 to 1 in increments of 1/4, halved where one fails), from the chain's
+section 5.1 state under the head's static wrench (weight and its moment about the hinge) on the top vertebra, the
+row-0 loads that define the chain's reference vectors; at rest relative to T1, which turns at the rate of the
+pulse's spline at 0.
+Then scipy's Radau (or BDF) per pulse interval (:func:`.dynamic.integrate_rows`). The outputs are those of the
+engine's impact run at the pulse's rows, in SI with MuJoCo's axes (X anterior, Z superior, rotations about +Y,
+flexion positive); row 0 is that start, before the pulse acts (T1's accelerations zero there, as in the engine's
+row 0), every later row under the pulse.
 """
 
 from __future__ import annotations
@@ -83,6 +86,14 @@ STATIC_MAX_STEP = 0.05
 #: Halvings of a static-start Newton step at most, until the residual's 2-norm falls (backtracking; from home the
 #: muscled neck's first stage took 187 capped steps without, 76 with).
 STATIC_HALVINGS = 6
+#: The static start's continuation from home (:meth:`HeadNeckDynamics._continued`): its first increment of s, and how
+#: often an increment that fails may be halved (the muscled neck with its P.L.L.s on their laws through failure:
+#: Newton from home stalls at the first stage of its start path, and at s = 1 from 3/4, 7/8 and 15/16).
+STATIC_CONTINUATION_STEP, STATIC_CONTINUATION_HALVINGS = 0.25, 5
+#: Iterations without a new lowest residual after which the static start's Newton's method gives up (stalled): the
+#: continuation takes over instead of spending the rest of :data:`STATIC_ITERATIONS` (the muscled neck's first stage:
+#: 100 iterations at a residual of ≈ 36 m/s² before).
+STATIC_STALL = 10
 
 
 def _cross(a, b):
@@ -499,11 +510,11 @@ class HeadNeckDynamics:
         """
         z = np.concatenate([self.model.q0[:, 3:5].ravel(), np.zeros(self.k)])
         if self.muscles is None:
-            return self._newton(z)
+            return self._rest(z)
         iterations = 0
         for activation, share in self.muscles.start_path():  # by continuation, as the engine's start
             self.rest_activation, self.ctrl, self.preload_share = activation, activation.copy(), share
-            y, residual, steps = self._newton(z)
+            y, residual, steps = self._rest(z)
             z, iterations = np.concatenate([y[:self.n_accel].reshape(-1)[self._kept()]]), iterations + steps
         return y, residual, iterations
 
@@ -516,16 +527,49 @@ class HeadNeckDynamics:
         n, c, k = self.n, self.chain.coords, self.k
         return np.concatenate([np.arange(c * n).reshape(n, c)[:, :2].ravel(), c * n + np.arange(k)])
 
-    def _newton(self, z: np.ndarray) -> tuple[np.ndarray, float, int]:
-        """Newton's method of :meth:`static_start` from ``z`` (contact coordinates, ψ): each step capped at
-        :data:`STATIC_MAX_STEP`, then halved until the residual falls (at most :data:`STATIC_HALVINGS` times)."""
+    def _rest(self, z: np.ndarray) -> tuple[np.ndarray, float, int]:
+        """The rest state from ``z``: :meth:`_newton`, else :meth:`_continued`; its error where neither converges."""
+        try:
+            return self._newton(z)
+        except ConvergenceError as failure:
+            found = self._continued(z)
+            if found is None:
+                raise failure from None
+            return found
+
+    def _continued(self, home: np.ndarray) -> tuple[np.ndarray, float, int] | None:
+        """The rest state by continuation from ``home``: the residual ``a(z) − (1 − s) a(home)`` (zero at home for
+        s = 0, the equations of rest at s = 1) solved by :meth:`_newton` from s = 0 to 1, each solution the next
+        one's start, in increments of :data:`STATIC_CONTINUATION_STEP` halved where a solve fails (at most
+        :data:`STATIC_CONTINUATION_HALVINGS` times); None if it does not reach s = 1."""
+        r0 = self._rest_accelerations(home)
+        z, s, ds, total = home, 0.0, STATIC_CONTINUATION_STEP, 0
+        while s < 1.0:
+            t = min(1.0, s + ds)
+            try:
+                y, residual, steps = self._newton(z, (1.0 - t) * r0)
+            except ConvergenceError:
+                ds *= 0.5
+                if ds < STATIC_CONTINUATION_STEP * 0.5 ** STATIC_CONTINUATION_HALVINGS:
+                    return None
+                continue
+            z, s, total = y[:self.n_accel][self._kept()], t, total + steps
+        return y, residual, total
+
+    def _newton(self, z: np.ndarray, offset: np.ndarray | float = 0.0) -> tuple[np.ndarray, float, int]:
+        """Newton's method of :meth:`static_start` from ``z`` (contact coordinates, ψ) on the rest accelerations less
+        ``offset``: each step capped at :data:`STATIC_MAX_STEP`, then halved until the residual falls (at most
+        :data:`STATIC_HALVINGS` times); it gives up after :data:`STATIC_ITERATIONS`, or after :data:`STATIC_STALL`
+        iterations without a new lowest residual."""
         n, k = self.n, self.k
         scale = np.concatenate([np.full(2 * n, self.size), np.ones(k)])
 
-        accelerations = self._rest_accelerations
+        def accelerations(x: np.ndarray) -> np.ndarray:
+            return self._rest_accelerations(x) - offset
 
         r = accelerations(z)
         h = 1e-7 * scale
+        best, since = float(np.linalg.norm(r)), 0
         for iteration in range(1, STATIC_ITERATIONS + 1):
             jac = np.empty((z.size, z.size))
             for i in range(z.size):
@@ -545,9 +589,14 @@ class HeadNeckDynamics:
             z, r = z - step, trial
             if np.max(np.abs(step) / scale) < STATIC_STEP_TOL:
                 return self.embed(z), float(np.max(np.abs(r))), iteration
+            norm = float(np.linalg.norm(r))
+            best, since = (norm, 0) if norm < best else (best, since + 1)
+            if since >= STATIC_STALL:
+                break
         raise ConvergenceError(0, 0.0, f"no static equilibrium under gravity with T1 held: Newton's step still "
-                                       f"{np.max(np.abs(step) / scale):.3g} (relative) after {STATIC_ITERATIONS} "
-                                       "iterations")
+                                       f"{np.max(np.abs(step) / scale):.3g} (relative) after {iteration} iterations"
+                                       + (f", the last {STATIC_STALL} without a lower residual" if since >= STATIC_STALL
+                                          else ""))
 
 
 @dataclass

@@ -200,14 +200,14 @@ def test_engine_and_reference_agree_with_c1_a_body_and_a_wrong_c1_is_found(tmp_p
 
 @pytest.mark.slow
 def test_the_physiological_neck_on_its_two_joint_upper_neck_agrees_with_the_reference_in_the_nbdl_pulse():
-    """The shipped physiological scene: both sides find the same static start (C0-C1 −1.51°, C1-C2 −0.82°) and
-    the first 10 ms of the NBDL pulse agree within the bound."""
+    """The shipped physiological scene: both sides find the same static start (C0-C1 −1.40°, C1-C2 −0.77°, measured;
+    −1.51° and −0.82° with its P.L.L.s on Eq 2.1) and the first 10 ms of the NBDL pulse agree within the bound."""
     scene = Scene(str(scene_path("head_neck_physio.xml")))
     path = data_path(NBDL_PULSE)
     engine = run_impact(scene, read_pulse(path), duration=0.01).columns
     description = head_neck_description(scene.model)
     reference = reference_impact(description, path, duration=float(engine["t"][-1])).columns
-    for joint, deg in (("c0c1_rot_deg", -1.51), ("c1c2_rot_deg", -0.82)):
+    for joint, deg in (("c0c1_rot_deg", -1.40), ("c1c2_rot_deg", -0.77)):
         assert engine[joint][0] == pytest.approx(deg, abs=0.01)
         assert abs(engine[joint][0] - reference[joint][0]) < 1e-5
     result = compare_impact(engine, reference, BOUNDS["dynamic_circle"], column_floors(description["head"]))
@@ -231,3 +231,35 @@ def test_the_physiological_necks_agree_with_the_reference_in_the_gentle_pulse(ge
     assert result["pass"], result["worst"]
     assert result["worst"]["relative"] < 0.2 * BOUNDS["dynamic_circle"]
     assert np.ptp(history.columns["head_alpha"]) > 20.0 and np.ptp(history.columns["L1.F8"]) > 20.0  # loaded
+
+
+@pytest.mark.slow
+def test_the_reference_start_continued_from_home_rests_where_newton_from_home_does(monkeypatch):
+    """The reference's static start continues from home where Newton's method from home does not converge
+    (mjjoint_reference/head_neck/head_neck.py; the muscled neck with its P.L.L.s on their laws needs it at the first
+    stage of its start path). On the physiological neck, whose Newton from home converges, a Newton refused at home
+    hands over to the continuation, which rests in the same state; refused everywhere, the first failure is raised."""
+    from mjjoint_reference.errors import ConvergenceError
+    from mjjoint_reference.head_neck import head_neck as hn
+
+    description = head_neck_description(Scene(str(scene_path("head_neck_physio.xml"))).model)
+    direct = reference_impact(description, data_path(NBDL_PULSE), duration=0.0).columns
+    plain = hn.HeadNeckDynamics._newton
+
+    def refused_at_home(self, z, offset=0.0):
+        if np.all(offset == 0.0) and np.array_equal(z[:2], self.model.q0[0, 3:5]):
+            raise ConvergenceError(0, 0.0, "refused at home")
+        return plain(self, z, offset)
+
+    monkeypatch.setattr(hn.HeadNeckDynamics, "_newton", refused_at_home)
+    continued = reference_impact(description, data_path(NBDL_PULSE), duration=0.0).columns
+    for key in ("head_rot_deg", "c0c1_rot_deg", "c1c2_rot_deg", "L1.rot_deg", "L6.rot_deg"):
+        assert continued[key][0] == pytest.approx(direct[key][0], abs=1e-9), key
+    assert abs(direct["c0c1_rot_deg"][0]) > 1.0  # a rest away from home, not home itself
+
+    def refused(self, z, offset=0.0):
+        raise ConvergenceError(0, 0.0, "refused")
+
+    monkeypatch.setattr(hn.HeadNeckDynamics, "_newton", refused)
+    with pytest.raises(ConvergenceError, match="refused"):
+        reference_impact(description, data_path(NBDL_PULSE), duration=0.0)

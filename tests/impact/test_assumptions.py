@@ -15,9 +15,14 @@ def test_the_paper_chain_and_the_physiological_neck_state_different_assumptions(
     assert "13-23x too stiff" in paper and "13-23x" not in physio
     assert "Appendix C 0-0.05 in for every ligament" in paper
     # the physiological neck: which levels have their own fits (ligaments.json: >= 2 specimens), the disc's basis
-    assert ("C3-C4 A.L.L., C3-C4 P.L.L., C3-C4 capsules, C5-C6 A.L.L., C5-C6 P.L.L., C5-C6 capsules, C5-C6 posterior "
-            "arch, C7-T1 A.L.L., C7-T1 P.L.L., C7-T1 capsules, C7-T1 posterior arch on their own level's") in physio
+    assert ("C3-C4 A.L.L., C3-C4 capsules, C5-C6 A.L.L., C5-C6 capsules, C5-C6 posterior arch, C7-T1 A.L.L., "
+            "C7-T1 capsules, C7-T1 posterior arch on their own level's") in physio
     assert "the others on the pooled curves of every level" in physio
+    # its P.L.L.s on their laws through failure, recognised from the laws themselves (failure_laws.json)
+    assert ("laws through failure (calibration on Mattucci's full curves, failure included, "
+            "mjjoint/data/validation/mattucci_ligaments/failure_laws.json): C3-C4 P.L.L., C5-C6 P.L.L., C7-T1 P.L.L. "
+            "on their own level's curves, the other levels' P.L.L. on the pooled curves") in physio
+    assert "laws through failure" not in paper
     assert "each level's disc calibrated on that level's flexion segment data" in physio
     assert "every ligament's own" in physio and "velocity term off" in physio and "velocity term on" in paper
     for text in (paper, physio):

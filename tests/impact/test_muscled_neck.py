@@ -98,3 +98,15 @@ def test_engine_and_reference_agree_with_the_muscles_and_their_reflex_and_a_miss
     without = run_impact(plain, read_pulse(pulse), duration=0.01).columns
     wrong = compare_impact(without, history.columns, BOUNDS["dynamic_circle"], floors)
     assert not wrong["pass"] and wrong["worst"]["relative"] > 100 * BOUNDS["dynamic_circle"]
+
+
+@pytest.mark.slow
+def test_in_the_nbdl_pulse_the_horizon_is_a_ligament_failure_not_the_end_of_a_law(scene):
+    """With every P.L.L. on its law through failure (docs/CHAIN.md §9) the 15 g run is valid until a ligament passes
+    its level's failure force (measured: C7-T1's posterior arch at 88.5 ms, 405.8 against 394.0 N), later than the
+    Eq 2.1 P.L.L.'s shear component left its law's rising branch (86.0 ms); no law leaves its rising branch before."""
+    result = run_impact(scene, read_pulse(data_path(NBDL_PULSE)), duration=0.095)
+    first = result.validity.limited_by()
+    assert first.kind == "failure" and first.subject == "C7-T1.posterior_arch_ligaments"
+    assert 0.086 < result.validity.valid_until == first.time and first.value > first.limit
+    assert not [n for n in result.validity.notes if n.kind == "off_branch" and n.time <= first.time]

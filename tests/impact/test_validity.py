@@ -17,7 +17,8 @@ from mjjoint.impact.run import RangeWarning, run_impact
 from mjjoint.impact.validity import HORIZON_KINDS, LEVEL_ROTATION_LIMIT_DEG, ValidityTracker
 from mjjoint.resources import data_path, scene_path
 
-PLL = "posterior_longitudinal_ligament"
+ALL = "anterior_longitudinal_ligament"
+"""An Eq 2.1 element of the component model at every level (the P.L.L.s follow their laws through failure)."""
 
 
 @pytest.fixture(scope="module")
@@ -34,16 +35,16 @@ def _rest_states(scene: Scene):
 
 
 def test_each_kind_is_reported_once_per_channel_with_its_first_time_value_and_limit(physio):
-    """Synthetic rows from the rest state: a P.L.L. component past its data and its rising branch, an arch past
+    """Synthetic rows from the rest state: an A.L.L. component past its data and its rising branch, an arch past
     its failure force, a level turned past the rotation limit."""
     tracker = ValidityTracker(physio)
     rest = _rest_states(physio)
     tracker.observe(0.0, rest)
-    at_rest = tracker.validity().notes  # P.L.L. components slack at rest, below the tested range's 0 (MODEL.md §5)
+    at_rest = tracker.validity().notes  # any: components slack at rest, below the tested range's 0 (MODEL.md §5)
     assert all(n.kind == "untested" and n.value < n.limit == 0.0 for n in at_rest)
     assert tracker.validity().valid_until is None
-    level = physio.levels[4]  # C3-C4: its own P.L.L. fit
-    j = [e.name for e in level.joint.elements].index(PLL)
+    level = physio.levels[4]  # C3-C4: its own A.L.L. fit
+    j = [e.name for e in level.joint.elements].index(ALL)
     hi_tested = level.joint.elements[j].tested_range[1]
     hi_branch = level.laws.hi[2 * j]  # its x channel (component model)
     assert hi_tested < hi_branch
@@ -65,10 +66,10 @@ def test_each_kind_is_reported_once_per_channel_with_its_first_time_value_and_li
         tracker.observe(t, states)
     v = tracker.validity()
     by = {(n.kind, n.subject): n for n in v.notes}
-    untested = by[("untested", f"C3-C4.{PLL}.x")]
+    untested = by[("untested", f"C3-C4.{ALL}.x")]
     assert (untested.time, untested.limit, untested.count, untested.steps) == (0.010, hi_tested, 3, 4)
     assert untested.value == pytest.approx(0.5 * (hi_tested + hi_branch))
-    off = by[("off_branch", f"C3-C4.{PLL}.x")]
+    off = by[("off_branch", f"C3-C4.{ALL}.x")]
     assert (off.time, off.limit, off.count) == (0.020, hi_branch, 2)  # the first time, not the largest value
     failure = by[("failure", "C5-C6.posterior_arch_ligaments")]
     assert failure.time == 0.030 and failure.value == pytest.approx(1.2 * limit) and failure.limit == limit
@@ -124,21 +125,23 @@ def test_a_run_inside_the_range_is_valid_to_its_end():
 
 
 def test_each_end_of_a_tested_range_is_reported_apart(physio):
-    """C7-T1's P.L.L. x component lies below its tested range at rest; where it later passes the upper end, that
+    """C7-T1's A.L.L. x component below its tested range (slack, MODEL.md §5), then past its upper end: each
     crossing has its own note (its time, value and limit), as in the reference's range checks."""
     tracker = ValidityTracker(physio)
     rest = _rest_states(physio)
     level = physio.levels[0]
-    j = [e.name for e in level.joint.elements].index(PLL)
+    j = [e.name for e in level.joint.elements].index(ALL)
     lo, hi = level.joint.elements[j].tested_range
-    assert rest[0].deflection[j, 0] < lo  # below at rest (MODEL.md §5: outside the tested range)
-    tracker.observe(0.0, rest)
-    above = list(rest)
-    defl = rest[0].deflection.copy()
-    defl[j, 0] = hi * 1.01
-    above[0] = dataclasses.replace(rest[0], deflection=defl)
-    tracker.observe(0.01, above)
-    notes = [n for n in tracker.validity().notes if n.subject == f"C7-T1.{PLL}.x"]
+    rows = []
+    for x in (lo - 1e-5, hi * 1.01):
+        states = list(rest)
+        defl = rest[0].deflection.copy()
+        defl[j, 0] = x
+        states[0] = dataclasses.replace(rest[0], deflection=defl)
+        rows.append(states)
+    tracker.observe(0.0, rows[0])
+    tracker.observe(0.01, rows[1])
+    notes = [n for n in tracker.validity().notes if n.subject == f"C7-T1.{ALL}.x"]
     assert [(n.kind, n.time, n.limit, n.count) for n in notes] == [("untested", 0.0, lo, 1),
                                                                    ("untested", 0.01, hi, 1)]
     assert notes[1].value == pytest.approx(hi * 1.01)
@@ -201,12 +204,12 @@ def test_the_c0_c2_hinge_beyond_its_tests_ends_the_horizon_at_its_first_exceedan
     assert "29.16 m/s2" in captured.err and "2.97 g" in captured.err and "implausibly low" in captured.err
 
 
-def test_the_summary_states_the_extrapolated_elements_before_the_horizon(physio):
+def test_the_summary_states_the_extrapolated_elements_before_the_horizon():
     from mjjoint.impact.report import summary as make_summary
 
-    t = np.linspace(0.0, 0.004, 5)
-    result = run_impact(physio, Pulse(t, 0 * t, 0 * t, 0 * t), duration=0.004)
-    entry = make_summary(result, scene="physio", pulse="still", corridors=None)["validity"][
+    t = np.linspace(0.0, 0.004, 5)  # the muscled neck: its A.L.L. components shortened at rest by the muscles
+    result = run_impact(Scene(str(scene_path("head_neck_muscle.xml"))), Pulse(t, 0 * t, 0 * t, 0 * t), duration=0.004)
+    entry = make_summary(result, scene="muscle", pulse="still", corridors=None)["validity"][
         "extrapolated_before_horizon"]
     untested = [n for n in result.validity.notes if n.kind == "untested"]
     assert entry["count"] == len(untested) > 0 and entry["subjects"] == [n.subject for n in untested]

@@ -9,9 +9,7 @@ import warnings
 
 import numpy as np
 
-from mjjoint.resources import data_path, scene_path
-from mjjoint.tools.neck_failure import pll_variant
-from mjjoint.validation.failure_laws import LAWS_FILE
+from mjjoint.resources import scene_path
 from mjjoint.validation.levels import level_joint
 from mjjoint.validation.segment import moment_grid, segment_loads
 from mjjoint_reference import Loads, parse_joint, solve_history
@@ -37,11 +35,11 @@ def _continued(history) -> list[int]:
 
 
 def test_a_step_newton_does_not_take_is_continued_to_the_equilibrium_a_finer_path_reaches():
-    """The pll variant's C3-C4 (docs/CHAIN.md §9) in extension: its first 0.125 N m step from the slack P.L.L. is
-    not taken by Newton's method (40 iterations); continued, it is, and every state of the 0.125 N m history is the
-    1/48 N m history's at the same moment (which Newton takes directly) to the solver's tolerance."""
-    joint = _level(pll_variant(PHYSIO, json.loads(data_path(LAWS_FILE).read_text())["laws"]), "C3-C4",
-                   velocity_enabled=False)
+    """The shipped neck's C3-C4 (its P.L.L. on its law through failure, docs/CHAIN.md §9) in extension: its first
+    0.125 N m step from the slack P.L.L. is not taken by Newton's method (40 iterations); continued, it is, and every
+    state of the 0.125 N m history is the 1/48 N m history's at the same moment (which Newton takes directly) to the
+    solver's tolerance."""
+    joint = _level(PHYSIO, "C3-C4", velocity_enabled=False)
     coarse_table, coarse = _extension(joint, 0.125)
     fine_table, fine = _extension(joint, 1 / 48)
     assert coarse.ok and fine.ok
@@ -55,8 +53,9 @@ def test_a_step_newton_does_not_take_is_continued_to_the_equilibrium_a_finer_pat
 
 
 def test_steps_newton_takes_are_solved_as_before_and_a_rate_term_is_never_continued():
-    """The shipped neck's C3-C4 extension: no step is continued (every state as the direct solve's)."""
-    joint = _level(PHYSIO, "C3-C4", velocity_enabled=False)
+    """The shipped neck's C5-C6 extension (its P.L.L. on its law too): no step is continued (every state as the
+    direct solve's)."""
+    joint = _level(PHYSIO, "C5-C6", velocity_enabled=False)
     _, history = _extension(joint, 0.125)
     assert history.ok and _continued(history) == []
 
@@ -64,8 +63,7 @@ def test_steps_newton_takes_are_solved_as_before_and_a_rate_term_is_never_contin
 def test_a_step_with_the_rate_term_is_not_continued_and_the_failure_is_reported():
     """With the velocity term on, a step's equations hold its duration (the implicit rate): the continuation, which
     solves the quasi-static law's, is not tried, and the step that fails is reported as before."""
-    joint = _level(pll_variant(PHYSIO, json.loads(data_path(LAWS_FILE).read_text())["laws"]), "C3-C4",
-                   velocity_enabled=True)
+    joint = _level(PHYSIO, "C3-C4", velocity_enabled=True)
     _, history = _extension(joint, 0.125)
     assert joint.law_form != "off" and _continued(history) == []
     assert history.failure is not None and history.failure.step == 1

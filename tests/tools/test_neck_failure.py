@@ -1,5 +1,5 @@
-"""The neck variants whose limiting ligaments follow the law through failure (mjjoint.tools.neck_failure; docs/CHAIN.md
-§9): built from the shipped description and the fitted laws, and valid descriptions."""
+"""The neck variant whose posterior-arch group follows the law through failure (mjjoint.tools.neck_failure;
+docs/CHAIN.md §9): built from the shipped description and the fitted laws, and a valid description."""
 
 from __future__ import annotations
 
@@ -12,9 +12,7 @@ from mjjoint.resources import data_path, scene_path
 from mjjoint.tools.neck_failure import (
     ARCH,
     HELD,
-    PLL,
     failure_law,
-    pll_variant,
     posterior_variant,
     segment_group_forces,
     split_at_common_deflection,
@@ -30,23 +28,6 @@ LAWS = json.loads(data_path(LAWS_FILE).read_text(encoding="utf-8"))["laws"]
 
 def _chain(description: dict):
     return parse_chain({k: v for k, v in description.items() if k != "head"})
-
-
-def test_pll_variant_puts_every_levels_pll_on_its_fitted_law_axial_and_changes_nothing_else():
-    variant = pll_variant(DESCRIPTION, LAWS)
-    for old, new in zip(DESCRIPTION["levels"], variant["levels"], strict=True):
-        for a, b in zip(old["elements"], new["elements"], strict=True):
-            if a["name"] == PLL[0]:
-                assert b["law"] == failure_law(LAWS, PLL[1], old["name"]) and b["element_model"] == "axial"
-                assert "constants" not in b and b["initial_force"] == a["initial_force"]
-            else:
-                assert a == b
-    chain = _chain(variant)
-    for level in chain.levels:
-        assert level.element_models == ("component", "component", "component", "axial", "component", "component")
-    # a level without its own fit (C4-C5 has no P.L.L. specimens' law) takes the pooled one
-    assert LAWS[PLL[1]].get("C4-C5") is None
-    assert failure_law(LAWS, PLL[1], "C4-C5") == failure_law(LAWS, PLL[1], "C2-C3")
 
 
 def test_the_split_carries_the_force_at_one_deflection():
@@ -70,5 +51,5 @@ def test_posterior_variant_replaces_the_group_by_two_axial_ligaments_and_makes_t
         assert next(e for e in level["elements"] if e["name"] == HELD)["initial_force"] == "static"
     for level in _chain(variant).levels:  # the P.L.L. and the two arch parts axial, the capsule component
         models = dict(zip([e.name for e in level.elements], level.element_models, strict=True))
-        assert [models[n] for n in (PLL[0], "ligamentum_flavum", "interspinous_ligament", CAPSULE)] == [
-            "axial", "axial", "axial", "component"]
+        names = ("posterior_longitudinal_ligament", "ligamentum_flavum", "interspinous_ligament", CAPSULE)
+        assert [models[n] for n in names] == ["axial", "axial", "axial", "component"]

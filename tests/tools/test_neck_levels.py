@@ -21,13 +21,16 @@ from mjjoint.tools.neck_levels import (
     GROUPS,
     MIN_LEVEL_SPECIMENS,
     NO_SEGMENT_DATA_RULE,
+    THROUGH_FAILURE,
     build_discs,
     build_head_neck,
     build_ligaments,
+    failure_law,
 )
 from mjjoint.tools.physiological import LIGAMENTS
 from mjjoint.validation.data import load_ligament_curves
 from mjjoint.validation.elements import ELEMENT_DATA, POOLED, data_curves
+from mjjoint.validation.failure_laws import LAWS_FILE
 from mjjoint.validation.levels import data_set, subjects
 from mjjoint.validation.segment import run_reference
 from tests.recorded_versions import on_recorded_versions
@@ -105,12 +108,25 @@ def test_shipped_physiological_head_neck_is_what_the_anatomy_gives_and_its_scene
         np.testing.assert_allclose(getattr(built, field), getattr(model, field), rtol=1e-12, atol=1e-15)
 
 
-def test_the_physiological_neck_carries_each_levels_own_constants():
+def test_the_physiological_neck_carries_each_levels_own_constants_and_its_pll_on_its_law_through_failure():
     desc = json.loads(scene_path("head_neck_physio.json").read_text())
+    laws = json.loads(data_path(LAWS_FILE).read_text())["laws"]
+    assert set(THROUGH_FAILURE) == {"posterior_longitudinal_ligament"}
     for level in desc["levels"]:
         for e in level["elements"]:
-            if e["name"] in LIGAMENTS:
+            if e["name"] in THROUGH_FAILURE:  # the law file's fit, axial, its 1 N preload kept; no Eq 2.1 left
+                assert e["law"] == failure_law(laws, THROUGH_FAILURE[e["name"]], level["name"])
+                assert e["element_model"] == "axial" and "constants" not in e and e["initial_force"] == 1.0
+                own = laws[THROUGH_FAILURE[e["name"]]].get(level["name"], {}).get("fitted_on") == "level"
+                assert level["calibration"]["ligaments"][e["name"]] == (level["name"] if own else POOLED)
+            elif e["name"] in LIGAMENTS:
                 assert e["constants"] == SHIPPED["levels"][level["name"]][e["name"]]["constants"]
+    # a level without its own fit (C4-C5 has no P.L.L. law of its own) takes the pooled one
+    assert "C4-C5" not in laws["posterior_longitudinal"]
+    assert failure_law(laws, "posterior_longitudinal", "C4-C5")["kind"] == "ligament_failure"
+    pooled = next(v for v in laws["posterior_longitudinal"].values() if v["fitted_on"] == POOLED)
+    assert failure_law(laws, "posterior_longitudinal", "C4-C5") == failure_law(
+        {"posterior_longitudinal": {"x": pooled}}, "posterior_longitudinal", "x")
     assert desc["head"]["mass_kg"] == pytest.approx(4.4955)
 
 
