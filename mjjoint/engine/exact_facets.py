@@ -27,7 +27,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-__all__ = ["JDOT_STEP", "ExactFacets", "exact_facet_accelerations", "exact_outputs", "facet_rows", "tendon_jdots"]
+__all__ = ["JDOT_STEP", "ExactFacets", "exact_facet_accelerations", "exact_outputs", "facet_jacobian", "facet_rows",
+           "tendon_jdots"]
 
 #: The step [s] of the central difference along q̇ (the positions move by q̇ · JDOT_STEP).
 JDOT_STEP = 1e-6
@@ -77,21 +78,29 @@ class ExactFacets:
     minv_jt: np.ndarray
 
 
+def facet_jacobian(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The facet rows of the forwarded ``data`` (:func:`facet_rows`), their Jacobian ``J`` (rows, nv) and ``M⁻¹Jᵀ``
+    as rows (rows, nv; each row of ``J`` times ``M⁻¹``)."""
+    rows = facet_rows(model, data)
+    J = data.efc_J.reshape(data.nefc, model.nv)[rows]  # dense: Scene sets mjJAC_DENSE
+    minv_jt = np.empty((rows.size, model.nv))
+    if rows.size:
+        mujoco.mj_solveM(model, data, minv_jt, np.ascontiguousarray(J))
+    return rows, J, minv_jt
+
+
 def exact_facet_accelerations(model: mujoco.MjModel, data: mujoco.MjData, scratch: mujoco.MjData | None = None
                               ) -> ExactFacets:
     """The accelerations and facet forces of the rigid facets at the forwarded state of ``data`` (module
     docstring); ``data`` is not changed."""
-    rows = facet_rows(model, data)
-    J = data.efc_J.reshape(data.nefc, model.nv)[rows]  # dense: Scene sets mjJAC_DENSE
+    rows, J, minv_jt = facet_jacobian(model, data)
     other = data.qfrc_constraint - J.T @ data.efc_force[rows]  # every other row as MuJoCo has it
     f = data.qfrc_smooth + other
     minv_f = np.empty((1, model.nv))
     mujoco.mj_solveM(model, data, minv_f, f[None, :])
     if rows.size == 0:  # every facet open (contact mode)
-        return ExactFacets(minv_f[0], rows, np.zeros(0), np.zeros(0), other, J, np.empty((0, model.nv)))
+        return ExactFacets(minv_f[0], rows, np.zeros(0), np.zeros(0), other, J, minv_jt)
     jdot = tendon_jdots(model, data, model.eq_obj1id[data.efc_id[rows]], scratch)
-    minv_jt = np.empty((rows.size, model.nv))
-    mujoco.mj_solveM(model, data, minv_jt, np.ascontiguousarray(J))
     force = np.linalg.solve(J @ minv_jt.T, -jdot - J @ minv_f[0])
     return ExactFacets(minv_f[0] + force @ minv_jt, rows, force, jdot, other + J.T @ force, J, minv_jt)
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from mjjoint.engine.exact_facets import ExactFacets, facet_rows
+from mjjoint.engine.exact_facets import ExactFacets, facet_jacobian
 
 __all__ = ["DIFFERENCE", "ITERATIONS", "REAL_AXIS", "DampingRate", "bounded_step"]
 
@@ -57,14 +57,7 @@ class DampingRate:
         changed. ``facets``: the rigid facets' solve at this same state (its rows' ``J`` and ``M⁻¹Jᵀ``, the same
         numbers as made here), or None to make them."""
         m, w = self.m, self.work
-        if facets is None:
-            rows = facet_rows(m, d)
-            J = d.efc_J.reshape(d.nefc, m.nv)[rows]  # dense: Scene sets mjJAC_DENSE
-            minv_jt = np.empty((rows.size, m.nv))
-            if rows.size:
-                mujoco.mj_solveM(m, d, minv_jt, np.ascontiguousarray(J))
-        else:
-            J, minv_jt = facets.J, facets.minv_jt
+        _, J, minv_jt = facet_jacobian(m, d) if facets is None else (facets.rows, facets.J, facets.minv_jt)
         held_rows = J.shape[0] > 0
         if held_rows:
             schur = J @ minv_jt.T

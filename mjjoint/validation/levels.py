@@ -298,9 +298,11 @@ def level_element_comparisons(found: Sequence[Subject]) -> tuple[list[dict[str, 
     calibration names the data (the laws were fitted on them), else ``prediction``."""
     from mjjoint.validation.data import load_ligament_curves
     from mjjoint.validation.elements import element_test
+    from mjjoint.validation.failure_laws import curves_by_group
     from mjjoint.validation.report import comparison
 
     ligaments = load_ligament_curves()
+    full = None  # the full curves (laws through failure), read where one is judged
     out, notes = [], []
     for s in found:
         slack = bool(s.joint.get("slack", False))
@@ -308,7 +310,8 @@ def level_element_comparisons(found: Sequence[Subject]) -> tuple[list[dict[str, 
             if e.get("kind") != "tension":
                 continue
             if "law" in e:
-                entries, note = _failure_law_comparisons(s, e["name"])
+                full = full if full is not None else curves_by_group()
+                entries, note = _failure_law_comparisons(s, e["name"], full)
                 out += entries
                 notes += [note] if note else []
                 continue
@@ -326,19 +329,21 @@ def level_element_comparisons(found: Sequence[Subject]) -> tuple[list[dict[str, 
     return out, notes
 
 
-def _failure_law_comparisons(s: Subject, name: str) -> tuple[list[dict[str, Any]], str | None]:
+def _failure_law_comparisons(s: Subject, name: str, full: Mapping[str, Mapping[str, list]]
+                             ) -> tuple[list[dict[str, Any]], str | None]:
     """The level's element ``name`` on its law through failure (MODEL.md §18) against that level's Mattucci full
     curves, failure included, every :data:`mjjoint.validation.failure_laws.CHECK_STEP` up to the law's failure
     deflection where at least :data:`~mjjoint.validation.elements.MIN_SPECIMENS` curves reach; role ``fitted`` when
     the level's calibration names the data (the laws were fitted on them, the level's own or pooled), else
-    ``prediction``; or a note where the level has too few curves."""
+    ``prediction``; or a note where the level has too few curves. ``full``: the full curves by ligament and level
+    (:func:`mjjoint.validation.failure_laws.curves_by_group`)."""
     from mjjoint.model.joint import parse_joint
     from mjjoint.validation.elements import ELEMENT_DATA, MIN_SPECIMENS, SIDES
-    from mjjoint.validation.failure_laws import curves_by_group, law_corridor
+    from mjjoint.validation.failure_laws import law_corridor
     from mjjoint.validation.report import comparison
 
     data = ELEMENT_DATA.get(name, ())
-    curves = curves_by_group().get(data[0], {}).get(s.level, []) if len(data) == 1 else []
+    curves = full.get(data[0], {}).get(s.level, []) if len(data) == 1 else []
     if len(curves) < MIN_SPECIMENS:
         return [], (f"element {s.level} {name} (law through failure): {len(curves)} full curve(s) of its data at this "
                     f"level, fewer than {MIN_SPECIMENS}: not judged")

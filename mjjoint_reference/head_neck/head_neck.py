@@ -569,7 +569,8 @@ class HeadNeckDynamics:
 
         r = accelerations(z)
         h = 1e-7 * scale
-        best, since = float(np.linalg.norm(r)), 0
+        norm = float(np.linalg.norm(r))
+        best, since = norm, 0
         for iteration in range(1, STATIC_ITERATIONS + 1):
             jac = np.empty((z.size, z.size))
             for i in range(z.size):
@@ -578,7 +579,6 @@ class HeadNeckDynamics:
                 jac[:, i] = (accelerations(z + e) - accelerations(z - e)) / (2 * h[i])
             step = np.linalg.solve(jac, r)
             step *= min(1.0, STATIC_MAX_STEP / float(np.max(np.abs(step) / scale)))  # no leap off the facets' arcs
-            norm = float(np.linalg.norm(r))
             for _ in range(STATIC_HALVINGS):  # backtracking: halve the step until the residual falls
                 trial = accelerations(z - step)
                 if float(np.linalg.norm(trial)) < norm:
