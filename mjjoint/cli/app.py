@@ -126,6 +126,7 @@ def main(argv: list[str] | None = None) -> int:
     owner = threading.current_thread() is threading.main_thread()  # only the main thread may set a handler
     if owner:
         signal.signal(signal.SIGINT, _on_interrupt)
+    unraisable, sys.unraisablehook = sys.unraisablehook, _unraisable(sys.unraisablehook)
     try:
         parser = build_parser(_command_of(argv) or "")
         if _command_of(argv) is None and not {"-h", "--help", "--version"} & set(argv):
@@ -138,6 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:  # every output is written through a temporary file or folder: none is partial
         pass
     finally:
+        sys.unraisablehook = unraisable
         if owner:
             signal.signal(signal.SIGINT, handler)
     print("mjjoint: interrupted: nothing partial was written", file=sys.stderr)
@@ -149,6 +151,19 @@ def _on_interrupt(signum: int, frame: object) -> None:
     Python's :class:`KeyboardInterrupt`."""
     INTERRUPT.set()
     raise KeyboardInterrupt
+
+
+def _unraisable(hook):
+    """``sys.unraisablehook`` for a run: the interrupt's :class:`KeyboardInterrupt`, raised where Python can only
+    ignore it (a garbage collector's callback runs when the signal arrives), is not printed as a traceback but raised
+    again, as the signal once more, so that the run still stops there (:func:`_on_interrupt`). Everything else goes
+    to ``hook``."""
+    def handle(report) -> None:
+        if isinstance(report.exc_value, KeyboardInterrupt) and INTERRUPT.is_set():
+            signal.raise_signal(signal.SIGINT)
+        else:
+            hook(report)
+    return handle
 
 
 def _run(args: argparse.Namespace) -> int:

@@ -100,3 +100,28 @@ def test_the_command_line_clears_the_record_and_gives_back_the_handler(tmp_path)
     before = signal.getsignal(signal.SIGINT)
     assert main([]) == 2  # no command: the list of commands
     assert not INTERRUPT.is_set() and signal.getsignal(signal.SIGINT) is before
+
+
+@pytest.mark.skipif(os.name != "posix", reason="SIGINT")
+def test_an_interrupt_python_can_only_ignore_is_raised_again_not_printed(monkeypatch):
+    """A SIGINT that lands in a garbage collector's callback becomes an unraisable KeyboardInterrupt, which Python
+    prints as "Exception ignored ... Traceback" and goes on: the run's hook raises the signal again instead (seen
+    once as a flaky traceback in the `run` case above); any other unraisable goes to the previous hook."""
+    from types import SimpleNamespace
+
+    from mjjoint.cli.app import _unraisable
+
+    passed, raised = [], []
+    hook = _unraisable(passed.append)
+    monkeypatch.setattr(signal, "raise_signal", raised.append)
+    INTERRUPT.set()
+    try:
+        hook(SimpleNamespace(exc_value=KeyboardInterrupt()))
+        assert raised == [signal.SIGINT] and passed == []
+        other = SimpleNamespace(exc_value=ValueError("x"))
+        hook(other)
+        assert passed == [other] and raised == [signal.SIGINT]
+    finally:
+        INTERRUPT.clear()
+    hook(SimpleNamespace(exc_value=KeyboardInterrupt()))  # not the run's interrupt: the previous hook's
+    assert len(passed) == 2 and raised == [signal.SIGINT]
