@@ -1,13 +1,7 @@
 """The ARCGen corridors of a volunteers' folder: ``corridors/<channel>.csv`` from ``channels/<channel>.csv``.
 
-ARCGen (Hartlen D.C., Cronin D.S. (2022), Front. Bioeng. Biotechnol. 10:843148) re-parametrizes every volunteer's
-curve (time, value) by its arc length, registers the curves (signal registration with interior warping control
-points) and takes, at each normalized arc length, the mean point (the characteristic average) and the extent of its
-standard-deviation ellipse (the inner and outer corridors). It is the package ``arcgen-python`` (its function
-``arcgen.arcgen``; GPL-3.0), called with every setting stated (:data:`ARCGEN_SETTINGS`: the package's defaults of
-its 2024 and later releases, given explicitly so that every release computes the same). The corridors do not
-reach the shared origin (t = 0, value 0) of the curves: its spread is too small for the corridor extraction, as the
-package's documentation says; they are not extended here.
+Each channel's volunteers' curves (time, value) go through :func:`mjjoint.tools.arcgen_corridor.arcgen_corridor`
+(ARCGen, the package ``arcgen-python``, every setting stated there).
 
 ``python -m mjjoint.tools.nbdl_corridors [FOLDER ...]`` (default: the shipped NBDL severities' folders) writes the
 corridor files; ``tests/tools/test_nbdl_corridors.py`` checks that the shipped ones are what this gives. Needs the
@@ -24,25 +18,16 @@ import numpy as np
 from mjjoint.errors import InputError
 from mjjoint.impact.volunteers import CHANNELS, SEVERITIES, read_table
 from mjjoint.output.files import write_text_atomic
+from mjjoint.tools.arcgen_corridor import arcgen_corridor, settings_text
 
-__all__ = ["ARCGEN_SETTINGS", "corridor", "main", "write_corridors"]
-
-ARCGEN_SETTINGS = {"nResamplePoints": 250, "CorridorRes": 250, "NormalizeSignals": "on", "EllipseKFact": 1.0,
-                   "MinCorridorWidth": 0.0, "nWarpCtrlPts": 2, "WarpingPenalty": 1e-2}
-"""The settings passed to ``arcgen.arcgen`` (the package's names): 250 resampling points and a 250 × 250 corridor
-grid, both axes normalized, corridors at 1 SD (EllipseKFact 1), no minimum width, 2 warping control points with
-penalty 0.01."""
+__all__ = ["corridor", "main", "write_corridors"]
 
 
 def corridor(t_ms: np.ndarray, curves: np.ndarray, names: tuple[str, ...]) -> dict[str, np.ndarray]:
     """The ARCGen average and corridors of ``curves`` (times × volunteers) at times ``t_ms``: six columns
-    ``average_t_ms, average, inner_t_ms, inner, outer_t_ms, outer`` (each :data:`ARCGEN_SETTINGS`'s
-    ``nResamplePoints`` rows)."""
-    from arcgen import arcgen  # the extra "ratings"
-
-    signals = [{"data": np.column_stack([t_ms, curves[:, k]]), "specId": name} for k, name in enumerate(names)]
-    with np.errstate(divide="ignore", invalid="ignore"):  # the package divides by the zero spread at the origin
-        average, inner, outer, _, _ = arcgen(signals, Diagnostics="off", resultsToFile=False, **ARCGEN_SETTINGS)
+    ``average_t_ms, average, inner_t_ms, inner, outer_t_ms, outer`` (each ``nResamplePoints`` rows of
+    :data:`mjjoint.tools.arcgen_corridor.ARCGEN_SETTINGS`)."""
+    average, inner, outer = arcgen_corridor([(name, t_ms, curves[:, k]) for k, name in enumerate(names)])
     return {"average_t_ms": average[:, 0], "average": average[:, 1], "inner_t_ms": inner[:, 0],
             "inner": inner[:, 1], "outer_t_ms": outer[:, 0], "outer": outer[:, 1]}
 
@@ -58,9 +43,8 @@ def write_corridors(folder: Path) -> list[Path]:
         names = tuple(k for k in table if k != "t_ms")
         columns = corridor(table["t_ms"], np.column_stack([table[k] for k in names]), names)
         rows = np.column_stack(list(columns.values()))
-        settings = ", ".join(f"{k}={v}" for k, v in ARCGEN_SETTINGS.items())
         text = (f"# ARCGen characteristic average and corridors (1 SD) of channels/{source.name} ({len(names)} "
-                f"volunteers), computed by mjjoint.tools.nbdl_corridors with arcgen-python ({settings})\n"
+                f"volunteers), computed by mjjoint.tools.nbdl_corridors with arcgen-python ({settings_text()})\n"
                 f"# units: *_t_ms ms, average/inner/outer {channel.unit}\n" + ",".join(columns) + "\n"
                 + "\n".join(",".join(f"{v:.6g}" for v in row) for row in rows) + "\n")
         path = folder / "corridors" / f"{channel.key}.csv"

@@ -12,6 +12,11 @@ Each law takes its curves' mean failure point and decay length, with its shape f
 * ``corridor``: the specimens' range (min–max) every :data:`CHECK_STEP` from ``CHECK_STEP`` up to the law's failure
   deflection, where at least 2 curves reach (:func:`mjjoint.validation.corridor.corridor`); the law's force
   ``P(x, x)`` is inside or outside, and the largest excursion outside is reported in N;
+* ``arcgen_corridor``: the judged check. The ARCGen 1 SD corridor of the same curves (the level's, or the pooled
+  one; shipped where there are at least 3 curves, :mod:`mjjoint.validation.arc_corridor`) at the same points and at
+  the law's failure point ``(x_f, F_f)``; inside or outside, the largest excursion in N. The range at fixed
+  deflections above is kept beside it: near the mean failure deflection it lies below the mean failure force, which
+  no single curve passes there (the module docstring of :mod:`mjjoint.validation.arc_corridor`);
 * ``failure``: the law's failure deflection and force against the specimens' range of peaks (the law takes
   the specimens' mean, so this holds by construction; it is reported, not claimed as a test).
 
@@ -28,6 +33,7 @@ import json
 import os
 import sys
 import tempfile
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -35,11 +41,13 @@ import numpy as np
 from mjjoint.law.failure import LAWS_FILE, FailureLaw
 from mjjoint.ligament.failure_fit import characteristic_law, fit_curve, fit_shape_to_band, peak_of
 from mjjoint.resources import data_path
+from mjjoint.validation.arc_corridor import ArcCorridor, ligament_corridor
 from mjjoint.validation.corridor import Corridor, corridor
 from mjjoint.validation.data import LigamentCurve, load_ligament_curves
 from mjjoint.validation.failure_rates import RateCalibration, calibrate
 
-__all__ = ["CHECK_STEP", "LAWS_FILE", "MIN_LEVEL_CURVES", "build", "check_law", "curves_by_group", "fit_group", "main"]
+__all__ = ["CHECK_STEP", "LAWS_FILE", "MIN_LEVEL_CURVES", "build", "check_law", "curves_by_group", "fit_group",
+           "law_arc_corridor", "law_corridor", "main"]
 
 MIN_LEVEL_CURVES = 2
 """Fewest curves of one level for a fit of that level's own (else: pooled over levels)."""
@@ -85,8 +93,37 @@ def law_corridor(law: FailureLaw, curves: list[tuple[str, np.ndarray, np.ndarray
     return corridor(curves, at, min_specimens=min_specimens), law.force(at, at)
 
 
-def check_law(law: FailureLaw, curves: list[tuple[str, np.ndarray, np.ndarray]]) -> dict[str, Any]:
-    """The corridor and failure checks of ``law`` against ``curves`` (module docstring)."""
+def law_arc_corridor(law: FailureLaw, arc: ArcCorridor, sides: int = 1) -> tuple[Corridor, np.ndarray]:
+    """The ARCGen corridor ``arc`` (mm, N) at the law's check points (:func:`_check_points`) and its failure
+    deflection, last (once, where it is a check point; abscissae in m), and the law's intact force ``P(x, x)`` [N]
+    there, per side (``sides``: the sides one element of the law stands for, against one side's curves)."""
+    at = _check_points(law)
+    if at.size == 0 or not np.isclose(at[-1], law.failure_deflection, rtol=0.0, atol=1e-12):
+        at = np.append(at, law.failure_deflection)
+    force = law.force(at, at) / sides
+    c = arc.judge(at * 1e3, force)
+    return Corridor(at=at, n=c.n, low=c.low, high=c.high, mean=c.mean, sd=c.sd, specimens=c.specimens,
+                    values=c.values), force
+
+
+def _arc_check(law: FailureLaw, arc: ArcCorridor | None) -> dict[str, Any] | None:
+    if arc is None:
+        return None
+    c, p = law_arc_corridor(law, arc)
+    judged = np.isfinite(c.low)
+    excursion = np.where(judged, np.maximum(np.clip(c.low - p, 0.0, None), np.clip(p - c.high, 0.0, None)), 0.0)
+    outside = excursion > 0.0
+    return {"file": Path(arc.source).name, "curves": arc.curves, "points": int(judged.sum()),
+            "inside": int((judged & ~outside).sum()), "largest_excursion_N": float(excursion.max(initial=0.0)),
+            "outside_at_mm": [round(float(v) * 1e3, 3) for v in c.at[outside]],
+            "failure_point": {"low_N": float(c.low[-1]), "high_N": float(c.high[-1]),
+                              "inside": bool(judged[-1] and not outside[-1])}}
+
+
+def check_law(law: FailureLaw, curves: list[tuple[str, np.ndarray, np.ndarray]],
+              arc: ArcCorridor | None = None) -> dict[str, Any]:
+    """The corridor and failure checks of ``law`` against ``curves`` and their ARCGen corridor ``arc`` (module
+    docstring; no ``arcgen_corridor`` entry without one)."""
     c, p = law_corridor(law, curves)
     at = c.at
     judged = np.isfinite(c.low)
@@ -95,7 +132,9 @@ def check_law(law: FailureLaw, curves: list[tuple[str, np.ndarray, np.ndarray]])
     outside = judged & ((below > 0.0) | (above > 0.0))
     peaks = np.array([peak_of(x, f) for _, x, f in curves])
     worst = float(np.max(np.where(judged, np.maximum(below, above), 0.0), initial=0.0))
+    arc_check = _arc_check(law, arc)
     return {
+        **({"arcgen_corridor": arc_check} if arc_check else {}),
         "corridor": {"points": int(judged.sum()), "inside": int((judged & ~outside).sum()),
                      "largest_excursion_N": worst,
                      "outside_at_mm": [round(float(v) * 1e3, 3) for v in at[outside]]},
@@ -132,16 +171,16 @@ def build(progress=None) -> dict[str, Any]:
             own = levels[lv]
             if len(own) >= MIN_LEVEL_CURVES:
                 law, per = fit_group(own)
-                on, checked = "level", own
+                on, checked, arc = "level", own, ligament_corridor(lig, lv)
             else:
                 pooled = pooled or fit_group(pooled_curves)
-                (law, per), on, checked = pooled, "pooled", pooled_curves
+                (law, per), on, checked, arc = pooled, "pooled", pooled_curves, ligament_corridor(lig, "pooled")
             cal = rates.get(lig)
             if isinstance(cal, RateCalibration):
                 law = law.with_rate(cal.beta, cal.rates["quasi_static"])
             laws.setdefault(lig, {})[lv] = {
                 "fitted_on": on, "curves": [c[0] for c in checked], **law.as_dict(),
-                "check": check_law(law, checked), "per_curve": per}
+                "check": check_law(law, checked, arc), "per_curve": per}
             if progress:
                 progress(lig, lv, laws[lig][lv])
     return {
@@ -150,9 +189,11 @@ def build(progress=None) -> dict[str, Any]:
                  "the source left out): per level where the level has >= 2 curves, else pooled over every level of "
                  "the ligament ('fitted_on'). Law = the curves' mean failure point and decay length, its shape fitted "
                  "to their mean curve up to failure (mjjoint.ligament.failure_fit). 'check': the law against the "
-                 "specimens' min-max corridor every "
-                 "0.25 mm up to its failure (>= 2 curves reaching), and its failure point against the specimens' "
-                 "peaks (within by construction: a mean). rate_sensitivity: calibrated per ligament on the "
+                 "ARCGen 1 SD corridor of the same curves (corridors/, >= 3 curves; 'arcgen_corridor', the judged "
+                 "check) every 0.25 mm up to its failure and at its failure point, beside the specimens' min-max "
+                 "at fixed deflections every 0.25 mm up to its failure (>= 2 curves reaching; 'corridor'), and its "
+                 "failure point against the specimens' peaks (within by construction: a mean). "
+                 "rate_sensitivity: calibrated per ligament on the "
                  "quasi-static "
                  "and medium-rate failure forces (mjjoint.validation.failure_rates; the high rate is its prediction); "
                  "0 (quasi-static only) where the public copy has no medium-rate tests (A.L.L., capsular). "
@@ -164,8 +205,11 @@ def build(progress=None) -> dict[str, Any]:
 
 def _row(lig: str, lv: str, entry: dict[str, Any]) -> str:
     c, f = entry["check"]["corridor"], entry["check"]["failure"]
-    return (f"{lig:24s} {lv:6s} {entry['fitted_on']:6s} {len(entry['curves']):2d}  inside {c['inside']:2d}/"
-            f"{c['points']:2d}  worst {c['largest_excursion_N']:6.1f} N  failure {f['deflection_mm']:.2f} mm "
+    a = entry["check"].get("arcgen_corridor")
+    arc = (f"ARCGen {a['inside']:2d}/{a['points']:2d} worst {a['largest_excursion_N']:5.1f} N" if a
+           else "ARCGen  -    (< 3 curves)   ")
+    return (f"{lig:24s} {lv:6s} {entry['fitted_on']:6s} {len(entry['curves']):2d}  {arc}  min-max {c['inside']:2d}/"
+            f"{c['points']:2d} worst {c['largest_excursion_N']:6.1f} N  failure {f['deflection_mm']:.2f} mm "
             f"[{f['specimens_deflection_mm'][0]:.2f}, {f['specimens_deflection_mm'][1]:.2f}]  {f['force_N']:.0f} N "
             f"[{f['specimens_force_N'][0]:.0f}, {f['specimens_force_N'][1]:.0f}]")
 

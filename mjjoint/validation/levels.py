@@ -331,29 +331,42 @@ def level_element_comparisons(found: Sequence[Subject]) -> tuple[list[dict[str, 
 
 def _failure_law_comparisons(s: Subject, name: str, full: Mapping[str, Mapping[str, list]]
                              ) -> tuple[list[dict[str, Any]], str | None]:
-    """The level's element ``name`` on its law through failure (MODEL.md §18) against that level's Mattucci full
-    curves, failure included, every :data:`mjjoint.validation.failure_laws.CHECK_STEP` up to the law's failure
-    deflection where at least :data:`~mjjoint.validation.elements.MIN_SPECIMENS` curves reach; role ``fitted`` when
-    the level's calibration names the data (the laws were fitted on them, the level's own or pooled), else
-    ``prediction``; or a note where the level has too few curves. ``full``: the full curves by ligament and level
-    (:func:`mjjoint.validation.failure_laws.curves_by_group`)."""
+    """The level's element ``name`` on its law through failure (MODEL.md §18) against the ARCGen corridor of that
+    level's Mattucci full curves, failure included (:mod:`mjjoint.validation.arc_corridor`), every
+    :data:`mjjoint.validation.failure_laws.CHECK_STEP` up to the law's failure deflection and at its failure point;
+    role ``fitted`` when the level's calibration names the data (the laws were fitted on them, the level's own or
+    pooled), else ``prediction``; or a note where the level has too few curves for a corridor. ``full``: the full
+    curves by ligament and level (:func:`mjjoint.validation.failure_laws.curves_by_group`). The range of the curves
+    at fixed deflections is not judged (:mod:`mjjoint.validation.arc_corridor` says why); where the law leaves it, a
+    note says so."""
     from mjjoint.model.joint import parse_joint
+    from mjjoint.validation.arc_corridor import ligament_corridor
     from mjjoint.validation.elements import ELEMENT_DATA, MIN_SPECIMENS, SIDES
-    from mjjoint.validation.failure_laws import law_corridor
+    from mjjoint.validation.failure_laws import law_arc_corridor, law_corridor
     from mjjoint.validation.report import comparison
 
     data = ELEMENT_DATA.get(name, ())
     curves = full.get(data[0], {}).get(s.level, []) if len(data) == 1 else []
-    if len(curves) < MIN_SPECIMENS:
+    arc = ligament_corridor(data[0], s.level) if len(curves) >= MIN_SPECIMENS else None
+    if arc is None:
         return [], (f"element {s.level} {name} (law through failure): {len(curves)} full curve(s) of its data at this "
-                    f"level, fewer than {MIN_SPECIMENS}: not judged")
+                    f"level, fewer than {MIN_SPECIMENS} for a corridor: not judged")
     law = next(e.law for e in parse_joint(s.joint).elements if e.name == name)
-    c, force = law_corridor(law, curves, MIN_SPECIMENS)
     fitted = s.fitted_on is not None and f"mattucci_{data[0]}" in s.fitted_on
     role = "fitted" if fitted else ("unknown" if s.fitted_on is None else "prediction")
-    return [comparison(f"element {s.level} {name} (law through failure) at {x * 1e3:.2f} mm", "force",
-                       float(force[k]) / SIDES.get(name, 1), c, k, "N", role)
-            for k, x in enumerate(c.at) if np.isfinite(c.low[k])], None
+    sides = SIDES.get(name, 1)
+    c, force = law_arc_corridor(law, arc, sides)
+    where = [f"at {x * 1e3:.2f} mm" for x in c.at[:-1]] + [f"at its failure point {c.at[-1] * 1e3:.2f} mm"]
+    out = [comparison(f"element {s.level} {name} (law through failure, ARCGen corridor) {w}", "force",
+                      float(force[k]), c, k, "N", role)
+           for k, w in enumerate(where) if np.isfinite(c.low[k])]
+    fixed, at_fixed = law_corridor(law, curves, MIN_SPECIMENS)
+    left = [f"{x * 1e3:.2f} mm" for x, lo, hi, f in zip(fixed.at, fixed.low, fixed.high, at_fixed, strict=True)
+            if np.isfinite(lo) and not lo <= f / sides <= hi]
+    note = (f"element {s.level} {name} (law through failure): outside the curves' range at fixed deflections at "
+            f"{', '.join(left)} (informative: the judged corridor is the ARCGen one, mjjoint.validation."
+            "arc_corridor)") if left else None
+    return out, note
 
 
 def validate_chain(path: Path) -> tuple[dict[str, Any], str, int]:

@@ -12,6 +12,8 @@ from mjjoint.law.failure import FailureLaw, load_failure_law
 from mjjoint.ligament.failure_fit import characteristic_law, fit_curve, law_of, shape_of
 from mjjoint.resources import data_path
 from mjjoint.validation import failure_laws
+from mjjoint.validation.arc_corridor import ligament_corridor
+from mjjoint.validation.elements import MIN_SPECIMENS, POOLED
 from tests.recorded_versions import on_recorded_versions
 
 REFIT_FORCE_TOL = 1e-4
@@ -90,8 +92,27 @@ def test_recorded_checks_are_the_checks_of_the_laws(shipped, groups):
         for lv, e in levels.items():
             law = FailureLaw.from_fields(e)
             pooled = [(f"{label} {v}", x, f) for v in sorted(groups[lig]) for label, x, f in groups[lig][v]]
-            curves = groups[lig][lv] if e["fitted_on"] == "level" else pooled
-            assert failure_laws.check_law(law, curves)["corridor"] == e["check"]["corridor"]
+            own = e["fitted_on"] == "level"
+            arc = ligament_corridor(lig, lv if own else POOLED)
+            assert failure_laws.check_law(law, groups[lig][lv] if own else pooled, arc) == e["check"]
+
+
+def test_every_law_with_a_corridor_is_judged_on_it(shipped, groups):
+    """A law whose curves number 3 or more has its ARCGen check; one with fewer (2 at its level) has none."""
+    for lig, levels in shipped["laws"].items():
+        for lv, e in levels.items():
+            n = len(groups[lig][lv]) if e["fitted_on"] == "level" else sum(map(len, groups[lig].values()))
+            assert ("arcgen_corridor" in e["check"]) == (n >= MIN_SPECIMENS), (lig, lv)
+
+
+def test_the_shipped_p_l_l_laws_lie_inside_their_arcgen_corridors_up_to_failure(shipped):
+    """The laws the neck ships through failure: every point up to failure and the failure point inside (MODEL.md
+    §18); the flavum's and interspinous's laws, not shipped, leave theirs in the toe (recorded, not hidden)."""
+    for lv, e in shipped["laws"]["posterior_longitudinal"].items():
+        a = e["check"]["arcgen_corridor"]
+        assert a["inside"] == a["points"] > 5 and a["failure_point"]["inside"], lv
+    toe = {lv: e["check"]["arcgen_corridor"]["outside_at_mm"] for lv, e in shipped["laws"]["ligamentum_flavum"].items()}
+    assert all(0 < max(v) <= 1.0 for v in toe.values()), toe
 
 
 def test_a_shipped_law_from_a_file_key(tmp_path, shipped):

@@ -1,0 +1,80 @@
+"""The figure of the laws through failure against their ARCGen corridors (MODEL.md §18).
+
+One panel per law that has a corridor of its own level (``failure_laws.json``, ``check.arcgen_corridor``): the
+specimens' full curves, the ARCGen corridor (the region its closed boundary encloses) and characteristic average,
+the law's intact force ``P(x, x)`` up to failure (solid) and its post-failure decay beyond (dashed), and its failure
+point. ``python -m mjjoint.validation.law_figure PNG`` writes it (default ``docs/validation/ligament_laws/
+laws_arcgen.png``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Polygon
+
+from mjjoint.law.failure import LAWS_FILE, FailureLaw
+from mjjoint.output.plots import DPI
+from mjjoint.resources import data_path
+from mjjoint.validation.arc_corridor import ligament_corridor
+from mjjoint.validation.failure_laws import curves_by_group
+
+__all__ = ["DEFAULT_PATH", "law_figure", "main"]
+
+DEFAULT_PATH = Path("docs/validation/ligament_laws/laws_arcgen.png")
+
+
+def law_figure(path: Path) -> Path:
+    """Write the figure (module docstring) to ``path``; returns it."""
+    laws = json.loads(data_path(LAWS_FILE).read_text(encoding="utf-8"))["laws"]
+    groups = curves_by_group()
+    panels = [(lig, lv, e) for lig in sorted(laws) for lv, e in sorted(laws[lig].items())
+              if e["fitted_on"] == "level" and "arcgen_corridor" in e["check"]]
+    ncols = 4
+    nrows = -(-len(panels) // ncols)
+    fig = Figure(figsize=(4.2 * ncols, 3.0 * nrows + 0.8), layout="constrained", dpi=DPI)
+    fig.suptitle("Ligament laws through failure (fitted) against the ARCGen 1 SD corridors of the curves they were "
+                 "fitted on (Mattucci et al. 2012, quasi-static)", fontsize=11)
+    axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
+    for ax, (lig, lv, e) in zip(axes, panels, strict=False):
+        law, arc = FailureLaw.from_fields(e), ligament_corridor(lig, lv)
+        ax.add_patch(Polygon(arc.boundary, closed=True, facecolor="C0", alpha=0.18, edgecolor="C0", linewidth=0.6,
+                             label="ARCGen corridor (1 SD)"))
+        for k, (_, x, f) in enumerate(groups[lig][lv]):
+            ax.plot(x * 1e3, f, color="0.55", linewidth=0.7, label="specimens" if k == 0 else None)
+        ax.plot(arc.average[:, 0], arc.average[:, 1], color="C0", linewidth=1.4, label="characteristic average")
+        x = np.linspace(0.0, law.failure_deflection, 200)
+        ax.plot(x * 1e3, law.force(x, x), color="C3", linewidth=2.2, label="law up to failure")
+        post = np.linspace(law.failure_deflection, law.failure_deflection + 3.0 * law.decay, 100)
+        ax.plot(post * 1e3, law.force(post, post), color="C3", linestyle="--", linewidth=1.2,
+                label="law after failure")
+        ax.plot(law.failure_deflection * 1e3, law.failure_force, "o", color="C3", markersize=5,
+                label="failure point")
+        a = e["check"]["arcgen_corridor"]
+        ax.set_title(f"{lig.replace('_', ' ')} {lv}: {a['inside']}/{a['points']} inside", fontsize=9)
+        ax.set_xlabel("deflection [mm]", fontsize=8)
+        ax.set_ylabel("force [N]", fontsize=8)
+        ax.grid(True, alpha=0.3)
+        ax.tick_params(labelsize=7)
+    for ax in axes[len(panels):]:
+        ax.set_visible(False)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=len(labels), fontsize=8, frameon=False)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m mjjoint.validation.law_figure", description=__doc__.split("\n")[0])
+    parser.add_argument("png", type=Path, nargs="?", default=DEFAULT_PATH, help=f"the PNG (default {DEFAULT_PATH})")
+    print(f"wrote {law_figure(parser.parse_args(argv).png)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
