@@ -363,10 +363,11 @@ def _failure_law_comparisons(s: Subject, name: str, full: Mapping[str, Mapping[s
     fixed, at_fixed = law_corridor(law, curves, MIN_SPECIMENS)
     left = [f"{x * 1e3:.2f} mm" for x, lo, hi, f in zip(fixed.at, fixed.low, fixed.high, at_fixed, strict=True)
             if np.isfinite(lo) and not lo <= f / sides <= hi]
-    note = (f"element {s.level} {name} (law through failure): outside the curves' range at fixed deflections at "
-            f"{', '.join(left)} (informative: the judged corridor is the ARCGen one, mjjoint.validation."
-            "arc_corridor)") if left else None
-    return out, note
+    unreached = [f"{x * 1e3:.2f} mm" for x, lo in zip(c.at, c.low, strict=True) if not np.isfinite(lo)]
+    said = ([f"outside the curves' range at fixed deflections at {', '.join(left)} (informative: the judged corridor "
+             "is the ARCGen one, mjjoint.validation.arc_corridor)"] if left else []) + (
+        [f"not judged at {', '.join(unreached)}, which its ARCGen corridor does not reach"] if unreached else [])
+    return out, (f"element {s.level} {name} (law through failure): " + "; ".join(said)) if said else None
 
 
 def validate_chain(path: Path) -> tuple[dict[str, Any], str, int]:
