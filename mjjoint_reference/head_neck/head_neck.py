@@ -465,20 +465,20 @@ class HeadNeckDynamics:
         names = self.head_neck.chain.vertebrae
         index = {name: i for i, name in enumerate(names[1:])}
         above = {name: j for j, name in enumerate(("C1", "head") if self.k == 2 else ("head",))}
-        for muscle, length, speed, a, points in zip(self.muscles.muscles, lengths, speeds, act, pulls, strict=True):
-            tension = -float(muscle.law.force(length, speed, a)) / self.head_neck.force
-            for body, x, pull in points:
-                f = tension * pull
-                if body in index:
-                    i = index[body]
-                    loads[i, :2] += f
-                    loads[i, 2] += _cross(x - lp[i], f)
-                elif body in above:
-                    j = above[body]
-                    o, angle = frames[body][0], frames[body][1] + self.rest_turn
-                    G = o + frame_matrix(angle, 0.0, "exact") @ self.coms[j]
-                    force_above[j] += f
-                    moment_above[j] += _cross(x - G, f)
+        tensions = -self.muscles.bank.forces(lengths, speeds, act) / self.head_neck.force
+        forces = tensions[pulls.muscle, None] * pulls.pull
+        on = np.array([index.get(b, -1) for b in pulls.bodies])
+        mine = on >= 0
+        r = pulls.x[mine] - lp[on[mine]]
+        f = forces[mine]
+        for column, values in ((0, f[:, 0]), (1, f[:, 1]), (2, r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0])):
+            np.add.at(loads[:, column], on[mine], values)
+        for body, j in above.items():
+            here = np.array([b == body for b in pulls.bodies])
+            o, angle = frames[body][0], frames[body][1] + self.rest_turn
+            r = pulls.x[here] - (o + frame_matrix(angle, 0.0, "exact") @ self.coms[j])
+            force_above[j] += forces[here].sum(axis=0)
+            moment_above[j] += float(np.sum(r[:, 0] * forces[here, 1] - r[:, 1] * forces[here, 0]))
         return force_above, moment_above
 
     def rhs(self, y: np.ndarray, base: Base) -> np.ndarray:
@@ -487,8 +487,7 @@ class HeadNeckDynamics:
         out = [y[self.n_accel:2 * self.n_accel], inst.qdd, inst.psidd]
         if self.muscles is not None:
             act = y[2 * self.n_accel:]
-            out.append(np.array([m.law.activation_rate(u, a)
-                                 for m, u, a in zip(self.muscles.muscles, self.ctrl, act, strict=True)]))
+            out.append(self.muscles.bank.activation_rates(self.ctrl, act))
         return np.concatenate(out)
 
     def embed(self, z: np.ndarray) -> np.ndarray:

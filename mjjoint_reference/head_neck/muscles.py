@@ -32,11 +32,12 @@ from __future__ import annotations
 import bisect
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 from ..errors import InputError
-from ..law.muscle import Muscle, MuscleShape
+from ..law.muscle import Muscle, MuscleBank, MuscleShape
 
 __all__ = ["DELAY_TOLERANCE_S", "HANDOVER_STEP", "START_STEP", "DelayLine", "MuscleSet", "PathMuscle", "parse_muscles"]
 
@@ -65,6 +66,46 @@ class PathMuscle:
 
 
 @dataclass(frozen=True)
+class MusclePoints:
+    """Every muscle's path points in one list (:meth:`MuscleSet.geometry` evaluates them at once): ``bodies`` the
+    bodies met, per point its body's index there (``body``), its body's name (``point_bodies``), its muscle
+    (``point_muscle``) and its position ``local`` in its body's frame [m]; per segment (two successive points of one
+    muscle) its ``tail`` and ``head`` points and its muscle."""
+
+    bodies: tuple[str, ...]
+    body: np.ndarray
+    point_bodies: tuple[str, ...]
+    point_muscle: np.ndarray
+    local: np.ndarray
+    tail: np.ndarray
+    head: np.ndarray
+    segment_muscle: np.ndarray
+
+    @classmethod
+    def of(cls, muscles: tuple[PathMuscle, ...]) -> MusclePoints:
+        names = tuple(b for b in dict.fromkeys(b for m in muscles for b in m.bodies))
+        where = {b: i for i, b in enumerate(names)}
+        point_bodies = tuple(b for m in muscles for b in m.bodies)
+        owner = np.concatenate([np.full(len(m.bodies), k) for k, m in enumerate(muscles)])
+        start = np.cumsum([0] + [len(m.bodies) for m in muscles])
+        tail = np.concatenate([np.arange(start[k], start[k + 1] - 1) for k in range(len(muscles))])
+        return cls(names, np.array([where[b] for b in point_bodies]), point_bodies, owner,
+                   np.vstack([np.asarray(m.points, dtype=float) for m in muscles]), tail, tail + 1, owner[tail])
+
+
+@dataclass(frozen=True)
+class PathPulls:
+    """The path points at a state (:meth:`MuscleSet.geometry`): per point its body, its muscle, its position ``x``
+    and the sum ``pull`` of its segments' unit vectors (chain units); a muscle of tension ``T`` pulls point ``j``
+    with ``T · pull[j]``."""
+
+    bodies: tuple[str, ...]
+    muscle: np.ndarray
+    x: np.ndarray
+    pull: np.ndarray
+
+
+@dataclass(frozen=True)
 class MuscleSet:
     """The description's muscles, each one's baseline activation and the stretch reflex (delay [s], gain)."""
 
@@ -76,6 +117,11 @@ class MuscleSet:
     threshold: float
     """The co-contraction level (``activation.baseline``) the start's continuation passes through."""
 
+    @cached_property
+    def bank(self) -> MuscleBank:
+        """The muscles' laws, evaluated together (:class:`~mjjoint_reference.law.muscle.MuscleBank`)."""
+        return MuscleBank([m.law for m in self.muscles])
+
     def start_path(self) -> list[tuple[np.ndarray, float]]:
         """The static start's continuation (module docstring): the activations and the share of the hinges'
         preloads at each step, every step changing no activation by more than :data:`START_STEP`."""
@@ -86,29 +132,36 @@ class MuscleSet:
                  for k in range(n2 - 1)]
         return [*path, (self.baseline.copy(), 0.0)]
 
+    @cached_property
+    def _points(self) -> MusclePoints:
+        return MusclePoints.of(self.muscles)
+
     def geometry(self, frames: dict[str, tuple[np.ndarray, float, np.ndarray, float]], length_unit: float
-                 ) -> tuple[np.ndarray, np.ndarray, list[list[tuple[str, np.ndarray, np.ndarray]]]]:
-        """Every muscle's length and velocity [m, m/s] and, per muscle, its points as (body, position, unit
-        pull direction sum ``u_j − u_{j−1}``) in the chain's units, from the bodies' ``frames`` (origin, angle,
-        origin velocity, rate; chain units, T1's axes)."""
-        lengths, speeds, pulls = [], [], []
-        for muscle in self.muscles:
-            xs, vs = [], []
-            for body, p in zip(muscle.bodies, muscle.points, strict=True):
-                o, a, ov, ad = frames[body]
-                c, s = math.cos(a), math.sin(a)
-                rp = np.array([c * p[0] - s * p[1], s * p[0] + c * p[1]]) / length_unit
-                xs.append(o + rp)
-                vs.append(ov + ad * (_S @ rp))
-            seg = np.diff(np.array(xs), axis=0)
-            norms = np.hypot(seg[:, 0], seg[:, 1])
-            units = seg / norms[:, None]
-            lengths.append(float(norms.sum()) * length_unit)
-            speeds.append(float(np.sum(units * np.diff(np.array(vs), axis=0))) * length_unit)
-            padded = np.vstack([np.zeros(2), units, np.zeros(2)])
-            pulls.append([(b, x, padded[j + 1] - padded[j]) for j, (b, x) in enumerate(zip(muscle.bodies, xs,
-                                                                                         strict=True))])
-        return np.array(lengths), np.array(speeds), pulls
+                 ) -> tuple[np.ndarray, np.ndarray, PathPulls]:
+        """Every muscle's length and velocity [m, m/s] and every path point's position and unit pull direction
+        sum ``u_j − u_{j−1}`` (``u`` the unit vectors of its muscle's segments, 0 beyond the ends) in the chain's
+        units, from the bodies' ``frames`` (origin, angle, origin velocity, rate; chain units, T1's axes)."""
+        pts = self._points
+        origin = np.array([frames[b][0] for b in pts.bodies], dtype=float)
+        angle = np.array([frames[b][1] for b in pts.bodies], dtype=float)
+        origin_rate = np.array([frames[b][2] for b in pts.bodies], dtype=float)
+        rate = np.array([frames[b][3] for b in pts.bodies], dtype=float)
+        c, s_ = np.cos(angle[pts.body]), np.sin(angle[pts.body])
+        p = pts.local
+        rp = np.column_stack([c * p[:, 0] - s_ * p[:, 1], s_ * p[:, 0] + c * p[:, 1]]) / length_unit
+        x = origin[pts.body] + rp
+        v = origin_rate[pts.body] + rate[pts.body, None] * (rp @ _S.T)
+        seg = x[pts.head] - x[pts.tail]
+        norms = np.hypot(seg[:, 0], seg[:, 1])
+        units = seg / norms[:, None]
+        n = len(self.muscles)
+        lengths = np.bincount(pts.segment_muscle, weights=norms, minlength=n) * length_unit
+        speeds = np.bincount(pts.segment_muscle, weights=np.sum(units * (v[pts.head] - v[pts.tail]), axis=1),
+                             minlength=n) * length_unit
+        pull = np.zeros_like(x)
+        pull[pts.tail] += units
+        pull[pts.head] -= units
+        return lengths, speeds, PathPulls(pts.point_bodies, pts.point_muscle, x, pull)
 
     def scaled_lengths(self, lengths: np.ndarray) -> np.ndarray:
         """``(length − L_T)/L_0`` per muscle."""

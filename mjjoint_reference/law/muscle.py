@@ -46,7 +46,9 @@ from ..errors import InputError
 
 __all__ = [
     "Muscle",
+    "MuscleBank",
     "MuscleShape",
+    "activation_rate",
     "active_force_length",
     "active_force_velocity",
     "passive_force_length",
@@ -218,18 +220,71 @@ class Muscle:
 
     def activation_rate(self, control: FloatOrArray, activation: FloatOrArray) -> FloatOrArray:
         """``d act/dt = (ctrl − act)/τ(ctrl, act)`` [1/s], ``ctrl`` clamped to [0, 1] (Millard et al. 2013)."""
-        control = np.clip(np.asarray(control, dtype=float), 0.0, 1.0)
-        activation = np.asarray(activation, dtype=float)
-        tau_act, tau_deact = self.time_constants_s
-        recruited = 0.5 + 1.5 * np.clip(activation, 0.0, 1.0)
-        activating, deactivating = tau_act * recruited, tau_deact / recruited
-        difference = control - activation
-        if self.tau_smooth > 0.0:
-            blend = quintic_sigmoid(difference / self.tau_smooth + 0.5)
-            tau = deactivating + (activating - deactivating) * blend
-        else:
-            tau = np.where(difference > 0.0, activating, deactivating)
-        return difference / tau
+        return activation_rate(control, activation, self.time_constants_s, self.tau_smooth)
+
+
+def activation_rate(control: FloatOrArray, activation: FloatOrArray, time_constants_s: tuple[float, float],
+                    tau_smooth: float = 0.0) -> FloatOrArray:
+    """``d act/dt = (ctrl − act)/τ(ctrl, act)`` [1/s] of muscles with the time constants ``(τ_act, τ_deact)`` [s] and
+    the blend width ``tau_smooth`` (:class:`Muscle`), ``ctrl`` clamped to [0, 1] (Millard et al. 2013)."""
+    control = np.clip(np.asarray(control, dtype=float), 0.0, 1.0)
+    activation = np.asarray(activation, dtype=float)
+    tau_act, tau_deact = time_constants_s
+    recruited = 0.5 + 1.5 * np.clip(activation, 0.0, 1.0)
+    activating, deactivating = tau_act * recruited, tau_deact / recruited
+    difference = control - activation
+    if tau_smooth > 0.0:
+        blend = quintic_sigmoid(difference / tau_smooth + 0.5)
+        tau = deactivating + (activating - deactivating) * blend
+    else:
+        tau = np.where(difference > 0.0, activating, deactivating)
+    return difference / tau
+
+
+class MuscleBank:
+    """Many muscles at once: :meth:`Muscle.force` and :meth:`Muscle.activation_rate` of each, evaluated as one
+    array per shape and per set of time constants (the same arithmetic element by element, so the same numbers; a
+    dynamic run evaluates every muscle at every right-hand side).
+
+    Parameters
+    ----------
+    muscles : sequence of Muscle
+    """
+
+    def __init__(self, muscles) -> None:
+        self.size = len(muscles)
+        self.peak_force = np.array([m.peak_force_N for m in muscles], dtype=float)
+        self.tendon_length = np.array([m.tendon_length_m for m in muscles], dtype=float)
+        self.optimal_length = np.array([m.optimal_length_m for m in muscles], dtype=float)
+        self.groups = _groups(muscles, lambda m: m.shape)
+        self.dynamics = _groups(muscles, lambda m: (m.time_constants_s, m.tau_smooth))
+
+    def forces(self, lengths_m: np.ndarray, velocities_m_s: np.ndarray, activations: np.ndarray) -> np.ndarray:
+        """Every muscle's actuator force [N] (negative pulls) at its length, rate [m/s] and activation."""
+        scaled = (np.asarray(lengths_m, dtype=float) - self.tendon_length) / self.optimal_length
+        scaled_velocity = np.asarray(velocities_m_s, dtype=float) / self.optimal_length
+        activations = np.asarray(activations, dtype=float)
+        out = np.empty(self.size)
+        for shape, i in self.groups:
+            active = active_force_length(scaled[i], shape) * active_force_velocity(scaled_velocity[i], shape)
+            out[i] = -self.peak_force[i] * (active * activations[i] + passive_force_length(scaled[i], shape))
+        return out
+
+    def activation_rates(self, controls: np.ndarray, activations: np.ndarray) -> np.ndarray:
+        """Every muscle's ``d act/dt`` [1/s] (:func:`activation_rate`) at its control and activation."""
+        controls, activations = np.asarray(controls, dtype=float), np.asarray(activations, dtype=float)
+        out = np.empty(self.size)
+        for (time_constants, tau_smooth), i in self.dynamics:
+            out[i] = activation_rate(controls[i], activations[i], time_constants, tau_smooth)
+        return out
+
+
+def _groups(muscles, key) -> list[tuple[object, np.ndarray]]:
+    """The indices of ``muscles`` sharing each value of ``key``, in order of first appearance."""
+    found: dict[object, list[int]] = {}
+    for i, m in enumerate(muscles):
+        found.setdefault(key(m), []).append(i)
+    return [(k, np.array(index)) for k, index in found.items()]
 
 
 def _pair(values, name: str) -> tuple[float, float]:

@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 from mjjoint_reference import InputError
 from mjjoint_reference.law.muscle import (
     Muscle,
+    MuscleBank,
     MuscleShape,
     active_force_length,
     active_force_velocity,
@@ -165,3 +166,22 @@ def test_bad_shape_names_the_constant(change, field):
     with pytest.raises(InputError) as raised:
         MuscleShape(**change)
     assert raised.value.field == field
+
+
+def test_a_bank_gives_each_muscles_own_numbers_exactly():
+    """MuscleBank (the dynamic reference's every-muscle evaluation) against Muscle.force and .activation_rate one by
+    one, over muscles of two shapes and two sets of time constants, bit for bit."""
+    other = MuscleShape(lmin=0.44, lmax=1.81, vmax=10.0, fpmax=0.8, fvmax=1.4)
+    muscles = [Muscle(name=f"m{k}", peak_force_N=50.0 + 10 * k, length_range_m=(0.05 + 0.01 * k, 0.09 + 0.01 * k),
+                      shape=other if k % 2 else MuscleShape(), time_constants_s=(0.01, 0.04) if k < 3 else (0.02, 0.05),
+                      tau_smooth=0.0 if k < 4 else 0.2)
+               for k in range(6)]
+    bank = MuscleBank(muscles)
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        lengths = rng.uniform(0.03, 0.2, 6)
+        speeds, act, ctrl = rng.uniform(-1.0, 1.0, 6), rng.uniform(0.0, 1.0, 6), rng.uniform(-0.2, 1.2, 6)
+        one = [float(m.force(x, v, a)) for m, x, v, a in zip(muscles, lengths, speeds, act, strict=True)]
+        rate = [float(m.activation_rate(u, a)) for m, u, a in zip(muscles, ctrl, act, strict=True)]
+        assert bank.forces(lengths, speeds, act).tolist() == one
+        assert bank.activation_rates(ctrl, act).tolist() == rate
