@@ -18,11 +18,13 @@ curve's end) is not judged.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from mjjoint.errors import InputError
 from mjjoint.impact.volunteers import read_table
 from mjjoint.resources import data_path
 from mjjoint.validation.corridor import Corridor, sample_curve
@@ -104,11 +106,11 @@ def read_corridor(path: Path) -> ArcCorridor:
     table = read_table(path, "corridor")
     missing = [c for c in COLUMNS if c not in table]
     if missing:
-        from mjjoint.errors import InputError
-
         raise InputError("corridor", f"the columns {list(COLUMNS)}", f"without {missing}", source=str(path))
-    header = path.read_text(encoding="utf-8").split("\n", 1)[0]
-    curves = int(header.split(": ", 1)[1].split(" curves", 1)[0])
+    count = re.search(r": (\d+) curves", path.read_text(encoding="utf-8").split("\n", 1)[0])
+    if count is None:
+        raise InputError("corridor", "a first line naming its curves (': N curves')", "none", source=str(path))
+    curves = int(count.group(1))
     inner = np.column_stack([table["inner_mm"], table["inner_N"]])
     outer = np.column_stack([table["outer_mm"], table["outer_N"]])
     return ArcCorridor(average=np.column_stack([table["average_mm"], table["average_N"]]),

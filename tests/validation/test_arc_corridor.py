@@ -74,3 +74,10 @@ def test_the_law_figure_draws_every_law_with_a_corridor_of_its_level(tmp_path):
 
     path = law_figure(tmp_path / "laws.png")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_corridor_file_that_does_not_name_its_curves_is_refused(tmp_path):
+    path = tmp_path / "bad.csv"
+    path.write_text("# an ARCGen corridor\n" + ",".join(COLUMNS) + "\n" + "\n".join(["1,2,3,4,5,6"] * 3) + "\n")
+    with pytest.raises(InputError, match="curves"):
+        read_corridor(path)
