@@ -398,7 +398,13 @@ def validate_chain(path: Path) -> tuple[dict[str, Any], str, int]:
                                          f"{PRELOAD_N:g} N axial compression, reference and engine"),
                              "judged": (f"{list(VALIDATE_MOMENTS)} N m where at least {MIN_SPECIMENS} specimens of "
                                         "the level reach the moment (Nightingale, mjjoint/data/validation/"
-                                        "nightingale_segment)")},
+                                        "nightingale_segment)"),
+                             "elements": ("each level's ligaments where its data have at least "
+                                          f"{MIN_SPECIMENS} specimens (Mattucci, mjjoint/data/validation/"
+                                          "mattucci_ligaments): an Eq 2.1 law against the specimens' range at "
+                                          "fixed deflections of the 'No Failure' curves, a law through failure "
+                                          "against the ARCGen 1 SD corridor of the full curves (corridors/) up to "
+                                          "and at its failure point")},
                 "fitted_on": {r.subject.level: None if r.subject.fitted_on is None else list(r.subject.fitted_on)
                               for r in results},
                 "comparisons": comparisons, "informative": informative, "notes": notes}

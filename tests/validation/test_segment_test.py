@@ -157,6 +157,7 @@ def test_validate_judges_every_level_of_the_neck(capsys):
             assert any(n.startswith(f"element {level} posterior_longitudinal_ligament") and f"{mm:.2f} mm" in n
                        for n in doc["notes"]), (level, mm)
     assert all(c["inside"] for c in doc["comparisons"])
+    assert "ARCGen 1 SD corridor" in doc["protocol"]["elements"]
     assert rc == ExitCode.OK and doc["verdict"] == "PASS" and doc["counts"]["inside"] == 42 + len(elements)
 
 
