@@ -29,6 +29,7 @@ table.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import sys
@@ -101,9 +102,7 @@ def law_arc_corridor(law: FailureLaw, arc: ArcCorridor, sides: int = 1) -> tuple
     if at.size == 0 or not np.isclose(at[-1], law.failure_deflection, rtol=0.0, atol=1e-12):
         at = np.append(at, law.failure_deflection)
     force = law.force(at, at) / sides
-    c = arc.judge(at * 1e3, force)
-    return Corridor(at=at, n=c.n, low=c.low, high=c.high, mean=c.mean, sd=c.sd, specimens=c.specimens,
-                    values=c.values), force
+    return dataclasses.replace(arc.judge(at * 1e3, force), at=at), force
 
 
 def _arc_check(law: FailureLaw, arc: ArcCorridor | None) -> dict[str, Any] | None:

@@ -40,6 +40,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -453,6 +454,20 @@ class HeadNeckDynamics:
         frames = self.body_frames(cp, qd, y[c * n:c * n + k], y[2 * c * n + k:2 * c * n + 2 * k])
         return self.muscles.geometry(frames, self.head_neck.length)
 
+    @cached_property
+    def _muscle_targets(self) -> tuple[np.ndarray, np.ndarray, list[tuple[str, int, np.ndarray]]]:
+        """Where the muscles' path points act (:attr:`.muscles.MuscleSet.points`' order): the moving vertebra's index
+        of each point on one, the mask of those points, and per body above the top vertebra its name, index and
+        mask."""
+        pts = self.muscles.points
+        names = self.head_neck.chain.vertebrae
+        index = {name: i for i, name in enumerate(names[1:])}
+        body = [pts.bodies[b] for b in pts.body]
+        on = np.array([index.get(b, -1) for b in body])
+        above = [(name, j, np.array([b == name for b in body]))
+                 for j, name in enumerate(("C1", "head") if self.k == 2 else ("head",))]
+        return on[on >= 0], on >= 0, above
+
     def _muscle_loads(self, y, cp, qd, psi, psid, lp, loads) -> tuple[np.ndarray, np.ndarray]:
         """Add the muscles' forces on the vertebrae to ``loads`` (at their load points ``lp``); return their
         forces and moments (about the mass centres) on the bodies above the top vertebra (chain units)."""
@@ -461,24 +476,17 @@ class HeadNeckDynamics:
             return force_above, moment_above
         frames = self.body_frames(cp, qd, psi, psid)
         lengths, speeds, pulls = self.muscles.geometry(frames, self.head_neck.length)
-        act = y[2 * self.n_accel:]
-        names = self.head_neck.chain.vertebrae
-        index = {name: i for i, name in enumerate(names[1:])}
-        above = {name: j for j, name in enumerate(("C1", "head") if self.k == 2 else ("head",))}
-        tensions = -self.muscles.bank.forces(lengths, speeds, act) / self.head_neck.force
+        tensions = -self.muscles.bank.forces(lengths, speeds, y[2 * self.n_accel:]) / self.head_neck.force
         forces = tensions[pulls.muscle, None] * pulls.pull
-        on = np.array([index.get(b, -1) for b in pulls.bodies])
-        mine = on >= 0
-        r = pulls.x[mine] - lp[on[mine]]
-        f = forces[mine]
-        for column, values in ((0, f[:, 0]), (1, f[:, 1]), (2, r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0])):
-            np.add.at(loads[:, column], on[mine], values)
-        for body, j in above.items():
-            here = np.array([b == body for b in pulls.bodies])
+        vertebra, on_vertebra, above = self._muscle_targets
+        r, f = pulls.x[on_vertebra] - lp[vertebra], forces[on_vertebra]
+        for column, values in ((0, f[:, 0]), (1, f[:, 1]), (2, _cross(r, f))):
+            np.add.at(loads[:, column], vertebra, values)
+        for body, j, here in above:
             o, angle = frames[body][0], frames[body][1] + self.rest_turn
             r = pulls.x[here] - (o + frame_matrix(angle, 0.0, "exact") @ self.coms[j])
             force_above[j] += forces[here].sum(axis=0)
-            moment_above[j] += float(np.sum(r[:, 0] * forces[here, 1] - r[:, 1] * forces[here, 0]))
+            moment_above[j] += float(np.sum(_cross(r, forces[here])))
         return force_above, moment_above
 
     def rhs(self, y: np.ndarray, base: Base) -> np.ndarray:

@@ -39,7 +39,8 @@ import numpy as np
 from ..errors import InputError
 from ..law.muscle import Muscle, MuscleBank, MuscleShape
 
-__all__ = ["DELAY_TOLERANCE_S", "HANDOVER_STEP", "START_STEP", "DelayLine", "MuscleSet", "PathMuscle", "parse_muscles"]
+__all__ = ["DELAY_TOLERANCE_S", "HANDOVER_STEP", "START_STEP", "DelayLine", "MusclePoints", "MuscleSet", "PathMuscle",
+           "PathPulls", "parse_muscles"]
 
 START_STEP = 0.05
 """The largest step in activation between two static starts of the continuation."""
@@ -68,13 +69,12 @@ class PathMuscle:
 @dataclass(frozen=True)
 class MusclePoints:
     """Every muscle's path points in one list (:meth:`MuscleSet.geometry` evaluates them at once): ``bodies`` the
-    bodies met, per point its body's index there (``body``), its body's name (``point_bodies``), its muscle
-    (``point_muscle``) and its position ``local`` in its body's frame [m]; per segment (two successive points of one
-    muscle) its ``tail`` and ``head`` points and its muscle."""
+    bodies met, per point its body's index there (``body``), its muscle (``point_muscle``) and its position
+    ``local`` in its body's frame [m]; per segment (two successive points of one muscle) its ``tail`` and ``head``
+    points and its muscle."""
 
     bodies: tuple[str, ...]
     body: np.ndarray
-    point_bodies: tuple[str, ...]
     point_muscle: np.ndarray
     local: np.ndarray
     tail: np.ndarray
@@ -89,17 +89,16 @@ class MusclePoints:
         owner = np.concatenate([np.full(len(m.bodies), k) for k, m in enumerate(muscles)])
         start = np.cumsum([0] + [len(m.bodies) for m in muscles])
         tail = np.concatenate([np.arange(start[k], start[k + 1] - 1) for k in range(len(muscles))])
-        return cls(names, np.array([where[b] for b in point_bodies]), point_bodies, owner,
+        return cls(names, np.array([where[b] for b in point_bodies]), owner,
                    np.vstack([np.asarray(m.points, dtype=float) for m in muscles]), tail, tail + 1, owner[tail])
 
 
 @dataclass(frozen=True)
 class PathPulls:
-    """The path points at a state (:meth:`MuscleSet.geometry`): per point its body, its muscle, its position ``x``
-    and the sum ``pull`` of its segments' unit vectors (chain units); a muscle of tension ``T`` pulls point ``j``
-    with ``T · pull[j]``."""
+    """The path points at a state (:meth:`MuscleSet.geometry`), in the order of :attr:`MuscleSet.points`: per point
+    its muscle, its position ``x`` and the sum ``pull`` of its segments' unit vectors (chain units); a muscle of
+    tension ``T`` pulls point ``j`` with ``T · pull[j]``."""
 
-    bodies: tuple[str, ...]
     muscle: np.ndarray
     x: np.ndarray
     pull: np.ndarray
@@ -133,7 +132,8 @@ class MuscleSet:
         return [*path, (self.baseline.copy(), 0.0)]
 
     @cached_property
-    def _points(self) -> MusclePoints:
+    def points(self) -> MusclePoints:
+        """Every muscle's path points in one list (:class:`MusclePoints`)."""
         return MusclePoints.of(self.muscles)
 
     def geometry(self, frames: dict[str, tuple[np.ndarray, float, np.ndarray, float]], length_unit: float
@@ -141,7 +141,7 @@ class MuscleSet:
         """Every muscle's length and velocity [m, m/s] and every path point's position and unit pull direction
         sum ``u_j − u_{j−1}`` (``u`` the unit vectors of its muscle's segments, 0 beyond the ends) in the chain's
         units, from the bodies' ``frames`` (origin, angle, origin velocity, rate; chain units, T1's axes)."""
-        pts = self._points
+        pts = self.points
         origin = np.array([frames[b][0] for b in pts.bodies], dtype=float)
         angle = np.array([frames[b][1] for b in pts.bodies], dtype=float)
         origin_rate = np.array([frames[b][2] for b in pts.bodies], dtype=float)
@@ -161,7 +161,7 @@ class MuscleSet:
         pull = np.zeros_like(x)
         pull[pts.tail] += units
         pull[pts.head] -= units
-        return lengths, speeds, PathPulls(pts.point_bodies, pts.point_muscle, x, pull)
+        return lengths, speeds, PathPulls(pts.point_muscle, x, pull)
 
     def scaled_lengths(self, lengths: np.ndarray) -> np.ndarray:
         """``(length − L_T)/L_0`` per muscle."""
