@@ -469,17 +469,18 @@ _LAW_FORCES = ("yield_force", "failure_force")
 
 
 def _convert_element_law(law: Mapping[str, Any], fu: str, tu: str) -> dict[str, Any]:
-    """An element's ``law`` object (MODEL.md §11, §18) in ``tu``: its lengths, forces and stiffness (force per
-    length); the rate sensitivity and the reference strain rate (1/s) are unit-free in a consistent system. A
-    malformed entry is copied for the parser to name."""
+    """An element's ``law`` object (MODEL.md §11, §18) in ``tu``: its lengths, forces and stiffnesses (force per
+    length: the linear region's and the toe's initial slope); the rate sensitivity and the reference strain rate
+    (1/s) are unit-free in a consistent system. A malformed entry is copied for the parser to name."""
     out = dict(law)
     for keys, convert in ((_LAW_LENGTHS, length), (_LAW_FORCES, force)):
         for key in keys:
             if isinstance(law.get(key), (int, float)) and not isinstance(law.get(key), bool):
                 out[key] = convert(law[key], fu, tu)
-    k = law.get("stiffness")
-    if isinstance(k, (int, float)) and not isinstance(k, bool):
-        out["stiffness"] = stiffness(k, fu, tu)
+    for key in ("stiffness", "toe_stiffness"):
+        k = law.get(key)
+        if isinstance(k, (int, float)) and not isinstance(k, bool):
+            out[key] = stiffness(k, fu, tu)
     return out
 
 

@@ -9,18 +9,18 @@ in the run; the force is ``P(x, x_max) = g(x_max) E(x)``:
 region             deflection                   ``E(x)``
 =================  ===========================  ============================================================
 slack              ``x ≤ 0``                    0
-toe                ``0 < x ≤ x_t``              ``k x² / (2 x_t)``
-linear             ``x_t < x ≤ x_y``            ``k (x − x_t/2)``  (= ``F_y`` at ``x_y``)
+toe                ``0 < x ≤ x_t``              ``k₀ x + (k − k₀) x² / (2 x_t)``
+linear             ``x_t < x ≤ x_y``            ``k (x − x_t/2) + k₀ x_t/2``  (= ``F_y`` at ``x_y``)
 traumatic          ``x_y < x ≤ x_f``            ``F_y + k u + c₂ u² + c₃ u³``, ``u = x − x_y``
 post-failure       ``x > x_f``                  ``F_f``, times ``g(x_max) = exp(−((x_max − x_f)/λ)²)``
 =================  ===========================  ============================================================
 
 with ``d = x_f − x_y``, ``ΔF = F_f − F_y``, ``c₂ = (3ΔF − 2kd)/d²``, ``c₃ = (kd − 2ΔF)/d³`` (the cubic leaving
 yield with slope ``k`` and reaching the peak ``(x_f, F_f)`` with slope 0); ``g = 1`` while ``x_max ≤ x_f``.
-C1 everywhere for ``x_t > 0``. With a rate sensitivity ``β`` the force is multiplied by
-``s(ε̇) = 1 + β ln(max(ε̇, ε̇_qs)/ε̇_qs)`` of the strain rate ``ε̇`` [1/s] (the caller's ``v / L0``); ``β = 0``
-(the default) is the quasi-static law. A failed ligament (``x_max > x_f``) carries at most ``g(x_max) F_f`` for the rest
-of the run.
+``k₀`` (``0 ≤ k₀ ≤ k``, default 0) is the toe's slope at zero deflection. C1 on ``x > 0`` for ``x_t > 0``.
+With a rate sensitivity ``β`` the force is multiplied by ``s(ε̇) = 1 + β ln(max(ε̇, ε̇_qs)/ε̇_qs)`` of the strain
+rate ``ε̇`` [1/s] (the caller's ``v / L0``); ``β = 0`` (the default) is the quasi-static law. A failed ligament
+(``x_max > x_f``) carries at most ``g(x_max) F_f`` for the rest of the run.
 
 Examples
 --------
@@ -46,7 +46,7 @@ from scipy.optimize import brentq
 
 from mjjoint.errors import InputError
 
-__all__ = ["FIELDS", "LAWS_FILE", "RATE_FIELDS", "FailureLaw", "load_failure_law"]
+__all__ = ["FIELDS", "LAWS_FILE", "OPTIONAL_FIELDS", "RATE_FIELDS", "FailureLaw", "load_failure_law"]
 
 FloatArray = NDArray[np.float64]
 
@@ -56,7 +56,9 @@ LAWS_FILE = "validation/mattucci_ligaments/failure_laws.json"
 FIELDS = ("toe_end_m", "stiffness_N_per_m", "yield_m", "yield_force_N", "failure_m", "failure_force_N", "decay_m")
 """A law's fields (JSON keys), SI: m, N/m, N."""
 RATE_FIELDS = ("rate_sensitivity", "reference_strain_rate_per_s")
-"""Optional fields: ``β`` (≥ 0, default 0) and ``ε̇_qs`` [1/s] (> 0, default 0.5)."""
+"""Optional fields of the rate factor: ``β`` (≥ 0, default 0) and ``ε̇_qs`` [1/s] (> 0, default 0.5)."""
+OPTIONAL_FIELDS = {"rate_sensitivity": 0.0, "reference_strain_rate_per_s": 0.5, "toe_stiffness_N_per_m": 0.0}
+"""Every optional field and its default: :data:`RATE_FIELDS`, and ``k₀`` [N/m] (0 ≤ ``k₀`` ≤ ``k``)."""
 _JOIN_RTOL = 1e-9
 
 
@@ -71,7 +73,7 @@ class FailureLaw:
     stiffness : float
         ``k`` [N/m] > 0.
     yield_deflection, yield_force : float
-        ``x_y`` [m] > ``x_t``; ``F_y`` [N], which must equal ``k (x_y − x_t/2)`` (the regions join).
+        ``x_y`` [m] > ``x_t``; ``F_y`` [N], which must equal ``k (x_y − x_t/2) + k₀ x_t/2`` (the regions join).
     failure_deflection, failure_force : float
         ``x_f`` [m] > ``x_y`` (no failure before yield); ``F_f`` [N] ≥ ``F_y + k (x_f − x_y)/3`` (the traumatic cubic
         rises monotonically to its peak).
@@ -79,14 +81,16 @@ class FailureLaw:
         ``λ`` [m] > 0.
     rate_sensitivity, reference_rate : float
         ``β`` ≥ 0 and ``ε̇_qs`` [1/s] > 0 of the rate factor.
+    toe_stiffness : float
+        ``k₀`` [N/m], the toe's slope at zero deflection: ``0 ≤ k₀ ≤ k``.
     name, source : str
         Field prefix and file named in errors.
 
     Raises
     ------
     InputError
-        Naming the file and the field: a non-finite value, a negative stiffness, a failure before yield, regions
-        that do not join.
+        Naming the file and the field: a non-finite value, a negative stiffness, a toe slope outside [0, k], a
+        failure before yield, regions that do not join.
     """
 
     toe_end: float
@@ -98,6 +102,7 @@ class FailureLaw:
     decay: float
     rate_sensitivity: float = 0.0
     reference_rate: float = 0.5
+    toe_stiffness: float = 0.0
     name: str = ""
     source: str | None = None
 
@@ -123,10 +128,14 @@ class FailureLaw:
             self._refuse("rate_sensitivity", "a finite rate sensitivity >= 0", beta)
         if not (math.isfinite(rate0) and rate0 > 0.0):
             self._refuse("reference_strain_rate_per_s", "a finite reference strain rate > 0 /s", rate0)
-        at_yield = k * (x_y - x_t / 2.0)
+        k0 = float(self.toe_stiffness)
+        if not (math.isfinite(k0) and 0.0 <= k0 <= k):
+            self._refuse("toe_stiffness_N_per_m", f"a toe slope in [0, k = {k:.6g}] N/m (the toe stiffens into the "
+                         "linear region)", k0)
+        at_yield = k * (x_y - x_t / 2.0) + k0 * x_t / 2.0
         if abs(f_y - at_yield) > _JOIN_RTOL * max(1.0, abs(f_y)):
-            self._refuse("yield_force_N", f"k (x_y - x_t/2) = {at_yield:.12g} N, where the linear region ends "
-                         "(regions that do not join are refused)", f_y)
+            self._refuse("yield_force_N", f"k (x_y - x_t/2) + k0 x_t/2 = {at_yield:.12g} N, where the linear region "
+                         "ends (regions that do not join are refused)", f_y)
         floor = f_y + k * (x_f - x_y) / 3.0
         if f_f < floor * (1.0 - _JOIN_RTOL):
             self._refuse("failure_force_N", f"a failure force >= F_y + k (x_f - x_y)/3 = {floor:.6g} N (below it the "
@@ -142,8 +151,8 @@ class FailureLaw:
             raise InputError(name.rstrip(".") or "(top level)", "an object with " + ", ".join(FIELDS),
                              type(obj).__name__, source)
         got = []
-        for key in FIELDS + RATE_FIELDS:
-            v = obj.get(key, {"rate_sensitivity": 0.0, "reference_strain_rate_per_s": 0.5}.get(key))
+        for key in (*FIELDS, *OPTIONAL_FIELDS):
+            v = obj.get(key, OPTIONAL_FIELDS.get(key))
             if isinstance(v, bool) or not isinstance(v, (int, float)):
                 raise InputError(name + key, "a finite number", v, source)
             got.append(float(v))
@@ -155,9 +164,10 @@ class FailureLaw:
                 float(self.failure_deflection), float(self.failure_force), float(self.decay))
 
     def as_dict(self) -> dict[str, float]:
-        """:data:`FIELDS` and :data:`RATE_FIELDS` to values (JSON-ready)."""
+        """:data:`FIELDS` and :data:`OPTIONAL_FIELDS` to values (JSON-ready)."""
         return {**dict(zip(FIELDS, self.parameters(), strict=True)), "rate_sensitivity": float(self.rate_sensitivity),
-                "reference_strain_rate_per_s": float(self.reference_rate)}
+                "reference_strain_rate_per_s": float(self.reference_rate),
+                "toe_stiffness_N_per_m": float(self.toe_stiffness)}
 
     def with_rate(self, rate_sensitivity: float, reference_rate: float = 0.5) -> FailureLaw:
         """The same law with a rate factor (checked)."""
@@ -173,17 +183,18 @@ class FailureLaw:
     def intact(self, x: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """``E(x)`` and ``dE/dx``: the undamaged law (the table above, ``g = 1``)."""
         x = np.asarray(x, dtype=float)
-        k, x_t = self.stiffness, self.toe_end
+        k, x_t, k0 = self.stiffness, self.toe_end, self.toe_stiffness
         c2, c3 = self._traumatic_coefficients()
         u = x - self.yield_deflection
-        # k x / x_t on the toe only (elsewhere unused; a subnormal x_t must not overflow)
-        toe_slope = k * np.clip(x, 0.0, x_t) / x_t if x_t > 0.0 else np.zeros_like(x)
+        # (k − k₀) x / x_t on the toe only (elsewhere unused; a subnormal x_t must not overflow)
+        toe_rise = (k - k0) * np.clip(x, 0.0, x_t) / x_t if x_t > 0.0 else np.zeros_like(x)
         region = np.select([x <= 0.0, x <= x_t, x <= self.yield_deflection, x <= self.failure_deflection],
                            [0, 1, 2, 3], 4)
-        value = np.choose(region, [np.zeros_like(x), 0.5 * x * toe_slope, k * (x - 0.5 * x_t),
+        value = np.choose(region, [np.zeros_like(x), k0 * x + 0.5 * x * toe_rise,
+                                   k * (x - 0.5 * x_t) + k0 * x_t / 2.0,
                                    self.yield_force + u * (k + u * (c2 + u * c3)),
                                    np.full_like(x, self.failure_force)])
-        slope = np.choose(region, [np.zeros_like(x), toe_slope, np.full_like(x, k),
+        slope = np.choose(region, [np.zeros_like(x), k0 + toe_rise, np.full_like(x, k),
                                    k + u * (2.0 * c2 + 3.0 * c3 * u), np.zeros_like(x)])
         return value, slope
 

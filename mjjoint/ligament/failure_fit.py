@@ -8,9 +8,11 @@ loading curve ``P(x, x)`` is fitted.
 **One specimen** (:func:`fit_curve`). Failure is the record's peak: ``(x_f, F_f)`` are the deflection and force of
 its largest force, taken as measured (Mattucci et al. 2012 define failure so). The other four parameters are fitted
 by bounded least squares (scipy's trust-region-reflective ``least_squares``) on the force residual, written so
-that every trial law is admissible: ``x_t = a x_f``, ``x_y = x_t + b (x_f − x_t)``,
-``F_f = F_y + r k (x_f − x_y)``, i.e. ``k = F_f / ((x_y − x_t/2) + r (x_f − x_y))``, and ``λ``, with
-``a ∈ [0, 0.95]``, ``b ∈ [0.01, 0.99]``, ``r ∈ [1/3, 2/3]``, ``λ ≥ 0.01 mm``; ``F_y = k (x_y − x_t/2)`` (the join).
+that every trial law is admissible: ``x_t = a x_f``, ``x_y = x_t + b (x_f − x_t)``, ``k₀ = c k``,
+``F_f = F_y + r k (x_f − x_y)``, i.e. ``k = F_f / ((x_y − x_t/2 + c x_t/2) + r (x_f − x_y))``, and ``λ``, with
+``a ∈ [0, 0.95]``, ``b ∈ [0.01, 0.99]``, ``r ∈ [1/3, 2/3]``, ``λ ≥ 0.01 mm``, and ``c = 0`` (the toe starts
+with zero slope) unless the toe's initial slope is fitted too (``toe_slope``, ``c ∈ [0, 1]``);
+``F_y = k (x_y − x_t/2) + k₀ x_t/2`` (the join).
 ``r ≥ 1/3`` is the law's no-overshoot bound; ``r ≤ 2/3`` makes the traumatic cubic concave (``c₂ ≤ 0``), so
 that its slope falls from ``k`` at yield to 0 at failure: the tissue softens from yield on, which is what
 "yield" means here.
@@ -20,7 +22,8 @@ failure points ``(x_f, F_f)`` and decay lengths ``λ`` (:func:`characteristic_la
 the manner of Mattucci & Cronin 2015, which keeps the failure point sharp where a pointwise mean of curves failing
 at different deflections would smear it), and then its shape ``(a, b, r)`` is fitted to the specimens' pointwise
 mean curve up to that failure, each point weighted by the inverse width of the specimens' band there
-(:func:`fit_shape_to_band`; the band comes from :mod:`mjjoint.validation.corridor`). Its failure point lies inside
+(:func:`fit_shape_to_band`; the band comes from :mod:`mjjoint.validation.corridor`), ``c`` with them where the toe's
+initial slope is fitted. Its failure point lies inside
 the specimens' range of failure points by construction (a mean); whether the law lies inside the specimens'
 corridor up to failure is a check, not a construction (:mod:`mjjoint.validation.failure_laws`).
 
@@ -36,7 +39,7 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,16 +49,19 @@ from scipy.optimize import least_squares
 from mjjoint.errors import InputError
 from mjjoint.law.failure import FailureLaw
 
-__all__ = ["STEP", "CurveFit", "characteristic_law", "envelope_of", "fit_curve", "fit_shape_to_band", "law_of",
-           "peak_of", "resample", "shape_of"]
+__all__ = ["BOUND_WEIGHT", "STEP", "CurveFit", "characteristic_law", "envelope_of", "fit_curve", "fit_shape_to_band",
+           "law_of", "peak_of", "resample", "shape_of"]
 
 FloatArray = NDArray[np.float64]
 Curve = tuple[FloatArray, FloatArray]
 
 STEP = 5e-5
 """Resampling step of a curve [m] (0.05 mm)."""
-_LOWER = np.array([0.0, 0.01, 1.0 / 3.0, 1e-5])  # a, b, r, λ [m]
-_UPPER = np.array([0.95, 0.99, 2.0 / 3.0, np.inf])
+BOUND_WEIGHT = 100.0
+"""Weight [1/N] of a corridor excursion in a bounded fit (:func:`fit_shape_to_band`): 1 N outside weighs as much as
+100 band widths of misfit to the mean."""
+_LOWER = np.array([0.0, 0.01, 1.0 / 3.0, 1e-5, 0.0])  # a, b, r, λ [m], c
+_UPPER = np.array([0.95, 0.99, 2.0 / 3.0, np.inf, 1.0])
 
 
 def envelope_of(x: FloatArray, F: FloatArray) -> Curve:
@@ -83,19 +89,21 @@ def peak_of(x: FloatArray, F: FloatArray) -> tuple[float, float]:
 
 
 def law_of(x_f: float, f_f: float, shape: Sequence[float]) -> FailureLaw:
-    """The law with failure point ``(x_f, F_f)`` and shape ``(a, b, r, λ)`` (module docstring)."""
-    a, b, r, lam = (float(v) for v in shape)
+    """The law with failure point ``(x_f, F_f)`` and shape ``(a, b, r, λ, c)`` (module docstring; ``c`` 0 where the
+    shape has four numbers)."""
+    a, b, r, lam, c = (*(float(v) for v in shape), 0.0)[:5]
     x_t = a * x_f
     x_y = x_t + b * (x_f - x_t)
-    k = f_f / ((x_y - 0.5 * x_t) + r * (x_f - x_y))
-    return FailureLaw(x_t, k, x_y, k * (x_y - 0.5 * x_t), x_f, f_f, lam)
+    k = f_f / ((x_y - 0.5 * x_t + 0.5 * c * x_t) + r * (x_f - x_y))
+    k0 = min(c * k, k)
+    return FailureLaw(x_t, k, x_y, k * (x_y - 0.5 * x_t) + 0.5 * k0 * x_t, x_f, f_f, lam, toe_stiffness=k0)
 
 
 def shape_of(law: FailureLaw) -> FloatArray:
-    """``(a, b, r, λ)`` of a law (the inverse of :func:`law_of` at its failure point)."""
+    """``(a, b, r, λ, c)`` of a law (the inverse of :func:`law_of` at its failure point)."""
     x_t, x_y, x_f = law.toe_end, law.yield_deflection, law.failure_deflection
     r = (law.failure_force - law.yield_force) / (law.stiffness * (x_f - x_y))
-    return np.array([x_t / x_f, (x_y - x_t) / (x_f - x_t), r, law.decay])
+    return np.array([x_t / x_f, (x_y - x_t) / (x_f - x_t), r, law.decay, law.toe_stiffness / law.stiffness])
 
 
 @dataclass(frozen=True)
@@ -119,7 +127,7 @@ class CurveFit:
     n: int
 
 
-def fit_curve(x: FloatArray, F: FloatArray, step: float = STEP) -> CurveFit:
+def fit_curve(x: FloatArray, F: FloatArray, step: float = STEP, toe_slope: bool = False) -> CurveFit:
     """Fit the law through failure to one monotone pull (module docstring, "One specimen").
 
     Parameters
@@ -128,6 +136,8 @@ def fit_curve(x: FloatArray, F: FloatArray, step: float = STEP) -> CurveFit:
         Deflection [m] and force [N], to failure and past it.
     step : float
         Resampling step [m].
+    toe_slope : bool
+        Fit the toe's initial slope ``k₀ = c k`` too (else ``k₀ = 0``).
 
     Raises
     ------
@@ -140,12 +150,14 @@ def fit_curve(x: FloatArray, F: FloatArray, step: float = STEP) -> CurveFit:
         raise InputError("curve", "a peak at a positive deflection and force", (x_f, f_f))
     after = (xs > x_f) & (fs < f_f / np.e)
     lam0 = float(xs[after][0] - x_f) if np.any(after) else max(float(xs[-1] - x_f), 1e-3)
-    theta0 = np.clip(np.array([0.2, 0.6, 0.5, max(lam0, 1e-4)]), _LOWER, _UPPER)
+    free = slice(0, 5 if toe_slope else 4)
+    lower, upper = _LOWER[free], _UPPER[free]
+    theta0 = np.clip(np.array([0.2, 0.6, 0.5, max(lam0, 1e-4), 0.25])[free], lower, upper)
 
     def residual(theta: FloatArray) -> FloatArray:
         return law_of(x_f, f_f, theta).force(xs, xs) - fs
 
-    res = least_squares(residual, theta0, bounds=(_LOWER, _UPPER), x_scale=np.array([0.1, 0.1, 0.1, lam0]),
+    res = least_squares(residual, theta0, bounds=(lower, upper), x_scale=np.array([0.1, 0.1, 0.1, lam0, 0.1])[free],
                         method="trf", xtol=1e-10, ftol=1e-10, max_nfev=2000)
     r = residual(res.x)
     sst = float(np.sum((fs - fs.mean()) ** 2))
@@ -154,7 +166,7 @@ def fit_curve(x: FloatArray, F: FloatArray, step: float = STEP) -> CurveFit:
 
 
 def characteristic_law(fits: Sequence[CurveFit]) -> FailureLaw:
-    """The mean failure point and the mean shape ``(a, b, r, λ)`` of the specimens' fits (module docstring)."""
+    """The mean failure point and the mean shape ``(a, b, r, λ, c)`` of the specimens' fits (module docstring)."""
     if not fits:
         raise InputError("curves", "at least one fitted curve", 0)
     x_f = float(np.mean([f.law.failure_deflection for f in fits]))
@@ -162,8 +174,11 @@ def characteristic_law(fits: Sequence[CurveFit]) -> FailureLaw:
     return law_of(x_f, f_f, np.mean([shape_of(f.law) for f in fits], axis=0))
 
 
-def fit_shape_to_band(start: FailureLaw, x: FloatArray, mean: FloatArray, width: FloatArray) -> FailureLaw:
-    """``start``'s failure point and ``λ`` with ``(a, b, r)`` fitted to a band's mean curve (module docstring).
+def fit_shape_to_band(start: FailureLaw, x: FloatArray, mean: FloatArray, width: FloatArray,
+                      toe_slope: bool = False, excursion: Callable[[FailureLaw], FloatArray] | None = None
+                      ) -> FailureLaw:
+    """``start``'s failure point and ``λ`` with ``(a, b, r)`` fitted to a band's mean curve (module docstring), and
+    ``c`` with them where ``toe_slope`` (else ``start``'s, 0 for a start fitted without it).
 
     Parameters
     ----------
@@ -172,17 +187,31 @@ def fit_shape_to_band(start: FailureLaw, x: FloatArray, mean: FloatArray, width:
     x, mean, width : ndarray
         Deflections [m] up to ``x_f``, the specimens' mean force and the band's width (max − min) there [N]; the
         residual at each point is divided by ``max(width, 1 N)``.
+    toe_slope : bool
+        Fit ``c`` (the toe's initial slope) with ``(a, b, r)``.
+    excursion : callable, optional
+        Bounds on the fit: a trial law's excursions outside a corridor [N] (0 inside), each added to the residual
+        times :data:`BOUND_WEIGHT` (a corridor-bounded fit).
     """
     x, mean, width = (np.asarray(v, dtype=float) for v in (x, mean, width))
     if x.size < 3:
         return start
     shape0 = shape_of(start)
-    x_f, f_f, lam = start.failure_deflection, start.failure_force, start.decay
+    x_f, f_f = start.failure_deflection, start.failure_force
     weight = 1.0 / np.maximum(width, 1.0)
+    free = [0, 1, 2, 4] if toe_slope else [0, 1, 2]
+    lower, upper = _LOWER[free], _UPPER[free]
 
-    def residual(abr: FloatArray) -> FloatArray:
-        return (law_of(x_f, f_f, (*abr, lam)).force(x, x) - mean) * weight
+    def shape(theta: FloatArray) -> FloatArray:
+        out = shape0.copy()
+        out[free] = theta
+        return out
 
-    res = least_squares(residual, np.clip(shape0[:3], _LOWER[:3], _UPPER[:3]), bounds=(_LOWER[:3], _UPPER[:3]),
+    def residual(theta: FloatArray) -> FloatArray:
+        law = law_of(x_f, f_f, shape(theta))
+        misfit = (law.force(x, x) - mean) * weight
+        return misfit if excursion is None else np.concatenate([misfit, BOUND_WEIGHT * excursion(law)])
+
+    res = least_squares(residual, np.clip(shape0[free], lower, upper), bounds=(lower, upper),
                         method="trf", xtol=1e-10, ftol=1e-10, max_nfev=2000)
-    return law_of(x_f, f_f, (*res.x, lam))
+    return law_of(x_f, f_f, shape(res.x))

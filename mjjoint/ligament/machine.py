@@ -50,7 +50,7 @@ from mjjoint.ligament.records import Record
 from mjjoint.scene import params
 from mjjoint.scene.build import add_tissue_plugin
 from mjjoint.scene.configure import Options, options_row
-from mjjoint.scene.params import FORM_CODE, LAW_CODE, SLACK_CODE, L, U
+from mjjoint.scene.params import FORM_CODE, SLACK_CODE, U
 
 __all__ = ["FAILURE_TURNS", "TENDON", "TestMachine", "build_machine", "failure_forces", "failure_pulls",
            "law_deviation", "machine_record"]
@@ -83,9 +83,7 @@ def _tendon_row(law: Specimen, gauge_length: float) -> list[float]:
     if isinstance(law, FailureLaw):
         row = np.zeros(params.NUSER_LAW)
         row[U["id"]], row[U["kappa"]], row[U["L0"]] = 1.0, 1.0, gauge_length
-        row[L["law_kind"]] = LAW_CODE["ligament_failure"]
-        row[L["toe_end"]:L["decay"] + 1] = law.parameters()
-        row[L["rate_sensitivity"]], row[L["reference_strain_rate"]] = law.rate_sensitivity, law.reference_rate
+        params.write_law(row, law)
         return row.tolist()
     row = np.zeros(params.NUSER)
     row[U["id"]] = 1.0

@@ -34,7 +34,7 @@ import numpy as np
 
 from mjjoint.model.joint import ELEMENT_MODELS, InitialState, Joint, initial_state
 from mjjoint.scene import params
-from mjjoint.scene.params import FORM_CODE, LAW_CODE, MODEL_CODE, NUSER, NUSER_LAW, OWN_MODEL_CODE, SLACK_CODE, L, U
+from mjjoint.scene.params import FORM_CODE, MODEL_CODE, NUSER, NUSER_LAW, OWN_MODEL_CODE, SLACK_CODE, L, U
 
 __all__ = ["Options", "a1_actuator", "configure", "element_rows", "has_a1_actuators", "options_row"]
 
@@ -105,9 +105,7 @@ def element_rows(joint: Joint, loads0: tuple[float, float, float]) -> tuple[np.n
         if long:
             row[L["element_model"]] = OWN_MODEL_CODE[e.element_model]
         if e.law is not None:
-            row[L["law_kind"]] = LAW_CODE["ligament_failure"]
-            row[L["toe_end"]:L["decay"] + 1] = e.law.parameters()
-            row[L["rate_sensitivity"]], row[L["reference_strain_rate"]] = e.law.rate_sensitivity, e.law.reference_rate
+            params.write_law(row, e.law)
         row[U["id"]] = e.id
         row[U["kappa"]] = e.kappa
         row[U["A1"]:U["A5"] + 1] = e.constants

@@ -61,6 +61,7 @@ __all__ = [
     "level_tendons",
     "numeric",
     "set_numeric",
+    "write_law",
 ]
 
 OPTIONS = LAYOUT["OPTIONS"]
@@ -77,6 +78,11 @@ NUSER_LAW = NUSER + len(LAW)
 L = {name: NUSER + i for i, name in enumerate(LAW)}
 """Positions of :data:`LAW`'s fields in a tendon's user row."""
 LAW_CODE = {name: i for i, name in enumerate(LAYOUT["LAW_KIND"])}
+_LAW_ATTRIBUTE = {"toe_end": "toe_end", "stiffness": "stiffness", "yield": "yield_deflection",
+                  "yield_force": "yield_force", "failure": "failure_deflection", "failure_force": "failure_force",
+                  "decay": "decay", "rate_sensitivity": "rate_sensitivity", "reference_strain_rate": "reference_rate",
+                  "toe_stiffness": "toe_stiffness"}
+"""The attribute of :class:`mjjoint.law.failure.FailureLaw` that each of :data:`LAW_PARAMETERS` holds."""
 NAMED_CONSTANTS = ("A1", "A2", "A3", "A4", "A5")
 """The user fields that also stand in named numerics (:func:`constant_name`)."""
 USER_COMMENT = (f" Element tendons: user = {' '.join(USER)} (SI: A1 N, A2 N/m, A3 N/m^2, A4 N/m^3, A5 N s/m^2; "
@@ -102,6 +108,14 @@ CHAIN_MARKER = "mjjoint_chain"
 CHAIN_VERSION = 1
 LEVEL_NAME = "mjjoint_level"
 """Text holding a chain level's name (prefixed with the level's prefix)."""
+
+
+def write_law(row: np.ndarray, law) -> None:
+    """Put a law through failure (a :class:`mjjoint.law.failure.FailureLaw`) into a tendon's user ``row`` of
+    :data:`NUSER_LAW` numbers: its kind and :data:`LAW_PARAMETERS` (SI)."""
+    row[L["law_kind"]] = LAW_CODE["ligament_failure"]
+    for name in LAW_PARAMETERS:
+        row[L[name]] = getattr(law, _LAW_ATTRIBUTE[name])
 
 
 def level_prefix(k: int) -> str:

@@ -7,7 +7,12 @@ fitted on that level's curves; one with fewer is given the law fitted on the lig
 pooled, and says so (``fitted_on``). A capsular curve counts its side (A, B) as a curve of its own.
 
 Each law takes its curves' mean failure point and decay length, with its shape fitted to their mean curve
-(:mod:`mjjoint.ligament.failure_fit`, "A group"), and is checked against the curves it was fitted on:
+(:mod:`mjjoint.ligament.failure_fit`, "A group"). **The toe rule** (:func:`fit_and_check`): the toe starts with
+zero slope; where that law leaves its ARCGen corridor (below), it is fitted again with the toe's initial slope
+``k₀`` free as well and the corridor as the bounds of its fit to the mean curve (excursions penalised, as the Eq 2.1
+fits are corridor-bounded), and the refit is kept where fewer of its points lie outside (the simpler law on a
+tie). The
+entry's ``toe`` records the points outside either way. Each law is checked against the curves it was fitted on:
 
 * ``corridor``: the specimens' range (min–max) every :data:`CHECK_STEP` from ``CHECK_STEP`` up to the law's failure
   deflection, where at least 2 curves reach (:func:`mjjoint.validation.corridor.corridor`); the law's force
@@ -47,14 +52,17 @@ from mjjoint.validation.corridor import Corridor, corridor
 from mjjoint.validation.data import LigamentCurve, load_ligament_curves
 from mjjoint.validation.failure_rates import RateCalibration, calibrate
 
-__all__ = ["CHECK_STEP", "LAWS_FILE", "MIN_LEVEL_CURVES", "build", "check_law", "curves_by_group", "fit_group",
-           "law_arc_corridor", "law_corridor", "main"]
+__all__ = ["CHECK_STEP", "LAWS_FILE", "MIN_LEVEL_CURVES", "build", "check_law", "curves_by_group", "fit_and_check",
+           "fit_group", "law_arc_corridor", "law_corridor", "main"]
 
 MIN_LEVEL_CURVES = 2
 """Fewest curves of one level for a fit of that level's own (else: pooled over levels)."""
 CHECK_STEP = 2.5e-4
 """Spacing of the corridor check [m] (0.25 mm)."""
 _JOIN_GAP = 5e-4
+BOUND_MARGIN = 0.01
+"""[N] A bounded fit keeps its law this far inside the corridor (a penalised least squares leaves its bounds by a
+trade-off of order 1e-4 N)."""
 
 
 def _whole(full: LigamentCurve, rising: list[LigamentCurve]) -> tuple[np.ndarray, np.ndarray]:
@@ -110,7 +118,7 @@ def _arc_check(law: FailureLaw, arc: ArcCorridor | None) -> dict[str, Any] | Non
         return None
     c, p = law_arc_corridor(law, arc)
     judged = np.isfinite(c.low)
-    excursion = np.where(judged, np.maximum(np.clip(c.low - p, 0.0, None), np.clip(p - c.high, 0.0, None)), 0.0)
+    excursion = _excursions(c, p)
     outside = excursion > 0.0
     return {"file": Path(arc.source).name, "curves": arc.curves, "points": int(judged.sum()),
             "inside": int((judged & ~outside).sum()), "largest_excursion_N": float(excursion.max(initial=0.0)),
@@ -145,16 +153,54 @@ def check_law(law: FailureLaw, curves: list[tuple[str, np.ndarray, np.ndarray]],
     }
 
 
-def fit_group(curves: list[tuple[str, np.ndarray, np.ndarray]]) -> tuple[FailureLaw, list[dict[str, Any]]]:
-    """The group's law (module docstring) and each curve's own fit (R², RMS, parameters)."""
-    fits = [fit_curve(x, f) for _, x, f in curves]
+def fit_group(curves: list[tuple[str, np.ndarray, np.ndarray]], toe_slope: bool = False,
+              arc: ArcCorridor | None = None) -> tuple[FailureLaw, list[dict[str, Any]]]:
+    """The group's law (module docstring) and each curve's own fit (R², RMS, parameters); the toe's initial slope
+    fitted too where ``toe_slope``, and the fit to the mean curve bounded by the ARCGen corridor ``arc`` where one is
+    given (its excursions at the check points of :func:`law_arc_corridor` penalised)."""
+    fits = [fit_curve(x, f, toe_slope=toe_slope) for _, x, f in curves]
     per = [{"curve": label, "r2": fit.r2, "rms_N": fit.rms, **fit.law.as_dict()}
            for (label, _, _), fit in zip(curves, fits, strict=True)]
     start = characteristic_law(fits)
     at = _check_points(start)
     band = corridor(curves, at, min_specimens=2)
     ok = np.isfinite(band.mean)
-    return fit_shape_to_band(start, at[ok], band.mean[ok], (band.high - band.low)[ok]), per
+    bounded = None if arc is None else lambda law: _excursions(*law_arc_corridor(law, arc), margin=BOUND_MARGIN)
+    return fit_shape_to_band(start, at[ok], band.mean[ok], (band.high - band.low)[ok], toe_slope=toe_slope,
+                             excursion=bounded), per
+
+
+def _excursions(c: Corridor, p: np.ndarray, margin: float = 0.0) -> np.ndarray:
+    """How far [N] the values ``p`` lie outside the corridor ``c`` narrowed by ``margin`` on each side (0 inside and
+    where it is not judged)."""
+    judged = np.isfinite(c.low)
+    below, above = np.clip(c.low + margin - p, 0.0, None), np.clip(p - c.high + margin, 0.0, None)
+    return np.where(judged, np.maximum(below, above), 0.0)
+
+
+def _outside(check: dict[str, Any]) -> int | None:
+    """The points of a law's ARCGen check outside its corridor (None: no corridor)."""
+    arc = check.get("arcgen_corridor")
+    return None if arc is None else arc["points"] - arc["inside"]
+
+
+def fit_and_check(curves: list[tuple[str, np.ndarray, np.ndarray]], arc: ArcCorridor | None
+                  ) -> tuple[FailureLaw, list[dict[str, Any]], dict[str, Any]]:
+    """The group's law by the toe rule (module docstring), each curve's fit, and the toe's record.
+
+    The law with a zero-slope toe is fitted first; where it leaves the ARCGen corridor ``arc``, the law is fitted
+    again with the toe's initial slope and the corridor as its bounds, and kept where fewer points are outside (the
+    simpler law on a tie)."""
+    law, per = fit_group(curves)
+    outside = _outside(check_law(law, curves, arc))
+    record: dict[str, Any] = {"initial_slope": False, "zero_slope_outside": outside}
+    if outside:
+        sloped, sloped_per = fit_group(curves, toe_slope=True, arc=arc)
+        sloped_outside = _outside(check_law(sloped, curves, arc))
+        record["initial_slope_outside"] = sloped_outside
+        if sloped_outside is not None and sloped_outside < outside:
+            law, per, record["initial_slope"] = sloped, sloped_per, True
+    return law, per, record
 
 
 def build(progress=None) -> dict[str, Any]:
@@ -165,21 +211,22 @@ def build(progress=None) -> dict[str, Any]:
     for lig in sorted(groups):
         levels = groups[lig]
         pooled_curves = [(f"{label} {lv}", x, f) for lv in sorted(levels) for label, x, f in levels[lv]]
-        pooled: tuple[FailureLaw, list[dict[str, Any]]] | None = None
+        pooled: tuple[FailureLaw, list[dict[str, Any]], dict[str, Any]] | None = None
         for lv in sorted(levels):
             own = levels[lv]
             if len(own) >= MIN_LEVEL_CURVES:
-                law, per = fit_group(own)
                 on, checked, arc = "level", own, ligament_corridor(lig, lv)
+                law, per, toe = fit_and_check(own, arc)
             else:
-                pooled = pooled or fit_group(pooled_curves)
-                (law, per), on, checked, arc = pooled, "pooled", pooled_curves, ligament_corridor(lig, "pooled")
+                on, checked, arc = "pooled", pooled_curves, ligament_corridor(lig, "pooled")
+                pooled = pooled or fit_and_check(pooled_curves, arc)
+                law, per, toe = pooled
             cal = rates.get(lig)
             if isinstance(cal, RateCalibration):
                 law = law.with_rate(cal.beta, cal.rates["quasi_static"])
             laws.setdefault(lig, {})[lv] = {
                 "fitted_on": on, "curves": [c[0] for c in checked], **law.as_dict(),
-                "check": check_law(law, checked, arc), "per_curve": per}
+                "check": check_law(law, checked, arc), "toe": toe, "per_curve": per}
             if progress:
                 progress(lig, lv, laws[lig][lv])
     return {
@@ -187,7 +234,10 @@ def build(progress=None) -> dict[str, Any]:
                  "al. 2012 quasi-static full curves (quasi_static_full_curves.csv, README.md; curves flagged (x) by "
                  "the source left out): per level where the level has >= 2 curves, else pooled over every level of "
                  "the ligament ('fitted_on'). Law = the curves' mean failure point and decay length, its shape fitted "
-                 "to their mean curve up to failure (mjjoint.ligament.failure_fit). 'check': the law against the "
+                 "to their mean curve up to failure (mjjoint.ligament.failure_fit), its toe starting with zero slope "
+                 "unless that law leaves its ARCGen corridor: then fitted again with the toe's initial slope, bounded "
+                 "by that corridor, and kept "
+                 "where fewer points are outside ('toe': the points outside either way). 'check': the law against the "
                  "ARCGen 1 SD corridor of the same curves (corridors/, >= 3 curves; 'arcgen_corridor', the judged "
                  "check) every 0.25 mm up to its failure and at its failure point, beside the specimens' min-max "
                  "at fixed deflections every 0.25 mm up to its failure (>= 2 curves reaching; 'corridor'), and its "

@@ -55,7 +55,8 @@ def law_figure(path: Path) -> Path:
         ax.plot(law.failure_deflection * 1e3, law.failure_force, "o", color="C3", markersize=5,
                 label="failure point")
         a = e["check"]["arcgen_corridor"]
-        ax.set_title(f"{lig.replace('_', ' ')} {lv}: {a['inside']}/{a['points']} inside", fontsize=9)
+        toe = f", toe slope {law.toe_stiffness * 1e-3:.1f} N/mm" if law.toe_stiffness > 0.0 else ""
+        ax.set_title(f"{lig.replace('_', ' ')} {lv}: {a['inside']}/{a['points']} inside{toe}", fontsize=9)
         ax.set_xlabel("deflection [mm]", fontsize=8)
         ax.set_ylabel("force [N]", fontsize=8)
         ax.grid(True, alpha=0.3)

@@ -6,12 +6,12 @@ reached so far in the run (its damage state)::
 
     P(x, x_max) = g(x_max) · E(x)
 
-with the intact envelope ``E`` (parameters: toe end ``x_t``, stiffness ``k``, yield ``(x_y, F_y)``, failure
-``(x_f, F_f)``)::
+with the intact envelope ``E`` (parameters: toe end ``x_t``, stiffness ``k``, the toe's initial slope ``k₀``
+(0 by default), yield ``(x_y, F_y)``, failure ``(x_f, F_f)``)::
 
     E(x) = 0                                          x ≤ 0              (slack)
-         = k x² / (2 x_t)                             0 < x ≤ x_t        (toe)
-         = k (x − x_t / 2)                            x_t < x ≤ x_y      (linear)
+         = k₀ x + (k − k₀) x² / (2 x_t)               0 < x ≤ x_t        (toe)
+         = k (x − x_t / 2) + k₀ x_t / 2               x_t < x ≤ x_y      (linear)
          = F_y + ΔF (3s² − 2s³) + k d (s − 2s² + s³)  x_y < x ≤ x_f      (traumatic; s = (x − x_y)/d,
                                                                            d = x_f − x_y, ΔF = F_f − F_y)
          = F_f                                        x > x_f
@@ -31,9 +31,10 @@ whose ``x_max`` passed ``x_f`` has failed: it keeps ``g(x_max)`` for the rest of
 reloading alike, and never carries more than ``g(x_max) F_f``. Below failure the law is elastic (no damage is
 accumulated in the traumatic region).
 
-Joins: ``E`` is C1 everywhere when ``x_t > 0`` (slope 0 at 0 and at ``x_f``, ``k`` at ``x_t`` and ``x_y``), C0
-with a slope jump 0 → k at 0 when ``x_t = 0``; the loading curve ``P(x, x)`` is C1 at ``x_f``. The linear region
-ends at ``F_y = k (x_y − x_t/2)``: a stated ``F_y`` that differs is refused (the regions would not join). The
+Joins: ``E`` is C1 on ``x > 0`` when ``x_t > 0`` (slope ``k₀`` at 0, ``k`` at ``x_t`` and ``x_y``, 0 at ``x_f``),
+with a slope jump 0 → ``k₀`` at 0 (0 → ``k`` when ``x_t = 0``); the loading curve ``P(x, x)`` is C1 at ``x_f``.
+``0 ≤ k₀ ≤ k``: the toe stiffens into the linear region. The linear region ends at
+``F_y = k (x_y − x_t/2) + k₀ x_t/2``: a stated ``F_y`` that differs is refused (the regions would not join). The
 traumatic cubic rises monotonically from ``(x_y, F_y)`` with slope ``k`` to its peak ``(x_f, F_f)`` with slope 0
 exactly when ``k d ≤ 3 ΔF``; otherwise it would overshoot ``F_f`` and is refused.
 
@@ -64,6 +65,8 @@ FIELDS = ("toe_end_m", "stiffness_N_per_m", "yield_m", "yield_force_N", "failure
 """The fields of a ligament-law object, SI: lengths in m, stiffness in N/m, forces in N."""
 RATE_FIELDS = {"rate_sensitivity": 0.0, "reference_strain_rate_per_s": 0.5}
 """Optional fields and their defaults: ``β`` (dimensionless, ≥ 0; 0: quasi-static) and ``ε̇_qs`` [1/s] (> 0)."""
+TOE_FIELDS = {"toe_stiffness_N_per_m": 0.0}
+"""Optional field and its default: ``k₀`` [N/m], the toe's slope at zero deflection (0 ≤ ``k₀`` ≤ ``k``)."""
 JOIN_RTOL = 1e-9
 """Relative tolerance of the yield join ``F_y = k (x_y − x_t/2)`` (of ``max(1, |F_y|)``)."""
 JOINT_LAW_KIND = "ligament_failure"
@@ -71,7 +74,7 @@ JOINT_LAW_KIND = "ligament_failure"
 JOINT_KEYS = {"toe_end_m": "toe_end", "stiffness_N_per_m": "stiffness", "yield_m": "yield",
               "yield_force_N": "yield_force", "failure_m": "failure", "failure_force_N": "failure_force",
               "decay_m": "decay", "rate_sensitivity": "rate_sensitivity",
-              "reference_strain_rate_per_s": "reference_strain_rate"}
+              "reference_strain_rate_per_s": "reference_strain_rate", "toe_stiffness_N_per_m": "toe_stiffness"}
 """The keys of an element's ``law`` object in a joint file, per field: the same quantities in the file's units
 (lengths, forces, force per length; the reference strain rate in 1/s, the rate sensitivity dimensionless)."""
 
@@ -94,6 +97,8 @@ class LigamentLaw:
         ``λ`` [m] (> 0), length over which the post-failure force falls by a factor e.
     rate_sensitivity, reference_rate : float
         ``β`` (≥ 0) and ``ε̇_qs`` [1/s] (> 0) of the rate factor.
+    toe_stiffness : float
+        ``k₀`` [N/m] (0 ≤ ``k₀`` ≤ ``k``), the toe's slope at zero deflection.
     """
 
     toe_end: float
@@ -105,6 +110,7 @@ class LigamentLaw:
     decay: float
     rate_sensitivity: float = 0.0
     reference_rate: float = 0.5
+    toe_stiffness: float = 0.0
 
 
 def parse_ligament_law(obj, source: str | None = None, where: str = "", keys: dict[str, str] | None = None,
@@ -120,7 +126,8 @@ def parse_ligament_law(obj, source: str | None = None, where: str = "", keys: di
     where : str
         Dotted prefix of the mapping in its file (e.g. ``ligaments.ALL.``).
     keys : dict, optional
-        The key in ``obj`` of each field of :data:`FIELDS` and :data:`RATE_FIELDS` (default: the field's own name);
+        The key in ``obj`` of each field of :data:`FIELDS`, :data:`RATE_FIELDS` and :data:`TOE_FIELDS` (default: the
+        field's own name);
         a joint file's element law uses :data:`JOINT_KEYS`.
     units : (str, str)
         The length and force units that the messages name (the values are checked in whatever consistent units
@@ -129,9 +136,10 @@ def parse_ligament_law(obj, source: str | None = None, where: str = "", keys: di
     Raises
     ------
     InputError
-        A missing or non-finite field, a negative stiffness, a failure before yield, regions that do not join.
+        A missing or non-finite field, a negative stiffness, a toe slope outside [0, k], a failure before yield,
+        regions that do not join.
     """
-    key = keys or {name: name for name in (*FIELDS, *RATE_FIELDS)}
+    key = keys or {name: name for name in (*FIELDS, *RATE_FIELDS, *TOE_FIELDS)}
     length, force_unit = units
     if not isinstance(obj, dict):
         raise InputError(where.rstrip(".") or "(top level)", "an object with the fields "
@@ -155,10 +163,17 @@ def parse_ligament_law(obj, source: str | None = None, where: str = "", keys: di
                          "failure before yield", x_f, source)
     if lam <= 0.0:
         raise InputError(where + key["decay_m"], f"a decay length > 0 {length}", lam, source)
-    joined = k * (x_y - 0.5 * x_t)
+    k0 = obj.get(key["toe_stiffness_N_per_m"], TOE_FIELDS["toe_stiffness_N_per_m"])
+    if isinstance(k0, bool) or not isinstance(k0, (int, float)) or not math.isfinite(k0):
+        raise InputError(where + key["toe_stiffness_N_per_m"], "a finite number", k0, source)
+    k0 = float(k0)
+    if not 0.0 <= k0 <= k:
+        raise InputError(where + key["toe_stiffness_N_per_m"], f"a toe slope in [0, k = {k:.6g}] {force_unit}/{length} "
+                         "(the toe stiffens into the linear region)", k0, source)
+    joined = k * (x_y - 0.5 * x_t) + 0.5 * k0 * x_t
     if abs(f_y - joined) > JOIN_RTOL * max(1.0, abs(f_y)):
-        raise InputError(where + key["yield_force_N"], f"the linear region's force at yield, k (x_y - x_t/2) = "
-                         f"{joined:.12g} {force_unit} (the regions must join)", f_y, source)
+        raise InputError(where + key["yield_force_N"], f"the linear region's force at yield, k (x_y - x_t/2) + "
+                         f"k0 x_t/2 = {joined:.12g} {force_unit} (the regions must join)", f_y, source)
     lowest = f_y + k * (x_f - x_y) / 3.0
     if f_f < lowest * (1.0 - JOIN_RTOL):
         raise InputError(where + key["failure_force_N"], f"a failure force >= F_y + k (x_f - x_y)/3 = "
@@ -174,7 +189,7 @@ def parse_ligament_law(obj, source: str | None = None, where: str = "", keys: di
         raise InputError(where + key["rate_sensitivity"], "a rate sensitivity >= 0", rate[0], source)
     if rate[1] <= 0.0:
         raise InputError(where + key["reference_strain_rate_per_s"], "a reference strain rate > 0 /s", rate[1], source)
-    return LigamentLaw(x_t, k, x_y, f_y, x_f, f_f, lam, rate[0], rate[1])
+    return LigamentLaw(x_t, k, x_y, f_y, x_f, f_f, lam, rate[0], rate[1], k0)
 
 
 def parse_joint_law(obj, where: str, units: tuple[str, str]) -> LigamentLaw:
@@ -218,15 +233,16 @@ def envelope(law: LigamentLaw, x) -> tuple[np.ndarray, np.ndarray]:
     """The intact envelope ``E(x)`` and ``dE/dx`` (module docstring), elementwise."""
     x = np.asarray(x, dtype=float)
     x_t, k, x_y, f_y = law.toe_end, law.stiffness, law.yield_deflection, law.yield_force
+    k0 = law.toe_stiffness
     d = law.failure_deflection - x_y
     df = law.failure_force - f_y
     e = np.zeros(x.shape)
     de = np.zeros(x.shape)
     toe = (x > 0.0) & (x <= x_t)
-    e[toe] = k * x[toe] ** 2 / (2.0 * x_t)
-    de[toe] = k * x[toe] / x_t
+    e[toe] = k0 * x[toe] + (k - k0) * x[toe] ** 2 / (2.0 * x_t)
+    de[toe] = k0 + (k - k0) * x[toe] / x_t
     lin = (x > x_t) & (x <= x_y)
-    e[lin] = k * (x[lin] - 0.5 * x_t)
+    e[lin] = k * (x[lin] - 0.5 * x_t) + 0.5 * k0 * x_t
     de[lin] = k
     tr = (x > x_y) & (x <= law.failure_deflection)
     s = (x[tr] - x_y) / d

@@ -17,19 +17,21 @@ GOOD = {"toe_end_m": 0.0012, "stiffness_N_per_m": 8.0e4, "yield_m": 0.0031, "yie
         "failure_m": 0.0045, "failure_force_N": 260.0, "decay_m": 0.0015}
 
 
-def _fields(x_t, k, dy, df, extra, lam):
+def _fields(x_t, k, dy, df, extra, lam, c=0.0):
     x_y = x_t + dy
-    f_y = k * (x_y - x_t / 2)
+    f_y = k * (x_y - x_t / 2) + c * k * x_t / 2
     return {"toe_end_m": x_t, "stiffness_N_per_m": k, "yield_m": x_y, "yield_force_N": f_y,
-            "failure_m": x_y + df, "failure_force_N": f_y + k * df / 3 + extra, "decay_m": lam}
+            "failure_m": x_y + df, "failure_force_N": f_y + k * df / 3 + extra, "decay_m": lam,
+            "toe_stiffness_N_per_m": c * k}
 
 
 @settings(max_examples=60, deadline=None)
 @given(x_t=st.floats(0.0, 0.005), k=st.floats(1e3, 1e6), dy=st.floats(1e-4, 0.005), df=st.floats(1e-4, 0.005),
-       extra=st.floats(0.0, 500.0), lam=st.floats(1e-4, 0.01), seed=st.integers(0, 2 ** 31))
+       extra=st.floats(0.0, 500.0), lam=st.floats(1e-4, 0.01), c=st.one_of(st.just(0.0), st.floats(0.0, 1.0)),
+       seed=st.integers(0, 2 ** 31))
 @pytest.mark.slow
-def test_engine_law_equals_reference_along_a_history(x_t, k, dy, df, extra, lam, seed):
-    fields = _fields(x_t, k, dy, df, extra, lam)
+def test_engine_law_equals_reference_along_a_history(x_t, k, dy, df, extra, lam, c, seed):
+    fields = _fields(x_t, k, dy, df, extra, lam, c)
     law, other = FailureLaw.from_fields(fields), ref.parse_ligament_law(fields)
     rng = np.random.default_rng(seed)
     path = np.cumsum(rng.normal(0.0, 0.0008, 300))
@@ -69,9 +71,40 @@ def test_c1_at_every_join():
         assert abs(p[1] - p[0]) < 1e-4 and abs(dp[1] - dp[0]) < 1e-3 * GOOD["stiffness_N_per_m"]
 
 
+SLOPED = _fields(0.0012, 8.0e4, 0.0019, 0.0014, 20.0, 0.0015, c=0.3)
+"""GOOD's shape with a toe that starts at 0.3 k."""
+
+
+def test_a_toe_with_an_initial_slope_starts_at_it_and_joins_c1():
+    law = FailureLaw.from_fields(SLOPED)
+    k, k0, x_t = SLOPED["stiffness_N_per_m"], SLOPED["toe_stiffness_N_per_m"], SLOPED["toe_end_m"]
+    p, dp = law.intact(np.array([1e-9, x_t, SLOPED["yield_m"]]))
+    assert dp[0] == pytest.approx(k0, rel=1e-5) and p[0] == pytest.approx(k0 * 1e-9, rel=1e-5)
+    assert p[1] == pytest.approx((k + k0) * x_t / 2, rel=1e-14) and dp[1] == pytest.approx(k, rel=1e-14)
+    assert p[2] == pytest.approx(SLOPED["yield_force_N"], rel=1e-14)
+    for x0 in (x_t, SLOPED["yield_m"], SLOPED["failure_m"]):
+        x = np.array([x0 - 1e-10, x0 + 1e-10])
+        p, dp, _ = law.evaluate(x, x)
+        assert abs(p[1] - p[0]) < 1e-4 and abs(dp[1] - dp[0]) < 1e-3 * k
+
+
+def test_a_zero_toe_slope_is_the_zero_slope_toe_bit_for_bit():
+    """The law without the field computes what it computed before the toe slope existed (the shipped P.L.L.s)."""
+    law = FailureLaw.from_fields(GOOD)
+    other = ref.parse_ligament_law(GOOD)
+    k, x_t = GOOD["stiffness_N_per_m"], GOOD["toe_end_m"]
+    x = np.linspace(1e-6, x_t, 97)
+    assert np.array_equal(law.intact(x)[0], 0.5 * x * (k * x / x_t))
+    assert np.array_equal(ref.envelope(other, x)[0], k * x ** 2 / (2.0 * x_t))
+    lin = np.linspace(x_t * 1.01, GOOD["yield_m"], 33)
+    assert np.array_equal(law.intact(lin)[0], k * (lin - 0.5 * x_t))
+    assert np.array_equal(ref.envelope(other, lin)[0], k * (lin - 0.5 * x_t))
+
+
 @pytest.mark.parametrize(("field", "value"), [("stiffness_N_per_m", -5.0), ("failure_m", 0.003),
                                               ("yield_force_N", 150.0), ("failure_force_N", 200.0),
-                                              ("decay_m", -1e-3), ("yield_m", "x")])
+                                              ("decay_m", -1e-3), ("yield_m", "x"), ("toe_stiffness_N_per_m", -1.0),
+                                              ("toe_stiffness_N_per_m", 9.0e4), ("toe_stiffness_N_per_m", "x")])
 def test_bad_file_names_file_and_field(tmp_path, field, value):
     path = tmp_path / "laws.json"
     path.write_text(json.dumps({"ALL": dict(GOOD, **{field: value})}), encoding="utf-8")

@@ -37,10 +37,28 @@ def test_fit_recovers_a_law_from_its_noisy_pull():
     assert fit.rms == pytest.approx(2.0, rel=0.3)
 
 
+SLOPED = law_of(0.0046, 320.0, (0.4, 0.6, 0.5, 0.0018, 0.3))
+"""A law whose toe starts at 0.3 k."""
+
+
+def test_fit_recovers_a_toe_slope_from_a_noisy_pull_and_holds_it_at_zero_unless_asked():
+    x = np.linspace(0.0, 0.014, 700)
+    noisy = SLOPED.force(x, x) + np.random.default_rng(11).normal(0.0, 2.0, x.size)
+    sloped = fit_curve(x, noisy, toe_slope=True)
+    assert sloped.law.toe_stiffness == pytest.approx(SLOPED.toe_stiffness, rel=0.15)
+    assert sloped.law.stiffness == pytest.approx(SLOPED.stiffness, rel=0.05)
+    assert sloped.rms == pytest.approx(2.0, rel=0.3)
+    flat = fit_curve(x, noisy)
+    assert flat.law.toe_stiffness == 0.0 and flat.rms > sloped.rms
+
+
 def test_shape_round_trip_and_mean_of_two():
     shape = shape_of(TRUE)
     back = law_of(TRUE.failure_deflection, TRUE.failure_force, shape)
     np.testing.assert_allclose(back.parameters(), TRUE.parameters(), rtol=1e-12)
+    again = law_of(SLOPED.failure_deflection, SLOPED.failure_force, shape_of(SLOPED))
+    np.testing.assert_allclose(again.parameters(), SLOPED.parameters(), rtol=1e-12)
+    assert again.toe_stiffness == pytest.approx(SLOPED.toe_stiffness, rel=1e-12)
     x = np.linspace(0.0, 0.012, 400)
     other = law_of(0.0056, 330.0, shape)
     both = characteristic_law([fit_curve(x, TRUE.force(x, x)), fit_curve(x, other.force(x, x))])
@@ -107,12 +125,51 @@ def test_every_law_with_a_corridor_is_judged_on_it(shipped, groups):
 
 def test_the_shipped_p_l_l_laws_lie_inside_their_arcgen_corridors_up_to_failure(shipped):
     """The laws the neck ships through failure: every point up to failure and the failure point inside (MODEL.md
-    §18); the flavum's and interspinous's laws, not shipped, leave theirs in the toe (recorded, not hidden)."""
+    §18). With the toe rule every law with a corridor lies inside it, the flavum's and the interspinous's too."""
     for lv, e in shipped["laws"]["posterior_longitudinal"].items():
         a = e["check"]["arcgen_corridor"]
         assert a["inside"] == a["points"] > 5 and a["failure_point"]["inside"], lv
-    toe = {lv: e["check"]["arcgen_corridor"]["outside_at_mm"] for lv, e in shipped["laws"]["ligamentum_flavum"].items()}
-    assert all(0 < max(v) <= 1.0 for v in toe.values()), toe
+    outside = {(lig, lv): e["check"]["arcgen_corridor"]["outside_at_mm"] for lig, levels in shipped["laws"].items()
+               for lv, e in levels.items() if "arcgen_corridor" in e["check"]
+               and e["check"]["arcgen_corridor"]["outside_at_mm"]}
+    assert outside == {}
+
+
+def test_the_toe_gains_its_initial_slope_only_where_the_zero_slope_law_leaves_its_corridor(shipped, groups):
+    """The toe rule (mjjoint.validation.failure_laws.fit_and_check): each entry's record against a refit of the
+    zero-slope law's check; the slope is kept only where it puts fewer points outside."""
+    sloped = []
+    for lig, levels in shipped["laws"].items():
+        for lv, e in levels.items():
+            toe, law = e["toe"], FailureLaw.from_fields(e)
+            assert (law.toe_stiffness > 0.0) == toe["initial_slope"], (lig, lv)
+            if toe["initial_slope"]:
+                assert toe["initial_slope_outside"] < toe["zero_slope_outside"]
+                assert e["check"]["arcgen_corridor"]["points"] - e["check"]["arcgen_corridor"]["inside"] == \
+                    toe["initial_slope_outside"]
+                sloped.append((lig, lv))
+            elif toe["zero_slope_outside"]:
+                assert toe["initial_slope_outside"] >= toe["zero_slope_outside"]
+    assert sorted(sloped) == [("interspinous", "C7-T1"), ("ligamentum_flavum", "C2-C3"), ("ligamentum_flavum", "C3-C4"),
+                              ("ligamentum_flavum", "C5-C6"), ("ligamentum_flavum", "C6-C7"),
+                              ("ligamentum_flavum", "C7-T1")]
+    lig, lv = "ligamentum_flavum", "C3-C4"  # a level fit whose flat toe leaves the corridor: both fits redone here
+    arc = ligament_corridor(lig, lv)
+    flat, _ = failure_laws.fit_group(groups[lig][lv])
+    law, _, toe = failure_laws.fit_and_check(groups[lig][lv], arc)
+    assert failure_laws.check_law(flat, groups[lig][lv], arc)["arcgen_corridor"]["outside_at_mm"] == [0.25, 0.5]
+    assert toe == shipped["laws"][lig][lv]["toe"] and law.toe_stiffness > 0.0
+    assert failure_laws.check_law(law, groups[lig][lv], arc)["arcgen_corridor"]["outside_at_mm"] == []
+
+
+def test_a_bounded_refit_keeps_inside_its_corridor_where_the_unbounded_one_does_not(groups):
+    """The bounds matter: the C3-C4 flavum refitted with its toe slope but without the corridor as bounds keeps its
+    slope at 0 (the least squares on the mean curve), and so its two points outside."""
+    lig, lv = "ligamentum_flavum", "C3-C4"
+    arc = ligament_corridor(lig, lv)
+    free, _ = failure_laws.fit_group(groups[lig][lv], toe_slope=True)
+    assert free.toe_stiffness < 1e-3 * free.stiffness
+    assert len(failure_laws.check_law(free, groups[lig][lv], arc)["arcgen_corridor"]["outside_at_mm"]) == 2
 
 
 def test_a_shipped_law_from_a_file_key(tmp_path, shipped):

@@ -37,6 +37,19 @@ def test_the_machine_reads_the_law_through_failure_unloading_and_reloading(ligam
     assert g < 0.97
 
 
+def test_the_machine_reads_a_toe_that_starts_with_a_slope():
+    """The compiled law's toe ``k0 x + (k - k0) x^2/(2 x_t)`` (the C7-T1 interspinous ligament's, fitted with its
+    initial slope): the engine's force at small deflections is k0 x, not the zero-slope toe's k x^2/(2 x_t)."""
+    law = FailureLaw.from_fields(LAWS["laws"]["interspinous"]["C7-T1"])
+    assert law.toe_stiffness > 0.0
+    x = np.linspace(0.0, law.toe_end, 41)
+    force, _ = TestMachine(law, GAUGE).load(x, 0.0)
+    k, k0, x_t = law.stiffness, law.toe_stiffness, law.toe_end
+    expected = k0 * x + (k - k0) * x ** 2 / (2.0 * x_t)
+    np.testing.assert_allclose(force, expected, rtol=1e-12, atol=1e-12 * law.failure_force)
+    assert force[1] > 2.0 * k * x[1] ** 2 / (2.0 * x_t)
+
+
 def test_a_new_run_starts_intact():
     """The damage state lives in the mjData's plugin state: a fresh machine (or mj_resetData) starts undamaged."""
     law = FailureLaw.from_fields(LAWS["laws"]["capsular"]["C7-T1"])

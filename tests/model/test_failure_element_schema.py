@@ -22,9 +22,9 @@ PLL = LAWS["laws"]["posterior_longitudinal"]["C7-T1"]
 BASE = json.loads((DATA / "c7t1_paper.json").read_text(encoding="utf-8"))  # lb-in-s
 
 
-def law_in(unit_system: str) -> dict:
-    """The fitted law as a joint file's ``law`` object in ``unit_system``."""
-    si = {"kind": "ligament_failure", **{key: PLL[field] for field, key in JOINT_KEYS.items()}}
+def law_in(unit_system: str, fields: dict = PLL) -> dict:
+    """The fitted law (or ``fields``, SI) as a joint file's ``law`` object in ``unit_system``."""
+    si = {"kind": "ligament_failure", **{key: fields[field] for field, key in JOINT_KEYS.items()}}
     if unit_system == units.SI:
         return si
     out = dict(si)
@@ -32,7 +32,8 @@ def law_in(unit_system: str) -> dict:
         out[key] = units.length(si[key], units.SI, unit_system)
     for key in ("yield_force", "failure_force"):
         out[key] = units.force(si[key], units.SI, unit_system)
-    out["stiffness"] = units.stiffness(si["stiffness"], units.SI, unit_system)
+    for key in ("stiffness", "toe_stiffness"):
+        out[key] = units.stiffness(si[key], units.SI, unit_system)
     return out
 
 
@@ -59,6 +60,18 @@ def test_both_parsers_read_the_law_in_the_files_units():
     assert parse_joint(joint).elements[3].law is None  # the other elements stay Eq 2.1
 
 
+def test_both_parsers_read_a_toe_slope_in_the_files_units():
+    k0 = 0.25 * PLL["stiffness_N_per_m"]
+    lift = 0.5 * k0 * PLL["toe_end_m"]  # the toe's slope lifts the linear region (and the peak with it) by k0 x_t/2
+    sloped = dict(PLL, toe_stiffness_N_per_m=k0, yield_force_N=PLL["yield_force_N"] + lift,
+                  failure_force_N=PLL["failure_force_N"] + lift)
+    joint = joint_with_law(law_in(units.US, sloped))
+    ref = reference_parse_joint(joint).elements[4].law
+    eng = parse_joint(joint).elements[4].law
+    assert ref.toe_stiffness == pytest.approx(units.stiffness(k0, units.SI, units.US), rel=1e-15)
+    assert eng.toe_stiffness == pytest.approx(k0, rel=1e-14)
+
+
 def _bad(change) -> tuple[dict, str]:
     law = law_in(units.US)
     field = change(law)
@@ -74,6 +87,8 @@ def _bad(change) -> tuple[dict, str]:
     (lambda law: (law.pop("toe_end"), "toe_end")[1], "a finite number"),
     (lambda law: (law.update(kind="eq21"), "kind")[1], "ligament_failure"),
     (lambda law: (law.update(rate_sensitivity=-0.1), "rate_sensitivity")[1], "rate sensitivity >= 0"),
+    (lambda law: (law.update(toe_stiffness=-1.0), "toe_stiffness")[1], "toe slope in [0, k"),
+    (lambda law: (law.update(toe_stiffness=2 * law["stiffness"]), "toe_stiffness")[1], "toe slope in [0, k"),
 ])
 def test_both_parsers_refuse_a_bad_law_naming_its_field(change, words):
     joint, field = _bad(change)

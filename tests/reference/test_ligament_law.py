@@ -30,6 +30,22 @@ def test_regions_take_their_stated_values():
     np.testing.assert_allclose(de[[2, 3, 4, 6]], [50000.0, 1.0e5, 1.0e5, 0.0], rtol=1e-12, atol=1e-9)
 
 
+SLOPED = dict(GOOD, toe_stiffness_N_per_m=4.0e4, yield_force_N=270.0, failure_force_N=320.0)
+"""GOOD with a toe that starts at 0.4 k: F_y = k (x_y - x_t/2) + k0 x_t/2 = 250 + 20 N (and its peak 20 N higher)."""
+
+
+def test_a_toe_with_an_initial_slope_takes_its_stated_values():
+    law = parse_ligament_law(SLOPED)
+    e, de = envelope(law, [0.0, 1e-7, 0.0005, 0.001, 0.002, 0.003])
+    # toe k0 x + (k - k0) x^2/(2 x_t), linear k (x - x_t/2) + k0 x_t/2
+    np.testing.assert_allclose(e, [0.0, 4.0e4 * 1e-7 + 6.0e4 * 1e-14 / 0.002, 20.0 + 7.5, 70.0, 170.0, 270.0],
+                               rtol=1e-12)
+    np.testing.assert_allclose(de[1:5], [4.0e4 + 6.0e4 * 1e-4, 7.0e4, 1.0e5, 1.0e5], rtol=1e-12)
+    x0, h = GOOD["toe_end_m"], 1e-9
+    e, de = envelope(law, [x0 - h, x0 + h])
+    assert abs(e[1] - e[0]) < 1e-3 and abs(de[1] - de[0]) < 1e-3 * law.stiffness
+
+
 @pytest.mark.parametrize("at", ["toe_end_m", "yield_m", "failure_m"])
 def test_regions_join_c1(at):
     x0 = GOOD[at]
@@ -90,6 +106,9 @@ def test_history_in_pieces_equals_history_at_once():
     ("failure_force_N", 270.0, "without overshoot"),
     ("decay_m", 0.0, "decay length > 0"),
     ("toe_end_m", float("nan"), "finite number"),
+    ("toe_stiffness_N_per_m", -1.0, "toe slope in [0, k"),
+    ("toe_stiffness_N_per_m", 1.5e5, "toe slope in [0, k"),
+    ("toe_stiffness_N_per_m", "stiff", "finite number"),
 ])
 def test_bad_parameters_name_file_and_field(tmp_path, field, value, says):
     bad = dict(GOOD, **{field: value})

@@ -127,3 +127,16 @@ def test_circle_scene_without_its_facet_equality_is_named(tmp_path):
     path.write_text(_sub(r'<tendon name="facet" ', '<tendon name="gap_eq" ', xml))
     with pytest.raises(SceneError, match=re.escape("no equality 'facet' (the facet constraint of the circular")):
         Scene(str(path))
+
+
+def test_a_scene_whose_law_block_is_of_another_layout_is_refused_by_the_plugin(tmp_path):
+    """A law scene built before the law block grew (one number short of it: no toe slope) would read as Eq 2.1 with
+    zero constants; MuJoCo's compile fails instead, the plugin naming the sizes and the remedy."""
+    xml = (ROOT / "assets" / "head_neck_physio.xml").read_text(encoding="utf-8")
+    assert 'nuser_tendon="31"' in xml
+    short = re.sub(r'user="([^"]*) \S+ (\S+)"', r'user="\1 \2"', xml.replace('nuser_tendon="31"', 'nuser_tendon="30"'))
+    path = tmp_path / "old_layout.xml"
+    path.write_text(short, encoding="utf-8")
+    said = "at least 31 (with the law block; 30 here: a scene of another mjjoint version is rebuilt from its JSON)"
+    with pytest.raises(ValueError, match=re.escape(said)):
+        mujoco.MjModel.from_xml_path(str(path))

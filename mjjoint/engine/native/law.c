@@ -40,10 +40,10 @@ static double eq21_force(const mjtNum* u, double x, double v, int form, int slac
 
 /* The intact envelope E(x) of the law through failure (MODEL.md §18); f: the element's MJJ_TENDON_LAW row. */
 static double failure_envelope(const mjtNum* f, double x) {
-  double xt = f[TL_TOE], k = f[TL_K], xy = f[TL_XY], fy = f[TL_FY], xf = f[TL_XF];
+  double xt = f[TL_TOE], k = f[TL_K], k0 = f[TL_K0], xy = f[TL_XY], fy = f[TL_FY], xf = f[TL_XF];
   if (x <= 0.0) return 0.0;
-  if (x <= xt) return k * x * x / (2.0 * xt);
-  if (x <= xy) return k * (x - 0.5 * xt);
+  if (x <= xt) return k0 * x + (k - k0) * x * x / (2.0 * xt);
+  if (x <= xy) return k * (x - 0.5 * xt) + 0.5 * k0 * xt;
   if (x <= xf) {
     double d = xf - xy, s = (x - xy) / d, df = f[TL_FF] - fy;
     return fy + df * (3.0 * s * s - 2.0 * s * s * s) + k * d * (s - 2.0 * s * s + s * s * s);

@@ -84,6 +84,7 @@
   X(DECAY, decay) \
   X(BETA, rate_sensitivity) \
   X(RATE0, reference_strain_rate) \
+  X(K0, toe_stiffness) \
   X(OWN_MODEL, element_model)
 
 #define MJJ_OPTIONS(X) \

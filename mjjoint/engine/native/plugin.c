@@ -51,9 +51,10 @@ static int tissue_init(const mjModel* m, mjData* d, int instance) {
   mjjIds ids;
   mjjoint_resolve_ids(m, prefix_of(m, instance), &ids);
   if (!mjjoint_tissue_options(m, ids.options)) {
-    mju_warning("%s: not an mjjoint scene: no custom numeric '%s%s' of schema version %d with "
-                "tendon user data of %d numbers", MJJ_PLUGIN_NAME, prefix_of(m, instance), MJJ_NUMERIC_OPTIONS,
-                MJJ_SCHEMA_VERSION, U_COUNT);
+    mju_warning("%s: not an mjjoint scene: no custom numeric '%s%s' of schema version %d with tendon user data "
+                "of %d numbers (Eq 2.1) or at least %d (with the law block; %d here: a scene of another mjjoint "
+                "version is rebuilt from its JSON)", MJJ_PLUGIN_NAME, prefix_of(m, instance),
+                MJJ_NUMERIC_OPTIONS, MJJ_SCHEMA_VERSION, U_COUNT, U_COUNT + TL_COUNT, m->nuser_tendon);
     return -1;
   }
   ids_to_state(&ids, d->plugin_state + m->plugin_stateadr[instance]);

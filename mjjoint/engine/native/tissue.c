@@ -201,8 +201,13 @@ void mjjoint_resolve_ids(const mjModel* m, const char* prefix, mjjIds* ids) {
   ids->options = numeric_id(m, prefix, MJJ_NUMERIC_OPTIONS);
 }
 
+/* The scene's options, or NULL where it is no mjjoint scene of this layout: tendon user rows of Eq 2.1's fields only
+   or with the whole law block (a row that stops inside the block was built for another layout of it). */
 const mjtNum* mjjoint_tissue_options(const mjModel* m, int id) {
-  if (id < 0 || m->nuser_tendon < U_COUNT || m->numeric_size[id] < O_COUNT) return NULL;
+  int rows = m->nuser_tendon;
+  if (id < 0 || rows < U_COUNT || (rows > U_COUNT && rows < U_COUNT + TL_COUNT) || m->numeric_size[id] < O_COUNT) {
+    return NULL;
+  }
   const mjtNum* o = m->numeric_data + m->numeric_adr[id];
   return (int)o[O_VERSION] == MJJ_SCHEMA_VERSION ? o : NULL;
 }
