@@ -29,15 +29,23 @@ from mjjoint.impact.volunteers import read_table
 from mjjoint.resources import data_path
 from mjjoint.validation.corridor import Corridor, sample_curve
 
-__all__ = ["COLUMNS", "ArcCorridor", "closed_boundary", "corridor_path", "ligament_corridor", "read_corridor"]
+__all__ = ["COLUMNS", "HIGH_RATE", "QUASI_STATIC", "ArcCorridor", "closed_boundary", "corridor_path",
+           "ligament_corridor", "read_corridor"]
 
 COLUMNS = ("average_mm", "average_N", "inner_mm", "inner_N", "outer_mm", "outer_N")
 """The columns of a shipped corridor file."""
 
 
-def corridor_path(ligament: str, group: str) -> Path:
-    """Where the corridor of ``ligament`` at ``group`` (a level, or ``pooled``) is shipped."""
-    return data_path("validation/mattucci_ligaments/README.md").parent / "corridors" / f"{ligament}_{group}.csv"
+QUASI_STATIC, HIGH_RATE = "quasi_static", "high_rate"
+"""The rates of Mattucci's full curves that corridors are shipped for (``corridors/<ligament>_<group>.csv`` and
+``corridors/<ligament>_<group>_high_rate.csv``)."""
+
+
+def corridor_path(ligament: str, group: str, rate: str = QUASI_STATIC) -> Path:
+    """Where the corridor of ``ligament`` at ``group`` (a level, or ``pooled``) and ``rate`` is shipped."""
+    suffix = "" if rate == QUASI_STATIC else f"_{rate}"
+    return (data_path("validation/mattucci_ligaments/README.md").parent / "corridors"
+            / f"{ligament}_{group}{suffix}.csv")
 
 
 def closed_boundary(inner: np.ndarray, outer: np.ndarray) -> np.ndarray:
@@ -117,8 +125,8 @@ def read_corridor(path: Path) -> ArcCorridor:
                        boundary=closed_boundary(inner, outer), curves=curves, source=str(path))
 
 
-def ligament_corridor(ligament: str, group: str) -> ArcCorridor | None:
-    """The shipped ARCGen corridor of ``ligament`` at ``group`` (a level, or ``pooled``), in mm and N; None where
-    none is shipped (fewer than 3 curves)."""
-    path = corridor_path(ligament, group)
+def ligament_corridor(ligament: str, group: str, rate: str = QUASI_STATIC) -> ArcCorridor | None:
+    """The shipped ARCGen corridor of ``ligament`` at ``group`` (a level, or ``pooled``) and ``rate``, in mm and N;
+    None where none is shipped (fewer than 3 curves)."""
+    path = corridor_path(ligament, group, rate)
     return read_corridor(path) if path.is_file() else None

@@ -25,6 +25,10 @@ entry's ``toe`` records the points outside either way. Each law is checked again
 * ``failure``: the law's failure deflection and force against the specimens' range of peaks (the law takes
   the specimens' mean, so this holds by construction; it is reported, not claimed as a test).
 
+Where a ligament's rate sensitivity is calibrated, its entry's ``high_rate`` is the rate factor's prediction
+(:func:`high_rate_check`): the law at the high-rate tests' strain rate against the ARCGen corridor of the
+high-rate full curves, at the same points.
+
 Each law carries its ligament's rate sensitivity ``β`` where one is calibrated (:mod:`mjjoint.validation.failure_rates`;
 0 otherwise).
 
@@ -47,13 +51,14 @@ import numpy as np
 from mjjoint.law.failure import LAWS_FILE, FailureLaw
 from mjjoint.ligament.failure_fit import characteristic_law, fit_curve, fit_shape_to_band, peak_of
 from mjjoint.resources import data_path
-from mjjoint.validation.arc_corridor import ArcCorridor, ligament_corridor
+from mjjoint.validation.arc_corridor import HIGH_RATE, QUASI_STATIC, ArcCorridor, ligament_corridor
 from mjjoint.validation.corridor import Corridor, corridor
-from mjjoint.validation.data import LigamentCurve, load_ligament_curves
+from mjjoint.validation.data import LIGAMENT_HIGH_RATE_FILE, LigamentCurve, load_ligament_curves
+from mjjoint.validation.elements import POOLED
 from mjjoint.validation.failure_rates import RateCalibration, calibrate
 
 __all__ = ["CHECK_STEP", "LAWS_FILE", "MIN_LEVEL_CURVES", "build", "check_law", "curves_by_group", "fit_and_check",
-           "fit_group", "law_arc_corridor", "law_corridor", "main"]
+           "fit_group", "high_rate_check", "law_arc_corridor", "law_corridor", "main"]
 
 MIN_LEVEL_CURVES = 2
 """Fewest curves of one level for a fit of that level's own (else: pooled over levels)."""
@@ -77,11 +82,14 @@ def _whole(full: LigamentCurve, rising: list[LigamentCurve]) -> tuple[np.ndarray
     return np.concatenate([part.deflection[below], x]), np.concatenate([part.force[below], f])
 
 
-def curves_by_group() -> dict[str, dict[str, list[tuple[str, np.ndarray, np.ndarray]]]]:
-    """``{ligament: {level: [(label, x [m], F [N]), ...]}}`` of the shipped full curves not flagged by the source."""
+def curves_by_group(rate: str = QUASI_STATIC) -> dict[str, dict[str, list[tuple[str, np.ndarray, np.ndarray]]]]:
+    """``{ligament: {level: [(label, x [m], F [N]), ...]}}`` of the shipped full curves not flagged by the source, at
+    ``rate`` (:data:`QUASI_STATIC`, the default, or :data:`HIGH_RATE`)."""
     rising = load_ligament_curves()
     out: dict[str, dict[str, list[tuple[str, np.ndarray, np.ndarray]]]] = {}
-    for c in load_ligament_curves(full=True):
+    full = (load_ligament_curves(full=True) if rate == QUASI_STATIC
+            else load_ligament_curves(data_path(LIGAMENT_HIGH_RATE_FILE)))
+    for c in full:
         if c.excluded:
             continue
         x, f = _whole(c, rising)
@@ -102,21 +110,23 @@ def law_corridor(law: FailureLaw, curves: list[tuple[str, np.ndarray, np.ndarray
     return corridor(curves, at, min_specimens=min_specimens), law.force(at, at)
 
 
-def law_arc_corridor(law: FailureLaw, arc: ArcCorridor, sides: int = 1) -> tuple[Corridor, np.ndarray]:
+def law_arc_corridor(law: FailureLaw, arc: ArcCorridor, sides: int = 1, strain_rate: float = 0.0
+                     ) -> tuple[Corridor, np.ndarray]:
     """The ARCGen corridor ``arc`` (mm, N) at the law's check points (:func:`_check_points`) and its failure
     deflection, last (once, where it is a check point; abscissae in m), and the law's intact force ``P(x, x)`` [N]
-    there, per side (``sides``: the sides one element of the law stands for, against one side's curves)."""
+    there at ``strain_rate`` [1/s] (0: quasi-static), per side (``sides``: the sides one element of the law stands
+    for, against one side's curves)."""
     at = _check_points(law)
     if at.size == 0 or not np.isclose(at[-1], law.failure_deflection, rtol=0.0, atol=1e-12):
         at = np.append(at, law.failure_deflection)
-    force = law.force(at, at) / sides
+    force = law.force(at, at, strain_rate) / sides
     return dataclasses.replace(arc.judge(at * 1e3, force), at=at), force
 
 
-def _arc_check(law: FailureLaw, arc: ArcCorridor | None) -> dict[str, Any] | None:
+def _arc_check(law: FailureLaw, arc: ArcCorridor | None, strain_rate: float = 0.0) -> dict[str, Any] | None:
     if arc is None:
         return None
-    c, p = law_arc_corridor(law, arc)
+    c, p = law_arc_corridor(law, arc, strain_rate=strain_rate)
     judged = np.isfinite(c.low)
     excursion = _excursions(c, p)
     outside = excursion > 0.0
@@ -151,6 +161,16 @@ def check_law(law: FailureLaw, curves: list[tuple[str, np.ndarray, np.ndarray]],
                     "within_range": bool(peaks[:, 0].min() <= law.failure_deflection <= peaks[:, 0].max()
                                          and peaks[:, 1].min() <= law.failure_force <= peaks[:, 1].max())},
     }
+
+
+def high_rate_check(law: FailureLaw, ligament: str, level: str, fitted_on: str, strain_rate: float
+                    ) -> dict[str, Any] | None:
+    """The law at the high strain rate against the ARCGen corridor of the high-rate full curves (the prediction of its
+    rate factor): the level's corridor for a law of the level's own, the pooled one for a pooled law; the points and
+    the record of :func:`check_law`'s ``arcgen_corridor``, with the strain rate. None without such a corridor."""
+    arc = ligament_corridor(ligament, level if fitted_on == "level" else POOLED, HIGH_RATE)
+    check = _arc_check(law, arc, strain_rate)
+    return None if check is None else {"strain_rate_per_s": strain_rate, **check}
 
 
 def fit_group(curves: list[tuple[str, np.ndarray, np.ndarray]], toe_slope: bool = False,
@@ -218,15 +238,17 @@ def build(progress=None) -> dict[str, Any]:
                 on, checked, arc = "level", own, ligament_corridor(lig, lv)
                 law, per, toe = fit_and_check(own, arc)
             else:
-                on, checked, arc = "pooled", pooled_curves, ligament_corridor(lig, "pooled")
+                on, checked, arc = POOLED, pooled_curves, ligament_corridor(lig, POOLED)
                 pooled = pooled or fit_and_check(pooled_curves, arc)
                 law, per, toe = pooled
             cal = rates.get(lig)
             if isinstance(cal, RateCalibration):
                 law = law.with_rate(cal.beta, cal.rates["quasi_static"])
+            high = high_rate_check(law, lig, lv, on, cal.rates["high"]) if isinstance(cal, RateCalibration) else None
             laws.setdefault(lig, {})[lv] = {
                 "fitted_on": on, "curves": [c[0] for c in checked], **law.as_dict(),
-                "check": check_law(law, checked, arc), "toe": toe, "per_curve": per}
+                "check": check_law(law, checked, arc), **({"high_rate": high} if high else {}), "toe": toe,
+                "per_curve": per}
             if progress:
                 progress(lig, lv, laws[lig][lv])
     return {
@@ -246,6 +268,9 @@ def build(progress=None) -> dict[str, Any]:
                  "quasi-static "
                  "and medium-rate failure forces (mjjoint.validation.failure_rates; the high rate is its prediction); "
                  "0 (quasi-static only) where the public copy has no medium-rate tests (A.L.L., capsular). "
+                 "'high_rate' (where a rate sensitivity is calibrated): the law at the high-rate tests' strain rate "
+                 "against the ARCGen corridor of the high-rate full curves (its level's, or pooled for a pooled law; "
+                 "a prediction). "
                  "Written by python -m mjjoint.validation.failure_laws.",
         "units": "SI (m, N/m, N) in the law fields; mm and N in 'check'",
         "laws": laws,

@@ -4,7 +4,9 @@ One panel per law that has a corridor of its own level (``failure_laws.json``, `
 specimens' full curves, the ARCGen corridor (the region its closed boundary encloses) and characteristic average,
 the law's intact force ``P(x, x)`` up to failure (solid) and its post-failure decay beyond (dashed), and its failure
 point. ``python -m mjjoint.validation.law_figure PNG`` writes it (default ``docs/validation/ligament_laws/
-laws_arcgen.png``).
+laws_arcgen.png``). With ``--rate high_rate`` the same for the laws with a rate factor at the high-rate tests'
+strain rate against the high-rate curves' corridors (``high_rate``: the rate factor's prediction; default
+``docs/validation/ligament_laws/laws_high_rate.png``).
 """
 
 from __future__ import annotations
@@ -20,43 +22,51 @@ from matplotlib.patches import Polygon
 from mjjoint.law.failure import LAWS_FILE, FailureLaw
 from mjjoint.output.plots import DPI
 from mjjoint.resources import data_path
-from mjjoint.validation.arc_corridor import ligament_corridor
+from mjjoint.validation.arc_corridor import HIGH_RATE, QUASI_STATIC, ligament_corridor
 from mjjoint.validation.failure_laws import curves_by_group
 
 __all__ = ["DEFAULT_PATH", "law_figure", "main"]
 
-DEFAULT_PATH = Path("docs/validation/ligament_laws/laws_arcgen.png")
+DEFAULT_PATH = {QUASI_STATIC: Path("docs/validation/ligament_laws/laws_arcgen.png"),
+                HIGH_RATE: Path("docs/validation/ligament_laws/laws_high_rate.png")}
+_TITLE = {QUASI_STATIC: "Ligament laws through failure (fitted) against the ARCGen 1 SD corridors of the curves they "
+                        "were fitted on (Mattucci et al. 2012, quasi-static)",
+          HIGH_RATE: "The laws at the high-rate tests' strain rate (the rate factor's prediction) against the "
+                     "high-rate curves' ARCGen 1 SD corridors (Mattucci et al. 2012)"}
 
 
-def law_figure(path: Path) -> Path:
-    """Write the figure (module docstring) to ``path``; returns it."""
+def law_figure(path: Path, rate: str = QUASI_STATIC) -> Path:
+    """Write the figure (module docstring) of the laws at ``rate`` to ``path``; returns it."""
     laws = json.loads(data_path(LAWS_FILE).read_text(encoding="utf-8"))["laws"]
-    groups = curves_by_group()
+    groups = curves_by_group(rate)
+    check = "arcgen_corridor" if rate == QUASI_STATIC else HIGH_RATE
     panels = [(lig, lv, e) for lig in sorted(laws) for lv, e in sorted(laws[lig].items())
-              if e["fitted_on"] == "level" and "arcgen_corridor" in e["check"]]
+              if e["fitted_on"] == "level" and (e["check"] if rate == QUASI_STATIC else e).get(check)]
     ncols = 4
     nrows = -(-len(panels) // ncols)
     fig = Figure(figsize=(4.2 * ncols, 3.0 * nrows + 0.8), layout="constrained", dpi=DPI)
-    fig.suptitle("Ligament laws through failure (fitted) against the ARCGen 1 SD corridors of the curves they were "
-                 "fitted on (Mattucci et al. 2012, quasi-static)", fontsize=11)
+    fig.suptitle(_TITLE[rate], fontsize=11)
     axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
     for ax, (lig, lv, e) in zip(axes, panels, strict=False):
-        law, arc = FailureLaw.from_fields(e), ligament_corridor(lig, lv)
+        law, arc = FailureLaw.from_fields(e), ligament_corridor(lig, lv, rate)
+        judged = e["check"]["arcgen_corridor"] if rate == QUASI_STATIC else e[HIGH_RATE]
+        strain_rate = judged.get("strain_rate_per_s", 0.0)
         ax.add_patch(Polygon(arc.boundary, closed=True, facecolor="C0", alpha=0.18, edgecolor="C0", linewidth=0.6,
                              label="ARCGen corridor (1 SD)"))
         for k, (_, x, f) in enumerate(groups[lig][lv]):
             ax.plot(x * 1e3, f, color="0.55", linewidth=0.7, label="specimens" if k == 0 else None)
         ax.plot(arc.average[:, 0], arc.average[:, 1], color="C0", linewidth=1.4, label="characteristic average")
         x = np.linspace(0.0, law.failure_deflection, 200)
-        ax.plot(x * 1e3, law.force(x, x), color="C3", linewidth=2.2, label="law up to failure")
+        ax.plot(x * 1e3, law.force(x, x, strain_rate), color="C3", linewidth=2.2, label="law up to failure")
         post = np.linspace(law.failure_deflection, law.failure_deflection + 3.0 * law.decay, 100)
-        ax.plot(post * 1e3, law.force(post, post), color="C3", linestyle="--", linewidth=1.2,
+        ax.plot(post * 1e3, law.force(post, post, strain_rate), color="C3", linestyle="--", linewidth=1.2,
                 label="law after failure")
-        ax.plot(law.failure_deflection * 1e3, law.failure_force, "o", color="C3", markersize=5,
-                label="failure point")
-        a = e["check"]["arcgen_corridor"]
-        toe = f", toe slope {law.toe_stiffness * 1e-3:.1f} N/mm" if law.toe_stiffness > 0.0 else ""
-        ax.set_title(f"{lig.replace('_', ' ')} {lv}: {a['inside']}/{a['points']} inside{toe}", fontsize=9)
+        ax.plot(law.failure_deflection * 1e3, law.force(law.failure_deflection, 0.0, strain_rate), "o", color="C3",
+                markersize=5, label="failure point")
+        toe = f", k₀ {law.toe_stiffness * 1e-3:.1f} N/mm" if law.toe_stiffness > 0.0 else ""
+        at = f" at {strain_rate:g} /s" if strain_rate else ""
+        name = lig.replace("ligamentum_", "").replace("_", " ")
+        ax.set_title(f"{name} {lv}{at}: {judged['inside']}/{judged['points']} inside{toe}", fontsize=9)
         ax.set_xlabel("deflection [mm]", fontsize=8)
         ax.set_ylabel("force [N]", fontsize=8)
         ax.grid(True, alpha=0.3)
@@ -72,8 +82,11 @@ def law_figure(path: Path) -> Path:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m mjjoint.validation.law_figure", description=__doc__.split("\n")[0])
-    parser.add_argument("png", type=Path, nargs="?", default=DEFAULT_PATH, help=f"the PNG (default {DEFAULT_PATH})")
-    print(f"wrote {law_figure(parser.parse_args(argv).png)}")
+    parser.add_argument("png", type=Path, nargs="?", help="the PNG (default: DEFAULT_PATH of the rate)")
+    parser.add_argument("--rate", choices=tuple(DEFAULT_PATH), default=QUASI_STATIC,
+                        help="the laws at this rate against its curves (default: quasi_static)")
+    args = parser.parse_args(argv)
+    print(f"wrote {law_figure(args.png or DEFAULT_PATH[args.rate], args.rate)}")
     return 0
 
 

@@ -172,6 +172,38 @@ def test_a_bounded_refit_keeps_inside_its_corridor_where_the_unbounded_one_does_
     assert len(failure_laws.check_law(free, groups[lig][lv], arc)["arcgen_corridor"]["outside_at_mm"]) == 2
 
 
+def test_every_rate_law_is_judged_at_the_high_rate_on_its_own_levels_corridor_or_the_pooled_one(shipped):
+    """The high-rate check (the rate factor's prediction): the ligaments with a calibrated β, each law at the
+    calibration's high strain rate on the high-rate curves' ARCGen corridor of its level (a law of its own) or of every
+    level (a pooled law); the record is that check of the shipped law. The others carry none."""
+    from mjjoint.validation.failure_rates import RateCalibration, calibrate
+
+    cal = calibrate()
+    for lig, levels in shipped["laws"].items():
+        rated = isinstance(cal.get(lig), RateCalibration)
+        for lv, e in levels.items():
+            assert ("high_rate" in e) == rated, (lig, lv)
+            if not rated:
+                continue
+            h = e["high_rate"]
+            group = lv if e["fitted_on"] == "level" else POOLED
+            assert h["file"] == f"{lig}_{group}_high_rate.csv" and h["strain_rate_per_s"] == cal[lig].rates["high"]
+            law = FailureLaw.from_fields(e)
+            assert failure_laws.high_rate_check(law, lig, lv, e["fitted_on"], h["strain_rate_per_s"]) == h
+
+
+def test_the_rate_factor_over_predicts_the_high_rate_pll_curves():
+    """The gap stated in numbers (MODEL.md §18, "Rate"): at 150 /s the C3-C4 P.L.L. law carries more than its level's
+    high-rate corridor everywhere up to its failure, and peaks 1.75x above that corridor's characteristic average."""
+    e = json.loads(data_path(failure_laws.LAWS_FILE).read_text(encoding="utf-8"))["laws"]["posterior_longitudinal"]
+    h = e["C3-C4"]["high_rate"]
+    assert h["inside"] == 0 and h["points"] == 12
+    law = FailureLaw.from_fields(e["C3-C4"])
+    arc = ligament_corridor("posterior_longitudinal", "C3-C4", "high_rate")
+    peak = float(law.force(law.failure_deflection, 0.0, h["strain_rate_per_s"]))
+    assert peak / float(arc.average[:, 1].max()) == pytest.approx(1.75, abs=0.01)
+
+
 def test_a_shipped_law_from_a_file_key(tmp_path, shipped):
     path = tmp_path / "laws.json"
     entry = dict(shipped["laws"]["anterior_longitudinal"]["C7-T1"], stiffness_N_per_m=-1.0)

@@ -72,8 +72,9 @@ def test_a_corridor_file_without_its_columns_is_refused(tmp_path):
 def test_the_law_figure_draws_every_law_with_a_corridor_of_its_level(tmp_path):
     from mjjoint.validation.law_figure import law_figure
 
-    path = law_figure(tmp_path / "laws.png")
-    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for rate in ("quasi_static", "high_rate"):
+        path = law_figure(tmp_path / f"laws_{rate}.png", rate)
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_a_corridor_file_that_does_not_name_its_curves_is_refused(tmp_path):
