@@ -289,6 +289,14 @@ def _print_table(info: dict, result) -> None:
         print(f"extrapolated within these results: {extrapolated['count']} law deflections beyond the ranges their "
               f"constants were tested on (first {first['subject']} at {first['time_s'] * 1e3:.1f} ms; each: "
               f"--verbose): those elements' forces are their fitted laws, extrapolated")
+    rates = v.get("ligament_strain_rates")
+    if rates and rates["peaks_before_horizon"]:
+        name, fastest = max(rates["peaks_before_horizon"].items(), key=lambda item: item[1]["peak_per_s"])
+        law = ("the rate factor was calibrated up to" if rates["velocity_term"] else
+               "the velocity term is off: their laws are quasi-static, for")
+        print(f"ligaments through failure stretched at up to {fastest['peak_per_s']:.3g} /s within these results "
+              f"({name} at {fastest['time_s'] * 1e3:.1f} ms; {law} {fastest['limit_per_s']:g} /s; each: the JSON "
+              f"summary's validity.ligament_strain_rates)")
     if v.get("facets_open_from_s") is not None:
         print(f"unilateral facets (--facet contact): open from {v['facets_open_from_s'] * 1e3:.1f} ms "
               f"(information; every opening: --verbose)")

@@ -25,6 +25,11 @@ notes of ``mjjoint run``/``compare``, :mod:`mjjoint.check.notes`):
     :data:`LEVEL_ROTATION_LIMIT_DEG`;
 ``facet_tension``
     a level's facet force F8 < 0 (bilateral facets, facet mode ``equality``: the facets would separate);
+``untested_rate``
+    a ligament on the law through failure with a rate factor (MODEL.md §18, "Rate") stretched faster than its law
+    as run stands for: its strain rate (the tendon's speed over its ``L0``, as the plugin's) beyond
+    :data:`mjjoint.law.failure.RATE_CALIBRATED_UP_TO` (the tests' medium rate) where the scene's velocity term is on,
+    beyond the law's quasi-static reference rate where it is off (the plugin then evaluates the quasi-static law);
 ``extrapolated``
     an upper-neck joint's moment (the lumped C0–C2 hinge's, or each of C0–C1 and C1–C2) beyond the moment its
     curve was tested to (:attr:`mjjoint.scene.head_neck.HingeLaw.tested_moment`: 2 N m for the lumped hinge of the
@@ -46,8 +51,11 @@ discs' range is their law's rising branch (the paper states none), so ``off_bran
 the tested range but on the rising branch are warned, not horizons (a ligament's fitted cubic still rises there, and
 the shipped levels leave Appendix C's 0–0.05 in at rest already): the summary lists them, plainly, as extrapolated
 before the horizon (:meth:`Validity.extrapolated`).
-Facet tension is warned and its first time stated (``facets_in_tension_from_s``), not a horizon: the paper's
-contact is bilateral, separation is reported, not modelled (docs/MODEL.md), and on the shipped scenes it starts
+A strain rate beyond what the law as run stands for is warned, not a horizon (with the velocity term on, the factor
+still rises past its calibration, and at the tests' high rate over-predicts their curves by up to 1.75×, MODEL.md
+§18; with it off, the law is the quasi-static one, whose failure force the tests' means at 20–250 /s exceed by up
+to 1.75×). Facet tension is warned and its first time stated (``facets_in_tension_from_s``), not a horizon: the
+paper's contact is bilateral, separation is reported, not modelled (docs/MODEL.md), and on the shipped scenes it starts
 15 and 7 ms before the horizon. With unilateral facets (``mjjoint impact --facet contact``) separation is modelled:
 F8 ≥ 0, and a facet's opening is stated (``facets_open_from_s``), neither a warning nor a horizon
 (:data:`INFO_KINDS`). A run that diverged (:func:`mjjoint.impact.run.divergence`) with no earlier horizon ends
@@ -67,10 +75,12 @@ from mjjoint.engine.level_states import LevelStates
 from mjjoint.engine.scene import Scene, State
 from mjjoint.impact.failure import FAILURE_GROUPS, failure_force, failure_tests
 from mjjoint.law.constants import tested_range
+from mjjoint.law.failure import RATE_CALIBRATED_UP_TO
+from mjjoint.scene import params
 from mjjoint_reference.quasistatic.history import RangeNote
 
-__all__ = ["FACET_OPEN_GAP", "HORIZON_KINDS", "HORIZON_RULE", "INFO_KINDS", "LEVEL_ROTATION_LIMIT_DEG", "Validity",
-           "ValidityTracker", "horizon", "rows_before"]
+__all__ = ["FACET_OPEN_GAP", "HORIZON_KINDS", "HORIZON_RULE", "INFO_KINDS", "LEVEL_ROTATION_LIMIT_DEG", "StrainRates",
+           "Validity", "ValidityTracker", "horizon", "rows_before"]
 
 LEVEL_ROTATION_LIMIT_DEG = 30.0
 """A level's rotation from home [deg] beyond which the chain is taken to have collapsed: this project's choice,
@@ -111,6 +121,28 @@ def horizon(validity: dict) -> float | None:
 
 
 @dataclass
+class StrainRates:
+    """The strain rates of a run's ligaments with a rate factor (``untested_rate``): per recorded row ``t`` [s] and
+    element (``subjects``), ``rates`` [1/s] (rows × elements), the rate each one's law as run stands for
+    (``limits``), and whether the scene's velocity term is on (else the laws are their quasi-static ones)."""
+
+    subjects: tuple[str, ...]
+    t: np.ndarray
+    rates: np.ndarray
+    limits: np.ndarray
+    velocity_term: bool
+
+    def peaks(self, until: float | None) -> dict[str, dict[str, float]]:
+        """Each element's largest strain rate before ``until`` (None: the whole run) and its time."""
+        rows = np.flatnonzero(self.t < until) if until is not None else np.arange(self.t.size)
+        if rows.size == 0:
+            return {}
+        i = rows[np.argmax(self.rates[rows], axis=0)]
+        return {s: {"peak_per_s": float(self.rates[i[k], k]), "time_s": float(self.t[i[k]]),
+                    "limit_per_s": float(self.limits[k])} for k, s in enumerate(self.subjects)}
+
+
+@dataclass
 class Validity:
     """The range warnings of a run (first time each, as :class:`RangeNote`) and its validity horizon [s]
     (None: valid to its end)."""
@@ -119,6 +151,8 @@ class Validity:
     valid_until: float | None
     facet_mode: str = "equality"
     """The run's facet mode (:data:`mjjoint.scene.facets.FACET_MODES`)."""
+    strain_rates: StrainRates | None = None
+    """The strain rates of its ligaments with a rate factor (None: the scene has none)."""
     diverged: tuple[float, str] | None = None
     """Where the run left physics and was stopped: its stop time [s] and why (:func:`mjjoint.impact.run.divergence`).
     With no earlier horizon it ends the horizon there (:meth:`stop`)."""
@@ -199,7 +233,15 @@ class Validity:
                 "facet_mode": self.facet_mode,
                 "facets_in_tension_from_s": min(apart) if apart else None,
                 "facets_open_from_s": min(opened) if opened else None,
-                "facets_note": _FACETS_NOTE[self.facet_mode]}
+                "facets_note": _FACETS_NOTE[self.facet_mode],
+                **({} if self.strain_rates is None else {"ligament_strain_rates": {
+                    "what": "the largest strain rate (tendon speed / L0) before the horizon of each ligament on the "
+                            "law through failure with a rate factor, and the rate its law as run stands for: "
+                            + ("the velocity term is on: the rate factor's calibration, Mattucci et al. 2012's medium "
+                               "rate" if self.strain_rates.velocity_term else "the velocity term is off: the "
+                               "quasi-static law (MODEL.md §18)"),
+                    "velocity_term": self.strain_rates.velocity_term,
+                    "peaks_before_horizon": self.strain_rates.peaks(self.valid_until)}})}
 
 
 _FACETS_NOTE = {
@@ -274,6 +316,20 @@ class ValidityTracker:
         """All levels' limits side by side (the levels' deflection channels and elements bottom-up), and where each
         level's channels begin."""
         self._scene = scene
+        rated = [(f"{name}.{e.name}", t,
+                  RATE_CALIBRATED_UP_TO if level.joint.velocity_enabled else e.law.reference_rate)
+                 for name, level in zip(self.level_names, scene.levels, strict=True)
+                 for e, t in zip(level.joint.elements, level.tendons, strict=True)
+                 if e.law is not None and e.law.rate_sensitivity > 0.0]
+        self._rated = [subject for subject, _, _ in rated]
+        self._rated_tendons = np.array([t for _, t, _ in rated], dtype=int)
+        self._rated_limit = np.array([limit for _, _, limit in rated])
+        self._rated_l0 = scene.model.tendon_user[self._rated_tendons, params.U["L0"]]
+        self._rate_off = not all(level.joint.velocity_enabled for level in scene.levels)
+        self._rate_rows: list[tuple[float, np.ndarray]] = []
+        """The strain rates of the elements of :attr:`_rated` at every row (for the peaks before the horizon)."""
+        """The elements whose law has a rate factor (:attr:`_rated`), their tendons, the strain rate their law as run
+        stands for (``untested_rate``) and their rest lengths L0."""
         self._first: dict[tuple[str, str, float], tuple[float, float, float, str]] = {}
         self._count: dict[tuple[str, str, float], int] = {}
         self._counts = {"below": np.zeros(self._lo.shape, dtype=int), "above": np.zeros(self._lo.shape, dtype=int),
@@ -316,6 +372,11 @@ class ValidityTracker:
             self._counts[k] += c
         if any(n.any() for n in new.values()):  # rare: the first crossings, noted in the per-level order
             self._note_first(t, s, x, force, rotation, new)
+        if self._rated:
+            rates = self._scene.data.ten_velocity[self._rated_tendons] / self._rated_l0
+            self._rate_rows.append((t, rates))
+            for i in np.flatnonzero(rates > self._rated_limit):
+                self._hit("untested_rate", self._rated[i], t, float(rates[i]), float(self._rated_limit[i]), "1/s")
         if self._scene.facet == "contact":
             for name, level in zip(self.level_names, self._scene.levels, strict=True):
                 gap = level.facet_gap(self._scene.data)
@@ -354,6 +415,10 @@ class ValidityTracker:
                            "the ligament failed",
                  "rotation": "rotation {v:.4g} {u} from home is beyond the {lim:g} {u} limit (chain collapse)",
                  "facet_tension": "facet force {v:.6g} {u} < 0: the facets would separate",
+                 "untested_rate": ("strain rate {v:.4g} {u} is beyond the quasi-static law's {lim:g} {u} (the "
+                                   "scene's velocity term is off: no rate factor; MODEL.md §18)" if self._rate_off else
+                                   "strain rate {v:.4g} {u} is beyond its rate factor's calibration (up to {lim:g} "
+                                   "{u}, Mattucci et al. 2012's medium rate; extrapolated, MODEL.md §18)"),
                  "facet_open": "the unilateral facet is open, gap {v:.3g} {u} > {lim:.3g} {u} (F8 = 0; "
                                "information, not a range warning)"}
         notes = []
@@ -364,4 +429,7 @@ class ValidityTracker:
             notes.append(RangeNote(text, kind=kind, subject=subject, time=t, value=v, limit=lim, unit=u, count=n,
                                    steps=self.rows))
         ends = [n.time for n in notes if n.kind in HORIZON_KINDS]
-        return Validity(notes, min(ends) if ends else None, self._scene.facet)
+        rates = None if not self._rate_rows else StrainRates(
+            tuple(self._rated), np.array([t for t, _ in self._rate_rows]),
+            np.array([r for _, r in self._rate_rows]), self._rated_limit.copy(), not self._rate_off)
+        return Validity(notes, min(ends) if ends else None, self._scene.facet, strain_rates=rates)

@@ -46,7 +46,8 @@ from scipy.optimize import brentq
 
 from mjjoint.errors import InputError
 
-__all__ = ["FIELDS", "LAWS_FILE", "OPTIONAL_FIELDS", "RATE_FIELDS", "FailureLaw", "load_failure_law"]
+__all__ = ["FIELDS", "LAWS_FILE", "OPTIONAL_FIELDS", "RATE_CALIBRATED_UP_TO", "RATE_FIELDS", "FailureLaw",
+           "load_failure_law"]
 
 FloatArray = NDArray[np.float64]
 
@@ -59,6 +60,10 @@ RATE_FIELDS = ("rate_sensitivity", "reference_strain_rate_per_s")
 """Optional fields of the rate factor: ``β`` (≥ 0, default 0) and ``ε̇_qs`` [1/s] (> 0, default 0.5)."""
 OPTIONAL_FIELDS = {"rate_sensitivity": 0.0, "reference_strain_rate_per_s": 0.5, "toe_stiffness_N_per_m": 0.0}
 """Every optional field and its default: :data:`RATE_FIELDS`, and ``k₀`` [N/m] (0 ≤ ``k₀`` ≤ ``k``)."""
+RATE_CALIBRATED_UP_TO = 20.0
+"""[1/s] The highest strain rate the shipped laws' rate factors are calibrated on: Mattucci et al. (2012)'s medium
+rate (:mod:`mjjoint.validation.failure_rates`; tested equal). Above it the factor is extrapolated, and at 150–250 /s
+it over-predicts the specimens' curves (MODEL.md §18)."""
 _JOIN_RTOL = 1e-9
 
 

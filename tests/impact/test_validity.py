@@ -220,3 +220,52 @@ def test_the_nbdl_pulse_read_in_its_own_units_is_plausible():
     from mjjoint.impact.report import NBDL_PULSE
 
     assert implausible_peak(read_pulse(data_path(NBDL_PULSE))) is None
+
+
+def test_a_ligament_stretched_faster_than_its_law_stands_for_is_warned_with_its_peak_not_a_horizon(physio):
+    """The P.L.L.s follow their laws through failure with a rate factor. In the shipped scene the velocity term is
+    off, so the plugin runs their quasi-static law: a strain rate beyond its 0.5 /s is warned. With the velocity
+    term on, the limit is the factor's calibration, the tests' 20 /s. The summary states each one's peak before the
+    horizon."""
+    from mjjoint.law.failure import RATE_CALIBRATED_UP_TO
+    from mjjoint.scene import params
+
+    rest = _rest_states(physio)
+    level = physio.levels[0]
+    j = [e.name for e in level.joint.elements].index("posterior_longitudinal_ligament")
+    tendon = level.tendons[j]
+    l0 = physio.model.tendon_user[tendon, params.U["L0"]]
+    for velocity_on, limit, says in ((False, 0.5, "velocity term is off"), (True, RATE_CALIBRATED_UP_TO, "medium")):
+        saved = [lv.joint for lv in physio.levels]
+        try:
+            for lv in physio.levels:
+                lv.joint = dataclasses.replace(lv.joint, velocity_enabled=velocity_on)
+            tracker = ValidityTracker(physio)
+        finally:
+            for lv, joint in zip(physio.levels, saved, strict=True):
+                lv.joint = joint
+        for t, rate in ((0.01, 0.2 * limit), (0.02, 2.0 * limit), (0.03, 7.0 * limit), (0.04, 3.0 * limit)):
+            physio.data.ten_velocity[:] = 0.0
+            physio.data.ten_velocity[tendon] = rate * l0
+            tracker.observe(t, rest)
+        note = next(n for n in tracker.validity().notes if n.kind == "untested_rate")
+        assert note.subject == "C7-T1.posterior_longitudinal_ligament" and note.limit == pytest.approx(limit)
+        assert (note.time, note.count) == (0.02, 3) and note.value == pytest.approx(2.0 * limit)
+        assert says in note and "untested_rate" not in HORIZON_KINDS and tracker.validity().valid_until is None
+        validity = tracker.validity()
+        rates = validity.as_json(0.04)["ligament_strain_rates"]
+        assert rates["velocity_term"] is velocity_on
+        peak = rates["peaks_before_horizon"]["C7-T1.posterior_longitudinal_ligament"]
+        assert peak == {"peak_per_s": pytest.approx(7.0 * limit), "time_s": 0.03, "limit_per_s": pytest.approx(limit)}
+        validity.valid_until = 0.025  # a horizon before the peak: the peak before it
+        assert validity.as_json(0.04)["ligament_strain_rates"]["peaks_before_horizon"][
+            "C7-T1.posterior_longitudinal_ligament"]["peak_per_s"] == pytest.approx(2.0 * limit)
+    physio.data.ten_velocity[:] = 0.0
+
+
+def test_the_rate_factors_calibrated_span_is_the_tests_medium_rate():
+    from mjjoint.law.failure import RATE_CALIBRATED_UP_TO
+    from mjjoint.validation.failure_rates import RateCalibration, calibrate
+
+    rates = {lig: cal.rates["medium"] for lig, cal in calibrate().items() if isinstance(cal, RateCalibration)}
+    assert len(rates) == 3 and set(rates.values()) == {RATE_CALIBRATED_UP_TO}
