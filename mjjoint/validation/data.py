@@ -22,7 +22,7 @@ LIGAMENT_FILE = "validation/mattucci_ligaments/quasi_static_curves.csv"
 LIGAMENT_FULL_FILE = "validation/mattucci_ligaments/quasi_static_full_curves.csv"
 """The same tests' full curves, through failure (README.md there)."""
 LIGAMENT_HIGH_RATE_FILE = "validation/mattucci_ligaments/high_rate_full_curves.csv"
-"""The same tests' high-rate full curves (150 and 250 /s; interspinous, flavum, P.L.L.: README.md there)."""
+"""The same tests' high-rate full curves (150 and 250 /s; every ligament: README.md there)."""
 
 _SEGMENT_META = ("study", "test_id", "ref_id", "specimen", "sex", "age_y", "level", "direction")
 _LIGAMENT_COLUMNS = ("ligament", "specimen", "side", "level", "excluded_in_source_average", "source_file",

@@ -25,9 +25,10 @@ entry's ``toe`` records the points outside either way. Each law is checked again
 * ``failure``: the law's failure deflection and force against the specimens' range of peaks (the law takes
   the specimens' mean, so this holds by construction; it is reported, not claimed as a test).
 
-Where a ligament's rate sensitivity is calibrated, its entry's ``high_rate`` is the rate factor's prediction
+Where its high-rate curves have a corridor, an entry's ``high_rate`` is the rate factor's prediction
 (:func:`high_rate_check`): the law at the high-rate tests' strain rate against the ARCGen corridor of the
-high-rate full curves, at the same points.
+high-rate full curves, at the same points (the A.L.L.'s and the capsules', without a rate factor: their
+quasi-static laws there).
 
 Each law carries its ligament's rate sensitivity ``β`` where one is calibrated (:mod:`mjjoint.validation.failure_rates`;
 0 otherwise).
@@ -55,7 +56,7 @@ from mjjoint.validation.arc_corridor import HIGH_RATE, QUASI_STATIC, ArcCorridor
 from mjjoint.validation.corridor import Corridor, corridor
 from mjjoint.validation.data import LIGAMENT_HIGH_RATE_FILE, LigamentCurve, load_ligament_curves
 from mjjoint.validation.elements import POOLED
-from mjjoint.validation.failure_rates import RateCalibration, calibrate
+from mjjoint.validation.failure_rates import RateCalibration, calibrate, high_rate_of
 
 __all__ = ["CHECK_STEP", "LAWS_FILE", "MIN_LEVEL_CURVES", "build", "check_law", "curves_by_group", "fit_and_check",
            "fit_group", "high_rate_check", "law_arc_corridor", "law_corridor", "main"]
@@ -166,8 +167,9 @@ def check_law(law: FailureLaw, curves: list[tuple[str, np.ndarray, np.ndarray]],
 def high_rate_check(law: FailureLaw, ligament: str, level: str, fitted_on: str, strain_rate: float
                     ) -> dict[str, Any] | None:
     """The law at the high strain rate against the ARCGen corridor of the high-rate full curves (the prediction of its
-    rate factor): the level's corridor for a law of the level's own, the pooled one for a pooled law; the points and
-    the record of :func:`check_law`'s ``arcgen_corridor``, with the strain rate. None without such a corridor."""
+    rate factor; a law without one is its quasi-static self there): the level's corridor for a law of the level's
+    own, the pooled one for a pooled law; the points and the record of :func:`check_law`'s ``arcgen_corridor``, with
+    the strain rate. None without such a corridor."""
     arc = ligament_corridor(ligament, level if fitted_on == "level" else POOLED, HIGH_RATE)
     check = _arc_check(law, arc, strain_rate)
     return None if check is None else {"strain_rate_per_s": strain_rate, **check}
@@ -244,7 +246,7 @@ def build(progress=None) -> dict[str, Any]:
             cal = rates.get(lig)
             if isinstance(cal, RateCalibration):
                 law = law.with_rate(cal.beta, cal.rates["quasi_static"])
-            high = high_rate_check(law, lig, lv, on, cal.rates["high"]) if isinstance(cal, RateCalibration) else None
+            high = high_rate_check(law, lig, lv, on, high_rate_of(lig))
             laws.setdefault(lig, {})[lv] = {
                 "fitted_on": on, "curves": [c[0] for c in checked], **law.as_dict(),
                 "check": check_law(law, checked, arc), **({"high_rate": high} if high else {}), "toe": toe,
@@ -268,9 +270,9 @@ def build(progress=None) -> dict[str, Any]:
                  "quasi-static "
                  "and medium-rate failure forces (mjjoint.validation.failure_rates; the high rate is its prediction); "
                  "0 (quasi-static only) where the public copy has no medium-rate tests (A.L.L., capsular). "
-                 "'high_rate' (where a rate sensitivity is calibrated): the law at the high-rate tests' strain rate "
-                 "against the ARCGen corridor of the high-rate full curves (its level's, or pooled for a pooled law; "
-                 "a prediction). "
+                 "'high_rate' (where the high-rate curves have a corridor): the law at the high-rate tests' strain "
+                 "rate (its rate factor; none for the A.L.L. and capsular) against the ARCGen corridor of the "
+                 "high-rate full curves (its level's, or pooled for a pooled law; a prediction). "
                  "Written by python -m mjjoint.validation.failure_laws.",
         "units": "SI (m, N/m, N) in the law fields; mm and N in 'check'",
         "laws": laws,

@@ -31,7 +31,8 @@ from mjjoint.errors import InputError
 from mjjoint.resources import data_path
 from mjjoint.validation.data import _number, _rows
 
-__all__ = ["RATES_FILE", "FailurePoint", "RateCalibration", "calibrate", "load_failure_points", "rate_factor"]
+__all__ = ["RATES_FILE", "FailurePoint", "RateCalibration", "calibrate", "high_rate_of", "load_failure_points",
+           "rate_factor"]
 
 RATES_FILE = "validation/mattucci_ligaments/rate_failure_points.csv"
 _COLUMNS = ("ligament", "rate", "specimen", "side", "level", "strain_rate_per_s", "failure_force_N",
@@ -112,6 +113,12 @@ def _nominal(points: list[FailurePoint]) -> float:
     rates = [p.strain_rate for p in points if math.isfinite(p.strain_rate)]
     values, counts = np.unique(np.round(rates, 6), return_counts=True)
     return float(values[np.argmax(counts)])
+
+
+def high_rate_of(ligament: str, points: list[FailurePoint] | None = None) -> float:
+    """The nominal strain rate [1/s] of ``ligament``'s high-rate tests (the most frequent one stated)."""
+    points = points if points is not None else load_failure_points()
+    return _nominal([p for p in points if p.ligament == ligament and p.rate == "high"])
 
 
 def calibrate(points: list[FailurePoint] | None = None) -> dict[str, RateCalibration | str]:

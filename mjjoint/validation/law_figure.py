@@ -4,9 +4,9 @@ One panel per law that has a corridor of its own level (``failure_laws.json``, `
 specimens' full curves, the ARCGen corridor (the region its closed boundary encloses) and characteristic average,
 the law's intact force ``P(x, x)`` up to failure (solid) and its post-failure decay beyond (dashed), and its failure
 point. ``python -m mjjoint.validation.law_figure PNG`` writes it (default ``docs/validation/ligament_laws/
-laws_arcgen.png``). With ``--rate high_rate`` the same for the laws with a rate factor at the high-rate tests'
-strain rate against the high-rate curves' corridors (``high_rate``: the rate factor's prediction; default
-``docs/validation/ligament_laws/laws_high_rate.png``).
+laws_arcgen.png``). With ``--rate high_rate`` the same for the laws at the high-rate tests' strain rate (with their
+rate factor; the A.L.L.'s and the capsules' have none) against the high-rate curves' corridors (``high_rate``: the
+rate factor's prediction; default ``docs/validation/ligament_laws/laws_high_rate.png``).
 """
 
 from __future__ import annotations
@@ -31,8 +31,8 @@ DEFAULT_PATH = {QUASI_STATIC: Path("docs/validation/ligament_laws/laws_arcgen.pn
                 HIGH_RATE: Path("docs/validation/ligament_laws/laws_high_rate.png")}
 _TITLE = {QUASI_STATIC: "Ligament laws through failure (fitted) against the ARCGen 1 SD corridors of the curves they "
                         "were fitted on (Mattucci et al. 2012, quasi-static)",
-          HIGH_RATE: "The laws at the high-rate tests' strain rate (the rate factor's prediction) against the "
-                     "high-rate curves' ARCGen 1 SD corridors (Mattucci et al. 2012)"}
+          HIGH_RATE: "The laws at the high-rate tests' strain rate (the rate factor's prediction; none for the A.L.L. "
+                     "and capsular) against the high-rate curves' ARCGen 1 SD corridors (Mattucci et al. 2012)"}
 
 
 def law_figure(path: Path, rate: str = QUASI_STATIC) -> Path:
@@ -64,7 +64,8 @@ def law_figure(path: Path, rate: str = QUASI_STATIC) -> Path:
         ax.plot(law.failure_deflection * 1e3, law.force(law.failure_deflection, 0.0, strain_rate), "o", color="C3",
                 markersize=5, label="failure point")
         toe = f", k₀ {law.toe_stiffness * 1e-3:.1f} N/mm" if law.toe_stiffness > 0.0 else ""
-        at = f" at {strain_rate:g} /s" if strain_rate else ""
+        at = (f" at {strain_rate:g} /s" + ("" if law.rate_sensitivity > 0.0 else " (no rate factor)")
+              if strain_rate else "")
         name = lig.replace("ligamentum_", "").replace("_", " ")
         ax.set_title(f"{name} {lv}{at}: {judged['inside']}/{judged['points']} inside{toe}", fontsize=9)
         ax.set_xlabel("deflection [mm]", fontsize=8)

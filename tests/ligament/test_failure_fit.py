@@ -172,24 +172,27 @@ def test_a_bounded_refit_keeps_inside_its_corridor_where_the_unbounded_one_does_
     assert len(failure_laws.check_law(free, groups[lig][lv], arc)["arcgen_corridor"]["outside_at_mm"]) == 2
 
 
-def test_every_rate_law_is_judged_at_the_high_rate_on_its_own_levels_corridor_or_the_pooled_one(shipped):
-    """The high-rate check (the rate factor's prediction): the ligaments with a calibrated β, each law at the
-    calibration's high strain rate on the high-rate curves' ARCGen corridor of its level (a law of its own) or of every
-    level (a pooled law); the record is that check of the shipped law. The others carry none."""
-    from mjjoint.validation.failure_rates import RateCalibration, calibrate
+def test_every_law_is_judged_at_the_high_rate_on_its_own_levels_corridor_or_the_pooled_one(shipped):
+    """The high-rate check (the rate factor's prediction; the A.L.L.'s and the capsules' laws, without one, as they
+    are): each law at its ligament's high-rate tests' strain rate on the high-rate curves' ARCGen corridor of its
+    level (a law of its own) or of every level (a pooled law); none where that corridor is not shipped (fewer than 3
+    curves); the record is that check of the shipped law."""
+    from mjjoint.validation.arc_corridor import HIGH_RATE, corridor_path
+    from mjjoint.validation.failure_rates import high_rate_of
 
-    cal = calibrate()
+    judged = 0
     for lig, levels in shipped["laws"].items():
-        rated = isinstance(cal.get(lig), RateCalibration)
         for lv, e in levels.items():
-            assert ("high_rate" in e) == rated, (lig, lv)
-            if not rated:
+            group = lv if e["fitted_on"] == "level" else POOLED
+            assert ("high_rate" in e) == corridor_path(lig, group, HIGH_RATE).is_file(), (lig, lv)
+            if "high_rate" not in e:
                 continue
             h = e["high_rate"]
-            group = lv if e["fitted_on"] == "level" else POOLED
-            assert h["file"] == f"{lig}_{group}_high_rate.csv" and h["strain_rate_per_s"] == cal[lig].rates["high"]
+            assert h["file"] == f"{lig}_{group}_high_rate.csv" and h["strain_rate_per_s"] == high_rate_of(lig)
             law = FailureLaw.from_fields(e)
             assert failure_laws.high_rate_check(law, lig, lv, e["fitted_on"], h["strain_rate_per_s"]) == h
+            judged += 1
+    assert judged == 25
 
 
 def test_the_rate_factor_over_predicts_the_high_rate_pll_curves():

@@ -18,7 +18,7 @@ def test_every_group_with_three_curves_has_its_file_at_each_rate():
         counts[rate] = len(todo)
     shipped = sorted(corridor_path("x", "y").parent.glob("*.csv"))
     high = [p for p in shipped if p.stem.endswith("_high_rate")]
-    assert (len(shipped) - len(high), len(high)) == (counts[QUASI_STATIC], counts[HIGH_RATE]) == (17, 12)
+    assert (len(shipped) - len(high), len(high)) == (counts[QUASI_STATIC], counts[HIGH_RATE]) == (17, 21)
 
 
 @pytest.mark.slow

@@ -56,21 +56,24 @@ def test_full_ligament_curves_extend_the_no_failure_curves_to_their_peak():
 
 
 def test_high_rate_full_curves_peak_at_their_sheets_failure_forces():
-    """README: 51 curves of three ligaments; 45 peak within 0.1 N of the Results sheet's failure force (the
-    rate_failure_points.csv row of the same specimen and level), the four others as listed there."""
+    """README: 100 curves of the five ligaments; 91 peak within 0.1 N of the Results sheet's failure force (the
+    rate_failure_points.csv row of the same specimen, side and level), the seven others as listed there."""
     from mjjoint.validation.data import LIGAMENT_HIGH_RATE_FILE
     from mjjoint.validation.failure_rates import load_failure_points
 
     curves = load_ligament_curves(data_path(LIGAMENT_HIGH_RATE_FILE))
-    assert len(curves) == 51 and {c.ligament for c in curves} == {"interspinous", "ligamentum_flavum",
-                                                                  "posterior_longitudinal"}
-    sheet = {(p.ligament, p.specimen, p.level): p.force for p in load_failure_points() if p.rate == "high"}
-    gaps = {(c.ligament, c.specimen, c.level): abs(float(c.force.max()) - sheet[c.ligament, c.specimen, c.level])
+    count = {lig: sum(c.ligament == lig for c in curves) for lig in {c.ligament for c in curves}}
+    assert count == {"anterior_longitudinal": 13, "capsular": 36, "interspinous": 17, "ligamentum_flavum": 15,
+                     "posterior_longitudinal": 19}
+    sheet = {(p.ligament, p.specimen, p.side, p.level): p.force for p in load_failure_points() if p.rate == "high"}
+    gaps = {(c.ligament, c.specimen, c.side, c.level): abs(float(c.force.max()) - sheet[c.ligament, c.specimen,
+                                                                                             c.side, c.level])
             for c in curves}
-    assert sum(g <= 0.1 for g in gaps.values()) == 45 and sum(g <= 0.5 for g in gaps.values()) == 47
-    assert {k for k, g in gaps.items() if g > 5.0} == {("ligamentum_flavum", "C090960", "C7-T1"),
-                                                        ("interspinous", "S081076", "C7-T1"),
-                                                        ("interspinous", "S090017", "C6-C7")}
+    assert sum(g <= 0.1 for g in gaps.values()) == 91 and sum(g <= 0.5 for g in gaps.values()) == 93
+    assert {k for k, g in gaps.items() if g > 10.0} == {("interspinous", "S081076", "", "C7-T1"),
+                                                         ("interspinous", "S090017", "", "C6-C7"),
+                                                         ("anterior_longitudinal", "S090017", "", "C6-C7"),
+                                                         ("capsular", "S090017", "A", "C6-C7")}
 
 
 @pytest.mark.slow
