@@ -325,11 +325,11 @@ class ValidityTracker:
         self._rated_tendons = np.array([t for _, t, _ in rated], dtype=int)
         self._rated_limit = np.array([limit for _, _, limit in rated])
         self._rated_l0 = scene.model.tendon_user[self._rated_tendons, params.U["L0"]]
+        """The elements whose law has a rate factor (:attr:`_rated`), their tendons, the strain rate their law as run
+        stands for (``untested_rate``) and their rest lengths L0."""
         self._rate_off = not all(level.joint.velocity_enabled for level in scene.levels)
         self._rate_rows: list[tuple[float, np.ndarray]] = []
         """The strain rates of the elements of :attr:`_rated` at every row (for the peaks before the horizon)."""
-        """The elements whose law has a rate factor (:attr:`_rated`), their tendons, the strain rate their law as run
-        stands for (``untested_rate``) and their rest lengths L0."""
         self._first: dict[tuple[str, str, float], tuple[float, float, float, str]] = {}
         self._count: dict[tuple[str, str, float], int] = {}
         self._counts = {"below": np.zeros(self._lo.shape, dtype=int), "above": np.zeros(self._lo.shape, dtype=int),

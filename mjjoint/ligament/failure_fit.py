@@ -6,7 +6,7 @@ sampled record weighs no more than a sparse one. On a monotone pull the state ``
 loading curve ``P(x, x)`` is fitted.
 
 **One specimen** (:func:`fit_curve`). Failure is the record's peak: ``(x_f, F_f)`` are the deflection and force of
-its largest force, taken as measured (Mattucci et al. 2012 define failure so). The other four parameters are fitted
+its largest force, taken as measured (Mattucci et al. 2012 define failure so). The other parameters are fitted
 by bounded least squares (scipy's trust-region-reflective ``least_squares``) on the force residual, written so
 that every trial law is admissible: ``x_t = a x_f``, ``x_y = x_t + b (x_f − x_t)``, ``k₀ = c k``,
 ``F_f = F_y + r k (x_f − x_y)``, i.e. ``k = F_f / ((x_y − x_t/2 + c x_t/2) + r (x_f − x_y))``, and ``λ``, with

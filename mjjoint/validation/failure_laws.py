@@ -11,8 +11,8 @@ Each law takes its curves' mean failure point and decay length, with its shape f
 zero slope; where that law leaves its ARCGen corridor (below), it is fitted again with the toe's initial slope
 ``k₀`` free as well and the corridor as the bounds of its fit to the mean curve (excursions penalised, as the Eq 2.1
 fits are corridor-bounded), and the refit is kept where fewer of its points lie outside (the simpler law on a
-tie). The
-entry's ``toe`` records the points outside either way. Each law is checked against the curves it was fitted on:
+tie). The entry's ``toe`` records the points outside either way. Each law is checked against the curves it was
+fitted on:
 
 * ``corridor``: the specimens' range (min–max) every :data:`CHECK_STEP` from ``CHECK_STEP`` up to the law's failure
   deflection, where at least 2 curves reach (:func:`mjjoint.validation.corridor.corridor`); the law's force
@@ -86,14 +86,15 @@ def _whole(full: LigamentCurve, rising: list[LigamentCurve]) -> tuple[np.ndarray
 def curves_by_group(rate: str = QUASI_STATIC) -> dict[str, dict[str, list[tuple[str, np.ndarray, np.ndarray]]]]:
     """``{ligament: {level: [(label, x [m], F [N]), ...]}}`` of the shipped full curves not flagged by the source, at
     ``rate`` (:data:`QUASI_STATIC`, the default, or :data:`HIGH_RATE`)."""
-    rising = load_ligament_curves()
     out: dict[str, dict[str, list[tuple[str, np.ndarray, np.ndarray]]]] = {}
-    full = (load_ligament_curves(full=True) if rate == QUASI_STATIC
-            else load_ligament_curves(data_path(LIGAMENT_HIGH_RATE_FILE)))
-    for c in full:
+    if rate == QUASI_STATIC:
+        rising = load_ligament_curves()
+        full = [(c, *_whole(c, rising)) for c in load_ligament_curves(full=True)]
+    else:  # every high-rate curve starts at zero deflection (README): nothing to join
+        full = [(c, c.deflection, c.force) for c in load_ligament_curves(data_path(LIGAMENT_HIGH_RATE_FILE))]
+    for c, x, f in full:
         if c.excluded:
             continue
-        x, f = _whole(c, rising)
         out.setdefault(c.ligament, {}).setdefault(c.level, []).append((f"{c.specimen}{c.side}", x, f))
     return out
 
@@ -234,6 +235,7 @@ def build(progress=None) -> dict[str, Any]:
         levels = groups[lig]
         pooled_curves = [(f"{label} {lv}", x, f) for lv in sorted(levels) for label, x, f in levels[lv]]
         pooled: tuple[FailureLaw, list[dict[str, Any]], dict[str, Any]] | None = None
+        high_rate = high_rate_of(lig)
         for lv in sorted(levels):
             own = levels[lv]
             if len(own) >= MIN_LEVEL_CURVES:
@@ -246,7 +248,7 @@ def build(progress=None) -> dict[str, Any]:
             cal = rates.get(lig)
             if isinstance(cal, RateCalibration):
                 law = law.with_rate(cal.beta, cal.rates["quasi_static"])
-            high = high_rate_check(law, lig, lv, on, high_rate_of(lig))
+            high = high_rate_check(law, lig, lv, on, high_rate)
             laws.setdefault(lig, {})[lv] = {
                 "fitted_on": on, "curves": [c[0] for c in checked], **law.as_dict(),
                 "check": check_law(law, checked, arc), **({"high_rate": high} if high else {}), "toe": toe,

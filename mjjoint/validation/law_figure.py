@@ -35,13 +35,17 @@ _TITLE = {QUASI_STATIC: "Ligament laws through failure (fitted) against the ARCG
                      "and capsular) against the high-rate curves' ARCGen 1 SD corridors (Mattucci et al. 2012)"}
 
 
+def _judged(entry: dict, rate: str) -> dict | None:
+    """A ``failure_laws.json`` entry's corridor check at ``rate`` (None without a corridor)."""
+    return entry["check"].get("arcgen_corridor") if rate == QUASI_STATIC else entry.get(HIGH_RATE)
+
+
 def law_figure(path: Path, rate: str = QUASI_STATIC) -> Path:
     """Write the figure (module docstring) of the laws at ``rate`` to ``path``; returns it."""
     laws = json.loads(data_path(LAWS_FILE).read_text(encoding="utf-8"))["laws"]
     groups = curves_by_group(rate)
-    check = "arcgen_corridor" if rate == QUASI_STATIC else HIGH_RATE
     panels = [(lig, lv, e) for lig in sorted(laws) for lv, e in sorted(laws[lig].items())
-              if e["fitted_on"] == "level" and (e["check"] if rate == QUASI_STATIC else e).get(check)]
+              if e["fitted_on"] == "level" and _judged(e, rate)]
     ncols = 4
     nrows = -(-len(panels) // ncols)
     fig = Figure(figsize=(4.2 * ncols, 3.0 * nrows + 0.8), layout="constrained", dpi=DPI)
@@ -49,7 +53,7 @@ def law_figure(path: Path, rate: str = QUASI_STATIC) -> Path:
     axes = fig.subplots(nrows, ncols, squeeze=False).ravel()
     for ax, (lig, lv, e) in zip(axes, panels, strict=False):
         law, arc = FailureLaw.from_fields(e), ligament_corridor(lig, lv, rate)
-        judged = e["check"]["arcgen_corridor"] if rate == QUASI_STATIC else e[HIGH_RATE]
+        judged = _judged(e, rate)
         strain_rate = judged.get("strain_rate_per_s", 0.0)
         ax.add_patch(Polygon(arc.boundary, closed=True, facecolor="C0", alpha=0.18, edgecolor="C0", linewidth=0.6,
                              label="ARCGen corridor (1 SD)"))
